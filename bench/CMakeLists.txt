@@ -1,0 +1,1 @@
+# voxsmith-bench: speed and memory, outside the test suite's pass/fail.

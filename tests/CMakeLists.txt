@@ -1,0 +1,27 @@
+# One Qt Test executable per unit, registered with CTest.
+set(VOXSMITH_ASSIMP_MODELS /usr/share/assimp/models CACHE PATH "assimp-testmodels folder")
+
+function(voxsmith_test name)
+    cmake_parse_arguments(T "GUI" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+    qt_add_executable(${name} ${name}.cpp testutil.h testutil.cpp ${T_SOURCES})
+    target_link_libraries(${name} PRIVATE Qt6::Test voxsmith::voxelcore voxsmith_options ${T_LIBS})
+    target_compile_definitions(${name} PRIVATE
+        VOXSMITH_ASSIMP_MODELS="${VOXSMITH_ASSIMP_MODELS}"
+        VOXSMITH_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+    set_target_properties(${name} PROPERTIES MACOSX_BUNDLE OFF WIN32_EXECUTABLE OFF)
+    add_test(NAME ${name} COMMAND ${name})
+    if(T_TIMEOUT)
+        set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT})
+    endif()
+    if(NOT T_GUI)
+        set_tests_properties(${name} PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+    endif()
+endfunction()
+
+voxsmith_test(test_voxelgrid)
+voxsmith_test(test_cpuvoxelizer TIMEOUT 600)
+voxsmith_test(test_meshimport TIMEOUT 600)
+voxsmith_test(test_vdbformat LIBS OpenVDB::openvdb)
+voxsmith_test(test_cli)
+add_dependencies(test_cli voxsmith-cli)
+target_compile_definitions(test_cli PRIVATE VOXSMITH_CLI="$<TARGET_FILE:voxsmith-cli>")

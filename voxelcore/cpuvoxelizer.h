@@ -1,0 +1,41 @@
+// The exact CPU reference voxelizer: ground truth for every GPU mode.
+#pragma once
+
+#include "error.h"
+#include "interrupter.h"
+#include "trianglemesh.h"
+#include "voxelgrid.h"
+#include "voxelizeoptions.h"
+
+namespace voxsmith {
+
+/// @brief Surface voxelization on the CPU, exact in double precision, parallel with TBB.
+///
+/// Conservative mode sets a voxel if and only if the closed triangle intersects the closed
+/// voxel box (Akenine-Moller's separating-axis test). Thin mode sets the voxels whose three
+/// axis-parallel centre segments the closed triangle crosses: a closed mesh's shell then
+/// separates inside from outside under 6-connectivity.
+///
+/// Colour: the mean surface colour (material x vertex colour x bilinear texture) of the parts
+/// of triangles inside the voxel, area-weighted, from at least 4 x 4 samples per voxel-sized
+/// patch. A voxel touched only by a uniformly coloured surface gets exactly that colour (up
+/// to 8-bit sRGB storage). Normals: the area-weighted mean face normal.
+class CpuVoxelizer
+{
+public:
+    /// @brief Voxelizes @p mesh. Fails with Error::Cancelled when @p interrupter asks, with
+    /// Error::Limit when memory runs out, with Error::Unsupported for modes it lacks.
+    static Result<VoxelGrid> voxelize(const TriangleMesh &mesh, const VoxelizeOptions &options,
+                                      Interrupter &interrupter, VoxelizeStats *stats = nullptr);
+    static Result<VoxelGrid> voxelize(const TriangleMesh &mesh, const VoxelizeOptions &options)
+    {
+        NullInterrupter none;
+        return voxelize(mesh, options, none);
+    }
+
+    /// @brief The grid a mesh gets for @p options: the explicit one, or one fitted to the
+    /// mesh's bounds at options.resolution.
+    static GridSpec gridFor(const TriangleMesh &mesh, const VoxelizeOptions &options);
+};
+
+} // namespace voxsmith

@@ -1,0 +1,41 @@
+// Progress reporting and cancellation for long operations (import, voxelize, export).
+#pragma once
+
+#include <atomic>
+
+namespace voxsmith {
+
+/// @brief Progress and cancel hook for long work, shaped like OpenVDB's util::NullInterrupter.
+///
+/// Long operations call start() once, wasInterrupted() often (with a percentage when they
+/// know one) and end() once. The GUI implements it with a progress dialog and a Cancel
+/// button, the CLI with a progress line, tests with NullInterrupter. Implementations must be
+/// safe to call from worker threads: wasInterrupted() is called concurrently.
+class Interrupter
+{
+public:
+    virtual ~Interrupter() = default;
+    /// @brief Called when an operation begins. @param name what is being done, for display.
+    virtual void start(const char *name) { (void)name; }
+    /// @brief Called when an operation finishes, successfully or not.
+    virtual void end() {}
+    /// @brief Returns true when the user asked to cancel.
+    /// @param percent progress in [0, 100], or a negative number when unknown.
+    virtual bool wasInterrupted(int percent = -1) { (void)percent; return false; }
+};
+
+/// @brief An interrupter that never interrupts and reports nothing.
+class NullInterrupter final : public Interrupter {};
+
+/// @brief An interrupter that a test or another thread cancels with cancel().
+class FlagInterrupter : public Interrupter
+{
+public:
+    void cancel() { m_cancelled.store(true, std::memory_order_relaxed); }
+    bool wasInterrupted(int) override { return m_cancelled.load(std::memory_order_relaxed); }
+
+private:
+    std::atomic<bool> m_cancelled{false};
+};
+
+} // namespace voxsmith

@@ -1,0 +1,28 @@
+// Picks a backend and runs it: the one entry point the CLI, the GUI and the benchmark share.
+#pragma once
+
+#include "error.h"
+#include "interrupter.h"
+#include "trianglemesh.h"
+#include "voxelgrid.h"
+#include "voxelizeoptions.h"
+
+#include <QStringList>
+
+namespace voxsmith {
+
+/// @brief Runs a voxelization on the backend the options ask for.
+///
+/// Backend::Auto uses the GPU when a hardware-accelerated OpenGL 4.5 context can be had,
+/// and the CPU otherwise (on a software rasterizer such as llvmpipe the CPU voxelizer is
+/// the faster of the two, as measured by voxsmith-bench). Each choice it makes on the
+/// user's behalf is explained in @p notes.
+class Voxelizer
+{
+public:
+    static Result<VoxelGrid> run(const TriangleMesh &mesh, const VoxelizeOptions &options,
+                                 Interrupter &interrupter, VoxelizeStats *stats = nullptr,
+                                 QStringList *notes = nullptr);
+};
+
+} // namespace voxsmith
