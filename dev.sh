@@ -14,7 +14,7 @@ build=${BUILD_DIR:-$here/build}
 packages=(
     build-essential cmake ninja-build ccache pkg-config
     qt6-base-dev libqt6opengl6-dev qt6-image-formats-plugins
-    libglm-dev libassimp-dev libtinyobjloader-dev
+    libglm-dev libassimp-dev
     libopenvdb-dev libtbb-dev libboost-dev libboost-iostreams-dev libimath-dev libblosc-dev zlib1g-dev
     libegl-dev libepoxy-dev libgl1-mesa-dri libegl-mesa0 libgl-dev
     xvfb xauth assimp-testmodels

@@ -22,5 +22,5 @@ add_library(voxsmith::voxelcore ALIAS voxelcore)
 target_include_directories(voxelcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxelcore
     PUBLIC Qt6::Core Qt6::Gui glm::glm TBB::tbb
-    PRIVATE voxsmith_options assimp::assimp OpenVDB::openvdb tinyobjloader::tinyobjloader PkgConfig::EPOXY)
+    PRIVATE voxsmith_options assimp::assimp OpenVDB::openvdb PkgConfig::EPOXY)
 set_target_properties(voxelcore PROPERTIES POSITION_INDEPENDENT_CODE ON)

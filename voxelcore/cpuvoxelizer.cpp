@@ -335,8 +335,13 @@ private:
             const int v0 = std::max(int(std::ceil(std::max(mn[v] - 0.5, tileLo[v] - 1.0))), tileLo[v]);
             const int v1 = std::min(int(std::floor(std::min(mx[v] - 0.5, tileHi[v] + 1.0))), tileHi[v]);
             const double sgn = n[d] > 0.0 ? 1.0 : -1.0;
+            // Edge functions in a canonical vertex order: two triangles sharing an edge get
+            // exact negatives of each other, so a centre on the edge is never lost by both.
             auto edge = [&](const glm::dvec3 &p, const glm::dvec3 &q, double pu, double pv) {
-                return sgn * ((q[u] - p[u]) * (pv - p[v]) - (q[v] - p[v]) * (pu - p[u]));
+                const bool swap = q[u] < p[u] || (q[u] == p[u] && q[v] < p[v]);
+                const glm::dvec3 &s0 = swap ? q : p, &s1 = swap ? p : q;
+                const double e = (s1[u] - s0[u]) * (pv - s0[v]) - (s1[v] - s0[v]) * (pu - s0[u]);
+                return sgn * (swap ? -e : e);
             };
             glm::ivec3 r;
             for (int iu = u0; iu <= u1; ++iu)
@@ -344,16 +349,28 @@ private:
                     const double pu = iu + 0.5, pv = iv + 0.5;
                     if (edge(a, b, pu, pv) < 0.0 || edge(b, c, pu, pv) < 0.0 || edge(c, a, pu, pv) < 0.0)
                         continue;
+                    // The segment crosses the triangle at depth w: in voxel floor(w), and also in
+                    // floor(w) - 1 when w is an integer. Within 1e-9 of a boundary rounding could
+                    // pick the wrong side, so both sides are candidates and the exact test keeps
+                    // those the triangle touches: thin voxels are always conservative voxels.
                     const double w = (nd - n[u] * pu - n[v] * pv) / n[d];
                     const double fk = std::floor(w);
+                    const bool nearLow = w - fk <= 1e-9, nearHigh = fk + 1.0 - w <= 1e-9;
+                    double ks[3];
+                    int nk = 0;
+                    if (nearLow)
+                        ks[nk++] = fk - 1.0;
+                    ks[nk++] = fk;
+                    if (nearHigh)
+                        ks[nk++] = fk + 1.0;
                     r[u] = iu, r[v] = iv;
-                    for (double k : {fk, w == fk ? fk - 1.0 : fk}) {
-                        if (k < tileLo[d] || k > tileHi[d])
+                    for (int i = 0; i < nk; ++i) {
+                        if (ks[i] < tileLo[d] || ks[i] > tileHi[d])
                             continue;
-                        r[d] = int(k);
+                        r[d] = int(ks[i]);
+                        if (nk > 1 && !triangleBoxOverlap(glm::dvec3(r), glm::dvec3(1.0), a, b, c))
+                            continue;
                         s.mark(localIndex(r.x - tileLo.x, r.y - tileLo.y, r.z - tileLo.z), t);
-                        if (w != fk)
-                            break;
                     }
                 }
         }

@@ -21,6 +21,8 @@ public:
     QStringList extensions() const override { return {QStringLiteral("vdb")}; }
     int capabilities() const override { return Read | Write; }
 
+    using VoxelFormat::read;
+    using VoxelFormat::write;
     std::unique_ptr<VoxelGrid> read(const QString &path, Interrupter &interrupter) override;
     bool write(const VoxelGrid &grid, const QString &path, Interrupter &interrupter) override;
 

@@ -1,0 +1,176 @@
+// voxsmith-cli as scripts use it: exit codes, messages, files left (or not) behind.
+#include "testutil.h"
+
+#include "vdbformat.h"
+
+#include <QDir>
+#include <QFile>
+#include <QProcess>
+#include <QTest>
+
+using namespace voxsmith;
+
+namespace {
+struct Run
+{
+    int code = -1;
+    QString out, err;
+};
+
+Run cli(const QStringList &args)
+{
+    QProcess p;
+    p.start(QStringLiteral(VOXSMITH_CLI), args);
+    p.waitForFinished(300000);
+    return Run{p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2, QString::fromUtf8(p.readAllStandardOutput()),
+               QString::fromUtf8(p.readAllStandardError())};
+}
+} // namespace
+
+class TestCli : public QObject
+{
+    Q_OBJECT
+private Q_SLOTS:
+    void voxelizesAMesh();
+    void voxelizesTheSample();
+    void failures_data();
+    void failures();
+    void usageErrors_data();
+    void usageErrors();
+    void helpAndVersion();
+    void info();
+};
+
+void TestCli::voxelizesAMesh()
+{
+    const QString out = test::scratchDir(QStringLiteral("cli")) + QStringLiteral("/spider.vdb");
+    const Run r = cli({QStringLiteral("voxelize"), test::assimpModel(QStringLiteral("OBJ/spider.obj")), QStringLiteral("-o"), out,
+                       QStringLiteral("-r"), QStringLiteral("64"), QStringLiteral("--backend"), QStringLiteral("cpu"), QStringLiteral("--stats")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY2(r.out.contains(QLatin1String("triangles ->")) && r.out.contains(QLatin1String("voxels")), qPrintable(r.out));
+    QVERIFY(r.out.contains(QLatin1String("load")));
+    const std::unique_ptr<VoxelGrid> g = VdbFormat().read(out);
+    QVERIFY(g);
+    QVERIFY(g->voxelCount() > 0);
+    QCOMPARE(std::max({g->spec().dims.x, g->spec().dims.y, g->spec().dims.z}), 64);
+    QCOMPARE(g->metadata().value(QStringLiteral("source")), QStringLiteral("spider.obj"));
+    QCOMPARE(g->metadata().value(QStringLiteral("resolution")), QStringLiteral("64"));
+}
+
+void TestCli::voxelizesTheSample()
+{
+    const QString out = test::scratchDir(QStringLiteral("clisample")) + QStringLiteral("/sample.vdb");
+    const Run r = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), out, QStringLiteral("-r"),
+                       QStringLiteral("32"), QStringLiteral("--no-color"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    const std::unique_ptr<VoxelGrid> g = VdbFormat().read(out);
+    QVERIFY(g);
+    QVERIFY(!g->hasColour());
+}
+
+void TestCli::failures_data()
+{
+    QTest::addColumn<QString>("name");
+    QTest::addColumn<QByteArray>("content");
+    QTest::addColumn<QStringList>("extra");
+    QTest::addColumn<QString>("message");
+    QTest::newRow("missing file") << QString() << QByteArray() << QStringList() << QStringLiteral("no such file");
+    QTest::newRow("empty file") << QStringLiteral("empty.obj") << QByteArray() << QStringList() << QStringLiteral("empty");
+    QTest::newRow("garbage obj") << QStringLiteral("garbage.obj") << QByteArray(2000, '\x9c') << QStringList() << QStringLiteral("cannot");
+    QTest::newRow("NaN vertices only") << QStringLiteral("nan.obj") << QByteArray("v nan nan nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+                                       << QStringList() << QStringLiteral("no triangles");
+    QTest::newRow("zero triangles") << QStringLiteral("lines.obj") << QByteArray("v 0 0 0\nv 1 0 0\nl 1 2\n") << QStringList()
+                                    << QStringLiteral("no triangles");
+    QTest::newRow("unwritable output") << QStringLiteral("ok.obj") << QByteArray("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+                                       << QStringList{QStringLiteral("-o"), QStringLiteral("/proc/nope.vdb")} << QStringLiteral("cannot write");
+    QTest::newRow("solid fill not implemented") << QStringLiteral("ok2.obj") << QByteArray("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+                                                << QStringList{QStringLiteral("--fill"), QStringLiteral("solid")} << QStringLiteral("solid");
+}
+
+void TestCli::failures()
+{
+    QFETCH(QString, name);
+    QFETCH(QByteArray, content);
+    QFETCH(QStringList, extra);
+    QFETCH(QString, message);
+    const QString dir = test::scratchDir(QStringLiteral("clifail"));
+    QString input = dir + QStringLiteral("/missing.obj");
+    if (!name.isEmpty()) {
+        input = dir + QLatin1Char('/') + name;
+        QFile f(input);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write(content);
+    }
+    QString out = dir + QStringLiteral("/out.vdb");
+    QStringList args{QStringLiteral("voxelize"), input, QStringLiteral("-r"), QStringLiteral("16")};
+    if (!extra.contains(QLatin1String("-o")))
+        args << QStringLiteral("-o") << out;
+    else
+        out = extra[extra.indexOf(QLatin1String("-o")) + 1];
+    args << extra;
+    const Run r = cli(args);
+    QCOMPARE(r.code, 1);
+    QVERIFY2(r.err.startsWith(QLatin1String("error: ")) || r.err.contains(QLatin1String("\nerror: ")), qPrintable(r.err));
+    QVERIFY2(r.err.contains(message, Qt::CaseInsensitive), qPrintable(r.err));
+    QVERIFY(!QFile::exists(out));
+    // No temporary file left next to where the output would have gone.
+    for (const QString &f : QDir(dir).entryList(QDir::Files | QDir::Hidden))
+        QVERIFY2(!f.startsWith(QLatin1String("out.vdb")), qPrintable(f));
+}
+
+void TestCli::usageErrors_data()
+{
+    QTest::addColumn<QStringList>("args");
+    const QString in = test::assimpModel(QStringLiteral("OBJ/box.obj"));
+    QTest::newRow("no arguments") << QStringList();
+    QTest::newRow("unknown command") << QStringList{QStringLiteral("frobnicate")};
+    QTest::newRow("no output") << QStringList{QStringLiteral("voxelize"), in};
+    QTest::newRow("no input") << QStringList{QStringLiteral("voxelize"), QStringLiteral("-o"), QStringLiteral("x.vdb")};
+    QTest::newRow("unknown format") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.xyz")};
+    QTest::newRow("resolution too small") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("-r"), QStringLiteral("8")};
+    QTest::newRow("resolution too large") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("-r"), QStringLiteral("5000")};
+    QTest::newRow("resolution not a number") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("-r"), QStringLiteral("big")};
+    QTest::newRow("bad backend") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--backend"), QStringLiteral("tpu")};
+    QTest::newRow("bad raster") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--raster"), QStringLiteral("magic")};
+    QTest::newRow("bad voxels") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--voxels"), QStringLiteral("fat")};
+    QTest::newRow("unknown option") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--fast")};
+    QTest::newRow("two inputs") << QStringList{QStringLiteral("voxelize"), in, in, QStringLiteral("-o"), QStringLiteral("x.vdb")};
+}
+
+void TestCli::usageErrors()
+{
+    QFETCH(QStringList, args);
+    const Run r = cli(args);
+    QCOMPARE(r.code, 2);
+    QVERIFY(!r.err.isEmpty());
+    QVERIFY(!QFile::exists(QStringLiteral("x.vdb")));
+}
+
+void TestCli::helpAndVersion()
+{
+    Run r = cli({QStringLiteral("--help")});
+    QCOMPARE(r.code, 0);
+    for (const char *word : {"voxelize", "--resolution", "--backend", "--raster", "--voxels", "--fill", "--no-color", "--stats", "info"})
+        QVERIFY2(r.out.contains(QLatin1String(word)), word);
+    r = cli({QStringLiteral("--version")});
+    QCOMPARE(r.code, 0);
+    QVERIFY(r.out.contains(QStringLiteral(VOXSMITH_VERSION)));
+}
+
+void TestCli::info()
+{
+    const Run r = cli({QStringLiteral("info")});
+    QCOMPARE(r.code, 0);
+    QVERIFY(r.out.contains(QStringLiteral("Voxsmith " VOXSMITH_VERSION)));
+    // Here (llvmpipe) a context is available; either way the tool says what it found.
+    QVERIFY2(r.out.contains(QLatin1String("OpenGL renderer:")) || r.out.contains(QLatin1String("OpenGL: not available")), qPrintable(r.out));
+    QVERIFY(r.out.contains(QLatin1String("Hardware conservative rasterization:")) || r.out.contains(QLatin1String("not available")));
+    if (r.out.contains(QLatin1String("llvmpipe"))) {
+        QVERIFY(r.out.contains(QLatin1String("Hardware conservative rasterization: no (")));
+        QVERIFY(r.out.contains(QLatin1String("Max 3D texture size:")));
+        QVERIFY(r.out.contains(QLatin1String("Max viewport:")));
+    }
+}
+
+QTEST_GUILESS_MAIN(TestCli)
+#include "test_cli.moc"

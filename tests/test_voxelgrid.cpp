@@ -1,0 +1,224 @@
+// The sparse grid model, its transform and its encodings.
+#include "testutil.h"
+
+#include "colour.h"
+#include "gridspec.h"
+#include "voxelgrid.h"
+
+#include <QTest>
+
+#include <glm/geometric.hpp>
+
+#include <random>
+
+using namespace voxsmith;
+
+class TestVoxelGrid : public QObject
+{
+    Q_OBJECT
+private Q_SLOTS:
+    void fitKeepsAspect_data();
+    void fitKeepsAspect();
+    void indexToWorldIsVoxelCentre();
+    void setClearAndCount();
+    void accessorMatchesGrid();
+    void blockOrderFollowsOpenVdb();
+    void insertBlockReplaces();
+    void copyIsDeep();
+    void activeBounds();
+    void memoryFollowsOccupiedVoxels();
+    void normalEncoding();
+    void srgbRoundTrip();
+};
+
+void TestVoxelGrid::fitKeepsAspect_data()
+{
+    QTest::addColumn<glm::dvec3>("extent");
+    QTest::addColumn<int>("n");
+    QTest::addColumn<glm::ivec3>("dims");
+    QTest::newRow("2:1:1 at 256") << glm::dvec3(2, 1, 1) << 256 << glm::ivec3(256, 128, 128);
+    QTest::newRow("cube at 64") << glm::dvec3(3, 3, 3) << 64 << glm::ivec3(64, 64, 64);
+    QTest::newRow("flat plane") << glm::dvec3(1, 0, 0.5) << 100 << glm::ivec3(100, 1, 50);
+    QTest::newRow("odd ratio") << glm::dvec3(0.3, 1.0, 0.7) << 10 << glm::ivec3(3, 10, 7);
+}
+
+void TestVoxelGrid::fitKeepsAspect()
+{
+    QFETCH(glm::dvec3, extent);
+    QFETCH(int, n);
+    QFETCH(glm::ivec3, dims);
+    Bounds b;
+    b.extend(glm::dvec3(-1.25, 2.0, 7.0));
+    b.extend(glm::dvec3(-1.25, 2.0, 7.0) + extent);
+    const GridSpec spec = GridSpec::fit(b, n);
+    QCOMPARE(spec.dims, dims);
+    // The grid covers the box on every axis.
+    for (int a = 0; a < 3; ++a) {
+        QVERIFY(spec.origin[a] <= b.min[a] + 1e-12);
+        QVERIFY(spec.origin[a] + spec.dims[a] * spec.voxelSize >= b.max[a] - 1e-12);
+    }
+}
+
+void TestVoxelGrid::indexToWorldIsVoxelCentre()
+{
+    GridSpec spec;
+    spec.origin = glm::dvec3(1, 2, 3);
+    spec.voxelSize = 0.5;
+    spec.dims = glm::ivec3(10);
+    QCOMPARE(spec.indexToWorld({0, 0, 0}), glm::dvec3(1.25, 2.25, 3.25));
+    QCOMPARE(spec.indexToWorld({4, 1, 9}), glm::dvec3(3.25, 2.75, 7.75));
+    QCOMPARE(spec.voxelAt(glm::dvec3(3.25, 2.75, 7.75)), glm::ivec3(4, 1, 9));
+    QCOMPARE(spec.voxelAt(glm::dvec3(0.99, 2, 3)), glm::ivec3(-1, 0, 0));
+}
+
+void TestVoxelGrid::setClearAndCount()
+{
+    VoxelGrid g(GridSpec{{0, 0, 0}, 1.0, {64, 64, 64}});
+    VoxelAttributes a;
+    a.colour = {10, 20, 30, 255};
+    QVERIFY(g.setVoxel({1, 2, 3}, a));
+    QVERIFY(!g.setVoxel({1, 2, 3}, a)); // overwrite, not a new voxel
+    QVERIFY(g.setVoxel({9, 2, 3}, a));
+    QVERIFY(g.setVoxel({-5, 2, 3}, a)); // negative coordinates work (editing past the border)
+    QCOMPARE(g.voxelCount(), 3u);
+    QCOMPARE(g.blockCount(), 3u);
+    QCOMPARE(g.voxel({1, 2, 3})->colour, a.colour);
+    QVERIFY(!g.voxel({1, 2, 4}));
+    QVERIFY(g.clearVoxel({9, 2, 3}));
+    QVERIFY(!g.clearVoxel({9, 2, 3}));
+    QCOMPARE(g.voxelCount(), 2u);
+    QCOMPARE(g.blockCount(), 2u); // the emptied block is gone
+    QVERIFY(g.isOn({-5, 2, 3}));
+}
+
+void TestVoxelGrid::accessorMatchesGrid()
+{
+    VoxelGrid g(GridSpec{{0, 0, 0}, 1.0, {128, 128, 128}});
+    VoxelGrid ref(g.spec());
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> coord(0, 40);
+    VoxelGrid::Accessor acc = g.accessor();
+    for (int i = 0; i < 20000; ++i) {
+        const glm::ivec3 p(coord(rng), coord(rng), coord(rng));
+        VoxelAttributes a;
+        a.samples = std::uint32_t(i);
+        if (i % 3 == 0) {
+            QCOMPARE(acc.clearVoxel(p), ref.clearVoxel(p));
+        } else {
+            QCOMPARE(acc.setVoxel(p, a), ref.setVoxel(p, a));
+        }
+    }
+    QCOMPARE(g.voxelCount(), ref.voxelCount());
+    ref.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
+        const VoxelAttributes *b = acc.find(p);
+        QVERIFY(b);
+        QCOMPARE(b->samples, a.samples);
+    });
+    QCOMPARE(test::voxelSet(g), test::voxelSet(ref));
+}
+
+void TestVoxelGrid::blockOrderFollowsOpenVdb()
+{
+    QCOMPARE(VoxelBlock::offsetOf({1, 0, 0}), 64);
+    QCOMPARE(VoxelBlock::offsetOf({0, 1, 0}), 8);
+    QCOMPARE(VoxelBlock::offsetOf({0, 0, 1}), 1);
+    QCOMPARE(VoxelBlock::offsetOf({15, 9, 17}), (7 << 6) | (1 << 3) | 1);
+    QCOMPARE(VoxelBlock::originOf({15, -1, 17}), glm::ivec3(8, -8, 16));
+    // Attributes stay in offset order whatever order voxels are set in.
+    VoxelBlock b({0, 0, 0});
+    for (int off : {500, 3, 64, 65, 0, 511}) {
+        VoxelAttributes a;
+        a.samples = std::uint32_t(off);
+        b.set(off, a);
+    }
+    std::vector<int> seen;
+    b.forEachOn([&](int off, const VoxelAttributes &a) {
+        QCOMPARE(int(a.samples), off);
+        seen.push_back(off);
+    });
+    QCOMPARE(seen, (std::vector<int>{0, 3, 64, 65, 500, 511}));
+    QVERIFY(b.clear(64));
+    QCOMPARE(b.find(65)->samples, 65u);
+    QVERIFY(!b.find(64));
+}
+
+void TestVoxelGrid::insertBlockReplaces()
+{
+    VoxelGrid g;
+    auto b = std::make_unique<VoxelBlock>(glm::ivec3(8, 0, 0));
+    b->set(0, {});
+    b->set(1, {});
+    g.insertBlock(std::move(b));
+    QCOMPARE(g.voxelCount(), 2u);
+    auto c = std::make_unique<VoxelBlock>(glm::ivec3(8, 0, 0));
+    c->set(5, {});
+    g.insertBlock(std::move(c));
+    QCOMPARE(g.voxelCount(), 1u);
+    QVERIFY(g.isOn({8, 0, 5}));
+    QVERIFY(!g.isOn({8, 0, 0}));
+    g.insertBlock(std::make_unique<VoxelBlock>(glm::ivec3(8, 0, 0))); // empty replaces and removes
+    QCOMPARE(g.voxelCount(), 0u);
+    QCOMPARE(g.blockCount(), 0u);
+}
+
+void TestVoxelGrid::copyIsDeep()
+{
+    VoxelGrid g(GridSpec{{0, 0, 0}, 1.0, {16, 16, 16}});
+    g.setVoxel({1, 1, 1}, {});
+    g.metadata()[QStringLiteral("k")] = QStringLiteral("v");
+    VoxelGrid h = g;
+    h.setVoxel({2, 2, 2}, {});
+    QCOMPARE(g.voxelCount(), 1u);
+    QCOMPARE(h.voxelCount(), 2u);
+    QCOMPARE(h.metadata().value(QStringLiteral("k")), QStringLiteral("v"));
+}
+
+void TestVoxelGrid::activeBounds()
+{
+    VoxelGrid g;
+    QVERIFY(!g.activeBounds());
+    g.setVoxel({3, 9, 4}, {});
+    g.setVoxel({30, 2, 17}, {});
+    const auto b = g.activeBounds();
+    QVERIFY(b);
+    QCOMPARE(b->first, glm::ivec3(3, 2, 4));
+    QCOMPARE(b->second, glm::ivec3(30, 9, 17));
+}
+
+void TestVoxelGrid::memoryFollowsOccupiedVoxels()
+{
+    // A plane of voxels in a huge grid: memory follows the plane, not the 4096^3 volume.
+    VoxelGrid g(GridSpec{{0, 0, 0}, 1.0, {4096, 4096, 4096}});
+    VoxelGrid::Accessor acc = g.accessor();
+    for (int x = 0; x < 512; ++x)
+        for (int y = 0; y < 512; ++y)
+            acc.setVoxel({x, y, 2000}, {});
+    QCOMPARE(g.voxelCount(), 512u * 512u);
+    const double perVoxel = double(g.memoryUsage()) / double(g.voxelCount());
+    QVERIFY2(perVoxel < 32.0, qPrintable(QString::number(perVoxel)));
+}
+
+void TestVoxelGrid::normalEncoding()
+{
+    std::mt19937 rng(3);
+    std::normal_distribution<float> d;
+    for (int i = 0; i < 1000; ++i) {
+        const glm::vec3 n = glm::normalize(glm::vec3(d(rng), d(rng), d(rng)));
+        const glm::vec3 m = decodeNormal(encodeNormal(n));
+        QVERIFY2(glm::dot(n, m) > 0.99999f, qPrintable(QString::number(glm::dot(n, m))));
+    }
+    QCOMPARE(encodeNormal(glm::vec3(0.0f)), VoxelAttributes::NoNormal);
+    QCOMPARE(decodeNormal(VoxelAttributes::NoNormal), glm::vec3(0.0f));
+}
+
+void TestVoxelGrid::srgbRoundTrip()
+{
+    for (int c = 0; c < 256; ++c) {
+        const Rgba8 in{std::uint8_t(c), std::uint8_t(255 - c), std::uint8_t(c / 2), std::uint8_t(c)};
+        QCOMPARE(encodeRgba8(decodeRgba8(in)), in);
+    }
+    QCOMPARE(encodeRgba8(glm::vec4(2.0f, -1.0f, 0.0f, 1.0f)), (Rgba8{255, 0, 0, 255}));
+}
+
+QTEST_GUILESS_MAIN(TestVoxelGrid)
+#include "test_voxelgrid.moc"

@@ -1,0 +1,73 @@
+// Helpers shared by the tests: an independent brute-force voxelizer, voxel sets, files.
+#pragma once
+
+#include "gridspec.h"
+#include "trianglemesh.h"
+#include "voxelgrid.h"
+
+#include <QString>
+#include <QStringList>
+#include <QTest>
+
+#include <cstdint>
+#include <unordered_set>
+#include <vector>
+
+namespace voxsmith::test {
+
+using VoxelSet = std::unordered_set<std::uint64_t>;
+
+inline std::uint64_t pack(const glm::ivec3 &v)
+{
+    return std::uint64_t(std::uint32_t(v.x) & 0x1fffff) | (std::uint64_t(std::uint32_t(v.y) & 0x1fffff) << 21)
+        | (std::uint64_t(std::uint32_t(v.z) & 0x1fffff) << 42);
+}
+inline glm::ivec3 unpack(std::uint64_t k)
+{
+    return glm::ivec3(int(k & 0x1fffff), int((k >> 21) & 0x1fffff), int((k >> 42) & 0x1fffff));
+}
+
+/// The occupied voxels of a grid.
+VoxelSet voxelSet(const VoxelGrid &grid);
+
+/// Conservative voxelization by a method independent of the voxelizer's: each triangle is
+/// clipped against each candidate voxel box (Sutherland-Hodgman, closed half-spaces); a
+/// voxel is set when anything is left. Boxes are grown by @p grow voxels on every side
+/// (negative shrinks them), to bracket ties. Slow, for small grids.
+VoxelSet bruteForceConservative(const TriangleMesh &mesh, const GridSpec &spec, double grow);
+
+/// Voxels in a but not in b.
+std::vector<glm::ivec3> difference(const VoxelSet &a, const VoxelSet &b);
+
+/// Whether 6-connected flood fill over empty voxels from every empty voxel on the grid's
+/// border reaches voxel @p inside.
+bool reachableFromOutside(const VoxelSet &set, const glm::ivec3 &dims, const glm::ivec3 &inside);
+
+/// A grid fitted to the mesh at resolution n, with @p pad empty voxels around it.
+GridSpec paddedGrid(const TriangleMesh &mesh, int n, int pad);
+
+/// Path of a file in Debian's assimp-testmodels.
+QString assimpModel(const QString &relative);
+
+/// A fresh, empty folder under the build tree for a test's files.
+QString scratchDir(const QString &name);
+
+} // namespace voxsmith::test
+
+// Readable QCOMPARE failures for the types the tests compare.
+namespace glm {
+inline char *toString(const glm::ivec3 &v)
+{
+    return qstrdup(QStringLiteral("(%1, %2, %3)").arg(v.x).arg(v.y).arg(v.z).toUtf8().constData());
+}
+inline char *toString(const glm::dvec3 &v)
+{
+    return qstrdup(QStringLiteral("(%1, %2, %3)").arg(v.x, 0, 'g', 17).arg(v.y, 0, 'g', 17).arg(v.z, 0, 'g', 17).toUtf8().constData());
+}
+} // namespace glm
+namespace voxsmith {
+inline char *toString(const Rgba8 &c)
+{
+    return qstrdup(QStringLiteral("rgba(%1, %2, %3, %4)").arg(c.r).arg(c.g).arg(c.b).arg(c.a).toUtf8().constData());
+}
+} // namespace voxsmith
