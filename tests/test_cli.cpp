@@ -37,6 +37,7 @@ private Q_SLOTS:
     void failures();
     void usageErrors_data();
     void usageErrors();
+    void gpuBackend();
     void helpAndVersion();
     void info();
 };
@@ -144,6 +145,37 @@ void TestCli::usageErrors()
     QCOMPARE(r.code, 2);
     QVERIFY(!r.err.isEmpty());
     QVERIFY(!QFile::exists(QStringLiteral("x.vdb")));
+}
+
+void TestCli::gpuBackend()
+{
+    const QString dir = test::scratchDir(QStringLiteral("cligpu"));
+    const QString in = test::assimpModel(QStringLiteral("OBJ/spider.obj"));
+    // Software raster on the GPU works without a display.
+    Run r = cli({QStringLiteral("voxelize"), in, QStringLiteral("-o"), dir + QStringLiteral("/g.vdb"), QStringLiteral("-r"), QStringLiteral("48"),
+                 QStringLiteral("--backend"), QStringLiteral("gpu"), QStringLiteral("--raster"), QStringLiteral("software"), QStringLiteral("--stats")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY2(r.out.contains(QLatin1String("gpu backend")) && r.out.contains(QLatin1String("raster software")), qPrintable(r.out));
+    const std::unique_ptr<VoxelGrid> g = VdbFormat().read(dir + QStringLiteral("/g.vdb"));
+    QVERIFY(g);
+    QCOMPARE(g->metadata().value(QStringLiteral("backend")), QStringLiteral("gpu"));
+    QCOMPARE(g->metadata().value(QStringLiteral("raster")), QStringLiteral("software"));
+    // Where the GPU has no conservative raster, asking for it is an error that says so.
+    r = cli({QStringLiteral("info")});
+    if (r.out.contains(QLatin1String("Hardware conservative rasterization: no"))) {
+        r = cli({QStringLiteral("voxelize"), in, QStringLiteral("-o"), dir + QStringLiteral("/h.vdb"), QStringLiteral("--backend"), QStringLiteral("gpu"),
+                 QStringLiteral("--raster"), QStringLiteral("hardware")});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains(QLatin1String("error: ")) && r.err.contains(QLatin1String("GL_NV_conservative_raster")), qPrintable(r.err));
+        QVERIFY(!QFile::exists(dir + QStringLiteral("/h.vdb")));
+    }
+    // On a software rasterizer the default backend is the CPU, and the tool says why.
+    if (r.out.contains(QLatin1String("llvmpipe")) || cli({QStringLiteral("info")}).out.contains(QLatin1String("llvmpipe"))) {
+        r = cli({QStringLiteral("voxelize"), in, QStringLiteral("-o"), dir + QStringLiteral("/a.vdb"), QStringLiteral("-r"), QStringLiteral("32")});
+        QCOMPARE(r.code, 0);
+        QVERIFY2(r.err.contains(QLatin1String("note: ")) && r.err.contains(QLatin1String("CPU backend")), qPrintable(r.err));
+        QVERIFY(r.out.contains(QLatin1String("cpu backend")));
+    }
 }
 
 void TestCli::helpAndVersion()

@@ -5,6 +5,7 @@ add_library(voxelcore STATIC
     error.h
     glcapabilities.h glcapabilities.cpp
     glcontext.h glcontext.cpp
+    gpuvoxelizer.h gpuvoxelizer.cpp
     gridspec.h gridspec.cpp
     interrupter.h
     meshgen.h meshgen.cpp
@@ -24,3 +25,10 @@ target_link_libraries(voxelcore
     PUBLIC Qt6::Core Qt6::Gui glm::glm TBB::tbb
     PRIVATE voxsmith_options assimp::assimp OpenVDB::openvdb PkgConfig::EPOXY)
 set_target_properties(voxelcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+include(${PROJECT_SOURCE_DIR}/shaders/shaders.cmake)
+list(TRANSFORM VOXSMITH_SHADERS PREPEND ${PROJECT_SOURCE_DIR}/shaders/)
+qt_add_resources(voxelcore shaders
+    PREFIX /shaders
+    BASE ${PROJECT_SOURCE_DIR}/shaders
+    FILES ${VOXSMITH_SHADERS})

@@ -154,7 +154,8 @@ public:
     bool voxelRange(std::size_t t, glm::ivec3 &lo, glm::ivec3 &hi, const glm::ivec3 &clampLo, const glm::ivec3 &clampHi) const
     {
         const glm::dvec3 &a = m_p[m_mesh.indices()[3 * t]], &b = m_p[m_mesh.indices()[3 * t + 1]], &c = m_p[m_mesh.indices()[3 * t + 2]];
-        const glm::dvec3 mn = glm::min(a, glm::min(b, c)), mx = glm::max(a, glm::max(b, c));
+        const double g = std::max(0.0, m_options.boxGrow);
+        const glm::dvec3 mn = glm::min(a, glm::min(b, c)) - g, mx = glm::max(a, glm::max(b, c)) + g;
         for (int k = 0; k < 3; ++k) {
             // Clamp in double before converting: coordinates far outside the grid must not overflow int.
             const double l = std::clamp(std::ceil(mn[k]) - 1.0, double(clampLo[k]) - 1.0, double(clampHi[k]) + 1.0);
@@ -196,7 +197,8 @@ public:
                 for (int z = tlo.z; z <= thi.z; ++z)
                     for (int y = tlo.y; y <= thi.y; ++y)
                         for (int x = tlo.x; x <= thi.x; ++x) {
-                            if (test && !triangleBoxOverlap(glm::dvec3(x, y, z) * double(TileDim), glm::dvec3(TileDim), a, b, cc))
+                            const double g = std::max(0.0, m_options.boxGrow);
+                            if (test && !triangleBoxOverlap(glm::dvec3(x, y, z) * double(TileDim) - g, glm::dvec3(TileDim + 2.0 * g), a, b, cc))
                                 continue;
                             const std::uint64_t tile = std::uint64_t(x) + std::uint64_t(m_tiles.x) * (std::uint64_t(y) + std::uint64_t(m_tiles.y) * std::uint64_t(z));
                             out.push_back((tile << 32) | std::uint64_t(t));
@@ -284,8 +286,9 @@ private:
         const glm::dvec3 an = glm::abs(n);
         const int d = an.x >= an.y && an.x >= an.z ? 0 : (an.y >= an.z ? 1 : 2);
         const double e2 = std::max({glm::dot(b - a, b - a), glm::dot(c - b, c - b), glm::dot(a - c, a - c)});
+        const double grow = m_options.boxGrow;
         auto test = [&](int x, int y, int z) {
-            if (triangleBoxOverlap(glm::dvec3(x, y, z), glm::dvec3(1.0), a, b, c))
+            if (triangleBoxOverlap(glm::dvec3(x, y, z) - grow, glm::dvec3(1.0 + 2.0 * grow), a, b, c))
                 s.mark(localIndex(x - tileLo.x, y - tileLo.y, z - tileLo.z), t);
         };
         if (!(an[d] > 1e-12 * e2)) {
@@ -303,7 +306,7 @@ private:
         const double base = glm::dot(n, a) / n[d];
         const double spanLo = std::min(0.0, cu) + std::min(0.0, cv), spanHi = std::max(0.0, cu) + std::max(0.0, cv);
         const double triLo = std::min({a[d], b[d], c[d]}), triHi = std::max({a[d], b[d], c[d]});
-        constexpr double eps = 1e-9; // widens the candidate range only; the SAT test decides
+        const double eps = 1e-9 + std::max(0.0, grow); // widens the candidate range only; the SAT test decides
         glm::ivec3 q;
         for (int iu = lo[u]; iu <= hi[u]; ++iu)
             for (int iv = lo[v]; iv <= hi[v]; ++iv) {

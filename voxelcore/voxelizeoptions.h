@@ -30,6 +30,9 @@ struct VoxelizeOptions
     bool colour = true;          ///< compute mean surface colours
     bool normals = false;        ///< compute area-weighted normals
     std::optional<GridSpec> grid;///< an explicit grid instead of one fitted to the mesh
+    /// CPU conservative mode only: grows (or, negative, shrinks) every voxel box by this many
+    /// voxels. 0 is exact; tests bracket the GPU's float ties with +-2e-4.
+    double boxGrow = 0.0;
 
     static constexpr int MinResolution = 16;
     static constexpr int MaxResolution = 4096;

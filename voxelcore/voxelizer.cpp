@@ -1,16 +1,51 @@
 #include "voxelizer.h"
 
 #include "cpuvoxelizer.h"
+#include "glcontext.h"
+#include "gpuvoxelizer.h"
 
 namespace voxsmith {
+
+namespace {
+bool isSoftwareRenderer(const QString &renderer)
+{
+    for (const char *s : {"llvmpipe", "softpipe", "swrast", "SwiftShader", "Software Rasterizer"})
+        if (renderer.contains(QLatin1String(s), Qt::CaseInsensitive))
+            return true;
+    return false;
+}
+} // namespace
 
 Result<VoxelGrid> Voxelizer::run(const TriangleMesh &mesh, const VoxelizeOptions &options,
                                  Interrupter &interrupter, VoxelizeStats *stats, QStringList *notes)
 {
-    (void)notes;
-    if (options.backend == Backend::Gpu)
-        return makeError(Error::Kind::Unsupported, QStringLiteral("the GPU backend is not available in this build"));
-    Result<VoxelGrid> grid = CpuVoxelizer::voxelize(mesh, options, interrupter, stats);
+    auto note = [&](const QString &n) { if (notes) *notes << n; };
+    Result<VoxelGrid> grid = makeError(Error::Kind::Internal, QStringLiteral("no backend ran"));
+    bool done = false;
+    if (options.backend != Backend::Cpu) {
+        Result<std::unique_ptr<HeadlessGLContext>> ctx = HeadlessGLContext::create();
+        if (!ctx) {
+            if (options.backend == Backend::Gpu)
+                return makeError(Error::Kind::Unsupported, QStringLiteral("the GPU backend is unavailable: %1").arg(ctx.error().message));
+            note(QStringLiteral("no OpenGL 4.5 context (%1); using the CPU backend").arg(ctx.error().message));
+        } else {
+            GpuVoxelizer gpu;
+            const GLCapabilities &caps = gpu.capabilities();
+            if (options.backend == Backend::Auto && isSoftwareRenderer(caps.renderer)) {
+                note(QStringLiteral("%1 is a software rasterizer, slower than the CPU backend; using the CPU backend "
+                                    "(--backend gpu forces it)").arg(caps.renderer));
+            } else if (options.backend == Backend::Auto && !caps.isAtLeast45()) {
+                note(QStringLiteral("%1 offers OpenGL %2.%3, not 4.5; using the CPU backend").arg(caps.renderer).arg(caps.major).arg(caps.minor));
+            } else {
+                if (options.voxels == VoxelMode::Thin && options.raster != RasterMode::Best)
+                    note(QStringLiteral("thin voxels use plain rasterization along all three axes; the raster mode does not apply"));
+                grid = gpu.voxelize(mesh, options, interrupter, stats);
+                done = true;
+            }
+        }
+    }
+    if (!done)
+        grid = CpuVoxelizer::voxelize(mesh, options, interrupter, stats);
     if (grid) {
         grid->metadata()[QStringLiteral("resolution")] = QString::number(options.resolution);
         grid->metadata()[QStringLiteral("source")] = mesh.sourcePath();
