@@ -2,4 +2,30 @@
 qt_add_executable(voxsmith-cli cli/main.cpp cli/cliinterrupter.h cli/cliinterrupter.cpp)
 target_link_libraries(voxsmith-cli PRIVATE voxsmith::voxelcore voxsmith_options)
 set_target_properties(voxsmith-cli PROPERTIES MACOSX_BUNDLE OFF WIN32_EXECUTABLE OFF)
-install(TARGETS voxsmith-cli RUNTIME DESTINATION bin)
+
+# The editor library: document, undo commands, views, docks, main window. Tests link it.
+add_library(voxsmitheditor STATIC
+    editor/backgroundtask.h editor/backgroundtask.cpp
+    editor/commands.h editor/commands.cpp
+    editor/document.h editor/document.cpp
+    editor/inspectordock.h editor/inspectordock.cpp
+    editor/mainwindow.h editor/mainwindow.cpp
+    editor/sliceview.h editor/sliceview.cpp
+    editor/volumeview.h editor/volumeview.cpp
+    editor/voxelizedock.h editor/voxelizedock.cpp
+)
+add_library(voxsmith::editor ALIAS voxsmitheditor)
+set_target_properties(voxsmitheditor PROPERTIES AUTOMOC ON)
+target_include_directories(voxsmitheditor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/editor)
+target_link_libraries(voxsmitheditor
+    PUBLIC voxsmith::voxelcore Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets
+    PRIVATE voxsmith_options)
+
+# The desktop app: little more than main.cpp.
+qt_add_executable(voxsmith main.cpp)
+target_link_libraries(voxsmith PRIVATE voxsmith::editor voxsmith_options)
+qt_add_resources(voxsmith icons PREFIX /icons BASE ${PROJECT_SOURCE_DIR}/resources/icons
+    FILES ${PROJECT_SOURCE_DIR}/resources/icons/voxsmith.svg)
+set_target_properties(voxsmith PROPERTIES MACOSX_BUNDLE OFF WIN32_EXECUTABLE ON)
+
+install(TARGETS voxsmith voxsmith-cli RUNTIME DESTINATION bin)

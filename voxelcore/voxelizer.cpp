@@ -6,15 +6,21 @@
 
 namespace voxsmith {
 
-namespace {
-bool isSoftwareRenderer(const QString &renderer)
+bool Voxelizer::isSoftwareRenderer(const QString &renderer)
 {
     for (const char *s : {"llvmpipe", "softpipe", "swrast", "SwiftShader", "Software Rasterizer"})
         if (renderer.contains(QLatin1String(s), Qt::CaseInsensitive))
             return true;
     return false;
 }
-} // namespace
+
+Result<GLCapabilities> Voxelizer::probeGpu()
+{
+    Result<std::unique_ptr<HeadlessGLContext>> ctx = HeadlessGLContext::create();
+    if (!ctx)
+        return ctx.error();
+    return GLCapabilities::query();
+}
 
 Result<VoxelGrid> Voxelizer::run(const TriangleMesh &mesh, const VoxelizeOptions &options,
                                  Interrupter &interrupter, VoxelizeStats *stats, QStringList *notes)

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "error.h"
+#include "glcapabilities.h"
 #include "interrupter.h"
 #include "trianglemesh.h"
 #include "voxelgrid.h"
@@ -23,6 +24,12 @@ public:
     static Result<VoxelGrid> run(const TriangleMesh &mesh, const VoxelizeOptions &options,
                                  Interrupter &interrupter, VoxelizeStats *stats = nullptr,
                                  QStringList *notes = nullptr);
+
+    /// @brief What the GPU backend would run on: makes a headless context, queries it and
+    /// drops it. The GUI uses it to enable (or explain) the raster modes.
+    static Result<GLCapabilities> probeGpu();
+    /// @brief Whether a renderer string names a software rasterizer (llvmpipe...).
+    static bool isSoftwareRenderer(const QString &renderer);
 };
 
 } // namespace voxsmith

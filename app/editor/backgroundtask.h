@@ -1,0 +1,53 @@
+// Runs long work (loading, voxelizing, exporting) off the GUI thread, with progress and cancel.
+#pragma once
+
+#include "interrupter.h"
+
+#include <QObject>
+#include <QString>
+
+#include <atomic>
+#include <functional>
+
+class QThread;
+
+namespace voxsmith {
+
+/// @brief One piece of work on a thread of its own. The work gets an Interrupter that
+/// reports progress to percent() and answers cancel(); finished() comes on the GUI thread.
+class BackgroundTask : public QObject
+{
+    Q_OBJECT
+public:
+    using Work = std::function<void(Interrupter &)>;
+    BackgroundTask(const QString &label, Work work, QObject *parent = nullptr);
+    ~BackgroundTask() override;
+
+    void start();
+    void cancel() { m_interrupter.cancelled = true; }
+    bool isCancelled() const { return m_interrupter.cancelled; }
+    int percent() const { return m_interrupter.percent; }
+    const QString &label() const { return m_label; }
+
+Q_SIGNALS:
+    void finished();
+
+private:
+    struct TaskInterrupter final : Interrupter
+    {
+        std::atomic<int> percent{0};
+        std::atomic<bool> cancelled{false};
+        bool wasInterrupted(int p) override
+        {
+            if (p >= 0)
+                percent = p;
+            return cancelled;
+        }
+    };
+    QString m_label;
+    Work m_work;
+    TaskInterrupter m_interrupter;
+    QThread *m_thread = nullptr;
+};
+
+} // namespace voxsmith

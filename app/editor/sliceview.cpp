@@ -1,0 +1,310 @@
+#include "sliceview.h"
+
+#include <QComboBox>
+#include <QHBoxLayout>
+#include <QKeyEvent>
+#include <QLabel>
+#include <QMouseEvent>
+#include <QPainter>
+#include <QSlider>
+#include <QVBoxLayout>
+#include <QWheelEvent>
+
+#include <cmath>
+
+namespace voxsmith {
+
+namespace {
+// The plane's horizontal and vertical axes for a slice axis: X -> (Y, Z), Y -> (X, Z), Z -> (X, Y).
+void planeAxes(int axis, int &u, int &v)
+{
+    u = axis == 0 ? 1 : 0;
+    v = axis == 2 ? 1 : 2;
+}
+} // namespace
+
+SliceView::SliceView(Document *document, QWidget *parent) : QWidget(parent), m_document(document)
+{
+    setMouseTracking(true);
+    setFocusPolicy(Qt::StrongFocus);
+    setMinimumSize(160, 160);
+    setAttribute(Qt::WA_OpaquePaintEvent);
+    connect(document, &Document::changed, this, &SliceView::documentChanged);
+}
+
+int SliceView::sliceCount() const { return m_document->hasGrid() ? m_document->grid().spec().dims[m_axis] : 0; }
+
+glm::ivec2 SliceView::planeDims() const
+{
+    if (!m_document->hasGrid())
+        return {1, 1};
+    int u, v;
+    planeAxes(m_axis, u, v);
+    const glm::ivec3 d = m_document->grid().spec().dims;
+    return {d[u], d[v]};
+}
+
+void SliceView::setAxis(int axis)
+{
+    axis = std::clamp(axis, 0, 2);
+    if (axis == m_axis)
+        return;
+    m_axis = axis;
+    m_index = sliceCount() / 2;
+    m_dirty = true;
+    resetZoom();
+    Q_EMIT sliceChanged(m_axis, m_index);
+}
+
+void SliceView::setIndex(int index)
+{
+    index = std::clamp(index, 0, std::max(0, sliceCount() - 1));
+    if (index == m_index)
+        return;
+    m_index = index;
+    m_dirty = true;
+    update();
+    Q_EMIT sliceChanged(m_axis, m_index);
+}
+
+void SliceView::resetZoom()
+{
+    m_zoom = 1.0;
+    m_pan = QPointF(0, 0);
+    update();
+}
+
+void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi)
+{
+    if (what == Document::Change::Selection) {
+        update();
+        return;
+    }
+    if (what == Document::Change::Voxels && (m_index < lo[m_axis] || m_index > hi[m_axis]))
+        return; // the edit is elsewhere
+    if (what != Document::Change::Voxels) {
+        m_index = sliceCount() / 2;
+        resetZoom();
+        Q_EMIT sliceChanged(m_axis, m_index);
+    }
+    m_dirty = true;
+    update();
+}
+
+void SliceView::rebuildImage()
+{
+    m_dirty = false;
+    const glm::ivec2 pd = planeDims();
+    m_image = QImage(pd.x, pd.y, QImage::Format_ARGB32);
+    m_image.fill(QColor(38, 40, 46));
+    if (!m_document->hasGrid())
+        return;
+    const VoxelGrid &grid = m_document->grid();
+    int u, v;
+    planeAxes(m_axis, u, v);
+    // Only the blocks that the slice cuts: (dims / 8)^2 lookups, whatever the grid's size.
+    const int b = m_index & ~7;
+    for (int bu = 0; bu < pd.x; bu += 8)
+        for (int bv = 0; bv < pd.y; bv += 8) {
+            glm::ivec3 o;
+            o[m_axis] = b, o[u] = bu, o[v] = bv;
+            const VoxelBlock *block = grid.findBlock(o);
+            if (!block)
+                continue;
+            for (int i = 0; i < 8; ++i)
+                for (int j = 0; j < 8; ++j) {
+                    glm::ivec3 p = o;
+                    p[m_axis] = m_index, p[u] = bu + i, p[v] = bv + j;
+                    if (p[u] >= pd.x || p[v] >= pd.y)
+                        continue;
+                    const VoxelAttributes *a = block->find(VoxelBlock::offsetOf(p));
+                    if (!a)
+                        continue;
+                    const QRgb c = grid.hasColour() ? qRgb(a->colour.r, a->colour.g, a->colour.b) : qRgb(200, 200, 200);
+                    m_image.setPixel(p[u], pd.y - 1 - p[v], c); // v grows upwards
+                }
+        }
+}
+
+double SliceView::pixelsPerVoxel() const
+{
+    const glm::ivec2 pd = planeDims();
+    const double fit = std::min(double(width()) / pd.x, double(height()) / pd.y);
+    return std::max(1e-3, fit * 0.95 * m_zoom);
+}
+
+QPointF SliceView::origin() const
+{
+    const glm::ivec2 pd = planeDims();
+    const double s = pixelsPerVoxel();
+    return QPointF((width() - pd.x * s) / 2.0, (height() - pd.y * s) / 2.0) + m_pan;
+}
+
+std::optional<glm::ivec3> SliceView::voxelAt(const QPointF &pos) const
+{
+    if (!m_document->hasGrid())
+        return std::nullopt;
+    const glm::ivec2 pd = planeDims();
+    const double s = pixelsPerVoxel();
+    const QPointF q = (pos - origin()) / s;
+    const int iu = int(std::floor(q.x())), iv = pd.y - 1 - int(std::floor(q.y()));
+    if (iu < 0 || iv < 0 || iu >= pd.x || iv >= pd.y)
+        return std::nullopt;
+    int u, v;
+    planeAxes(m_axis, u, v);
+    glm::ivec3 p;
+    p[m_axis] = m_index, p[u] = iu, p[v] = iv;
+    return p;
+}
+
+QPointF SliceView::centreOf(const glm::ivec3 &voxel) const
+{
+    int u, v;
+    planeAxes(m_axis, u, v);
+    const double s = pixelsPerVoxel();
+    const glm::ivec2 pd = planeDims();
+    return origin() + QPointF((voxel[u] + 0.5) * s, (pd.y - 1 - voxel[v] + 0.5) * s);
+}
+
+void SliceView::paintEvent(QPaintEvent *)
+{
+    if (m_dirty)
+        rebuildImage();
+    QPainter p(this);
+    p.fillRect(rect(), QColor(28, 29, 33));
+    const glm::ivec2 pd = planeDims();
+    const double s = pixelsPerVoxel();
+    const QPointF o = origin();
+    const QRectF target(o, QSizeF(pd.x * s, pd.y * s));
+    p.setRenderHint(QPainter::SmoothPixmapTransform, false); // crisp voxels
+    p.drawImage(target, m_image);
+    if (s >= 8.0) {
+        p.setPen(QColor(255, 255, 255, 28));
+        const int u0 = std::max(0, int(-o.x() / s)), u1 = std::min(pd.x, int((width() - o.x()) / s) + 1);
+        const int v0 = std::max(0, int(-o.y() / s)), v1 = std::min(pd.y, int((height() - o.y()) / s) + 1);
+        for (int i = u0; i <= u1; ++i)
+            p.drawLine(QPointF(o.x() + i * s, std::max(0.0, o.y())), QPointF(o.x() + i * s, std::min(double(height()), o.y() + pd.y * s)));
+        for (int j = v0; j <= v1; ++j)
+            p.drawLine(QPointF(std::max(0.0, o.x()), o.y() + j * s), QPointF(std::min(double(width()), o.x() + pd.x * s), o.y() + j * s));
+    }
+    p.setPen(QColor(160, 160, 170));
+    p.drawRect(target);
+    auto outline = [&](const glm::ivec3 &vox, const QColor &c) {
+        if (vox[m_axis] != m_index)
+            return;
+        const QPointF centre = centreOf(vox);
+        p.setPen(QPen(c, 2));
+        p.setBrush(Qt::NoBrush);
+        p.drawRect(QRectF(centre - QPointF(s / 2, s / 2), QSizeF(s, s)).adjusted(-1, -1, 1, 1));
+    };
+    if (m_hover)
+        outline(*m_hover, QColor(255, 255, 255, 200));
+    if (const auto &sel = m_document->selection())
+        outline(*sel, QColor(255, 220, 30));
+    p.setPen(QColor(220, 220, 225));
+    static const char *names = "XYZ";
+    QString text = QStringLiteral("%1 = %2 / %3").arg(QLatin1Char(names[m_axis])).arg(m_index).arg(std::max(0, sliceCount() - 1));
+    if (m_hover)
+        text += QStringLiteral("    voxel (%1, %2, %3)").arg(m_hover->x).arg(m_hover->y).arg(m_hover->z);
+    p.drawText(QRectF(8, 4, width() - 16, 20), Qt::AlignLeft | Qt::AlignVCenter, text);
+}
+
+void SliceView::wheelEvent(QWheelEvent *e)
+{
+    const int steps = e->angleDelta().y() / 120;
+    if (e->modifiers() & Qt::ControlModifier) {
+        // Zoom about the point under the mouse: it stays where it is.
+        const QPointF at = e->position();
+        const double before = pixelsPerVoxel();
+        const QPointF originBefore = origin();
+        m_zoom = std::clamp(m_zoom * std::pow(1.25, steps), 0.1, 400.0);
+        const double k = pixelsPerVoxel() / before;
+        const QPointF centred = origin() - m_pan;
+        m_pan = at - (at - originBefore) * k - centred;
+        update();
+    } else if (steps != 0) {
+        setIndex(m_index + steps);
+    }
+}
+
+void SliceView::mousePressEvent(QMouseEvent *e)
+{
+    m_lastPos = m_pressPos = e->position().toPoint();
+    m_dragging = true;
+}
+
+void SliceView::mouseMoveEvent(QMouseEvent *e)
+{
+    const QPoint pos = e->position().toPoint();
+    if (m_dragging && (pos - m_pressPos).manhattanLength() >= 4) {
+        m_pan += pos - m_lastPos;
+        update();
+    }
+    m_lastPos = pos;
+    const auto v = voxelAt(e->position());
+    if (v != m_hover) {
+        m_hover = v;
+        update();
+        Q_EMIT voxelHovered(v.value_or(glm::ivec3(0)), v.has_value());
+    }
+}
+
+void SliceView::mouseReleaseEvent(QMouseEvent *e)
+{
+    m_dragging = false;
+    if ((e->position().toPoint() - m_pressPos).manhattanLength() < 4 && e->button() == Qt::LeftButton) {
+        const auto v = voxelAt(e->position());
+        Q_EMIT voxelClicked(v.value_or(glm::ivec3(0)), v.has_value());
+    }
+}
+
+void SliceView::keyPressEvent(QKeyEvent *e)
+{
+    switch (e->key()) {
+    case Qt::Key_PageUp: setIndex(m_index + 1); break;
+    case Qt::Key_PageDown: setIndex(m_index - 1); break;
+    case Qt::Key_Home: setIndex(0); break;
+    case Qt::Key_End: setIndex(sliceCount() - 1); break;
+    case Qt::Key_0: resetZoom(); break;
+    default: QWidget::keyPressEvent(e);
+    }
+}
+
+void SliceView::resizeEvent(QResizeEvent *) { update(); }
+
+SlicePanel::SlicePanel(Document *document, QWidget *parent) : QWidget(parent)
+{
+    m_view = new SliceView(document, this);
+    m_axisBox = new QComboBox(this);
+    m_axisBox->addItems({tr("X"), tr("Y"), tr("Z")});
+    m_axisBox->setCurrentIndex(2);
+    m_axisBox->setToolTip(tr("Slice axis"));
+    m_slider = new QSlider(Qt::Horizontal, this);
+    m_slider->setToolTip(tr("Slice (mouse wheel or Page Up / Page Down over the slice)"));
+    m_label = new QLabel(this);
+    m_label->setMinimumWidth(70);
+    auto *top = new QHBoxLayout;
+    top->addWidget(new QLabel(tr("Slice"), this));
+    top->addWidget(m_axisBox);
+    top->addWidget(m_slider, 1);
+    top->addWidget(m_label);
+    auto *layout = new QVBoxLayout(this);
+    layout->setContentsMargins(0, 0, 0, 0);
+    layout->addLayout(top);
+    layout->addWidget(m_view, 1);
+    connect(m_axisBox, &QComboBox::currentIndexChanged, m_view, &SliceView::setAxis);
+    connect(m_slider, &QSlider::valueChanged, m_view, &SliceView::setIndex);
+    connect(m_view, &SliceView::sliceChanged, this, &SlicePanel::sync);
+    sync();
+}
+
+void SlicePanel::sync()
+{
+    const QSignalBlocker block(m_slider);
+    m_slider->setRange(0, std::max(0, m_view->sliceCount() - 1));
+    m_slider->setValue(m_view->index());
+    m_axisBox->setCurrentIndex(m_view->axis());
+    m_label->setText(QStringLiteral("%1 / %2").arg(m_view->index()).arg(std::max(0, m_view->sliceCount() - 1)));
+}
+
+} // namespace voxsmith

@@ -1,0 +1,515 @@
+#include "volumeview.h"
+
+#include <QKeyEvent>
+#include <QMouseEvent>
+#include <QOpenGLContext>
+#include <QWheelEvent>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/matrix.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace voxsmith {
+
+namespace {
+
+constexpr std::size_t MovingBudget = 250'000; // instances drawn while the camera moves
+
+const char *voxelVs = R"(#version 330 core
+layout(location = 0) in vec3 aCorner;
+layout(location = 1) in vec3 aNormal;
+layout(location = 2) in vec4 iPosSize;
+layout(location = 3) in vec4 iColour;
+uniform mat4 uViewProjection;
+uniform vec3 uLight;
+out vec3 vColour;
+void main()
+{
+    gl_Position = uViewProjection * vec4(iPosSize.xyz + aCorner * iPosSize.w, 1.0);
+    float shade = 0.35 + 0.65 * max(dot(aNormal, uLight), 0.0) + 0.1 * aNormal.z;
+    vColour = iColour.rgb * shade;
+}
+)";
+const char *voxelFs = R"(#version 330 core
+in vec3 vColour;
+out vec4 fragColour;
+void main() { fragColour = vec4(vColour, 1.0); }
+)";
+const char *lineVs = R"(#version 330 core
+layout(location = 0) in vec3 aPos;
+layout(location = 1) in vec4 aColour;
+uniform mat4 uViewProjection;
+out vec4 vColour;
+void main() { gl_Position = uViewProjection * vec4(aPos, 1.0); vColour = aColour; }
+)";
+const char *lineFs = R"(#version 330 core
+in vec4 vColour;
+out vec4 fragColour;
+void main() { fragColour = vColour; }
+)";
+
+/// A unit cube as 36 vertices (corner, normal).
+std::vector<float> cubeVertices()
+{
+    static const int faces[6][4][3] = {
+        {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}, {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}},
+        {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}}, {{0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0}},
+        {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}}, {{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}},
+    };
+    static const float normals[6][3] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
+    std::vector<float> v;
+    for (int f = 0; f < 6; ++f)
+        for (int k : {0, 1, 2, 0, 2, 3}) {
+            for (int c = 0; c < 3; ++c)
+                v.push_back(float(faces[f][k][c]));
+            for (int c = 0; c < 3; ++c)
+                v.push_back(normals[f][c]);
+        }
+    return v;
+}
+
+std::uint32_t packColour(Rgba8 c) { return std::uint32_t(c.r) | (std::uint32_t(c.g) << 8) | (std::uint32_t(c.b) << 16) | (0xffu << 24); }
+
+} // namespace
+
+VolumeView::VolumeView(Document *document, QWidget *parent) : QOpenGLWidget(parent), m_document(document)
+{
+    setFocusPolicy(Qt::StrongFocus);
+    setMouseTracking(true);
+    setMinimumSize(200, 200);
+    connect(document, &Document::changed, this, &VolumeView::documentChanged);
+}
+
+VolumeView::~VolumeView()
+{
+    makeCurrent();
+    cleanupGL();
+    doneCurrent();
+}
+
+void VolumeView::cleanupGL()
+{
+    if (!m_glReady)
+        return;
+    m_voxelVao.destroy();
+    m_lineVao.destroy();
+    m_cubeBuffer.destroy();
+    m_instanceBuffer.destroy();
+    m_lineBuffer.destroy();
+    m_voxelProgram.removeAllShaders();
+    m_lineProgram.removeAllShaders();
+    m_glReady = false;
+    m_uploadedLevel = -1;
+}
+
+void VolumeView::initializeGL()
+{
+    initializeOpenGLFunctions();
+    // The context is recreated when the widget is re-parented: free and rebuild with it.
+    connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, [this] {
+        makeCurrent();
+        cleanupGL();
+        doneCurrent();
+    });
+    m_renderer = QString::fromUtf8(reinterpret_cast<const char *>(glGetString(GL_RENDERER)));
+    Q_EMIT rendererChanged(m_renderer);
+    m_voxelProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, voxelVs);
+    m_voxelProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, voxelFs);
+    m_voxelProgram.link();
+    m_lineProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, lineVs);
+    m_lineProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, lineFs);
+    m_lineProgram.link();
+
+    m_voxelVao.create();
+    m_voxelVao.bind();
+    const std::vector<float> cube = cubeVertices();
+    m_cubeBuffer.create();
+    m_cubeBuffer.bind();
+    m_cubeBuffer.allocate(cube.data(), int(cube.size() * sizeof(float)));
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void *>(3 * sizeof(float)));
+    m_instanceBuffer.create();
+    m_instanceBuffer.setUsagePattern(QOpenGLBuffer::StaticDraw);
+    m_instanceBuffer.bind();
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), nullptr);
+    glVertexAttribDivisor(2, 1);
+    glEnableVertexAttribArray(3);
+    glVertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Instance), reinterpret_cast<void *>(4 * sizeof(float)));
+    glVertexAttribDivisor(3, 1);
+    m_voxelVao.release();
+
+    m_lineVao.create();
+    m_lineVao.bind();
+    m_lineBuffer.create();
+    m_lineBuffer.setUsagePattern(QOpenGLBuffer::DynamicDraw);
+    m_lineBuffer.bind();
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), nullptr);
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, 7 * sizeof(float), reinterpret_cast<void *>(3 * sizeof(float)));
+    m_lineVao.release();
+    m_glReady = true;
+    m_uploadedLevel = -1;
+}
+
+void VolumeView::resizeGL(int, int) {}
+
+void VolumeView::documentChanged(Document::Change what, glm::ivec3, glm::ivec3)
+{
+    if (what == Document::Change::Selection) {
+        update();
+        return;
+    }
+    m_levelsDirty = true;
+    if (what == Document::Change::Mesh || what == Document::Change::Grid)
+        m_meshDirty = true;
+    if (what != Document::Change::Voxels)
+        frameAll();
+    update();
+}
+
+glm::dvec3 VolumeView::gridExtent() const
+{
+    if (m_document->hasGrid())
+        return glm::dvec3(m_document->grid().spec().dims);
+    return glm::dvec3(64.0);
+}
+
+void VolumeView::frameAll()
+{
+    const glm::vec3 ext(gridExtent());
+    m_target = ext * 0.5f;
+    m_distance = glm::length(ext) * 1.6f + 1.0f; // the bounding sphere fits a 40 degree view
+    update();
+}
+
+void VolumeView::setShowMesh(bool on) { m_showMesh = on; update(); }
+void VolumeView::setShowBounds(bool on) { m_showBounds = on; update(); }
+void VolumeView::setShowAxes(bool on) { m_showAxes = on; update(); }
+void VolumeView::setSlicePlane(int axis, int index) { m_sliceAxis = axis; m_sliceIndex = index; update(); }
+
+void VolumeView::orbit(float yaw, float pitch)
+{
+    m_yaw += yaw;
+    m_pitch = std::clamp(m_pitch + pitch, -89.0f, 89.0f);
+    update();
+}
+
+void VolumeView::setInteracting(bool on)
+{
+    m_interacting = on;
+    update();
+}
+
+std::size_t VolumeView::instanceCount() const { return m_levels.empty() ? 0 : m_levels.front().instances.size(); }
+
+glm::mat4 VolumeView::viewProjection() const
+{
+    const float yaw = glm::radians(m_yaw), pitch = glm::radians(m_pitch);
+    const glm::vec3 dir(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch));
+    const glm::vec3 eye = m_target + dir * m_distance;
+    const glm::mat4 view = glm::lookAt(eye, m_target, glm::vec3(0, 0, 1));
+    const float aspect = float(std::max(1, width())) / float(std::max(1, height()));
+    const float ext = float(glm::length(gridExtent()));
+    const glm::mat4 proj = glm::perspective(glm::radians(40.0f), aspect, std::max(0.01f, m_distance - 2.0f * ext), m_distance + 2.0f * ext);
+    return proj * view;
+}
+
+void VolumeView::rebuildLevels()
+{
+    m_levels.clear();
+    m_levelsDirty = false;
+    m_uploadedLevel = -1;
+    const VoxelGrid &grid = m_document->grid();
+    if (grid.isEmpty())
+        return;
+    // Level 0: voxels with at least one empty 6-neighbour.
+    Level base;
+    base.instances.reserve(std::size_t(grid.voxelCount() / 2));
+    for (const auto &block : grid.blocks()) {
+        const glm::ivec3 o = block->origin();
+        const VoxelBlock *nb[6];
+        const glm::ivec3 steps[6] = {{8, 0, 0}, {-8, 0, 0}, {0, 8, 0}, {0, -8, 0}, {0, 0, 8}, {0, 0, -8}};
+        for (int i = 0; i < 6; ++i)
+            nb[i] = grid.findBlock(o + steps[i]);
+        auto on = [&](glm::ivec3 l) {
+            for (int a = 0; a < 3; ++a) {
+                if (l[a] < 0 || l[a] > 7) {
+                    const VoxelBlock *b = nb[2 * a + (l[a] < 0 ? 1 : 0)];
+                    l[a] &= 7;
+                    return b && b->isOn(VoxelBlock::offsetOf(l));
+                }
+            }
+            return block->isOn(VoxelBlock::offsetOf(l));
+        };
+        block->forEachOn([&](int off, const VoxelAttributes &a) {
+            const glm::ivec3 l = VoxelBlock::localOf(off);
+            if (on(l + glm::ivec3(1, 0, 0)) && on(l - glm::ivec3(1, 0, 0)) && on(l + glm::ivec3(0, 1, 0)) && on(l - glm::ivec3(0, 1, 0))
+                && on(l + glm::ivec3(0, 0, 1)) && on(l - glm::ivec3(0, 0, 1)))
+                return;
+            const glm::ivec3 p = o + l;
+            base.instances.push_back({float(p.x), float(p.y), float(p.z), 1.0f, grid.hasColour() ? packColour(a.colour) : 0xffc8c8c8u});
+        });
+    }
+    m_levels.push_back(std::move(base));
+    // Coarser levels for a moving camera: cells of 2^k voxels, coloured by the first voxel.
+    for (int scale = 2; m_levels.back().instances.size() > MovingBudget && scale <= 64; scale *= 2) {
+        std::unordered_map<std::uint64_t, std::uint32_t> cells;
+        Level level;
+        level.scale = scale;
+        for (const Instance &i : m_levels.front().instances) {
+            const std::uint64_t key = std::uint64_t(int(i.x) / scale) | (std::uint64_t(int(i.y) / scale) << 21) | (std::uint64_t(int(i.z) / scale) << 42);
+            if (cells.emplace(key, i.rgba).second)
+                level.instances.push_back({float(int(i.x) / scale * scale), float(int(i.y) / scale * scale), float(int(i.z) / scale * scale), float(scale), i.rgba});
+        }
+        m_levels.push_back(std::move(level));
+    }
+}
+
+void VolumeView::rebuildMeshLines()
+{
+    m_meshDirty = false;
+    m_meshLines.clear();
+    const TriangleMesh *mesh = m_document->mesh();
+    if (!mesh || !m_document->hasGrid())
+        return;
+    const GridSpec &spec = m_document->grid().spec();
+    const std::size_t step = std::max<std::size_t>(1, mesh->triangleCount() / 200'000); // a readable overlay, bounded
+    for (std::size_t t = 0; t < mesh->triangleCount(); t += step)
+        for (int e = 0; e < 3; ++e)
+            for (int k : {e, (e + 1) % 3}) {
+                const glm::dvec3 p = spec.worldToIndex(glm::dvec3(mesh->positions()[mesh->indices()[3 * t + std::size_t(k)]]));
+                m_meshLines.insert(m_meshLines.end(), {float(p.x), float(p.y), float(p.z), 0.1f, 0.1f, 0.1f, 0.6f});
+            }
+}
+
+void VolumeView::uploadLevel(int level)
+{
+    if (level == m_uploadedLevel || level < 0 || level >= int(m_levels.size()))
+        return;
+    const auto &inst = m_levels[std::size_t(level)].instances;
+    m_instanceBuffer.bind();
+    m_instanceBuffer.allocate(inst.data(), int(inst.size() * sizeof(Instance)));
+    m_uploadedLevel = level;
+}
+
+void VolumeView::paintGL()
+{
+    glClearColor(0.18f, 0.19f, 0.22f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    if (m_levelsDirty)
+        rebuildLevels();
+    if (m_meshDirty)
+        rebuildMeshLines();
+    const glm::mat4 vp = viewProjection();
+    int level = 0;
+    if (m_interacting)
+        while (level + 1 < int(m_levels.size()) && m_levels[std::size_t(level)].instances.size() > MovingBudget)
+            ++level;
+    if (!m_levels.empty()) {
+        uploadLevel(level);
+        m_voxelProgram.bind();
+        glUniformMatrix4fv(m_voxelProgram.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+        const glm::vec3 light = glm::normalize(glm::vec3(0.4f, 0.3f, 0.85f));
+        glUniform3f(m_voxelProgram.uniformLocation("uLight"), light.x, light.y, light.z);
+        m_voxelVao.bind();
+        glDrawArraysInstanced(GL_TRIANGLES, 0, 36, GLsizei(m_levels[std::size_t(level)].instances.size()));
+        m_voxelVao.release();
+    }
+
+    // Lines: grid box, axes, selection, slice plane outline, mesh overlay.
+    std::vector<float> lines;
+    auto line = [&](glm::vec3 a, glm::vec3 b, glm::vec4 c) {
+        lines.insert(lines.end(), {a.x, a.y, a.z, c.r, c.g, c.b, c.a, b.x, b.y, b.z, c.r, c.g, c.b, c.a});
+    };
+    auto box = [&](glm::vec3 lo, glm::vec3 hi, glm::vec4 c) {
+        for (int i = 0; i < 12; ++i) {
+            const int a = i / 4, j = i % 4;
+            glm::vec3 p = lo, q = lo;
+            const int u = (a + 1) % 3, v = (a + 2) % 3;
+            p[u] = q[u] = (j & 1) ? hi[u] : lo[u];
+            p[v] = q[v] = (j & 2) ? hi[v] : lo[v];
+            q[a] = hi[a];
+            line(p, q, c);
+        }
+    };
+    const glm::vec3 ext(gridExtent());
+    if (m_showBounds && m_document->hasGrid())
+        box(glm::vec3(0.0f), ext, glm::vec4(0.7f, 0.7f, 0.75f, 1.0f));
+    if (m_showAxes) {
+        const float len = std::max({ext.x, ext.y, ext.z}) * 0.15f;
+        line(glm::vec3(0.0f), glm::vec3(len, 0, 0), glm::vec4(0.95f, 0.25f, 0.2f, 1));
+        line(glm::vec3(0.0f), glm::vec3(0, len, 0), glm::vec4(0.3f, 0.85f, 0.3f, 1));
+        line(glm::vec3(0.0f), glm::vec3(0, 0, len), glm::vec4(0.3f, 0.5f, 1.0f, 1));
+    }
+    if (const auto &sel = m_document->selection())
+        box(glm::vec3(*sel) - 0.05f, glm::vec3(*sel) + 1.05f, glm::vec4(1.0f, 0.9f, 0.1f, 1.0f));
+    if (m_sliceAxis >= 0 && m_document->hasGrid()) {
+        glm::vec3 lo(0.0f), hi = ext;
+        lo[m_sliceAxis] = float(m_sliceIndex);
+        hi[m_sliceAxis] = float(m_sliceIndex + 1);
+        box(lo, hi, glm::vec4(1.0f, 0.6f, 0.1f, 1.0f));
+    }
+    if (m_showMesh)
+        lines.insert(lines.end(), m_meshLines.begin(), m_meshLines.end());
+    if (!lines.empty()) {
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        m_lineProgram.bind();
+        glUniformMatrix4fv(m_lineProgram.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+        m_lineVao.bind();
+        m_lineBuffer.bind();
+        m_lineBuffer.allocate(lines.data(), int(lines.size() * sizeof(float)));
+        glDrawArrays(GL_LINES, 0, GLsizei(lines.size() / 7));
+        // The slice plane itself, translucent.
+        if (m_sliceAxis >= 0 && m_document->hasGrid()) {
+            std::vector<float> quad;
+            const float at = float(m_sliceIndex) + 0.5f;
+            const int u = (m_sliceAxis + 1) % 3, v = (m_sliceAxis + 2) % 3;
+            for (auto [a, b] : {std::pair{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}}) {
+                glm::vec3 p;
+                p[m_sliceAxis] = at;
+                p[u] = a ? ext[u] : 0.0f;
+                p[v] = b ? ext[v] : 0.0f;
+                quad.insert(quad.end(), {p.x, p.y, p.z, 1.0f, 0.6f, 0.1f, 0.18f});
+            }
+            glDepthMask(GL_FALSE);
+            m_lineBuffer.allocate(quad.data(), int(quad.size() * sizeof(float)));
+            glDrawArrays(GL_TRIANGLES, 0, 6);
+            glDepthMask(GL_TRUE);
+        }
+        m_lineVao.release();
+        glDisable(GL_BLEND);
+    }
+}
+
+std::optional<glm::ivec3> VolumeView::pick(const QPoint &pos) const
+{
+    if (!m_document->hasGrid() || m_document->grid().isEmpty())
+        return std::nullopt;
+    const glm::mat4 inv = glm::inverse(viewProjection());
+    const float x = 2.0f * (float(pos.x()) + 0.5f) / float(std::max(1, width())) - 1.0f;
+    const float y = 1.0f - 2.0f * (float(pos.y()) + 0.5f) / float(std::max(1, height()));
+    glm::vec4 a = inv * glm::vec4(x, y, -1.0f, 1.0f), b = inv * glm::vec4(x, y, 1.0f, 1.0f);
+    const glm::dvec3 origin = glm::dvec3(a) / double(a.w), far = glm::dvec3(b) / double(b.w);
+    glm::dvec3 dir = far - origin;
+    const double len = glm::length(dir);
+    if (!(len > 0.0))
+        return std::nullopt;
+    dir /= len;
+    // Clip the ray to the grid box, then walk voxels (Amanatides & Woo).
+    const glm::dvec3 ext = gridExtent();
+    double t0 = 0.0, t1 = len;
+    for (int k = 0; k < 3; ++k) {
+        if (std::abs(dir[k]) < 1e-12) {
+            if (origin[k] < 0.0 || origin[k] > ext[k])
+                return std::nullopt;
+            continue;
+        }
+        double ta = (0.0 - origin[k]) / dir[k], tb = (ext[k] - origin[k]) / dir[k];
+        if (ta > tb)
+            std::swap(ta, tb);
+        t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+    }
+    if (t0 > t1)
+        return std::nullopt;
+    const glm::dvec3 p = origin + dir * (t0 + 1e-6);
+    glm::ivec3 v = glm::clamp(glm::ivec3(glm::floor(p)), glm::ivec3(0), glm::ivec3(ext) - 1);
+    const glm::ivec3 step(dir.x > 0 ? 1 : -1, dir.y > 0 ? 1 : -1, dir.z > 0 ? 1 : -1);
+    glm::dvec3 tMax, tDelta;
+    for (int k = 0; k < 3; ++k) {
+        const double next = step[k] > 0 ? v[k] + 1.0 : double(v[k]);
+        tMax[k] = std::abs(dir[k]) < 1e-12 ? 1e300 : (next - p[k]) / dir[k];
+        tDelta[k] = std::abs(dir[k]) < 1e-12 ? 1e300 : 1.0 / std::abs(dir[k]);
+    }
+    const VoxelGrid &grid = m_document->grid();
+    for (int i = 0; i < 3 * 8192; ++i) {
+        if (grid.isOn(v))
+            return v;
+        const int k = tMax.x < tMax.y ? (tMax.x < tMax.z ? 0 : 2) : (tMax.y < tMax.z ? 1 : 2);
+        v[k] += step[k];
+        if (v[k] < 0 || v[k] >= int(ext[k]))
+            return std::nullopt;
+        tMax[k] += tDelta[k];
+    }
+    return std::nullopt;
+}
+
+QPointF VolumeView::project(const glm::ivec3 &v) const
+{
+    const glm::vec4 c = viewProjection() * glm::vec4(glm::vec3(v) + 0.5f, 1.0f);
+    const glm::vec2 ndc = glm::vec2(c) / c.w;
+    return QPointF((ndc.x + 1.0f) * 0.5f * float(width()), (1.0f - ndc.y) * 0.5f * float(height()));
+}
+
+void VolumeView::mousePressEvent(QMouseEvent *e)
+{
+    m_lastPos = m_pressPos = e->position().toPoint();
+    m_button = e->button();
+    m_interacting = true;
+}
+
+void VolumeView::mouseMoveEvent(QMouseEvent *e)
+{
+    const QPoint pos = e->position().toPoint();
+    const QPoint d = pos - m_lastPos;
+    m_lastPos = pos;
+    if (m_button == Qt::LeftButton && !(e->modifiers() & Qt::ShiftModifier)) {
+        orbit(-float(d.x()) * 0.4f, float(d.y()) * 0.4f);
+    } else if (m_button == Qt::MiddleButton || m_button == Qt::RightButton || m_button == Qt::LeftButton) {
+        const float yaw = glm::radians(m_yaw);
+        const glm::vec3 right(-std::sin(yaw), std::cos(yaw), 0.0f);
+        const glm::vec3 up(0.0f, 0.0f, 1.0f);
+        const float scale = m_distance / float(std::max(1, height()));
+        m_target += (-float(d.x()) * right + float(d.y()) * up) * scale;
+        update();
+    } else {
+        const auto v = pick(pos);
+        Q_EMIT voxelHovered(v.value_or(glm::ivec3(0)), v.has_value());
+    }
+}
+
+void VolumeView::mouseReleaseEvent(QMouseEvent *e)
+{
+    const bool click = (e->position().toPoint() - m_pressPos).manhattanLength() < 4;
+    m_button = Qt::NoButton;
+    m_interacting = false;
+    if (click && e->button() == Qt::LeftButton) {
+        const auto v = pick(e->position().toPoint());
+        Q_EMIT voxelClicked(v.value_or(glm::ivec3(0)), v.has_value());
+    }
+    update();
+}
+
+void VolumeView::wheelEvent(QWheelEvent *e)
+{
+    m_distance *= std::pow(0.9f, float(e->angleDelta().y()) / 120.0f);
+    m_distance = std::clamp(m_distance, 1.0f, 1e6f);
+    update();
+}
+
+void VolumeView::keyPressEvent(QKeyEvent *e)
+{
+    switch (e->key()) {
+    case Qt::Key_F: frameAll(); break;
+    case Qt::Key_Left: orbit(-5.0f, 0.0f); break;
+    case Qt::Key_Right: orbit(5.0f, 0.0f); break;
+    case Qt::Key_Up: orbit(0.0f, 5.0f); break;
+    case Qt::Key_Down: orbit(0.0f, -5.0f); break;
+    case Qt::Key_Plus: case Qt::Key_Equal: m_distance *= 0.9f; update(); break;
+    case Qt::Key_Minus: m_distance /= 0.9f; update(); break;
+    default: QOpenGLWidget::keyPressEvent(e);
+    }
+}
+
+} // namespace voxsmith

@@ -1,0 +1,161 @@
+#include "voxelizedock.h"
+
+#include "gridspec.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QFormLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QSpinBox>
+#include <QStandardItemModel>
+#include <QVBoxLayout>
+
+#include <glm/geometric.hpp>
+
+namespace voxsmith {
+
+namespace {
+void setItemEnabled(QComboBox *box, int index, bool enabled, const QString &tooltip)
+{
+    auto *model = qobject_cast<QStandardItemModel *>(box->model());
+    if (!model)
+        return;
+    QStandardItem *item = model->item(index);
+    item->setEnabled(enabled);
+    item->setToolTip(tooltip);
+    if (!enabled && box->currentIndex() == index)
+        box->setCurrentIndex(0);
+}
+} // namespace
+
+VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
+    : QDockWidget(tr("Voxelize"), parent), m_document(document)
+{
+    setObjectName(QStringLiteral("VoxelizeDock"));
+    auto *w = new QWidget(this);
+    auto *form = new QFormLayout;
+    m_resolution = new QSpinBox(w);
+    m_resolution->setRange(VoxelizeOptions::MinResolution, VoxelizeOptions::MaxResolution);
+    m_resolution->setValue(256);
+    m_resolution->setToolTip(tr("Voxels along the longest side of the mesh's bounding box"));
+    m_preview = new QLabel(w);
+    m_preview->setWordWrap(true);
+    m_backend = new QComboBox(w);
+    m_backend->addItem(tr("Automatic"), int(Backend::Auto));
+    m_backend->addItem(tr("CPU (exact reference)"), int(Backend::Cpu));
+    m_backend->addItem(tr("GPU"), int(Backend::Gpu));
+    m_raster = new QComboBox(w);
+    m_raster->addItem(tr("Best available"), int(RasterMode::Best));
+    m_raster->addItem(tr("Hardware (conservative)"), int(RasterMode::Hardware));
+    m_raster->addItem(tr("Software (conservative)"), int(RasterMode::Software));
+    m_raster->addItem(tr("None (plain, leaves holes)"), int(RasterMode::None));
+    m_raster->setToolTip(tr("How the GPU finds the voxels a triangle covers"));
+    m_voxels = new QComboBox(w);
+    m_voxels->addItem(tr("Conservative: every voxel touched"), int(VoxelMode::Conservative));
+    m_voxels->addItem(tr("Thin: fewest voxels without gaps"), int(VoxelMode::Thin));
+    m_fill = new QComboBox(w);
+    m_fill->addItem(tr("Surface"), int(FillMode::Surface));
+    m_fill->addItem(tr("Solid"), int(FillMode::Solid));
+    setItemEnabled(m_fill, 1, false, tr("Solid fill is not implemented yet"));
+    m_colour = new QCheckBox(tr("Colour"), w);
+    m_colour->setChecked(true);
+    m_normals = new QCheckBox(tr("Normals"), w);
+    m_button = new QPushButton(tr("Voxelize"), w);
+    m_button->setDefault(true);
+    form->addRow(tr("Resolution"), m_resolution);
+    form->addRow(QString(), m_preview);
+    form->addRow(tr("Backend"), m_backend);
+    form->addRow(tr("Raster"), m_raster);
+    form->addRow(tr("Voxels"), m_voxels);
+    form->addRow(tr("Fill"), m_fill);
+    form->addRow(QString(), m_colour);
+    form->addRow(QString(), m_normals);
+    auto *layout = new QVBoxLayout(w);
+    layout->addLayout(form);
+    layout->addWidget(m_button);
+    layout->addStretch(1);
+    setWidget(w);
+    connect(m_resolution, &QSpinBox::valueChanged, this, &VoxelizeDock::updatePreview);
+    connect(m_colour, &QCheckBox::toggled, this, &VoxelizeDock::updatePreview);
+    connect(m_normals, &QCheckBox::toggled, this, &VoxelizeDock::updatePreview);
+    connect(m_button, &QPushButton::clicked, this, &VoxelizeDock::voxelizeRequested);
+    connect(document, &Document::changed, this, [this](Document::Change c) {
+        if (c == Document::Change::Mesh || c == Document::Change::Grid)
+            updatePreview();
+    });
+    updatePreview();
+}
+
+VoxelizeOptions VoxelizeDock::options() const
+{
+    VoxelizeOptions o;
+    o.resolution = m_resolution->value();
+    o.backend = Backend(m_backend->currentData().toInt());
+    o.raster = RasterMode(m_raster->currentData().toInt());
+    o.voxels = VoxelMode(m_voxels->currentData().toInt());
+    o.fill = FillMode(m_fill->currentData().toInt());
+    o.colour = m_colour->isChecked();
+    o.normals = m_normals->isChecked();
+    return o;
+}
+
+void VoxelizeDock::setOptions(const VoxelizeOptions &o)
+{
+    m_resolution->setValue(o.resolution);
+    auto pick = [](QComboBox *box, int v) {
+        const int i = box->findData(v);
+        if (i >= 0 && box->model()->flags(box->model()->index(i, 0)) & Qt::ItemIsEnabled)
+            box->setCurrentIndex(i);
+    };
+    pick(m_backend, int(o.backend));
+    pick(m_raster, int(o.raster));
+    pick(m_voxels, int(o.voxels));
+    pick(m_fill, int(o.fill));
+    m_colour->setChecked(o.colour);
+    m_normals->setChecked(o.normals);
+}
+
+void VoxelizeDock::setGpu(const GLCapabilities *caps, const QString &unavailableReason)
+{
+    if (!caps) {
+        const QString why = tr("No OpenGL 4.5 GPU context: %1").arg(unavailableReason);
+        setItemEnabled(m_backend, 2, false, why);
+        for (int i = 1; i < 4; ++i)
+            setItemEnabled(m_raster, i, false, why);
+        return;
+    }
+    setItemEnabled(m_backend, 2, true, tr("Voxelize on %1").arg(caps->renderer));
+    setItemEnabled(m_raster, 1, caps->hasHardwareConservativeRaster(),
+                   caps->hasHardwareConservativeRaster() ? tr("Conservative rasterization in hardware on %1").arg(caps->renderer)
+                                                         : caps->hardwareRasterUnavailableReason());
+    setItemEnabled(m_raster, 2, true, tr("Edge shifting in a geometry shader: exact on any GPU"));
+    setItemEnabled(m_raster, 3, true, tr("Plain rasterization: shows what conservative raster buys"));
+}
+
+void VoxelizeDock::updatePreview()
+{
+    const TriangleMesh *mesh = m_document->mesh();
+    if (!mesh) {
+        m_preview->setText(tr("Open a mesh to voxelize it."));
+        m_button->setEnabled(false);
+        return;
+    }
+    m_button->setEnabled(true);
+    const GridSpec spec = GridSpec::fit(mesh->bounds(), m_resolution->value());
+    // Conservative surface voxels come to about 1.2 times the surface area in voxel faces
+    // (measured on scans and the sample); each costs 12 bytes plus a share of its block.
+    double area = 0.0;
+    const auto &p = mesh->positions();
+    const auto &idx = mesh->indices();
+    for (std::size_t t = 0; t < mesh->triangleCount(); ++t)
+        area += 0.5 * glm::length(glm::cross(glm::dvec3(p[idx[3 * t + 1]]) - glm::dvec3(p[idx[3 * t]]), glm::dvec3(p[idx[3 * t + 2]]) - glm::dvec3(p[idx[3 * t]])));
+    const double voxels = std::min(double(spec.voxelCapacity()), 1.2 * area / (spec.voxelSize * spec.voxelSize));
+    const double mib = voxels * 16.0 / (1024.0 * 1024.0);
+    m_preview->setText(tr("%1 x %2 x %3 voxels, about %4 occupied, %5 MiB")
+                           .arg(spec.dims.x).arg(spec.dims.y).arg(spec.dims.z)
+                           .arg(voxels >= 1e6 ? QStringLiteral("%1 M").arg(voxels / 1e6, 0, 'f', 1) : QString::number(qint64(voxels)))
+                           .arg(mib, 0, 'f', mib < 10 ? 1 : 0));
+}
+
+} // namespace voxsmith

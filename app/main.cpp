@@ -1,0 +1,135 @@
+// voxsmith: the desktop app. Parses arguments, builds the main window, runs.
+#include "mainwindow.h"
+#include "sliceview.h"
+#include "volumeview.h"
+
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QElapsedTimer>
+#include <QScreen>
+#include <QSlider>
+#include <QSurfaceFormat>
+#include <QTimer>
+
+#include <cstdio>
+
+using namespace voxsmith;
+
+namespace {
+/// Waits until the window has finished its background work, then runs @p then.
+void whenIdle(MainWindow *w, std::function<void()> then)
+{
+    auto *timer = new QTimer(w);
+    QObject::connect(timer, &QTimer::timeout, w, [w, timer, then] {
+        if (w->isBusy())
+            return;
+        timer->stop();
+        timer->deleteLater();
+        then();
+    });
+    timer->start(200);
+}
+
+/// Frames per second of the 3D view while it orbits, and of the slice view while scrubbing.
+void measureFps(MainWindow *w)
+{
+    VolumeView *v = w->volumeView();
+    v->setInteracting(false);
+    QElapsedTimer t;
+    int frames = 0;
+    t.start();
+    while (t.elapsed() < 3000) {
+        v->orbit(2.0f, 0.0f);
+        v->repaint();
+        QCoreApplication::processEvents();
+        ++frames;
+    }
+    const double still = frames * 1000.0 / double(t.elapsed());
+    v->setInteracting(true);
+    frames = 0;
+    t.restart();
+    while (t.elapsed() < 3000) {
+        v->orbit(2.0f, 0.0f);
+        v->repaint();
+        QCoreApplication::processEvents();
+        ++frames;
+    }
+    const double moving = frames * 1000.0 / double(t.elapsed());
+    v->setInteracting(false);
+    SliceView *s = w->slicePanel()->view();
+    frames = 0;
+    t.restart();
+    while (t.elapsed() < 3000) {
+        s->setIndex((s->index() + 1) % std::max(1, s->sliceCount()));
+        s->repaint();
+        ++frames;
+    }
+    const double slices = frames * 1000.0 / double(t.elapsed());
+    std::printf("3D view %dx%d: %.1f fps full detail (%zu cubes), %.1f fps while moving; slice scrubbing %.1f fps; %s\n", v->width(),
+                v->height(), still, v->instanceCount(), moving, slices, qPrintable(w->statusSummary()));
+}
+} // namespace
+
+int main(int argc, char **argv)
+{
+    QSurfaceFormat format;
+    format.setVersion(3, 3);
+    format.setProfile(QSurfaceFormat::CoreProfile);
+    format.setDepthBufferSize(24);
+    format.setSwapInterval(0);
+    QSurfaceFormat::setDefaultFormat(format);
+    QApplication app(argc, argv);
+    QApplication::setOrganizationName(QStringLiteral("Voxsmith"));
+    QApplication::setApplicationName(QStringLiteral("Voxsmith"));
+    QApplication::setApplicationVersion(QStringLiteral(VOXSMITH_VERSION));
+    QApplication::setWindowIcon(QIcon(QStringLiteral(":/icons/voxsmith.svg")));
+
+    QCommandLineParser parser;
+    parser.setApplicationDescription(QStringLiteral("Voxsmith: turn meshes into voxels, inspect them, export them."));
+    parser.addHelpOption();
+    parser.addVersionOption();
+    parser.addPositionalArgument(QStringLiteral("file"), QStringLiteral("A mesh or a .vdb to open (default: the built-in sample)."));
+    QCommandLineOption resolution(QStringLiteral("resolution"), QStringLiteral("Voxelize at N."), QStringLiteral("N"));
+    QCommandLineOption screenshot(QStringLiteral("screenshot"), QStringLiteral("Save a picture of the window to FILE and quit."), QStringLiteral("FILE"));
+    QCommandLineOption size(QStringLiteral("size"), QStringLiteral("Window size WxH."), QStringLiteral("WxH"));
+    QCommandLineOption fps(QStringLiteral("measure-fps"), QStringLiteral("Print frames per second of the views and quit."));
+    parser.addOptions({resolution, screenshot, size, fps});
+    parser.process(app);
+
+    MainWindow window;
+    if (parser.isSet(size)) {
+        const QStringList wh = parser.value(size).split(QLatin1Char('x'));
+        if (wh.size() == 2)
+            window.resize(wh[0].toInt(), wh[1].toInt());
+    } else if (window.size().width() < 400) {
+        window.resize(1400, 860);
+    }
+    window.show();
+    if (parser.isSet(resolution)) {
+        // Applied before the first voxelization of the file or sample.
+        window.voxelizeDockResolution(parser.value(resolution).toInt());
+    }
+    const QStringList files = parser.positionalArguments();
+    if (files.isEmpty())
+        window.openSample();
+    else
+        window.openFile(files.first());
+
+    if (parser.isSet(screenshot) || parser.isSet(fps)) {
+        const QString shot = parser.value(screenshot);
+        const bool measure = parser.isSet(fps);
+        whenIdle(&window, [&window, shot, measure] {
+            QTimer::singleShot(500, &window, [&window, shot, measure] {
+                if (measure)
+                    measureFps(&window);
+                if (!shot.isEmpty()) {
+                    const QPixmap pix = window.grab();
+                    if (!pix.save(shot))
+                        std::fprintf(stderr, "error: cannot write %s\n", qPrintable(shot));
+                }
+                QApplication::quit();
+            });
+        });
+    }
+    return app.exec();
+}

@@ -1,0 +1,326 @@
+// The real main window under Xvfb on llvmpipe: open, voxelize, slice, click, inspect, export.
+#include "testutil.h"
+
+#include "inspectordock.h"
+#include "mainwindow.h"
+#include "sliceview.h"
+#include "volumeview.h"
+#include "voxelizedock.h"
+#include "voxelizer.h"
+
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+
+#include <QAction>
+#include <QApplication>
+#include <QComboBox>
+#include <QFile>
+#include <QLabel>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QSettings>
+#include <QSlider>
+#include <QSpinBox>
+#include <QStandardItemModel>
+#include <QStandardPaths>
+#include <QSurfaceFormat>
+#include <QTest>
+
+using namespace voxsmith;
+
+namespace {
+constexpr int Timeout = 120000;
+
+void waitIdle(MainWindow &w)
+{
+    QTRY_VERIFY_WITH_TIMEOUT(!w.isBusy(), Timeout);
+}
+
+/// Chooses software raster on the GPU: the mode the issue asks to test here.
+void useSoftwareGpu(MainWindow &w, int resolution)
+{
+    VoxelizeDock *dock = w.voxelizeDock();
+    dock->backend()->setCurrentIndex(dock->backend()->findData(int(Backend::Gpu)));
+    dock->raster()->setCurrentIndex(dock->raster()->findData(int(RasterMode::Software)));
+    dock->resolution()->setValue(resolution);
+}
+
+QMessageBox *visibleError(MainWindow &w)
+{
+    for (QMessageBox *b : w.findChildren<QMessageBox *>())
+        if (b->isVisible())
+            return b;
+    return nullptr;
+}
+} // namespace
+
+class TestMainWindow : public QObject
+{
+    Q_OBJECT
+private Q_SLOTS:
+    void initTestCase();
+    void startUpShowsTheSample();
+    void corruptFileShowsAnErrorAndKeepsRunning();
+    void openVoxelizeSliceClickInspect();
+    void exportThroughTheFileMenu();
+    void hardwareRasterIsDisabledHere();
+    void volumeViewRenders();
+    void deleteVoxelIsUndoable();
+    void settingsAreRemembered();
+};
+
+void TestMainWindow::initTestCase()
+{
+    QStandardPaths::setTestModeEnabled(true);
+    QSettings().clear();
+    openvdb::initialize();
+}
+
+void TestMainWindow::startUpShowsTheSample()
+{
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.openSample();
+    waitIdle(w);
+    QVERIFY(w.document()->hasGrid());
+    QVERIFY(w.document()->grid().voxelCount() > 10000);
+    QCOMPARE(std::max({w.document()->grid().spec().dims.x, w.document()->grid().spec().dims.y, w.document()->grid().spec().dims.z}), 128);
+    QVERIFY2(w.statusSummary().contains(QLatin1String("voxels")) && w.statusSummary().contains(QLatin1String("triangles")), qPrintable(w.statusSummary()));
+    QVERIFY(w.statusSummary().contains(QLatin1String("GPU:")));
+}
+
+void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
+{
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.openSample();
+    waitIdle(w);
+    const std::uint64_t before = w.document()->grid().voxelCount();
+    const QString bad = test::scratchDir(QStringLiteral("guibad")) + QStringLiteral("/broken.obj");
+    QFile f(bad);
+    QVERIFY(f.open(QIODevice::WriteOnly));
+    f.write(QByteArray(3000, '\x01'));
+    f.close();
+    w.openFile(bad);
+    waitIdle(w);
+    QVERIFY2(w.lastError().contains(QLatin1String("broken.obj")), qPrintable(w.lastError()));
+    QMessageBox *box = visibleError(w);
+    QVERIFY(box);
+    QVERIFY(box->text().contains(QLatin1String("broken.obj")));
+    box->accept();
+    QVERIFY(w.isVisible());
+    QCOMPARE(w.document()->grid().voxelCount(), before); // nothing already done is lost
+    // A bad .vdb too.
+    const QString badVdb = test::scratchDir(QStringLiteral("guibadvdb")) + QStringLiteral("/broken.vdb");
+    QFile g(badVdb);
+    QVERIFY(g.open(QIODevice::WriteOnly));
+    g.write("not a vdb");
+    g.close();
+    w.openFile(badVdb);
+    waitIdle(w);
+    QVERIFY(w.lastError().startsWith(QLatin1String("cannot read")));
+    QCOMPARE(w.document()->grid().voxelCount(), before);
+}
+
+void TestMainWindow::openVoxelizeSliceClickInspect()
+{
+    MainWindow w;
+    w.resize(1300, 850);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    useSoftwareGpu(w, 64);
+    const QString model = test::assimpModel(QStringLiteral("Collada/duck.dae"));
+    // File > Open Mesh, with the dialog answered by the hook.
+    w.setFileDialogHook([&](const QString &, const QString &, const QString &filter, bool save) {
+        return !save && filter.contains(QLatin1String("*.dae")) ? model : QString();
+    });
+    w.openMeshAction()->trigger();
+    waitIdle(w); // loading
+    QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout); // voxelizing follows
+    const VoxelGrid &grid = w.document()->grid();
+    QCOMPARE(grid.metadata().value(QStringLiteral("backend")), QStringLiteral("gpu"));
+    QCOMPARE(grid.metadata().value(QStringLiteral("raster")), QStringLiteral("software"));
+    QVERIFY(grid.voxelCount() > 1000);
+
+    // Step through slices with Page Up and the slider.
+    SliceView *slice = w.slicePanel()->view();
+    const int start = slice->index();
+    QTest::keyClick(slice, Qt::Key_PageUp);
+    QCOMPARE(slice->index(), start + 1);
+    QCOMPARE(w.slicePanel()->slider()->value(), start + 1);
+    w.slicePanel()->slider()->setValue(start - 3);
+    QCOMPARE(slice->index(), start - 3);
+
+    // Click an occupied voxel of this slice: the inspector shows exactly its values.
+    std::optional<glm::ivec3> target;
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
+        if (!target && p[slice->axis()] == slice->index())
+            target = p;
+    });
+    QVERIFY(target);
+    const QPoint at = slice->centreOf(*target).toPoint();
+    QCOMPARE(slice->voxelAt(at), target);
+    QTest::mouseMove(slice, at);
+    QTest::mouseClick(slice, Qt::LeftButton, {}, at);
+    QCOMPARE(w.document()->selection(), target);
+    const VoxelAttributes a = *grid.voxel(*target);
+    InspectorDock *ins = w.inspector();
+    QCOMPARE(ins->field(QStringLiteral("index"))->text(), QStringLiteral("%1, %2, %3").arg(target->x).arg(target->y).arg(target->z));
+    QCOMPARE(ins->field(QStringLiteral("state"))->text(), QStringLiteral("occupied"));
+    QCOMPARE(ins->field(QStringLiteral("rgba"))->text(), QStringLiteral("%1, %2, %3, %4").arg(a.colour.r).arg(a.colour.g).arg(a.colour.b).arg(a.colour.a));
+    QCOMPARE(ins->field(QStringLiteral("samples"))->text(), QString::number(a.samples));
+    const glm::dvec3 world = grid.spec().indexToWorld(*target);
+    QCOMPARE(ins->field(QStringLiteral("world"))->text(),
+             QStringLiteral("%1, %2, %3").arg(world.x, 0, 'g', 6).arg(world.y, 0, 'g', 6).arg(world.z, 0, 'g', 6));
+    QCOMPARE(ins->field(QStringLiteral("swatch"))->palette().color(QPalette::Window), QColor(a.colour.r, a.colour.g, a.colour.b));
+
+    // The 3D view picks by ray: clicking where a voxel projects selects a voxel on that ray,
+    // and every view shows the same selection.
+    VolumeView *view = w.volumeView();
+    const QPoint centre(view->width() / 2, view->height() / 2);
+    const auto picked = view->pick(centre);
+    QVERIFY2(picked, "the duck fills the middle of the view");
+    QTest::mouseClick(view, Qt::LeftButton, {}, centre);
+    QCOMPARE(w.document()->selection(), picked);
+    QVERIFY(grid.isOn(*picked));
+    QCOMPARE(ins->field(QStringLiteral("index"))->text(), QStringLiteral("%1, %2, %3").arg(picked->x).arg(picked->y).arg(picked->z));
+}
+
+void TestMainWindow::exportThroughTheFileMenu()
+{
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.openSample();
+    waitIdle(w);
+    const QString out = test::scratchDir(QStringLiteral("guiexport")) + QStringLiteral("/exported"); // the action adds .vdb
+    QString askedFilter;
+    w.setFileDialogHook([&](const QString &, const QString &, const QString &filter, bool save) {
+        askedFilter = filter;
+        return save ? out : QString();
+    });
+    w.exportVdbAction()->trigger();
+    waitIdle(w);
+    QCOMPARE(askedFilter, QStringLiteral("OpenVDB (*.vdb)"));
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    openvdb::io::File file((out + QStringLiteral(".vdb")).toStdString());
+    file.open();
+    auto density = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("density"));
+    auto cd = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("Cd"));
+    QVERIFY(density && cd);
+    const VoxelGrid &grid = w.document()->grid();
+    QCOMPARE(std::uint64_t(density->activeVoxelCount()), grid.voxelCount());
+    auto dAcc = density->getConstAccessor();
+    auto cAcc = cd->getConstAccessor();
+    int wrong = 0;
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
+        const openvdb::Coord c(p.x, p.y, p.z);
+        const glm::vec4 lin = decodeRgba8(a.colour);
+        wrong += !dAcc.isValueOn(c) || cAcc.getValue(c) != openvdb::Vec3s(lin.r, lin.g, lin.b);
+    });
+    QCOMPARE(wrong, 0);
+    const openvdb::Vec3d w0 = density->indexToWorld(openvdb::Coord(0, 0, 0));
+    const glm::dvec3 ours = grid.spec().indexToWorld({0, 0, 0});
+    QVERIFY(std::abs(w0.x() - ours.x) < 1e-9 && std::abs(w0.z() - ours.z) < 1e-9);
+}
+
+void TestMainWindow::hardwareRasterIsDisabledHere()
+{
+    MainWindow w;
+    QComboBox *raster = w.voxelizeDock()->raster();
+    const int hw = raster->findData(int(RasterMode::Hardware));
+    auto *model = qobject_cast<QStandardItemModel *>(raster->model());
+    QVERIFY(model);
+    const Result<GLCapabilities> caps = Voxelizer::probeGpu();
+    QVERIFY(caps);
+    if (caps->hasHardwareConservativeRaster()) {
+        QVERIFY(model->item(hw)->isEnabled()); // a GPU that has it offers it
+        return;
+    }
+    QVERIFY(!model->item(hw)->isEnabled());
+    QVERIFY2(model->item(hw)->toolTip().contains(QLatin1String("GL_NV_conservative_raster")), qPrintable(model->item(hw)->toolTip()));
+    QVERIFY(model->item(hw)->toolTip().contains(QLatin1String("llvmpipe")));
+    QVERIFY(model->item(raster->findData(int(RasterMode::Software)))->isEnabled());
+}
+
+void TestMainWindow::volumeViewRenders()
+{
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.openSample();
+    waitIdle(w);
+    VolumeView *view = w.volumeView();
+    const QImage img = view->grabFramebuffer();
+    QVERIFY(!img.isNull());
+    const QColor background(46, 48, 56);
+    auto isBackground = [&](QColor c) { return std::abs(c.red() - background.red()) + std::abs(c.green() - background.green()) + std::abs(c.blue() - background.blue()) < 12; };
+    // Voxel-coloured (saturated) pixels where the knot is, around the middle...
+    int coloured = 0, total = 0;
+    for (int y = img.height() / 4; y < 3 * img.height() / 4; y += 4)
+        for (int x = img.width() / 4; x < 3 * img.width() / 4; x += 4) {
+            const QColor c = img.pixelColor(x, y);
+            coloured += c.saturation() > 90 && !isBackground(c);
+            ++total;
+        }
+    QVERIFY2(coloured > total / 10, qPrintable(QStringLiteral("%1 of %2").arg(coloured).arg(total)));
+    // ...and the background in the corners.
+    for (QPoint p : {QPoint(3, 3), QPoint(img.width() - 4, 3)})
+        QVERIFY2(isBackground(img.pixelColor(p)), qPrintable(img.pixelColor(p).name()));
+    QVERIFY(view->instanceCount() > 0);
+}
+
+void TestMainWindow::deleteVoxelIsUndoable()
+{
+    MainWindow w;
+    w.show();
+    w.openSample();
+    waitIdle(w);
+    Document *doc = w.document();
+    std::optional<glm::ivec3> target;
+    doc->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (!target) target = p; });
+    doc->select(target);
+    const std::uint64_t before = doc->grid().voxelCount();
+    w.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    w.volumeView()->setFocus();
+    QTest::keyClick(w.volumeView(), Qt::Key_Delete); // Edit > Delete Voxel's shortcut
+    QCOMPARE(doc->grid().voxelCount(), before - 1);
+    QVERIFY(!doc->grid().isOn(*target));
+    doc->undoStack()->undo();
+    QCOMPARE(doc->grid().voxelCount(), before);
+    QVERIFY(doc->grid().isOn(*target));
+    doc->undoStack()->redo();
+    QVERIFY(!doc->grid().isOn(*target));
+}
+
+void TestMainWindow::settingsAreRemembered()
+{
+    {
+        MainWindow w;
+        w.voxelizeDock()->resolution()->setValue(321);
+        w.close();
+    }
+    MainWindow again;
+    QCOMPARE(again.voxelizeDock()->resolution()->value(), 321);
+}
+
+int main(int argc, char **argv)
+{
+    QSurfaceFormat format;
+    format.setVersion(3, 3);
+    format.setProfile(QSurfaceFormat::CoreProfile);
+    format.setDepthBufferSize(24);
+    QSurfaceFormat::setDefaultFormat(format);
+    QApplication app(argc, argv);
+    QApplication::setOrganizationName(QStringLiteral("VoxsmithTests"));
+    QApplication::setApplicationName(QStringLiteral("test_mainwindow"));
+    TestMainWindow t;
+    return QTest::qExec(&t, argc, argv);
+}
+
+#include "test_mainwindow.moc"
