@@ -60,13 +60,14 @@ void measureFps(MainWindow *w)
     frames = 0;
     t.restart();
     while (t.elapsed() < 3000) {
+        // grab() paints the widget for real: a new slice image and its scaled drawing.
         s->setIndex((s->index() + 1) % std::max(1, s->sliceCount()));
-        s->repaint();
+        const QPixmap frame = s->grab();
         ++frames;
     }
     const double slices = frames * 1000.0 / double(t.elapsed());
-    std::printf("3D view %dx%d: %.1f fps full detail (%zu cubes), %.1f fps while moving; slice scrubbing %.1f fps; %s\n", v->width(),
-                v->height(), still, v->instanceCount(), moving, slices, qPrintable(w->statusSummary()));
+    std::printf("3D view %dx%d: %.1f fps full detail (%zu faces), %.1f fps while moving; slice view %dx%d scrubbing %.1f fps; %s\n",
+                v->width(), v->height(), still, v->faceCount(), moving, s->width(), s->height(), slices, qPrintable(w->statusSummary()));
 }
 } // namespace
 

@@ -259,15 +259,21 @@ void TestMainWindow::volumeViewRenders()
     QVERIFY(!img.isNull());
     const QColor background(46, 48, 56);
     auto isBackground = [&](QColor c) { return std::abs(c.red() - background.red()) + std::abs(c.green() - background.green()) + std::abs(c.blue() - background.blue()) < 12; };
-    // Voxel-coloured (saturated) pixels where the knot is, around the middle...
-    int coloured = 0, total = 0;
-    for (int y = img.height() / 4; y < 3 * img.height() / 4; y += 4)
-        for (int x = img.width() / 4; x < 3 * img.width() / 4; x += 4) {
+    // The knot's rainbow around the middle: saturated pixels of at least four of six hue
+    // ranges (the slice plane and the box lines alone give one or two)...
+    int total = 0;
+    int hues[6] = {0, 0, 0, 0, 0, 0};
+    for (int y = img.height() / 5; y < 4 * img.height() / 5; y += 3)
+        for (int x = img.width() / 5; x < 4 * img.width() / 5; x += 3) {
             const QColor c = img.pixelColor(x, y);
-            coloured += c.saturation() > 90 && !isBackground(c);
             ++total;
+            if (c.saturation() > 120 && c.value() > 60 && !isBackground(c))
+                ++hues[std::clamp(c.hue(), 0, 359) / 60];
         }
-    QVERIFY2(coloured > total / 10, qPrintable(QStringLiteral("%1 of %2").arg(coloured).arg(total)));
+    int ranges = 0;
+    for (int h : hues)
+        ranges += h * 200 > total;
+    QVERIFY2(ranges >= 4, qPrintable(QStringLiteral("%1 %2 %3 %4 %5 %6 of %7").arg(hues[0]).arg(hues[1]).arg(hues[2]).arg(hues[3]).arg(hues[4]).arg(hues[5]).arg(total)));
     // ...and the background in the corners.
     for (QPoint p : {QPoint(3, 3), QPoint(img.width() - 4, 3)})
         QVERIFY2(isBackground(img.pixelColor(p)), qPrintable(img.pixelColor(p).name()));

@@ -19,20 +19,32 @@ namespace voxsmith {
 
 namespace {
 
-constexpr std::size_t MovingBudget = 250'000; // instances drawn while the camera moves
+constexpr std::size_t MovingBudget = 150'000; // faces drawn while the camera (or the slice) moves
 
+// One instance per exposed voxel face: the corner comes from gl_VertexID, the face (0-5:
+// -z, +z, -y, +y, -x, +x) from the colour's alpha byte.
 const char *voxelVs = R"(#version 330 core
-layout(location = 0) in vec3 aCorner;
-layout(location = 1) in vec3 aNormal;
 layout(location = 2) in vec4 iPosSize;
 layout(location = 3) in vec4 iColour;
 uniform mat4 uViewProjection;
 uniform vec3 uLight;
 out vec3 vColour;
+const vec3 normals[6] = vec3[6](vec3(0, 0, -1), vec3(0, 0, 1), vec3(0, -1, 0), vec3(0, 1, 0), vec3(-1, 0, 0), vec3(1, 0, 0));
+const ivec3 corners[24] = ivec3[24](
+    ivec3(0, 0, 0), ivec3(0, 1, 0), ivec3(1, 1, 0), ivec3(1, 0, 0),
+    ivec3(0, 0, 1), ivec3(1, 0, 1), ivec3(1, 1, 1), ivec3(0, 1, 1),
+    ivec3(0, 0, 0), ivec3(1, 0, 0), ivec3(1, 0, 1), ivec3(0, 0, 1),
+    ivec3(0, 1, 0), ivec3(0, 1, 1), ivec3(1, 1, 1), ivec3(1, 1, 0),
+    ivec3(0, 0, 0), ivec3(0, 0, 1), ivec3(0, 1, 1), ivec3(0, 1, 0),
+    ivec3(1, 0, 0), ivec3(1, 1, 0), ivec3(1, 1, 1), ivec3(1, 0, 1));
+const int quad[6] = int[6](0, 1, 2, 0, 2, 3);
 void main()
 {
-    gl_Position = uViewProjection * vec4(iPosSize.xyz + aCorner * iPosSize.w, 1.0);
-    float shade = 0.35 + 0.65 * max(dot(aNormal, uLight), 0.0) + 0.1 * aNormal.z;
+    int face = int(iColour.a * 255.0 + 0.5);
+    vec3 corner = vec3(corners[face * 4 + quad[gl_VertexID]]);
+    gl_Position = uViewProjection * vec4(iPosSize.xyz + corner * iPosSize.w, 1.0);
+    vec3 n = normals[face];
+    float shade = 0.35 + 0.65 * max(dot(n, uLight), 0.0) + 0.1 * n.z;
     vColour = iColour.rgb * shade;
 }
 )";
@@ -54,27 +66,8 @@ out vec4 fragColour;
 void main() { fragColour = vColour; }
 )";
 
-/// A unit cube as 36 vertices (corner, normal).
-std::vector<float> cubeVertices()
-{
-    static const int faces[6][4][3] = {
-        {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}, {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}},
-        {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}}, {{0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0}},
-        {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}}, {{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}},
-    };
-    static const float normals[6][3] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
-    std::vector<float> v;
-    for (int f = 0; f < 6; ++f)
-        for (int k : {0, 1, 2, 0, 2, 3}) {
-            for (int c = 0; c < 3; ++c)
-                v.push_back(float(faces[f][k][c]));
-            for (int c = 0; c < 3; ++c)
-                v.push_back(normals[f][c]);
-        }
-    return v;
-}
-
-std::uint32_t packColour(Rgba8 c) { return std::uint32_t(c.r) | (std::uint32_t(c.g) << 8) | (std::uint32_t(c.b) << 16) | (0xffu << 24); }
+std::uint32_t packColour(Rgba8 c) { return std::uint32_t(c.r) | (std::uint32_t(c.g) << 8) | (std::uint32_t(c.b) << 16); }
+const glm::ivec3 FaceSteps[6] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
 
 } // namespace
 
@@ -84,6 +77,14 @@ VolumeView::VolumeView(Document *document, QWidget *parent) : QOpenGLWidget(pare
     setMouseTracking(true);
     setMinimumSize(200, 200);
     connect(document, &Document::changed, this, &VolumeView::documentChanged);
+    m_restTimer.setSingleShot(true);
+    m_restTimer.setInterval(300);
+    connect(&m_restTimer, &QTimer::timeout, this, [this] {
+        if (m_button == Qt::NoButton) {
+            m_interacting = false;
+            update();
+        }
+    });
 }
 
 VolumeView::~VolumeView()
@@ -99,7 +100,6 @@ void VolumeView::cleanupGL()
         return;
     m_voxelVao.destroy();
     m_lineVao.destroy();
-    m_cubeBuffer.destroy();
     m_instanceBuffer.destroy();
     m_lineBuffer.destroy();
     m_voxelProgram.removeAllShaders();
@@ -128,14 +128,6 @@ void VolumeView::initializeGL()
 
     m_voxelVao.create();
     m_voxelVao.bind();
-    const std::vector<float> cube = cubeVertices();
-    m_cubeBuffer.create();
-    m_cubeBuffer.bind();
-    m_cubeBuffer.allocate(cube.data(), int(cube.size() * sizeof(float)));
-    glEnableVertexAttribArray(0);
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
-    glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void *>(3 * sizeof(float)));
     m_instanceBuffer.create();
     m_instanceBuffer.setUsagePattern(QOpenGLBuffer::StaticDraw);
     m_instanceBuffer.bind();
@@ -161,7 +153,11 @@ void VolumeView::initializeGL()
     m_uploadedLevel = -1;
 }
 
-void VolumeView::resizeGL(int, int) {}
+void VolumeView::resizeGL(int, int)
+{
+    if (!m_cameraMoved)
+        frameAll(); // keep the whole grid in view until the user takes the camera
+}
 
 void VolumeView::documentChanged(Document::Change what, glm::ivec3, glm::ivec3)
 {
@@ -186,16 +182,28 @@ glm::dvec3 VolumeView::gridExtent() const
 
 void VolumeView::frameAll()
 {
+    m_cameraMoved = false;
     const glm::vec3 ext(gridExtent());
     m_target = ext * 0.5f;
-    m_distance = glm::length(ext) * 1.6f + 1.0f; // the bounding sphere fits a 40 degree view
+    // Fit the bounding sphere into the narrower of the two fields of view (40 degrees high).
+    const float aspect = float(std::max(1, width())) / float(std::max(1, height()));
+    const float half = std::min(glm::radians(20.0f), std::atan(std::tan(glm::radians(20.0f)) * aspect));
+    m_distance = 0.5f * glm::length(ext) / std::sin(half) * 1.05f + 1.0f;
     update();
 }
 
 void VolumeView::setShowMesh(bool on) { m_showMesh = on; update(); }
 void VolumeView::setShowBounds(bool on) { m_showBounds = on; update(); }
 void VolumeView::setShowAxes(bool on) { m_showAxes = on; update(); }
-void VolumeView::setSlicePlane(int axis, int index) { m_sliceAxis = axis; m_sliceIndex = index; update(); }
+void VolumeView::setSlicePlane(int axis, int index)
+{
+    m_sliceAxis = axis;
+    m_sliceIndex = index;
+    // While the slice is scrubbed, draw the coarse level; full detail once it rests.
+    m_interacting = true;
+    m_restTimer.start();
+    update();
+}
 
 void VolumeView::orbit(float yaw, float pitch)
 {
@@ -232,44 +240,53 @@ void VolumeView::rebuildLevels()
     const VoxelGrid &grid = m_document->grid();
     if (grid.isEmpty())
         return;
-    // Level 0: voxels with at least one empty 6-neighbour.
+    // Level 0: every voxel face whose neighbour is empty (the others cannot be seen).
     Level base;
-    base.instances.reserve(std::size_t(grid.voxelCount() / 2));
+    base.instances.reserve(std::size_t(grid.voxelCount()));
+    std::vector<std::pair<glm::ivec3, std::uint32_t>> shown; // voxels with a face, for the coarse levels
+    shown.reserve(std::size_t(grid.voxelCount() / 2));
     for (const auto &block : grid.blocks()) {
         const glm::ivec3 o = block->origin();
         const VoxelBlock *nb[6];
-        const glm::ivec3 steps[6] = {{8, 0, 0}, {-8, 0, 0}, {0, 8, 0}, {0, -8, 0}, {0, 0, 8}, {0, 0, -8}};
         for (int i = 0; i < 6; ++i)
-            nb[i] = grid.findBlock(o + steps[i]);
+            nb[i] = grid.findBlock(o + FaceSteps[i] * 8);
         auto on = [&](glm::ivec3 l) {
-            for (int a = 0; a < 3; ++a) {
+            for (int a = 0; a < 3; ++a)
                 if (l[a] < 0 || l[a] > 7) {
-                    const VoxelBlock *b = nb[2 * a + (l[a] < 0 ? 1 : 0)];
+                    const VoxelBlock *b = nb[(2 - a) * 2 + (l[a] < 0 ? 0 : 1)];
                     l[a] &= 7;
                     return b && b->isOn(VoxelBlock::offsetOf(l));
                 }
-            }
             return block->isOn(VoxelBlock::offsetOf(l));
         };
         block->forEachOn([&](int off, const VoxelAttributes &a) {
             const glm::ivec3 l = VoxelBlock::localOf(off);
-            if (on(l + glm::ivec3(1, 0, 0)) && on(l - glm::ivec3(1, 0, 0)) && on(l + glm::ivec3(0, 1, 0)) && on(l - glm::ivec3(0, 1, 0))
-                && on(l + glm::ivec3(0, 0, 1)) && on(l - glm::ivec3(0, 0, 1)))
-                return;
             const glm::ivec3 p = o + l;
-            base.instances.push_back({float(p.x), float(p.y), float(p.z), 1.0f, grid.hasColour() ? packColour(a.colour) : 0xffc8c8c8u});
+            const std::uint32_t rgba = grid.hasColour() ? packColour(a.colour) : 0xc8c8c8u;
+            bool any = false;
+            for (std::uint32_t f = 0; f < 6; ++f)
+                if (!on(l + FaceSteps[f])) {
+                    base.instances.push_back({float(p.x), float(p.y), float(p.z), 1.0f, rgba | (f << 24)});
+                    any = true;
+                }
+            if (any)
+                shown.emplace_back(p, rgba);
         });
     }
     m_levels.push_back(std::move(base));
-    // Coarser levels for a moving camera: cells of 2^k voxels, coloured by the first voxel.
+    // Coarser levels for a moving camera: cells of 2^k voxels, coloured by their first voxel.
     for (int scale = 2; m_levels.back().instances.size() > MovingBudget && scale <= 64; scale *= 2) {
         std::unordered_map<std::uint64_t, std::uint32_t> cells;
+        auto key = [](glm::ivec3 c) { return std::uint64_t(c.x + 1) | (std::uint64_t(c.y + 1) << 21) | (std::uint64_t(c.z + 1) << 42); };
+        for (const auto &[p, rgba] : shown)
+            cells.emplace(key(p / scale), rgba);
         Level level;
         level.scale = scale;
-        for (const Instance &i : m_levels.front().instances) {
-            const std::uint64_t key = std::uint64_t(int(i.x) / scale) | (std::uint64_t(int(i.y) / scale) << 21) | (std::uint64_t(int(i.z) / scale) << 42);
-            if (cells.emplace(key, i.rgba).second)
-                level.instances.push_back({float(int(i.x) / scale * scale), float(int(i.y) / scale * scale), float(int(i.z) / scale * scale), float(scale), i.rgba});
+        for (const auto &[k, rgba] : cells) {
+            const glm::ivec3 c(int(k & 0x1fffff) - 1, int((k >> 21) & 0x1fffff) - 1, int((k >> 42) & 0x1fffff) - 1);
+            for (std::uint32_t f = 0; f < 6; ++f)
+                if (!cells.count(key(c + FaceSteps[f])))
+                    level.instances.push_back({float(c.x * scale), float(c.y * scale), float(c.z * scale), float(scale), rgba | (f << 24)});
         }
         m_levels.push_back(std::move(level));
     }
@@ -323,7 +340,9 @@ void VolumeView::paintGL()
         const glm::vec3 light = glm::normalize(glm::vec3(0.4f, 0.3f, 0.85f));
         glUniform3f(m_voxelProgram.uniformLocation("uLight"), light.x, light.y, light.z);
         m_voxelVao.bind();
-        glDrawArraysInstanced(GL_TRIANGLES, 0, 36, GLsizei(m_levels[std::size_t(level)].instances.size()));
+        glEnable(GL_CULL_FACE); // faces wind counter-clockwise seen from outside
+        glDrawArraysInstanced(GL_TRIANGLES, 0, 6, GLsizei(m_levels[std::size_t(level)].instances.size()));
+        glDisable(GL_CULL_FACE);
         m_voxelVao.release();
     }
 
@@ -454,6 +473,7 @@ QPointF VolumeView::project(const glm::ivec3 &v) const
 
 void VolumeView::mousePressEvent(QMouseEvent *e)
 {
+    m_cameraMoved = true;
     m_lastPos = m_pressPos = e->position().toPoint();
     m_button = e->button();
     m_interacting = true;
@@ -493,6 +513,7 @@ void VolumeView::mouseReleaseEvent(QMouseEvent *e)
 
 void VolumeView::wheelEvent(QWheelEvent *e)
 {
+    m_cameraMoved = true;
     m_distance *= std::pow(0.9f, float(e->angleDelta().y()) / 120.0f);
     m_distance = std::clamp(m_distance, 1.0f, 1e6f);
     update();

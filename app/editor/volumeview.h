@@ -4,6 +4,7 @@
 #include "document.h"
 
 #include <QElapsedTimer>
+#include <QTimer>
 #include <QOpenGLBuffer>
 #include <QOpenGLExtraFunctions>
 #include <QOpenGLShaderProgram>
@@ -42,6 +43,8 @@ public:
     QPointF project(const glm::ivec3 &v) const;
     QString renderer() const { return m_renderer; }
     std::size_t instanceCount() const;
+    /// @brief Faces drawn at full detail.
+    std::size_t faceCount() const { return instanceCount(); }
     /// @brief Forces the moving level of detail on or off (measurements).
     void setInteracting(bool on);
 
@@ -85,6 +88,8 @@ private:
     bool m_levelsDirty = true;
     bool m_meshDirty = true;
     bool m_interacting = false;
+    bool m_cameraMoved = false;
+    QTimer m_restTimer;
     bool m_showMesh = false, m_showBounds = true, m_showAxes = true;
     int m_sliceAxis = -1, m_sliceIndex = 0;
 
@@ -98,7 +103,6 @@ private:
     QString m_renderer;
     QOpenGLShaderProgram m_voxelProgram, m_lineProgram;
     QOpenGLVertexArrayObject m_voxelVao, m_lineVao;
-    QOpenGLBuffer m_cubeBuffer{QOpenGLBuffer::VertexBuffer};
     QOpenGLBuffer m_instanceBuffer{QOpenGLBuffer::VertexBuffer};
     QOpenGLBuffer m_lineBuffer{QOpenGLBuffer::VertexBuffer};
     std::vector<float> m_meshLines; // x y z r g b per vertex, in index space
