@@ -477,9 +477,12 @@ private:
             const glm::ivec3 bl(blk / (BlocksPerTileAxis * BlocksPerTileAxis), (blk / BlocksPerTileAxis) % BlocksPerTileAxis,
                                 blk % BlocksPerTileAxis);
             const glm::ivec3 local0 = bl * VoxelBlock::Dim;
-            std::vector<VoxelAttributes> packed;
-            packed.reserve(64);
             const VoxelBlock::Mask &mask = masks[std::size_t(blk)];
+            std::size_t count = 0;
+            for (std::uint64_t word : mask)
+                count += std::size_t(std::popcount(word));
+            std::vector<VoxelAttributes> packed;
+            packed.reserve(count); // exact: blocks live as long as the grid
             for (int w = 0; w < VoxelBlock::Size / 64; ++w)
                 for (std::uint64_t bits = mask[std::size_t(w)]; bits; bits &= bits - 1) {
                     const glm::ivec3 l = local0 + VoxelBlock::localOf(w * 64 + std::countr_zero(bits));

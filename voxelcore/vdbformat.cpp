@@ -12,6 +12,9 @@
 #include <QFileInfo>
 #include <QSaveFile>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <mutex>
 #include <ostream>
 #include <streambuf>
@@ -119,20 +122,29 @@ openvdb::math::Transform::Ptr transformOf(const GridSpec &spec)
     return xf;
 }
 
+/// One leaf per block, built in parallel (blocks use OpenVDB's leaf layout, so offsets carry
+/// over as they are), then linked into the tree in block order.
 template<typename GridT, typename F>
 typename GridT::Ptr buildGrid(const VoxelGrid &grid, const openvdb::math::Transform::Ptr &xf, const char *name, F &&value)
 {
     using LeafT = typename GridT::TreeType::LeafNodeType;
-    auto out = GridT::create(typename GridT::ValueType(openvdb::zeroVal<typename GridT::ValueType>()));
+    using ValueT = typename GridT::ValueType;
+    auto out = GridT::create(ValueT(openvdb::zeroVal<ValueT>()));
     out->setTransform(xf);
     out->setName(name);
+    const auto &blocks = grid.blocks();
+    std::vector<LeafT *> leaves(blocks.size(), nullptr);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks.size(), 64), [&](const auto &r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const glm::ivec3 o = blocks[i]->origin();
+            auto *leaf = new LeafT(openvdb::Coord(o.x, o.y, o.z), openvdb::zeroVal<ValueT>(), false);
+            blocks[i]->forEachOn([&](int offset, const VoxelAttributes &a) { leaf->setValueOn(openvdb::Index(offset), value(a)); });
+            leaves[i] = leaf;
+        }
+    });
     auto &tree = out->tree();
-    for (const auto &block : grid.blocks()) {
-        const glm::ivec3 o = block->origin();
-        auto *leaf = new LeafT(openvdb::Coord(o.x, o.y, o.z), openvdb::zeroVal<typename GridT::ValueType>(), false);
-        block->forEachOn([&](int offset, const VoxelAttributes &a) { leaf->setValueOn(openvdb::Index(offset), value(a)); });
-        tree.addLeaf(leaf);
-    }
+    for (LeafT *leaf : leaves)
+        tree.addLeaf(leaf); // the tree owns it from here on
     return out;
 }
 
@@ -196,9 +208,20 @@ bool VdbFormat::write(const VoxelGrid &grid, const QString &path, Interrupter &i
         meta.insertMeta("voxsmith_version", openvdb::StringMetadata(VOXSMITH_VERSION));
         const glm::ivec3 d = grid.spec().dims;
         meta.insertMeta("voxsmith_dims", openvdb::Vec3IMetadata(openvdb::Vec3i(d.x, d.y, d.z)));
+        // OpenVDB's own statistics pass walks every voxel of every grid (a quarter of the
+        // write time); the bounds and counts readers look at are known already.
+        if (const auto bounds = grid.activeBounds()) {
+            for (const auto &g : grids) {
+                auto mg = std::const_pointer_cast<openvdb::GridBase>(g);
+                mg->insertMeta(openvdb::GridBase::META_FILE_BBOX_MIN, openvdb::Vec3IMetadata(openvdb::Vec3i(bounds->first.x, bounds->first.y, bounds->first.z)));
+                mg->insertMeta(openvdb::GridBase::META_FILE_BBOX_MAX, openvdb::Vec3IMetadata(openvdb::Vec3i(bounds->second.x, bounds->second.y, bounds->second.z)));
+                mg->insertMeta(openvdb::GridBase::META_FILE_VOXEL_COUNT, openvdb::Int64Metadata(openvdb::Int64(grid.voxelCount())));
+            }
+        }
         DeviceStreamBuf buf(file);
         std::ostream os(&buf);
         SeekableArchive archive;
+        archive.setGridStatsMetadataEnabled(false);
         archive.writeTo(os, grids, meta);
         os.flush();
         if (buf.failed() || !os.good()) {

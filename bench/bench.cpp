@@ -1,0 +1,302 @@
+// voxsmith-bench: time per stage and peak memory of every backend and mode, against OpenVDB's
+// meshToVolume on the same mesh and resolution, in one process. Not part of the test suite.
+#include "meshtovolume.h"
+#include "plot.h"
+
+#include "cpuvoxelizer.h"
+#include "glcontext.h"
+#include "gpuvoxelizer.h"
+#include "meshgen.h"
+#include "meshimporter.h"
+#include "vdbformat.h"
+#include "voxelizer.h"
+
+#include <QCoreApplication>
+#include <QDir>
+#include <QFile>
+#include <QFileInfo>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QTemporaryDir>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+using namespace voxsmith;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// Resets the kernel's peak-RSS counter for this process (Linux 4.0+), so that each run's peak
+/// is its own.
+void resetPeak()
+{
+    QFile f(QStringLiteral("/proc/self/clear_refs"));
+    if (f.open(QIODevice::WriteOnly))
+        f.write("5");
+}
+
+double peakMiB()
+{
+    QFile f(QStringLiteral("/proc/self/status"));
+    if (!f.open(QIODevice::ReadOnly))
+        return -1;
+    for (const QByteArray &line : f.readAll().split('\n'))
+        if (line.startsWith("VmHWM:"))
+            return line.mid(6).trimmed().split(' ').value(0).toDouble() / 1024.0;
+    return -1;
+}
+
+double median(std::vector<double> v)
+{
+    if (v.empty())
+        return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+struct Mode
+{
+    QString name;     // "cpu", "gpu software"...
+    Backend backend;
+    RasterMode raster;
+};
+
+struct Row
+{
+    QString mesh;
+    std::size_t triangles = 0;
+    int n = 0;
+    QString mode;
+    double load = 0, setup = 0, voxelize = 0, readback = 0, build = 0, write = 0, total = 0, peak = 0;
+    std::uint64_t voxels = 0;
+    double peerConvert = -1, peerWrite = -1, peerTotal = -1;
+    std::uint64_t peerVoxels = 0;
+};
+
+void usage()
+{
+    std::fputs("usage: voxsmith-bench [options] [MESH...]\n"
+                "  -r, --resolutions LIST   comma-separated, default 256,512,1024\n"
+                "  -n, --repeat N           runs per case, the median is reported (default 3)\n"
+                "  --modes LIST             cpu, gpu-software, gpu-none, gpu-hardware (default: all available)\n"
+                "  --no-peer                skip OpenVDB's meshToVolume\n"
+                "  --json FILE              write the results as JSON\n"
+                "  --svg PREFIX             write PREFIX-resolution.svg and PREFIX-triangles.svg\n"
+                "  --quick                  small generated meshes at 64 and 128, one run each\n"
+                "Without MESH: generated tori of 10k, 100k and 1M triangles, assimp test models, and\n"
+                "the scans in ../shared/meshes when that folder exists.\n",
+                stdout);
+}
+
+} // namespace
+
+int main(int argc, char **argv)
+{
+    QCoreApplication app(argc, argv);
+    QStringList args = app.arguments().mid(1);
+    std::vector<int> resolutions{256, 512, 1024};
+    int repeat = 3;
+    bool peer = true, quick = false;
+    QString json, svg;
+    QStringList meshes, modeNames;
+    for (int i = 0; i < args.size(); ++i) {
+        const QString a = args[i];
+        auto next = [&]() { return i + 1 < args.size() ? args[++i] : QString(); };
+        if (a == QLatin1String("-h") || a == QLatin1String("--help")) {
+            usage();
+            return 0;
+        } else if (a == QLatin1String("-r") || a == QLatin1String("--resolutions")) {
+            resolutions.clear();
+            for (const QString &s : next().split(QLatin1Char(','), Qt::SkipEmptyParts))
+                resolutions.push_back(s.toInt());
+        } else if (a == QLatin1String("-n") || a == QLatin1String("--repeat")) {
+            repeat = std::max(1, next().toInt());
+        } else if (a == QLatin1String("--modes")) {
+            modeNames = next().split(QLatin1Char(','), Qt::SkipEmptyParts);
+        } else if (a == QLatin1String("--no-peer")) {
+            peer = false;
+        } else if (a == QLatin1String("--json")) {
+            json = next();
+        } else if (a == QLatin1String("--svg")) {
+            svg = next();
+        } else if (a == QLatin1String("--quick")) {
+            quick = true;
+        } else if (a.startsWith(QLatin1Char('-'))) {
+            std::fprintf(stderr, "error: unknown option %s\n", qPrintable(a));
+            usage();
+            return 2;
+        } else {
+            meshes << a;
+        }
+    }
+    QTemporaryDir tmp;
+    if (quick) {
+        resolutions = {64, 128};
+        repeat = 1;
+    }
+    if (meshes.isEmpty()) {
+        // Generated tori, written as OBJ so that loading is measured like any file's.
+        const struct { const char *name; int segments, rings; } tori[] = {
+            {"torus-10k.obj", 100, 50}, {"torus-100k.obj", 316, 158}, {"torus-1M.obj", 1000, 500}};
+        for (const auto &t : tori) {
+            if (quick && t.segments > 316)
+                continue;
+            const QString path = tmp.filePath(QString::fromLatin1(t.name));
+            meshgen::writeObj(meshgen::torus(1.0, 0.35, t.segments, t.rings), path);
+            meshes << path;
+        }
+        if (!quick) {
+            for (const char *m : {"OBJ/spider.obj", "PLY/Wuson.ply", "Collada/duck.dae"})
+                if (QFile::exists(QStringLiteral("/usr/share/assimp/models/") + QLatin1String(m)))
+                    meshes << QStringLiteral("/usr/share/assimp/models/") + QLatin1String(m);
+            const QDir shared(QStringLiteral(VOXSMITH_SOURCE_DIR "/../shared/meshes"));
+            for (const QString &f : shared.entryList({QStringLiteral("*.obj")}, QDir::Files, QDir::Name))
+                meshes << shared.filePath(f);
+        }
+    }
+
+    // Which modes this machine has.
+    std::unique_ptr<HeadlessGLContext> context;
+    std::unique_ptr<GpuVoxelizer> gpu;
+    if (auto ctx = HeadlessGLContext::create()) {
+        context = std::move(ctx).value();
+        gpu = std::make_unique<GpuVoxelizer>();
+    }
+    std::vector<Mode> modes{{QStringLiteral("cpu"), Backend::Cpu, RasterMode::Best}};
+    if (gpu) {
+        if (gpu->capabilities().hasHardwareConservativeRaster())
+            modes.push_back({QStringLiteral("gpu-hardware"), Backend::Gpu, RasterMode::Hardware});
+        modes.push_back({QStringLiteral("gpu-software"), Backend::Gpu, RasterMode::Software});
+        modes.push_back({QStringLiteral("gpu-none"), Backend::Gpu, RasterMode::None});
+    }
+    if (!modeNames.isEmpty())
+        modes.erase(std::remove_if(modes.begin(), modes.end(), [&](const Mode &m) { return !modeNames.contains(m.name); }), modes.end());
+    std::printf("voxsmith-bench %s; GPU: %s; %d run(s) per case, medians\n", VOXSMITH_VERSION,
+                gpu ? qPrintable(gpu->capabilities().renderer) : "none", repeat);
+    std::printf("%-22s %9s %5s %-13s %7s %8s %7s %7s %7s %10s %8s %6s %9s %6s\n", "mesh", "tris", "N", "mode", "load", "voxelize",
+                "gpu", "export", "total", "voxels", "peak MB", "B/vox", "meshToVol", "ratio");
+
+    std::vector<Row> rows;
+    const QString out = tmp.filePath(QStringLiteral("out.vdb"));
+    for (const QString &path : meshes) {
+        for (int n : resolutions) {
+            double peerTotal = -1, peerConvert = -1, peerWrite = -1;
+            std::uint64_t peerVoxels = 0;
+            for (const Mode &mode : modes) {
+                std::vector<double> load, setup, vox, gpuTime, readback, build, write, total, peak;
+                Row row;
+                row.mesh = QFileInfo(path).fileName();
+                row.n = n;
+                row.mode = mode.name;
+                bool failed = false;
+                for (int r = 0; r < repeat && !failed; ++r) {
+                    resetPeak();
+                    const auto t0 = Clock::now();
+                    Result<TriangleMesh> mesh = MeshImporter::load(path);
+                    if (!mesh) {
+                        std::fprintf(stderr, "error: %s\n", qPrintable(mesh.error().message));
+                        failed = true;
+                        break;
+                    }
+                    load.push_back(since(t0));
+                    row.triangles = mesh->triangleCount();
+                    VoxelizeOptions o;
+                    o.resolution = n;
+                    o.backend = mode.backend;
+                    o.raster = mode.raster;
+                    VoxelizeStats stats;
+                    NullInterrupter none;
+                    const auto t1 = Clock::now();
+                    Result<VoxelGrid> grid = mode.backend == Backend::Cpu ? CpuVoxelizer::voxelize(mesh.value(), o, none, &stats)
+                                                                          : gpu->voxelize(mesh.value(), o, none, &stats);
+                    const double v = since(t1);
+                    if (!grid) {
+                        std::fprintf(stderr, "error: %s\n", qPrintable(grid.error().message));
+                        failed = true;
+                        break;
+                    }
+                    vox.push_back(v);
+                    setup.push_back(stats.setupSeconds);
+                    gpuTime.push_back(stats.voxelizeSeconds);
+                    readback.push_back(stats.readbackSeconds);
+                    build.push_back(stats.buildSeconds);
+                    const auto t2 = Clock::now();
+                    VdbFormat().write(grid.value(), out);
+                    write.push_back(since(t2));
+                    total.push_back(since(t0));
+                    peak.push_back(peakMiB());
+                    row.voxels = grid->voxelCount();
+                    if (peer && peerTotal < 0 && r == 0) {
+                        const bench::PeerResult p = bench::meshToVolume(mesh.value(), n, tmp.filePath(QStringLiteral("peer.vdb")));
+                        peerConvert = p.convertSeconds;
+                        peerWrite = p.writeSeconds;
+                        peerTotal = load.back() + p.convertSeconds + p.writeSeconds;
+                        peerVoxels = p.activeVoxels;
+                    }
+                }
+                if (failed)
+                    continue;
+                row.load = median(load), row.setup = median(setup), row.voxelize = median(vox), row.readback = median(readback);
+                row.build = median(build), row.write = median(write), row.total = median(total), row.peak = median(peak);
+                row.peerConvert = peerConvert, row.peerWrite = peerWrite, row.peerTotal = peerTotal, row.peerVoxels = peerVoxels;
+                const double bpv = row.voxels ? row.peak * 1048576.0 / double(row.voxels) : 0.0;
+                std::printf("%-22s %9zu %5d %-13s %7.3f %8.3f %7.3f %7.3f %7.3f %10llu %8.1f %6.1f %9.3f %6.2f\n", qPrintable(row.mesh.left(22)),
+                            row.triangles, n, qPrintable(mode.name), row.load, row.voxelize,
+                            mode.backend == Backend::Gpu ? median(gpuTime) : 0.0, row.write, row.total,
+                            static_cast<unsigned long long>(row.voxels), row.peak, bpv, peerTotal, peerTotal > 0 ? row.total / peerTotal : 0.0);
+                std::fflush(stdout);
+                rows.push_back(row);
+            }
+        }
+    }
+
+    if (!json.isEmpty()) {
+        QJsonArray arr;
+        for (const Row &r : rows)
+            arr.append(QJsonObject{{QStringLiteral("mesh"), r.mesh}, {QStringLiteral("triangles"), qint64(r.triangles)},
+                                   {QStringLiteral("resolution"), r.n}, {QStringLiteral("mode"), r.mode},
+                                   {QStringLiteral("load"), r.load}, {QStringLiteral("upload"), r.setup},
+                                   {QStringLiteral("voxelize"), r.voxelize}, {QStringLiteral("readback"), r.readback},
+                                   {QStringLiteral("sparse_build"), r.build}, {QStringLiteral("export"), r.write},
+                                   {QStringLiteral("total"), r.total}, {QStringLiteral("voxels"), qint64(r.voxels)},
+                                   {QStringLiteral("peak_mib"), r.peak}, {QStringLiteral("meshtovolume_convert"), r.peerConvert},
+                                   {QStringLiteral("meshtovolume_write"), r.peerWrite}, {QStringLiteral("meshtovolume_total"), r.peerTotal},
+                                   {QStringLiteral("meshtovolume_voxels"), qint64(r.peerVoxels)}});
+        QFile f(json);
+        if (!f.open(QIODevice::WriteOnly) || f.write(QJsonDocument(arr).toJson()) < 0) {
+            std::fprintf(stderr, "error: cannot write %s\n", qPrintable(json));
+            return 1;
+        }
+    }
+    if (!svg.isEmpty()) {
+        // Total time against resolution, one line per (mesh, mode); and against triangles for
+        // the generated tori at each resolution (cpu).
+        std::vector<bench::Series> byRes, byTris;
+        for (const Row &r : rows) {
+            const QString key = r.mesh + QLatin1Char(' ') + r.mode;
+            auto it = std::find_if(byRes.begin(), byRes.end(), [&](const bench::Series &s) { return s.name == key; });
+            if (it == byRes.end())
+                it = byRes.insert(byRes.end(), bench::Series{key, {}});
+            it->points.emplace_back(r.n, r.voxelize);
+            if (r.mesh.startsWith(QLatin1String("torus-")) && r.mode == QLatin1String("cpu")) {
+                const QString k = QStringLiteral("N = %1").arg(r.n);
+                auto jt = std::find_if(byTris.begin(), byTris.end(), [&](const bench::Series &s) { return s.name == k; });
+                if (jt == byTris.end())
+                    jt = byTris.insert(byTris.end(), bench::Series{k, {}});
+                jt->points.emplace_back(double(r.triangles), r.voxelize);
+            }
+        }
+        bench::writeSvg(svg + QStringLiteral("-resolution.svg"), QStringLiteral("Voxelize time against resolution"),
+                        QStringLiteral("voxels along the longest side"), QStringLiteral("seconds"), byRes);
+        bench::writeSvg(svg + QStringLiteral("-triangles.svg"), QStringLiteral("CPU voxelize time against triangle count (tori)"),
+                        QStringLiteral("triangles"), QStringLiteral("seconds"), byTris);
+    }
+    gpu.reset();
+    context.reset();
+    return 0;
+}
