@@ -173,7 +173,7 @@ void TestCli::gpuBackend()
     if (r.out.contains(QLatin1String("llvmpipe")) || cli({QStringLiteral("info")}).out.contains(QLatin1String("llvmpipe"))) {
         r = cli({QStringLiteral("voxelize"), in, QStringLiteral("-o"), dir + QStringLiteral("/a.vdb"), QStringLiteral("-r"), QStringLiteral("32")});
         QCOMPARE(r.code, 0);
-        QVERIFY2(r.err.contains(QLatin1String("note: ")) && r.err.contains(QLatin1String("CPU backend")), qPrintable(r.err));
+        QVERIFY2(r.err.contains(QLatin1String("note: ")) && r.err.contains(QLatin1String("using the CPU backend")), qPrintable(r.err));
         QVERIFY(r.out.contains(QLatin1String("cpu backend")));
     }
 }

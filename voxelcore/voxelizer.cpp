@@ -4,6 +4,8 @@
 #include "glcontext.h"
 #include "gpuvoxelizer.h"
 
+#include <QDir>
+
 namespace voxsmith {
 
 bool Voxelizer::isSoftwareRenderer(const QString &renderer)
@@ -22,13 +24,31 @@ Result<GLCapabilities> Voxelizer::probeGpu()
     return GLCapabilities::query();
 }
 
+namespace {
+/// Whether the machine has a GPU device node at all. Without one (a container, a CI runner)
+/// only a software rasterizer could answer, and making a context just to find that out
+/// costs a tenth of a second and 50 MB.
+bool mayHaveHardwareGpu()
+{
+#ifdef __linux__
+    if (!QDir(QStringLiteral("/dev/dri")).entryList({QStringLiteral("renderD*"), QStringLiteral("card*")}, QDir::System).isEmpty())
+        return true;
+    return !QDir(QStringLiteral("/dev")).entryList({QStringLiteral("nvidia*")}, QDir::System).isEmpty();
+#else
+    return true;
+#endif
+}
+} // namespace
+
 Result<VoxelGrid> Voxelizer::run(const TriangleMesh &mesh, const VoxelizeOptions &options,
                                  Interrupter &interrupter, VoxelizeStats *stats, QStringList *notes)
 {
     auto note = [&](const QString &n) { if (notes) *notes << n; };
     Result<VoxelGrid> grid = makeError(Error::Kind::Internal, QStringLiteral("no backend ran"));
     bool done = false;
-    if (options.backend != Backend::Cpu) {
+    if (options.backend == Backend::Auto && !mayHaveHardwareGpu()) {
+        note(QStringLiteral("no GPU device (/dev/dri, /dev/nvidia*); using the CPU backend (--backend gpu forces the GPU)"));
+    } else if (options.backend != Backend::Cpu) {
         Result<std::unique_ptr<HeadlessGLContext>> ctx = HeadlessGLContext::create();
         if (!ctx) {
             if (options.backend == Backend::Gpu)
