@@ -245,10 +245,12 @@ int main(int argc, char **argv)
                 row.build = median(build), row.write = median(write), row.total = median(total), row.peak = median(peak);
                 row.peerConvert = peerConvert, row.peerWrite = peerWrite, row.peerTotal = peerTotal, row.peerVoxels = peerVoxels;
                 const double bpv = row.voxels ? row.peak * 1048576.0 / double(row.voxels) : 0.0;
-                std::printf("%-22s %9zu %5d %-13s %7.3f %8.3f %7.3f %7.3f %7.3f %10llu %8.1f %6.1f %9.3f %6.2f\n", qPrintable(row.mesh.left(22)),
+                const QString peerText = peerTotal > 0 ? QString::number(peerTotal, 'f', 3) : QStringLiteral("-");
+                const QString ratioText = peerTotal > 0 ? QString::number(row.total / peerTotal, 'f', 2) : QStringLiteral("-");
+                std::printf("%-22s %9zu %5d %-13s %7.3f %8.3f %7.3f %7.3f %7.3f %10llu %8.1f %6.1f %9s %6s\n", qPrintable(row.mesh.left(22)),
                             row.triangles, n, qPrintable(mode.name), row.load, row.voxelize,
                             mode.backend == Backend::Gpu ? median(gpuTime) : 0.0, row.write, row.total,
-                            static_cast<unsigned long long>(row.voxels), row.peak, bpv, peerTotal, peerTotal > 0 ? row.total / peerTotal : 0.0);
+                            static_cast<unsigned long long>(row.voxels), row.peak, bpv, qPrintable(peerText), qPrintable(ratioText));
                 std::fflush(stdout);
                 rows.push_back(row);
             }

@@ -74,7 +74,7 @@ inline bool parseInt(Sv t, long long &out)
 /// offset below zero reaches back into earlier chunks). vt is -1 when absent.
 struct RawIndex
 {
-    long long v = 0, vt = -1;
+    std::int32_t v = 0, vt = -1; // 12 bytes a corner: big scans have millions of them
     bool vRelative = false, vtRelative = false;
 };
 
@@ -92,8 +92,34 @@ struct Chunk
     bool sawObjContent = false;
 };
 
+/// Counts the vertex, texture-coordinate and face lines of a chunk, so that its arrays are
+/// allocated once at their final size (growing them by doubling costs more than parsing).
+void reserveChunk(Sv text, Chunk &c)
+{
+    std::size_t v = 0, vt = 0, f = 0;
+    for (std::size_t i = 0; i < text.size();) {
+        while (i < text.size() && isSpace(text[i]))
+            ++i;
+        if (i + 1 < text.size()) {
+            if (text[i] == 'v' && isSpace(text[i + 1]))
+                ++v;
+            else if (text[i] == 'v' && text[i + 1] == 't')
+                ++vt;
+            else if (text[i] == 'f' && isSpace(text[i + 1]))
+                ++f;
+        }
+        const std::size_t nl = text.find('\n', i);
+        i = nl == Sv::npos ? text.size() : nl + 1;
+    }
+    c.positions.reserve(v);
+    c.uvs.reserve(vt);
+    c.faceSizes.reserve(f);
+    c.corners.reserve(3 * f);
+}
+
 void parseChunk(Sv text, Chunk &c)
 {
+    reserveChunk(text, c);
     while (!text.empty()) {
         const std::size_t nl = text.find('\n');
         Sv line = text.substr(0, nl);
@@ -139,11 +165,15 @@ void parseChunk(Sv text, Chunk &c)
                     if (!vts.empty())
                         ok &= parseInt(vts, vt) && vt != 0;
                 }
-                // Negative indices count back from the last vertex read so far.
+                // Negative indices count back from the last vertex read so far. Beyond 2^31 an
+                // index cannot be valid (the mesh model holds 32-bit indices); it stays invalid.
+                constexpr long long Limit = 0x7fffffffll;
+                const long long av = v < 0 ? (long long)c.positions.size() + v : v - 1;
+                const long long at = vt < 0 ? (long long)c.uvs.size() + vt : vt - 1;
                 r.vRelative = v < 0;
-                r.v = v < 0 ? (long long)c.positions.size() + v : v - 1;
+                r.v = std::int32_t(std::clamp(av, -Limit, Limit));
                 r.vtRelative = vt < 0;
-                r.vt = vt < 0 ? (long long)c.uvs.size() + vt : vt - 1;
+                r.vt = std::int32_t(std::clamp(at, -Limit, Limit));
                 c.corners.push_back(r);
             }
             const std::size_t n = c.corners.size() - first;
