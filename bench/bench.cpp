@@ -8,6 +8,7 @@
 #include "gpuvoxelizer.h"
 #include "meshgen.h"
 #include "meshimporter.h"
+#include "processmemory.h"
 #include "vdbformat.h"
 #include "voxelizer.h"
 
@@ -30,26 +31,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-/// Resets the kernel's peak-RSS counter for this process (Linux 4.0+), so that each run's peak
-/// is its own.
-void resetPeak()
-{
-    QFile f(QStringLiteral("/proc/self/clear_refs"));
-    if (f.open(QIODevice::WriteOnly))
-        f.write("5");
-}
-
-double peakMiB()
-{
-    QFile f(QStringLiteral("/proc/self/status"));
-    if (!f.open(QIODevice::ReadOnly))
-        return -1;
-    for (const QByteArray &line : f.readAll().split('\n'))
-        if (line.startsWith("VmHWM:"))
-            return line.mid(6).trimmed().split(' ').value(0).toDouble() / 1024.0;
-    return -1;
-}
 
 double median(std::vector<double> v)
 {
@@ -195,7 +176,7 @@ int main(int argc, char **argv)
                 row.mode = mode.name;
                 bool failed = false;
                 for (int r = 0; r < repeat && !failed; ++r) {
-                    resetPeak();
+                    resetPeakResident();
                     const auto t0 = Clock::now();
                     Result<TriangleMesh> mesh = MeshImporter::load(path);
                     if (!mesh) {
@@ -229,7 +210,7 @@ int main(int argc, char **argv)
                     VdbFormat().write(grid.value(), out);
                     write.push_back(since(t2));
                     total.push_back(since(t0));
-                    peak.push_back(peakMiB());
+                    peak.push_back(double(peakResidentBytes()) / 1048576.0);
                     row.voxels = grid->voxelCount();
                     if (peer && peerTotal < 0 && r == 0) {
                         const bench::PeerResult p = bench::meshToVolume(mesh.value(), n, tmp.filePath(QStringLiteral("peer.vdb")));

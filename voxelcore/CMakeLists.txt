@@ -10,6 +10,7 @@ add_library(voxelcore STATIC
     interrupter.h
     meshgen.h meshgen.cpp
     meshimporter.h meshimporter.cpp objreader.cpp
+    processmemory.h processmemory.cpp
     trianglebox.h trianglebox.cpp
     trianglemesh.h trianglemesh.cpp
     vdbformat.h vdbformat.cpp

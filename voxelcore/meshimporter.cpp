@@ -61,15 +61,14 @@ public:
     {
         convertMaterials(mesh);
         std::size_t triangles = 0;
-        countTriangles(m_scene.mRootNode, triangles, 0);
+        m_hasColours = m_hasUvs = m_hasNormals = false;
+        scan(m_scene.mRootNode, triangles, 0);
         if (triangles > 0xffffffffull / 3 || triangles * 3 > 0xffffffffull) {
             m_error = QStringLiteral("the mesh has too many triangles (%1)").arg(triangles);
             return false;
         }
         mesh.indices().reserve(triangles * 3);
         mesh.triangleMaterials().reserve(triangles);
-        m_hasColours = m_hasUvs = m_hasNormals = false;
-        scanAttributes(m_scene.mRootNode, 0);
         return walk(mesh, m_scene.mRootNode, glm::mat4(1.0f), 0);
     }
     const QString &error() const { return m_error; }
@@ -78,7 +77,8 @@ private:
     // Scene graphs can be cyclic in broken files; a depth bound keeps the walk finite.
     static constexpr int MaxDepth = 256;
 
-    void countTriangles(const aiNode *node, std::size_t &count, int depth)
+    /// One pass over the meshes the scene graph draws: how many triangles, which attributes.
+    void scan(const aiNode *node, std::size_t &triangles, int depth)
     {
         if (!node || depth > MaxDepth)
             return;
@@ -87,26 +87,13 @@ private:
                 continue;
             const aiMesh *m = m_scene.mMeshes[node->mMeshes[i]];
             if (m->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)
-                count += m->mNumFaces;
-        }
-        for (unsigned c = 0; c < node->mNumChildren; ++c)
-            countTriangles(node->mChildren[c], count, depth + 1);
-    }
-
-    void scanAttributes(const aiNode *node, int depth)
-    {
-        if (!node || depth > MaxDepth)
-            return;
-        for (unsigned i = 0; i < node->mNumMeshes; ++i) {
-            if (node->mMeshes[i] >= m_scene.mNumMeshes)
-                continue;
-            const aiMesh *m = m_scene.mMeshes[node->mMeshes[i]];
+                triangles += m->mNumFaces;
             m_hasColours |= m->mColors[0] != nullptr;
             m_hasUvs |= m->mTextureCoords[0] != nullptr;
             m_hasNormals |= m->mNormals != nullptr;
         }
         for (unsigned c = 0; c < node->mNumChildren; ++c)
-            scanAttributes(node->mChildren[c], depth + 1);
+            scan(node->mChildren[c], triangles, depth + 1);
     }
 
     bool walk(TriangleMesh &mesh, const aiNode *node, const glm::mat4 &parent, int depth)

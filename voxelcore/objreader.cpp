@@ -51,6 +51,15 @@ inline Sv token(Sv &s)
     return t;
 }
 
+/// The next line of @p text (without its newline); @p text is advanced past it.
+inline Sv nextLine(Sv &text)
+{
+    const std::size_t nl = text.find('\n');
+    const Sv line = text.substr(0, nl);
+    text.remove_prefix(nl == Sv::npos ? text.size() : nl + 1);
+    return line;
+}
+
 inline bool parseFloat(Sv t, float &out)
 {
     if (!t.empty() && t.front() == '+')
@@ -121,10 +130,7 @@ void parseChunk(Sv text, Chunk &c)
 {
     reserveChunk(text, c);
     while (!text.empty()) {
-        const std::size_t nl = text.find('\n');
-        Sv line = text.substr(0, nl);
-        text.remove_prefix(nl == Sv::npos ? text.size() : nl + 1);
-        Sv rest = line;
+        Sv rest = nextLine(text);
         const Sv key = token(rest);
         if (key.empty() || key.front() == '#')
             continue;
@@ -289,10 +295,7 @@ void parseMtl(const QString &path, QHash<QString, MtlMaterial> &out)
     Sv text(data.constData(), std::size_t(data.size()));
     MtlMaterial *cur = nullptr;
     while (!text.empty()) {
-        const std::size_t nl = text.find('\n');
-        Sv line = text.substr(0, nl);
-        text.remove_prefix(nl == Sv::npos ? text.size() : nl + 1);
-        Sv rest = line;
+        Sv rest = nextLine(text);
         const Sv key = token(rest);
         if (key == "newmtl") {
             const Sv name = trim(rest);

@@ -5,6 +5,7 @@
 #include "glcontext.h"
 #include "meshgen.h"
 #include "meshimporter.h"
+#include "processmemory.h"
 #include "voxelformat.h"
 #include "voxelizer.h"
 
@@ -60,17 +61,6 @@ double secondsSince(std::chrono::steady_clock::time_point t)
 }
 
 QString megabytes(double bytes) { return QString::number(bytes / (1024.0 * 1024.0), 'f', 1) + QStringLiteral(" MiB"); }
-
-long peakRssKiB()
-{
-    QFile f(QStringLiteral("/proc/self/status"));
-    if (!f.open(QIODevice::ReadOnly))
-        return -1;
-    for (const QByteArray &line : f.readAll().split('\n'))
-        if (line.startsWith("VmHWM:"))
-            return line.mid(6).trimmed().split(' ').value(0).toLong();
-    return -1;
-}
 
 int runInfo()
 {
@@ -220,7 +210,7 @@ int runVoxelize(const QStringList &args)
                         vstats.passes, static_cast<unsigned long long>(vstats.fragments), qPrintable(megabytes(double(vstats.peakGpuBytes))));
         std::printf("  write     %8.3f s\n", writeSeconds);
         std::printf("  memory    grid %s, mesh %s, peak process %s\n", qPrintable(megabytes(double(grid->memoryUsage()))),
-                    qPrintable(megabytes(double(mesh.memoryUsage()))), qPrintable(megabytes(peakRssKiB() * 1024.0)));
+                    qPrintable(megabytes(double(mesh.memoryUsage()))), qPrintable(megabytes(double(peakResidentBytes()))));
     }
     return ExitOk;
 }
