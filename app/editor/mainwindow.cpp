@@ -329,7 +329,9 @@ void MainWindow::voxelize()
 
 void MainWindow::exportTo(const QString &path)
 {
-    if (!m_document->hasGrid() || m_task) {
+    if (m_task)
+        return; // the export actions are disabled while work runs
+    if (!m_document->hasGrid()) {
         showError(tr("Nothing to export"), tr("Open and voxelize a mesh first."));
         return;
     }

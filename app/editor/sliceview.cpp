@@ -94,6 +94,7 @@ void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3
 void SliceView::rebuildImage()
 {
     m_dirty = false;
+    m_pooled = QImage();
     const glm::ivec2 pd = planeDims();
     m_image = QImage(pd.x, pd.y, QImage::Format_ARGB32);
     m_image.fill(QColor(38, 40, 46));
@@ -177,7 +178,27 @@ void SliceView::paintEvent(QPaintEvent *)
     const QPointF o = origin();
     const QRectF target(o, QSizeF(pd.x * s, pd.y * s));
     p.setRenderHint(QPainter::SmoothPixmapTransform, false); // crisp voxels
-    p.drawImage(target, m_image);
+    if (s >= 1.0) {
+        p.drawImage(target, m_image);
+    } else {
+        // Zoomed out past one voxel per pixel: each pixel shows an occupied voxel of its
+        // footprint if there is one, so thin surfaces do not vanish.
+        const int k = int(std::ceil(1.0 / s));
+        if (m_pooled.isNull() || m_pooledFactor != k) {
+            m_pooledFactor = k;
+            m_pooled = QImage((m_image.width() + k - 1) / k, (m_image.height() + k - 1) / k, QImage::Format_ARGB32);
+            m_pooled.fill(QColor(38, 40, 46));
+            const QRgb bg = QColor(38, 40, 46).rgb();
+            for (int y = 0; y < m_image.height(); ++y) {
+                const QRgb *row = reinterpret_cast<const QRgb *>(m_image.constScanLine(y));
+                QRgb *out = reinterpret_cast<QRgb *>(m_pooled.scanLine(y / k));
+                for (int x = 0; x < m_image.width(); ++x)
+                    if (row[x] != bg)
+                        out[x / k] = row[x];
+            }
+        }
+        p.drawImage(QRectF(o, QSizeF(m_pooled.width() * k * s, m_pooled.height() * k * s)), m_pooled);
+    }
     if (s >= 8.0) {
         p.setPen(QColor(255, 255, 255, 28));
         const int u0 = std::max(0, int(-o.x() / s)), u1 = std::min(pd.x, int((width() - o.x()) / s) + 1);

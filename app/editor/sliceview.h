@@ -57,6 +57,8 @@ private:
     Document *m_document;
     int m_axis = 2, m_index = 0;
     QImage m_image;
+    QImage m_pooled;       // m_image reduced by m_pooledFactor, for zoomed-out views
+    int m_pooledFactor = 0;
     bool m_dirty = true;
     double m_zoom = 1.0;   // multiplier over the fitted size
     QPointF m_pan{0, 0};

@@ -20,6 +20,7 @@ namespace voxsmith {
 namespace {
 
 constexpr std::size_t MovingBudget = 150'000; // faces drawn while the camera (or the slice) moves
+constexpr std::uint64_t RestBudget = 8'000'000; // voxels shown one by one; beyond, cells of 2^k
 
 // One instance per exposed voxel face: the corner comes from gl_VertexID, the face (0-5:
 // -z, +z, -y, +y, -x, +x) from the colour's alpha byte.
@@ -240,6 +241,31 @@ void VolumeView::rebuildLevels()
     const VoxelGrid &grid = m_document->grid();
     if (grid.isEmpty())
         return;
+    // Grids too big to show voxel by voxel (4096 scans run to 10^8 voxels) start at cells.
+    int baseScale = 1;
+    while (grid.voxelCount() / std::uint64_t(baseScale * baseScale) > RestBudget)
+        baseScale *= 2;
+    if (baseScale > 1) {
+        std::vector<std::pair<glm::ivec3, std::uint32_t>> cells;
+        std::unordered_map<std::uint64_t, std::uint32_t> seen;
+        grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
+            const glm::ivec3 c = p / baseScale;
+            const std::uint64_t k = std::uint64_t(c.x + 1) | (std::uint64_t(c.y + 1) << 21) | (std::uint64_t(c.z + 1) << 42);
+            if (seen.emplace(k, grid.hasColour() ? packColour(a.colour) : 0xc8c8c8u).second)
+                cells.emplace_back(c, 0u);
+        });
+        Level level;
+        level.scale = baseScale;
+        auto key = [](glm::ivec3 c) { return std::uint64_t(c.x + 1) | (std::uint64_t(c.y + 1) << 21) | (std::uint64_t(c.z + 1) << 42); };
+        for (const auto &[c, unused] : cells) {
+            const std::uint32_t rgba = seen[key(c)];
+            for (std::uint32_t f = 0; f < 6; ++f)
+                if (!seen.count(key(c + FaceSteps[f])))
+                    level.instances.push_back({float(c.x * baseScale), float(c.y * baseScale), float(c.z * baseScale), float(baseScale), rgba | (f << 24)});
+        }
+        m_levels.push_back(std::move(level));
+        return;
+    }
     // Level 0: every voxel face whose neighbour is empty (the others cannot be seen).
     Level base;
     base.instances.reserve(std::size_t(grid.voxelCount()));
