@@ -282,14 +282,26 @@ private:
             return;
         const auto &idx = m_mesh.indices();
         const glm::dvec3 &a = m_p[idx[3 * t]], &b = m_p[idx[3 * t + 1]], &c = m_p[idx[3 * t + 2]];
+        const double grow = m_options.boxGrow;
+        if (lo == hi && grow >= 0.0) {
+            // The range the voxel box could touch, before tile clipping, is this voxel alone:
+            // the triangle lies inside it. Dense meshes are mostly such triangles.
+            const glm::dvec3 mn = glm::min(a, glm::min(b, c)) - grow, mx = glm::max(a, glm::max(b, c)) + grow;
+            if (glm::all(glm::equal(glm::ceil(mn) - 1.0, glm::floor(mx)))) {
+                s.mark(localIndex(lo.x - tileLo.x, lo.y - tileLo.y, lo.z - tileLo.z), t);
+                return;
+            }
+        }
         const glm::dvec3 n = glm::cross(b - a, c - a);
         const glm::dvec3 an = glm::abs(n);
         const int d = an.x >= an.y && an.x >= an.z ? 0 : (an.y >= an.z ? 1 : 2);
         const double e2 = std::max({glm::dot(b - a, b - a), glm::dot(c - b, c - b), glm::dot(a - c, a - c)});
-        const double grow = m_options.boxGrow;
-        auto test = [&](int x, int y, int z) {
-            if (triangleBoxOverlap(glm::dvec3(x, y, z) - grow, glm::dvec3(1.0 + 2.0 * grow), a, b, c))
-                s.mark(localIndex(x - tileLo.x, y - tileLo.y, z - tileLo.z), t);
+        // The box normals hold by the loop bounds (lo, hi) for boxes of size 1 or more; shrunk
+        // boxes (a negative boxGrow, for tests) need them checked. The tester does the rest.
+        const TriangleBoxTester tester(a, b, c, 1.0 + 2.0 * grow);
+        const glm::dvec3 triMin = glm::min(a, glm::min(b, c)), triMax = glm::max(a, glm::max(b, c));
+        auto boxNormals = [&](const glm::dvec3 &q) {
+            return grow >= 0.0 || (glm::all(glm::lessThanEqual(q, triMax)) && glm::all(glm::greaterThanEqual(q + (1.0 + 2.0 * grow), triMin)));
         };
         if (!(an[d] > 1e-12 * e2)) {
             // Degenerate (a segment or a point): the depth is no function of the column, so
@@ -297,7 +309,8 @@ private:
             for (int x = lo.x; x <= hi.x; ++x)
                 for (int y = lo.y; y <= hi.y; ++y)
                     for (int z = lo.z; z <= hi.z; ++z)
-                        test(x, y, z);
+                        if (boxNormals(glm::dvec3(x, y, z) - grow) && tester.overlapsInRange(glm::dvec3(x, y, z) - grow))
+                            s.mark(localIndex(x - tileLo.x, y - tileLo.y, z - tileLo.z), t);
             return;
         }
         const int u = (d + 1) % 3, v = (d + 2) % 3;
@@ -306,17 +319,25 @@ private:
         const double base = glm::dot(n, a) / n[d];
         const double spanLo = std::min(0.0, cu) + std::min(0.0, cv), spanHi = std::max(0.0, cu) + std::max(0.0, cv);
         const double triLo = std::min({a[d], b[d], c[d]}), triHi = std::max({a[d], b[d], c[d]});
-        const double eps = 1e-9 + std::max(0.0, grow); // widens the candidate range only; the SAT test decides
-        glm::ivec3 q;
+        const double eps = 1e-9 + std::max(0.0, grow); // widens the candidate range only; the tests decide
+        glm::dvec3 q;
         for (int iu = lo[u]; iu <= hi[u]; ++iu)
             for (int iv = lo[v]; iv <= hi[v]; ++iv) {
+                // The projection along the dominant axis is the same for the whole column.
+                if (!tester.projection(d, iu - grow, iv - grow))
+                    continue;
                 const double w0 = base - cu * iu - cv * iv;
                 const double wlo = std::max(w0 - spanHi, triLo) - eps, whi = std::min(w0 - spanLo, triHi) + eps;
                 const int k0 = std::max(int(std::ceil(wlo)) - 1, lo[d]), k1 = std::min(int(std::floor(whi)), hi[d]);
-                q[u] = iu, q[v] = iv;
+                q[u] = iu - grow, q[v] = iv - grow;
                 for (int k = k0; k <= k1; ++k) {
-                    q[d] = k;
-                    test(q.x, q.y, q.z);
+                    q[d] = k - grow;
+                    if (tester.plane(q) && tester.projection(u, q[(u + 1) % 3], q[(u + 2) % 3])
+                        && tester.projection(v, q[(v + 1) % 3], q[(v + 2) % 3]) && boxNormals(q)) {
+                        glm::ivec3 r;
+                        r[u] = iu, r[v] = iv, r[d] = k;
+                        s.mark(localIndex(r.x - tileLo.x, r.y - tileLo.y, r.z - tileLo.z), t);
+                    }
                 }
             }
     }

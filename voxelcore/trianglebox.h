@@ -12,6 +12,50 @@ namespace voxsmith {
 bool triangleBoxOverlap(const glm::dvec3 &lo, const glm::dvec3 &size,
                         const glm::dvec3 &a, const glm::dvec3 &b, const glm::dvec3 &c);
 
+/// @brief The same test as triangleBoxOverlap() for many boxes of one size against one
+/// triangle, set up once (Schwarz & Seidel 2010, "Fast parallel surface and solid
+/// voxelization on GPUs", 3.1): a plane test through the box's critical corners and three
+/// edge functions in each of the three axis projections. These are the 13 separating axes
+/// (the box normals are left to the caller's loop bounds), touching counts as overlapping,
+/// and degenerate triangles need no special case: their collinear edges bound a band.
+class TriangleBoxTester
+{
+public:
+    /// @param size edge length of the boxes that will be tested.
+    TriangleBoxTester(const glm::dvec3 &a, const glm::dvec3 &b, const glm::dvec3 &c, double size);
+
+    /// @brief Whether the triangle's plane meets the box [lo, lo + size].
+    bool plane(const glm::dvec3 &lo) const
+    {
+        const double np = m_n.x * lo.x + m_n.y * lo.y + m_n.z * lo.z;
+        return (np + m_d1) * (np + m_d2) <= 0.0;
+    }
+    /// @brief Whether the projections along @p axis of the triangle and the box overlap;
+    /// (u, v) = the box corner on axes (axis + 1) % 3 and (axis + 2) % 3.
+    bool projection(int axis, double u, double v) const
+    {
+        const Edges &e = m_edges[axis];
+        for (int i = 0; i < 3; ++i)
+            if (e.nu[i] * u + e.nv[i] * v + e.d[i] < 0.0)
+                return false;
+        return true;
+    }
+    /// @brief Plane and all three projections (the box normals are the caller's).
+    bool overlapsInRange(const glm::dvec3 &lo) const
+    {
+        return plane(lo) && projection(0, lo.y, lo.z) && projection(1, lo.z, lo.x) && projection(2, lo.x, lo.y);
+    }
+
+private:
+    struct Edges
+    {
+        double nu[3], nv[3], d[3];
+    };
+    glm::dvec3 m_n;
+    double m_d1, m_d2;
+    Edges m_edges[3];
+};
+
 /// @brief The point of triangle (a, b, c) closest to @p p, as barycentric weights of b and c.
 void closestPointBarycentric(const glm::dvec3 &p, const glm::dvec3 &a, const glm::dvec3 &b,
                              const glm::dvec3 &c, double &wb, double &wc);
