@@ -30,11 +30,10 @@ void whenIdle(MainWindow *w, std::function<void()> then)
     timer->start(200);
 }
 
-/// Frames per second of the 3D view while it orbits, and of the slice view while scrubbing.
-void measureFps(MainWindow *w)
+/// Frames per second of the 3D view orbiting for 3 s, at full detail or the moving level.
+double orbitFps(VolumeView *v, bool interacting)
 {
-    VolumeView *v = w->volumeView();
-    v->setInteracting(false);
+    v->setInteracting(interacting);
     QElapsedTimer t;
     int frames = 0;
     t.start();
@@ -44,21 +43,20 @@ void measureFps(MainWindow *w)
         QCoreApplication::processEvents();
         ++frames;
     }
-    const double still = frames * 1000.0 / double(t.elapsed());
-    v->setInteracting(true);
-    frames = 0;
-    t.restart();
-    while (t.elapsed() < 3000) {
-        v->orbit(2.0f, 0.0f);
-        v->repaint();
-        QCoreApplication::processEvents();
-        ++frames;
-    }
-    const double moving = frames * 1000.0 / double(t.elapsed());
     v->setInteracting(false);
+    return frames * 1000.0 / double(t.elapsed());
+}
+
+/// Frames per second of the 3D view while it orbits, and of the slice view while scrubbing.
+void measureFps(MainWindow *w)
+{
+    VolumeView *v = w->volumeView();
+    const double still = orbitFps(v, false);
+    const double moving = orbitFps(v, true);
     SliceView *s = w->slicePanel()->view();
-    frames = 0;
-    t.restart();
+    int frames = 0;
+    QElapsedTimer t;
+    t.start();
     while (t.elapsed() < 3000) {
         // grab() paints the widget for real: a new slice image and its scaled drawing.
         s->setIndex((s->index() + 1) % std::max(1, s->sliceCount()));

@@ -41,6 +41,17 @@ QByteArray shaderSource(const char *name)
     return f.readAll();
 }
 
+/// The info log of a shader or a program (the GL calls differ, the dance does not).
+template<typename GetIv, typename GetLog>
+QString infoLog(GLuint object, GetIv getiv, GetLog getLog)
+{
+    GLint n = 0;
+    getiv(object, GL_INFO_LOG_LENGTH, &n);
+    QByteArray buf(std::max(n, 1), '\0');
+    getLog(object, n, nullptr, buf.data());
+    return QString::fromUtf8(buf);
+}
+
 GLuint compile(GLenum type, const QByteArray &source, QString &log)
 {
     const GLuint s = glCreateShader(type);
@@ -51,11 +62,7 @@ GLuint compile(GLenum type, const QByteArray &source, QString &log)
     GLint ok = 0;
     glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
     if (!ok) {
-        GLint n = 0;
-        glGetShaderiv(s, GL_INFO_LOG_LENGTH, &n);
-        QByteArray buf(std::max(n, 1), '\0');
-        glGetShaderInfoLog(s, n, nullptr, buf.data());
-        log = QString::fromUtf8(buf);
+        log = infoLog(s, glGetShaderiv, glGetShaderInfoLog);
         glDeleteShader(s);
         return 0;
     }
@@ -73,11 +80,7 @@ GLuint link(std::initializer_list<GLuint> shaders, QString &log)
     GLint ok = 0;
     glGetProgramiv(p, GL_LINK_STATUS, &ok);
     if (!ok) {
-        GLint n = 0;
-        glGetProgramiv(p, GL_INFO_LOG_LENGTH, &n);
-        QByteArray buf(std::max(n, 1), '\0');
-        glGetProgramInfoLog(p, n, nullptr, buf.data());
-        log = QString::fromUtf8(buf);
+        log = infoLog(p, glGetProgramiv, glGetProgramInfoLog);
         glDeleteProgram(p);
         return 0;
     }
@@ -264,7 +267,6 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const TriangleMesh &mesh, const Voxeliz
     // Accumulator words per voxel: hits; + weight, RGBA sums, fallback; + normal sums.
     const bool accumulate = options.colour || options.normals;
     const int words = options.normals ? 10 : (accumulate ? 7 : 1);
-    const std::int64_t perVoxel = 4 * words + 16; // accumulators + a worst-case record
     std::int64_t budget = std::min<std::int64_t>(AccumulatorBudget, caps.maxBufferBytes);
     if (caps.maxShaderStorageBlockSize > 0)
         budget = std::min<std::int64_t>(budget, caps.maxShaderStorageBlockSize);
@@ -285,7 +287,6 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const TriangleMesh &mesh, const Voxeliz
     if (brickVoxels * std::max<std::int64_t>(4 * words, 16) > budget && m_forcedBrick <= 0)
         return makeError(Error::Kind::Limit, QStringLiteral("the GPU cannot hold even an 8^3 brick (shader storage limit %1 bytes)")
                                                  .arg(caps.maxShaderStorageBlockSize));
-    (void)perVoxel;
     m_lastBrick = brick;
     const glm::ivec3 bricks = (spec.dims + brick - 1) / brick;
 

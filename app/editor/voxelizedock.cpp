@@ -81,6 +81,8 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     connect(m_normals, &QCheckBox::toggled, this, &VoxelizeDock::updatePreview);
     connect(m_button, &QPushButton::clicked, this, &VoxelizeDock::voxelizeRequested);
     connect(document, &Document::changed, this, [this](Document::Change c) {
+        if (c == Document::Change::Mesh)
+            m_area = -1.0; // measured again for the new mesh, once
         if (c == Document::Change::Mesh || c == Document::Change::Grid)
             updatePreview();
     });
@@ -145,11 +147,15 @@ void VoxelizeDock::updatePreview()
     const GridSpec spec = GridSpec::fit(mesh->bounds(), m_resolution->value());
     // Conservative surface voxels come to about 1.2 times the surface area in voxel faces
     // (measured on scans and the sample); each costs 12 bytes plus a share of its block.
-    double area = 0.0;
-    const auto &p = mesh->positions();
-    const auto &idx = mesh->indices();
-    for (std::size_t t = 0; t < mesh->triangleCount(); ++t)
-        area += 0.5 * glm::length(glm::cross(glm::dvec3(p[idx[3 * t + 1]]) - glm::dvec3(p[idx[3 * t]]), glm::dvec3(p[idx[3 * t + 2]]) - glm::dvec3(p[idx[3 * t]])));
+    if (m_area < 0.0) {
+        m_area = 0.0;
+        const auto &p = mesh->positions();
+        const auto &idx = mesh->indices();
+        for (std::size_t t = 0; t < mesh->triangleCount(); ++t)
+            m_area += 0.5 * glm::length(glm::cross(glm::dvec3(p[idx[3 * t + 1]]) - glm::dvec3(p[idx[3 * t]]),
+                                                   glm::dvec3(p[idx[3 * t + 2]]) - glm::dvec3(p[idx[3 * t]])));
+    }
+    const double area = m_area;
     const double voxels = std::min(double(spec.voxelCapacity()), 1.2 * area / (spec.voxelSize * spec.voxelSize));
     const double mib = voxels * 16.0 / (1024.0 * 1024.0);
     m_preview->setText(tr("%1 x %2 x %3 voxels, about %4 occupied, %5 MiB")

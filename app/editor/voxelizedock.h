@@ -43,6 +43,7 @@ private:
     QComboBox *m_backend, *m_raster, *m_voxels, *m_fill;
     QCheckBox *m_colour, *m_normals;
     QPushButton *m_button;
+    double m_area = -1.0; // surface area of the document's mesh, -1 until measured
 };
 
 } // namespace voxsmith
