@@ -15,6 +15,7 @@
 #include <QApplication>
 #include <QComboBox>
 #include <QFile>
+#include <QCheckBox>
 #include <QLabel>
 #include <QMessageBox>
 #include <QPushButton>
@@ -65,6 +66,7 @@ private Q_SLOTS:
     void exportThroughTheFileMenu();
     void hardwareRasterIsDisabledHere();
     void volumeViewRenders();
+    void meshOutlineFollowsTheSlice();
     void deleteVoxelIsUndoable();
     void settingsAreRemembered();
 };
@@ -278,6 +280,37 @@ void TestMainWindow::volumeViewRenders()
     for (QPoint p : {QPoint(3, 3), QPoint(img.width() - 4, 3)})
         QVERIFY2(isBackground(img.pixelColor(p)), qPrintable(img.pixelColor(p).name()));
     QVERIFY(view->instanceCount() > 0);
+}
+
+void TestMainWindow::meshOutlineFollowsTheSlice()
+{
+    // The sample's plate is a box: every slice through it along Z cuts its four side walls,
+    // and the outline's segments lie on the plate's sides; slices above it cut the knot only.
+    MainWindow w;
+    w.show();
+    w.openSample();
+    waitIdle(w);
+    SlicePanel *panel = w.slicePanel();
+    SliceView *view = panel->view();
+    panel->outlineBox()->setChecked(true);
+    QVERIFY(view->showMeshOutline());
+    const GridSpec &spec = w.document()->grid().spec();
+    const int plateZ = spec.voxelAt(glm::dvec3(0.0, 0.0, -1.75)).z; // inside the plate
+    view->setIndex(plateZ);
+    const auto &cut = view->meshOutline();
+    QVERIFY(!cut.empty());
+    const glm::dvec3 lo = spec.worldToIndex(glm::dvec3(-3.4, -3.4, 0.0)), hi = spec.worldToIndex(glm::dvec3(3.4, 3.4, 0.0));
+    int onWalls = 0;
+    for (const QLineF &l : cut) {
+        auto near = [](double a, double b) { return std::abs(a - b) < 1e-3; };
+        for (QPointF p : {l.p1(), l.p2()})
+            onWalls += near(p.x(), lo.x) || near(p.x(), hi.x) || near(p.y(), lo.y) || near(p.y(), hi.y);
+    }
+    QVERIFY2(onWalls >= 8, qPrintable(QString::number(onWalls))); // the plate's four walls, two triangles each
+    view->setIndex(spec.voxelAt(glm::dvec3(0.0, 0.0, 0.9)).z); // through the knot, above the plate
+    for (const QLineF &l : view->meshOutline())
+        QVERIFY(l.x1() > lo.x + 1.0 && l.x1() < hi.x - 1.0);
+    view->repaint(); // and it paints
 }
 
 void TestMainWindow::deleteVoxelIsUndoable()

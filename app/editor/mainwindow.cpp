@@ -63,6 +63,7 @@ MainWindow::MainWindow(QWidget *parent) : QMainWindow(parent), m_document(new Do
     connect(m_volume, &VolumeView::rendererChanged, this, [this](const QString &r) {
         m_rendererLabel->setText(tr("Display: %1").arg(r));
     });
+    connect(m_volume, &VolumeView::glProblem, this, [this](const QString &m) { showError(tr("3D view unavailable"), m); });
     auto select = [this](glm::ivec3 v, bool valid) {
         m_document->select(valid && m_document->grid().isOn(v) ? std::optional<glm::ivec3>(v) : std::nullopt);
     };

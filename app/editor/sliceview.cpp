@@ -1,5 +1,6 @@
 #include "sliceview.h"
 
+#include <QCheckBox>
 #include <QComboBox>
 #include <QHBoxLayout>
 #include <QKeyEvent>
@@ -51,7 +52,7 @@ void SliceView::setAxis(int axis)
         return;
     m_axis = axis;
     m_index = sliceCount() / 2;
-    m_dirty = true;
+    m_dirty = m_outlineDirty = true;
     resetZoom();
     Q_EMIT sliceChanged(m_axis, m_index);
 }
@@ -62,9 +63,50 @@ void SliceView::setIndex(int index)
     if (index == m_index)
         return;
     m_index = index;
-    m_dirty = true;
+    m_dirty = m_outlineDirty = true;
     update();
     Q_EMIT sliceChanged(m_axis, m_index);
+}
+
+void SliceView::setShowMeshOutline(bool on)
+{
+    m_showOutline = on;
+    update();
+}
+
+const std::vector<QLineF> &SliceView::meshOutline()
+{
+    if (!m_outlineDirty)
+        return m_outline;
+    m_outlineDirty = false;
+    m_outline.clear();
+    const TriangleMesh *mesh = m_document->mesh();
+    if (!mesh || !m_document->hasGrid())
+        return m_outline;
+    int u, v;
+    planeAxes(m_axis, u, v);
+    const GridSpec &spec = m_document->grid().spec();
+    const double at = m_index + 0.5; // the slice's centre plane, in index space
+    for (std::size_t t = 0; t < mesh->triangleCount(); ++t) {
+        glm::dvec3 p[3];
+        for (int k = 0; k < 3; ++k)
+            p[k] = spec.worldToIndex(glm::dvec3(mesh->positions()[mesh->indices()[3 * t + std::size_t(k)]]));
+        // The points where the triangle's edges cross the plane: zero or two for a triangle
+        // not lying in it.
+        QPointF hits[3];
+        int n = 0;
+        for (int e = 0; e < 3 && n < 3; ++e) {
+            const glm::dvec3 &a = p[e], &b = p[(e + 1) % 3];
+            const double da = a[m_axis] - at, db = b[m_axis] - at;
+            if ((da < 0.0) == (db < 0.0) || da == db)
+                continue;
+            const glm::dvec3 q = a + (b - a) * (da / (da - db));
+            hits[n++] = QPointF(q[u], q[v]);
+        }
+        if (n >= 2)
+            m_outline.emplace_back(hits[0], hits[1]);
+    }
+    return m_outline;
 }
 
 void SliceView::resetZoom()
@@ -87,7 +129,7 @@ void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3
         resetZoom();
         Q_EMIT sliceChanged(m_axis, m_index);
     }
-    m_dirty = true;
+    m_dirty = m_outlineDirty = true;
     update();
 }
 
@@ -95,6 +137,7 @@ void SliceView::rebuildImage()
 {
     m_dirty = false;
     m_pooled = QImage();
+    m_outlineDirty = true;
     const glm::ivec2 pd = planeDims();
     m_image = QImage(pd.x, pd.y, QImage::Format_ARGB32);
     m_image.fill(QColor(38, 40, 46));
@@ -210,6 +253,18 @@ void SliceView::paintEvent(QPaintEvent *)
     }
     p.setPen(QColor(160, 160, 170));
     p.drawRect(target);
+    if (m_showOutline) {
+        // Plane (u, v) to widget: v grows upwards.
+        const std::vector<QLineF> &lines = meshOutline();
+        QVector<QLineF> mapped;
+        mapped.reserve(qsizetype(lines.size()));
+        for (const QLineF &l : lines)
+            mapped.append(QLineF(o.x() + l.x1() * s, o.y() + (pd.y - l.y1()) * s, o.x() + l.x2() * s, o.y() + (pd.y - l.y2()) * s));
+        p.setRenderHint(QPainter::Antialiasing, true);
+        p.setPen(QPen(QColor(80, 230, 255), 1.5));
+        p.drawLines(mapped);
+        p.setRenderHint(QPainter::Antialiasing, false);
+    }
     auto outline = [&](const glm::ivec3 &vox, const QColor &c) {
         if (vox[m_axis] != m_index)
             return;
@@ -304,11 +359,14 @@ SlicePanel::SlicePanel(Document *document, QWidget *parent) : QWidget(parent)
     m_slider->setToolTip(tr("Slice (mouse wheel or Page Up / Page Down over the slice)"));
     m_label = new QLabel(this);
     m_label->setMinimumWidth(70);
+    m_outlineBox = new QCheckBox(tr("Mesh outline"), this);
+    m_outlineBox->setToolTip(tr("Draw where the mesh crosses the middle of the slice"));
     auto *top = new QHBoxLayout;
     top->addWidget(new QLabel(tr("Slice"), this));
     top->addWidget(m_axisBox);
     top->addWidget(m_slider, 1);
     top->addWidget(m_label);
+    top->addWidget(m_outlineBox);
     auto *layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
     layout->addLayout(top);
@@ -316,6 +374,7 @@ SlicePanel::SlicePanel(Document *document, QWidget *parent) : QWidget(parent)
     connect(m_axisBox, &QComboBox::currentIndexChanged, m_view, &SliceView::setAxis);
     connect(m_slider, &QSlider::valueChanged, m_view, &SliceView::setIndex);
     connect(m_view, &SliceView::sliceChanged, this, &SlicePanel::sync);
+    connect(m_outlineBox, &QCheckBox::toggled, m_view, &SliceView::setShowMeshOutline);
     sync();
 }
 

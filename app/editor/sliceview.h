@@ -6,6 +6,7 @@
 #include <QImage>
 #include <QWidget>
 
+class QCheckBox;
 class QComboBox;
 class QLabel;
 class QSlider;
@@ -32,6 +33,11 @@ public:
     QPointF centreOf(const glm::ivec3 &voxel) const;
     /// @brief Fits the slice to the widget.
     void resetZoom();
+    /// @brief Draws where the mesh crosses the slice's centre plane.
+    void setShowMeshOutline(bool on);
+    bool showMeshOutline() const { return m_showOutline; }
+    /// @brief The outline's segments, in slice-plane voxel units (u, v), for tests.
+    const std::vector<QLineF> &meshOutline();
 
 Q_SIGNALS:
     void sliceChanged(int axis, int index);
@@ -65,6 +71,9 @@ private:
     QPoint m_lastPos, m_pressPos;
     bool m_dragging = false;
     std::optional<glm::ivec3> m_hover;
+    bool m_showOutline = false;
+    bool m_outlineDirty = true;
+    std::vector<QLineF> m_outline;
 };
 
 /// @brief A slice view with its axis picker, slider and position readout.
@@ -76,6 +85,7 @@ public:
     SliceView *view() const { return m_view; }
     QSlider *slider() const { return m_slider; }
     QComboBox *axisBox() const { return m_axisBox; }
+    QCheckBox *outlineBox() const { return m_outlineBox; }
 
 private:
     void sync();
@@ -83,6 +93,7 @@ private:
     QComboBox *m_axisBox;
     QSlider *m_slider;
     QLabel *m_label;
+    QCheckBox *m_outlineBox;
 };
 
 } // namespace voxsmith

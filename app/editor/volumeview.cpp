@@ -3,6 +3,7 @@
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QOpenGLContext>
+#include <QSurfaceFormat>
 #include <QWheelEvent>
 
 #include <glm/common.hpp>
@@ -120,12 +121,20 @@ void VolumeView::initializeGL()
     });
     m_renderer = QString::fromUtf8(reinterpret_cast<const char *>(glGetString(GL_RENDERER)));
     Q_EMIT rendererChanged(m_renderer);
+    const QSurfaceFormat f = context()->format();
+    if (f.version() < qMakePair(3, 3)) {
+        Q_EMIT glProblem(tr("The 3D view needs OpenGL 3.3; %1 offers %2.%3. Slices, the inspector and export still work.")
+                             .arg(m_renderer).arg(f.majorVersion()).arg(f.minorVersion()));
+        return;
+    }
     m_voxelProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, voxelVs);
     m_voxelProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, voxelFs);
-    m_voxelProgram.link();
     m_lineProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, lineVs);
     m_lineProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, lineFs);
-    m_lineProgram.link();
+    if (!m_voxelProgram.link() || !m_lineProgram.link()) {
+        Q_EMIT glProblem(tr("The 3D view's shaders do not work on %1: %2").arg(m_renderer, m_voxelProgram.log() + m_lineProgram.log()));
+        return;
+    }
 
     m_voxelVao.create();
     m_voxelVao.bind();
@@ -349,6 +358,8 @@ void VolumeView::paintGL()
 {
     glClearColor(0.18f, 0.19f, 0.22f, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (!m_glReady)
+        return; // initializeGL reported why
     glEnable(GL_DEPTH_TEST);
     if (m_levelsDirty)
         rebuildLevels();

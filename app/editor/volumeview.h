@@ -52,6 +52,8 @@ Q_SIGNALS:
     void voxelHovered(glm::ivec3 voxel, bool valid);
     void voxelClicked(glm::ivec3 voxel, bool valid);
     void rendererChanged(const QString &renderer);
+    /// @brief The display's OpenGL cannot draw the view (too old, or shaders fail).
+    void glProblem(const QString &message);
 
 protected:
     void initializeGL() override;
