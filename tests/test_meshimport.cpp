@@ -216,12 +216,15 @@ void TestMeshImport::nonFiniteVerticesDropped()
     const QString path = test::scratchDir(QStringLiteral("nan")) + QStringLiteral("/mixed.obj");
     QFile f(path);
     QVERIFY(f.open(QIODevice::WriteOnly));
-    f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 1 1\nv 1 inf 0\nf 1 2 3\nf 1 2 4\nf 2 3 5\nf 3 2 1\n");
+    // nan, inf, and a value beyond float range (1e39) are all non-finite; 1e-50 is 0.
+    f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 1 1\nv 1 inf 0\nv 1e39 0 0\nv 1e-50 0 1\n"
+            "f 1 2 3\nf 1 2 4\nf 2 3 5\nf 3 2 1\nf 1 2 6\nf 1 2 7\n");
     f.close();
     const Result<TriangleMesh> mesh = MeshImporter::load(path);
     QVERIFY(mesh);
-    QCOMPARE(int(mesh->triangleCount()), 2);
-    QCOMPARE(int(mesh->report().droppedNonFinite), 2);
+    QCOMPARE(int(mesh->triangleCount()), 3);
+    QCOMPARE(int(mesh->report().droppedNonFinite), 3);
+    QCOMPARE(mesh->positions()[6].x, 0.0f);
     QVERIFY(mesh->report().warnings.join(QLatin1Char(' ')).contains(QLatin1String("NaN")));
     VoxelizeOptions o;
     o.resolution = 16;

@@ -15,6 +15,7 @@
 #include <glm/geometric.hpp>
 
 #include <charconv>
+#include <cmath>
 #include <limits>
 #include <cstring>
 #include <string_view>
@@ -60,14 +61,27 @@ inline Sv nextLine(Sv &text)
     return line;
 }
 
+/// Parses a float. Out-of-range values become what they are: +-infinity for too large (so
+/// that their triangles are dropped as non-finite), 0 for too small. std::from_chars leaves
+/// its output unchanged on overflow, so parse as double and narrow.
 inline bool parseFloat(Sv t, float &out)
 {
     if (!t.empty() && t.front() == '+')
         t.remove_prefix(1);
     if (t.empty())
         return false;
-    const auto r = std::from_chars(t.data(), t.data() + t.size(), out);
-    return r.ec == std::errc() || r.ec == std::errc::result_out_of_range;
+    double d = 0.0;
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), d);
+    if (r.ec == std::errc::result_out_of_range) {
+        const std::size_t e = t.find_first_of("eE");
+        const bool tiny = e != Sv::npos && e + 1 < t.size() && t[e + 1] == '-';
+        const bool negative = t.front() == '-';
+        d = tiny ? 0.0 : (negative ? -HUGE_VAL : HUGE_VAL);
+    } else if (r.ec != std::errc()) {
+        return false;
+    }
+    out = float(d); // beyond float range: +-inf
+    return true;
 }
 
 inline bool parseInt(Sv t, long long &out)
