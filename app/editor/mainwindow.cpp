@@ -218,7 +218,12 @@ void MainWindow::runTask(const QString &label, std::function<void(Interrupter &)
         m_task = nullptr;
         for (QAction *a : {m_openMesh, m_openVoxels, m_exportVdb, m_exportAs})
             a->setEnabled(true);
-        done();
+        done(); // may start the next task (loading a mesh goes on to voxelize it)
+        if (m_task) {
+            for (QAction *a : {m_openMesh, m_openVoxels, m_exportVdb, m_exportAs})
+                a->setEnabled(false);
+            return;
+        }
         m_voxelizeDock->voxelizeButton()->setEnabled(m_document->mesh() != nullptr);
         updateStatus();
         Q_EMIT taskFinished();
@@ -264,7 +269,7 @@ void MainWindow::openFile(const QString &path)
                 addRecent(abs);
                 if (!warnings.isEmpty())
                     statusBar()->showMessage(warnings.join(QStringLiteral("; ")), 10000);
-                QTimer::singleShot(0, this, &MainWindow::voxelize);
+                voxelize(); // at once: the window is never idle between loading and voxelizing
             });
 }
 
