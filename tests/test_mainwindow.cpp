@@ -18,6 +18,8 @@
 #include <QCheckBox>
 #include <QLabel>
 #include <QMessageBox>
+#include <QOpenGLContext>
+#include <QOpenGLFunctions>
 #include <QPushButton>
 #include <QSettings>
 #include <QSlider>
@@ -280,6 +282,20 @@ void TestMainWindow::volumeViewRenders()
     for (QPoint p : {QPoint(3, 3), QPoint(img.width() - 4, 3)})
         QVERIFY2(isBackground(img.pixelColor(p)), qPrintable(img.pixelColor(p).name()));
     QVERIFY(view->instanceCount() > 0);
+    // The view is composited with its framebuffer's alpha: translucent overlays (the slice
+    // plane) must leave it opaque, or the window shows through in odd colours. grab() makes
+    // the image opaque, so read the framebuffer itself.
+    view->makeCurrent();
+    QOpenGLFunctions *gl = view->context()->functions();
+    gl->glBindFramebuffer(GL_FRAMEBUFFER, view->defaultFramebufferObject());
+    const int fw = int(view->width() * view->devicePixelRatio()), fh = int(view->height() * view->devicePixelRatio());
+    std::vector<uchar> rgba(std::size_t(fw) * std::size_t(fh) * 4);
+    gl->glReadPixels(0, 0, fw, fh, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+    view->doneCurrent();
+    int translucent = 0;
+    for (std::size_t i = 3; i < rgba.size(); i += 4)
+        translucent += rgba[i] != 255;
+    QCOMPARE(translucent, 0);
 }
 
 void TestMainWindow::meshOutlineFollowsTheSlice()

@@ -420,7 +420,8 @@ void VolumeView::paintGL()
         lines.insert(lines.end(), m_meshLines.begin(), m_meshLines.end());
     if (!lines.empty()) {
         glEnable(GL_BLEND);
-        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        // Blend colour only: the widget is composited with its alpha, which must stay opaque.
+        glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
         m_lineProgram.bind();
         glUniformMatrix4fv(m_lineProgram.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
         m_lineVao.bind();
