@@ -12,7 +12,8 @@ namespace voxsmith {
 /// @brief Surface voxelization on the CPU, exact in double precision, parallel with TBB.
 ///
 /// Conservative mode sets a voxel if and only if the closed triangle intersects the closed
-/// voxel box (Akenine-Moller's separating-axis test). Thin mode sets the voxels whose three
+/// voxel box (the separating-axis test of Akenine-Moller, set up once per triangle in
+/// Schwarz and Seidel's form; see TriangleBoxTester). Thin mode sets the voxels whose three
 /// axis-parallel centre segments the closed triangle crosses: a closed mesh's shell then
 /// separates inside from outside under 6-connectivity.
 ///
