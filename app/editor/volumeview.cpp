@@ -71,6 +71,17 @@ void main() { fragColour = vColour; }
 std::uint32_t packColour(Rgba8 c) { return std::uint32_t(c.r) | (std::uint32_t(c.g) << 8) | (std::uint32_t(c.b) << 16); }
 const glm::ivec3 FaceSteps[6] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
 
+// Cells of 2^k voxels, keyed by their index (biased by one so that neighbours of cell 0 fit).
+using CellMap = std::unordered_map<std::uint64_t, std::uint32_t>; // key -> packed colour
+std::uint64_t cellKey(const glm::ivec3 &c)
+{
+    return std::uint64_t(c.x + 1) | (std::uint64_t(c.y + 1) << 21) | (std::uint64_t(c.z + 1) << 42);
+}
+glm::ivec3 cellOf(std::uint64_t k)
+{
+    return glm::ivec3(int(k & 0x1fffff) - 1, int((k >> 21) & 0x1fffff) - 1, int((k >> 42) & 0x1fffff) - 1);
+}
+
 } // namespace
 
 VolumeView::VolumeView(Document *document, QWidget *parent) : QOpenGLWidget(parent), m_document(document)
@@ -255,24 +266,11 @@ void VolumeView::rebuildLevels()
     while (grid.voxelCount() / std::uint64_t(baseScale * baseScale) > RestBudget)
         baseScale *= 2;
     if (baseScale > 1) {
-        std::vector<std::pair<glm::ivec3, std::uint32_t>> cells;
-        std::unordered_map<std::uint64_t, std::uint32_t> seen;
+        CellMap cells;
         grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
-            const glm::ivec3 c = p / baseScale;
-            const std::uint64_t k = std::uint64_t(c.x + 1) | (std::uint64_t(c.y + 1) << 21) | (std::uint64_t(c.z + 1) << 42);
-            if (seen.emplace(k, grid.hasColour() ? packColour(a.colour) : 0xc8c8c8u).second)
-                cells.emplace_back(c, 0u);
+            cells.emplace(cellKey(p / baseScale), grid.hasColour() ? packColour(a.colour) : 0xc8c8c8u);
         });
-        Level level;
-        level.scale = baseScale;
-        auto key = [](glm::ivec3 c) { return std::uint64_t(c.x + 1) | (std::uint64_t(c.y + 1) << 21) | (std::uint64_t(c.z + 1) << 42); };
-        for (const auto &[c, unused] : cells) {
-            const std::uint32_t rgba = seen[key(c)];
-            for (std::uint32_t f = 0; f < 6; ++f)
-                if (!seen.count(key(c + FaceSteps[f])))
-                    level.instances.push_back({float(c.x * baseScale), float(c.y * baseScale), float(c.z * baseScale), float(baseScale), rgba | (f << 24)});
-        }
-        m_levels.push_back(std::move(level));
+        m_levels.push_back(cellFaces(cells, baseScale));
         return;
     }
     // Level 0: every voxel face whose neighbour is empty (the others cannot be seen).
@@ -311,20 +309,25 @@ void VolumeView::rebuildLevels()
     m_levels.push_back(std::move(base));
     // Coarser levels for a moving camera: cells of 2^k voxels, coloured by their first voxel.
     for (int scale = 2; m_levels.back().instances.size() > MovingBudget && scale <= 64; scale *= 2) {
-        std::unordered_map<std::uint64_t, std::uint32_t> cells;
-        auto key = [](glm::ivec3 c) { return std::uint64_t(c.x + 1) | (std::uint64_t(c.y + 1) << 21) | (std::uint64_t(c.z + 1) << 42); };
+        CellMap cells;
         for (const auto &[p, rgba] : shown)
-            cells.emplace(key(p / scale), rgba);
-        Level level;
-        level.scale = scale;
-        for (const auto &[k, rgba] : cells) {
-            const glm::ivec3 c(int(k & 0x1fffff) - 1, int((k >> 21) & 0x1fffff) - 1, int((k >> 42) & 0x1fffff) - 1);
-            for (std::uint32_t f = 0; f < 6; ++f)
-                if (!cells.count(key(c + FaceSteps[f])))
-                    level.instances.push_back({float(c.x * scale), float(c.y * scale), float(c.z * scale), float(scale), rgba | (f << 24)});
-        }
-        m_levels.push_back(std::move(level));
+            cells.emplace(cellKey(p / scale), rgba);
+        m_levels.push_back(cellFaces(cells, scale));
     }
+}
+
+VolumeView::Level VolumeView::cellFaces(const std::unordered_map<std::uint64_t, std::uint32_t> &cells, int scale)
+{
+    // One face per cell side whose neighbouring cell is empty.
+    Level level;
+    level.scale = scale;
+    for (const auto &[k, rgba] : cells) {
+        const glm::ivec3 c = cellOf(k);
+        for (std::uint32_t f = 0; f < 6; ++f)
+            if (!cells.count(cellKey(c + FaceSteps[f])))
+                level.instances.push_back({float(c.x * scale), float(c.y * scale), float(c.z * scale), float(scale), rgba | (f << 24)});
+    }
+    return level;
 }
 
 void VolumeView::rebuildMeshLines()

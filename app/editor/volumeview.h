@@ -14,6 +14,7 @@
 #include <glm/mat4x4.hpp>
 
 #include <optional>
+#include <unordered_map>
 
 namespace voxsmith {
 
@@ -78,6 +79,8 @@ private:
     };
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
     void rebuildLevels();
+    /// The exposed faces of a set of cells of @p scale voxels (key -> packed colour).
+    static Level cellFaces(const std::unordered_map<std::uint64_t, std::uint32_t> &cells, int scale);
     void rebuildMeshLines();
     void cleanupGL();
     glm::mat4 viewProjection() const;
