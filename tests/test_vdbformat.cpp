@@ -5,6 +5,7 @@
 #include "meshgen.h"
 #include "vdbformat.h"
 
+#include <openvdb/io/Archive.h>
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 
@@ -16,6 +17,8 @@
 #include <glm/geometric.hpp>
 
 #include <csignal>
+#include <random>
+#include <sstream>
 #include <sys/resource.h>
 
 using namespace voxsmith;
@@ -35,6 +38,45 @@ VoxelGrid sampleGrid(bool normals)
     g->metadata()[QStringLiteral("resolution")] = QStringLiteral("64");
     return std::move(g).value();
 }
+/// A few thousand voxels strewn over a 4096^3 grid: many internal nodes, blocks in no order.
+VoxelGrid scatteredGrid()
+{
+    GridSpec spec;
+    spec.dims = glm::ivec3(GridSpec::MaxResolution);
+    spec.voxelSize = 0.5;
+    spec.origin = glm::dvec3(-3.0, 1.0, 2.0);
+    VoxelGrid grid(spec);
+    grid.setHasColour(true);
+    grid.setHasNormals(true);
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> coord(0, GridSpec::MaxResolution - 1), byte(0, 255);
+    VoxelGrid::Accessor acc = grid.accessor();
+    for (int i = 0; i < 3000; ++i) {
+        const glm::ivec3 c(coord(rng), coord(rng), coord(rng));
+        // Some runs of neighbours so that leaves hold more than one voxel.
+        for (int k = 0; k < 1 + i % 5; ++k) {
+            VoxelAttributes a;
+            a.colour = Rgba8{std::uint8_t(byte(rng)), std::uint8_t(byte(rng)), std::uint8_t(byte(rng)), 255};
+            a.normal = encodeNormal(glm::normalize(glm::vec3(1.0f, float(k), 2.0f)));
+            a.samples = 1;
+            acc.setVoxel(glm::min(c + glm::ivec3(0, 0, k), glm::ivec3(GridSpec::MaxResolution - 1)), a);
+        }
+    }
+    return grid;
+}
+
+/// Archive's seekable writer is protected.
+class Rewriter final : public openvdb::io::Archive
+{
+public:
+    std::string write(const openvdb::GridPtrVec &grids, const openvdb::MetaMap &meta)
+    {
+        std::ostringstream os;
+        setGridStatsMetadataEnabled(false);
+        Archive::write(os, grids, /*seekable=*/true, meta);
+        return os.str();
+    }
+};
 } // namespace
 
 class TestVdbFormat : public QObject
@@ -45,6 +87,8 @@ private Q_SLOTS:
     void writtenFileReadsBackInOpenVdb();
     void transformPutsCentresOnTheMesh();
     void roundTripThroughOurReader();
+    void streamedTreeIsOpenVdbsOwn_data();
+    void streamedTreeIsOpenVdbsOwn();
     void registryFindsVdb();
     void failedWriteLeavesNothing();
     void fullDisk();
@@ -146,6 +190,61 @@ void TestVdbFormat::roundTripThroughOurReader()
         QCOMPARE(b->colour.b, a.colour.b);
         QVERIFY(glm::dot(decodeNormal(b->normal), decodeNormal(a.normal)) > 0.9999f);
     });
+}
+
+void TestVdbFormat::streamedTreeIsOpenVdbsOwn_data()
+{
+    QTest::addColumn<int>("kind");
+    QTest::newRow("sample at 64") << 0;
+    QTest::newRow("scattered over 4096^3") << 1;
+    QTest::newRow("density only") << 2;
+    QTest::newRow("empty") << 3;
+}
+
+// The writer streams the tree from our blocks without building an OpenVDB tree. OpenVDB
+// reading that file and writing it again with its own tree code must give the same bytes
+// (but for the file's random UUID): same topology, same node order, same compression.
+void TestVdbFormat::streamedTreeIsOpenVdbsOwn()
+{
+    QFETCH(int, kind);
+    VoxelGrid grid = kind == 1 ? scatteredGrid() : sampleGrid(true);
+    if (kind >= 2) {
+        grid.setHasColour(false);
+        grid.setHasNormals(false);
+    }
+    if (kind == 3)
+        grid.clear();
+    const QString path = test::scratchDir(QStringLiteral("vdbstream")) + QStringLiteral("/s.vdb");
+    VdbFormat format;
+    QVERIFY2(format.write(grid, path), qPrintable(format.errorString()));
+    QFile f(path);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    const QByteArray ours = f.readAll();
+
+    openvdb::io::File file(path.toStdString());
+    file.open(false);
+    // In the order written (getGrids() sorts them by name).
+    openvdb::GridPtrVec grids;
+    for (const char *name : {"density", "Cd", "normal"})
+        if (file.hasGrid(name))
+            grids.push_back(file.readGrid(name));
+    QCOMPARE(int(grids.size()), kind >= 2 ? 1 : 3);
+    QCOMPARE(std::uint64_t(grids.front()->activeVoxelCount()), grid.voxelCount());
+    const std::string theirs = Rewriter().write(grids, *file.getMetadata());
+    QCOMPARE(qsizetype(theirs.size()), ours.size());
+    // Header: magic (8), file version (4), library version (8), offsets flag (1), UUID (36).
+    constexpr qsizetype UuidAt = 21, UuidSize = 36;
+    qsizetype firstDiff = -1;
+    for (qsizetype i = 0; i < ours.size() && firstDiff < 0; ++i)
+        if ((i < UuidAt || i >= UuidAt + UuidSize) && ours[i] != theirs[std::size_t(i)])
+            firstDiff = i;
+    if (firstDiff >= 0) {
+        QFile ref(path + QStringLiteral(".openvdb"));
+        QVERIFY(ref.open(QIODevice::WriteOnly));
+        ref.write(theirs.data(), qint64(theirs.size()));
+        qWarning("first difference at byte %lld; OpenVDB's bytes are in %s", qlonglong(firstDiff), qPrintable(ref.fileName()));
+    }
+    QCOMPARE(firstDiff, qsizetype(-1));
 }
 
 void TestVdbFormat::registryFindsVdb()
