@@ -31,6 +31,7 @@ find_package(TBB REQUIRED)
 find_package(OpenVDB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
 
 # Warnings and strict Qt defines for every target of ours.
 add_library(voxsmith_options INTERFACE)

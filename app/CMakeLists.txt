@@ -19,7 +19,7 @@ set_target_properties(voxsmitheditor PROPERTIES AUTOMOC ON)
 target_include_directories(voxsmitheditor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/editor)
 target_link_libraries(voxsmitheditor
     PUBLIC voxsmith::voxelcore Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets
-    PRIVATE voxsmith_options)
+    PRIVATE voxsmith::openvdb voxsmith_options)
 
 # The desktop app: little more than main.cpp.
 qt_add_executable(voxsmith main.cpp)

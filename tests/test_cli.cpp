@@ -1,6 +1,7 @@
 // voxsmith-cli as scripts use it: exit codes, messages, files left (or not) behind.
 #include "testutil.h"
 
+#include "openvdbreader.h"
 #include "vdbformat.h"
 
 #include <QDir>
@@ -31,6 +32,7 @@ class TestCli : public QObject
 {
     Q_OBJECT
 private Q_SLOTS:
+    void initTestCase() { installOpenVdbReader(); }
     void voxelizesAMesh();
     void voxelizesTheSample();
     void failures_data();

@@ -3,6 +3,7 @@
 
 #include "cpuvoxelizer.h"
 #include "meshgen.h"
+#include "openvdbreader.h"
 #include "vdbformat.h"
 
 #include <openvdb/io/Archive.h>
@@ -83,7 +84,7 @@ class TestVdbFormat : public QObject
 {
     Q_OBJECT
 private Q_SLOTS:
-    void initTestCase() { openvdb::initialize(); }
+    void initTestCase() { installOpenVdbReader(); }
     void writtenFileReadsBackInOpenVdb();
     void transformPutsCentresOnTheMesh();
     void roundTripThroughOurReader();

@@ -7,6 +7,9 @@
 
 #include <QTest>
 
+#include <bit>
+#include <cmath>
+
 #include <glm/geometric.hpp>
 
 #include <random>
@@ -29,6 +32,7 @@ private Q_SLOTS:
     void memoryFollowsOccupiedVoxels();
     void normalEncoding();
     void srgbRoundTrip();
+    void srgbTableMatchesPow();
 };
 
 void TestVoxelGrid::fitKeepsAspect_data()
@@ -183,6 +187,31 @@ void TestVoxelGrid::activeBounds()
     QVERIFY(b);
     QCOMPARE(b->first, glm::ivec3(3, 2, 4));
     QCOMPARE(b->second, glm::ivec3(30, 9, 17));
+
+    // Against a walk over every voxel, as voxels come and go (blocks may empty out).
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<int> c(0, 299);
+    std::vector<glm::ivec3> set;
+    for (int round = 0; round < 20; ++round) {
+        for (int i = 0; i < 50; ++i) {
+            set.push_back({c(rng), c(rng), c(rng)});
+            g.setVoxel(set.back(), {});
+        }
+        for (int i = 0; i < 30 && !set.empty(); ++i) {
+            const std::size_t k = std::size_t(c(rng)) % set.size();
+            g.clearVoxel(set[k]);
+            set.erase(set.begin() + std::ptrdiff_t(k));
+        }
+        glm::ivec3 lo(1 << 30), hi(-(1 << 30));
+        g.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        });
+        const auto got = g.activeBounds();
+        QVERIFY(got);
+        QCOMPARE(got->first, lo);
+        QCOMPARE(got->second, hi);
+    }
 }
 
 void TestVoxelGrid::memoryFollowsOccupiedVoxels()
@@ -209,6 +238,38 @@ void TestVoxelGrid::normalEncoding()
     }
     QCOMPARE(encodeNormal(glm::vec3(0.0f)), VoxelAttributes::NoNormal);
     QCOMPARE(decodeNormal(VoxelAttributes::NoNormal), glm::vec3(0.0f));
+}
+
+// The table encoder must give exactly what the pow() definition gives: on a stride through
+// every float in [0, 1], and on every float within 4096 ulps of each code boundary.
+void TestVoxelGrid::srgbTableMatchesPow()
+{
+    const std::uint32_t one = std::bit_cast<std::uint32_t>(1.0f);
+    std::uint64_t checked = 0, wrong = 0;
+    auto check = [&](std::uint32_t bits) {
+        const float x = std::bit_cast<float>(bits);
+        wrong += encodeSrgb8(x) != encodeSrgb8Exact(x);
+        ++checked;
+    };
+    for (std::uint32_t bits = 0; bits <= one; bits += 97)
+        check(bits);
+    for (int k = 1; k < 256; ++k) {
+        std::uint32_t lo = 0, hi = one;
+        while (lo < hi) {
+            const std::uint32_t mid = lo + (hi - lo) / 2;
+            if (encodeSrgb8Exact(std::bit_cast<float>(mid)) >= k)
+                hi = mid;
+            else
+                lo = mid + 1;
+        }
+        for (std::uint32_t b = lo > 4096 ? lo - 4096 : 0; b <= std::min(one, lo + 4096); ++b)
+            check(b);
+    }
+    QCOMPARE(wrong, std::uint64_t(0));
+    QVERIFY(checked > 10'000'000);
+    QCOMPARE(encodeSrgb8(std::nanf("")), std::uint8_t(0));
+    QCOMPARE(encodeSrgb8(-0.0f), std::uint8_t(0));
+    QCOMPARE(encodeSrgb8(7.0f), std::uint8_t(255));
 }
 
 void TestVoxelGrid::srgbRoundTrip()

@@ -24,8 +24,15 @@ add_library(voxsmith::voxelcore ALIAS voxelcore)
 target_include_directories(voxelcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxelcore
     PUBLIC Qt6::Core Qt6::Gui glm::glm TBB::tbb
-    PRIVATE voxsmith_options assimp::assimp OpenVDB::openvdb PkgConfig::EPOXY)
+    PRIVATE voxsmith_options assimp::assimp PkgConfig::EPOXY PkgConfig::BLOSC)
 set_target_properties(voxelcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Reading .vdb files needs OpenVDB (about 45 ms of dynamic linking at start-up), so it lives
+# in its own library: the GUI and the tests link it, voxsmith-cli does not.
+add_library(voxsmith_openvdb STATIC openvdbreader.h openvdbreader.cpp)
+add_library(voxsmith::openvdb ALIAS voxsmith_openvdb)
+target_link_libraries(voxsmith_openvdb PUBLIC voxelcore PRIVATE voxsmith_options OpenVDB::openvdb)
+set_target_properties(voxsmith_openvdb PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 include(${PROJECT_SOURCE_DIR}/shaders/shaders.cmake)
 list(TRANSFORM VOXSMITH_SHADERS PREPEND ${PROJECT_SOURCE_DIR}/shaders/)

@@ -31,6 +31,13 @@ inline float linearToSrgb(float c)
 /// @brief Table from an 8-bit sRGB code to linear float, for fast texture decoding.
 const std::array<float, 256> &srgb8ToLinearTable();
 
+/// @brief Encodes one linear channel (clamped to [0,1]) to its 8-bit sRGB code, rounding to
+/// nearest in the encoded domain, with pow(): the definition encodeSrgb8() must match.
+std::uint8_t encodeSrgb8Exact(float linear);
+
+/// @brief encodeSrgb8Exact() by table lookup, for every voxel (NaN encodes as 0).
+std::uint8_t encodeSrgb8(float linear);
+
 /// @brief Encodes a linear RGBA colour (clamped to [0,1]) to Rgba8, rounding to nearest.
 Rgba8 encodeRgba8(const glm::vec4 &linear);
 

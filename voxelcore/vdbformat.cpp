@@ -1,133 +1,158 @@
+// The .vdb writer: OpenVDB's file layout (format 224, as OpenVDB 10 writes it), produced
+// straight from the VoxelGrid's blocks with Blosc, without OpenVDB. Reading is OpenVDB's job
+// (openvdbreader.cpp), installed by the programs that read.
 #include "vdbformat.h"
 
-#include <glm/common.hpp>
-#include <glm/vector_relational.hpp>
-
 #include "colour.h"
-
-#include <openvdb/io/Archive.h>
-#include <openvdb/io/DelayedLoadMetadata.h>
-#include <openvdb/io/GridDescriptor.h>
-#include <openvdb/io/File.h>
-#include <openvdb/openvdb.h>
 
 #include <QFileInfo>
 #include <QSaveFile>
 
-#include <tbb/blocked_range.h>
+#include <blosc.h>
+
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <cstring>
+#include <map>
+#include <random>
 #include <string>
+#include <string_view>
 #include <vector>
-
-#include <mutex>
-#include <ostream>
-#include <streambuf>
 
 namespace voxsmith {
 
 namespace {
 
-void initOpenVdb()
-{
-    static std::once_flag once;
-    std::call_once(once, [] { openvdb::initialize(); });
-}
+std::atomic<VdbFormat::ReadFunction> g_reader{nullptr};
 
-/// A seekable std::streambuf over a QIODevice, so that OpenVDB can write its seekable file
-/// layout through QSaveFile (temporary file, atomic rename on commit, write errors kept).
-class DeviceStreamBuf final : public std::streambuf
-{
-public:
-    explicit DeviceStreamBuf(QIODevice &device) : m_device(device) { setp(m_buffer, m_buffer + sizeof(m_buffer)); }
-    bool failed() const { return m_failed; }
-
-protected:
-    int_type overflow(int_type c) override
-    {
-        if (!flush())
-            return traits_type::eof();
-        if (!traits_type::eq_int_type(c, traits_type::eof())) {
-            *pptr() = traits_type::to_char_type(c);
-            pbump(1);
-        }
-        return traits_type::not_eof(c);
-    }
-    std::streamsize xsputn(const char *s, std::streamsize n) override
-    {
-        if (n <= epptr() - pptr()) {
-            std::memcpy(pptr(), s, std::size_t(n));
-            pbump(int(n));
-            return n;
-        }
-        if (!flush())
-            return 0;
-        if (!write(s, n))
-            return 0;
-        return n;
-    }
-    int sync() override { return flush() ? 0 : -1; }
-    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override
-    {
-        if (!flush())
-            return pos_type(off_type(-1));
-        const qint64 target = dir == std::ios_base::beg ? qint64(off)
-            : dir == std::ios_base::cur                ? m_device.pos() + qint64(off)
-                                                       : m_device.size() + qint64(off);
-        if (target < 0 || !m_device.seek(target))
-            return pos_type(off_type(-1));
-        return pos_type(off_type(target));
-    }
-    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override
-    {
-        return seekoff(off_type(pos), std::ios_base::beg, which);
-    }
-
-private:
-    bool write(const char *data, qint64 n)
-    {
-        while (n > 0 && !m_failed) {
-            const qint64 w = m_device.write(data, n);
-            if (w <= 0)
-                m_failed = true;
-            data += w, n -= w;
-        }
-        return !m_failed;
-    }
-    bool flush()
-    {
-        const qint64 n = pptr() - pbase();
-        const bool ok = n == 0 || write(pbase(), n);
-        setp(m_buffer, m_buffer + sizeof(m_buffer));
-        return ok;
-    }
-
-    QIODevice &m_device;
-    char m_buffer[1 << 16];
-    bool m_failed = false;
-};
-
-openvdb::math::Transform::Ptr transformOf(const GridSpec &spec)
-{
-    auto xf = openvdb::math::Transform::createLinearTransform(spec.voxelSize);
-    // OpenVDB's index (i, j, k) is the centre of voxel (i, j, k).
-    const glm::dvec3 centre0 = spec.origin + 0.5 * spec.voxelSize;
-    xf->postTranslate(openvdb::Vec3d(centre0.x, centre0.y, centre0.z));
-    return xf;
-}
+// io::Archive and friends, OpenVDB 10.
+constexpr std::int64_t Magic = 0x56444220;
+constexpr std::uint32_t FileVersion = 224, LibraryMajor = 10, LibraryMinor = 0;
+constexpr std::uint32_t CompressActiveMask = 0x2, CompressBlosc = 0x4;
+constexpr std::int8_t NoMaskOrInactiveValues = 0; // every inactive value is the background
+constexpr int Log2Leaf = 3, Log2Node4 = 4, Log2Node5 = 5;
+constexpr int Node4Total = Log2Leaf + Log2Node4, Node5Total = Node4Total + Log2Node5; // 7, 12
 
 struct WriteCancelled {};
 
-/// @brief The blocks of a grid in the order OpenVDB's 5-4-3 tree stores its leaves: root
-/// children by origin (x, then y, then z), then child-mask order inside each internal node.
+template<typename T>
+void put(std::string &out, const T &value)
+{
+    out.append(reinterpret_cast<const char *>(&value), sizeof value);
+}
+
+void putString(std::string &out, std::string_view s)
+{
+    put(out, std::uint32_t(s.size()));
+    out.append(s);
+}
+
+/// io::bloscToStream(): an int64 byte count, then the LZ4 Blosc frame (level 9, shuffle,
+/// 4-byte items, one block); a negative count and the raw bytes where Blosc cannot compress.
+void putBloscBlock(std::string &out, const void *data, std::size_t bytes)
+{
+    thread_local std::vector<char> frame;
+    frame.resize(bytes + BLOSC_MAX_OVERHEAD);
+    const int n = blosc_compress_ctx(9, 1, sizeof(float), bytes, data, frame.data(), frame.size(), BLOSC_LZ4_COMPNAME, bytes, 1);
+    if (n <= 0) {
+        put(out, -std::int64_t(bytes));
+        out.append(static_cast<const char *>(data), bytes);
+    } else {
+        put(out, std::int64_t(n));
+        out.append(frame.data(), std::size_t(n));
+    }
+}
+
+/// compression::bloscCompress() (used for metadata arrays): nothing under 49 bytes, input
+/// zero-padded to 128 bytes, and nothing unless the frame is smaller than the input.
+bool bloscArray(const void *data, std::size_t bytes, std::string &frame)
+{
+    constexpr std::size_t Minimum = 48, Pad = 128;
+    if (bytes <= Minimum || bytes + Pad + BLOSC_MAX_OVERHEAD > std::size_t(BLOSC_MAX_BUFFERSIZE))
+        return false;
+    std::string padded;
+    const void *input = data;
+    std::size_t inputBytes = bytes;
+    if (bytes < Pad) {
+        padded.assign(Pad, '\0');
+        std::memcpy(padded.data(), data, bytes);
+        input = padded.data();
+        inputBytes = Pad;
+    }
+    frame.resize(bytes + (bytes < Pad ? Pad : 0) + BLOSC_MAX_OVERHEAD);
+    const int n = blosc_compress_ctx(9, 1, sizeof(float), inputBytes, input, frame.data(), frame.size(), BLOSC_LZ4_COMPNAME, inputBytes, 1);
+    if (n <= 0 || std::size_t(n) >= bytes)
+        return false;
+    frame.resize(std::size_t(n));
+    return true;
+}
+
+/// A MetaMap: entries sorted by name, each name, type name, byte count and value.
+class MetaMap
+{
+public:
+    void string(const std::string &name, std::string_view value) { m_entries[name] = {"string", std::string(value)}; }
+    void vec3i(const std::string &name, const glm::ivec3 &v)
+    {
+        std::string bytes;
+        put(bytes, std::int32_t(v.x)), put(bytes, std::int32_t(v.y)), put(bytes, std::int32_t(v.z));
+        m_entries[name] = {"vec3i", bytes};
+    }
+    void int64(const std::string &name, std::int64_t v)
+    {
+        std::string bytes;
+        put(bytes, v);
+        m_entries[name] = {"int64", bytes};
+    }
+    void raw(const std::string &name, const char *type, std::string bytes) { m_entries[name] = {type, std::move(bytes)}; }
+
+    void writeTo(std::string &out) const
+    {
+        put(out, std::uint32_t(m_entries.size()));
+        for (const auto &[name, entry] : m_entries) {
+            putString(out, name);
+            putString(out, entry.first);
+            putString(out, entry.second); // the value's size, then the value
+        }
+    }
+
+private:
+    std::map<std::string, std::pair<std::string, std::string>> m_entries;
+};
+
+/// Transform::write() of a UniformScaleTranslateMap (scale s, then translation t), with the
+/// derived values OpenVDB stores alongside.
+void putTransform(std::string &out, double s, const glm::dvec3 &t)
+{
+    putString(out, "UniformScaleTranslateMap");
+    auto vec = [&](double x, double y, double z) { put(out, x), put(out, y), put(out, z); };
+    const double inverse = 1.0 / s;
+    vec(t.x, t.y, t.z);
+    vec(s, s, s);
+    vec(std::abs(s), std::abs(s), std::abs(s));
+    vec(inverse, inverse, inverse);
+    vec(inverse * inverse, inverse * inverse, inverse * inverse);
+    vec(inverse / 2, inverse / 2, inverse / 2);
+}
+
+/// @brief The blocks in the order a 5-4-3 tree stores its leaves: root children by origin
+/// (x, then y, then z), then each internal node's children by offset (x-major).
 class TreeLayout
 {
 public:
-    struct Node4 { openvdb::Index offset; std::size_t begin, end; }; // leaves [begin, end)
-    struct Node5 { openvdb::Coord origin; std::vector<Node4> children; };
+    struct Node4 { std::uint32_t offset; std::size_t begin, end; }; // leaves [begin, end)
+    struct Node5 { glm::ivec3 origin; std::vector<Node4> children; };
+
+    static std::uint32_t childOffset(const glm::ivec3 &c, int log2Dim, int childTotal)
+    {
+        const int dimMask = (1 << (log2Dim + childTotal)) - 1;
+        const glm::ivec3 i = (c & dimMask) >> childTotal;
+        return std::uint32_t((i.x << (2 * log2Dim)) | (i.y << log2Dim) | i.z);
+    }
 
     explicit TreeLayout(const VoxelGrid &grid)
     {
@@ -136,61 +161,43 @@ public:
         keyed.reserve(grid.blocks().size());
         for (const auto &b : grid.blocks()) {
             const glm::ivec3 o = b->origin();
-            const openvdb::Coord c(o.x, o.y, o.z);
-            keyed.push_back({{c.x() & ~4095, c.y() & ~4095, c.z() & ~4095, int(Node5T::coordToOffset(c)), int(Node4T::coordToOffset(c))}, b.get()});
+            const glm::ivec3 root = o & ~((1 << Node5Total) - 1);
+            keyed.push_back({{root.x, root.y, root.z, int(childOffset(o, Log2Node5, Node4Total)), int(childOffset(o, Log2Node4, Log2Leaf))}, b.get()});
         }
         tbb::parallel_sort(keyed.begin(), keyed.end(), [](const Keyed &a, const Keyed &b) { return a.key < b.key; });
         leaves.reserve(keyed.size());
         for (std::size_t i = 0; i < keyed.size(); ++i) {
             const auto &k = keyed[i].key;
-            if (roots.empty() || roots.back().origin != openvdb::Coord(k[0], k[1], k[2]))
-                roots.push_back({openvdb::Coord(k[0], k[1], k[2]), {}});
+            const glm::ivec3 root(k[0], k[1], k[2]);
+            if (roots.empty() || roots.back().origin != root)
+                roots.push_back({root, {}});
             auto &children = roots.back().children;
-            if (children.empty() || children.back().offset != openvdb::Index(k[3]))
-                children.push_back({openvdb::Index(k[3]), i, i});
+            if (children.empty() || children.back().offset != std::uint32_t(k[3]))
+                children.push_back({std::uint32_t(k[3]), i, i});
             children.back().end = i + 1;
             leaves.push_back(keyed[i].block);
         }
     }
 
-    using Node4T = openvdb::FloatTree::RootNodeType::ChildNodeType::ChildNodeType;
-    using Node5T = openvdb::FloatTree::RootNodeType::ChildNodeType;
     std::vector<const VoxelBlock *> leaves;
     std::vector<Node5> roots;
 };
 
-using LeafMask = openvdb::util::NodeMask<3>;
-
-LeafMask leafMask(const VoxelBlock &block)
+template<int Log2Dim>
+struct NodeMask
 {
-    static_assert(LeafMask::WORD_COUNT == std::tuple_size_v<VoxelBlock::Mask>);
-    LeafMask m;
-    for (openvdb::Index w = 0; w < LeafMask::WORD_COUNT; ++w)
-        m.getWord<openvdb::Index64>(w) = block.mask()[w];
-    return m;
-}
-
-/// An std::streambuf appending to a string: one per batch of leaves written in parallel.
-class StringStreamBuf final : public std::streambuf
-{
-public:
-    std::string bytes;
-
-protected:
-    int_type overflow(int_type c) override
-    {
-        if (!traits_type::eq_int_type(c, traits_type::eof()))
-            bytes.push_back(traits_type::to_char_type(c));
-        return traits_type::not_eof(c);
-    }
-    std::streamsize xsputn(const char *s, std::streamsize n) override
-    {
-        bytes.append(s, std::size_t(n));
-        return n;
-    }
+    std::array<std::uint64_t, std::size_t(1) << (3 * Log2Dim - 6)> words{};
+    void setOn(std::uint32_t i) { words[i >> 6] |= std::uint64_t(1) << (i & 63); }
+    void writeTo(std::string &out) const { out.append(reinterpret_cast<const char *>(words.data()), sizeof words); }
 };
 
-/// Progress of the buffers pass over all grids of one file, checked between batches.
+void putLeafMask(std::string &out, const VoxelBlock &block)
+{
+    static_assert(sizeof(VoxelBlock::Mask) == 64);
+    out.append(reinterpret_cast<const char *>(block.mask().data()), sizeof(VoxelBlock::Mask));
+}
+
+/// Progress of the leaf pass over all grids of one file, checked between batches.
 struct WriteProgress
 {
     Interrupter &interrupter;
@@ -203,169 +210,248 @@ struct WriteProgress
     }
 };
 
-/// @brief The leaves of one grid, encoded as Tree::writeBuffers() would write them.
-///
-/// Each leaf is its value mask, then its 512 values through io::writeCompressedValues()
-/// (the stream's compression: active values only, Blosc). Leaves are encoded in parallel,
-/// 256 to a part, from a scratch buffer, so no OpenVDB leaf (dense 8^3 values) is ever built;
-/// the parts hold only the compressed bytes, about as much memory as the grid takes on disk.
-/// The per-leaf mask kind and compressed size go to "file_delayed_load", which OpenVDB
-/// writes before the tree and uses to seek past leaves.
-struct EncodedBuffers
+/// One output grid: name, OpenVDB type name, class and vector type, and the value of a voxel.
+template<typename ValueT, typename F>
+struct Channel
 {
-    std::vector<std::string> parts;
-    openvdb::io::DelayedLoadMetadata delayedLoad;
+    const char *name;
+    const char *type;
+    const char *gridClass;  // or nullptr
+    const char *vectorType; // or nullptr
+    F value;
 };
 
 template<typename ValueT, typename F>
-EncodedBuffers encodeBuffers(const TreeLayout &layout, std::uint32_t compression, WriteProgress &progress, const F &value)
+Channel<ValueT, F> channel(const char *name, const char *type, const char *gridClass, const char *vectorType, F value)
+{
+    return {name, type, gridClass, vectorType, std::move(value)};
+}
+
+/// @brief A grid's leaf buffers as Tree::writeBuffers() writes them, encoded in parallel.
+///
+/// Per leaf: the value mask, the kind byte (all inactive values are the background), then
+/// the active values in mask order through putBloscBlock(). Parts of 256 leaves hold only
+/// the compressed bytes. The per-leaf kind and compressed size also make the grid's
+/// "file_delayed_load" metadata, which comes before the tree in the file.
+struct EncodedBuffers
+{
+    std::vector<std::string> parts;
+    std::vector<std::int8_t> kinds;
+    std::vector<std::int64_t> sizes;
+
+    std::string delayedLoadValue() const
+    {
+        std::string out;
+        if (kinds.empty())
+            return out;
+        put(out, std::uint32_t(kinds.size()));
+        auto array = [&](const void *data, std::size_t bytes) {
+            std::string frame;
+            if (bloscArray(data, bytes, frame)) {
+                put(out, std::uint32_t(frame.size()));
+                out += frame;
+            } else {
+                put(out, std::uint32_t(0));
+                out.append(static_cast<const char *>(data), bytes);
+            }
+        };
+        array(kinds.data(), kinds.size());
+        array(sizes.data(), sizes.size() * sizeof(std::int64_t));
+        return out;
+    }
+};
+
+template<typename ValueT, typename F>
+EncodedBuffers encodeBuffers(const TreeLayout &layout, WriteProgress &progress, const F &value)
 {
     const auto &leaves = layout.leaves;
     constexpr std::size_t Part = 256, Batch = 32 * Part;
     EncodedBuffers out;
     out.parts.resize((leaves.size() + Part - 1) / Part);
-    out.delayedLoad.resizeMask(leaves.size());
-    out.delayedLoad.resizeCompressedSize(leaves.size());
-    const ValueT background = openvdb::zeroVal<ValueT>();
+    out.kinds.assign(leaves.size(), NoMaskOrInactiveValues);
+    out.sizes.resize(leaves.size());
     for (std::size_t first = 0; first < leaves.size(); first += Batch) {
         const std::size_t last = std::min(leaves.size(), first + Batch);
         tbb::parallel_for(first / Part, (last + Part - 1) / Part, [&](std::size_t p) {
-            StringStreamBuf buf;
-            std::ostream part(&buf);
-            openvdb::io::setDataCompression(part, compression);
-            openvdb::io::setGridBackgroundValuePtr(part, &background);
-            std::array<ValueT, LeafMask::SIZE> values;
-            values.fill(background);
-            const LeafMask noChildren;
+            std::string bytes;
+            std::vector<ValueT> values;
+            values.reserve(VoxelBlock::Size);
             for (std::size_t i = p * Part, end = std::min(last, i + Part); i < end; ++i) {
                 const VoxelBlock &block = *leaves[i];
-                const LeafMask mask = leafMask(block);
-                mask.save(part);
-                block.forEachOn([&](int offset, const VoxelAttributes &a) { values[std::size_t(offset)] = value(a); });
-                const std::size_t start = buf.bytes.size();
-                openvdb::io::writeCompressedValues(part, values.data(), LeafMask::SIZE, mask, noChildren, false);
-                block.forEachOn([&](int offset, const VoxelAttributes &) { values[std::size_t(offset)] = background; });
-                // All inactive values are the background, so the leaf's bytes after its mask
-                // are one kind byte (NO_MASK_OR_INACTIVE_VALS) and then the compressed values.
-                out.delayedLoad.setMask(i, openvdb::io::DelayedLoadMetadata::MaskType(buf.bytes[start]));
-                out.delayedLoad.setCompressedSize(i, openvdb::io::DelayedLoadMetadata::CompressedSizeType(buf.bytes.size() - start - 1));
+                putLeafMask(bytes, block);
+                put(bytes, NoMaskOrInactiveValues);
+                values.clear();
+                block.forEachOn([&](int, const VoxelAttributes &a) { values.push_back(value(a)); });
+                const std::size_t start = bytes.size();
+                putBloscBlock(bytes, values.data(), values.size() * sizeof(ValueT));
+                out.sizes[i] = std::int64_t(bytes.size() - start);
             }
-            out.parts[p] = std::move(buf.bytes);
+            out.parts[p] = std::move(bytes);
         });
         progress.advance(last - first);
     }
     return out;
 }
 
-/// Tree::writeTopology() for the layout: buffer count, root (no tiles), then each internal
-/// node's child and value masks and its (all inactive, background) tile values, then the
-/// leaves' value masks, depth first.
+/// Tree::writeTopology(): buffer count, root background, no tiles, the root's children, and
+/// depth first each internal node's child and value masks, its tile values (none active, all
+/// background: kind byte and an empty Blosc block), then its children; a leaf is its mask.
 template<typename ValueT>
-void writeTopology(std::ostream &os, const TreeLayout &layout)
+void putTopology(std::string &out, const TreeLayout &layout)
 {
-    const std::int32_t bufferCount = 1;
-    os.write(reinterpret_cast<const char *>(&bufferCount), sizeof bufferCount);
-    static const ValueT background = openvdb::zeroVal<ValueT>();
-    os.write(reinterpret_cast<const char *>(&background), sizeof(ValueT));
-    openvdb::io::setGridBackgroundValuePtr(os, &background);
-    const openvdb::Index numTiles = 0, numChildren = openvdb::Index(layout.roots.size());
-    os.write(reinterpret_cast<const char *>(&numTiles), sizeof numTiles);
-    os.write(reinterpret_cast<const char *>(&numChildren), sizeof numChildren);
-    if (numChildren == 0)
-        return;
-    std::vector<ValueT> tiles(TreeLayout::Node5T::NUM_VALUES, background);
+    put(out, std::int32_t(1));
+    put(out, ValueT{});
+    put(out, std::uint32_t(0));
+    put(out, std::uint32_t(layout.roots.size()));
+    const ValueT none{};
     for (const auto &root : layout.roots) {
-        os.write(reinterpret_cast<const char *>(root.origin.asPointer()), 3 * sizeof(openvdb::Int32));
-        typename TreeLayout::Node5T::NodeMaskType child5, value5;
+        put(out, std::int32_t(root.origin.x)), put(out, std::int32_t(root.origin.y)), put(out, std::int32_t(root.origin.z));
+        NodeMask<Log2Node5> child5;
         for (const auto &n4 : root.children)
             child5.setOn(n4.offset);
-        child5.save(os);
-        value5.save(os);
-        openvdb::io::writeCompressedValues(os, tiles.data(), TreeLayout::Node5T::NUM_VALUES, value5, child5, false);
+        child5.writeTo(out);
+        NodeMask<Log2Node5>().writeTo(out);
+        put(out, NoMaskOrInactiveValues);
+        putBloscBlock(out, &none, 0);
         for (const auto &n4 : root.children) {
-            typename TreeLayout::Node4T::NodeMaskType child4, value4;
-            for (std::size_t i = n4.begin; i != n4.end; ++i) {
-                const glm::ivec3 o = layout.leaves[i]->origin();
-                child4.setOn(TreeLayout::Node4T::coordToOffset(openvdb::Coord(o.x, o.y, o.z)));
-            }
-            child4.save(os);
-            value4.save(os);
-            openvdb::io::writeCompressedValues(os, tiles.data(), TreeLayout::Node4T::NUM_VALUES, value4, child4, false);
+            NodeMask<Log2Node4> child4;
             for (std::size_t i = n4.begin; i != n4.end; ++i)
-                leafMask(*layout.leaves[i]).save(os);
+                child4.setOn(TreeLayout::childOffset(layout.leaves[i]->origin(), Log2Node4, Log2Leaf));
+            child4.writeTo(out);
+            NodeMask<Log2Node4>().writeTo(out);
+            put(out, NoMaskOrInactiveValues);
+            putBloscBlock(out, &none, 0);
+            for (std::size_t i = n4.begin; i != n4.end; ++i)
+                putLeafMask(out, *layout.leaves[i]);
         }
     }
 }
 
-/// @brief Writes a .vdb file the way io::Archive::write() does (seekable, no statistics
-/// pass), with each grid's tree streamed from the VoxelGrid's blocks instead of an OpenVDB
-/// tree. The tests check that OpenVDB, reading the file and writing it again, gives the same
-/// bytes. Archive's header and per-grid compression helpers are protected, hence the subclass.
-class StreamingWriter final : public openvdb::io::Archive
+std::string randomUuid()
+{
+    std::random_device rd;
+    std::mt19937_64 rng((std::uint64_t(rd()) << 32) ^ rd());
+    std::array<std::uint8_t, 16> u;
+    for (auto &b : u)
+        b = std::uint8_t(rng());
+    u[6] = std::uint8_t((u[6] & 0x0f) | 0x40); // version 4
+    u[8] = std::uint8_t((u[8] & 0x3f) | 0x80); // RFC 4122 variant
+    static const char hex[] = "0123456789abcdef";
+    std::string s;
+    for (int i = 0; i < 16; ++i) {
+        if (i == 4 || i == 6 || i == 8 || i == 10)
+            s += '-';
+        s += hex[u[std::size_t(i)] >> 4];
+        s += hex[u[std::size_t(i)] & 15];
+    }
+    return s;
+}
+
+/// @brief Writes the file as io::Archive::write() does (seekable, no statistics pass): the
+/// header, file metadata, grid count, then per grid its descriptor (name, type, no instance
+/// parent, three stream offsets patched afterwards), compression flags, metadata, transform,
+/// topology and leaf buffers. The tests check the bytes against OpenVDB's own writer.
+class Writer
 {
 public:
-    /// One output grid: an empty OpenVDB grid carrying name, class, metadata and transform,
-    /// and the function from voxel attributes to its value.
-    template<typename TreeT, typename F>
-    struct Channel { typename openvdb::Grid<TreeT>::Ptr grid; F value; };
-
-    template<typename... Channels>
-    void write(std::ostream &os, const openvdb::MetaMap &fileMeta, const TreeLayout &layout, WriteProgress &progress,
-               const Channels &...channels) const
+    Writer(QIODevice &device, const VoxelGrid &grid, const TreeLayout &layout, WriteProgress &progress)
+        : m_device(device), m_grid(grid), m_layout(layout), m_progress(progress), m_bounds(grid.activeBounds())
     {
-        openvdb::io::StreamMetadata::Ptr streamMeta = std::make_shared<openvdb::io::StreamMetadata>();
-        openvdb::io::setStreamMetadataPtr(os, streamMeta, /*transfer=*/false);
-        openvdb::io::setDataCompression(os, compression());
-        openvdb::io::setWriteGridStatsMetadata(os, false);
-        writeHeader(os, /*seekable=*/true);
-        fileMeta.writeMeta(os);
-        const std::int32_t gridCount = std::int32_t(sizeof...(Channels));
-        os.write(reinterpret_cast<const char *>(&gridCount), sizeof gridCount);
-        (writeGrid(os, layout, progress, channels), ...);
+    }
+
+    void writeHeader(const MetaMap &fileMeta, int gridCount)
+    {
+        std::string out;
+        put(out, Magic);
+        put(out, FileVersion);
+        put(out, LibraryMajor);
+        put(out, LibraryMinor);
+        put(out, char(1)); // has grid offsets
+        out += randomUuid();
+        fileMeta.writeTo(out);
+        put(out, std::int32_t(gridCount));
+        writeBytes(out);
+    }
+
+    template<typename ValueT, typename F>
+    void writeGrid(const Channel<ValueT, F> &ch)
+    {
+        const EncodedBuffers buffers = encodeBuffers<ValueT>(m_layout, m_progress, ch.value);
+        std::string out;
+        putString(out, ch.name);
+        putString(out, ch.type);
+        putString(out, ""); // instance parent
+        const qint64 offsetsAt = m_device.pos() + qint64(out.size());
+        out.append(3 * sizeof(std::int64_t), '\0');
+        const qint64 gridPos = m_device.pos() + qint64(out.size());
+        put(out, CompressBlosc | CompressActiveMask);
+        MetaMap meta;
+        meta.string("name", ch.name);
+        if (ch.gridClass)
+            meta.string("class", ch.gridClass);
+        if (ch.vectorType)
+            meta.string("vector_type", ch.vectorType);
+        // What OpenVDB's statistics pass would add (it walks every voxel of every grid).
+        if (m_bounds) {
+            meta.vec3i("file_bbox_min", m_bounds->first);
+            meta.vec3i("file_bbox_max", m_bounds->second);
+            meta.int64("file_voxel_count", std::int64_t(m_grid.voxelCount()));
+        }
+        meta.raw("file_delayed_load", "__delayedload", buffers.delayedLoadValue());
+        meta.writeTo(out);
+        const GridSpec &spec = m_grid.spec();
+        // OpenVDB's index (i, j, k) is the centre of voxel (i, j, k).
+        putTransform(out, spec.voxelSize, spec.origin + 0.5 * spec.voxelSize);
+        putTopology<ValueT>(out, m_layout);
+        const qint64 blockPos = m_device.pos() + qint64(out.size());
+        writeBytes(out);
+        for (const std::string &part : buffers.parts)
+            writeBytes(part);
+        const qint64 endPos = m_device.pos();
+        std::string offsets;
+        put(offsets, std::int64_t(gridPos)), put(offsets, std::int64_t(blockPos)), put(offsets, std::int64_t(endPos));
+        if (!m_device.seek(offsetsAt))
+            throw std::runtime_error("cannot seek in the file");
+        writeBytes(offsets);
+        if (!m_device.seek(endPos))
+            throw std::runtime_error("cannot seek in the file");
     }
 
 private:
-    template<typename TreeT, typename F>
-    void writeGrid(std::ostream &os, const TreeLayout &layout, WriteProgress &progress, const Channel<TreeT, F> &channel) const
+    void writeBytes(const std::string &bytes)
     {
-        const auto &grid = *channel.grid;
-        openvdb::io::GridDescriptor gd(grid.getName(), grid.type(), grid.saveFloatAsHalf());
-        gd.writeHeader(os);
-        const std::int64_t offsetPos = std::int64_t(os.tellp());
-        gd.writeStreamPos(os); // placeholder, rewritten below
-        gd.setGridPos(os.tellp());
-        setGridCompression(os, grid);
-        const EncodedBuffers buffers = encodeBuffers<typename TreeT::ValueType>(layout, openvdb::io::getDataCompression(os), progress, channel.value);
-        openvdb::MetaMap meta(grid);
-        meta.insertMeta(openvdb::GridBase::META_FILE_DELAYED_LOAD, buffers.delayedLoad);
-        meta.writeMeta(os);
-        grid.writeTransform(os);
-        writeTopology<typename TreeT::ValueType>(os, layout);
-        gd.setBlockPos(os.tellp());
-        for (const std::string &part : buffers.parts)
-            os.write(part.data(), std::streamsize(part.size()));
-        gd.setEndPos(os.tellp());
-        os.seekp(offsetPos, std::ios_base::beg);
-        gd.writeStreamPos(os);
-        gd.seekToEnd(os);
-        openvdb::io::setDataCompression(os, compression()); // per-grid flags off again
+        if (m_device.write(bytes.data(), qint64(bytes.size())) != qint64(bytes.size()))
+            throw std::runtime_error("write error");
     }
+
+    QIODevice &m_device;
+    const VoxelGrid &m_grid;
+    const TreeLayout &m_layout;
+    WriteProgress &m_progress;
+    const std::optional<std::pair<glm::ivec3, glm::ivec3>> m_bounds;
 };
 
-template<typename TreeT, typename F>
-StreamingWriter::Channel<TreeT, F> channel(const openvdb::math::Transform::Ptr &xf, const char *name, F value)
-{
-    auto g = openvdb::Grid<TreeT>::create(openvdb::zeroVal<typename TreeT::ValueType>());
-    g->setTransform(xf);
-    g->setName(name);
-    return {g, std::move(value)};
-}
+struct Vec3s { float x, y, z; };
 
 } // namespace
 
+void VdbFormat::setReader(ReadFunction reader)
+{
+    g_reader = reader;
+}
+
+VdbFormat::ReadFunction VdbFormat::reader()
+{
+    return g_reader;
+}
+
+int VdbFormat::capabilities() const
+{
+    return Write | (reader() ? Read : 0);
+}
+
 bool VdbFormat::write(const VoxelGrid &grid, const QString &path, Interrupter &interrupter)
 {
-    initOpenVdb();
     interrupter.start("Writing OpenVDB file");
     struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
     const QFileInfo target(path);
@@ -386,60 +472,31 @@ bool VdbFormat::write(const VoxelGrid &grid, const QString &path, Interrupter &i
     try {
         if (interrupter.wasInterrupted(0))
             throw WriteCancelled{};
-        const auto xf = transformOf(grid.spec());
         const TreeLayout layout(grid);
+        const int gridCount = 1 + int(grid.hasColour()) + int(grid.hasNormals());
         WriteProgress progress{interrupter};
-        progress.total = layout.leaves.size() * (1 + int(grid.hasColour()) + int(grid.hasNormals()));
-        openvdb::MetaMap meta;
-        for (auto it = grid.metadata().cbegin(); it != grid.metadata().cend(); ++it)
-            meta.insertMeta(it.key().toStdString(), openvdb::StringMetadata(it.value().toStdString()));
-        meta.insertMeta("voxsmith_version", openvdb::StringMetadata(VOXSMITH_VERSION));
-        const glm::ivec3 d = grid.spec().dims;
-        meta.insertMeta("voxsmith_dims", openvdb::Vec3IMetadata(openvdb::Vec3i(d.x, d.y, d.z)));
-        // The file_* entries OpenVDB's statistics pass would add (it walks every voxel of every
-        // grid); readers look at them, and they are known already.
-        const auto bounds = grid.activeBounds();
-        auto fileStats = [&](openvdb::GridBase &g) {
-            if (!bounds)
-                return;
-            g.insertMeta(openvdb::GridBase::META_FILE_BBOX_MIN, openvdb::Vec3IMetadata(openvdb::Vec3i(bounds->first.x, bounds->first.y, bounds->first.z)));
-            g.insertMeta(openvdb::GridBase::META_FILE_BBOX_MAX, openvdb::Vec3IMetadata(openvdb::Vec3i(bounds->second.x, bounds->second.y, bounds->second.z)));
-            g.insertMeta(openvdb::GridBase::META_FILE_VOXEL_COUNT, openvdb::Int64Metadata(openvdb::Int64(grid.voxelCount())));
-        };
-        auto density = channel<openvdb::FloatTree>(xf, "density", [](const VoxelAttributes &) { return 1.0f; });
-        density.grid->setGridClass(openvdb::GRID_FOG_VOLUME);
-        fileStats(*density.grid);
-        const auto &lut = srgb8ToLinearTable();
-        auto cd = channel<openvdb::Vec3STree>(xf, "Cd", [&lut](const VoxelAttributes &a) {
-            return openvdb::Vec3s(lut[a.colour.r], lut[a.colour.g], lut[a.colour.b]);
-        });
-        cd.grid->setVectorType(openvdb::VEC_INVARIANT);
-        fileStats(*cd.grid);
-        auto normal = channel<openvdb::Vec3STree>(xf, "normal", [](const VoxelAttributes &a) {
-            const glm::vec3 n = decodeNormal(a.normal);
-            return openvdb::Vec3s(n.x, n.y, n.z);
-        });
-        normal.grid->setVectorType(openvdb::VEC_COVARIANT_NORMALIZE);
-        fileStats(*normal.grid);
+        progress.total = layout.leaves.size() * std::size_t(gridCount);
 
-        DeviceStreamBuf buf(file);
-        std::ostream os(&buf);
-        StreamingWriter writer;
-        if (grid.hasColour() && grid.hasNormals())
-            writer.write(os, meta, layout, progress, density, cd, normal);
-        else if (grid.hasColour())
-            writer.write(os, meta, layout, progress, density, cd);
-        else if (grid.hasNormals())
-            writer.write(os, meta, layout, progress, density, normal);
-        else
-            writer.write(os, meta, layout, progress, density);
-        os.flush();
-        if (buf.failed() || !os.good()) {
-            const QString why = file.errorString();
-            file.cancelWriting();
-            setError(QStringLiteral("cannot write %1: %2").arg(path, why.isEmpty() ? QStringLiteral("write error") : why));
-            return false;
+        MetaMap fileMeta;
+        for (auto it = grid.metadata().cbegin(); it != grid.metadata().cend(); ++it)
+            fileMeta.string(it.key().toStdString(), it.value().toStdString());
+        fileMeta.string("voxsmith_version", VOXSMITH_VERSION);
+        fileMeta.vec3i("voxsmith_dims", grid.spec().dims);
+
+        Writer writer(file, grid, layout, progress);
+        writer.writeHeader(fileMeta, gridCount);
+        writer.writeGrid(channel<float>("density", "Tree_float_5_4_3", "fog volume", nullptr, [](const VoxelAttributes &) { return 1.0f; }));
+        if (grid.hasColour()) {
+            const auto &lut = srgb8ToLinearTable();
+            writer.writeGrid(channel<Vec3s>("Cd", "Tree_vec3s_5_4_3", nullptr, "invariant", [&lut](const VoxelAttributes &a) {
+                return Vec3s{lut[a.colour.r], lut[a.colour.g], lut[a.colour.b]};
+            }));
         }
+        if (grid.hasNormals())
+            writer.writeGrid(channel<Vec3s>("normal", "Tree_vec3s_5_4_3", nullptr, "covariant normalize", [](const VoxelAttributes &a) {
+                const glm::vec3 n = decodeNormal(a.normal);
+                return Vec3s{n.x, n.y, n.z};
+            }));
     } catch (const WriteCancelled &) {
         file.cancelWriting();
         setError(QStringLiteral("writing %1 was cancelled").arg(path));
@@ -449,8 +506,9 @@ bool VdbFormat::write(const VoxelGrid &grid, const QString &path, Interrupter &i
         setError(QStringLiteral("cannot write %1: out of memory").arg(path));
         return false;
     } catch (const std::exception &e) {
+        const QString why = file.errorString();
         file.cancelWriting();
-        setError(QStringLiteral("cannot write %1: %2").arg(path, QString::fromUtf8(e.what())));
+        setError(QStringLiteral("cannot write %1: %2").arg(path, why.isEmpty() ? QString::fromUtf8(e.what()) : why));
         return false;
     }
     if (!file.commit()) {
@@ -462,135 +520,16 @@ bool VdbFormat::write(const VoxelGrid &grid, const QString &path, Interrupter &i
 
 std::unique_ptr<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
 {
-    initOpenVdb();
-    interrupter.start("Reading OpenVDB file");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
-    const QFileInfo fi(path);
-    if (!fi.isFile()) {
-        setError(QStringLiteral("cannot read %1: no such file").arg(path));
+    const ReadFunction read = reader();
+    if (!read) {
+        setError(QStringLiteral("cannot read %1: this program was built without the OpenVDB reader").arg(path));
         return nullptr;
     }
-    try {
-        openvdb::io::File file(QFile::encodeName(path).toStdString());
-        file.open(/*delayLoad=*/false);
-        openvdb::MetaMap::Ptr meta = file.getMetadata();
-        openvdb::GridBase::Ptr base;
-        if (file.hasGrid("density"))
-            base = file.readGrid("density");
-        if (!base || !base->isType<openvdb::FloatGrid>()) {
-            base.reset();
-            openvdb::GridPtrVecPtr all = file.getGrids();
-            for (const auto &g : *all)
-                if (g->isType<openvdb::FloatGrid>()) {
-                    base = g;
-                    break;
-                }
-        }
-        if (!base) {
-            setError(QStringLiteral("cannot read %1: it has no float grid (looked for 'density')").arg(path));
-            return nullptr;
-        }
-        auto density = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
-        const openvdb::math::Transform &xf = density->transform();
-        const openvdb::Vec3d vs = xf.voxelSize();
-        if (!xf.isLinear() || !xf.hasUniformScale() || !(vs.x() > 0.0) || !std::isfinite(vs.x())) {
-            setError(QStringLiteral("cannot read %1: only grids with a uniform, axis-aligned transform are supported").arg(path));
-            return nullptr;
-        }
-        const openvdb::Mat4d m = xf.baseMap()->getAffineMap()->getMat4();
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c)
-                if (r != c && std::abs(m(r, c)) > 1e-9 * vs.x()) {
-                    setError(QStringLiteral("cannot read %1: rotated grids are not supported").arg(path));
-                    return nullptr;
-                }
-        const openvdb::Index64 active = density->activeVoxelCount();
-        if (active > MaxReadVoxels) {
-            setError(QStringLiteral("cannot read %1: %2 voxels is more than %3").arg(path).arg(active).arg(MaxReadVoxels));
-            return nullptr;
-        }
-        if (interrupter.wasInterrupted(40)) {
-            setError(QStringLiteral("reading %1 was cancelled").arg(path));
-            return nullptr;
-        }
-        openvdb::CoordBBox bbox = density->evalActiveVoxelBoundingBox();
-        glm::ivec3 shift(0), dims(1);
-        if (!bbox.empty()) {
-            shift = glm::ivec3(bbox.min().x(), bbox.min().y(), bbox.min().z());
-            const openvdb::Coord ext = bbox.dim();
-            dims = glm::ivec3(ext.x(), ext.y(), ext.z());
-        }
-        // Our own files keep their grid as written: index 0 stays 0 and the dims are stored.
-        if (meta) {
-            const auto stored = meta->getMetadata<openvdb::Vec3IMetadata>("voxsmith_dims");
-            if (stored && shift.x >= 0 && shift.y >= 0 && shift.z >= 0) {
-                const openvdb::Vec3i d = stored->value();
-                const glm::ivec3 sd(d.x(), d.y(), d.z());
-                if (glm::all(glm::greaterThanEqual(sd, shift + dims)) && glm::all(glm::lessThanEqual(sd, glm::ivec3(GridSpec::MaxResolution)))) {
-                    dims = sd;
-                    shift = glm::ivec3(0);
-                }
-            }
-        }
-        if (glm::any(glm::greaterThan(dims, glm::ivec3(GridSpec::MaxResolution)))) {
-            setError(QStringLiteral("cannot read %1: the grid spans %2x%3x%4 voxels, more than %5 along an axis")
-                         .arg(path).arg(dims.x).arg(dims.y).arg(dims.z).arg(GridSpec::MaxResolution));
-            return nullptr;
-        }
-        GridSpec spec;
-        spec.voxelSize = vs.x();
-        spec.dims = dims;
-        const openvdb::Vec3d c0 = xf.indexToWorld(openvdb::Coord(shift.x, shift.y, shift.z));
-        spec.origin = glm::dvec3(c0.x(), c0.y(), c0.z()) - 0.5 * spec.voxelSize;
-
-        openvdb::Vec3SGrid::Ptr cd, normal;
-        if (file.hasGrid("Cd"))
-            cd = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("Cd"));
-        if (file.hasGrid("normal"))
-            normal = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("normal"));
-        auto grid = std::make_unique<VoxelGrid>(spec);
-        grid->setHasColour(bool(cd));
-        grid->setHasNormals(bool(normal));
-        if (meta)
-            for (auto it = meta->beginMeta(); it != meta->endMeta(); ++it)
-                if (it->second && it->first.rfind("voxsmith_", 0) != 0)
-                    grid->metadata()[QString::fromStdString(it->first)] = QString::fromStdString(it->second->str());
-        auto cdAcc = cd ? std::make_unique<openvdb::Vec3SGrid::ConstAccessor>(cd->getConstAccessor()) : nullptr;
-        auto nAcc = normal ? std::make_unique<openvdb::Vec3SGrid::ConstAccessor>(normal->getConstAccessor()) : nullptr;
-        VoxelGrid::Accessor acc = grid->accessor();
-        std::uint64_t n = 0;
-        for (auto it = density->cbeginValueOn(); it; ++it) {
-            // Active tiles stand for many voxels; expand them voxel by voxel (bounded above).
-            openvdb::CoordBBox box;
-            it.getBoundingBox(box);
-            for (auto c = box.begin(); c; ++c) {
-                VoxelAttributes a;
-                a.samples = 1;
-                if (cdAcc) {
-                    const openvdb::Vec3s v = cdAcc->getValue(*c);
-                    a.colour = encodeRgba8(glm::vec4(v.x(), v.y(), v.z(), 1.0f));
-                }
-                if (nAcc) {
-                    const openvdb::Vec3s v = nAcc->getValue(*c);
-                    a.normal = encodeNormal(glm::vec3(v.x(), v.y(), v.z()));
-                }
-                acc.setVoxel(glm::ivec3((*c).x(), (*c).y(), (*c).z()) - shift, a);
-                if ((++n & 0xfffff) == 0 && interrupter.wasInterrupted(40 + int(60 * n / std::max<openvdb::Index64>(1, active)))) {
-                    setError(QStringLiteral("reading %1 was cancelled").arg(path));
-                    return nullptr;
-                }
-            }
-        }
-        grid->sortBlocks();
-        return grid;
-    } catch (const std::bad_alloc &) {
-        setError(QStringLiteral("cannot read %1: out of memory").arg(path));
-    } catch (const openvdb::Exception &e) {
-        setError(QStringLiteral("cannot read %1: %2").arg(path, QString::fromUtf8(e.what())));
-    } catch (const std::exception &e) {
-        setError(QStringLiteral("cannot read %1: %2").arg(path, QString::fromUtf8(e.what())));
-    }
-    return nullptr;
+    QString error;
+    std::unique_ptr<VoxelGrid> grid = read(path, interrupter, error);
+    if (!grid)
+        setError(error);
+    return grid;
 }
 
 } // namespace voxsmith

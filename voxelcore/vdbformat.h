@@ -1,4 +1,5 @@
-// OpenVDB files: the one translation unit of voxelcore that includes OpenVDB headers.
+// OpenVDB files. Writing needs no OpenVDB (vdbformat.cpp writes the format itself); reading is
+// OpenVDB's, from the voxsmith::openvdb library: see installOpenVdbReader() in openvdbreader.h.
 #pragma once
 
 #include "voxelformat.h"
@@ -11,20 +12,31 @@ namespace voxsmith {
 /// "Cd" (Vec3SGrid, linear RGB in [0, 1]) when the grid has colour, "normal" (Vec3SGrid)
 /// when it has normals. The transform maps index (i, j, k) to the voxel's centre in mesh
 /// units. File metadata carries the source file, resolution, backend, raster mode, voxel
-/// mode and the Voxsmith version. Reading accepts any file with a scalar "density" grid (or
-/// the first float grid) and a uniform linear transform.
+/// mode and the Voxsmith version. The file is what OpenVDB 10's own writer makes of the same
+/// grids (the tests compare the bytes), written leaf by leaf without building an OpenVDB tree.
+///
+/// Reading accepts any file with a scalar "density" grid (or the first float grid) and a
+/// uniform linear transform. It needs OpenVDB: programs that read call installOpenVdbReader()
+/// (openvdbreader.h) first, and until then Read is not among the capabilities. That keeps
+/// libopenvdb, about 45 ms of dynamic linking, out of voxsmith-cli.
 class VdbFormat final : public VoxelFormat
 {
 public:
     QString name() const override { return QStringLiteral("OpenVDB"); }
     QString shortName() const override { return QStringLiteral("vdb"); }
     QStringList extensions() const override { return {QStringLiteral("vdb")}; }
-    int capabilities() const override { return Read | Write; }
+    int capabilities() const override;
 
     using VoxelFormat::read;
     using VoxelFormat::write;
     std::unique_ptr<VoxelGrid> read(const QString &path, Interrupter &interrupter) override;
     bool write(const VoxelGrid &grid, const QString &path, Interrupter &interrupter) override;
+
+    /// @brief Reads @p path into a grid, or returns null with @p error set.
+    using ReadFunction = std::unique_ptr<VoxelGrid> (*)(const QString &path, Interrupter &interrupter, QString &error);
+    /// @brief Installs the reader (thread-safe; installOpenVdbReader() calls it).
+    static void setReader(ReadFunction reader);
+    static ReadFunction reader();
 
     /// @brief The most voxels read() accepts from one file, so a hostile file cannot make it
     /// allocate without bound.

@@ -158,9 +158,18 @@ std::optional<std::pair<glm::ivec3, glm::ivec3>> VoxelGrid::activeBounds() const
 {
     if (m_voxelCount == 0)
         return std::nullopt;
+    // The extreme voxels lie in the blocks with extreme origins: only those are walked.
+    glm::ivec3 olo(0x7fffffff), ohi(-0x7fffffff);
+    for (const auto &b : m_blocks)
+        if (b->count() > 0) {
+            olo = glm::min(olo, b->origin());
+            ohi = glm::max(ohi, b->origin());
+        }
     glm::ivec3 lo(0x7fffffff), hi(-0x7fffffff);
     for (const auto &b : m_blocks) {
         const glm::ivec3 o = b->origin();
+        if (b->count() == 0 || !glm::any(glm::equal(o, olo) || glm::equal(o, ohi)))
+            continue;
         b->forEachOn([&](int offset, const VoxelAttributes &) {
             const glm::ivec3 p = o + VoxelBlock::localOf(offset);
             lo = glm::min(lo, p);

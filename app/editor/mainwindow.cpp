@@ -5,6 +5,7 @@
 #include "inspectordock.h"
 #include "meshgen.h"
 #include "meshimporter.h"
+#include "openvdbreader.h"
 #include "sliceview.h"
 #include "volumeview.h"
 #include "voxelformat.h"
@@ -42,6 +43,7 @@ QString settingsKey(const char *k) { return QString::fromLatin1(k); }
 
 MainWindow::MainWindow(QWidget *parent) : QMainWindow(parent), m_document(new Document(this))
 {
+    installOpenVdbReader(); // File > Open reads .vdb files
     setObjectName(QStringLiteral("MainWindow"));
     setAcceptDrops(true);
     m_volume = new VolumeView(m_document, this);
