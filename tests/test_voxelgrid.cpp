@@ -3,8 +3,10 @@
 
 #include "colour.h"
 #include "gridspec.h"
+#include "processmemory.h"
 #include "voxelgrid.h"
 
+#include <QFile>
 #include <QTest>
 
 #include <bit>
@@ -33,6 +35,7 @@ private Q_SLOTS:
     void normalEncoding();
     void srgbRoundTrip();
     void srgbTableMatchesPow();
+    void heapGetsLargePages();
 };
 
 void TestVoxelGrid::fitKeepsAspect_data()
@@ -270,6 +273,39 @@ void TestVoxelGrid::srgbTableMatchesPow()
     QCOMPARE(encodeSrgb8(std::nanf("")), std::uint8_t(0));
     QCOMPARE(encodeSrgb8(-0.0f), std::uint8_t(0));
     QCOMPARE(encodeSrgb8(7.0f), std::uint8_t(255));
+}
+
+// After useLargePagesForHeap(), a 20 MiB block comes from the heap, not its own mapping, and
+// the kernel has the huge-page advice on it ("hg" in its VmFlags), whatever the system's THP mode.
+void TestVoxelGrid::heapGetsLargePages()
+{
+    QVERIFY(useLargePagesForHeap(std::size_t(256) << 20));
+    std::vector<char> block(std::size_t(20) << 20, 1);
+    const auto at = std::uintptr_t(block.data());
+    QFile smaps(QStringLiteral("/proc/self/smaps"));
+    QVERIFY(smaps.open(QIODevice::ReadOnly));
+    bool inside = false, found = false;
+    QByteArray flags, name;
+    for (const QByteArray &line : smaps.readAll().split('\n')) {
+        const int dash = line.indexOf('-'), space = line.indexOf(' ');
+        if (dash > 0 && space > dash && !line.startsWith("VmFlags")) {
+            bool ok1 = false, ok2 = false;
+            const auto lo = line.left(dash).toULongLong(&ok1, 16), hi = line.mid(dash + 1, space - dash - 1).toULongLong(&ok2, 16);
+            if (ok1 && ok2) {
+                inside = at >= lo && at < hi;
+                if (inside)
+                    name = line.simplified().split(' ').value(5);
+                continue;
+            }
+        }
+        if (inside && line.startsWith("VmFlags:")) {
+            flags = line;
+            found = true;
+        }
+    }
+    QVERIFY(found);
+    QCOMPARE(name, QByteArray("[heap]"));
+    QVERIFY2(flags.split(' ').contains("hg"), flags.constData());
 }
 
 void TestVoxelGrid::srgbRoundTrip()

@@ -219,6 +219,7 @@ int runVoxelize(const QStringList &args)
 
 int main(int argc, char **argv)
 {
+    useLargePagesForHeap();
     QCoreApplication app(argc, argv);
     QCoreApplication::setApplicationName(QStringLiteral("voxsmith-cli"));
     QCoreApplication::setApplicationVersion(QStringLiteral(VOXSMITH_VERSION));
