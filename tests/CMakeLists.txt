@@ -4,6 +4,7 @@ set(VOXSMITH_ASSIMP_MODELS /usr/share/assimp/models CACHE PATH "assimp-testmodel
 function(voxsmith_test name)
     cmake_parse_arguments(T "GUI" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
     qt_add_executable(${name} ${name}.cpp testutil.h testutil.cpp ${T_SOURCES})
+    add_dependencies(${name} voxsmith-import)
     target_link_libraries(${name} PRIVATE Qt6::Test voxsmith::voxelcore voxsmith_options ${T_LIBS})
     target_compile_definitions(${name} PRIVATE
         VOXSMITH_ASSIMP_MODELS="${VOXSMITH_ASSIMP_MODELS}"

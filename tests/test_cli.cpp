@@ -1,6 +1,7 @@
 // voxsmith-cli as scripts use it: exit codes, messages, files left (or not) behind.
 #include "testutil.h"
 
+#include "meshgen.h"
 #include "openvdbreader.h"
 #include "vdbformat.h"
 
@@ -18,10 +19,13 @@ struct Run
     QString out, err;
 };
 
-Run cli(const QStringList &args)
+Run cli(const QStringList &args, const QString &program = QStringLiteral(VOXSMITH_CLI))
 {
     QProcess p;
-    p.start(QStringLiteral(VOXSMITH_CLI), args);
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.remove(QStringLiteral("VOXSMITH_MODULE_DIR"));
+    p.setProcessEnvironment(env);
+    p.start(program, args);
     p.waitForFinished(300000);
     return Run{p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2, QString::fromUtf8(p.readAllStandardOutput()),
                QString::fromUtf8(p.readAllStandardError())};
@@ -41,6 +45,7 @@ private Q_SLOTS:
     void usageErrors();
     void gpuBackend();
     void helpAndVersion();
+    void withoutTheImportModule();
     void info();
 };
 
@@ -204,6 +209,41 @@ void TestCli::info()
         QVERIFY(r.out.contains(QLatin1String("Max 3D texture size:")));
         QVERIFY(r.out.contains(QLatin1String("Max viewport:")));
     }
+}
+
+
+// A copy of voxsmith-cli with no import module beside it: an untextured OBJ still converts
+// (our own reader), a PLY fails with a message naming the missing module, and a textured OBJ
+// converts with a warning and the material colour.
+void TestCli::withoutTheImportModule()
+{
+    const QString dir = test::scratchDir(QStringLiteral("clinomodule"));
+    QDir().mkpath(dir + QStringLiteral("/bin"));
+    const QString copy = dir + QStringLiteral("/bin/voxsmith-cli");
+    QVERIFY(QFile::copy(QStringLiteral(VOXSMITH_CLI), copy));
+    QVERIFY(QFile::setPermissions(copy, QFile::permissions(copy) | QFile::ExeOwner));
+    const QString obj = dir + QStringLiteral("/box.obj");
+    QVERIFY(meshgen::writeObj(meshgen::box(glm::dvec3(0.0), glm::dvec3(1.0, 2.0, 3.0)), obj));
+
+    Run r = cli({QStringLiteral("voxelize"), obj, QStringLiteral("-o"), dir + QStringLiteral("/box.vdb"), QStringLiteral("-r"), QStringLiteral("32")}, copy);
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY(QFile::exists(dir + QStringLiteral("/box.vdb")));
+
+    r = cli({QStringLiteral("voxelize"), test::assimpModel(QStringLiteral("PLY/cube.ply")), QStringLiteral("-o"), dir + QStringLiteral("/cube.vdb"),
+             QStringLiteral("-r"), QStringLiteral("32")}, copy);
+    QCOMPARE(r.code, 1);
+    QVERIFY2(r.err.contains(QLatin1String("import module")) && r.err.contains(QLatin1String("libvoxsmith-import.so")), qPrintable(r.err));
+    QVERIFY(!QFile::exists(dir + QStringLiteral("/cube.vdb")));
+
+    r = cli({QStringLiteral("voxelize"), test::assimpModel(QStringLiteral("OBJ/spider.obj")), QStringLiteral("-o"), dir + QStringLiteral("/spider.vdb"),
+             QStringLiteral("-r"), QStringLiteral("32")}, copy);
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY2(r.err.contains(QLatin1String("warning: texture")) && r.err.contains(QLatin1String("import module")), qPrintable(r.err));
+
+    // The real one, with its module, reads the PLY.
+    r = cli({QStringLiteral("voxelize"), test::assimpModel(QStringLiteral("PLY/cube.ply")), QStringLiteral("-o"), dir + QStringLiteral("/cube.vdb"),
+             QStringLiteral("-r"), QStringLiteral("32")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
 }
 
 QTEST_GUILESS_MAIN(TestCli)

@@ -304,15 +304,13 @@ void TestCpuVoxelizer::textureColour()
 {
     // A 4x1 texture of four colours across a quad 16 voxels wide: voxels inside each quarter
     // take that texel's colour (bilinear filtering blends only near the texel borders).
-    QImage image(4, 1, QImage::Format_RGBA8888);
-    const QColor colours[4] = {Qt::red, Qt::green, Qt::blue, Qt::yellow};
-    for (int i = 0; i < 4; ++i)
-        image.setPixelColor(i, 0, colours[i]);
+    // Red, green, blue, yellow as RGBA8888 bytes (little-endian words).
+    const std::vector<std::uint32_t> texels{0xff0000ffu, 0xff00ff00u, 0xffff0000u, 0xff00ffffu};
     TriangleMesh mesh = meshOf({{glm::dvec3(0, 0, 2.5), glm::dvec3(16, 0, 2.5), glm::dvec3(16, 4, 2.5)},
                                 {glm::dvec3(0, 0, 2.5), glm::dvec3(16, 4, 2.5), glm::dvec3(0, 4, 2.5)}});
     for (const glm::vec3 &p : mesh.positions())
         mesh.uvs().push_back(glm::vec2(p.x / 16.0f, p.y / 4.0f));
-    mesh.textures().emplace_back(image, QStringLiteral("test"));
+    mesh.textures().emplace_back(4, 1, texels, QStringLiteral("test"));
     mesh.materials().push_back(Material{QStringLiteral("textured"), glm::vec4(1.0f), 0});
     VoxelizeOptions o;
     o.grid = GridSpec{glm::dvec3(0.0), 1.0, glm::ivec3(16, 4, 5)};
@@ -321,10 +319,8 @@ void TestCpuVoxelizer::textureColour()
     // Texel i covers x in [4i, 4i + 4] with its centre at 4i + 2. Over voxel 4i + 1 (x in
     // [4i+1, 4i+2]) bilinear filtering gives texel i-1 a weight falling from 1/4 to 0, mean
     // 1/8; over voxel 4i + 2 the same holds for texel i+1. Coordinates wrap.
-    auto lin = [&](int i) {
-        const QColor &q = colours[(i + 4) % 4];
-        return glm::vec4(srgbToLinear(float(q.redF())), srgbToLinear(float(q.greenF())), srgbToLinear(float(q.blueF())), 1.0f);
-    };
+    const glm::vec4 colours[4] = {{1, 0, 0, 1}, {0, 1, 0, 1}, {0, 0, 1, 1}, {1, 1, 0, 1}}; // linear = sRGB at 0 and 1
+    auto lin = [&](int i) { return colours[(i + 4) % 4]; };
     for (int i = 0; i < 4; ++i) {
         const glm::vec4 left = decodeRgba8(g->voxel({4 * i + 1, 1, 2})->colour);
         const glm::vec4 right = decodeRgba8(g->voxel({4 * i + 2, 1, 2})->colour);

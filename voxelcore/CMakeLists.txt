@@ -9,6 +9,7 @@ add_library(voxelcore STATIC
     gridspec.h gridspec.cpp
     interrupter.h
     meshgen.h meshgen.cpp
+    importmodule.h importmodule.cpp
     meshimporter.h meshimporter.cpp objreader.cpp
     processmemory.h processmemory.cpp
     trianglebox.h trianglebox.cpp
@@ -23,9 +24,28 @@ add_library(voxelcore STATIC
 add_library(voxsmith::voxelcore ALIAS voxelcore)
 target_include_directories(voxelcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxelcore
-    PUBLIC Qt6::Core Qt6::Gui glm::glm TBB::tbb
-    PRIVATE voxsmith_options assimp::assimp PkgConfig::EPOXY PkgConfig::BLOSC)
+    PUBLIC Qt6::Core glm::glm TBB::tbb
+    PRIVATE voxsmith_options PkgConfig::EPOXY PkgConfig::BLOSC ${CMAKE_DL_LIBS})
+# Where the import module is looked for (importmodule.cpp): beside the build tree's binaries,
+# and where it is installed, relative to the installed executables and absolute.
+include(GNUInstallDirs)
+set(VOXSMITH_MODULE_INSTALLDIR ${CMAKE_INSTALL_LIBDIR}/voxsmith)
+file(RELATIVE_PATH VOXSMITH_MODULE_RELDIR ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/voxsmith)
+target_compile_definitions(voxelcore PRIVATE
+    VOXSMITH_MODULE_RELDIR="${VOXSMITH_MODULE_RELDIR}"
+    VOXSMITH_MODULE_INSTALLDIR="${CMAKE_INSTALL_FULL_LIBDIR}/voxsmith")
 set_target_properties(voxelcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The import module: assimp's importers and Qt's image decoders, loaded by voxelcore on first
+# use, so that voxsmith-cli on an OBJ without textures starts without them (about 14 ms).
+add_library(voxsmith-import MODULE importplugin.cpp)
+target_link_libraries(voxsmith-import PRIVATE voxelcore voxsmith_options assimp::assimp Qt6::Gui)
+set_target_properties(voxsmith-import PROPERTIES
+    PREFIX "lib"
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/voxsmith)
+install(TARGETS voxsmith-import LIBRARY DESTINATION ${VOXSMITH_MODULE_INSTALLDIR})
 
 # Reading .vdb files needs OpenVDB (about 45 ms of dynamic linking at start-up), so it lives
 # in its own library: the GUI and the tests link it, voxsmith-cli does not.

@@ -2,6 +2,7 @@
 // and big scans come as OBJ, so it gets a reader of its own: several times faster than assimp,
 // correctly rounded numbers (std::from_chars), NaN and infinity read as what they are (and
 // their triangles dropped later), polygons triangulated by ear clipping.
+#include "importmodule.h"
 #include "meshimporter.h"
 
 #include <tbb/parallel_for.h>
@@ -451,12 +452,13 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
                         if (!QFileInfo(cand).isFile())
                             continue;
                         found = true;
-                        QImage image(cand);
-                        if (image.isNull()) {
-                            report.warnings << QStringLiteral("texture '%1' could not be decoded; using the material colour").arg(cand);
+                        QString why;
+                        Texture texture = importmodule::loadImage(cand, why);
+                        if (texture.isNull()) {
+                            report.warnings << QStringLiteral("texture '%1' could not be read (%2); using the material colour").arg(cand, why);
                         } else {
                             index = int(mesh.textures().size());
-                            mesh.textures().emplace_back(image, QFileInfo(cand).absoluteFilePath());
+                            mesh.textures().push_back(std::move(texture));
                         }
                         break;
                     }

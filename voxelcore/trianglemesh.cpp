@@ -14,18 +14,14 @@ void Bounds::extend(const glm::dvec3 &p)
     max = glm::max(max, p);
 }
 
-Texture::Texture(const QImage &image, QString source)
+Texture::Texture(int width, int height, std::vector<std::uint32_t> texels, QString source)
     : m_source(std::move(source))
 {
-    if (image.isNull())
+    if (width <= 0 || height <= 0 || texels.size() != std::size_t(width) * std::size_t(height))
         return;
-    const QImage rgba = image.convertToFormat(QImage::Format_RGBA8888);
-    m_width = rgba.width();
-    m_height = rgba.height();
-    m_texels.resize(std::size_t(m_width) * std::size_t(m_height));
-    for (int y = 0; y < m_height; ++y)
-        std::memcpy(m_texels.data() + std::size_t(y) * std::size_t(m_width), rgba.constScanLine(y),
-                    std::size_t(m_width) * 4);
+    m_width = width;
+    m_height = height;
+    m_texels = std::move(texels);
 }
 
 glm::vec4 Texture::sampleLinear(glm::vec2 uv) const

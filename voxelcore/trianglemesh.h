@@ -3,8 +3,8 @@
 
 #include "colour.h"
 
-#include <QImage>
 #include <QString>
+#include <QStringList>
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -30,8 +30,9 @@ class Texture
 {
 public:
     Texture() = default;
-    /// @brief Takes any QImage; it is converted to RGBA8888 once.
-    Texture(const QImage &image, QString source);
+    /// @brief From RGBA8888 texels, rows top to bottom (sRGB-encoded RGB); the import module
+    /// (importmodule.h) decodes image files into this.
+    Texture(int width, int height, std::vector<std::uint32_t> texels, QString source);
 
     bool isNull() const { return m_width == 0; }
     int width() const { return m_width; }

@@ -1,0 +1,38 @@
+// The import module (libvoxsmith-import.so: assimp and Qt's image decoders), loaded on first
+// use. OBJ files without textures never need it, so voxsmith-cli starts without assimp and
+// QtGui. See importplugin.cpp for the module's side.
+#pragma once
+
+#include "error.h"
+#include "interrupter.h"
+#include "meshimporter.h"
+#include "trianglemesh.h"
+
+#include <QByteArray>
+#include <QString>
+#include <QStringList>
+
+#define VOXSMITH_MODULE_EXPORT __attribute__((visibility("default")))
+
+namespace voxsmith::importmodule {
+
+/// @brief Reads a mesh with assimp; an Error::Kind::Unsupported error if the module is missing.
+Result<TriangleMesh> loadMesh(const QString &path, const MeshImporter::Options &options, Interrupter &interrupter);
+
+/// @brief assimp's file name patterns ("*.fbx", ...); empty if the module is missing.
+QStringList meshExtensions();
+
+/// @brief Decodes an image file (PNG, JPEG, BMP, TGA...) into a texture; a null texture with
+/// @p error set if it cannot be read or the module is missing.
+Texture loadImage(const QString &path, QString &error);
+
+/// @brief Decodes image file bytes (an embedded texture) the same way.
+Texture decodeImage(const QByteArray &bytes, const QString &source, QString &error);
+
+/// @brief Why the module could not be loaded (searched paths included), or empty once loaded.
+QString loadError();
+
+/// @brief The module's path once loaded.
+QString modulePath();
+
+} // namespace voxsmith::importmodule
