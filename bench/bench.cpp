@@ -78,6 +78,7 @@ void usage()
 
 int main(int argc, char **argv)
 {
+    useLargePagesForHeap(); // as voxsmith-cli runs
     QCoreApplication app(argc, argv);
     QStringList args = app.arguments().mid(1);
     std::vector<int> resolutions{256, 512, 1024};

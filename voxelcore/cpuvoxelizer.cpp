@@ -19,6 +19,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -150,22 +151,49 @@ public:
         });
     }
 
-    /// Voxel index range a triangle can touch: voxel i touches x iff i <= x <= i + 1.
-    bool voxelRange(std::size_t t, glm::ivec3 &lo, glm::ivec3 &hi, const glm::ivec3 &clampLo, const glm::ivec3 &clampHi) const
+    /// Voxel index range a triangle can touch: voxel i touches x iff i <= x <= i + 1. Worked
+    /// out once per triangle while binning, clamped to one voxel beyond the grid (so that it
+    /// fits 16 bits and a range that leaves the grid still looks wider than one voxel).
+    /// Returns false for a triangle that misses the grid (or has a non-finite coordinate).
+    bool cacheRange(std::size_t t)
     {
         const glm::dvec3 &a = m_p[m_mesh.indices()[3 * t]], &b = m_p[m_mesh.indices()[3 * t + 1]], &c = m_p[m_mesh.indices()[3 * t + 2]];
         const double g = std::max(0.0, m_options.boxGrow);
         const glm::dvec3 mn = glm::min(a, glm::min(b, c)) - g, mx = glm::max(a, glm::max(b, c)) + g;
+        Range &r = m_range[t];
+        bool inside = true;
         for (int k = 0; k < 3; ++k) {
-            // Clamp in double before converting: coordinates far outside the grid must not overflow int.
-            const double l = std::clamp(std::ceil(mn[k]) - 1.0, double(clampLo[k]) - 1.0, double(clampHi[k]) + 1.0);
-            const double h = std::clamp(std::floor(mx[k]), double(clampLo[k]) - 1.0, double(clampHi[k]) + 1.0);
-            lo[k] = std::max(int(l), clampLo[k]);
-            hi[k] = std::min(int(h), clampHi[k]);
+            // Clamp in double before converting: coordinates far outside the grid must not overflow.
+            const double top = double(m_spec.dims[k]);
+            const double l = std::clamp(std::ceil(mn[k]) - 1.0, -1.0, top), h = std::clamp(std::floor(mx[k]), -1.0, top);
+            if (!(l <= h)) { // NaN too: never converted
+                r.lo[std::size_t(k)] = 1, r.hi[std::size_t(k)] = 0;
+                inside = false;
+                continue;
+            }
+            r.lo[std::size_t(k)] = std::int16_t(l), r.hi[std::size_t(k)] = std::int16_t(h);
+        }
+        return inside;
+    }
+
+    /// The cached range of triangle t clipped to [clampLo, clampHi]; false if that is empty.
+    bool voxelRange(std::size_t t, glm::ivec3 &lo, glm::ivec3 &hi, const glm::ivec3 &clampLo, const glm::ivec3 &clampHi) const
+    {
+        const Range &r = m_range[t];
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::max(int(r.lo[std::size_t(k)]), clampLo[k]);
+            hi[k] = std::min(int(r.hi[std::size_t(k)]), clampHi[k]);
             if (lo[k] > hi[k])
                 return false;
         }
         return true;
+    }
+
+    /// Whether triangle t can touch one voxel only (its box, grown, lies inside that voxel).
+    bool singleVoxel(std::size_t t) const
+    {
+        const Range &r = m_range[t];
+        return r.lo == r.hi;
     }
 
     void bin(Interrupter &interrupter)
@@ -178,6 +206,7 @@ public:
         const std::size_t chunks = std::min<std::size_t>(256, std::max<std::size_t>(1, n / 4096));
         std::vector<std::vector<std::uint64_t>> pairs(chunks);
         const glm::ivec3 gridHi = m_spec.dims - 1;
+        m_range.resize(n);
         tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
             if (interrupter.wasInterrupted(-1)) {
                 m_cancelled = true;
@@ -188,7 +217,7 @@ public:
             out.reserve((end - begin) * 2);
             for (std::size_t t = begin; t < end; ++t) {
                 glm::ivec3 lo, hi;
-                if (!voxelRange(t, lo, hi, glm::ivec3(0), gridHi))
+                if (!cacheRange(t) || !voxelRange(t, lo, hi, glm::ivec3(0), gridHi))
                     continue;
                 const glm::ivec3 tlo = lo >> TileLog2, thi = hi >> TileLog2;
                 const glm::ivec3 span = thi - tlo + 1;
@@ -283,14 +312,11 @@ private:
         const auto &idx = m_mesh.indices();
         const glm::dvec3 &a = m_p[idx[3 * t]], &b = m_p[idx[3 * t + 1]], &c = m_p[idx[3 * t + 2]];
         const double grow = m_options.boxGrow;
-        if (lo == hi && grow >= 0.0) {
+        if (grow >= 0.0 && singleVoxel(t)) {
             // The range the voxel box could touch, before tile clipping, is this voxel alone:
             // the triangle lies inside it. Dense meshes are mostly such triangles.
-            const glm::dvec3 mn = glm::min(a, glm::min(b, c)) - grow, mx = glm::max(a, glm::max(b, c)) + grow;
-            if (glm::all(glm::equal(glm::ceil(mn) - 1.0, glm::floor(mx)))) {
-                s.mark(localIndex(lo.x - tileLo.x, lo.y - tileLo.y, lo.z - tileLo.z), t);
-                return;
-            }
+            s.mark(localIndex(lo.x - tileLo.x, lo.y - tileLo.y, lo.z - tileLo.z), t);
+            return;
         }
         const glm::dvec3 n = glm::cross(b - a, c - a);
         const glm::dvec3 an = glm::abs(n);
@@ -524,6 +550,8 @@ private:
     bool m_sample = false;
     glm::vec4 m_uniformColour{1.0f};
     std::vector<glm::dvec3> m_p;
+    struct Range { std::array<std::int16_t, 3> lo, hi; };
+    std::vector<Range> m_range; // per triangle, from bin()
     glm::ivec3 m_tiles{0};
     std::vector<std::uint32_t> m_tileTris;
     std::vector<TileWork> m_work;

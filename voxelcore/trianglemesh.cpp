@@ -3,6 +3,10 @@
 #include <glm/common.hpp>
 
 #include <algorithm>
+#include <limits>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 #include <cmath>
 #include <cstring>
 
@@ -60,9 +64,29 @@ const Material &TriangleMesh::materialOf(std::size_t t) const
 
 Bounds TriangleMesh::bounds() const
 {
+    // Over the vertices triangles use (unreferenced ones do not count), in float: min and max
+    // are exact, so the result is the same as in double. Parallel: big scans have millions.
+    struct Range { glm::vec3 lo{std::numeric_limits<float>::infinity()}, hi{-std::numeric_limits<float>::infinity()}; };
+    const Range r = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, m_indices.size(), 1 << 16), Range{},
+        [&](const tbb::blocked_range<std::size_t> &range, Range acc) {
+            for (std::size_t k = range.begin(); k != range.end(); ++k) {
+                const glm::vec3 &p = m_positions[m_indices[k]];
+                acc.lo = glm::min(acc.lo, p);
+                acc.hi = glm::max(acc.hi, p);
+            }
+            return acc;
+        },
+        [](Range a, const Range &b) {
+            a.lo = glm::min(a.lo, b.lo);
+            a.hi = glm::max(a.hi, b.hi);
+            return a;
+        });
     Bounds b;
-    for (std::uint32_t i : m_indices)
-        b.extend(glm::dvec3(m_positions[i]));
+    if (!m_indices.empty()) {
+        b.min = glm::dvec3(r.lo);
+        b.max = glm::dvec3(r.hi);
+    }
     return b;
 }
 
