@@ -92,7 +92,8 @@ int main(int argc, char **argv)
     QCommandLineOption screenshot(QStringLiteral("screenshot"), QStringLiteral("Save a picture of the window to FILE and quit."), QStringLiteral("FILE"));
     QCommandLineOption size(QStringLiteral("size"), QStringLiteral("Window size WxH."), QStringLiteral("WxH"));
     QCommandLineOption fps(QStringLiteral("measure-fps"), QStringLiteral("Print frames per second of the views and quit."));
-    parser.addOptions({resolution, screenshot, size, fps});
+    QCommandLineOption viewSize(QStringLiteral("view-size"), QStringLiteral("With --measure-fps: size the window so that the 3D view is WxH."), QStringLiteral("WxH"));
+    parser.addOptions({resolution, screenshot, size, fps, viewSize});
     parser.process(app);
 
     MainWindow window;
@@ -117,8 +118,14 @@ int main(int argc, char **argv)
     if (parser.isSet(screenshot) || parser.isSet(fps)) {
         const QString shot = parser.value(screenshot);
         const bool measure = parser.isSet(fps);
-        whenIdle(&window, [&window, shot, measure] {
-            QTimer::singleShot(500, &window, [&window, shot, measure] {
+        const QStringList vwh = parser.value(viewSize).split(QLatin1Char('x'));
+        const QSize wantView = vwh.size() == 2 ? QSize(vwh[0].toInt(), vwh[1].toInt()) : QSize();
+        whenIdle(&window, [&window, shot, measure, wantView] {
+            QTimer::singleShot(500, &window, [&window, shot, measure, wantView] {
+                for (int i = 0; i < 12 && wantView.isValid() && window.volumeView()->size() != wantView; ++i) {
+                    window.resize(window.size() + wantView - window.volumeView()->size());
+                    QApplication::processEvents();
+                }
                 if (measure)
                     measureFps(&window);
                 if (!shot.isEmpty()) {

@@ -68,6 +68,7 @@ private Q_SLOTS:
     void exportThroughTheFileMenu();
     void hardwareRasterIsDisabledHere();
     void volumeViewRenders();
+    void movingViewDrawsWithinItsBudget();
     void meshOutlineFollowsTheSlice();
     void deleteVoxelIsUndoable();
     void settingsAreRemembered();
@@ -296,6 +297,33 @@ void TestMainWindow::volumeViewRenders()
     for (std::size_t i = 3; i < rgba.size(); i += 4)
         translucent += rgba[i] != 255;
     QCOMPARE(translucent, 0);
+}
+
+// On a software rasterizer the moving camera draws a coarse level of at most 60k faces, and full
+// detail again once it rests; on a GPU it keeps full detail.
+void TestMainWindow::movingViewDrawsWithinItsBudget()
+{
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.voxelizeDockResolution(256);
+    w.openSample();
+    waitIdle(w);
+    VolumeView *view = w.volumeView();
+    QVERIFY2(view->faceCount() > 60000, qPrintable(QString::number(view->faceCount())));
+    // Loading moves the slice, which draws coarse until it rests.
+    QTRY_VERIFY(view->grabFramebuffer().width() > 0 && view->drawnFaceCount() == view->faceCount());
+    view->setInteracting(true);
+    QVERIFY(view->grabFramebuffer().width() > 0);
+    if (Voxelizer::isSoftwareRenderer(view->renderer())) {
+        QVERIFY2(view->drawnFaceCount() <= 60000 && view->drawnFaceCount() > 0, qPrintable(QString::number(view->drawnFaceCount())));
+    } else {
+        QCOMPARE(view->drawnFaceCount(), view->faceCount());
+    }
+    view->setInteracting(false);
+    QVERIFY(view->grabFramebuffer().width() > 0);
+    QCOMPARE(view->drawnFaceCount(), view->faceCount());
 }
 
 void TestMainWindow::meshOutlineFollowsTheSlice()

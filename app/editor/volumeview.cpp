@@ -1,5 +1,7 @@
 #include "volumeview.h"
 
+#include "voxelizer.h"
+
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QOpenGLContext>
@@ -20,7 +22,11 @@ namespace voxsmith {
 
 namespace {
 
-constexpr std::size_t MovingBudget = 150'000; // faces drawn while the camera (or the slice) moves
+// Faces drawn while the camera (or the slice) moves. A software rasterizer (llvmpipe, 2 cores,
+// 1280x720) orbits a 512^3 bunny at 20 fps with 60k faces against 14 fps with 150k and 2.8 fps
+// at full detail (1.8M); a real GPU draws full detail at 60 fps, so it keeps it while moving.
+constexpr std::size_t SoftwareMovingBudget = 60'000;
+constexpr std::size_t HardwareMovingBudget = 8'000'000;
 constexpr std::uint64_t RestBudget = 8'000'000; // voxels shown one by one; beyond, cells of 2^k
 
 // One instance per exposed voxel face: the corner comes from gl_VertexID, the face (0-5:
@@ -131,6 +137,8 @@ void VolumeView::initializeGL()
         doneCurrent();
     });
     m_renderer = QString::fromUtf8(reinterpret_cast<const char *>(glGetString(GL_RENDERER)));
+    m_movingBudget = Voxelizer::isSoftwareRenderer(m_renderer) ? SoftwareMovingBudget : HardwareMovingBudget;
+    m_levelsDirty = true;
     Q_EMIT rendererChanged(m_renderer);
     const QSurfaceFormat f = context()->format();
     if (f.version() < qMakePair(3, 3)) {
@@ -308,7 +316,7 @@ void VolumeView::rebuildLevels()
     }
     m_levels.push_back(std::move(base));
     // Coarser levels for a moving camera: cells of 2^k voxels, coloured by their first voxel.
-    for (int scale = 2; m_levels.back().instances.size() > MovingBudget && scale <= 64; scale *= 2) {
+    for (int scale = 2; m_levels.back().instances.size() > m_movingBudget && scale <= 64; scale *= 2) {
         CellMap cells;
         for (const auto &[p, rgba] : shown)
             cells.emplace(cellKey(p / scale), rgba);
@@ -371,7 +379,7 @@ void VolumeView::paintGL()
     const glm::mat4 vp = viewProjection();
     int level = 0;
     if (m_interacting)
-        while (level + 1 < int(m_levels.size()) && m_levels[std::size_t(level)].instances.size() > MovingBudget)
+        while (level + 1 < int(m_levels.size()) && m_levels[std::size_t(level)].instances.size() > m_movingBudget)
             ++level;
     if (!m_levels.empty()) {
         uploadLevel(level);
@@ -381,7 +389,8 @@ void VolumeView::paintGL()
         glUniform3f(m_voxelProgram.uniformLocation("uLight"), light.x, light.y, light.z);
         m_voxelVao.bind();
         glEnable(GL_CULL_FACE); // faces wind counter-clockwise seen from outside
-        glDrawArraysInstanced(GL_TRIANGLES, 0, 6, GLsizei(m_levels[std::size_t(level)].instances.size()));
+        m_drawnFaces = m_levels[std::size_t(level)].instances.size();
+        glDrawArraysInstanced(GL_TRIANGLES, 0, 6, GLsizei(m_drawnFaces));
         glDisable(GL_CULL_FACE);
         m_voxelVao.release();
     }

@@ -46,6 +46,9 @@ public:
     std::size_t instanceCount() const;
     /// @brief Faces drawn at full detail.
     std::size_t faceCount() const { return instanceCount(); }
+    /// @brief Faces drawn by the last frame: fewer than faceCount() while moving on a
+    /// software rasterizer (a coarser level of detail).
+    std::size_t drawnFaceCount() const { return m_drawnFaces; }
     /// @brief Forces the moving level of detail on or off (measurements).
     void setInteracting(bool on);
 
@@ -106,6 +109,8 @@ private:
 
     bool m_glReady = false;
     QString m_renderer;
+    std::size_t m_drawnFaces = 0;
+    std::size_t m_movingBudget = 60000; ///< faces while moving; set from the renderer in initializeGL()
     QOpenGLShaderProgram m_voxelProgram, m_lineProgram;
     QOpenGLVertexArrayObject m_voxelVao, m_lineVao;
     QOpenGLBuffer m_instanceBuffer{QOpenGLBuffer::VertexBuffer};
