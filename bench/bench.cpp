@@ -19,11 +19,15 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QProcess>
+#include <QRegularExpression>
 #include <QTemporaryDir>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+
+
 
 using namespace voxsmith;
 
@@ -57,7 +61,34 @@ struct Row
     std::uint64_t voxels = 0;
     double peerConvert = -1, peerWrite = -1, peerTotal = -1;
     std::uint64_t peerVoxels = 0;
+    double cliSeconds = -1, cliPeakMib = -1; // the whole voxsmith-cli process, medians
 };
+
+/// voxsmith-cli beside this binary: build/app from build/bench, or the same bin/ when installed.
+QString findCli()
+{
+    const QString dir = QCoreApplication::applicationDirPath();
+    for (const QString &c : {dir + QStringLiteral("/../app/voxsmith-cli"), dir + QStringLiteral("/voxsmith-cli")})
+        if (QFileInfo(c).isExecutable())
+            return QFileInfo(c).canonicalFilePath();
+    return {};
+}
+
+/// One fresh voxsmith-cli process: wall seconds, and its peak RSS in MiB as it reports it
+/// with --stats (its own VmHWM: a parent's rusage would count the forked parent's pages too).
+bool runCli(const QString &cli, QStringList args, double &seconds, double &peakMib)
+{
+    args << QStringLiteral("--stats");
+    QProcess p;
+    const auto t0 = Clock::now();
+    p.start(cli, args);
+    if (!p.waitForFinished(600000) || p.exitStatus() != QProcess::NormalExit || p.exitCode() != 0)
+        return false;
+    seconds = since(t0);
+    const QRegularExpressionMatch m = QRegularExpression(QStringLiteral("peak process ([0-9.]+) MiB")).match(QString::fromUtf8(p.readAllStandardOutput()));
+    peakMib = m.hasMatch() ? m.captured(1).toDouble() : -1.0;
+    return m.hasMatch();
+}
 
 void usage()
 {
@@ -66,6 +97,7 @@ void usage()
                 "  -n, --repeat N           runs per case, the median is reported (default 3)\n"
                 "  --modes LIST             cpu, gpu-software, gpu-none, gpu-hardware (default: all available)\n"
                 "  --no-peer                skip OpenVDB's meshToVolume\n"
+                "  --no-cli                 skip the whole-process runs of voxsmith-cli\n"
                 "  --json FILE              write the results as JSON\n"
                 "  --svg PREFIX             write PREFIX-resolution.svg and PREFIX-triangles.svg\n"
                 "  --quick                  small generated meshes at 64 and 128, one run each\n"
@@ -83,7 +115,7 @@ int main(int argc, char **argv)
     QStringList args = app.arguments().mid(1);
     std::vector<int> resolutions{256, 512, 1024};
     int repeat = 3;
-    bool peer = true, quick = false;
+    bool peer = true, quick = false, wholeProcess = true;
     QString json, svg;
     QStringList meshes, modeNames;
     for (int i = 0; i < args.size(); ++i) {
@@ -102,6 +134,8 @@ int main(int argc, char **argv)
             modeNames = next().split(QLatin1Char(','), Qt::SkipEmptyParts);
         } else if (a == QLatin1String("--no-peer")) {
             peer = false;
+        } else if (a == QLatin1String("--no-cli")) {
+            wholeProcess = false;
         } else if (a == QLatin1String("--json")) {
             json = next();
         } else if (a == QLatin1String("--svg")) {
@@ -160,8 +194,13 @@ int main(int argc, char **argv)
         modes.erase(std::remove_if(modes.begin(), modes.end(), [&](const Mode &m) { return !modeNames.contains(m.name); }), modes.end());
     std::printf("voxsmith-bench %s; GPU: %s; %d run(s) per case, medians\n", VOXSMITH_VERSION,
                 gpu ? qPrintable(gpu->capabilities().renderer) : "none", repeat);
-    std::printf("%-22s %9s %5s %-13s %7s %8s %7s %7s %7s %10s %8s %6s %9s %6s\n", "mesh", "tris", "N", "mode", "load", "voxelize",
-                "gpu", "export", "total", "voxels", "peak MB", "B/vox", "meshToVol", "ratio");
+    const QString cli = wholeProcess ? findCli() : QString();
+    if (wholeProcess && cli.isEmpty())
+        std::fprintf(stderr, "note: voxsmith-cli not found beside voxsmith-bench; no whole-process figures\n");
+    std::printf("In process: stages (s), then OpenVDB's meshToVolume total and the ratio of totals.\n"
+                "Whole process: a fresh voxsmith-cli per run (wall s, peak RSS MiB, bytes per voxel).\n");
+    std::printf("%-22s %9s %5s %-13s %7s %8s %7s %7s %7s %10s %9s %6s %7s %7s %6s\n", "mesh", "tris", "N", "mode", "load", "voxelize",
+                "gpu", "export", "total", "voxels", "meshToVol", "ratio", "cli s", "cli MiB", "B/vox");
 
     std::vector<Row> rows;
     const QString out = tmp.filePath(QStringLiteral("out.vdb"));
@@ -223,16 +262,34 @@ int main(int argc, char **argv)
                 }
                 if (failed)
                     continue;
+                if (!cli.isEmpty()) {
+                    QStringList cliArgs{QStringLiteral("voxelize"), path, QStringLiteral("-o"), out, QStringLiteral("-r"), QString::number(n),
+                                        QStringLiteral("--backend"), mode.backend == Backend::Gpu ? QStringLiteral("gpu") : QStringLiteral("cpu")};
+                    if (mode.backend == Backend::Gpu)
+                        cliArgs << QStringLiteral("--raster") << toString(mode.raster);
+                    std::vector<double> secs, mibs;
+                    for (int r = 0; r < repeat; ++r) {
+                        double t = 0, m = 0;
+                        if (runCli(cli, cliArgs, t, m))
+                            secs.push_back(t), mibs.push_back(m);
+                    }
+                    if (!secs.empty())
+                        row.cliSeconds = median(secs), row.cliPeakMib = median(mibs);
+                }
                 row.load = median(load), row.setup = median(setup), row.voxelize = median(vox), row.readback = median(readback);
                 row.build = median(build), row.write = median(write), row.total = median(total), row.peak = median(peak);
                 row.peerConvert = peerConvert, row.peerWrite = peerWrite, row.peerTotal = peerTotal, row.peerVoxels = peerVoxels;
-                const double bpv = row.voxels ? row.peak * 1048576.0 / double(row.voxels) : 0.0;
                 const QString peerText = peerTotal > 0 ? QString::number(peerTotal, 'f', 3) : QStringLiteral("-");
                 const QString ratioText = peerTotal > 0 ? QString::number(row.total / peerTotal, 'f', 2) : QStringLiteral("-");
-                std::printf("%-22s %9zu %5d %-13s %7.3f %8.3f %7.3f %7.3f %7.3f %10llu %8.1f %6.1f %9s %6s\n", qPrintable(row.mesh.left(22)),
+                const bool haveCli = row.cliSeconds >= 0;
+                const QString cliText = haveCli ? QString::number(row.cliSeconds, 'f', 3) : QStringLiteral("-");
+                const QString cliMib = haveCli ? QString::number(row.cliPeakMib, 'f', 1) : QStringLiteral("-");
+                const QString bpv = haveCli && row.voxels ? QString::number(row.cliPeakMib * 1048576.0 / double(row.voxels), 'f', 1) : QStringLiteral("-");
+                std::printf("%-22s %9zu %5d %-13s %7.3f %8.3f %7.3f %7.3f %7.3f %10llu %9s %6s %7s %7s %6s\n", qPrintable(row.mesh.left(22)),
                             row.triangles, n, qPrintable(mode.name), row.load, row.voxelize,
                             mode.backend == Backend::Gpu ? median(gpuTime) : 0.0, row.write, row.total,
-                            static_cast<unsigned long long>(row.voxels), row.peak, bpv, qPrintable(peerText), qPrintable(ratioText));
+                            static_cast<unsigned long long>(row.voxels), qPrintable(peerText), qPrintable(ratioText),
+                            qPrintable(cliText), qPrintable(cliMib), qPrintable(bpv));
                 std::fflush(stdout);
                 rows.push_back(row);
             }
@@ -250,7 +307,8 @@ int main(int argc, char **argv)
                                    {QStringLiteral("total"), r.total}, {QStringLiteral("voxels"), qint64(r.voxels)},
                                    {QStringLiteral("peak_mib"), r.peak}, {QStringLiteral("meshtovolume_convert"), r.peerConvert},
                                    {QStringLiteral("meshtovolume_write"), r.peerWrite}, {QStringLiteral("meshtovolume_total"), r.peerTotal},
-                                   {QStringLiteral("meshtovolume_voxels"), qint64(r.peerVoxels)}});
+                                   {QStringLiteral("meshtovolume_voxels"), qint64(r.peerVoxels)},
+                                   {QStringLiteral("cli_seconds"), r.cliSeconds}, {QStringLiteral("cli_peak_mib"), r.cliPeakMib}});
         QFile f(json);
         if (!f.open(QIODevice::WriteOnly) || f.write(QJsonDocument(arr).toJson()) < 0) {
             std::fprintf(stderr, "error: cannot write %s\n", qPrintable(json));
