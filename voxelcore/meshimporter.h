@@ -1,4 +1,5 @@
-// Reads any mesh file into a TriangleMesh: assimp for every format, a faster reader for OBJ.
+// Reads any mesh file into a TriangleMesh: our own reader for OBJ, assimp (in the import module,
+// importmodule.h, loaded on first use) for every other format.
 #pragma once
 
 #include "error.h"
