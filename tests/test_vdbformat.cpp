@@ -39,8 +39,9 @@ VoxelGrid sampleGrid(bool normals)
     g->metadata()[QStringLiteral("resolution")] = QStringLiteral("64");
     return std::move(g).value();
 }
-/// A few thousand voxels strewn over a 4096^3 grid: many internal nodes, blocks in no order.
-VoxelGrid scatteredGrid()
+/// A few thousand voxels strewn over a 4096^3 grid (many internal nodes, blocks in no order),
+/// or with @p span over [-span, span) on each axis: several root children, negative origins.
+VoxelGrid scatteredGrid(int span = 0)
 {
     GridSpec spec;
     spec.dims = glm::ivec3(GridSpec::MaxResolution);
@@ -50,7 +51,7 @@ VoxelGrid scatteredGrid()
     grid.setHasColour(true);
     grid.setHasNormals(true);
     std::mt19937 rng(7);
-    std::uniform_int_distribution<int> coord(0, GridSpec::MaxResolution - 1), byte(0, 255);
+    std::uniform_int_distribution<int> coord(span ? -span : 0, span ? span - 1 : GridSpec::MaxResolution - 1), byte(0, 255);
     VoxelGrid::Accessor acc = grid.accessor();
     for (int i = 0; i < 3000; ++i) {
         const glm::ivec3 c(coord(rng), coord(rng), coord(rng));
@@ -60,7 +61,7 @@ VoxelGrid scatteredGrid()
             a.colour = Rgba8{std::uint8_t(byte(rng)), std::uint8_t(byte(rng)), std::uint8_t(byte(rng)), 255};
             a.normal = encodeNormal(glm::normalize(glm::vec3(1.0f, float(k), 2.0f)));
             a.samples = 1;
-            acc.setVoxel(glm::min(c + glm::ivec3(0, 0, k), glm::ivec3(GridSpec::MaxResolution - 1)), a);
+            acc.setVoxel(span ? c + glm::ivec3(0, 0, k) : glm::min(c + glm::ivec3(0, 0, k), glm::ivec3(GridSpec::MaxResolution - 1)), a);
         }
     }
     return grid;
@@ -200,6 +201,7 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn_data()
     QTest::newRow("scattered over 4096^3") << 1;
     QTest::newRow("density only") << 2;
     QTest::newRow("empty") << 3;
+    QTest::newRow("negative, several root children") << 4;
 }
 
 // The writer streams the tree from our blocks without building an OpenVDB tree. OpenVDB
@@ -208,8 +210,8 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn_data()
 void TestVdbFormat::streamedTreeIsOpenVdbsOwn()
 {
     QFETCH(int, kind);
-    VoxelGrid grid = kind == 1 ? scatteredGrid() : sampleGrid(true);
-    if (kind >= 2) {
+    VoxelGrid grid = kind == 1 ? scatteredGrid() : kind == 4 ? scatteredGrid(9000) : sampleGrid(true);
+    if (kind == 2 || kind == 3) {
         grid.setHasColour(false);
         grid.setHasNormals(false);
     }
@@ -229,7 +231,7 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn()
     for (const char *name : {"density", "Cd", "normal"})
         if (file.hasGrid(name))
             grids.push_back(file.readGrid(name));
-    QCOMPARE(int(grids.size()), kind >= 2 ? 1 : 3);
+    QCOMPARE(int(grids.size()), kind == 2 || kind == 3 ? 1 : 3);
     QCOMPARE(std::uint64_t(grids.front()->activeVoxelCount()), grid.voxelCount());
     const std::string theirs = Rewriter().write(grids, *file.getMetadata());
     QCOMPARE(qsizetype(theirs.size()), ours.size());
