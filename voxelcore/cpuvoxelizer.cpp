@@ -189,11 +189,16 @@ public:
         return true;
     }
 
-    /// Whether triangle t can touch one voxel only (its box, grown, lies inside that voxel).
-    bool singleVoxel(std::size_t t) const
+    /// If triangle t's range is one voxel thick along two axes, the third (any, for a single
+    /// voxel); otherwise -1.
+    int thinAxis(std::size_t t) const
     {
         const Range &r = m_range[t];
-        return r.lo == r.hi;
+        int wide = 0, axis = 0;
+        for (int k = 0; k < 3; ++k)
+            if (r.lo[std::size_t(k)] != r.hi[std::size_t(k)])
+                ++wide, axis = k;
+        return wide <= 1 ? axis : -1;
     }
 
     void bin(Interrupter &interrupter)
@@ -312,11 +317,36 @@ private:
         const auto &idx = m_mesh.indices();
         const glm::dvec3 &a = m_p[idx[3 * t]], &b = m_p[idx[3 * t + 1]], &c = m_p[idx[3 * t + 2]];
         const double grow = m_options.boxGrow;
-        if (grow >= 0.0 && singleVoxel(t)) {
-            // The range the voxel box could touch, before tile clipping, is this voxel alone:
-            // the triangle lies inside it. Dense meshes are mostly such triangles.
-            s.mark(localIndex(lo.x - tileLo.x, lo.y - tileLo.y, lo.z - tileLo.z), t);
+        if (grow >= 0.0 && thinAxis(t) >= 0) {
+            // The range, before tile clipping, is one voxel thick across two axes (or a single
+            // voxel): the triangle lies inside that column and, being connected, reaches every
+            // coordinate between its extremes along the third axis, so it touches every voxel
+            // of the range. No test needed; dense meshes are mostly such triangles.
+            const int axis = thinAxis(t);
+            glm::ivec3 p = lo;
+            for (int k = lo[axis]; k <= hi[axis]; ++k) {
+                p[axis] = k;
+                s.mark(localIndex(p.x - tileLo.x, p.y - tileLo.y, p.z - tileLo.z), t);
+            }
             return;
+        }
+        if (grow >= 0.0) {
+            const Range &r = m_range[t];
+            const int w = r.lo[2] == r.hi[2] ? 2 : r.lo[1] == r.hi[1] ? 1 : r.lo[0] == r.hi[0] ? 0 : -1;
+            if (w >= 0) {
+                // One voxel thick along w: every box of the range contains the triangle's whole
+                // extent along w, so box and triangle meet exactly when their projections along
+                // w do (the box normals hold by the range). One projection, no plane test.
+                const TriangleProjection projection(a, b, c, 1.0 + 2.0 * grow, w);
+                const int u = (w + 1) % 3, v = (w + 2) % 3;
+                glm::ivec3 p;
+                p[w] = lo[w];
+                for (p[u] = lo[u]; p[u] <= hi[u]; ++p[u])
+                    for (p[v] = lo[v]; p[v] <= hi[v]; ++p[v])
+                        if (projection.overlaps(p[u] - grow, p[v] - grow))
+                            s.mark(localIndex(p.x - tileLo.x, p.y - tileLo.y, p.z - tileLo.z), t);
+                return;
+            }
         }
         const glm::dvec3 n = glm::cross(b - a, c - a);
         const glm::dvec3 an = glm::abs(n);

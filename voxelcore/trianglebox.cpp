@@ -45,25 +45,30 @@ bool triangleBoxOverlap(const glm::dvec3 &lo, const glm::dvec3 &size, const glm:
     return true;
 }
 
-TriangleBoxTester::TriangleBoxTester(const glm::dvec3 &a, const glm::dvec3 &b, const glm::dvec3 &c, double size)
+TriangleProjection::TriangleProjection(const glm::dvec3 &a, const glm::dvec3 &b, const glm::dvec3 &c, double size, int axis)
 {
     const glm::dvec3 v[3] = {a, b, c};
     const glm::dvec3 e[3] = {b - a, c - b, a - c};
-    m_n = glm::cross(e[0], c - a);
+    const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+    // The normal's component along the axis, from the same cross product as the plane's.
+    const double nAxis = e[0][u] * (c - a)[w] - e[0][w] * (c - a)[u];
+    const double sign = nAxis >= 0.0 ? 1.0 : -1.0;
+    for (int i = 0; i < 3; ++i) {
+        m_nu[i] = -e[i][w] * sign;
+        m_nv[i] = e[i][u] * sign;
+        m_d[i] = -(m_nu[i] * v[i][u] + m_nv[i] * v[i][w]) + std::max(0.0, size * m_nu[i]) + std::max(0.0, size * m_nv[i]);
+    }
+}
+
+TriangleBoxTester::TriangleBoxTester(const glm::dvec3 &a, const glm::dvec3 &b, const glm::dvec3 &c, double size)
+{
+    m_n = glm::cross(b - a, c - a);
     // The box corners farthest along -n and +n relative to its lower corner.
     const glm::dvec3 crit(m_n.x > 0.0 ? size : 0.0, m_n.y > 0.0 ? size : 0.0, m_n.z > 0.0 ? size : 0.0);
     m_d1 = glm::dot(m_n, crit - a);
     m_d2 = glm::dot(m_n, (glm::dvec3(size) - crit) - a);
-    for (int axis = 0; axis < 3; ++axis) {
-        const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-        const double sign = m_n[axis] >= 0.0 ? 1.0 : -1.0;
-        Edges &ed = m_edges[axis];
-        for (int i = 0; i < 3; ++i) {
-            ed.nu[i] = -e[i][w] * sign;
-            ed.nv[i] = e[i][u] * sign;
-            ed.d[i] = -(ed.nu[i] * v[i][u] + ed.nv[i] * v[i][w]) + std::max(0.0, size * ed.nu[i]) + std::max(0.0, size * ed.nv[i]);
-        }
-    }
+    for (int axis = 0; axis < 3; ++axis)
+        m_projections[axis] = TriangleProjection(a, b, c, size, axis);
 }
 
 void closestPointBarycentric(const glm::dvec3 &p, const glm::dvec3 &a, const glm::dvec3 &b,

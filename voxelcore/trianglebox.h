@@ -18,6 +18,31 @@ bool triangleBoxOverlap(const glm::dvec3 &lo, const glm::dvec3 &size,
 /// edge functions in each of the three axis projections. These are the 13 separating axes
 /// (the box normals are left to the caller's loop bounds), touching counts as overlapping,
 /// and degenerate triangles need no special case: their collinear edges bound a band.
+/// @brief The triangle's projection along one axis against squares of one size: the three
+/// edge functions TriangleBoxTester uses for that axis. On its own it decides boxes whose
+/// extent along the axis contains the whole triangle (a triangle one voxel thick that way):
+/// then the box and the triangle meet exactly when their projections do.
+class TriangleProjection
+{
+public:
+    TriangleProjection() = default;
+    /// @param size edge length of the squares (and boxes) that will be tested.
+    TriangleProjection(const glm::dvec3 &a, const glm::dvec3 &b, const glm::dvec3 &c, double size, int axis);
+
+    /// @brief Whether the projections overlap for the square with corner (u, v) on axes
+    /// (axis + 1) % 3 and (axis + 2) % 3 (the square's own edges are the caller's bounds).
+    bool overlaps(double u, double v) const
+    {
+        for (int i = 0; i < 3; ++i)
+            if (m_nu[i] * u + m_nv[i] * v + m_d[i] < 0.0)
+                return false;
+        return true;
+    }
+
+private:
+    double m_nu[3] = {}, m_nv[3] = {}, m_d[3] = {};
+};
+
 class TriangleBoxTester
 {
 public:
@@ -32,14 +57,7 @@ public:
     }
     /// @brief Whether the projections along @p axis of the triangle and the box overlap;
     /// (u, v) = the box corner on axes (axis + 1) % 3 and (axis + 2) % 3.
-    bool projection(int axis, double u, double v) const
-    {
-        const Edges &e = m_edges[axis];
-        for (int i = 0; i < 3; ++i)
-            if (e.nu[i] * u + e.nv[i] * v + e.d[i] < 0.0)
-                return false;
-        return true;
-    }
+    bool projection(int axis, double u, double v) const { return m_projections[axis].overlaps(u, v); }
     /// @brief Plane and all three projections (the box normals are the caller's).
     bool overlapsInRange(const glm::dvec3 &lo) const
     {
@@ -47,13 +65,9 @@ public:
     }
 
 private:
-    struct Edges
-    {
-        double nu[3], nv[3], d[3];
-    };
     glm::dvec3 m_n;
     double m_d1, m_d2;
-    Edges m_edges[3];
+    TriangleProjection m_projections[3];
 };
 
 /// @brief The point of triangle (a, b, c) closest to @p p, as barycentric weights of b and c.
