@@ -3,6 +3,8 @@
 
 #include <glm/vec3.hpp>
 
+#include <algorithm>
+
 namespace voxsmith {
 
 /// @brief Whether the closed triangle (a, b, c) and the closed axis-aligned box
@@ -42,6 +44,21 @@ public:
 private:
     double m_nu[3] = {}, m_nv[3] = {}, m_d[3] = {};
 };
+
+inline TriangleProjection::TriangleProjection(const glm::dvec3 &a, const glm::dvec3 &b, const glm::dvec3 &c, double size, int axis)
+{
+    const glm::dvec3 v[3] = {a, b, c};
+    const glm::dvec3 e[3] = {b - a, c - b, a - c};
+    const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+    // The normal's component along the axis, from the same cross product as the plane's.
+    const double nAxis = e[0][u] * (c - a)[w] - e[0][w] * (c - a)[u];
+    const double sign = nAxis >= 0.0 ? 1.0 : -1.0;
+    for (int i = 0; i < 3; ++i) {
+        m_nu[i] = -e[i][w] * sign;
+        m_nv[i] = e[i][u] * sign;
+        m_d[i] = -(m_nu[i] * v[i][u] + m_nv[i] * v[i][w]) + std::max(0.0, size * m_nu[i]) + std::max(0.0, size * m_nv[i]);
+    }
+}
 
 class TriangleBoxTester
 {
