@@ -189,16 +189,20 @@ public:
         return true;
     }
 
-    /// If triangle t's range is one voxel thick along two axes, the third (any, for a single
-    /// voxel); otherwise -1.
-    int thinAxis(std::size_t t) const
+    /// How many axes triangle t's range spans more than one voxel along (wide), the last of
+    /// them, and the last axis it spans one voxel only along (-1 if none).
+    struct RangeShape { int wide = 0, wideAxis = 0, thinAxis = -1; };
+    RangeShape shapeOf(std::size_t t) const
     {
         const Range &r = m_range[t];
-        int wide = 0, axis = 0;
-        for (int k = 0; k < 3; ++k)
+        RangeShape shape;
+        for (int k = 0; k < 3; ++k) {
             if (r.lo[std::size_t(k)] != r.hi[std::size_t(k)])
-                ++wide, axis = k;
-        return wide <= 1 ? axis : -1;
+                ++shape.wide, shape.wideAxis = k;
+            else
+                shape.thinAxis = k;
+        }
+        return shape;
     }
 
     void bin(Interrupter &interrupter)
@@ -317,28 +321,28 @@ private:
         const auto &idx = m_mesh.indices();
         const glm::dvec3 &a = m_p[idx[3 * t]], &b = m_p[idx[3 * t + 1]], &c = m_p[idx[3 * t + 2]];
         const double grow = m_options.boxGrow;
-        if (grow >= 0.0 && thinAxis(t) >= 0) {
-            // The range, before tile clipping, is one voxel thick across two axes (or a single
-            // voxel): the triangle lies inside that column and, being connected, reaches every
-            // coordinate between its extremes along the third axis, so it touches every voxel
-            // of the range. No test needed; dense meshes are mostly such triangles.
-            const int axis = thinAxis(t);
-            glm::ivec3 p = lo;
-            for (int k = lo[axis]; k <= hi[axis]; ++k) {
-                p[axis] = k;
-                s.mark(localIndex(p.x - tileLo.x, p.y - tileLo.y, p.z - tileLo.z), t);
-            }
-            return;
-        }
         if (grow >= 0.0) {
-            const Range &r = m_range[t];
-            const int w = r.lo[2] == r.hi[2] ? 2 : r.lo[1] == r.hi[1] ? 1 : r.lo[0] == r.hi[0] ? 0 : -1;
-            if (w >= 0) {
+            const RangeShape shape = shapeOf(t);
+            if (shape.wide <= 1) {
+                // The range, before tile clipping, is one voxel thick across two axes (or a
+                // single voxel): the triangle lies inside that column and, being connected,
+                // reaches every coordinate between its extremes along the third axis, so it
+                // touches every voxel of the range. No test needed; dense meshes are mostly
+                // such triangles.
+                const int axis = shape.wideAxis;
+                glm::ivec3 p = lo;
+                for (int k = lo[axis]; k <= hi[axis]; ++k) {
+                    p[axis] = k;
+                    s.mark(localIndex(p.x - tileLo.x, p.y - tileLo.y, p.z - tileLo.z), t);
+                }
+                return;
+            }
+            if (shape.thinAxis >= 0) {
                 // One voxel thick along w: every box of the range contains the triangle's whole
                 // extent along w, so box and triangle meet exactly when their projections along
                 // w do (the box normals hold by the range). One projection, no plane test.
+                const int w = shape.thinAxis, u = (w + 1) % 3, v = (w + 2) % 3;
                 const TriangleProjection projection(a, b, c, 1.0 + 2.0 * grow, w);
-                const int u = (w + 1) % 3, v = (w + 2) % 3;
                 glm::ivec3 p;
                 p[w] = lo[w];
                 for (p[u] = lo[u]; p[u] <= hi[u]; ++p[u])
