@@ -105,9 +105,7 @@ void TestCli::failures()
     QString input = dir + QStringLiteral("/missing.obj");
     if (!name.isEmpty()) {
         input = dir + QLatin1Char('/') + name;
-        QFile f(input);
-        QVERIFY(f.open(QIODevice::WriteOnly));
-        f.write(content);
+        QVERIFY(test::writeFile(input, content));
     }
     QString out = dir + QStringLiteral("/out.vdb");
     QStringList args{QStringLiteral("voxelize"), input, QStringLiteral("-r"), QStringLiteral("16")};

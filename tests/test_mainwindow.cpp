@@ -105,10 +105,7 @@ void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
     waitIdle(w);
     const std::uint64_t before = w.document()->grid().voxelCount();
     const QString bad = test::scratchDir(QStringLiteral("guibad")) + QStringLiteral("/broken.obj");
-    QFile f(bad);
-    QVERIFY(f.open(QIODevice::WriteOnly));
-    f.write(QByteArray(3000, '\x01'));
-    f.close();
+    QVERIFY(test::writeFile(bad, QByteArray(3000, '\x01')));
     w.openFile(bad);
     waitIdle(w);
     QVERIFY2(w.lastError().contains(QLatin1String("broken.obj")), qPrintable(w.lastError()));
@@ -120,10 +117,7 @@ void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
     QCOMPARE(w.document()->grid().voxelCount(), before); // nothing already done is lost
     // A bad .vdb too.
     const QString badVdb = test::scratchDir(QStringLiteral("guibadvdb")) + QStringLiteral("/broken.vdb");
-    QFile g(badVdb);
-    QVERIFY(g.open(QIODevice::WriteOnly));
-    g.write("not a vdb");
-    g.close();
+    QVERIFY(test::writeFile(badVdb, "not a vdb"));
     w.openFile(badVdb);
     waitIdle(w);
     QVERIFY(w.lastError().startsWith(QLatin1String("cannot read")));

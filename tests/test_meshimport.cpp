@@ -201,9 +201,7 @@ void TestMeshImport::badInputs()
     QString path = dir + QStringLiteral("/does-not-exist.obj");
     if (!name.isEmpty()) {
         path = dir + QLatin1Char('/') + name;
-        QFile f(path);
-        QVERIFY(f.open(QIODevice::WriteOnly));
-        f.write(content);
+        QVERIFY(test::writeFile(path, content));
     }
     const Result<TriangleMesh> mesh = MeshImporter::load(path);
     QVERIFY(!mesh);
@@ -214,12 +212,9 @@ void TestMeshImport::badInputs()
 void TestMeshImport::nonFiniteVerticesDropped()
 {
     const QString path = test::scratchDir(QStringLiteral("nan")) + QStringLiteral("/mixed.obj");
-    QFile f(path);
-    QVERIFY(f.open(QIODevice::WriteOnly));
     // nan, inf, and a value beyond float range (1e39) are all non-finite; 1e-50 is 0.
-    f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 1 1\nv 1 inf 0\nv 1e39 0 0\nv 1e-50 0 1\n"
-            "f 1 2 3\nf 1 2 4\nf 2 3 5\nf 3 2 1\nf 1 2 6\nf 1 2 7\n");
-    f.close();
+    QVERIFY(test::writeFile(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 1 1\nv 1 inf 0\nv 1e39 0 0\nv 1e-50 0 1\n"
+                                  "f 1 2 3\nf 1 2 4\nf 2 3 5\nf 3 2 1\nf 1 2 6\nf 1 2 7\n"));
     const Result<TriangleMesh> mesh = MeshImporter::load(path);
     QVERIFY(mesh);
     QCOMPARE(int(mesh->triangleCount()), 3);
@@ -234,19 +229,14 @@ void TestMeshImport::nonFiniteVerticesDropped()
 void TestMeshImport::missingTextureWarns()
 {
     const QString dir = test::scratchDir(QStringLiteral("missingtex"));
-    QFile mtl(dir + QStringLiteral("/m.mtl"));
-    QVERIFY(mtl.open(QIODevice::WriteOnly));
-    mtl.write("newmtl skin\nKd 0.2 0.4 0.6\nmap_Kd nowhere.png\n");
-    mtl.close();
-    QFile obj(dir + QStringLiteral("/m.obj"));
-    QVERIFY(obj.open(QIODevice::WriteOnly));
-    obj.write("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl skin\nf 1/1 2/2 3/3\n");
-    obj.close();
+    QVERIFY(test::writeFile(dir + QStringLiteral("/m.mtl"), "newmtl skin\nKd 0.2 0.4 0.6\nmap_Kd nowhere.png\n"));
+    const QString obj = dir + QStringLiteral("/m.obj");
+    QVERIFY(test::writeFile(obj, "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl skin\nf 1/1 2/2 3/3\n"));
     for (bool assimp : {false, true}) {
         MeshImporter::Options o;
         o.forceAssimp = assimp;
         NullInterrupter none;
-        const Result<TriangleMesh> mesh = MeshImporter::load(obj.fileName(), o, none);
+        const Result<TriangleMesh> mesh = MeshImporter::load(obj, o, none);
         QVERIFY(mesh);
         QVERIFY2(mesh->report().warnings.join(QLatin1Char(' ')).contains(QLatin1String("nowhere.png")),
                  qPrintable(mesh->report().warnings.join(QLatin1Char(' '))));

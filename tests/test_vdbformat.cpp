@@ -220,9 +220,8 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn()
     const QString path = test::scratchDir(QStringLiteral("vdbstream")) + QStringLiteral("/s.vdb");
     VdbFormat format;
     QVERIFY2(format.write(grid, path), qPrintable(format.errorString()));
-    QFile f(path);
-    QVERIFY(f.open(QIODevice::ReadOnly));
-    const QByteArray ours = f.readAll();
+    const QByteArray ours = test::readFile(path);
+    QVERIFY(!ours.isEmpty());
 
     openvdb::io::File file(path.toStdString());
     file.open(false);
@@ -242,10 +241,9 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn()
         if ((i < UuidAt || i >= UuidAt + UuidSize) && ours[i] != theirs[std::size_t(i)])
             firstDiff = i;
     if (firstDiff >= 0) {
-        QFile ref(path + QStringLiteral(".openvdb"));
-        QVERIFY(ref.open(QIODevice::WriteOnly));
-        ref.write(theirs.data(), qint64(theirs.size()));
-        qWarning("first difference at byte %lld; OpenVDB's bytes are in %s", qlonglong(firstDiff), qPrintable(ref.fileName()));
+        const QString ref = path + QStringLiteral(".openvdb");
+        QVERIFY(test::writeFile(ref, QByteArray::fromStdString(theirs)));
+        qWarning("first difference at byte %lld; OpenVDB's bytes are in %s", qlonglong(firstDiff), qPrintable(ref));
     }
     QCOMPARE(firstDiff, qsizetype(-1));
 }
@@ -284,11 +282,7 @@ void TestVdbFormat::fullDisk()
     const VoxelGrid grid = sampleGrid(true);
     const QString dir = test::scratchDir(QStringLiteral("vdbfull"));
     const QString path = dir + QStringLiteral("/full.vdb");
-    {
-        QFile f(path);
-        QVERIFY(f.open(QIODevice::WriteOnly));
-        f.write("old contents");
-    }
+    QVERIFY(test::writeFile(path, "old contents"));
     struct rlimit old;
     QCOMPARE(getrlimit(RLIMIT_FSIZE, &old), 0);
     std::signal(SIGXFSZ, SIG_IGN);
@@ -300,9 +294,7 @@ void TestVdbFormat::fullDisk()
     setrlimit(RLIMIT_FSIZE, &old);
     QVERIFY(!ok);
     QVERIFY2(format.errorString().contains(QLatin1String("cannot write")), qPrintable(format.errorString()));
-    QFile f(path);
-    QVERIFY(f.open(QIODevice::ReadOnly));
-    QCOMPARE(f.readAll(), QByteArray("old contents"));
+    QCOMPARE(test::readFile(path), QByteArray("old contents"));
     QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden).size(), 1);
 }
 
@@ -310,19 +302,13 @@ void TestVdbFormat::existingFileSurvivesAFailedWrite()
 {
     const QString dir = test::scratchDir(QStringLiteral("vdbkeep"));
     const QString path = dir + QStringLiteral("/keep.vdb");
-    {
-        QFile f(path);
-        QVERIFY(f.open(QIODevice::WriteOnly));
-        f.write("precious");
-    }
+    QVERIFY(test::writeFile(path, "precious"));
     // Cancelling after the temporary file exists must leave the old file as it was.
     FlagInterrupter cancel;
     cancel.cancel();
     VdbFormat format;
     QVERIFY(!format.write(sampleGrid(false), path, cancel));
-    QFile f(path);
-    QVERIFY(f.open(QIODevice::ReadOnly));
-    QCOMPARE(f.readAll(), QByteArray("precious"));
+    QCOMPARE(test::readFile(path), QByteArray("precious"));
     QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden).size(), 1);
 }
 
@@ -348,9 +334,7 @@ void TestVdbFormat::hostileFiles_data()
     // A real file cut short.
     const QString path = test::scratchDir(QStringLiteral("vdbsrc")) + QStringLiteral("/src.vdb");
     VdbFormat().write(sampleGrid(false), path);
-    QFile f(path);
-    f.open(QIODevice::ReadOnly);
-    const QByteArray whole = f.readAll();
+    const QByteArray whole = test::readFile(path);
     QTest::newRow("truncated") << whole.left(whole.size() / 2);
     QTest::newRow("header only") << whole.left(64);
 }
@@ -359,10 +343,7 @@ void TestVdbFormat::hostileFiles()
 {
     QFETCH(QByteArray, content);
     const QString path = test::scratchDir(QStringLiteral("vdbhostile")) + QStringLiteral("/h.vdb");
-    QFile f(path);
-    QVERIFY(f.open(QIODevice::WriteOnly));
-    f.write(content);
-    f.close();
+    QVERIFY(test::writeFile(path, content));
     VdbFormat format;
     QVERIFY(!format.read(path));
     QVERIFY(format.errorString().startsWith(QLatin1String("cannot read")));

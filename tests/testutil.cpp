@@ -1,5 +1,7 @@
 #include "testutil.h"
 
+#include <QFile>
+
 #include <QDir>
 
 #include <glm/common.hpp>
@@ -134,6 +136,18 @@ QString scratchDir(const QString &name)
     dir.removeRecursively();
     dir.mkpath(QStringLiteral("."));
     return dir.absolutePath();
+}
+
+bool writeFile(const QString &path, const QByteArray &bytes)
+{
+    QFile f(path);
+    return f.open(QIODevice::WriteOnly) && f.write(bytes) == bytes.size() && f.flush();
+}
+
+QByteArray readFile(const QString &path)
+{
+    QFile f(path);
+    return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
 }
 
 } // namespace voxsmith::test

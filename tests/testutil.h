@@ -51,6 +51,10 @@ QString assimpModel(const QString &relative);
 
 /// A fresh, empty folder under the build tree for a test's files.
 QString scratchDir(const QString &name);
+/// Writes @p bytes to @p path (replacing it); whether every byte was written.
+bool writeFile(const QString &path, const QByteArray &bytes);
+/// The whole content of @p path, or an empty array if it cannot be read.
+QByteArray readFile(const QString &path);
 
 } // namespace voxsmith::test
 
