@@ -22,8 +22,7 @@ struct Module
     void (*importMesh)(const QString *, const MeshImporter::Options *, Interrupter *, Result<TriangleMesh> *) = nullptr;
     void (*extensions)(QStringList *) = nullptr;
     bool (*imageFile)(const QString *, Texture *) = nullptr;
-    bool (*imageData)(const QByteArray *, const QString *, Texture *) = nullptr;
-    QString path, error;
+    QString error;
 };
 
 /// Where to look: $VOXSMITH_MODULE_DIR, then beside the executable as built (build/lib/voxsmith
@@ -72,8 +71,7 @@ const Module &module()
             }
             Module found;
             if (!resolve(handle, "voxsmith_import_version", found.version) || !resolve(handle, "voxsmith_import_mesh", found.importMesh)
-                || !resolve(handle, "voxsmith_import_extensions", found.extensions) || !resolve(handle, "voxsmith_import_image_file", found.imageFile)
-                || !resolve(handle, "voxsmith_import_image_data", found.imageData)) {
+                || !resolve(handle, "voxsmith_import_extensions", found.extensions) || !resolve(handle, "voxsmith_import_image_file", found.imageFile)) {
                 m.error = QStringLiteral("the import module %1 lacks an entry point").arg(path);
                 return;
             }
@@ -81,7 +79,6 @@ const Module &module()
                 m.error = QStringLiteral("the import module %1 is version %2, not %3").arg(path, QString::fromLatin1(found.version()), QStringLiteral(VOXSMITH_VERSION));
                 return;
             }
-            found.path = path;
             m = found;
             return;
         }
@@ -122,29 +119,6 @@ Texture loadImage(const QString &path, QString &error)
     if (!m.imageFile(&path, &t))
         error = QStringLiteral("it could not be decoded");
     return t;
-}
-
-Texture decodeImage(const QByteArray &bytes, const QString &source, QString &error)
-{
-    const Module &m = module();
-    if (!m.imageData) {
-        error = m.error;
-        return {};
-    }
-    Texture t;
-    if (!m.imageData(&bytes, &source, &t))
-        error = QStringLiteral("it could not be decoded");
-    return t;
-}
-
-QString loadError()
-{
-    return module().error;
-}
-
-QString modulePath()
-{
-    return module().path;
 }
 
 } // namespace voxsmith::importmodule

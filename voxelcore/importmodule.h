@@ -8,7 +8,6 @@
 #include "meshimporter.h"
 #include "trianglemesh.h"
 
-#include <QByteArray>
 #include <QString>
 #include <QStringList>
 
@@ -25,14 +24,5 @@ QStringList meshExtensions();
 /// @brief Decodes an image file (PNG, JPEG, BMP, TGA...) into a texture; a null texture with
 /// @p error set if it cannot be read or the module is missing.
 Texture loadImage(const QString &path, QString &error);
-
-/// @brief Decodes image file bytes (an embedded texture) the same way.
-Texture decodeImage(const QByteArray &bytes, const QString &source, QString &error);
-
-/// @brief Why the module could not be loaded (searched paths included), or empty once loaded.
-QString loadError();
-
-/// @brief The module's path once loaded.
-QString modulePath();
 
 } // namespace voxsmith::importmodule

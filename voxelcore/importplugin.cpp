@@ -358,12 +358,4 @@ VOXSMITH_MODULE_EXPORT bool voxsmith_import_image_file(const QString *path, Text
     return !out->isNull();
 }
 
-VOXSMITH_MODULE_EXPORT bool voxsmith_import_image_data(const QByteArray *bytes, const QString *source, Texture *out)
-{
-    QImage image;
-    image.loadFromData(*bytes);
-    *out = textureOf(image, *source);
-    return !out->isNull();
-}
-
 } // extern "C"
