@@ -85,7 +85,11 @@ class TestVdbFormat : public QObject
 {
     Q_OBJECT
 private Q_SLOTS:
-    void initTestCase() { installOpenVdbReader(); }
+    void initTestCase()
+    {
+        openvdb::initialize(); // the tests use OpenVDB directly too
+        installOpenVdbReader();
+    }
     void writtenFileReadsBackInOpenVdb();
     void transformPutsCentresOnTheMesh();
     void roundTripThroughOurReader();

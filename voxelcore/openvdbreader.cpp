@@ -21,6 +21,9 @@ namespace {
 
 std::unique_ptr<VoxelGrid> readVdb(const QString &path, Interrupter &interrupter, QString &error)
 {
+    // OpenVDB's type registry, on the first read rather than at program start.
+    static std::once_flag initialized;
+    std::call_once(initialized, [] { openvdb::initialize(); });
     auto fail = [&error](const QString &message) { error = message; };
     interrupter.start("Reading OpenVDB file");
     struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
@@ -156,11 +159,7 @@ std::unique_ptr<VoxelGrid> readVdb(const QString &path, Interrupter &interrupter
 
 void installOpenVdbReader()
 {
-    static std::once_flag once;
-    std::call_once(once, [] {
-        openvdb::initialize();
-        VdbFormat::setReader(&readVdb);
-    });
+    VdbFormat::setReader(&readVdb);
 }
 
 } // namespace voxsmith

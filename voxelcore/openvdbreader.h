@@ -4,7 +4,8 @@
 
 namespace voxsmith {
 
-/// @brief Lets VdbFormat read files, through OpenVDB (idempotent, thread-safe).
+/// @brief Lets VdbFormat read files, through OpenVDB (idempotent, thread-safe, cheap:
+/// OpenVDB itself is initialized on the first read).
 ///
 /// Programs that open .vdb files (the GUI, the tests) call this once at start-up; the CLI,
 /// which only writes, does not, and so never loads libopenvdb.
