@@ -9,8 +9,12 @@ add_library(voxsmitheditor STATIC
     editor/backgroundtask.h editor/backgroundtask.cpp
     editor/commands.h editor/commands.cpp
     editor/document.h editor/document.cpp
+    editor/editops.h editor/editops.cpp
+    editor/editorstate.h editor/editorstate.cpp
+    editor/facebuffer.h editor/facebuffer.cpp
     editor/inspectordock.h editor/inspectordock.cpp
     editor/mainwindow.h editor/mainwindow.cpp
+    editor/palettedock.h editor/palettedock.cpp
     editor/sliceview.h editor/sliceview.cpp
     editor/volumeview.h editor/volumeview.cpp
     editor/voxelizedock.h editor/voxelizedock.cpp

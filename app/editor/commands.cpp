@@ -2,15 +2,54 @@
 
 namespace voxsmith {
 
-SetVoxelsCommand::SetVoxelsCommand(Document *document, std::vector<Change> after, const QString &text)
-    : QUndoCommand(text), m_document(document), m_after(std::move(after))
+SetVoxelsCommand::SetVoxelsCommand(Document *document, std::vector<VoxelChange> changes, const QString &text,
+                                   std::uint64_t stroke, bool turnsColourOn)
+    : QUndoCommand(text), m_document(document), m_changes(std::move(changes)), m_stroke(stroke), m_turnsColourOn(turnsColourOn)
 {
-    m_before.reserve(m_after.size());
-    for (const Change &c : m_after)
-        m_before.emplace_back(c.first, m_document->grid().voxel(c.first));
+    if (m_stroke != 0) {
+        m_index.reserve(m_changes.size());
+        for (std::uint32_t i = 0; i < m_changes.size(); ++i)
+            m_index.emplace(edit::key(m_changes[i].voxel), i);
+    }
 }
 
-void SetVoxelsCommand::undo() { m_document->applyVoxels(m_before); }
-void SetVoxelsCommand::redo() { m_document->applyVoxels(m_after); }
+void SetVoxelsCommand::undo()
+{
+    if (m_turnsColourOn)
+        m_document->setHasColour(false);
+    m_document->applyVoxels(m_changes, false);
+}
+
+void SetVoxelsCommand::redo()
+{
+    if (m_turnsColourOn)
+        m_document->setHasColour(true);
+    m_document->applyVoxels(m_changes, true);
+}
+
+bool SetVoxelsCommand::mergeWith(const QUndoCommand *other)
+{
+    const auto *o = static_cast<const SetVoxelsCommand *>(other);
+    if (m_stroke == 0 || o->m_stroke != m_stroke || o->text() != text())
+        return false;
+    // A voxel changed twice in one stroke keeps its first before and its last after.
+    for (const VoxelChange &c : o->m_changes) {
+        auto [it, fresh] = m_index.emplace(edit::key(c.voxel), std::uint32_t(m_changes.size()));
+        if (fresh)
+            m_changes.push_back(c);
+        else
+            m_changes[it->second].after = c.after;
+    }
+    m_turnsColourOn = m_turnsColourOn || o->m_turnsColourOn;
+    return true;
+}
+
+std::size_t SetVoxelsCommand::memoryUsage() const
+{
+    // unordered_map: a node (key, value, next pointer, hash) per entry plus a bucket pointer.
+    return sizeof(*this) + m_changes.capacity() * sizeof(VoxelChange)
+        + m_index.size() * (sizeof(std::pair<const std::uint64_t, std::uint32_t>) + 2 * sizeof(void *))
+        + m_index.bucket_count() * sizeof(void *);
+}
 
 } // namespace voxsmith

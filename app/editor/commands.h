@@ -1,29 +1,43 @@
-// Undo commands: one per user action, each storing the voxels it changed (before and after).
+// Undo commands: one per user action, each storing only the voxels it changed.
 #pragma once
 
 #include "document.h"
 
 #include <QUndoCommand>
 
+#include <unordered_map>
+
 namespace voxsmith {
 
-/// @brief Ids for QUndoCommand::id(), so that strokes of one tool can merge later.
+/// @brief Ids for QUndoCommand::id(), so that the steps of one stroke merge.
 enum class CommandId { SetVoxels = 1 };
 
-/// @brief Sets or clears a set of voxels. Stores the region's before and after states only.
+/// @brief Sets or clears a set of voxels, keeping each one's state before and after: its
+/// memory grows with the voxels it changed, not with the grid. Commands pushed during one
+/// stroke (the same non-zero @p stroke) merge into one undo step.
 class SetVoxelsCommand : public QUndoCommand
 {
 public:
-    using Change = std::pair<glm::ivec3, std::optional<VoxelAttributes>>;
-    /// @brief @p after lists the new state of each voxel (nullopt: cleared).
-    SetVoxelsCommand(Document *document, std::vector<Change> after, const QString &text);
+    /// @brief @p changes: each voxel once, with its state now (before) and after the edit.
+    /// @p turnsColourOn: the grid had no colour and gets it with this edit.
+    SetVoxelsCommand(Document *document, std::vector<VoxelChange> changes, const QString &text, std::uint64_t stroke,
+                     bool turnsColourOn);
     void undo() override;
     void redo() override;
     int id() const override { return int(CommandId::SetVoxels); }
+    bool mergeWith(const QUndoCommand *other) override;
+
+    /// @brief Voxels this command changes.
+    std::size_t voxelCount() const { return m_changes.size(); }
+    /// @brief Bytes the command holds.
+    std::size_t memoryUsage() const;
 
 private:
     Document *m_document;
-    std::vector<Change> m_before, m_after;
+    std::vector<VoxelChange> m_changes;
+    std::unordered_map<std::uint64_t, std::uint32_t> m_index; // voxel -> m_changes slot, while merging
+    std::uint64_t m_stroke;
+    bool m_turnsColourOn;
 };
 
 } // namespace voxsmith

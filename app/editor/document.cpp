@@ -1,6 +1,10 @@
 #include "document.h"
 
+#include "commands.h"
+
 #include <glm/common.hpp>
+
+#include <unordered_set>
 
 namespace voxsmith {
 
@@ -12,6 +16,7 @@ void Document::setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &
     m_grid = VoxelGrid();
     m_source = source;
     m_selection.reset();
+    m_hovered.reset();
     m_undo.clear();
     Q_EMIT changed(Change::Mesh, {}, {});
 }
@@ -24,6 +29,9 @@ void Document::setGrid(VoxelGrid grid, const QString &source)
         m_mesh.reset(); // a loaded .vdb has no mesh
     }
     m_selection.reset();
+    m_hovered.reset();
+    m_cursor = glm::max(m_grid.spec().dims / 2, glm::ivec3(0));
+    m_stroke = 0;
     m_undo.clear();
     Q_EMIT changed(Change::Grid, {}, {});
 }
@@ -36,19 +44,107 @@ void Document::select(const std::optional<glm::ivec3> &voxel)
     Q_EMIT changed(Change::Selection, voxel.value_or(glm::ivec3(0)), voxel.value_or(glm::ivec3(0)));
 }
 
-void Document::applyVoxels(const std::vector<std::pair<glm::ivec3, std::optional<VoxelAttributes>>> &voxels)
+void Document::setCursor(const glm::ivec3 &voxel)
 {
-    if (voxels.empty())
+    const glm::ivec3 c = glm::clamp(voxel, glm::ivec3(0), glm::max(m_grid.spec().dims - 1, glm::ivec3(0)));
+    if (c == m_cursor)
+        return;
+    m_cursor = c;
+    Q_EMIT changed(Change::Cursor, c, c);
+}
+
+void Document::setHovered(const std::optional<glm::ivec3> &voxel)
+{
+    const std::optional<glm::ivec3> v = voxel && m_grid.spec().contains(*voxel) ? voxel : std::nullopt;
+    if (v == m_hovered)
+        return;
+    m_hovered = v;
+    Q_EMIT changed(Change::Hover, v.value_or(glm::ivec3(0)), v.value_or(glm::ivec3(0)));
+}
+
+void Document::beginStroke() { m_stroke = ++m_strokeSerial; }
+void Document::endStroke() { m_stroke = 0; }
+
+std::size_t Document::addVoxels(const std::vector<glm::ivec3> &voxels, Rgba8 colour)
+{
+    return edit(Mode::Add, voxels, colour, tr("Pencil"));
+}
+
+std::size_t Document::eraseVoxels(const std::vector<glm::ivec3> &voxels) { return edit(Mode::Erase, voxels, {}, tr("Erase")); }
+
+std::size_t Document::paintVoxels(const std::vector<glm::ivec3> &voxels, Rgba8 colour)
+{
+    return edit(Mode::Paint, voxels, colour, tr("Paint"));
+}
+
+std::size_t Document::editBox(Mode mode, const glm::ivec3 &a, const glm::ivec3 &b, Rgba8 colour)
+{
+    const QString name = mode == Mode::Add ? tr("Box") : mode == Mode::Erase ? tr("Box Erase") : tr("Box Paint");
+    return edit(mode, edit::box(a, b, m_grid.spec().dims), colour, name);
+}
+
+std::size_t Document::floodFill(const glm::ivec3 &seed, const edit::FloodOptions &options, Mode mode, Rgba8 colour)
+{
+    if (mode == Mode::Add)
+        mode = Mode::Paint; // a fill covers voxels that exist
+    return edit(mode, edit::floodFill(m_grid, seed, options), colour, mode == Mode::Erase ? tr("Fill Erase") : tr("Fill"));
+}
+
+std::size_t Document::deleteVoxel(const glm::ivec3 &voxel) { return edit(Mode::Erase, {voxel}, {}, tr("Delete Voxel")); }
+
+std::size_t Document::edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name)
+{
+    if (!hasGrid() || voxels.empty())
+        return 0;
+    std::vector<VoxelChange> changes;
+    changes.reserve(voxels.size());
+    std::unordered_set<std::uint64_t> seen;
+    const bool dedupe = voxels.size() > 1;
+    VoxelGrid::Accessor acc = m_grid.accessor();
+    for (const glm::ivec3 &p : voxels) {
+        if (!m_grid.spec().contains(p) || (dedupe && !seen.insert(edit::key(p)).second))
+            continue;
+        const VoxelAttributes *a = acc.find(p);
+        switch (mode) {
+        case Mode::Add:
+            if (!a)
+                changes.push_back({p, std::nullopt, VoxelAttributes{colour, VoxelAttributes::NoNormal, 0}});
+            break;
+        case Mode::Erase:
+            if (a)
+                changes.push_back({p, *a, std::nullopt});
+            break;
+        case Mode::Paint:
+            if (a && !(a->colour == colour && m_grid.hasColour())) {
+                VoxelAttributes b = *a;
+                b.colour = colour;
+                changes.push_back({p, *a, b});
+            }
+            break;
+        }
+    }
+    if (changes.empty())
+        return 0;
+    const std::size_t n = changes.size();
+    const bool turnsColourOn = mode != Mode::Erase && !m_grid.hasColour();
+    m_undo.push(new SetVoxelsCommand(this, std::move(changes), name, m_stroke, turnsColourOn));
+    return n;
+}
+
+void Document::applyVoxels(const std::vector<VoxelChange> &changes, bool after)
+{
+    if (changes.empty())
         return;
     glm::ivec3 lo(0x7fffffff), hi(-0x7fffffff);
     VoxelGrid::Accessor acc = m_grid.accessor();
-    for (const auto &[p, a] : voxels) {
+    for (const VoxelChange &c : changes) {
+        const std::optional<VoxelAttributes> &a = after ? c.after : c.before;
         if (a)
-            acc.setVoxel(p, *a);
+            acc.setVoxel(c.voxel, *a);
         else
-            acc.clearVoxel(p);
-        lo = glm::min(lo, p);
-        hi = glm::max(hi, p);
+            acc.clearVoxel(c.voxel);
+        lo = glm::min(lo, c.voxel);
+        hi = glm::max(hi, c.voxel);
     }
     Q_EMIT changed(Change::Voxels, lo, hi);
 }

@@ -1,6 +1,9 @@
-// The document: one mesh, the voxel grid made from it, the selection and the undo stack.
+// The document: one mesh, the voxel grid made from it, the cursor, hover, selection and the
+// undo stack. Every edit is an operation of the document that pushes its own undo command.
 #pragma once
 
+#include "editops.h"
+#include "editorstate.h"
 #include "trianglemesh.h"
 #include "voxelgrid.h"
 #include "voxelizeoptions.h"
@@ -13,8 +16,17 @@
 
 namespace voxsmith {
 
-/// @brief What the user works on. Views read it and listen to changed(); every change a user
-/// makes goes through one QUndoCommand on undoStack() (see commands.h).
+/// @brief One voxel before and after an edit (nullopt: off).
+struct VoxelChange
+{
+    glm::ivec3 voxel;
+    std::optional<VoxelAttributes> before, after;
+};
+
+/// @brief What the user works on. Views read it and listen to changed(). Edits go through
+/// the operations below (addVoxels(), eraseBox(), floodFill(), ...), each of which pushes one
+/// QUndoCommand on undoStack(); views and tools never build commands. Between beginStroke()
+/// and endStroke() the operations merge into one undo step.
 class Document : public QObject
 {
     Q_OBJECT
@@ -24,8 +36,11 @@ public:
         Grid,      ///< a whole new grid (voxelized or loaded)
         Voxels,    ///< some voxels changed, within the region given
         Selection, ///< the selected voxel changed
+        Cursor,    ///< the cursor (where the three slices cross) moved; lo is the new cursor
+        Hover,     ///< the voxel under the mouse changed
     };
     Q_ENUM(Change)
+    using Mode = EditorState::Mode;
 
     explicit Document(QObject *parent = nullptr);
 
@@ -35,6 +50,8 @@ public:
     /// @brief Where the document came from (a mesh or a .vdb), for titles and metadata.
     const QString &sourcePath() const { return m_source; }
     QUndoStack *undoStack() { return &m_undo; }
+    /// @brief Whether there are edits since the grid was made or loaded.
+    bool hasEdits() const { return !m_undo.isClean(); }
 
     /// @brief Replaces the mesh (and drops the grid). Not undoable: it is a new document.
     void setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &source);
@@ -44,20 +61,56 @@ public:
 
     const std::optional<glm::ivec3> &selection() const { return m_selection; }
     void select(const std::optional<glm::ivec3> &voxel);
+    /// @brief The point the three slice views go through (clamped to the grid).
+    const glm::ivec3 &cursor() const { return m_cursor; }
+    void setCursor(const glm::ivec3 &voxel);
+    /// @brief The voxel under the mouse in any view, inside the grid or nothing.
+    const std::optional<glm::ivec3> &hovered() const { return m_hovered; }
+    void setHovered(const std::optional<glm::ivec3> &voxel);
 
-    /// @brief For undo commands only: sets or clears voxels without an undo entry.
-    void applyVoxels(const std::vector<std::pair<glm::ivec3, std::optional<VoxelAttributes>>> &voxels);
+    /// @name Edits. Voxels outside the grid are ignored; an edit that changes nothing pushes
+    /// nothing. Each returns the number of voxels it changed.
+    /// @{
+    /// @brief Turns empty voxels on in @p colour ("Pencil"); occupied ones are left as they are.
+    std::size_t addVoxels(const std::vector<glm::ivec3> &voxels, Rgba8 colour);
+    /// @brief Turns voxels off ("Erase").
+    std::size_t eraseVoxels(const std::vector<glm::ivec3> &voxels);
+    /// @brief Recolours occupied voxels, keeping their normals ("Paint").
+    std::size_t paintVoxels(const std::vector<glm::ivec3> &voxels, Rgba8 colour);
+    /// @brief Adds, erases or paints the box between two corners (both included).
+    std::size_t editBox(Mode mode, const glm::ivec3 &a, const glm::ivec3 &b, Rgba8 colour);
+    std::size_t eraseBox(const glm::ivec3 &a, const glm::ivec3 &b) { return editBox(Mode::Erase, a, b, {}); }
+    /// @brief Paints or erases the region edit::floodFill() finds from @p seed.
+    std::size_t floodFill(const glm::ivec3 &seed, const edit::FloodOptions &options, Mode mode, Rgba8 colour);
+    /// @brief Turns one voxel off ("Delete Voxel").
+    std::size_t deleteVoxel(const glm::ivec3 &voxel);
+    /// @}
+
+    /// @brief From here to endStroke() edits merge into one undo step (mouse press to release).
+    void beginStroke();
+    void endStroke();
+    bool inStroke() const { return m_stroke != 0; }
 
 Q_SIGNALS:
-    /// @brief The one change signal. @p lo and @p hi bound the voxels touched (Voxels only).
+    /// @brief The one change signal. @p lo and @p hi bound the voxels touched (Voxels), or
+    /// give the voxel concerned (Selection, Cursor, Hover).
     void changed(voxsmith::Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
 
 private:
+    friend class SetVoxelsCommand;
+    std::size_t edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name);
+    /// @brief For SetVoxelsCommand only: applies the after (or before) states without an
+    /// undo entry, and says which region changed.
+    void applyVoxels(const std::vector<VoxelChange> &changes, bool after);
+    void setHasColour(bool on) { m_grid.setHasColour(on); }
+
     std::shared_ptr<const TriangleMesh> m_mesh;
     VoxelGrid m_grid;
     QString m_source;
-    std::optional<glm::ivec3> m_selection;
+    std::optional<glm::ivec3> m_selection, m_hovered;
+    glm::ivec3 m_cursor{0};
     QUndoStack m_undo;
+    std::uint64_t m_stroke = 0, m_strokeSerial = 0;
 };
 
 } // namespace voxsmith

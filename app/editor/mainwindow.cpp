@@ -1,11 +1,12 @@
 #include "mainwindow.h"
 
 #include "backgroundtask.h"
-#include "commands.h"
+#include "editorstate.h"
 #include "inspectordock.h"
 #include "meshgen.h"
 #include "meshimporter.h"
 #include "openvdbreader.h"
+#include "palettedock.h"
 #include "sliceview.h"
 #include "volumeview.h"
 #include "voxelformat.h"
@@ -13,6 +14,13 @@
 #include "voxelizer.h"
 
 #include <QAction>
+#include <QActionGroup>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QSpinBox>
+#include <QToolBar>
+#include <QUndoView>
 #include <QApplication>
 #include <QCloseEvent>
 #include <QDragEnterEvent>
@@ -41,22 +49,30 @@ constexpr int MaxRecent = 8;
 QString settingsKey(const char *k) { return QString::fromLatin1(k); }
 } // namespace
 
-MainWindow::MainWindow(QWidget *parent) : QMainWindow(parent), m_document(new Document(this))
+MainWindow::MainWindow(QWidget *parent)
+    : QMainWindow(parent), m_document(new Document(this)), m_state(new EditorState(this))
 {
     installOpenVdbReader(); // File > Open reads .vdb files
     setObjectName(QStringLiteral("MainWindow"));
     setAcceptDrops(true);
-    m_volume = new VolumeView(m_document, this);
-    m_slices = new SlicePanel(m_document, this);
-    auto *split = new QSplitter(Qt::Horizontal, this);
+    m_volume = new VolumeView(m_document, m_state, this);
+    for (int axis = 0; axis < 3; ++axis)
+        m_slices[axis] = new SlicePanel(m_document, m_state, axis, this);
+    // Four views, 3D and Z on top, X and Y below; each splitter can be dragged.
+    auto *split = new QSplitter(Qt::Vertical, this);
     split->setObjectName(QStringLiteral("ViewSplitter"));
-    split->addWidget(m_volume);
-    split->addWidget(m_slices);
-    split->setStretchFactor(0, 3);
-    split->setStretchFactor(1, 2);
+    for (int r = 0; r < 2; ++r) {
+        m_rows[r] = new QSplitter(Qt::Horizontal, split);
+        split->addWidget(m_rows[r]);
+    }
+    m_rows[0]->addWidget(m_volume);
+    m_rows[0]->addWidget(m_slices[2]);
+    m_rows[1]->addWidget(m_slices[0]);
+    m_rows[1]->addWidget(m_slices[1]);
     setCentralWidget(split);
     createDocks();
     createActions();
+    createToolBars();
     m_statusLabel = new QLabel(this);
     m_rendererLabel = new QLabel(this);
     statusBar()->addWidget(m_statusLabel, 1);
@@ -70,10 +86,11 @@ MainWindow::MainWindow(QWidget *parent) : QMainWindow(parent), m_document(new Do
         m_document->select(valid && m_document->grid().isOn(v) ? std::optional<glm::ivec3>(v) : std::nullopt);
     };
     connect(m_volume, &VolumeView::voxelClicked, this, select);
-    connect(m_slices->view(), &SliceView::voxelClicked, this, select);
     connect(m_volume, &VolumeView::voxelHovered, m_inspector, &InspectorDock::setHovered);
-    connect(m_slices->view(), &SliceView::voxelHovered, m_inspector, &InspectorDock::setHovered);
-    connect(m_slices->view(), &SliceView::sliceChanged, m_volume, &VolumeView::setSlicePlane);
+    for (SlicePanel *panel : m_slices) {
+        connect(panel->view(), &SliceView::voxelClicked, this, select);
+        connect(panel->view(), &SliceView::voxelHovered, m_inspector, &InspectorDock::setHovered);
+    }
     connect(m_document, &Document::changed, this, [this](Document::Change c) {
         if (c != Document::Change::Selection)
             updateStatus();
@@ -97,6 +114,14 @@ void MainWindow::createDocks()
     addDockWidget(Qt::LeftDockWidgetArea, m_voxelizeDock);
     m_inspector = new InspectorDock(m_document, this);
     addDockWidget(Qt::RightDockWidgetArea, m_inspector);
+    m_palette = new PaletteDock(m_document, m_state, this);
+    addDockWidget(Qt::RightDockWidgetArea, m_palette);
+    auto *history = new QDockWidget(tr("Undo History"), this);
+    history->setObjectName(QStringLiteral("UndoHistoryDock"));
+    auto *undoView = new QUndoView(m_document->undoStack(), history);
+    undoView->setEmptyLabel(tr("<voxelized>"));
+    history->setWidget(undoView);
+    addDockWidget(Qt::LeftDockWidgetArea, history);
 }
 
 void MainWindow::createActions()
@@ -138,9 +163,11 @@ void MainWindow::createActions()
 
     QMenu *edit = menuBar()->addMenu(tr("&Edit"));
     QAction *undo = m_document->undoStack()->createUndoAction(this, tr("&Undo"));
+    undo->setObjectName(QStringLiteral("UndoAction"));
     undo->setShortcut(QKeySequence::Undo);
     QAction *redo = m_document->undoStack()->createRedoAction(this, tr("&Redo"));
-    redo->setShortcut(QKeySequence::Redo);
+    redo->setObjectName(QStringLiteral("RedoAction"));
+    redo->setShortcuts({QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z), QKeySequence(Qt::CTRL | Qt::Key_Y)});
     edit->addAction(undo);
     edit->addAction(redo);
     edit->addSeparator();
@@ -148,6 +175,46 @@ void MainWindow::createActions()
     del->setShortcut(QKeySequence::Delete);
     QAction *clear = edit->addAction(tr("Clear &Selection"), this, [this] { m_document->select(std::nullopt); });
     clear->setShortcut(Qt::Key_Escape);
+
+    // Tools: one exclusive group, in the Tools menu and the toolbar, a key each.
+    QMenu *tools = menuBar()->addMenu(tr("&Tools"));
+    m_tools = new QActionGroup(this);
+    struct ToolInfo
+    {
+        EditorState::Tool tool;
+        QString name, tip;
+        Qt::Key key;
+    };
+    const ToolInfo infos[] = {
+        {EditorState::Tool::Select, tr("&Select"), tr("Select and inspect voxels; click a slice to move the other two there"), Qt::Key_V},
+        {EditorState::Tool::Pencil, tr("&Pencil"), tr("Add voxels in the current colour: on the face under the mouse in 3D, at the cell in a slice"), Qt::Key_P},
+        {EditorState::Tool::Erase, tr("&Erase"), tr("Remove voxels"), Qt::Key_E},
+        {EditorState::Tool::Paint, tr("P&aint"), tr("Recolour existing voxels"), Qt::Key_B},
+        {EditorState::Tool::Box, tr("&Box"), tr("Add, erase or paint a box: drag a rectangle in a slice, or click two corners in 3D"), Qt::Key_R},
+        {EditorState::Tool::Fill, tr("&Fill"), tr("Paint or erase the connected voxels under the mouse"), Qt::Key_G},
+        {EditorState::Tool::Eyedropper, tr("E&yedropper"), tr("Take the colour of the voxel under the mouse"), Qt::Key_I},
+    };
+    for (const ToolInfo &t : infos) {
+        QAction *a = tools->addAction(t.name);
+        a->setCheckable(true);
+        a->setShortcut(t.key);
+        a->setData(int(t.tool));
+        a->setObjectName(QStringLiteral("Tool%1").arg(int(t.tool)));
+        a->setToolTip(QStringLiteral("%1 (%2): %3").arg(QString(t.name).remove(QLatin1Char('&')), QKeySequence(t.key).toString(QKeySequence::NativeText), t.tip));
+        a->setStatusTip(t.tip);
+        a->setChecked(t.tool == m_state->tool());
+        m_tools->addAction(a);
+        connect(a, &QAction::triggered, this, [this, tool = t.tool] { m_state->setTool(tool); });
+    }
+    connect(m_state, &EditorState::changed, this, [this] {
+        if (QAction *a = toolAction(int(m_state->tool())))
+            a->setChecked(true);
+    });
+    tools->addSeparator();
+    QAction *bigger = tools->addAction(tr("&Larger Brush"), this, [this] { m_state->setBrushSize(m_state->brushSize() + 1); });
+    bigger->setShortcut(Qt::Key_BracketRight);
+    QAction *smaller = tools->addAction(tr("S&maller Brush"), this, [this] { m_state->setBrushSize(m_state->brushSize() - 1); });
+    smaller->setShortcut(Qt::Key_BracketLeft);
 
     QMenu *view = menuBar()->addMenu(tr("&View"));
     QAction *frame = view->addAction(tr("&Frame All"), m_volume, &VolumeView::frameAll);
@@ -162,12 +229,183 @@ void MainWindow::createActions()
     toggle(tr("Mesh &Wireframe"), false, &VolumeView::setShowMesh);
     toggle(tr("Grid &Bounds"), true, &VolumeView::setShowBounds);
     toggle(tr("&Axes"), true, &VolumeView::setShowAxes);
+    toggle(tr("Slice &Planes in 3D"), true, &VolumeView::setShowSlicePlanes);
+    view->addSeparator();
+    QMenu *layout = view->addMenu(tr("&Layout"));
+    m_layouts = new QActionGroup(this);
+    const std::pair<int, QString> layouts[] = {{-1, tr("&Four Views")}, {3, tr("&3D View Only")}, {0, tr("&X Slice Only")},
+                                               {1, tr("&Y Slice Only")}, {2, tr("&Z Slice Only")}};
+    int n = 0;
+    for (const auto &[which, name] : layouts) {
+        QAction *a = layout->addAction(name);
+        a->setCheckable(true);
+        a->setChecked(which == -1);
+        a->setData(which);
+        a->setShortcut(QKeySequence(Qt::CTRL | Qt::Key(Qt::Key_1 + n++)));
+        m_layouts->addAction(a);
+        connect(a, &QAction::triggered, this, [this, which = which] { setLayout(which); });
+    }
     view->addSeparator();
     view->addAction(m_voxelizeDock->toggleViewAction());
     view->addAction(m_inspector->toggleViewAction());
+    view->addAction(m_palette->toggleViewAction());
+    for (QDockWidget *d : findChildren<QDockWidget *>(QStringLiteral("UndoHistoryDock")))
+        view->addAction(d->toggleViewAction());
 
     QMenu *help = menuBar()->addMenu(tr("&Help"));
     help->addAction(tr("&About Voxsmith"), this, &MainWindow::about);
+}
+
+void MainWindow::createToolBars()
+{
+    QToolBar *main = addToolBar(tr("Tools"));
+    main->setObjectName(QStringLiteral("ToolsBar"));
+    for (QAction *a : findChildren<QAction *>(QStringLiteral("UndoAction")))
+        main->addAction(a);
+    for (QAction *a : findChildren<QAction *>(QStringLiteral("RedoAction")))
+        main->addAction(a);
+    main->addSeparator();
+    main->addActions(m_tools->actions());
+
+    // The current tool's options, in the user's words; the others are hidden.
+    m_optionsBar = addToolBar(tr("Tool Options"));
+    m_optionsBar->setObjectName(QStringLiteral("ToolOptionsBar"));
+    QList<QAction *> brushItems, boxItems, fillItems;
+    auto label = [this](const QString &text) { return m_optionsBar->addWidget(new QLabel(text, m_optionsBar)); };
+    brushItems << label(tr(" Brush "));
+    auto *size = new QSpinBox(m_optionsBar);
+    size->setObjectName(QStringLiteral("BrushSize"));
+    size->setRange(1, EditorState::MaxBrush);
+    size->setSuffix(tr(" voxels"));
+    size->setToolTip(tr("Brush size ([ and ] change it)"));
+    brushItems << m_optionsBar->addWidget(size);
+    auto *shape = new QComboBox(m_optionsBar);
+    shape->setObjectName(QStringLiteral("BrushShape"));
+    shape->addItem(tr("Cube"), int(EditorState::Shape::Cube));
+    shape->addItem(tr("Sphere"), int(EditorState::Shape::Sphere));
+    shape->setToolTip(tr("Brush shape; in a slice it is a square or a disc"));
+    brushItems << m_optionsBar->addWidget(shape);
+    brushItems << label(tr(" Mirror "));
+    QAction *mirror[3];
+    for (int k = 0; k < 3; ++k) {
+        mirror[k] = m_optionsBar->addAction(QString(QLatin1Char("XYZ"[k])));
+        mirror[k]->setCheckable(true);
+        mirror[k]->setObjectName(QStringLiteral("Mirror%1").arg(QLatin1Char("XYZ"[k])));
+        mirror[k]->setToolTip(tr("Mirror edits across the grid's middle %1 plane").arg(QLatin1Char("XYZ"[k])));
+        brushItems << mirror[k];
+        connect(mirror[k], &QAction::toggled, this, [this, k](bool on) { m_state->setMirror(on ? m_state->mirror() | (1 << k) : m_state->mirror() & ~(1 << k)); });
+    }
+    auto modeBox = [this](const QString &name, bool withAdd) {
+        auto *box = new QComboBox(m_optionsBar);
+        box->setObjectName(name);
+        if (withAdd)
+            box->addItem(tr("Add"), int(EditorState::Mode::Add));
+        box->addItem(tr("Paint"), int(EditorState::Mode::Paint));
+        box->addItem(tr("Erase"), int(EditorState::Mode::Erase));
+        return box;
+    };
+    boxItems << label(tr(" Box "));
+    QComboBox *boxMode = modeBox(QStringLiteral("BoxMode"), true);
+    boxItems << m_optionsBar->addWidget(boxMode);
+    boxItems << label(tr(" Depth "));
+    auto *depth = new QSpinBox(m_optionsBar);
+    depth->setObjectName(QStringLiteral("BoxDepth"));
+    depth->setRange(1, 4096);
+    depth->setSuffix(tr(" layers"));
+    depth->setToolTip(tr("Layers a box dragged in a slice covers, from the slice upwards"));
+    boxItems << m_optionsBar->addWidget(depth);
+    fillItems << label(tr(" Fill "));
+    QComboBox *fillMode = modeBox(QStringLiteral("FillMode"), false);
+    fillItems << m_optionsBar->addWidget(fillMode);
+    auto *connectivity = new QComboBox(m_optionsBar);
+    connectivity->setObjectName(QStringLiteral("FillConnectivity"));
+    connectivity->addItem(tr("Faces (6)"), 6);
+    connectivity->addItem(tr("Faces, edges, corners (26)"), 26);
+    connectivity->setToolTip(tr("Which neighbours the fill spreads to"));
+    fillItems << m_optionsBar->addWidget(connectivity);
+    fillItems << label(tr(" Tolerance "));
+    auto *tolerance = new QSpinBox(m_optionsBar);
+    tolerance->setObjectName(QStringLiteral("FillTolerance"));
+    tolerance->setRange(-1, 255);
+    tolerance->setSpecialValueText(tr("any colour"));
+    tolerance->setToolTip(tr("How far a voxel's colour may be from the clicked one's (per channel, 0 to 255)"));
+    fillItems << m_optionsBar->addWidget(tolerance);
+    auto *inPlane = new QCheckBox(tr("In slice only"), m_optionsBar);
+    inPlane->setObjectName(QStringLiteral("FillInPlane"));
+    inPlane->setToolTip(tr("In a slice view, fill only within the slice"));
+    fillItems << m_optionsBar->addWidget(inPlane);
+
+    connect(size, &QSpinBox::valueChanged, m_state, &EditorState::setBrushSize);
+    connect(shape, &QComboBox::currentIndexChanged, this, [this, shape] { m_state->setBrushShape(EditorState::Shape(shape->currentData().toInt())); });
+    connect(boxMode, &QComboBox::currentIndexChanged, this, [this, boxMode] { m_state->setBoxMode(EditorState::Mode(boxMode->currentData().toInt())); });
+    connect(depth, &QSpinBox::valueChanged, m_state, &EditorState::setBoxDepth);
+    connect(fillMode, &QComboBox::currentIndexChanged, this, [this, fillMode] { m_state->setFillMode(EditorState::Mode(fillMode->currentData().toInt())); });
+    connect(connectivity, &QComboBox::currentIndexChanged, this, [this, connectivity] { m_state->setFillConnectivity(connectivity->currentData().toInt()); });
+    connect(tolerance, &QSpinBox::valueChanged, m_state, &EditorState::setFillTolerance);
+    connect(inPlane, &QCheckBox::toggled, m_state, &EditorState::setFillInPlane);
+    auto sync = [=, this] {
+        using Tool = EditorState::Tool;
+        const Tool t = m_state->tool();
+        const bool brush = t == Tool::Pencil || t == Tool::Erase || t == Tool::Paint;
+        for (QAction *a : brushItems)
+            a->setVisible(brush);
+        for (QAction *a : boxItems)
+            a->setVisible(t == Tool::Box);
+        for (QAction *a : fillItems)
+            a->setVisible(t == Tool::Fill);
+        const QSignalBlocker b1(size), b2(shape), b3(boxMode), b4(depth), b5(fillMode), b6(connectivity), b7(tolerance), b8(inPlane);
+        size->setValue(m_state->brushSize());
+        shape->setCurrentIndex(shape->findData(int(m_state->brushShape())));
+        boxMode->setCurrentIndex(boxMode->findData(int(m_state->boxMode())));
+        depth->setValue(m_state->boxDepth());
+        fillMode->setCurrentIndex(fillMode->findData(int(m_state->fillMode())));
+        connectivity->setCurrentIndex(connectivity->findData(m_state->fillConnectivity()));
+        tolerance->setValue(m_state->fillTolerance());
+        inPlane->setChecked(m_state->fillInPlane());
+        for (int k = 0; k < 3; ++k) {
+            const QSignalBlocker b(mirror[k]);
+            mirror[k]->setChecked(m_state->mirror() & (1 << k));
+        }
+    };
+    connect(m_state, &EditorState::changed, this, sync);
+    sync();
+}
+
+QAction *MainWindow::toolAction(int tool) const
+{
+    for (QAction *a : m_tools->actions())
+        if (a->data().toInt() == tool)
+            return a;
+    return nullptr;
+}
+
+void MainWindow::setLayout(int single)
+{
+    m_single = single >= 0 && single <= 3 ? single : -1;
+    QWidget *views[4] = {m_slices[0], m_slices[1], m_slices[2], m_volume};
+    for (int i = 0; i < 4; ++i)
+        views[i]->setVisible(m_single < 0 || m_single == i);
+    m_rows[0]->setVisible(m_single < 0 || m_single == 2 || m_single == 3);
+    m_rows[1]->setVisible(m_single < 0 || m_single == 0 || m_single == 1);
+    for (QAction *a : m_layouts->actions())
+        if (a->data().toInt() == m_single)
+            a->setChecked(true);
+}
+
+bool MainWindow::confirmLosingEdits(const QString &question)
+{
+    if (!m_document->hasEdits())
+        return true;
+    if (m_confirmHook)
+        return m_confirmHook(question);
+    QMessageBox box(QMessageBox::Question, tr("Voxelize Again"), question, QMessageBox::NoButton, this);
+    box.setObjectName(QStringLiteral("ConfirmBox"));
+    box.setInformativeText(tr("Your edits can be undone until then, but not after."));
+    QPushButton *go = box.addButton(tr("Voxelize Again"), QMessageBox::DestructiveRole);
+    QPushButton *keep = box.addButton(tr("Keep Editing"), QMessageBox::RejectRole);
+    box.setDefaultButton(keep);
+    box.exec();
+    return box.clickedButton() == go;
 }
 
 void MainWindow::probeGpu()
@@ -299,6 +537,9 @@ void MainWindow::voxelize()
     const std::shared_ptr<const TriangleMesh> mesh = m_document->sharedMesh();
     if (!mesh || m_task)
         return;
+    if (!confirmLosingEdits(tr("Voxelizing again replaces the grid and loses the %n edit(s) made to it.", nullptr,
+                               m_document->undoStack()->index())))
+        return;
     const VoxelizeOptions options = m_voxelizeDock->options();
     struct Out
     {
@@ -376,10 +617,8 @@ void MainWindow::exportAs()
 
 void MainWindow::deleteSelectedVoxel()
 {
-    const auto &sel = m_document->selection();
-    if (!sel || !m_document->grid().isOn(*sel))
-        return;
-    m_document->undoStack()->push(new SetVoxelsCommand(m_document, {{*sel, std::nullopt}}, tr("Delete Voxel")));
+    if (const auto &sel = m_document->selection())
+        m_document->deleteVoxel(*sel);
 }
 
 void MainWindow::showError(const QString &title, const QString &text)
@@ -451,6 +690,7 @@ void MainWindow::readSettings()
     restoreGeometry(s.value(settingsKey("geometry")).toByteArray());
     restoreState(s.value(settingsKey("windowState")).toByteArray());
     m_lastFolder = s.value(settingsKey("lastFolder"), QDir::homePath()).toString();
+    setLayout(s.value(settingsKey("layout"), -1).toInt());
     VoxelizeOptions o = m_voxelizeDock->options();
     o.resolution = s.value(settingsKey("resolution"), o.resolution).toInt();
     o.backend = parseBackend(s.value(settingsKey("backend")).toString()).value_or(o.backend);
@@ -468,6 +708,7 @@ void MainWindow::writeSettings()
     s.setValue(settingsKey("geometry"), saveGeometry());
     s.setValue(settingsKey("windowState"), saveState());
     s.setValue(settingsKey("lastFolder"), m_lastFolder);
+    s.setValue(settingsKey("layout"), m_single);
     const VoxelizeOptions o = m_voxelizeDock->options();
     s.setValue(settingsKey("resolution"), o.resolution);
     s.setValue(settingsKey("backend"), toString(o.backend));

@@ -12,13 +12,18 @@
 class QAction;
 class QLabel;
 class QMenu;
+class QActionGroup;
 class QMessageBox;
+class QSplitter;
+class QToolBar;
 class QProgressDialog;
 
 namespace voxsmith {
 
 class BackgroundTask;
+class EditorState;
 class InspectorDock;
+class PaletteDock;
 class SlicePanel;
 class VolumeView;
 class VoxelizeDock;
@@ -35,7 +40,8 @@ public:
     void openFile(const QString &path);
     /// @brief The built-in sample, voxelized at 128.
     void openSample();
-    /// @brief Voxelizes the document's mesh with the settings dock's options.
+    /// @brief Voxelizes the document's mesh with the settings dock's options. Where the grid
+    /// has edits, asks first whether to lose them.
     void voxelize();
     /// @brief Writes the grid to @p path in the format its extension names.
     void exportTo(const QString &path);
@@ -46,7 +52,19 @@ public:
 
     Document *document() const { return m_document; }
     VolumeView *volumeView() const { return m_volume; }
-    SlicePanel *slicePanel() const { return m_slices; }
+    /// @brief The slice view across @p axis (0 X, 1 Y, 2 Z).
+    SlicePanel *slicePanel(int axis = 2) const { return m_slices[axis]; }
+    EditorState *editorState() const { return m_state; }
+    PaletteDock *paletteDock() const { return m_palette; }
+    /// @brief The action that picks @p tool (Tools menu and toolbar).
+    QAction *toolAction(int tool) const;
+    /// @brief Four views (3D and X, Y, Z slices), or one of them alone: -1 four, 0-2 a slice, 3 the 3D view.
+    void setLayout(int single);
+    int viewLayout() const { return m_single; }
+    /// @brief Replaces the question asked before edits are lost (tests): gets the question
+    /// and returns true to go on.
+    using ConfirmHook = std::function<bool(const QString &)>;
+    void setConfirmHook(ConfirmHook hook) { m_confirmHook = std::move(hook); }
     InspectorDock *inspector() const { return m_inspector; }
     VoxelizeDock *voxelizeDock() const { return m_voxelizeDock; }
     QAction *exportVdbAction() const { return m_exportVdb; }
@@ -73,6 +91,8 @@ protected:
 private:
     void createActions();
     void createDocks();
+    void createToolBars();
+    bool confirmLosingEdits(const QString &question);
     void probeGpu();
     void runTask(const QString &label, std::function<void(class Interrupter &)> work, std::function<void()> done);
     void showError(const QString &title, const QString &text);
@@ -88,8 +108,16 @@ private:
     void writeSettings();
 
     Document *m_document;
+    EditorState *m_state;
     VolumeView *m_volume;
-    SlicePanel *m_slices;
+    SlicePanel *m_slices[3];
+    QSplitter *m_rows[2] = {nullptr, nullptr};
+    int m_single = -1;
+    QActionGroup *m_tools = nullptr;
+    QActionGroup *m_layouts = nullptr;
+    QToolBar *m_optionsBar = nullptr;
+    ConfirmHook m_confirmHook;
+    PaletteDock *m_palette = nullptr;
     InspectorDock *m_inspector = nullptr;
     VoxelizeDock *m_voxelizeDock = nullptr;
     QAction *m_openMesh = nullptr, *m_openVoxels = nullptr, *m_exportVdb = nullptr, *m_exportAs = nullptr;

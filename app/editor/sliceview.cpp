@@ -1,7 +1,8 @@
 #include "sliceview.h"
 
+#include "editops.h"
+
 #include <QCheckBox>
-#include <QComboBox>
 #include <QHBoxLayout>
 #include <QKeyEvent>
 #include <QLabel>
@@ -24,8 +25,13 @@ void planeAxes(int axis, int &u, int &v)
 }
 } // namespace
 
-SliceView::SliceView(Document *document, QWidget *parent) : QWidget(parent), m_document(document)
+SliceView::SliceView(Document *document, EditorState *state, int axis, QWidget *parent)
+    : QWidget(parent), m_document(document), m_state(state), m_axis(std::clamp(axis, 0, 2))
 {
+    m_index = document->cursor()[m_axis];
+    connect(state, &EditorState::changed, this, [this] {
+        setCursor(EditorState::edits(m_state->tool()) || m_state->tool() == EditorState::Tool::Eyedropper ? Qt::CrossCursor : Qt::ArrowCursor);
+    });
     setMouseTracking(true);
     setFocusPolicy(Qt::StrongFocus);
     setMinimumSize(160, 160);
@@ -51,7 +57,7 @@ void SliceView::setAxis(int axis)
     if (axis == m_axis)
         return;
     m_axis = axis;
-    m_index = sliceCount() / 2;
+    m_index = m_document->cursor()[m_axis];
     m_dirty = m_outlineDirty = true;
     resetZoom();
     Q_EMIT sliceChanged(m_axis, m_index);
@@ -65,6 +71,10 @@ void SliceView::setIndex(int index)
     m_index = index;
     m_dirty = m_outlineDirty = true;
     update();
+    // The slice is the cursor's: moving it moves the cursor, which the other views follow.
+    glm::ivec3 c = m_document->cursor();
+    c[m_axis] = index;
+    m_document->setCursor(c);
     Q_EMIT sliceChanged(m_axis, m_index);
 }
 
@@ -118,56 +128,118 @@ void SliceView::resetZoom()
 
 void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi)
 {
-    if (what == Document::Change::Selection) {
+    switch (what) {
+    case Document::Change::Selection:
+        update();
+        return;
+    case Document::Change::Hover: {
+        // The hovered voxel of another view is outlined here when it lies in this slice.
+        const auto &h = m_document->hovered();
+        if ((h && (*h)[m_axis] == m_index) || m_hover)
+            update();
+        return;
+    }
+    case Document::Change::Cursor:
+        if (lo[m_axis] != m_index) {
+            m_index = std::clamp(lo[m_axis], 0, std::max(0, sliceCount() - 1));
+            m_dirty = m_outlineDirty = true;
+            Q_EMIT sliceChanged(m_axis, m_index);
+        }
+        update(); // the crossing lines move
+        return;
+    case Document::Change::Voxels: {
+        if (m_index < lo[m_axis] || m_index > hi[m_axis])
+            return; // the edit is elsewhere
+        int u, v;
+        planeAxes(m_axis, u, v);
+        m_dirtyLo = glm::min(m_dirtyLo, glm::ivec2(lo[u], lo[v]));
+        m_dirtyHi = glm::max(m_dirtyHi, glm::ivec2(hi[u], hi[v]));
         update();
         return;
     }
-    if (what == Document::Change::Voxels && (m_index < lo[m_axis] || m_index > hi[m_axis]))
-        return; // the edit is elsewhere
-    if (what != Document::Change::Voxels) {
-        m_index = sliceCount() / 2;
+    case Document::Change::Mesh:
+    case Document::Change::Grid:
+        m_index = std::clamp(m_document->cursor()[m_axis], 0, std::max(0, sliceCount() - 1));
+        m_boxStart.reset();
+        m_tooling = false;
         resetZoom();
         Q_EMIT sliceChanged(m_axis, m_index);
+        m_dirty = m_outlineDirty = true;
+        update();
+        return;
     }
-    m_dirty = m_outlineDirty = true;
-    update();
+}
+
+namespace {
+const QRgb Background = qRgb(38, 40, 46);
+}
+
+void SliceView::drawRegion(QImage &image, const VoxelGrid &grid, int axis, int index, glm::ivec2 lo, glm::ivec2 hi)
+{
+    int u, v;
+    planeAxes(axis, u, v);
+    const int w = image.width(), h = image.height();
+    lo = glm::max(lo, glm::ivec2(0));
+    hi = glm::min(hi, glm::ivec2(w - 1, h - 1));
+    if (lo.x > hi.x || lo.y > hi.y)
+        return;
+    for (int j = lo.y; j <= hi.y; ++j) {
+        QRgb *row = reinterpret_cast<QRgb *>(image.scanLine(h - 1 - j)); // v grows upwards
+        std::fill(row + lo.x, row + hi.x + 1, Background);
+    }
+    // Only the blocks that the slice cuts within the region: whatever the grid's size.
+    const int b = index & ~7;
+    for (int bu = lo.x & ~7; bu <= hi.x; bu += 8)
+        for (int bv = lo.y & ~7; bv <= hi.y; bv += 8) {
+            glm::ivec3 o;
+            o[axis] = b, o[u] = bu, o[v] = bv;
+            const VoxelBlock *block = grid.findBlock(o);
+            if (!block)
+                continue;
+            for (int i = std::max(0, lo.x - bu); i < 8 && bu + i <= hi.x; ++i)
+                for (int j = std::max(0, lo.y - bv); j < 8 && bv + j <= hi.y; ++j) {
+                    glm::ivec3 p = o;
+                    p[axis] = index, p[u] = bu + i, p[v] = bv + j;
+                    const VoxelAttributes *a = block->find(VoxelBlock::offsetOf(p));
+                    if (!a)
+                        continue;
+                    const QRgb c = grid.hasColour() ? qRgb(a->colour.r, a->colour.g, a->colour.b) : qRgb(200, 200, 200);
+                    reinterpret_cast<QRgb *>(image.scanLine(h - 1 - p[v]))[p[u]] = c;
+                }
+        }
+}
+
+QImage SliceView::render(const VoxelGrid &grid, int axis, int index)
+{
+    int u, v;
+    planeAxes(axis, u, v);
+    const glm::ivec3 d = grid.spec().isValid() ? grid.spec().dims : glm::ivec3(1);
+    QImage image(d[u], d[v], QImage::Format_ARGB32);
+    image.fill(Background);
+    if (grid.spec().isValid())
+        drawRegion(image, grid, axis, index, {0, 0}, {d[u] - 1, d[v] - 1});
+    return image;
 }
 
 void SliceView::rebuildImage()
 {
     m_dirty = false;
+    m_dirtyLo = glm::ivec2(1 << 30), m_dirtyHi = glm::ivec2(-1);
     m_pooled = QImage();
     m_outlineDirty = true;
-    const glm::ivec2 pd = planeDims();
-    m_image = QImage(pd.x, pd.y, QImage::Format_ARGB32);
-    m_image.fill(QColor(38, 40, 46));
-    if (!m_document->hasGrid())
-        return;
-    const VoxelGrid &grid = m_document->grid();
-    int u, v;
-    planeAxes(m_axis, u, v);
-    // Only the blocks that the slice cuts: (dims / 8)^2 lookups, whatever the grid's size.
-    const int b = m_index & ~7;
-    for (int bu = 0; bu < pd.x; bu += 8)
-        for (int bv = 0; bv < pd.y; bv += 8) {
-            glm::ivec3 o;
-            o[m_axis] = b, o[u] = bu, o[v] = bv;
-            const VoxelBlock *block = grid.findBlock(o);
-            if (!block)
-                continue;
-            for (int i = 0; i < 8; ++i)
-                for (int j = 0; j < 8; ++j) {
-                    glm::ivec3 p = o;
-                    p[m_axis] = m_index, p[u] = bu + i, p[v] = bv + j;
-                    if (p[u] >= pd.x || p[v] >= pd.y)
-                        continue;
-                    const VoxelAttributes *a = block->find(VoxelBlock::offsetOf(p));
-                    if (!a)
-                        continue;
-                    const QRgb c = grid.hasColour() ? qRgb(a->colour.r, a->colour.g, a->colour.b) : qRgb(200, 200, 200);
-                    m_image.setPixel(p[u], pd.y - 1 - p[v], c); // v grows upwards
-                }
-        }
+    m_image = render(m_document->grid(), m_axis, m_index);
+}
+
+const QImage &SliceView::image()
+{
+    if (m_dirty) {
+        rebuildImage();
+    } else if (m_dirtyHi.x >= 0) {
+        drawRegion(m_image, m_document->grid(), m_axis, m_index, m_dirtyLo, m_dirtyHi);
+        m_dirtyLo = glm::ivec2(1 << 30), m_dirtyHi = glm::ivec2(-1);
+        m_pooled = QImage();
+    }
+    return m_image;
 }
 
 double SliceView::pixelsPerVoxel() const
@@ -188,16 +260,22 @@ std::optional<glm::ivec3> SliceView::voxelAt(const QPointF &pos) const
 {
     if (!m_document->hasGrid())
         return std::nullopt;
+    const glm::ivec3 p = cellAt(pos);
+    if (!m_document->grid().spec().contains(p))
+        return std::nullopt;
+    return p;
+}
+
+glm::ivec3 SliceView::cellAt(const QPointF &pos) const
+{
     const glm::ivec2 pd = planeDims();
     const double s = pixelsPerVoxel();
     const QPointF q = (pos - origin()) / s;
-    const int iu = int(std::floor(q.x())), iv = pd.y - 1 - int(std::floor(q.y()));
-    if (iu < 0 || iv < 0 || iu >= pd.x || iv >= pd.y)
-        return std::nullopt;
+    const double fu = std::clamp(std::floor(q.x()), -1e6, 1e6), fv = std::clamp(std::floor(q.y()), -1e6, 1e6);
     int u, v;
     planeAxes(m_axis, u, v);
     glm::ivec3 p;
-    p[m_axis] = m_index, p[u] = iu, p[v] = iv;
+    p[m_axis] = m_index, p[u] = int(fu), p[v] = pd.y - 1 - int(fv);
     return p;
 }
 
@@ -212,8 +290,7 @@ QPointF SliceView::centreOf(const glm::ivec3 &voxel) const
 
 void SliceView::paintEvent(QPaintEvent *)
 {
-    if (m_dirty)
-        rebuildImage();
+    image(); // up to date
     QPainter p(this);
     p.fillRect(rect(), QColor(28, 29, 33));
     const glm::ivec2 pd = planeDims();
@@ -230,8 +307,8 @@ void SliceView::paintEvent(QPaintEvent *)
         if (m_pooled.isNull() || m_pooledFactor != k) {
             m_pooledFactor = k;
             m_pooled = QImage((m_image.width() + k - 1) / k, (m_image.height() + k - 1) / k, QImage::Format_ARGB32);
-            m_pooled.fill(QColor(38, 40, 46));
-            const QRgb bg = QColor(38, 40, 46).rgb();
+            m_pooled.fill(Background);
+            const QRgb bg = Background;
             for (int y = 0; y < m_image.height(); ++y) {
                 const QRgb *row = reinterpret_cast<const QRgb *>(m_image.constScanLine(y));
                 QRgb *out = reinterpret_cast<QRgb *>(m_pooled.scanLine(y / k));
@@ -273,13 +350,43 @@ void SliceView::paintEvent(QPaintEvent *)
         p.setBrush(Qt::NoBrush);
         p.drawRect(QRectF(centre - QPointF(s / 2, s / 2), QSizeF(s, s)).adjusted(-1, -1, 1, 1));
     };
+    // Where the other two slices cross this one (the cursor), in their axes' colours.
+    if (m_document->hasGrid()) {
+        int u, v;
+        planeAxes(m_axis, u, v);
+        static const QColor axisColours[3] = {QColor(240, 80, 64, 150), QColor(90, 230, 90, 150), QColor(90, 140, 255, 150)};
+        const glm::ivec3 c = m_document->cursor();
+        p.setPen(QPen(axisColours[u], 1));
+        const double x = o.x() + (c[u] + 0.5) * s;
+        p.drawLine(QPointF(x, o.y()), QPointF(x, o.y() + pd.y * s));
+        p.setPen(QPen(axisColours[v], 1));
+        const double y = o.y() + (pd.y - 1 - c[v] + 0.5) * s;
+        p.drawLine(QPointF(o.x(), y), QPointF(o.x() + pd.x * s, y));
+    }
+    if (m_boxStart && m_boxEnd) {
+        int u, v;
+        planeAxes(m_axis, u, v);
+        const glm::ivec3 lo = glm::min(*m_boxStart, *m_boxEnd), hi = glm::max(*m_boxStart, *m_boxEnd);
+        const QPointF a = o + QPointF(lo[u] * s, (pd.y - 1 - hi[v]) * s), b = o + QPointF((hi[u] + 1) * s, (pd.y - lo[v]) * s);
+        p.setPen(QPen(QColor(60, 255, 230), 2, Qt::DashLine));
+        p.setBrush(QColor(60, 255, 230, 40));
+        p.drawRect(QRectF(a, b));
+        p.setBrush(Qt::NoBrush);
+    }
     if (m_hover)
         outline(*m_hover, QColor(255, 255, 255, 200));
+    else if (const auto &h = m_document->hovered())
+        outline(*h, QColor(255, 255, 255, 120));
     if (const auto &sel = m_document->selection())
         outline(*sel, QColor(255, 220, 30));
     p.setPen(QColor(220, 220, 225));
     static const char *names = "XYZ";
     QString text = QStringLiteral("%1 = %2 / %3").arg(QLatin1Char(names[m_axis])).arg(m_index).arg(std::max(0, sliceCount() - 1));
+    {
+        int u, v;
+        planeAxes(m_axis, u, v);
+        text += QStringLiteral("    %1 \u2192  %2 \u2191").arg(QChar::fromLatin1(names[u])).arg(QChar::fromLatin1(names[v]));
+    }
     if (m_hover)
         text += QStringLiteral("    voxel (%1, %2, %3)").arg(m_hover->x).arg(m_hover->y).arg(m_hover->z);
     p.drawText(QRectF(8, 4, width() - 16, 20), Qt::AlignLeft | Qt::AlignVCenter, text);
@@ -306,13 +413,88 @@ void SliceView::wheelEvent(QWheelEvent *e)
 void SliceView::mousePressEvent(QMouseEvent *e)
 {
     m_lastPos = m_pressPos = e->position().toPoint();
+    m_button = e->button();
+    if (e->button() == Qt::LeftButton && m_state->tool() != EditorState::Tool::Select) {
+        toolPress(e);
+        return;
+    }
     m_dragging = true;
+}
+
+std::pair<glm::ivec3, glm::ivec3> SliceView::boxCorners(const glm::ivec3 &a, const glm::ivec3 &b) const
+{
+    glm::ivec3 lo = glm::min(a, b), hi = glm::max(a, b);
+    lo[m_axis] = m_index;
+    hi[m_axis] = m_index + m_state->boxDepth() - 1;
+    return {lo, hi};
+}
+
+void SliceView::stamp(const glm::ivec3 &from, const glm::ivec3 &to)
+{
+    std::vector<glm::ivec3> voxels;
+    const glm::ivec3 dims = m_document->grid().spec().dims;
+    for (const glm::ivec3 &c : edit::line(from, to)) {
+        const std::vector<glm::ivec3> b = edit::brush(c, m_state->brushSize(), m_state->brushShape(), m_axis);
+        voxels.insert(voxels.end(), b.begin(), b.end());
+    }
+    voxels = edit::mirrored(voxels, m_state->mirror(), dims);
+    switch (m_state->tool()) {
+    case EditorState::Tool::Pencil: m_document->addVoxels(voxels, m_state->colour()); break;
+    case EditorState::Tool::Erase: m_document->eraseVoxels(voxels); break;
+    case EditorState::Tool::Paint: m_document->paintVoxels(voxels, m_state->colour()); break;
+    default: break;
+    }
+}
+
+void SliceView::toolPress(QMouseEvent *e)
+{
+    using Tool = EditorState::Tool;
+    if (!m_document->hasGrid())
+        return;
+    const glm::ivec3 cell = cellAt(e->position());
+    switch (m_state->tool()) {
+    case Tool::Pencil:
+    case Tool::Erase:
+    case Tool::Paint:
+        m_tooling = true;
+        m_lastCell = cell;
+        m_document->beginStroke();
+        stamp(cell, cell);
+        break;
+    case Tool::Box:
+        m_tooling = true;
+        m_boxStart = m_boxEnd = cell;
+        update();
+        break;
+    case Tool::Fill:
+        if (m_document->grid().isOn(cell))
+            m_document->floodFill(cell,
+                                  edit::FloodOptions{m_state->fillConnectivity(), m_state->fillTolerance(), m_state->fillInPlane() ? m_axis : -1},
+                                  m_state->fillMode(), m_state->colour());
+        break;
+    case Tool::Eyedropper:
+        if (const auto a = m_document->grid().voxel(cell))
+            m_state->setColour(a->colour);
+        break;
+    case Tool::Select: break;
+    }
 }
 
 void SliceView::mouseMoveEvent(QMouseEvent *e)
 {
     const QPoint pos = e->position().toPoint();
-    if (m_dragging && (pos - m_pressPos).manhattanLength() >= 4) {
+    if (m_tooling) {
+        const glm::ivec3 cell = cellAt(e->position());
+        if (m_state->tool() == EditorState::Tool::Box) {
+            if (cell != m_boxEnd) {
+                m_boxEnd = cell;
+                update();
+            }
+        } else if (cell != m_lastCell) {
+            stamp(m_lastCell, cell); // the line between the two events: no gaps
+            m_lastCell = cell;
+        }
+    } else if (m_dragging && (pos - m_pressPos).manhattanLength() >= 4) {
         m_pan += pos - m_lastPos;
         update();
     }
@@ -321,6 +503,7 @@ void SliceView::mouseMoveEvent(QMouseEvent *e)
     if (v != m_hover) {
         m_hover = v;
         update();
+        m_document->setHovered(v);
         Q_EMIT voxelHovered(v.value_or(glm::ivec3(0)), v.has_value());
     }
 }
@@ -328,9 +511,34 @@ void SliceView::mouseMoveEvent(QMouseEvent *e)
 void SliceView::mouseReleaseEvent(QMouseEvent *e)
 {
     m_dragging = false;
+    m_button = Qt::NoButton;
+    if (m_tooling && e->button() == Qt::LeftButton) {
+        m_tooling = false;
+        if (m_state->tool() == EditorState::Tool::Box && m_boxStart) {
+            const auto [lo, hi] = boxCorners(*m_boxStart, cellAt(e->position()));
+            m_boxStart.reset();
+            m_boxEnd.reset();
+            m_document->editBox(m_state->boxMode(), lo, hi, m_state->colour());
+            update();
+        } else {
+            m_document->endStroke();
+        }
+        return;
+    }
     if ((e->position().toPoint() - m_pressPos).manhattanLength() < 4 && e->button() == Qt::LeftButton) {
         const auto v = voxelAt(e->position());
+        if (v)
+            m_document->setCursor(*v); // the other two slices go through the clicked voxel
         Q_EMIT voxelClicked(v.value_or(glm::ivec3(0)), v.has_value());
+    }
+}
+
+void SliceView::leaveEvent(QEvent *)
+{
+    if (m_hover) {
+        m_hover.reset();
+        m_document->setHovered(std::nullopt);
+        update();
     }
 }
 
@@ -348,13 +556,11 @@ void SliceView::keyPressEvent(QKeyEvent *e)
 
 void SliceView::resizeEvent(QResizeEvent *) { update(); }
 
-SlicePanel::SlicePanel(Document *document, QWidget *parent) : QWidget(parent)
+SlicePanel::SlicePanel(Document *document, EditorState *state, int axis, QWidget *parent) : QWidget(parent)
 {
-    m_view = new SliceView(document, this);
-    m_axisBox = new QComboBox(this);
-    m_axisBox->addItems({tr("X"), tr("Y"), tr("Z")});
-    m_axisBox->setCurrentIndex(2);
-    m_axisBox->setToolTip(tr("Slice axis"));
+    static const char *const names[3] = {QT_TR_NOOP("X slice"), QT_TR_NOOP("Y slice"), QT_TR_NOOP("Z slice")};
+    m_view = new SliceView(document, state, axis, this);
+    m_view->setObjectName(QStringLiteral("SliceView%1").arg(QLatin1Char("XYZ"[m_view->axis()])));
     m_slider = new QSlider(Qt::Horizontal, this);
     m_slider->setToolTip(tr("Slice (mouse wheel or Page Up / Page Down over the slice)"));
     m_label = new QLabel(this);
@@ -362,8 +568,7 @@ SlicePanel::SlicePanel(Document *document, QWidget *parent) : QWidget(parent)
     m_outlineBox = new QCheckBox(tr("Mesh outline"), this);
     m_outlineBox->setToolTip(tr("Draw where the mesh crosses the middle of the slice"));
     auto *top = new QHBoxLayout;
-    top->addWidget(new QLabel(tr("Slice"), this));
-    top->addWidget(m_axisBox);
+    top->addWidget(new QLabel(tr(names[m_view->axis()]), this));
     top->addWidget(m_slider, 1);
     top->addWidget(m_label);
     top->addWidget(m_outlineBox);
@@ -371,7 +576,6 @@ SlicePanel::SlicePanel(Document *document, QWidget *parent) : QWidget(parent)
     layout->setContentsMargins(0, 0, 0, 0);
     layout->addLayout(top);
     layout->addWidget(m_view, 1);
-    connect(m_axisBox, &QComboBox::currentIndexChanged, m_view, &SliceView::setAxis);
     connect(m_slider, &QSlider::valueChanged, m_view, &SliceView::setIndex);
     connect(m_view, &SliceView::sliceChanged, this, &SlicePanel::sync);
     connect(m_outlineBox, &QCheckBox::toggled, m_view, &SliceView::setShowMeshOutline);
@@ -383,7 +587,6 @@ void SlicePanel::sync()
     const QSignalBlocker block(m_slider);
     m_slider->setRange(0, std::max(0, m_view->sliceCount() - 1));
     m_slider->setValue(m_view->index());
-    m_axisBox->setCurrentIndex(m_view->axis());
     m_label->setText(QStringLiteral("%1 / %2").arg(m_view->index()).arg(std::max(0, m_view->sliceCount() - 1)));
 }
 

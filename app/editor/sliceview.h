@@ -2,33 +2,37 @@
 #pragma once
 
 #include "document.h"
+#include "editorstate.h"
 
 #include <QImage>
 #include <QWidget>
 
 class QCheckBox;
-class QComboBox;
 class QLabel;
 class QSlider;
 
 namespace voxsmith {
 
-/// @brief Paints slice @p index along @p axis (0 = X, 1 = Y, 2 = Z). The wheel and Page Up /
-/// Page Down step through slices, Ctrl+wheel zooms, dragging pans. Grid lines appear once
-/// voxels are large on screen.
+/// @brief Paints slice @p index along @p axis (0 = X, 1 = Y, 2 = Z): the slice through the
+/// document's cursor, so that the three slice views stay linked. The wheel and Page Up /
+/// Page Down step through slices, Ctrl+wheel zooms, the middle or right button pans (the left
+/// button too with the Select tool). The left button applies the current tool. Grid lines
+/// appear once voxels are large on screen; lines show where the other two slices cross.
 class SliceView : public QWidget
 {
     Q_OBJECT
 public:
-    explicit SliceView(Document *document, QWidget *parent = nullptr);
+    SliceView(Document *document, EditorState *state, int axis, QWidget *parent = nullptr);
 
     int axis() const { return m_axis; }
     int index() const { return m_index; }
     int sliceCount() const;
     void setAxis(int axis);
     void setIndex(int index);
-    /// @brief The voxel under widget position @p pos (inside the grid or not).
+    /// @brief The voxel under widget position @p pos, if it is inside the grid.
     std::optional<glm::ivec3> voxelAt(const QPointF &pos) const;
+    /// @brief The cell of this slice under @p pos, inside the grid or not.
+    glm::ivec3 cellAt(const QPointF &pos) const;
     /// @brief Widget position of the centre of voxel (u, v) of the current slice.
     QPointF centreOf(const glm::ivec3 &voxel) const;
     /// @brief Fits the slice to the widget.
@@ -38,6 +42,11 @@ public:
     bool showMeshOutline() const { return m_showOutline; }
     /// @brief The outline's segments, in slice-plane voxel units (u, v), for tests.
     const std::vector<QLineF> &meshOutline();
+    /// @brief The slice's picture, one pixel per voxel, brought up to date with the edits
+    /// since it was last drawn (only the region they touched is drawn again).
+    const QImage &image();
+    /// @brief The picture of slice @p index along @p axis drawn from scratch.
+    static QImage render(const VoxelGrid &grid, int axis, int index);
 
 Q_SIGNALS:
     void sliceChanged(int axis, int index);
@@ -52,16 +61,26 @@ protected:
     void mouseReleaseEvent(QMouseEvent *e) override;
     void keyPressEvent(QKeyEvent *e) override;
     void resizeEvent(QResizeEvent *) override;
+    void leaveEvent(QEvent *) override;
 
 private:
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
     void rebuildImage();
+    static void drawRegion(QImage &image, const VoxelGrid &grid, int axis, int index, glm::ivec2 lo, glm::ivec2 hi);
+    void toolPress(QMouseEvent *e);
+    void stamp(const glm::ivec3 &from, const glm::ivec3 &to);
+    std::pair<glm::ivec3, glm::ivec3> boxCorners(const glm::ivec3 &a, const glm::ivec3 &b) const;
     glm::ivec2 planeDims() const;
     double pixelsPerVoxel() const;
     QPointF origin() const;
 
     Document *m_document;
+    EditorState *m_state;
     int m_axis = 2, m_index = 0;
+    glm::ivec2 m_dirtyLo{1 << 30}, m_dirtyHi{-1}; // the part of m_image edits made stale (u, v)
+    bool m_tooling = false;      // the left button is applying a tool
+    glm::ivec3 m_lastCell{0};
+    std::optional<glm::ivec3> m_boxStart, m_boxEnd;
     QImage m_image;
     QImage m_pooled;       // m_image reduced by m_pooledFactor, for zoomed-out views
     int m_pooledFactor = 0;
@@ -70,6 +89,7 @@ private:
     QPointF m_pan{0, 0};
     QPoint m_lastPos, m_pressPos;
     bool m_dragging = false;
+    Qt::MouseButton m_button = Qt::NoButton;
     std::optional<glm::ivec3> m_hover;
     bool m_showOutline = false;
     bool m_outlineDirty = true;
@@ -81,16 +101,14 @@ class SlicePanel : public QWidget
 {
     Q_OBJECT
 public:
-    explicit SlicePanel(Document *document, QWidget *parent = nullptr);
+    SlicePanel(Document *document, EditorState *state, int axis, QWidget *parent = nullptr);
     SliceView *view() const { return m_view; }
     QSlider *slider() const { return m_slider; }
-    QComboBox *axisBox() const { return m_axisBox; }
     QCheckBox *outlineBox() const { return m_outlineBox; }
 
 private:
     void sync();
     SliceView *m_view;
-    QComboBox *m_axisBox;
     QSlider *m_slider;
     QLabel *m_label;
     QCheckBox *m_outlineBox;

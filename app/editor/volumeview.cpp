@@ -1,5 +1,6 @@
 #include "volumeview.h"
 
+#include "editops.h"
 #include "voxelizer.h"
 
 #include <QKeyEvent>
@@ -74,7 +75,6 @@ out vec4 fragColour;
 void main() { fragColour = vColour; }
 )";
 
-std::uint32_t packColour(Rgba8 c) { return std::uint32_t(c.r) | (std::uint32_t(c.g) << 8) | (std::uint32_t(c.b) << 16); }
 const glm::ivec3 FaceSteps[6] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
 
 // Cells of 2^k voxels, keyed by their index (biased by one so that neighbours of cell 0 fit).
@@ -90,7 +90,8 @@ glm::ivec3 cellOf(std::uint64_t k)
 
 } // namespace
 
-VolumeView::VolumeView(Document *document, QWidget *parent) : QOpenGLWidget(parent), m_document(document)
+VolumeView::VolumeView(Document *document, EditorState *state, QWidget *parent)
+    : QOpenGLWidget(parent), m_document(document), m_state(state)
 {
     setFocusPolicy(Qt::StrongFocus);
     setMouseTracking(true);
@@ -103,6 +104,19 @@ VolumeView::VolumeView(Document *document, QWidget *parent) : QOpenGLWidget(pare
             m_interacting = false;
             update();
         }
+    });
+    // Coarse levels follow edits once the user pauses, so that orbiting finds them ready.
+    m_coarseTimer.setSingleShot(true);
+    m_coarseTimer.setInterval(800);
+    connect(&m_coarseTimer, &QTimer::timeout, this, [this] {
+        if (m_coarseStale && !m_levelsDirty)
+            rebuildCoarseLevels();
+    });
+    connect(state, &EditorState::changed, this, [this] {
+        if (m_state->tool() != EditorState::Tool::Box)
+            m_boxCorner.reset();
+        setCursor(EditorState::edits(m_state->tool()) || m_state->tool() == EditorState::Tool::Eyedropper ? Qt::CrossCursor : Qt::ArrowCursor);
+        update();
     });
 }
 
@@ -118,13 +132,32 @@ void VolumeView::cleanupGL()
     if (!m_glReady)
         return;
     m_voxelVao.destroy();
+    m_coarseVao.destroy();
     m_lineVao.destroy();
     m_instanceBuffer.destroy();
+    m_coarseBuffer.destroy();
     m_lineBuffer.destroy();
     m_voxelProgram.removeAllShaders();
     m_lineProgram.removeAllShaders();
     m_glReady = false;
     m_uploadedLevel = -1;
+    m_glFaceCapacity = 0;
+}
+
+void VolumeView::setupInstanceVao(QOpenGLVertexArrayObject &vao, QOpenGLBuffer &buffer)
+{
+    vao.create();
+    vao.bind();
+    buffer.create();
+    buffer.setUsagePattern(QOpenGLBuffer::DynamicDraw);
+    buffer.bind();
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), nullptr);
+    glVertexAttribDivisor(2, 1);
+    glEnableVertexAttribArray(3);
+    glVertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Instance), reinterpret_cast<void *>(4 * sizeof(float)));
+    glVertexAttribDivisor(3, 1);
+    vao.release();
 }
 
 void VolumeView::initializeGL()
@@ -155,18 +188,8 @@ void VolumeView::initializeGL()
         return;
     }
 
-    m_voxelVao.create();
-    m_voxelVao.bind();
-    m_instanceBuffer.create();
-    m_instanceBuffer.setUsagePattern(QOpenGLBuffer::StaticDraw);
-    m_instanceBuffer.bind();
-    glEnableVertexAttribArray(2);
-    glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), nullptr);
-    glVertexAttribDivisor(2, 1);
-    glEnableVertexAttribArray(3);
-    glVertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Instance), reinterpret_cast<void *>(4 * sizeof(float)));
-    glVertexAttribDivisor(3, 1);
-    m_voxelVao.release();
+    setupInstanceVao(m_voxelVao, m_instanceBuffer);
+    setupInstanceVao(m_coarseVao, m_coarseBuffer);
 
     m_lineVao.create();
     m_lineVao.bind();
@@ -180,6 +203,9 @@ void VolumeView::initializeGL()
     m_lineVao.release();
     m_glReady = true;
     m_uploadedLevel = -1;
+    m_glFaceCapacity = 0;
+    m_faces.markUploaded(); // nothing is on this context yet: the next upload is whole
+    m_levelsDirty = true;
 }
 
 void VolumeView::resizeGL(int, int)
@@ -188,18 +214,40 @@ void VolumeView::resizeGL(int, int)
         frameAll(); // keep the whole grid in view until the user takes the camera
 }
 
-void VolumeView::documentChanged(Document::Change what, glm::ivec3, glm::ivec3)
+void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi)
 {
-    if (what == Document::Change::Selection) {
+    switch (what) {
+    case Document::Change::Selection:
+    case Document::Change::Hover:
         update();
         return;
-    }
-    m_levelsDirty = true;
-    if (what == Document::Change::Mesh || what == Document::Change::Grid)
-        m_meshDirty = true;
-    if (what != Document::Change::Voxels)
+    case Document::Change::Cursor:
+        if (m_showPlanes) {
+            // While the slices are scrubbed, draw the coarse level; full detail once they rest.
+            m_interacting = true;
+            m_restTimer.start();
+            update();
+        }
+        return;
+    case Document::Change::Voxels:
+        if (!m_levelsDirty && !m_big) {
+            m_faces.update(m_document->grid(), lo, hi);
+            if (m_levels.size() > 0 || m_faces.faceCount() > m_movingBudget) {
+                m_coarseStale = true;
+                m_coarseTimer.start();
+            }
+        } else {
+            m_levelsDirty = true;
+        }
+        update();
+        return;
+    case Document::Change::Mesh:
+    case Document::Change::Grid:
+        m_levelsDirty = m_meshDirty = true;
+        m_boxCorner.reset();
         frameAll();
-    update();
+        return;
+    }
 }
 
 glm::dvec3 VolumeView::gridExtent() const
@@ -224,13 +272,9 @@ void VolumeView::frameAll()
 void VolumeView::setShowMesh(bool on) { m_showMesh = on; update(); }
 void VolumeView::setShowBounds(bool on) { m_showBounds = on; update(); }
 void VolumeView::setShowAxes(bool on) { m_showAxes = on; update(); }
-void VolumeView::setSlicePlane(int axis, int index)
+void VolumeView::setShowSlicePlanes(bool on)
 {
-    m_sliceAxis = axis;
-    m_sliceIndex = index;
-    // While the slice is scrubbed, draw the coarse level; full detail once it rests.
-    m_interacting = true;
-    m_restTimer.start();
+    m_showPlanes = on;
     update();
 }
 
@@ -247,7 +291,25 @@ void VolumeView::setInteracting(bool on)
     update();
 }
 
-std::size_t VolumeView::instanceCount() const { return m_levels.empty() ? 0 : m_levels.front().instances.size(); }
+std::size_t VolumeView::instanceCount() const
+{
+    if (m_big)
+        return m_levels.empty() ? 0 : m_levels.front().instances.size();
+    return m_faces.faceCount();
+}
+
+void VolumeView::syncGeometry()
+{
+    if (m_levelsDirty)
+        rebuildLevels();
+    if (m_coarseStale)
+        rebuildCoarseLevels();
+    if (m_glReady && isValid()) {
+        makeCurrent();
+        uploadFaces();
+        doneCurrent();
+    }
+}
 
 glm::mat4 VolumeView::viewProjection() const
 {
@@ -264,8 +326,11 @@ glm::mat4 VolumeView::viewProjection() const
 void VolumeView::rebuildLevels()
 {
     m_levels.clear();
+    m_faces.clear();
     m_levelsDirty = false;
+    m_coarseStale = false;
     m_uploadedLevel = -1;
+    m_big = false;
     const VoxelGrid &grid = m_document->grid();
     if (grid.isEmpty())
         return;
@@ -274,53 +339,33 @@ void VolumeView::rebuildLevels()
     while (grid.voxelCount() / std::uint64_t(baseScale * baseScale) > RestBudget)
         baseScale *= 2;
     if (baseScale > 1) {
+        m_big = true;
         CellMap cells;
         grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
-            cells.emplace(cellKey(p / baseScale), grid.hasColour() ? packColour(a.colour) : 0xc8c8c8u);
+            cells.emplace(cellKey(p / baseScale), FaceBuffer::colourOf(grid, a));
         });
         m_levels.push_back(cellFaces(cells, baseScale));
         return;
     }
-    // Level 0: every voxel face whose neighbour is empty (the others cannot be seen).
-    Level base;
-    base.instances.reserve(std::size_t(grid.voxelCount()));
-    std::vector<std::pair<glm::ivec3, std::uint32_t>> shown; // voxels with a face, for the coarse levels
-    shown.reserve(std::size_t(grid.voxelCount() / 2));
-    for (const auto &block : grid.blocks()) {
-        const glm::ivec3 o = block->origin();
-        const VoxelBlock *nb[6];
-        for (int i = 0; i < 6; ++i)
-            nb[i] = grid.findBlock(o + FaceSteps[i] * 8);
-        auto on = [&](glm::ivec3 l) {
-            for (int a = 0; a < 3; ++a)
-                if (l[a] < 0 || l[a] > 7) {
-                    const VoxelBlock *b = nb[(2 - a) * 2 + (l[a] < 0 ? 0 : 1)];
-                    l[a] &= 7;
-                    return b && b->isOn(VoxelBlock::offsetOf(l));
-                }
-            return block->isOn(VoxelBlock::offsetOf(l));
-        };
-        block->forEachOn([&](int off, const VoxelAttributes &a) {
-            const glm::ivec3 l = VoxelBlock::localOf(off);
-            const glm::ivec3 p = o + l;
-            const std::uint32_t rgba = grid.hasColour() ? packColour(a.colour) : 0xc8c8c8u;
-            bool any = false;
-            for (std::uint32_t f = 0; f < 6; ++f)
-                if (!on(l + FaceSteps[f])) {
-                    base.instances.push_back({float(p.x), float(p.y), float(p.z), 1.0f, rgba | (f << 24)});
-                    any = true;
-                }
-            if (any)
-                shown.emplace_back(p, rgba);
-        });
-    }
-    m_levels.push_back(std::move(base));
-    // Coarser levels for a moving camera: cells of 2^k voxels, coloured by their first voxel.
-    for (int scale = 2; m_levels.back().instances.size() > m_movingBudget && scale <= 64; scale *= 2) {
+    // Full detail: every voxel face whose neighbour is empty (the others cannot be seen).
+    m_faces.rebuild(grid);
+    rebuildCoarseLevels();
+}
+
+void VolumeView::rebuildCoarseLevels()
+{
+    m_coarseStale = false;
+    m_uploadedLevel = -1;
+    m_levels.clear();
+    // Coarser levels for a moving camera: cells of 2^k voxels, coloured by a voxel with a face.
+    std::size_t faces = m_faces.faceCount();
+    for (int scale = 2; faces > m_movingBudget && scale <= 64; scale *= 2) {
         CellMap cells;
-        for (const auto &[p, rgba] : shown)
-            cells.emplace(cellKey(p / scale), rgba);
+        for (const Instance &f : m_faces.faces())
+            if (f.size != 0.0f)
+                cells.emplace(cellKey(glm::ivec3(int(f.x), int(f.y), int(f.z)) / scale), f.rgba & 0xffffffu);
         m_levels.push_back(cellFaces(cells, scale));
+        faces = m_levels.back().instances.size();
     }
 }
 
@@ -360,9 +405,25 @@ void VolumeView::uploadLevel(int level)
     if (level == m_uploadedLevel || level < 0 || level >= int(m_levels.size()))
         return;
     const auto &inst = m_levels[std::size_t(level)].instances;
-    m_instanceBuffer.bind();
-    m_instanceBuffer.allocate(inst.data(), int(inst.size() * sizeof(Instance)));
+    m_coarseBuffer.bind();
+    m_coarseBuffer.allocate(inst.data(), int(inst.size() * sizeof(Instance)));
     m_uploadedLevel = level;
+}
+
+void VolumeView::uploadFaces()
+{
+    // Only what edits changed goes to the GPU again; the buffer keeps room to grow.
+    const std::vector<Instance> &faces = m_faces.faces();
+    m_instanceBuffer.bind();
+    if (m_faces.wholeChanged() || faces.size() > m_glFaceCapacity) {
+        m_glFaceCapacity = faces.size() + faces.size() / 4 + 1024;
+        m_instanceBuffer.allocate(int(m_glFaceCapacity * sizeof(Instance)));
+        m_instanceBuffer.write(0, faces.data(), int(faces.size() * sizeof(Instance)));
+    } else {
+        for (const auto &[first, last] : m_faces.dirtyRanges())
+            m_instanceBuffer.write(int(first * sizeof(Instance)), faces.data() + first, int((last - first) * sizeof(Instance)));
+    }
+    m_faces.markUploaded();
 }
 
 void VolumeView::paintGL()
@@ -377,22 +438,41 @@ void VolumeView::paintGL()
     if (m_meshDirty)
         rebuildMeshLines();
     const glm::mat4 vp = viewProjection();
-    int level = 0;
-    if (m_interacting)
+    // Which geometry: the cells of a big grid, full detail, or a coarse level while moving.
+    int level = -1;
+    if (m_big) {
+        level = m_levels.empty() ? -2 : 0;
+    } else if (m_interacting && m_faces.faceCount() > m_movingBudget) {
+        if (m_coarseStale)
+            rebuildCoarseLevels();
+        level = 0;
         while (level + 1 < int(m_levels.size()) && m_levels[std::size_t(level)].instances.size() > m_movingBudget)
             ++level;
-    if (!m_levels.empty()) {
-        uploadLevel(level);
+        if (m_levels.empty())
+            level = -1;
+    }
+    if (level != -2 && (level >= 0 || m_faces.faceCount() > 0)) {
         m_voxelProgram.bind();
         glUniformMatrix4fv(m_voxelProgram.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
         const glm::vec3 light = glm::normalize(glm::vec3(0.4f, 0.3f, 0.85f));
         glUniform3f(m_voxelProgram.uniformLocation("uLight"), light.x, light.y, light.z);
-        m_voxelVao.bind();
         glEnable(GL_CULL_FACE); // faces wind counter-clockwise seen from outside
-        m_drawnFaces = m_levels[std::size_t(level)].instances.size();
-        glDrawArraysInstanced(GL_TRIANGLES, 0, 6, GLsizei(m_drawnFaces));
+        if (level >= 0) {
+            uploadLevel(level);
+            m_coarseVao.bind();
+            m_drawnFaces = m_levels[std::size_t(level)].instances.size();
+            glDrawArraysInstanced(GL_TRIANGLES, 0, 6, GLsizei(m_drawnFaces));
+            m_coarseVao.release();
+        } else {
+            uploadFaces();
+            m_voxelVao.bind();
+            m_drawnFaces = m_faces.faceCount();
+            glDrawArraysInstanced(GL_TRIANGLES, 0, 6, GLsizei(m_faces.faces().size())); // holes are degenerate
+            m_voxelVao.release();
+        }
         glDisable(GL_CULL_FACE);
-        m_voxelVao.release();
+    } else {
+        m_drawnFaces = 0;
     }
 
     // Lines: grid box, axes, selection, slice plane outline, mesh overlay.
@@ -422,12 +502,19 @@ void VolumeView::paintGL()
     }
     if (const auto &sel = m_document->selection())
         box(glm::vec3(*sel) - 0.05f, glm::vec3(*sel) + 1.05f, glm::vec4(1.0f, 0.9f, 0.1f, 1.0f));
-    if (m_sliceAxis >= 0 && m_document->hasGrid()) {
-        glm::vec3 lo(0.0f), hi = ext;
-        lo[m_sliceAxis] = float(m_sliceIndex);
-        hi[m_sliceAxis] = float(m_sliceIndex + 1);
-        box(lo, hi, glm::vec4(1.0f, 0.6f, 0.1f, 1.0f));
-    }
+    if (const auto &hov = m_document->hovered(); hov && EditorState::edits(m_state->tool()))
+        box(glm::vec3(*hov) - 0.02f, glm::vec3(*hov) + 1.02f, glm::vec4(1.0f, 1.0f, 1.0f, 0.8f));
+    if (m_boxCorner)
+        box(glm::vec3(*m_boxCorner) - 0.05f, glm::vec3(*m_boxCorner) + 1.05f, glm::vec4(0.2f, 1.0f, 0.9f, 1.0f));
+    const glm::vec4 planeColours[3] = {{0.95f, 0.3f, 0.25f, 1.0f}, {0.35f, 0.9f, 0.35f, 1.0f}, {0.35f, 0.55f, 1.0f, 1.0f}};
+    const bool planes = m_showPlanes && m_document->hasGrid();
+    if (planes)
+        for (int axis = 0; axis < 3; ++axis) {
+            glm::vec3 lo(0.0f), hi = ext;
+            lo[axis] = float(m_document->cursor()[axis]);
+            hi[axis] = lo[axis] + 1.0f;
+            box(lo, hi, planeColours[axis]);
+        }
     if (m_showMesh)
         lines.insert(lines.end(), m_meshLines.begin(), m_meshLines.end());
     if (!lines.empty()) {
@@ -440,21 +527,24 @@ void VolumeView::paintGL()
         m_lineBuffer.bind();
         m_lineBuffer.allocate(lines.data(), int(lines.size() * sizeof(float)));
         glDrawArrays(GL_LINES, 0, GLsizei(lines.size() / 7));
-        // The slice plane itself, translucent.
-        if (m_sliceAxis >= 0 && m_document->hasGrid()) {
+        // The slice planes themselves, translucent.
+        if (planes) {
             std::vector<float> quad;
-            const float at = float(m_sliceIndex) + 0.5f;
-            const int u = (m_sliceAxis + 1) % 3, v = (m_sliceAxis + 2) % 3;
-            for (auto [a, b] : {std::pair{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}}) {
-                glm::vec3 p;
-                p[m_sliceAxis] = at;
-                p[u] = a ? ext[u] : 0.0f;
-                p[v] = b ? ext[v] : 0.0f;
-                quad.insert(quad.end(), {p.x, p.y, p.z, 1.0f, 0.6f, 0.1f, 0.18f});
+            for (int axis = 0; axis < 3; ++axis) {
+                const float at = float(m_document->cursor()[axis]) + 0.5f;
+                const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+                const glm::vec4 c = planeColours[axis];
+                for (auto [a, b] : {std::pair{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}}) {
+                    glm::vec3 p;
+                    p[axis] = at;
+                    p[u] = a ? ext[u] : 0.0f;
+                    p[v] = b ? ext[v] : 0.0f;
+                    quad.insert(quad.end(), {p.x, p.y, p.z, c.r, c.g, c.b, 0.12f});
+                }
             }
             glDepthMask(GL_FALSE);
             m_lineBuffer.allocate(quad.data(), int(quad.size() * sizeof(float)));
-            glDrawArrays(GL_TRIANGLES, 0, 6);
+            glDrawArrays(GL_TRIANGLES, 0, GLsizei(quad.size() / 7));
             glDepthMask(GL_TRUE);
         }
         m_lineVao.release();
@@ -463,6 +553,12 @@ void VolumeView::paintGL()
 }
 
 std::optional<glm::ivec3> VolumeView::pick(const QPoint &pos) const
+{
+    const auto hit = pickFace(pos);
+    return hit ? std::optional<glm::ivec3>(hit->voxel) : std::nullopt;
+}
+
+std::optional<VolumeView::Hit> VolumeView::pickFace(const QPoint &pos, const std::unordered_set<std::uint64_t> *skip) const
 {
     if (!m_document->hasGrid() || m_document->grid().isEmpty())
         return std::nullopt;
@@ -479,6 +575,7 @@ std::optional<glm::ivec3> VolumeView::pick(const QPoint &pos) const
     // Clip the ray to the grid box, then walk voxels (Amanatides & Woo).
     const glm::dvec3 ext = gridExtent();
     double t0 = 0.0, t1 = len;
+    int entryAxis = -1;
     for (int k = 0; k < 3; ++k) {
         if (std::abs(dir[k]) < 1e-12) {
             if (origin[k] < 0.0 || origin[k] > ext[k])
@@ -488,7 +585,9 @@ std::optional<glm::ivec3> VolumeView::pick(const QPoint &pos) const
         double ta = (0.0 - origin[k]) / dir[k], tb = (ext[k] - origin[k]) / dir[k];
         if (ta > tb)
             std::swap(ta, tb);
-        t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+        if (ta > t0)
+            t0 = ta, entryAxis = k;
+        t1 = std::min(t1, tb);
     }
     if (t0 > t1)
         return std::nullopt;
@@ -501,12 +600,19 @@ std::optional<glm::ivec3> VolumeView::pick(const QPoint &pos) const
         tMax[k] = std::abs(dir[k]) < 1e-12 ? 1e300 : (next - p[k]) / dir[k];
         tDelta[k] = std::abs(dir[k]) < 1e-12 ? 1e300 : 1.0 / std::abs(dir[k]);
     }
+    // The face of the first voxel is the grid box's side the ray came in by.
+    glm::ivec3 normal(0);
+    const int first = entryAxis >= 0 ? entryAxis : int(glm::abs(dir).x >= glm::abs(dir).y ? (glm::abs(dir).x >= glm::abs(dir).z ? 0 : 2)
+                                                                                         : (glm::abs(dir).y >= glm::abs(dir).z ? 1 : 2));
+    normal[first] = -step[first];
     const VoxelGrid &grid = m_document->grid();
     for (int i = 0; i < 3 * 8192; ++i) {
-        if (grid.isOn(v))
-            return v;
+        if (grid.isOn(v) && !(skip && skip->count(edit::key(v))))
+            return Hit{v, normal};
         const int k = tMax.x < tMax.y ? (tMax.x < tMax.z ? 0 : 2) : (tMax.y < tMax.z ? 1 : 2);
         v[k] += step[k];
+        normal = glm::ivec3(0);
+        normal[k] = -step[k];
         if (v[k] < 0 || v[k] >= int(ext[k]))
             return std::nullopt;
         tMax[k] += tDelta[k];
@@ -521,21 +627,115 @@ QPointF VolumeView::project(const glm::ivec3 &v) const
     return QPointF((ndc.x + 1.0f) * 0.5f * float(width()), (1.0f - ndc.y) * 0.5f * float(height()));
 }
 
+std::vector<glm::ivec3> VolumeView::brushAt(const glm::ivec3 &centre) const
+{
+    return edit::mirrored(edit::brush(centre, m_state->brushSize(), m_state->brushShape()), m_state->mirror(),
+                          m_document->grid().spec().dims);
+}
+
 void VolumeView::mousePressEvent(QMouseEvent *e)
 {
-    m_cameraMoved = true;
     m_lastPos = m_pressPos = e->position().toPoint();
     m_button = e->button();
+    const EditorState::Tool tool = m_state->tool();
+    if (e->button() == Qt::LeftButton && tool != EditorState::Tool::Select && !(e->modifiers() & Qt::AltModifier)) {
+        m_button = Qt::NoButton; // the left button applies the tool instead of orbiting
+        toolPress(e);
+        return;
+    }
+    m_cameraMoved = true;
     m_interacting = true;
+}
+
+void VolumeView::toolPress(QMouseEvent *e)
+{
+    using Tool = EditorState::Tool;
+    const QPoint pos = e->position().toPoint();
+    const Tool tool = m_state->tool();
+    if (tool == Tool::Pencil || tool == Tool::Erase || tool == Tool::Paint) {
+        m_tooling = true;
+        m_strokeAdded.clear();
+        m_document->beginStroke();
+        toolMove(pos, pos);
+        return;
+    }
+    const auto hit = pickFace(pos);
+    if (tool == Tool::Eyedropper) {
+        if (hit)
+            if (const auto a = m_document->grid().voxel(hit->voxel))
+                m_state->setColour(a->colour);
+        return;
+    }
+    if (tool == Tool::Fill) {
+        if (hit)
+            m_document->floodFill(hit->voxel, edit::FloodOptions{m_state->fillConnectivity(), m_state->fillTolerance(), -1},
+                                  m_state->fillMode(), m_state->colour());
+        return;
+    }
+    if (tool == Tool::Box) {
+        if (!hit)
+            return;
+        // Adding boxes starts on the empty side of the face; erasing and painting on the voxel.
+        const glm::ivec3 corner = m_state->boxMode() == EditorState::Mode::Add ? hit->voxel + hit->normal : hit->voxel;
+        if (!m_boxCorner) {
+            m_boxCorner = corner;
+        } else {
+            const glm::ivec3 a = *m_boxCorner;
+            m_boxCorner.reset();
+            m_document->editBox(m_state->boxMode(), a, corner, m_state->colour());
+        }
+        update();
+    }
+}
+
+void VolumeView::toolMove(const QPoint &from, const QPoint &to)
+{
+    // Sample the mouse path every pixel or two: a fast stroke leaves no gaps.
+    const QPoint d = to - from;
+    const int n = std::max(1, std::max(std::abs(d.x()), std::abs(d.y())) / 2);
+    std::vector<glm::ivec3> voxels;
+    std::unordered_set<std::uint64_t> centres;
+    for (int i = (from == to ? n : 1); i <= n; ++i) {
+        const QPoint p = from + d * i / n;
+        const auto hit = pickFace(p, &m_strokeAdded);
+        if (!hit)
+            continue;
+        const glm::ivec3 c = m_state->tool() == EditorState::Tool::Pencil ? hit->voxel + hit->normal : hit->voxel;
+        if (!centres.insert(edit::key(c)).second)
+            continue;
+        const std::vector<glm::ivec3> b = brushAt(c);
+        voxels.insert(voxels.end(), b.begin(), b.end());
+    }
+    if (voxels.empty())
+        return;
+    switch (m_state->tool()) {
+    case EditorState::Tool::Pencil:
+        // The pencil builds on the surface as the stroke began: what it adds is not hit again.
+        for (const glm::ivec3 &v : voxels)
+            if (!m_document->grid().isOn(v))
+                m_strokeAdded.insert(edit::key(v));
+        m_document->addVoxels(voxels, m_state->colour());
+        break;
+    case EditorState::Tool::Erase: m_document->eraseVoxels(voxels); break;
+    case EditorState::Tool::Paint: m_document->paintVoxels(voxels, m_state->colour()); break;
+    default: break;
+    }
 }
 
 void VolumeView::mouseMoveEvent(QMouseEvent *e)
 {
     const QPoint pos = e->position().toPoint();
     const QPoint d = pos - m_lastPos;
+    const QPoint last = m_lastPos;
     m_lastPos = pos;
-    if (m_button == Qt::LeftButton && !(e->modifiers() & Qt::ShiftModifier)) {
+    if (m_tooling) {
+        toolMove(last, pos);
+    } else if (m_button == Qt::LeftButton && !(e->modifiers() & Qt::ShiftModifier)) {
         orbit(-float(d.x()) * 0.4f, float(d.y()) * 0.4f);
+        return;
+    } else if (m_button == Qt::RightButton && !(e->modifiers() & Qt::ShiftModifier)) {
+        orbit(-float(d.x()) * 0.4f, float(d.y()) * 0.4f);
+        return;
     } else if (m_button == Qt::MiddleButton || m_button == Qt::RightButton || m_button == Qt::LeftButton) {
         const float yaw = glm::radians(m_yaw);
         const glm::vec3 right(-std::sin(yaw), std::cos(yaw), 0.0f);
@@ -543,18 +743,29 @@ void VolumeView::mouseMoveEvent(QMouseEvent *e)
         const float scale = m_distance / float(std::max(1, height()));
         m_target += (-float(d.x()) * right + float(d.y()) * up) * scale;
         update();
-    } else {
-        const auto v = pick(pos);
-        Q_EMIT voxelHovered(v.value_or(glm::ivec3(0)), v.has_value());
+        return;
     }
+    const auto hit = pickFace(pos, m_tooling ? &m_strokeAdded : nullptr);
+    std::optional<glm::ivec3> v;
+    if (hit)
+        v = m_state->tool() == EditorState::Tool::Pencil || (m_state->tool() == EditorState::Tool::Box && m_state->boxMode() == EditorState::Mode::Add)
+            ? hit->voxel + hit->normal : hit->voxel;
+    m_document->setHovered(v);
+    Q_EMIT voxelHovered(hit ? hit->voxel : glm::ivec3(0), hit.has_value());
 }
 
 void VolumeView::mouseReleaseEvent(QMouseEvent *e)
 {
+    if (m_tooling) {
+        m_tooling = false;
+        m_strokeAdded.clear();
+        m_document->endStroke();
+        return;
+    }
     const bool click = (e->position().toPoint() - m_pressPos).manhattanLength() < 4;
     m_button = Qt::NoButton;
     m_interacting = false;
-    if (click && e->button() == Qt::LeftButton) {
+    if (click && e->button() == Qt::LeftButton && m_state->tool() == EditorState::Tool::Select) {
         const auto v = pick(e->position().toPoint());
         Q_EMIT voxelClicked(v.value_or(glm::ivec3(0)), v.has_value());
     }
@@ -579,6 +790,14 @@ void VolumeView::keyPressEvent(QKeyEvent *e)
     case Qt::Key_Down: orbit(0.0f, -5.0f); break;
     case Qt::Key_Plus: case Qt::Key_Equal: m_distance *= 0.9f; update(); break;
     case Qt::Key_Minus: m_distance /= 0.9f; update(); break;
+    case Qt::Key_Escape:
+        if (m_boxCorner) {
+            m_boxCorner.reset();
+            update();
+            break;
+        }
+        QOpenGLWidget::keyPressEvent(e);
+        break;
     default: QOpenGLWidget::keyPressEvent(e);
     }
 }

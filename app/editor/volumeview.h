@@ -2,6 +2,8 @@
 #pragma once
 
 #include "document.h"
+#include "editorstate.h"
+#include "facebuffer.h"
 
 #include <QElapsedTimer>
 #include <QTimer>
@@ -15,17 +17,20 @@
 
 #include <optional>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace voxsmith {
 
-/// @brief Orbit/pan/zoom view of the grid. Draws one instanced cube per voxel that has an
-/// empty neighbour (the rest cannot be seen), with coarser levels of detail while the camera
-/// moves on big grids. Picks voxels by walking the grid along the mouse ray.
+/// @brief Orbit/pan/zoom view of the grid. Draws one instanced quad per exposed voxel face
+/// (from a FaceBuffer, which edits update block by block), with coarser levels of detail
+/// while the camera moves on big grids. Picks voxels by walking the grid along the mouse ray.
+/// The tools work here too: the left button applies the current tool (orbiting with Select),
+/// the right button orbits and the middle button pans.
 class VolumeView : public QOpenGLWidget, protected QOpenGLExtraFunctions
 {
     Q_OBJECT
 public:
-    explicit VolumeView(Document *document, QWidget *parent = nullptr);
+    VolumeView(Document *document, EditorState *state, QWidget *parent = nullptr);
     ~VolumeView() override;
 
     /// @brief Points the camera at the whole grid (or mesh).
@@ -33,17 +38,32 @@ public:
     void setShowMesh(bool on);
     void setShowBounds(bool on);
     void setShowAxes(bool on);
-    /// @brief Where the slice view is, drawn as a plane (axis -1 hides it).
-    void setSlicePlane(int axis, int index);
+    /// @brief Draws the three slice planes through the document's cursor.
+    void setShowSlicePlanes(bool on);
+    bool showSlicePlanes() const { return m_showPlanes; }
     /// @brief Rotates the camera by the given angles (degrees), for keys and measurements.
     void orbit(float yawDegrees, float pitchDegrees);
 
     /// @brief The voxel under widget position @p pos, if any.
     std::optional<glm::ivec3> pick(const QPoint &pos) const;
+    struct Hit
+    {
+        glm::ivec3 voxel;  ///< the occupied voxel hit
+        glm::ivec3 normal; ///< the side of it the ray came through (a unit axis step)
+    };
+    /// @brief The voxel under @p pos and the face the ray enters it by; voxels in @p skip
+    /// (edit::key) count as empty.
+    std::optional<Hit> pickFace(const QPoint &pos, const std::unordered_set<std::uint64_t> *skip = nullptr) const;
+    /// @brief The first corner of a box being picked, if any.
+    const std::optional<glm::ivec3> &boxCorner() const { return m_boxCorner; }
+    /// @brief The face geometry shown at full detail.
+    const FaceBuffer &faceBuffer() const { return m_faces; }
     /// @brief Widget position of the centre of voxel @p v (for tests and tools).
     QPointF project(const glm::ivec3 &v) const;
     QString renderer() const { return m_renderer; }
     std::size_t instanceCount() const;
+    /// @brief Brings the view's data up to date now (as painting does), for measurements.
+    void syncGeometry();
     /// @brief Faces drawn at full detail.
     std::size_t faceCount() const { return instanceCount(); }
     /// @brief Faces drawn by the last frame: fewer than faceCount() while moving on a
@@ -70,11 +90,7 @@ protected:
     void keyPressEvent(QKeyEvent *e) override;
 
 private:
-    struct Instance
-    {
-        float x, y, z, size;
-        std::uint32_t rgba;
-    };
+    using Instance = FaceBuffer::Face;
     struct Level
     {
         int scale = 1;
@@ -82,8 +98,16 @@ private:
     };
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
     void rebuildLevels();
+    void rebuildCoarseLevels();
     /// The exposed faces of a set of cells of @p scale voxels (key -> packed colour).
     static Level cellFaces(const std::unordered_map<std::uint64_t, std::uint32_t> &cells, int scale);
+    void setupInstanceVao(QOpenGLVertexArrayObject &vao, QOpenGLBuffer &buffer);
+    void uploadFaces();
+    void toolPress(QMouseEvent *e);
+    void toolMove(const QPoint &from, const QPoint &to);
+    void toolRelease(QMouseEvent *e);
+    /// Voxels the current brush covers around @p centre (with mirror images).
+    std::vector<glm::ivec3> brushAt(const glm::ivec3 &centre) const;
     void rebuildMeshLines();
     void cleanupGL();
     glm::mat4 viewProjection() const;
@@ -91,15 +115,24 @@ private:
     void uploadLevel(int level);
 
     Document *m_document;
-    std::vector<Level> m_levels;
+    EditorState *m_state;
+    FaceBuffer m_faces;          // full detail (grids up to RestBudget voxels)
+    std::vector<Level> m_levels; // coarse levels, or the cells of a grid too big to show voxel by voxel
+    bool m_big = false;          // the grid is shown as cells only
     int m_uploadedLevel = -1;
     bool m_levelsDirty = true;
+    bool m_coarseStale = false;
+    QTimer m_coarseTimer;
+    std::size_t m_glFaceCapacity = 0;
+    bool m_tooling = false;      // the left button is applying a tool
+    std::unordered_set<std::uint64_t> m_strokeAdded; // voxels this pencil stroke added (picks pass through them)
+    std::optional<glm::ivec3> m_boxCorner;
+    bool m_showPlanes = true;
     bool m_meshDirty = true;
     bool m_interacting = false;
     bool m_cameraMoved = false;
     QTimer m_restTimer;
     bool m_showMesh = false, m_showBounds = true, m_showAxes = true;
-    int m_sliceAxis = -1, m_sliceIndex = 0;
 
     // Camera, in grid index space.
     glm::vec3 m_target{0.0f};
@@ -112,8 +145,9 @@ private:
     std::size_t m_drawnFaces = 0;
     std::size_t m_movingBudget = 60000; ///< faces while moving; set from the renderer in initializeGL()
     QOpenGLShaderProgram m_voxelProgram, m_lineProgram;
-    QOpenGLVertexArrayObject m_voxelVao, m_lineVao;
+    QOpenGLVertexArrayObject m_voxelVao, m_coarseVao, m_lineVao;
     QOpenGLBuffer m_instanceBuffer{QOpenGLBuffer::VertexBuffer};
+    QOpenGLBuffer m_coarseBuffer{QOpenGLBuffer::VertexBuffer};
     QOpenGLBuffer m_lineBuffer{QOpenGLBuffer::VertexBuffer};
     std::vector<float> m_meshLines; // x y z r g b per vertex, in index space
 };

@@ -1,0 +1,195 @@
+#include "editops.h"
+
+#include <glm/common.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace voxsmith::edit {
+
+std::vector<glm::ivec3> brush(const glm::ivec3 &centre, int size, EditorState::Shape shape, int flatAxis)
+{
+    size = std::clamp(size, 1, EditorState::MaxBrush);
+    const int lo = -(size - 1) / 2;
+    const double mid = lo + (size - 1) / 2.0; // the brush's centre, in offsets
+    const double r2 = size * size / 4.0;
+    std::vector<glm::ivec3> out;
+    out.reserve(std::size_t(size) * std::size_t(size) * (flatAxis >= 0 ? 1u : std::size_t(size)));
+    glm::ivec3 from(lo), to(lo + size - 1);
+    if (flatAxis >= 0)
+        from[flatAxis] = to[flatAxis] = 0;
+    for (int x = from.x; x <= to.x; ++x)
+        for (int y = from.y; y <= to.y; ++y)
+            for (int z = from.z; z <= to.z; ++z) {
+                const glm::ivec3 d(x, y, z);
+                if (shape == EditorState::Shape::Sphere) {
+                    double s = 0.0;
+                    for (int k = 0; k < 3; ++k)
+                        if (k != flatAxis)
+                            s += (d[k] - mid) * (d[k] - mid);
+                    if (s > r2)
+                        continue;
+                }
+                out.push_back(centre + d);
+            }
+    return out;
+}
+
+std::vector<glm::ivec3> mirrored(const std::vector<glm::ivec3> &voxels, int mirror, const glm::ivec3 &dims)
+{
+    if ((mirror & 7) == 0)
+        return voxels;
+    std::vector<glm::ivec3> out;
+    std::unordered_set<std::uint64_t> seen;
+    out.reserve(voxels.size() * 8);
+    for (int m = 0; m < 8; ++m) {
+        if ((m & ~mirror) != 0)
+            continue; // only the planes asked for, and their combinations
+        for (glm::ivec3 p : voxels) {
+            for (int k = 0; k < 3; ++k)
+                if (m & (1 << k))
+                    p[k] = dims[k] - 1 - p[k];
+            if (seen.insert(key(p)).second)
+                out.push_back(p);
+        }
+    }
+    return out;
+}
+
+std::vector<glm::ivec3> line(const glm::ivec3 &a, const glm::ivec3 &b)
+{
+    const glm::ivec3 d = b - a;
+    const int n = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+    std::vector<glm::ivec3> out;
+    out.reserve(std::size_t(n) + 1);
+    for (int i = 0; i <= n; ++i) {
+        const double t = n == 0 ? 0.0 : double(i) / n;
+        out.emplace_back(int(std::lround(a.x + d.x * t)), int(std::lround(a.y + d.y * t)), int(std::lround(a.z + d.z * t)));
+    }
+    return out;
+}
+
+std::vector<glm::ivec3> box(const glm::ivec3 &a, const glm::ivec3 &b, const glm::ivec3 &dims)
+{
+    const glm::ivec3 lo = glm::max(glm::min(a, b), glm::ivec3(0));
+    const glm::ivec3 hi = glm::min(glm::max(a, b), dims - 1);
+    std::vector<glm::ivec3> out;
+    if (glm::any(glm::greaterThan(lo, hi)))
+        return out;
+    const glm::i64vec3 n = glm::i64vec3(hi - lo) + std::int64_t(1);
+    out.reserve(std::size_t(n.x * n.y * n.z));
+    for (int x = lo.x; x <= hi.x; ++x)
+        for (int y = lo.y; y <= hi.y; ++y)
+            for (int z = lo.z; z <= hi.z; ++z)
+                out.emplace_back(x, y, z);
+    return out;
+}
+
+namespace {
+/// A visited set as one bit per voxel in 8^3 blocks that exist only where the fill went.
+class VisitedSet
+{
+public:
+    bool insert(const glm::ivec3 &p)
+    {
+        auto &bits = m_blocks[key(VoxelBlock::originOf(p))];
+        const int off = VoxelBlock::offsetOf(p);
+        std::uint64_t &w = bits[std::size_t(off >> 6)];
+        const std::uint64_t bit = std::uint64_t(1) << (off & 63);
+        if (w & bit)
+            return false;
+        w |= bit;
+        return true;
+    }
+
+private:
+    std::unordered_map<std::uint64_t, std::array<std::uint64_t, 8>> m_blocks;
+};
+
+bool within(Rgba8 a, Rgba8 b, int tol)
+{
+    return std::abs(int(a.r) - int(b.r)) <= tol && std::abs(int(a.g) - int(b.g)) <= tol && std::abs(int(a.b) - int(b.b)) <= tol
+        && std::abs(int(a.a) - int(b.a)) <= tol;
+}
+} // namespace
+
+std::vector<glm::ivec3> floodFill(const VoxelGrid &grid, const glm::ivec3 &seed, const FloodOptions &options)
+{
+    std::vector<glm::ivec3> out;
+    const std::optional<VoxelAttributes> start = grid.voxel(seed);
+    if (!start)
+        return out;
+    std::vector<glm::ivec3> steps;
+    for (int x = -1; x <= 1; ++x)
+        for (int y = -1; y <= 1; ++y)
+            for (int z = -1; z <= 1; ++z) {
+                const glm::ivec3 d(x, y, z);
+                const int n = std::abs(x) + std::abs(y) + std::abs(z);
+                if (n == 0 || (options.connectivity != 26 && n != 1))
+                    continue;
+                if (options.planeAxis >= 0 && d[options.planeAxis] != 0)
+                    continue;
+                steps.push_back(d);
+            }
+    VisitedSet visited;
+    visited.insert(seed);
+    out.push_back(seed);
+    // The output doubles as the queue: out[head..] are reached but not yet expanded.
+    const VoxelBlock *cached = nullptr;
+    glm::ivec3 cachedOrigin(0x7fffffff);
+    for (std::size_t head = 0; head < out.size(); ++head) {
+        const glm::ivec3 p = out[head];
+        for (const glm::ivec3 &d : steps) {
+            const glm::ivec3 q = p + d;
+            const glm::ivec3 o = VoxelBlock::originOf(q);
+            if (o != cachedOrigin) {
+                cached = grid.findBlock(o);
+                cachedOrigin = o;
+            }
+            if (!cached)
+                continue;
+            const VoxelAttributes *a = cached->find(VoxelBlock::offsetOf(q));
+            if (!a || (options.tolerance >= 0 && !within(a->colour, start->colour, options.tolerance)))
+                continue;
+            if (visited.insert(q))
+                out.push_back(q);
+        }
+    }
+    return out;
+}
+
+std::vector<PaletteEntry> palette(const VoxelGrid &grid, int maxEntries)
+{
+    struct Bin
+    {
+        std::uint64_t n = 0, r = 0, g = 0, b = 0, a = 0;
+    };
+    std::unordered_map<std::uint32_t, Bin> bins;
+    for (const auto &block : grid.blocks())
+        for (const VoxelAttributes &v : block->attributes()) {
+            const Rgba8 c = v.colour;
+            Bin &bin = bins[(std::uint32_t(c.r >> 3) << 10) | (std::uint32_t(c.g >> 3) << 5) | std::uint32_t(c.b >> 3)];
+            ++bin.n;
+            bin.r += c.r, bin.g += c.g, bin.b += c.b, bin.a += c.a;
+        }
+    std::vector<PaletteEntry> out;
+    out.reserve(bins.size());
+    for (const auto &[k, bin] : bins) {
+        auto mean = [&](std::uint64_t s) { return std::uint8_t((s + bin.n / 2) / bin.n); };
+        out.push_back({Rgba8{mean(bin.r), mean(bin.g), mean(bin.b), mean(bin.a)}, bin.n});
+    }
+    std::sort(out.begin(), out.end(), [](const PaletteEntry &x, const PaletteEntry &y) {
+        if (x.count != y.count)
+            return x.count > y.count;
+        return std::tie(x.colour.r, x.colour.g, x.colour.b) < std::tie(y.colour.r, y.colour.g, y.colour.b);
+    });
+    if (out.size() > std::size_t(std::max(0, maxEntries)))
+        out.resize(std::size_t(std::max(0, maxEntries)));
+    return out;
+}
+
+} // namespace voxsmith::edit

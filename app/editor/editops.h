@@ -1,0 +1,61 @@
+// The geometry of edits, apart from any widget: brush footprints, mirror images, stroke
+// interpolation, flood fill and the model's palette. The document and the tools use these.
+#pragma once
+
+#include "editorstate.h"
+#include "voxelgrid.h"
+
+#include <glm/vec3.hpp>
+
+#include <vector>
+
+namespace voxsmith::edit {
+
+/// @brief The voxels of a brush of edge @p size centred on @p centre: a cube, or the voxels
+/// whose centres lie in the ball of diameter @p size. With @p flatAxis 0-2 the brush is a
+/// square or disc in the plane across that axis (a slice view's brush); -1 for a 3D brush.
+/// Even sizes extend one voxel further on the positive side.
+std::vector<glm::ivec3> brush(const glm::ivec3 &centre, int size, EditorState::Shape shape, int flatAxis = -1);
+
+/// @brief @p voxels plus their mirror images across the centre planes of a grid of @p dims
+/// named by @p mirror (bit 0 X, bit 1 Y, bit 2 Z), without duplicates.
+std::vector<glm::ivec3> mirrored(const std::vector<glm::ivec3> &voxels, int mirror, const glm::ivec3 &dims);
+
+/// @brief The voxels of a line from @p a to @p b, both included, each a step of one along the
+/// longest axis: a fast stroke sampled at two mouse positions leaves no gap between them.
+std::vector<glm::ivec3> line(const glm::ivec3 &a, const glm::ivec3 &b);
+
+/// @brief The voxels of the box between two corners, both included, clipped to @p dims.
+std::vector<glm::ivec3> box(const glm::ivec3 &a, const glm::ivec3 &b, const glm::ivec3 &dims);
+
+struct FloodOptions
+{
+    int connectivity = 6;   ///< 6 or 26
+    int tolerance = -1;     ///< largest per-channel colour difference from the seed; -1 any colour
+    int planeAxis = -1;     ///< 0-2: stay in the slice through the seed across this axis
+};
+
+/// @brief The occupied voxels connected to @p seed (itself occupied) through occupied voxels,
+/// optionally only those whose colour is within the tolerance of the seed's. Empty when the
+/// seed is off. Visits each voxel once: time and memory follow the region, not the grid.
+std::vector<glm::ivec3> floodFill(const VoxelGrid &grid, const glm::ivec3 &seed, const FloodOptions &options);
+
+struct PaletteEntry
+{
+    Rgba8 colour;
+    std::uint64_t count = 0;
+};
+
+/// @brief The colours a grid uses, most used first, at most @p maxEntries. Colours closer than
+/// about 1/32 of the range per channel are one entry (their mean), so a textured model lists
+/// its main colours instead of every texel.
+std::vector<PaletteEntry> palette(const VoxelGrid &grid, int maxEntries);
+
+/// @brief Index of a voxel in 21 bits per axis, for hash sets of voxels.
+inline std::uint64_t key(const glm::ivec3 &p)
+{
+    return std::uint64_t(std::uint32_t(p.x) & 0x1fffff) | (std::uint64_t(std::uint32_t(p.y) & 0x1fffff) << 21)
+        | (std::uint64_t(std::uint32_t(p.z) & 0x1fffff) << 42);
+}
+
+} // namespace voxsmith::edit

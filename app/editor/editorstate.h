@@ -1,0 +1,86 @@
+// The editor's state next to the document: current tool, brush, colour and tool options.
+#pragma once
+
+#include "colour.h"
+
+#include <QList>
+#include <QObject>
+
+namespace voxsmith {
+
+/// @brief What the tools do with the next click or stroke. Views read it and never keep
+/// copies; the tool options bar and the palette dock change it. One instance per window.
+class EditorState : public QObject
+{
+    Q_OBJECT
+public:
+    enum class Tool { Select, Pencil, Erase, Paint, Box, Fill, Eyedropper };
+    Q_ENUM(Tool)
+    enum class Shape { Cube, Sphere };
+    Q_ENUM(Shape)
+    /// @brief What the box and the fill do to the voxels they cover.
+    enum class Mode { Add, Erase, Paint };
+    Q_ENUM(Mode)
+
+    static constexpr int MaxBrush = 64;
+    static constexpr int MaxRecent = 12;
+
+    explicit EditorState(QObject *parent = nullptr) : QObject(parent) {}
+
+    Tool tool() const { return m_tool; }
+    void setTool(Tool t);
+    /// @brief Whether the tool changes voxels (the others only look).
+    static bool edits(Tool t) { return t != Tool::Select && t != Tool::Eyedropper; }
+
+    /// @brief Brush edge in voxels, 1 to MaxBrush.
+    int brushSize() const { return m_brushSize; }
+    void setBrushSize(int n);
+    Shape brushShape() const { return m_shape; }
+    void setBrushShape(Shape s);
+    /// @brief Mirror planes through the grid's centre: bit 0 X, bit 1 Y, bit 2 Z.
+    int mirror() const { return m_mirror; }
+    void setMirror(int axes);
+
+    Rgba8 colour() const { return m_colour; }
+    /// @brief Makes @p c the current colour and puts it first among the recent colours.
+    void setColour(Rgba8 c);
+    const QList<Rgba8> &recentColours() const { return m_recent; }
+
+    Mode boxMode() const { return m_boxMode; }
+    void setBoxMode(Mode m);
+    /// @brief Layers a box dragged in a slice covers, from the slice upwards.
+    int boxDepth() const { return m_boxDepth; }
+    void setBoxDepth(int n);
+
+    Mode fillMode() const { return m_fillMode; } ///< Paint or Erase
+    void setFillMode(Mode m);
+    /// @brief 6: faces only; 26: faces, edges and corners.
+    int fillConnectivity() const { return m_connectivity; }
+    void setFillConnectivity(int n);
+    /// @brief Largest difference per colour channel (0 to 255) a filled voxel may have from
+    /// the clicked one; -1 fills whatever the colour.
+    int fillTolerance() const { return m_tolerance; }
+    void setFillTolerance(int t);
+    /// @brief In a slice view, whether the fill stays in the slice.
+    bool fillInPlane() const { return m_inPlane; }
+    void setFillInPlane(bool on);
+
+Q_SIGNALS:
+    void changed();
+
+private:
+    Tool m_tool = Tool::Select;
+    int m_brushSize = 1;
+    Shape m_shape = Shape::Cube;
+    int m_mirror = 0;
+    Rgba8 m_colour{230, 80, 60, 255};
+    QList<Rgba8> m_recent;
+    Mode m_boxMode = Mode::Add;
+    int m_boxDepth = 1;
+    Mode m_fillMode = Mode::Paint;
+    int m_connectivity = 6;
+    int m_tolerance = -1;
+    bool m_inPlane = false;
+};
+
+} // namespace voxsmith

@@ -1,0 +1,469 @@
+// Editing without a window: every tool's document operation, undo and redo of hundreds of
+// random edits on a voxelized mesh, strokes, flood fill, and the views' incremental data
+// (face buffers, slice images) against a full rebuild.
+#include "testutil.h"
+
+#include "commands.h"
+#include "document.h"
+#include "editops.h"
+#include "facebuffer.h"
+#include "interrupter.h"
+#include "meshgen.h"
+#include "sliceview.h"
+#include "voxelizer.h"
+
+#include <QApplication>
+#include <QTest>
+
+#include <random>
+
+using namespace voxsmith;
+
+namespace {
+
+/// The sample mesh, voxelized on the CPU at @p n.
+VoxelGrid voxelizedSample(int n, bool colour)
+{
+    VoxelizeOptions o;
+    o.resolution = n;
+    o.backend = Backend::Cpu;
+    o.colour = colour;
+    NullInterrupter none;
+    Result<VoxelGrid> g = Voxelizer::run(meshgen::sample(), o, none);
+    if (!g)
+        qFatal("voxelizing the sample failed");
+    return std::move(g).value();
+}
+
+/// Voxel for voxel and attribute for attribute, plus the colour flag.
+bool sameGrid(const VoxelGrid &a, const VoxelGrid &b, QString *why)
+{
+    if (a.voxelCount() != b.voxelCount()) {
+        *why = QStringLiteral("%1 voxels against %2").arg(a.voxelCount()).arg(b.voxelCount());
+        return false;
+    }
+    if (a.hasColour() != b.hasColour()) {
+        *why = QStringLiteral("colour flag differs");
+        return false;
+    }
+    bool same = true;
+    a.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &v) {
+        if (!same)
+            return;
+        const auto w = b.voxel(p);
+        if (!w || !(*w == v)) {
+            same = false;
+            *why = QStringLiteral("voxel (%1, %2, %3) differs").arg(p.x).arg(p.y).arg(p.z);
+        }
+    });
+    return same;
+}
+
+Rgba8 randomColour(std::mt19937 &rng)
+{
+    std::uniform_int_distribution<int> c(0, 255);
+    return Rgba8{std::uint8_t(c(rng)), std::uint8_t(c(rng)), std::uint8_t(c(rng)), 255};
+}
+
+/// One random edit with a random tool, as the views would make it. Returns its name.
+QString randomEdit(Document &doc, std::mt19937 &rng)
+{
+    const glm::ivec3 dims = doc.grid().spec().dims;
+    auto uni = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    auto anyVoxel = [&] { return glm::ivec3(uni(0, dims.x - 1), uni(0, dims.y - 1), uni(0, dims.z - 1)); };
+    auto occupied = [&] {
+        // A voxel that is on, found from a random block (the grid is never empty here).
+        const auto &blocks = doc.grid().blocks();
+        const VoxelBlock &b = *blocks[std::size_t(uni(0, int(blocks.size()) - 1))];
+        glm::ivec3 p = b.origin();
+        b.forEachOn([&](int off, const VoxelAttributes &) { p = b.origin() + VoxelBlock::localOf(off); });
+        return p;
+    };
+    auto brush = [&](const glm::ivec3 &c) {
+        const auto shape = uni(0, 1) ? EditorState::Shape::Sphere : EditorState::Shape::Cube;
+        return edit::mirrored(edit::brush(c, uni(1, 6), shape, uni(-1, 2)), uni(0, 7), dims);
+    };
+    switch (uni(0, 7)) {
+    case 0: doc.addVoxels(brush(anyVoxel()), randomColour(rng)); return QStringLiteral("pencil");
+    case 1: doc.eraseVoxels(brush(occupied())); return QStringLiteral("erase");
+    case 2: doc.paintVoxels(brush(occupied()), randomColour(rng)); return QStringLiteral("paint");
+    case 3: {
+        const glm::ivec3 a = anyVoxel(), b = a + glm::ivec3(uni(-8, 8), uni(-8, 8), uni(-3, 3));
+        doc.editBox(EditorState::Mode(uni(0, 2)), a, b, randomColour(rng));
+        return QStringLiteral("box");
+    }
+    case 4: {
+        edit::FloodOptions o{uni(0, 1) ? 26 : 6, uni(0, 1) ? -1 : uni(0, 80), uni(-1, 2)};
+        doc.floodFill(occupied(), o, uni(0, 1) ? EditorState::Mode::Erase : EditorState::Mode::Paint, randomColour(rng));
+        return QStringLiteral("fill");
+    }
+    case 5: {
+        // A stroke: several brush stamps along lines, one undo step.
+        doc.beginStroke();
+        glm::ivec3 at = anyVoxel();
+        const int tool = uni(0, 2);
+        const Rgba8 colour = randomColour(rng);
+        for (int i = 0; i < uni(2, 12); ++i) {
+            const glm::ivec3 next = glm::clamp(at + glm::ivec3(uni(-6, 6), uni(-6, 6), uni(-2, 2)), glm::ivec3(0), dims - 1);
+            std::vector<glm::ivec3> v;
+            for (const glm::ivec3 &c : edit::line(at, next))
+                for (const glm::ivec3 &b : edit::brush(c, 2, EditorState::Shape::Cube, 2))
+                    v.push_back(b);
+            if (tool == 0)
+                doc.addVoxels(v, colour);
+            else if (tool == 1)
+                doc.eraseVoxels(v);
+            else
+                doc.paintVoxels(v, colour);
+            at = next;
+        }
+        doc.endStroke();
+        return QStringLiteral("stroke");
+    }
+    case 6: doc.deleteVoxel(occupied()); return QStringLiteral("delete");
+    default: doc.eraseBox(anyVoxel(), anyVoxel() + glm::ivec3(uni(0, 4))); return QStringLiteral("erase box");
+    }
+}
+
+} // namespace
+
+class TestEditing : public QObject
+{
+    Q_OBJECT
+private Q_SLOTS:
+    void brushShapes();
+    void mirrorAndLine();
+    void floodFillConnectivity();
+    void floodFillTolerance();
+    void editsChangeOnlyWhatTheySay();
+    void randomEditsUndoAndRedo_data();
+    void randomEditsUndoAndRedo();
+    void strokeIsOneUndoStep();
+    void commandMemoryFollowsTheEdit();
+    void incrementalFacesMatchFullRebuild();
+    void incrementalSliceImagesMatchFullRebuild();
+    void paletteMergesSimilarColours();
+};
+
+void TestEditing::brushShapes()
+{
+    using S = EditorState::Shape;
+    QCOMPARE(edit::brush({5, 5, 5}, 1, S::Cube).size(), std::size_t(1));
+    QCOMPARE(edit::brush({5, 5, 5}, 3, S::Cube).size(), std::size_t(27));
+    QCOMPARE(edit::brush({5, 5, 5}, 4, S::Cube, 2).size(), std::size_t(16));
+    // Size 4 spans offsets -1..2 on each axis, one further on the positive side.
+    for (const glm::ivec3 &p : edit::brush({5, 5, 5}, 4, S::Cube, 2)) {
+        QCOMPARE(p.z, 5);
+        QVERIFY(p.x >= 4 && p.x <= 7 && p.y >= 4 && p.y <= 7);
+    }
+    // A ball of diameter 5: the voxel centres within 2.5 of the centre (81 of 125), a disc 21.
+    QCOMPARE(edit::brush({0, 0, 0}, 5, S::Sphere).size(), std::size_t(81));
+    QCOMPARE(edit::brush({0, 0, 0}, 5, S::Sphere, 0).size(), std::size_t(21));
+    QCOMPARE(edit::brush({0, 0, 0}, 64, S::Cube).size(), std::size_t(64 * 64 * 64));
+    QCOMPARE(edit::brush({0, 0, 0}, 1000, S::Cube, 1).size(), std::size_t(64 * 64)); // clamped to 64
+}
+
+void TestEditing::mirrorAndLine()
+{
+    const glm::ivec3 dims(10, 20, 30);
+    auto m = edit::mirrored({{1, 2, 3}}, 1 | 4, dims);
+    QCOMPARE(m.size(), std::size_t(4));
+    QVERIFY(std::find(m.begin(), m.end(), glm::ivec3(8, 2, 26)) != m.end());
+    QVERIFY(std::find(m.begin(), m.end(), glm::ivec3(8, 2, 3)) != m.end());
+    // A voxel on the mirror plane of an odd axis is its own image: no duplicates.
+    QCOMPARE(edit::mirrored({{4, 2, 3}, {5, 2, 3}}, 1, dims).size(), std::size_t(2));
+    QCOMPARE(edit::mirrored({{1, 2, 3}}, 0, dims).size(), std::size_t(1));
+    // Lines: both ends, each step one voxel along the longest axis (no gaps).
+    const auto l = edit::line({0, 0, 0}, {10, -4, 3});
+    QCOMPARE(l.size(), std::size_t(11));
+    QCOMPARE(l.front(), glm::ivec3(0, 0, 0));
+    QCOMPARE(l.back(), glm::ivec3(10, -4, 3));
+    for (std::size_t i = 1; i < l.size(); ++i) {
+        const glm::ivec3 d = glm::abs(l[i] - l[i - 1]);
+        QCOMPARE(std::max({d.x, d.y, d.z}), 1);
+    }
+    QCOMPARE(edit::line({3, 3, 3}, {3, 3, 3}).size(), std::size_t(1));
+    QCOMPARE(edit::box({-5, 2, 2}, {1, 0, 2}, dims).size(), std::size_t(2 * 3 * 1)); // clipped to the grid
+}
+
+void TestEditing::floodFillConnectivity()
+{
+    // Two 3^3 cubes that touch only along an edge, and a third one apart.
+    VoxelGrid g(GridSpec{{0, 0, 0}, 1.0, {32, 32, 32}});
+    g.setHasColour(true);
+    auto cube = [&](glm::ivec3 lo, Rgba8 c) {
+        for (const glm::ivec3 &p : edit::box(lo, lo + 2, g.spec().dims))
+            g.setVoxel(p, VoxelAttributes{c, VoxelAttributes::NoNormal, 1});
+    };
+    cube({2, 2, 2}, {255, 0, 0, 255});
+    cube({5, 5, 2}, {255, 0, 0, 255});   // shares the edge x = 4..5, y = 4..5 only diagonally
+    cube({20, 20, 20}, {255, 0, 0, 255});
+    QCOMPARE(edit::floodFill(g, {2, 2, 2}, {6, -1, -1}).size(), std::size_t(27));
+    QCOMPARE(edit::floodFill(g, {2, 2, 2}, {26, -1, -1}).size(), std::size_t(54));
+    QCOMPARE(edit::floodFill(g, {21, 21, 21}, {26, -1, -1}).size(), std::size_t(27));
+    QVERIFY(edit::floodFill(g, {10, 10, 10}, {26, -1, -1}).empty()); // an empty seed fills nothing
+    // In the plane z = 3 only: one 3x3 layer, or two joined at a corner with 26 neighbours.
+    QCOMPARE(edit::floodFill(g, {3, 3, 3}, {6, -1, 2}).size(), std::size_t(9));
+    QCOMPARE(edit::floodFill(g, {3, 3, 3}, {26, -1, 2}).size(), std::size_t(18));
+    // Each voxel once.
+    const auto all = edit::floodFill(g, {2, 2, 2}, {26, -1, -1});
+    test::VoxelSet s;
+    for (const auto &p : all)
+        QVERIFY(s.insert(test::pack(p)).second);
+}
+
+void TestEditing::floodFillTolerance()
+{
+    // A bar along x whose red channel rises by 10 per voxel.
+    VoxelGrid g(GridSpec{{0, 0, 0}, 1.0, {26, 4, 4}});
+    g.setHasColour(true);
+    for (int x = 0; x < 26; ++x)
+        g.setVoxel({x, 1, 1}, VoxelAttributes{Rgba8{std::uint8_t(x * 10), 50, 50, 255}, VoxelAttributes::NoNormal, 1});
+    QCOMPARE(edit::floodFill(g, {10, 1, 1}, {6, -1, -1}).size(), std::size_t(26)); // any colour
+    QCOMPARE(edit::floodFill(g, {10, 1, 1}, {6, 0, -1}).size(), std::size_t(1));
+    QCOMPARE(edit::floodFill(g, {10, 1, 1}, {6, 25, -1}).size(), std::size_t(5)); // red 80..120
+    QCOMPARE(edit::floodFill(g, {10, 1, 1}, {6, 35, -1}).size(), std::size_t(7)); // red 70..130
+    // Only through voxels within the tolerance: a break in the colours stops the fill.
+    g.setVoxel({12, 1, 1}, VoxelAttributes{Rgba8{250, 50, 50, 255}, VoxelAttributes::NoNormal, 1});
+    QCOMPARE(edit::floodFill(g, {10, 1, 1}, {26, 35, -1}).size(), std::size_t(5)); // 70 to 110; 130 lies beyond the break
+}
+
+void TestEditing::editsChangeOnlyWhatTheySay()
+{
+    Document doc;
+    VoxelGrid g(GridSpec{{0, 0, 0}, 1.0, {16, 16, 16}});
+    g.setHasColour(true);
+    g.setVoxel({1, 1, 1}, VoxelAttributes{Rgba8{1, 2, 3, 255}, 1234u, 7});
+    doc.setGrid(std::move(g), QStringLiteral("test"));
+    const Rgba8 red{255, 0, 0, 255};
+    // Pencil adds only where empty; the existing voxel keeps everything.
+    QCOMPARE(doc.addVoxels({{1, 1, 1}, {2, 1, 1}, {99, 1, 1}}, red), std::size_t(1));
+    QCOMPARE(doc.grid().voxel({1, 1, 1})->colour, (Rgba8{1, 2, 3, 255}));
+    QCOMPARE(doc.grid().voxel({2, 1, 1})->colour, red);
+    // Paint recolours existing voxels only, keeping their normals and sample counts.
+    QCOMPARE(doc.paintVoxels({{1, 1, 1}, {3, 3, 3}}, red), std::size_t(1));
+    QCOMPARE(doc.grid().voxel({1, 1, 1})->normal, 1234u);
+    QCOMPARE(doc.grid().voxel({1, 1, 1})->samples, 7u);
+    QVERIFY(!doc.grid().isOn({3, 3, 3}));
+    QCOMPARE(doc.paintVoxels({{1, 1, 1}}, red), std::size_t(0)); // no change, no undo step
+    QCOMPARE(doc.undoStack()->count(), 2);
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Paint"));
+    QCOMPARE(doc.editBox(EditorState::Mode::Add, {0, 0, 0}, {3, 3, 3}, red), std::size_t(64 - 2));
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Box"));
+    QCOMPARE(doc.eraseBox({0, 0, 0}, {1, 3, 3}), std::size_t(32));
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(32));
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Box Erase"));
+    QCOMPARE(doc.floodFill({2, 2, 2}, {}, EditorState::Mode::Erase, {}), std::size_t(32));
+    QVERIFY(doc.grid().isEmpty());
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Fill Erase"));
+    // The change signal names the region.
+    glm::ivec3 lo, hi;
+    connect(&doc, &Document::changed, this, [&](Document::Change c, glm::ivec3 l, glm::ivec3 h) {
+        if (c == Document::Change::Voxels)
+            lo = l, hi = h;
+    });
+    doc.addVoxels({{4, 5, 6}, {7, 2, 9}}, red);
+    QCOMPARE(lo, glm::ivec3(4, 2, 6));
+    QCOMPARE(hi, glm::ivec3(7, 5, 9));
+}
+
+void TestEditing::randomEditsUndoAndRedo_data()
+{
+    QTest::addColumn<bool>("colour");
+    QTest::addColumn<int>("seed");
+    QTest::newRow("colour, seed 1") << true << 1;
+    QTest::newRow("colour, seed 2") << true << 2;
+    QTest::newRow("no colour, seed 3") << false << 3;
+}
+
+void TestEditing::randomEditsUndoAndRedo()
+{
+    QFETCH(bool, colour);
+    QFETCH(int, seed);
+    Document doc;
+    doc.setGrid(voxelizedSample(64, colour), QStringLiteral("sample"));
+    const VoxelGrid start = doc.grid();
+    QVERIFY(start.voxelCount() > 5000);
+    std::mt19937 rng{std::uint32_t(seed)};
+    QMap<QString, int> used;
+    for (int i = 0; i < 300; ++i)
+        ++used[randomEdit(doc, rng)];
+    QCOMPARE(used.size(), 8); // every kind of edit ran
+    const VoxelGrid after = doc.grid();
+    QString why;
+    QVERIFY2(!sameGrid(start, after, &why), "the edits changed something");
+    QVERIFY(doc.undoStack()->count() > 200);
+    while (doc.undoStack()->canUndo())
+        doc.undoStack()->undo();
+    QVERIFY2(sameGrid(doc.grid(), start, &why), qPrintable(why));
+    QVERIFY(!doc.hasEdits());
+    while (doc.undoStack()->canRedo())
+        doc.undoStack()->redo();
+    QVERIFY2(sameGrid(doc.grid(), after, &why), qPrintable(why));
+}
+
+void TestEditing::strokeIsOneUndoStep()
+{
+    Document doc;
+    doc.setGrid(VoxelGrid(GridSpec{{0, 0, 0}, 1.0, {64, 64, 64}}), QStringLiteral("empty"));
+    const Rgba8 c{10, 20, 30, 255};
+    doc.beginStroke();
+    for (int i = 0; i < 40; ++i)
+        doc.addVoxels({{i, 10, 10}}, c);
+    doc.addVoxels({{5, 10, 10}}, c); // already on: no change
+    doc.endStroke();
+    QCOMPARE(doc.undoStack()->count(), 1);
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Pencil"));
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(40));
+    // A stroke that erases what it added keeps each voxel's first before and last after.
+    doc.beginStroke();
+    doc.addVoxels({{0, 0, 0}}, c);
+    doc.eraseVoxels({{0, 0, 0}}); // another tool's name: a step of its own
+    doc.endStroke();
+    QCOMPARE(doc.undoStack()->count(), 3);
+    // A new stroke is a new step, even with the same tool.
+    doc.beginStroke();
+    doc.addVoxels({{0, 20, 20}}, c);
+    doc.addVoxels({{1, 20, 20}}, c);
+    doc.endStroke();
+    doc.beginStroke();
+    doc.addVoxels({{2, 20, 20}}, c);
+    doc.endStroke();
+    QCOMPARE(doc.undoStack()->count(), 5);
+    doc.undoStack()->undo();
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(42));
+    doc.undoStack()->undo();
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(40));
+    doc.undoStack()->setIndex(0);
+    QVERIFY(doc.grid().isEmpty());
+    // Outside a stroke, equal edits stay separate steps.
+    doc.addVoxels({{0, 0, 0}}, c);
+    doc.addVoxels({{1, 0, 0}}, c);
+    QCOMPARE(doc.undoStack()->count(), 2);
+}
+
+void TestEditing::commandMemoryFollowsTheEdit()
+{
+    // The same small edit on a small grid and on a grid of a million voxels costs the same;
+    // a hundred times the voxels costs about a hundred times the memory.
+    auto commandBytes = [](int dims, int filled, int edited) {
+        Document doc;
+        VoxelGrid g(GridSpec{{0, 0, 0}, 1.0, {dims, dims, dims}});
+        for (int x = 0; x < filled; ++x)
+            for (int y = 0; y < 100; ++y)
+                for (int z = 0; z < 100; ++z)
+                    g.setVoxel({x, y, z}, VoxelAttributes{});
+        doc.setGrid(std::move(g), QStringLiteral("g"));
+        std::vector<glm::ivec3> v;
+        for (int i = 0; i < edited; ++i)
+            v.emplace_back(i % 100, (i / 100) % 100, 200 + i / 10000);
+        doc.beginStroke();
+        doc.addVoxels(v, {});
+        doc.endStroke();
+        const auto *cmd = dynamic_cast<const SetVoxelsCommand *>(doc.undoStack()->command(0));
+        if (!cmd || cmd->voxelCount() != std::size_t(edited))
+            return std::size_t(0);
+        return cmd->memoryUsage();
+    };
+    const std::size_t small = commandBytes(256, 1, 100), big = commandBytes(1024, 100, 100), many = commandBytes(256, 1, 10000);
+    QVERIFY(small > 0 && big > 0 && many > 0);
+    QVERIFY2(big < small * 2, qPrintable(QStringLiteral("%1 against %2 bytes").arg(big).arg(small)));
+    QVERIFY2(small < 100 * 200, qPrintable(QString::number(small))); // under 200 bytes a voxel
+    const double ratio = double(many) / double(small);
+    QVERIFY2(ratio > 30 && ratio < 200, qPrintable(QString::number(ratio)));
+}
+
+void TestEditing::incrementalFacesMatchFullRebuild()
+{
+    Document doc;
+    doc.setGrid(voxelizedSample(64, true), QStringLiteral("sample"));
+    FaceBuffer live;
+    live.rebuild(doc.grid());
+    // What a GPU buffer would hold, updated only from the dirty ranges as the view uploads.
+    std::vector<FaceBuffer::Face> gpu = live.faces();
+    live.markUploaded();
+    connect(&doc, &Document::changed, this, [&](Document::Change c, glm::ivec3 lo, glm::ivec3 hi) {
+        if (c == Document::Change::Voxels)
+            live.update(doc.grid(), lo, hi);
+    });
+    std::mt19937 rng(7);
+    int partial = 0;
+    for (int i = 0; i < 150; ++i) {
+        randomEdit(doc, rng);
+        if (i % 3 == 0)
+            doc.undoStack()->undo(); // undo is an edit too
+        if (live.wholeChanged()) {
+            gpu = live.faces();
+        } else {
+            gpu.resize(live.faces().size());
+            for (const auto &[first, last] : live.dirtyRanges()) {
+                std::copy(live.faces().begin() + std::ptrdiff_t(first), live.faces().begin() + std::ptrdiff_t(last), gpu.begin() + std::ptrdiff_t(first));
+                ++partial;
+            }
+        }
+        live.markUploaded();
+        if (i % 10 == 0 || i == 149) {
+            FaceBuffer full;
+            full.rebuild(doc.grid());
+            QCOMPARE(live.faceCount(), full.faceCount());
+            QVERIFY2(live.sortedFaces() == full.sortedFaces(), qPrintable(QStringLiteral("after edit %1").arg(i)));
+            QVERIFY2(gpu == live.faces(), qPrintable(QStringLiteral("uploaded copy after edit %1").arg(i)));
+        }
+    }
+    QVERIFY(partial > 100); // most edits went up as ranges, not whole
+}
+
+void TestEditing::incrementalSliceImagesMatchFullRebuild()
+{
+    Document doc;
+    EditorState state;
+    doc.setGrid(voxelizedSample(64, true), QStringLiteral("sample"));
+    SliceView *views[3];
+    for (int a = 0; a < 3; ++a)
+        views[a] = new SliceView(&doc, &state, a);
+    for (SliceView *v : views)
+        v->image();
+    std::mt19937 rng(11);
+    for (int i = 0; i < 120; ++i) {
+        // Edits around the cursor, so that they cross the three slices.
+        const glm::ivec3 c = doc.cursor();
+        std::uniform_int_distribution<int> d(-6, 6);
+        const glm::ivec3 at = c + glm::ivec3(d(rng), d(rng), d(rng));
+        switch (i % 4) {
+        case 0: doc.addVoxels(edit::brush(at, 5, EditorState::Shape::Sphere), randomColour(rng)); break;
+        case 1: doc.eraseVoxels(edit::brush(at, 3, EditorState::Shape::Cube)); break;
+        case 2: doc.editBox(EditorState::Mode::Paint, at - 8, at + 8, randomColour(rng)); break;
+        default: randomEdit(doc, rng); break;
+        }
+        if (i % 5 == 0)
+            doc.undoStack()->undo();
+        if (i % 17 == 0)
+            doc.setCursor(at); // the slices move too
+        for (int a = 0; a < 3; ++a) {
+            const QImage live = views[a]->image();
+            QVERIFY2(live == SliceView::render(doc.grid(), a, doc.cursor()[a]), qPrintable(QStringLiteral("axis %1 after edit %2").arg(a).arg(i)));
+        }
+    }
+    for (SliceView *v : views)
+        delete v;
+}
+
+void TestEditing::paletteMergesSimilarColours()
+{
+    VoxelGrid g(GridSpec{{0, 0, 0}, 1.0, {64, 64, 64}});
+    g.setHasColour(true);
+    // 4096 voxels in 4096 slightly different reds, 100 in one blue.
+    for (int i = 0; i < 4096; ++i)
+        g.setVoxel({i % 64, i / 64, 0}, VoxelAttributes{Rgba8{std::uint8_t(240 + i % 8), std::uint8_t(i % 4), 0, 255}, VoxelAttributes::NoNormal, 1});
+    for (int i = 0; i < 100; ++i)
+        g.setVoxel({i % 64, i / 64, 5}, VoxelAttributes{Rgba8{0, 0, 200, 255}, VoxelAttributes::NoNormal, 1});
+    const auto p = edit::palette(g, 64);
+    QCOMPARE(p.size(), std::size_t(2));
+    QCOMPARE(p[0].count, std::uint64_t(4096));
+    QVERIFY(p[0].colour.r >= 240 && p[0].colour.g <= 3);
+    QCOMPARE(p[1].colour, (Rgba8{0, 0, 200, 255}));
+    QCOMPARE(edit::palette(g, 1).size(), std::size_t(1));
+}
+
+QTEST_MAIN(TestEditing)
+#include "test_editing.moc"
