@@ -1,7 +1,10 @@
 // The real main window under Xvfb on llvmpipe: open, voxelize, slice, click, inspect, export.
 #include "testutil.h"
 
+#include "editorstate.h"
+#include "facebuffer.h"
 #include "inspectordock.h"
+#include "palettedock.h"
 #include "mainwindow.h"
 #include "sliceview.h"
 #include "volumeview.h"
@@ -17,6 +20,8 @@
 #include <QFile>
 #include <QCheckBox>
 #include <QLabel>
+#include <QListWidget>
+#include <QToolButton>
 #include <QMessageBox>
 #include <QOpenGLContext>
 #include <QOpenGLFunctions>
@@ -72,7 +77,37 @@ private Q_SLOTS:
     void meshOutlineFollowsTheSlice();
     void deleteVoxelIsUndoable();
     void settingsAreRemembered();
+    void clickInOneSliceMovesTheOtherTwo();
+    void pencilStrokeInASliceView();
+    void boxEraseInASliceView();
+    void pencilOnAFaceInThe3DView();
+    void toolsHaveShortcutsAndUndoIsNamed();
+    void voxelizingAgainAsksFirst();
+    void singleViewLayout();
 };
+
+namespace {
+/// A window showing the sample at 128, with the Select tool.
+void openSampleWindow(MainWindow &w)
+{
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.openSample();
+    waitIdle(w);
+    QVERIFY(w.document()->hasGrid());
+}
+
+/// A cell of @p view's slice, (u, v) from the slice's lower left corner.
+glm::ivec3 sliceCell(SliceView *view, int u, int v)
+{
+    glm::ivec3 p;
+    p[view->axis()] = view->index();
+    p[view->axis() == 0 ? 1 : 0] = u;
+    p[view->axis() == 2 ? 1 : 2] = v;
+    return p;
+}
+} // namespace
 
 void TestMainWindow::initTestCase()
 {
@@ -384,6 +419,234 @@ void TestMainWindow::settingsAreRemembered()
     }
     MainWindow again;
     QCOMPARE(again.voxelizeDock()->resolution()->value(), 321);
+}
+
+void TestMainWindow::clickInOneSliceMovesTheOtherTwo()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    SliceView *z = w.slicePanel(2)->view(), *x = w.slicePanel(0)->view(), *y = w.slicePanel(1)->view();
+    QCOMPARE(x->axis(), 0);
+    QCOMPARE(y->axis(), 1);
+    const glm::ivec3 target = sliceCell(z, 37, 81);
+    QVERIFY(x->index() != 37 && y->index() != 81);
+    QTest::mouseClick(z, Qt::LeftButton, {}, z->centreOf(target).toPoint());
+    QCOMPARE(w.document()->cursor(), target);
+    QCOMPARE(x->index(), 37);
+    QCOMPARE(y->index(), 81);
+    QCOMPARE(w.slicePanel(0)->slider()->value(), 37);
+    // Stepping a slice moves the cursor, and the views across it follow on their lines.
+    QTest::keyClick(x, Qt::Key_PageUp);
+    QCOMPARE(w.document()->cursor().x, 38);
+    QCOMPARE(z->index(), target.z);
+    x->repaint();
+    y->repaint();
+    z->repaint();
+}
+
+void TestMainWindow::pencilStrokeInASliceView()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    Document *doc = w.document();
+    SliceView *z = w.slicePanel(2)->view();
+    // A slice above the knot is empty: a stroke there adds exactly what it crossed.
+    z->setIndex(z->sliceCount() - 2);
+    const std::uint64_t before = doc->grid().voxelCount();
+    const int steps = doc->undoStack()->count();
+    w.toolAction(int(EditorState::Tool::Pencil))->trigger();
+    QCOMPARE(w.editorState()->tool(), EditorState::Tool::Pencil);
+    const Rgba8 colour{12, 200, 34, 255};
+    w.editorState()->setColour(colour);
+    // Press at (10, 20), move fast to (60, 20) in two events, then up to (60, 50): the stroke
+    // is interpolated between events.
+    const glm::ivec3 a = sliceCell(z, 10, 20), b = sliceCell(z, 60, 20), c = sliceCell(z, 60, 50);
+    QTest::mousePress(z, Qt::LeftButton, {}, z->centreOf(a).toPoint());
+    QTest::mouseMove(z, z->centreOf(sliceCell(z, 35, 20)).toPoint());
+    QTest::mouseMove(z, z->centreOf(b).toPoint());
+    QTest::mouseMove(z, z->centreOf(c).toPoint());
+    QTest::mouseRelease(z, Qt::LeftButton, {}, z->centreOf(c).toPoint());
+    QCOMPARE(doc->grid().voxelCount(), before + 51 + 30);
+    for (int u = 10; u <= 60; ++u)
+        QCOMPARE(doc->grid().voxel(sliceCell(z, u, 20))->colour, colour);
+    for (int v = 20; v <= 50; ++v)
+        QVERIFY(doc->grid().isOn(sliceCell(z, 60, v)));
+    QCOMPARE(doc->undoStack()->count(), steps + 1); // one stroke, one step
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Pencil"));
+    // The view shows it: the slice image has the colour where the stroke went.
+    QCOMPARE(z->image().pixel(35, z->image().height() - 1 - 20), qRgb(12, 200, 34));
+    doc->undoStack()->undo();
+    QCOMPARE(doc->grid().voxelCount(), before);
+    QVERIFY(!doc->grid().isOn(a));
+    QCOMPARE(z->image(), SliceView::render(doc->grid(), 2, z->index()));
+    doc->undoStack()->redo();
+    QCOMPARE(doc->grid().voxelCount(), before + 81);
+    // A brush of 3 with mirror in X: a 3x3 square and its image.
+    w.editorState()->setBrushSize(3);
+    w.editorState()->setMirror(1);
+    const glm::ivec3 d = sliceCell(z, 20, 90);
+    QTest::mouseClick(z, Qt::LeftButton, {}, z->centreOf(d).toPoint());
+    QCOMPARE(doc->grid().voxelCount(), before + 81 + 18);
+    QVERIFY(doc->grid().isOn(glm::ivec3(doc->grid().spec().dims.x - 1 - 21, 91, d.z)));
+}
+
+void TestMainWindow::boxEraseInASliceView()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    Document *doc = w.document();
+    SliceView *z = w.slicePanel(2)->view();
+    const VoxelGrid start = doc->grid();
+    w.toolAction(int(EditorState::Tool::Box))->trigger();
+    w.editorState()->setBoxMode(EditorState::Mode::Erase);
+    w.editorState()->setBoxDepth(2);
+    const glm::ivec3 a = sliceCell(z, 20, 30), b = sliceCell(z, 90, 100);
+    int inside = 0;
+    start.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
+        inside += p.x >= 20 && p.x <= 90 && p.y >= 30 && p.y <= 100 && p.z >= a.z && p.z <= a.z + 1;
+    });
+    QVERIFY(inside > 50);
+    QTest::mousePress(z, Qt::LeftButton, {}, z->centreOf(a).toPoint());
+    QTest::mouseMove(z, z->centreOf(sliceCell(z, 50, 60)).toPoint());
+    QTest::mouseMove(z, z->centreOf(b).toPoint());
+    QTest::mouseRelease(z, Qt::LeftButton, {}, z->centreOf(b).toPoint());
+    QCOMPARE(doc->grid().voxelCount(), start.voxelCount() - std::uint64_t(inside));
+    bool outsideKept = true;
+    start.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
+        const bool in = p.x >= 20 && p.x <= 90 && p.y >= 30 && p.y <= 100 && p.z >= a.z && p.z <= a.z + 1;
+        if (in == doc->grid().isOn(p))
+            outsideKept = false;
+    });
+    QVERIFY(outsideKept);
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Box Erase"));
+    doc->undoStack()->undo();
+    QCOMPARE(doc->grid().voxelCount(), start.voxelCount());
+    bool same = true;
+    start.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &v) { same = same && doc->grid().voxel(p) == v; });
+    QVERIFY(same);
+}
+
+void TestMainWindow::pencilOnAFaceInThe3DView()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    Document *doc = w.document();
+    VolumeView *view = w.volumeView();
+    const QPoint centre(view->width() / 2, view->height() / 2);
+    const auto hit = view->pickFace(centre);
+    QVERIFY2(hit, "the sample fills the middle of the view");
+    const glm::ivec3 added = hit->voxel + hit->normal;
+    QVERIFY(!doc->grid().isOn(added));
+    QCOMPARE(glm::abs(hit->normal.x) + glm::abs(hit->normal.y) + glm::abs(hit->normal.z), 1);
+    w.toolAction(int(EditorState::Tool::Pencil))->trigger();
+    const std::uint64_t before = doc->grid().voxelCount();
+    const std::size_t faces = view->faceCount();
+    QTest::mouseClick(view, Qt::LeftButton, {}, centre);
+    QCOMPARE(doc->grid().voxelCount(), before + 1);
+    QVERIFY(doc->grid().isOn(added)); // on the face, towards the camera
+    QCOMPARE(doc->grid().voxel(added)->colour, w.editorState()->colour());
+    view->repaint();
+    // The view's faces were updated in place, and are those of a full rebuild, the new voxel's included.
+    FaceBuffer full;
+    full.rebuild(doc->grid());
+    QVERIFY(view->faceBuffer().sortedFaces() == full.sortedFaces());
+    const auto &drawn = view->faceBuffer().faces();
+    QVERIFY(std::any_of(drawn.begin(), drawn.end(), [&](const FaceBuffer::Face &f) {
+        return f.size == 1.0f && glm::ivec3(int(f.x), int(f.y), int(f.z)) == added;
+    }));
+    QVERIFY2(view->pickFace(centre)->voxel == added, "the new voxel is what the mouse now hits");
+    doc->undoStack()->undo();
+    QVERIFY(!doc->grid().isOn(added));
+    QCOMPARE(view->faceBuffer().faceCount(), faces);
+    // Erase in 3D removes what is under the mouse; Eyedropper takes its colour.
+    w.toolAction(int(EditorState::Tool::Eyedropper))->trigger();
+    QTest::mouseClick(view, Qt::LeftButton, {}, centre);
+    QCOMPARE(w.editorState()->colour(), doc->grid().voxel(hit->voxel)->colour);
+    w.toolAction(int(EditorState::Tool::Erase))->trigger();
+    QTest::mouseClick(view, Qt::LeftButton, {}, centre);
+    QVERIFY(!doc->grid().isOn(hit->voxel));
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Erase"));
+}
+
+void TestMainWindow::toolsHaveShortcutsAndUndoIsNamed()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    w.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    w.volumeView()->setFocus();
+    const std::pair<Qt::Key, EditorState::Tool> keys[] = {{Qt::Key_P, EditorState::Tool::Pencil}, {Qt::Key_E, EditorState::Tool::Erase},
+                                                          {Qt::Key_B, EditorState::Tool::Paint}, {Qt::Key_R, EditorState::Tool::Box},
+                                                          {Qt::Key_G, EditorState::Tool::Fill}, {Qt::Key_I, EditorState::Tool::Eyedropper},
+                                                          {Qt::Key_V, EditorState::Tool::Select}};
+    for (const auto &[key, tool] : keys) {
+        QTest::keyClick(w.volumeView(), key);
+        QCOMPARE(w.editorState()->tool(), tool);
+        QVERIFY(w.toolAction(int(tool))->isChecked());
+        QVERIFY2(w.toolAction(int(tool))->toolTip().contains(QStringLiteral("(%1)").arg(QKeySequence(key).toString())), qPrintable(w.toolAction(int(tool))->toolTip()));
+    }
+    QTest::keyClick(w.volumeView(), Qt::Key_BracketRight);
+    QTest::keyClick(w.volumeView(), Qt::Key_BracketRight);
+    QCOMPARE(w.editorState()->brushSize(), 3);
+    // Paint a voxel through the document; the Edit menu's actions say what they undo.
+    std::optional<glm::ivec3> v;
+    w.document()->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (!v) v = p; });
+    w.document()->paintVoxels({*v}, Rgba8{1, 2, 3, 255});
+    QAction *undo = w.findChild<QAction *>(QStringLiteral("UndoAction"));
+    QVERIFY(undo);
+    QCOMPARE(undo->text().remove(QLatin1Char('&')), QStringLiteral("Undo Paint"));
+    QTest::keyClick(w.volumeView(), Qt::Key_Z, Qt::ControlModifier);
+    QVERIFY(!w.document()->hasEdits());
+    QTest::keyClick(w.volumeView(), Qt::Key_Y, Qt::ControlModifier);
+    QCOMPARE(w.document()->grid().voxel(*v)->colour, (Rgba8{1, 2, 3, 255}));
+    QTest::keyClick(w.volumeView(), Qt::Key_Z, Qt::ControlModifier);
+    QTest::keyClick(w.volumeView(), Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
+    QVERIFY(w.document()->hasEdits());
+    // The colours dock lists the model's colours; clicking one makes it current and recent.
+    QListWidget *model = w.paletteDock()->modelColours();
+    QVERIFY(model->count() > 3 && model->count() <= PaletteDock::MaxModelColours);
+    const QColor first = model->item(2)->data(Qt::UserRole).value<QColor>();
+    QTest::mouseClick(model->viewport(), Qt::LeftButton, {}, model->visualItemRect(model->item(2)).center());
+    QCOMPARE(w.editorState()->colour(), (Rgba8{std::uint8_t(first.red()), std::uint8_t(first.green()), std::uint8_t(first.blue()), 255}));
+    QCOMPARE(w.paletteDock()->recentColours()->count(), 1);
+}
+
+void TestMainWindow::voxelizingAgainAsksFirst()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    Document *doc = w.document();
+    QStringList asked;
+    bool answer = false;
+    w.setConfirmHook([&](const QString &q) { asked << q; return answer; });
+    w.voxelize(); // no edits: no question
+    waitIdle(w);
+    QVERIFY(asked.isEmpty());
+    doc->eraseBox({0, 0, 0}, doc->grid().spec().dims);
+    QVERIFY(doc->grid().isEmpty());
+    w.voxelize(); // keep editing
+    waitIdle(w);
+    QCOMPARE(asked.size(), 1);
+    QVERIFY(doc->grid().isEmpty());
+    QVERIFY(doc->hasEdits());
+    answer = true;
+    w.voxelize();
+    waitIdle(w);
+    QCOMPARE(asked.size(), 2);
+    QVERIFY(!doc->grid().isEmpty());
+    QVERIFY(!doc->hasEdits());
+}
+
+void TestMainWindow::singleViewLayout()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    w.setLayout(0);
+    QVERIFY(w.slicePanel(0)->isVisible());
+    QVERIFY(!w.volumeView()->isVisible() && !w.slicePanel(1)->isVisible() && !w.slicePanel(2)->isVisible());
+    QTRY_VERIFY(w.slicePanel(0)->width() > w.width() / 2);
+    w.setLayout(-1);
+    QVERIFY(w.volumeView()->isVisible() && w.slicePanel(0)->isVisible() && w.slicePanel(1)->isVisible() && w.slicePanel(2)->isVisible());
 }
 
 int main(int argc, char **argv)
