@@ -9,6 +9,7 @@ add_library(voxsmitheditor STATIC
     editor/backgroundtask.h editor/backgroundtask.cpp
     editor/commands.h editor/commands.cpp
     editor/document.h editor/document.cpp
+    editor/editbenchmark.h editor/editbenchmark.cpp
     editor/editops.h editor/editops.cpp
     editor/editorstate.h editor/editorstate.cpp
     editor/facebuffer.h editor/facebuffer.cpp

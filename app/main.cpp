@@ -1,4 +1,5 @@
 // voxsmith: the desktop app. Parses arguments, builds the main window, runs.
+#include "editbenchmark.h"
 #include "mainwindow.h"
 #include "sliceview.h"
 #include "volumeview.h"
@@ -93,7 +94,8 @@ int main(int argc, char **argv)
     QCommandLineOption size(QStringLiteral("size"), QStringLiteral("Window size WxH."), QStringLiteral("WxH"));
     QCommandLineOption fps(QStringLiteral("measure-fps"), QStringLiteral("Print frames per second of the views and quit."));
     QCommandLineOption viewSize(QStringLiteral("view-size"), QStringLiteral("With --measure-fps: size the window so that the 3D view is WxH."), QStringLiteral("WxH"));
-    parser.addOptions({resolution, screenshot, size, fps, viewSize});
+    QCommandLineOption edits(QStringLiteral("measure-edits"), QStringLiteral("Print how fast the views follow edits and quit."));
+    parser.addOptions({resolution, screenshot, size, fps, viewSize, edits});
     parser.process(app);
 
     MainWindow window;
@@ -115,19 +117,22 @@ int main(int argc, char **argv)
     else
         window.openFile(files.first());
 
-    if (parser.isSet(screenshot) || parser.isSet(fps)) {
+    if (parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits)) {
         const QString shot = parser.value(screenshot);
         const bool measure = parser.isSet(fps);
+        const bool measureEditing = parser.isSet(edits);
         const QStringList vwh = parser.value(viewSize).split(QLatin1Char('x'));
         const QSize wantView = vwh.size() == 2 ? QSize(vwh[0].toInt(), vwh[1].toInt()) : QSize();
-        whenIdle(&window, [&window, shot, measure, wantView] {
-            QTimer::singleShot(500, &window, [&window, shot, measure, wantView] {
+        whenIdle(&window, [&window, shot, measure, measureEditing, wantView] {
+            QTimer::singleShot(500, &window, [&window, shot, measure, measureEditing, wantView] {
                 for (int i = 0; i < 12 && wantView.isValid() && window.volumeView()->size() != wantView; ++i) {
                     window.resize(window.size() + wantView - window.volumeView()->size());
                     QApplication::processEvents();
                 }
                 if (measure)
                     measureFps(&window);
+                if (measureEditing)
+                    measureEdits(&window);
                 if (!shot.isEmpty()) {
                     const QPixmap pix = window.grab();
                     if (!pix.save(shot))

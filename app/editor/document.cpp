@@ -62,8 +62,19 @@ void Document::setHovered(const std::optional<glm::ivec3> &voxel)
     Q_EMIT changed(Change::Hover, v.value_or(glm::ivec3(0)), v.value_or(glm::ivec3(0)));
 }
 
-void Document::beginStroke() { m_stroke = ++m_strokeSerial; }
-void Document::endStroke() { m_stroke = 0; }
+void Document::beginStroke()
+{
+    m_stroke = ++m_strokeSerial;
+    Q_EMIT strokeChanged(true);
+}
+
+void Document::endStroke()
+{
+    if (m_stroke == 0)
+        return;
+    m_stroke = 0;
+    Q_EMIT strokeChanged(false);
+}
 
 std::size_t Document::addVoxels(const std::vector<glm::ivec3> &voxels, Rgba8 colour)
 {

@@ -95,6 +95,8 @@ Q_SIGNALS:
     /// @brief The one change signal. @p lo and @p hi bound the voxels touched (Voxels), or
     /// give the voxel concerned (Selection, Cursor, Hover).
     void changed(voxsmith::Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
+    /// @brief A stroke began (true) or ended (false): views that are slow to draw may wait for its end.
+    void strokeChanged(bool active);
 
 private:
     friend class SetVoxelsCommand;

@@ -58,7 +58,9 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
 {
     clear();
     m_hasColour = grid.hasColour();
-    m_faces.reserve(std::size_t(grid.voxelCount()) * 2);
+    // Surfaces have about two exposed faces a voxel; the rest is room for edits to grow into
+    // without moving the whole array.
+    m_faces.reserve(std::size_t(grid.voxelCount()) * 5 / 2 + 4096);
     m_slots.reserve(grid.blockCount());
     for (const auto &block : grid.blocks()) {
         const std::size_t first = m_faces.size();

@@ -109,8 +109,16 @@ VolumeView::VolumeView(Document *document, EditorState *state, QWidget *parent)
     m_coarseTimer.setSingleShot(true);
     m_coarseTimer.setInterval(800);
     connect(&m_coarseTimer, &QTimer::timeout, this, [this] {
-        if (m_coarseStale && !m_levelsDirty)
+        if (m_document->inStroke())
+            m_coarseTimer.start(); // not in the middle of a stroke
+        else if (m_coarseStale && !m_levelsDirty)
             rebuildCoarseLevels();
+    });
+    connect(document, &Document::strokeChanged, this, [this](bool active) {
+        if (!active && m_paintAfterStroke) {
+            m_paintAfterStroke = false;
+            update();
+        }
     });
     connect(state, &EditorState::changed, this, [this] {
         if (m_state->tool() != EditorState::Tool::Box)
@@ -218,8 +226,12 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
 {
     switch (what) {
     case Document::Change::Selection:
-    case Document::Change::Hover:
         update();
+        return;
+    case Document::Change::Hover:
+        // The hovered voxel is drawn here for the mouse over this view only: a frame can be slow.
+        if (underMouse() && EditorState::edits(m_state->tool()))
+            update();
         return;
     case Document::Change::Cursor:
         if (m_showPlanes) {
@@ -238,6 +250,12 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
             }
         } else {
             m_levelsDirty = true;
+        }
+        // On a software renderer a full-detail frame of a big grid takes longer than a mouse
+        // event should: during a stroke in a slice view, this view shows its end only.
+        if (m_document->inStroke() && !m_tooling && m_movingBudget == SoftwareMovingBudget && instanceCount() > m_movingBudget) {
+            m_paintAfterStroke = true;
+            return;
         }
         update();
         return;
@@ -298,12 +316,16 @@ std::size_t VolumeView::instanceCount() const
     return m_faces.faceCount();
 }
 
+void VolumeView::rebuildGeometry()
+{
+    m_levelsDirty = true;
+    syncGeometry();
+}
+
 void VolumeView::syncGeometry()
 {
     if (m_levelsDirty)
         rebuildLevels();
-    if (m_coarseStale)
-        rebuildCoarseLevels();
     if (m_glReady && isValid()) {
         makeCurrent();
         uploadFaces();

@@ -62,8 +62,11 @@ public:
     QPointF project(const glm::ivec3 &v) const;
     QString renderer() const { return m_renderer; }
     std::size_t instanceCount() const;
-    /// @brief Brings the view's data up to date now (as painting does), for measurements.
+    /// @brief Brings the view's data up to date now, as painting does (edits: only what they
+    /// touched), and sends it to the GPU; for measurements.
     void syncGeometry();
+    /// @brief Builds the view's data from scratch and sends it to the GPU, as a new grid does.
+    void rebuildGeometry();
     /// @brief Faces drawn at full detail.
     std::size_t faceCount() const { return instanceCount(); }
     /// @brief Faces drawn by the last frame: fewer than faceCount() while moving on a
@@ -88,6 +91,9 @@ protected:
     void mouseReleaseEvent(QMouseEvent *e) override;
     void wheelEvent(QWheelEvent *e) override;
     void keyPressEvent(QKeyEvent *e) override;
+    // No focus frame is drawn: QWidget's handlers would repaint the whole view on focus changes.
+    void focusInEvent(QFocusEvent *) override {}
+    void focusOutEvent(QFocusEvent *) override {}
 
 private:
     using Instance = FaceBuffer::Face;
@@ -128,6 +134,7 @@ private:
     std::unordered_set<std::uint64_t> m_strokeAdded; // voxels this pencil stroke added (picks pass through them)
     std::optional<glm::ivec3> m_boxCorner;
     bool m_showPlanes = true;
+    bool m_paintAfterStroke = false; // a slow full-detail paint waits for another view's stroke to end
     bool m_meshDirty = true;
     bool m_interacting = false;
     bool m_cameraMoved = false;

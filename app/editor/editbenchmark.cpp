@@ -1,0 +1,154 @@
+#include "editbenchmark.h"
+
+#include "mainwindow.h"
+#include "sliceview.h"
+#include "volumeview.h"
+
+#include <QApplication>
+#include <QElapsedTimer>
+#include <QMouseEvent>
+
+#include <algorithm>
+#include <cstdio>
+#include <vector>
+
+namespace voxsmith {
+
+namespace {
+double median(std::vector<double> v)
+{
+    if (v.empty())
+        return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+double msSince(const QElapsedTimer &t) { return double(t.nsecsElapsed()) * 1e-6; }
+
+/// Brings every view's data up to date, as their next paint would, and sends it to the GPU.
+void syncViews(MainWindow *w)
+{
+    w->volumeView()->syncGeometry();
+    for (int a = 0; a < 3; ++a)
+        w->slicePanel(a)->view()->image();
+}
+
+void sendMouse(QWidget *target, QEvent::Type type, const QPointF &pos, Qt::MouseButtons buttons)
+{
+    QMouseEvent e(type, pos, target->mapToGlobal(pos), Qt::LeftButton, buttons, Qt::NoModifier);
+    QApplication::sendEvent(target, &e);
+}
+} // namespace
+
+void measureEdits(MainWindow *w)
+{
+    Document *doc = w->document();
+    if (!doc->hasGrid() || doc->grid().isEmpty()) {
+        std::fprintf(stderr, "error: nothing to edit\n");
+        return;
+    }
+    QApplication::processEvents();
+    const int startIndex = doc->undoStack()->index();
+    const VoxelGrid &grid = doc->grid();
+    const glm::ivec3 dims = grid.spec().dims;
+    std::printf("grid %d x %d x %d, %llu voxels, %zu faces\n", dims.x, dims.y, dims.z, static_cast<unsigned long long>(grid.voxelCount()),
+                w->volumeView()->faceCount());
+
+    // 1. Full rebuild of the view data (3D faces and levels, the three slice images) against a
+    //    one-voxel edit followed by the incremental update.
+    std::vector<double> full, one;
+    for (int i = 0; i < 5; ++i) {
+        QElapsedTimer t;
+        t.start();
+        w->volumeView()->rebuildGeometry();
+        for (int a = 0; a < 3; ++a)
+            (void)SliceView::render(grid, a, doc->cursor()[a]);
+        full.push_back(msSince(t));
+    }
+    std::optional<glm::ivec3> on;
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
+        if (!on && p.z == doc->cursor().z)
+            on = p;
+    });
+    if (!on)
+        grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (!on) on = p; });
+    doc->setCursor(*on); // the edit crosses all three slices
+    syncViews(w);
+    for (int i = 0; i < 21; ++i) {
+        QElapsedTimer t;
+        t.start();
+        if (i % 2 == 0)
+            doc->eraseVoxels({*on});
+        else
+            doc->undoStack()->undo();
+        syncViews(w);
+        one.push_back(msSince(t));
+    }
+    std::printf("one-voxel edit to current view data: median %.3f ms; full rebuild %.1f ms; ratio 1/%.0f\n", median(one), median(full),
+                median(full) / std::max(1e-6, median(one)));
+
+    doc->undoStack()->setIndex(startIndex);
+    syncViews(w);
+    // 2. A pencil stroke of 200 events, brush 4, in the Z slice view: each event until the
+    //    event loop is free again (the edit, the views' updates and their painting).
+    w->editorState()->setTool(EditorState::Tool::Pencil);
+    w->editorState()->setBrushSize(4);
+    SliceView *z = w->slicePanel(2)->view();
+    // Nothing left to paint from before: the views come to rest (the 3D view draws full detail
+    // 300 ms after the slices stop moving), and as a software renderer draws when the frame is
+    // shown, the last frame is read back to wait for it.
+    QElapsedTimer settle;
+    settle.start();
+    while (settle.elapsed() < 800)
+        QApplication::processEvents(QEventLoop::AllEvents, 50);
+    (void)w->volumeView()->grabFramebuffer();
+    QApplication::processEvents();
+    const auto bounds = grid.activeBounds();
+    const glm::ivec3 lo = bounds->first, hi = bounds->second;
+    std::vector<double> events;
+    const std::uint64_t before = grid.voxelCount();
+    for (int i = 0; i < 200; ++i) {
+        // A zigzag over the model's extent in the slice, three cells per event.
+        const double s = double(i) / 199.0;
+        const int u = lo.x + int((hi.x - lo.x) * s);
+        const int v = lo.y + int((hi.y - lo.y) * (0.5 + 0.4 * ((i / 20) % 2 ? 1.0 - (i % 20) / 20.0 : (i % 20) / 20.0) - 0.2));
+        glm::ivec3 cell(u, v, z->index());
+        const QPointF pos = z->centreOf(cell);
+        QElapsedTimer t;
+        t.start();
+        sendMouse(z, i == 0 ? QEvent::MouseButtonPress : i == 199 ? QEvent::MouseButtonRelease : QEvent::MouseMove, pos,
+                  i == 199 ? Qt::NoButton : Qt::LeftButton);
+        QApplication::processEvents();
+        events.push_back(msSince(t));
+    }
+    // The release ends the stroke, and the 3D view, which waited for it, draws its frame then.
+    const double release = events.back();
+    events.pop_back();
+    const double worst = *std::max_element(events.begin(), events.end());
+    std::printf("pencil stroke, 200 events, brush 4, Z slice view %dx%d: press and moves median %.2f ms, max %.2f ms; release with the 3D view's "
+                "frame %.1f ms (%llu voxels added, %d undo step)\n",
+                z->width(), z->height(), median(events), worst, release, static_cast<unsigned long long>(grid.voxelCount() - before),
+                doc->undoStack()->index() - startIndex);
+
+    // 3. A box of 100^3 voxels and a flood fill over it (a million voxels).
+    glm::ivec3 a = glm::clamp(doc->cursor() - 50, glm::ivec3(0), glm::max(dims - 100, glm::ivec3(0)));
+    QElapsedTimer t;
+    t.start();
+    // Cleared first, so that the box is a million voxels of one colour.
+    doc->eraseBox(a, a + 99);
+    syncViews(w);
+    t.restart();
+    const std::size_t added = doc->editBox(EditorState::Mode::Add, a, a + 99, Rgba8{200, 30, 30, 255});
+    syncViews(w);
+    const double boxMs = msSince(t);
+    t.restart();
+    // Tolerance 0 from the box's colour: the fill covers the box, not the model it touches.
+    const std::size_t filled = doc->floodFill(a + 50, edit::FloodOptions{6, 0, -1}, EditorState::Mode::Paint, Rgba8{30, 200, 30, 255});
+    syncViews(w);
+    const double fillMs = msSince(t);
+    std::printf("box add: %zu voxels in %.1f ms; flood fill paint: %zu voxels in %.1f ms (to current view data)\n", added, boxMs, filled, fillMs);
+    doc->undoStack()->setIndex(startIndex);
+    QApplication::processEvents();
+}
+
+} // namespace voxsmith
