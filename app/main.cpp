@@ -91,11 +91,12 @@ int main(int argc, char **argv)
     parser.addPositionalArgument(QStringLiteral("file"), QStringLiteral("A mesh or a .vdb to open (default: the built-in sample)."));
     QCommandLineOption resolution(QStringLiteral("resolution"), QStringLiteral("Voxelize at N."), QStringLiteral("N"));
     QCommandLineOption screenshot(QStringLiteral("screenshot"), QStringLiteral("Save a picture of the window to FILE and quit."), QStringLiteral("FILE"));
+    QCommandLineOption shotDelay(QStringLiteral("screenshot-delay"), QStringLiteral("With --screenshot: wait S seconds after the work is done (for scripted input)."), QStringLiteral("S"));
     QCommandLineOption size(QStringLiteral("size"), QStringLiteral("Window size WxH."), QStringLiteral("WxH"));
     QCommandLineOption fps(QStringLiteral("measure-fps"), QStringLiteral("Print frames per second of the views and quit."));
     QCommandLineOption viewSize(QStringLiteral("view-size"), QStringLiteral("With --measure-fps: size the window so that the 3D view is WxH."), QStringLiteral("WxH"));
     QCommandLineOption edits(QStringLiteral("measure-edits"), QStringLiteral("Print how fast the views follow edits and quit."));
-    parser.addOptions({resolution, screenshot, size, fps, viewSize, edits});
+    parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, edits});
     parser.process(app);
 
     MainWindow window;
@@ -121,10 +122,11 @@ int main(int argc, char **argv)
         const QString shot = parser.value(screenshot);
         const bool measure = parser.isSet(fps);
         const bool measureEditing = parser.isSet(edits);
+        const int delayMs = 500 + int(1000.0 * std::max(0.0, parser.value(shotDelay).toDouble()));
         const QStringList vwh = parser.value(viewSize).split(QLatin1Char('x'));
         const QSize wantView = vwh.size() == 2 ? QSize(vwh[0].toInt(), vwh[1].toInt()) : QSize();
-        whenIdle(&window, [&window, shot, measure, measureEditing, wantView] {
-            QTimer::singleShot(500, &window, [&window, shot, measure, measureEditing, wantView] {
+        whenIdle(&window, [&window, shot, measure, measureEditing, wantView, delayMs] {
+            QTimer::singleShot(delayMs, &window, [&window, shot, measure, measureEditing, wantView] {
                 for (int i = 0; i < 12 && wantView.isValid() && window.volumeView()->size() != wantView; ++i) {
                     window.resize(window.size() + wantView - window.volumeView()->size());
                     QApplication::processEvents();

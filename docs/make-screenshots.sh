@@ -12,4 +12,22 @@ run() {
 export QT_QPA_PLATFORMTHEME=
 run "$app" --size 1400x860 --screenshot "$out/sample.png"
 run "$app" --size 1400x860 --resolution 96 --screenshot "$out/duck.png" /usr/share/assimp/models/Collada/duck.dae
+
+# Editing, driven as a user would with xdotool (keys and mouse strokes in the real window);
+# the app saves its own picture once the strokes are done.
+command -v xdotool >/dev/null || { echo "installing xdotool for the editing screenshot"; apt-get install -y -q xdotool >/dev/null; }
+xvfb-run -a -s "-screen 0 1600x1000x24" bash -c '
+    "$0" --size 1400x860 --screenshot "$1" --screenshot-delay 12 &
+    app=$!
+    wid=$(xdotool search --sync --onlyvisible --name "Voxsmith" | head -1)
+    sleep 4
+    at() { xdotool mousemove --window "$wid" "$1" "$2"; sleep 0.05; }
+    stroke() { at "$1" "$2"; xdotool mousedown 1; shift 2; while [ $# -gt 1 ]; do at "$1" "$2"; shift 2; done; xdotool mouseup 1; sleep 0.3; }
+    at 900 300; xdotool click 1                         # focus the window
+    xdotool key p key bracketright key bracketright    # Pencil, brush 3
+    stroke 760 110 820 160 900 120 980 170 1060 110    # a zigzag above the knot in the Z slice
+    xdotool key b                                       # Paint
+    stroke 380 230 430 240 480 250 530 260 580 270     # across the knot in the 3D view
+    xdotool key r                                       # Box, to show its options
+    wait $app' "$app" "$out/editing.png"
 echo "screenshots written to $out"

@@ -2,6 +2,7 @@
 #include "testutil.h"
 
 #include "editorstate.h"
+#include "editops.h"
 #include "facebuffer.h"
 #include "inspectordock.h"
 #include "palettedock.h"
@@ -81,6 +82,7 @@ private Q_SLOTS:
     void pencilStrokeInASliceView();
     void boxEraseInASliceView();
     void pencilOnAFaceInThe3DView();
+    void boxAndFillInThe3DView();
     void toolsHaveShortcutsAndUndoIsNamed();
     void voxelizingAgainAsksFirst();
     void singleViewLayout();
@@ -566,6 +568,59 @@ void TestMainWindow::pencilOnAFaceInThe3DView()
     QTest::mouseClick(view, Qt::LeftButton, {}, centre);
     QVERIFY(!doc->grid().isOn(hit->voxel));
     QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Erase"));
+}
+
+void TestMainWindow::boxAndFillInThe3DView()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    Document *doc = w.document();
+    VolumeView *view = w.volumeView();
+    const QPoint p1(view->width() / 2, view->height() / 2), p2 = p1 + QPoint(view->width() / 8, view->height() / 10);
+    const auto a = view->pick(p1), b = view->pick(p2);
+    QVERIFY(a && b && *a != *b);
+    // Box, Paint: two clicks pick the corners; every occupied voxel between them is painted.
+    w.toolAction(int(EditorState::Tool::Box))->trigger();
+    w.editorState()->setBoxMode(EditorState::Mode::Paint);
+    const Rgba8 colour{7, 77, 177, 255};
+    w.editorState()->setColour(colour);
+    const VoxelGrid start = doc->grid();
+    QTest::mouseClick(view, Qt::LeftButton, {}, p1);
+    QCOMPARE(view->boxCorner(), a);
+    QCOMPARE(doc->grid().voxelCount(), start.voxelCount()); // nothing yet
+    QTest::mouseClick(view, Qt::LeftButton, {}, p2);
+    QVERIFY(!view->boxCorner());
+    const glm::ivec3 lo = glm::min(*a, *b), hi = glm::max(*a, *b);
+    int painted = 0;
+    bool right = true;
+    start.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &v) {
+        const bool in = glm::all(glm::greaterThanEqual(p, lo)) && glm::all(glm::lessThanEqual(p, hi));
+        const Rgba8 now = doc->grid().voxel(p)->colour;
+        painted += in;
+        right = right && (in ? now == colour : now == v.colour);
+    });
+    QVERIFY(painted >= 2);
+    QVERIFY(right);
+    QCOMPARE(doc->grid().voxelCount(), start.voxelCount());
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Box Paint"));
+    // Esc forgets a first corner.
+    QTest::mouseClick(view, Qt::LeftButton, {}, p1);
+    QVERIFY(view->boxCorner());
+    view->cancelBox();
+    QVERIFY(!view->boxCorner());
+    // Fill, Erase, 26 neighbours: the part of the model connected to the clicked voxel goes.
+    w.toolAction(int(EditorState::Tool::Fill))->trigger();
+    w.editorState()->setFillMode(EditorState::Mode::Erase);
+    w.editorState()->setFillConnectivity(26);
+    const auto seed = view->pick(p1);
+    const std::size_t region = edit::floodFill(doc->grid(), *seed, {26, -1, -1}).size();
+    QVERIFY(region > 100);
+    const std::uint64_t before = doc->grid().voxelCount();
+    QTest::mouseClick(view, Qt::LeftButton, {}, p1);
+    QCOMPARE(doc->grid().voxelCount(), before - region);
+    QVERIFY(!doc->grid().isOn(*seed));
+    doc->undoStack()->undo();
+    QCOMPARE(doc->grid().voxelCount(), before);
 }
 
 void TestMainWindow::toolsHaveShortcutsAndUndoIsNamed()

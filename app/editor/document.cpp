@@ -91,26 +91,26 @@ std::size_t Document::paintVoxels(const std::vector<glm::ivec3> &voxels, Rgba8 c
 std::size_t Document::editBox(Mode mode, const glm::ivec3 &a, const glm::ivec3 &b, Rgba8 colour)
 {
     const QString name = mode == Mode::Add ? tr("Box") : mode == Mode::Erase ? tr("Box Erase") : tr("Box Paint");
-    return edit(mode, edit::box(a, b, m_grid.spec().dims), colour, name);
+    return edit(mode, edit::box(a, b, m_grid.spec().dims), colour, name, true);
 }
 
 std::size_t Document::floodFill(const glm::ivec3 &seed, const edit::FloodOptions &options, Mode mode, Rgba8 colour)
 {
     if (mode == Mode::Add)
         mode = Mode::Paint; // a fill covers voxels that exist
-    return edit(mode, edit::floodFill(m_grid, seed, options), colour, mode == Mode::Erase ? tr("Fill Erase") : tr("Fill"));
+    return edit(mode, edit::floodFill(m_grid, seed, options), colour, mode == Mode::Erase ? tr("Fill Erase") : tr("Fill"), true);
 }
 
 std::size_t Document::deleteVoxel(const glm::ivec3 &voxel) { return edit(Mode::Erase, {voxel}, {}, tr("Delete Voxel")); }
 
-std::size_t Document::edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name)
+std::size_t Document::edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name, bool unique)
 {
     if (!hasGrid() || voxels.empty())
         return 0;
     std::vector<VoxelChange> changes;
     changes.reserve(voxels.size());
     std::unordered_set<std::uint64_t> seen;
-    const bool dedupe = voxels.size() > 1;
+    const bool dedupe = !unique && voxels.size() > 1;
     VoxelGrid::Accessor acc = m_grid.accessor();
     for (const glm::ivec3 &p : voxels) {
         if (!m_grid.spec().contains(p) || (dedupe && !seen.insert(edit::key(p)).second))

@@ -100,7 +100,8 @@ Q_SIGNALS:
 
 private:
     friend class SetVoxelsCommand;
-    std::size_t edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name);
+    /// @p unique: the list has no duplicates (a box, a fill), so none are looked for.
+    std::size_t edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name, bool unique = false);
     /// @brief For SetVoxelsCommand only: applies the after (or before) states without an
     /// undo entry, and says which region changed.
     void applyVoxels(const std::vector<VoxelChange> &changes, bool after);

@@ -173,7 +173,10 @@ void MainWindow::createActions()
     edit->addSeparator();
     QAction *del = edit->addAction(tr("&Delete Voxel"), this, &MainWindow::deleteSelectedVoxel);
     del->setShortcut(QKeySequence::Delete);
-    QAction *clear = edit->addAction(tr("Clear &Selection"), this, [this] { m_document->select(std::nullopt); });
+    QAction *clear = edit->addAction(tr("Clear &Selection"), this, [this] {
+        m_document->select(std::nullopt);
+        m_volume->cancelBox(); // and a box half picked in 3D
+    });
     clear->setShortcut(Qt::Key_Escape);
 
     // Tools: one exclusive group, in the Tools menu and the toolbar, a key each.

@@ -263,6 +263,8 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
     case Document::Change::Grid:
         m_levelsDirty = m_meshDirty = true;
         m_boxCorner.reset();
+        m_tooling = false;
+        m_strokeAdded.clear();
         frameAll();
         return;
     }
@@ -290,6 +292,12 @@ void VolumeView::frameAll()
 void VolumeView::setShowMesh(bool on) { m_showMesh = on; update(); }
 void VolumeView::setShowBounds(bool on) { m_showBounds = on; update(); }
 void VolumeView::setShowAxes(bool on) { m_showAxes = on; update(); }
+void VolumeView::cancelBox()
+{
+    m_boxCorner.reset();
+    update();
+}
+
 void VolumeView::setShowSlicePlanes(bool on)
 {
     m_showPlanes = on;
@@ -812,14 +820,6 @@ void VolumeView::keyPressEvent(QKeyEvent *e)
     case Qt::Key_Down: orbit(0.0f, -5.0f); break;
     case Qt::Key_Plus: case Qt::Key_Equal: m_distance *= 0.9f; update(); break;
     case Qt::Key_Minus: m_distance /= 0.9f; update(); break;
-    case Qt::Key_Escape:
-        if (m_boxCorner) {
-            m_boxCorner.reset();
-            update();
-            break;
-        }
-        QOpenGLWidget::keyPressEvent(e);
-        break;
     default: QOpenGLWidget::keyPressEvent(e);
     }
 }

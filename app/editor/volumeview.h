@@ -56,6 +56,8 @@ public:
     std::optional<Hit> pickFace(const QPoint &pos, const std::unordered_set<std::uint64_t> *skip = nullptr) const;
     /// @brief The first corner of a box being picked, if any.
     const std::optional<glm::ivec3> &boxCorner() const { return m_boxCorner; }
+    /// @brief Forgets the first corner of a box being picked (Esc).
+    void cancelBox();
     /// @brief The face geometry shown at full detail.
     const FaceBuffer &faceBuffer() const { return m_faces; }
     /// @brief Widget position of the centre of voxel @p v (for tests and tools).
