@@ -444,6 +444,18 @@ void TestMainWindow::clickInOneSliceMovesTheOtherTwo()
     x->repaint();
     y->repaint();
     z->repaint();
+    // Other tools act on the click instead: the Eyedropper takes a colour, the cursor stays.
+    std::optional<glm::ivec3> on;
+    w.document()->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
+        if (!on && p.z == z->index() && p.x != w.document()->cursor().x)
+            on = p;
+    });
+    QVERIFY(on);
+    const glm::ivec3 cursor = w.document()->cursor();
+    w.toolAction(int(EditorState::Tool::Eyedropper))->trigger();
+    QTest::mouseClick(z, Qt::LeftButton, {}, z->centreOf(*on).toPoint());
+    QCOMPARE(w.editorState()->colour(), w.document()->grid().voxel(*on)->colour);
+    QCOMPARE(w.document()->cursor(), cursor);
 }
 
 void TestMainWindow::pencilStrokeInASliceView()

@@ -525,7 +525,8 @@ void SliceView::mouseReleaseEvent(QMouseEvent *e)
         }
         return;
     }
-    if ((e->position().toPoint() - m_pressPos).manhattanLength() < 4 && e->button() == Qt::LeftButton) {
+    if ((e->position().toPoint() - m_pressPos).manhattanLength() < 4 && e->button() == Qt::LeftButton
+        && m_state->tool() == EditorState::Tool::Select) {
         const auto v = voxelAt(e->position());
         if (v)
             m_document->setCursor(*v); // the other two slices go through the clicked voxel
