@@ -8,6 +8,8 @@
 #include <QCommandLineParser>
 #include <QElapsedTimer>
 #include <QScreen>
+#include <QSettings>
+#include <QTemporaryDir>
 #include <QSlider>
 #include <QSurfaceFormat>
 #include <QTimer>
@@ -98,6 +100,12 @@ int main(int argc, char **argv)
     QCommandLineOption edits(QStringLiteral("measure-edits"), QStringLiteral("Print how fast the views follow edits and quit."));
     parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, edits});
     parser.process(app);
+
+    // Measurements and screenshots run in a scratch settings scope: they never change the
+    // window size, layout or options a user gets at the next start.
+    QTemporaryDir scratchSettings;
+    if (parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits))
+        QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, scratchSettings.path());
 
     MainWindow window;
     if (parser.isSet(size)) {

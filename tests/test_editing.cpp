@@ -446,6 +446,28 @@ void TestEditing::incrementalSliceImagesMatchFullRebuild()
     }
     for (SliceView *v : views)
         delete v;
+
+    // Zoomed out (a 256 grid in a small view), the reduced picture is updated in place too.
+    doc.setGrid(voxelizedSample(256, true), QStringLiteral("sample"));
+    SliceView small(&doc, &state, 2);
+    small.resize(160, 160);
+    (void)small.grab(); // paints, building the reduced picture
+    int k = 0;
+    QVERIFY(!small.pooledImage(&k).isNull());
+    QVERIFY(k >= 2);
+    for (int i = 0; i < 40; ++i) {
+        std::uniform_int_distribution<int> d(-40, 40);
+        const glm::ivec3 at = doc.cursor() + glm::ivec3(d(rng), d(rng), 0);
+        if (i % 2)
+            doc.addVoxels(edit::brush(at, 9, EditorState::Shape::Sphere, 2), randomColour(rng));
+        else
+            doc.eraseVoxels(edit::brush(at, 7, EditorState::Shape::Cube, 2));
+        (void)small.grab();
+        const QImage full = SliceView::render(doc.grid(), 2, doc.cursor().z);
+        QImage expected(small.pooledImage().size(), QImage::Format_ARGB32);
+        SliceView::pool(full, expected, k, expected.rect());
+        QVERIFY2(small.pooledImage() == expected, qPrintable(QStringLiteral("reduced picture after edit %1").arg(i)));
+    }
 }
 
 void TestEditing::paletteMergesSimilarColours()

@@ -5,8 +5,10 @@
 #include "volumeview.h"
 
 #include <QApplication>
+#include <QCursor>
 #include <QElapsedTimer>
 #include <QMouseEvent>
+#include <QThread>
 
 #include <algorithm>
 #include <cstdio>
@@ -94,15 +96,23 @@ void measureEdits(MainWindow *w)
     w->editorState()->setTool(EditorState::Tool::Pencil);
     w->editorState()->setBrushSize(4);
     SliceView *z = w->slicePanel(2)->view();
+    // The pointer rests over the slice, as a user's would: Qt sends the widget under it moves
+    // of its own, and the 3D view would show those as hover.
+    QCursor::setPos(z->mapToGlobal(z->rect().center()));
     // Nothing left to paint from before: the views come to rest (the 3D view draws full detail
     // 300 ms after the slices stop moving), and as a software renderer draws when the frame is
     // shown, the last frame is read back to wait for it.
     QElapsedTimer settle;
     settle.start();
-    while (settle.elapsed() < 800)
-        QApplication::processEvents(QEventLoop::AllEvents, 50);
     (void)w->volumeView()->grabFramebuffer();
-    QApplication::processEvents();
+    for (int quiet = 0; settle.elapsed() < 30000 && (quiet < 10 || settle.elapsed() < 800);) {
+        QElapsedTimer round;
+        round.start();
+        QApplication::processEvents(QEventLoop::AllEvents, 20);
+        quiet = round.elapsed() < 5 ? quiet + 1 : 0;
+        if (quiet == 0)
+            QThread::msleep(20);
+    }
     const auto bounds = grid.activeBounds();
     const glm::ivec3 lo = bounds->first, hi = bounds->second;
     std::vector<double> events;

@@ -15,6 +15,9 @@ InspectorDock::InspectorDock(Document *document, QWidget *parent)
         auto *l = new QLabel(w);
         l->setObjectName(QString::fromLatin1(name));
         l->setTextInteractionFlags(Qt::TextSelectableByMouse);
+        // Text that changes with the mouse must not change the dock's size: that would lay
+        // out the window again, and redraw the 3D view, at every hovered voxel.
+        l->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
         return l;
     };
     m_title = make("title");
@@ -35,6 +38,7 @@ InspectorDock::InspectorDock(Document *document, QWidget *parent)
     form->addRow(tr("RGBA"), m_rgba);
     form->addRow(tr("Normal"), m_normal);
     form->addRow(tr("Samples merged"), m_samples);
+    w->setMinimumWidth(250);
     setWidget(w);
     connect(document, &Document::changed, this, &InspectorDock::refresh);
     refresh();

@@ -209,6 +209,22 @@ void SliceView::drawRegion(QImage &image, const VoxelGrid &grid, int axis, int i
         }
 }
 
+void SliceView::pool(const QImage &image, QImage &pooled, int k, QRect cells)
+{
+    // Each cell of k x k pixels shows the last occupied pixel of it in scan order.
+    cells &= QRect(0, 0, pooled.width(), pooled.height());
+    for (int cy = cells.top(); cy <= cells.bottom(); ++cy) {
+        QRgb *out = reinterpret_cast<QRgb *>(pooled.scanLine(cy));
+        std::fill(out + cells.left(), out + cells.right() + 1, Background);
+        for (int y = cy * k; y < std::min(image.height(), (cy + 1) * k); ++y) {
+            const QRgb *row = reinterpret_cast<const QRgb *>(image.constScanLine(y));
+            for (int x = cells.left() * k; x < std::min(image.width(), (cells.right() + 1) * k); ++x)
+                if (row[x] != Background)
+                    out[x / k] = row[x];
+        }
+    }
+}
+
 QImage SliceView::render(const VoxelGrid &grid, int axis, int index)
 {
     int u, v;
@@ -236,8 +252,13 @@ const QImage &SliceView::image()
         rebuildImage();
     } else if (m_dirtyHi.x >= 0) {
         drawRegion(m_image, m_document->grid(), m_axis, m_index, m_dirtyLo, m_dirtyHi);
+        if (!m_pooled.isNull()) {
+            // The zoomed-out picture's cells over the region, in image rows (v grows upwards).
+            const int k = m_pooledFactor, h = m_image.height();
+            const QRect px(QPoint(m_dirtyLo.x, h - 1 - m_dirtyHi.y), QPoint(m_dirtyHi.x, h - 1 - m_dirtyLo.y));
+            pool(m_image, m_pooled, k, QRect(QPoint(px.left() / k, px.top() / k), QPoint(px.right() / k, px.bottom() / k)));
+        }
         m_dirtyLo = glm::ivec2(1 << 30), m_dirtyHi = glm::ivec2(-1);
-        m_pooled = QImage();
     }
     return m_image;
 }
@@ -307,15 +328,7 @@ void SliceView::paintEvent(QPaintEvent *)
         if (m_pooled.isNull() || m_pooledFactor != k) {
             m_pooledFactor = k;
             m_pooled = QImage((m_image.width() + k - 1) / k, (m_image.height() + k - 1) / k, QImage::Format_ARGB32);
-            m_pooled.fill(Background);
-            const QRgb bg = Background;
-            for (int y = 0; y < m_image.height(); ++y) {
-                const QRgb *row = reinterpret_cast<const QRgb *>(m_image.constScanLine(y));
-                QRgb *out = reinterpret_cast<QRgb *>(m_pooled.scanLine(y / k));
-                for (int x = 0; x < m_image.width(); ++x)
-                    if (row[x] != bg)
-                        out[x / k] = row[x];
-            }
+            pool(m_image, m_pooled, k, QRect(0, 0, m_pooled.width(), m_pooled.height()));
         }
         p.drawImage(QRectF(o, QSizeF(m_pooled.width() * k * s, m_pooled.height() * k * s)), m_pooled);
     }

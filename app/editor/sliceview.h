@@ -47,6 +47,16 @@ public:
     const QImage &image();
     /// @brief The picture of slice @p index along @p axis drawn from scratch.
     static QImage render(const VoxelGrid &grid, int axis, int index);
+    /// @brief Reduces @p image by @p k into @p pooled (sized to match) over its cells @p cells.
+    static void pool(const QImage &image, QImage &pooled, int k, QRect cells);
+    /// @brief The zoomed-out picture last drawn (each pixel: the last occupied voxel of its
+    /// cell of @p factor x @p factor), or a null image when zoomed in.
+    const QImage &pooledImage(int *factor = nullptr) const
+    {
+        if (factor)
+            *factor = m_pooledFactor;
+        return m_pooled;
+    }
 
 Q_SIGNALS:
     void sliceChanged(int axis, int index);

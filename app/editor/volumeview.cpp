@@ -229,8 +229,11 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
         update();
         return;
     case Document::Change::Hover:
-        // The hovered voxel is drawn here for the mouse over this view only: a frame can be slow.
-        if (underMouse() && EditorState::edits(m_state->tool()))
+        if (!m_settingHover)
+            m_hoverIsMine = false;
+        // The hovered voxel is drawn here only when this view's mouse set it (a frame can be
+        // slow), and taken away when another view's mouse moves on.
+        if ((m_settingHover && EditorState::edits(m_state->tool())) || m_hoverDrawn)
             update();
         return;
     case Document::Change::Cursor:
@@ -532,8 +535,11 @@ void VolumeView::paintGL()
     }
     if (const auto &sel = m_document->selection())
         box(glm::vec3(*sel) - 0.05f, glm::vec3(*sel) + 1.05f, glm::vec4(1.0f, 0.9f, 0.1f, 1.0f));
-    if (const auto &hov = m_document->hovered(); hov && EditorState::edits(m_state->tool()))
+    m_hoverDrawn = false;
+    if (const auto &hov = m_document->hovered(); hov && EditorState::edits(m_state->tool()) && m_hoverIsMine) {
         box(glm::vec3(*hov) - 0.02f, glm::vec3(*hov) + 1.02f, glm::vec4(1.0f, 1.0f, 1.0f, 0.8f));
+        m_hoverDrawn = true;
+    }
     if (m_boxCorner)
         box(glm::vec3(*m_boxCorner) - 0.05f, glm::vec3(*m_boxCorner) + 1.05f, glm::vec4(0.2f, 1.0f, 0.9f, 1.0f));
     const glm::vec4 planeColours[3] = {{0.95f, 0.3f, 0.25f, 1.0f}, {0.35f, 0.9f, 0.35f, 1.0f}, {0.35f, 0.55f, 1.0f, 1.0f}};
@@ -780,7 +786,10 @@ void VolumeView::mouseMoveEvent(QMouseEvent *e)
     if (hit)
         v = m_state->tool() == EditorState::Tool::Pencil || (m_state->tool() == EditorState::Tool::Box && m_state->boxMode() == EditorState::Mode::Add)
             ? hit->voxel + hit->normal : hit->voxel;
+    m_settingHover = true;
     m_document->setHovered(v);
+    m_settingHover = false;
+    m_hoverIsMine = v.has_value();
     Q_EMIT voxelHovered(hit ? hit->voxel : glm::ivec3(0), hit.has_value());
 }
 
