@@ -26,7 +26,7 @@ xvfb-run -a -s "-screen 0 1600x1000x24" bash -c '
     at 900 300; xdotool click 1                         # focus the window, move the cursor
     xdotool key p key bracketright key bracketright    # Pencil, brush 3
     stroke 760 110 820 160 900 120 980 170 1060 110    # a zigzag above the knot in the Z slice
-    xdotool key i; at 759 218; xdotool click 1          # Eyedropper: the yellow ring
+    xdotool key i; at 826 218; xdotool click 1          # Eyedropper: the yellow ring
     xdotool key b key bracketright key bracketright    # Paint, brush 5
     stroke 395 215 430 225 470 235 510 245 550 255     # across the knot in the 3D view
     xdotool key p                                       # Pencil again, to show the brush options

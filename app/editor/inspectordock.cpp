@@ -38,7 +38,7 @@ InspectorDock::InspectorDock(Document *document, QWidget *parent)
     form->addRow(tr("RGBA"), m_rgba);
     form->addRow(tr("Normal"), m_normal);
     form->addRow(tr("Samples merged"), m_samples);
-    w->setMinimumWidth(250);
+    w->setMinimumWidth(270);
     setWidget(w);
     connect(document, &Document::changed, this, &InspectorDock::refresh);
     refresh();
