@@ -120,11 +120,18 @@ VolumeView::VolumeView(Document *document, EditorState *state, QWidget *parent)
             update();
         }
     });
+    // A new tool: the cursor shape, and no half-picked box or hover box of the old one. Other
+    // changes (colour, brush) draw nothing here, so they cost no frame.
     connect(state, &EditorState::changed, this, [this] {
-        if (m_state->tool() != EditorState::Tool::Box)
+        if (m_state->tool() == m_shownTool)
+            return;
+        m_shownTool = m_state->tool();
+        const bool redraw = m_boxCorner.has_value() || m_hoverDrawn;
+        if (m_shownTool != EditorState::Tool::Box)
             m_boxCorner.reset();
-        setCursor(EditorState::edits(m_state->tool()) || m_state->tool() == EditorState::Tool::Eyedropper ? Qt::CrossCursor : Qt::ArrowCursor);
-        update();
+        setCursor(EditorState::edits(m_shownTool) || m_shownTool == EditorState::Tool::Eyedropper ? Qt::CrossCursor : Qt::ArrowCursor);
+        if (redraw)
+            update();
     });
 }
 
@@ -211,8 +218,7 @@ void VolumeView::initializeGL()
     m_lineVao.release();
     m_glReady = true;
     m_uploadedLevel = -1;
-    m_glFaceCapacity = 0;
-    m_faces.markUploaded(); // nothing is on this context yet: the next upload is whole
+    m_glFaceCapacity = 0; // nothing is on this context yet: the next upload is whole
     m_levelsDirty = true;
 }
 

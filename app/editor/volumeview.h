@@ -136,6 +136,7 @@ private:
     std::unordered_set<std::uint64_t> m_strokeAdded; // voxels this pencil stroke added (picks pass through them)
     std::optional<glm::ivec3> m_boxCorner;
     bool m_showPlanes = true;
+    EditorState::Tool m_shownTool = EditorState::Tool::Select;
     bool m_settingHover = false, m_hoverIsMine = false, m_hoverDrawn = false;
     bool m_paintAfterStroke = false; // a slow full-detail paint waits for another view's stroke to end
     bool m_meshDirty = true;
