@@ -47,7 +47,7 @@ Result<VoxelGrid> Voxelizer::run(const TriangleMesh &mesh, const VoxelizeOptions
     Result<VoxelGrid> grid = makeError(Error::Kind::Internal, QStringLiteral("no backend ran"));
     bool done = false;
     if (options.backend == Backend::Auto && !mayHaveHardwareGpu()) {
-        note(QStringLiteral("no GPU device (/dev/dri, /dev/nvidia*); using the CPU backend (--backend gpu forces the GPU)"));
+        note(QStringLiteral("no GPU device (/dev/dri, /dev/nvidia*); using the CPU backend (choose the GPU backend to force the GPU)"));
     } else if (options.backend != Backend::Cpu) {
         Result<std::unique_ptr<HeadlessGLContext>> ctx = HeadlessGLContext::create();
         if (!ctx) {
@@ -59,7 +59,7 @@ Result<VoxelGrid> Voxelizer::run(const TriangleMesh &mesh, const VoxelizeOptions
             const GLCapabilities &caps = gpu.capabilities();
             if (options.backend == Backend::Auto && isSoftwareRenderer(caps.renderer)) {
                 note(QStringLiteral("%1 is a software rasterizer, slower than the CPU backend; using the CPU backend "
-                                    "(--backend gpu forces it)").arg(caps.renderer));
+                                    "(choose the GPU backend to force it)").arg(caps.renderer));
             } else if (options.backend == Backend::Auto && !caps.isAtLeast45()) {
                 note(QStringLiteral("%1 offers OpenGL %2.%3, not 4.5; using the CPU backend").arg(caps.renderer).arg(caps.major).arg(caps.minor));
             } else {
