@@ -112,8 +112,6 @@ int main(int argc, char **argv)
         const QStringList wh = parser.value(size).split(QLatin1Char('x'));
         if (wh.size() == 2)
             window.resize(wh[0].toInt(), wh[1].toInt());
-    } else if (window.size().width() < 400) {
-        window.resize(1400, 860);
     }
     window.show();
     if (parser.isSet(resolution)) {

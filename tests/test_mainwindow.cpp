@@ -86,6 +86,7 @@ private Q_SLOTS:
     void toolsHaveShortcutsAndUndoIsNamed();
     void voxelizingAgainAsksFirst();
     void singleViewLayout();
+    void firstWindowFitsTheScreen();
 };
 
 namespace {
@@ -714,6 +715,20 @@ void TestMainWindow::singleViewLayout()
     QTRY_VERIFY(w.slicePanel(0)->width() > w.width() / 2);
     w.setLayout(-1);
     QVERIFY(w.volumeView()->isVisible() && w.slicePanel(0)->isVisible() && w.slicePanel(1)->isVisible() && w.slicePanel(2)->isVisible());
+}
+
+void TestMainWindow::firstWindowFitsTheScreen()
+{
+    QSettings().clear(); // a first start
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    const QRect avail = w.screen()->availableGeometry();
+    QVERIFY2(w.width() >= std::min(1100, avail.width()) && w.height() >= std::min(720, avail.height()),
+             qPrintable(QStringLiteral("%1 x %2").arg(w.width()).arg(w.height())));
+    QVERIFY(w.width() <= avail.width() && w.height() <= avail.height());
+    // Every view gets room.
+    QVERIFY(w.volumeView()->height() >= 200 && w.slicePanel(0)->view()->height() >= 150);
 }
 
 int main(int argc, char **argv)

@@ -34,6 +34,7 @@
 #include <QMimeData>
 #include <QProgressDialog>
 #include <QPushButton>
+#include <QScreen>
 #include <QSettings>
 #include <QSplitter>
 #include <QStatusBar>
@@ -690,7 +691,16 @@ void MainWindow::about()
 void MainWindow::readSettings()
 {
     QSettings s;
-    restoreGeometry(s.value(settingsKey("geometry")).toByteArray());
+    if (!restoreGeometry(s.value(settingsKey("geometry")).toByteArray())) {
+        // A first start: a window that fits the screen it opens on, at a size the four views
+        // and the docks can use, centred.
+        const QScreen *screen = QGuiApplication::primaryScreen();
+        const QRect avail = screen ? screen->availableGeometry() : QRect(0, 0, 1400, 900);
+        const QSize want(std::min(avail.width(), std::max(1100, avail.width() * 4 / 5)),
+                         std::min(avail.height(), std::max(720, avail.height() * 4 / 5)));
+        resize(want);
+        move(avail.center() - QPoint(want.width() / 2, want.height() / 2));
+    }
     restoreState(s.value(settingsKey("windowState")).toByteArray());
     m_lastFolder = s.value(settingsKey("lastFolder"), QDir::homePath()).toString();
     setLayout(s.value(settingsKey("layout"), -1).toInt());
