@@ -680,7 +680,8 @@ void VolumeView::mousePressEvent(QMouseEvent *e)
     m_lastPos = m_pressPos = e->position().toPoint();
     m_button = e->button();
     const EditorState::Tool tool = m_state->tool();
-    if (e->button() == Qt::LeftButton && tool != EditorState::Tool::Select && !(e->modifiers() & Qt::AltModifier)) {
+    // With a tool, the left button applies it; Alt orbits and Shift pans with it as before.
+    if (e->button() == Qt::LeftButton && tool != EditorState::Tool::Select && !(e->modifiers() & (Qt::AltModifier | Qt::ShiftModifier))) {
         m_button = Qt::NoButton; // the left button applies the tool instead of orbiting
         toolPress(e);
         return;
