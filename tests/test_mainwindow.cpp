@@ -87,6 +87,7 @@ private Q_SLOTS:
     void voxelizingAgainAsksFirst();
     void singleViewLayout();
     void firstWindowFitsTheScreen();
+    void losingEditsAsksFirst();
 };
 
 namespace {
@@ -729,6 +730,59 @@ void TestMainWindow::firstWindowFitsTheScreen()
     QVERIFY(w.width() <= avail.width() && w.height() <= avail.height());
     // Every view gets room.
     QVERIFY(w.volumeView()->height() >= 200 && w.slicePanel(0)->view()->height() >= 150);
+}
+
+void TestMainWindow::losingEditsAsksFirst()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    Document *doc = w.document();
+    QStringList asked;
+    bool answer = false;
+    w.setConfirmHook([&](const QString &q) { asked << q; return answer; });
+    QVERIFY(!w.isWindowModified());
+    QVERIFY(w.close()); // no edits: closes without a question
+    QVERIFY(!w.isVisible());
+    QVERIFY(asked.isEmpty());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    std::optional<glm::ivec3> v;
+    doc->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (!v) v = p; });
+    doc->deleteVoxel(*v);
+    QVERIFY(w.isWindowModified()); // the title's "*"
+    QVERIFY(w.windowTitle().contains(QLatin1String("[*]")));
+    const std::uint64_t count = doc->grid().voxelCount();
+    // Keep editing: quitting, opening a file and opening the sample leave everything as it was.
+    QVERIFY(!w.close());
+    QVERIFY(w.isVisible());
+    w.openFile(test::assimpModel(QStringLiteral("Collada/duck.dae")));
+    QVERIFY(!w.isBusy());
+    w.openSample();
+    QVERIFY(!w.isBusy());
+    QCOMPARE(asked.size(), 3);
+    QVERIFY(asked[0].contains(QLatin1String("Quit")));
+    QVERIFY(asked[1].contains(QLatin1String("duck.dae")));
+    QCOMPARE(doc->grid().voxelCount(), count);
+    QCOMPARE(doc->undoStack()->count(), 1);
+    // Undoing back to the voxelized state is not an edit any more.
+    doc->undoStack()->undo();
+    QVERIFY(!w.isWindowModified());
+    doc->undoStack()->redo();
+    QVERIFY(w.isWindowModified());
+    // An export keeps the edits in a file: no question after it.
+    const QString out = test::scratchDir(QStringLiteral("losingedits")) + QStringLiteral("/edited.vdb");
+    w.exportTo(out);
+    waitIdle(w);
+    QVERIFY(QFile::exists(out));
+    QVERIFY(!w.isWindowModified());
+    QCOMPARE(doc->deleteVoxel(*v), std::size_t(0)); // already gone: no change, still clean
+    QVERIFY(!w.isWindowModified());
+    // Discard: the window closes.
+    doc->addVoxels({*v}, Rgba8{});
+    QVERIFY(w.isWindowModified());
+    answer = true;
+    QVERIFY(w.close());
+    QCOMPARE(asked.size(), 4);
 }
 
 int main(int argc, char **argv)

@@ -98,6 +98,7 @@ MainWindow::MainWindow(QWidget *parent)
         updateTitle();
     });
     connect(m_voxelizeDock, &VoxelizeDock::voxelizeRequested, this, &MainWindow::voxelize);
+    connect(m_document->undoStack(), &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
     probeGpu();
     readSettings();
     updateStatus();
@@ -396,20 +397,20 @@ void MainWindow::setLayout(int single)
             a->setChecked(true);
 }
 
-bool MainWindow::confirmLosingEdits(const QString &question)
+bool MainWindow::confirmLosingEdits(const QString &title, const QString &question, const QString &go)
 {
     if (!m_document->hasEdits())
         return true;
     if (m_confirmHook)
         return m_confirmHook(question);
-    QMessageBox box(QMessageBox::Question, tr("Voxelize Again"), question, QMessageBox::NoButton, this);
+    QMessageBox box(QMessageBox::Question, title, question, QMessageBox::NoButton, this);
     box.setObjectName(QStringLiteral("ConfirmBox"));
-    box.setInformativeText(tr("Your edits can be undone until then, but not after."));
-    QPushButton *go = box.addButton(tr("Voxelize Again"), QMessageBox::DestructiveRole);
+    box.setInformativeText(tr("File > Export VDB keeps them in a file."));
+    QPushButton *goButton = box.addButton(go, QMessageBox::DestructiveRole);
     QPushButton *keep = box.addButton(tr("Keep Editing"), QMessageBox::RejectRole);
     box.setDefaultButton(keep);
     box.exec();
-    return box.clickedButton() == go;
+    return box.clickedButton() == goButton;
 }
 
 void MainWindow::probeGpu()
@@ -477,6 +478,12 @@ void MainWindow::runTask(const QString &label, std::function<void(Interrupter &)
 
 void MainWindow::openFile(const QString &path)
 {
+    if (m_task)
+        return; // one piece of work at a time
+    if (!confirmLosingEdits(tr("Open"), tr("Opening %1 replaces the grid and loses the %n edit(s) made to it.", nullptr, m_document->undoStack()->index())
+                                            .arg(QFileInfo(path).fileName()),
+                            tr("Discard Edits and Open")))
+        return;
     const QString abs = QFileInfo(path).absoluteFilePath();
     if (auto format = FormatRegistry::forPath(path, VoxelFormat::Read)) {
         auto result = std::make_shared<std::unique_ptr<VoxelGrid>>();
@@ -519,6 +526,10 @@ void MainWindow::openFile(const QString &path)
 
 void MainWindow::openSample()
 {
+    if (m_task || !confirmLosingEdits(tr("Open Sample"), tr("Opening the sample replaces the grid and loses the %n edit(s) made to it.", nullptr,
+                                                            m_document->undoStack()->index()),
+                                      tr("Discard Edits and Open")))
+        return;
     m_document->setMesh(std::make_shared<const TriangleMesh>(meshgen::sample()), tr("Built-in sample"));
     if (!m_resolutionOverride) {
         VoxelizeOptions o = m_voxelizeDock->options();
@@ -541,8 +552,9 @@ void MainWindow::voxelize()
     const std::shared_ptr<const TriangleMesh> mesh = m_document->sharedMesh();
     if (!mesh || m_task)
         return;
-    if (!confirmLosingEdits(tr("Voxelizing again replaces the grid and loses the %n edit(s) made to it.", nullptr,
-                               m_document->undoStack()->index())))
+    if (!confirmLosingEdits(tr("Voxelize Again"),
+                            tr("Voxelizing again replaces the grid and loses the %n edit(s) made to it.", nullptr, m_document->undoStack()->index()),
+                            tr("Voxelize Again")))
         return;
     const VoxelizeOptions options = m_voxelizeDock->options();
     struct Out
@@ -596,6 +608,7 @@ void MainWindow::exportTo(const QString &path)
     }
     // The grid is copied so that edits during a long export cannot race with the writer.
     auto grid = std::make_shared<const VoxelGrid>(m_document->grid());
+    auto stackIndex = std::make_shared<int>(m_document->undoStack()->index()); // the state written
     auto ok = std::make_shared<bool>(false);
     runTask(tr("Writing %1").arg(QFileInfo(path).fileName()), [=](Interrupter &i) { *ok = format->write(*grid, path, i); },
             [=, this] {
@@ -604,6 +617,10 @@ void MainWindow::exportTo(const QString &path)
                     return;
                 }
                 statusBar()->showMessage(tr("Exported %1").arg(QDir::toNativeSeparators(path)), 8000);
+                // The edits are in a file now: until documents are saved as such, an export
+                // of the whole grid is what keeps them, so quitting need not ask.
+                if (m_document->undoStack()->index() == *stackIndex)
+                    m_document->undoStack()->setClean();
             });
 }
 
@@ -676,7 +693,9 @@ void MainWindow::updateStatus()
 void MainWindow::updateTitle()
 {
     const QString src = m_document->sourcePath();
-    setWindowTitle(src.isEmpty() ? tr("Voxsmith") : tr("%1 - Voxsmith").arg(QFileInfo(src).fileName()));
+    // "[*]" shows as "*" while there are edits that are in no file (Qt's modified marker).
+    setWindowTitle(src.isEmpty() ? tr("Voxsmith[*]") : tr("%1[*] - Voxsmith").arg(QFileInfo(src).fileName()));
+    setWindowModified(m_document->hasEdits());
 }
 
 void MainWindow::about()
@@ -733,6 +752,11 @@ void MainWindow::writeSettings()
 
 void MainWindow::closeEvent(QCloseEvent *e)
 {
+    if (!confirmLosingEdits(tr("Quit"), tr("The grid has %n edit(s) that are in no file yet. Quit and lose them?", nullptr, m_document->undoStack()->index()),
+                            tr("Discard Edits and Quit"))) {
+        e->ignore();
+        return;
+    }
     if (m_task)
         m_task->cancel();
     writeSettings();

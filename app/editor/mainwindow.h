@@ -92,7 +92,8 @@ private:
     void createActions();
     void createDocks();
     void createToolBars();
-    bool confirmLosingEdits(const QString &question);
+    /// Asks before edits are lost (nothing to ask without edits): @p go names the action.
+    bool confirmLosingEdits(const QString &title, const QString &question, const QString &go);
     void probeGpu();
     void runTask(const QString &label, std::function<void(class Interrupter &)> work, std::function<void()> done);
     void showError(const QString &title, const QString &text);
