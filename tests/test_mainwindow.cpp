@@ -504,6 +504,16 @@ void TestMainWindow::pencilStrokeInASliceView()
     QTest::mouseClick(z, Qt::LeftButton, {}, z->centreOf(d).toPoint());
     QCOMPARE(doc->grid().voxelCount(), before + 81 + 18);
     QVERIFY(doc->grid().isOn(glm::ivec3(doc->grid().spec().dims.x - 1 - 21, 91, d.z)));
+    // A big brush over a long jump in one event: a solid band, no gaps between the stamps.
+    w.editorState()->setMirror(0);
+    w.editorState()->setBrushSize(8);
+    const glm::ivec3 e = sliceCell(z, 10, 110), f = sliceCell(z, 110, 110);
+    QTest::mousePress(z, Qt::LeftButton, {}, z->centreOf(e).toPoint());
+    QTest::mouseMove(z, z->centreOf(f).toPoint());
+    QTest::mouseRelease(z, Qt::LeftButton, {}, z->centreOf(f).toPoint());
+    for (int u = 10 - 3; u <= 110 + 4; ++u)
+        for (int v = 110 - 3; v <= 110 + 4; ++v)
+            QVERIFY2(doc->grid().isOn(sliceCell(z, u, v)), qPrintable(QStringLiteral("cell %1, %2").arg(u).arg(v)));
 }
 
 void TestMainWindow::boxEraseInASliceView()

@@ -446,8 +446,14 @@ void SliceView::stamp(const glm::ivec3 &from, const glm::ivec3 &to)
 {
     std::vector<glm::ivec3> voxels;
     const glm::ivec3 dims = m_document->grid().spec().dims;
-    for (const glm::ivec3 &c : edit::line(from, to)) {
-        const std::vector<glm::ivec3> b = edit::brush(c, m_state->brushSize(), m_state->brushShape(), m_axis);
+    // Stamps a quarter of the brush apart cover the line without gaps; closer ones would only
+    // repeat voxels (a 64-voxel brush over a long jump would list millions).
+    const int spacing = std::max(1, m_state->brushSize() / 4);
+    const std::vector<glm::ivec3> path = edit::line(from, to);
+    for (std::size_t i = 0; i < path.size(); ++i) {
+        if (i % std::size_t(spacing) != 0 && i + 1 != path.size())
+            continue;
+        const std::vector<glm::ivec3> b = edit::brush(path[i], m_state->brushSize(), m_state->brushShape(), m_axis);
         voxels.insert(voxels.end(), b.begin(), b.end());
     }
     voxels = edit::mirrored(voxels, m_state->mirror(), dims);

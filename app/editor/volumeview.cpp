@@ -698,6 +698,7 @@ void VolumeView::toolPress(QMouseEvent *e)
     if (tool == Tool::Pencil || tool == Tool::Erase || tool == Tool::Paint) {
         m_tooling = true;
         m_strokeAdded.clear();
+        m_haveStamp = false;
         m_document->beginStroke();
         toolMove(pos, pos);
         return;
@@ -744,8 +745,14 @@ void VolumeView::toolMove(const QPoint &from, const QPoint &to)
         if (!hit)
             continue;
         const glm::ivec3 c = m_state->tool() == EditorState::Tool::Pencil ? hit->voxel + hit->normal : hit->voxel;
+        // Stamps closer than a quarter of the brush would only repeat its voxels.
+        const glm::ivec3 d = glm::abs(c - m_lastStamp);
+        if (m_haveStamp && std::max({d.x, d.y, d.z}) < std::max(1, m_state->brushSize() / 4))
+            continue;
         if (!centres.insert(edit::key(c)).second)
             continue;
+        m_lastStamp = c;
+        m_haveStamp = true;
         const std::vector<glm::ivec3> b = brushAt(c);
         voxels.insert(voxels.end(), b.begin(), b.end());
     }

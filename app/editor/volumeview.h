@@ -135,6 +135,8 @@ private:
     bool m_tooling = false;      // the left button is applying a tool
     std::unordered_set<std::uint64_t> m_strokeAdded; // voxels this pencil stroke added (picks pass through them)
     std::optional<glm::ivec3> m_boxCorner;
+    glm::ivec3 m_lastStamp{0};   // the last brush centre of this stroke
+    bool m_haveStamp = false;
     bool m_showPlanes = true;
     EditorState::Tool m_shownTool = EditorState::Tool::Select;
     bool m_settingHover = false, m_hoverIsMine = false, m_hoverDrawn = false;
