@@ -121,7 +121,7 @@ void MainWindow::createDocks()
     auto *history = new QDockWidget(tr("Undo History"), this);
     history->setObjectName(QStringLiteral("UndoHistoryDock"));
     auto *undoView = new QUndoView(m_document->undoStack(), history);
-    undoView->setEmptyLabel(tr("<voxelized>"));
+    undoView->setEmptyLabel(tr("<start>")); // as voxelized or opened
     history->setWidget(undoView);
     addDockWidget(Qt::LeftDockWidgetArea, history);
 }
