@@ -426,7 +426,6 @@ void SliceView::wheelEvent(QWheelEvent *e)
 void SliceView::mousePressEvent(QMouseEvent *e)
 {
     m_lastPos = m_pressPos = e->position().toPoint();
-    m_button = e->button();
     if (e->button() == Qt::LeftButton && m_state->tool() != EditorState::Tool::Select) {
         toolPress(e);
         return;
@@ -530,7 +529,6 @@ void SliceView::mouseMoveEvent(QMouseEvent *e)
 void SliceView::mouseReleaseEvent(QMouseEvent *e)
 {
     m_dragging = false;
-    m_button = Qt::NoButton;
     if (m_tooling && e->button() == Qt::LeftButton) {
         m_tooling = false;
         if (m_state->tool() == EditorState::Tool::Box && m_boxStart) {

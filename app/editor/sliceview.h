@@ -99,7 +99,6 @@ private:
     QPointF m_pan{0, 0};
     QPoint m_lastPos, m_pressPos;
     bool m_dragging = false;
-    Qt::MouseButton m_button = Qt::NoButton;
     std::optional<glm::ivec3> m_hover;
     bool m_showOutline = false;
     bool m_outlineDirty = true;
