@@ -31,6 +31,8 @@ public:
     void setTool(Tool t);
     /// @brief Whether the tool changes voxels (the others only look).
     static bool edits(Tool t) { return t != Tool::Select && t != Tool::Eyedropper; }
+    /// @brief The mouse cursor the views show for @p t: a cross for tools that aim at a voxel.
+    static Qt::CursorShape cursorShape(Tool t) { return t == Tool::Select ? Qt::ArrowCursor : Qt::CrossCursor; }
 
     /// @brief Brush edge in voxels, 1 to MaxBrush.
     int brushSize() const { return m_brushSize; }

@@ -9,10 +9,6 @@
 
 namespace voxsmith {
 
-namespace {
-const glm::ivec3 FaceSteps[6] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
-} // namespace
-
 std::uint32_t FaceBuffer::colourOf(const VoxelGrid &grid, const VoxelAttributes &a)
 {
     if (!grid.hasColour())

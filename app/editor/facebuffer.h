@@ -4,6 +4,8 @@
 
 #include "voxelgrid.h"
 
+#include <glm/vec3.hpp>
+
 #include <cstdint>
 #include <unordered_map>
 #include <utility>
@@ -26,6 +28,8 @@ public:
         friend bool operator==(const Face &, const Face &) = default;
     };
     static_assert(sizeof(Face) == 20);
+    /// @brief The neighbour across each face, in the order of Face::rgba's face index.
+    static constexpr glm::ivec3 FaceSteps[6] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
 
     /// @brief Builds every block's faces, in the grid's block order, with no holes.
     void rebuild(const VoxelGrid &grid);

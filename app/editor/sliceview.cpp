@@ -30,7 +30,7 @@ SliceView::SliceView(Document *document, EditorState *state, int axis, QWidget *
 {
     m_index = document->cursor()[m_axis];
     connect(state, &EditorState::changed, this, [this] {
-        setCursor(EditorState::edits(m_state->tool()) || m_state->tool() == EditorState::Tool::Eyedropper ? Qt::CrossCursor : Qt::ArrowCursor);
+        setCursor(EditorState::cursorShape(m_state->tool()));
     });
     setMouseTracking(true);
     setFocusPolicy(Qt::StrongFocus);

@@ -75,7 +75,6 @@ out vec4 fragColour;
 void main() { fragColour = vColour; }
 )";
 
-const glm::ivec3 FaceSteps[6] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
 
 // Cells of 2^k voxels, keyed by their index (biased by one so that neighbours of cell 0 fit).
 using CellMap = std::unordered_map<std::uint64_t, std::uint32_t>; // key -> packed colour
@@ -129,7 +128,7 @@ VolumeView::VolumeView(Document *document, EditorState *state, QWidget *parent)
         const bool redraw = m_boxCorner.has_value() || m_hoverDrawn;
         if (m_shownTool != EditorState::Tool::Box)
             m_boxCorner.reset();
-        setCursor(EditorState::edits(m_shownTool) || m_shownTool == EditorState::Tool::Eyedropper ? Qt::CrossCursor : Qt::ArrowCursor);
+        setCursor(EditorState::cursorShape(m_shownTool));
         if (redraw)
             update();
     });
@@ -416,7 +415,7 @@ VolumeView::Level VolumeView::cellFaces(const std::unordered_map<std::uint64_t, 
     for (const auto &[k, rgba] : cells) {
         const glm::ivec3 c = cellOf(k);
         for (std::uint32_t f = 0; f < 6; ++f)
-            if (!cells.count(cellKey(c + FaceSteps[f])))
+            if (!cells.count(cellKey(c + FaceBuffer::FaceSteps[f])))
                 level.instances.push_back({float(c.x * scale), float(c.y * scale), float(c.z * scale), float(scale), rgba | (f << 24)});
     }
     return level;
@@ -780,10 +779,7 @@ void VolumeView::mouseMoveEvent(QMouseEvent *e)
     m_lastPos = pos;
     if (m_tooling) {
         toolMove(last, pos);
-    } else if (m_button == Qt::LeftButton && !(e->modifiers() & Qt::ShiftModifier)) {
-        orbit(-float(d.x()) * 0.4f, float(d.y()) * 0.4f);
-        return;
-    } else if (m_button == Qt::RightButton && !(e->modifiers() & Qt::ShiftModifier)) {
+    } else if ((m_button == Qt::LeftButton || m_button == Qt::RightButton) && !(e->modifiers() & Qt::ShiftModifier)) {
         orbit(-float(d.x()) * 0.4f, float(d.y()) * 0.4f);
         return;
     } else if (m_button == Qt::MiddleButton || m_button == Qt::RightButton || m_button == Qt::LeftButton) {
