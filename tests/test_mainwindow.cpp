@@ -793,6 +793,7 @@ void TestMainWindow::losingEditsAsksFirst()
     answer = true;
     QVERIFY(w.close());
     QCOMPARE(asked.size(), 4);
+    QVERIFY2(asked[3].contains(QLatin1String("1 edit")), qPrintable(asked[3])); // counted from the export, not from the start
 }
 
 int main(int argc, char **argv)

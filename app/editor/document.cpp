@@ -4,6 +4,7 @@
 
 #include <glm/common.hpp>
 
+#include <cstdlib>
 #include <unordered_set>
 
 namespace voxsmith {
@@ -60,6 +61,12 @@ void Document::setHovered(const std::optional<glm::ivec3> &voxel)
         return;
     m_hovered = v;
     Q_EMIT changed(Change::Hover, v.value_or(glm::ivec3(0)), v.value_or(glm::ivec3(0)));
+}
+
+int Document::editCount() const
+{
+    const int clean = m_undo.cleanIndex();
+    return clean < 0 ? m_undo.index() : std::abs(m_undo.index() - clean); // -1: that state was undone and overwritten
 }
 
 void Document::beginStroke()

@@ -50,8 +50,10 @@ public:
     /// @brief Where the document came from (a mesh or a .vdb), for titles and metadata.
     const QString &sourcePath() const { return m_source; }
     QUndoStack *undoStack() { return &m_undo; }
-    /// @brief Whether there are edits since the grid was made or loaded.
+    /// @brief Whether there are edits since the grid was made, loaded or exported.
     bool hasEdits() const { return !m_undo.isClean(); }
+    /// @brief How many undo steps lie between now and that state.
+    int editCount() const;
 
     /// @brief Replaces the mesh (and drops the grid). Not undoable: it is a new document.
     void setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &source);

@@ -92,10 +92,13 @@ MainWindow::MainWindow(QWidget *parent)
         connect(panel->view(), &SliceView::voxelClicked, this, select);
         connect(panel->view(), &SliceView::voxelHovered, m_inspector, &InspectorDock::setHovered);
     }
+    // The status line counts voxels and the title names the source: neither follows the
+    // mouse (hover, cursor, selection), which changes at every event of a stroke.
     connect(m_document, &Document::changed, this, [this](Document::Change c) {
-        if (c != Document::Change::Selection)
+        if (c == Document::Change::Mesh || c == Document::Change::Grid || c == Document::Change::Voxels)
             updateStatus();
-        updateTitle();
+        if (c == Document::Change::Mesh || c == Document::Change::Grid)
+            updateTitle();
     });
     connect(m_voxelizeDock, &VoxelizeDock::voxelizeRequested, this, &MainWindow::voxelize);
     connect(m_document->undoStack(), &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
@@ -480,7 +483,7 @@ void MainWindow::openFile(const QString &path)
 {
     if (m_task)
         return; // one piece of work at a time
-    if (!confirmLosingEdits(tr("Open"), tr("Opening %1 replaces the grid and loses the %n edit(s) made to it.", nullptr, m_document->undoStack()->index())
+    if (!confirmLosingEdits(tr("Open"), tr("Opening %1 replaces the grid and loses the %n edit(s) made to it.", nullptr, m_document->editCount())
                                             .arg(QFileInfo(path).fileName()),
                             tr("Discard Edits and Open")))
         return;
@@ -527,7 +530,7 @@ void MainWindow::openFile(const QString &path)
 void MainWindow::openSample()
 {
     if (m_task || !confirmLosingEdits(tr("Open Sample"), tr("Opening the sample replaces the grid and loses the %n edit(s) made to it.", nullptr,
-                                                            m_document->undoStack()->index()),
+                                                            m_document->editCount()),
                                       tr("Discard Edits and Open")))
         return;
     m_document->setMesh(std::make_shared<const TriangleMesh>(meshgen::sample()), tr("Built-in sample"));
@@ -553,7 +556,7 @@ void MainWindow::voxelize()
     if (!mesh || m_task)
         return;
     if (!confirmLosingEdits(tr("Voxelize Again"),
-                            tr("Voxelizing again replaces the grid and loses the %n edit(s) made to it.", nullptr, m_document->undoStack()->index()),
+                            tr("Voxelizing again replaces the grid and loses the %n edit(s) made to it.", nullptr, m_document->editCount()),
                             tr("Voxelize Again")))
         return;
     const VoxelizeOptions options = m_voxelizeDock->options();
@@ -752,7 +755,7 @@ void MainWindow::writeSettings()
 
 void MainWindow::closeEvent(QCloseEvent *e)
 {
-    if (!confirmLosingEdits(tr("Quit"), tr("The grid has %n edit(s) that are in no file yet. Quit and lose them?", nullptr, m_document->undoStack()->index()),
+    if (!confirmLosingEdits(tr("Quit"), tr("The grid has %n edit(s) that are in no file yet. Quit and lose them?", nullptr, m_document->editCount()),
                             tr("Discard Edits and Quit"))) {
         e->ignore();
         return;
