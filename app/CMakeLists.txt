@@ -6,6 +6,7 @@ set_target_properties(voxsmith-cli PROPERTIES MACOSX_BUNDLE OFF WIN32_EXECUTABLE
 
 # The editor library: document, undo commands, views, docks, main window. Tests link it.
 add_library(voxsmitheditor STATIC
+    editor/autosave.h editor/autosave.cpp
     editor/backgroundtask.h editor/backgroundtask.cpp
     editor/commands.h editor/commands.cpp
     editor/document.h editor/document.cpp

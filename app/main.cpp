@@ -1,4 +1,6 @@
 // voxsmith: the desktop app. Parses arguments, builds the main window, runs.
+#include "autosave.h"
+#include "document.h"
 #include "editbenchmark.h"
 #include "mainwindow.h"
 #include "sliceview.h"
@@ -98,7 +100,12 @@ int main(int argc, char **argv)
     QCommandLineOption fps(QStringLiteral("measure-fps"), QStringLiteral("Print frames per second of the views and quit."));
     QCommandLineOption viewSize(QStringLiteral("view-size"), QStringLiteral("With --measure-fps: size the window so that the 3D view is WxH."), QStringLiteral("WxH"));
     QCommandLineOption edits(QStringLiteral("measure-edits"), QStringLiteral("Print how fast the views follow edits and quit."));
-    parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, edits});
+    QCommandLineOption autosaveEvery(QStringLiteral("autosave-interval"),
+                                     QStringLiteral("Write a recovery copy of unsaved changes every S seconds (0: never), for this run."), QStringLiteral("S"));
+    // For the recovery test: paints N voxels once the model is voxelized, as a user would.
+    QCommandLineOption testEdits(QStringLiteral("test-edits"), QStringLiteral("Paint N voxels after loading (tests)."), QStringLiteral("N"));
+    testEdits.setFlags(QCommandLineOption::HiddenFromHelp);
+    parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, edits, autosaveEvery, testEdits});
     parser.process(app);
 
     // Measurements and screenshots run in a scratch settings scope: they never change the
@@ -108,6 +115,10 @@ int main(int argc, char **argv)
         QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, scratchSettings.path());
 
     MainWindow window;
+    if (parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits))
+        window.autosaver()->setInterval(0); // measurements leave no recovery files
+    if (parser.isSet(autosaveEvery))
+        window.autosaver()->setInterval(parser.value(autosaveEvery).toInt());
     if (parser.isSet(size)) {
         const QStringList wh = parser.value(size).split(QLatin1Char('x'));
         if (wh.size() == 2)
@@ -118,11 +129,28 @@ int main(int argc, char **argv)
         // Applied before the first voxelization of the file or sample.
         window.voxelizeDockResolution(parser.value(resolution).toInt());
     }
+    // After a crash: offer the recovery copy first; restoring it replaces opening the file.
+    const bool restored = !parser.isSet(screenshot) && !parser.isSet(fps) && !parser.isSet(edits) && window.offerRecovery();
     const QStringList files = parser.positionalArguments();
-    if (files.isEmpty())
+    if (restored)
+        ;
+    else if (files.isEmpty())
         window.openSample();
     else
         window.openFile(files.first());
+    if (parser.isSet(testEdits)) {
+        const int n = parser.value(testEdits).toInt();
+        whenIdle(&window, [&window, n] {
+            std::vector<glm::ivec3> voxels;
+            window.document()->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
+                if (int(voxels.size()) < n)
+                    voxels.push_back(p);
+            });
+            window.document()->paintVoxels(voxels, Rgba8{18, 52, 86, 255});
+            std::printf("painted %zu voxels\n", voxels.size());
+            std::fflush(stdout);
+        });
+    }
 
     if (parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits)) {
         const QString shot = parser.value(screenshot);

@@ -28,4 +28,6 @@ add_dependencies(test_cli voxsmith-cli)
 target_compile_definitions(test_cli PRIVATE VOXSMITH_CLI="$<TARGET_FILE:voxsmith-cli>")
 voxsmith_test(test_gpuvoxelizer TIMEOUT 900)
 voxsmith_test(test_editing TIMEOUT 600 LIBS voxsmith::editor)
-voxsmith_test(test_mainwindow GUI TIMEOUT 600 LIBS voxsmith::editor OpenVDB::openvdb)
+voxsmith_test(test_mainwindow GUI TIMEOUT 600 LIBS voxsmith::editor voxsmith::openvdb OpenVDB::openvdb)
+add_dependencies(test_mainwindow voxsmith) # the recovery test runs the real program
+target_compile_definitions(test_mainwindow PRIVATE VOXSMITH_APP="$<TARGET_FILE:voxsmith>")

@@ -6,7 +6,9 @@
 #include "facebuffer.h"
 #include "inspectordock.h"
 #include "palettedock.h"
+#include "autosave.h"
 #include "mainwindow.h"
+#include "openvdbreader.h"
 #include "sliceview.h"
 #include "volumeview.h"
 #include "voxelizedock.h"
@@ -16,10 +18,13 @@
 #include <openvdb/openvdb.h>
 
 #include <QAction>
+#include <QDir>
+#include <QTimer>
 #include <QApplication>
 #include <QComboBox>
 #include <QFile>
 #include <QCheckBox>
+#include <QInputDialog>
 #include <QLabel>
 #include <QListWidget>
 #include <QToolButton>
@@ -31,9 +36,14 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QStandardItemModel>
+#include <QProcess>
 #include <QStandardPaths>
+#include <QTemporaryDir>
 #include <QSurfaceFormat>
 #include <QTest>
+
+#include <csignal>
+#include <sys/resource.h>
 
 using namespace voxsmith;
 
@@ -52,6 +62,20 @@ void useSoftwareGpu(MainWindow &w, int resolution)
     dock->backend()->setCurrentIndex(dock->backend()->findData(int(Backend::Gpu)));
     dock->raster()->setCurrentIndex(dock->raster()->findData(int(RasterMode::Software)));
     dock->resolution()->setValue(resolution);
+}
+
+/// Every voxel and attribute of @p a is in @p b, and nothing else.
+void compareGrids(const VoxelGrid &a, const VoxelGrid &b)
+{
+    QCOMPARE(b.spec().dims, a.spec().dims);
+    QCOMPARE(b.spec().voxelSize, a.spec().voxelSize);
+    QVERIFY(glm::all(glm::lessThan(glm::abs(b.spec().origin - a.spec().origin), glm::dvec3(1e-12))));
+    QCOMPARE(b.hasColour(), a.hasColour());
+    QCOMPARE(b.hasNormals(), a.hasNormals());
+    QCOMPARE(b.voxelCount(), a.voxelCount());
+    std::uint64_t wrong = 0;
+    a.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &va) { wrong += b.voxel(p) != std::optional<VoxelAttributes>(va); });
+    QCOMPARE(wrong, std::uint64_t(0));
 }
 
 QMessageBox *visibleError(MainWindow &w)
@@ -88,6 +112,12 @@ private Q_SLOTS:
     void singleViewLayout();
     void firstWindowFitsTheScreen();
     void losingEditsAsksFirst();
+    void savedDocumentReopensExactly();
+    void failedSaveKeepsTheOldFile();
+    void recoveryAfterAKill();
+    void twoInstancesKeepTheirOwnRecoveryFiles();
+    void otherProgramsVdbFilesOpen();
+    void newDocumentIsAnEmptyGrid();
 };
 
 namespace {
@@ -696,24 +726,44 @@ void TestMainWindow::voxelizingAgainAsksFirst()
     openSampleWindow(w);
     Document *doc = w.document();
     QStringList asked;
-    bool answer = false;
+    using Answer = MainWindow::Answer;
+    Answer answer = Answer::Cancel;
     w.setConfirmHook([&](const QString &q) { asked << q; return answer; });
     w.voxelize(); // no edits: no question
     waitIdle(w);
     QVERIFY(asked.isEmpty());
     doc->eraseBox({0, 0, 0}, doc->grid().spec().dims);
     QVERIFY(doc->grid().isEmpty());
-    w.voxelize(); // keep editing
+    w.voxelize(); // Cancel
     waitIdle(w);
     QCOMPARE(asked.size(), 1);
+    QVERIFY2(asked[0].contains(QLatin1String("before voxelizing again")), qPrintable(asked[0]));
     QVERIFY(doc->grid().isEmpty());
     QVERIFY(doc->hasEdits());
-    answer = true;
+    // Save: the edits go to a file first (Save As, the dialog answered), then it voxelizes.
+    const QString saved = test::scratchDir(QStringLiteral("voxelizeagain")) + QStringLiteral("/erased.vdb");
+    w.setFileDialogHook([&](const QString &, const QString &, const QString &, bool save) { return save ? saved : QString(); });
+    answer = Answer::Save;
     w.voxelize();
     waitIdle(w);
     QCOMPARE(asked.size(), 2);
     QVERIFY(!doc->grid().isEmpty());
-    QVERIFY(!doc->hasEdits());
+    QCOMPARE(doc->filePath(), saved);
+    QVERIFY(doc->hasEdits()); // the new voxels are not what erased.vdb holds
+    {
+        QString error;
+        NullInterrupter none;
+        const std::unique_ptr<VoxelGrid> back = readVdb(saved, QString(), none, error);
+        QVERIFY2(back, qPrintable(error));
+        QVERIFY(back->isEmpty());
+    }
+    // Discard: voxelizes at once.
+    doc->eraseBox({0, 0, 0}, doc->grid().spec().dims);
+    answer = Answer::Discard;
+    w.voxelize();
+    waitIdle(w);
+    QCOMPARE(asked.size(), 3);
+    QVERIFY(!doc->grid().isEmpty());
 }
 
 void TestMainWindow::singleViewLayout()
@@ -748,7 +798,8 @@ void TestMainWindow::losingEditsAsksFirst()
     openSampleWindow(w);
     Document *doc = w.document();
     QStringList asked;
-    bool answer = false;
+    using Answer = MainWindow::Answer;
+    Answer answer = Answer::Cancel;
     w.setConfirmHook([&](const QString &q) { asked << q; return answer; });
     QVERIFY(!w.isWindowModified());
     QVERIFY(w.close()); // no edits: closes without a question
@@ -762,38 +813,401 @@ void TestMainWindow::losingEditsAsksFirst()
     QVERIFY(w.isWindowModified()); // the title's "*"
     QVERIFY(w.windowTitle().contains(QLatin1String("[*]")));
     const std::uint64_t count = doc->grid().voxelCount();
-    // Keep editing: quitting, opening a file and opening the sample leave everything as it was.
+    // Cancel: quitting, opening a file, opening the sample and New leave everything as it was.
     QVERIFY(!w.close());
     QVERIFY(w.isVisible());
     w.openFile(test::assimpModel(QStringLiteral("Collada/duck.dae")));
     QVERIFY(!w.isBusy());
     w.openSample();
     QVERIFY(!w.isBusy());
-    QCOMPARE(asked.size(), 3);
-    QVERIFY(asked[0].contains(QLatin1String("Quit")));
-    QVERIFY(asked[1].contains(QLatin1String("duck.dae")));
+    w.newDocument(32);
+    QCOMPARE(asked.size(), 4);
+    QVERIFY2(asked[0].contains(QLatin1String("before quitting")), qPrintable(asked[0]));
+    QVERIFY(asked[1].contains(QLatin1String("before opening duck.dae")));
+    QVERIFY(asked[2].contains(QLatin1String("before opening the sample")));
+    QVERIFY(asked[3].contains(QLatin1String("before starting a new document")));
     QCOMPARE(doc->grid().voxelCount(), count);
     QCOMPARE(doc->undoStack()->count(), 1);
+    QVERIFY(w.isVisible());
     // Undoing back to the voxelized state is not an edit any more.
     doc->undoStack()->undo();
     QVERIFY(!w.isWindowModified());
     doc->undoStack()->redo();
     QVERIFY(w.isWindowModified());
-    // An export keeps the edits in a file: no question after it.
-    const QString out = test::scratchDir(QStringLiteral("losingedits")) + QStringLiteral("/edited.vdb");
-    w.exportTo(out);
+    // An export is a file for other programs: the document stays unsaved.
+    const QString dir = test::scratchDir(QStringLiteral("losingedits"));
+    w.exportTo(dir + QStringLiteral("/exported.vdb"));
     waitIdle(w);
-    QVERIFY(QFile::exists(out));
+    QVERIFY(QFile::exists(dir + QStringLiteral("/exported.vdb")));
+    QVERIFY(w.isWindowModified());
+    // Save on quit: Save As asks for a name next to the source (the sample has none: a bare
+    // name), saves, then the window closes.
+    QString suggested;
+    w.setFileDialogHook([&](const QString &, const QString &folder, const QString &, bool save) {
+        suggested = folder;
+        return save ? dir + QStringLiteral("/edited") : QString(); // .vdb is added
+    });
+    answer = Answer::Save;
+    QVERIFY(!w.close()); // not yet: saving runs first
+    waitIdle(w);
+    QTRY_VERIFY(!w.isVisible());
+    QCOMPARE(asked.size(), 5);
+    QVERIFY2(asked[4].contains(QLatin1String("1 edit")), qPrintable(asked[4]));
+    QVERIFY2(suggested.endsWith(QLatin1String("/Built-in sample.vdb")), qPrintable(suggested));
+    QCOMPARE(doc->filePath(), dir + QStringLiteral("/edited.vdb"));
     QVERIFY(!w.isWindowModified());
-    QCOMPARE(doc->deleteVoxel(*v), std::size_t(0)); // already gone: no change, still clean
-    QVERIFY(!w.isWindowModified());
-    // Discard: the window closes.
+    QVERIFY2(w.windowTitle().startsWith(QLatin1String("edited.vdb")), qPrintable(w.windowTitle()));
+    // Discard: the window closes and nothing is written.
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    const QByteArray before = test::readFile(dir + QStringLiteral("/edited.vdb"));
     doc->addVoxels({*v}, Rgba8{});
     QVERIFY(w.isWindowModified());
-    answer = true;
+    answer = Answer::Discard;
     QVERIFY(w.close());
-    QCOMPARE(asked.size(), 4);
-    QVERIFY2(asked[3].contains(QLatin1String("1 edit")), qPrintable(asked[3])); // counted from the export, not from the start
+    QCOMPARE(asked.size(), 6);
+    QCOMPARE(test::readFile(dir + QStringLiteral("/edited.vdb")), before);
+}
+
+void TestMainWindow::savedDocumentReopensExactly()
+{
+    const QString dir = test::scratchDir(QStringLiteral("reopen"));
+    const QString model = test::assimpModel(QStringLiteral("Collada/duck.dae")); // textured
+    VoxelGrid saved;
+    QList<Rgba8> recent;
+    {
+        MainWindow w;
+        w.resize(1300, 850);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        useSoftwareGpu(w, 48);
+        w.voxelizeDock()->normals()->setChecked(true);
+        w.openFile(model);
+        QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
+        Document *doc = w.document();
+        QVERIFY(doc->grid().hasColour() && doc->grid().hasNormals());
+        // Edits of every kind: paint, add, erase, in two colours.
+        std::vector<glm::ivec3> some;
+        doc->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (some.size() < 200) some.push_back(p); });
+        w.editorState()->setColour(Rgba8{10, 200, 30, 255});
+        QVERIFY(doc->paintVoxels({some.begin(), some.begin() + 100}, w.editorState()->colour()) > 0);
+        QVERIFY(doc->eraseVoxels({some.begin() + 100, some.end()}) > 0);
+        w.editorState()->setColour(Rgba8{250, 5, 120, 128});
+        QVERIFY(doc->editBox(EditorState::Mode::Add, {0, 0, 0}, {3, 3, 3}, w.editorState()->colour()) > 0);
+        QVERIFY(w.isWindowModified());
+        // Save As suggests a .vdb next to the mesh.
+        QString suggested;
+        w.setFileDialogHook([&](const QString &, const QString &folder, const QString &filter, bool save) {
+            suggested = folder;
+            return save && filter.contains(QLatin1String("*.vdb")) ? dir + QStringLiteral("/duck.vdb") : QString();
+        });
+        w.saveAsAction()->trigger();
+        waitIdle(w);
+        QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+        QCOMPARE(suggested, QFileInfo(model).absolutePath() + QStringLiteral("/duck.vdb"));
+        QVERIFY(!w.isWindowModified());
+        QCOMPARE(w.windowTitle(), QStringLiteral("duck.vdb[*] - Voxsmith"));
+        // Undoing after the save is a change; redoing back to the saved state is none.
+        doc->undoStack()->undo();
+        QVERIFY(w.isWindowModified());
+        doc->undoStack()->redo();
+        QVERIFY(!w.isWindowModified());
+        saved = doc->grid();
+        recent = w.editorState()->recentColours();
+        // Save (Ctrl+S) writes to the same file without asking.
+        w.setFileDialogHook([](const QString &, const QString &, const QString &, bool) -> QString {
+            qFatal("Save asked for a file name");
+            return {};
+        });
+        QCOMPARE(w.saveAction()->shortcut(), QKeySequence(QKeySequence::Save));
+        doc->addVoxels({{5, 5, 5}}, Rgba8{1, 2, 3, 255});
+        w.saveAction()->trigger();
+        waitIdle(w);
+        QVERIFY(!w.isWindowModified());
+        doc->undoStack()->undo();
+        w.saveAction()->trigger();
+        waitIdle(w);
+        QVERIFY(!w.isWindowModified());
+    }
+    // Another window (a new start) opens it: every voxel, colour, normal and sample count,
+    // the colours, the settings, the title, and the mesh for Voxelize Again.
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.openFile(dir + QStringLiteral("/duck.vdb"));
+    waitIdle(w);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    compareGrids(saved, w.document()->grid());
+    QCOMPARE(w.document()->filePath(), dir + QStringLiteral("/duck.vdb"));
+    QCOMPARE(w.windowTitle(), QStringLiteral("duck.vdb[*] - Voxsmith"));
+    QVERIFY(!w.isWindowModified());
+    QCOMPARE(w.editorState()->colour(), (Rgba8{250, 5, 120, 128}));
+    QCOMPARE(w.editorState()->recentColours(), recent);
+    QCOMPARE(w.voxelizeDock()->resolution()->value(), 48);
+    QCOMPARE(w.voxelizeDock()->raster()->currentData().toInt(), int(RasterMode::Software));
+    QVERIFY(w.document()->mesh());
+    QVERIFY(!w.document()->grid().metadata().contains(QStringLiteral("voxsmith_document"))); // an export is no document
+    // The file is an OpenVDB file like any other to other programs.
+    openvdb::io::File file((dir + QStringLiteral("/duck.vdb")).toStdString());
+    file.open();
+    QCOMPARE(std::uint64_t(file.readGrid("density")->activeVoxelCount()), saved.voxelCount());
+    QVERIFY(file.hasGrid("Cd") && file.hasGrid("normal"));
+}
+
+void TestMainWindow::failedSaveKeepsTheOldFile()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    Document *doc = w.document();
+    const QString dir = test::scratchDir(QStringLiteral("failedsave"));
+    const QString path = dir + QStringLiteral("/kept.vdb");
+    doc->eraseBox({0, 0, 0}, {10, 200, 200});
+    w.saveTo(path);
+    waitIdle(w);
+    QVERIFY(!w.isWindowModified());
+    const QByteArray before = test::readFile(path);
+    QVERIFY(before.size() > 64 * 1024);
+    doc->addVoxels({{1, 1, 1}}, Rgba8{});
+    // A file size limit makes the write fail part-way, as a full disk does.
+    struct rlimit old;
+    QCOMPARE(getrlimit(RLIMIT_FSIZE, &old), 0);
+    std::signal(SIGXFSZ, SIG_IGN);
+    struct rlimit small = old;
+    small.rlim_cur = 32 * 1024;
+    QCOMPARE(setrlimit(RLIMIT_FSIZE, &small), 0);
+    w.save();
+    waitIdle(w);
+    setrlimit(RLIMIT_FSIZE, &old);
+    QVERIFY2(w.lastError().contains(QLatin1String("cannot write")), qPrintable(w.lastError()));
+    QCOMPARE(test::readFile(path), before);
+    QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden).size(), 1); // no temporary left
+    QVERIFY(w.isWindowModified());
+    QVERIFY(doc->hasEdits());
+    // A folder that vanished: said, nothing lost.
+    w.saveTo(dir + QStringLiteral("/gone/x.vdb"));
+    waitIdle(w);
+    QVERIFY2(w.lastError().contains(QLatin1String("does not exist")), qPrintable(w.lastError()));
+    QVERIFY(w.isWindowModified());
+    QCOMPARE(doc->filePath(), path);
+    for (QMessageBox *b : w.findChildren<QMessageBox *>())
+        b->close();
+}
+
+void TestMainWindow::recoveryAfterAKill()
+{
+    // The real program, with a scratch data folder and a one-second autosave, paints voxels,
+    // autosaves and is killed; the next start offers the recovery file and restores it.
+    QTemporaryDir home;
+    QVERIFY(home.isValid());
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert(QStringLiteral("XDG_DATA_HOME"), home.filePath(QStringLiteral("data")));
+    env.insert(QStringLiteral("XDG_CONFIG_HOME"), home.filePath(QStringLiteral("config")));
+    const QString folder = home.filePath(QStringLiteral("data/Voxsmith/Voxsmith/recovery"));
+    const QString model = test::assimpModel(QStringLiteral("Collada/duck.dae"));
+    QProcess app;
+    app.setProcessEnvironment(env);
+    app.setProcessChannelMode(QProcess::ForwardedErrorChannel);
+    app.start(QStringLiteral(VOXSMITH_APP), {QStringLiteral("--resolution"), QStringLiteral("40"), QStringLiteral("--autosave-interval"), QStringLiteral("1"),
+                                              QStringLiteral("--test-edits"), QStringLiteral("25"), model});
+    QVERIFY(app.waitForStarted());
+    QByteArray out;
+    QTRY_VERIFY_WITH_TIMEOUT((out += app.readAllStandardOutput()).contains("painted 25 voxels") || app.state() == QProcess::NotRunning, Timeout);
+    QVERIFY2(app.state() == QProcess::Running, out.constData());
+    QTRY_VERIFY_WITH_TIMEOUT(!QDir(folder).entryList({QStringLiteral("*.vdb")}, QDir::Files).isEmpty(), 30000);
+    QTest::qWait(300);
+    ::kill(pid_t(app.processId()), SIGKILL);
+    QVERIFY(app.waitForFinished());
+    QCOMPARE(QDir(folder).entryList({QStringLiteral("*.vdb")}, QDir::Files).size(), 1);
+
+    // What the killed program had: the duck voxelized the same way, 25 voxels painted.
+    MainWindow expected;
+    expected.show();
+    useSoftwareGpu(expected, 40);
+    {
+        // Its settings: the defaults (a fresh config folder) at 40.
+        VoxelizeOptions o;
+        o.resolution = 40;
+        expected.voxelizeDock()->setOptions(o);
+    }
+    expected.openFile(model);
+    QTRY_VERIFY_WITH_TIMEOUT(expected.document()->hasGrid() && !expected.isBusy(), Timeout);
+    std::vector<glm::ivec3> first;
+    expected.document()->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (first.size() < 25) first.push_back(p); });
+    expected.document()->paintVoxels(first, Rgba8{18, 52, 86, 255});
+
+    MainWindow w;
+    w.autosaver()->setFolder(folder);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QString offered;
+    w.setRecoveryHook([&](const QString &q) { offered = q; return MainWindow::Recovery::Restore; });
+    QVERIFY(w.offerRecovery());
+    waitIdle(w);
+    QVERIFY2(offered.contains(QLatin1String("duck.dae")), qPrintable(offered));
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    compareGrids(expected.document()->grid(), w.document()->grid());
+    QVERIFY(w.isWindowModified()); // restored changes are in no file yet
+    QVERIFY(w.document()->hasEdits());
+    QVERIFY2(w.windowTitle().startsWith(QLatin1String("duck.dae")), qPrintable(w.windowTitle()));
+    QVERIFY(w.document()->filePath().isEmpty()); // it was never saved
+    // The orphan is gone: this instance keeps the recovery copy from now on.
+    QVERIFY(w.autosaver()->orphans().empty());
+    QVERIFY(QDir(folder).entryList({QStringLiteral("*.vdb")}, QDir::Files).isEmpty());
+    // Quitting with Discard leaves no recovery file.
+    w.autosaver()->setInterval(0);
+    w.setConfirmHook([](const QString &) { return MainWindow::Answer::Discard; });
+    QVERIFY(w.close());
+    QVERIFY(QDir(folder).entryList({QStringLiteral("*.vdb")}, QDir::Files).isEmpty());
+}
+
+void TestMainWindow::twoInstancesKeepTheirOwnRecoveryFiles()
+{
+    const QString folder = test::scratchDir(QStringLiteral("tworecovery"));
+    MainWindow a, b;
+    for (MainWindow *w : {&a, &b}) {
+        w->autosaver()->setFolder(folder);
+        openSampleWindow(*w);
+    }
+    a.document()->eraseBox({0, 0, 0}, {20, 200, 200});
+    b.document()->eraseBox({0, 0, 0}, {40, 200, 200});
+    for (MainWindow *w : {&a, &b}) {
+        w->autosaver()->setInterval(1);
+        QTRY_VERIFY_WITH_TIMEOUT(QFile::exists(w->autosaver()->recoveryPath()), 20000);
+        QTRY_VERIFY(!w->autosaver()->isSaving());
+        w->autosaver()->setInterval(0);
+    }
+    QVERIFY(a.autosaver()->recoveryPath() != b.autosaver()->recoveryPath());
+    // Both are running: neither file is an orphan to the other, nor to a third start.
+    QVERIFY(a.autosaver()->orphans().empty());
+    Autosaver third;
+    third.setFolder(folder);
+    QVERIFY(third.orphans().empty());
+    // Each file holds its own instance's grid.
+    for (MainWindow *w : {&a, &b}) {
+        QString error;
+        NullInterrupter none;
+        std::unique_ptr<VoxelGrid> g = readVdb(w->autosaver()->recoveryPath(), QString(), none, error);
+        QVERIFY2(g, qPrintable(error));
+        QCOMPARE(g->voxelCount(), w->document()->grid().voxelCount());
+    }
+    // Saving removes the recovery file; undoing back to the saved state keeps it away.
+    a.saveTo(folder + QStringLiteral("/a-saved.vdb"));
+    waitIdle(a);
+    QVERIFY(!QFile::exists(a.autosaver()->recoveryPath()));
+    QVERIFY(QFile::exists(b.autosaver()->recoveryPath()));
+    b.setConfirmHook([](const QString &) { return MainWindow::Answer::Discard; });
+    QVERIFY(b.close());
+    QVERIFY(!QFile::exists(b.autosaver()->recoveryPath()));
+}
+
+void TestMainWindow::otherProgramsVdbFilesOpen()
+{
+    // Files OpenVDB itself wrote: several grids to choose from, a level set, colour in "color".
+    const QString dir = test::scratchDir(QStringLiteral("foreignvdb"));
+    const QString several = dir + QStringLiteral("/several.vdb");
+    {
+        auto fog = openvdb::FloatGrid::create(0.0f);
+        fog->setName("smoke");
+        fog->setGridClass(openvdb::GRID_FOG_VOLUME);
+        auto mask = openvdb::BoolGrid::create(false);
+        mask->setName("mask");
+        auto color = openvdb::Vec3SGrid::create();
+        color->setName("color");
+        auto fa = fog->getAccessor();
+        auto ma = mask->getAccessor();
+        auto ca = color->getAccessor();
+        for (int i = 0; i < 10; ++i) {
+            fa.setValue(openvdb::Coord(i, 0, 0), 0.5f);
+            ca.setValue(openvdb::Coord(i, 0, 0), openvdb::Vec3s(1.0f, 0.0f, 0.0f));
+        }
+        for (int i = 0; i < 4; ++i)
+            ma.setValue(openvdb::Coord(0, i, 7), true);
+        auto vel = openvdb::Vec3SGrid::create();
+        vel->setName("vel");
+        vel->getAccessor().setValue(openvdb::Coord(1, 1, 1), openvdb::Vec3s(1.0f));
+        openvdb::io::File f(several.toStdString());
+        f.write({fog, mask, color, vel});
+    }
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QStringList offered;
+    QString wanted = QStringLiteral("mask (bool");
+    w.setGridChoiceHook([&](const QStringList &choices) {
+        offered = choices;
+        for (int i = 0; i < choices.size(); ++i)
+            if (choices[i].startsWith(wanted))
+                return i;
+        return -1;
+    });
+    w.openFile(several);
+    waitIdle(w);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    QCOMPARE(offered.size(), 2); // smoke and mask; vel and color give no voxels
+    QVERIFY2(offered.filter(QStringLiteral("smoke (float fog volume, 10 voxels)")).size() == 1, qPrintable(offered.join(QLatin1Char('|'))));
+    QVERIFY2(offered.filter(QStringLiteral("mask (bool, 4 voxels)")).size() == 1, qPrintable(offered.join(QLatin1Char('|'))));
+    QCOMPARE(w.document()->grid().voxelCount(), std::uint64_t(4));
+    QVERIFY(w.document()->filePath().isEmpty()); // not ours: Save asks for a name
+    wanted = QStringLiteral("smoke");
+    w.openFile(several);
+    waitIdle(w);
+    QCOMPARE(w.document()->grid().voxelCount(), std::uint64_t(10));
+    QVERIFY(w.document()->grid().hasColour());
+    QCOMPARE(w.document()->grid().voxel({0, 0, 0})->colour, (Rgba8{255, 0, 0, 255}));
+    // Cancel opens nothing.
+    const std::uint64_t before = w.document()->grid().voxelCount();
+    wanted = QStringLiteral("nothing");
+    w.openFile(several);
+    QVERIFY(!w.isBusy());
+    QCOMPARE(w.document()->grid().voxelCount(), before);
+    // A file with no grid that can give voxels: the message names the grids and types.
+    const QString velocity = dir + QStringLiteral("/velocity.vdb");
+    {
+        auto vel = openvdb::Vec3SGrid::create();
+        vel->setName("vel");
+        vel->getAccessor().setValue(openvdb::Coord(1, 1, 1), openvdb::Vec3s(1.0f));
+        openvdb::io::File f(velocity.toStdString());
+        f.write({vel});
+    }
+    w.openFile(velocity);
+    waitIdle(w);
+    QVERIFY2(w.lastError().contains(QLatin1String("'vel' (vec3s)")), qPrintable(w.lastError()));
+    QCOMPARE(w.document()->grid().voxelCount(), before);
+    for (QMessageBox *b : w.findChildren<QMessageBox *>())
+        b->close();
+}
+
+void TestMainWindow::newDocumentIsAnEmptyGrid()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    w.document()->deleteVoxel(w.document()->cursor()); // maybe nothing there
+    w.document()->addVoxels({{0, 0, 0}}, Rgba8{});
+    w.setConfirmHook([](const QString &) { return MainWindow::Answer::Discard; });
+    // File > New asks for the size in a dialog: answer it as a user would, once it shows.
+    QAction *newAction = nullptr;
+    for (QAction *a : w.findChildren<QAction *>())
+        if (a->shortcut() == QKeySequence(QKeySequence::New))
+            newAction = a;
+    QVERIFY(newAction);
+    QTimer answer;
+    QObject::connect(&answer, &QTimer::timeout, &w, [] {
+        for (QWidget *top : QApplication::topLevelWidgets())
+            if (auto *dialog = qobject_cast<QInputDialog *>(top); dialog && dialog->isVisible()) {
+                QTest::keyClick(dialog, Qt::Key_A, Qt::ControlModifier);
+                QTest::keyClicks(dialog->focusWidget(), QStringLiteral("32"));
+                QTest::keyClick(dialog->focusWidget(), Qt::Key_Return);
+            }
+    });
+    answer.start(50);
+    newAction->trigger();
+    QVERIFY(w.document()->hasGrid());
+    QCOMPARE(w.document()->grid().spec().dims, glm::ivec3(32));
+    QVERIFY(w.document()->grid().isEmpty());
+    QVERIFY(!w.document()->mesh());
+    QCOMPARE(w.windowTitle(), QStringLiteral("Untitled[*] - Voxsmith"));
+    QVERIFY(w.document()->addVoxels({{3, 4, 5}}, w.editorState()->colour()) == 1);
+    QVERIFY(w.isWindowModified());
 }
 
 int main(int argc, char **argv)

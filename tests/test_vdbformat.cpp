@@ -9,6 +9,7 @@
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
 
 #include <QDir>
 #include <QFile>
@@ -100,6 +101,10 @@ private Q_SLOTS:
     void fullDisk();
     void existingFileSurvivesAFailedWrite();
     void cancelledWriteLeavesNothing();
+    void documentsKeepEveryAttribute();
+    void otherProgramsFilesOpen();
+    void levelSetOpensAsItsSurface();
+    void unreadableGridsAreNamed();
     void hostileFiles_data();
     void hostileFiles();
 };
@@ -325,6 +330,179 @@ void TestVdbFormat::cancelledWriteLeavesNothing()
     QVERIFY(!format.write(sampleGrid(false), dir + QStringLiteral("/c.vdb"), cancel));
     QVERIFY(format.errorString().contains(QLatin1String("cancelled")));
     QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden).size(), 0);
+}
+
+void TestVdbFormat::documentsKeepEveryAttribute()
+{
+    // Alpha, sample counts and normal codes survive only through the attributes grid.
+    VoxelGrid grid = scatteredGrid();
+    VoxelGrid::Accessor acc = grid.accessor();
+    int k = 0;
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
+        VoxelAttributes b = a;
+        b.colour.a = std::uint8_t(k * 37);
+        b.samples = std::uint32_t(k * 1000003);
+        b.normal = k % 3 ? encodeNormal(glm::vec3(float(k % 7) - 3.0f, 1.0f, 0.5f)) : VoxelAttributes::NoNormal;
+        ++k;
+        acc.setVoxel(p, b);
+    });
+    const QString path = test::scratchDir(QStringLiteral("vdbdoc")) + QStringLiteral("/doc.vdb");
+    VdbFormat format;
+    format.setExactAttributes(true);
+    QVERIFY(format.write(grid, path));
+    QString error;
+    NullInterrupter none;
+    const std::unique_ptr<VoxelGrid> back = readVdb(path, QString(), none, error);
+    QVERIFY2(back, qPrintable(error));
+    QCOMPARE(back->voxelCount(), grid.voxelCount());
+    std::uint64_t wrong = 0;
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { wrong += back->voxel(p) != std::optional<VoxelAttributes>(a); });
+    QCOMPARE(wrong, std::uint64_t(0));
+    // OpenVDB reads the extra grid as the Vec3IGrid it is, next to the usual three.
+    openvdb::io::File file(path.toStdString());
+    file.open();
+    auto attrs = openvdb::gridPtrCast<openvdb::Vec3IGrid>(file.readGrid(VdbFormat::AttributesGrid));
+    QVERIFY(attrs);
+    QCOMPARE(std::uint64_t(attrs->activeVoxelCount()), grid.voxelCount());
+    QVERIFY(file.hasGrid("density") && file.hasGrid("Cd") && file.hasGrid("normal"));
+    // Without it (an export), the sample counts are not kept.
+    VdbFormat plain;
+    QVERIFY(plain.write(grid, path));
+    const std::unique_ptr<VoxelGrid> exported = readVdb(path, QString(), none, error);
+    QVERIFY2(exported, qPrintable(error));
+    QCOMPARE(exported->voxelCount(), grid.voxelCount());
+    std::uint64_t kept = 0;
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { kept += exported->voxel(p)->samples == a.samples; });
+    QVERIFY(kept < grid.voxelCount() / 100);
+}
+
+void TestVdbFormat::otherProgramsFilesOpen()
+{
+    const QString dir = test::scratchDir(QStringLiteral("vdbforeign"));
+    // A double fog volume with a negative corner and a colour grid in double precision, an
+    // active tile, and a mask grid, in one file written by OpenVDB.
+    auto fog = openvdb::DoubleGrid::create(0.0);
+    fog->setName("density");
+    fog->setGridClass(openvdb::GRID_FOG_VOLUME);
+    fog->setTransform(openvdb::math::Transform::createLinearTransform(0.25));
+    fog->fill(openvdb::CoordBBox(openvdb::Coord(-8, 0, 0), openvdb::Coord(-1, 7, 7)), 1.0, true); // one leaf-sized tile... or voxels
+    fog->tree().setValue(openvdb::Coord(3, 4, 5), 0.5);
+    auto cd = openvdb::Vec3DGrid::create();
+    cd->setName("Cd");
+    cd->setTransform(fog->transform().copy());
+    cd->tree().setValue(openvdb::Coord(3, 4, 5), openvdb::Vec3d(0.0, 1.0, 0.0));
+    auto mask = openvdb::MaskGrid::create();
+    mask->setName("selection");
+    mask->tree().setValueOn(openvdb::Coord(1, 2, 3));
+    mask->tree().setValueOn(openvdb::Coord(1, 2, 4));
+    const QString path = dir + QStringLiteral("/foreign.vdb");
+    {
+        openvdb::io::File f(path.toStdString());
+        f.write({fog, cd, mask});
+    }
+    Result<VdbFileInfo> info = inspectVdb(path);
+    QVERIFY2(info, info ? "" : qPrintable(info.error().message));
+    QVERIFY(!info->isDocument());
+    QCOMPARE(info->shapeGrids().size(), std::size_t(2));
+    QCOMPARE(info->defaultShapeGrid(), QStringLiteral("density"));
+    QString error;
+    NullInterrupter none;
+    std::unique_ptr<VoxelGrid> g = readVdb(path, QString(), none, error);
+    QVERIFY2(g, qPrintable(error));
+    QCOMPARE(g->voxelCount(), std::uint64_t(8 * 8 * 8 + 1));
+    QCOMPARE(g->spec().voxelSize, 0.25);
+    // The grid starts at the lowest voxel: index (-8, 0, 0) is voxel (0, 0, 0).
+    QCOMPARE(g->spec().dims, glm::ivec3(12, 8, 8));
+    QVERIFY(std::abs(g->spec().origin.x - (-8 * 0.25 - 0.125)) < 1e-12);
+    QVERIFY(g->hasColour());
+    QCOMPARE(g->voxel({11, 4, 5})->colour, (Rgba8{0, 255, 0, 255}));
+    // The mask, chosen by name.
+    g = readVdb(path, QStringLiteral("selection"), none, error);
+    QVERIFY2(g, qPrintable(error));
+    QCOMPARE(g->voxelCount(), std::uint64_t(2));
+    QVERIFY(!g->hasColour()); // the colour grid's transform is the fog's, not the mask's
+    // A bool grid and a float grid alone.
+    auto flags = openvdb::BoolGrid::create(false);
+    flags->setName("flags");
+    for (int i = 0; i < 5; ++i)
+        flags->tree().setValue(openvdb::Coord(i, i, i), true);
+    {
+        openvdb::io::File f((dir + QStringLiteral("/bool.vdb")).toStdString());
+        f.write({flags});
+    }
+    g = readVdb(dir + QStringLiteral("/bool.vdb"), QString(), none, error);
+    QVERIFY2(g, qPrintable(error));
+    QCOMPARE(g->voxelCount(), std::uint64_t(5));
+    QVERIFY(g->isOn({4, 4, 4}) && !g->isOn({1, 2, 3}));
+}
+
+void TestVdbFormat::levelSetOpensAsItsSurface()
+{
+    // A sphere of radius 10 voxels: the shell of voxels inside it that touch the outside.
+    auto sphere = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(10.0f, openvdb::Vec3f(0.0f), 1.0f, 3.0f);
+    sphere->setName("surface");
+    const QString path = test::scratchDir(QStringLiteral("vdblevelset")) + QStringLiteral("/sphere.vdb");
+    {
+        openvdb::io::File f(path.toStdString());
+        f.write({sphere});
+    }
+    QString error;
+    NullInterrupter none;
+    std::unique_ptr<VoxelGrid> g = readVdb(path, QString(), none, error);
+    QVERIFY2(g, qPrintable(error));
+    // Independently: every voxel whose centre is inside, with a 6-neighbour outside.
+    auto acc = sphere->getConstAccessor();
+    std::uint64_t expected = 0, missing = 0;
+    const openvdb::Coord steps[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    const glm::ivec3 shift(-10);
+    for (int x = -12; x <= 12; ++x)
+        for (int y = -12; y <= 12; ++y)
+            for (int z = -12; z <= 12; ++z) {
+                const openvdb::Coord c(x, y, z);
+                if (!(acc.getValue(c) <= 0.0f))
+                    continue;
+                bool edge = false;
+                for (const auto &s : steps)
+                    edge = edge || acc.getValue(c + s) > 0.0f;
+                if (!edge)
+                    continue;
+                ++expected;
+                missing += !g->isOn(glm::ivec3(x, y, z) - shift);
+            }
+    QVERIFY(expected > 500); // about 4 pi r^2
+    QCOMPARE(missing, std::uint64_t(0));
+    QCOMPARE(g->voxelCount(), expected);
+    QCOMPARE(g->spec().dims, glm::ivec3(21)); // -10 to 10
+}
+
+void TestVdbFormat::unreadableGridsAreNamed()
+{
+    auto vel = openvdb::Vec3SGrid::create();
+    vel->setName("vel");
+    vel->tree().setValue(openvdb::Coord(0), openvdb::Vec3s(1.0f));
+    auto rotated = openvdb::FloatGrid::create();
+    rotated->setName("density");
+    openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(1.0);
+    xf->postRotate(0.5, openvdb::math::Z_AXIS);
+    rotated->setTransform(xf);
+    rotated->tree().setValue(openvdb::Coord(0), 1.0f);
+    const QString dir = test::scratchDir(QStringLiteral("vdbunreadable"));
+    {
+        openvdb::io::File f((dir + QStringLiteral("/vel.vdb")).toStdString());
+        f.write({vel});
+        openvdb::io::File g((dir + QStringLiteral("/rotated.vdb")).toStdString());
+        g.write({rotated, vel});
+    }
+    QString error;
+    NullInterrupter none;
+    QVERIFY(!readVdb(dir + QStringLiteral("/vel.vdb"), QString(), none, error));
+    QVERIFY2(error.contains(QLatin1String("'vel' (vec3s)")), qPrintable(error));
+    QVERIFY(!readVdb(dir + QStringLiteral("/rotated.vdb"), QString(), none, error));
+    QVERIFY2(error.contains(QLatin1String("grid 'density'")) && error.contains(QLatin1String("rotated")), qPrintable(error));
+    QVERIFY(!readVdb(dir + QStringLiteral("/rotated.vdb"), QStringLiteral("vel"), none, error));
+    QVERIFY2(error.contains(QLatin1String("grid 'vel' holds vec3s values")), qPrintable(error));
+    QVERIFY(!readVdb(dir + QStringLiteral("/rotated.vdb"), QStringLiteral("nothere"), none, error));
+    QVERIFY2(error.contains(QLatin1String("no grid named 'nothere'")), qPrintable(error));
 }
 
 void TestVdbFormat::hostileFiles_data()

@@ -16,6 +16,16 @@ struct Rgba8
     friend bool operator==(const Rgba8 &, const Rgba8 &) = default;
 };
 
+/// @brief The colour as one word, red in the low byte: how files store it exactly.
+inline std::uint32_t packRgba8(Rgba8 c)
+{
+    return std::uint32_t(c.r) | std::uint32_t(c.g) << 8 | std::uint32_t(c.b) << 16 | std::uint32_t(c.a) << 24;
+}
+inline Rgba8 unpackRgba8(std::uint32_t w)
+{
+    return Rgba8{std::uint8_t(w), std::uint8_t(w >> 8), std::uint8_t(w >> 16), std::uint8_t(w >> 24)};
+}
+
 /// @brief sRGB transfer function, encoded [0,1] to linear [0,1].
 inline float srgbToLinear(float c)
 {

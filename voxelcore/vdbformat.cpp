@@ -432,6 +432,7 @@ private:
 };
 
 struct Vec3s { float x, y, z; };
+struct Vec3i { std::int32_t x, y, z; };
 
 } // namespace
 
@@ -473,7 +474,7 @@ bool VdbFormat::write(const VoxelGrid &grid, const QString &path, Interrupter &i
         if (interrupter.wasInterrupted(0))
             throw WriteCancelled{};
         const TreeLayout layout(grid);
-        const int gridCount = 1 + int(grid.hasColour()) + int(grid.hasNormals());
+        const int gridCount = 1 + int(grid.hasColour()) + int(grid.hasNormals()) + int(m_exact);
         WriteProgress progress{interrupter};
         progress.total = layout.leaves.size() * std::size_t(gridCount);
 
@@ -496,6 +497,10 @@ bool VdbFormat::write(const VoxelGrid &grid, const QString &path, Interrupter &i
             writer.writeGrid(channel<Vec3s>("normal", "Tree_vec3s_5_4_3", nullptr, "covariant normalize", [](const VoxelAttributes &a) {
                 const glm::vec3 n = decodeNormal(a.normal);
                 return Vec3s{n.x, n.y, n.z};
+            }));
+        if (m_exact)
+            writer.writeGrid(channel<Vec3i>(AttributesGrid, "Tree_vec3i_5_4_3", nullptr, nullptr, [](const VoxelAttributes &a) {
+                return Vec3i{std::int32_t(packRgba8(a.colour)), std::int32_t(a.normal), std::int32_t(a.samples)};
             }));
     } catch (const WriteCancelled &) {
         file.cancelWriting();

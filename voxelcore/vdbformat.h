@@ -15,6 +15,11 @@ namespace voxsmith {
 /// mode and the Voxsmith version. The file is what OpenVDB 10's own writer makes of the same
 /// grids (the tests compare the bytes), written leaf by leaf without building an OpenVDB tree.
 ///
+/// With setExactAttributes(), a fourth grid, "voxsmith_attributes" (Vec3IGrid), holds each
+/// voxel's attributes bit for bit (packed sRGB colour and alpha, octahedral normal code,
+/// sample count): what a Voxsmith document needs to reopen exactly. Other programs see an
+/// extra integer vector grid and the usual three.
+///
 /// Reading accepts any file with a scalar "density" grid (or the first float grid) and a
 /// uniform linear transform. It needs OpenVDB: programs that read call installOpenVdbReader()
 /// (openvdbreader.h) first, and until then Read is not among the capabilities. That keeps
@@ -32,6 +37,12 @@ public:
     std::unique_ptr<VoxelGrid> read(const QString &path, Interrupter &interrupter) override;
     bool write(const VoxelGrid &grid, const QString &path, Interrupter &interrupter) override;
 
+    /// @brief Whether write() adds the "voxsmith_attributes" grid (documents do).
+    void setExactAttributes(bool on) { m_exact = on; }
+    bool exactAttributes() const { return m_exact; }
+    /// @brief The name of the grid that setExactAttributes() adds.
+    static constexpr const char *AttributesGrid = "voxsmith_attributes";
+
     /// @brief Reads @p path into a grid, or returns null with @p error set.
     using ReadFunction = std::unique_ptr<VoxelGrid> (*)(const QString &path, Interrupter &interrupter, QString &error);
     /// @brief Installs the reader (thread-safe; installOpenVdbReader() calls it).
@@ -41,6 +52,9 @@ public:
     /// @brief The most voxels read() accepts from one file, so a hostile file cannot make it
     /// allocate without bound.
     static constexpr std::uint64_t MaxReadVoxels = 1ull << 31;
+
+private:
+    bool m_exact = false;
 };
 
 } // namespace voxsmith

@@ -2,6 +2,8 @@
 
 #include "commands.h"
 
+#include <QFileInfo>
+
 #include <glm/common.hpp>
 
 #include <cstdlib>
@@ -16,6 +18,7 @@ void Document::setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &
     m_mesh = std::move(mesh);
     m_grid = VoxelGrid();
     m_source = source;
+    setFilePath(QString());
     m_selection.reset();
     m_hovered.reset();
     m_undo.clear();
@@ -28,6 +31,7 @@ void Document::setGrid(VoxelGrid grid, const QString &source)
     if (!source.isEmpty()) {
         m_source = source;
         m_mesh.reset(); // a loaded .vdb has no mesh
+        setFilePath(QString()); // until the caller says it is a document's file
     }
     m_selection.reset();
     m_hovered.reset();
@@ -35,6 +39,29 @@ void Document::setGrid(VoxelGrid grid, const QString &source)
     m_stroke = 0;
     m_undo.clear();
     Q_EMIT changed(Change::Grid, {}, {});
+}
+
+void Document::setFilePath(const QString &path)
+{
+    if (path == m_filePath)
+        return;
+    m_filePath = path;
+    Q_EMIT filePathChanged();
+}
+
+QString Document::displayName() const
+{
+    if (!m_filePath.isEmpty())
+        return QFileInfo(m_filePath).fileName();
+    if (!m_source.isEmpty())
+        return QFileInfo(m_source).fileName();
+    return tr("Untitled");
+}
+
+void Document::attachMesh(std::shared_ptr<const TriangleMesh> mesh)
+{
+    m_mesh = std::move(mesh);
+    Q_EMIT changed(Change::Mesh, {}, {});
 }
 
 void Document::select(const std::optional<glm::ivec3> &voxel)

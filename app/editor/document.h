@@ -49,8 +49,20 @@ public:
     bool hasGrid() const { return m_grid.spec().isValid(); }
     /// @brief Where the document came from (a mesh or a .vdb), for titles and metadata.
     const QString &sourcePath() const { return m_source; }
+    /// @brief The .vdb the document is saved in (File > Save writes there), or empty: a new
+    /// document, one made from a mesh, or a .vdb another program wrote (saving asks for a name).
+    const QString &filePath() const { return m_filePath; }
+    void setFilePath(const QString &path);
+    /// @brief The name the title and questions use: the file's, else the source's, else "Untitled".
+    QString displayName() const;
+    /// @brief Marks the current state as saved (undoing back to it clears the mark).
+    void markSaved() { m_undo.setClean(); }
+    /// @brief Marks the document as unsaved with no undo step to blame (restored from a
+    /// recovery file): no state of the undo stack is the saved one.
+    void markUnsaved() { m_undo.resetClean(); }
     QUndoStack *undoStack() { return &m_undo; }
-    /// @brief Whether there are edits since the grid was made, loaded or exported.
+    /// @brief Whether there are changes that are in no file: edits since the grid was made,
+    /// opened or saved, or a document restored after a crash.
     bool hasEdits() const { return !m_undo.isClean(); }
     /// @brief How many undo steps lie between now and that state.
     int editCount() const;
@@ -60,6 +72,9 @@ public:
     /// @brief Replaces the grid, keeping the mesh. Not undoable: a new voxelization.
     void setGrid(VoxelGrid grid, const QString &source = QString());
     std::shared_ptr<const TriangleMesh> sharedMesh() const { return m_mesh; }
+    /// @brief Gives an opened document its source mesh again (Voxelize Again, the wireframe)
+    /// without touching the grid or the undo stack.
+    void attachMesh(std::shared_ptr<const TriangleMesh> mesh);
 
     const std::optional<glm::ivec3> &selection() const { return m_selection; }
     void select(const std::optional<glm::ivec3> &voxel);
@@ -94,6 +109,8 @@ public:
     bool inStroke() const { return m_stroke != 0; }
 
 Q_SIGNALS:
+    /// @brief The file the document is saved in changed (setFilePath()).
+    void filePathChanged();
     /// @brief The one change signal. @p lo and @p hi bound the voxels touched (Voxels), or
     /// give the voxel concerned (Selection, Cursor, Hover).
     void changed(voxsmith::Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
@@ -112,6 +129,7 @@ private:
     std::shared_ptr<const TriangleMesh> m_mesh;
     VoxelGrid m_grid;
     QString m_source;
+    QString m_filePath;
     std::optional<glm::ivec3> m_selection, m_hovered;
     glm::ivec3 m_cursor{0};
     QUndoStack m_undo;

@@ -1,5 +1,6 @@
 #include "mainwindow.h"
 
+#include "autosave.h"
 #include "backgroundtask.h"
 #include "editorstate.h"
 #include "inspectordock.h"
@@ -11,6 +12,7 @@
 #include "volumeview.h"
 #include "voxelformat.h"
 #include "voxelizedock.h"
+#include "vdbformat.h"
 #include "voxelizer.h"
 
 #include <QAction>
@@ -24,7 +26,11 @@
 #include <QApplication>
 #include <QCloseEvent>
 #include <QDragEnterEvent>
+#include <QDialog>
+#include <QDialogButtonBox>
 #include <QDropEvent>
+#include <QFormLayout>
+#include <QInputDialog>
 #include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -47,7 +53,19 @@ namespace voxsmith {
 
 namespace {
 constexpr int MaxRecent = 8;
+constexpr int DefaultAutosaveMinutes = 2;
 QString settingsKey(const char *k) { return QString::fromLatin1(k); }
+
+QString colourName(Rgba8 c)
+{
+    return QStringLiteral("#%1").arg(packRgba8(c) , 8, 16, QLatin1Char('0'));
+}
+std::optional<Rgba8> parseColourName(const QString &s)
+{
+    bool ok = false;
+    const std::uint32_t w = s.startsWith(QLatin1Char('#')) ? s.mid(1).toUInt(&ok, 16) : 0u;
+    return ok && s.size() == 9 ? std::optional<Rgba8>(unpackRgba8(w)) : std::nullopt;
+}
 } // namespace
 
 MainWindow::MainWindow(QWidget *parent)
@@ -102,6 +120,23 @@ MainWindow::MainWindow(QWidget *parent)
     });
     connect(m_voxelizeDock, &VoxelizeDock::voxelizeRequested, this, &MainWindow::voxelize);
     connect(m_document->undoStack(), &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
+    connect(m_document, &Document::filePathChanged, this, &MainWindow::updateTitle);
+
+    // Autosave: while there are unsaved changes, a recovery copy every few minutes; none
+    // once the document is saved, discarded or closed.
+    m_autosaver = new Autosaver(this);
+    connect(m_autosaver, &Autosaver::due, this, &MainWindow::autosave);
+    connect(m_autosaver, &Autosaver::saved, this, [this](const QString &error) {
+        if (!error.isEmpty()) {
+            m_autosaveNeeded = true; // try again at the next interval
+            statusBar()->showMessage(tr("Could not save a recovery copy: %1").arg(error), 10000);
+        }
+    });
+    connect(m_document->undoStack(), &QUndoStack::indexChanged, this, [this] { m_autosaveNeeded = true; });
+    connect(m_document->undoStack(), &QUndoStack::cleanChanged, this, [this](bool clean) {
+        if (clean)
+            m_autosaver->discard();
+    });
     probeGpu();
     readSettings();
     updateStatus();
@@ -132,6 +167,16 @@ void MainWindow::createDocks()
 void MainWindow::createActions()
 {
     QMenu *file = menuBar()->addMenu(tr("&File"));
+    m_new = file->addAction(tr("&New..."), this, [this] {
+        if (m_task || !maybeSave(tr("starting a new document"), [this] { m_new->trigger(); }))
+            return;
+        bool ok = false;
+        const int n = QInputDialog::getInt(this, tr("New"), tr("Grid size (voxels along each side):"), 64, VoxelizeOptions::MinResolution,
+                                           VoxelizeOptions::MaxResolution, 1, &ok);
+        if (ok)
+            newDocument(n);
+    });
+    m_new->setShortcut(QKeySequence::New);
     m_openMesh = file->addAction(tr("&Open Mesh..."), this, [this] {
         QStringList patterns = MeshImporter::nameFilters();
         const QString filter = tr("Meshes (%1)").arg(patterns.join(QLatin1Char(' '))) + QStringLiteral(";;") + tr("All files (*)");
@@ -151,6 +196,11 @@ void MainWindow::createActions()
     });
     m_recentMenu = file->addMenu(tr("Recent &Files"));
     file->addSeparator();
+    m_save = file->addAction(tr("&Save"), this, [this] { save(); });
+    m_save->setShortcut(QKeySequence::Save);
+    m_saveAs = file->addAction(tr("Save &As..."), this, [this] { saveAs(); });
+    m_saveAs->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));
+    file->addSeparator();
     m_exportVdb = file->addAction(tr("&Export VDB..."), this, [this] {
         const QString suggested = QFileInfo(m_document->sourcePath()).completeBaseName() + QStringLiteral(".vdb");
         const QString path = askFile(tr("Export VDB"), FormatRegistry::forName(QStringLiteral("vdb"))->nameFilter(), true, suggested);
@@ -158,7 +208,7 @@ void MainWindow::createActions()
             exportTo(path.endsWith(QLatin1String(".vdb"), Qt::CaseInsensitive) ? path : path + QStringLiteral(".vdb"));
     });
     m_exportVdb->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
-    m_exportAs = file->addAction(tr("Export &As..."), this, &MainWindow::exportAs);
+    m_exportAs = file->addAction(tr("Export As &Other Format..."), this, &MainWindow::exportAs);
     m_exportAs->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_E));
     file->addSeparator();
     file->addAction(tr("Open &Sample"), this, &MainWindow::openSample);
@@ -183,6 +233,8 @@ void MainWindow::createActions()
         m_volume->cancelBox(); // and a box half picked in 3D
     });
     clear->setShortcut(Qt::Key_Escape);
+    edit->addSeparator();
+    edit->addAction(tr("&Preferences..."), this, &MainWindow::editPreferences)->setMenuRole(QAction::PreferencesRole);
 
     // Tools: one exclusive group, in the Tools menu and the toolbar, a key each.
     QMenu *tools = menuBar()->addMenu(tr("&Tools"));
@@ -400,20 +452,312 @@ void MainWindow::setLayout(int single)
             a->setChecked(true);
 }
 
-bool MainWindow::confirmLosingEdits(const QString &title, const QString &question, const QString &go)
+bool MainWindow::maybeSave(const QString &doing, std::function<void()> retry)
 {
     if (!m_document->hasEdits())
         return true;
-    if (m_confirmHook)
-        return m_confirmHook(question);
-    QMessageBox box(QMessageBox::Question, title, question, QMessageBox::NoButton, this);
-    box.setObjectName(QStringLiteral("ConfirmBox"));
-    box.setInformativeText(tr("File > Export VDB keeps them in a file."));
-    QPushButton *goButton = box.addButton(go, QMessageBox::DestructiveRole);
-    QPushButton *keep = box.addButton(tr("Keep Editing"), QMessageBox::RejectRole);
-    box.setDefaultButton(keep);
-    box.exec();
-    return box.clickedButton() == goButton;
+    const int n = m_document->editCount();
+    const QString question = tr("Save the changes to %1 before %2?").arg(m_document->displayName(), doing);
+    const QString detail = n > 0 ? tr("%n edit(s) are in no file yet.", nullptr, n) : tr("The changes are in no file yet.");
+    Answer answer = Answer::Cancel;
+    if (m_confirmHook) {
+        answer = m_confirmHook(question + QLatin1Char(' ') + detail);
+    } else {
+        QMessageBox box(QMessageBox::Question, tr("Unsaved Changes"), question, QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, this);
+        box.setObjectName(QStringLiteral("ConfirmBox"));
+        box.setInformativeText(detail);
+        box.setDefaultButton(QMessageBox::Save);
+        const int r = box.exec();
+        answer = r == QMessageBox::Save ? Answer::Save : r == QMessageBox::Discard ? Answer::Discard : Answer::Cancel;
+    }
+    if (answer == Answer::Discard)
+        return true;
+    if (answer == Answer::Save)
+        save(std::move(retry));
+    return false;
+}
+
+void MainWindow::save(std::function<void()> then)
+{
+    if (m_document->filePath().isEmpty())
+        saveAs(std::move(then));
+    else
+        saveTo(m_document->filePath(), std::move(then));
+}
+
+void MainWindow::saveAs(std::function<void()> then)
+{
+    if (!m_document->hasGrid()) {
+        showError(tr("Nothing to save"), tr("Open a mesh or voxels, or start a new document, first."));
+        return;
+    }
+    // First time: next to the source mesh (or the .vdb another program wrote), same name.
+    QString suggested = m_document->filePath();
+    if (suggested.isEmpty()) {
+        const QFileInfo src(m_meshPath.isEmpty() ? m_document->sourcePath() : m_meshPath);
+        suggested = src.isAbsolute() ? src.absolutePath() + QLatin1Char('/') + src.completeBaseName() + QStringLiteral(".vdb")
+                                     : (src.fileName().isEmpty() ? tr("Untitled") : src.completeBaseName()) + QStringLiteral(".vdb");
+    }
+    QString path = askFile(tr("Save As"), tr("Voxsmith documents (*.vdb)"), true, suggested);
+    if (path.isEmpty())
+        return;
+    if (!path.endsWith(QLatin1String(".vdb"), Qt::CaseInsensitive))
+        path += QStringLiteral(".vdb");
+    saveTo(path, std::move(then));
+}
+
+std::shared_ptr<VoxelGrid> MainWindow::documentSnapshot() const
+{
+    auto grid = std::make_shared<VoxelGrid>(m_document->grid());
+    auto &m = grid->metadata();
+    m[QStringLiteral("voxsmith_document")] = QStringLiteral("1");
+    m[QStringLiteral("voxsmith_name")] = m_document->displayName();
+    if (!m_meshPath.isEmpty())
+        m[QStringLiteral("source_path")] = m_meshPath;
+    m[QStringLiteral("voxsmith_colour")] = colourName(m_state->colour());
+    QStringList recent;
+    for (Rgba8 c : m_state->recentColours())
+        recent << colourName(c);
+    m[QStringLiteral("voxsmith_recent_colours")] = recent.join(QLatin1Char(','));
+    return grid;
+}
+
+void MainWindow::restoreDocumentState(VoxelGrid &grid)
+{
+    auto &m = grid.metadata();
+    QList<Rgba8> recent;
+    for (const QString &name : m.value(QStringLiteral("voxsmith_recent_colours")).split(QLatin1Char(','), Qt::SkipEmptyParts))
+        if (auto c = parseColourName(name))
+            recent << *c;
+    // setColour() puts a colour first among the recent ones: oldest first, current last.
+    for (auto it = recent.crbegin(); it != recent.crend(); ++it)
+        m_state->setColour(*it);
+    if (auto c = parseColourName(m.value(QStringLiteral("voxsmith_colour"))))
+        m_state->setColour(*c);
+    // The settings it was voxelized with, for Voxelize Again.
+    VoxelizeOptions o = m_voxelizeDock->options();
+    bool ok = false;
+    const int n = m.value(QStringLiteral("resolution")).toInt(&ok);
+    if (ok)
+        o.resolution = std::clamp(n, VoxelizeOptions::MinResolution, VoxelizeOptions::MaxResolution);
+    o.backend = parseBackend(m.value(QStringLiteral("backend"))).value_or(o.backend);
+    o.raster = parseRasterMode(m.value(QStringLiteral("raster"))).value_or(o.raster);
+    o.voxels = parseVoxelMode(m.value(QStringLiteral("voxels"))).value_or(o.voxels);
+    o.colour = grid.hasColour();
+    o.normals = grid.hasNormals();
+    m_voxelizeDock->setOptions(o);
+    m_meshPath = m.value(QStringLiteral("source_path"));
+    for (auto it = m.begin(); it != m.end();)
+        it = it.key().startsWith(QLatin1String("voxsmith_")) ? m.erase(it) : std::next(it);
+}
+
+void MainWindow::saveTo(const QString &path, std::function<void()> then)
+{
+    if (m_task) {
+        showError(tr("Cannot save now"), tr("Wait until the work in progress is done, then save again."));
+        return;
+    }
+    if (!m_document->hasGrid()) {
+        showError(tr("Nothing to save"), tr("Open a mesh or voxels, or start a new document, first."));
+        return;
+    }
+    const QString abs = QFileInfo(path).absoluteFilePath();
+    m_document->endStroke();
+    std::shared_ptr<const VoxelGrid> grid = documentSnapshot();
+    const int index = m_document->undoStack()->index(); // the state written
+    auto error = std::make_shared<QString>();
+    runTask(tr("Saving %1").arg(QFileInfo(abs).fileName()),
+            [grid, abs, error](Interrupter &i) {
+                VdbFormat format;
+                format.setExactAttributes(true);
+                if (!format.write(*grid, abs, i))
+                    *error = format.errorString();
+            },
+            [=, this] {
+                if (!error->isEmpty()) {
+                    // The old file is untouched (the writer replaces it only when complete)
+                    // and the document stays unsaved.
+                    showError(tr("Cannot save"), tr("%1\n\nThe document was not saved; the file on disk is as it was.").arg(*error));
+                    return;
+                }
+                m_document->setFilePath(abs);
+                if (m_document->undoStack()->index() == index)
+                    m_document->markSaved();
+                addRecent(abs);
+                statusBar()->showMessage(tr("Saved %1").arg(QDir::toNativeSeparators(abs)), 8000);
+                if (then)
+                    then();
+            });
+}
+
+void MainWindow::newDocument(int size)
+{
+    if (m_task || !maybeSave(tr("starting a new document"), [this, size] { newDocument(size); }))
+        return;
+    GridSpec spec;
+    spec.dims = glm::ivec3(std::clamp(size, VoxelizeOptions::MinResolution, VoxelizeOptions::MaxResolution));
+    spec.voxelSize = 1.0;
+    spec.origin = glm::dvec3(0.0);
+    VoxelGrid grid(spec);
+    grid.setHasColour(true);
+    m_document->setMesh(nullptr, QString());
+    m_meshPath.clear();
+    m_lastVoxelizeSeconds = -1.0;
+    m_document->setGrid(std::move(grid));
+}
+
+void MainWindow::openVdb(const QString &abs, bool recovered)
+{
+    Result<VdbFileInfo> info = inspectVdb(abs);
+    if (!info) {
+        showError(tr("Cannot open voxels"), info.error().message);
+        return;
+    }
+    const std::vector<VdbGridInfo> shapes = info->shapeGrids();
+    if (shapes.empty()) {
+        showError(tr("Cannot open voxels"), tr("Cannot open %1: %2").arg(QFileInfo(abs).fileName(), info->whyNoShape()));
+        return;
+    }
+    QString shape = info->defaultShapeGrid();
+    if (shapes.size() > 1 && !info->isDocument()) {
+        QStringList choices;
+        for (const VdbGridInfo &g : shapes) {
+            QString kind = g.gridClass.isEmpty() ? g.valueType : QStringLiteral("%1 %2").arg(g.valueType, g.gridClass);
+            choices << (g.activeVoxels ? tr("%1 (%2, %3 voxels)").arg(g.name, kind, QLocale().toString(qulonglong(g.activeVoxels)))
+                                       : tr("%1 (%2)").arg(g.name, kind));
+        }
+        int current = 0;
+        for (int i = 0; i < int(shapes.size()); ++i)
+            if (shapes[std::size_t(i)].name == shape)
+                current = i;
+        int chosen = -1;
+        if (m_gridChoiceHook) {
+            chosen = m_gridChoiceHook(choices);
+        } else {
+            bool ok = false;
+            const QString item = QInputDialog::getItem(this, tr("Open Voxels"), tr("%1 has several grids. Which one holds the voxels?").arg(QFileInfo(abs).fileName()),
+                                                       choices, current, false, &ok);
+            chosen = ok ? int(choices.indexOf(item)) : -1;
+        }
+        if (chosen < 0 || chosen >= int(shapes.size()))
+            return;
+        shape = shapes[std::size_t(chosen)].name;
+    }
+    struct Out
+    {
+        std::unique_ptr<VoxelGrid> grid;
+        QString error;
+        std::shared_ptr<const TriangleMesh> mesh;
+    };
+    auto out = std::make_shared<Out>();
+    const bool document = info->isDocument();
+    runTask(tr("Reading %1").arg(recovered ? tr("the recovered document") : QFileInfo(abs).fileName()),
+            [=](Interrupter &i) {
+                out->grid = readVdb(abs, shape, i, out->error);
+                // A document's source mesh comes back too, for Voxelize Again and the wireframe.
+                const QString meshPath = out->grid && document ? out->grid->metadata().value(QStringLiteral("source_path")) : QString();
+                if (!meshPath.isEmpty() && QFileInfo(meshPath).isFile()) {
+                    Result<TriangleMesh> mesh = MeshImporter::load(meshPath, MeshImporter::Options{}, i);
+                    if (mesh)
+                        out->mesh = std::make_shared<const TriangleMesh>(std::move(mesh).value());
+                }
+            },
+            [=, this] {
+                if (!out->grid) {
+                    showError(tr("Cannot open voxels"), out->error);
+                    return;
+                }
+                VoxelGrid &grid = *out->grid;
+                const QString filePath = recovered ? grid.metadata().value(QStringLiteral("voxsmith_file")) : abs;
+                const QString source = recovered ? grid.metadata().value(QStringLiteral("voxsmith_source")) : QString();
+                if (document) {
+                    restoreDocumentState(grid);
+                } else {
+                    m_meshPath.clear();
+                }
+                const QString meshPath = m_meshPath;
+                m_lastVoxelizeSeconds = -1.0;
+                m_document->setGrid(std::move(grid), !source.isEmpty() ? source : !meshPath.isEmpty() ? meshPath : abs);
+                if (out->mesh)
+                    m_document->attachMesh(out->mesh);
+                // Only Voxsmith's own documents are saved over; another program's .vdb is
+                // saved under a name the user chooses.
+                m_document->setFilePath(document ? filePath : QString());
+                if (recovered) {
+                    m_document->markUnsaved();
+                    Autosaver::remove(abs); // from now on this instance keeps the recovery copy
+                    m_autosaveNeeded = true;
+                } else {
+                    addRecent(abs);
+                }
+            });
+}
+
+void MainWindow::autosave()
+{
+    if (!m_document->hasEdits() || !m_autosaveNeeded || !m_document->hasGrid() || m_autosaver->isSaving() || m_document->inStroke())
+        return;
+    std::shared_ptr<VoxelGrid> grid = documentSnapshot();
+    grid->metadata()[QStringLiteral("voxsmith_file")] = m_document->filePath();
+    grid->metadata()[QStringLiteral("voxsmith_source")] = m_document->sourcePath();
+    grid->metadata()[QStringLiteral("voxsmith_autosaved")] = QDateTime::currentDateTime().toString(Qt::ISODate);
+    if (m_autosaver->save(grid))
+        m_autosaveNeeded = false;
+}
+
+bool MainWindow::offerRecovery()
+{
+    const std::vector<Autosaver::Orphan> orphans = m_autosaver->orphans();
+    if (orphans.empty())
+        return false;
+    const Autosaver::Orphan &o = orphans.front();
+    const QString name = o.name.isEmpty() ? tr("a document") : o.name;
+    const QString question = tr("Voxsmith did not quit normally while you were editing %1. Restore the unsaved changes, as they were at %2?")
+                                 .arg(name, QLocale().toString(o.time, QLocale::ShortFormat));
+    Recovery answer = Recovery::Later;
+    if (m_recoveryHook) {
+        answer = m_recoveryHook(question);
+    } else {
+        QMessageBox box(QMessageBox::Question, tr("Restore Unsaved Changes"), question, QMessageBox::NoButton, this);
+        box.setObjectName(QStringLiteral("RecoveryBox"));
+        box.setInformativeText(tr("Discard deletes the recovery copy; Not Now keeps it for the next start."));
+        QPushButton *restore = box.addButton(tr("Restore"), QMessageBox::AcceptRole);
+        QPushButton *discard = box.addButton(tr("Discard"), QMessageBox::DestructiveRole);
+        box.addButton(tr("Not Now"), QMessageBox::RejectRole);
+        box.setDefaultButton(restore);
+        box.exec();
+        answer = box.clickedButton() == restore ? Recovery::Restore : box.clickedButton() == discard ? Recovery::Discard : Recovery::Later;
+    }
+    if (answer == Recovery::Discard)
+        Autosaver::remove(o.path);
+    if (answer != Recovery::Restore)
+        return false;
+    openVdb(o.path, true);
+    return true;
+}
+
+void MainWindow::editPreferences()
+{
+    QDialog dialog(this);
+    dialog.setObjectName(QStringLiteral("PreferencesDialog"));
+    dialog.setWindowTitle(tr("Preferences"));
+    auto *form = new QFormLayout(&dialog);
+    auto *minutes = new QSpinBox(&dialog);
+    minutes->setObjectName(QStringLiteral("AutosaveMinutes"));
+    minutes->setRange(0, 60);
+    minutes->setSuffix(tr(" min"));
+    minutes->setSpecialValueText(tr("never"));
+    minutes->setValue(QSettings().value(settingsKey("autosaveMinutes"), DefaultAutosaveMinutes).toInt());
+    minutes->setToolTip(tr("How often a recovery copy of unsaved changes is written, for the next start after a crash"));
+    form->addRow(tr("Save a recovery copy every"), minutes);
+    auto *buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
+    form->addRow(buttons);
+    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    if (dialog.exec() != QDialog::Accepted)
+        return;
+    QSettings().setValue(settingsKey("autosaveMinutes"), minutes->value());
+    m_autosaver->setInterval(minutes->value() * 60);
 }
 
 void MainWindow::probeGpu()
@@ -444,7 +788,7 @@ void MainWindow::runTask(const QString &label, std::function<void(Interrupter &)
     if (m_task)
         return; // one piece of work at a time; the menus say so by being disabled
     m_task = new BackgroundTask(label, std::move(work), this);
-    for (QAction *a : {m_openMesh, m_openVoxels, m_exportVdb, m_exportAs})
+    for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_save, m_saveAs, m_exportVdb, m_exportAs})
         a->setEnabled(false);
     m_voxelizeDock->voxelizeButton()->setEnabled(false);
     m_progress = new QProgressDialog(label, tr("Cancel"), 0, 100, this);
@@ -464,11 +808,11 @@ void MainWindow::runTask(const QString &label, std::function<void(Interrupter &)
         m_progress = nullptr;
         m_task->deleteLater();
         m_task = nullptr;
-        for (QAction *a : {m_openMesh, m_openVoxels, m_exportVdb, m_exportAs})
+        for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_save, m_saveAs, m_exportVdb, m_exportAs})
             a->setEnabled(true);
         done(); // may start the next task (loading a mesh goes on to voxelize it)
         if (m_task) {
-            for (QAction *a : {m_openMesh, m_openVoxels, m_exportVdb, m_exportAs})
+            for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_save, m_saveAs, m_exportVdb, m_exportAs})
                 a->setEnabled(false);
             return;
         }
@@ -483,11 +827,13 @@ void MainWindow::openFile(const QString &path)
 {
     if (m_task)
         return; // one piece of work at a time
-    if (!confirmLosingEdits(tr("Open"), tr("Opening %1 replaces the grid and loses the %n edit(s) made to it.", nullptr, m_document->editCount())
-                                            .arg(QFileInfo(path).fileName()),
-                            tr("Discard Edits and Open")))
+    if (!maybeSave(tr("opening %1").arg(QFileInfo(path).fileName()), [this, path] { openFile(path); }))
         return;
     const QString abs = QFileInfo(path).absoluteFilePath();
+    if (path.endsWith(QLatin1String(".vdb"), Qt::CaseInsensitive)) {
+        openVdb(abs, false);
+        return;
+    }
     if (auto format = FormatRegistry::forPath(path, VoxelFormat::Read)) {
         auto result = std::make_shared<std::unique_ptr<VoxelGrid>>();
         auto error = std::make_shared<QString>();
@@ -520,6 +866,7 @@ void MainWindow::openFile(const QString &path)
                 }
                 const QStringList warnings = r->report().warnings;
                 m_document->setMesh(std::make_shared<const TriangleMesh>(std::move(r).value()), abs);
+                m_meshPath = abs;
                 addRecent(abs);
                 if (!warnings.isEmpty())
                     statusBar()->showMessage(warnings.join(QStringLiteral("; ")), 10000);
@@ -529,11 +876,10 @@ void MainWindow::openFile(const QString &path)
 
 void MainWindow::openSample()
 {
-    if (m_task || !confirmLosingEdits(tr("Open Sample"), tr("Opening the sample replaces the grid and loses the %n edit(s) made to it.", nullptr,
-                                                            m_document->editCount()),
-                                      tr("Discard Edits and Open")))
+    if (m_task || !maybeSave(tr("opening the sample"), [this] { openSample(); }))
         return;
     m_document->setMesh(std::make_shared<const TriangleMesh>(meshgen::sample()), tr("Built-in sample"));
+    m_meshPath.clear();
     if (!m_resolutionOverride) {
         VoxelizeOptions o = m_voxelizeDock->options();
         o.resolution = 128;
@@ -555,9 +901,7 @@ void MainWindow::voxelize()
     const std::shared_ptr<const TriangleMesh> mesh = m_document->sharedMesh();
     if (!mesh || m_task)
         return;
-    if (!confirmLosingEdits(tr("Voxelize Again"),
-                            tr("Voxelizing again replaces the grid and loses the %n edit(s) made to it.", nullptr, m_document->editCount()),
-                            tr("Voxelize Again")))
+    if (!maybeSave(tr("voxelizing again"), [this] { voxelize(); }))
         return;
     const VoxelizeOptions options = m_voxelizeDock->options();
     struct Out
@@ -590,6 +934,10 @@ void MainWindow::voxelize()
                 m_lastVoxelizeSeconds = out->seconds;
                 m_lastBackend = out->stats.backend + (out->stats.raster.isEmpty() ? QString() : QStringLiteral(", ") + out->stats.raster);
                 m_document->setGrid(std::move(g).value());
+                // A fresh voxelization loses nothing if dropped (the mesh makes it again),
+                // but in a document it differs from what the document's file holds.
+                if (!m_document->filePath().isEmpty())
+                    m_document->markUnsaved();
                 if (!out->notes.isEmpty())
                     statusBar()->showMessage(out->notes.join(QStringLiteral("; ")), 10000);
             });
@@ -611,7 +959,6 @@ void MainWindow::exportTo(const QString &path)
     }
     // The grid is copied so that edits during a long export cannot race with the writer.
     auto grid = std::make_shared<const VoxelGrid>(m_document->grid());
-    auto stackIndex = std::make_shared<int>(m_document->undoStack()->index()); // the state written
     auto ok = std::make_shared<bool>(false);
     runTask(tr("Writing %1").arg(QFileInfo(path).fileName()), [=](Interrupter &i) { *ok = format->write(*grid, path, i); },
             [=, this] {
@@ -620,10 +967,7 @@ void MainWindow::exportTo(const QString &path)
                     return;
                 }
                 statusBar()->showMessage(tr("Exported %1").arg(QDir::toNativeSeparators(path)), 8000);
-                // The edits are in a file now: until documents are saved as such, an export
-                // of the whole grid is what keeps them, so quitting need not ask.
-                if (m_document->undoStack()->index() == *stackIndex)
-                    m_document->undoStack()->setClean();
+                // An export is a file for other programs: the document stays unsaved.
             });
 }
 
@@ -695,9 +1039,8 @@ void MainWindow::updateStatus()
 
 void MainWindow::updateTitle()
 {
-    const QString src = m_document->sourcePath();
-    // "[*]" shows as "*" while there are edits that are in no file (Qt's modified marker).
-    setWindowTitle(src.isEmpty() ? tr("Voxsmith[*]") : tr("%1[*] - Voxsmith").arg(QFileInfo(src).fileName()));
+    // "[*]" shows as "*" while there are changes that are in no file (Qt's modified marker).
+    setWindowTitle(m_document->hasGrid() || m_document->mesh() ? tr("%1[*] - Voxsmith").arg(m_document->displayName()) : tr("Voxsmith[*]"));
     setWindowModified(m_document->hasEdits());
 }
 
@@ -735,6 +1078,7 @@ void MainWindow::readSettings()
     o.normals = s.value(settingsKey("normals"), o.normals).toBool();
     m_voxelizeDock->setOptions(o);
     rebuildRecentMenu();
+    m_autosaver->setInterval(s.value(settingsKey("autosaveMinutes"), DefaultAutosaveMinutes).toInt() * 60);
 }
 
 void MainWindow::writeSettings()
@@ -755,14 +1099,14 @@ void MainWindow::writeSettings()
 
 void MainWindow::closeEvent(QCloseEvent *e)
 {
-    if (!confirmLosingEdits(tr("Quit"), tr("The grid has %n edit(s) that are in no file yet. Quit and lose them?", nullptr, m_document->editCount()),
-                            tr("Discard Edits and Quit"))) {
+    if (!maybeSave(tr("quitting"), [this] { close(); })) {
         e->ignore();
         return;
     }
     if (m_task)
         m_task->cancel();
     writeSettings();
+    m_autosaver->discard(); // a clean quit leaves no recovery file
     e->accept();
 }
 

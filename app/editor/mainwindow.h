@@ -20,6 +20,7 @@ class QProgressDialog;
 
 namespace voxsmith {
 
+class Autosaver;
 class BackgroundTask;
 class EditorState;
 class InspectorDock;
@@ -45,6 +46,22 @@ public:
     void voxelize();
     /// @brief Writes the grid to @p path in the format its extension names.
     void exportTo(const QString &path);
+    /// @brief File > Save: writes the document to its file, or asks for one (Save As) when it
+    /// has none. Then @p then runs, if the save succeeded.
+    void save(std::function<void()> then = {});
+    /// @brief File > Save As: asks for a .vdb name (next to the source mesh at first).
+    void saveAs(std::function<void()> then = {});
+    /// @brief Writes the document to @p path (a Voxsmith .vdb document) in the background;
+    /// it becomes the document's file and the document is saved. A failure says why and
+    /// leaves both the file on disk and the unsaved state as they were.
+    void saveTo(const QString &path, std::function<void()> then = {});
+    /// @brief File > New: an empty grid of @p size voxels along each side (asks first where
+    /// there are unsaved changes).
+    void newDocument(int size);
+    /// @brief Offers to restore what an instance that crashed or was killed left in its
+    /// recovery file (the newest one). Returns true when a document was restored.
+    bool offerRecovery();
+    Autosaver *autosaver() const { return m_autosaver; }
     /// @brief Sets the settings dock's resolution (command line --resolution).
     void voxelizeDockResolution(int n);
     /// @brief Whether background work (loading, voxelizing, exporting) is running.
@@ -61,13 +78,25 @@ public:
     /// @brief Four views (3D and X, Y, Z slices), or one of them alone: -1 four, 0-2 a slice, 3 the 3D view.
     void setLayout(int single);
     int viewLayout() const { return m_single; }
-    /// @brief Replaces the question asked before edits are lost (tests): gets the question
-    /// and returns true to go on.
-    using ConfirmHook = std::function<bool(const QString &)>;
+    /// @brief The answers to "Save the changes before ...?".
+    enum class Answer { Save, Discard, Cancel };
+    /// @brief Replaces that question's dialog (tests): gets the question, returns the answer.
+    using ConfirmHook = std::function<Answer(const QString &)>;
     void setConfirmHook(ConfirmHook hook) { m_confirmHook = std::move(hook); }
+    /// @brief The answers to the offer of a recovery file.
+    enum class Recovery { Restore, Discard, Later };
+    /// @brief Replaces the recovery offer's dialog (tests).
+    using RecoveryHook = std::function<Recovery(const QString &)>;
+    void setRecoveryHook(RecoveryHook hook) { m_recoveryHook = std::move(hook); }
+    /// @brief Replaces the question which grid of a .vdb to open (tests): gets the
+    /// choices as shown and returns the index chosen, or -1 for Cancel.
+    using GridChoiceHook = std::function<int(const QStringList &)>;
+    void setGridChoiceHook(GridChoiceHook hook) { m_gridChoiceHook = std::move(hook); }
     InspectorDock *inspector() const { return m_inspector; }
     VoxelizeDock *voxelizeDock() const { return m_voxelizeDock; }
     QAction *exportVdbAction() const { return m_exportVdb; }
+    QAction *saveAction() const { return m_save; }
+    QAction *saveAsAction() const { return m_saveAs; }
     QAction *openMeshAction() const { return m_openMesh; }
     /// @brief The last error shown to the user (also shown in a message box).
     const QString &lastError() const { return m_lastError; }
@@ -92,8 +121,20 @@ private:
     void createActions();
     void createDocks();
     void createToolBars();
-    /// Asks before edits are lost (nothing to ask without edits): @p go names the action.
-    bool confirmLosingEdits(const QString &title, const QString &question, const QString &go);
+    /// @brief Asks "Save the changes before @p doing?" where there are unsaved changes.
+    /// Returns true to go on now (no changes, or Discard). Save saves first and then runs
+    /// @p retry, which does the action again; Cancel does nothing. Both return false.
+    bool maybeSave(const QString &doing, std::function<void()> retry);
+    /// @brief Opens a .vdb: asks which grid where several could give the voxels, restores a
+    /// document's state; @p recovered: a recovery file, opened as unsaved.
+    void openVdb(const QString &path, bool recovered);
+    /// @brief A copy of the grid with the document's state in its metadata, for saving.
+    std::shared_ptr<VoxelGrid> documentSnapshot() const;
+    /// @brief Applies what a document's metadata holds (colours, settings) and takes it out
+    /// of the grid's metadata.
+    void restoreDocumentState(VoxelGrid &grid);
+    void autosave();
+    void editPreferences();
     void probeGpu();
     void runTask(const QString &label, std::function<void(class Interrupter &)> work, std::function<void()> done);
     void showError(const QString &title, const QString &text);
@@ -118,10 +159,16 @@ private:
     QActionGroup *m_layouts = nullptr;
     QToolBar *m_optionsBar = nullptr;
     ConfirmHook m_confirmHook;
+    RecoveryHook m_recoveryHook;
+    GridChoiceHook m_gridChoiceHook;
+    Autosaver *m_autosaver = nullptr;
+    bool m_autosaveNeeded = false;
+    QString m_meshPath; // the document's source mesh, absolute, or empty
     PaletteDock *m_palette = nullptr;
     InspectorDock *m_inspector = nullptr;
     VoxelizeDock *m_voxelizeDock = nullptr;
     QAction *m_openMesh = nullptr, *m_openVoxels = nullptr, *m_exportVdb = nullptr, *m_exportAs = nullptr;
+    QAction *m_new = nullptr, *m_save = nullptr, *m_saveAs = nullptr;
     QMenu *m_recentMenu = nullptr;
     QLabel *m_statusLabel = nullptr, *m_rendererLabel = nullptr;
     BackgroundTask *m_task = nullptr;

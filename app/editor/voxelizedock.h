@@ -28,6 +28,7 @@ public:
 
     QSpinBox *resolution() const { return m_resolution; }
     QComboBox *raster() const { return m_raster; }
+    QCheckBox *normals() const { return m_normals; }
     QComboBox *backend() const { return m_backend; }
     QPushButton *voxelizeButton() const { return m_button; }
     QLabel *preview() const { return m_preview; }
