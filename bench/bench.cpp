@@ -8,6 +8,7 @@
 #include "gpuvoxelizer.h"
 #include "meshgen.h"
 #include "meshimporter.h"
+#include "openvdbreader.h"
 #include "processmemory.h"
 #include "vdbformat.h"
 #include "voxelizer.h"
@@ -90,6 +91,62 @@ bool runCli(const QString &cli, QStringList args, double &seconds, double &peakM
     return m.hasMatch();
 }
 
+/// --documents: what saving and autosaving a document costs, next to an export, for each
+/// mesh and resolution (CPU voxelization, colour and normals on).
+int documentCosts(const QStringList &meshes, const std::vector<int> &resolutions, int repeat, const QString &folder)
+{
+    installOpenVdbReader();
+    std::printf("%-22s %5s %10s %9s %9s %9s %9s %9s %9s\n", "mesh", "res", "voxels", "copy s", "export s", "save s", "open s",
+                "export MB", "save MB");
+    for (const QString &m : meshes) {
+        Result<TriangleMesh> mesh = MeshImporter::load(m);
+        if (!mesh) {
+            std::fprintf(stderr, "error: %s\n", qPrintable(mesh.error().message));
+            return 1;
+        }
+        for (int n : resolutions) {
+            VoxelizeOptions o;
+            o.resolution = n;
+            o.normals = true;
+            Result<VoxelGrid> grid = CpuVoxelizer::voxelize(mesh.value(), o);
+            if (!grid) {
+                std::fprintf(stderr, "error: %s\n", qPrintable(grid.error().message));
+                return 1;
+            }
+            std::vector<double> copy, exported, saved, opened;
+            const QString exportPath = folder + QStringLiteral("/export.vdb"), docPath = folder + QStringLiteral("/document.vdb");
+            for (int r = 0; r < repeat; ++r) {
+                auto t = Clock::now();
+                const VoxelGrid snapshot(grid.value()); // what an autosave does on the GUI thread
+                copy.push_back(since(t));
+                VdbFormat plain, exact;
+                exact.setExactAttributes(true);
+                t = Clock::now();
+                if (!plain.write(snapshot, exportPath))
+                    return 1;
+                exported.push_back(since(t));
+                t = Clock::now();
+                if (!exact.write(snapshot, docPath))
+                    return 1;
+                saved.push_back(since(t));
+                t = Clock::now();
+                QString error;
+                NullInterrupter none;
+                if (!readVdb(docPath, QString(), none, error)) {
+                    std::fprintf(stderr, "error: %s\n", qPrintable(error));
+                    return 1;
+                }
+                opened.push_back(since(t));
+            }
+            std::printf("%-22s %5d %10llu %9.3f %9.3f %9.3f %9.3f %9.1f %9.1f\n", qPrintable(QFileInfo(m).fileName().left(22)), n,
+                        static_cast<unsigned long long>(grid->voxelCount()), median(copy), median(exported), median(saved), median(opened),
+                        double(QFileInfo(exportPath).size()) / 1e6, double(QFileInfo(docPath).size()) / 1e6);
+            std::fflush(stdout);
+        }
+    }
+    return 0;
+}
+
 void usage()
 {
     std::fputs("usage: voxsmith-bench [options] [MESH...]\n"
@@ -101,6 +158,7 @@ void usage()
                 "  --json FILE              write the results as JSON\n"
                 "  --svg PREFIX             write PREFIX-resolution.svg and PREFIX-triangles.svg\n"
                 "  --quick                  small generated meshes at 64 and 128, one run each\n"
+                "  --documents              time saving, autosaving and opening documents instead\n"
                 "Without MESH: generated tori of 10k, 100k and 1M triangles, assimp test models, and\n"
                 "the scans in ../shared/meshes when that folder exists.\n",
                 stdout);
@@ -115,7 +173,7 @@ int main(int argc, char **argv)
     QStringList args = app.arguments().mid(1);
     std::vector<int> resolutions{256, 512, 1024};
     int repeat = 3;
-    bool peer = true, quick = false, wholeProcess = true;
+    bool peer = true, quick = false, wholeProcess = true, documents = false;
     QString json, svg;
     QStringList meshes, modeNames;
     for (int i = 0; i < args.size(); ++i) {
@@ -142,6 +200,8 @@ int main(int argc, char **argv)
             svg = next();
         } else if (a == QLatin1String("--quick")) {
             quick = true;
+        } else if (a == QLatin1String("--documents")) {
+            documents = true;
         } else if (a.startsWith(QLatin1Char('-'))) {
             std::fprintf(stderr, "error: unknown option %s\n", qPrintable(a));
             usage();
@@ -175,6 +235,9 @@ int main(int argc, char **argv)
                 meshes << shared.filePath(f);
         }
     }
+
+    if (documents)
+        return documentCosts(meshes, resolutions, repeat, tmp.path());
 
     // Which modes this machine has.
     std::unique_ptr<HeadlessGLContext> context;
