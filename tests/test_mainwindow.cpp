@@ -118,6 +118,7 @@ private Q_SLOTS:
     void twoInstancesKeepTheirOwnRecoveryFiles();
     void otherProgramsVdbFilesOpen();
     void newDocumentIsAnEmptyGrid();
+    void autosaveIntervalIsAPreference();
 };
 
 namespace {
@@ -1208,6 +1209,38 @@ void TestMainWindow::newDocumentIsAnEmptyGrid()
     QCOMPARE(w.windowTitle(), QStringLiteral("Untitled[*] - Voxsmith"));
     QVERIFY(w.document()->addVoxels({{3, 4, 5}}, w.editorState()->colour()) == 1);
     QVERIFY(w.isWindowModified());
+}
+
+void TestMainWindow::autosaveIntervalIsAPreference()
+{
+    QSettings().remove(QStringLiteral("autosaveMinutes"));
+    {
+        MainWindow w;
+        QCOMPARE(w.autosaver()->interval(), 120); // 2 minutes unless changed
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        // Edit > Preferences, answered as a user would once it shows: 5 minutes.
+        QTimer answer;
+        QObject::connect(&answer, &QTimer::timeout, &w, [&] {
+            for (QWidget *top : QApplication::topLevelWidgets())
+                if (top->objectName() == QLatin1String("PreferencesDialog") && top->isVisible()) {
+                    auto *minutes = top->findChild<QSpinBox *>(QStringLiteral("AutosaveMinutes"));
+                    minutes->setValue(5);
+                    QTest::keyClick(minutes, Qt::Key_Return);
+                }
+        });
+        answer.start(50);
+        QAction *prefs = nullptr;
+        for (QAction *a : w.findChildren<QAction *>())
+            if (a->menuRole() == QAction::PreferencesRole)
+                prefs = a;
+        QVERIFY(prefs);
+        prefs->trigger();
+        QCOMPARE(w.autosaver()->interval(), 300);
+    }
+    MainWindow again; // the next start
+    QCOMPARE(again.autosaver()->interval(), 300);
+    QSettings().remove(QStringLiteral("autosaveMinutes"));
 }
 
 int main(int argc, char **argv)
