@@ -17,6 +17,7 @@
 #include <QTimer>
 
 #include <cstdio>
+#include <string_view>
 
 using namespace voxsmith;
 
@@ -82,11 +83,9 @@ int main(int argc, char **argv)
     format.setDepthBufferSize(24);
     format.setSwapInterval(0);
     QSurfaceFormat::setDefaultFormat(format);
-    QApplication app(argc, argv);
-    QApplication::setOrganizationName(QStringLiteral("Voxsmith"));
-    QApplication::setApplicationName(QStringLiteral("Voxsmith"));
-    QApplication::setApplicationVersion(QStringLiteral(VOXSMITH_VERSION));
-    QApplication::setWindowIcon(QIcon(QStringLiteral(":/icons/voxsmith.svg")));
+    QCoreApplication::setOrganizationName(QStringLiteral("Voxsmith"));
+    QCoreApplication::setApplicationName(QStringLiteral("Voxsmith"));
+    QCoreApplication::setApplicationVersion(QStringLiteral(VOXSMITH_VERSION));
 
     QCommandLineParser parser;
     parser.setApplicationDescription(QStringLiteral("Voxsmith: turn meshes into voxels, inspect them, export them."));
@@ -106,6 +105,16 @@ int main(int argc, char **argv)
     QCommandLineOption testEdits(QStringLiteral("test-edits"), QStringLiteral("Paint N voxels after loading (tests)."), QStringLiteral("N"));
     testEdits.setFlags(QCommandLineOption::HiddenFromHelp);
     parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, edits, autosaveEvery, testEdits});
+    // --help and --version answer like any command-line tool, before (and without) a display.
+    for (int i = 1; i < argc; ++i) {
+        const std::string_view a(argv[i]);
+        if (a == "-h" || a == "--help" || a == "-?" || a == "--help-all" || a == "-v" || a == "--version") {
+            QCoreApplication core(argc, argv);
+            parser.process(core); // prints and exits
+        }
+    }
+    QApplication app(argc, argv);
+    QApplication::setWindowIcon(QIcon(QStringLiteral(":/icons/voxsmith.svg")));
     parser.process(app);
 
     // Measurements and screenshots run in a scratch settings scope: they never change the

@@ -119,6 +119,7 @@ private Q_SLOTS:
     void otherProgramsVdbFilesOpen();
     void newDocumentIsAnEmptyGrid();
     void autosaveIntervalIsAPreference();
+    void helpAndVersionNeedNoDisplay();
 };
 
 namespace {
@@ -1241,6 +1242,23 @@ void TestMainWindow::autosaveIntervalIsAPreference()
     MainWindow again; // the next start
     QCOMPARE(again.autosaver()->interval(), 300);
     QSettings().remove(QStringLiteral("autosaveMinutes"));
+}
+
+void TestMainWindow::helpAndVersionNeedNoDisplay()
+{
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.remove(QStringLiteral("DISPLAY"));
+    env.remove(QStringLiteral("WAYLAND_DISPLAY"));
+    env.remove(QStringLiteral("QT_QPA_PLATFORM"));
+    for (const char *option : {"--help", "--version"}) {
+        QProcess app;
+        app.setProcessEnvironment(env);
+        app.start(QStringLiteral(VOXSMITH_APP), {QString::fromLatin1(option)});
+        QVERIFY(app.waitForFinished(30000));
+        const QByteArray out = app.readAllStandardOutput(), err = app.readAllStandardError();
+        QVERIFY2(app.exitStatus() == QProcess::NormalExit && app.exitCode() == 0, err.constData());
+        QVERIFY2(out.contains(qstrcmp(option, "--help") == 0 ? "--autosave-interval" : "Voxsmith " VOXSMITH_VERSION), out.constData());
+    }
 }
 
 int main(int argc, char **argv)
