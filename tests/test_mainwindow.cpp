@@ -120,6 +120,9 @@ private Q_SLOTS:
     void newDocumentIsAnEmptyGrid();
     void autosaveIntervalIsAPreference();
     void helpAndVersionNeedNoDisplay();
+    void sampleKeepsTheUsersResolution();
+    void rasterChoiceFollowsTheBackend();
+    void estimateMatchesTheVoxelization();
 };
 
 namespace {
@@ -1258,6 +1261,68 @@ void TestMainWindow::helpAndVersionNeedNoDisplay()
         const QByteArray out = app.readAllStandardOutput(), err = app.readAllStandardError();
         QVERIFY2(app.exitStatus() == QProcess::NormalExit && app.exitCode() == 0, err.constData());
         QVERIFY2(out.contains(qstrcmp(option, "--help") == 0 ? "--autosave-interval" : "Voxsmith " VOXSMITH_VERSION), out.constData());
+    }
+}
+
+void TestMainWindow::sampleKeepsTheUsersResolution()
+{
+    QSettings().setValue(QStringLiteral("resolution"), 300);
+    {
+        MainWindow w;
+        openSampleWindow(w);
+        const glm::ivec3 d = w.document()->grid().spec().dims;
+        QCOMPARE(std::max({d.x, d.y, d.z}), 128);
+        QCOMPARE(w.voxelizeDock()->resolution()->value(), 300);
+        QVERIFY(w.close());
+    }
+    QCOMPARE(QSettings().value(QStringLiteral("resolution")).toInt(), 300);
+    QSettings().remove(QStringLiteral("resolution"));
+}
+
+void TestMainWindow::rasterChoiceFollowsTheBackend()
+{
+    MainWindow w;
+    VoxelizeDock *dock = w.voxelizeDock();
+    auto pick = [](QComboBox *box, int value) { box->setCurrentIndex(box->findData(value)); };
+    pick(dock->voxels(), int(VoxelMode::Conservative));
+    pick(dock->backend(), int(Backend::Cpu));
+    QVERIFY(!dock->raster()->isEnabled());
+    pick(dock->backend(), int(Backend::Gpu));
+    QVERIFY(dock->raster()->isEnabled());
+    pick(dock->voxels(), int(VoxelMode::Thin));
+    QVERIFY(!dock->raster()->isEnabled());
+    QVERIFY(dock->raster()->toolTip().contains(QLatin1String("Thin")));
+    pick(dock->voxels(), int(VoxelMode::Conservative));
+    // Automatic on llvmpipe runs on the CPU, so the raster mode would be ignored.
+    pick(dock->backend(), int(Backend::Auto));
+    QVERIFY(!Voxelizer::autoUsesGpu(nullptr));
+    const Result<GLCapabilities> caps = Voxelizer::probeGpu();
+    QCOMPARE(dock->raster()->isEnabled(), Voxelizer::autoUsesGpu(caps ? &caps.value() : nullptr));
+}
+
+void TestMainWindow::estimateMatchesTheVoxelization()
+{
+    // The preview's count and memory within a fifth of what a voxelization gives, for both
+    // voxel definitions (the duck: a real textured model, not the meshes the factors came from).
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    VoxelizeDock *dock = w.voxelizeDock();
+    dock->backend()->setCurrentIndex(dock->backend()->findData(int(Backend::Cpu)));
+    dock->resolution()->setValue(200);
+    w.openFile(test::assimpModel(QStringLiteral("Collada/duck.dae")));
+    QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
+    for (VoxelMode mode : {VoxelMode::Conservative, VoxelMode::Thin}) {
+        dock->voxels()->setCurrentIndex(dock->voxels()->findData(int(mode)));
+        w.voxelize();
+        waitIdle(w);
+        const auto e = dock->estimate();
+        QVERIFY(e);
+        const VoxelGrid &g = w.document()->grid();
+        const double count = double(g.voxelCount()), bytes = double(g.memoryUsage());
+        QVERIFY2(std::abs(e->voxels / count - 1.0) < 0.2, qPrintable(QStringLiteral("%1 estimated, %2 voxelized").arg(e->voxels).arg(count)));
+        QVERIFY2(std::abs(e->memoryBytes / bytes - 1.0) < 0.2, qPrintable(QStringLiteral("%1 estimated, %2 bytes").arg(e->memoryBytes).arg(bytes)));
+        QVERIFY(dock->preview()->text().contains(QLatin1String("MiB in memory")));
     }
 }
 

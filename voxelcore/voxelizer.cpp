@@ -40,6 +40,11 @@ bool mayHaveHardwareGpu()
 }
 } // namespace
 
+bool Voxelizer::autoUsesGpu(const GLCapabilities *caps)
+{
+    return caps && mayHaveHardwareGpu() && !isSoftwareRenderer(caps->renderer) && caps->isAtLeast45();
+}
+
 Result<VoxelGrid> Voxelizer::run(const TriangleMesh &mesh, const VoxelizeOptions &options,
                                  Interrupter &interrupter, VoxelizeStats *stats, QStringList *notes)
 {

@@ -30,6 +30,9 @@ public:
     static Result<GLCapabilities> probeGpu();
     /// @brief Whether a renderer string names a software rasterizer (llvmpipe...).
     static bool isSoftwareRenderer(const QString &renderer);
+    /// @brief Whether Backend::Auto runs on the GPU that @p caps describes (null: none):
+    /// a hardware device with OpenGL 4.5. run() decides the same way.
+    static bool autoUsesGpu(const GLCapabilities *caps);
 };
 
 } // namespace voxsmith

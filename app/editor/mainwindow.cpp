@@ -118,7 +118,7 @@ MainWindow::MainWindow(QWidget *parent)
         if (c == Document::Change::Mesh || c == Document::Change::Grid)
             updateTitle();
     });
-    connect(m_voxelizeDock, &VoxelizeDock::voxelizeRequested, this, &MainWindow::voxelize);
+    connect(m_voxelizeDock, &VoxelizeDock::voxelizeRequested, this, [this] { voxelize(); });
     connect(m_document->undoStack(), &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
     connect(m_document, &Document::filePathChanged, this, &MainWindow::updateTitle);
 
@@ -880,12 +880,12 @@ void MainWindow::openSample()
         return;
     m_document->setMesh(std::make_shared<const TriangleMesh>(meshgen::sample()), tr("Built-in sample"));
     m_meshPath.clear();
-    if (!m_resolutionOverride) {
-        VoxelizeOptions o = m_voxelizeDock->options();
+    // The sample is small: 128 unless the command line said otherwise, without changing the
+    // resolution the user set (and the settings keep).
+    VoxelizeOptions o = m_voxelizeDock->options();
+    if (!m_resolutionOverride)
         o.resolution = 128;
-        m_voxelizeDock->setOptions(o);
-    }
-    voxelize();
+    voxelize(o);
 }
 
 void MainWindow::voxelizeDockResolution(int n)
@@ -896,14 +896,14 @@ void MainWindow::voxelizeDockResolution(int n)
     m_resolutionOverride = true;
 }
 
-void MainWindow::voxelize()
+void MainWindow::voxelize(std::optional<VoxelizeOptions> chosen)
 {
     const std::shared_ptr<const TriangleMesh> mesh = m_document->sharedMesh();
     if (!mesh || m_task)
         return;
-    if (!maybeSave(tr("voxelizing again"), [this] { voxelize(); }))
+    if (!maybeSave(tr("voxelizing again"), [this, chosen] { voxelize(chosen); }))
         return;
-    const VoxelizeOptions options = m_voxelizeDock->options();
+    const VoxelizeOptions options = chosen.value_or(m_voxelizeDock->options());
     struct Out
     {
         std::optional<Result<VoxelGrid>> grid;

@@ -41,9 +41,9 @@ public:
     void openFile(const QString &path);
     /// @brief The built-in sample, voxelized at 128.
     void openSample();
-    /// @brief Voxelizes the document's mesh with the settings dock's options. Where the grid
-    /// has edits, asks first whether to lose them.
-    void voxelize();
+    /// @brief Voxelizes the document's mesh with the settings dock's options (or @p options).
+    /// Where the grid has unsaved changes, asks first.
+    void voxelize(std::optional<VoxelizeOptions> options = std::nullopt);
     /// @brief Writes the grid to @p path in the format its extension names.
     void exportTo(const QString &path);
     /// @brief File > Save: writes the document to its file, or asks for one (Save As) when it

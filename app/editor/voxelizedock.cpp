@@ -1,6 +1,7 @@
 #include "voxelizedock.h"
 
 #include "gridspec.h"
+#include "voxelizer.h"
 
 #include <QCheckBox>
 #include <QComboBox>
@@ -12,6 +13,8 @@
 #include <QVBoxLayout>
 
 #include <glm/geometric.hpp>
+
+#include <cmath>
 
 namespace voxsmith {
 
@@ -79,6 +82,9 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     connect(m_resolution, &QSpinBox::valueChanged, this, &VoxelizeDock::updatePreview);
     connect(m_colour, &QCheckBox::toggled, this, &VoxelizeDock::updatePreview);
     connect(m_normals, &QCheckBox::toggled, this, &VoxelizeDock::updatePreview);
+    connect(m_voxels, &QComboBox::currentIndexChanged, this, &VoxelizeDock::updatePreview);
+    connect(m_backend, &QComboBox::currentIndexChanged, this, &VoxelizeDock::updateRaster);
+    connect(m_voxels, &QComboBox::currentIndexChanged, this, &VoxelizeDock::updateRaster);
     connect(m_button, &QPushButton::clicked, this, &VoxelizeDock::voxelizeRequested);
     connect(document, &Document::changed, this, [this](Document::Change c) {
         if (c == Document::Change::Mesh)
@@ -87,6 +93,7 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
             updatePreview();
     });
     updatePreview();
+    updateRaster();
 }
 
 VoxelizeOptions VoxelizeDock::options() const
@@ -120,6 +127,8 @@ void VoxelizeDock::setOptions(const VoxelizeOptions &o)
 
 void VoxelizeDock::setGpu(const GLCapabilities *caps, const QString &unavailableReason)
 {
+    m_autoUsesGpu = Voxelizer::autoUsesGpu(caps);
+    updateRaster();
     if (!caps) {
         const QString why = tr("No OpenGL 4.5 GPU context: %1").arg(unavailableReason);
         setItemEnabled(m_backend, 2, false, why);
@@ -135,18 +144,25 @@ void VoxelizeDock::setGpu(const GLCapabilities *caps, const QString &unavailable
     setItemEnabled(m_raster, 3, true, tr("Plain rasterization: shows what conservative raster buys"));
 }
 
-void VoxelizeDock::updatePreview()
+void VoxelizeDock::updateRaster()
+{
+    // The raster mode matters only where the GPU voxelizes, and not for thin voxels.
+    const Backend b = Backend(m_backend->currentData().toInt());
+    const bool gpu = b == Backend::Gpu || (b == Backend::Auto && m_autoUsesGpu);
+    const bool thin = VoxelMode(m_voxels->currentData().toInt()) == VoxelMode::Thin;
+    m_raster->setEnabled(gpu && !thin);
+    m_raster->setToolTip(!gpu ? (b == Backend::Cpu ? tr("The CPU backend computes exactly which voxels a triangle touches; it has no raster mode")
+                                                   : tr("Automatic uses the CPU here (no hardware GPU); choose GPU to pick a raster mode"))
+                         : thin ? tr("Thin voxels use plain rasterization along all three axes; the raster mode does not apply")
+                                : tr("How the GPU finds the voxels a triangle covers"));
+}
+
+std::optional<VoxelizeDock::Estimate> VoxelizeDock::estimate() const
 {
     const TriangleMesh *mesh = m_document->mesh();
-    if (!mesh) {
-        m_preview->setText(tr("Open a mesh to voxelize it."));
-        m_button->setEnabled(false);
-        return;
-    }
-    m_button->setEnabled(true);
+    if (!mesh)
+        return std::nullopt;
     const GridSpec spec = GridSpec::fit(mesh->bounds(), m_resolution->value());
-    // Conservative surface voxels come to about 1.2 times the surface area in voxel faces
-    // (measured on scans and the sample); each costs 12 bytes plus a share of its block.
     if (m_area < 0.0) {
         m_area = 0.0;
         const auto &p = mesh->positions();
@@ -155,13 +171,33 @@ void VoxelizeDock::updatePreview()
             m_area += 0.5 * glm::length(glm::cross(glm::dvec3(p[idx[3 * t + 1]]) - glm::dvec3(p[idx[3 * t]]),
                                                    glm::dvec3(p[idx[3 * t + 2]]) - glm::dvec3(p[idx[3 * t]])));
     }
-    const double area = m_area;
-    const double voxels = std::min(double(spec.voxelCapacity()), 1.2 * area / (spec.voxelSize * spec.voxelSize));
-    const double mib = voxels * 16.0 / (1024.0 * 1024.0);
-    m_preview->setText(tr("%1 x %2 x %3 voxels, about %4 occupied, %5 MiB")
+    // Surface voxels per voxel face of surface area, and bytes per voxel (12 for the
+    // attributes, the rest the blocks' unused room), measured on the bunny and igea scans at
+    // 512 (voxsmith-cli --stats): conservative 1.46 and 14.6 bytes, thin 0.85 and 16.3.
+    // Files: about 3 bytes a voxel for density, 3.4 for colour, 11.6 for normals, a third
+    // more for thin voxels (less coherent).
+    const bool thin = VoxelMode(m_voxels->currentData().toInt()) == VoxelMode::Thin;
+    Estimate e;
+    e.voxels = std::min(double(spec.voxelCapacity()), (thin ? 0.85 : 1.46) * m_area / (spec.voxelSize * spec.voxelSize));
+    e.memoryBytes = e.voxels * (thin ? 16.3 : 14.6);
+    e.fileBytes = e.voxels * (3.0 + (m_colour->isChecked() ? 3.4 : 0.0) + (m_normals->isChecked() ? 11.6 : 0.0)) * (thin ? 1.35 : 1.0);
+    return e;
+}
+
+void VoxelizeDock::updatePreview()
+{
+    const std::optional<Estimate> e = estimate();
+    m_button->setEnabled(bool(e));
+    if (!e) {
+        m_preview->setText(tr("Open a mesh to voxelize it."));
+        return;
+    }
+    const GridSpec spec = GridSpec::fit(m_document->mesh()->bounds(), m_resolution->value());
+    const QLocale locale;
+    auto mib = [&](double bytes) { return locale.toString(bytes / (1024.0 * 1024.0), 'f', bytes < 10.0 * 1024 * 1024 ? 1 : 0); };
+    m_preview->setText(tr("%1 x %2 x %3 voxels, about %4 occupied: %5 MiB in memory, %6 MiB exported")
                            .arg(spec.dims.x).arg(spec.dims.y).arg(spec.dims.z)
-                           .arg(voxels >= 1e6 ? QStringLiteral("%1 M").arg(voxels / 1e6, 0, 'f', 1) : QString::number(qint64(voxels)))
-                           .arg(mib, 0, 'f', mib < 10 ? 1 : 0));
+                           .arg(locale.toString(qlonglong(std::llround(e->voxels))), mib(e->memoryBytes), mib(e->fileBytes)));
 }
 
 } // namespace voxsmith

@@ -7,6 +7,8 @@
 
 #include <QDockWidget>
 
+#include <optional>
+
 class QCheckBox;
 class QComboBox;
 class QLabel;
@@ -30,6 +32,16 @@ public:
     QComboBox *raster() const { return m_raster; }
     QCheckBox *normals() const { return m_normals; }
     QComboBox *backend() const { return m_backend; }
+    QComboBox *voxels() const { return m_voxels; }
+    /// @brief What the preview says a voxelization with the current settings gives.
+    struct Estimate
+    {
+        double voxels = 0.0;      ///< occupied voxels
+        double memoryBytes = 0.0; ///< the grid in memory
+        double fileBytes = 0.0;   ///< an exported .vdb
+    };
+    /// @brief Nothing without a mesh.
+    std::optional<Estimate> estimate() const;
     QPushButton *voxelizeButton() const { return m_button; }
     QLabel *preview() const { return m_preview; }
 
@@ -38,13 +50,15 @@ Q_SIGNALS:
 
 private:
     void updatePreview();
+    void updateRaster();
     Document *m_document;
     QSpinBox *m_resolution;
     QLabel *m_preview;
     QComboBox *m_backend, *m_raster, *m_voxels, *m_fill;
     QCheckBox *m_colour, *m_normals;
     QPushButton *m_button;
-    double m_area = -1.0; // surface area of the document's mesh, -1 until measured
+    mutable double m_area = -1.0; // surface area of the document's mesh, -1 until measured
+    bool m_autoUsesGpu = false;
 };
 
 } // namespace voxsmith
