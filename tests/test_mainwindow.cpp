@@ -35,6 +35,7 @@
 #include <QSettings>
 #include <QSlider>
 #include <QSpinBox>
+#include <QStatusBar>
 #include <QStandardItemModel>
 #include <QProcess>
 #include <QStandardPaths>
@@ -123,6 +124,7 @@ private Q_SLOTS:
     void sampleKeepsTheUsersResolution();
     void rasterChoiceFollowsTheBackend();
     void estimateMatchesTheVoxelization();
+    void statusLineKeepsItsFigures();
 };
 
 namespace {
@@ -1324,6 +1326,34 @@ void TestMainWindow::estimateMatchesTheVoxelization()
         QVERIFY2(std::abs(e->memoryBytes / bytes - 1.0) < 0.2, qPrintable(QStringLiteral("%1 estimated, %2 bytes").arg(e->memoryBytes).arg(bytes)));
         QVERIFY(dock->preview()->text().contains(QLatin1String("MiB in memory")));
     }
+}
+
+void TestMainWindow::statusLineKeepsItsFigures()
+{
+    MainWindow w;
+    w.voxelizeDock()->backend()->setCurrentIndex(w.voxelizeDock()->backend()->findData(int(Backend::Auto)));
+    openSampleWindow(w);
+    // Automatic picked the CPU here and says so in the dock; the status line keeps the figures.
+    QVERIFY2(w.statusBar()->currentMessage().isEmpty(), qPrintable(w.statusBar()->currentMessage()));
+    QVERIFY(w.statusSummary().contains(QLatin1String("voxelized in")));
+    const QString count = QLocale().toString(qulonglong(w.document()->grid().voxelCount()));
+    QVERIFY2(w.statusSummary().contains(count + QLatin1String(" voxels")), qPrintable(w.statusSummary()));
+    const Result<GLCapabilities> caps = Voxelizer::probeGpu();
+    if (!Voxelizer::autoUsesGpu(caps ? &caps.value() : nullptr)) {
+        QVERIFY(w.voxelizeDock()->note()->isVisible());
+        QVERIFY2(w.voxelizeDock()->note()->text().contains(QLatin1String("CPU backend")), qPrintable(w.voxelizeDock()->note()->text()));
+        QVERIFY2(!w.voxelizeDock()->note()->text().contains(QLatin1String("--")), "no command-line flags in the GUI");
+    }
+    if (caps && Voxelizer::isSoftwareRenderer(caps->renderer))
+        QVERIFY2(w.statusSummary().contains(QLatin1String("GPU: none, software OpenGL")), qPrintable(w.statusSummary()));
+    // A .vdb has no voxelize time, nor the notes of the last voxelization.
+    const QString path = test::scratchDir(QStringLiteral("statusline")) + QStringLiteral("/s.vdb");
+    w.exportTo(path);
+    waitIdle(w);
+    w.openFile(path);
+    waitIdle(w);
+    QVERIFY2(!w.statusSummary().contains(QLatin1String("voxelized in")), qPrintable(w.statusSummary()));
+    QVERIFY(!w.voxelizeDock()->note()->isVisible());
 }
 
 int main(int argc, char **argv)

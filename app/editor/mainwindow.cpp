@@ -602,6 +602,8 @@ void MainWindow::newDocument(int size)
     grid.setHasColour(true);
     m_document->setMesh(nullptr, QString());
     m_meshPath.clear();
+    m_loadNotes.clear();
+    m_voxelizeDock->setNote(QString());
     m_lastVoxelizeSeconds = -1.0;
     m_document->setGrid(std::move(grid));
 }
@@ -676,7 +678,9 @@ void MainWindow::openVdb(const QString &abs, bool recovered)
                     m_meshPath.clear();
                 }
                 const QString meshPath = m_meshPath;
-                m_lastVoxelizeSeconds = -1.0;
+                m_lastVoxelizeSeconds = -1.0; // the status line has no voxelize time for a file
+                m_loadNotes.clear();
+                m_voxelizeDock->setNote(QString());
                 m_document->setGrid(std::move(grid), !source.isEmpty() ? source : !meshPath.isEmpty() ? meshPath : abs);
                 if (out->mesh)
                     m_document->attachMesh(out->mesh);
@@ -868,8 +872,8 @@ void MainWindow::openFile(const QString &path)
                 m_document->setMesh(std::make_shared<const TriangleMesh>(std::move(r).value()), abs);
                 m_meshPath = abs;
                 addRecent(abs);
-                if (!warnings.isEmpty())
-                    statusBar()->showMessage(warnings.join(QStringLiteral("; ")), 10000);
+                m_loadNotes = warnings;
+                m_voxelizeDock->setNote(warnings.join(QLatin1Char('\n')));
                 voxelize(); // at once: the window is never idle between loading and voxelizing
             });
 }
@@ -880,6 +884,7 @@ void MainWindow::openSample()
         return;
     m_document->setMesh(std::make_shared<const TriangleMesh>(meshgen::sample()), tr("Built-in sample"));
     m_meshPath.clear();
+    m_loadNotes.clear();
     // The sample is small: 128 unless the command line said otherwise, without changing the
     // resolution the user set (and the settings keep).
     VoxelizeOptions o = m_voxelizeDock->options();
@@ -938,8 +943,12 @@ void MainWindow::voxelize(std::optional<VoxelizeOptions> chosen)
                 // but in a document it differs from what the document's file holds.
                 if (!m_document->filePath().isEmpty())
                     m_document->markUnsaved();
-                if (!out->notes.isEmpty())
-                    statusBar()->showMessage(out->notes.join(QStringLiteral("; ")), 10000);
+                // Said in the dock, where the settings are: the status line keeps the figures.
+                QStringList notes = m_loadNotes + out->notes;
+                for (QString &n : notes)
+                    if (!n.isEmpty())
+                        n[0] = n[0].toUpper();
+                m_voxelizeDock->setNote(notes.join(QLatin1Char('\n')));
             });
 }
 
@@ -1033,7 +1042,12 @@ void MainWindow::updateStatus()
     }
     if (m_lastVoxelizeSeconds >= 0.0)
         parts << tr("voxelized in %1 s (%2)").arg(m_lastVoxelizeSeconds, 0, 'f', 2).arg(m_lastBackend);
-    parts << (m_gpu ? tr("GPU: %1").arg(m_gpu->renderer) : tr("GPU: none (%1)").arg(m_gpuProblem));
+    if (!m_gpu)
+        parts << tr("GPU: none (%1)").arg(m_gpuProblem);
+    else if (Voxelizer::isSoftwareRenderer(m_gpu->renderer))
+        parts << tr("GPU: none, software OpenGL (%1)").arg(m_gpu->renderer.section(QLatin1Char(' '), 0, 0));
+    else
+        parts << tr("GPU: %1").arg(m_gpu->renderer);
     m_statusLabel->setText(parts.join(QStringLiteral("   |   ")));
 }
 

@@ -164,6 +164,7 @@ private:
     Autosaver *m_autosaver = nullptr;
     bool m_autosaveNeeded = false;
     QString m_meshPath; // the document's source mesh, absolute, or empty
+    QStringList m_loadNotes; // the mesh importer's warnings, shown with the voxelizer's notes
     PaletteDock *m_palette = nullptr;
     InspectorDock *m_inspector = nullptr;
     VoxelizeDock *m_voxelizeDock = nullptr;

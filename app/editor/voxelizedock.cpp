@@ -77,6 +77,12 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     auto *layout = new QVBoxLayout(w);
     layout->addLayout(form);
     layout->addWidget(m_button);
+    m_note = new QLabel(w);
+    m_note->setObjectName(QStringLiteral("VoxelizeNote"));
+    m_note->setWordWrap(true);
+    m_note->setForegroundRole(QPalette::PlaceholderText);
+    m_note->hide();
+    layout->addWidget(m_note);
     layout->addStretch(1);
     setWidget(w);
     connect(m_resolution, &QSpinBox::valueChanged, this, &VoxelizeDock::updatePreview);
@@ -142,6 +148,12 @@ void VoxelizeDock::setGpu(const GLCapabilities *caps, const QString &unavailable
                                                          : caps->hardwareRasterUnavailableReason());
     setItemEnabled(m_raster, 2, true, tr("Edge shifting in a geometry shader: exact on any GPU"));
     setItemEnabled(m_raster, 3, true, tr("Plain rasterization: shows what conservative raster buys"));
+}
+
+void VoxelizeDock::setNote(const QString &text)
+{
+    m_note->setText(text);
+    m_note->setVisible(!text.isEmpty());
 }
 
 void VoxelizeDock::updateRaster()

@@ -44,6 +44,10 @@ public:
     std::optional<Estimate> estimate() const;
     QPushButton *voxelizeButton() const { return m_button; }
     QLabel *preview() const { return m_preview; }
+    /// @brief What the last load or voxelization had to say (choices made for the user,
+    /// warnings), shown under the button until the next one; empty hides it.
+    void setNote(const QString &text);
+    QLabel *note() const { return m_note; }
 
 Q_SIGNALS:
     void voxelizeRequested();
@@ -54,6 +58,7 @@ private:
     Document *m_document;
     QSpinBox *m_resolution;
     QLabel *m_preview;
+    QLabel *m_note;
     QComboBox *m_backend, *m_raster, *m_voxels, *m_fill;
     QCheckBox *m_colour, *m_normals;
     QPushButton *m_button;
