@@ -18,6 +18,7 @@ add_library(voxsmitheditor STATIC
     editor/mainwindow.h editor/mainwindow.cpp
     editor/palettedock.h editor/palettedock.cpp
     editor/sliceview.h editor/sliceview.cpp
+    editor/viewfocus.h
     editor/volumeview.h editor/volumeview.cpp
     editor/voxelizedock.h editor/voxelizedock.cpp
 )

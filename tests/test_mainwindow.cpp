@@ -125,6 +125,7 @@ private Q_SLOTS:
     void rasterChoiceFollowsTheBackend();
     void estimateMatchesTheVoxelization();
     void statusLineKeepsItsFigures();
+    void slicesTakeKeysWithoutAClick();
 };
 
 namespace {
@@ -261,6 +262,10 @@ void TestMainWindow::openVoxelizeSliceClickInspect()
     QTest::mouseClick(view, Qt::LeftButton, {}, centre);
     QCOMPARE(w.document()->selection(), picked);
     QVERIFY(grid.isOn(*picked));
+    // The slices go to the voxel picked in 3D.
+    QCOMPARE(w.document()->cursor(), *picked);
+    for (int axis = 0; axis < 3; ++axis)
+        QCOMPARE(w.slicePanel(axis)->view()->index(), (*picked)[axis]);
     QCOMPARE(ins->field(QStringLiteral("index"))->text(), QStringLiteral("%1, %2, %3").arg(picked->x).arg(picked->y).arg(picked->z));
 }
 
@@ -1354,6 +1359,36 @@ void TestMainWindow::statusLineKeepsItsFigures()
     waitIdle(w);
     QVERIFY2(!w.statusSummary().contains(QLatin1String("voxelized in")), qPrintable(w.statusSummary()));
     QVERIFY(!w.voxelizeDock()->note()->isVisible());
+}
+
+void TestMainWindow::slicesTakeKeysWithoutAClick()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    SliceView *slice = w.slicePanel(2)->view();
+    // Drag the slider, then move over the slice: its keys work without a click.
+    QSlider *slider = w.slicePanel(2)->slider();
+    // Through the window, as the X server delivers it: the views see the mouse enter.
+    auto moveTo = [&](QWidget *widget, QPoint at) { QTest::mouseMove(w.windowHandle(), widget->mapTo(&w, at)); };
+    moveTo(w.slicePanel(0)->view(), QPoint(20, 20));
+    QTRY_COMPARE(w.focusWidget(), w.slicePanel(0)->view()); // the keys elsewhere first
+    QTest::mouseClick(slider, Qt::LeftButton, {}, QPoint(slider->width() / 3, slider->height() / 2));
+    QVERIFY(w.focusWidget() != slider);
+    QVERIFY(w.focusWidget() != slice);
+    moveTo(slice, slice->centreOf(glm::ivec3(w.document()->grid().spec().dims.x / 2, w.document()->grid().spec().dims.y / 2, slice->index())).toPoint());
+    QTRY_COMPARE(w.focusWidget(), slice); // the widget that gets the keys (Xvfb may not activate the window)
+    const int before = slice->index();
+    QTest::keyClick(w.focusWidget(), Qt::Key_PageUp);
+    QCOMPARE(slice->index(), before + 1);
+    // The header's voxel follows the slice: the hovered voxel is in the new slice.
+    QVERIFY(w.document()->hovered());
+    QCOMPARE((*w.document()->hovered())[2], before + 1);
+    // Not while typing in a number field.
+    w.voxelizeDock()->resolution()->setFocus();
+    moveTo(w.volumeView(), QPoint(10, 10));
+    moveTo(slice, QPoint(slice->width() / 2, slice->height() / 2));
+    QTest::qWait(50);
+    QCOMPARE(w.focusWidget(), w.voxelizeDock()->resolution());
 }
 
 int main(int argc, char **argv)

@@ -104,7 +104,11 @@ MainWindow::MainWindow(QWidget *parent)
     auto select = [this](glm::ivec3 v, bool valid) {
         m_document->select(valid && m_document->grid().isOn(v) ? std::optional<glm::ivec3>(v) : std::nullopt);
     };
-    connect(m_volume, &VolumeView::voxelClicked, this, select);
+    connect(m_volume, &VolumeView::voxelClicked, this, [this, select](glm::ivec3 v, bool valid) {
+        select(v, valid);
+        if (m_document->selection())
+            m_document->setCursor(v); // the slices go to the voxel picked in 3D
+    });
     connect(m_volume, &VolumeView::voxelHovered, m_inspector, &InspectorDock::setHovered);
     for (SlicePanel *panel : m_slices) {
         connect(panel->view(), &SliceView::voxelClicked, this, select);
@@ -138,6 +142,8 @@ MainWindow::MainWindow(QWidget *parent)
             m_autosaver->discard();
     });
     probeGpu();
+    // The views start with the keys, not the first spin box of a dock.
+    m_slices[2]->view()->setFocus(Qt::OtherFocusReason);
     readSettings();
     updateStatus();
     updateTitle();

@@ -1,6 +1,7 @@
 #include "sliceview.h"
 
 #include "editops.h"
+#include "viewfocus.h"
 
 #include <QCheckBox>
 #include <QHBoxLayout>
@@ -70,6 +71,13 @@ void SliceView::setIndex(int index)
         return;
     m_index = index;
     m_dirty = m_outlineDirty = true;
+    // The mouse is over another voxel now (the header names it): hover again.
+    if (m_hover) {
+        const auto v = voxelAt(QPointF(m_lastPos)); // where the mouse last was over this view
+        m_hover = v;
+        m_document->setHovered(v);
+        Q_EMIT voxelHovered(v.value_or(glm::ivec3(0)), v.has_value());
+    }
     update();
     // The slice is the cursor's: moving it moves the cursor, which the other views follow.
     glm::ivec3 c = m_document->cursor();
@@ -402,7 +410,15 @@ void SliceView::paintEvent(QPaintEvent *)
     }
     if (m_hover)
         text += QStringLiteral("    voxel (%1, %2, %3)").arg(m_hover->x).arg(m_hover->y).arg(m_hover->z);
-    p.drawText(QRectF(8, 4, width() - 16, 20), Qt::AlignLeft | Qt::AlignVCenter, text);
+    // On a dark plate, so that it reads over voxels of any colour.
+    const QRectF box = p.fontMetrics().boundingRect(text).adjusted(-6, -3, 6, 3).translated(8 - p.fontMetrics().boundingRect(text).left(), 0);
+    const QRectF plate(4, 4, std::min(box.width(), width() - 8.0), 20);
+    p.setPen(Qt::NoPen);
+    p.setBrush(QColor(20, 22, 26, 200));
+    p.drawRoundedRect(plate, 4, 4);
+    p.setBrush(Qt::NoBrush);
+    p.setPen(QColor(230, 230, 235));
+    p.drawText(plate.adjusted(6, 0, -6, 0), Qt::AlignLeft | Qt::AlignVCenter, text);
 }
 
 void SliceView::wheelEvent(QWheelEvent *e)
@@ -551,6 +567,13 @@ void SliceView::mouseReleaseEvent(QMouseEvent *e)
     }
 }
 
+void SliceView::enterEvent(QEnterEvent *)
+{
+    // The keys (Page Up/Down, Home, End, 0) work over the slice without a click first,
+    // unless the user is typing in a field.
+    takeFocusOnHover(this);
+}
+
 void SliceView::leaveEvent(QEvent *)
 {
     if (m_hover) {
@@ -581,6 +604,7 @@ SlicePanel::SlicePanel(Document *document, EditorState *state, int axis, QWidget
     m_view->setObjectName(QStringLiteral("SliceView%1").arg(QLatin1Char("XYZ"[m_view->axis()])));
     m_slider = new QSlider(Qt::Horizontal, this);
     m_slider->setToolTip(tr("Slice (mouse wheel or Page Up / Page Down over the slice)"));
+    m_slider->setFocusPolicy(Qt::NoFocus); // the keys stay with the slice after a drag
     m_label = new QLabel(this);
     m_label->setMinimumWidth(70);
     m_outlineBox = new QCheckBox(tr("Mesh outline"), this);

@@ -72,6 +72,7 @@ protected:
     void keyPressEvent(QKeyEvent *e) override;
     void resizeEvent(QResizeEvent *) override;
     void leaveEvent(QEvent *) override;
+    void enterEvent(QEnterEvent *) override;
 
 private:
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);

@@ -1,6 +1,7 @@
 #include "volumeview.h"
 
 #include "editops.h"
+#include "viewfocus.h"
 #include "voxelizer.h"
 
 #include <QKeyEvent>
@@ -285,6 +286,11 @@ glm::dvec3 VolumeView::gridExtent() const
     return glm::dvec3(64.0);
 }
 
+void VolumeView::takeFocusOnHoverHere()
+{
+    takeFocusOnHover(this); // F, the arrows, + and - without a click first
+}
+
 void VolumeView::frameAll()
 {
     m_cameraMoved = false;
@@ -538,8 +544,18 @@ void VolumeView::paintGL()
         line(glm::vec3(0.0f), glm::vec3(0, len, 0), glm::vec4(0.3f, 0.85f, 0.3f, 1));
         line(glm::vec3(0.0f), glm::vec3(0, 0, len), glm::vec4(0.3f, 0.5f, 1.0f, 1));
     }
-    if (const auto &sel = m_document->selection())
+    if (const auto &sel = m_document->selection()) {
+        // The voxel's box, and a cross through it along the three axes (a twentieth of the
+        // grid each way): visible however small one voxel is on screen.
+        const glm::vec3 c = glm::vec3(*sel) + 0.5f;
+        const float arm = std::max(2.0f, 0.05f * std::max({ext.x, ext.y, ext.z}));
         box(glm::vec3(*sel) - 0.05f, glm::vec3(*sel) + 1.05f, glm::vec4(1.0f, 0.9f, 0.1f, 1.0f));
+        for (int axis = 0; axis < 3; ++axis) {
+            glm::vec3 d(0.0f);
+            d[axis] = arm;
+            line(c - d, c + d, glm::vec4(1.0f, 0.9f, 0.1f, 1.0f));
+        }
+    }
     m_hoverDrawn = false;
     if (const auto &hov = m_document->hovered(); hov && EditorState::edits(m_state->tool()) && m_hoverIsMine) {
         box(glm::vec3(*hov) - 0.02f, glm::vec3(*hov) + 1.02f, glm::vec4(1.0f, 1.0f, 1.0f, 0.8f));

@@ -93,6 +93,8 @@ protected:
     void mouseReleaseEvent(QMouseEvent *e) override;
     void wheelEvent(QWheelEvent *e) override;
     void keyPressEvent(QKeyEvent *e) override;
+    void enterEvent(QEnterEvent *) override { takeFocusOnHoverHere(); }
+    void takeFocusOnHoverHere();
     // No focus frame is drawn: QWidget's handlers would repaint the whole view on focus changes.
     void focusInEvent(QFocusEvent *) override {}
     void focusOutEvent(QFocusEvent *) override {}
