@@ -12,6 +12,7 @@
 #include "sliceview.h"
 #include "volumeview.h"
 #include "voxelizedock.h"
+#include "meshimporter.h"
 #include "voxelizer.h"
 
 #include <openvdb/io/File.h>
@@ -126,6 +127,7 @@ private Q_SLOTS:
     void estimateMatchesTheVoxelization();
     void statusLineKeepsItsFigures();
     void slicesTakeKeysWithoutAClick();
+    void yUpModelsStandUp();
 };
 
 namespace {
@@ -1389,6 +1391,64 @@ void TestMainWindow::slicesTakeKeysWithoutAClick()
     moveTo(slice, QPoint(slice->width() / 2, slice->height() / 2));
     QTest::qWait(50);
     QCOMPARE(w.focusWidget(), w.voxelizeDock()->resolution());
+}
+
+namespace {
+/// A glTF file (Y up by definition): a pyramid with its apex at +Y, 2 high on a 1 x 1 base.
+QString writePyramidGltf(const QString &path)
+{
+    const float positions[] = {-0.5f, 0, -0.5f, 0.5f, 0, -0.5f, 0.5f, 0, 0.5f, -0.5f, 0, 0.5f, 0, 2, 0};
+    const std::uint16_t indices[] = {0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 4, 0, 2, 1, 0, 3, 2};
+    QByteArray bin(reinterpret_cast<const char *>(positions), sizeof positions);
+    bin.append(reinterpret_cast<const char *>(indices), sizeof indices);
+    const QString json = QStringLiteral(R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],
+"buffers":[{"byteLength":%1,"uri":"data:application/octet-stream;base64,%2"}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":60},{"buffer":0,"byteOffset":60,"byteLength":36}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":5,"type":"VEC3","min":[-0.5,0,-0.5],"max":[0.5,2,0.5]},
+{"bufferView":1,"componentType":5123,"count":18,"type":"SCALAR"}]})")
+                             .arg(bin.size())
+                             .arg(QString::fromLatin1(bin.toBase64()));
+    test::writeFile(path, json.toUtf8());
+    return path;
+}
+} // namespace
+
+void TestMainWindow::yUpModelsStandUp()
+{
+    const QString dir = test::scratchDir(QStringLiteral("yup"));
+    const QString model = writePyramidGltf(dir + QStringLiteral("/pyramid.gltf"));
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    useSoftwareGpu(w, 32);
+    w.openFile(model);
+    QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    QCOMPARE(w.document()->upAxis(), 1);
+    const GridSpec &spec = w.document()->grid().spec();
+    auto screen = [&](glm::dvec3 world) { return w.volumeView()->screenPosition(glm::vec3(spec.worldToIndex(world))); };
+    // The apex shows well above the base's centre, and about as far right.
+    QPointF apex = screen({0, 2, 0}), base = screen({0, 0, 0});
+    QVERIFY2(base.y() - apex.y() > 0.2 * w.volumeView()->height(), qPrintable(QStringLiteral("apex %1, base %2").arg(apex.y()).arg(base.y())));
+    QVERIFY(std::abs(base.x() - apex.x()) < 0.1 * w.volumeView()->width());
+    // View > Up Axis > Z Up lays it down, as a Z-up viewer showed it before.
+    w.findChild<QAction *>(QStringLiteral("UpAxisZ"))->trigger();
+    QCOMPARE(w.document()->upAxis(), 2);
+    apex = screen({0, 2, 0});
+    base = screen({0, 0, 0});
+    QVERIFY2(base.y() - apex.y() < 0.1 * w.volumeView()->height(), qPrintable(QStringLiteral("apex %1, base %2").arg(apex.y()).arg(base.y())));
+    // The choice is the document's: saved and reopened with it.
+    w.saveTo(dir + QStringLiteral("/pyramid.vdb"));
+    waitIdle(w);
+    MainWindow again;
+    again.openFile(dir + QStringLiteral("/pyramid.vdb"));
+    waitIdle(again);
+    QCOMPARE(again.document()->upAxis(), 2);
+    QVERIFY(again.findChild<QAction *>(QStringLiteral("UpAxisZ"))->isChecked());
+    // STL is Z up.
+    QCOMPARE(MeshImporter::upAxisOf(QStringLiteral("part.STL")), 2);
 }
 
 int main(int argc, char **argv)

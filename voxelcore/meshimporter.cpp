@@ -87,4 +87,10 @@ bool MeshImporter::isMeshFile(const QString &path)
     return !suffix.isEmpty() && filters.contains(QStringLiteral("*.") + suffix);
 }
 
+int MeshImporter::upAxisOf(const QString &path)
+{
+    const QString ext = QFileInfo(path).suffix().toLower();
+    return ext == QLatin1String("stl") || ext == QLatin1String("3mf") || ext == QLatin1String("amf") ? 2 : 1;
+}
+
 } // namespace voxsmith

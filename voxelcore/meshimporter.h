@@ -36,6 +36,10 @@ public:
     static QStringList nameFilters();
     /// @brief Whether a file name has an extension assimp knows.
     static bool isMeshFile(const QString &path);
+    /// @brief The axis that is up in files like @p path: 2 (Z) for the 3D-printing formats
+    /// (STL, 3MF, AMF), 1 (Y) for the rest (glTF and OBJ by definition, Collada as assimp
+    /// converts it, FBX, PLY and OFF scans by custom).
+    static int upAxisOf(const QString &path);
 };
 
 } // namespace voxsmith

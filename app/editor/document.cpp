@@ -58,6 +58,15 @@ QString Document::displayName() const
     return tr("Untitled");
 }
 
+void Document::setUpAxis(int axis)
+{
+    axis = axis == 2 ? 2 : 1;
+    if (axis == m_upAxis)
+        return;
+    m_upAxis = axis;
+    Q_EMIT upAxisChanged(axis);
+}
+
 void Document::attachMesh(std::shared_ptr<const TriangleMesh> mesh)
 {
     m_mesh = std::move(mesh);

@@ -72,6 +72,10 @@ public:
     /// @brief Replaces the grid, keeping the mesh. Not undoable: a new voxelization.
     void setGrid(VoxelGrid grid, const QString &source = QString());
     std::shared_ptr<const TriangleMesh> sharedMesh() const { return m_mesh; }
+    /// @brief The axis that is up (1 Y, 2 Z): the 3D view stands the model on it. Kept per
+    /// document (saved with it); a new mesh gets its file format's convention.
+    int upAxis() const { return m_upAxis; }
+    void setUpAxis(int axis);
     /// @brief Gives an opened document its source mesh again (Voxelize Again, the wireframe)
     /// without touching the grid or the undo stack.
     void attachMesh(std::shared_ptr<const TriangleMesh> mesh);
@@ -111,6 +115,8 @@ public:
 Q_SIGNALS:
     /// @brief The file the document is saved in changed (setFilePath()).
     void filePathChanged();
+    /// @brief The up axis changed (setUpAxis()).
+    void upAxisChanged(int axis);
     /// @brief The one change signal. @p lo and @p hi bound the voxels touched (Voxels), or
     /// give the voxel concerned (Selection, Cursor, Hover).
     void changed(voxsmith::Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
@@ -130,6 +136,7 @@ private:
     VoxelGrid m_grid;
     QString m_source;
     QString m_filePath;
+    int m_upAxis = 1;
     std::optional<glm::ivec3> m_selection, m_hovered;
     glm::ivec3 m_cursor{0};
     QUndoStack m_undo;

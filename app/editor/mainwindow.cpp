@@ -297,6 +297,26 @@ void MainWindow::createActions()
     toggle(tr("&Axes"), true, &VolumeView::setShowAxes);
     toggle(tr("Slice &Planes in 3D"), true, &VolumeView::setShowSlicePlanes);
     view->addSeparator();
+    // Which way is up: the file's convention at first, then the user's, kept with the document.
+    QMenu *up = view->addMenu(tr("&Up Axis"));
+    m_upAxes = new QActionGroup(this);
+    for (const auto &[axis, name] : {std::pair{1, tr("&Y Up")}, std::pair{2, tr("&Z Up")}}) {
+        QAction *a = up->addAction(name);
+        a->setCheckable(true);
+        a->setData(axis);
+        a->setObjectName(QStringLiteral("UpAxis%1").arg(QLatin1Char("XYZ"[axis])));
+        m_upAxes->addAction(a);
+        connect(a, &QAction::triggered, this, [this, axis = axis] {
+            m_document->setUpAxis(axis);
+            m_volume->frameAll();
+        });
+    }
+    auto syncUp = [this] {
+        for (QAction *a : m_upAxes->actions())
+            a->setChecked(a->data().toInt() == m_document->upAxis());
+    };
+    connect(m_document, &Document::upAxisChanged, this, syncUp);
+    syncUp();
     QMenu *layout = view->addMenu(tr("&Layout"));
     m_layouts = new QActionGroup(this);
     const std::pair<int, QString> layouts[] = {{-1, tr("&Four Views")}, {3, tr("&3D View Only")}, {0, tr("&X Slice Only")},
@@ -521,6 +541,7 @@ std::shared_ptr<VoxelGrid> MainWindow::documentSnapshot() const
     if (!m_meshPath.isEmpty())
         m[QStringLiteral("source_path")] = m_meshPath;
     m[QStringLiteral("voxsmith_colour")] = colourName(m_state->colour());
+    m[QStringLiteral("voxsmith_up_axis")] = QString(QLatin1Char("XYZ"[m_document->upAxis()]));
     QStringList recent;
     for (Rgba8 c : m_state->recentColours())
         recent << colourName(c);
@@ -678,6 +699,8 @@ void MainWindow::openVdb(const QString &abs, bool recovered)
                 VoxelGrid &grid = *out->grid;
                 const QString filePath = recovered ? grid.metadata().value(QStringLiteral("voxsmith_file")) : abs;
                 const QString source = recovered ? grid.metadata().value(QStringLiteral("voxsmith_source")) : QString();
+                // Ours say which way is up; Houdini's, like most tools', are Y up.
+                m_document->setUpAxis(grid.metadata().value(QStringLiteral("voxsmith_up_axis")) == QLatin1String("Z") ? 2 : 1);
                 if (document) {
                     restoreDocumentState(grid);
                 } else {
@@ -875,6 +898,7 @@ void MainWindow::openFile(const QString &path)
                     return;
                 }
                 const QStringList warnings = r->report().warnings;
+                m_document->setUpAxis(MeshImporter::upAxisOf(abs));
                 m_document->setMesh(std::make_shared<const TriangleMesh>(std::move(r).value()), abs);
                 m_meshPath = abs;
                 addRecent(abs);
@@ -888,6 +912,7 @@ void MainWindow::openSample()
 {
     if (m_task || !maybeSave(tr("opening the sample"), [this] { openSample(); }))
         return;
+    m_document->setUpAxis(2); // the knot stands on a plate in the XY plane
     m_document->setMesh(std::make_shared<const TriangleMesh>(meshgen::sample()), tr("Built-in sample"));
     m_meshPath.clear();
     m_loadNotes.clear();

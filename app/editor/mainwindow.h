@@ -157,6 +157,7 @@ private:
     int m_single = -1;
     QActionGroup *m_tools = nullptr;
     QActionGroup *m_layouts = nullptr;
+    QActionGroup *m_upAxes = nullptr;
     QToolBar *m_optionsBar = nullptr;
     ConfirmHook m_confirmHook;
     RecoveryHook m_recoveryHook;

@@ -97,6 +97,7 @@ VolumeView::VolumeView(Document *document, EditorState *state, QWidget *parent)
     setMouseTracking(true);
     setMinimumSize(200, 200);
     connect(document, &Document::changed, this, &VolumeView::documentChanged);
+    connect(document, &Document::upAxisChanged, this, [this] { update(); });
     m_restTimer.setSingleShot(true);
     m_restTimer.setInterval(300);
     connect(&m_restTimer, &QTimer::timeout, this, [this] {
@@ -355,12 +356,28 @@ void VolumeView::syncGeometry()
     }
 }
 
+QPointF VolumeView::screenPosition(const glm::vec3 &p) const
+{
+    const glm::vec4 clip = viewProjection() * glm::vec4(p, 1.0f);
+    const glm::vec2 ndc = glm::vec2(clip) / clip.w;
+    return QPointF((ndc.x * 0.5 + 0.5) * width(), (0.5 - ndc.y * 0.5) * height());
+}
+
+VolumeView::CameraAxes VolumeView::cameraAxes() const
+{
+    // The orbit turns around the document's up axis; (a, b, up) is right-handed.
+    if (m_document->upAxis() == 1)
+        return {glm::vec3(0, 0, 1), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0)};
+    return {glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
+}
+
 glm::mat4 VolumeView::viewProjection() const
 {
     const float yaw = glm::radians(m_yaw), pitch = glm::radians(m_pitch);
-    const glm::vec3 dir(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch));
+    const CameraAxes axes = cameraAxes();
+    const glm::vec3 dir = std::cos(pitch) * (std::cos(yaw) * axes.a + std::sin(yaw) * axes.b) + std::sin(pitch) * axes.up;
     const glm::vec3 eye = m_target + dir * m_distance;
-    const glm::mat4 view = glm::lookAt(eye, m_target, glm::vec3(0, 0, 1));
+    const glm::mat4 view = glm::lookAt(eye, m_target, axes.up);
     const float aspect = float(std::max(1, width())) / float(std::max(1, height()));
     const float ext = float(glm::length(gridExtent()));
     const glm::mat4 proj = glm::perspective(glm::radians(40.0f), aspect, std::max(0.01f, m_distance - 2.0f * ext), m_distance + 2.0f * ext);
@@ -800,8 +817,9 @@ void VolumeView::mouseMoveEvent(QMouseEvent *e)
         return;
     } else if (m_button == Qt::MiddleButton || m_button == Qt::RightButton || m_button == Qt::LeftButton) {
         const float yaw = glm::radians(m_yaw);
-        const glm::vec3 right(-std::sin(yaw), std::cos(yaw), 0.0f);
-        const glm::vec3 up(0.0f, 0.0f, 1.0f);
+        const CameraAxes axes = cameraAxes();
+        const glm::vec3 right = -std::sin(yaw) * axes.a + std::cos(yaw) * axes.b;
+        const glm::vec3 up = axes.up;
         const float scale = m_distance / float(std::max(1, height()));
         m_target += (-float(d.x()) * right + float(d.y()) * up) * scale;
         update();

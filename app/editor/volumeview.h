@@ -44,6 +44,9 @@ public:
     /// @brief Rotates the camera by the given angles (degrees), for keys and measurements.
     void orbit(float yawDegrees, float pitchDegrees);
 
+    /// @brief Where a point in grid index space shows in the widget (y down).
+    QPointF screenPosition(const glm::vec3 &indexPoint) const;
+
     /// @brief The voxel under widget position @p pos, if any.
     std::optional<glm::ivec3> pick(const QPoint &pos) const;
     struct Hit
@@ -121,6 +124,9 @@ private:
     void rebuildMeshLines();
     void cleanupGL();
     glm::mat4 viewProjection() const;
+    /// @brief The two horizontal axes and the up axis the camera orbits with.
+    struct CameraAxes { glm::vec3 a, b, up; };
+    CameraAxes cameraAxes() const;
     glm::dvec3 gridExtent() const;
     void uploadLevel(int level);
 
