@@ -24,6 +24,9 @@ add_library(voxsmitheditor STATIC
 )
 add_library(voxsmith::editor ALIAS voxsmitheditor)
 set_target_properties(voxsmitheditor PROPERTIES AUTOMOC ON)
+# Help > User Guide shows the guide of this very build, with its pictures.
+qt_add_resources(voxsmitheditor userguide PREFIX /docs BASE ${PROJECT_SOURCE_DIR}/docs
+    FILES ${PROJECT_SOURCE_DIR}/docs/user-guide.md ${PROJECT_SOURCE_DIR}/docs/images/sample.png ${PROJECT_SOURCE_DIR}/docs/images/editing.png)
 target_include_directories(voxsmitheditor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/editor)
 target_link_libraries(voxsmitheditor
     PUBLIC voxsmith::voxelcore Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets

@@ -21,6 +21,8 @@
 #include <QAction>
 #include <QDir>
 #include <QTimer>
+#include <QTableWidget>
+#include <QTextBrowser>
 #include <QApplication>
 #include <QComboBox>
 #include <QFile>
@@ -128,6 +130,7 @@ private Q_SLOTS:
     void statusLineKeepsItsFigures();
     void slicesTakeKeysWithoutAClick();
     void yUpModelsStandUp();
+    void helpMenuShowsTheGuideAndTheKeys();
 };
 
 namespace {
@@ -1449,6 +1452,33 @@ void TestMainWindow::yUpModelsStandUp()
     QVERIFY(again.findChild<QAction *>(QStringLiteral("UpAxisZ"))->isChecked());
     // STL is Z up.
     QCOMPARE(MeshImporter::upAxisOf(QStringLiteral("part.STL")), 2);
+}
+
+void TestMainWindow::helpMenuShowsTheGuideAndTheKeys()
+{
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.findChild<QAction *>(QStringLiteral("UserGuideAction"))->trigger();
+    auto *guide = w.findChild<QTextBrowser *>(QStringLiteral("UserGuideText"));
+    QVERIFY(guide);
+    QVERIFY(guide->toPlainText().contains(QLatin1String("Save your work")));
+    // Its pictures come with it.
+    QVERIFY(guide->document()->toHtml().contains(QLatin1String("images/sample.png")));
+    QVERIFY(!QImage(QStringLiteral(":/docs/images/sample.png")).isNull());
+    guide->window()->close();
+    w.findChild<QAction *>(QStringLiteral("ShortcutsAction"))->trigger();
+    auto *table = w.findChild<QTableWidget *>(QStringLiteral("ShortcutsTable"));
+    QVERIFY(table);
+    QStringList rows;
+    for (int r = 0; r < table->rowCount(); ++r)
+        rows << table->item(r, 0)->text() + QLatin1String(" = ") + table->item(r, 1)->text();
+    const QString all = rows.join(QLatin1Char('\n'));
+    QVERIFY2(all.contains(QLatin1String("File > Save = Ctrl+S")), qPrintable(all));
+    QVERIFY2(all.contains(QLatin1String("Tools > Pencil = P")), qPrintable(all));
+    QVERIFY(all.contains(QLatin1String("Page Up / Page Down")));
+    QVERIFY(table->rowCount() >= 20);
+    table->window()->close();
 }
 
 int main(int argc, char **argv)

@@ -30,7 +30,11 @@
 #include <QDialogButtonBox>
 #include <QDropEvent>
 #include <QFormLayout>
+#include <QHeaderView>
 #include <QInputDialog>
+#include <QTableWidget>
+#include <QTextBrowser>
+#include <QVBoxLayout>
 #include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -339,6 +343,11 @@ void MainWindow::createActions()
         view->addAction(d->toggleViewAction());
 
     QMenu *help = menuBar()->addMenu(tr("&Help"));
+    QAction *guide = help->addAction(tr("&User Guide"), this, &MainWindow::showUserGuide);
+    guide->setShortcut(QKeySequence::HelpContents);
+    guide->setObjectName(QStringLiteral("UserGuideAction"));
+    help->addAction(tr("&Keyboard Shortcuts"), this, &MainWindow::showShortcuts)->setObjectName(QStringLiteral("ShortcutsAction"));
+    help->addSeparator();
     help->addAction(tr("&About Voxsmith"), this, &MainWindow::about);
 }
 
@@ -1096,6 +1105,90 @@ void MainWindow::about()
                           "<p>Qt %2<br>Display: %3<br>Voxelizer GPU: %4</p>")
                            .arg(QStringLiteral(VOXSMITH_VERSION), QString::fromLatin1(qVersion()), m_volume->renderer(),
                                 m_gpu ? m_gpu->renderer + QStringLiteral(" (OpenGL ") + m_gpu->version + QStringLiteral(")") : m_gpuProblem));
+}
+
+void MainWindow::showUserGuide()
+{
+    // The guide built into this program (docs/user-guide.md and its pictures), so it always
+    // describes the version that shows it.
+    auto *dialog = new QDialog(this);
+    dialog->setAttribute(Qt::WA_DeleteOnClose);
+    dialog->setObjectName(QStringLiteral("UserGuide"));
+    dialog->setWindowTitle(tr("Voxsmith User Guide"));
+    auto *browser = new QTextBrowser(dialog);
+    browser->setObjectName(QStringLiteral("UserGuideText"));
+    browser->setOpenExternalLinks(true);
+    browser->setSearchPaths({QStringLiteral(":/docs")});
+    browser->setSource(QUrl(QStringLiteral("qrc:/docs/user-guide.md")), QTextDocument::MarkdownResource);
+    auto *layout = new QVBoxLayout(dialog);
+    layout->addWidget(browser);
+    auto *buttons = new QDialogButtonBox(QDialogButtonBox::Close, dialog);
+    connect(buttons, &QDialogButtonBox::rejected, dialog, &QDialog::close);
+    layout->addWidget(buttons);
+    dialog->resize(std::min(900, width()), std::min(800, height()));
+    dialog->show();
+}
+
+QList<QPair<QString, QString>> MainWindow::shortcutList() const
+{
+    QList<QPair<QString, QString>> out;
+    std::function<void(QMenu *, const QString &)> walk = [&](QMenu *menu, const QString &path) {
+        for (QAction *a : menu->actions()) {
+            const QString name = path + QString(a->text()).remove(QLatin1Char('&')).remove(QStringLiteral("..."));
+            if (a->menu()) {
+                walk(a->menu(), name + QStringLiteral(" > "));
+                continue;
+            }
+            QStringList keys;
+            for (const QKeySequence &k : a->shortcuts())
+                keys << k.toString(QKeySequence::NativeText);
+            if (!keys.isEmpty())
+                out << qMakePair(name, keys.join(tr(" or ")));
+        }
+    };
+    for (QAction *a : menuBar()->actions())
+        if (a->menu())
+            walk(a->menu(), QString(a->text()).remove(QLatin1Char('&')) + QStringLiteral(" > "));
+    // The views' own keys, which are not menu actions.
+    const std::pair<const char *, const char *> views[] = {
+        {QT_TR_NOOP("Slice view: next / previous slice"), QT_TR_NOOP("Page Up / Page Down, or the mouse wheel")},
+        {QT_TR_NOOP("Slice view: first / last slice"), QT_TR_NOOP("Home / End")},
+        {QT_TR_NOOP("Slice view: fit the slice"), QT_TR_NOOP("0")},
+        {QT_TR_NOOP("Slice view: zoom"), QT_TR_NOOP("Ctrl + mouse wheel")},
+        {QT_TR_NOOP("3D view: orbit"), QT_TR_NOOP("Arrow keys, or drag (right button with an editing tool)")},
+        {QT_TR_NOOP("3D view: zoom"), QT_TR_NOOP("+ / -, or the mouse wheel")},
+        {QT_TR_NOOP("3D view: pan"), QT_TR_NOOP("Middle button, or Shift + drag")},
+    };
+    for (const auto &[what, keys] : views)
+        out << qMakePair(tr(what), tr(keys));
+    return out;
+}
+
+void MainWindow::showShortcuts()
+{
+    auto *dialog = new QDialog(this);
+    dialog->setAttribute(Qt::WA_DeleteOnClose);
+    dialog->setObjectName(QStringLiteral("ShortcutsWindow"));
+    dialog->setWindowTitle(tr("Keyboard Shortcuts"));
+    const auto list = shortcutList();
+    auto *table = new QTableWidget(int(list.size()), 2, dialog);
+    table->setObjectName(QStringLiteral("ShortcutsTable"));
+    table->setHorizontalHeaderLabels({tr("Action"), tr("Keys")});
+    table->verticalHeader()->hide();
+    table->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    for (int i = 0; i < list.size(); ++i) {
+        table->setItem(i, 0, new QTableWidgetItem(list[i].first));
+        table->setItem(i, 1, new QTableWidgetItem(list[i].second));
+    }
+    table->resizeColumnsToContents();
+    table->horizontalHeader()->setStretchLastSection(true);
+    auto *layout = new QVBoxLayout(dialog);
+    layout->addWidget(table);
+    auto *buttons = new QDialogButtonBox(QDialogButtonBox::Close, dialog);
+    connect(buttons, &QDialogButtonBox::rejected, dialog, &QDialog::close);
+    layout->addWidget(buttons);
+    dialog->resize(640, std::min(760, height()));
+    dialog->show();
 }
 
 void MainWindow::readSettings()

@@ -97,6 +97,9 @@ public:
     QAction *exportVdbAction() const { return m_exportVdb; }
     QAction *saveAction() const { return m_save; }
     QAction *saveAsAction() const { return m_saveAs; }
+    /// @brief Every action with a key, and the views' own keys: (what, keys) pairs, as the
+    /// Keyboard Shortcuts window lists them.
+    QList<QPair<QString, QString>> shortcutList() const;
     QAction *openMeshAction() const { return m_openMesh; }
     /// @brief The last error shown to the user (also shown in a message box).
     const QString &lastError() const { return m_lastError; }
@@ -144,6 +147,8 @@ private:
     void updateStatus();
     void updateTitle();
     void about();
+    void showUserGuide();
+    void showShortcuts();
     void deleteSelectedVoxel();
     void exportAs();
     void readSettings();
