@@ -9,6 +9,7 @@
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
+#include <QFile>
 #include <QScreen>
 #include <QSettings>
 #include <QTemporaryDir>
@@ -17,11 +18,26 @@
 #include <QTimer>
 
 #include <cstdio>
+#include <unistd.h>
 #include <string_view>
 
 using namespace voxsmith;
 
 namespace {
+/// Seconds since this process started (the kernel's start time, so dynamic linking counts).
+double secondsSinceProcessStart()
+{
+    QFile stat(QStringLiteral("/proc/self/stat")), uptime(QStringLiteral("/proc/uptime"));
+    if (!stat.open(QIODevice::ReadOnly) || !uptime.open(QIODevice::ReadOnly))
+        return -1.0;
+    const QByteArray s = stat.readAll();
+    const QList<QByteArray> fields = s.mid(s.lastIndexOf(')') + 2).split(' '); // after the command name
+    const double started = fields.size() > 19 ? fields[19].toDouble() / double(sysconf(_SC_CLK_TCK)) : 0.0;
+    return uptime.readAll().split(' ').value(0).toDouble() - started;
+}
+
+double g_firstPicture = -1.0; // seconds from process start to the first frame showing voxels
+
 /// Waits until the window has finished its background work, then runs @p then.
 void whenIdle(MainWindow *w, std::function<void()> then)
 {
@@ -70,6 +86,7 @@ void measureFps(MainWindow *w)
         ++frames;
     }
     const double slices = frames * 1000.0 / double(t.elapsed());
+    std::printf("first picture of the voxels %.2f s after the process started\n", g_firstPicture);
     std::printf("3D view %dx%d: %.1f fps full detail (%zu faces), %.1f fps while moving; slice view %dx%d scrubbing %.1f fps; %s\n",
                 v->width(), v->height(), still, v->faceCount(), moving, s->width(), s->height(), slices, qPrintable(w->statusSummary()));
 }
@@ -124,6 +141,10 @@ int main(int argc, char **argv)
         QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, scratchSettings.path());
 
     MainWindow window;
+    QObject::connect(window.volumeView(), &QOpenGLWidget::frameSwapped, &window, [&window] {
+        if (g_firstPicture < 0.0 && !window.document()->grid().isEmpty())
+            g_firstPicture = secondsSinceProcessStart();
+    });
     if (parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits))
         window.autosaver()->setInterval(0); // measurements leave no recovery files
     if (parser.isSet(autosaveEvery))

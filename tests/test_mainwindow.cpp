@@ -21,6 +21,7 @@
 #include <QAction>
 #include <QDir>
 #include <QTimer>
+#include <QProgressDialog>
 #include <QTableWidget>
 #include <QTextBrowser>
 #include <QApplication>
@@ -131,6 +132,7 @@ private Q_SLOTS:
     void slicesTakeKeysWithoutAClick();
     void yUpModelsStandUp();
     void helpMenuShowsTheGuideAndTheKeys();
+    void cancelInTheLastStageKeepsTheOldGrid();
 };
 
 namespace {
@@ -1479,6 +1481,26 @@ void TestMainWindow::helpMenuShowsTheGuideAndTheKeys()
     QVERIFY(all.contains(QLatin1String("Page Up / Page Down")));
     QVERIFY(table->rowCount() >= 20);
     table->window()->close();
+}
+
+void TestMainWindow::cancelInTheLastStageKeepsTheOldGrid()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    const std::uint64_t before = w.document()->grid().voxelCount();
+    VoxelizeDock *dock = w.voxelizeDock();
+    dock->backend()->setCurrentIndex(dock->backend()->findData(int(Backend::Cpu)));
+    dock->resolution()->setValue(1024);
+    w.voxelize();
+    // The voxels are made (the dialog shows 99%); the view's data for them is being built.
+    QProgressDialog *progress = nullptr;
+    QTRY_VERIFY_WITH_TIMEOUT((progress = w.findChild<QProgressDialog *>()) && progress->value() == 99, Timeout);
+    QPushButton *cancel = progress->findChild<QPushButton *>();
+    QVERIFY(cancel);
+    cancel->click(); // the Cancel button, as a user presses it
+    waitIdle(w);
+    QCOMPARE(w.document()->grid().voxelCount(), before);
+    QCOMPARE(std::max({w.document()->grid().spec().dims.x, w.document()->grid().spec().dims.y, w.document()->grid().spec().dims.z}), 128);
 }
 
 int main(int argc, char **argv)

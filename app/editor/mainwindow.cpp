@@ -686,12 +686,16 @@ void MainWindow::openVdb(const QString &abs, bool recovered)
         std::unique_ptr<VoxelGrid> grid;
         QString error;
         std::shared_ptr<const TriangleMesh> mesh;
+        std::shared_ptr<VolumeView::Prepared> view;
     };
     auto out = std::make_shared<Out>();
     const bool document = info->isDocument();
+    const std::size_t budget = m_volume->movingBudget();
     runTask(tr("Reading %1").arg(recovered ? tr("the recovered document") : QFileInfo(abs).fileName()),
             [=](Interrupter &i) {
                 out->grid = readVdb(abs, shape, i, out->error);
+                if (out->grid)
+                    out->view = VolumeView::prepare(*out->grid, budget);
                 // A document's source mesh comes back too, for Voxelize Again and the wireframe.
                 const QString meshPath = out->grid && document ? out->grid->metadata().value(QStringLiteral("source_path")) : QString();
                 if (!meshPath.isEmpty() && QFileInfo(meshPath).isFile()) {
@@ -719,6 +723,7 @@ void MainWindow::openVdb(const QString &abs, bool recovered)
                 m_lastVoxelizeSeconds = -1.0; // the status line has no voxelize time for a file
                 m_loadNotes.clear();
                 m_voxelizeDock->setNote(QString());
+                m_volume->adopt(out->view);
                 m_document->setGrid(std::move(grid), !source.isEmpty() ? source : !meshPath.isEmpty() ? meshPath : abs);
                 if (out->mesh)
                     m_document->attachMesh(out->mesh);
@@ -955,14 +960,22 @@ void MainWindow::voxelize(std::optional<VoxelizeOptions> chosen)
         VoxelizeStats stats;
         QStringList notes;
         double seconds = 0.0;
+        std::shared_ptr<VolumeView::Prepared> view;
     };
     auto out = std::make_shared<Out>();
+    const std::size_t budget = m_volume->movingBudget();
     runTask(tr("Voxelizing at %1").arg(options.resolution),
             [=](Interrupter &i) {
                 QElapsedTimer t;
                 t.start();
                 out->grid.emplace(Voxelizer::run(*mesh, options, i, &out->stats, &out->notes));
                 out->seconds = double(t.nsecsElapsed()) * 1e-9;
+                // The 3D view's data too, here rather than on the GUI thread; Cancel still
+                // works until the new grid is shown.
+                if (*out->grid)
+                    out->view = VolumeView::prepare(out->grid->value(), budget);
+                if (i.wasInterrupted())
+                    out->grid.emplace(makeError(Error::Kind::Cancelled, QStringLiteral("cancelled")));
             },
             [=, this] {
                 Result<VoxelGrid> &g = *out->grid;
@@ -978,6 +991,7 @@ void MainWindow::voxelize(std::optional<VoxelizeOptions> chosen)
                 g->metadata()[QStringLiteral("source")] = QFileInfo(m_document->sourcePath()).fileName();
                 m_lastVoxelizeSeconds = out->seconds;
                 m_lastBackend = out->stats.backend + (out->stats.raster.isEmpty() ? QString() : QStringLiteral(", ") + out->stats.raster);
+                m_volume->adopt(out->view);
                 m_document->setGrid(std::move(g).value());
                 // A fresh voxelization loses nothing if dropped (the mesh makes it again),
                 // but in a document it differs from what the document's file holds.

@@ -384,50 +384,67 @@ glm::mat4 VolumeView::viewProjection() const
     return proj * view;
 }
 
-void VolumeView::rebuildLevels()
+std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid, std::size_t movingBudget)
 {
-    m_levels.clear();
-    m_faces.clear();
-    m_levelsDirty = false;
-    m_coarseStale = false;
-    m_uploadedLevel = -1;
-    m_big = false;
-    const VoxelGrid &grid = m_document->grid();
+    auto out = std::make_shared<Prepared>();
+    out->voxels = grid.voxelCount();
+    out->blocks = grid.blockCount();
     if (grid.isEmpty())
-        return;
+        return out;
     // Grids too big to show voxel by voxel (4096 scans run to 10^8 voxels) start at cells.
     int baseScale = 1;
     while (grid.voxelCount() / std::uint64_t(baseScale * baseScale) > RestBudget)
         baseScale *= 2;
     if (baseScale > 1) {
-        m_big = true;
+        out->big = true;
         CellMap cells;
         grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
             cells.emplace(cellKey(p / baseScale), FaceBuffer::colourOf(grid, a));
         });
-        m_levels.push_back(cellFaces(cells, baseScale));
-        return;
+        out->levels.push_back(cellFaces(cells, baseScale));
+        return out;
     }
     // Full detail: every voxel face whose neighbour is empty (the others cannot be seen).
-    m_faces.rebuild(grid);
-    rebuildCoarseLevels();
+    out->faces.rebuild(grid);
+    out->levels = coarseLevels(out->faces, movingBudget);
+    return out;
+}
+
+void VolumeView::rebuildLevels()
+{
+    m_levelsDirty = false;
+    m_coarseStale = false;
+    m_uploadedLevel = -1;
+    const VoxelGrid &grid = m_document->grid();
+    std::shared_ptr<Prepared> data = std::move(m_adopted);
+    if (!data || data->voxels != grid.voxelCount() || data->blocks != grid.blockCount())
+        data = prepare(grid, m_movingBudget); // nobody built it in the background
+    m_faces = std::move(data->faces);
+    m_levels = std::move(data->levels);
+    m_big = data->big;
 }
 
 void VolumeView::rebuildCoarseLevels()
 {
     m_coarseStale = false;
     m_uploadedLevel = -1;
-    m_levels.clear();
+    m_levels = coarseLevels(m_faces, m_movingBudget);
+}
+
+std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces, std::size_t movingBudget)
+{
     // Coarser levels for a moving camera: cells of 2^k voxels, coloured by a voxel with a face.
-    std::size_t faces = m_faces.faceCount();
-    for (int scale = 2; faces > m_movingBudget && scale <= 64; scale *= 2) {
+    std::vector<Level> levels;
+    std::size_t count = faces.faceCount();
+    for (int scale = 2; count > movingBudget && scale <= 64; scale *= 2) {
         CellMap cells;
-        for (const Instance &f : m_faces.faces())
+        for (const Instance &f : faces.faces())
             if (f.size != 0.0f)
                 cells.emplace(cellKey(glm::ivec3(int(f.x), int(f.y), int(f.z)) / scale), f.rgba & 0xffffffu);
-        m_levels.push_back(cellFaces(cells, scale));
-        faces = m_levels.back().instances.size();
+        levels.push_back(cellFaces(cells, scale));
+        count = levels.back().instances.size();
     }
+    return levels;
 }
 
 VolumeView::Level VolumeView::cellFaces(const std::unordered_map<std::uint64_t, std::uint32_t> &cells, int scale)

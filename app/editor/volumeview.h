@@ -17,6 +17,7 @@
 
 #include <optional>
 #include <unordered_map>
+#include <memory>
 #include <unordered_set>
 
 namespace voxsmith {
@@ -102,18 +103,38 @@ protected:
     void focusInEvent(QFocusEvent *) override {}
     void focusOutEvent(QFocusEvent *) override {}
 
-private:
+public:
     using Instance = FaceBuffer::Face;
     struct Level
     {
         int scale = 1;
         std::vector<Instance> instances;
     };
+    /// @brief What the view draws of one grid, built without the widget.
+    struct Prepared
+    {
+        FaceBuffer faces;          // full detail, empty for a big grid
+        std::vector<Level> levels; // coarse levels, or a big grid's cells
+        bool big = false;
+        std::uint64_t voxels = 0;  // the grid it was made for (count and blocks)
+        std::size_t blocks = 0;
+    };
+    /// @brief Builds the view data of @p grid on any thread: the background task that makes
+    /// a grid builds it too, so the window does not stall when a big grid arrives.
+    static std::shared_ptr<Prepared> prepare(const VoxelGrid &grid, std::size_t movingBudget);
+    /// @brief Faces drawn while the camera moves on this view's renderer.
+    std::size_t movingBudget() const { return m_movingBudget; }
+    /// @brief The next new grid (Change::Grid) uses @p data, if it was made for it.
+    void adopt(std::shared_ptr<Prepared> data) { m_adopted = std::move(data); }
+
+private:
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
     void rebuildLevels();
     void rebuildCoarseLevels();
     /// The exposed faces of a set of cells of @p scale voxels (key -> packed colour).
     static Level cellFaces(const std::unordered_map<std::uint64_t, std::uint32_t> &cells, int scale);
+    static std::vector<Level> coarseLevels(const FaceBuffer &faces, std::size_t movingBudget);
+    std::shared_ptr<Prepared> m_adopted;
     void setupInstanceVao(QOpenGLVertexArrayObject &vao, QOpenGLBuffer &buffer);
     void uploadFaces();
     void toolPress(QMouseEvent *e);
