@@ -48,7 +48,6 @@
 #include <QTest>
 
 #include <csignal>
-#include <sys/resource.h>
 
 using namespace voxsmith;
 
@@ -987,16 +986,13 @@ void TestMainWindow::failedSaveKeepsTheOldFile()
     const QByteArray before = test::readFile(path);
     QVERIFY(before.size() > 64 * 1024);
     doc->addVoxels({{1, 1, 1}}, Rgba8{});
-    // A file size limit makes the write fail part-way, as a full disk does.
-    struct rlimit old;
-    QCOMPARE(getrlimit(RLIMIT_FSIZE, &old), 0);
-    std::signal(SIGXFSZ, SIG_IGN);
-    struct rlimit small = old;
-    small.rlim_cur = 32 * 1024;
-    QCOMPARE(setrlimit(RLIMIT_FSIZE, &small), 0);
-    w.save();
-    waitIdle(w);
-    setrlimit(RLIMIT_FSIZE, &old);
+    {
+        // A file size limit makes the write fail part-way, as a full disk does.
+        test::FileSizeLimit full(32 * 1024);
+        QVERIFY(full.isSet());
+        w.save();
+        waitIdle(w);
+    }
     QVERIFY2(w.lastError().contains(QLatin1String("cannot write")), qPrintable(w.lastError()));
     QCOMPARE(test::readFile(path), before);
     QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden).size(), 1); // no temporary left

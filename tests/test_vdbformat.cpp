@@ -18,10 +18,8 @@
 
 #include <glm/geometric.hpp>
 
-#include <csignal>
 #include <random>
 #include <sstream>
-#include <sys/resource.h>
 
 using namespace voxsmith;
 
@@ -292,15 +290,13 @@ void TestVdbFormat::fullDisk()
     const QString dir = test::scratchDir(QStringLiteral("vdbfull"));
     const QString path = dir + QStringLiteral("/full.vdb");
     QVERIFY(test::writeFile(path, "old contents"));
-    struct rlimit old;
-    QCOMPARE(getrlimit(RLIMIT_FSIZE, &old), 0);
-    std::signal(SIGXFSZ, SIG_IGN);
-    struct rlimit small = old;
-    small.rlim_cur = 32 * 1024;
-    QCOMPARE(setrlimit(RLIMIT_FSIZE, &small), 0);
     VdbFormat format;
-    const bool ok = format.write(grid, path);
-    setrlimit(RLIMIT_FSIZE, &old);
+    bool ok = true;
+    {
+        test::FileSizeLimit full(32 * 1024);
+        QVERIFY(full.isSet());
+        ok = format.write(grid, path);
+    }
     QVERIFY(!ok);
     QVERIFY2(format.errorString().contains(QLatin1String("cannot write")), qPrintable(format.errorString()));
     QCOMPARE(test::readFile(path), QByteArray("old contents"));

@@ -1,5 +1,8 @@
 #include "testutil.h"
 
+#include <csignal>
+#include <sys/resource.h>
+
 #include <QFile>
 
 #include <QDir>
@@ -148,6 +151,26 @@ QByteArray readFile(const QString &path)
 {
     QFile f(path);
     return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+}
+
+FileSizeLimit::FileSizeLimit(std::uint64_t bytes)
+{
+    struct rlimit limit;
+    if (getrlimit(RLIMIT_FSIZE, &limit) != 0)
+        return;
+    m_old = limit.rlim_cur;
+    std::signal(SIGXFSZ, SIG_IGN);
+    limit.rlim_cur = rlim_t(bytes);
+    m_set = setrlimit(RLIMIT_FSIZE, &limit) == 0;
+}
+
+FileSizeLimit::~FileSizeLimit()
+{
+    struct rlimit limit;
+    if (m_set && getrlimit(RLIMIT_FSIZE, &limit) == 0) {
+        limit.rlim_cur = rlim_t(m_old);
+        setrlimit(RLIMIT_FSIZE, &limit);
+    }
 }
 
 } // namespace voxsmith::test

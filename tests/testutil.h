@@ -56,6 +56,22 @@ bool writeFile(const QString &path, const QByteArray &bytes);
 /// The whole content of @p path, or an empty array if it cannot be read.
 QByteArray readFile(const QString &path);
 
+/// While it lives, files this process writes may not grow beyond @p bytes (RLIMIT_FSIZE,
+/// with SIGXFSZ ignored so that writes fail as on a full disk instead of killing the test).
+class FileSizeLimit
+{
+public:
+    explicit FileSizeLimit(std::uint64_t bytes);
+    ~FileSizeLimit();
+    FileSizeLimit(const FileSizeLimit &) = delete;
+    FileSizeLimit &operator=(const FileSizeLimit &) = delete;
+    bool isSet() const { return m_set; }
+
+private:
+    std::uint64_t m_old = 0;
+    bool m_set = false;
+};
+
 } // namespace voxsmith::test
 
 // Readable QCOMPARE failures for the types the tests compare.
