@@ -132,6 +132,7 @@ private Q_SLOTS:
     void yUpModelsStandUp();
     void helpMenuShowsTheGuideAndTheKeys();
     void cancelInTheLastStageKeepsTheOldGrid();
+    void hoveringMovesNothing();
 };
 
 namespace {
@@ -1497,6 +1498,27 @@ void TestMainWindow::cancelInTheLastStageKeepsTheOldGrid()
     waitIdle(w);
     QCOMPARE(w.document()->grid().voxelCount(), before);
     QCOMPARE(std::max({w.document()->grid().spec().dims.x, w.document()->grid().spec().dims.y, w.document()->grid().spec().dims.z}), 128);
+}
+
+void TestMainWindow::hoveringMovesNothing()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    QTest::qWait(100);
+    SliceView *slice = w.slicePanel(2)->view();
+    const QRect views[] = {w.volumeView()->geometry(), slice->geometry(), w.slicePanel(0)->geometry(), w.inspector()->geometry()};
+    // Sweep the mouse over the slice (empty and occupied voxels, short and long numbers) and
+    // out of it: the inspector's texts change, the layout does not.
+    for (int x = 5; x < slice->width(); x += 23) {
+        QTest::mouseMove(w.windowHandle(), slice->mapTo(&w, QPoint(x, slice->height() / 2 + (x % 7) * 9)));
+        QCoreApplication::processEvents();
+    }
+    QTest::mouseMove(w.windowHandle(), w.volumeView()->mapTo(&w, QPoint(5, 5)));
+    QTest::qWait(50);
+    QCOMPARE(w.volumeView()->geometry(), views[0]);
+    QCOMPARE(slice->geometry(), views[1]);
+    QCOMPARE(w.slicePanel(0)->geometry(), views[2]);
+    QCOMPARE(w.inspector()->geometry(), views[3]);
 }
 
 int main(int argc, char **argv)
