@@ -133,6 +133,7 @@ private Q_SLOTS:
     void helpMenuShowsTheGuideAndTheKeys();
     void cancelInTheLastStageKeepsTheOldGrid();
     void hoveringMovesNothing();
+    void cameraPresetsAndOrthographic();
 };
 
 namespace {
@@ -1519,6 +1520,40 @@ void TestMainWindow::hoveringMovesNothing()
     QCOMPARE(slice->geometry(), views[1]);
     QCOMPARE(w.slicePanel(0)->geometry(), views[2]);
     QCOMPARE(w.inspector()->geometry(), views[3]);
+}
+
+void TestMainWindow::cameraPresetsAndOrthographic()
+{
+    const QString model = writePyramidGltf(test::scratchDir(QStringLiteral("presets")) + QStringLiteral("/pyramid.gltf"));
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    useSoftwareGpu(w, 32);
+    w.openFile(model);
+    QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
+    const GridSpec &spec = w.document()->grid().spec();
+    auto screen = [&](glm::dvec3 world) { return w.volumeView()->screenPosition(glm::vec3(spec.worldToIndex(world))); };
+    auto near = [](QPointF a, QPointF b) { return (a - b).manhattanLength() < 1.5; };
+    QAction *ortho = w.findChild<QAction *>(QStringLiteral("OrthographicAction"));
+    QCOMPARE(ortho->shortcut(), QKeySequence(Qt::KeypadModifier | Qt::Key_5));
+    ortho->setChecked(true);
+    QVERIFY(w.volumeView()->isOrthographic());
+    // Front (keypad 1), Y up: the view looks along -Z, so points along Z coincide and the apex is straight above.
+    w.findChild<QAction *>(QStringLiteral("CameraPreset%1").arg(int(VolumeView::Preset::Front)))->trigger();
+    QVERIFY(near(screen({0, 0, 0}), screen({0, 0, 1})));
+    QVERIFY(std::abs(screen({0, 2, 0}).x() - screen({0, 0, 0}).x()) < 1.5 && screen({0, 2, 0}).y() < screen({0, 0, 0}).y());
+    // Right: along -X. Top: down -Y, the apex over the base's centre.
+    w.findChild<QAction *>(QStringLiteral("CameraPreset%1").arg(int(VolumeView::Preset::Right)))->trigger();
+    QVERIFY(near(screen({0, 0, 0}), screen({1, 0, 0})));
+    w.findChild<QAction *>(QStringLiteral("CameraPreset%1").arg(int(VolumeView::Preset::Top)))->trigger();
+    QVERIFY(near(screen({0, 0, 0}), screen({0, 2, 0})));
+    // In perspective, points off the view's axis at different depths land apart; parallel, together.
+    ortho->setChecked(false);
+    w.findChild<QAction *>(QStringLiteral("CameraPreset%1").arg(int(VolumeView::Preset::Front)))->trigger();
+    QVERIFY(!near(screen({0.5, 0, 0}), screen({0.5, 0, 1})));
+    ortho->setChecked(true);
+    QVERIFY(near(screen({0.5, 0, 0}), screen({0.5, 0, 1})));
 }
 
 int main(int argc, char **argv)

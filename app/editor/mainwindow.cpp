@@ -301,6 +301,27 @@ void MainWindow::createActions()
     toggle(tr("&Axes"), true, &VolumeView::setShowAxes);
     toggle(tr("Slice &Planes in 3D"), true, &VolumeView::setShowSlicePlanes);
     view->addSeparator();
+    // Views along the axes, on the numeric keypad as in Blender (Ctrl for the opposite side).
+    QMenu *camera = view->addMenu(tr("&Camera"));
+    const std::tuple<VolumeView::Preset, QString, QKeySequence> presets[] = {
+        {VolumeView::Preset::Front, tr("&Front"), QKeySequence(Qt::KeypadModifier | Qt::Key_1)},
+        {VolumeView::Preset::Back, tr("&Back"), QKeySequence(Qt::ControlModifier | Qt::KeypadModifier | Qt::Key_1)},
+        {VolumeView::Preset::Right, tr("&Right"), QKeySequence(Qt::KeypadModifier | Qt::Key_3)},
+        {VolumeView::Preset::Left, tr("&Left"), QKeySequence(Qt::ControlModifier | Qt::KeypadModifier | Qt::Key_3)},
+        {VolumeView::Preset::Top, tr("&Top"), QKeySequence(Qt::KeypadModifier | Qt::Key_7)},
+        {VolumeView::Preset::Bottom, tr("B&ottom"), QKeySequence(Qt::ControlModifier | Qt::KeypadModifier | Qt::Key_7)},
+    };
+    for (const auto &[preset, name, key] : presets) {
+        QAction *a = camera->addAction(name, this, [this, preset = preset] { m_volume->setPreset(preset); });
+        a->setShortcut(key);
+        a->setObjectName(QStringLiteral("CameraPreset%1").arg(int(preset)));
+    }
+    camera->addSeparator();
+    m_ortho = camera->addAction(tr("&Orthographic"));
+    m_ortho->setObjectName(QStringLiteral("OrthographicAction"));
+    m_ortho->setCheckable(true);
+    m_ortho->setShortcut(QKeySequence(Qt::KeypadModifier | Qt::Key_5));
+    connect(m_ortho, &QAction::toggled, m_volume, &VolumeView::setOrthographic);
     // Which way is up: the file's convention at first, then the user's, kept with the document.
     QMenu *up = view->addMenu(tr("&Up Axis"));
     m_upAxes = new QActionGroup(this);
@@ -1221,6 +1242,7 @@ void MainWindow::readSettings()
     restoreState(s.value(settingsKey("windowState")).toByteArray());
     m_lastFolder = s.value(settingsKey("lastFolder"), QDir::homePath()).toString();
     setLayout(s.value(settingsKey("layout"), -1).toInt());
+    m_ortho->setChecked(s.value(settingsKey("orthographic"), false).toBool());
     VoxelizeOptions o = m_voxelizeDock->options();
     o.resolution = s.value(settingsKey("resolution"), o.resolution).toInt();
     o.backend = parseBackend(s.value(settingsKey("backend")).toString()).value_or(o.backend);
@@ -1240,6 +1262,7 @@ void MainWindow::writeSettings()
     s.setValue(settingsKey("windowState"), saveState());
     s.setValue(settingsKey("lastFolder"), m_lastFolder);
     s.setValue(settingsKey("layout"), m_single);
+    s.setValue(settingsKey("orthographic"), m_ortho->isChecked());
     const VoxelizeOptions o = m_voxelizeDock->options();
     s.setValue(settingsKey("resolution"), o.resolution);
     s.setValue(settingsKey("backend"), toString(o.backend));

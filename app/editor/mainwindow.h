@@ -163,6 +163,7 @@ private:
     QActionGroup *m_tools = nullptr;
     QActionGroup *m_layouts = nullptr;
     QActionGroup *m_upAxes = nullptr;
+    QAction *m_ortho = nullptr;
     QToolBar *m_optionsBar = nullptr;
     ConfirmHook m_confirmHook;
     RecoveryHook m_recoveryHook;

@@ -326,6 +326,28 @@ void VolumeView::orbit(float yaw, float pitch)
     update();
 }
 
+void VolumeView::setPreset(Preset preset)
+{
+    // Yaw 0 looks from the first horizontal axis (Z when Y is up, X when Z is up), 90 from the second.
+    const bool yUp = m_document->upAxis() == 1;
+    switch (preset) {
+    case Preset::Front: m_yaw = yUp ? 0.0f : -90.0f; m_pitch = 0.0f; break;
+    case Preset::Back: m_yaw = yUp ? 180.0f : 90.0f; m_pitch = 0.0f; break;
+    case Preset::Right: m_yaw = yUp ? 90.0f : 0.0f; m_pitch = 0.0f; break;
+    case Preset::Left: m_yaw = yUp ? -90.0f : 180.0f; m_pitch = 0.0f; break;
+    case Preset::Top: m_yaw = yUp ? 0.0f : -90.0f; m_pitch = 89.9f; break;
+    case Preset::Bottom: m_yaw = yUp ? 0.0f : -90.0f; m_pitch = -89.9f; break;
+    }
+    m_cameraMoved = true;
+    update();
+}
+
+void VolumeView::setOrthographic(bool on)
+{
+    m_ortho = on;
+    update();
+}
+
 void VolumeView::setInteracting(bool on)
 {
     m_interacting = on;
@@ -380,7 +402,11 @@ glm::mat4 VolumeView::viewProjection() const
     const glm::mat4 view = glm::lookAt(eye, m_target, axes.up);
     const float aspect = float(std::max(1, width())) / float(std::max(1, height()));
     const float ext = float(glm::length(gridExtent()));
-    const glm::mat4 proj = glm::perspective(glm::radians(40.0f), aspect, std::max(0.01f, m_distance - 2.0f * ext), m_distance + 2.0f * ext);
+    const float nearPlane = std::max(0.01f, m_distance - 2.0f * ext), farPlane = m_distance + 2.0f * ext;
+    // Orthographic: the same framing as the perspective view at the target's distance.
+    const float h = m_distance * std::tan(glm::radians(20.0f));
+    const glm::mat4 proj = m_ortho ? glm::ortho(-h * aspect, h * aspect, -h, h, nearPlane, farPlane)
+                                   : glm::perspective(glm::radians(40.0f), aspect, nearPlane, farPlane);
     return proj * view;
 }
 

@@ -44,6 +44,13 @@ public:
     bool showSlicePlanes() const { return m_showPlanes; }
     /// @brief Rotates the camera by the given angles (degrees), for keys and measurements.
     void orbit(float yawDegrees, float pitchDegrees);
+    /// @brief The six views along the axes, named for a model standing on the up axis
+    /// (front looks at its +Z face when Y is up, its -Y face when Z is up).
+    enum class Preset { Front, Back, Right, Left, Top, Bottom };
+    void setPreset(Preset preset);
+    /// @brief Parallel projection (true) or perspective.
+    void setOrthographic(bool on);
+    bool isOrthographic() const { return m_ortho; }
 
     /// @brief Where a point in grid index space shows in the widget (y down).
     QPointF screenPosition(const glm::vec3 &indexPoint) const;
@@ -179,6 +186,7 @@ private:
     // Camera, in grid index space.
     glm::vec3 m_target{0.0f};
     float m_yaw = 35.0f, m_pitch = 25.0f, m_distance = 100.0f;
+    bool m_ortho = false;
     QPoint m_lastPos, m_pressPos;
     Qt::MouseButton m_button = Qt::NoButton;
 
