@@ -32,6 +32,7 @@
 #include <QLabel>
 #include <QListWidget>
 #include <QToolButton>
+#include <QMenu>
 #include <QMessageBox>
 #include <QOpenGLContext>
 #include <QOpenGLFunctions>
@@ -134,6 +135,7 @@ private Q_SLOTS:
     void cancelInTheLastStageKeepsTheOldGrid();
     void hoveringMovesNothing();
     void cameraPresetsAndOrthographic();
+    void measurementsLeaveTheSettingsAlone();
 };
 
 namespace {
@@ -805,11 +807,26 @@ void TestMainWindow::firstWindowFitsTheScreen()
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     const QRect avail = w.screen()->availableGeometry();
-    QVERIFY2(w.width() >= std::min(1100, avail.width()) && w.height() >= std::min(720, avail.height()),
+    QVERIFY2(w.width() >= std::min(1200, avail.width()) && w.height() >= std::min(800, avail.height()),
              qPrintable(QStringLiteral("%1 x %2").arg(w.width()).arg(w.height())));
     QVERIFY(w.width() <= avail.width() && w.height() <= avail.height());
     // Every view gets room.
     QVERIFY(w.volumeView()->height() >= 200 && w.slicePanel(0)->view()->height() >= 150);
+    // Every widget in the docks and the slice panels is at least as big as it needs to be
+    // (no slider shrunk to its handle, no estimate cut off), but those meant to shrink.
+    QApplication::processEvents();
+    QStringList cramped;
+    for (QWidget *c : w.findChildren<QWidget *>()) {
+        // Qt's own parts (dock title buttons, a spin box's line edit) are drawn smaller by design.
+        if (!c->isVisible() || qobject_cast<QMenu *>(c) || c->objectName().startsWith(QLatin1String("qt_"))
+            || c->sizePolicy().horizontalPolicy() == QSizePolicy::Ignored)
+            continue;
+        const QSize need = c->minimumSizeHint();
+        if (need.isValid() && (c->width() < need.width() || c->height() < need.height()))
+            cramped << QStringLiteral("%1 %2x%3 < %4x%5").arg(QString::fromLatin1(c->metaObject()->className()) + QLatin1Char('/') + c->objectName())
+                           .arg(c->width()).arg(c->height()).arg(need.width()).arg(need.height());
+    }
+    QVERIFY2(cramped.isEmpty(), qPrintable(cramped.join(QStringLiteral("; "))));
 }
 
 void TestMainWindow::losingEditsAsksFirst()
@@ -1554,6 +1571,35 @@ void TestMainWindow::cameraPresetsAndOrthographic()
     QVERIFY(!near(screen({0.5, 0, 0}), screen({0.5, 0, 1})));
     ortho->setChecked(true);
     QVERIFY(near(screen({0.5, 0, 0}), screen({0.5, 0, 1})));
+}
+
+void TestMainWindow::measurementsLeaveTheSettingsAlone()
+{
+    // A user's settings file; measurement and screenshot runs of the real program, with
+    // their own window sizes and resolutions, leave it byte for byte (and leave no recovery file).
+    QTemporaryDir home;
+    const QString config = home.filePath(QStringLiteral("config/Voxsmith/Voxsmith.conf"));
+    QVERIFY(QDir().mkpath(QFileInfo(config).absolutePath()));
+    const QByteArray user = "[General]\nresolution=333\nlayout=-1\n";
+    QVERIFY(test::writeFile(config, user));
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert(QStringLiteral("XDG_CONFIG_HOME"), home.filePath(QStringLiteral("config")));
+    env.insert(QStringLiteral("XDG_DATA_HOME"), home.filePath(QStringLiteral("data")));
+    const QStringList runs[] = {
+        {QStringLiteral("--measure-fps"), QStringLiteral("--view-size"), QStringLiteral("700x400"), QStringLiteral("--resolution"), QStringLiteral("40")},
+        {QStringLiteral("--screenshot"), home.filePath(QStringLiteral("shot.png")), QStringLiteral("--size"), QStringLiteral("900x500")},
+    };
+    for (const QStringList &args : runs) {
+        QProcess app;
+        app.setProcessEnvironment(env);
+        app.start(QStringLiteral(VOXSMITH_APP), args);
+        QVERIFY(app.waitForFinished(120000));
+        QVERIFY2(app.exitCode() == 0, app.readAllStandardError().constData());
+        QCOMPARE(test::readFile(config), user);
+    }
+    QVERIFY(!QImage(home.filePath(QStringLiteral("shot.png"))).isNull());
+    QVERIFY(!QDir(home.filePath(QStringLiteral("data/Voxsmith/Voxsmith/recovery"))).exists()
+            || QDir(home.filePath(QStringLiteral("data/Voxsmith/Voxsmith/recovery"))).isEmpty());
 }
 
 int main(int argc, char **argv)

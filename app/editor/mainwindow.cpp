@@ -1234,8 +1234,8 @@ void MainWindow::readSettings()
         // and the docks can use, centred.
         const QScreen *screen = QGuiApplication::primaryScreen();
         const QRect avail = screen ? screen->availableGeometry() : QRect(0, 0, 1400, 900);
-        const QSize want(std::min(avail.width(), std::max(1100, avail.width() * 4 / 5)),
-                         std::min(avail.height(), std::max(720, avail.height() * 4 / 5)));
+        const QSize want(std::min(avail.width(), std::max(1200, avail.width() * 4 / 5)),
+                         std::min(avail.height(), std::max(800, avail.height() * 4 / 5)));
         resize(want);
         move(avail.center() - QPoint(want.width() / 2, want.height() / 2));
     }

@@ -66,7 +66,7 @@ PaletteDock::PaletteDock(Document *document, EditorState *state, QWidget *parent
     layout->addWidget(new QLabel(tr("Recent"), w));
     m_recent = swatchList(w);
     m_recent->setObjectName(QStringLiteral("RecentColours"));
-    m_recent->setMaximumHeight(56);
+    m_recent->setFixedHeight(std::max(56, m_recent->minimumSizeHint().height())); // one row of swatches
     layout->addWidget(m_recent, 1);
     setWidget(w);
     for (QListWidget *list : {m_model, m_recent})
