@@ -471,10 +471,18 @@ void TestMainWindow::settingsAreRemembered()
     {
         MainWindow w;
         w.voxelizeDock()->resolution()->setValue(321);
+        w.volumeView()->orbit(50.0f, 10.0f); // the camera's angle, and the projection
+        w.findChild<QAction *>(QStringLiteral("OrthographicAction"))->setChecked(true);
+        const QPointF angles = w.volumeView()->cameraAngles();
         w.close();
+        MainWindow again;
+        QCOMPARE(again.voxelizeDock()->resolution()->value(), 321);
+        QCOMPARE(again.volumeView()->cameraAngles(), angles);
+        QVERIFY(again.volumeView()->isOrthographic());
+        again.findChild<QAction *>(QStringLiteral("OrthographicAction"))->setChecked(false);
+        again.close();
     }
-    MainWindow again;
-    QCOMPARE(again.voxelizeDock()->resolution()->value(), 321);
+    QSettings().remove(QStringLiteral("camera")); // the other tests start from the default view
 }
 
 void TestMainWindow::clickInOneSliceMovesTheOtherTwo()

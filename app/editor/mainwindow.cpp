@@ -1243,6 +1243,8 @@ void MainWindow::readSettings()
     m_lastFolder = s.value(settingsKey("lastFolder"), QDir::homePath()).toString();
     setLayout(s.value(settingsKey("layout"), -1).toInt());
     m_ortho->setChecked(s.value(settingsKey("orthographic"), false).toBool());
+    if (s.contains(settingsKey("camera")))
+        m_volume->setCameraAngles(s.value(settingsKey("camera")).toPointF());
     VoxelizeOptions o = m_voxelizeDock->options();
     o.resolution = s.value(settingsKey("resolution"), o.resolution).toInt();
     o.backend = parseBackend(s.value(settingsKey("backend")).toString()).value_or(o.backend);
@@ -1263,6 +1265,7 @@ void MainWindow::writeSettings()
     s.setValue(settingsKey("lastFolder"), m_lastFolder);
     s.setValue(settingsKey("layout"), m_single);
     s.setValue(settingsKey("orthographic"), m_ortho->isChecked());
+    s.setValue(settingsKey("camera"), m_volume->cameraAngles());
     const VoxelizeOptions o = m_voxelizeDock->options();
     s.setValue(settingsKey("resolution"), o.resolution);
     s.setValue(settingsKey("backend"), toString(o.backend));

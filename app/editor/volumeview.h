@@ -48,6 +48,14 @@ public:
     /// (front looks at its +Z face when Y is up, its -Y face when Z is up).
     enum class Preset { Front, Back, Right, Left, Top, Bottom };
     void setPreset(Preset preset);
+    /// @brief The camera's turn around the up axis and its height, in degrees (kept in the settings).
+    QPointF cameraAngles() const { return QPointF(m_yaw, m_pitch); }
+    void setCameraAngles(const QPointF &yawPitch)
+    {
+        m_yaw = float(yawPitch.x());
+        m_pitch = std::clamp(float(yawPitch.y()), -89.9f, 89.9f);
+        update();
+    }
     /// @brief Parallel projection (true) or perspective.
     void setOrthographic(bool on);
     bool isOrthographic() const { return m_ortho; }
