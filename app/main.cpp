@@ -162,12 +162,12 @@ int main(int argc, char **argv)
     // After a crash: offer the recovery copy first; restoring it replaces opening the file.
     const bool restored = !parser.isSet(screenshot) && !parser.isSet(fps) && !parser.isSet(edits) && window.offerRecovery();
     const QStringList files = parser.positionalArguments();
-    if (restored)
-        ;
-    else if (files.isEmpty())
-        window.openSample();
-    else
-        window.openFile(files.first());
+    if (!restored) {
+        if (files.isEmpty())
+            window.openSample();
+        else
+            window.openFile(files.first());
+    }
     if (parser.isSet(testEdits)) {
         const int n = parser.value(testEdits).toInt();
         whenIdle(&window, [&window, n] {

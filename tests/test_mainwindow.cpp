@@ -1440,20 +1440,25 @@ QString writePyramidGltf(const QString &path)
     test::writeFile(path, json.toUtf8());
     return path;
 }
+
+/// A window showing the pyramid (written to @p dir) voxelized at 32.
+void openPyramidWindow(MainWindow &w, const QString &dir)
+{
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    useSoftwareGpu(w, 32);
+    w.openFile(writePyramidGltf(dir + QStringLiteral("/pyramid.gltf")));
+    QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+}
 } // namespace
 
 void TestMainWindow::yUpModelsStandUp()
 {
     const QString dir = test::scratchDir(QStringLiteral("yup"));
-    const QString model = writePyramidGltf(dir + QStringLiteral("/pyramid.gltf"));
     MainWindow w;
-    w.resize(1200, 800);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
-    useSoftwareGpu(w, 32);
-    w.openFile(model);
-    QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
-    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    openPyramidWindow(w, dir);
     QCOMPARE(w.document()->upAxis(), 1);
     const GridSpec &spec = w.document()->grid().spec();
     auto screen = [&](glm::dvec3 world) { return w.volumeView()->screenPosition(glm::vec3(spec.worldToIndex(world))); };
@@ -1549,14 +1554,8 @@ void TestMainWindow::hoveringMovesNothing()
 
 void TestMainWindow::cameraPresetsAndOrthographic()
 {
-    const QString model = writePyramidGltf(test::scratchDir(QStringLiteral("presets")) + QStringLiteral("/pyramid.gltf"));
     MainWindow w;
-    w.resize(1200, 800);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
-    useSoftwareGpu(w, 32);
-    w.openFile(model);
-    QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
+    openPyramidWindow(w, test::scratchDir(QStringLiteral("presets")));
     const GridSpec &spec = w.document()->grid().spec();
     auto screen = [&](glm::dvec3 world) { return w.volumeView()->screenPosition(glm::vec3(spec.worldToIndex(world))); };
     auto near = [](QPointF a, QPointF b) { return (a - b).manhattanLength() < 1.5; };
