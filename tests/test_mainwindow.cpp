@@ -1223,9 +1223,10 @@ void TestMainWindow::newDocumentIsAnEmptyGrid()
 {
     MainWindow w;
     openSampleWindow(w);
-    w.document()->deleteVoxel(w.document()->cursor()); // maybe nothing there
-    w.document()->addVoxels({{0, 0, 0}}, Rgba8{});
-    w.setConfirmHook([](const QString &) { return MainWindow::Answer::Discard; });
+    w.document()->eraseBox({0, 0, 0}, {8, 200, 200});
+    QVERIFY(w.document()->hasEdits());
+    int asked = 0;
+    w.setConfirmHook([&asked](const QString &) { ++asked; return MainWindow::Answer::Discard; });
     // File > New asks for the size in a dialog: answer it as a user would, once it shows.
     QAction *newAction = nullptr;
     for (QAction *a : w.findChildren<QAction *>())
@@ -1248,6 +1249,7 @@ void TestMainWindow::newDocumentIsAnEmptyGrid()
     QVERIFY(w.document()->grid().isEmpty());
     QVERIFY(!w.document()->mesh());
     QCOMPARE(w.windowTitle(), QStringLiteral("Untitled[*] - Voxsmith"));
+    QCOMPARE(asked, 1); // once, before the size
     QVERIFY(w.document()->addVoxels({{3, 4, 5}}, w.editorState()->colour()) == 1);
     QVERIFY(w.isWindowModified());
 }

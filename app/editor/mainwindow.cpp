@@ -184,7 +184,7 @@ void MainWindow::createActions()
         const int n = QInputDialog::getInt(this, tr("New"), tr("Grid size (voxels along each side):"), 64, VoxelizeOptions::MinResolution,
                                            VoxelizeOptions::MaxResolution, 1, &ok);
         if (ok)
-            newDocument(n);
+            makeEmptyDocument(n); // asked above already
     });
     m_new->setShortcut(QKeySequence::New);
     m_openMesh = file->addAction(tr("&Open Mesh..."), this, [this] {
@@ -651,6 +651,11 @@ void MainWindow::newDocument(int size)
 {
     if (m_task || !maybeSave(tr("starting a new document"), [this, size] { newDocument(size); }))
         return;
+    makeEmptyDocument(size);
+}
+
+void MainWindow::makeEmptyDocument(int size)
+{
     GridSpec spec;
     spec.dims = glm::ivec3(std::clamp(size, VoxelizeOptions::MinResolution, VoxelizeOptions::MaxResolution));
     spec.voxelSize = 1.0;

@@ -137,6 +137,8 @@ private:
     /// of the grid's metadata.
     void restoreDocumentState(VoxelGrid &grid);
     void autosave();
+    /// @brief newDocument() once the unsaved changes were dealt with.
+    void makeEmptyDocument(int size);
     void editPreferences();
     void probeGpu();
     void runTask(const QString &label, std::function<void(class Interrupter &)> work, std::function<void()> done);
