@@ -411,8 +411,7 @@ void SliceView::paintEvent(QPaintEvent *)
     if (m_hover)
         text += QStringLiteral("    voxel (%1, %2, %3)").arg(m_hover->x).arg(m_hover->y).arg(m_hover->z);
     // On a dark plate, so that it reads over voxels of any colour.
-    const QRectF box = p.fontMetrics().boundingRect(text).adjusted(-6, -3, 6, 3).translated(8 - p.fontMetrics().boundingRect(text).left(), 0);
-    const QRectF plate(4, 4, std::min(box.width(), width() - 8.0), 20);
+    const QRectF plate(4, 4, std::min(p.fontMetrics().boundingRect(text).width() + 12.0, width() - 8.0), 20);
     p.setPen(Qt::NoPen);
     p.setBrush(QColor(20, 22, 26, 200));
     p.drawRoundedRect(plate, 4, 4);
