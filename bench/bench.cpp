@@ -3,15 +3,15 @@
 #include "meshtovolume.h"
 #include "plot.h"
 
-#include "cpuvoxelizer.h"
-#include "glcontext.h"
-#include "gpuvoxelizer.h"
-#include "meshgen.h"
-#include "meshimporter.h"
-#include "openvdbreader.h"
+#include "voxelize/cpuvoxelizer.h"
+#include "gl/glcontext.h"
+#include "voxelize/gpuvoxelizer.h"
+#include "mesh/meshgen.h"
+#include "mesh/meshimporter.h"
+#include "formats/openvdbreader.h"
 #include "processmemory.h"
-#include "vdbformat.h"
-#include "voxelizer.h"
+#include "formats/vdbformat.h"
+#include "voxelize/voxelizer.h"
 
 #include <QCoreApplication>
 #include <QDir>
@@ -147,6 +147,57 @@ int documentCosts(const QStringList &meshes, const std::vector<int> &resolutions
     return 0;
 }
 
+/// --solid: the whole voxsmith-cli process with --fill solid against OpenVDB's level set
+/// turned fog volume (vdb_tool -mesh2ls -ls2fog, run in this process on the loaded mesh),
+/// alternating runs, medians; Voxsmith's peak memory per surface voxel.
+int solidCosts(const QStringList &meshes, const std::vector<int> &resolutions, int repeat, const QString &folder, const QString &cli)
+{
+    if (cli.isEmpty()) {
+        std::fprintf(stderr, "error: --solid needs voxsmith-cli next to voxsmith-bench\n");
+        return 1;
+    }
+    std::printf("%-16s %5s %12s %10s %9s %9s %11s %9s %7s %8s\n", "mesh", "res", "voxels", "tiles", "cli s", "cli MiB", "B/surface",
+                "fog s", "ratio", "fog vox");
+    for (const QString &m : meshes) {
+        Result<TriangleMesh> mesh = MeshImporter::load(m);
+        if (!mesh) {
+            std::fprintf(stderr, "error: %s\n", qPrintable(mesh.error().message));
+            return 1;
+        }
+        for (int n : resolutions) {
+            VoxelizeOptions o;
+            o.resolution = n;
+            o.colour = false;
+            Result<VoxelGrid> surface = CpuVoxelizer::voxelize(mesh.value(), o);
+            o.fill = FillMode::Solid;
+            Result<VoxelGrid> solid = CpuVoxelizer::voxelize(mesh.value(), o);
+            if (!surface || !solid)
+                return 1;
+            std::vector<double> cliSeconds, cliMib, fogSeconds;
+            std::uint64_t fogVoxels = 0;
+            const QString out = folder + QStringLiteral("/solid.vdb");
+            for (int r = 0; r < repeat; ++r) {
+                double s = 0, mib = 0;
+                if (!runCli(cli, {QStringLiteral("voxelize"), m, QStringLiteral("-o"), out, QStringLiteral("-r"), QString::number(n),
+                                  QStringLiteral("--fill"), QStringLiteral("solid")}, s, mib))
+                    return 1;
+                cliSeconds.push_back(s), cliMib.push_back(mib);
+                // The peer's load is not counted: it gets the mesh already in memory.
+                const bench::PeerResult fog = bench::meshToFog(mesh.value(), n, folder + QStringLiteral("/fog.vdb"));
+                fogSeconds.push_back(fog.convertSeconds + fog.writeSeconds);
+                fogVoxels = fog.activeVoxels;
+            }
+            const double mibPerRun = median(cliMib);
+            std::printf("%-16s %5d %12llu %10zu %9.3f %9.0f %11.1f %9.3f %7.2f %8.2e\n", qPrintable(QFileInfo(m).fileName().left(16)), n,
+                        static_cast<unsigned long long>(solid->voxelCount()), solid->tileCount(), median(cliSeconds), mibPerRun,
+                        mibPerRun * 1048576.0 / double(std::max<std::uint64_t>(1, surface->voxelCount())), median(fogSeconds),
+                        median(cliSeconds) / median(fogSeconds), double(fogVoxels));
+            std::fflush(stdout);
+        }
+    }
+    return 0;
+}
+
 void usage()
 {
     std::fputs("usage: voxsmith-bench [options] [MESH...]\n"
@@ -159,6 +210,8 @@ void usage()
                 "  --svg PREFIX             write PREFIX-resolution.svg and PREFIX-triangles.svg\n"
                 "  --quick                  small generated meshes at 64 and 128, one run each\n"
                 "  --documents              time saving, autosaving and opening documents instead\n"
+                "  --solid                  time solid fills (whole voxsmith-cli process) against OpenVDB's\n"
+                "                           level set turned fog volume instead\n"
                 "Without MESH: generated tori of 10k, 100k and 1M triangles, assimp test models, and\n"
                 "the scans in ../shared/meshes when that folder exists.\n",
                 stdout);
@@ -173,7 +226,7 @@ int main(int argc, char **argv)
     QStringList args = app.arguments().mid(1);
     std::vector<int> resolutions{256, 512, 1024};
     int repeat = 3;
-    bool peer = true, quick = false, wholeProcess = true, documents = false;
+    bool peer = true, quick = false, wholeProcess = true, documents = false, solid = false;
     QString json, svg;
     QStringList meshes, modeNames;
     for (int i = 0; i < args.size(); ++i) {
@@ -202,6 +255,8 @@ int main(int argc, char **argv)
             quick = true;
         } else if (a == QLatin1String("--documents")) {
             documents = true;
+        } else if (a == QLatin1String("--solid")) {
+            solid = true;
         } else if (a.startsWith(QLatin1Char('-'))) {
             std::fprintf(stderr, "error: unknown option %s\n", qPrintable(a));
             usage();
@@ -238,6 +293,8 @@ int main(int argc, char **argv)
 
     if (documents)
         return documentCosts(meshes, resolutions, repeat, tmp.path());
+    if (solid)
+        return solidCosts(meshes, resolutions, repeat, tmp.path(), findCli());
 
     // Which modes this machine has.
     std::unique_ptr<HeadlessGLContext> context;

@@ -1,9 +1,10 @@
 #include "meshtovolume.h"
 
-#include "gridspec.h"
+#include "grid/gridspec.h"
 
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/MeshToVolume.h>
 
 #include <QFile>
@@ -12,7 +13,8 @@
 
 namespace voxsmith::bench {
 
-PeerResult meshToVolume(const TriangleMesh &mesh, int resolution, const QString &path)
+namespace {
+PeerResult convert(const TriangleMesh &mesh, int resolution, const QString &path, bool fog)
 {
     openvdb::initialize();
     using Clock = std::chrono::steady_clock;
@@ -27,6 +29,8 @@ PeerResult meshToVolume(const TriangleMesh &mesh, int resolution, const QString 
     const auto t0 = Clock::now();
     auto xf = openvdb::math::Transform::createLinearTransform(spec.voxelSize);
     openvdb::FloatGrid::Ptr grid = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xf, points, triangles, 3.0f);
+    if (fog)
+        openvdb::tools::sdfToFogVolume(*grid);
     r.convertSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
     r.activeVoxels = grid->activeVoxelCount();
     const auto t1 = Clock::now();
@@ -36,5 +40,10 @@ PeerResult meshToVolume(const TriangleMesh &mesh, int resolution, const QString 
     r.writeSeconds = std::chrono::duration<double>(Clock::now() - t1).count();
     return r;
 }
+
+} // namespace
+
+PeerResult meshToVolume(const TriangleMesh &mesh, int resolution, const QString &path) { return convert(mesh, resolution, path, false); }
+PeerResult meshToFog(const TriangleMesh &mesh, int resolution, const QString &path) { return convert(mesh, resolution, path, true); }
 
 } // namespace voxsmith::bench

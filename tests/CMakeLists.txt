@@ -21,6 +21,7 @@ endfunction()
 
 voxsmith_test(test_voxelgrid)
 voxsmith_test(test_cpuvoxelizer TIMEOUT 600)
+voxsmith_test(test_solidfill TIMEOUT 600)
 voxsmith_test(test_meshimport TIMEOUT 600)
 voxsmith_test(test_vdbformat LIBS voxsmith::openvdb OpenVDB::openvdb)
 voxsmith_test(test_cli LIBS voxsmith::openvdb)

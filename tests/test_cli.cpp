@@ -1,9 +1,9 @@
 // voxsmith-cli as scripts use it: exit codes, messages, files left (or not) behind.
 #include "testutil.h"
 
-#include "meshgen.h"
-#include "openvdbreader.h"
-#include "vdbformat.h"
+#include "mesh/meshgen.h"
+#include "formats/openvdbreader.h"
+#include "formats/vdbformat.h"
 
 #include <QDir>
 #include <QFile>
@@ -39,6 +39,7 @@ private Q_SLOTS:
     void initTestCase() { installOpenVdbReader(); }
     void voxelizesAMesh();
     void voxelizesTheSample();
+    void solidFill();
     void failures_data();
     void failures();
     void usageErrors_data();
@@ -76,6 +77,31 @@ void TestCli::voxelizesTheSample()
     QVERIFY(!g->hasColour());
 }
 
+void TestCli::solidFill()
+{
+    // An open mesh (assimp's box.obj is closed; the spider is full of holes and overlaps).
+    const QString out = test::scratchDir(QStringLiteral("clisolid")) + QStringLiteral("/solid.vdb");
+    const Run r = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), out, QStringLiteral("-r"), QStringLiteral("96"),
+                       QStringLiteral("--fill"), QStringLiteral("solid"), QStringLiteral("--fill-color"), QStringLiteral("#ff8000"),
+                       QStringLiteral("--backend"), QStringLiteral("cpu"), QStringLiteral("--stats")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY2(r.err.contains(QLatin1String("note: inside: winding number per region (closed, consistently oriented mesh)")), qPrintable(r.err));
+    QVERIFY2(r.out.contains(QLatin1String("  fill ")) && r.out.contains(QLatin1String("tiles of 8^3")), qPrintable(r.out));
+    const std::unique_ptr<VoxelGrid> g = VdbFormat().read(out);
+    QVERIFY(g);
+    QCOMPARE(g->metadata().value(QStringLiteral("fill")), QStringLiteral("solid"));
+    QVERIFY(g->metadata().value(QStringLiteral("inside")).startsWith(QLatin1String("winding number")));
+    // More than the surface, and the interior in the chosen colour.
+    const Run surface = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), out + QStringLiteral(".surface.vdb"),
+                             QStringLiteral("-r"), QStringLiteral("96"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+    QVERIFY2(surface.code == 0, qPrintable(surface.err));
+    const std::unique_ptr<VoxelGrid> s = VdbFormat().read(out + QStringLiteral(".surface.vdb"));
+    QVERIFY(s && s->voxelCount() < g->voxelCount());
+    std::uint64_t orange = 0;
+    g->forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { orange += !s->isOn(p) && a.colour == Rgba8{255, 128, 0, 255}; });
+    QCOMPARE(orange, g->voxelCount() - s->voxelCount());
+}
+
 void TestCli::failures_data()
 {
     QTest::addColumn<QString>("name");
@@ -91,8 +117,8 @@ void TestCli::failures_data()
                                     << QStringLiteral("no triangles");
     QTest::newRow("unwritable output") << QStringLiteral("ok.obj") << QByteArray("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
                                        << QStringList{QStringLiteral("-o"), QStringLiteral("/proc/nope.vdb")} << QStringLiteral("cannot write");
-    QTest::newRow("solid fill not implemented") << QStringLiteral("ok2.obj") << QByteArray("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
-                                                << QStringList{QStringLiteral("--fill"), QStringLiteral("solid")} << QStringLiteral("solid");
+    QTest::newRow("voxel size too fine") << QStringLiteral("ok2.obj") << QByteArray("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+                                         << QStringList{QStringLiteral("--voxel-size"), QStringLiteral("0.0001")} << QStringLiteral("at most 4096");
 }
 
 void TestCli::failures()
@@ -140,6 +166,9 @@ void TestCli::usageErrors_data()
     QTest::newRow("bad raster") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--raster"), QStringLiteral("magic")};
     QTest::newRow("bad voxels") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--voxels"), QStringLiteral("fat")};
     QTest::newRow("unknown option") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--fast")};
+    QTest::newRow("bad inside") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--inside"), QStringLiteral("guess")};
+    QTest::newRow("bad fill colour") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--fill-color"), QStringLiteral("#12345")};
+    QTest::newRow("bad voxel size") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--voxel-size"), QStringLiteral("-1")};
     QTest::newRow("two inputs") << QStringList{QStringLiteral("voxelize"), in, in, QStringLiteral("-o"), QStringLiteral("x.vdb")};
 }
 

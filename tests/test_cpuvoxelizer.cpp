@@ -1,8 +1,8 @@
 // The exact CPU reference voxelizer: analytic counts, brute force, separation, colour.
 #include "testutil.h"
 
-#include "cpuvoxelizer.h"
-#include "meshgen.h"
+#include "voxelize/cpuvoxelizer.h"
+#include "mesh/meshgen.h"
 
 #include <QTest>
 
@@ -379,14 +379,8 @@ void TestCpuVoxelizer::refusesWhatItCannotDo()
 {
     const TriangleMesh mesh = meshgen::sphere(1.0, 8, 4);
     VoxelizeOptions o;
-    o.fill = FillMode::Solid;
-    Result<VoxelGrid> g = CpuVoxelizer::voxelize(mesh, o);
-    QVERIFY(!g);
-    QCOMPARE(g.error().kind, Error::Kind::Unsupported);
-    QVERIFY(g.error().message.contains(QLatin1String("solid")));
-    o.fill = FillMode::Surface;
     o.resolution = 8;
-    g = CpuVoxelizer::voxelize(mesh, o);
+    Result<VoxelGrid> g = CpuVoxelizer::voxelize(mesh, o);
     QVERIFY(!g);
     QCOMPARE(g.error().kind, Error::Kind::Limit);
     QVERIFY(!CpuVoxelizer::voxelize(TriangleMesh{}, VoxelizeOptions{}));

@@ -8,9 +8,9 @@
 #include "editops.h"
 #include "facebuffer.h"
 #include "interrupter.h"
-#include "meshgen.h"
+#include "mesh/meshgen.h"
 #include "sliceview.h"
-#include "voxelizer.h"
+#include "voxelize/voxelizer.h"
 
 #include <QApplication>
 #include <QTest>

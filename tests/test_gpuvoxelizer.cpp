@@ -1,11 +1,12 @@
 // The GPU voxelizer on real GL (llvmpipe here, no display), voxel by voxel against the CPU.
 #include "testutil.h"
 
-#include "cpuvoxelizer.h"
-#include "glcontext.h"
-#include "gpuvoxelizer.h"
-#include "meshgen.h"
-#include "meshimporter.h"
+#include "voxelize/cpuvoxelizer.h"
+#include "gl/glcontext.h"
+#include "voxelize/gpuvoxelizer.h"
+#include "voxelize/insidetest.h"
+#include "mesh/meshgen.h"
+#include "mesh/meshimporter.h"
 
 #include <QTest>
 
@@ -120,6 +121,7 @@ private Q_SLOTS:
     void coloursMatchCpu_data();
     void coloursMatchCpu();
     void tiledEqualsDense();
+    void solidMatchesCpu();
     void highResolutionStaysSparse();
     void hardwareRaster();
     void cancel();
@@ -362,6 +364,58 @@ void TestGpuVoxelizer::tiledEqualsDense()
         });
         QVERIFY2(colourOff * 200 <= int(ds.size()), qPrintable(QStringLiteral("%1: %2 colours differ").arg(c.name).arg(colourOff)));
     }
+}
+
+// One fill for both backends: the solids differ only where the surfaces do (ties).
+void TestGpuVoxelizer::solidMatchesCpu()
+{
+    int checked = 0;
+    for (const Case &c : m_cases) {
+        if (c.name != QLatin1String("sphere") && c.name != QLatin1String("torus") && c.name != QLatin1String("STL/sphereWithHole.stl")
+            && c.name != QLatin1String("Collada/duck.dae"))
+            continue;
+        VoxelizeOptions o;
+        o.resolution = 80;
+        o.colour = false;
+        o.raster = RasterMode::Software;
+        o.fill = FillMode::Solid;
+        VoxelizeStats gs, cs;
+        NullInterrupter none;
+        const Result<VoxelGrid> gpu = m_gpu->voxelize(c.mesh, o, none, &gs);
+        const Result<VoxelGrid> cpu = CpuVoxelizer::voxelize(c.mesh, o, none, &cs);
+        QVERIFY2(gpu && cpu, qPrintable(c.name));
+        QCOMPARE(gs.fillMethod, cs.fillMethod);
+        QCOMPARE(gpu->metadata().value(GridMetadata::Fill), QStringLiteral("solid"));
+        QVERIFY(gpu->tileCount() > 0);
+        VoxelizeOptions b = o;
+        b.fill = FillMode::Surface;
+        b.boxGrow = -2e-4;
+        const test::VoxelSet strict = test::voxelSet(CpuVoxelizer::voxelize(c.mesh, b).value());
+        b.boxGrow = 2e-4;
+        const test::VoxelSet loose = test::voxelSet(CpuVoxelizer::voxelize(c.mesh, b).value());
+        const test::VoxelSet g = test::voxelSet(gpu.value()), cs2 = test::voxelSet(cpu.value());
+        // Next to a hole the winding number passes 1/2 smoothly and the fill decides per
+        // tile there, from the surface's empty regions: ties may move that line a little.
+        std::vector<glm::dvec3> index(c.mesh.positions().size());
+        for (std::size_t i = 0; i < index.size(); ++i)
+            index[i] = cpu->spec().worldToIndex(glm::dvec3(c.mesh.positions()[i]));
+        const InsideTest inside(index, c.mesh.indices());
+        const bool closed = InsideTest::topology(c.mesh.positions(), c.mesh.indices()).windingExact();
+        std::size_t nearHole = 0;
+        for (const auto &diff : {test::difference(g, cs2), test::difference(cs2, g)})
+            for (const glm::ivec3 &p : diff) {
+                if (!strict.count(test::pack(p)) && loose.count(test::pack(p)))
+                    continue; // a tie
+                if (!closed && std::abs(inside.windingNumber(glm::dvec3(p) + 0.5) - 0.5) < 0.25) {
+                    ++nearHole;
+                    continue;
+                }
+                QFAIL(qPrintable(QStringLiteral("%1: (%2 %3 %4) differs and is no tie").arg(c.name).arg(p.x).arg(p.y).arg(p.z)));
+            }
+        QVERIFY2(nearHole * 1000 <= cs2.size(), qPrintable(QStringLiteral("%1: %2 voxels differ next to holes").arg(c.name).arg(nearHole)));
+        ++checked;
+    }
+    QCOMPARE(checked, 4);
 }
 
 void TestGpuVoxelizer::highResolutionStaysSparse()

@@ -8,12 +8,12 @@
 #include "palettedock.h"
 #include "autosave.h"
 #include "mainwindow.h"
-#include "openvdbreader.h"
+#include "formats/openvdbreader.h"
 #include "sliceview.h"
 #include "volumeview.h"
 #include "voxelizedock.h"
-#include "meshimporter.h"
-#include "voxelizer.h"
+#include "mesh/meshimporter.h"
+#include "voxelize/voxelizer.h"
 
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
@@ -98,6 +98,7 @@ class TestMainWindow : public QObject
 private Q_SLOTS:
     void initTestCase();
     void startUpShowsTheSample();
+    void solidFillFromTheDock();
     void corruptFileShowsAnErrorAndKeepsRunning();
     void openVoxelizeSliceClickInspect();
     void exportThroughTheFileMenu();
@@ -1337,6 +1338,60 @@ void TestMainWindow::rasterChoiceFollowsTheBackend()
     QVERIFY(!Voxelizer::autoUsesGpu(nullptr));
     const Result<GLCapabilities> caps = Voxelizer::probeGpu();
     QCOMPARE(dock->raster()->isEnabled(), Voxelizer::autoUsesGpu(caps ? &caps.value() : nullptr));
+}
+
+void TestMainWindow::solidFillFromTheDock()
+{
+    const QString dir = test::scratchDir(QStringLiteral("solidgui"));
+    MainWindow w;
+    w.resize(1300, 850);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    VoxelizeDock *dock = w.voxelizeDock();
+    dock->backend()->setCurrentIndex(dock->backend()->findData(int(Backend::Cpu)));
+    dock->resolution()->setValue(96);
+    w.openFile(test::assimpModel(QStringLiteral("STL/sphereWithHole.stl")));
+    QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
+    const std::uint64_t surface = w.document()->grid().voxelCount();
+    // Inside and Interior mean something only for a solid; a solid has conservative voxels.
+    QVERIFY(!dock->inside()->isEnabled() && !dock->interiorColour()->isEnabled() && dock->voxels()->isEnabled());
+    dock->fill()->setFocus();
+    QTest::keyClick(dock->fill(), Qt::Key_Down);
+    QVERIFY(FillMode(dock->fill()->currentData().toInt()) == FillMode::Solid);
+    QVERIFY(dock->inside()->isEnabled() && dock->interiorColour()->isEnabled() && !dock->voxels()->isEnabled());
+    dock->setInteriorColour(Rgba8{255, 128, 0, 255});
+    const auto e = dock->estimate();
+    QVERIFY(e);
+    QTest::mouseClick(dock->voxelizeButton(), Qt::LeftButton);
+    waitIdle(w);
+    const VoxelGrid &g = w.document()->grid();
+    QVERIFY(g.voxelCount() > 3 * surface);
+    QVERIFY2(g.tileCount() > 100, qPrintable(QStringLiteral("%1 tiles, %2 voxels, surface %3").arg(g.tileCount()).arg(g.voxelCount()).arg(surface)));
+    QVERIFY2(std::abs(e->voxels / double(g.voxelCount()) - 1.0) < 0.25,
+             qPrintable(QStringLiteral("%1 estimated, %2 voxelized").arg(e->voxels).arg(g.voxelCount())));
+    // The dock says which inside test ran, in words (the sphere has a hole).
+    QVERIFY2(dock->note()->text().contains(QLatin1String("Inside: winding number")) && dock->note()->text().contains(QLatin1String("open edges")),
+             qPrintable(dock->note()->text()));
+    QVERIFY(!dock->note()->text().contains(QLatin1String("--")));
+    const glm::ivec3 centre = g.spec().dims / 2;
+    QCOMPARE(g.voxel(centre)->colour, (Rgba8{255, 128, 0, 255}));
+    // Carving into the solid splits a tile; undo puts the voxel back.
+    Document *doc = w.document();
+    QCOMPARE(doc->eraseBox(centre - 2, centre + 2), std::size_t(125));
+    QVERIFY(!g.isOn(centre));
+    doc->undoStack()->undo();
+    QVERIFY(g.isOn(centre));
+    doc->undoStack()->redo();
+    // Saved and reopened: the same voxels, the interior still tiles.
+    const VoxelGrid saved = g;
+    w.saveTo(dir + QStringLiteral("/solid.vdb"));
+    waitIdle(w);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    w.openFile(dir + QStringLiteral("/solid.vdb"));
+    QTRY_VERIFY_WITH_TIMEOUT(!w.isBusy() && w.document()->filePath().endsWith(QLatin1String("solid.vdb")), Timeout);
+    compareGrids(saved, w.document()->grid());
+    QCOMPARE(w.document()->grid().tileCount(), saved.tileCount());
+    QVERIFY(FillMode(dock->fill()->currentData().toInt()) == FillMode::Solid);
 }
 
 void TestMainWindow::estimateMatchesTheVoxelization()

@@ -1,9 +1,9 @@
 // Mesh import over Debian's assimp-testmodels and bad inputs; each model voxelizes.
 #include "testutil.h"
 
-#include "cpuvoxelizer.h"
-#include "meshgen.h"
-#include "meshimporter.h"
+#include "voxelize/cpuvoxelizer.h"
+#include "mesh/meshgen.h"
+#include "mesh/meshimporter.h"
 
 #include <QFile>
 #include <QTest>

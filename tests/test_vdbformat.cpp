@@ -1,10 +1,10 @@
 // OpenVDB export and import: files read back with OpenVDB itself, voxel by voxel.
 #include "testutil.h"
 
-#include "cpuvoxelizer.h"
-#include "meshgen.h"
-#include "openvdbreader.h"
-#include "vdbformat.h"
+#include "voxelize/cpuvoxelizer.h"
+#include "mesh/meshgen.h"
+#include "formats/openvdbreader.h"
+#include "formats/vdbformat.h"
 
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/File.h>
@@ -38,6 +38,23 @@ VoxelGrid sampleGrid(bool normals)
     g->metadata()[QStringLiteral("resolution")] = QStringLiteral("64");
     return std::move(g).value();
 }
+/// A solid torus: interior tiles (8^3 tiles of the lower internal nodes) beside leaves.
+VoxelGrid solidGrid(int resolution = 64)
+{
+    VoxelizeOptions o;
+    o.resolution = resolution;
+    o.normals = true;
+    o.fill = FillMode::Solid;
+    TriangleMesh torus = meshgen::torus(1.0, 0.55, 96, 48);
+    torus.colours().resize(torus.positions().size());
+    for (std::size_t i = 0; i < torus.colours().size(); ++i)
+        torus.colours()[i] = glm::vec4(torus.positions()[i].x * 0.3f + 0.5f, 0.4f, 0.2f, 1.0f);
+    Result<VoxelGrid> g = CpuVoxelizer::voxelize(torus, o);
+    if (!g)
+        qFatal("%s", qPrintable(g.error().message));
+    return std::move(g).value();
+}
+
 /// A few thousand voxels strewn over a 4096^3 grid (many internal nodes, blocks in no order),
 /// or with @p span over [-span, span) on each axis: several root children, negative origins.
 VoxelGrid scatteredGrid(int span = 0)
@@ -100,6 +117,7 @@ private Q_SLOTS:
     void existingFileSurvivesAFailedWrite();
     void cancelledWriteLeavesNothing();
     void documentsKeepEveryAttribute();
+    void solidTilesStayTiles();
     void otherProgramsFilesOpen();
     void levelSetOpensAsItsSurface();
     void unreadableGridsAreNamed();
@@ -209,6 +227,7 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn_data()
     QTest::newRow("density only") << 2;
     QTest::newRow("empty") << 3;
     QTest::newRow("negative, several root children") << 4;
+    QTest::newRow("solid, interior tiles") << 5;
 }
 
 // The writer streams the tree from our blocks without building an OpenVDB tree. OpenVDB
@@ -217,7 +236,9 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn_data()
 void TestVdbFormat::streamedTreeIsOpenVdbsOwn()
 {
     QFETCH(int, kind);
-    VoxelGrid grid = kind == 1 ? scatteredGrid() : kind == 4 ? scatteredGrid(9000) : sampleGrid(true);
+    VoxelGrid grid = kind == 1 ? scatteredGrid() : kind == 4 ? scatteredGrid(9000) : kind == 5 ? solidGrid(128) : sampleGrid(true);
+    if (kind == 5)
+        QVERIFY2(grid.tileCount() > 100, qPrintable(QStringLiteral("%1 tiles, %2 voxels, %3").arg(grid.tileCount()).arg(grid.voxelCount()).arg(grid.metadata().value(QStringLiteral("inside")))));
     if (kind == 2 || kind == 3) {
         grid.setHasColour(false);
         grid.setHasNormals(false);
@@ -370,6 +391,49 @@ void TestVdbFormat::documentsKeepEveryAttribute()
     std::uint64_t kept = 0;
     grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { kept += exported->voxel(p)->samples == a.samples; });
     QVERIFY(kept < grid.voxelCount() / 100);
+}
+
+void TestVdbFormat::solidTilesStayTiles()
+{
+    const VoxelGrid grid = solidGrid(128);
+    QVERIFY(grid.tileCount() > 100);
+    const QString path = test::scratchDir(QStringLiteral("vdbtiles")) + QStringLiteral("/solid.vdb");
+    VdbFormat format;
+    format.setExactAttributes(true);
+    QVERIFY2(format.write(grid, path), qPrintable(format.errorString()));
+    // OpenVDB: the interior is tiles, and every voxel is active with its value.
+    openvdb::io::File file(path.toStdString());
+    file.open();
+    auto density = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("density"));
+    auto cd = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("Cd"));
+    QVERIFY(density && cd);
+    QCOMPARE(std::uint64_t(density->activeVoxelCount()), grid.voxelCount());
+    QCOMPARE(std::uint64_t(density->tree().activeTileCount()), std::uint64_t(grid.tileCount()));
+    QCOMPARE(std::uint64_t(density->tree().activeLeafVoxelCount()), grid.voxelCount() - std::uint64_t(grid.tileCount()) * 512);
+    auto dAcc = density->getConstAccessor();
+    auto cAcc = cd->getConstAccessor();
+    std::uint64_t wrong = 0;
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
+        const openvdb::Coord c(p.x, p.y, p.z);
+        const glm::vec4 want = decodeRgba8(a.colour);
+        wrong += !dAcc.isValueOn(c) || dAcc.getValue(c) != 1.0f || cAcc.getValue(c).x() != want.r || cAcc.getValue(c).z() != want.b;
+    });
+    QCOMPARE(wrong, std::uint64_t(0));
+    // Our reader keeps them as tiles, with every attribute.
+    QString error;
+    NullInterrupter none;
+    const std::unique_ptr<VoxelGrid> back = readVdb(path, QString(), none, error);
+    QVERIFY2(back, qPrintable(error));
+    QCOMPARE(back->tileCount(), grid.tileCount());
+    QCOMPARE(back->voxelCount(), grid.voxelCount());
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { wrong += back->voxel(p) != std::optional<VoxelAttributes>(a); });
+    QCOMPARE(wrong, std::uint64_t(0));
+    // A file without the attributes grid (an export) still reads whole, its tiles as voxels.
+    VdbFormat plain;
+    QVERIFY(plain.write(grid, path));
+    const std::unique_ptr<VoxelGrid> exported = readVdb(path, QString(), none, error);
+    QVERIFY2(exported, qPrintable(error));
+    QCOMPARE(exported->voxelCount(), grid.voxelCount());
 }
 
 void TestVdbFormat::otherProgramsFilesOpen()

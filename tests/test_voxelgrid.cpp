@@ -1,10 +1,10 @@
 // The sparse grid model, its transform and its encodings.
 #include "testutil.h"
 
-#include "colour.h"
-#include "gridspec.h"
+#include "grid/colour.h"
+#include "grid/gridspec.h"
 #include "processmemory.h"
-#include "voxelgrid.h"
+#include "grid/voxelgrid.h"
 
 #include <QFile>
 #include <QTest>
@@ -30,6 +30,7 @@ private Q_SLOTS:
     void blockOrderFollowsOpenVdb();
     void insertBlockReplaces();
     void copyIsDeep();
+    void tilesSplitOnEdit();
     void activeBounds();
     void memoryFollowsOccupiedVoxels();
     void normalEncoding();
@@ -37,6 +38,46 @@ private Q_SLOTS:
     void srgbTableMatchesPow();
     void heapGetsLargePages();
 };
+
+void TestVoxelGrid::tilesSplitOnEdit()
+{
+    GridSpec spec;
+    spec.dims = glm::ivec3(32);
+    VoxelGrid grid(spec);
+    const VoxelAttributes fill{Rgba8{1, 2, 3, 255}, VoxelAttributes::NoNormal, 0};
+    auto tile = std::make_unique<VoxelBlock>(glm::ivec3(8, 0, 16));
+    tile->fillTile(fill);
+    grid.insertBlock(std::move(tile));
+    QCOMPARE(grid.voxelCount(), std::uint64_t(512));
+    QCOMPARE(grid.tileCount(), std::size_t(1));
+    QVERIFY(grid.memoryUsage() < 512 * sizeof(VoxelAttributes));
+    // Reading (grid and accessor) does not split it.
+    QCOMPARE(grid.voxel({15, 7, 23}), std::optional<VoxelAttributes>(fill));
+    VoxelGrid::Accessor acc = grid.accessor();
+    QVERIFY(acc.find({8, 0, 16}) && *acc.find({8, 0, 16}) == fill);
+    std::uint64_t n = 0;
+    grid.forEachVoxel([&](const glm::ivec3 &, const VoxelAttributes &a) { n += a == fill; });
+    QCOMPARE(n, std::uint64_t(512));
+    QCOMPARE(grid.tileCount(), std::size_t(1));
+    // Setting the same value changes nothing; another value or a cleared voxel splits it.
+    QVERIFY(!acc.setVoxel({9, 1, 17}, fill));
+    QCOMPARE(grid.tileCount(), std::size_t(1));
+    const VoxelAttributes paint{Rgba8{9, 9, 9, 255}, VoxelAttributes::NoNormal, 0};
+    QVERIFY(!acc.setVoxel({9, 1, 17}, paint));
+    QCOMPARE(grid.tileCount(), std::size_t(0));
+    QCOMPARE(grid.voxel({9, 1, 17}), std::optional<VoxelAttributes>(paint));
+    QCOMPARE(grid.voxel({10, 1, 17}), std::optional<VoxelAttributes>(fill));
+    QVERIFY(grid.clearVoxel({10, 1, 17}));
+    QCOMPARE(grid.voxelCount(), std::uint64_t(511));
+    QVERIFY(!grid.isOn({10, 1, 17}));
+    // Put back, the block is 512 equal voxels again and collapses.
+    QVERIFY(grid.setVoxel({10, 1, 17}, fill));
+    QVERIFY(grid.setVoxel({9, 1, 17}, fill) == false);
+    auto copy = std::make_unique<VoxelBlock>(*grid.findBlock({8, 0, 16}));
+    QVERIFY(copy->collapse());
+    QVERIFY(copy->isTile());
+    QCOMPARE(copy->count(), 512);
+}
 
 void TestVoxelGrid::fitKeepsAspect_data()
 {

@@ -1,9 +1,9 @@
 // Helpers shared by the tests: an independent brute-force voxelizer, voxel sets, files.
 #pragma once
 
-#include "gridspec.h"
-#include "trianglemesh.h"
-#include "voxelgrid.h"
+#include "grid/gridspec.h"
+#include "mesh/trianglemesh.h"
+#include "grid/voxelgrid.h"
 
 #include <QString>
 #include <QStringList>

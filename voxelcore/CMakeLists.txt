@@ -1,25 +1,31 @@
 # voxelcore: mesh import, grid model, voxelizers, formats, headless GL. No QtWidgets here.
 add_library(voxelcore STATIC
-    colour.h colour.cpp
-    cpuvoxelizer.h cpuvoxelizer.cpp
-    error.h
-    glcapabilities.h glcapabilities.cpp
-    glcontext.h glcontext.cpp
-    gpuvoxelizer.h gpuvoxelizer.cpp
-    gridspec.h gridspec.cpp
-    interrupter.h
-    meshgen.h meshgen.cpp
-    importmodule.h importmodule.cpp
-    meshimporter.h meshimporter.cpp objreader.cpp
+    error.h interrupter.h
     processmemory.h processmemory.cpp
-    trianglebox.h trianglebox.cpp
-    trianglemesh.h trianglemesh.cpp
-    vdbformat.h vdbformat.cpp
-    voxelblock.h voxelblock.cpp
-    voxelformat.h voxelformat.cpp
-    voxelgrid.h voxelgrid.cpp
-    voxelizeoptions.h voxelizeoptions.cpp
-    voxelizer.h voxelizer.cpp
+    # mesh/: triangle meshes and where they come from
+    mesh/trianglemesh.h mesh/trianglemesh.cpp
+    mesh/meshimporter.h mesh/meshimporter.cpp mesh/objreader.cpp
+    mesh/importmodule.h mesh/importmodule.cpp
+    mesh/meshgen.h mesh/meshgen.cpp
+    # grid/: the sparse voxel grid and what a voxel holds
+    grid/colour.h grid/colour.cpp
+    grid/gridspec.h grid/gridspec.cpp
+    grid/voxelblock.h grid/voxelblock.cpp
+    grid/voxelgrid.h grid/voxelgrid.cpp
+    # voxelize/: the one frame, both backends, the predicates and the solid fill
+    voxelize/voxelizeoptions.h voxelize/voxelizeoptions.cpp
+    voxelize/voxelizer.h voxelize/voxelizer.cpp
+    voxelize/cpuvoxelizer.h voxelize/cpuvoxelizer.cpp
+    voxelize/gpuvoxelizer.h voxelize/gpuvoxelizer.cpp
+    voxelize/trianglebox.h voxelize/trianglebox.cpp
+    voxelize/insidetest.h voxelize/insidetest.cpp
+    voxelize/solidfill.h voxelize/solidfill.cpp
+    # formats/: what reads and writes grids
+    formats/voxelformat.h formats/voxelformat.cpp
+    formats/vdbformat.h formats/vdbformat.cpp
+    # gl/: headless OpenGL contexts and what they offer
+    gl/glcontext.h gl/glcontext.cpp
+    gl/glcapabilities.h gl/glcapabilities.cpp
 )
 add_library(voxsmith::voxelcore ALIAS voxelcore)
 target_include_directories(voxelcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -38,7 +44,7 @@ set_target_properties(voxelcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The import module: assimp's importers and Qt's image decoders, loaded by voxelcore on first
 # use, so that voxsmith-cli on an OBJ without textures starts without them (about 14 ms).
-add_library(voxsmith-import MODULE importplugin.cpp)
+add_library(voxsmith-import MODULE mesh/importplugin.cpp)
 target_link_libraries(voxsmith-import PRIVATE voxelcore voxsmith_options assimp::assimp Qt6::Gui)
 set_target_properties(voxsmith-import PROPERTIES
     PREFIX "lib"
@@ -49,7 +55,7 @@ install(TARGETS voxsmith-import LIBRARY DESTINATION ${VOXSMITH_MODULE_INSTALLDIR
 
 # Reading .vdb files needs OpenVDB (about 45 ms of dynamic linking at start-up), so it lives
 # in its own library: the GUI and the tests link it, voxsmith-cli does not.
-add_library(voxsmith_openvdb STATIC openvdbreader.h openvdbreader.cpp)
+add_library(voxsmith_openvdb STATIC formats/openvdbreader.h formats/openvdbreader.cpp)
 add_library(voxsmith::openvdb ALIAS voxsmith_openvdb)
 target_link_libraries(voxsmith_openvdb PUBLIC voxelcore PRIVATE voxsmith_options OpenVDB::openvdb)
 set_target_properties(voxsmith_openvdb PROPERTIES POSITION_INDEPENDENT_CODE ON)

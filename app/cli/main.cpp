@@ -1,18 +1,19 @@
 // voxsmith-cli: mesh in, voxel file out, no display needed. Its options are a stable interface.
 #include "cliinterrupter.h"
 
-#include "glcapabilities.h"
-#include "glcontext.h"
-#include "meshgen.h"
-#include "meshimporter.h"
+#include "gl/glcapabilities.h"
+#include "gl/glcontext.h"
+#include "mesh/meshgen.h"
+#include "mesh/meshimporter.h"
 #include "processmemory.h"
-#include "voxelformat.h"
-#include "voxelizer.h"
+#include "formats/voxelformat.h"
+#include "voxelize/voxelizer.h"
 
 #include <QCoreApplication>
 #include <QFileInfo>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 
@@ -31,10 +32,16 @@ const char *usageText =
     "voxelize options:\n"
     "  -o, --output FILE       output file; its extension picks the format (.vdb)\n"
     "  -r, --resolution N      voxels along the longest side of the mesh, 16 to 4096 (default 256)\n"
+    "  --voxel-size S          voxels S wide in mesh units, instead of --resolution\n"
     "  --backend B             auto (default), cpu or gpu\n"
     "  --raster M              GPU raster mode: hardware, software or none (default: best available)\n"
     "  --voxels V              conservative (default: every voxel a triangle touches) or thin\n"
-    "  --fill F                surface (default) or solid (not implemented yet)\n"
+    "  --fill F                surface (default) or solid: also every voxel inside the mesh\n"
+    "  --inside M              how --fill solid finds the inside: auto (default: the exact test\n"
+    "                          for the mesh), winding (winding number), parity (ray parity) or\n"
+    "                          flood (what the outside cannot reach)\n"
+    "  --fill-color C          colour of the inside voxels, #rrggbb or r,g,b (default: the\n"
+    "                          surface's mean colour)\n"
     "  --no-color              skip colours (written files then have no Cd grid)\n"
     "  --normals               also compute normals (a 'normal' grid in .vdb files)\n"
     "  --stats                 print time per stage and memory\n"
@@ -116,6 +123,22 @@ int runVoxelize(const QStringList &args)
                 return usageError(QStringLiteral("resolution must be a whole number from %1 to %2, not '%3'")
                                       .arg(VoxelizeOptions::MinResolution).arg(VoxelizeOptions::MaxResolution).arg(v));
             options.resolution = n;
+        } else if (a == QLatin1String("--voxel-size")) {
+            bool ok = false;
+            if (!value(v))
+                return usageError(QStringLiteral("--voxel-size needs a number"));
+            const double size = v.toDouble(&ok);
+            if (!ok || !(size > 0.0) || !std::isfinite(size))
+                return usageError(QStringLiteral("--voxel-size must be a positive number, not '%1'").arg(v));
+            options.voxelSize = size;
+        } else if (a == QLatin1String("--inside")) {
+            if (!value(v) || !parseInsideMethod(v))
+                return usageError(QStringLiteral("--inside takes auto, winding, parity or flood"));
+            options.inside = *parseInsideMethod(v);
+        } else if (a == QLatin1String("--fill-color") || a == QLatin1String("--fill-colour")) {
+            if (!value(v) || !parseColour(v))
+                return usageError(QStringLiteral("--fill-color takes a colour as #rrggbb or r,g,b, not '%1'").arg(v));
+            options.fillColour = parseColour(v);
         } else if (a == QLatin1String("--backend")) {
             if (!value(v) || !parseBackend(v))
                 return usageError(QStringLiteral("--backend takes auto, cpu or gpu"));
@@ -159,8 +182,8 @@ int runVoxelize(const QStringList &args)
     if (!format)
         return usageError(QStringLiteral("cannot tell the output format from '%1': use one of the extensions %2")
                               .arg(output, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
-    if (options.fill == FillMode::Solid)
-        return failure(QStringLiteral("--fill solid is not implemented yet; only surface voxelization is available"));
+    if (options.fill != FillMode::Solid && (options.inside != InsideMethod::Auto || options.fillColour))
+        printErr(QStringLiteral("note: --inside and --fill-color apply to --fill solid"));
     if (rasterGiven && options.backend == Backend::Cpu)
         printErr(QStringLiteral("note: --raster applies to the GPU backend; the CPU backend is exact and has no raster mode"));
 
@@ -205,6 +228,9 @@ int runVoxelize(const QStringList &args)
                     mesh.vertexCount(), mesh.textures().size(), static_cast<unsigned long long>(mesh.report().degenerate));
         std::printf("  voxelize  %8.3f s  (setup %.3f, voxelize %.3f, readback %.3f, sparse build %.3f)\n", voxelizeSeconds,
                     vstats.setupSeconds, vstats.voxelizeSeconds, vstats.readbackSeconds, vstats.buildSeconds);
+        if (!vstats.fillMethod.isEmpty())
+            std::printf("  fill      %8.3f s  (%s; %s; %zu tiles of 8^3)\n", vstats.fillSeconds, qPrintable(vstats.fillMethod),
+                        qPrintable(vstats.fillDetail), grid->tileCount());
         if (!vstats.raster.isEmpty())
             std::printf("  gpu       raster %s, %d pass(es), %llu fragments, peak GPU memory %s\n", qPrintable(vstats.raster),
                         vstats.passes, static_cast<unsigned long long>(vstats.fragments), qPrintable(megabytes(double(vstats.peakGpuBytes))));

@@ -1,8 +1,8 @@
 #include "autosave.h"
 
 #include "backgroundtask.h"
-#include "openvdbreader.h"
-#include "vdbformat.h"
+#include "formats/openvdbreader.h"
+#include "formats/vdbformat.h"
 
 #include <QCoreApplication>
 #include <QDir>

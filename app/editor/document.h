@@ -4,9 +4,9 @@
 
 #include "editops.h"
 #include "editorstate.h"
-#include "trianglemesh.h"
-#include "voxelgrid.h"
-#include "voxelizeoptions.h"
+#include "mesh/trianglemesh.h"
+#include "grid/voxelgrid.h"
+#include "voxelize/voxelizeoptions.h"
 
 #include <QObject>
 #include <QUndoStack>

@@ -169,13 +169,16 @@ std::vector<PaletteEntry> palette(const VoxelGrid &grid, int maxEntries)
         std::uint64_t n = 0, r = 0, g = 0, b = 0, a = 0;
     };
     std::unordered_map<std::uint32_t, Bin> bins;
-    for (const auto &block : grid.blocks())
-        for (const VoxelAttributes &v : block->attributes()) {
+    for (const auto &b : grid.blocks()) {
+        const VoxelBlock &block = *b; // const: reading a tile's value must not split it
+        const std::uint64_t weight = block.isTile() ? VoxelBlock::Size : 1; // a tile's value stands for 512 voxels
+        for (const VoxelAttributes &v : block.attributes()) {
             const Rgba8 c = v.colour;
             Bin &bin = bins[(std::uint32_t(c.r >> 3) << 10) | (std::uint32_t(c.g >> 3) << 5) | std::uint32_t(c.b >> 3)];
-            ++bin.n;
-            bin.r += c.r, bin.g += c.g, bin.b += c.b, bin.a += c.a;
+            bin.n += weight;
+            bin.r += c.r * weight, bin.g += c.g * weight, bin.b += c.b * weight, bin.a += c.a * weight;
         }
+    }
     std::vector<PaletteEntry> out;
     out.reserve(bins.size());
     for (const auto &[k, bin] : bins) {

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "editorstate.h"
-#include "voxelgrid.h"
+#include "grid/voxelgrid.h"
 
 #include <glm/vec3.hpp>
 

@@ -1,7 +1,7 @@
 // The editor's state next to the document: current tool, brush, colour and tool options.
 #pragma once
 
-#include "colour.h"
+#include "grid/colour.h"
 
 #include <QList>
 #include <QObject>

@@ -31,6 +31,28 @@ void FaceBuffer::blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std:
             }
         return block.isOn(VoxelBlock::offsetOf(l));
     };
+    if (block.isTile()) {
+        // A tile's faces are all on its sides: none inside, none against a full neighbour.
+        const std::uint32_t rgba = colourOf(grid, block.tileValue());
+        for (std::uint32_t f = 0; f < 6; ++f) {
+            const glm::ivec3 step = FaceSteps[f];
+            const int axis = step.x ? 0 : (step.y ? 1 : 2);
+            const VoxelBlock *n = nb[(2 - axis) * 2 + (step[axis] < 0 ? 0 : 1)];
+            if (n && n->isTile())
+                continue;
+            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+            for (int a = 0; a < 8; ++a)
+                for (int b = 0; b < 8; ++b) {
+                    glm::ivec3 l;
+                    l[axis] = step[axis] < 0 ? 0 : 7, l[u] = a, l[v] = b;
+                    if (!on(l + step)) {
+                        const glm::ivec3 p = o + l;
+                        out.push_back({float(p.x), float(p.y), float(p.z), 1.0f, rgba | (f << 24)});
+                    }
+                }
+        }
+        return;
+    }
     block.forEachOn([&](int off, const VoxelAttributes &a) {
         const glm::ivec3 l = VoxelBlock::localOf(off);
         const glm::ivec3 p = o + l;
@@ -56,7 +78,8 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
     m_hasColour = grid.hasColour();
     // Surfaces have about two exposed faces a voxel; the rest is room for edits to grow into
     // without moving the whole array.
-    m_faces.reserve(std::size_t(grid.voxelCount()) * 5 / 2 + 4096);
+    // (Tiles, a solid's interior, have faces only where the solid ends.)
+    m_faces.reserve(std::size_t(grid.voxelCount() - std::uint64_t(grid.tileCount()) * VoxelBlock::Size) * 5 / 2 + 4096);
     m_slots.reserve(grid.blockCount());
     for (const auto &block : grid.blocks()) {
         const std::size_t first = m_faces.size();

@@ -2,7 +2,7 @@
 // kept per 8^3 block so that an edit rebuilds only the blocks it touched.
 #pragma once
 
-#include "voxelgrid.h"
+#include "grid/voxelgrid.h"
 
 #include <glm/vec3.hpp>
 

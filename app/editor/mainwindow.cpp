@@ -4,16 +4,16 @@
 #include "backgroundtask.h"
 #include "editorstate.h"
 #include "inspectordock.h"
-#include "meshgen.h"
-#include "meshimporter.h"
-#include "openvdbreader.h"
+#include "mesh/meshgen.h"
+#include "mesh/meshimporter.h"
+#include "formats/openvdbreader.h"
 #include "palettedock.h"
 #include "sliceview.h"
 #include "volumeview.h"
-#include "voxelformat.h"
+#include "formats/voxelformat.h"
 #include "voxelizedock.h"
-#include "vdbformat.h"
-#include "voxelizer.h"
+#include "formats/vdbformat.h"
+#include "voxelize/voxelizer.h"
 
 #include <QAction>
 #include <QActionGroup>
@@ -600,6 +600,7 @@ void MainWindow::restoreDocumentState(VoxelGrid &grid)
     o.backend = parseBackend(m.value(QStringLiteral("backend"))).value_or(o.backend);
     o.raster = parseRasterMode(m.value(QStringLiteral("raster"))).value_or(o.raster);
     o.voxels = parseVoxelMode(m.value(QStringLiteral("voxels"))).value_or(o.voxels);
+    o.fill = parseFillMode(m.value(QStringLiteral("fill"))).value_or(o.fill);
     o.colour = grid.hasColour();
     o.normals = grid.hasNormals();
     m_voxelizeDock->setOptions(o);
@@ -1255,6 +1256,10 @@ void MainWindow::readSettings()
     o.backend = parseBackend(s.value(settingsKey("backend")).toString()).value_or(o.backend);
     o.raster = parseRasterMode(s.value(settingsKey("raster")).toString()).value_or(o.raster);
     o.voxels = parseVoxelMode(s.value(settingsKey("voxels")).toString()).value_or(o.voxels);
+    o.fill = parseFillMode(s.value(settingsKey("fill")).toString()).value_or(o.fill);
+    o.inside = parseInsideMethod(s.value(settingsKey("inside")).toString()).value_or(o.inside);
+    if (s.contains(settingsKey("interiorColour")))
+        o.fillColour = parseColour(s.value(settingsKey("interiorColour")).toString());
     o.colour = s.value(settingsKey("colour"), o.colour).toBool();
     o.normals = s.value(settingsKey("normals"), o.normals).toBool();
     m_voxelizeDock->setOptions(o);
@@ -1276,6 +1281,12 @@ void MainWindow::writeSettings()
     s.setValue(settingsKey("backend"), toString(o.backend));
     s.setValue(settingsKey("raster"), toString(o.raster));
     s.setValue(settingsKey("voxels"), toString(o.voxels));
+    s.setValue(settingsKey("fill"), toString(o.fill));
+    s.setValue(settingsKey("inside"), toString(o.inside));
+    if (o.fillColour)
+        s.setValue(settingsKey("interiorColour"), QStringLiteral("%1,%2,%3").arg(o.fillColour->r).arg(o.fillColour->g).arg(o.fillColour->b));
+    else
+        s.remove(settingsKey("interiorColour"));
     s.setValue(settingsKey("colour"), o.colour);
     s.setValue(settingsKey("normals"), o.normals);
 }

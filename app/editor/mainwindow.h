@@ -2,7 +2,7 @@
 #pragma once
 
 #include "document.h"
-#include "glcapabilities.h"
+#include "gl/glcapabilities.h"
 
 #include <QMainWindow>
 

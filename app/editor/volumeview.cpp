@@ -2,7 +2,7 @@
 
 #include "editops.h"
 #include "viewfocus.h"
-#include "voxelizer.h"
+#include "voxelize/voxelizer.h"
 
 #include <QKeyEvent>
 #include <QMouseEvent>
@@ -418,15 +418,31 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
     if (grid.isEmpty())
         return out;
     // Grids too big to show voxel by voxel (4096 scans run to 10^8 voxels) start at cells.
+    // What can be seen: a tile (a solid's interior) shows at most its sides.
+    const std::uint64_t tiles = grid.tileCount();
+    const std::uint64_t shown = grid.voxelCount() - tiles * VoxelBlock::Size + tiles * 64;
     int baseScale = 1;
-    while (grid.voxelCount() / std::uint64_t(baseScale * baseScale) > RestBudget)
+    while (shown / std::uint64_t(baseScale * baseScale) > RestBudget)
         baseScale *= 2;
     if (baseScale > 1) {
         out->big = true;
         CellMap cells;
-        grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
-            cells.emplace(cellKey(p / baseScale), FaceBuffer::colourOf(grid, a));
-        });
+        for (const auto &block : grid.blocks()) {
+            if (block->isTile()) {
+                // A tile with tiles on all six sides is hidden inside the solid.
+                bool hidden = true;
+                for (const glm::ivec3 &step : FaceBuffer::FaceSteps) {
+                    const VoxelBlock *n = grid.findBlock(block->origin() + step * VoxelBlock::Dim);
+                    hidden = hidden && n && n->isTile();
+                }
+                if (hidden)
+                    continue;
+            }
+            const glm::ivec3 o = block->origin();
+            block->forEachOn([&](int off, const VoxelAttributes &a) {
+                cells.emplace(cellKey((o + VoxelBlock::localOf(off)) / baseScale), FaceBuffer::colourOf(grid, a));
+            });
+        }
         out->levels.push_back(cellFaces(cells, baseScale));
         return out;
     }

@@ -1,9 +1,12 @@
 #include "voxelizedock.h"
 
-#include "gridspec.h"
-#include "voxelizer.h"
+#include "grid/gridspec.h"
+#include "voxelize/voxelizer.h"
 
 #include <QCheckBox>
+#include <QColorDialog>
+#include <QIcon>
+#include <QPixmap>
 #include <QComboBox>
 #include <QFormLayout>
 #include <QLabel>
@@ -60,7 +63,22 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     m_fill = new QComboBox(w);
     m_fill->addItem(tr("Surface"), int(FillMode::Surface));
     m_fill->addItem(tr("Solid"), int(FillMode::Solid));
-    setItemEnabled(m_fill, 1, false, tr("Solid fill is not implemented yet"));
+    m_fill->setItemData(0, tr("Only the voxels the surface touches"), Qt::ToolTipRole);
+    m_fill->setItemData(1, tr("The surface and every voxel inside it; the interior is stored as 8 x 8 x 8 tiles"), Qt::ToolTipRole);
+    m_inside = new QComboBox(w);
+    m_inside->addItem(tr("Automatic"), int(InsideMethod::Auto));
+    m_inside->addItem(tr("Winding number"), int(InsideMethod::Winding));
+    m_inside->addItem(tr("Ray parity"), int(InsideMethod::Parity));
+    m_inside->addItem(tr("Flood from outside"), int(InsideMethod::Flood));
+    m_inside->setItemData(0, tr("The exact test for the mesh: winding number for a closed, consistently oriented mesh, "
+                                "ray parity where faces are flipped, winding number per tile where it has holes"), Qt::ToolTipRole);
+    m_inside->setItemData(1, tr("Generalized winding number: handles holes, gaps and overlapping parts; needs consistently oriented faces"), Qt::ToolTipRole);
+    m_inside->setItemData(2, tr("Counts surface crossings along rays: any orientation, but the overlap of two closed parts is left empty"), Qt::ToolTipRole);
+    m_inside->setItemData(3, tr("Everything the outside cannot reach: ignores orientation, but leaks through any hole"), Qt::ToolTipRole);
+    m_interior = new QComboBox(w);
+    m_interior->addItem(tr("Mean of the surface"));
+    m_interior->addItem(tr("Choose..."));
+    m_interior->setToolTip(tr("The colour of the voxels inside"));
     m_colour = new QCheckBox(tr("Colour"), w);
     m_colour->setChecked(true);
     m_normals = new QCheckBox(tr("Normals"), w);
@@ -72,6 +90,8 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     form->addRow(tr("Raster"), m_raster);
     form->addRow(tr("Voxels"), m_voxels);
     form->addRow(tr("Fill"), m_fill);
+    form->addRow(tr("Inside"), m_inside);
+    form->addRow(tr("Interior"), m_interior);
     form->addRow(QString(), m_colour);
     form->addRow(QString(), m_normals);
     auto *layout = new QVBoxLayout(w);
@@ -92,6 +112,14 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     connect(m_backend, &QComboBox::currentIndexChanged, this, &VoxelizeDock::updateRaster);
     connect(m_voxels, &QComboBox::currentIndexChanged, this, &VoxelizeDock::updateRaster);
     connect(m_button, &QPushButton::clicked, this, &VoxelizeDock::voxelizeRequested);
+    connect(m_fill, &QComboBox::currentIndexChanged, this, &VoxelizeDock::updateFill);
+    connect(m_fill, &QComboBox::currentIndexChanged, this, &VoxelizeDock::updatePreview);
+    connect(m_interior, &QComboBox::activated, this, [this](int index) {
+        if (index == 1)
+            chooseInteriorColour();
+        else
+            setInteriorColour(std::nullopt);
+    });
     connect(document, &Document::changed, this, [this](Document::Change c) {
         if (c == Document::Change::Mesh)
             m_area = -1.0; // measured again for the new mesh, once
@@ -100,6 +128,42 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     });
     updatePreview();
     updateRaster();
+    updateFill();
+}
+
+void VoxelizeDock::updateFill()
+{
+    const bool solid = FillMode(m_fill->currentData().toInt()) == FillMode::Solid;
+    m_inside->setEnabled(solid);
+    m_interior->setEnabled(solid);
+    m_voxels->setEnabled(!solid);
+    m_voxels->setToolTip(solid ? tr("A solid starts from the conservative surface: every voxel the surface touches")
+                               : tr("Which voxels count as touched by the surface"));
+}
+
+void VoxelizeDock::setInteriorColour(std::optional<Rgba8> colour)
+{
+    m_interiorColour = colour;
+    if (m_interior->count() > 2)
+        m_interior->removeItem(2);
+    if (colour) {
+        QPixmap swatch(16, 16);
+        swatch.fill(QColor(colour->r, colour->g, colour->b));
+        m_interior->addItem(QIcon(swatch), QColor(colour->r, colour->g, colour->b).name());
+        m_interior->setCurrentIndex(2);
+    } else {
+        m_interior->setCurrentIndex(0);
+    }
+}
+
+void VoxelizeDock::chooseInteriorColour()
+{
+    const Rgba8 start = m_interiorColour.value_or(Rgba8{200, 200, 200, 255});
+    const QColor c = QColorDialog::getColor(QColor(start.r, start.g, start.b), this, tr("Interior Colour"));
+    if (c.isValid())
+        setInteriorColour(Rgba8{std::uint8_t(c.red()), std::uint8_t(c.green()), std::uint8_t(c.blue()), 255});
+    else
+        setInteriorColour(m_interiorColour); // back to what it was
 }
 
 VoxelizeOptions VoxelizeDock::options() const
@@ -110,6 +174,8 @@ VoxelizeOptions VoxelizeDock::options() const
     o.raster = RasterMode(m_raster->currentData().toInt());
     o.voxels = VoxelMode(m_voxels->currentData().toInt());
     o.fill = FillMode(m_fill->currentData().toInt());
+    o.inside = InsideMethod(m_inside->currentData().toInt());
+    o.fillColour = m_interiorColour;
     o.colour = m_colour->isChecked();
     o.normals = m_normals->isChecked();
     return o;
@@ -127,6 +193,8 @@ void VoxelizeDock::setOptions(const VoxelizeOptions &o)
     pick(m_raster, int(o.raster));
     pick(m_voxels, int(o.voxels));
     pick(m_fill, int(o.fill));
+    pick(m_inside, int(o.inside));
+    setInteriorColour(o.fillColour);
     m_colour->setChecked(o.colour);
     m_normals->setChecked(o.normals);
 }
@@ -177,11 +245,16 @@ std::optional<VoxelizeDock::Estimate> VoxelizeDock::estimate() const
     const GridSpec spec = GridSpec::fit(mesh->bounds(), m_resolution->value());
     if (m_area < 0.0) {
         m_area = 0.0;
+        double volume = 0.0;
         const auto &p = mesh->positions();
         const auto &idx = mesh->indices();
-        for (std::size_t t = 0; t < mesh->triangleCount(); ++t)
-            m_area += 0.5 * glm::length(glm::cross(glm::dvec3(p[idx[3 * t + 1]]) - glm::dvec3(p[idx[3 * t]]),
-                                                   glm::dvec3(p[idx[3 * t + 2]]) - glm::dvec3(p[idx[3 * t]])));
+        const glm::dvec3 c = 0.5 * (mesh->bounds().min + mesh->bounds().max);
+        for (std::size_t t = 0; t < mesh->triangleCount(); ++t) {
+            const glm::dvec3 a = glm::dvec3(p[idx[3 * t]]) - c, b = glm::dvec3(p[idx[3 * t + 1]]) - c, d = glm::dvec3(p[idx[3 * t + 2]]) - c;
+            m_area += 0.5 * glm::length(glm::cross(b - a, d - a));
+            volume += glm::dot(a, glm::cross(b, d)) / 6.0;
+        }
+        m_volume = std::abs(volume);
     }
     // Surface voxels per voxel face of surface area, and bytes per voxel (12 for the
     // attributes, the rest the blocks' unused room), measured on the bunny and igea scans at
@@ -189,10 +262,19 @@ std::optional<VoxelizeDock::Estimate> VoxelizeDock::estimate() const
     // Files: about 3 bytes a voxel for density, 3.4 for colour, 11.6 for normals, a third
     // more for thin voxels (less coherent).
     const bool thin = VoxelMode(m_voxels->currentData().toInt()) == VoxelMode::Thin;
+    const bool solid = FillMode(m_fill->currentData().toInt()) == FillMode::Solid;
     Estimate e;
-    e.voxels = std::min(double(spec.voxelCapacity()), (thin ? 0.85 : 1.46) * m_area / (spec.voxelSize * spec.voxelSize));
+    const double surface = std::min(double(spec.voxelCapacity()), (thin && !solid ? 0.85 : 1.46) * m_area / (spec.voxelSize * spec.voxelSize));
+    e.voxels = surface;
     e.memoryBytes = e.voxels * (thin ? 16.3 : 14.6);
     e.fileBytes = e.voxels * (3.0 + (m_colour->isChecked() ? 3.4 : 0.0) + (m_normals->isChecked() ? 11.6 : 0.0)) * (thin ? 1.35 : 1.0);
+    if (solid) {
+        // The interior: mostly 8^3 tiles (about 200 bytes in memory, 30 in a file, each).
+        const double interior = std::min(double(spec.voxelCapacity()), m_volume / std::pow(spec.voxelSize, 3.0));
+        e.voxels = std::min(double(spec.voxelCapacity()), surface + interior);
+        e.memoryBytes += interior / 512.0 * 200.0;
+        e.fileBytes += interior / 512.0 * 30.0;
+    }
     return e;
 }
 

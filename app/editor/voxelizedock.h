@@ -2,8 +2,8 @@
 #pragma once
 
 #include "document.h"
-#include "glcapabilities.h"
-#include "voxelizeoptions.h"
+#include "gl/glcapabilities.h"
+#include "voxelize/voxelizeoptions.h"
 
 #include <QDockWidget>
 
@@ -33,6 +33,12 @@ public:
     QCheckBox *normals() const { return m_normals; }
     QComboBox *backend() const { return m_backend; }
     QComboBox *voxels() const { return m_voxels; }
+    QComboBox *fill() const { return m_fill; }
+    QComboBox *inside() const { return m_inside; }
+    /// @brief "Mean of the surface" or a chosen colour for a solid's interior.
+    QComboBox *interiorColour() const { return m_interior; }
+    /// @brief Sets the chosen interior colour (nothing: the surface's mean).
+    void setInteriorColour(std::optional<Rgba8> colour);
     /// @brief What the preview says a voxelization with the current settings gives.
     struct Estimate
     {
@@ -59,10 +65,14 @@ private:
     QSpinBox *m_resolution;
     QLabel *m_preview;
     QLabel *m_note;
-    QComboBox *m_backend, *m_raster, *m_voxels, *m_fill;
+    void updateFill();
+    void chooseInteriorColour();
+    QComboBox *m_backend, *m_raster, *m_voxels, *m_fill, *m_inside, *m_interior;
+    std::optional<Rgba8> m_interiorColour;
     QCheckBox *m_colour, *m_normals;
     QPushButton *m_button;
     mutable double m_area = -1.0; // surface area of the document's mesh, -1 until measured
+    mutable double m_volume = 0.0; // its enclosed volume (signed tetrahedra, absolute)
     bool m_autoUsesGpu = false;
 };
 

@@ -1,0 +1,449 @@
+#include "formats/openvdbreader.h"
+
+#include "grid/colour.h"
+#include "formats/vdbformat.h"
+#include "grid/voxelblock.h"
+
+#include <glm/common.hpp>
+#include <glm/vector_relational.hpp>
+
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+
+#include <QFile>
+#include <QFileInfo>
+#include <QStringList>
+
+#include <algorithm>
+#include <mutex>
+#include <optional>
+#include <type_traits>
+
+namespace voxsmith {
+
+namespace {
+
+void initializeOpenVdb()
+{
+    // OpenVDB's type registry, on the first read rather than at program start.
+    static std::once_flag initialized;
+    std::call_once(initialized, [] { openvdb::initialize(); });
+}
+
+VdbGridInfo::Role roleOf(const openvdb::GridBase &g)
+{
+    using Role = VdbGridInfo::Role;
+    const std::string type = g.valueType();
+    const QString name = QString::fromStdString(g.getName());
+    if (type == "float" || type == "double" || type == "bool" || type == "mask" || type == "int32" || type == "int64")
+        return Role::Shape;
+    const bool vec = type == "vec3s" || type == "vec3d";
+    if (vec && (name == QLatin1String("Cd") || name.compare(QLatin1String("color"), Qt::CaseInsensitive) == 0
+                || name.compare(QLatin1String("colour"), Qt::CaseInsensitive) == 0))
+        return Role::Colour;
+    if (vec && (name == QLatin1String("normal") || name == QLatin1String("N")))
+        return Role::Normal;
+    if (type == "vec3i" && name == QLatin1String(VdbFormat::AttributesGrid))
+        return Role::Attributes;
+    return Role::None;
+}
+
+QString className(const openvdb::GridBase &g)
+{
+    switch (g.getGridClass()) {
+    case openvdb::GRID_LEVEL_SET: return QStringLiteral("level set");
+    case openvdb::GRID_FOG_VOLUME: return QStringLiteral("fog volume");
+    case openvdb::GRID_STAGGERED: return QStringLiteral("staggered");
+    default: return QString();
+    }
+}
+
+VdbFileInfo describe(openvdb::io::File &file)
+{
+    VdbFileInfo info;
+    if (openvdb::MetaMap::Ptr meta = file.getMetadata())
+        for (auto it = meta->beginMeta(); it != meta->endMeta(); ++it)
+            if (it->second)
+                info.metadata[QString::fromStdString(it->first)] = QString::fromStdString(it->second->str());
+    const openvdb::GridPtrVecPtr described = file.readAllGridMetadata(); // held: the loop reads it
+    for (const openvdb::GridBase::Ptr &g : *described) {
+        VdbGridInfo gi;
+        gi.name = QString::fromStdString(g->getName());
+        gi.valueType = QString::fromStdString(g->valueType());
+        gi.gridClass = className(*g);
+        if (const auto count = g->getMetadata<openvdb::Int64Metadata>(openvdb::GridBase::META_FILE_VOXEL_COUNT))
+            gi.activeVoxels = std::uint64_t(std::max<openvdb::Int64>(0, count->value()));
+        gi.role = roleOf(*g);
+        info.grids.push_back(gi);
+    }
+    return info;
+}
+
+/// The transform checks: a uniform, axis-aligned linear map.
+QString checkTransform(const openvdb::math::Transform &xf)
+{
+    const openvdb::Vec3d vs = xf.voxelSize();
+    if (!xf.isLinear() || !xf.hasUniformScale() || !(vs.x() > 0.0) || !std::isfinite(vs.x()))
+        return QStringLiteral("only grids with a uniform, axis-aligned transform are supported");
+    const openvdb::Mat4d m = xf.baseMap()->getAffineMap()->getMat4();
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            if (r != c && std::abs(m(r, c)) > 1e-9 * vs.x())
+                return QStringLiteral("rotated grids are not supported");
+    return QString();
+}
+
+/// @brief Calls f(coord) for each voxel of a shape grid: active voxels with active tiles
+/// expanded, or for a level set the inside voxels with an outside 6-neighbour. Returns
+/// false when the interrupter stopped it.
+template<typename GridT, typename F, typename T>
+bool forEachShapeVoxel(const GridT &grid, Interrupter &interrupter, std::uint64_t expected, const F &f, const T &tile)
+{
+    using ValueT = typename GridT::ValueType;
+    std::uint64_t n = 0;
+    auto tick = [&] {
+        return (++n & 0xfffff) != 0 || !interrupter.wasInterrupted(40 + int(60 * std::min<std::uint64_t>(n, expected) / std::max<std::uint64_t>(1, expected)));
+    };
+    if constexpr (std::is_floating_point_v<ValueT>) {
+        if (grid.getGridClass() == openvdb::GRID_LEVEL_SET) {
+            auto acc = grid.getConstAccessor();
+            static const openvdb::Coord steps[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+            for (auto it = grid.cbeginValueOn(); it; ++it) {
+                openvdb::CoordBBox box;
+                it.getBoundingBox(box);
+                for (auto c = box.begin(); c; ++c) {
+                    if (!(acc.getValue(*c) <= ValueT(0)))
+                        continue;
+                    bool outside = false;
+                    for (const openvdb::Coord &s : steps)
+                        outside = outside || acc.getValue(*c + s) > ValueT(0);
+                    if (outside)
+                        f(*c);
+                    if (!tick())
+                        return false;
+                }
+            }
+            return true;
+        }
+    }
+    for (auto it = grid.cbeginValueOn(); it; ++it) {
+        openvdb::CoordBBox box;
+        it.getBoundingBox(box);
+        if (!it.isVoxelValue() && tile(box))
+            continue;
+        for (auto c = box.begin(); c; ++c) {
+            f(*c);
+            if (!tick())
+                return false;
+        }
+    }
+    return true;
+}
+
+/// A vector grid sampled as glm::vec3, whichever precision it has.
+class VectorSampler
+{
+public:
+    VectorSampler() = default;
+    explicit VectorSampler(const openvdb::GridBase::Ptr &g)
+    {
+        if (auto s = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g)) {
+            m_s = s;
+            m_sAcc.emplace(s->getConstAccessor());
+        } else if (auto d = openvdb::gridPtrCast<openvdb::Vec3DGrid>(g)) {
+            m_d = d;
+            m_dAcc.emplace(d->getConstAccessor());
+        }
+    }
+    explicit operator bool() const { return m_sAcc || m_dAcc; }
+    glm::vec3 operator()(const openvdb::Coord &c)
+    {
+        if (m_sAcc) {
+            const openvdb::Vec3s v = m_sAcc->getValue(c);
+            return {v.x(), v.y(), v.z()};
+        }
+        const openvdb::Vec3d v = m_dAcc->getValue(c);
+        return {float(v.x()), float(v.y()), float(v.z())};
+    }
+
+private:
+    openvdb::Vec3SGrid::ConstPtr m_s;
+    openvdb::Vec3DGrid::ConstPtr m_d;
+    std::optional<openvdb::Vec3SGrid::ConstAccessor> m_sAcc;
+    std::optional<openvdb::Vec3DGrid::ConstAccessor> m_dAcc;
+};
+
+std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shapeName, Interrupter &interrupter, QString &error)
+{
+    initializeOpenVdb();
+    auto fail = [&](const QString &message) {
+        error = QStringLiteral("cannot read %1: %2").arg(path, message);
+        return nullptr;
+    };
+    if (!QFileInfo(path).isFile())
+        return fail(QStringLiteral("no such file"));
+    openvdb::io::File file(QFile::encodeName(path).toStdString());
+    file.open(/*delayLoad=*/false);
+    const VdbFileInfo info = describe(file);
+    const QString name = shapeName.isEmpty() ? info.defaultShapeGrid() : shapeName;
+    if (name.isEmpty())
+        return fail(info.whyNoShape());
+    const auto described = std::find_if(info.grids.begin(), info.grids.end(), [&](const VdbGridInfo &g) { return g.name == name; });
+    if (described == info.grids.end())
+        return fail(QStringLiteral("it has no grid named '%1'").arg(name));
+    if (described->role != VdbGridInfo::Role::Shape)
+        return fail(QStringLiteral("grid '%1' holds %2 values; Voxsmith takes voxels from float, double, integer, bool and mask grids")
+                        .arg(name, described->valueType));
+    const openvdb::GridBase::Ptr base = file.readGrid(name.toStdString());
+    const openvdb::math::Transform &xf = base->transform();
+    if (const QString bad = checkTransform(xf); !bad.isEmpty())
+        return fail(QStringLiteral("grid '%1': %2").arg(name, bad));
+    const openvdb::Index64 active = base->activeVoxelCount();
+    // Leaf voxels cost memory each; tiles (a solid's interior) only per 8^3 block.
+    const openvdb::Index64 leafVoxels = base->baseTree().activeLeafVoxelCount();
+    if (leafVoxels > VdbFormat::MaxReadVoxels || (active - std::min(active, leafVoxels)) / 512 > VdbFormat::MaxReadVoxels / 16)
+        return fail(QStringLiteral("grid '%1' has %2 voxels, more than %3").arg(name).arg(active).arg(VdbFormat::MaxReadVoxels));
+    if (interrupter.wasInterrupted(40)) {
+        error = QStringLiteral("reading %1 was cancelled").arg(path);
+        return nullptr;
+    }
+    // Every shape voxel, by grid type; false when cancelled, nothing for a type not handled.
+    // Every shape voxel, by grid type; tile(box) may take an active tile whole (true).
+    auto forEachVoxel = [&](const auto &f, const auto &tile) -> std::optional<bool> {
+        if (auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(base))
+            return forEachShapeVoxel(*g, interrupter, active, f, tile);
+        if (auto g = openvdb::gridPtrCast<openvdb::DoubleGrid>(base))
+            return forEachShapeVoxel(*g, interrupter, active, f, tile);
+        if (auto g = openvdb::gridPtrCast<openvdb::BoolGrid>(base))
+            return forEachShapeVoxel(*g, interrupter, active, f, tile);
+        if (auto g = openvdb::gridPtrCast<openvdb::MaskGrid>(base))
+            return forEachShapeVoxel(*g, interrupter, active, f, tile);
+        if (auto g = openvdb::gridPtrCast<openvdb::Int32Grid>(base))
+            return forEachShapeVoxel(*g, interrupter, active, f, tile);
+        if (auto g = openvdb::gridPtrCast<openvdb::Int64Grid>(base))
+            return forEachShapeVoxel(*g, interrupter, active, f, tile);
+        return std::nullopt;
+    };
+    auto noTiles = [](const openvdb::CoordBBox &) { return false; };
+    openvdb::CoordBBox bbox;
+    if (base->getGridClass() == openvdb::GRID_LEVEL_SET) {
+        // The band reaches outside the surface: the grid is the surface voxels' bounds.
+        const std::optional<bool> done = forEachVoxel([&](const openvdb::Coord &c) { bbox.expand(c); }, noTiles);
+        if (!done)
+            return fail(QStringLiteral("grid '%1' has a type this build cannot read (%2)").arg(name, described->valueType));
+        if (!*done) {
+            error = QStringLiteral("reading %1 was cancelled").arg(path);
+            return nullptr;
+        }
+    } else {
+        bbox = base->evalActiveVoxelBoundingBox();
+    }
+    glm::ivec3 shift(0), dims(1);
+    if (!bbox.empty()) {
+        shift = glm::ivec3(bbox.min().x(), bbox.min().y(), bbox.min().z());
+        const openvdb::Coord ext = bbox.dim();
+        dims = glm::ivec3(ext.x(), ext.y(), ext.z());
+    }
+    // Our own files keep their grid as written: index 0 stays 0 and the dims are stored.
+    if (openvdb::MetaMap::Ptr meta = file.getMetadata()) {
+        const auto stored = meta->getMetadata<openvdb::Vec3IMetadata>("voxsmith_dims");
+        if (stored && shift.x >= 0 && shift.y >= 0 && shift.z >= 0) {
+            const openvdb::Vec3i d = stored->value();
+            const glm::ivec3 sd(d.x(), d.y(), d.z());
+            if (glm::all(glm::greaterThanEqual(sd, shift + dims)) && glm::all(glm::lessThanEqual(sd, glm::ivec3(GridSpec::MaxResolution)))) {
+                dims = sd;
+                shift = glm::ivec3(0);
+            }
+        }
+    }
+    if (glm::any(glm::greaterThan(dims, glm::ivec3(GridSpec::MaxResolution))))
+        return fail(QStringLiteral("the grid spans %1x%2x%3 voxels, more than %4 along an axis").arg(dims.x).arg(dims.y).arg(dims.z).arg(GridSpec::MaxResolution));
+    GridSpec spec;
+    spec.voxelSize = xf.voxelSize().x();
+    spec.dims = dims;
+    const openvdb::Vec3d c0 = xf.indexToWorld(openvdb::Coord(shift.x, shift.y, shift.z));
+    spec.origin = glm::dvec3(c0.x(), c0.y(), c0.z()) - 0.5 * spec.voxelSize;
+
+    // The attribute grids that share the shape's transform (others would put colours on the
+    // wrong voxels).
+    VectorSampler colour, normal;
+    openvdb::Vec3IGrid::ConstPtr exact;
+    for (const VdbGridInfo &g : info.grids) {
+        using Role = VdbGridInfo::Role;
+        const bool wanted = (g.role == Role::Colour && !colour) || (g.role == Role::Normal && !normal) || (g.role == Role::Attributes && !exact);
+        if (!wanted)
+            continue;
+        openvdb::GridBase::Ptr attr = file.readGrid(g.name.toStdString());
+        if (!(attr->transform() == xf))
+            continue;
+        if (g.role == Role::Colour)
+            colour = VectorSampler(attr);
+        else if (g.role == Role::Normal)
+            normal = VectorSampler(attr);
+        else
+            exact = openvdb::gridPtrCast<openvdb::Vec3IGrid>(attr);
+    }
+    auto grid = std::make_unique<VoxelGrid>(spec);
+    grid->setHasColour(bool(colour));
+    grid->setHasNormals(bool(normal));
+    for (auto it = info.metadata.cbegin(); it != info.metadata.cend(); ++it)
+        if (it.key() != QLatin1String("voxsmith_dims") && it.key() != QLatin1String("voxsmith_version"))
+            grid->metadata()[it.key()] = it.value();
+    std::optional<openvdb::Vec3IGrid::ConstAccessor> exactAcc;
+    if (exact)
+        exactAcc.emplace(exact->getConstAccessor());
+    VoxelGrid::Accessor acc = grid->accessor();
+    auto add = [&](const openvdb::Coord &c) {
+        VoxelAttributes a;
+        openvdb::Vec3i e;
+        if (exactAcc && exactAcc->probeValue(c, e)) {
+            a.colour = unpackRgba8(std::uint32_t(e.x()));
+            a.normal = std::uint32_t(e.y());
+            a.samples = std::uint32_t(e.z());
+        } else {
+            a.samples = 1;
+            if (colour) {
+                const glm::vec3 v = colour(c);
+                a.colour = encodeRgba8(glm::vec4(v, 1.0f));
+            }
+            if (normal)
+                a.normal = encodeNormal(normal(c));
+        }
+        acc.setVoxel(glm::ivec3(c.x(), c.y(), c.z()) - shift, a);
+    };
+    // An active tile stays one value per 8^3 block (a solid's interior) where the blocks line
+    // up with the grid and the attributes are one value there too: a tile of the exact
+    // attribute grid, or no attribute grids at all.
+    std::vector<std::unique_ptr<VoxelBlock>> tiles;
+    const bool aligned = glm::all(glm::equal(shift & 7, glm::ivec3(0)));
+    auto tile = [&](const openvdb::CoordBBox &box) {
+        if (!aligned || (box.min().x() & 7) || (box.min().y() & 7) || (box.min().z() & 7) || (box.dim().x() & 7))
+            return false;
+        auto uniformAt = [&](const openvdb::Coord &c) -> std::optional<VoxelAttributes> {
+            VoxelAttributes a;
+            if (exactAcc) {
+                openvdb::Vec3i e;
+                const int leafDepth = int(openvdb::Vec3IGrid::TreeType::DEPTH) - 1;
+                if (!exactAcc->probeValue(c, e) || exactAcc->getValueDepth(c) >= leafDepth)
+                    return std::nullopt;
+                a.colour = unpackRgba8(std::uint32_t(e.x()));
+                a.normal = std::uint32_t(e.y());
+                a.samples = std::uint32_t(e.z());
+                return a;
+            }
+            if (colour || normal)
+                return std::nullopt;
+            a.samples = 1;
+            return a;
+        };
+        if (!uniformAt(box.min()))
+            return false;
+        for (int x = box.min().x(); x <= box.max().x(); x += 8)
+            for (int y = box.min().y(); y <= box.max().y(); y += 8)
+                for (int z = box.min().z(); z <= box.max().z(); z += 8) {
+                    const openvdb::Coord c(x, y, z);
+                    if (const std::optional<VoxelAttributes> a = uniformAt(c)) {
+                        auto b = std::make_unique<VoxelBlock>(glm::ivec3(x, y, z) - shift);
+                        b->fillTile(*a);
+                        tiles.push_back(std::move(b));
+                    } else {
+                        for (auto v = openvdb::CoordBBox(c, c.offsetBy(7)).begin(); v; ++v)
+                            add(*v);
+                    }
+                }
+        return true;
+    };
+    const std::optional<bool> done = forEachVoxel(add, tile);
+    for (auto &t : tiles)
+        grid->insertBlock(std::move(t));
+    if (!done)
+        return fail(QStringLiteral("grid '%1' has a type this build cannot read (%2)").arg(name, described->valueType));
+    if (!*done) {
+        error = QStringLiteral("reading %1 was cancelled").arg(path);
+        return nullptr;
+    }
+    grid->sortBlocks();
+    return grid;
+}
+
+/// Runs @p f, turning OpenVDB's and the standard library's exceptions into @p error.
+template<typename F>
+auto guarded(const QString &path, QString &error, F &&f) -> decltype(f())
+{
+    try {
+        return f();
+    } catch (const std::bad_alloc &) {
+        error = QStringLiteral("cannot read %1: out of memory").arg(path);
+    } catch (const openvdb::Exception &e) {
+        error = QStringLiteral("cannot read %1: %2").arg(path, QString::fromUtf8(e.what()));
+    } catch (const std::exception &e) {
+        error = QStringLiteral("cannot read %1: %2").arg(path, QString::fromUtf8(e.what()));
+    }
+    return {};
+}
+
+std::unique_ptr<VoxelGrid> readDefault(const QString &path, Interrupter &interrupter, QString &error)
+{
+    return readVdb(path, QString(), interrupter, error);
+}
+
+} // namespace
+
+void installOpenVdbReader()
+{
+    VdbFormat::setReader(&readDefault);
+}
+
+std::vector<VdbGridInfo> VdbFileInfo::shapeGrids() const
+{
+    std::vector<VdbGridInfo> out;
+    for (const VdbGridInfo &g : grids)
+        if (g.role == VdbGridInfo::Role::Shape)
+            out.push_back(g);
+    return out;
+}
+
+QString VdbFileInfo::defaultShapeGrid() const
+{
+    const std::vector<VdbGridInfo> shapes = shapeGrids();
+    for (const VdbGridInfo &g : shapes)
+        if (g.name == QLatin1String("density"))
+            return g.name;
+    return shapes.empty() ? QString() : shapes.front().name;
+}
+
+QString VdbFileInfo::whyNoShape() const
+{
+    if (grids.empty())
+        return QStringLiteral("it holds no grids");
+    QStringList named;
+    for (const VdbGridInfo &g : grids)
+        named << QStringLiteral("'%1' (%2)").arg(g.name, g.valueType);
+    return QStringLiteral("none of its grids can give voxels: %1; Voxsmith takes voxels from float, double, integer, bool and mask grids")
+        .arg(named.join(QStringLiteral(", ")));
+}
+
+Result<VdbFileInfo> inspectVdb(const QString &path)
+{
+    initializeOpenVdb();
+    QString error;
+    if (!QFileInfo(path).isFile())
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: no such file").arg(path));
+    std::optional<VdbFileInfo> info = guarded(path, error, [&]() -> std::optional<VdbFileInfo> {
+        openvdb::io::File file(QFile::encodeName(path).toStdString());
+        file.open(/*delayLoad=*/false);
+        return describe(file);
+    });
+    if (!info)
+        return makeError(Error::Kind::Input, error);
+    return std::move(*info);
+}
+
+std::unique_ptr<VoxelGrid> readVdb(const QString &path, const QString &shapeGrid, Interrupter &interrupter, QString &error)
+{
+    interrupter.start("Reading OpenVDB file");
+    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    return guarded(path, error, [&] { return readVdbFile(path, shapeGrid, interrupter, error); });
+}
+
+} // namespace voxsmith

@@ -1,0 +1,553 @@
+// The .vdb writer: OpenVDB's file layout (format 224, as OpenVDB 10 writes it), produced
+// straight from the VoxelGrid's blocks with Blosc, without OpenVDB. Reading is OpenVDB's job
+// (openvdbreader.cpp), installed by the programs that read.
+#include "formats/vdbformat.h"
+
+#include "grid/colour.h"
+
+#include <QFileInfo>
+#include <QSaveFile>
+
+#include <blosc.h>
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cstring>
+#include <map>
+#include <random>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace voxsmith {
+
+namespace {
+
+std::atomic<VdbFormat::ReadFunction> g_reader{nullptr};
+
+// io::Archive and friends, OpenVDB 10.
+constexpr std::int64_t Magic = 0x56444220;
+constexpr std::uint32_t FileVersion = 224, LibraryMajor = 10, LibraryMinor = 0;
+constexpr std::uint32_t CompressActiveMask = 0x2, CompressBlosc = 0x4;
+constexpr std::int8_t NoMaskOrInactiveValues = 0; // every inactive value is the background
+constexpr int Log2Leaf = 3, Log2Node4 = 4, Log2Node5 = 5;
+constexpr int Node4Total = Log2Leaf + Log2Node4, Node5Total = Node4Total + Log2Node5; // 7, 12
+
+struct WriteCancelled {};
+
+template<typename T>
+void put(std::string &out, const T &value)
+{
+    out.append(reinterpret_cast<const char *>(&value), sizeof value);
+}
+
+void putString(std::string &out, std::string_view s)
+{
+    put(out, std::uint32_t(s.size()));
+    out.append(s);
+}
+
+/// io::bloscToStream(): an int64 byte count, then the LZ4 Blosc frame (level 9, shuffle,
+/// 4-byte items, one block); a negative count and the raw bytes where Blosc cannot compress.
+void putBloscBlock(std::string &out, const void *data, std::size_t bytes)
+{
+    thread_local std::vector<char> frame;
+    frame.resize(bytes + BLOSC_MAX_OVERHEAD);
+    const int n = blosc_compress_ctx(9, 1, sizeof(float), bytes, data, frame.data(), frame.size(), BLOSC_LZ4_COMPNAME, bytes, 1);
+    if (n <= 0) {
+        put(out, -std::int64_t(bytes));
+        out.append(static_cast<const char *>(data), bytes);
+    } else {
+        put(out, std::int64_t(n));
+        out.append(frame.data(), std::size_t(n));
+    }
+}
+
+/// compression::bloscCompress() (used for metadata arrays): nothing under 49 bytes, input
+/// zero-padded to 128 bytes, and nothing unless the frame is smaller than the input.
+bool bloscArray(const void *data, std::size_t bytes, std::string &frame)
+{
+    constexpr std::size_t Minimum = 48, Pad = 128;
+    if (bytes <= Minimum || bytes + Pad + BLOSC_MAX_OVERHEAD > std::size_t(BLOSC_MAX_BUFFERSIZE))
+        return false;
+    std::string padded;
+    const void *input = data;
+    std::size_t inputBytes = bytes;
+    if (bytes < Pad) {
+        padded.assign(Pad, '\0');
+        std::memcpy(padded.data(), data, bytes);
+        input = padded.data();
+        inputBytes = Pad;
+    }
+    frame.resize(bytes + (bytes < Pad ? Pad : 0) + BLOSC_MAX_OVERHEAD);
+    const int n = blosc_compress_ctx(9, 1, sizeof(float), inputBytes, input, frame.data(), frame.size(), BLOSC_LZ4_COMPNAME, inputBytes, 1);
+    if (n <= 0 || std::size_t(n) >= bytes)
+        return false;
+    frame.resize(std::size_t(n));
+    return true;
+}
+
+/// A MetaMap: entries sorted by name, each name, type name, byte count and value.
+class MetaMap
+{
+public:
+    void string(const std::string &name, std::string_view value) { m_entries[name] = {"string", std::string(value)}; }
+    void vec3i(const std::string &name, const glm::ivec3 &v)
+    {
+        std::string bytes;
+        put(bytes, std::int32_t(v.x)), put(bytes, std::int32_t(v.y)), put(bytes, std::int32_t(v.z));
+        m_entries[name] = {"vec3i", bytes};
+    }
+    void int64(const std::string &name, std::int64_t v)
+    {
+        std::string bytes;
+        put(bytes, v);
+        m_entries[name] = {"int64", bytes};
+    }
+    void raw(const std::string &name, const char *type, std::string bytes) { m_entries[name] = {type, std::move(bytes)}; }
+
+    void writeTo(std::string &out) const
+    {
+        put(out, std::uint32_t(m_entries.size()));
+        for (const auto &[name, entry] : m_entries) {
+            putString(out, name);
+            putString(out, entry.first);
+            putString(out, entry.second); // the value's size, then the value
+        }
+    }
+
+private:
+    std::map<std::string, std::pair<std::string, std::string>> m_entries;
+};
+
+/// Transform::write() of a UniformScaleTranslateMap (scale s, then translation t), with the
+/// derived values OpenVDB stores alongside.
+void putTransform(std::string &out, double s, const glm::dvec3 &t)
+{
+    putString(out, "UniformScaleTranslateMap");
+    auto vec = [&](double x, double y, double z) { put(out, x), put(out, y), put(out, z); };
+    const double inverse = 1.0 / s;
+    vec(t.x, t.y, t.z);
+    vec(s, s, s);
+    vec(std::abs(s), std::abs(s), std::abs(s));
+    vec(inverse, inverse, inverse);
+    vec(inverse * inverse, inverse * inverse, inverse * inverse);
+    vec(inverse / 2, inverse / 2, inverse / 2);
+}
+
+/// @brief The blocks in the order a 5-4-3 tree stores its leaves: root children by origin
+/// (x, then y, then z), then each internal node's children by offset (x-major). A tile
+/// block (VoxelBlock::isTile()) is no leaf: it is an active tile of its internal node.
+class TreeLayout
+{
+public:
+    struct Node4 { std::uint32_t offset; std::size_t begin, end; std::vector<const VoxelBlock *> tiles; }; // leaves [begin, end)
+    struct Node5 { glm::ivec3 origin; std::vector<Node4> children; };
+
+    static std::uint32_t childOffset(const glm::ivec3 &c, int log2Dim, int childTotal)
+    {
+        const int dimMask = (1 << (log2Dim + childTotal)) - 1;
+        const glm::ivec3 i = (c & dimMask) >> childTotal;
+        return std::uint32_t((i.x << (2 * log2Dim)) | (i.y << log2Dim) | i.z);
+    }
+
+    explicit TreeLayout(const VoxelGrid &grid)
+    {
+        struct Keyed { std::array<int, 5> key; const VoxelBlock *block; };
+        std::vector<Keyed> keyed;
+        keyed.reserve(grid.blocks().size());
+        for (const auto &b : grid.blocks()) {
+            const glm::ivec3 o = b->origin();
+            const glm::ivec3 root = o & ~((1 << Node5Total) - 1);
+            keyed.push_back({{root.x, root.y, root.z, int(childOffset(o, Log2Node5, Node4Total)), int(childOffset(o, Log2Node4, Log2Leaf))}, b.get()});
+        }
+        tbb::parallel_sort(keyed.begin(), keyed.end(), [](const Keyed &a, const Keyed &b) { return a.key < b.key; });
+        leaves.reserve(keyed.size());
+        for (std::size_t i = 0; i < keyed.size(); ++i) {
+            const auto &k = keyed[i].key;
+            const glm::ivec3 root(k[0], k[1], k[2]);
+            if (roots.empty() || roots.back().origin != root)
+                roots.push_back({root, {}});
+            auto &children = roots.back().children;
+            if (children.empty() || children.back().offset != std::uint32_t(k[3]))
+                children.push_back({std::uint32_t(k[3]), leaves.size(), leaves.size(), {}});
+            if (keyed[i].block->isTile()) {
+                children.back().tiles.push_back(keyed[i].block);
+                continue;
+            }
+            leaves.push_back(keyed[i].block);
+            children.back().end = leaves.size();
+        }
+    }
+
+    std::vector<const VoxelBlock *> leaves;
+    std::vector<Node5> roots;
+};
+
+template<int Log2Dim>
+struct NodeMask
+{
+    std::array<std::uint64_t, std::size_t(1) << (3 * Log2Dim - 6)> words{};
+    void setOn(std::uint32_t i) { words[i >> 6] |= std::uint64_t(1) << (i & 63); }
+    void writeTo(std::string &out) const { out.append(reinterpret_cast<const char *>(words.data()), sizeof words); }
+};
+
+void putLeafMask(std::string &out, const VoxelBlock &block)
+{
+    static_assert(sizeof(VoxelBlock::Mask) == 64);
+    out.append(reinterpret_cast<const char *>(block.mask().data()), sizeof(VoxelBlock::Mask));
+}
+
+/// Progress of the leaf pass over all grids of one file, checked between batches.
+struct WriteProgress
+{
+    Interrupter &interrupter;
+    std::size_t total = 1, done = 0;
+    void advance(std::size_t n)
+    {
+        done += n;
+        if (interrupter.wasInterrupted(int(100 * done / std::max<std::size_t>(1, total))))
+            throw WriteCancelled{};
+    }
+};
+
+/// One output grid: name, OpenVDB type name, class and vector type, and the value of a voxel.
+template<typename ValueT, typename F>
+struct Channel
+{
+    const char *name;
+    const char *type;
+    const char *gridClass;  // or nullptr
+    const char *vectorType; // or nullptr
+    F value;
+};
+
+template<typename ValueT, typename F>
+Channel<ValueT, F> channel(const char *name, const char *type, const char *gridClass, const char *vectorType, F value)
+{
+    return {name, type, gridClass, vectorType, std::move(value)};
+}
+
+/// @brief A grid's leaf buffers as Tree::writeBuffers() writes them, encoded in parallel.
+///
+/// Per leaf: the value mask, the kind byte (all inactive values are the background), then
+/// the active values in mask order through putBloscBlock(). Parts of 256 leaves hold only
+/// the compressed bytes. The per-leaf kind and compressed size also make the grid's
+/// "file_delayed_load" metadata, which comes before the tree in the file.
+struct EncodedBuffers
+{
+    std::vector<std::string> parts;
+    std::vector<std::int8_t> kinds;
+    std::vector<std::int64_t> sizes;
+
+    std::string delayedLoadValue() const
+    {
+        std::string out;
+        if (kinds.empty())
+            return out;
+        put(out, std::uint32_t(kinds.size()));
+        auto array = [&](const void *data, std::size_t bytes) {
+            std::string frame;
+            if (bloscArray(data, bytes, frame)) {
+                put(out, std::uint32_t(frame.size()));
+                out += frame;
+            } else {
+                put(out, std::uint32_t(0));
+                out.append(static_cast<const char *>(data), bytes);
+            }
+        };
+        array(kinds.data(), kinds.size());
+        array(sizes.data(), sizes.size() * sizeof(std::int64_t));
+        return out;
+    }
+};
+
+template<typename ValueT, typename F>
+EncodedBuffers encodeBuffers(const TreeLayout &layout, WriteProgress &progress, const F &value)
+{
+    const auto &leaves = layout.leaves;
+    constexpr std::size_t Part = 256, Batch = 32 * Part;
+    EncodedBuffers out;
+    out.parts.resize((leaves.size() + Part - 1) / Part);
+    out.kinds.assign(leaves.size(), NoMaskOrInactiveValues);
+    out.sizes.resize(leaves.size());
+    for (std::size_t first = 0; first < leaves.size(); first += Batch) {
+        const std::size_t last = std::min(leaves.size(), first + Batch);
+        tbb::parallel_for(first / Part, (last + Part - 1) / Part, [&](std::size_t p) {
+            std::string bytes;
+            std::vector<ValueT> values;
+            values.reserve(VoxelBlock::Size);
+            for (std::size_t i = p * Part, end = std::min(last, i + Part); i < end; ++i) {
+                const VoxelBlock &block = *leaves[i];
+                putLeafMask(bytes, block);
+                put(bytes, NoMaskOrInactiveValues);
+                values.clear();
+                block.forEachOn([&](int, const VoxelAttributes &a) { values.push_back(value(a)); });
+                const std::size_t start = bytes.size();
+                putBloscBlock(bytes, values.data(), values.size() * sizeof(ValueT));
+                out.sizes[i] = std::int64_t(bytes.size() - start);
+            }
+            out.parts[p] = std::move(bytes);
+        });
+        progress.advance(last - first);
+    }
+    return out;
+}
+
+/// Tree::writeTopology(): buffer count, root background, no tiles, the root's children, and
+/// depth first each internal node's child and value masks, its active tile values (inactive
+/// ones are all background: kind byte, then the active values in offset order as a Blosc
+/// block), then its children; a leaf is its mask. Tiles are 8^3 tiles of the lower internal
+/// nodes, one per tile block.
+template<typename ValueT, typename F>
+void putTopology(std::string &out, const TreeLayout &layout, const F &value)
+{
+    put(out, std::int32_t(1));
+    put(out, ValueT{});
+    put(out, std::uint32_t(0));
+    put(out, std::uint32_t(layout.roots.size()));
+    const ValueT none{};
+    std::vector<ValueT> tileValues;
+    for (const auto &root : layout.roots) {
+        put(out, std::int32_t(root.origin.x)), put(out, std::int32_t(root.origin.y)), put(out, std::int32_t(root.origin.z));
+        NodeMask<Log2Node5> child5;
+        for (const auto &n4 : root.children)
+            child5.setOn(n4.offset);
+        child5.writeTo(out);
+        NodeMask<Log2Node5>().writeTo(out);
+        put(out, NoMaskOrInactiveValues);
+        putBloscBlock(out, &none, 0);
+        for (const auto &n4 : root.children) {
+            NodeMask<Log2Node4> child4, tiles4;
+            for (std::size_t i = n4.begin; i != n4.end; ++i)
+                child4.setOn(TreeLayout::childOffset(layout.leaves[i]->origin(), Log2Node4, Log2Leaf));
+            tileValues.clear();
+            for (const VoxelBlock *t : n4.tiles) {
+                tiles4.setOn(TreeLayout::childOffset(t->origin(), Log2Node4, Log2Leaf));
+                tileValues.push_back(value(t->tileValue()));
+            }
+            child4.writeTo(out);
+            tiles4.writeTo(out);
+            put(out, NoMaskOrInactiveValues);
+            putBloscBlock(out, tileValues.empty() ? &none : tileValues.data(), tileValues.size() * sizeof(ValueT));
+            for (std::size_t i = n4.begin; i != n4.end; ++i)
+                putLeafMask(out, *layout.leaves[i]);
+        }
+    }
+}
+
+std::string randomUuid()
+{
+    std::random_device rd;
+    std::mt19937_64 rng((std::uint64_t(rd()) << 32) ^ rd());
+    std::array<std::uint8_t, 16> u;
+    for (auto &b : u)
+        b = std::uint8_t(rng());
+    u[6] = std::uint8_t((u[6] & 0x0f) | 0x40); // version 4
+    u[8] = std::uint8_t((u[8] & 0x3f) | 0x80); // RFC 4122 variant
+    static const char hex[] = "0123456789abcdef";
+    std::string s;
+    for (int i = 0; i < 16; ++i) {
+        if (i == 4 || i == 6 || i == 8 || i == 10)
+            s += '-';
+        s += hex[u[std::size_t(i)] >> 4];
+        s += hex[u[std::size_t(i)] & 15];
+    }
+    return s;
+}
+
+/// @brief Writes the file as io::Archive::write() does (seekable, no statistics pass): the
+/// header, file metadata, grid count, then per grid its descriptor (name, type, no instance
+/// parent, three stream offsets patched afterwards), compression flags, metadata, transform,
+/// topology and leaf buffers. The tests check the bytes against OpenVDB's own writer.
+class Writer
+{
+public:
+    Writer(QIODevice &device, const VoxelGrid &grid, const TreeLayout &layout, WriteProgress &progress)
+        : m_device(device), m_grid(grid), m_layout(layout), m_progress(progress), m_bounds(grid.activeBounds())
+    {
+    }
+
+    void writeHeader(const MetaMap &fileMeta, int gridCount)
+    {
+        std::string out;
+        put(out, Magic);
+        put(out, FileVersion);
+        put(out, LibraryMajor);
+        put(out, LibraryMinor);
+        put(out, char(1)); // has grid offsets
+        out += randomUuid();
+        fileMeta.writeTo(out);
+        put(out, std::int32_t(gridCount));
+        writeBytes(out);
+    }
+
+    template<typename ValueT, typename F>
+    void writeGrid(const Channel<ValueT, F> &ch)
+    {
+        const EncodedBuffers buffers = encodeBuffers<ValueT>(m_layout, m_progress, ch.value);
+        std::string out;
+        putString(out, ch.name);
+        putString(out, ch.type);
+        putString(out, ""); // instance parent
+        const qint64 offsetsAt = m_device.pos() + qint64(out.size());
+        out.append(3 * sizeof(std::int64_t), '\0');
+        const qint64 gridPos = m_device.pos() + qint64(out.size());
+        put(out, CompressBlosc | CompressActiveMask);
+        MetaMap meta;
+        meta.string("name", ch.name);
+        if (ch.gridClass)
+            meta.string("class", ch.gridClass);
+        if (ch.vectorType)
+            meta.string("vector_type", ch.vectorType);
+        // What OpenVDB's statistics pass would add (it walks every voxel of every grid).
+        if (m_bounds) {
+            meta.vec3i("file_bbox_min", m_bounds->first);
+            meta.vec3i("file_bbox_max", m_bounds->second);
+            meta.int64("file_voxel_count", std::int64_t(m_grid.voxelCount()));
+        }
+        meta.raw("file_delayed_load", "__delayedload", buffers.delayedLoadValue());
+        meta.writeTo(out);
+        const GridSpec &spec = m_grid.spec();
+        // OpenVDB's index (i, j, k) is the centre of voxel (i, j, k).
+        putTransform(out, spec.voxelSize, spec.origin + 0.5 * spec.voxelSize);
+        putTopology<ValueT>(out, m_layout, ch.value);
+        const qint64 blockPos = m_device.pos() + qint64(out.size());
+        writeBytes(out);
+        for (const std::string &part : buffers.parts)
+            writeBytes(part);
+        const qint64 endPos = m_device.pos();
+        std::string offsets;
+        put(offsets, std::int64_t(gridPos)), put(offsets, std::int64_t(blockPos)), put(offsets, std::int64_t(endPos));
+        if (!m_device.seek(offsetsAt))
+            throw std::runtime_error("cannot seek in the file");
+        writeBytes(offsets);
+        if (!m_device.seek(endPos))
+            throw std::runtime_error("cannot seek in the file");
+    }
+
+private:
+    void writeBytes(const std::string &bytes)
+    {
+        if (m_device.write(bytes.data(), qint64(bytes.size())) != qint64(bytes.size()))
+            throw std::runtime_error("write error");
+    }
+
+    QIODevice &m_device;
+    const VoxelGrid &m_grid;
+    const TreeLayout &m_layout;
+    WriteProgress &m_progress;
+    const std::optional<std::pair<glm::ivec3, glm::ivec3>> m_bounds;
+};
+
+struct Vec3s { float x, y, z; };
+struct Vec3i { std::int32_t x, y, z; };
+
+} // namespace
+
+void VdbFormat::setReader(ReadFunction reader)
+{
+    g_reader = reader;
+}
+
+VdbFormat::ReadFunction VdbFormat::reader()
+{
+    return g_reader;
+}
+
+int VdbFormat::capabilities() const
+{
+    return Write | (reader() ? Read : 0);
+}
+
+bool VdbFormat::write(const VoxelGrid &grid, const QString &path, Interrupter &interrupter)
+{
+    interrupter.start("Writing OpenVDB file");
+    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const QFileInfo target(path);
+    if (target.exists() && target.isDir()) {
+        setError(QStringLiteral("cannot write %1: it is a folder").arg(path));
+        return false;
+    }
+    QFileInfo dir(target.absolutePath());
+    if (!dir.exists()) {
+        setError(QStringLiteral("cannot write %1: the folder %2 does not exist").arg(path, dir.filePath()));
+        return false;
+    }
+    QSaveFile file(path);
+    if (!file.open(QIODevice::WriteOnly)) {
+        setError(QStringLiteral("cannot write %1: %2").arg(path, file.errorString()));
+        return false;
+    }
+    try {
+        if (interrupter.wasInterrupted(0))
+            throw WriteCancelled{};
+        const TreeLayout layout(grid);
+        const int gridCount = 1 + int(grid.hasColour()) + int(grid.hasNormals()) + int(m_exact);
+        WriteProgress progress{interrupter};
+        progress.total = layout.leaves.size() * std::size_t(gridCount);
+
+        MetaMap fileMeta;
+        for (auto it = grid.metadata().cbegin(); it != grid.metadata().cend(); ++it)
+            fileMeta.string(it.key().toStdString(), it.value().toStdString());
+        fileMeta.string("voxsmith_version", VOXSMITH_VERSION);
+        fileMeta.vec3i("voxsmith_dims", grid.spec().dims);
+
+        Writer writer(file, grid, layout, progress);
+        writer.writeHeader(fileMeta, gridCount);
+        writer.writeGrid(channel<float>("density", "Tree_float_5_4_3", "fog volume", nullptr, [](const VoxelAttributes &) { return 1.0f; }));
+        if (grid.hasColour()) {
+            const auto &lut = srgb8ToLinearTable();
+            writer.writeGrid(channel<Vec3s>("Cd", "Tree_vec3s_5_4_3", nullptr, "invariant", [&lut](const VoxelAttributes &a) {
+                return Vec3s{lut[a.colour.r], lut[a.colour.g], lut[a.colour.b]};
+            }));
+        }
+        if (grid.hasNormals())
+            writer.writeGrid(channel<Vec3s>("normal", "Tree_vec3s_5_4_3", nullptr, "covariant normalize", [](const VoxelAttributes &a) {
+                const glm::vec3 n = decodeNormal(a.normal);
+                return Vec3s{n.x, n.y, n.z};
+            }));
+        if (m_exact)
+            writer.writeGrid(channel<Vec3i>(AttributesGrid, "Tree_vec3i_5_4_3", nullptr, nullptr, [](const VoxelAttributes &a) {
+                return Vec3i{std::int32_t(packRgba8(a.colour)), std::int32_t(a.normal), std::int32_t(a.samples)};
+            }));
+    } catch (const WriteCancelled &) {
+        file.cancelWriting();
+        setError(QStringLiteral("writing %1 was cancelled").arg(path));
+        return false;
+    } catch (const std::bad_alloc &) {
+        file.cancelWriting();
+        setError(QStringLiteral("cannot write %1: out of memory").arg(path));
+        return false;
+    } catch (const std::exception &e) {
+        const QString why = file.errorString();
+        file.cancelWriting();
+        setError(QStringLiteral("cannot write %1: %2").arg(path, why.isEmpty() ? QString::fromUtf8(e.what()) : why));
+        return false;
+    }
+    if (!file.commit()) {
+        setError(QStringLiteral("cannot write %1: %2").arg(path, file.errorString()));
+        return false;
+    }
+    return true;
+}
+
+std::unique_ptr<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
+{
+    const ReadFunction read = reader();
+    if (!read) {
+        setError(QStringLiteral("cannot read %1: this program was built without the OpenVDB reader").arg(path));
+        return nullptr;
+    }
+    QString error;
+    std::unique_ptr<VoxelGrid> grid = read(path, interrupter, error);
+    if (!grid)
+        setError(error);
+    return grid;
+}
+
+} // namespace voxsmith

@@ -1,0 +1,28 @@
+// The import module (libvoxsmith-import.so: assimp and Qt's image decoders), loaded on first
+// use. OBJ files without textures never need it, so voxsmith-cli starts without assimp and
+// QtGui. See importplugin.cpp for the module's side.
+#pragma once
+
+#include "error.h"
+#include "interrupter.h"
+#include "mesh/meshimporter.h"
+#include "mesh/trianglemesh.h"
+
+#include <QString>
+#include <QStringList>
+
+#define VOXSMITH_MODULE_EXPORT __attribute__((visibility("default")))
+
+namespace voxsmith::importmodule {
+
+/// @brief Reads a mesh with assimp; an Error::Kind::Unsupported error if the module is missing.
+Result<TriangleMesh> loadMesh(const QString &path, const MeshImporter::Options &options, Interrupter &interrupter);
+
+/// @brief assimp's file name patterns ("*.fbx", ...); empty if the module is missing.
+QStringList meshExtensions();
+
+/// @brief Decodes an image file (PNG, JPEG, BMP, TGA...) into a texture; a null texture with
+/// @p error set if it cannot be read or the module is missing.
+Texture loadImage(const QString &path, QString &error);
+
+} // namespace voxsmith::importmodule

@@ -1,0 +1,96 @@
+#include "mesh/meshimporter.h"
+
+#include "mesh/importmodule.h"
+
+#include <QDir>
+#include <QFileInfo>
+#include <QHash>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include <cstring>
+
+namespace voxsmith {
+
+Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Options &options,
+                                 Interrupter &interrupter); // objreader.cpp
+
+namespace {
+
+void countDegenerate(TriangleMesh &mesh)
+{
+    const auto &p = mesh.positions();
+    const auto &idx = mesh.indices();
+    std::uint64_t n = 0;
+    for (std::size_t t = 0; t < mesh.triangleCount(); ++t) {
+        const glm::dvec3 a(p[idx[3 * t]]), b(p[idx[3 * t + 1]]), c(p[idx[3 * t + 2]]);
+        const glm::dvec3 cr = glm::cross(b - a, c - a);
+        n += (cr.x == 0.0 && cr.y == 0.0 && cr.z == 0.0);
+    }
+    mesh.report().degenerate = n;
+}
+
+} // namespace
+
+Result<TriangleMesh> MeshImporter::load(const QString &path, const Options &options, Interrupter &interrupter)
+{
+    interrupter.start("Loading mesh");
+    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const QFileInfo fi(path);
+    if (!fi.exists())
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: no such file").arg(path));
+    if (!fi.isFile())
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: not a regular file").arg(path));
+    if (!fi.isReadable())
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: permission denied").arg(path));
+    if (fi.size() == 0)
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: the file is empty").arg(path));
+
+    const bool obj = fi.suffix().compare(QLatin1String("obj"), Qt::CaseInsensitive) == 0;
+    Result<TriangleMesh> result = (obj && !options.forceAssimp) ? loadObjFast(path, options, interrupter)
+                                                                : importmodule::loadMesh(path, options, interrupter);
+    if (!result)
+        return result;
+    TriangleMesh &mesh = result.value();
+    mesh.dropNonFiniteTriangles();
+    ImportReport &report = mesh.report();
+    if (report.droppedNonFinite)
+        report.warnings << QStringLiteral("%1 triangles with NaN or infinite coordinates were dropped").arg(report.droppedNonFinite);
+    if (report.droppedPoints)
+        report.warnings << QStringLiteral("%1 points were ignored (only triangles are voxelized)").arg(report.droppedPoints);
+    if (report.droppedLines)
+        report.warnings << QStringLiteral("%1 lines were ignored (only triangles are voxelized)").arg(report.droppedLines);
+    if (mesh.triangleCount() == 0)
+        return makeError(Error::Kind::Input, QStringLiteral("cannot voxelize %1: it has no triangles%2")
+                                                 .arg(path, report.droppedNonFinite ? QStringLiteral(" with finite coordinates")
+                                                                                    : QString()));
+    countDegenerate(mesh);
+    return result;
+}
+
+QStringList MeshImporter::nameFilters()
+{
+    QStringList filters = importmodule::meshExtensions();
+    for (QString &f : filters)
+        f = f.trimmed().toLower();
+    if (!filters.contains(QStringLiteral("*.obj")))
+        filters << QStringLiteral("*.obj"); // read without the module
+    filters.removeDuplicates();
+    return filters;
+}
+
+bool MeshImporter::isMeshFile(const QString &path)
+{
+    static const QStringList filters = nameFilters();
+    const QString suffix = QFileInfo(path).suffix().toLower();
+    return !suffix.isEmpty() && filters.contains(QStringLiteral("*.") + suffix);
+}
+
+int MeshImporter::upAxisOf(const QString &path)
+{
+    const QString ext = QFileInfo(path).suffix().toLower();
+    return ext == QLatin1String("stl") || ext == QLatin1String("3mf") || ext == QLatin1String("amf") ? 2 : 1;
+}
+
+} // namespace voxsmith

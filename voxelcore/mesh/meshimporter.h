@@ -1,0 +1,45 @@
+// Reads any mesh file into a TriangleMesh: our own reader for OBJ, assimp (in the import module,
+// importmodule.h, loaded on first use) for every other format.
+#pragma once
+
+#include "error.h"
+#include "interrupter.h"
+#include "mesh/trianglemesh.h"
+
+#include <QString>
+#include <QStringList>
+
+namespace voxsmith {
+
+/// @brief Imports meshes. Node transforms are applied, polygons triangulated, points and
+/// lines dropped (and counted), textures loaded once into memory.
+class MeshImporter
+{
+public:
+    struct Options
+    {
+        bool loadTextures = true;  ///< false skips texture files and embedded images
+        bool forceAssimp = false;  ///< true uses assimp even where a faster reader exists
+    };
+
+    /// @brief Loads @p path. Errors (missing, empty, unreadable, no triangles) come back as
+    /// values; warnings (dropped primitives, missing textures) land in the mesh's report().
+    static Result<TriangleMesh> load(const QString &path, const Options &options,
+                                     Interrupter &interrupter);
+    static Result<TriangleMesh> load(const QString &path)
+    {
+        NullInterrupter none;
+        return load(path, Options{}, none);
+    }
+
+    /// @brief File name patterns assimp can read, e.g. "*.obj", for file dialogs.
+    static QStringList nameFilters();
+    /// @brief Whether a file name has an extension assimp knows.
+    static bool isMeshFile(const QString &path);
+    /// @brief The axis that is up in files like @p path: 2 (Z) for the 3D-printing formats
+    /// (STL, 3MF, AMF), 1 (Y) for the rest (glTF and OBJ by definition, Collada as assimp
+    /// converts it, FBX, PLY and OFF scans by custom).
+    static int upAxisOf(const QString &path);
+};
+
+} // namespace voxsmith

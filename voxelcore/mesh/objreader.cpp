@@ -1,0 +1,584 @@
+// Wavefront OBJ (and its MTL materials), read in parallel chunks. OBJ is the most common input
+// and big scans come as OBJ, so it gets a reader of its own: several times faster than assimp,
+// correctly rounded numbers (std::from_chars), NaN and infinity read as what they are (and
+// their triangles dropped later), polygons triangulated by ear clipping.
+#include "mesh/importmodule.h"
+#include "mesh/meshimporter.h"
+
+#include <tbb/parallel_for.h>
+
+#include <QDir>
+#include <QFile>
+#include <QFileInfo>
+#include <QHash>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <cstring>
+#include <string_view>
+#include <unordered_map>
+
+namespace voxsmith {
+
+namespace {
+
+using Sv = std::string_view;
+
+inline bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+
+inline Sv trim(Sv s)
+{
+    while (!s.empty() && (isSpace(s.front()) || s.front() == '\n'))
+        s.remove_prefix(1);
+    while (!s.empty() && (isSpace(s.back()) || s.back() == '\n'))
+        s.remove_suffix(1);
+    return s;
+}
+
+/// Next whitespace-separated token of @p s, which is advanced past it.
+inline Sv token(Sv &s)
+{
+    std::size_t i = 0;
+    while (i < s.size() && isSpace(s[i]))
+        ++i;
+    std::size_t j = i;
+    while (j < s.size() && !isSpace(s[j]))
+        ++j;
+    const Sv t = s.substr(i, j - i);
+    s.remove_prefix(j);
+    return t;
+}
+
+/// The next line of @p text (without its newline); @p text is advanced past it.
+inline Sv nextLine(Sv &text)
+{
+    const std::size_t nl = text.find('\n');
+    const Sv line = text.substr(0, nl);
+    text.remove_prefix(nl == Sv::npos ? text.size() : nl + 1);
+    return line;
+}
+
+/// Parses a float. Out-of-range values become what they are: +-infinity for too large (so
+/// that their triangles are dropped as non-finite), 0 for too small. std::from_chars leaves
+/// its output unchanged on overflow, so parse as double and narrow.
+inline bool parseFloat(Sv t, float &out)
+{
+    if (!t.empty() && t.front() == '+')
+        t.remove_prefix(1);
+    if (t.empty())
+        return false;
+    double d = 0.0;
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), d);
+    if (r.ec == std::errc::result_out_of_range) {
+        const std::size_t e = t.find_first_of("eE");
+        const bool tiny = e != Sv::npos && e + 1 < t.size() && t[e + 1] == '-';
+        const bool negative = t.front() == '-';
+        d = tiny ? 0.0 : (negative ? -HUGE_VAL : HUGE_VAL);
+    } else if (r.ec != std::errc()) {
+        return false;
+    }
+    out = float(d); // beyond float range: +-inf
+    return true;
+}
+
+inline bool parseInt(Sv t, long long &out)
+{
+    if (!t.empty() && t.front() == '+')
+        t.remove_prefix(1);
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), out);
+    return r.ec == std::errc() && r.ptr == t.data() + t.size();
+}
+
+/// A face corner. Absolute indices are stored 0-based; relative (negative) ones as an offset
+/// from the start of their chunk, made absolute once every chunk's vertex count is known (an
+/// offset below zero reaches back into earlier chunks). vt is -1 when absent.
+struct RawIndex
+{
+    std::int32_t v = 0, vt = -1; // 12 bytes a corner: big scans have millions of them
+    bool vRelative = false, vtRelative = false;
+};
+
+struct Chunk
+{
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> colours;   // only for vertices that had them
+    std::vector<std::uint32_t> colourOf; // local vertex -> colours index + 1, or 0
+    std::vector<glm::vec2> uvs;
+    std::vector<RawIndex> corners;
+    std::vector<std::uint32_t> faceSizes;
+    std::vector<std::pair<std::size_t, std::string>> materialSwitches; // (face in chunk, name)
+    std::vector<std::string> mtllibs;
+    std::size_t points = 0, lines = 0, badFaces = 0;
+    bool sawObjContent = false;
+};
+
+/// Counts the vertex, texture-coordinate and face lines of a chunk, so that its arrays are
+/// allocated once at their final size (growing them by doubling costs more than parsing).
+void reserveChunk(Sv text, Chunk &c)
+{
+    std::size_t v = 0, vt = 0, f = 0;
+    for (std::size_t i = 0; i < text.size();) {
+        while (i < text.size() && isSpace(text[i]))
+            ++i;
+        if (i + 1 < text.size()) {
+            if (text[i] == 'v' && isSpace(text[i + 1]))
+                ++v;
+            else if (text[i] == 'v' && text[i + 1] == 't')
+                ++vt;
+            else if (text[i] == 'f' && isSpace(text[i + 1]))
+                ++f;
+        }
+        const std::size_t nl = text.find('\n', i);
+        i = nl == Sv::npos ? text.size() : nl + 1;
+    }
+    c.positions.reserve(v);
+    c.uvs.reserve(vt);
+    c.faceSizes.reserve(f);
+    c.corners.reserve(3 * f);
+}
+
+void parseChunk(Sv text, Chunk &c)
+{
+    reserveChunk(text, c);
+    while (!text.empty()) {
+        Sv rest = nextLine(text);
+        const Sv key = token(rest);
+        if (key.empty() || key.front() == '#')
+            continue;
+        if (key == "v") {
+            glm::vec3 p(0.0f);
+            float col[3];
+            int n = 0, m = 0;
+            while (n < 3 && parseFloat(token(rest), p[n]))
+                ++n;
+            if (n < 3)
+                p = glm::vec3(std::numeric_limits<float>::quiet_NaN()); // a broken vertex poisons its faces
+            while (m < 3 && parseFloat(token(rest), col[m]))
+                ++m;
+            c.positions.push_back(p);
+            if (m == 3) {
+                c.colourOf.resize(c.positions.size(), 0);
+                c.colours.emplace_back(col[0], col[1], col[2]);
+                c.colourOf.back() = std::uint32_t(c.colours.size());
+            }
+            c.sawObjContent = true;
+        } else if (key == "vt") {
+            glm::vec2 uv(0.0f);
+            for (int i = 0; i < 2; ++i)
+                if (!parseFloat(token(rest), uv[i]))
+                    uv[i] = 0.0f;
+            c.uvs.push_back(uv);
+        } else if (key == "f") {
+            const std::size_t first = c.corners.size();
+            bool ok = true;
+            for (Sv t = token(rest); !t.empty(); t = token(rest)) {
+                RawIndex r;
+                long long v = 0, vt = 0;
+                const std::size_t s1 = t.find('/');
+                ok &= parseInt(t.substr(0, s1), v) && v != 0;
+                if (s1 != Sv::npos) {
+                    const Sv after = t.substr(s1 + 1);
+                    const Sv vts = after.substr(0, after.find('/'));
+                    if (!vts.empty())
+                        ok &= parseInt(vts, vt) && vt != 0;
+                }
+                // Negative indices count back from the last vertex read so far. Beyond 2^31 an
+                // index cannot be valid (the mesh model holds 32-bit indices); it stays invalid.
+                constexpr long long Limit = 0x7fffffffll;
+                const long long av = v < 0 ? (long long)c.positions.size() + v : v - 1;
+                const long long at = vt < 0 ? (long long)c.uvs.size() + vt : vt - 1;
+                r.vRelative = v < 0;
+                r.v = std::int32_t(std::clamp(av, -Limit, Limit));
+                r.vtRelative = vt < 0;
+                r.vt = std::int32_t(std::clamp(at, -Limit, Limit));
+                c.corners.push_back(r);
+            }
+            const std::size_t n = c.corners.size() - first;
+            if (!ok || n < 3) {
+                c.corners.resize(first);
+                if (ok && n == 2)
+                    ++c.lines;
+                else if (ok && n == 1)
+                    ++c.points;
+                else
+                    ++c.badFaces;
+                continue;
+            }
+            c.faceSizes.push_back(std::uint32_t(n));
+            c.sawObjContent = true;
+        } else if (key == "usemtl") {
+            c.materialSwitches.emplace_back(c.faceSizes.size(), std::string(trim(rest)));
+        } else if (key == "mtllib") {
+            c.mtllibs.emplace_back(trim(rest));
+        } else if (key == "l") {
+            std::size_t n = 0;
+            for (Sv t = token(rest); !t.empty(); t = token(rest))
+                ++n;
+            c.lines += n > 1 ? n - 1 : 0;
+        } else if (key == "p") {
+            for (Sv t = token(rest); !t.empty(); t = token(rest))
+                ++c.points;
+        }
+    }
+}
+
+/// Splits a polygon into triangles: a fan when it is convex, ear clipping otherwise.
+void triangulate(const std::vector<glm::vec3> &pos, const std::uint32_t *poly, std::size_t n, std::vector<std::uint32_t> &out)
+{
+    if (n == 3) {
+        out.insert(out.end(), poly, poly + 3);
+        return;
+    }
+    // Newell's normal, then project onto the plane of its largest component.
+    glm::dvec3 nrm(0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const glm::dvec3 a(pos[poly[i]]), b(pos[poly[(i + 1) % n]]);
+        nrm += glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+    }
+    const glm::dvec3 an = glm::abs(nrm);
+    const int d = an.x >= an.y && an.x >= an.z ? 0 : (an.y >= an.z ? 1 : 2);
+    const int u = (d + 1) % 3, v = (d + 2) % 3;
+    const double sgn = nrm[d] >= 0.0 ? 1.0 : -1.0;
+    std::vector<glm::dvec2> p(n);
+    for (std::size_t i = 0; i < n; ++i)
+        p[i] = glm::dvec2(pos[poly[i]][u], pos[poly[i]][v]);
+    auto cross = [&](std::size_t a, std::size_t b, std::size_t c) {
+        return sgn * ((p[b].x - p[a].x) * (p[c].y - p[a].y) - (p[b].y - p[a].y) * (p[c].x - p[a].x));
+    };
+    bool convex = true;
+    for (std::size_t i = 0; i < n && convex; ++i)
+        convex = cross(i, (i + 1) % n, (i + 2) % n) >= 0.0;
+    if (convex || !(an[d] > 0.0)) {
+        for (std::size_t i = 1; i + 1 < n; ++i)
+            out.insert(out.end(), {poly[0], poly[i], poly[i + 1]});
+        return;
+    }
+    std::vector<std::size_t> ring(n);
+    for (std::size_t i = 0; i < n; ++i)
+        ring[i] = i;
+    // Only a vertex strictly inside blocks an ear. Polygons with holes come with a bridge:
+    // vertices repeated at the same position, which must not block the ears they belong to.
+    auto inside = [&](std::size_t a, std::size_t b, std::size_t c, std::size_t q) {
+        if (p[q] == p[a] || p[q] == p[b] || p[q] == p[c])
+            return false;
+        return cross(a, b, q) > 0.0 && cross(b, c, q) > 0.0 && cross(c, a, q) > 0.0;
+    };
+    std::size_t guard = 0;
+    while (ring.size() > 3 && guard < n * n) {
+        bool clipped = false;
+        for (std::size_t i = 0; i < ring.size(); ++i) {
+            const std::size_t a = ring[(i + ring.size() - 1) % ring.size()], b = ring[i], c = ring[(i + 1) % ring.size()];
+            if (cross(a, b, c) <= 0.0)
+                continue;
+            bool ear = true;
+            for (std::size_t q : ring)
+                if (q != a && q != b && q != c && inside(a, b, c, q)) {
+                    ear = false;
+                    break;
+                }
+            if (!ear)
+                continue;
+            out.insert(out.end(), {poly[a], poly[b], poly[c]});
+            ring.erase(ring.begin() + std::ptrdiff_t(i));
+            clipped = true;
+            break;
+        }
+        if (!clipped)
+            break; // self-intersecting: fan the rest rather than lose it
+        ++guard;
+    }
+    for (std::size_t i = 1; i + 1 < ring.size(); ++i)
+        out.insert(out.end(), {poly[ring[0]], poly[ring[i]], poly[ring[i + 1]]});
+}
+
+struct MtlMaterial
+{
+    glm::vec4 kd{1.0f};
+    QString texture;
+};
+
+void parseMtl(const QString &path, QHash<QString, MtlMaterial> &out)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return;
+    const QByteArray data = f.readAll();
+    Sv text(data.constData(), std::size_t(data.size()));
+    MtlMaterial *cur = nullptr;
+    while (!text.empty()) {
+        Sv rest = nextLine(text);
+        const Sv key = token(rest);
+        if (key == "newmtl") {
+            const Sv name = trim(rest);
+            cur = &out[QString::fromUtf8(name.data(), qsizetype(name.size()))];
+        } else if (!cur) {
+            continue;
+        } else if (key == "Kd") {
+            for (int i = 0; i < 3; ++i) {
+                float v = 1.0f;
+                if (parseFloat(token(rest), v))
+                    cur->kd[i] = std::clamp(v, 0.0f, 1.0f);
+            }
+        } else if (key == "d") {
+            float v = 1.0f;
+            if (parseFloat(token(rest), v))
+                cur->kd.a = std::clamp(v, 0.0f, 1.0f);
+        } else if (key == "Tr") {
+            float v = 0.0f;
+            if (parseFloat(token(rest), v))
+                cur->kd.a = 1.0f - std::clamp(v, 0.0f, 1.0f);
+        } else if (key == "map_Kd") {
+            // Options (-s 1 1 1, -bm 0.5...) come before the file name; a name may hold spaces.
+            Sv r = trim(rest);
+            while (!r.empty() && r.front() == '-') {
+                Sv opt = token(r);
+                int args = (opt == "-s" || opt == "-o" || opt == "-t") ? 3 : (opt == "-mm" ? 2 : 1);
+                Sv probe = r;
+                for (int i = 0; i < args; ++i) {
+                    float dummy;
+                    Sv save = probe;
+                    if (!parseFloat(token(probe), dummy)) {
+                        probe = save;
+                        break;
+                    }
+                    r = probe;
+                }
+                r = trim(r);
+            }
+            cur->texture = QString::fromUtf8(r.data(), qsizetype(r.size()));
+        }
+    }
+}
+
+} // namespace
+
+Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Options &options, Interrupter &interrupter)
+{
+    QFile file(path);
+    if (!file.open(QIODevice::ReadOnly))
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, file.errorString()));
+    const qint64 size = file.size();
+    const uchar *mapped = file.map(0, size);
+    QByteArray owned;
+    if (!mapped) {
+        owned = file.readAll();
+        mapped = reinterpret_cast<const uchar *>(owned.constData());
+    }
+    const Sv all(reinterpret_cast<const char *>(mapped), std::size_t(size));
+    if (all.find('\0') != Sv::npos && all.find('\0') < 4096)
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: not a Wavefront OBJ file (binary data)").arg(path));
+
+    // Chunks of about 4 MiB, cut at line ends.
+    std::vector<Sv> pieces;
+    const std::size_t target = std::size_t(4) << 20;
+    for (std::size_t begin = 0; begin < all.size();) {
+        std::size_t end = std::min(all.size(), begin + target);
+        if (end < all.size()) {
+            const std::size_t nl = all.find('\n', end);
+            end = nl == Sv::npos ? all.size() : nl + 1;
+        }
+        pieces.push_back(all.substr(begin, end - begin));
+        begin = end;
+    }
+    std::vector<Chunk> chunks(pieces.size());
+    tbb::parallel_for(std::size_t(0), pieces.size(), [&](std::size_t i) { parseChunk(pieces[i], chunks[i]); });
+    if (interrupter.wasInterrupted(50))
+        return makeError(Error::Kind::Cancelled, QStringLiteral("loading %1 was cancelled").arg(path));
+
+    bool content = false;
+    std::size_t nv = 0, nt = 0, corners = 0, faces = 0;
+    bool anyColour = false;
+    for (const Chunk &c : chunks) {
+        content |= c.sawObjContent;
+        nv += c.positions.size();
+        nt += c.uvs.size();
+        corners += c.corners.size();
+        faces += c.faceSizes.size();
+        anyColour |= !c.colours.empty();
+    }
+    if (!content)
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: not a Wavefront OBJ file (no vertices or faces)").arg(path));
+    if (nv >= 0xffffffffull || corners >= 0xffffffffull)
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: too many vertices").arg(path));
+
+    TriangleMesh mesh;
+    mesh.sourcePath() = path;
+    ImportReport &report = mesh.report();
+
+    // Materials from every mtllib, then one Material per name used, in order of first use.
+    QHash<QString, MtlMaterial> library;
+    const QDir dir = QFileInfo(path).absoluteDir();
+    QStringList seenLibs;
+    for (const Chunk &c : chunks)
+        for (const std::string &lib : c.mtllibs) {
+            const QString whole = QString::fromStdString(lib);
+            QStringList candidates{whole};
+            candidates << whole.split(QLatin1Char(' '), Qt::SkipEmptyParts);
+            for (const QString &cand : candidates) {
+                const QString p = dir.filePath(QString(cand).replace(QLatin1Char('\\'), QLatin1Char('/')));
+                if (seenLibs.contains(p) || !QFileInfo(p).isFile())
+                    continue;
+                seenLibs << p;
+                parseMtl(p, library);
+                if (cand == whole)
+                    break;
+            }
+            if (seenLibs.isEmpty())
+                report.warnings << QStringLiteral("material library '%1' not found; using white").arg(whole);
+        }
+
+    QHash<QString, int> materialIndex, textureIndex;
+    auto materialFor = [&](const std::string &name) -> std::uint32_t {
+        const QString key = QString::fromStdString(name);
+        auto it = materialIndex.find(key);
+        if (it != materialIndex.end())
+            return std::uint32_t(it.value());
+        Material m;
+        m.name = key;
+        const auto lib = library.find(key);
+        if (lib != library.end()) {
+            m.baseColour = lib->kd;
+            if (options.loadTextures && !lib->texture.isEmpty()) {
+                auto t = textureIndex.find(lib->texture);
+                if (t == textureIndex.end()) {
+                    int index = -1;
+                    const QString rel = QString(lib->texture).replace(QLatin1Char('\\'), QLatin1Char('/'));
+                    bool found = false;
+                    for (const QString &cand : {dir.filePath(rel), dir.filePath(QFileInfo(rel).fileName())}) {
+                        if (!QFileInfo(cand).isFile())
+                            continue;
+                        found = true;
+                        QString why;
+                        Texture texture = importmodule::loadImage(cand, why);
+                        if (texture.isNull()) {
+                            report.warnings << QStringLiteral("texture '%1' could not be read (%2); using the material colour").arg(cand, why);
+                        } else {
+                            index = int(mesh.textures().size());
+                            mesh.textures().push_back(std::move(texture));
+                        }
+                        break;
+                    }
+                    if (!found)
+                        report.warnings << QStringLiteral("texture '%1' not found; using the material colour").arg(lib->texture);
+                    t = textureIndex.insert(lib->texture, index);
+                }
+                m.texture = t.value();
+            }
+        } else if (!name.empty() && !library.isEmpty()) {
+            report.warnings << QStringLiteral("material '%1' is not defined; using white").arg(key);
+        }
+        mesh.materials().push_back(std::move(m));
+        materialIndex.insert(key, int(mesh.materials().size()) - 1);
+        return std::uint32_t(mesh.materials().size() - 1);
+    };
+
+    // Resolve every corner to absolute 0-based (v, vt) indices; -1 marks a bad index.
+    std::vector<std::size_t> vBase(chunks.size() + 1, 0), tBase(chunks.size() + 1, 0);
+    for (std::size_t i = 0; i < chunks.size(); ++i) {
+        vBase[i + 1] = vBase[i] + chunks[i].positions.size();
+        tBase[i + 1] = tBase[i] + chunks[i].uvs.size();
+    }
+    bool anyTexture = false;
+    for (const Chunk &c : chunks)
+        for (const auto &sw : c.materialSwitches)
+            anyTexture |= library.value(QString::fromStdString(sw.second)).texture.size() > 0;
+    const bool useUvs = anyTexture && options.loadTextures && nt > 0;
+
+    // Positions (and colours) in file order.
+    mesh.positions().reserve(nv);
+    std::vector<glm::vec4> colours;
+    if (anyColour)
+        colours.reserve(nv);
+    for (const Chunk &c : chunks) {
+        mesh.positions().insert(mesh.positions().end(), c.positions.begin(), c.positions.end());
+        if (anyColour)
+            for (std::size_t i = 0; i < c.positions.size(); ++i) {
+                const std::uint32_t ci = i < c.colourOf.size() ? c.colourOf[i] : 0;
+                colours.push_back(ci ? glm::vec4(glm::clamp(c.colours[ci - 1], 0.0f, 1.0f), 1.0f) : glm::vec4(1.0f));
+            }
+    }
+    std::vector<glm::vec2> allUvs;
+    if (useUvs) {
+        allUvs.reserve(nt);
+        for (const Chunk &c : chunks)
+            allUvs.insert(allUvs.end(), c.uvs.begin(), c.uvs.end());
+    }
+
+    std::vector<std::uint32_t> corner;     // final vertex index per corner of the current face
+    std::unordered_map<std::uint64_t, std::uint32_t> remap;
+    std::vector<glm::vec3> remappedPos;
+    std::vector<glm::vec2> remappedUv;
+    std::vector<glm::vec4> remappedColour;
+    if (useUvs)
+        remap.reserve(corners);
+    mesh.indices().reserve(corners + corners / 2);
+    mesh.triangleMaterials().reserve(faces);
+    std::uint32_t material = materialFor(std::string());
+    std::size_t badFaces = 0;
+    for (std::size_t ci = 0; ci < chunks.size(); ++ci) {
+        if (interrupter.wasInterrupted(50 + int(40 * ci / chunks.size())))
+            return makeError(Error::Kind::Cancelled, QStringLiteral("loading %1 was cancelled").arg(path));
+        const Chunk &c = chunks[ci];
+        report.droppedPoints += c.points;
+        report.droppedLines += c.lines;
+        badFaces += c.badFaces;
+        std::size_t next = 0, sw = 0;
+        for (std::size_t f = 0; f < c.faceSizes.size(); ++f) {
+            while (sw < c.materialSwitches.size() && c.materialSwitches[sw].first == f)
+                material = materialFor(c.materialSwitches[sw++].second);
+            const std::uint32_t n = c.faceSizes[f];
+            corner.clear();
+            bool valid = true;
+            for (std::uint32_t k = 0; k < n; ++k) {
+                const RawIndex &r = c.corners[next + k];
+                const long long v = r.vRelative ? r.v + (long long)vBase[ci] : r.v;
+                if (v < 0 || std::size_t(v) >= nv) {
+                    valid = false;
+                    break;
+                }
+                if (!useUvs) {
+                    corner.push_back(std::uint32_t(v));
+                    continue;
+                }
+                long long t = r.vtRelative ? r.vt + (long long)tBase[ci] : r.vt;
+                if (t < 0 || t >= (long long)nt)
+                    t = -1;
+                const std::uint64_t key = (std::uint64_t(v) << 32) | std::uint64_t(t + 1);
+                auto [it, inserted] = remap.try_emplace(key, std::uint32_t(remappedPos.size()));
+                if (inserted) {
+                    remappedPos.push_back(mesh.positions()[std::size_t(v)]);
+                    remappedUv.push_back(t >= 0 ? allUvs[std::size_t(t)] : glm::vec2(0.0f));
+                    if (anyColour)
+                        remappedColour.push_back(colours[std::size_t(v)]);
+                }
+                corner.push_back(it->second);
+            }
+            next += n;
+            if (!valid) {
+                ++badFaces;
+                continue;
+            }
+            const std::size_t before = mesh.indices().size();
+            triangulate(useUvs ? remappedPos : mesh.positions(), corner.data(), corner.size(), mesh.indices());
+            for (std::size_t t = before; t < mesh.indices().size(); t += 3)
+                mesh.triangleMaterials().push_back(material);
+        }
+    }
+    if (useUvs) {
+        mesh.positions() = std::move(remappedPos);
+        mesh.uvs() = std::move(remappedUv);
+        if (anyColour)
+            mesh.colours() = std::move(remappedColour);
+    } else if (anyColour) {
+        mesh.colours() = std::move(colours);
+    }
+    if (badFaces)
+        report.warnings << QStringLiteral("%1 faces with invalid vertex indices were skipped").arg(badFaces);
+    return mesh;
+}
+
+} // namespace voxsmith

@@ -1,0 +1,267 @@
+#include "voxelize/insidetest.h"
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <numbers>
+
+namespace voxsmith {
+
+namespace {
+constexpr std::uint32_t LeafSize = 8;
+
+/// Solid angle of triangle (a, b, c) seen from the origin, signed: positive when the origin
+/// is behind the triangle's counter-clockwise face (Van Oosterom and Strackee 1983).
+double solidAngle(const glm::dvec3 &a, const glm::dvec3 &b, const glm::dvec3 &c)
+{
+    const double la = glm::length(a), lb = glm::length(b), lc = glm::length(c);
+    const double det = glm::dot(a, glm::cross(b, c));
+    const double den = la * lb * lc + glm::dot(a, b) * lc + glm::dot(b, c) * la + glm::dot(c, a) * lb;
+    return 2.0 * std::atan2(det, den);
+}
+
+bool rayHitsBox(const glm::dvec3 &o, const glm::dvec3 &inv, const glm::dvec3 &lo, const glm::dvec3 &hi)
+{
+    double t0 = 0.0, t1 = 1e300;
+    for (int k = 0; k < 3; ++k) {
+        double a = (lo[k] - o[k]) * inv[k], b = (hi[k] - o[k]) * inv[k];
+        if (a > b)
+            std::swap(a, b);
+        t0 = std::max(t0, a), t1 = std::min(t1, b);
+        if (t0 > t1)
+            return false;
+    }
+    return true;
+}
+
+/// Moller-Trumbore: whether the ray o + t d, t > 0, crosses the triangle.
+bool rayHitsTriangle(const glm::dvec3 &o, const glm::dvec3 &d, const glm::dvec3 &a, const glm::dvec3 &b, const glm::dvec3 &c)
+{
+    const glm::dvec3 e1 = b - a, e2 = c - a;
+    const glm::dvec3 p = glm::cross(d, e2);
+    const double det = glm::dot(e1, p);
+    if (det == 0.0)
+        return false;
+    const double inv = 1.0 / det;
+    const glm::dvec3 s = o - a;
+    const double u = glm::dot(s, p) * inv;
+    if (u < 0.0 || u > 1.0)
+        return false;
+    const glm::dvec3 q = glm::cross(s, e1);
+    const double v = glm::dot(d, q) * inv;
+    if (v < 0.0 || u + v > 1.0)
+        return false;
+    return glm::dot(e2, q) * inv > 0.0;
+}
+} // namespace
+
+InsideTest::InsideTest(std::vector<glm::dvec3> positions, const std::vector<std::uint32_t> &indices)
+{
+    m_tris.reserve(indices.size() / 3);
+    for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
+        const std::uint32_t i0 = indices[t], i1 = indices[t + 1], i2 = indices[t + 2];
+        if (i0 >= positions.size() || i1 >= positions.size() || i2 >= positions.size())
+            continue;
+        Tri tri{positions[i0], positions[i1], positions[i2]};
+        const glm::dvec3 all[3] = {tri.a, tri.b, tri.c};
+        bool finite = true;
+        for (const auto &v : all)
+            finite &= std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+        if (finite)
+            m_tris.push_back(tri);
+    }
+    positions.clear();
+    positions.shrink_to_fit();
+    if (m_tris.empty())
+        return;
+    std::vector<glm::dvec3> centroids(m_tris.size());
+    for (std::size_t i = 0; i < m_tris.size(); ++i)
+        centroids[i] = (m_tris[i].a + m_tris[i].b + m_tris[i].c) / 3.0;
+    m_nodes.reserve(4 * m_tris.size() / LeafSize + 2);
+    m_order.resize(m_tris.size());
+    for (std::size_t i = 0; i < m_order.size(); ++i)
+        m_order[i] = std::uint32_t(i);
+    build(0, std::uint32_t(m_tris.size()), centroids);
+    std::vector<Tri> sorted(m_tris.size());
+    for (std::size_t i = 0; i < m_order.size(); ++i)
+        sorted[i] = m_tris[m_order[i]];
+    m_tris = std::move(sorted);
+    m_order = {};
+}
+
+std::uint32_t InsideTest::build(std::uint32_t first, std::uint32_t count, std::vector<glm::dvec3> &centroids)
+{
+    // m_order (the triangles' order in the tree) is rearranged in place; m_tris follows it
+    // once the tree is built.
+    const std::uint32_t id = std::uint32_t(m_nodes.size());
+    m_nodes.emplace_back();
+    glm::dvec3 lo(1e300), hi(-1e300), cmin(1e300), cmax(-1e300), weighted(0.0), areaNormal(0.0);
+    double area = 0.0;
+    for (std::uint32_t i = first; i < first + count; ++i) {
+        const std::uint32_t t = m_order[i];
+        const Tri &tri = m_tris[t];
+        lo = glm::min(lo, glm::min(tri.a, glm::min(tri.b, tri.c)));
+        hi = glm::max(hi, glm::max(tri.a, glm::max(tri.b, tri.c)));
+        cmin = glm::min(cmin, centroids[t]), cmax = glm::max(cmax, centroids[t]);
+        const glm::dvec3 n = 0.5 * glm::cross(tri.b - tri.a, tri.c - tri.a);
+        const double a = glm::length(n);
+        areaNormal += n;
+        weighted += a * centroids[t];
+        area += a;
+    }
+    Node node;
+    node.lo = lo, node.hi = hi;
+    node.areaNormal = areaNormal;
+    node.centre = area > 0.0 ? weighted / area : 0.5 * (lo + hi);
+    for (int c = 0; c < 8; ++c) {
+        const glm::dvec3 corner(c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z);
+        node.radius = std::max(node.radius, glm::length(corner - node.centre));
+    }
+    if (count <= LeafSize) {
+        node.first = first, node.count = count;
+        m_nodes[id] = node;
+        return id;
+    }
+    const glm::dvec3 ext = cmax - cmin;
+    const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+    const std::uint32_t half = count / 2;
+    std::nth_element(m_order.begin() + first, m_order.begin() + first + half, m_order.begin() + first + count,
+                     [&](std::uint32_t x, std::uint32_t y) { return centroids[x][axis] < centroids[y][axis]; });
+    node.left = build(first, half, centroids);
+    node.right = build(first + half, count - half, centroids);
+    m_nodes[id] = node;
+    return id;
+}
+
+double InsideTest::windingNumber(const glm::dvec3 &p) const
+{
+    if (m_nodes.empty())
+        return 0.0;
+    double sum = 0.0;
+    std::array<std::uint32_t, 128> stack;
+    int top = 0;
+    stack[std::size_t(top++)] = 0;
+    while (top > 0) {
+        const Node &n = m_nodes[stack[std::size_t(--top)]];
+        const glm::dvec3 d = n.centre - p;
+        const double dist = glm::length(d);
+        if (dist > Beta * n.radius) {
+            sum += glm::dot(d, n.areaNormal) / (dist * dist * dist);
+        } else if (n.count > 0) {
+            for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
+                sum += solidAngle(m_tris[i].a - p, m_tris[i].b - p, m_tris[i].c - p);
+        } else {
+            stack[std::size_t(top++)] = n.left;
+            stack[std::size_t(top++)] = n.right;
+        }
+    }
+    return sum / (4.0 * std::numbers::pi);
+}
+
+int InsideTest::crossings(const glm::dvec3 &p, const glm::dvec3 &dir) const
+{
+    if (m_nodes.empty())
+        return 0;
+    const glm::dvec3 inv(1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z);
+    int hits = 0;
+    std::array<std::uint32_t, 128> stack;
+    int top = 0;
+    stack[std::size_t(top++)] = 0;
+    while (top > 0) {
+        const Node &n = m_nodes[stack[std::size_t(--top)]];
+        if (!rayHitsBox(p, inv, n.lo, n.hi))
+            continue;
+        if (n.count > 0) {
+            for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
+                hits += rayHitsTriangle(p, dir, m_tris[i].a, m_tris[i].b, m_tris[i].c);
+        } else {
+            stack[std::size_t(top++)] = n.left;
+            stack[std::size_t(top++)] = n.right;
+        }
+    }
+    return hits;
+}
+
+bool InsideTest::parityInside(const glm::dvec3 &p) const
+{
+    // Directions with no simple ratio between components: rays do not run along the
+    // axis-aligned edges and faces that voxel-friendly meshes are full of.
+    static const glm::dvec3 dirs[3] = {glm::normalize(glm::dvec3(1.0, 0.3137, 0.1729)),
+                                       glm::normalize(glm::dvec3(-0.2411, 1.0, 0.4123)),
+                                       glm::normalize(glm::dvec3(0.1931, -0.3719, -1.0))};
+    int odd = 0;
+    for (const glm::dvec3 &d : dirs)
+        odd += crossings(p, d) & 1;
+    return odd >= 2;
+}
+
+std::size_t InsideTest::memoryUsage() const
+{
+    return m_tris.capacity() * sizeof(Tri) + m_nodes.capacity() * sizeof(Node);
+}
+
+MeshTopology InsideTest::topology(const std::vector<glm::vec3> &positions, const std::vector<std::uint32_t> &indices)
+{
+    // Weld by position, to a millionth of the mesh's size: meshes put "one" vertex at several
+    // points a rounding error apart (a sphere's poles, seams of separately exported parts).
+    const std::size_t nv = positions.size();
+    glm::dvec3 lo(1e300), hi(-1e300);
+    for (const glm::vec3 &p : positions)
+        if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
+            lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
+    const double cell = nv && hi.x >= lo.x ? std::max(1e-6 * glm::length(hi - lo), 1e-30) : 1.0;
+    std::vector<std::uint32_t> order(nv);
+    for (std::size_t i = 0; i < nv; ++i)
+        order[i] = std::uint32_t(i);
+    auto bits = [&](std::uint32_t i) {
+        const glm::dvec3 q = glm::round((glm::dvec3(positions[i]) - lo) / cell);
+        return std::array<std::int64_t, 3>{std::isfinite(q.x) ? std::int64_t(q.x) : -1, std::isfinite(q.y) ? std::int64_t(q.y) : -1,
+                                           std::isfinite(q.z) ? std::int64_t(q.z) : -1};
+    };
+    tbb::parallel_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return bits(a) < bits(b); });
+    std::vector<std::uint32_t> weld(nv);
+    std::uint32_t id = 0;
+    for (std::size_t i = 0; i < nv; ++i) {
+        if (i > 0 && bits(order[i]) != bits(order[i - 1]))
+            ++id;
+        weld[order[i]] = id;
+    }
+    // Each face's edges as (low, high) with +1 for low->high and -1 for high->low.
+    struct Edge { std::uint64_t key; int dir; };
+    std::vector<Edge> edges;
+    edges.reserve(indices.size());
+    for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t i0 = indices[t + std::size_t(k)], i1 = indices[t + std::size_t((k + 1) % 3)];
+            if (i0 >= nv || i1 >= nv)
+                continue;
+            const std::uint32_t a = weld[i0], b = weld[i1];
+            if (a == b)
+                continue; // a degenerate edge bounds nothing
+            edges.push_back({a < b ? (std::uint64_t(a) << 32 | b) : (std::uint64_t(b) << 32 | a), a < b ? 1 : -1});
+        }
+    }
+    tbb::parallel_sort(edges.begin(), edges.end(), [](const Edge &x, const Edge &y) { return x.key < y.key; });
+    MeshTopology top;
+    for (std::size_t i = 0; i < edges.size();) {
+        std::size_t j = i;
+        int sum = 0;
+        for (; j < edges.size() && edges[j].key == edges[i].key; ++j)
+            sum += edges[j].dir;
+        ++top.edges;
+        if ((j - i) % 2)
+            ++top.openEdges;
+        else if (sum != 0)
+            ++top.misorientedEdges;
+        i = j;
+    }
+    return top;
+}
+
+} // namespace voxsmith

@@ -1,0 +1,72 @@
+// Is a point inside a mesh? The generalized winding number (fast, hierarchical) and ray parity.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace voxsmith {
+
+/// @brief What a triangle mesh's edges say about which inside test is exact for it.
+struct MeshTopology
+{
+    std::uint64_t edges = 0;         ///< distinct edges, vertices welded by position
+    std::uint64_t openEdges = 0;     ///< edges used by an odd number of faces (holes, gaps)
+    std::uint64_t misorientedEdges = 0; ///< even edges whose faces do not cancel (flipped faces)
+    /// @brief Every edge's faces cancel: the winding number is an integer off the surface.
+    bool windingExact() const { return openEdges == 0 && misorientedEdges == 0; }
+    /// @brief Every edge has an even number of faces: any ray's crossing parity is exact.
+    bool parityExact() const { return openEdges == 0; }
+};
+
+/// @brief Inside tests on a triangle soup, for the solid fill. A bounding volume hierarchy
+/// over the triangles serves both:
+///
+/// - windingNumber(): the generalized winding number (Jacobson et al. 2013), summed as in
+///   Barill et al. 2018, "Fast winding numbers for soups and clouds": a node whose triangles
+///   are far from the point (beyond Beta times its radius) counts as one dipole, its
+///   area-weighted normal at its area-weighted centroid; near nodes are summed exactly
+///   (Van Oosterom and Strackee's solid angle). 1 inside a closed, outward-oriented mesh,
+///   0 outside, 2 in the overlap of two such parts, and a smooth value between across holes.
+/// - parityInside(): the majority of three rays' crossing parities, exact for a closed mesh
+///   in any orientation (each ray in a direction no axis-aligned edge lies along).
+///
+/// Coordinates are whatever the caller uses; the solid fill uses voxel index space.
+class InsideTest
+{
+public:
+    InsideTest(std::vector<glm::dvec3> positions, const std::vector<std::uint32_t> &indices);
+
+    double windingNumber(const glm::dvec3 &p) const;
+    /// @brief How many triangles the ray from @p p along @p dir crosses.
+    int crossings(const glm::dvec3 &p, const glm::dvec3 &dir) const;
+    bool parityInside(const glm::dvec3 &p) const;
+
+    /// @brief Edge counts with vertices welded by exact position.
+    static MeshTopology topology(const std::vector<glm::vec3> &positions, const std::vector<std::uint32_t> &indices);
+
+    std::size_t triangleCount() const { return m_tris.size(); }
+    std::size_t memoryUsage() const;
+
+    static constexpr double Beta = 2.0;
+
+private:
+    struct Tri { glm::dvec3 a, b, c; };
+    struct Node
+    {
+        glm::dvec3 lo, hi;     ///< bounds of the node's triangles
+        glm::dvec3 centre;     ///< area-weighted centroid
+        glm::dvec3 areaNormal; ///< sum of the triangles' area vectors (half the cross products)
+        double radius = 0;     ///< distance from centre to the farthest bound corner
+        std::uint32_t first = 0, count = 0; ///< leaf: triangles [first, first + count)
+        std::uint32_t left = 0, right = 0;  ///< inner: children
+    };
+    std::uint32_t build(std::uint32_t first, std::uint32_t count, std::vector<glm::dvec3> &centroids);
+
+    std::vector<Tri> m_tris;
+    std::vector<Node> m_nodes;
+    std::vector<std::uint32_t> m_order; // only while building
+};
+
+} // namespace voxsmith

@@ -1,0 +1,111 @@
+#include "voxelize/voxelizeoptions.h"
+
+#include <QStringList>
+
+namespace voxsmith {
+
+QString toString(Backend b)
+{
+    switch (b) {
+    case Backend::Auto: return QStringLiteral("auto");
+    case Backend::Cpu: return QStringLiteral("cpu");
+    case Backend::Gpu: return QStringLiteral("gpu");
+    }
+    return {};
+}
+
+QString toString(RasterMode m)
+{
+    switch (m) {
+    case RasterMode::Best: return QStringLiteral("best");
+    case RasterMode::Hardware: return QStringLiteral("hardware");
+    case RasterMode::Software: return QStringLiteral("software");
+    case RasterMode::None: return QStringLiteral("none");
+    }
+    return {};
+}
+
+QString toString(VoxelMode m) { return m == VoxelMode::Thin ? QStringLiteral("thin") : QStringLiteral("conservative"); }
+QString toString(FillMode m) { return m == FillMode::Solid ? QStringLiteral("solid") : QStringLiteral("surface"); }
+
+QString toString(InsideMethod m)
+{
+    switch (m) {
+    case InsideMethod::Auto: return QStringLiteral("auto");
+    case InsideMethod::Flood: return QStringLiteral("flood");
+    case InsideMethod::Winding: return QStringLiteral("winding");
+    case InsideMethod::Parity: return QStringLiteral("parity");
+    }
+    return {};
+}
+
+std::optional<InsideMethod> parseInsideMethod(const QString &s)
+{
+    for (InsideMethod m : {InsideMethod::Auto, InsideMethod::Flood, InsideMethod::Winding, InsideMethod::Parity})
+        if (s == toString(m))
+            return m;
+    return std::nullopt;
+}
+
+std::optional<Rgba8> parseColour(const QString &text)
+{
+    const QString s = text.trimmed();
+    if (s.contains(QLatin1Char(','))) {
+        const QStringList parts = s.split(QLatin1Char(','));
+        if (parts.size() != 3 && parts.size() != 4)
+            return std::nullopt;
+        std::uint8_t c[4] = {0, 0, 0, 255};
+        for (qsizetype i = 0; i < parts.size(); ++i) {
+            bool ok = false;
+            const int v = parts[i].trimmed().toInt(&ok);
+            if (!ok || v < 0 || v > 255)
+                return std::nullopt;
+            c[i] = std::uint8_t(v);
+        }
+        return Rgba8{c[0], c[1], c[2], c[3]};
+    }
+    const QString hex = s.startsWith(QLatin1Char('#')) ? s.mid(1) : s;
+    if (hex.size() != 6 && hex.size() != 8)
+        return std::nullopt;
+    bool ok = false;
+    const std::uint32_t v = hex.toUInt(&ok, 16);
+    if (!ok)
+        return std::nullopt;
+    if (hex.size() == 6)
+        return Rgba8{std::uint8_t(v >> 16), std::uint8_t(v >> 8), std::uint8_t(v), 255};
+    return Rgba8{std::uint8_t(v >> 24), std::uint8_t(v >> 16), std::uint8_t(v >> 8), std::uint8_t(v)};
+}
+
+std::optional<Backend> parseBackend(const QString &s)
+{
+    for (Backend b : {Backend::Auto, Backend::Cpu, Backend::Gpu})
+        if (s == toString(b))
+            return b;
+    return std::nullopt;
+}
+
+std::optional<RasterMode> parseRasterMode(const QString &s)
+{
+    for (RasterMode m : {RasterMode::Best, RasterMode::Hardware, RasterMode::Software, RasterMode::None})
+        if (s == toString(m))
+            return m;
+    return std::nullopt;
+}
+
+std::optional<VoxelMode> parseVoxelMode(const QString &s)
+{
+    for (VoxelMode m : {VoxelMode::Conservative, VoxelMode::Thin})
+        if (s == toString(m))
+            return m;
+    return std::nullopt;
+}
+
+std::optional<FillMode> parseFillMode(const QString &s)
+{
+    for (FillMode m : {FillMode::Surface, FillMode::Solid})
+        if (s == toString(m))
+            return m;
+    return std::nullopt;
+}
+
+} // namespace voxsmith
