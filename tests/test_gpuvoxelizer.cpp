@@ -399,7 +399,8 @@ void TestGpuVoxelizer::solidMatchesCpu()
         std::vector<glm::dvec3> index(c.mesh.positions().size());
         for (std::size_t i = 0; i < index.size(); ++i)
             index[i] = cpu->spec().worldToIndex(glm::dvec3(c.mesh.positions()[i]));
-        const InsideTest inside(index, c.mesh.indices());
+        InsideTest inside(index, c.mesh.indices());
+        inside.buildTree();
         const bool closed = InsideTest::topology(c.mesh.positions(), c.mesh.indices()).windingExact();
         std::size_t nearHole = 0;
         for (const auto &diff : {test::difference(g, cs2), test::difference(cs2, g)})

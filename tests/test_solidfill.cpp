@@ -161,7 +161,12 @@ private Q_SLOTS:
         TriangleMesh two = meshgen::sphere(1.0, 48, 24);
         meshgen::append(two, translated(meshgen::sphere(1.0, 48, 24), glm::dvec3(1.0, 0.0, 0.0)));
         std::vector<glm::dvec3> p(two.positions().begin(), two.positions().end());
-        const InsideTest test(p, two.indices());
+        InsideTest test(p, two.indices());
+        // Without the tree every triangle counts exactly: integers.
+        QVERIFY(std::abs(test.windingNumber(glm::dvec3(0.5, 0, 0)) - 2.0) < 1e-9);
+        QVERIFY(std::abs(test.windingNumber(glm::dvec3(1.9, 0.1, 0.1)) - 1.0) < 1e-9);
+        QVERIFY(!test.parityInside(glm::dvec3(0.5, 0, 0)) && test.parityInside(glm::dvec3(-0.5, 0, 0)));
+        test.buildTree();
         // Far nodes count as dipoles: a few hundredths off at most, far from the 1/2 that decides.
         QVERIFY(std::abs(test.windingNumber(glm::dvec3(-0.5, 0, 0)) - 1.0) < 0.02);
         QVERIFY(std::abs(test.windingNumber(glm::dvec3(0.5, 0, 0)) - 2.0) < 0.02);
@@ -173,7 +178,8 @@ private Q_SLOTS:
         // Flipped faces: the winding number turns negative, parity does not care.
         TriangleMesh f = flipped(meshgen::sphere(1.0, 48, 24));
         std::vector<glm::dvec3> q(f.positions().begin(), f.positions().end());
-        const InsideTest flippedTest(q, f.indices());
+        InsideTest flippedTest(q, f.indices());
+        flippedTest.buildTree();
         QVERIFY(std::abs(flippedTest.windingNumber(glm::dvec3(0.1, 0.2, 0.0)) + 1.0) < 0.02);
         QVERIFY(flippedTest.parityInside(glm::dvec3(0.1, 0.2, 0.0)));
     }

@@ -3,12 +3,15 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 namespace voxsmith {
@@ -61,7 +64,7 @@ bool rayHitsTriangle(const glm::dvec3 &o, const glm::dvec3 &d, const glm::dvec3 
 }
 } // namespace
 
-InsideTest::InsideTest(std::vector<glm::dvec3> positions, const std::vector<std::uint32_t> &indices)
+InsideTest::InsideTest(const std::vector<glm::dvec3> &positions, const std::vector<std::uint32_t> &indices)
 {
     m_tris.reserve(indices.size() / 3);
     for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
@@ -76,9 +79,11 @@ InsideTest::InsideTest(std::vector<glm::dvec3> positions, const std::vector<std:
         if (finite)
             m_tris.push_back(tri);
     }
-    positions.clear();
-    positions.shrink_to_fit();
-    if (m_tris.empty())
+}
+
+void InsideTest::buildTree()
+{
+    if (!m_nodes.empty() || m_tris.empty())
         return;
     std::vector<glm::dvec3> centroids(m_tris.size());
     for (std::size_t i = 0; i < m_tris.size(); ++i)
@@ -141,8 +146,18 @@ std::uint32_t InsideTest::build(std::uint32_t first, std::uint32_t count, std::v
 
 double InsideTest::windingNumber(const glm::dvec3 &p) const
 {
-    if (m_nodes.empty())
-        return 0.0;
+    if (m_nodes.empty()) {
+        // No tree: every triangle exactly, in parallel (for a handful of points).
+        const double sum = tbb::parallel_reduce(
+            tbb::blocked_range<std::size_t>(0, m_tris.size(), 1 << 12), 0.0,
+            [&](const tbb::blocked_range<std::size_t> &r, double acc) {
+                for (std::size_t i = r.begin(); i != r.end(); ++i)
+                    acc += solidAngle(m_tris[i].a - p, m_tris[i].b - p, m_tris[i].c - p);
+                return acc;
+            },
+            std::plus<double>());
+        return sum / (4.0 * std::numbers::pi);
+    }
     double sum = 0.0;
     std::array<std::uint32_t, 128> stack;
     int top = 0;
@@ -167,7 +182,14 @@ double InsideTest::windingNumber(const glm::dvec3 &p) const
 int InsideTest::crossings(const glm::dvec3 &p, const glm::dvec3 &dir) const
 {
     if (m_nodes.empty())
-        return 0;
+        return tbb::parallel_reduce(
+            tbb::blocked_range<std::size_t>(0, m_tris.size(), 1 << 12), 0,
+            [&](const tbb::blocked_range<std::size_t> &r, int acc) {
+                for (std::size_t i = r.begin(); i != r.end(); ++i)
+                    acc += rayHitsTriangle(p, dir, m_tris[i].a, m_tris[i].b, m_tris[i].c);
+                return acc;
+            },
+            std::plus<int>());
     const glm::dvec3 inv(1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z);
     int hits = 0;
     std::array<std::uint32_t, 128> stack;
@@ -216,22 +238,24 @@ MeshTopology InsideTest::topology(const std::vector<glm::vec3> &positions, const
         if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
             lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
     const double cell = nv && hi.x >= lo.x ? std::max(1e-6 * glm::length(hi - lo), 1e-30) : 1.0;
-    std::vector<std::uint32_t> order(nv);
-    for (std::size_t i = 0; i < nv; ++i)
-        order[i] = std::uint32_t(i);
-    auto bits = [&](std::uint32_t i) {
-        const glm::dvec3 q = glm::round((glm::dvec3(positions[i]) - lo) / cell);
-        return std::array<std::int64_t, 3>{std::isfinite(q.x) ? std::int64_t(q.x) : -1, std::isfinite(q.y) ? std::int64_t(q.y) : -1,
-                                           std::isfinite(q.z) ? std::int64_t(q.z) : -1};
-    };
-    tbb::parallel_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return bits(a) < bits(b); });
+    struct Keyed { std::array<std::int64_t, 3> key; std::uint32_t vertex; };
+    std::vector<Keyed> keyed(nv);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1 << 14), [&](const auto &r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const glm::dvec3 q = glm::round((glm::dvec3(positions[i]) - lo) / cell);
+            keyed[i] = {{std::isfinite(q.x) ? std::int64_t(q.x) : -1, std::isfinite(q.y) ? std::int64_t(q.y) : -1,
+                         std::isfinite(q.z) ? std::int64_t(q.z) : -1}, std::uint32_t(i)};
+        }
+    });
+    tbb::parallel_sort(keyed.begin(), keyed.end(), [](const Keyed &a, const Keyed &b) { return a.key < b.key; });
     std::vector<std::uint32_t> weld(nv);
     std::uint32_t id = 0;
     for (std::size_t i = 0; i < nv; ++i) {
-        if (i > 0 && bits(order[i]) != bits(order[i - 1]))
+        if (i > 0 && keyed[i].key != keyed[i - 1].key)
             ++id;
-        weld[order[i]] = id;
+        weld[keyed[i].vertex] = id;
     }
+    keyed = {};
     // Each face's edges as (low, high) with +1 for low->high and -1 for high->low.
     struct Edge { std::uint64_t key; int dir; };
     std::vector<Edge> edges;

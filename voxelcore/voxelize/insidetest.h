@@ -36,7 +36,11 @@ struct MeshTopology
 class InsideTest
 {
 public:
-    InsideTest(std::vector<glm::dvec3> positions, const std::vector<std::uint32_t> &indices);
+    /// @brief Keeps the triangles; without buildTree() each query sums every triangle (in
+    /// parallel), which is faster for a handful of queries than building the tree.
+    InsideTest(const std::vector<glm::dvec3> &positions, const std::vector<std::uint32_t> &indices);
+    /// @brief Builds the hierarchy, for many queries (about half a second a million triangles).
+    void buildTree();
 
     double windingNumber(const glm::dvec3 &p) const;
     /// @brief How many triangles the ray from @p p along @p dir crosses.

@@ -167,7 +167,7 @@ private:
             std::vector<glm::dvec3> p(m_mesh.positions().size());
             for (std::size_t i = 0; i < p.size(); ++i)
                 p[i] = m_spec.worldToIndex(glm::dvec3(m_mesh.positions()[i]));
-            m_test = std::make_unique<InsideTest>(std::move(p), m_mesh.indices());
+            m_test = std::make_unique<InsideTest>(p, m_mesh.indices());
         }
     }
 
@@ -369,6 +369,9 @@ private:
             m_perTileRoot = outside;
             m_report.perTile = true;
         }
+        // A few regions are quicker to test against every triangle than to build the tree.
+        if (m_test && (m_perTileRoot != Unlabelled || roots.size() > 16))
+            m_test->buildTree();
         std::atomic<std::uint64_t> evaluations{0};
         tbb::parallel_for(std::size_t(0), roots.size(), [&](std::size_t i) {
             const std::uint32_t r = roots[i];
