@@ -91,6 +91,24 @@ bool runCli(const QString &cli, QStringList args, double &seconds, double &peakM
     return m.hasMatch();
 }
 
+/// Loads each mesh once and calls f(path, mesh, n) for each resolution; the first non-zero
+/// result (or a mesh that fails to load) ends the run.
+template<typename F>
+int forEachCase(const QStringList &meshes, const std::vector<int> &resolutions, F &&f)
+{
+    for (const QString &m : meshes) {
+        Result<TriangleMesh> mesh = MeshImporter::load(m);
+        if (!mesh) {
+            std::fprintf(stderr, "error: %s\n", qPrintable(mesh.error().message));
+            return 1;
+        }
+        for (int n : resolutions)
+            if (const int rc = f(m, mesh.value(), n))
+                return rc;
+    }
+    return 0;
+}
+
 /// --documents: what saving and autosaving a document costs, next to an export, for each
 /// mesh and resolution (CPU voxelization, colour and normals on).
 int documentCosts(const QStringList &meshes, const std::vector<int> &resolutions, int repeat, const QString &folder)
@@ -98,17 +116,11 @@ int documentCosts(const QStringList &meshes, const std::vector<int> &resolutions
     installOpenVdbReader();
     std::printf("%-22s %5s %10s %9s %9s %9s %9s %9s %9s\n", "mesh", "res", "voxels", "copy s", "export s", "save s", "open s",
                 "export MB", "save MB");
-    for (const QString &m : meshes) {
-        Result<TriangleMesh> mesh = MeshImporter::load(m);
-        if (!mesh) {
-            std::fprintf(stderr, "error: %s\n", qPrintable(mesh.error().message));
-            return 1;
-        }
-        for (int n : resolutions) {
+    return forEachCase(meshes, resolutions, [&](const QString &m, const TriangleMesh &mesh, int n) {
             VoxelizeOptions o;
             o.resolution = n;
             o.normals = true;
-            Result<VoxelGrid> grid = CpuVoxelizer::voxelize(mesh.value(), o);
+            Result<VoxelGrid> grid = CpuVoxelizer::voxelize(mesh, o);
             if (!grid) {
                 std::fprintf(stderr, "error: %s\n", qPrintable(grid.error().message));
                 return 1;
@@ -142,9 +154,8 @@ int documentCosts(const QStringList &meshes, const std::vector<int> &resolutions
                         static_cast<unsigned long long>(grid->voxelCount()), median(copy), median(exported), median(saved), median(opened),
                         double(QFileInfo(exportPath).size()) / 1e6, double(QFileInfo(docPath).size()) / 1e6);
             std::fflush(stdout);
-        }
-    }
-    return 0;
+            return 0;
+        });
 }
 
 /// --solid: the whole voxsmith-cli process with --fill solid against OpenVDB's level set
@@ -158,19 +169,13 @@ int solidCosts(const QStringList &meshes, const std::vector<int> &resolutions, i
     }
     std::printf("%-16s %5s %12s %10s %9s %9s %11s %9s %7s %8s\n", "mesh", "res", "voxels", "tiles", "cli s", "cli MiB", "B/surface",
                 "fog s", "ratio", "fog vox");
-    for (const QString &m : meshes) {
-        Result<TriangleMesh> mesh = MeshImporter::load(m);
-        if (!mesh) {
-            std::fprintf(stderr, "error: %s\n", qPrintable(mesh.error().message));
-            return 1;
-        }
-        for (int n : resolutions) {
+    return forEachCase(meshes, resolutions, [&](const QString &m, const TriangleMesh &mesh, int n) {
             VoxelizeOptions o;
             o.resolution = n;
             o.colour = false;
-            Result<VoxelGrid> surface = CpuVoxelizer::voxelize(mesh.value(), o);
+            Result<VoxelGrid> surface = CpuVoxelizer::voxelize(mesh, o);
             o.fill = FillMode::Solid;
-            Result<VoxelGrid> solid = CpuVoxelizer::voxelize(mesh.value(), o);
+            Result<VoxelGrid> solid = CpuVoxelizer::voxelize(mesh, o);
             if (!surface || !solid)
                 return 1;
             std::vector<double> cliSeconds, cliMib, fogSeconds;
@@ -183,7 +188,7 @@ int solidCosts(const QStringList &meshes, const std::vector<int> &resolutions, i
                     return 1;
                 cliSeconds.push_back(s), cliMib.push_back(mib);
                 // The peer's load is not counted: it gets the mesh already in memory.
-                const bench::PeerResult fog = bench::meshToFog(mesh.value(), n, folder + QStringLiteral("/fog.vdb"));
+                const bench::PeerResult fog = bench::meshToFog(mesh, n, folder + QStringLiteral("/fog.vdb"));
                 fogSeconds.push_back(fog.convertSeconds + fog.writeSeconds);
                 fogVoxels = fog.activeVoxels;
             }
@@ -193,9 +198,8 @@ int solidCosts(const QStringList &meshes, const std::vector<int> &resolutions, i
                         mibPerRun * 1048576.0 / double(std::max<std::uint64_t>(1, surface->voxelCount())), median(fogSeconds),
                         median(cliSeconds) / median(fogSeconds), double(fogVoxels));
             std::fflush(stdout);
-        }
-    }
-    return 0;
+            return 0;
+        });
 }
 
 void usage()
