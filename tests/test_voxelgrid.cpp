@@ -9,6 +9,9 @@
 #include <QFile>
 #include <QTest>
 
+#include <map>
+#include <random>
+
 #include <bit>
 #include <cmath>
 
@@ -31,6 +34,7 @@ private Q_SLOTS:
     void insertBlockReplaces();
     void copyIsDeep();
     void tilesSplitOnEdit();
+    void sharedVoxelsBehaveAsVoxels();
     void activeBounds();
     void memoryFollowsOccupiedVoxels();
     void normalEncoding();
@@ -77,6 +81,86 @@ void TestVoxelGrid::tilesSplitOnEdit()
     QVERIFY(copy->collapse());
     QVERIFY(copy->isTile());
     QCOMPARE(copy->count(), 512);
+}
+
+void TestVoxelGrid::sharedVoxelsBehaveAsVoxels()
+{
+    // Random edits on a block whose voxels partly share one value, against a plain map.
+    std::mt19937 rng(11);
+    const VoxelAttributes fill{Rgba8{7, 7, 7, 255}, VoxelAttributes::NoNormal, 0};
+    for (int round = 0; round < 40; ++round) {
+        VoxelBlock block(glm::ivec3(0));
+        std::map<int, VoxelAttributes> ref;
+        std::uniform_int_distribution<int> offset(0, VoxelBlock::Size - 1), op(0, 9), colour(0, 3);
+        for (int step = 0; step < 600; ++step) {
+            const int o = offset(rng);
+            const VoxelAttributes a = colour(rng) == 0 ? fill : VoxelAttributes{Rgba8{std::uint8_t(colour(rng)), 1, 2, 255}, 5, 1};
+            switch (op(rng)) {
+            case 0: case 1: case 2: case 3:
+                QCOMPARE(block.set(o, a), !ref.count(o));
+                ref[o] = a;
+                break;
+            case 4: case 5:
+                QCOMPARE(block.clear(o), ref.erase(o) == 1);
+                break;
+            case 6: {
+                VoxelBlock::Mask m{};
+                for (int k = 0; k < 40; ++k) {
+                    const int v = offset(rng);
+                    m[std::size_t(v >> 6)] |= std::uint64_t(1) << (v & 63);
+                }
+                int added = 0;
+                for (int v = 0; v < VoxelBlock::Size; ++v)
+                    if ((m[std::size_t(v >> 6)] >> (v & 63)) & 1u)
+                        added += ref.emplace(v, fill).second;
+                QCOMPARE(block.fillShared(m, fill), added);
+                break;
+            }
+            case 7:
+                block.compact(8);
+                break;
+            case 8:
+                if (step % 50 == 0)
+                    block.split();
+                break;
+            default: {
+                const VoxelBlock copy = block; // deep: the copy does not follow the original
+                QCOMPARE(copy.count(), block.count());
+                break;
+            }
+            }
+            QCOMPARE(block.count(), int(ref.size()));
+        }
+        for (int v = 0; v < VoxelBlock::Size; ++v) {
+            const VoxelAttributes *a = block.find(v);
+            QCOMPARE(a != nullptr, ref.count(v) == 1);
+            if (a)
+                QCOMPARE(*a, ref[v]);
+        }
+        std::vector<std::pair<int, VoxelAttributes>> seen;
+        block.forEachOn([&](int v, const VoxelAttributes &a) { seen.emplace_back(v, a); });
+        QCOMPARE(seen.size(), ref.size());
+        std::size_t i = 0;
+        for (const auto &[v, a] : ref) {
+            QCOMPARE(seen[i].first, v);
+            QCOMPARE(seen[i].second, a);
+            ++i;
+        }
+        QVERIFY(block.sharedCount() <= block.count());
+    }
+    // A grid of shared voxels costs the surface, not the interior.
+    VoxelBlock full(glm::ivec3(0));
+    VoxelBlock::Mask all;
+    all.fill(~std::uint64_t(0));
+    full.set(3, VoxelAttributes{Rgba8{1, 2, 3, 255}, 9, 4});
+    QCOMPARE(full.fillShared(all, fill), 511);
+    QCOMPARE(full.count(), 512);
+    QCOMPARE(full.attributes().size(), std::size_t(1));
+    QVERIFY(full.memoryUsage() < 512);
+    QVERIFY(!full.isTile());
+    QVERIFY(full.clear(3));
+    QVERIFY(full.set(3, fill));
+    QVERIFY(full.collapse() && full.isTile());
 }
 
 void TestVoxelGrid::fitKeepsAspect_data()

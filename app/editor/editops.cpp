@@ -170,14 +170,17 @@ std::vector<PaletteEntry> palette(const VoxelGrid &grid, int maxEntries)
     };
     std::unordered_map<std::uint32_t, Bin> bins;
     for (const auto &b : grid.blocks()) {
-        const VoxelBlock &block = *b; // const: reading a tile's value must not split it
-        const std::uint64_t weight = block.isTile() ? VoxelBlock::Size : 1; // a tile's value stands for 512 voxels
-        for (const VoxelAttributes &v : block.attributes()) {
+        const VoxelBlock &block = *b; // const: reading shared voxels must not split them
+        auto add = [&](const VoxelAttributes &v, std::uint64_t weight) {
             const Rgba8 c = v.colour;
             Bin &bin = bins[(std::uint32_t(c.r >> 3) << 10) | (std::uint32_t(c.g >> 3) << 5) | std::uint32_t(c.b >> 3)];
             bin.n += weight;
             bin.r += c.r * weight, bin.g += c.g * weight, bin.b += c.b * weight, bin.a += c.a * weight;
-        }
+        };
+        for (const VoxelAttributes &v : block.attributes())
+            add(v, 1);
+        if (const int shared = block.sharedCount()) // one value for a solid's interior voxels
+            add(block.sharedValue(), std::uint64_t(shared));
     }
     std::vector<PaletteEntry> out;
     out.reserve(bins.size());

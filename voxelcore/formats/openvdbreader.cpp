@@ -4,6 +4,8 @@
 #include "formats/vdbformat.h"
 #include "grid/voxelblock.h"
 
+#include <tbb/parallel_for.h>
+
 #include <glm/common.hpp>
 #include <glm/vector_relational.hpp>
 
@@ -363,6 +365,9 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
         return nullptr;
     }
     grid->sortBlocks();
+    // A solid's surface blocks hold its interior value many times over: shared, as the fill
+    // made them (the count of voxels does not change).
+    tbb::parallel_for(std::size_t(0), grid->blocks().size(), [&](std::size_t i) { grid->blocks()[i]->compact(); });
     return grid;
 }
 

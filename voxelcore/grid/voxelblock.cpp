@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 namespace voxsmith {
 
@@ -37,58 +38,195 @@ glm::vec3 decodeNormal(std::uint32_t code)
     return glm::normalize(n);
 }
 
+VoxelBlock::VoxelBlock(const VoxelBlock &other)
+    : m_origin(other.m_origin), m_mask(other.m_mask), m_prefix(other.m_prefix), m_count(other.m_count), m_attrs(other.m_attrs),
+      m_shared(other.m_shared ? std::make_unique<Shared>(*other.m_shared) : nullptr)
+{
+}
+
+VoxelBlock &VoxelBlock::operator=(const VoxelBlock &other)
+{
+    if (this != &other) {
+        VoxelBlock copy(other);
+        *this = std::move(copy);
+    }
+    return *this;
+}
+
+const VoxelBlock::Mask &VoxelBlock::noMask()
+{
+    static const Mask none{};
+    return none;
+}
+
+const VoxelAttributes &VoxelBlock::noValue()
+{
+    static const VoxelAttributes none{};
+    return none;
+}
+
 void VoxelBlock::updatePrefix()
 {
-    std::uint16_t sum = 0;
+    std::uint16_t sum = 0, all = 0;
     for (std::size_t w = 0; w < m_mask.size(); ++w) {
         m_prefix[w] = sum;
-        sum = std::uint16_t(sum + std::popcount(m_mask[w]));
+        const std::uint64_t own = m_mask[w] & ~(m_shared ? m_shared->mask[w] : 0);
+        sum = std::uint16_t(sum + std::popcount(own));
+        all = std::uint16_t(all + std::popcount(m_mask[w]));
     }
+    m_count = all;
+}
+
+void VoxelBlock::dropEmptyShared()
+{
+    if (m_shared && std::all_of(m_shared->mask.begin(), m_shared->mask.end(), [](std::uint64_t w) { return w == 0; }))
+        m_shared.reset();
+}
+
+int VoxelBlock::sharedCount() const
+{
+    int n = 0;
+    if (m_shared)
+        for (std::uint64_t w : m_shared->mask)
+            n += std::popcount(w);
+    return n;
+}
+
+bool VoxelBlock::isTile() const
+{
+    return m_shared && m_count == Size && m_attrs.empty();
 }
 
 void VoxelBlock::fillTile(const VoxelAttributes &a)
 {
     m_mask.fill(~std::uint64_t(0));
-    m_attrs.assign(1, a);
+    m_attrs.clear();
     m_attrs.shrink_to_fit();
-    m_tile = true;
+    m_shared = std::make_unique<Shared>();
+    m_shared->mask.fill(~std::uint64_t(0));
+    m_shared->value = a;
     updatePrefix();
+}
+
+int VoxelBlock::fillShared(const Mask &voxels, const VoxelAttributes &a)
+{
+    if (m_shared && !(m_shared->value == a))
+        split();
+    if (!m_shared) {
+        m_shared = std::make_unique<Shared>();
+        m_shared->value = a;
+    }
+    int added = 0;
+    for (std::size_t w = 0; w < m_mask.size(); ++w) {
+        const std::uint64_t fresh = voxels[w] & ~m_mask[w];
+        m_mask[w] |= fresh;
+        m_shared->mask[w] |= fresh;
+        added += std::popcount(fresh);
+    }
+    dropEmptyShared();
+    updatePrefix();
+    return added;
 }
 
 void VoxelBlock::split()
 {
-    if (!m_tile)
+    if (!m_shared)
         return;
-    m_tile = false;
-    m_attrs.assign(Size, m_attrs.front());
+    std::vector<VoxelAttributes> all;
+    all.reserve(std::size_t(m_count));
+    forEachOn([&](int, const VoxelAttributes &a) { all.push_back(a); });
+    m_shared.reset();
+    m_attrs = std::move(all);
+    updatePrefix();
 }
 
 bool VoxelBlock::collapse()
 {
-    if (m_tile)
+    if (isTile())
         return true;
-    if (m_attrs.size() != std::size_t(Size) || std::any_of(m_attrs.begin(), m_attrs.end(), [&](const VoxelAttributes &a) { return !(a == m_attrs.front()); }))
+    if (m_count != Size)
         return false;
-    fillTile(m_attrs.front());
+    const VoxelAttributes first = *find(0);
+    bool same = true;
+    forEachOn([&](int, const VoxelAttributes &a) { same = same && a == first; });
+    if (!same)
+        return false;
+    fillTile(first);
+    return true;
+}
+
+bool VoxelBlock::compact(int minimum)
+{
+    if (m_shared || m_count < minimum)
+        return false;
+    std::vector<VoxelAttributes> sorted = m_attrs;
+    auto key = [](const VoxelAttributes &a) { return std::tuple(packRgba8(a.colour), a.normal, a.samples); };
+    std::sort(sorted.begin(), sorted.end(), [&](const VoxelAttributes &x, const VoxelAttributes &y) { return key(x) < key(y); });
+    VoxelAttributes best;
+    int bestRun = 0;
+    for (std::size_t i = 0; i < sorted.size();) {
+        std::size_t j = i;
+        while (j < sorted.size() && sorted[j] == sorted[i])
+            ++j;
+        if (int(j - i) > bestRun)
+            bestRun = int(j - i), best = sorted[i];
+        i = j;
+    }
+    if (bestRun < minimum)
+        return false;
+    if (bestRun == Size) {
+        fillTile(best);
+        return true;
+    }
+    auto shared = std::make_unique<Shared>();
+    shared->value = best;
+    std::vector<VoxelAttributes> own;
+    own.reserve(m_attrs.size() - std::size_t(bestRun));
+    std::size_t r = 0;
+    for (int w = 0; w < Size / 64; ++w)
+        for (std::uint64_t bits = m_mask[std::size_t(w)]; bits; bits &= bits - 1) {
+            const VoxelAttributes &a = m_attrs[r++];
+            if (a == best)
+                shared->mask[std::size_t(w)] |= std::uint64_t(1) << std::countr_zero(bits);
+            else
+                own.push_back(a);
+        }
+    m_attrs = std::move(own);
+    m_shared = std::move(shared);
+    updatePrefix();
     return true;
 }
 
 bool VoxelBlock::set(int offset, const VoxelAttributes &a)
 {
-    if (m_tile) {
-        if (a == m_attrs.front())
+    const std::size_t w = std::size_t(offset >> 6);
+    const std::uint64_t bit = std::uint64_t(1) << (offset & 63);
+    if (isShared(offset)) {
+        if (a == m_shared->value)
             return false;
-        split();
-    }
-    const int r = rank(offset);
-    if (isOn(offset)) {
-        m_attrs[std::size_t(r)] = a;
+        // Leaves the shared voxels: a voxel of its own.
+        m_shared->mask[w] &= ~bit;
+        dropEmptyShared();
+        updatePrefix();
+        m_attrs.insert(m_attrs.begin() + rank(offset), a);
         return false;
     }
-    m_mask[std::size_t(offset >> 6)] |= std::uint64_t(1) << (offset & 63);
+    if (isOn(offset)) {
+        m_attrs[std::size_t(rank(offset))] = a;
+        return false;
+    }
+    if (m_shared && a == m_shared->value) {
+        m_mask[w] |= bit;
+        m_shared->mask[w] |= bit;
+        ++m_count;
+        return true;
+    }
+    const int r = rank(offset);
+    m_mask[w] |= bit;
     m_attrs.insert(m_attrs.begin() + r, a);
-    for (std::size_t w = std::size_t(offset >> 6) + 1; w < m_prefix.size(); ++w)
-        ++m_prefix[w];
+    for (std::size_t k = w + 1; k < m_prefix.size(); ++k)
+        ++m_prefix[k];
+    ++m_count;
     return true;
 }
 
@@ -96,18 +234,27 @@ bool VoxelBlock::clear(int offset)
 {
     if (!isOn(offset))
         return false;
-    split();
+    const std::size_t w = std::size_t(offset >> 6);
+    const std::uint64_t bit = std::uint64_t(1) << (offset & 63);
+    if (isShared(offset)) {
+        m_mask[w] &= ~bit;
+        m_shared->mask[w] &= ~bit;
+        dropEmptyShared();
+        --m_count;
+        return true;
+    }
     const int r = rank(offset);
-    m_mask[std::size_t(offset >> 6)] &= ~(std::uint64_t(1) << (offset & 63));
+    m_mask[w] &= ~bit;
     m_attrs.erase(m_attrs.begin() + r);
-    for (std::size_t w = std::size_t(offset >> 6) + 1; w < m_prefix.size(); ++w)
-        --m_prefix[w];
+    for (std::size_t k = w + 1; k < m_prefix.size(); ++k)
+        --m_prefix[k];
+    --m_count;
     return true;
 }
 
 void VoxelBlock::assign(const Mask &mask, const VoxelAttributes *dense)
 {
-    m_tile = false;
+    m_shared.reset();
     m_mask = mask;
     m_attrs.clear();
     int n = 0;
@@ -122,7 +269,7 @@ void VoxelBlock::assign(const Mask &mask, const VoxelAttributes *dense)
 
 void VoxelBlock::assignPacked(const Mask &mask, std::vector<VoxelAttributes> packed)
 {
-    m_tile = false;
+    m_shared.reset();
     m_mask = mask;
     m_attrs = std::move(packed);
     std::size_t n = 0;

@@ -11,6 +11,7 @@
 #include <array>
 #include <bit>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace voxsmith {
@@ -49,32 +50,57 @@ public:
     static glm::ivec3 localOf(int offset) { return {offset >> 6, (offset >> 3) & 7, offset & 7}; }
     static glm::ivec3 originOf(const glm::ivec3 &ijk) { return ijk & glm::ivec3(~(Dim - 1)); }
 
-    const glm::ivec3 &origin() const { return m_origin; }
-    const Mask &mask() const { return m_mask; }
-    /// @brief Attributes of the voxels that are on, in increasing offset order; a tile's one
-    /// value for a tile (see isTile()).
-    const std::vector<VoxelAttributes> &attributes() const { return m_attrs; }
-    /// @brief The same, for changing in place; a tile is split into voxels first (so it has
-    /// its own name: VoxelGrid::blocks() hands out non-const blocks).
-    std::vector<VoxelAttributes> &mutableAttributes() { split(); return m_attrs; }
-    int count() const { return m_tile ? Size : int(m_attrs.size()); }
-    bool isEmpty() const { return m_attrs.empty(); }
+    VoxelBlock(const VoxelBlock &other);
+    VoxelBlock &operator=(const VoxelBlock &other);
+    VoxelBlock(VoxelBlock &&) noexcept = default;
+    VoxelBlock &operator=(VoxelBlock &&) noexcept = default;
 
-    /// @brief Whether the block is a tile: all 512 voxels on, one value (tileValue()) for all.
-    bool isTile() const { return m_tile; }
-    const VoxelAttributes &tileValue() const { return m_attrs.front(); }
+    const glm::ivec3 &origin() const { return m_origin; }
+    /// @brief The voxels that are on.
+    const Mask &mask() const { return m_mask; }
+    /// @brief Attributes of the voxels that are on and not shared (see sharedMask()), in
+    /// increasing offset order. forEachOn() and find() give every voxel's.
+    const std::vector<VoxelAttributes> &attributes() const { return m_attrs; }
+    /// @brief Every voxel's attributes, for changing in place: shared voxels are split into
+    /// voxels of their own first (so it has its own name: VoxelGrid::blocks() hands out
+    /// non-const blocks).
+    std::vector<VoxelAttributes> &mutableAttributes() { split(); return m_attrs; }
+    int count() const { return m_count; }
+    bool isEmpty() const { return m_count == 0; }
+
+    /// @brief Voxels that hold one value between them (sharedValue()): a solid's interior.
+    /// Empty when no voxel shares.
+    const Mask &sharedMask() const { return m_shared ? m_shared->mask : noMask(); }
+    const VoxelAttributes &sharedValue() const { return m_shared ? m_shared->value : noValue(); }
+    int sharedCount() const;
+    /// @brief Whether the block is a tile: all 512 voxels on, sharing one value (tileValue()).
+    bool isTile() const;
+    const VoxelAttributes &tileValue() const { return sharedValue(); }
     /// @brief Makes the block a tile: every voxel on with attributes @p a.
     void fillTile(const VoxelAttributes &a);
-    /// @brief Stores a tile as 512 voxels of its own (no change for any other block).
+    /// @brief Turns the voxels of @p voxels that are off on, sharing @p a (a block shares one
+    /// value: with another one already shared, they get voxels of their own). Returns how
+    /// many it turned on.
+    int fillShared(const Mask &voxels, const VoxelAttributes &a);
+    /// @brief Gives every shared voxel its own attributes (no change to what they hold).
     void split();
-    /// @brief Makes a block whose voxels are all on with equal attributes a tile. Returns
+    /// @brief Makes a block whose 512 voxels are on with equal attributes a tile. Returns
     /// whether it is a tile now.
     bool collapse();
+    /// @brief Lets the most common value be shared when at least @p minimum voxels hold it
+    /// (a solid read back from a file), a tile when all do. Returns whether anything changed.
+    bool compact(int minimum = 64);
 
     bool isOn(int offset) const { return (m_mask[std::size_t(offset >> 6)] >> (offset & 63)) & 1u; }
+    bool isShared(int offset) const { return m_shared && ((m_shared->mask[std::size_t(offset >> 6)] >> (offset & 63)) & 1u); }
     /// @brief Attributes of voxel @p offset, or nullptr when it is off.
-    const VoxelAttributes *find(int offset) const { return isOn(offset) ? &m_attrs[std::size_t(rank(offset))] : nullptr; }
-    /// @brief The same, for changing in place; a tile is split first.
+    const VoxelAttributes *find(int offset) const
+    {
+        if (!isOn(offset))
+            return nullptr;
+        return isShared(offset) ? &m_shared->value : &m_attrs[std::size_t(rank(offset))];
+    }
+    /// @brief The same, for changing in place; shared voxels are split first.
     VoxelAttributes *findMutable(int offset)
     {
         if (!isOn(offset))
@@ -96,34 +122,50 @@ public:
     template<typename F>
     void forEachOn(F &&f) const
     {
-        if (m_tile) {
-            for (int i = 0; i < Size; ++i)
-                f(i, m_attrs.front());
-            return;
-        }
         std::size_t r = 0;
-        for (int w = 0; w < Size / 64; ++w)
-            for (std::uint64_t bits = m_mask[std::size_t(w)]; bits; bits &= bits - 1)
-                f(w * 64 + std::countr_zero(bits), m_attrs[r++]);
+        for (int w = 0; w < Size / 64; ++w) {
+            const std::uint64_t shared = m_shared ? m_shared->mask[std::size_t(w)] : 0;
+            for (std::uint64_t bits = m_mask[std::size_t(w)]; bits; bits &= bits - 1) {
+                const int b = std::countr_zero(bits);
+                if ((shared >> b) & 1u)
+                    f(w * 64 + b, m_shared->value);
+                else
+                    f(w * 64 + b, m_attrs[r++]);
+            }
+        }
     }
-    std::size_t memoryUsage() const { return sizeof(*this) + m_attrs.capacity() * sizeof(VoxelAttributes); }
+    std::size_t memoryUsage() const
+    {
+        return sizeof(*this) + m_attrs.capacity() * sizeof(VoxelAttributes) + (m_shared ? sizeof(Shared) : 0);
+    }
 
 private:
+    struct Shared
+    {
+        Mask mask{};
+        VoxelAttributes value;
+    };
+    static const Mask &noMask();
+    static const VoxelAttributes &noValue();
+    /// Index in m_attrs of an on, unshared voxel.
     int rank(int offset) const
     {
-        if (m_tile)
-            return 0;
         const int w = offset >> 6;
-        const std::uint64_t below = m_mask[std::size_t(w)] & ((std::uint64_t(1) << (offset & 63)) - 1);
+        std::uint64_t own = m_mask[std::size_t(w)];
+        if (m_shared)
+            own &= ~m_shared->mask[std::size_t(w)];
+        const std::uint64_t below = own & ((std::uint64_t(1) << (offset & 63)) - 1);
         return m_prefix[std::size_t(w)] + std::popcount(below);
     }
     void updatePrefix();
+    void dropEmptyShared();
 
     glm::ivec3 m_origin;
     Mask m_mask{};
-    std::array<std::uint16_t, Size / 64> m_prefix{};
+    std::array<std::uint16_t, Size / 64> m_prefix{}; // unshared on voxels before each word
+    std::uint16_t m_count = 0;
     std::vector<VoxelAttributes> m_attrs;
-    bool m_tile = false;
+    std::unique_ptr<Shared> m_shared;
 };
 
 } // namespace voxsmith

@@ -40,6 +40,13 @@ std::size_t VoxelGrid::memoryUsage() const
     return bytes;
 }
 
+void VoxelGrid::recount()
+{
+    m_voxelCount = 0;
+    for (const auto &b : m_blocks)
+        m_voxelCount += std::uint64_t(b->count());
+}
+
 std::size_t VoxelGrid::tileCount() const
 {
     return std::size_t(std::count_if(m_blocks.begin(), m_blocks.end(), [](const auto &b) { return b->isTile(); }));

@@ -63,6 +63,9 @@ public:
     /// dropped. This is how voxelizers and readers fill a grid without per-voxel calls.
     void insertBlock(std::unique_ptr<VoxelBlock> block);
     const std::vector<std::unique_ptr<VoxelBlock>> &blocks() const { return m_blocks; }
+    /// @brief Counts the voxels again, after blocks were changed in place through blocks()
+    /// (the solid fill does, in parallel). Empty blocks must not be left behind.
+    void recount();
     /// @brief Puts blocks in a fixed (x, y, z lexicographic) order: iteration and files then
     /// do not depend on the order in which threads produced blocks.
     void sortBlocks();

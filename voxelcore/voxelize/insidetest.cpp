@@ -64,20 +64,16 @@ bool rayHitsTriangle(const glm::dvec3 &o, const glm::dvec3 &d, const glm::dvec3 
 }
 } // namespace
 
-InsideTest::InsideTest(const std::vector<glm::dvec3> &positions, const std::vector<std::uint32_t> &indices)
+InsideTest::InsideTest(std::vector<glm::dvec3> positions, const std::vector<std::uint32_t> &indices) : m_points(std::move(positions))
 {
+    auto finite = [](const glm::dvec3 &v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
     m_tris.reserve(indices.size() / 3);
     for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
         const std::uint32_t i0 = indices[t], i1 = indices[t + 1], i2 = indices[t + 2];
-        if (i0 >= positions.size() || i1 >= positions.size() || i2 >= positions.size())
+        if (i0 >= m_points.size() || i1 >= m_points.size() || i2 >= m_points.size())
             continue;
-        Tri tri{positions[i0], positions[i1], positions[i2]};
-        const glm::dvec3 all[3] = {tri.a, tri.b, tri.c};
-        bool finite = true;
-        for (const auto &v : all)
-            finite &= std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-        if (finite)
-            m_tris.push_back(tri);
+        if (finite(m_points[i0]) && finite(m_points[i1]) && finite(m_points[i2]))
+            m_tris.push_back({i0, i1, i2});
     }
 }
 
@@ -87,7 +83,7 @@ void InsideTest::buildTree()
         return;
     std::vector<glm::dvec3> centroids(m_tris.size());
     for (std::size_t i = 0; i < m_tris.size(); ++i)
-        centroids[i] = (m_tris[i].a + m_tris[i].b + m_tris[i].c) / 3.0;
+        centroids[i] = (a(i) + b(i) + c(i)) / 3.0;
     m_nodes.reserve(4 * m_tris.size() / LeafSize + 2);
     m_order.resize(m_tris.size());
     for (std::size_t i = 0; i < m_order.size(); ++i)
@@ -110,11 +106,11 @@ std::uint32_t InsideTest::build(std::uint32_t first, std::uint32_t count, std::v
     double area = 0.0;
     for (std::uint32_t i = first; i < first + count; ++i) {
         const std::uint32_t t = m_order[i];
-        const Tri &tri = m_tris[t];
-        lo = glm::min(lo, glm::min(tri.a, glm::min(tri.b, tri.c)));
-        hi = glm::max(hi, glm::max(tri.a, glm::max(tri.b, tri.c)));
+        const glm::dvec3 &ta = a(t), &tb = b(t), &tc = c(t);
+        lo = glm::min(lo, glm::min(ta, glm::min(tb, tc)));
+        hi = glm::max(hi, glm::max(ta, glm::max(tb, tc)));
         cmin = glm::min(cmin, centroids[t]), cmax = glm::max(cmax, centroids[t]);
-        const glm::dvec3 n = 0.5 * glm::cross(tri.b - tri.a, tri.c - tri.a);
+        const glm::dvec3 n = 0.5 * glm::cross(tb - ta, tc - ta);
         const double a = glm::length(n);
         areaNormal += n;
         weighted += a * centroids[t];
@@ -152,7 +148,7 @@ double InsideTest::windingNumber(const glm::dvec3 &p) const
             tbb::blocked_range<std::size_t>(0, m_tris.size(), 1 << 12), 0.0,
             [&](const tbb::blocked_range<std::size_t> &r, double acc) {
                 for (std::size_t i = r.begin(); i != r.end(); ++i)
-                    acc += solidAngle(m_tris[i].a - p, m_tris[i].b - p, m_tris[i].c - p);
+                    acc += solidAngle(a(i) - p, b(i) - p, c(i) - p);
                 return acc;
             },
             std::plus<double>());
@@ -170,7 +166,7 @@ double InsideTest::windingNumber(const glm::dvec3 &p) const
             sum += glm::dot(d, n.areaNormal) / (dist * dist * dist);
         } else if (n.count > 0) {
             for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
-                sum += solidAngle(m_tris[i].a - p, m_tris[i].b - p, m_tris[i].c - p);
+                sum += solidAngle(a(i) - p, b(i) - p, c(i) - p);
         } else {
             stack[std::size_t(top++)] = n.left;
             stack[std::size_t(top++)] = n.right;
@@ -186,7 +182,7 @@ int InsideTest::crossings(const glm::dvec3 &p, const glm::dvec3 &dir) const
             tbb::blocked_range<std::size_t>(0, m_tris.size(), 1 << 12), 0,
             [&](const tbb::blocked_range<std::size_t> &r, int acc) {
                 for (std::size_t i = r.begin(); i != r.end(); ++i)
-                    acc += rayHitsTriangle(p, dir, m_tris[i].a, m_tris[i].b, m_tris[i].c);
+                    acc += rayHitsTriangle(p, dir, a(i), b(i), c(i));
                 return acc;
             },
             std::plus<int>());
@@ -201,7 +197,7 @@ int InsideTest::crossings(const glm::dvec3 &p, const glm::dvec3 &dir) const
             continue;
         if (n.count > 0) {
             for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
-                hits += rayHitsTriangle(p, dir, m_tris[i].a, m_tris[i].b, m_tris[i].c);
+                hits += rayHitsTriangle(p, dir, a(i), b(i), c(i));
         } else {
             stack[std::size_t(top++)] = n.left;
             stack[std::size_t(top++)] = n.right;
@@ -225,7 +221,7 @@ bool InsideTest::parityInside(const glm::dvec3 &p) const
 
 std::size_t InsideTest::memoryUsage() const
 {
-    return m_tris.capacity() * sizeof(Tri) + m_nodes.capacity() * sizeof(Node);
+    return m_points.capacity() * sizeof(glm::dvec3) + m_tris.capacity() * sizeof(Tri) + m_nodes.capacity() * sizeof(Node);
 }
 
 MeshTopology InsideTest::topology(const std::vector<glm::vec3> &positions, const std::vector<std::uint32_t> &indices)
@@ -256,9 +252,9 @@ MeshTopology InsideTest::topology(const std::vector<glm::vec3> &positions, const
         weld[keyed[i].vertex] = id;
     }
     keyed = {};
-    // Each face's edges as (low, high) with +1 for low->high and -1 for high->low.
-    struct Edge { std::uint64_t key; int dir; };
-    std::vector<Edge> edges;
+    // Each face's edges in one word: (low << 32 | high) << 1, plus 1 for high->low. Welded
+    // ids are below 2^31 (vertices are counted in 32 bits), so it fits in 64 bits.
+    std::vector<std::uint64_t> edges;
     edges.reserve(indices.size());
     for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
         for (int k = 0; k < 3; ++k) {
@@ -268,16 +264,18 @@ MeshTopology InsideTest::topology(const std::vector<glm::vec3> &positions, const
             const std::uint32_t a = weld[i0], b = weld[i1];
             if (a == b)
                 continue; // a degenerate edge bounds nothing
-            edges.push_back({a < b ? (std::uint64_t(a) << 32 | b) : (std::uint64_t(b) << 32 | a), a < b ? 1 : -1});
+            const std::uint64_t key = a < b ? (std::uint64_t(a) << 31 | b) : (std::uint64_t(b) << 31 | a);
+            edges.push_back(key << 1 | (a < b ? 0u : 1u));
         }
     }
-    tbb::parallel_sort(edges.begin(), edges.end(), [](const Edge &x, const Edge &y) { return x.key < y.key; });
+    weld = {};
+    tbb::parallel_sort(edges.begin(), edges.end());
     MeshTopology top;
     for (std::size_t i = 0; i < edges.size();) {
         std::size_t j = i;
         int sum = 0;
-        for (; j < edges.size() && edges[j].key == edges[i].key; ++j)
-            sum += edges[j].dir;
+        for (; j < edges.size() && (edges[j] >> 1) == (edges[i] >> 1); ++j)
+            sum += edges[j] & 1u ? -1 : 1;
         ++top.edges;
         if ((j - i) % 2)
             ++top.openEdges;

@@ -3,6 +3,7 @@
 
 #include <glm/vec3.hpp>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -38,7 +39,7 @@ class InsideTest
 public:
     /// @brief Keeps the triangles; without buildTree() each query sums every triangle (in
     /// parallel), which is faster for a handful of queries than building the tree.
-    InsideTest(const std::vector<glm::dvec3> &positions, const std::vector<std::uint32_t> &indices);
+    InsideTest(std::vector<glm::dvec3> positions, const std::vector<std::uint32_t> &indices);
     /// @brief Builds the hierarchy, for many queries (about half a second a million triangles).
     void buildTree();
 
@@ -56,7 +57,10 @@ public:
     static constexpr double Beta = 2.0;
 
 private:
-    struct Tri { glm::dvec3 a, b, c; };
+    using Tri = std::array<std::uint32_t, 3>; // vertex indices
+    const glm::dvec3 &a(std::size_t t) const { return m_points[m_tris[t][0]]; }
+    const glm::dvec3 &b(std::size_t t) const { return m_points[m_tris[t][1]]; }
+    const glm::dvec3 &c(std::size_t t) const { return m_points[m_tris[t][2]]; }
     struct Node
     {
         glm::dvec3 lo, hi;     ///< bounds of the node's triangles
@@ -68,6 +72,7 @@ private:
     };
     std::uint32_t build(std::uint32_t first, std::uint32_t count, std::vector<glm::dvec3> &centroids);
 
+    std::vector<glm::dvec3> m_points;
     std::vector<Tri> m_tris;
     std::vector<Node> m_nodes;
     std::vector<std::uint32_t> m_order; // only while building

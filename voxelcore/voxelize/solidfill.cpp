@@ -57,14 +57,23 @@ struct UnionFind
 /// for the surface voxels, OutsideGrid beyond the grid's dims).
 struct LocalLabels
 {
-    std::array<std::uint16_t, VoxelBlock::Size> label;
+    std::array<std::uint8_t, VoxelBlock::Size> small; // 0 surface, 255 outside the grid, else the label
+    std::unique_ptr<std::array<std::uint16_t, VoxelBlock::Size>> big; // a block of over 253 components
     std::uint16_t count = 0;
+    std::uint16_t label(int v) const
+    {
+        if (big)
+            return (*big)[std::size_t(v)];
+        const std::uint8_t l = small[std::size_t(v)];
+        return l == 255 ? OutsideGrid : l;
+    }
 };
 
 constexpr std::uint16_t Todo = 0xfffe;
 
-void labelBlock(const VoxelBlock &block, const glm::ivec3 &dims, LocalLabels &out)
+void labelBlock(const VoxelBlock &block, const glm::ivec3 &dims, LocalLabels &result)
 {
+    struct { std::array<std::uint16_t, VoxelBlock::Size> label; std::uint16_t count = 0; } out;
     const glm::ivec3 o = block.origin();
     for (int i = 0; i < VoxelBlock::Size; ++i) {
         const glm::ivec3 p = o + VoxelBlock::localOf(i);
@@ -98,6 +107,13 @@ void labelBlock(const VoxelBlock &block, const glm::ivec3 &dims, LocalLabels &ou
         }
     }
     out.count = next;
+    result.count = next;
+    if (next > 253) {
+        result.big = std::make_unique<std::array<std::uint16_t, VoxelBlock::Size>>(out.label);
+        return;
+    }
+    for (int v = 0; v < VoxelBlock::Size; ++v)
+        result.small[std::size_t(v)] = out.label[std::size_t(v)] == OutsideGrid ? 255 : std::uint8_t(out.label[std::size_t(v)]);
 }
 
 class Fill
@@ -167,7 +183,7 @@ private:
             std::vector<glm::dvec3> p(m_mesh.positions().size());
             for (std::size_t i = 0; i < p.size(); ++i)
                 p[i] = m_spec.worldToIndex(glm::dvec3(m_mesh.positions()[i]));
-            m_test = std::make_unique<InsideTest>(p, m_mesh.indices());
+            m_test = std::make_unique<InsideTest>(std::move(p), m_mesh.indices());
         }
     }
 
@@ -253,7 +269,7 @@ private:
             // Inside a block its labels are already components; only a block the grid's edge
             // cuts has voxels beside the outside within it.
             for (int v = 0; v < VoxelBlock::Size; ++v) {
-                if (L.label[std::size_t(v)] != OutsideGrid)
+                if (L.label(v) != OutsideGrid)
                     continue;
                 const glm::ivec3 lp = VoxelBlock::localOf(v);
                 for (int k = 0; k < 3; ++k)
@@ -262,7 +278,7 @@ private:
                         lq[k] += s;
                         if (lq[k] < 0 || lq[k] >= Dim)
                             continue;
-                        const std::uint16_t l = L.label[std::size_t(VoxelBlock::offsetOf(lq))];
+                        const std::uint16_t l = L.label(VoxelBlock::offsetOf(lq));
                         if (l != Surface && l != OutsideGrid)
                             m_uf->unite(nodeOf(i, l), m_exterior);
                     }
@@ -285,7 +301,7 @@ private:
                         for (int c = 0; c < Dim; ++c) {
                             glm::ivec3 lp;
                             lp[k] = s < 0 ? 0 : Dim - 1, lp[u] = a, lp[w] = c;
-                            const std::uint16_t l = L.label[std::size_t(VoxelBlock::offsetOf(lp))];
+                            const std::uint16_t l = L.label(VoxelBlock::offsetOf(lp));
                             if (l == Surface || l == OutsideGrid)
                                 continue;
                             const std::uint32_t node = nodeOf(i, l);
@@ -301,7 +317,7 @@ private:
                                 glm::ivec3 lq = lp;
                                 lq[k] = s < 0 ? Dim - 1 : 0;
                                 const std::size_t j = cell & ~TouchedBit;
-                                const std::uint16_t m = m_labels[j].label[std::size_t(VoxelBlock::offsetOf(lq))];
+                                const std::uint16_t m = m_labels[j].label(VoxelBlock::offsetOf(lq));
                                 if (m == Surface)
                                     continue;
                                 other = m == OutsideGrid ? m_exterior : nodeOf(j, m);
@@ -323,7 +339,7 @@ private:
         const std::size_t block = std::size_t(std::upper_bound(m_base.begin(), m_base.end(), node) - m_base.begin()) - 1;
         const std::uint16_t label = std::uint16_t(node - m_base[block] + 1);
         for (int v = 0; v < VoxelBlock::Size; ++v)
-            if (m_labels[block].label[std::size_t(v)] == label)
+            if (m_labels[block].label(v) == label)
                 return glm::dvec3(m_grid.blocks()[block]->origin() + VoxelBlock::localOf(v)) + 0.5;
         return glm::dvec3(0.0);
     }
@@ -335,7 +351,7 @@ private:
         const std::uint16_t label = std::uint16_t(node - m_base[block] + 1);
         int first = -1, last = -1;
         for (int v = 0; v < VoxelBlock::Size; ++v)
-            if (m_labels[block].label[std::size_t(v)] == label) {
+            if (m_labels[block].label(v) == label) {
                 if (first < 0)
                     first = v;
                 last = v;
@@ -527,7 +543,6 @@ private:
     {
         const auto &blocks = m_grid.blocks();
         // Surface blocks: their inside empty voxels.
-        std::vector<std::unique_ptr<VoxelBlock>> changed(blocks.size());
         std::atomic<std::uint64_t> interior{0}, perVoxel{0};
         tbb::parallel_for(std::size_t(0), blocks.size(), [&](std::size_t i) {
             const LocalLabels &L = m_labels[i];
@@ -539,13 +554,11 @@ private:
                 any |= (inside[l] = nodeState(nodeOf(i, l))) != Out;
             if (!any)
                 return;
-            VoxelBlock::Mask mask = blocks[i]->mask();
-            std::vector<VoxelAttributes> dense(VoxelBlock::Size);
-            blocks[i]->forEachOn([&](int off, const VoxelAttributes &a) { dense[std::size_t(off)] = a; });
+            VoxelBlock::Mask fillMask{};
             std::uint64_t n = 0;
             const glm::ivec3 o = blocks[i]->origin();
             for (int v = 0; v < VoxelBlock::Size; ++v) {
-                const std::uint16_t l = L.label[std::size_t(v)];
+                const std::uint16_t l = L.label(v);
                 if (l == Surface || l == OutsideGrid || inside[l] == Out)
                     continue;
                 if (inside[l] == PerVoxel) {
@@ -553,21 +566,18 @@ private:
                     if (!voxelInside(o + VoxelBlock::localOf(v)))
                         continue;
                 }
-                mask[std::size_t(v >> 6)] |= std::uint64_t(1) << (v & 63);
-                dense[std::size_t(v)] = fill;
+                fillMask[std::size_t(v >> 6)] |= std::uint64_t(1) << (v & 63);
                 ++n;
             }
             if (!n)
                 return;
-            auto b = std::make_unique<VoxelBlock>(blocks[i]->origin());
-            b->assign(mask, dense.data());
-            changed[i] = std::move(b);
+            // The inside voxels share the fill value: a surface block costs its surface.
+            // (In place: each task changes its own block; the grid recounts below.)
+            blocks[i]->fillShared(fillMask, fill);
             interior += n;
         });
-        m_labels = {};
-        for (auto &b : changed)
-            if (b)
-                m_grid.insertBlock(std::move(b));
+        std::vector<LocalLabels>().swap(m_labels);
+        m_grid.recount();
         // Empty blocks inside: tiles (or voxels, for a block the grid's edge cuts or one next
         // to a hole, decided voxel by voxel).
         std::vector<std::uint64_t> inner;
@@ -587,8 +597,6 @@ private:
                 interior += VoxelBlock::Size;
             } else {
                 VoxelBlock::Mask mask{};
-                std::vector<VoxelAttributes> dense(VoxelBlock::Size, fill);
-                std::uint64_t n = 0;
                 for (int v = 0; v < VoxelBlock::Size; ++v) {
                     const glm::ivec3 p = o + VoxelBlock::localOf(v);
                     if (!glm::all(glm::lessThan(p, m_spec.dims)))
@@ -599,10 +607,8 @@ private:
                             continue;
                     }
                     mask[std::size_t(v >> 6)] |= std::uint64_t(1) << (v & 63);
-                    ++n;
                 }
-                b->assign(mask, dense.data());
-                interior += n;
+                interior += std::uint64_t(b->fillShared(mask, fill));
             }
             made[k] = std::move(b);
         });
