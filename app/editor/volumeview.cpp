@@ -418,30 +418,23 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
     if (grid.isEmpty())
         return out;
     // Grids too big to show voxel by voxel (4096 scans run to 10^8 voxels) start at cells.
-    // What can be seen: a tile (a solid's interior) shows at most its sides.
-    const std::uint64_t tiles = grid.tileCount();
-    const std::uint64_t shown = grid.voxelCount() - tiles * VoxelBlock::Size + tiles * 64;
+    // What can be seen: a solid's interior (shared voxels, tiles) shows at most its sides.
+    std::uint64_t shown = 0;
+    for (const auto &block : grid.blocks())
+        shown += std::uint64_t(block->count() - block->sharedCount()) + (block->sharedCount() ? 64 : 0);
     int baseScale = 1;
     while (shown / std::uint64_t(baseScale * baseScale) > RestBudget)
         baseScale *= 2;
     if (baseScale > 1) {
         out->big = true;
         CellMap cells;
+        std::vector<FaceBuffer::Face> faces;
         for (const auto &block : grid.blocks()) {
-            if (block->isTile()) {
-                // A tile with tiles on all six sides is hidden inside the solid.
-                bool hidden = true;
-                for (const glm::ivec3 &step : FaceBuffer::FaceSteps) {
-                    const VoxelBlock *n = grid.findBlock(block->origin() + step * VoxelBlock::Dim);
-                    hidden = hidden && n && n->isTile();
-                }
-                if (hidden)
-                    continue;
-            }
-            const glm::ivec3 o = block->origin();
-            block->forEachOn([&](int off, const VoxelAttributes &a) {
-                cells.emplace(cellKey((o + VoxelBlock::localOf(off)) / baseScale), FaceBuffer::colourOf(grid, a));
-            });
+            // Only voxels with a face to show: a solid's inside stays out of the map.
+            faces.clear();
+            FaceBuffer::blockFaces(grid, *block, faces);
+            for (const FaceBuffer::Face &f : faces)
+                cells.emplace(cellKey(glm::ivec3(int(f.x), int(f.y), int(f.z)) / baseScale), f.rgba & 0xffffffu);
         }
         out->levels.push_back(cellFaces(cells, baseScale));
         return out;
