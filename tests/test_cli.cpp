@@ -100,6 +100,14 @@ void TestCli::solidFill()
     std::uint64_t orange = 0;
     g->forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { orange += !s->isOn(p) && a.colour == Rgba8{255, 128, 0, 255}; });
     QCOMPARE(orange, g->voxelCount() - s->voxelCount());
+    // Dominant colours: said in the file, and Automatic takes the CPU for them.
+    const Run d = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), out, QStringLiteral("-r"), QStringLiteral("48"),
+                       QStringLiteral("--color"), QStringLiteral("dominant")});
+    QVERIFY2(d.code == 0, qPrintable(d.err));
+    const std::unique_ptr<VoxelGrid> dg = VdbFormat().read(out);
+    QVERIFY(dg);
+    QCOMPARE(dg->metadata().value(QStringLiteral("colour")), QStringLiteral("dominant"));
+    QCOMPARE(dg->metadata().value(QStringLiteral("backend")), QStringLiteral("cpu"));
 }
 
 void TestCli::failures_data()
@@ -166,6 +174,7 @@ void TestCli::usageErrors_data()
     QTest::newRow("bad raster") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--raster"), QStringLiteral("magic")};
     QTest::newRow("bad voxels") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--voxels"), QStringLiteral("fat")};
     QTest::newRow("unknown option") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--fast")};
+    QTest::newRow("bad colour mode") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--color"), QStringLiteral("median")};
     QTest::newRow("bad inside") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--inside"), QStringLiteral("guess")};
     QTest::newRow("bad fill colour") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--fill-color"), QStringLiteral("#12345")};
     QTest::newRow("bad voxel size") << QStringList{QStringLiteral("voxelize"), in, QStringLiteral("-o"), QStringLiteral("x.vdb"), QStringLiteral("--voxel-size"), QStringLiteral("-1")};

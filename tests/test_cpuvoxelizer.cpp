@@ -2,6 +2,7 @@
 #include "testutil.h"
 
 #include "voxelize/cpuvoxelizer.h"
+#include "voxelize/voxelizer.h"
 #include "mesh/meshgen.h"
 
 #include <QTest>
@@ -82,6 +83,7 @@ private Q_SLOTS:
     void thinSeparates();
     void uniformColourIsExact();
     void perMaterialColours();
+    void dominantColour();
     void vertexColourGradient();
     void textureColour();
     void normalsFollowFaces();
@@ -277,6 +279,31 @@ void TestCpuVoxelizer::perMaterialColours()
     const glm::vec4 edge = decodeRgba8(g->voxel({5, 0, 10})->colour);
     const glm::vec4 want = (blue * 0.75f + red * 0.25f) / 1.0f;
     QVERIFY2(glm::length(edge - want) < 0.06f, qPrintable(QStringLiteral("edge %1 %2 %3").arg(edge.r).arg(edge.g).arg(edge.b)));
+}
+
+void TestCpuVoxelizer::dominantColour()
+{
+    // The edge voxel of the box above holds 3 parts blue to 1 part red: dominant gives blue
+    // exactly (no mixed colour is invented); every voxel's colour is one the surface has.
+    TriangleMesh mesh = meshgen::box(glm::dvec3(0.25), glm::dvec3(10.25));
+    const glm::vec4 red(1, 0, 0, 1), blue(0, 0, 1, 1);
+    mesh.materials() = {Material{QStringLiteral("red"), red}, Material{QStringLiteral("blue"), blue}};
+    mesh.triangleMaterials().assign(mesh.triangleCount(), 0);
+    mesh.triangleMaterials()[2] = mesh.triangleMaterials()[3] = 1;
+    VoxelizeOptions o;
+    o.grid = unitGrid(12);
+    o.colourMode = ColourMode::Dominant;
+    const Result<VoxelGrid> g = CpuVoxelizer::voxelize(mesh, o);
+    QVERIFY(g);
+    QCOMPARE(g->voxel({5, 0, 10})->colour, encodeRgba8(blue));
+    QCOMPARE(g->voxel({0, 5, 5})->colour, encodeRgba8(red));
+    QCOMPARE(g->metadata().value(GridMetadata::Colour), QStringLiteral("dominant"));
+    g->forEachVoxel([&](const glm::ivec3 &, const VoxelAttributes &a) { QVERIFY(a.colour == encodeRgba8(blue) || a.colour == encodeRgba8(red)); });
+    // The GPU backend averages with atomics: it says so instead of averaging.
+    o.backend = Backend::Gpu;
+    VoxelizeOptions mean = o;
+    mean.colourMode = ColourMode::Mean;
+    QVERIFY(CpuVoxelizer::voxelize(mesh, mean)->voxel({5, 0, 10})->colour != encodeRgba8(blue));
 }
 
 void TestCpuVoxelizer::vertexColourGradient()

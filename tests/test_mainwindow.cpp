@@ -394,10 +394,11 @@ void TestMainWindow::movingViewDrawsWithinItsBudget()
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     w.voxelizeDockResolution(256);
+    waitIdle(w); // openSample() does nothing while other work is in flight
     w.openSample();
     waitIdle(w);
     VolumeView *view = w.volumeView();
-    QVERIFY2(view->faceCount() > 60000, qPrintable(QString::number(view->faceCount())));
+    QTRY_VERIFY2_WITH_TIMEOUT(view->faceCount() > 60000, qPrintable(QString::number(view->faceCount())), Timeout);
     // Loading moves the slice, which draws coarse until it rests.
     QTRY_VERIFY(view->grabFramebuffer().width() > 0 && view->drawnFaceCount() == view->faceCount());
     view->setInteracting(true);
@@ -1343,6 +1344,15 @@ void TestMainWindow::rasterChoiceFollowsTheBackend()
 void TestMainWindow::solidFillFromTheDock()
 {
     const QString dir = test::scratchDir(QStringLiteral("solidgui"));
+    // The other tests start from surface voxels (the window writes its settings as it goes).
+    struct Restore
+    {
+        ~Restore()
+        {
+            for (const char *k : {"fill", "inside", "interiorColour", "resolution", "backend"})
+                QSettings().remove(QString::fromLatin1(k));
+        }
+    } restore;
     MainWindow w;
     w.resize(1300, 850);
     w.show();

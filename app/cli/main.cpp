@@ -42,6 +42,8 @@ const char *usageText =
     "                          flood (what the outside cannot reach)\n"
     "  --fill-color C          colour of the inside voxels, #rrggbb or r,g,b (default: the\n"
     "                          surface's mean colour)\n"
+    "  --color M               mean (default: the area-weighted mean) or dominant (the colour\n"
+    "                          covering the most area: no colour is invented; CPU backend)\n"
     "  --no-color              skip colours (written files then have no Cd grid)\n"
     "  --normals               also compute normals (a 'normal' grid in .vdb files)\n"
     "  --stats                 print time per stage and memory\n"
@@ -156,6 +158,10 @@ int runVoxelize(const QStringList &args)
             if (!value(v) || !parseFillMode(v))
                 return usageError(QStringLiteral("--fill takes surface or solid"));
             options.fill = *parseFillMode(v);
+        } else if (a == QLatin1String("--color") || a == QLatin1String("--colour")) {
+            if (!value(v) || !parseColourMode(v))
+                return usageError(QStringLiteral("--color takes mean or dominant"));
+            options.colourMode = *parseColourMode(v);
         } else if (a == QLatin1String("--no-color") || a == QLatin1String("--no-colour")) {
             options.colour = false;
         } else if (a == QLatin1String("--normals")) {

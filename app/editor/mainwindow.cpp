@@ -601,6 +601,7 @@ void MainWindow::restoreDocumentState(VoxelGrid &grid)
     o.raster = parseRasterMode(m.value(QStringLiteral("raster"))).value_or(o.raster);
     o.voxels = parseVoxelMode(m.value(QStringLiteral("voxels"))).value_or(o.voxels);
     o.fill = parseFillMode(m.value(QStringLiteral("fill"))).value_or(o.fill);
+    o.colourMode = parseColourMode(m.value(QStringLiteral("colour"))).value_or(o.colourMode);
     o.colour = grid.hasColour();
     o.normals = grid.hasNormals();
     m_voxelizeDock->setOptions(o);
@@ -1257,6 +1258,7 @@ void MainWindow::readSettings()
     o.raster = parseRasterMode(s.value(settingsKey("raster")).toString()).value_or(o.raster);
     o.voxels = parseVoxelMode(s.value(settingsKey("voxels")).toString()).value_or(o.voxels);
     o.fill = parseFillMode(s.value(settingsKey("fill")).toString()).value_or(o.fill);
+    o.colourMode = parseColourMode(s.value(settingsKey("colourMode")).toString()).value_or(o.colourMode);
     o.inside = parseInsideMethod(s.value(settingsKey("inside")).toString()).value_or(o.inside);
     if (s.contains(settingsKey("interiorColour")))
         o.fillColour = parseColour(s.value(settingsKey("interiorColour")).toString());
@@ -1282,6 +1284,7 @@ void MainWindow::writeSettings()
     s.setValue(settingsKey("raster"), toString(o.raster));
     s.setValue(settingsKey("voxels"), toString(o.voxels));
     s.setValue(settingsKey("fill"), toString(o.fill));
+    s.setValue(settingsKey("colourMode"), toString(o.colourMode));
     s.setValue(settingsKey("inside"), toString(o.inside));
     if (o.fillColour)
         s.setValue(settingsKey("interiorColour"), QStringLiteral("%1,%2,%3").arg(o.fillColour->r).arg(o.fillColour->g).arg(o.fillColour->b));

@@ -81,6 +81,12 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     m_interior->setToolTip(tr("The colour of the voxels inside"));
     m_colour = new QCheckBox(tr("Colour"), w);
     m_colour->setChecked(true);
+    m_colourMode = new QComboBox(w);
+    m_colourMode->addItem(tr("Mean of the surface"), int(ColourMode::Mean));
+    m_colourMode->addItem(tr("Largest area"), int(ColourMode::Dominant));
+    m_colourMode->setItemData(0, tr("Each voxel's colour is the area-weighted mean of the surface in it"), Qt::ToolTipRole);
+    m_colourMode->setItemData(1, tr("Each voxel takes the colour covering most of its surface: no new colours, good for palettes "
+                                    "(computed on the CPU)"), Qt::ToolTipRole);
     m_normals = new QCheckBox(tr("Normals"), w);
     m_button = new QPushButton(tr("Voxelize"), w);
     m_button->setDefault(true);
@@ -93,6 +99,7 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     form->addRow(tr("Inside"), m_inside);
     form->addRow(tr("Interior"), m_interior);
     form->addRow(QString(), m_colour);
+    form->addRow(tr("Colours"), m_colourMode);
     form->addRow(QString(), m_normals);
     auto *layout = new QVBoxLayout(w);
     layout->addLayout(form);
@@ -107,6 +114,7 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     setWidget(w);
     connect(m_resolution, &QSpinBox::valueChanged, this, &VoxelizeDock::updatePreview);
     connect(m_colour, &QCheckBox::toggled, this, &VoxelizeDock::updatePreview);
+    connect(m_colour, &QCheckBox::toggled, m_colourMode, &QWidget::setEnabled);
     connect(m_normals, &QCheckBox::toggled, this, &VoxelizeDock::updatePreview);
     connect(m_voxels, &QComboBox::currentIndexChanged, this, &VoxelizeDock::updatePreview);
     connect(m_backend, &QComboBox::currentIndexChanged, this, &VoxelizeDock::updateRaster);
@@ -177,6 +185,7 @@ VoxelizeOptions VoxelizeDock::options() const
     o.inside = InsideMethod(m_inside->currentData().toInt());
     o.fillColour = m_interiorColour;
     o.colour = m_colour->isChecked();
+    o.colourMode = ColourMode(m_colourMode->currentData().toInt());
     o.normals = m_normals->isChecked();
     return o;
 }
@@ -196,6 +205,8 @@ void VoxelizeDock::setOptions(const VoxelizeOptions &o)
     pick(m_inside, int(o.inside));
     setInteriorColour(o.fillColour);
     m_colour->setChecked(o.colour);
+    pick(m_colourMode, int(o.colourMode));
+    m_colourMode->setEnabled(o.colour);
     m_normals->setChecked(o.normals);
 }
 

@@ -34,6 +34,7 @@ public:
     QComboBox *backend() const { return m_backend; }
     QComboBox *voxels() const { return m_voxels; }
     QComboBox *fill() const { return m_fill; }
+    QComboBox *colourMode() const { return m_colourMode; }
     QComboBox *inside() const { return m_inside; }
     /// @brief "Mean of the surface" or a chosen colour for a solid's interior.
     QComboBox *interiorColour() const { return m_interior; }
@@ -67,7 +68,7 @@ private:
     QLabel *m_note;
     void updateFill();
     void chooseInteriorColour();
-    QComboBox *m_backend, *m_raster, *m_voxels, *m_fill, *m_inside, *m_interior;
+    QComboBox *m_backend, *m_raster, *m_voxels, *m_fill, *m_inside, *m_interior, *m_colourMode;
     std::optional<Rgba8> m_interiorColour;
     QCheckBox *m_colour, *m_normals;
     QPushButton *m_button;

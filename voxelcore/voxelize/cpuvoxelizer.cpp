@@ -49,6 +49,10 @@ struct TileScratch
     std::vector<float> weight = std::vector<float>(TileVoxels);
     std::vector<std::uint32_t> hits = std::vector<std::uint32_t>(TileVoxels);
     std::vector<std::uint32_t> firstTri = std::vector<std::uint32_t>(TileVoxels);
+    // Dominant colour only (sized on first use): a weighted majority vote per voxel.
+    std::vector<glm::vec4> domColour;
+    std::vector<std::uint32_t> domKey;
+    std::vector<float> domWeight;
     std::vector<int> touched;
     std::vector<std::unique_ptr<VoxelBlock>> output;
     std::vector<VoxelAttributes> dense = std::vector<VoxelAttributes>(VoxelBlock::Size);
@@ -64,6 +68,8 @@ struct TileScratch
             colourSum[std::size_t(i)] = glm::vec4(0.0f);
             normalSum[std::size_t(i)] = glm::vec3(0.0f);
             weight[std::size_t(i)] = 0.0f;
+            if (!domWeight.empty())
+                domWeight[std::size_t(i)] = 0.0f;
             hits[std::size_t(i)] = 0;
             firstTri[std::size_t(i)] = tri;
         }
@@ -137,6 +143,7 @@ public:
         : m_mesh(mesh), m_options(options), m_spec(spec)
     {
         m_uniform = mesh.hasUniformColour(&m_uniformColour);
+        m_dominant = options.colour && options.colourMode == ColourMode::Dominant && !m_uniform;
         m_sample = (options.colour && !m_uniform) || options.normals;
     }
 
@@ -271,6 +278,11 @@ public:
         std::atomic<std::size_t> done{0};
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m_work.size(), 1), [&](const auto &r) {
             TileScratch &s = scratch.local();
+            if (m_dominant && s.domWeight.empty()) {
+                s.domColour.resize(TileVoxels);
+                s.domKey.resize(TileVoxels);
+                s.domWeight.assign(TileVoxels, 0.0f);
+            }
             for (std::size_t w = r.begin(); w != r.end(); ++w) {
                 if (m_cancelled.load(std::memory_order_relaxed))
                     return;
@@ -498,8 +510,26 @@ private:
             if (!s.isSet(i))
                 return; // thin mode, or a sample on a boundary of an unset voxel
             const float fw = float(w);
-            if (colour)
-                s.colourSum[std::size_t(i)] += m_mesh.colourAt(t, float(b1), float(b2)) * fw;
+            if (colour) {
+                const glm::vec4 c = m_mesh.colourAt(t, float(b1), float(b2));
+                s.colourSum[std::size_t(i)] += c * fw;
+                if (m_dominant) {
+                    // Boyer and Moore's majority vote, weighted by area, on 8-bit colours: a
+                    // colour covering more than half the voxel's surface always wins, and the
+                    // winner is always a colour the surface has.
+                    const std::uint32_t key = packRgba8(encodeRgba8(c));
+                    float &dw = s.domWeight[std::size_t(i)];
+                    if (dw <= 0.0f || s.domKey[std::size_t(i)] == key) {
+                        if (dw <= 0.0f)
+                            s.domKey[std::size_t(i)] = key, s.domColour[std::size_t(i)] = c;
+                        dw += fw;
+                    } else {
+                        dw -= fw;
+                        if (dw < 0.0f)
+                            s.domKey[std::size_t(i)] = key, s.domColour[std::size_t(i)] = c, dw = -dw;
+                    }
+                }
+            }
             s.normalSum[std::size_t(i)] += faceNormal * fw;
             s.weight[std::size_t(i)] += fw;
         };
@@ -518,7 +548,7 @@ private:
         glm::vec3 normal(0.0f);
         if (m_sample && w > 0.0f) {
             if (m_options.colour && !m_uniform)
-                colour = s.colourSum[std::size_t(i)] / w;
+                colour = m_dominant ? s.domColour[std::size_t(i)] : s.colourSum[std::size_t(i)] / w;
             normal = s.normalSum[std::size_t(i)];
         } else if (m_sample) {
             // Touched, but no sample landed inside (a corner or an edge grazes the voxel):
@@ -582,6 +612,7 @@ private:
     const VoxelizeOptions &m_options;
     GridSpec m_spec;
     bool m_uniform = false;
+    bool m_dominant = false;
     bool m_sample = false;
     glm::vec4 m_uniformColour{1.0f};
     std::vector<glm::dvec3> m_p;

@@ -560,6 +560,9 @@ struct GpuVoxelizer::Pass
     Result<SurfaceVoxels> run()
     {
         const auto t0 = Clock::now();
+        if (options.colour && options.colourMode == ColourMode::Dominant)
+            return makeError(Error::Kind::Unsupported, QStringLiteral("dominant colours are computed by the CPU backend only; "
+                                                                      "choose the CPU backend or mean colours"));
         if (!caps.isAtLeast45())
             return makeError(Error::Kind::Unsupported, QStringLiteral("the GPU backend needs OpenGL 4.5; %1 offers %2.%3")
                                                            .arg(caps.renderer).arg(caps.major).arg(caps.minor));

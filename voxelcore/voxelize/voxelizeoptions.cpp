@@ -47,6 +47,16 @@ std::optional<InsideMethod> parseInsideMethod(const QString &s)
     return std::nullopt;
 }
 
+QString toString(ColourMode m) { return m == ColourMode::Dominant ? QStringLiteral("dominant") : QStringLiteral("mean"); }
+
+std::optional<ColourMode> parseColourMode(const QString &s)
+{
+    for (ColourMode m : {ColourMode::Mean, ColourMode::Dominant})
+        if (s == toString(m))
+            return m;
+    return std::nullopt;
+}
+
 std::optional<Rgba8> parseColour(const QString &text)
 {
     const QString s = text.trimmed();

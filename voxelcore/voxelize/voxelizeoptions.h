@@ -19,6 +19,11 @@ enum class VoxelMode {
     Thin,         ///< voxels whose axis-parallel centre segments the triangle crosses (6-separating)
 };
 enum class FillMode { Surface, Solid };
+/// @brief How a voxel's colour comes from the surface in it.
+enum class ColourMode {
+    Mean,     ///< the area-weighted mean
+    Dominant, ///< the colour covering the most area (a weighted majority vote): no colour is invented
+};
 /// @brief How the solid fill decides which empty regions are inside (see SolidFill).
 enum class InsideMethod {
     Auto,    ///< the exact one for the mesh's edges: winding number, parity, or winding per tile
@@ -37,7 +42,8 @@ struct VoxelizeOptions
     FillMode fill = FillMode::Surface;
     InsideMethod inside = InsideMethod::Auto;
     std::optional<Rgba8> fillColour; ///< interior colour; none: the surface's mean colour
-    bool colour = true;          ///< compute mean surface colours
+    bool colour = true;          ///< compute surface colours
+    ColourMode colourMode = ColourMode::Mean;
     bool normals = false;        ///< compute area-weighted normals
     std::optional<GridSpec> grid;///< an explicit grid instead of one fitted to the mesh
     double voxelSize = 0.0;      ///< > 0: voxels of this edge (mesh units) instead of resolution
@@ -72,11 +78,13 @@ QString toString(RasterMode m);
 QString toString(VoxelMode m);
 QString toString(FillMode m);
 QString toString(InsideMethod m);
+QString toString(ColourMode m);
 std::optional<Backend> parseBackend(const QString &s);
 std::optional<RasterMode> parseRasterMode(const QString &s);
 std::optional<VoxelMode> parseVoxelMode(const QString &s);
 std::optional<FillMode> parseFillMode(const QString &s);
 std::optional<InsideMethod> parseInsideMethod(const QString &s);
+std::optional<ColourMode> parseColourMode(const QString &s);
 /// @brief "#rrggbb", "rrggbb", "#rrggbbaa" or "r,g,b[,a]" (0 to 255) as an sRGB colour.
 std::optional<Rgba8> parseColour(const QString &s);
 

@@ -21,6 +21,7 @@ const QString GridMetadata::Renderer = QStringLiteral("renderer");
 const QString GridMetadata::Voxels = QStringLiteral("voxels");
 const QString GridMetadata::Fill = QStringLiteral("fill");
 const QString GridMetadata::Inside = QStringLiteral("inside");
+const QString GridMetadata::Colour = QStringLiteral("colour");
 const QString GridMetadata::Resolution = QStringLiteral("resolution");
 const QString GridMetadata::Source = QStringLiteral("source");
 
@@ -84,6 +85,8 @@ Result<VoxelGrid> Voxelizer::frame(const TriangleMesh &mesh, const VoxelizeOptio
         grid.metadata() = pass->metadata;
         grid.metadata()[GridMetadata::Voxels] = toString(options.voxels);
         grid.metadata()[GridMetadata::Fill] = toString(options.fill);
+        if (options.colour)
+            grid.metadata()[GridMetadata::Colour] = toString(options.colourMode);
         grid.metadata()[GridMetadata::Resolution] = QString::number(std::max({spec.dims.x, spec.dims.y, spec.dims.z}));
         grid.metadata()[GridMetadata::Source] = mesh.sourcePath();
         const double assemble = std::chrono::duration<double>(Clock::now() - tg).count();
@@ -160,7 +163,9 @@ Result<VoxelGrid> Voxelizer::run(const TriangleMesh &mesh, const VoxelizeOptions
     bool done = false;
     if (options.fill == FillMode::Solid && options.voxels == VoxelMode::Thin)
         note(QStringLiteral("a solid fill starts from the conservative surface; thin voxels do not apply"));
-    if (options.backend == Backend::Auto && !mayHaveHardwareGpu()) {
+    if (options.backend == Backend::Auto && options.colour && options.colourMode == ColourMode::Dominant) {
+        note(QStringLiteral("dominant colours are computed by the CPU backend; using it"));
+    } else if (options.backend == Backend::Auto && !mayHaveHardwareGpu()) {
         note(QStringLiteral("no GPU device (/dev/dri, /dev/nvidia*); using the CPU backend (choose the GPU backend to force the GPU)"));
     } else if (options.backend != Backend::Cpu) {
         Result<std::unique_ptr<HeadlessGLContext>> ctx = HeadlessGLContext::create();

@@ -26,6 +26,7 @@ struct GridMetadata
     static const QString Voxels;     ///< conservative or thin
     static const QString Fill;       ///< surface or solid
     static const QString Inside;     ///< solid only: the inside test and why it was chosen
+    static const QString Colour;     ///< with colours: mean or dominant
     static const QString Resolution; ///< voxels along the longest side
     static const QString Source;     ///< the mesh file
 };
