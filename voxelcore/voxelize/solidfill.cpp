@@ -247,7 +247,6 @@ private:
         m_base[blocks.size()] = std::uint32_t(sum);
         m_exterior = std::uint32_t(sum);
         m_nodes = sum + 1;
-        m_adjacentCell.assign(sum - m_components, ~std::uint64_t(0));
     }
 
     std::uint32_t nodeOf(std::size_t block, std::uint16_t label) const { return m_base[block] + label - 1; }
@@ -310,9 +309,6 @@ private:
                                 other = m_exterior;
                             } else if (!(cell & TouchedBit)) {
                                 other = cell;
-                                std::uint64_t &adj = m_adjacentCell[node - m_components];
-                                if (adj == ~std::uint64_t(0))
-                                    adj = cellIndex(nbOrigin / Dim);
                             } else {
                                 glm::ivec3 lq = lp;
                                 lq[k] = s < 0 ? Dim - 1 : 0;
@@ -409,13 +405,12 @@ private:
     }
 
     /// The region the outside leaks into, where a mesh has holes: per 64^3 cell of empty
-    /// blocks when nine samples agree clearly, else per block; its surface blocks' empty
-    /// voxels take the decision of a neighbouring empty block (or their own when none).
+    /// blocks when nine samples agree clearly, else per block (blockState()); each surface
+    /// block's part of it by its first and last voxel agreeing clearly; else voxel by voxel.
     void classifyPerTile()
     {
         const std::uint64_t total = m_cell.size();
         m_cellInside.assign(total, 0);
-        std::vector<std::uint8_t> decided(total, 0);
         std::atomic<std::uint64_t> evaluations{0};
         constexpr int Super = 8; // blocks per cell side
         const glm::ivec3 ns = (m_nb + Super - 1) / Super;
@@ -444,7 +439,7 @@ private:
                         for (int y = lo.y; y < hi.y; ++y)
                             for (int x = lo.x; x < hi.x; ++x) {
                                 const std::uint64_t c = cellIndex({x, y, z});
-                                m_cellInside[c] = in == 9, decided[c] = 1;
+                                m_cellInside[c] = in == 9;
                             }
                     return;
                 }
@@ -457,7 +452,6 @@ private:
                         if ((v & TouchedBit) || m_uf->find(v) != m_perTileRoot)
                             continue;
                         m_cellInside[c] = blockState(c, evaluations);
-                        decided[c] = 1;
                     }
         });
         const std::uint64_t touchedNodes = m_exterior - m_components;
@@ -635,7 +629,6 @@ private:
     std::uint32_t m_components = 0;
     std::vector<LocalLabels> m_labels;        // per surface block
     std::vector<std::uint32_t> m_base;        // per surface block: node of its label 1
-    std::vector<std::uint64_t> m_adjacentCell;// per surface-block node: a neighbouring empty block
     std::uint32_t m_exterior = 0;
     std::uint64_t m_nodes = 0;
     std::unique_ptr<UnionFind> m_uf;

@@ -42,9 +42,10 @@ struct FillReport
 ///    (flood) by whether it reaches outside the grid. Where a mesh has holes the outside
 ///    leaks in and the winding number varies smoothly across the hole, so the region that
 ///    reaches outside is classified per 8^3 block instead (per 64^3 cell where nine samples
-///    agree), and its surface blocks' empty voxels follow their neighbouring block.
-/// 3. Inside blocks with no surface become tiles (VoxelBlock::isTile()): memory and files
-///    follow the surface, not the volume.
+///    agree), a surface block's part of it by two of its voxels, and voxel by voxel where
+///    the winding number is near 1/2 (next to the hole).
+/// 3. Inside blocks with no surface become tiles (VoxelBlock::isTile()); a surface block's
+///    inside voxels share the fill value: memory and files follow the surface, not the volume.
 class SolidFill
 {
 public:
