@@ -217,7 +217,7 @@ int runVoxelize(const QStringList &args)
         printErr(QStringLiteral("note: ") + n);
     if (!grid)
         return failure(grid.error().message);
-    grid->metadata()[QStringLiteral("source")] = sample ? QStringLiteral("built-in sample") : QFileInfo(input).fileName();
+    grid->metadata()[GridMetadata::Source] = sample ? QStringLiteral("built-in sample") : QFileInfo(input).fileName();
 
     const auto t2 = std::chrono::steady_clock::now();
     if (!format->write(grid.value(), output, interrupter))

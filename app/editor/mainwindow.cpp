@@ -594,14 +594,14 @@ void MainWindow::restoreDocumentState(VoxelGrid &grid)
     // The settings it was voxelized with, for Voxelize Again.
     VoxelizeOptions o = m_voxelizeDock->options();
     bool ok = false;
-    const int n = m.value(QStringLiteral("resolution")).toInt(&ok);
+    const int n = m.value(GridMetadata::Resolution).toInt(&ok);
     if (ok)
         o.resolution = std::clamp(n, VoxelizeOptions::MinResolution, VoxelizeOptions::MaxResolution);
-    o.backend = parseBackend(m.value(QStringLiteral("backend"))).value_or(o.backend);
-    o.raster = parseRasterMode(m.value(QStringLiteral("raster"))).value_or(o.raster);
-    o.voxels = parseVoxelMode(m.value(QStringLiteral("voxels"))).value_or(o.voxels);
-    o.fill = parseFillMode(m.value(QStringLiteral("fill"))).value_or(o.fill);
-    o.colourMode = parseColourMode(m.value(QStringLiteral("colour"))).value_or(o.colourMode);
+    o.backend = parseBackend(m.value(GridMetadata::Backend)).value_or(o.backend);
+    o.raster = parseRasterMode(m.value(GridMetadata::Raster)).value_or(o.raster);
+    o.voxels = parseVoxelMode(m.value(GridMetadata::Voxels)).value_or(o.voxels);
+    o.fill = parseFillMode(m.value(GridMetadata::Fill)).value_or(o.fill);
+    o.colourMode = parseColourMode(m.value(GridMetadata::Colour)).value_or(o.colourMode);
     o.colour = grid.hasColour();
     o.normals = grid.hasNormals();
     m_voxelizeDock->setOptions(o);
@@ -1016,7 +1016,7 @@ void MainWindow::voxelize(std::optional<VoxelizeOptions> chosen)
                 }
                 if (m_document->sharedMesh() != mesh)
                     return; // a newer mesh arrived meanwhile
-                g->metadata()[QStringLiteral("source")] = QFileInfo(m_document->sourcePath()).fileName();
+                g->metadata()[GridMetadata::Source] = QFileInfo(m_document->sourcePath()).fileName();
                 m_lastVoxelizeSeconds = out->seconds;
                 m_lastBackend = out->stats.backend + (out->stats.raster.isEmpty() ? QString() : QStringLiteral(", ") + out->stats.raster);
                 m_volume->adopt(out->view);

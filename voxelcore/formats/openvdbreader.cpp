@@ -142,6 +142,13 @@ bool forEachShapeVoxel(const GridT &grid, Interrupter &interrupter, std::uint64_
     return true;
 }
 
+/// A voxel of our attributes grid (VdbFormat::AttributesGrid): packed colour, normal code,
+/// sample count.
+VoxelAttributes exactAttributes(const openvdb::Vec3i &e)
+{
+    return {unpackRgba8(std::uint32_t(e.x())), std::uint32_t(e.y()), std::uint32_t(e.z())};
+}
+
 /// A vector grid sampled as glm::vec3, whichever precision it has.
 class VectorSampler
 {
@@ -299,9 +306,7 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
         VoxelAttributes a;
         openvdb::Vec3i e;
         if (exactAcc && exactAcc->probeValue(c, e)) {
-            a.colour = unpackRgba8(std::uint32_t(e.x()));
-            a.normal = std::uint32_t(e.y());
-            a.samples = std::uint32_t(e.z());
+            a = exactAttributes(e);
         } else {
             a.samples = 1;
             if (colour) {
@@ -328,10 +333,7 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
                 const int leafDepth = int(openvdb::Vec3IGrid::TreeType::DEPTH) - 1;
                 if (!exactAcc->probeValue(c, e) || exactAcc->getValueDepth(c) >= leafDepth)
                     return std::nullopt;
-                a.colour = unpackRgba8(std::uint32_t(e.x()));
-                a.normal = std::uint32_t(e.y());
-                a.samples = std::uint32_t(e.z());
-                return a;
+                return exactAttributes(e);
             }
             if (colour || normal)
                 return std::nullopt;

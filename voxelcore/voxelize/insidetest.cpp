@@ -140,70 +140,59 @@ std::uint32_t InsideTest::build(std::uint32_t first, std::uint32_t count, std::v
     return id;
 }
 
-double InsideTest::windingNumber(const glm::dvec3 &p) const
+template<typename T, typename Far, typename Term>
+T InsideTest::sum(const Far &far, const Term &term) const
 {
     if (m_nodes.empty()) {
-        // No tree: every triangle exactly, in parallel (for a handful of points).
-        const double sum = tbb::parallel_reduce(
-            tbb::blocked_range<std::size_t>(0, m_tris.size(), 1 << 12), 0.0,
-            [&](const tbb::blocked_range<std::size_t> &r, double acc) {
+        // No tree: every triangle, in parallel (for a handful of points).
+        return tbb::parallel_reduce(
+            tbb::blocked_range<std::size_t>(0, m_tris.size(), 1 << 12), T(0),
+            [&](const tbb::blocked_range<std::size_t> &r, T acc) {
                 for (std::size_t i = r.begin(); i != r.end(); ++i)
-                    acc += solidAngle(a(i) - p, b(i) - p, c(i) - p);
+                    acc += term(i);
                 return acc;
             },
-            std::plus<double>());
-        return sum / (4.0 * std::numbers::pi);
+            std::plus<T>());
     }
-    double sum = 0.0;
+    T acc(0);
     std::array<std::uint32_t, 128> stack;
     int top = 0;
     stack[std::size_t(top++)] = 0;
     while (top > 0) {
         const Node &n = m_nodes[stack[std::size_t(--top)]];
-        const glm::dvec3 d = n.centre - p;
-        const double dist = glm::length(d);
-        if (dist > Beta * n.radius) {
-            sum += glm::dot(d, n.areaNormal) / (dist * dist * dist);
-        } else if (n.count > 0) {
+        if (far(n, acc))
+            continue;
+        if (n.count > 0) {
             for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
-                sum += solidAngle(a(i) - p, b(i) - p, c(i) - p);
+                acc += term(i);
         } else {
             stack[std::size_t(top++)] = n.left;
             stack[std::size_t(top++)] = n.right;
         }
     }
-    return sum / (4.0 * std::numbers::pi);
+    return acc;
+}
+
+double InsideTest::windingNumber(const glm::dvec3 &p) const
+{
+    const auto dipole = [&](const Node &n, double &acc) {
+        const glm::dvec3 d = n.centre - p;
+        const double dist = glm::length(d);
+        if (dist <= Beta * n.radius)
+            return false;
+        acc += glm::dot(d, n.areaNormal) / (dist * dist * dist);
+        return true;
+    };
+    const auto exact = [&](std::size_t i) { return solidAngle(a(i) - p, b(i) - p, c(i) - p); };
+    return sum<double>(dipole, exact) / (4.0 * std::numbers::pi);
 }
 
 int InsideTest::crossings(const glm::dvec3 &p, const glm::dvec3 &dir) const
 {
-    if (m_nodes.empty())
-        return tbb::parallel_reduce(
-            tbb::blocked_range<std::size_t>(0, m_tris.size(), 1 << 12), 0,
-            [&](const tbb::blocked_range<std::size_t> &r, int acc) {
-                for (std::size_t i = r.begin(); i != r.end(); ++i)
-                    acc += rayHitsTriangle(p, dir, a(i), b(i), c(i));
-                return acc;
-            },
-            std::plus<int>());
     const glm::dvec3 inv(1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z);
-    int hits = 0;
-    std::array<std::uint32_t, 128> stack;
-    int top = 0;
-    stack[std::size_t(top++)] = 0;
-    while (top > 0) {
-        const Node &n = m_nodes[stack[std::size_t(--top)]];
-        if (!rayHitsBox(p, inv, n.lo, n.hi))
-            continue;
-        if (n.count > 0) {
-            for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
-                hits += rayHitsTriangle(p, dir, a(i), b(i), c(i));
-        } else {
-            stack[std::size_t(top++)] = n.left;
-            stack[std::size_t(top++)] = n.right;
-        }
-    }
-    return hits;
+    const auto missed = [&](const Node &n, int &) { return !rayHitsBox(p, inv, n.lo, n.hi); };
+    const auto hit = [&](std::size_t i) { return int(rayHitsTriangle(p, dir, a(i), b(i), c(i))); };
+    return sum<int>(missed, hit);
 }
 
 bool InsideTest::parityInside(const glm::dvec3 &p) const

@@ -71,6 +71,10 @@ private:
         std::uint32_t left = 0, right = 0;  ///< inner: children
     };
     std::uint32_t build(std::uint32_t first, std::uint32_t count, std::vector<glm::dvec3> &centroids);
+    /// Adds term(triangle) over the triangles: all of them without the tree; with it, depth
+    /// first, where far(node, sum) may take a node whole (approximate or skip it: true).
+    template<typename T, typename Far, typename Term>
+    T sum(const Far &far, const Term &term) const;
 
     std::vector<glm::dvec3> m_points;
     std::vector<Tri> m_tris;

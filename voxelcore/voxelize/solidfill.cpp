@@ -71,49 +71,54 @@ struct LocalLabels
 
 constexpr std::uint16_t Todo = 0xfffe;
 
+/// Calls f(q) for each of the six face neighbours q of @p p inside [0, @p dims).
+template<typename F>
+void forEachFaceNeighbour(const glm::ivec3 &p, const glm::ivec3 &dims, F &&f)
+{
+    for (int k = 0; k < 3; ++k)
+        for (int s = -1; s <= 1; s += 2) {
+            glm::ivec3 q = p;
+            q[k] += s;
+            if (q[k] >= 0 && q[k] < dims[k])
+                f(q);
+        }
+}
+
 void labelBlock(const VoxelBlock &block, const glm::ivec3 &dims, LocalLabels &result)
 {
-    struct { std::array<std::uint16_t, VoxelBlock::Size> label; std::uint16_t count = 0; } out;
+    std::array<std::uint16_t, VoxelBlock::Size> label;
     const glm::ivec3 o = block.origin();
     for (int i = 0; i < VoxelBlock::Size; ++i) {
         const glm::ivec3 p = o + VoxelBlock::localOf(i);
         const bool inGrid = glm::all(glm::greaterThanEqual(p, glm::ivec3(0))) && glm::all(glm::lessThan(p, dims));
-        out.label[std::size_t(i)] = block.isOn(i) ? Surface : (inGrid ? Todo : OutsideGrid);
+        label[std::size_t(i)] = block.isOn(i) ? Surface : (inGrid ? Todo : OutsideGrid);
     }
     std::array<std::uint16_t, VoxelBlock::Size> stack;
     std::uint16_t next = 0;
     for (int seed = 0; seed < VoxelBlock::Size; ++seed) {
-        if (out.label[std::size_t(seed)] != Todo)
+        if (label[std::size_t(seed)] != Todo)
             continue;
         ++next;
         int top = 0;
         stack[std::size_t(top++)] = std::uint16_t(seed);
-        out.label[std::size_t(seed)] = next;
+        label[std::size_t(seed)] = next;
         while (top > 0) {
-            const int i = stack[std::size_t(--top)];
-            const glm::ivec3 l = VoxelBlock::localOf(i);
-            for (int k = 0; k < 3; ++k)
-                for (int s = -1; s <= 1; s += 2) {
-                    glm::ivec3 q = l;
-                    q[k] += s;
-                    if (q[k] < 0 || q[k] >= Dim)
-                        continue;
-                    const int j = VoxelBlock::offsetOf(q);
-                    if (out.label[std::size_t(j)] == Todo) {
-                        out.label[std::size_t(j)] = next;
-                        stack[std::size_t(top++)] = std::uint16_t(j);
-                    }
+            forEachFaceNeighbour(VoxelBlock::localOf(stack[std::size_t(--top)]), glm::ivec3(Dim), [&](const glm::ivec3 &q) {
+                const int j = VoxelBlock::offsetOf(q);
+                if (label[std::size_t(j)] == Todo) {
+                    label[std::size_t(j)] = next;
+                    stack[std::size_t(top++)] = std::uint16_t(j);
                 }
+            });
         }
     }
-    out.count = next;
     result.count = next;
     if (next > 253) {
-        result.big = std::make_unique<std::array<std::uint16_t, VoxelBlock::Size>>(out.label);
+        result.big = std::make_unique<std::array<std::uint16_t, VoxelBlock::Size>>(label);
         return;
     }
     for (int v = 0; v < VoxelBlock::Size; ++v)
-        result.small[std::size_t(v)] = out.label[std::size_t(v)] == OutsideGrid ? 255 : std::uint8_t(out.label[std::size_t(v)]);
+        result.small[std::size_t(v)] = label[std::size_t(v)] == OutsideGrid ? 255 : std::uint8_t(label[std::size_t(v)]);
 }
 
 class Fill
@@ -214,18 +219,13 @@ private:
                 // A block on the grid's edge borders the outside (the last one may reach past it).
                 if (glm::any(glm::equal(b, glm::ivec3(0))) || glm::any(glm::equal(b, m_nb - 1)))
                     m_compExterior[comp] = 1;
-                for (int k = 0; k < 3; ++k)
-                    for (int s = -1; s <= 1; s += 2) {
-                        glm::ivec3 q = b;
-                        q[k] += s;
-                        if (q[k] < 0 || q[k] >= m_nb[k])
-                            continue;
-                        const std::uint64_t n = cellIndex(q);
-                        if (m_cell[n] == Unlabelled) {
-                            m_cell[n] = comp;
-                            queue.push_back(n);
-                        }
+                forEachFaceNeighbour(b, m_nb, [&](const glm::ivec3 &q) {
+                    const std::uint64_t n = cellIndex(q);
+                    if (m_cell[n] == Unlabelled) {
+                        m_cell[n] = comp;
+                        queue.push_back(n);
                     }
+                });
             }
         }
         m_components = std::uint32_t(m_compRep.size());
@@ -270,17 +270,11 @@ private:
             for (int v = 0; v < VoxelBlock::Size; ++v) {
                 if (L.label(v) != OutsideGrid)
                     continue;
-                const glm::ivec3 lp = VoxelBlock::localOf(v);
-                for (int k = 0; k < 3; ++k)
-                    for (int s = -1; s <= 1; s += 2) {
-                        glm::ivec3 lq = lp;
-                        lq[k] += s;
-                        if (lq[k] < 0 || lq[k] >= Dim)
-                            continue;
-                        const std::uint16_t l = L.label(VoxelBlock::offsetOf(lq));
-                        if (l != Surface && l != OutsideGrid)
-                            m_uf->unite(nodeOf(i, l), m_exterior);
-                    }
+                forEachFaceNeighbour(VoxelBlock::localOf(v), glm::ivec3(Dim), [&](const glm::ivec3 &lq) {
+                    const std::uint16_t l = L.label(VoxelBlock::offsetOf(lq));
+                    if (l != Surface && l != OutsideGrid)
+                        m_uf->unite(nodeOf(i, l), m_exterior);
+                });
             }
             // Across each face: the outside, an empty block, or a surface block's labels.
             for (int k = 0; k < 3; ++k)
@@ -329,15 +323,8 @@ private:
     glm::dvec3 cellCentre(std::uint64_t c) const { return glm::dvec3(cellOf(c) * Dim) + double(Dim) * 0.5; }
     glm::dvec3 nodePoint(std::uint32_t node) const
     {
-        if (node < m_components)
-            return cellCentre(m_compRep[node]);
-        // The first voxel of the block with that label.
-        const std::size_t block = std::size_t(std::upper_bound(m_base.begin(), m_base.end(), node) - m_base.begin()) - 1;
-        const std::uint16_t label = std::uint16_t(node - m_base[block] + 1);
-        for (int v = 0; v < VoxelBlock::Size; ++v)
-            if (m_labels[block].label(v) == label)
-                return glm::dvec3(m_grid.blocks()[block]->origin() + VoxelBlock::localOf(v)) + 0.5;
-        return glm::dvec3(0.0);
+        // An empty block's centre, or the first voxel of a surface block's label.
+        return node < m_components ? cellCentre(m_compRep[node]) : nodeEnds(node).first;
     }
 
     /// The centres of the first and the last voxel (in offset order) of a surface block's node.

@@ -34,7 +34,7 @@ GridSpec Voxelizer::gridFor(const TriangleMesh &mesh, const VoxelizeOptions &opt
     return GridSpec::fit(mesh.bounds(), options.resolution);
 }
 
-std::optional<Error> Voxelizer::check(const TriangleMesh &mesh, const VoxelizeOptions &options)
+Result<GridSpec> Voxelizer::check(const TriangleMesh &mesh, const VoxelizeOptions &options)
 {
     if (!options.grid && !(options.voxelSize > 0.0)
         && (options.resolution < VoxelizeOptions::MinResolution || options.resolution > VoxelizeOptions::MaxResolution))
@@ -53,7 +53,7 @@ std::optional<Error> Voxelizer::check(const TriangleMesh &mesh, const VoxelizeOp
                                                      .arg(VoxelizeOptions::MaxResolution));
         return makeError(Error::Kind::Limit, QStringLiteral("the grid %1 x %2 x %3 is not valid").arg(spec.dims.x).arg(spec.dims.y).arg(spec.dims.z));
     }
-    return std::nullopt;
+    return spec;
 }
 
 Result<VoxelGrid> Voxelizer::frame(const TriangleMesh &mesh, const VoxelizeOptions &requested, Interrupter &interrupter,
@@ -61,14 +61,15 @@ Result<VoxelGrid> Voxelizer::frame(const TriangleMesh &mesh, const VoxelizeOptio
 {
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
-    if (std::optional<Error> e = check(mesh, requested))
-        return *e;
+    const Result<GridSpec> checked = check(mesh, requested);
+    if (!checked)
+        return checked.error();
+    const GridSpec spec = checked.value();
     // The fill starts from the conservative shell: only it separates inside from outside
     // for every connectivity the fill uses.
     VoxelizeOptions options = requested;
     if (options.fill == FillMode::Solid)
         options.voxels = VoxelMode::Conservative;
-    const GridSpec spec = gridFor(mesh, options);
     try {
         Result<SurfaceVoxels> pass = surface(SurfaceJob{mesh, options, spec, interrupter, stats});
         if (!pass)

@@ -67,9 +67,9 @@ public:
     static Result<VoxelGrid> frame(const TriangleMesh &mesh, const VoxelizeOptions &options, Interrupter &interrupter,
                                    VoxelizeStats *stats, const SurfacePass &surface);
 
-    /// @brief Whether @p options can voxelize @p mesh; the error says why not in words the
-    /// CLI and the GUI can both show.
-    static std::optional<Error> check(const TriangleMesh &mesh, const VoxelizeOptions &options);
+    /// @brief The grid @p options give @p mesh (gridFor()), or why they cannot voxelize it,
+    /// in words the CLI and the GUI can both show.
+    static Result<GridSpec> check(const TriangleMesh &mesh, const VoxelizeOptions &options);
     /// @brief The grid a mesh gets: the explicit one, one of options.voxelSize, or one fitted
     /// at options.resolution.
     static GridSpec gridFor(const TriangleMesh &mesh, const VoxelizeOptions &options);
