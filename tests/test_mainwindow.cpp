@@ -141,6 +141,13 @@ private Q_SLOTS:
 
 namespace {
 /// A window showing the sample at 128, with the Select tool.
+/// Waits until the 3D view shows the document's voxels: it builds its faces when it next
+/// paints, which on a loaded machine can come after the work is done.
+void waitForView(MainWindow &w)
+{
+    QTRY_VERIFY_WITH_TIMEOUT(w.volumeView()->faceCount() > 0, Timeout);
+}
+
 void openSampleWindow(MainWindow &w)
 {
     w.resize(1400, 900);
@@ -149,6 +156,7 @@ void openSampleWindow(MainWindow &w)
     w.openSample();
     waitIdle(w);
     QVERIFY(w.document()->hasGrid());
+    waitForView(w);
 }
 
 /// A cell of @p view's slice, (u, v) from the slice's lower left corner.
@@ -394,11 +402,11 @@ void TestMainWindow::movingViewDrawsWithinItsBudget()
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     w.voxelizeDockResolution(256);
-    waitIdle(w); // openSample() does nothing while other work is in flight
     w.openSample();
     waitIdle(w);
     VolumeView *view = w.volumeView();
-    QTRY_VERIFY2_WITH_TIMEOUT(view->faceCount() > 60000, qPrintable(QString::number(view->faceCount())), Timeout);
+    waitForView(w);
+    QVERIFY2(view->faceCount() > 60000, qPrintable(QString::number(view->faceCount())));
     // Loading moves the slice, which draws coarse until it rests.
     QTRY_VERIFY(view->grabFramebuffer().width() > 0 && view->drawnFaceCount() == view->faceCount());
     view->setInteracting(true);

@@ -37,8 +37,7 @@ void FaceBuffer::blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std:
         for (std::uint32_t f = 0; f < 6; ++f) {
             const glm::ivec3 step = FaceSteps[f];
             const int axis = step.x ? 0 : (step.y ? 1 : 2);
-            const VoxelBlock *n = nb[(2 - axis) * 2 + (step[axis] < 0 ? 0 : 1)];
-            if (n && n->isTile())
+            if (nb[f] && nb[f]->isTile())
                 continue;
             const int u = (axis + 1) % 3, v = (axis + 2) % 3;
             for (int a = 0; a < 8; ++a)
@@ -63,6 +62,14 @@ void FaceBuffer::blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std:
     });
 }
 
+std::uint64_t FaceBuffer::exposedEstimate(const VoxelGrid &grid)
+{
+    std::uint64_t n = 0;
+    for (const auto &block : grid.blocks())
+        n += std::uint64_t(block->count() - block->sharedCount()) + (block->sharedCount() ? 64 : 0);
+    return n;
+}
+
 void FaceBuffer::clear()
 {
     m_faces.clear();
@@ -78,8 +85,7 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
     m_hasColour = grid.hasColour();
     // Surfaces have about two exposed faces a voxel; the rest is room for edits to grow into
     // without moving the whole array.
-    // (Tiles, a solid's interior, have faces only where the solid ends.)
-    m_faces.reserve(std::size_t(grid.voxelCount() - std::uint64_t(grid.tileCount()) * VoxelBlock::Size) * 5 / 2 + 4096);
+    m_faces.reserve(std::size_t(exposedEstimate(grid)) * 5 / 2 + 4096);
     m_slots.reserve(grid.blockCount());
     for (const auto &block : grid.blocks()) {
         const std::size_t first = m_faces.size();

@@ -53,6 +53,9 @@ public:
 
     /// @brief The faces of one block, given the grid around it (appended to @p out).
     static void blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> &out);
+    /// @brief About how many voxels can show a face: every voxel of its own, and a side's
+    /// worth (64) per block whose voxels share a value (a solid's inside shows at most that).
+    static std::uint64_t exposedEstimate(const VoxelGrid &grid);
     static std::uint32_t colourOf(const VoxelGrid &grid, const VoxelAttributes &a);
 
 private:

@@ -1261,7 +1261,7 @@ void MainWindow::readSettings()
     o.colourMode = parseColourMode(s.value(settingsKey("colourMode")).toString()).value_or(o.colourMode);
     o.inside = parseInsideMethod(s.value(settingsKey("inside")).toString()).value_or(o.inside);
     if (s.contains(settingsKey("interiorColour")))
-        o.fillColour = parseColour(s.value(settingsKey("interiorColour")).toString());
+        o.fillColour = parseColourName(s.value(settingsKey("interiorColour")).toString());
     o.colour = s.value(settingsKey("colour"), o.colour).toBool();
     o.normals = s.value(settingsKey("normals"), o.normals).toBool();
     m_voxelizeDock->setOptions(o);
@@ -1287,7 +1287,7 @@ void MainWindow::writeSettings()
     s.setValue(settingsKey("colourMode"), toString(o.colourMode));
     s.setValue(settingsKey("inside"), toString(o.inside));
     if (o.fillColour)
-        s.setValue(settingsKey("interiorColour"), QStringLiteral("%1,%2,%3").arg(o.fillColour->r).arg(o.fillColour->g).arg(o.fillColour->b));
+        s.setValue(settingsKey("interiorColour"), colourName(*o.fillColour));
     else
         s.remove(settingsKey("interiorColour"));
     s.setValue(settingsKey("colour"), o.colour);

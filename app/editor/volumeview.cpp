@@ -418,10 +418,7 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
     if (grid.isEmpty())
         return out;
     // Grids too big to show voxel by voxel (4096 scans run to 10^8 voxels) start at cells.
-    // What can be seen: a solid's interior (shared voxels, tiles) shows at most its sides.
-    std::uint64_t shown = 0;
-    for (const auto &block : grid.blocks())
-        shown += std::uint64_t(block->count() - block->sharedCount()) + (block->sharedCount() ? 64 : 0);
+    const std::uint64_t shown = FaceBuffer::exposedEstimate(grid);
     int baseScale = 1;
     while (shown / std::uint64_t(baseScale * baseScale) > RestBudget)
         baseScale *= 2;
