@@ -58,7 +58,7 @@ void TestCli::voxelizesAMesh()
     QVERIFY2(r.code == 0, qPrintable(r.err));
     QVERIFY2(r.out.contains(QLatin1String("triangles ->")) && r.out.contains(QLatin1String("voxels")), qPrintable(r.out));
     QVERIFY(r.out.contains(QLatin1String("load")));
-    const std::unique_ptr<VoxelGrid> g = VdbFormat().read(out);
+    const Result<VoxelGrid> g = VdbFormat().read(out);
     QVERIFY(g);
     QVERIFY(g->voxelCount() > 0);
     QCOMPARE(std::max({g->spec().dims.x, g->spec().dims.y, g->spec().dims.z}), 64);
@@ -72,7 +72,7 @@ void TestCli::voxelizesTheSample()
     const Run r = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), out, QStringLiteral("-r"),
                        QStringLiteral("32"), QStringLiteral("--no-color"), QStringLiteral("--backend"), QStringLiteral("cpu")});
     QVERIFY2(r.code == 0, qPrintable(r.err));
-    const std::unique_ptr<VoxelGrid> g = VdbFormat().read(out);
+    const Result<VoxelGrid> g = VdbFormat().read(out);
     QVERIFY(g);
     QVERIFY(!g->hasColour());
 }
@@ -87,7 +87,7 @@ void TestCli::solidFill()
     QVERIFY2(r.code == 0, qPrintable(r.err));
     QVERIFY2(r.err.contains(QLatin1String("note: inside: winding number per region (closed, consistently oriented mesh)")), qPrintable(r.err));
     QVERIFY2(r.out.contains(QLatin1String("  fill ")) && r.out.contains(QLatin1String("tiles of 8^3")), qPrintable(r.out));
-    const std::unique_ptr<VoxelGrid> g = VdbFormat().read(out);
+    const Result<VoxelGrid> g = VdbFormat().read(out);
     QVERIFY(g);
     QCOMPARE(g->metadata().value(QStringLiteral("fill")), QStringLiteral("solid"));
     QVERIFY(g->metadata().value(QStringLiteral("inside")).startsWith(QLatin1String("winding number")));
@@ -95,7 +95,7 @@ void TestCli::solidFill()
     const Run surface = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), out + QStringLiteral(".surface.vdb"),
                              QStringLiteral("-r"), QStringLiteral("96"), QStringLiteral("--backend"), QStringLiteral("cpu")});
     QVERIFY2(surface.code == 0, qPrintable(surface.err));
-    const std::unique_ptr<VoxelGrid> s = VdbFormat().read(out + QStringLiteral(".surface.vdb"));
+    const Result<VoxelGrid> s = VdbFormat().read(out + QStringLiteral(".surface.vdb"));
     QVERIFY(s && s->voxelCount() < g->voxelCount());
     std::uint64_t orange = 0;
     g->forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { orange += !s->isOn(p) && a.colour == Rgba8{255, 128, 0, 255}; });
@@ -104,7 +104,7 @@ void TestCli::solidFill()
     const Run d = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), out, QStringLiteral("-r"), QStringLiteral("48"),
                        QStringLiteral("--color"), QStringLiteral("dominant")});
     QVERIFY2(d.code == 0, qPrintable(d.err));
-    const std::unique_ptr<VoxelGrid> dg = VdbFormat().read(out);
+    const Result<VoxelGrid> dg = VdbFormat().read(out);
     QVERIFY(dg);
     QCOMPARE(dg->metadata().value(QStringLiteral("colour")), QStringLiteral("dominant"));
     QCOMPARE(dg->metadata().value(QStringLiteral("backend")), QStringLiteral("cpu"));
@@ -199,7 +199,7 @@ void TestCli::gpuBackend()
                  QStringLiteral("--backend"), QStringLiteral("gpu"), QStringLiteral("--raster"), QStringLiteral("software"), QStringLiteral("--stats")});
     QVERIFY2(r.code == 0, qPrintable(r.err));
     QVERIFY2(r.out.contains(QLatin1String("gpu backend")) && r.out.contains(QLatin1String("raster software")), qPrintable(r.out));
-    const std::unique_ptr<VoxelGrid> g = VdbFormat().read(dir + QStringLiteral("/g.vdb"));
+    const Result<VoxelGrid> g = VdbFormat().read(dir + QStringLiteral("/g.vdb"));
     QVERIFY(g);
     QCOMPARE(g->metadata().value(QStringLiteral("backend")), QStringLiteral("gpu"));
     QCOMPARE(g->metadata().value(QStringLiteral("raster")), QStringLiteral("software"));

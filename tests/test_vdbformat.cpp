@@ -130,7 +130,7 @@ void TestVdbFormat::writtenFileReadsBackInOpenVdb()
     const VoxelGrid grid = sampleGrid(true);
     const QString path = test::scratchDir(QStringLiteral("vdb")) + QStringLiteral("/sample.vdb");
     VdbFormat format;
-    QVERIFY2(format.write(grid, path), qPrintable(format.errorString()));
+    QVERIFY_OK(format.write(grid, path));
 
     openvdb::io::File file(path.toStdString());
     file.open();
@@ -202,8 +202,8 @@ void TestVdbFormat::roundTripThroughOurReader()
     const QString path = test::scratchDir(QStringLiteral("vdbrt")) + QStringLiteral("/rt.vdb");
     VdbFormat format;
     QVERIFY(format.write(grid, path));
-    const std::unique_ptr<VoxelGrid> back = format.read(path);
-    QVERIFY2(back, qPrintable(format.errorString()));
+    const Result<VoxelGrid> back = format.read(path);
+    QVERIFY_OK(back);
     QCOMPARE(back->spec().dims, grid.spec().dims);
     QVERIFY(glm::length(back->spec().origin - grid.spec().origin) < 1e-9);
     QCOMPARE(back->voxelCount(), grid.voxelCount());
@@ -247,7 +247,7 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn()
         grid.clear();
     const QString path = test::scratchDir(QStringLiteral("vdbstream")) + QStringLiteral("/s.vdb");
     VdbFormat format;
-    QVERIFY2(format.write(grid, path), qPrintable(format.errorString()));
+    QVERIFY_OK(format.write(grid, path));
     const QByteArray ours = test::readFile(path);
     QVERIFY(!ours.isEmpty());
 
@@ -290,11 +290,13 @@ void TestVdbFormat::failedWriteLeavesNothing()
 {
     const VoxelGrid grid = sampleGrid(false);
     VdbFormat format;
-    QVERIFY(!format.write(grid, QStringLiteral("/nonexistent-folder/x/out.vdb")));
-    QVERIFY(format.errorString().contains(QLatin1String("does not exist")));
+    const Result<WriteReport> missing = format.write(grid, QStringLiteral("/nonexistent-folder/x/out.vdb"));
+    QVERIFY(!missing);
+    QVERIFY(missing.error().message.contains(QLatin1String("does not exist")));
     // A folder nobody can write to, not even root.
-    QVERIFY(!format.write(grid, QStringLiteral("/proc/out.vdb")));
-    QVERIFY(!format.errorString().isEmpty());
+    const Result<WriteReport> proc = format.write(grid, QStringLiteral("/proc/out.vdb"));
+    QVERIFY(!proc);
+    QVERIFY(!proc.error().message.isEmpty());
     QVERIFY(!QFile::exists(QStringLiteral("/proc/out.vdb")));
     // A folder where the file should go.
     const QString dir = test::scratchDir(QStringLiteral("vdbfail"));
@@ -312,14 +314,14 @@ void TestVdbFormat::fullDisk()
     const QString path = dir + QStringLiteral("/full.vdb");
     QVERIFY(test::writeFile(path, "old contents"));
     VdbFormat format;
-    bool ok = true;
+    std::optional<Result<WriteReport>> written;
     {
         test::FileSizeLimit full(32 * 1024);
         QVERIFY(full.isSet());
-        ok = format.write(grid, path);
+        written.emplace(format.write(grid, path));
     }
-    QVERIFY(!ok);
-    QVERIFY2(format.errorString().contains(QLatin1String("cannot write")), qPrintable(format.errorString()));
+    QVERIFY(!*written);
+    QVERIFY2(written->error().message.contains(QLatin1String("cannot write")), qPrintable(written->error().message));
     QCOMPARE(test::readFile(path), QByteArray("old contents"));
     QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden).size(), 1);
 }
@@ -333,7 +335,7 @@ void TestVdbFormat::existingFileSurvivesAFailedWrite()
     FlagInterrupter cancel;
     cancel.cancel();
     VdbFormat format;
-    QVERIFY(!format.write(sampleGrid(false), path, cancel));
+    QVERIFY(!format.write(sampleGrid(false), path, {}, cancel));
     QCOMPARE(test::readFile(path), QByteArray("precious"));
     QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden).size(), 1);
 }
@@ -344,8 +346,9 @@ void TestVdbFormat::cancelledWriteLeavesNothing()
     FlagInterrupter cancel;
     cancel.cancel();
     VdbFormat format;
-    QVERIFY(!format.write(sampleGrid(false), dir + QStringLiteral("/c.vdb"), cancel));
-    QVERIFY(format.errorString().contains(QLatin1String("cancelled")));
+    const Result<WriteReport> r = format.write(sampleGrid(false), dir + QStringLiteral("/c.vdb"), {}, cancel);
+    QVERIFY(!r);
+    QVERIFY(r.error().message.contains(QLatin1String("cancelled")));
     QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden).size(), 0);
 }
 
@@ -400,7 +403,7 @@ void TestVdbFormat::solidTilesStayTiles()
     const QString path = test::scratchDir(QStringLiteral("vdbtiles")) + QStringLiteral("/solid.vdb");
     VdbFormat format;
     format.setExactAttributes(true);
-    QVERIFY2(format.write(grid, path), qPrintable(format.errorString()));
+    QVERIFY_OK(format.write(grid, path));
     // OpenVDB: the interior is tiles, and every voxel is active with its value.
     openvdb::io::File file(path.toStdString());
     file.open();
@@ -587,8 +590,9 @@ void TestVdbFormat::hostileFiles()
     const QString path = test::scratchDir(QStringLiteral("vdbhostile")) + QStringLiteral("/h.vdb");
     QVERIFY(test::writeFile(path, content));
     VdbFormat format;
-    QVERIFY(!format.read(path));
-    QVERIFY(format.errorString().startsWith(QLatin1String("cannot read")));
+    const Result<VoxelGrid> r = format.read(path);
+    QVERIFY(!r);
+    QVERIFY(r.error().message.startsWith(QLatin1String("cannot read")));
 }
 
 QTEST_GUILESS_MAIN(TestVdbFormat)

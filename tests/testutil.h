@@ -91,3 +91,10 @@ inline char *toString(const Rgba8 &c)
     return qstrdup(QStringLiteral("rgba(%1, %2, %3, %4)").arg(c.r).arg(c.g).arg(c.b).arg(c.a).toUtf8().constData());
 }
 } // namespace voxsmith
+
+/// @brief QVERIFY for a voxsmith::Result: fails with the error's message.
+#define QVERIFY_OK(expr)                                                                                               \
+    do {                                                                                                               \
+        const auto &voxsmithResult_ = (expr);                                                                          \
+        QVERIFY2(voxsmithResult_.ok(), qPrintable(voxsmithResult_.ok() ? QString() : voxsmithResult_.error().message)); \
+    } while (false)

@@ -2,6 +2,7 @@
 add_library(voxelcore STATIC
     error.h interrupter.h
     processmemory.h processmemory.cpp
+    moduleloader.h moduleloader.cpp
     # mesh/: triangle meshes and where they come from
     mesh/trianglemesh.h mesh/trianglemesh.cpp
     mesh/meshimporter.h mesh/meshimporter.cpp mesh/objreader.cpp
@@ -20,9 +21,8 @@ add_library(voxelcore STATIC
     voxelize/trianglebox.h voxelize/trianglebox.cpp
     voxelize/insidetest.h voxelize/insidetest.cpp
     voxelize/solidfill.h voxelize/solidfill.cpp
-    # formats/: what reads and writes grids
+    # formats/: the format interface and registry (the formats themselves: voxelcore_formats below)
     formats/voxelformat.h formats/voxelformat.cpp
-    formats/vdbformat.h formats/vdbformat.cpp
     # gl/: headless OpenGL contexts and what they offer
     gl/glcontext.h gl/glcontext.cpp
     gl/glcapabilities.h gl/glcapabilities.cpp
@@ -42,6 +42,27 @@ target_compile_definitions(voxelcore PRIVATE
     VOXSMITH_MODULE_INSTALLDIR="${CMAKE_INSTALL_FULL_LIBDIR}/voxsmith")
 set_target_properties(voxelcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# The formats register themselves (VOXSMITH_REGISTER_FORMAT) and nothing names them, so the
+# linker would drop them from a static library: every program takes the whole archive.
+find_package(ZLIB REQUIRED)
+add_library(voxelcore_formats STATIC
+    formats/vdbformat.h formats/vdbformat.cpp
+    formats/voxformat.h formats/voxformat.cpp
+    formats/palette.h formats/palette.cpp
+    formats/binvoxformat.h formats/binvoxformat.cpp
+    formats/voxelmesh.h formats/voxelmesh.cpp
+    formats/meshformats.h formats/meshformats.cpp
+    formats/nanovdbformat.h formats/nanovdbformat.cpp
+)
+# It uses voxelcore but must not link it as a target: that would make a cycle, and the
+# linker would take the whole archive twice. voxelcore's archive follows it on the line.
+target_include_directories(voxelcore_formats PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(voxelcore_formats
+    PRIVATE Qt6::Core glm::glm TBB::tbb voxsmith_options PkgConfig::BLOSC ZLIB::ZLIB
+    INTERFACE $<TARGET_FILE:voxelcore>)
+set_target_properties(voxelcore_formats PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(voxelcore INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,voxelcore_formats>")
+
 # The import module: assimp's importers and Qt's image decoders, loaded by voxelcore on first
 # use, so that voxsmith-cli on an OBJ without textures starts without them (about 14 ms).
 add_library(voxsmith-import MODULE mesh/importplugin.cpp)
@@ -55,10 +76,21 @@ install(TARGETS voxsmith-import LIBRARY DESTINATION ${VOXSMITH_MODULE_INSTALLDIR
 
 # Reading .vdb files needs OpenVDB (about 45 ms of dynamic linking at start-up), so it lives
 # in its own library: the GUI and the tests link it, voxsmith-cli does not.
-add_library(voxsmith_openvdb STATIC formats/openvdbreader.h formats/openvdbreader.cpp)
+add_library(voxsmith_openvdb STATIC formats/openvdbreader.h formats/openvdbreader.cpp formats/openvdblevelset.cpp)
 add_library(voxsmith::openvdb ALIAS voxsmith_openvdb)
 target_link_libraries(voxsmith_openvdb PUBLIC voxelcore PRIVATE voxsmith_options OpenVDB::openvdb)
 set_target_properties(voxsmith_openvdb PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The same, as a module that voxsmith-cli loads the first time it reads a .vdb or writes a
+# level set (VdbFormat::openVdb()).
+add_library(voxsmith-openvdb MODULE formats/openvdbmodule.cpp)
+target_link_libraries(voxsmith-openvdb PRIVATE voxsmith_openvdb voxsmith_options)
+set_target_properties(voxsmith-openvdb PROPERTIES
+    PREFIX "lib"
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/voxsmith)
+install(TARGETS voxsmith-openvdb LIBRARY DESTINATION ${VOXSMITH_MODULE_INSTALLDIR})
 
 include(${PROJECT_SOURCE_DIR}/shaders/shaders.cmake)
 list(TRANSFORM VOXSMITH_SHADERS PREPEND ${PROJECT_SOURCE_DIR}/shaders/)

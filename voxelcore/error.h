@@ -46,6 +46,22 @@ private:
     std::variant<T, Error> m_v;
 };
 
+/// @brief Success or an Error, for operations that return nothing else.
+template<>
+class Result<void>
+{
+public:
+    Result() = default;
+    Result(Error error) : m_error(std::move(error)) {}
+
+    bool ok() const { return !m_error; }
+    explicit operator bool() const { return ok(); }
+    const Error &error() const { return *m_error; }
+
+private:
+    std::optional<Error> m_error;
+};
+
 inline Error makeError(Error::Kind kind, QString message) { return Error{kind, std::move(message)}; }
 
 } // namespace voxsmith

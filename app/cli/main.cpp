@@ -10,12 +10,18 @@
 #include "voxelize/voxelizer.h"
 
 #include <QCoreApplication>
+#include <QDir>
 #include <QFileInfo>
+#include <QSet>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <thread>
 
 using namespace voxsmith;
 
@@ -24,13 +30,19 @@ namespace {
 constexpr int ExitOk = 0, ExitFailure = 1, ExitUsage = 2;
 
 const char *usageText =
-    "usage: voxsmith-cli voxelize INPUT -o OUTPUT [options]\n"
+    "usage: voxsmith-cli voxelize INPUT... -o OUTPUT [options]\n"
     "       voxsmith-cli voxelize --sample -o OUTPUT [options]\n"
+    "       voxsmith-cli convert INPUT -o OUTPUT [format options]\n"
+    "       voxsmith-cli formats\n"
     "       voxsmith-cli info\n"
     "       voxsmith-cli --help | --version\n"
     "\n"
     "voxelize options:\n"
-    "  -o, --output FILE       output file; its extension picks the format (.vdb)\n"
+    "  -o, --output PATH       output file; its extension picks the format (see 'formats'); with\n"
+    "                          several inputs or a folder, the folder to write into\n"
+    "  --format EXT            the output format when OUTPUT is a folder (default vdb)\n"
+    "  -j, --jobs N            meshes converted at once, in a batch (default 1: each conversion\n"
+    "                          already uses every core)\n"
     "  -r, --resolution N      voxels along the longest side of the mesh, 16 to 4096 (default 256)\n"
     "  --voxel-size S          voxels S wide in mesh units, instead of --resolution\n"
     "  --backend B             auto (default), cpu or gpu\n"
@@ -49,7 +61,15 @@ const char *usageText =
     "  --stats                 print time per stage and memory\n"
     "  --sample                voxelize the built-in sample mesh instead of INPUT\n"
     "\n"
-    "Exit status: 0 success, 1 the input or processing failed, 2 usage error.\n";
+    "format options (voxelize and convert; 'voxsmith-cli formats' lists which format takes which):\n"
+    "  --up y|z                the file's up axis (default: the model's own; Z for .vox). A Y-up\n"
+    "                          model written Z up turns as Blender turns it: (x, y, z) -> (x, -z, y)\n"
+    "  --vdb fog|levelset      .vdb: a fog volume with colours (default) or a narrow-band level set\n"
+    "  --palette FILE          .vox: map colours to this palette (.vox, palette image or #rrggbb lines)\n"
+    "  --ply mesh|points       .ply: the voxels' surface (default) or a point cloud of voxel centres\n"
+    "  --faces merged|each     .obj, .ply, .glb: merge coplanar faces of one colour (default) or not\n"
+    "\n"
+    "Exit status: 0 success, 1 the input or processing failed (in a batch: any mesh), 2 usage error.\n";
 
 void printErr(const QString &s) { std::fprintf(stderr, "%s\n", qPrintable(s)); }
 int usageError(const QString &why)
@@ -99,11 +119,187 @@ int runInfo()
     return ExitOk;
 }
 
-int runVoxelize(const QStringList &args)
+/// "--KEY VALUE" pairs for the output format, checked against what it takes.
+struct FormatArgs
+{
+    QMap<QString, QString> values;
+    QString firstUnknown;
+};
+
+/// Checks @p given against @p format's options; an empty string when they are fine.
+QString checkFormatOptions(const VoxelFormat &format, const QMap<QString, QString> &given)
+{
+    const QList<FormatOption> options = format.writeOptions();
+    for (auto it = given.cbegin(); it != given.cend(); ++it) {
+        const auto o = std::find_if(options.begin(), options.end(), [&](const FormatOption &f) { return f.key == it.key(); });
+        if (o == options.end()) {
+            QStringList keys;
+            for (const FormatOption &f : options)
+                keys << QStringLiteral("--") + f.key;
+            return QStringLiteral("%1 files take no --%2 (they take %3)").arg(format.name(), it.key(), keys.join(QStringLiteral(", ")));
+        }
+        if (!o->accepts(it.value()))
+            return QStringLiteral("--%1 takes %2, not '%3'").arg(it.key(), o->values.join(QStringLiteral(", ")), it.value());
+    }
+    return {};
+}
+
+/// Every format option key any format knows, so that the parser can tell them from typos.
+QStringList formatOptionKeys()
+{
+    QStringList keys;
+    for (const auto &f : FormatRegistry::all())
+        for (const FormatOption &o : f->writeOptions())
+            if (!keys.contains(o.key))
+                keys << o.key;
+    return keys;
+}
+
+void printReport(const WriteReport &report, const QString &prefix = QString())
+{
+    for (const QString &n : report.notes)
+        printErr(prefix + QStringLiteral("note: ") + n);
+    for (const QString &w : report.warnings)
+        printErr(prefix + QStringLiteral("warning: ") + w);
+}
+
+/// Stops on Ctrl+C (CliInterrupter's handler) without printing progress: batch jobs run at once.
+class QuietInterrupter final : public Interrupter
+{
+public:
+    bool wasInterrupted(int) override { return CliInterrupter::cancelRequested(); }
+};
+
+struct Conversion
 {
     QString input, output;
+    bool ok = false;
+    QString error;
+    QStringList messages;
+    double seconds = 0.0;
+    std::uint64_t voxels = 0;
+};
+
+/// One mesh to one file: load, voxelize, write. Messages are collected, not printed.
+void convertMesh(Conversion &c, const VoxelizeOptions &options, const QMap<QString, QString> &formatValues, Interrupter &interrupter)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(c.output, VoxelFormat::Write);
+    Result<TriangleMesh> loaded = MeshImporter::load(c.input, MeshImporter::Options{options.colour, false}, interrupter);
+    if (!loaded) {
+        c.error = loaded.error().message;
+        return;
+    }
+    QStringList notes;
+    Result<VoxelGrid> grid = Voxelizer::run(loaded.value(), options, interrupter, nullptr, &notes);
+    for (const QString &n : notes)
+        c.messages << QStringLiteral("note: ") + n;
+    if (!grid) {
+        c.error = grid.error().message;
+        return;
+    }
+    grid->metadata()[GridMetadata::Source] = QFileInfo(c.input).fileName();
+    grid->metadata()[QStringLiteral("voxsmith_up_axis")] = MeshImporter::upAxisOf(c.input) == 2 ? QStringLiteral("Z") : QStringLiteral("Y");
+    WriteOptions wo;
+    wo.values = formatValues;
+    wo.mesh = &loaded.value();
+    Result<WriteReport> written = format->write(grid.value(), c.output, wo, interrupter);
+    if (!written) {
+        c.error = written.error().message;
+        return;
+    }
+    for (const QString &w : written->warnings)
+        c.messages << QStringLiteral("warning: ") + w;
+    c.ok = true;
+    c.voxels = grid->voxelCount();
+    c.seconds = secondsSince(t0);
+}
+
+int runBatch(const QStringList &inputs, const QString &outDir, const QString &ext, int jobs, const VoxelizeOptions &options,
+             const QMap<QString, QString> &formatValues)
+{
+    QStringList meshes;
+    for (const QString &in : inputs) {
+        const QFileInfo fi(in);
+        if (fi.isDir()) {
+            const QFileInfoList entries = QDir(in).entryInfoList(QDir::Files | QDir::Readable, QDir::Name);
+            for (const QFileInfo &e : entries)
+                if (MeshImporter::isMeshFile(e.filePath()))
+                    meshes << e.filePath();
+        } else {
+            meshes << in;
+        }
+    }
+    if (meshes.isEmpty())
+        return failure(QStringLiteral("no meshes to convert in %1").arg(inputs.join(QStringLiteral(", "))));
+    if (!QDir().mkpath(outDir))
+        return failure(QStringLiteral("cannot create the output folder %1").arg(outDir));
+    std::vector<Conversion> work(std::size_t(meshes.size()));
+    QSet<QString> taken;
+    for (int i = 0; i < meshes.size(); ++i) {
+        const QFileInfo fi(meshes[i]);
+        QString name = fi.completeBaseName() + QLatin1Char('.') + ext;
+        if (taken.contains(name)) // a.obj and a.ply: a.vdb and a.ply.vdb
+            name = fi.fileName() + QLatin1Char('.') + ext;
+        taken.insert(name);
+        work[std::size_t(i)].input = meshes[i];
+        work[std::size_t(i)].output = QDir(outDir).filePath(name);
+    }
+    CliInterrupter sigint; // Ctrl+C stops every job cleanly
+    std::atomic<std::size_t> next{0}, finished{0};
+    std::mutex printMutex;
+    auto worker = [&] {
+        QuietInterrupter quiet;
+        for (std::size_t i = next++; i < work.size(); i = next++) {
+            Conversion &c = work[i];
+            if (CliInterrupter::cancelRequested()) {
+                c.error = QStringLiteral("cancelled");
+                continue;
+            }
+            try {
+                convertMesh(c, options, formatValues, quiet);
+            } catch (const std::bad_alloc &) {
+                c.error = QStringLiteral("out of memory");
+            } catch (const std::exception &e) {
+                c.error = QString::fromUtf8(e.what());
+            }
+            std::lock_guard lock(printMutex);
+            const std::size_t n = ++finished;
+            const QString tag = QStringLiteral("[%1/%2] %3").arg(n).arg(work.size()).arg(QFileInfo(c.input).fileName());
+            for (const QString &m : c.messages)
+                printErr(tag + QStringLiteral(": ") + m);
+            if (c.ok)
+                std::fprintf(stderr, "%s -> %s: %llu voxels, %.2f s\n", qPrintable(tag), qPrintable(QFileInfo(c.output).fileName()),
+                             static_cast<unsigned long long>(c.voxels), c.seconds);
+            else
+                std::fprintf(stderr, "%s: failed: %s\n", qPrintable(tag), qPrintable(c.error));
+        }
+    };
+    std::vector<std::thread> threads;
+    for (int t = 1; t < std::min<int>(jobs, int(work.size())); ++t)
+        threads.emplace_back(worker);
+    worker();
+    for (std::thread &t : threads)
+        t.join();
+    std::size_t failed = 0;
+    for (const Conversion &c : work)
+        failed += !c.ok;
+    std::printf("%zu meshes: %zu converted, %zu failed -> %s\n", work.size(), work.size() - failed, failed, qPrintable(outDir));
+    for (const Conversion &c : work)
+        if (!c.ok)
+            std::printf("  failed: %s: %s\n", qPrintable(c.input), qPrintable(c.error));
+    return failed ? ExitFailure : ExitOk;
+}
+
+int runVoxelize(const QStringList &args)
+{
+    QStringList inputs;
+    QString output, formatExt;
     bool sample = false, stats = false, rasterGiven = false;
+    int jobs = 1;
     VoxelizeOptions options;
+    QMap<QString, QString> formatValues;
+    const QStringList formatKeys = formatOptionKeys();
     for (int i = 0; i < args.size(); ++i) {
         const QString &a = args[i];
         auto value = [&](QString &out) -> bool {
@@ -116,6 +312,16 @@ int runVoxelize(const QStringList &args)
         if (a == QLatin1String("-o") || a == QLatin1String("--output")) {
             if (!value(output))
                 return usageError(QStringLiteral("%1 needs a file name").arg(a));
+        } else if (a == QLatin1String("--format")) {
+            if (!value(formatExt))
+                return usageError(QStringLiteral("--format needs an extension, e.g. vox"));
+            formatExt = formatExt.toLower();
+            if (formatExt.startsWith(QLatin1Char('.')))
+                formatExt.remove(0, 1);
+        } else if (a == QLatin1String("-j") || a == QLatin1String("--jobs")) {
+            bool ok = false;
+            if (!value(v) || (jobs = v.toInt(&ok), !ok) || jobs < 1 || jobs > 256)
+                return usageError(QStringLiteral("%1 takes a number of jobs from 1 to 256").arg(a));
         } else if (a == QLatin1String("-r") || a == QLatin1String("--resolution")) {
             bool ok = false;
             if (!value(v))
@@ -170,28 +376,50 @@ int runVoxelize(const QStringList &args)
             stats = true;
         } else if (a == QLatin1String("--sample")) {
             sample = true;
+        } else if (a.startsWith(QLatin1String("--")) && formatKeys.contains(a.mid(2))) {
+            if (!value(v))
+                return usageError(QStringLiteral("%1 needs a value").arg(a));
+            formatValues[a.mid(2)] = v;
         } else if (a.startsWith(QLatin1Char('-')) && a.size() > 1) {
             return usageError(QStringLiteral("unknown option '%1'").arg(a));
-        } else if (input.isEmpty()) {
-            input = a;
         } else {
-            return usageError(QStringLiteral("only one input file, got '%1' and '%2'").arg(input, a));
+            inputs << a;
         }
     }
-    if (input.isEmpty() && !sample)
+    if (inputs.isEmpty() && !sample)
         return usageError(QStringLiteral("voxelize needs an input mesh (or --sample)"));
-    if (!input.isEmpty() && sample)
+    if (!inputs.isEmpty() && sample)
         return usageError(QStringLiteral("give either an input mesh or --sample, not both"));
     if (output.isEmpty())
-        return usageError(QStringLiteral("voxelize needs an output file: -o OUTPUT"));
-    std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(output, VoxelFormat::Write);
-    if (!format)
-        return usageError(QStringLiteral("cannot tell the output format from '%1': use one of the extensions %2")
-                              .arg(output, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
+        return usageError(QStringLiteral("voxelize needs an output: -o OUTPUT"));
     if (options.fill != FillMode::Solid && (options.inside != InsideMethod::Auto || options.fillColour))
         printErr(QStringLiteral("note: --inside and --fill-color apply to --fill solid"));
     if (rasterGiven && options.backend == Backend::Cpu)
         printErr(QStringLiteral("note: --raster applies to the GPU backend; the CPU backend is exact and has no raster mode"));
+
+    const bool batch = inputs.size() > 1 || (inputs.size() == 1 && QFileInfo(inputs.first()).isDir());
+    if (batch) {
+        if (!formatExt.isEmpty() && !FormatRegistry::forPath(QStringLiteral("x.") + formatExt, VoxelFormat::Write))
+            return usageError(QStringLiteral("--format %1: use one of %2").arg(formatExt, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
+        if (formatExt.isEmpty() && FormatRegistry::forPath(output, VoxelFormat::Write) && !QFileInfo(output).isDir())
+            return usageError(QStringLiteral("with several inputs, -o is a folder (and --format picks the format), not the file '%1'").arg(output));
+        if (QFileInfo(output).exists() && !QFileInfo(output).isDir())
+            return usageError(QStringLiteral("with several inputs, -o is a folder; %1 is a file").arg(output));
+        const QString ext = formatExt.isEmpty() ? QStringLiteral("vdb") : formatExt;
+        const QString why = checkFormatOptions(*FormatRegistry::forPath(QStringLiteral("x.") + ext, VoxelFormat::Write), formatValues);
+        if (!why.isEmpty())
+            return usageError(why);
+        return runBatch(inputs, output, ext, jobs, options, formatValues);
+    }
+    if (!formatExt.isEmpty())
+        return usageError(QStringLiteral("--format is for a batch (several inputs or a folder); for one file, the output's extension picks the format"));
+    std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(output, VoxelFormat::Write);
+    if (!format)
+        return usageError(QStringLiteral("cannot tell the output format from '%1': use one of the extensions %2")
+                              .arg(output, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
+    if (const QString why = checkFormatOptions(*format, formatValues); !why.isEmpty())
+        return usageError(why);
+    const QString input = inputs.value(0);
 
     const auto t0 = std::chrono::steady_clock::now();
     CliInterrupter interrupter;
@@ -218,17 +446,23 @@ int runVoxelize(const QStringList &args)
     if (!grid)
         return failure(grid.error().message);
     grid->metadata()[GridMetadata::Source] = sample ? QStringLiteral("built-in sample") : QFileInfo(input).fileName();
+    grid->metadata()[QStringLiteral("voxsmith_up_axis")] = !sample && MeshImporter::upAxisOf(input) == 1 ? QStringLiteral("Y") : QStringLiteral("Z");
 
     const auto t2 = std::chrono::steady_clock::now();
-    if (!format->write(grid.value(), output, interrupter))
-        return failure(format->errorString());
+    WriteOptions wo;
+    wo.values = formatValues;
+    wo.mesh = &mesh;
+    Result<WriteReport> written = format->write(grid.value(), output, wo, interrupter);
+    if (!written)
+        return failure(written.error().message);
+    printReport(written.value());
     const double writeSeconds = secondsSince(t2);
     const double total = secondsSince(t0);
 
     const glm::ivec3 d = grid->spec().dims;
     std::printf("%zu triangles -> %llu voxels, grid %dx%dx%d, %.3f s (%s backend) -> %s\n", mesh.triangleCount(),
                 static_cast<unsigned long long>(grid->voxelCount()), d.x, d.y, d.z, total, qPrintable(vstats.backend),
-                qPrintable(output));
+                qPrintable(written->files.join(QStringLiteral(", "))));
     if (stats) {
         std::printf("  load      %8.3f s  (%zu vertices, %zu textures, %llu degenerate triangles)\n", loadSeconds,
                     mesh.vertexCount(), mesh.textures().size(), static_cast<unsigned long long>(mesh.report().degenerate));
@@ -240,10 +474,82 @@ int runVoxelize(const QStringList &args)
         if (!vstats.raster.isEmpty())
             std::printf("  gpu       raster %s, %d pass(es), %llu fragments, peak GPU memory %s\n", qPrintable(vstats.raster),
                         vstats.passes, static_cast<unsigned long long>(vstats.fragments), qPrintable(megabytes(double(vstats.peakGpuBytes))));
-        std::printf("  write     %8.3f s\n", writeSeconds);
+        std::printf("  write     %8.3f s  (%s)\n", writeSeconds, qPrintable(format->name()));
         std::printf("  memory    grid %s, mesh %s, peak process %s\n", qPrintable(megabytes(double(grid->memoryUsage()))),
                     qPrintable(megabytes(double(mesh.memoryUsage()))), qPrintable(megabytes(double(peakResidentBytes()))));
     }
+    return ExitOk;
+}
+
+int runConvert(const QStringList &args)
+{
+    QString input, output;
+    QMap<QString, QString> formatValues;
+    const QStringList formatKeys = formatOptionKeys();
+    for (int i = 0; i < args.size(); ++i) {
+        const QString &a = args[i];
+        if (a == QLatin1String("-o") || a == QLatin1String("--output")) {
+            if (i + 1 >= args.size())
+                return usageError(QStringLiteral("%1 needs a file name").arg(a));
+            output = args[++i];
+        } else if (a.startsWith(QLatin1String("--")) && formatKeys.contains(a.mid(2))) {
+            if (i + 1 >= args.size())
+                return usageError(QStringLiteral("%1 needs a value").arg(a));
+            formatValues[a.mid(2)] = args[++i];
+        } else if (a.startsWith(QLatin1Char('-')) && a.size() > 1) {
+            return usageError(QStringLiteral("unknown option '%1'").arg(a));
+        } else if (input.isEmpty()) {
+            input = a;
+        } else {
+            return usageError(QStringLiteral("convert takes one input, got '%1' and '%2'").arg(input, a));
+        }
+    }
+    if (input.isEmpty() || output.isEmpty())
+        return usageError(QStringLiteral("convert needs an input and an output: convert INPUT -o OUTPUT"));
+    std::unique_ptr<VoxelFormat> reader = FormatRegistry::forPath(input, VoxelFormat::Read);
+    if (!reader)
+        return usageError(QStringLiteral("cannot read '%1': convert reads %2 (meshes go through 'voxelize')")
+                              .arg(input, FormatRegistry::extensions(VoxelFormat::Read).join(QStringLiteral(", "))));
+    std::unique_ptr<VoxelFormat> writer = FormatRegistry::forPath(output, VoxelFormat::Write);
+    if (!writer)
+        return usageError(QStringLiteral("cannot tell the output format from '%1': use one of the extensions %2")
+                              .arg(output, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
+    if (const QString why = checkFormatOptions(*writer, formatValues); !why.isEmpty())
+        return usageError(why);
+    const auto t0 = std::chrono::steady_clock::now();
+    CliInterrupter interrupter;
+    Result<VoxelGrid> grid = reader->read(input, interrupter);
+    if (!grid)
+        return failure(grid.error().message);
+    WriteOptions wo;
+    wo.values = formatValues;
+    Result<WriteReport> written = writer->write(grid.value(), output, wo, interrupter);
+    if (!written)
+        return failure(written.error().message);
+    printReport(written.value());
+    const glm::ivec3 d = grid->spec().dims;
+    std::printf("%s (%s) -> %s (%s): %llu voxels, grid %dx%dx%d, %.3f s\n", qPrintable(input), qPrintable(reader->name()),
+                qPrintable(written->files.join(QStringLiteral(", "))), qPrintable(writer->name()),
+                static_cast<unsigned long long>(grid->voxelCount()), d.x, d.y, d.z, secondsSince(t0));
+    return ExitOk;
+}
+
+int runFormats()
+{
+    std::printf("Voxel formats (voxsmith-cli picks one by the file's extension):\n");
+    for (const auto &f : FormatRegistry::all()) {
+        const int caps = f->capabilities();
+        std::printf("\n  %-8s %s: %s\n", qPrintable(QStringLiteral(".") + f->extensions().join(QStringLiteral(", ."))), qPrintable(f->name()),
+                    qPrintable(f->description()));
+        std::printf("           %s\n", (caps & VoxelFormat::Read) && (caps & VoxelFormat::Write) ? "read and write"
+                                       : (caps & VoxelFormat::Write)                                 ? "write"
+                                                                                                     : "read");
+        if (caps & VoxelFormat::Write)
+            for (const FormatOption &o : f->writeOptions())
+                std::printf("           --%s %s: %s\n", qPrintable(o.key), o.values.isEmpty() ? "FILE" : qPrintable(o.values.join(QLatin1Char('|'))),
+                            qPrintable(o.help));
+    }
+    std::printf("\nMeshes (input of 'voxelize'): %s\n", qPrintable(MeshImporter::nameFilters().join(QLatin1Char(' '))));
     return ExitOk;
 }
 
@@ -280,5 +586,12 @@ int main(int argc, char **argv)
     }
     if (command == QLatin1String("voxelize"))
         return runVoxelize(args);
+    if (command == QLatin1String("convert"))
+        return runConvert(args);
+    if (command == QLatin1String("formats")) {
+        if (!args.isEmpty())
+            return usageError(QStringLiteral("formats takes no arguments"));
+        return runFormats();
+    }
     return usageError(QStringLiteral("unknown command '%1'").arg(command));
 }

@@ -78,8 +78,8 @@ bool Autosaver::save(std::shared_ptr<const VoxelGrid> grid)
     m_task = new BackgroundTask(tr("Autosave"), [grid, path, error](Interrupter &i) {
         VdbFormat format;
         format.setExactAttributes(true);
-        if (!format.write(*grid, path, i))
-            *error = format.errorString();
+        if (Result<WriteReport> r = format.write(*grid, path, {}, i); !r)
+            *error = r.error().message;
     }, this);
     connect(m_task, &BackgroundTask::finished, this, [this, error] {
         m_task->deleteLater();

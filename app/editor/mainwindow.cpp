@@ -32,6 +32,8 @@
 #include <QFormLayout>
 #include <QHeaderView>
 #include <QInputDialog>
+#include <QLineEdit>
+#include <QHBoxLayout>
 #include <QTableWidget>
 #include <QTextBrowser>
 #include <QVBoxLayout>
@@ -196,10 +198,14 @@ void MainWindow::createActions()
     });
     m_openMesh->setShortcut(QKeySequence::Open);
     m_openVoxels = file->addAction(tr("Open &Voxels..."), this, [this] {
-        QStringList filters;
+        QStringList filters, patterns;
         for (const auto &f : FormatRegistry::all())
-            if (f->capabilities() & VoxelFormat::Read)
+            if (f->capabilities() & VoxelFormat::Read) {
                 filters << f->nameFilter();
+                for (const QString &e : f->extensions())
+                    patterns << QStringLiteral("*.") + e;
+            }
+        filters.prepend(tr("Voxel files (%1)").arg(patterns.join(QLatin1Char(' '))));
         const QString path = askFile(tr("Open Voxels"), filters.join(QStringLiteral(";;")), false);
         if (!path.isEmpty())
             openFile(path);
@@ -629,8 +635,8 @@ void MainWindow::saveTo(const QString &path, std::function<void()> then)
             [grid, abs, error](Interrupter &i) {
                 VdbFormat format;
                 format.setExactAttributes(true);
-                if (!format.write(*grid, abs, i))
-                    *error = format.errorString();
+                if (Result<WriteReport> r = format.write(*grid, abs, {}, i); !r)
+                    *error = r.error().message;
             },
             [=, this] {
                 if (!error->isEmpty()) {
@@ -910,21 +916,19 @@ void MainWindow::openFile(const QString &path)
         return;
     }
     if (auto format = FormatRegistry::forPath(path, VoxelFormat::Read)) {
-        auto result = std::make_shared<std::unique_ptr<VoxelGrid>>();
-        auto error = std::make_shared<QString>();
+        auto result = std::make_shared<std::optional<Result<VoxelGrid>>>();
         auto fmt = std::shared_ptr<VoxelFormat>(std::move(format));
         runTask(tr("Reading %1").arg(QFileInfo(path).fileName()),
-                [=](Interrupter &i) {
-                    *result = fmt->read(abs, i);
-                    if (!*result)
-                        *error = fmt->errorString();
-                },
+                [=](Interrupter &i) { result->emplace(fmt->read(abs, i)); },
                 [=, this] {
-                    if (!*result) {
-                        showError(tr("Cannot open voxels"), *error);
+                    Result<VoxelGrid> &r = **result;
+                    if (!r) {
+                        if (r.error().kind != Error::Kind::Cancelled)
+                            showError(tr("Cannot open voxels"), r.error().message);
                         return;
                     }
-                    m_document->setGrid(std::move(**result), abs);
+                    m_document->setUpAxis(modelUpAxis(r.value()));
+                    m_document->setGrid(std::move(r).value(), abs);
                     addRecent(abs);
                 });
         return;
@@ -1034,7 +1038,7 @@ void MainWindow::voxelize(std::optional<VoxelizeOptions> chosen)
             });
 }
 
-void MainWindow::exportTo(const QString &path)
+void MainWindow::exportTo(const QString &path, const QMap<QString, QString> &options)
 {
     if (m_task)
         return; // the export actions are disabled while work runs
@@ -1049,15 +1053,39 @@ void MainWindow::exportTo(const QString &path)
         return;
     }
     // The grid is copied so that edits during a long export cannot race with the writer.
-    auto grid = std::make_shared<const VoxelGrid>(m_document->grid());
-    auto ok = std::make_shared<bool>(false);
-    runTask(tr("Writing %1").arg(QFileInfo(path).fileName()), [=](Interrupter &i) { *ok = format->write(*grid, path, i); },
+    auto grid = std::make_shared<VoxelGrid>(m_document->grid());
+    grid->metadata()[QStringLiteral("voxsmith_up_axis")] = QString(QLatin1Char("XYZ"[m_document->upAxis()]));
+    // The mesh, while the voxels are as it gave them (a level set is then measured from it).
+    std::shared_ptr<const TriangleMesh> mesh = m_document->undoStack()->index() == 0 ? m_document->sharedMesh() : nullptr;
+    auto result = std::make_shared<std::optional<Result<WriteReport>>>();
+    runTask(tr("Writing %1").arg(QFileInfo(path).fileName()),
+            [=](Interrupter &i) {
+                WriteOptions wo;
+                wo.values = options;
+                wo.mesh = mesh.get();
+                result->emplace(format->write(*grid, path, wo, i));
+            },
             [=, this] {
-                if (!*ok) {
-                    showError(tr("Cannot export"), format->errorString());
+                const Result<WriteReport> &r = **result;
+                if (!r) {
+                    if (r.error().kind != Error::Kind::Cancelled)
+                        showError(tr("Cannot export"), r.error().message);
                     return;
                 }
-                statusBar()->showMessage(tr("Exported %1").arg(QDir::toNativeSeparators(path)), 8000);
+                QStringList files;
+                for (const QString &f : r->files)
+                    files << QDir::toNativeSeparators(f);
+                statusBar()->showMessage(tr("Exported %1").arg(files.join(QStringLiteral(", "))), 8000);
+                if (!r->warnings.isEmpty()) {
+                    QStringList w = r->warnings;
+                    for (QString &line : w)
+                        line[0] = line[0].toUpper();
+                    auto *box = new QMessageBox(QMessageBox::Information, tr("Exported, with a warning"),
+                                                tr("%1 was written.\n\n%2").arg(QFileInfo(path).fileName(), w.join(QStringLiteral("\n\n"))), QMessageBox::Ok, this);
+                    box->setAttribute(Qt::WA_DeleteOnClose);
+                    box->setObjectName(QStringLiteral("ExportWarningBox"));
+                    box->open();
+                }
                 // An export is a file for other programs: the document stays unsaved.
             });
 }
@@ -1069,9 +1097,82 @@ void MainWindow::exportAs()
         if (f->capabilities() & VoxelFormat::Write)
             filters << f->nameFilter();
     const QString suggested = QFileInfo(m_document->sourcePath()).completeBaseName();
-    const QString path = askFile(tr("Export As"), filters.join(QStringLiteral(";;")), true, suggested);
-    if (!path.isEmpty())
-        exportTo(path);
+    QString path = askFile(tr("Export As"), filters.join(QStringLiteral(";;")), true, suggested);
+    if (path.isEmpty())
+        return;
+    if (!FormatRegistry::forPath(path, VoxelFormat::Write) && QFileInfo(path).suffix().isEmpty())
+        path += QStringLiteral(".vdb");
+    askExportOptions(path);
+}
+
+void MainWindow::askExportOptions(const QString &path)
+{
+    std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(path, VoxelFormat::Write);
+    if (!format) {
+        exportTo(path); // says which extensions work
+        return;
+    }
+    auto *dialog = new QDialog(this);
+    dialog->setObjectName(QStringLiteral("ExportOptionsDialog"));
+    dialog->setWindowTitle(tr("Export %1").arg(format->name()));
+    dialog->setAttribute(Qt::WA_DeleteOnClose);
+    auto *layout = new QVBoxLayout(dialog);
+    auto *about = new QLabel(tr("%1\nFile: %2").arg(format->description(), QDir::toNativeSeparators(path)), dialog);
+    about->setWordWrap(true);
+    layout->addWidget(about);
+    auto *form = new QFormLayout;
+    layout->addLayout(form);
+    struct Row { QString key; QComboBox *combo = nullptr; QLineEdit *edit = nullptr; };
+    auto rows = std::make_shared<std::vector<Row>>();
+    const int upDefault = format->defaultUpAxis(m_document->upAxis());
+    for (const FormatOption &o : format->writeOptions()) {
+        Row row{o.key};
+        if (o.values.isEmpty()) {
+            auto *line = new QWidget(dialog);
+            auto *h = new QHBoxLayout(line);
+            h->setContentsMargins(0, 0, 0, 0);
+            row.edit = new QLineEdit(line);
+            row.edit->setObjectName(QStringLiteral("ExportOption_") + o.key);
+            row.edit->setPlaceholderText(tr("None"));
+            auto *choose = new QPushButton(tr("Choose..."), line);
+            h->addWidget(row.edit, 1);
+            h->addWidget(choose);
+            connect(choose, &QPushButton::clicked, dialog, [this, edit = row.edit, label = o.label] {
+                const QString file = askFile(label, tr("Palettes (*.vox *.png *.gif *.bmp *.txt *.hex *.gpl);;All files (*)"), false);
+                if (!file.isEmpty())
+                    edit->setText(file);
+            });
+            line->setToolTip(o.help[0].toUpper() + o.help.mid(1));
+            form->addRow(o.label + QLatin1Char(':'), line);
+        } else {
+            row.combo = new QComboBox(dialog);
+            row.combo->setObjectName(QStringLiteral("ExportOption_") + o.key);
+            for (int i = 0; i < o.values.size(); ++i)
+                row.combo->addItem(o.valueLabels.value(i, o.values[i]), o.values[i]);
+            QString initial = o.defaultValue;
+            if (o.key == QLatin1String("up"))
+                initial = upDefault == 2 ? QStringLiteral("z") : QStringLiteral("y");
+            row.combo->setCurrentIndex(std::max(0, int(o.values.indexOf(initial))));
+            row.combo->setToolTip(o.help[0].toUpper() + o.help.mid(1));
+            form->addRow(o.label + QLatin1Char(':'), row.combo);
+        }
+        rows->push_back(row);
+    }
+    auto *buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, dialog);
+    buttons->button(QDialogButtonBox::Ok)->setText(tr("Export"));
+    layout->addWidget(buttons);
+    connect(buttons, &QDialogButtonBox::rejected, dialog, &QDialog::reject);
+    connect(buttons, &QDialogButtonBox::accepted, dialog, [this, dialog, rows, path] {
+        QMap<QString, QString> values;
+        for (const Row &r : *rows) {
+            const QString v = r.combo ? r.combo->currentData().toString() : r.edit->text().trimmed();
+            if (!v.isEmpty())
+                values[r.key] = v;
+        }
+        dialog->accept();
+        exportTo(path, values);
+    });
+    dialog->open();
 }
 
 void MainWindow::deleteSelectedVoxel()

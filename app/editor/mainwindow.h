@@ -45,7 +45,9 @@ public:
     /// Where the grid has unsaved changes, asks first.
     void voxelize(std::optional<VoxelizeOptions> options = std::nullopt);
     /// @brief Writes the grid to @p path in the format its extension names.
-    void exportTo(const QString &path);
+    /// @brief Exports the document's voxels to @p path in the format its extension names, with
+    /// @p options (the format's write options; absent ones take their defaults).
+    void exportTo(const QString &path, const QMap<QString, QString> &options = {});
     /// @brief File > Save: writes the document to its file, or asks for one (Save As) when it
     /// has none. Then @p then runs, if the save succeeded.
     void save(std::function<void()> then = {});
@@ -153,6 +155,8 @@ private:
     void showShortcuts();
     void deleteSelectedVoxel();
     void exportAs();
+    /// @brief Export As's second step: the chosen format's options, then the export.
+    void askExportOptions(const QString &path);
     void readSettings();
     void writeSettings();
 

@@ -398,7 +398,15 @@ std::unique_ptr<VoxelGrid> readDefault(const QString &path, Interrupter &interru
 
 void installOpenVdbReader()
 {
-    VdbFormat::setReader(&readDefault);
+    VdbFormat::setOpenVdb(openVdbFunctions());
+}
+
+VdbFormat::OpenVdb openVdbFunctions()
+{
+    VdbFormat::OpenVdb f;
+    f.read = &readDefault;
+    f.writeLevelSet = &writeOpenVdbLevelSet;
+    return f;
 }
 
 std::vector<VdbGridInfo> VdbFileInfo::shapeGrids() const

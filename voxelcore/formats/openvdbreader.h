@@ -4,6 +4,7 @@
 
 #include "error.h"
 #include "interrupter.h"
+#include "formats/vdbformat.h"
 #include "grid/voxelgrid.h"
 
 #include <QMap>
@@ -18,9 +19,14 @@ namespace voxsmith {
 /// @brief Lets VdbFormat read files, through OpenVDB (idempotent, thread-safe, cheap:
 /// OpenVDB itself is initialized on the first read).
 ///
-/// Programs that open .vdb files (the GUI, the tests) call this once at start-up; the CLI,
-/// which only writes, does not, and so never loads libopenvdb.
+/// Programs that link OpenVDB (the GUI, the tests) call this once at start-up; voxsmith-cli
+/// does not link it and loads the OpenVDB module instead, when a .vdb is read or a level set written.
 void installOpenVdbReader();
+/// @brief What installOpenVdbReader() installs (the OpenVDB module hands the same out).
+VdbFormat::OpenVdb openVdbFunctions();
+/// @brief VdbFormat::OpenVdb::writeLevelSet, with OpenVDB's mesh-to-volume tools.
+bool writeOpenVdbLevelSet(const VoxelGrid &grid, const std::vector<glm::vec3> *positions, const std::vector<std::uint32_t> *indices,
+                          float halfWidth, QIODevice &device, Interrupter &interrupter, QString &error);
 
 /// @brief One grid of a .vdb file, as the file describes it (no voxels are read).
 struct VdbGridInfo

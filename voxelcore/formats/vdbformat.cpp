@@ -4,6 +4,8 @@
 #include "formats/vdbformat.h"
 
 #include "grid/colour.h"
+#include "mesh/trianglemesh.h"
+#include "moduleloader.h"
 
 #include <QFileInfo>
 #include <QSaveFile>
@@ -18,6 +20,9 @@
 #include <atomic>
 #include <cstring>
 #include <map>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
 #include <random>
 #include <string>
 #include <string_view>
@@ -27,7 +32,10 @@ namespace voxsmith {
 
 namespace {
 
-std::atomic<VdbFormat::ReadFunction> g_reader{nullptr};
+std::mutex g_openVdbMutex;
+VdbFormat::OpenVdb g_openVdb;
+bool g_moduleTried = false;
+QString g_moduleError;
 
 // io::Archive and friends, OpenVDB 10.
 constexpr std::int64_t Magic = 0x56444220;
@@ -37,7 +45,6 @@ constexpr std::int8_t NoMaskOrInactiveValues = 0; // every inactive value is the
 constexpr int Log2Leaf = 3, Log2Node4 = 4, Log2Node5 = 5;
 constexpr int Node4Total = Log2Leaf + Log2Node4, Node5Total = Node4Total + Log2Node5; // 7, 12
 
-struct WriteCancelled {};
 
 template<typename T>
 void put(std::string &out, const T &value)
@@ -449,45 +456,58 @@ struct Vec3i { std::int32_t x, y, z; };
 
 } // namespace
 
-void VdbFormat::setReader(ReadFunction reader)
+void VdbFormat::setOpenVdb(const OpenVdb &functions)
 {
-    g_reader = reader;
+    std::lock_guard lock(g_openVdbMutex);
+    g_openVdb = functions;
 }
 
-VdbFormat::ReadFunction VdbFormat::reader()
+VdbFormat::OpenVdb VdbFormat::openVdb(QString *why)
 {
-    return g_reader;
+    std::lock_guard lock(g_openVdbMutex);
+    if (!g_openVdb.read && !g_moduleTried) {
+        g_moduleTried = true;
+        if (void *handle = loadModule("libvoxsmith-openvdb.so", "voxsmith_openvdb_version",
+                                      QStringLiteral("the OpenVDB module"), g_moduleError)) {
+            void (*functions)(OpenVdb *) = nullptr;
+            if (resolve(handle, "voxsmith_openvdb_functions", functions))
+                functions(&g_openVdb);
+            else
+                g_moduleError = QStringLiteral("the OpenVDB module lacks an entry point");
+        }
+    }
+    if (!g_openVdb.read && why)
+        *why = g_moduleError;
+    return g_openVdb;
 }
 
-int VdbFormat::capabilities() const
+QString VdbFormat::description() const
 {
-    return Write | (reader() ? Read : 0);
+    return QStringLiteral("OpenVDB volumes for Houdini, Blender and renderers: a fog volume with colours, or a level set");
 }
 
-bool VdbFormat::write(const VoxelGrid &grid, const QString &path, Interrupter &interrupter)
+QList<FormatOption> VdbFormat::formatOptions() const
 {
-    interrupter.start("Writing OpenVDB file");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
-    const QFileInfo target(path);
-    if (target.exists() && target.isDir()) {
-        setError(QStringLiteral("cannot write %1: it is a folder").arg(path));
-        return false;
-    }
-    QFileInfo dir(target.absolutePath());
-    if (!dir.exists()) {
-        setError(QStringLiteral("cannot write %1: the folder %2 does not exist").arg(path, dir.filePath()));
-        return false;
-    }
-    QSaveFile file(path);
-    if (!file.open(QIODevice::WriteOnly)) {
-        setError(QStringLiteral("cannot write %1: %2").arg(path, file.errorString()));
-        return false;
-    }
-    try {
+    FormatOption kind;
+    kind.key = QStringLiteral("vdb");
+    kind.label = QStringLiteral("Volume");
+    kind.help = QStringLiteral("fog (default: density 1 in every voxel, with Cd colours and normals) or levelset "
+                               "(a narrow-band signed distance grid 'surface' in mesh units, from the mesh when there is one)");
+    kind.values = {QStringLiteral("fog"), QStringLiteral("levelset")};
+    kind.valueLabels = {QStringLiteral("Fog volume with colours"), QStringLiteral("Level set (signed distance)")};
+    kind.defaultValue = QStringLiteral("fog");
+    return {kind};
+}
+
+namespace {
+
+Result<void> writeFog(const VoxelGrid &grid, const QString &path, bool exact, Interrupter &interrupter)
+{
+    return writeFile(path, [&](QIODevice &file) {
         if (interrupter.wasInterrupted(0))
             throw WriteCancelled{};
         const TreeLayout layout(grid);
-        const int gridCount = 1 + int(grid.hasColour()) + int(grid.hasNormals()) + int(m_exact);
+        const int gridCount = 1 + int(grid.hasColour()) + int(grid.hasNormals()) + int(exact);
         WriteProgress progress{interrupter};
         progress.total = layout.leaves.size() * std::size_t(gridCount);
 
@@ -511,43 +531,75 @@ bool VdbFormat::write(const VoxelGrid &grid, const QString &path, Interrupter &i
                 const glm::vec3 n = decodeNormal(a.normal);
                 return Vec3s{n.x, n.y, n.z};
             }));
-        if (m_exact)
-            writer.writeGrid(channel<Vec3i>(AttributesGrid, "Tree_vec3i_5_4_3", nullptr, nullptr, [](const VoxelAttributes &a) {
+        if (exact)
+            writer.writeGrid(channel<Vec3i>(VdbFormat::AttributesGrid, "Tree_vec3i_5_4_3", nullptr, nullptr, [](const VoxelAttributes &a) {
                 return Vec3i{std::int32_t(packRgba8(a.colour)), std::int32_t(a.normal), std::int32_t(a.samples)};
             }));
-    } catch (const WriteCancelled &) {
-        file.cancelWriting();
-        setError(QStringLiteral("writing %1 was cancelled").arg(path));
-        return false;
-    } catch (const std::bad_alloc &) {
-        file.cancelWriting();
-        setError(QStringLiteral("cannot write %1: out of memory").arg(path));
-        return false;
-    } catch (const std::exception &e) {
-        const QString why = file.errorString();
-        file.cancelWriting();
-        setError(QStringLiteral("cannot write %1: %2").arg(path, why.isEmpty() ? QString::fromUtf8(e.what()) : why));
-        return false;
-    }
-    if (!file.commit()) {
-        setError(QStringLiteral("cannot write %1: %2").arg(path, file.errorString()));
-        return false;
-    }
-    return true;
+    });
 }
 
-std::unique_ptr<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
+} // namespace
+
+Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {
-    const ReadFunction read = reader();
-    if (!read) {
-        setError(QStringLiteral("cannot read %1: this program was built without the OpenVDB reader").arg(path));
-        return nullptr;
+    interrupter.start("Writing OpenVDB file");
+    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const QString kind = options.value(QStringLiteral("vdb")).isEmpty() ? QStringLiteral("fog") : options.value(QStringLiteral("vdb"));
+    if (kind != QLatin1String("fog") && kind != QLatin1String("levelset"))
+        return makeError(Error::Kind::Input, QStringLiteral("a .vdb volume is fog or levelset, not '%1'").arg(kind));
+    const Result<int> up = fileUpAxis(*this, grid, options);
+    if (!up)
+        return up.error();
+    const int fromUp = modelUpAxis(grid);
+    std::optional<VoxelGrid> turned;
+    if (up.value() != fromUp)
+        turned = reorientGrid(grid, fromUp, up.value());
+    const VoxelGrid &g = turned ? *turned : grid;
+
+    if (kind == QLatin1String("fog")) {
+        Result<void> r = writeFog(g, path, m_exact, interrupter);
+        if (!r)
+            return r.error();
+        return WriteReport{{path}, {}, {}};
+    }
+    QString why;
+    const OpenVdb vdb = openVdb(&why);
+    if (!vdb.writeLevelSet)
+        return makeError(Error::Kind::Unsupported, QStringLiteral("cannot write a level set: %1").arg(why));
+    std::vector<glm::vec3> positions;
+    if (options.mesh) {
+        positions = options.mesh->positions();
+        if (up.value() != fromUp)
+            for (glm::vec3 &p : positions)
+                p = fromUp == 1 ? glm::vec3(p.x, -p.z, p.y) : glm::vec3(p.x, p.z, -p.y);
     }
     QString error;
-    std::unique_ptr<VoxelGrid> grid = read(path, interrupter, error);
-    if (!grid)
-        setError(error);
-    return grid;
+    Result<void> r = writeFile(path, [&](QIODevice &file) {
+        if (!vdb.writeLevelSet(g, options.mesh ? &positions : nullptr, options.mesh ? &options.mesh->indices() : nullptr,
+                               LevelSetHalfWidth, file, interrupter, error))
+            throw std::runtime_error(error.toStdString());
+    });
+    if (!r)
+        return r.error();
+    WriteReport report{{path}, {}, {}};
+    if (!options.mesh)
+        report.warnings << QStringLiteral("the level set was measured from the voxels (no mesh at hand): its surface follows the voxels' faces");
+    return report;
 }
+
+Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
+{
+    QString why;
+    const OpenVdb vdb = openVdb(&why);
+    if (!vdb.read)
+        return makeError(Error::Kind::Unsupported, QStringLiteral("cannot read %1: %2").arg(path, why));
+    QString error;
+    std::unique_ptr<VoxelGrid> grid = vdb.read(path, interrupter, error);
+    if (!grid)
+        return makeError(error.contains(QLatin1String("cancelled")) ? Error::Kind::Cancelled : Error::Kind::Input, error);
+    return std::move(*grid);
+}
+
+VOXSMITH_REGISTER_FORMAT(VdbFormat, 10)
 
 } // namespace voxsmith

@@ -21,37 +21,53 @@ namespace voxsmith {
 /// extra integer vector grid and the usual three.
 ///
 /// Reading accepts any file with a scalar "density" grid (or the first float grid) and a
-/// uniform linear transform. It needs OpenVDB: programs that read call installOpenVdbReader()
-/// (openvdbreader.h) first, and until then Read is not among the capabilities. That keeps
-/// libopenvdb, about 45 ms of dynamic linking, out of voxsmith-cli.
+/// uniform linear transform. Reading and level sets need OpenVDB: programs that link it call
+/// installOpenVdbReader() (openvdbreader.h); voxsmith-cli instead loads the OpenVDB module
+/// (libvoxsmith-openvdb.so) the first time it reads a .vdb or writes a level set. That keeps
+/// libopenvdb, about 45 ms of dynamic linking, out of every other conversion.
 class VdbFormat final : public VoxelFormat
 {
 public:
     QString name() const override { return QStringLiteral("OpenVDB"); }
     QString shortName() const override { return QStringLiteral("vdb"); }
     QStringList extensions() const override { return {QStringLiteral("vdb")}; }
-    int capabilities() const override;
+    int capabilities() const override { return Read | Write; }
+    QString description() const override;
+    /// @brief "vdb": fog (density, colour and normal grids) or levelset (a narrow-band signed
+    /// distance grid "surface" in mesh units, from the mesh when there is one, else from the voxels).
+    QList<FormatOption> formatOptions() const override;
 
     using VoxelFormat::read;
     using VoxelFormat::write;
-    std::unique_ptr<VoxelGrid> read(const QString &path, Interrupter &interrupter) override;
-    bool write(const VoxelGrid &grid, const QString &path, Interrupter &interrupter) override;
+    Result<VoxelGrid> read(const QString &path, Interrupter &interrupter) override;
+    Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options,
+                              Interrupter &interrupter) override;
 
     /// @brief Whether write() adds the "voxsmith_attributes" grid (documents do).
     void setExactAttributes(bool on) { m_exact = on; }
     bool exactAttributes() const { return m_exact; }
     /// @brief The name of the grid that setExactAttributes() adds.
     static constexpr const char *AttributesGrid = "voxsmith_attributes";
+    /// @brief The level set's half width in voxels on each side of the surface.
+    static constexpr float LevelSetHalfWidth = 3.0f;
 
-    /// @brief Reads @p path into a grid, or returns null with @p error set.
-    using ReadFunction = std::unique_ptr<VoxelGrid> (*)(const QString &path, Interrupter &interrupter, QString &error);
-    /// @brief Installs the reader (thread-safe; installOpenVdbReader() calls it).
-    static void setReader(ReadFunction reader);
-    static ReadFunction reader();
-
-    /// @brief The most voxels read() accepts from one file, so a hostile file cannot make it
-    /// allocate without bound.
-    static constexpr std::uint64_t MaxReadVoxels = 1ull << 31;
+    /// @brief What OpenVDB itself does for this format (openvdbreader.h installs them; without
+    /// that, the OpenVDB module is loaded on first use).
+    struct OpenVdb
+    {
+        /// Reads @p path into a grid, or returns null with @p error set.
+        std::unique_ptr<VoxelGrid> (*read)(const QString &path, Interrupter &interrupter, QString &error) = nullptr;
+        /// Writes a level set of @p grid's spec to @p device: from the triangles when
+        /// @p positions is not null (already in the file's axes), else from the voxels.
+        bool (*writeLevelSet)(const VoxelGrid &grid, const std::vector<glm::vec3> *positions,
+                              const std::vector<std::uint32_t> *indices, float halfWidth, QIODevice &device,
+                              Interrupter &interrupter, QString &error) = nullptr;
+    };
+    /// @brief Installs OpenVDB's side (thread-safe; installOpenVdbReader() calls it).
+    static void setOpenVdb(const OpenVdb &functions);
+    /// @brief OpenVDB's side, loading the OpenVDB module if nothing was installed; functions
+    /// are null and @p why says why when neither is there.
+    static OpenVdb openVdb(QString *why = nullptr);
 
 private:
     bool m_exact = false;

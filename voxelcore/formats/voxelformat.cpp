@@ -1,21 +1,23 @@
 #include "formats/voxelformat.h"
 
-#include "formats/vdbformat.h"
-
 #include <QFileInfo>
+#include <QSaveFile>
+
+#include <algorithm>
+#include <mutex>
+#include <new>
+#include <stdexcept>
 
 namespace voxsmith {
 
-std::unique_ptr<VoxelGrid> VoxelFormat::read(const QString &, Interrupter &)
+Result<VoxelGrid> VoxelFormat::read(const QString &path, Interrupter &)
 {
-    setError(QStringLiteral("%1 files cannot be read").arg(name()));
-    return nullptr;
+    return makeError(Error::Kind::Unsupported, QStringLiteral("cannot read %1: Voxsmith does not read %2 files").arg(path, name()));
 }
 
-bool VoxelFormat::write(const VoxelGrid &, const QString &, Interrupter &)
+Result<WriteReport> VoxelFormat::write(const VoxelGrid &, const QString &path, const WriteOptions &, Interrupter &)
 {
-    setError(QStringLiteral("%1 files cannot be written").arg(name()));
-    return false;
+    return makeError(Error::Kind::Unsupported, QStringLiteral("cannot write %1: Voxsmith does not write %2 files").arg(path, name()));
 }
 
 QString VoxelFormat::nameFilter() const
@@ -26,10 +28,59 @@ QString VoxelFormat::nameFilter() const
     return QStringLiteral("%1 (%2)").arg(name(), patterns.join(QLatin1Char(' ')));
 }
 
+QList<FormatOption> VoxelFormat::commonWriteOptions()
+{
+    FormatOption up;
+    up.key = QStringLiteral("up");
+    up.label = QStringLiteral("Up axis in the file");
+    up.help = QStringLiteral("the file's up axis, y or z; a Y-up model written Z up turns as Blender turns it "
+                             "(default: the model's own, Z for .vox)");
+    up.values = {QStringLiteral("y"), QStringLiteral("z")};
+    up.valueLabels = {QStringLiteral("Y up"), QStringLiteral("Z up")};
+    return {up};
+}
+
+QList<FormatOption> VoxelFormat::writeOptions() const
+{
+    return commonWriteOptions() + formatOptions();
+}
+
+namespace {
+
+struct Registration
+{
+    int order;
+    FormatRegistry::Factory factory;
+};
+
+std::vector<Registration> &registrations()
+{
+    static std::vector<Registration> list;
+    return list;
+}
+std::mutex &registryMutex()
+{
+    static std::mutex m;
+    return m;
+}
+
+} // namespace
+
+bool FormatRegistry::add(int order, Factory factory)
+{
+    std::lock_guard lock(registryMutex());
+    auto &list = registrations();
+    list.push_back({order, std::move(factory)});
+    std::stable_sort(list.begin(), list.end(), [](const Registration &a, const Registration &b) { return a.order < b.order; });
+    return true;
+}
+
 std::vector<std::unique_ptr<VoxelFormat>> FormatRegistry::all()
 {
+    std::lock_guard lock(registryMutex());
     std::vector<std::unique_ptr<VoxelFormat>> list;
-    list.push_back(std::make_unique<VdbFormat>());
+    for (const Registration &r : registrations())
+        list.push_back(r.factory());
     return list;
 }
 
@@ -55,7 +106,100 @@ QStringList FormatRegistry::extensions(VoxelFormat::Capability need)
     QStringList out;
     for (const auto &f : all())
         if (f->capabilities() & need)
-            out << f->extensions();
+            for (const QString &e : f->extensions())
+                if (!out.contains(e))
+                    out << e;
+    return out;
+}
+
+void writeAll(QIODevice &device, const char *bytes, std::size_t size)
+{
+    while (size > 0) {
+        const qint64 chunk = qint64(std::min<std::size_t>(size, std::size_t(1) << 30));
+        const qint64 n = device.write(bytes, chunk);
+        if (n <= 0)
+            throw std::runtime_error(device.errorString().isEmpty() ? "write error" : device.errorString().toStdString());
+        bytes += n;
+        size -= std::size_t(n);
+    }
+}
+
+Result<void> writeFile(const QString &path, const std::function<void(QIODevice &)> &body)
+{
+    const QFileInfo target(path);
+    if (target.exists() && target.isDir())
+        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: it is a folder").arg(path));
+    const QFileInfo dir(target.absolutePath());
+    if (!dir.exists())
+        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: the folder %2 does not exist").arg(path, dir.filePath()));
+    QSaveFile file(path);
+    if (!file.open(QIODevice::WriteOnly))
+        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(path, file.errorString()));
+    try {
+        body(file);
+    } catch (const WriteCancelled &) {
+        file.cancelWriting();
+        return makeError(Error::Kind::Cancelled, QStringLiteral("writing %1 was cancelled").arg(path));
+    } catch (const std::bad_alloc &) {
+        file.cancelWriting();
+        return makeError(Error::Kind::Limit, QStringLiteral("cannot write %1: out of memory").arg(path));
+    } catch (const std::exception &e) {
+        const QString why = file.errorString();
+        file.cancelWriting();
+        return makeError(Error::Kind::Output,
+                         QStringLiteral("cannot write %1: %2").arg(path, why.isEmpty() || why == QLatin1String("Unknown error") ? QString::fromUtf8(e.what()) : why));
+    }
+    if (!file.commit())
+        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(path, file.errorString()));
+    return {};
+}
+
+int modelUpAxis(const VoxelGrid &grid)
+{
+    return grid.metadata().value(QStringLiteral("voxsmith_up_axis")).compare(QLatin1String("Z"), Qt::CaseInsensitive) == 0 ? 2 : 1;
+}
+
+Result<int> fileUpAxis(const VoxelFormat &format, const VoxelGrid &grid, const WriteOptions &options)
+{
+    const QString up = options.value(QStringLiteral("up")).toLower();
+    if (up.isEmpty())
+        return format.defaultUpAxis(modelUpAxis(grid));
+    if (up == QLatin1String("y"))
+        return 1;
+    if (up == QLatin1String("z"))
+        return 2;
+    return makeError(Error::Kind::Input, QStringLiteral("the up axis is y or z, not '%1'").arg(up));
+}
+
+VoxelGrid reorientGrid(const VoxelGrid &grid, int fromUp, int toUp)
+{
+    if (fromUp == toUp)
+        return grid;
+    // Y up -> Z up: (x, y, z) -> (x, -z, y). Z up -> Y up: (x, y, z) -> (x, z, -y).
+    const bool yToZ = fromUp == 1;
+    const GridSpec &s = grid.spec();
+    GridSpec t = s;
+    t.dims = {s.dims.x, s.dims.z, s.dims.y};
+    if (yToZ)
+        t.origin = {s.origin.x, -(s.origin.z + s.dims.z * s.voxelSize), s.origin.y};
+    else
+        t.origin = {s.origin.x, s.origin.z, -(s.origin.y + s.dims.y * s.voxelSize)};
+    VoxelGrid out(t);
+    out.setHasColour(grid.hasColour());
+    out.setHasNormals(grid.hasNormals());
+    out.metadata() = grid.metadata();
+    out.metadata()[QStringLiteral("voxsmith_up_axis")] = toUp == 2 ? QStringLiteral("Z") : QStringLiteral("Y");
+    VoxelGrid::Accessor acc = out.accessor();
+    grid.forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &a) {
+        VoxelAttributes b = a;
+        const glm::ivec3 w = yToZ ? glm::ivec3(v.x, s.dims.z - 1 - v.z, v.y) : glm::ivec3(v.x, v.z, s.dims.y - 1 - v.y);
+        if (grid.hasNormals() && a.normal != VoxelAttributes::NoNormal) {
+            const glm::vec3 n = decodeNormal(a.normal);
+            b.normal = encodeNormal(yToZ ? glm::vec3(n.x, -n.z, n.y) : glm::vec3(n.x, n.z, -n.y));
+        }
+        acc.setVoxel(w, b);
+    });
+    out.sortBlocks();
     return out;
 }
 

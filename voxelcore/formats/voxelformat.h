@@ -1,22 +1,65 @@
 // One interface for every voxel file format, like Tiled's map format plugins.
 #pragma once
 
+#include "error.h"
 #include "interrupter.h"
 #include "grid/voxelgrid.h"
 
+#include <QIODevice>
+#include <QMap>
 #include <QString>
 #include <QStringList>
 
+#include <functional>
 #include <memory>
+#include <vector>
 
 namespace voxsmith {
 
+class TriangleMesh;
+
+/// @brief A choice a format offers when writing: the CLI's `--KEY VALUE`, a row of the GUI's
+/// Export As dialog. Every format takes the common ones (commonWriteOptions()).
+struct FormatOption
+{
+    QString key;          ///< CLI option name without the dashes, e.g. "up"
+    QString label;        ///< GUI label, e.g. "Up axis in the file"
+    QString help;         ///< one line for `voxsmith-cli --help` and `voxsmith-cli formats`
+    QStringList values;   ///< the values it takes; empty: a file name
+    QStringList valueLabels; ///< GUI wording of each value (same order as values)
+    QString defaultValue; ///< empty: the format decides (help says how)
+    /// @brief Whether @p value is one this option takes.
+    bool accepts(const QString &value) const { return values.isEmpty() ? !value.isEmpty() : values.contains(value); }
+};
+
+/// @brief What a write gets besides the grid.
+struct WriteOptions
+{
+    QMap<QString, QString> values; ///< option key -> value; absent keys take their defaults
+    /// The mesh the grid was voxelized from, when there is one: a level set is then measured
+    /// from the mesh, not from the voxels.
+    const TriangleMesh *mesh = nullptr;
+    QString value(const QString &key) const { return values.value(key); }
+};
+
+/// @brief What a successful write says: other files it wrote, things the user should know.
+struct WriteReport
+{
+    QStringList files;    ///< every file written, the main one first
+    QStringList warnings; ///< e.g. a .vox scene larger than MagicaVoxel shows
+    QStringList notes;    ///< what was done that the user may want to know (the palette's error)
+};
+
 /// @brief A voxel file format: reads and/or writes VoxelGrids.
 ///
-/// Readers face hostile files: they must return nullptr with an errorString() for anything
-/// they cannot make sense of, never crash or allocate without bound. Writers never leave a
-/// half-written file: they write to a temporary file in the target folder and rename it
-/// over the target only when everything was written.
+/// Every operation returns a Result (the core's one error convention). Readers face hostile
+/// files: anything they cannot make sense of is an Error::Kind::Input, never a crash or an
+/// allocation without bound (VoxelFormat::MaxReadVoxels). Writers never leave a half-written
+/// file: they write to a temporary file in the target folder and rename it over the target
+/// only when everything was written (writeFile()).
+///
+/// Formats register themselves (VOXSMITH_REGISTER_FORMAT in their .cpp); FormatRegistry
+/// finds them there.
 class VoxelFormat
 {
 public:
@@ -30,33 +73,48 @@ public:
     /// @brief File extensions without the dot, lower case; the first is the default.
     virtual QStringList extensions() const = 0;
     virtual int capabilities() const = 0;
+    /// @brief One line: what the format is for, for `voxsmith-cli formats` and the GUI.
+    virtual QString description() const = 0;
+    /// @brief The options write() takes beyond the common ones, in display order.
+    virtual QList<FormatOption> formatOptions() const { return {}; }
+    /// @brief formatOptions() after commonWriteOptions().
+    QList<FormatOption> writeOptions() const;
+    /// @brief The up axis (1 = Y, 2 = Z) a file gets when the user does not choose one.
+    /// Most formats keep the model's own; MagicaVoxel files are Z up.
+    virtual int defaultUpAxis(int modelUpAxis) const { return modelUpAxis; }
 
-    /// @brief Reads a grid from @p path, or returns nullptr and sets errorString().
-    virtual std::unique_ptr<VoxelGrid> read(const QString &path, Interrupter &interrupter);
-    /// @brief Writes @p grid to @p path; returns false and sets errorString() on failure,
-    /// leaving any existing file at @p path untouched.
-    virtual bool write(const VoxelGrid &grid, const QString &path, Interrupter &interrupter);
+    /// @brief Reads a grid from @p path.
+    virtual Result<VoxelGrid> read(const QString &path, Interrupter &interrupter);
+    /// @brief Writes @p grid to @p path, leaving any existing file at @p path untouched on failure.
+    virtual Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options,
+                                      Interrupter &interrupter);
 
-    std::unique_ptr<VoxelGrid> read(const QString &path) { NullInterrupter n; return read(path, n); }
-    bool write(const VoxelGrid &grid, const QString &path) { NullInterrupter n; return write(grid, path, n); }
+    Result<VoxelGrid> read(const QString &path) { NullInterrupter n; return read(path, n); }
+    Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options = {})
+    {
+        NullInterrupter n;
+        return write(grid, path, options, n);
+    }
 
-    /// @brief Why the last read() or write() failed.
-    const QString &errorString() const { return m_error; }
     /// @brief A file dialog filter, e.g. "OpenVDB (*.vdb)".
     QString nameFilter() const;
 
-protected:
-    void setError(QString message) { m_error = std::move(message); }
-
-private:
-    QString m_error;
+    /// @brief Options every format takes: "up" (the file's up axis).
+    static QList<FormatOption> commonWriteOptions();
+    /// @brief The most voxels a reader accepts from one file, so a hostile file cannot make
+    /// it allocate without bound.
+    static constexpr std::uint64_t MaxReadVoxels = 1ull << 31;
 };
 
-/// @brief The list of formats. File > Export and the CLI's output choice both come from it.
+/// @brief The formats that registered themselves.
 class FormatRegistry
 {
 public:
-    /// @brief A fresh instance of every known format, in menu order.
+    using Factory = std::function<std::unique_ptr<VoxelFormat>()>;
+    /// @brief Adds a format; @p order sorts menus and lists (VOXSMITH_REGISTER_FORMAT calls it).
+    static bool add(int order, Factory factory);
+
+    /// @brief A fresh instance of every registered format, in menu order.
     static std::vector<std::unique_ptr<VoxelFormat>> all();
     /// @brief A fresh instance of the format whose extension matches @p path, or nullptr.
     static std::unique_ptr<VoxelFormat> forPath(const QString &path, VoxelFormat::Capability need);
@@ -65,5 +123,30 @@ public:
     /// @brief Extensions of formats with @p need, for messages ("vdb").
     static QStringList extensions(VoxelFormat::Capability need);
 };
+
+#define VOXSMITH_REGISTER_FORMAT(Class, order)                                                                         \
+    namespace {                                                                                                        \
+    [[maybe_unused]] const bool registered##Class =                                                                    \
+        ::voxsmith::FormatRegistry::add(order, [] { return std::unique_ptr<::voxsmith::VoxelFormat>(new Class); });    \
+    }
+
+/// @brief Writes a file all or nothing: @p body writes to a temporary file in the target's
+/// folder, which replaces @p path only when @p body returned without throwing. @p body may
+/// throw std::runtime_error (the message reaches the user), WriteCancelled or std::bad_alloc.
+Result<void> writeFile(const QString &path, const std::function<void(QIODevice &)> &body);
+/// @brief Thrown by writers when the interrupter asks them to stop.
+struct WriteCancelled {};
+/// @brief Writes @p bytes to @p device or throws std::runtime_error.
+void writeAll(QIODevice &device, const char *bytes, std::size_t size);
+inline void writeAll(QIODevice &device, const std::string &bytes) { writeAll(device, bytes.data(), bytes.size()); }
+
+/// @brief The grid turned so that its up axis @p fromUp (1 = Y, 2 = Z) becomes @p toUp, the
+/// way Blender imports a Y-up file (x, y, z) -> (x, -z, y), and back. Normals turn with it.
+/// World positions turn with the grid: the voxels stay where the mesh is, in the new axes.
+VoxelGrid reorientGrid(const VoxelGrid &grid, int fromUp, int toUp);
+/// @brief The up axis (1 or 2) the grid's model has, from GridMetadata::Up; Y when unknown.
+int modelUpAxis(const VoxelGrid &grid);
+/// @brief Checks the common options and returns the file's up axis for @p format.
+Result<int> fileUpAxis(const VoxelFormat &format, const VoxelGrid &grid, const WriteOptions &options);
 
 } // namespace voxsmith

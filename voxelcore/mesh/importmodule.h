@@ -7,11 +7,11 @@
 #include "interrupter.h"
 #include "mesh/meshimporter.h"
 #include "mesh/trianglemesh.h"
+#include "moduleloader.h"
 
 #include <QString>
 #include <QStringList>
 
-#define VOXSMITH_MODULE_EXPORT __attribute__((visibility("default")))
 
 namespace voxsmith::importmodule {
 

@@ -1,0 +1,439 @@
+#include "formats/meshformats.h"
+
+#include "formats/voxelmesh.h"
+
+#include <QDir>
+#include <QFileInfo>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <cstring>
+#include <map>
+#include <optional>
+#include <stdexcept>
+
+namespace voxsmith {
+
+namespace {
+
+void put32be(std::string &out, std::uint32_t v)
+{
+    const char b[4] = {char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+    out.append(b, 4);
+}
+template<typename T>
+void put(std::string &out, const T &v)
+{
+    out.append(reinterpret_cast<const char *>(&v), sizeof v);
+}
+
+FormatOption mergeOption()
+{
+    FormatOption o;
+    o.key = QStringLiteral("faces");
+    o.label = QStringLiteral("Faces");
+    o.help = QStringLiteral("merged (default: coplanar faces of one colour become one rectangle) or each (one square per voxel face)");
+    o.values = {QStringLiteral("merged"), QStringLiteral("each")};
+    o.valueLabels = {QStringLiteral("Merged (fewer triangles)"), QStringLiteral("One per voxel face")};
+    o.defaultValue = QStringLiteral("merged");
+    return o;
+}
+
+/// The grid in the file's axes, its surface, and the palette of its colours.
+struct Surface
+{
+    std::optional<VoxelGrid> turned;
+    const VoxelGrid *grid = nullptr;
+    VoxelMesh mesh;
+    std::vector<std::uint32_t> palette;             // distinct colours, sorted
+    std::map<std::uint32_t, std::uint32_t> slot;    // colour -> palette entry
+    int texWidth = 1, texHeight = 1;
+
+    glm::dvec3 world(std::size_t v) const
+    {
+        const GridSpec &s = grid->spec();
+        return s.origin + glm::dvec3(mesh.positions2[v]) * (0.5 * s.voxelSize);
+    }
+    glm::vec2 uv(std::uint32_t colour, bool flipV) const
+    {
+        const std::uint32_t e = slot.at(colour);
+        const float u = (float(e % std::uint32_t(texWidth)) + 0.5f) / float(texWidth);
+        const float v = (float(e / std::uint32_t(texWidth)) + 0.5f) / float(texHeight);
+        return {u, flipV ? 1.0f - v : v};
+    }
+    std::string png() const
+    {
+        std::vector<std::uint32_t> texels(std::size_t(texWidth) * std::size_t(texHeight), 0xff000000u);
+        std::copy(palette.begin(), palette.end(), texels.begin());
+        return encodePng(texWidth, texHeight, texels);
+    }
+};
+
+Result<Surface> surfaceOf(const VoxelFormat &format, const VoxelGrid &source, const WriteOptions &options, Interrupter &interrupter)
+{
+    const Result<int> up = fileUpAxis(format, source, options);
+    if (!up)
+        return up.error();
+    const QString faces = options.value(QStringLiteral("faces"));
+    if (!faces.isEmpty() && faces != QLatin1String("merged") && faces != QLatin1String("each"))
+        return makeError(Error::Kind::Input, QStringLiteral("faces is merged or each, not '%1'").arg(faces));
+    Surface s;
+    const int fromUp = modelUpAxis(source);
+    if (up.value() != fromUp)
+        s.turned = reorientGrid(source, fromUp, up.value());
+    s.grid = s.turned ? &*s.turned : &source;
+    const std::vector<VoxelQuad> quads = voxelQuads(*s.grid, faces != QLatin1String("each"), interrupter);
+    s.mesh = triangulate(quads, interrupter);
+    if (interrupter.wasInterrupted())
+        return makeError(Error::Kind::Cancelled, QStringLiteral("the export was cancelled"));
+    if (!s.grid->hasColour())
+        for (std::uint32_t &c : s.mesh.colours)
+            c = packRgba8(Rgba8{200, 200, 200, 255});
+    s.palette = s.mesh.colours;
+    std::sort(s.palette.begin(), s.palette.end());
+    s.palette.erase(std::unique(s.palette.begin(), s.palette.end()), s.palette.end());
+    for (std::size_t i = 0; i < s.palette.size(); ++i)
+        s.slot[s.palette[i]] = std::uint32_t(i);
+    s.texWidth = int(std::max<std::size_t>(1, std::min<std::size_t>(256, s.palette.size())));
+    s.texHeight = int(std::max<std::size_t>(1, (s.palette.size() + std::size_t(s.texWidth) - 1) / std::size_t(s.texWidth)));
+    return s;
+}
+
+void appendNumber(std::string &out, double v)
+{
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9);
+    out.append(buf, r.ptr);
+}
+
+} // namespace
+
+std::string encodePng(int width, int height, const std::vector<std::uint32_t> &texels)
+{
+    std::string raw;
+    raw.reserve(std::size_t(height) * (1 + 4 * std::size_t(width)));
+    for (int y = 0; y < height; ++y) {
+        raw += '\0'; // filter: none
+        raw.append(reinterpret_cast<const char *>(texels.data() + std::size_t(y) * std::size_t(width)), 4 * std::size_t(width));
+    }
+    uLongf size = compressBound(uLong(raw.size()));
+    std::string z(size, '\0');
+    if (compress2(reinterpret_cast<Bytef *>(z.data()), &size, reinterpret_cast<const Bytef *>(raw.data()), uLong(raw.size()), 6) != Z_OK)
+        throw std::runtime_error("cannot compress the palette image");
+    z.resize(size);
+    std::string png("\x89PNG\r\n\x1a\n", 8);
+    auto chunk = [&](const char *type, const std::string &data) {
+        put32be(png, std::uint32_t(data.size()));
+        std::string body(type, 4);
+        body += data;
+        png += body;
+        put32be(png, std::uint32_t(crc32(0, reinterpret_cast<const Bytef *>(body.data()), uInt(body.size()))));
+    };
+    std::string ihdr;
+    put32be(ihdr, std::uint32_t(width));
+    put32be(ihdr, std::uint32_t(height));
+    ihdr += char(8), ihdr += char(6), ihdr += char(0), ihdr += char(0), ihdr += char(0); // 8-bit RGBA
+    chunk("IHDR", ihdr);
+    chunk("IDAT", z);
+    chunk("IEND", {});
+    return png;
+}
+
+// ---- OBJ ---------------------------------------------------------------------------------
+
+QString ObjVoxelFormat::description() const
+{
+    return QStringLiteral("any 3D package: the voxels' outer faces as one closed mesh, with a palette texture");
+}
+
+QList<FormatOption> ObjVoxelFormat::formatOptions() const { return {mergeOption()}; }
+
+Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &path, const WriteOptions &options, Interrupter &interrupter)
+{
+    interrupter.start("Writing OBJ mesh");
+    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    Result<Surface> surface = surfaceOf(*this, grid, options, interrupter);
+    if (!surface)
+        return surface.error();
+    const Surface &s = surface.value();
+    const QFileInfo info(path);
+    const QString base = info.completeBaseName();
+    const QString mtlPath = info.dir().filePath(base + QStringLiteral(".mtl"));
+    const QString pngPath = info.dir().filePath(base + QStringLiteral(".png"));
+    Result<void> r = writeFile(pngPath, [&](QIODevice &f) { writeAll(f, s.png()); });
+    if (!r)
+        return r.error();
+    r = writeFile(mtlPath, [&](QIODevice &f) {
+        writeAll(f, QStringLiteral("# Voxsmith voxel palette\nnewmtl palette\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nillum 1\nmap_Kd %1.png\n").arg(base).toStdString());
+    });
+    if (!r)
+        return r.error();
+    r = writeFile(path, [&](QIODevice &f) {
+        std::string out = QStringLiteral("# Voxsmith %1: %2 voxels as %3 triangles, in mesh units\nmtllib %4.mtl\no voxels\n")
+                              .arg(QStringLiteral(VOXSMITH_VERSION)).arg(grid.voxelCount()).arg(s.mesh.indices.size() / 3).arg(base).toStdString();
+        for (std::size_t v = 0; v < s.mesh.positions2.size(); ++v) {
+            const glm::dvec3 p = s.world(v);
+            const Rgba8 c = unpackRgba8(s.mesh.colours[v]);
+            out += "v ";
+            appendNumber(out, p.x), out += ' ', appendNumber(out, p.y), out += ' ', appendNumber(out, p.z);
+            out += ' ', appendNumber(out, c.r / 255.0), out += ' ', appendNumber(out, c.g / 255.0), out += ' ', appendNumber(out, c.b / 255.0);
+            out += '\n';
+            if (out.size() > (1u << 20)) {
+                writeAll(f, out);
+                out.clear();
+            }
+        }
+        for (std::uint32_t colour : s.palette) {
+            const glm::vec2 t = s.uv(colour, true);
+            out += "vt ", appendNumber(out, t.x), out += ' ', appendNumber(out, t.y), out += '\n';
+        }
+        out += "usemtl palette\n";
+        char buf[96];
+        for (std::size_t t = 0; t + 2 < s.mesh.indices.size(); t += 3) {
+            const std::uint32_t a = s.mesh.indices[t], b = s.mesh.indices[t + 1], c = s.mesh.indices[t + 2];
+            const int n = std::snprintf(buf, sizeof buf, "f %u/%u %u/%u %u/%u\n", a + 1, s.slot.at(s.mesh.colours[a]) + 1, b + 1,
+                                        s.slot.at(s.mesh.colours[b]) + 1, c + 1, s.slot.at(s.mesh.colours[c]) + 1);
+            out.append(buf, std::size_t(n));
+            if (out.size() > (1u << 20)) {
+                writeAll(f, out);
+                out.clear();
+                if (interrupter.wasInterrupted(int(100 * t / std::max<std::size_t>(1, s.mesh.indices.size()))))
+                    throw WriteCancelled{};
+            }
+        }
+        writeAll(f, out);
+    });
+    if (!r)
+        return r.error();
+    WriteReport report{{path, mtlPath, pngPath}, {}, {}};
+    report.notes << QStringLiteral("%1 triangles, %2 colours").arg(s.mesh.indices.size() / 3).arg(s.palette.size());
+    return report;
+}
+
+// ---- PLY ---------------------------------------------------------------------------------
+
+QString PlyVoxelFormat::description() const
+{
+    return QStringLiteral("the voxels' outer faces as one closed mesh with vertex colours, or a point cloud of voxel centres");
+}
+
+QList<FormatOption> PlyVoxelFormat::formatOptions() const
+{
+    FormatOption kind;
+    kind.key = QStringLiteral("ply");
+    kind.label = QStringLiteral("Contents");
+    kind.help = QStringLiteral("mesh (default: the closed surface of the voxels) or points (every voxel centre, with colour and normal)");
+    kind.values = {QStringLiteral("mesh"), QStringLiteral("points")};
+    kind.valueLabels = {QStringLiteral("Surface mesh"), QStringLiteral("Point cloud of voxel centres")};
+    kind.defaultValue = QStringLiteral("mesh");
+    return {kind, mergeOption()};
+}
+
+Result<WriteReport> PlyVoxelFormat::write(const VoxelGrid &source, const QString &path, const WriteOptions &options, Interrupter &interrupter)
+{
+    interrupter.start("Writing PLY file");
+    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const QString kind = options.value(QStringLiteral("ply"));
+    if (!kind.isEmpty() && kind != QLatin1String("mesh") && kind != QLatin1String("points"))
+        return makeError(Error::Kind::Input, QStringLiteral("a .ply holds a mesh or points, not '%1'").arg(kind));
+    if (kind == QLatin1String("points")) {
+        const Result<int> up = fileUpAxis(*this, source, options);
+        if (!up)
+            return up.error();
+        std::optional<VoxelGrid> turned;
+        if (up.value() != modelUpAxis(source))
+            turned = reorientGrid(source, modelUpAxis(source), up.value());
+        const VoxelGrid &grid = turned ? *turned : source;
+        const GridSpec &spec = grid.spec();
+        Result<void> r = writeFile(path, [&](QIODevice &f) {
+            std::string out = QStringLiteral("ply\nformat binary_little_endian 1.0\ncomment Voxsmith %1: voxel centres in mesh units, voxel size %2\n"
+                                             "element vertex %3\nproperty float x\nproperty float y\nproperty float z\n"
+                                             "property float nx\nproperty float ny\nproperty float nz\n"
+                                             "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n")
+                                  .arg(QStringLiteral(VOXSMITH_VERSION)).arg(spec.voxelSize, 0, 'g', 9).arg(grid.voxelCount()).toStdString();
+            std::uint64_t done = 0;
+            for (const auto &b : grid.blocks()) {
+                const glm::ivec3 o = b->origin();
+                b->forEachOn([&](int offset, const VoxelAttributes &a) {
+                    const glm::ivec3 v = o + VoxelBlock::localOf(offset);
+                    const glm::dvec3 p = spec.indexToWorld(v);
+                    glm::vec3 n(0.0f);
+                    if (grid.hasNormals() && a.normal != VoxelAttributes::NoNormal) {
+                        n = decodeNormal(a.normal);
+                    } else { // the open sides, when the voxelizer gave no normal
+                        for (int axis = 0; axis < 3; ++axis)
+                            for (int sgn : {-1, 1}) {
+                                glm::ivec3 q = v;
+                                q[axis] += sgn;
+                                if (!grid.isOn(q))
+                                    n[axis] += float(sgn);
+                            }
+                        const float len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
+                        if (len > 0)
+                            n /= len;
+                    }
+                    put(out, float(p.x)), put(out, float(p.y)), put(out, float(p.z));
+                    put(out, n.x), put(out, n.y), put(out, n.z);
+                    const Rgba8 c = grid.hasColour() ? a.colour : Rgba8{200, 200, 200, 255};
+                    out += char(c.r), out += char(c.g), out += char(c.b);
+                });
+                done += std::uint64_t(b->count());
+                if (out.size() > (1u << 20)) {
+                    writeAll(f, out);
+                    out.clear();
+                    if (interrupter.wasInterrupted(int(100 * done / std::max<std::uint64_t>(1, grid.voxelCount()))))
+                        throw WriteCancelled{};
+                }
+            }
+            writeAll(f, out);
+        });
+        if (!r)
+            return r.error();
+        return WriteReport{{path}, {}, {QStringLiteral("%1 points").arg(grid.voxelCount())}};
+    }
+    Result<Surface> surface = surfaceOf(*this, source, options, interrupter);
+    if (!surface)
+        return surface.error();
+    const Surface &s = surface.value();
+    Result<void> r = writeFile(path, [&](QIODevice &f) {
+        std::string out = QStringLiteral("ply\nformat binary_little_endian 1.0\ncomment Voxsmith %1: the voxels' surface in mesh units\n"
+                                         "element vertex %2\nproperty float x\nproperty float y\nproperty float z\n"
+                                         "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+                                         "element face %3\nproperty list uchar uint vertex_indices\nend_header\n")
+                              .arg(QStringLiteral(VOXSMITH_VERSION)).arg(s.mesh.positions2.size()).arg(s.mesh.indices.size() / 3).toStdString();
+        for (std::size_t v = 0; v < s.mesh.positions2.size(); ++v) {
+            const glm::dvec3 p = s.world(v);
+            const Rgba8 c = unpackRgba8(s.mesh.colours[v]);
+            put(out, float(p.x)), put(out, float(p.y)), put(out, float(p.z));
+            out += char(c.r), out += char(c.g), out += char(c.b);
+            if (out.size() > (1u << 20)) {
+                writeAll(f, out);
+                out.clear();
+            }
+        }
+        for (std::size_t t = 0; t + 2 < s.mesh.indices.size(); t += 3) {
+            out += char(3);
+            put(out, s.mesh.indices[t]), put(out, s.mesh.indices[t + 1]), put(out, s.mesh.indices[t + 2]);
+            if (out.size() > (1u << 20)) {
+                writeAll(f, out);
+                out.clear();
+                if (interrupter.wasInterrupted(int(100 * t / std::max<std::size_t>(1, s.mesh.indices.size()))))
+                    throw WriteCancelled{};
+            }
+        }
+        writeAll(f, out);
+    });
+    if (!r)
+        return r.error();
+    return WriteReport{{path}, {}, {QStringLiteral("%1 triangles, %2 colours").arg(s.mesh.indices.size() / 3).arg(s.palette.size())}};
+}
+
+// ---- glTF binary -------------------------------------------------------------------------
+
+QString GlbVoxelFormat::description() const
+{
+    return QStringLiteral("game engines and the web: the voxels' outer faces as one closed mesh, with a palette texture");
+}
+
+QList<FormatOption> GlbVoxelFormat::formatOptions() const { return {mergeOption()}; }
+
+Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &path, const WriteOptions &options, Interrupter &interrupter)
+{
+    interrupter.start("Writing glTF file");
+    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    Result<Surface> surface = surfaceOf(*this, grid, options, interrupter);
+    if (!surface)
+        return surface.error();
+    const Surface &s = surface.value();
+    const std::size_t nv = s.mesh.positions2.size(), ni = s.mesh.indices.size();
+    if (nv == 0)
+        return makeError(Error::Kind::Input, QStringLiteral("cannot write %1: there are no voxels, and a glTF mesh needs triangles").arg(path));
+    std::string bin;
+    auto align4 = [&] { while (bin.size() % 4) bin += '\0'; };
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    const std::size_t posOffset = bin.size();
+    for (std::size_t v = 0; v < nv; ++v) {
+        const glm::vec3 p(s.world(v));
+        lo = glm::min(lo, p), hi = glm::max(hi, p);
+        put(bin, p.x), put(bin, p.y), put(bin, p.z);
+    }
+    const std::size_t uvOffset = bin.size();
+    for (std::size_t v = 0; v < nv; ++v) {
+        const glm::vec2 t = s.uv(s.mesh.colours[v], false);
+        put(bin, t.x), put(bin, t.y);
+    }
+    const std::size_t indexOffset = bin.size();
+    bin.append(reinterpret_cast<const char *>(s.mesh.indices.data()), ni * 4);
+    const std::size_t imageOffset = bin.size();
+    const std::string png = s.png();
+    bin += png;
+    align4();
+
+    auto view = [](std::size_t offset, std::size_t length, int target) {
+        QJsonObject o{{QStringLiteral("buffer"), 0}, {QStringLiteral("byteOffset"), qint64(offset)}, {QStringLiteral("byteLength"), qint64(length)}};
+        if (target)
+            o[QStringLiteral("target")] = target;
+        return o;
+    };
+    QJsonObject gltf;
+    gltf[QStringLiteral("asset")] = QJsonObject{{QStringLiteral("version"), QStringLiteral("2.0")}, {QStringLiteral("generator"), QStringLiteral("Voxsmith " VOXSMITH_VERSION)}};
+    gltf[QStringLiteral("scene")] = 0;
+    gltf[QStringLiteral("scenes")] = QJsonArray{QJsonObject{{QStringLiteral("nodes"), QJsonArray{0}}}};
+    gltf[QStringLiteral("nodes")] = QJsonArray{QJsonObject{{QStringLiteral("mesh"), 0}, {QStringLiteral("name"), QStringLiteral("voxels")}}};
+    QJsonObject attributes{{QStringLiteral("POSITION"), 0}, {QStringLiteral("TEXCOORD_0"), 1}};
+    gltf[QStringLiteral("meshes")] = QJsonArray{QJsonObject{{QStringLiteral("name"), QStringLiteral("voxels")},
+                                                            {QStringLiteral("primitives"), QJsonArray{QJsonObject{{QStringLiteral("attributes"), attributes},
+                                                                                                                  {QStringLiteral("indices"), 2},
+                                                                                                                  {QStringLiteral("material"), 0}}}}}};
+    gltf[QStringLiteral("materials")] = QJsonArray{QJsonObject{
+        {QStringLiteral("name"), QStringLiteral("palette")},
+        {QStringLiteral("pbrMetallicRoughness"), QJsonObject{{QStringLiteral("baseColorTexture"), QJsonObject{{QStringLiteral("index"), 0}}},
+                                                             {QStringLiteral("metallicFactor"), 0.0},
+                                                             {QStringLiteral("roughnessFactor"), 1.0}}}}};
+    gltf[QStringLiteral("textures")] = QJsonArray{QJsonObject{{QStringLiteral("sampler"), 0}, {QStringLiteral("source"), 0}}};
+    gltf[QStringLiteral("samplers")] = QJsonArray{QJsonObject{{QStringLiteral("magFilter"), 9728}, {QStringLiteral("minFilter"), 9728},
+                                                              {QStringLiteral("wrapS"), 33071}, {QStringLiteral("wrapT"), 33071}}};
+    gltf[QStringLiteral("images")] = QJsonArray{QJsonObject{{QStringLiteral("bufferView"), 3}, {QStringLiteral("mimeType"), QStringLiteral("image/png")}}};
+    gltf[QStringLiteral("bufferViews")] = QJsonArray{view(posOffset, nv * 12, 34962), view(uvOffset, nv * 8, 34962), view(indexOffset, ni * 4, 34963),
+                                                     view(imageOffset, png.size(), 0)};
+    gltf[QStringLiteral("accessors")] = QJsonArray{
+        QJsonObject{{QStringLiteral("bufferView"), 0}, {QStringLiteral("componentType"), 5126}, {QStringLiteral("count"), qint64(nv)}, {QStringLiteral("type"), QStringLiteral("VEC3")},
+                    {QStringLiteral("min"), QJsonArray{lo.x, lo.y, lo.z}}, {QStringLiteral("max"), QJsonArray{hi.x, hi.y, hi.z}}},
+        QJsonObject{{QStringLiteral("bufferView"), 1}, {QStringLiteral("componentType"), 5126}, {QStringLiteral("count"), qint64(nv)}, {QStringLiteral("type"), QStringLiteral("VEC2")}},
+        QJsonObject{{QStringLiteral("bufferView"), 2}, {QStringLiteral("componentType"), 5125}, {QStringLiteral("count"), qint64(ni)}, {QStringLiteral("type"), QStringLiteral("SCALAR")}}};
+    gltf[QStringLiteral("buffers")] = QJsonArray{QJsonObject{{QStringLiteral("byteLength"), qint64(bin.size())}}};
+    std::string json = QJsonDocument(gltf).toJson(QJsonDocument::Compact).toStdString();
+    while (json.size() % 4)
+        json += ' ';
+    const std::uint64_t total = 12 + 8 + json.size() + 8 + bin.size();
+    if (total > 0xffffffffull)
+        return makeError(Error::Kind::Limit, QStringLiteral("cannot write %1: the mesh is over 4 GiB, more than a .glb file holds; use .ply or a lower resolution").arg(path));
+    Result<void> r = writeFile(path, [&](QIODevice &f) {
+        std::string head;
+        put(head, std::uint32_t(0x46546C67)), put(head, std::uint32_t(2)), put(head, std::uint32_t(total));
+        put(head, std::uint32_t(json.size())), put(head, std::uint32_t(0x4E4F534A));
+        writeAll(f, head);
+        writeAll(f, json);
+        std::string binHead;
+        put(binHead, std::uint32_t(bin.size())), put(binHead, std::uint32_t(0x004E4942));
+        writeAll(f, binHead);
+        writeAll(f, bin);
+    });
+    if (!r)
+        return r.error();
+    return WriteReport{{path}, {}, {QStringLiteral("%1 triangles, %2 colours").arg(ni / 3).arg(s.palette.size())}};
+}
+
+VOXSMITH_REGISTER_FORMAT(ObjVoxelFormat, 40)
+VOXSMITH_REGISTER_FORMAT(PlyVoxelFormat, 41)
+VOXSMITH_REGISTER_FORMAT(GlbVoxelFormat, 42)
+
+} // namespace voxsmith

@@ -1,0 +1,72 @@
+#include "moduleloader.h"
+
+#include <QCoreApplication>
+#include <QDir>
+#include <QFile>
+#include <QFileInfo>
+#include <QStringList>
+
+#include <dlfcn.h>
+
+#include <cstring>
+
+namespace voxsmith {
+
+namespace {
+
+QStringList searchDirs()
+{
+    QStringList dirs;
+    const QString env = qEnvironmentVariable("VOXSMITH_MODULE_DIR");
+    if (!env.isEmpty())
+        dirs << env;
+    QString exeDir = QCoreApplication::instance() ? QCoreApplication::applicationDirPath() : QString();
+    if (exeDir.isEmpty())
+        exeDir = QFileInfo(QFile::symLinkTarget(QStringLiteral("/proc/self/exe"))).absolutePath();
+    if (!exeDir.isEmpty()) {
+        dirs << QDir::cleanPath(exeDir + QStringLiteral("/../lib/voxsmith"));
+        dirs << QDir::cleanPath(exeDir + QStringLiteral("/" VOXSMITH_MODULE_RELDIR));
+    }
+    dirs << QStringLiteral(VOXSMITH_MODULE_INSTALLDIR);
+    dirs.removeDuplicates();
+    return dirs;
+}
+
+} // namespace
+
+bool resolveSymbol(void *handle, const char *name, void *&out)
+{
+    out = dlsym(handle, name);
+    return out != nullptr;
+}
+
+void *loadModule(const char *fileName, const char *versionSymbol, const QString &what, QString &error)
+{
+    QStringList tried;
+    for (const QString &dir : searchDirs()) {
+        const QString path = QDir(dir).filePath(QString::fromLatin1(fileName));
+        if (!QFileInfo(path).isFile()) {
+            tried << path;
+            continue;
+        }
+        void *handle = dlopen(QFile::encodeName(path).constData(), RTLD_NOW | RTLD_LOCAL);
+        if (!handle) {
+            error = QStringLiteral("%1 %2 could not be loaded: %3").arg(what, path, QString::fromLocal8Bit(dlerror()));
+            return nullptr;
+        }
+        const char *(*version)() = nullptr;
+        if (!resolve(handle, versionSymbol, version)) {
+            error = QStringLiteral("%1 %2 lacks an entry point").arg(what, path);
+            return nullptr;
+        }
+        if (std::strcmp(version(), VOXSMITH_VERSION) != 0) {
+            error = QStringLiteral("%1 %2 is version %3, not %4").arg(what, path, QString::fromLatin1(version()), QStringLiteral(VOXSMITH_VERSION));
+            return nullptr;
+        }
+        return handle;
+    }
+    error = QStringLiteral("%1 is not installed; looked for %2").arg(what, tried.join(QStringLiteral(", ")));
+    return nullptr;
+}
+
+} // namespace voxsmith

@@ -1,0 +1,29 @@
+// Loading Voxsmith's own plugin modules (libvoxsmith-import.so, libvoxsmith-openvdb.so) on
+// first use, so that a program starts without the big libraries they link.
+#pragma once
+
+#include <QString>
+
+#define VOXSMITH_MODULE_EXPORT __attribute__((visibility("default")))
+
+namespace voxsmith {
+
+/// @brief dlopen()s @p fileName from the module folders: $VOXSMITH_MODULE_DIR, then beside the
+/// executable as built (build/lib/voxsmith for build/app, build/tests, build/bench) and as
+/// installed (bin/ -> lib/.../voxsmith). Checks that its @p versionSymbol returns this build's
+/// version. Returns the handle, or null with @p error set in words for the user (@p what
+/// names the module, e.g. "the import module (assimp, image decoding)").
+void *loadModule(const char *fileName, const char *versionSymbol, const QString &what, QString &error);
+
+/// @brief Looks up @p name in @p handle into @p out; false if it is missing.
+bool resolveSymbol(void *handle, const char *name, void *&out);
+template<typename F>
+bool resolve(void *handle, const char *name, F &out)
+{
+    void *p = nullptr;
+    const bool ok = resolveSymbol(handle, name, p);
+    out = reinterpret_cast<F>(p);
+    return ok;
+}
+
+} // namespace voxsmith
