@@ -137,7 +137,7 @@ Result<VoxelGrid> BinvoxFormat::read(const QString &path, Interrupter &interrupt
     glm::dvec3 translate(0.0);
     double scale = 1.0;
     bool data = false;
-    for (int line = 0; line < 16 && !data; ++line) {
+    for (int line = 0; line < 16 && !data && !file.atEnd(); ++line) {
         const QByteArray l = file.readLine(256).trimmed();
         const QList<QByteArray> f = l.split(' ');
         if (l == "data") {

@@ -1,0 +1,670 @@
+// The voxel formats besides .vdb documents: .vox, .binvox, voxel meshes, points, NanoVDB and
+// level sets. Each is written and read back, and checked against readers we did not write
+// (assimp for the meshes, NanoVDB's and OpenVDB's libraries) or bytes assembled by hand from
+// the published specifications.
+#include "testutil.h"
+
+#include "formats/binvoxformat.h"
+#include "formats/meshformats.h"
+#include "formats/nanovdbformat.h"
+#include "formats/openvdbreader.h"
+#include "formats/palette.h"
+#include "formats/vdbformat.h"
+#include "formats/voxelmesh.h"
+#include "formats/voxformat.h"
+#include "mesh/meshgen.h"
+#include "mesh/meshimporter.h"
+#include "voxelize/cpuvoxelizer.h"
+
+#include <nanovdb/util/IO.h>
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+
+#include <QFile>
+#include <QTest>
+
+#include <glm/geometric.hpp>
+
+#include <map>
+#include <set>
+#include <random>
+
+using namespace voxsmith;
+
+namespace {
+
+VoxelGrid sampleGrid(int resolution = 64)
+{
+    VoxelizeOptions o;
+    o.resolution = resolution;
+    Result<VoxelGrid> g = CpuVoxelizer::voxelize(meshgen::sample(), o);
+    if (!g)
+        qFatal("%s", qPrintable(g.error().message));
+    g->metadata()[QStringLiteral("voxsmith_up_axis")] = QStringLiteral("Z");
+    return std::move(g).value();
+}
+
+/// A grid of @p dims with random voxels in @p colours colours, in Z-up mesh units.
+VoxelGrid randomGrid(const glm::ivec3 &dims, int colours, double fraction, unsigned seed)
+{
+    GridSpec spec;
+    spec.dims = dims;
+    spec.voxelSize = 0.25;
+    spec.origin = {-3.0, 1.5, 0.75};
+    VoxelGrid g(spec);
+    g.setHasColour(true);
+    g.metadata()[QStringLiteral("voxsmith_up_axis")] = QStringLiteral("Z");
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Rgba8> palette;
+    for (int i = 0; i < colours; ++i)
+        palette.push_back(Rgba8{std::uint8_t(rng()), std::uint8_t(rng()), std::uint8_t(rng()), 255});
+    for (int x = 0; x < dims.x; ++x)
+        for (int y = 0; y < dims.y; ++y)
+            for (int z = 0; z < dims.z; ++z)
+                if (u(rng) < fraction) {
+                    VoxelAttributes a;
+                    a.colour = palette[rng() % palette.size()];
+                    a.samples = 1;
+                    g.setVoxel({x, y, z}, a);
+                }
+    g.sortBlocks();
+    return g;
+}
+
+/// Voxel centres in mesh units, with colours (the alpha and sample counts are not in every format).
+std::map<std::tuple<long, long, long>, std::uint32_t> worldVoxels(const VoxelGrid &g)
+{
+    std::map<std::tuple<long, long, long>, std::uint32_t> out;
+    g.forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &a) {
+        const glm::dvec3 c = g.spec().indexToWorld(v) / g.spec().voxelSize;
+        out[{std::lround(c.x * 2), std::lround(c.y * 2), std::lround(c.z * 2)}] = packRgba8(Rgba8{a.colour.r, a.colour.g, a.colour.b, 0});
+    });
+    return out;
+}
+
+QString scratch(const QString &dir, const QString &name) { return test::scratchDir(dir) + QLatin1Char('/') + name; }
+
+void putI32(QByteArray &b, std::int32_t v) { b.append(reinterpret_cast<const char *>(&v), 4); }
+QByteArray chunk(const char *id, const QByteArray &content, const QByteArray &children = {})
+{
+    QByteArray b(id, 4);
+    putI32(b, std::int32_t(content.size()));
+    putI32(b, std::int32_t(children.size()));
+    return b + content + children;
+}
+QByteArray voxString(const QByteArray &s)
+{
+    QByteArray b;
+    putI32(b, std::int32_t(s.size()));
+    return b + s;
+}
+QByteArray voxDict(const std::vector<std::pair<QByteArray, QByteArray>> &d)
+{
+    QByteArray b;
+    putI32(b, std::int32_t(d.size()));
+    for (const auto &[k, v] : d)
+        b += voxString(k) + voxString(v);
+    return b;
+}
+QByteArray voxFile(int version, const QByteArray &children)
+{
+    QByteArray b("VOX ", 4);
+    putI32(b, version);
+    return b + chunk("MAIN", {}, children);
+}
+QByteArray sizeChunk(int x, int y, int z)
+{
+    QByteArray c;
+    putI32(c, x), putI32(c, y), putI32(c, z);
+    return chunk("SIZE", c);
+}
+QByteArray xyziChunk(const std::vector<std::array<std::uint8_t, 4>> &voxels)
+{
+    QByteArray c;
+    putI32(c, std::int32_t(voxels.size()));
+    for (const auto &v : voxels)
+        c.append(reinterpret_cast<const char *>(v.data()), 4);
+    return chunk("XYZI", c);
+}
+
+} // namespace
+
+class TestFormats : public QObject
+{
+    Q_OBJECT
+private Q_SLOTS:
+    void initTestCase() { installOpenVdbReader(); }
+    void registryFindsEveryFormat();
+    void voxRoundTripExact();
+    void voxSplitsLargeGrids();
+    void voxQuantizes();
+    void voxPaletteFile();
+    void voxDefaultPaletteIsTheSpecs();
+    void voxHandAssembled();
+    void voxSceneGraphTransforms();
+    void binvoxRoundTrip();
+    void binvoxHandAssembled();
+    void upAxisTurnsLikeBlender();
+    void voxelMeshIsClosedAndExact();
+    void voxelMeshFilesReadInAssimp();
+    void pointCloud();
+    void nanovdbReadsInNanoVdb();
+    void levelSetFromMeshAndVoxels();
+    void hostileFiles_data();
+    void hostileFiles();
+};
+
+void TestFormats::registryFindsEveryFormat()
+{
+    QStringList names;
+    for (const auto &f : FormatRegistry::all())
+        names << f->shortName();
+    QCOMPARE(names, (QStringList{QStringLiteral("vdb"), QStringLiteral("vox"), QStringLiteral("binvox"), QStringLiteral("obj"),
+                                 QStringLiteral("ply"), QStringLiteral("glb"), QStringLiteral("nvdb")}));
+    QCOMPARE(FormatRegistry::extensions(VoxelFormat::Read), (QStringList{QStringLiteral("vdb"), QStringLiteral("vox"), QStringLiteral("binvox")}));
+    QCOMPARE(FormatRegistry::forPath(QStringLiteral("a/B.VOX"), VoxelFormat::Write)->shortName(), QStringLiteral("vox"));
+    QVERIFY(!FormatRegistry::forPath(QStringLiteral("a.obj"), VoxelFormat::Read)); // a mesh, not voxels
+    for (const auto &f : FormatRegistry::all()) {
+        QVERIFY(!f->description().isEmpty());
+        QCOMPARE(f->writeOptions().first().key, QStringLiteral("up"));
+    }
+}
+
+void TestFormats::voxRoundTripExact()
+{
+    const VoxelGrid grid = randomGrid({40, 30, 20}, 200, 0.2, 1);
+    const QString path = scratch(QStringLiteral("vox"), QStringLiteral("exact.vox"));
+    const Result<WriteReport> w = VoxFormat().write(grid, path);
+    QVERIFY_OK(w);
+    QVERIFY2(w->notes.join(QLatin1Char(' ')).contains(QLatin1String("exact")), qPrintable(w->notes.join(QLatin1Char(' '))));
+    const Result<VoxelGrid> back = VoxFormat().read(path);
+    QVERIFY_OK(back);
+    QCOMPARE(back->voxelCount(), grid.voxelCount());
+    QCOMPARE(back->spec().voxelSize, grid.spec().voxelSize);
+    QVERIFY(worldVoxels(back.value()) == worldVoxels(grid)); // place and colour, voxel for voxel
+    QVERIFY(FormatRegistry::forPath(path, VoxelFormat::Read));
+}
+
+void TestFormats::voxSplitsLargeGrids()
+{
+    // 600 x 300 x 40: three models by two along x and y, read back whole.
+    const VoxelGrid grid = randomGrid({600, 300, 40}, 50, 0.004, 2);
+    const QString path = scratch(QStringLiteral("voxbig"), QStringLiteral("big.vox"));
+    const Result<WriteReport> w = VoxFormat().write(grid, path);
+    QVERIFY_OK(w);
+    QVERIFY2(w->notes.join(QLatin1Char(' ')).contains(QLatin1String("6 models of at most 256")), qPrintable(w->notes.join(QLatin1Char(' '))));
+    QVERIFY(w->warnings.isEmpty());
+    const Result<VoxelGrid> back = VoxFormat().read(path);
+    QVERIFY_OK(back);
+    QVERIFY(worldVoxels(back.value()) == worldVoxels(grid));
+    // Every SIZE chunk is at most 256 a side, as MagicaVoxel needs.
+    const QByteArray bytes = test::readFile(path);
+    int sizes = 0;
+    for (qsizetype at = bytes.indexOf("SIZE"); at >= 0; at = bytes.indexOf("SIZE", at + 4)) {
+        std::int32_t s[3];
+        std::memcpy(s, bytes.constData() + at + 12, 12);
+        QVERIFY(s[0] <= 256 && s[1] <= 256 && s[2] <= 256);
+        ++sizes;
+    }
+    QCOMPARE(sizes, 6);
+    // Beyond MagicaVoxel's world: written whole, with a warning.
+    const VoxelGrid huge = randomGrid({2100, 8, 8}, 3, 0.01, 3);
+    const Result<WriteReport> hw = VoxFormat().write(huge, scratch(QStringLiteral("voxhuge"), QStringLiteral("huge.vox")));
+    QVERIFY_OK(hw);
+    QVERIFY(hw->warnings.join(QLatin1Char(' ')).contains(QLatin1String("MagicaVoxel shows at most 2048")));
+}
+
+void TestFormats::voxQuantizes()
+{
+    // 4000 colours: 255 entries chosen, each voxel the nearest entry in OKLab.
+    const VoxelGrid grid = randomGrid({48, 48, 48}, 4000, 0.1, 4);
+    const Palette palette = quantize(grid, 255);
+    QVERIFY(!palette.exact);
+    QCOMPARE(palette.colours.size(), std::size_t(255));
+    std::set<std::uint32_t> distinct;
+    for (const auto &[where, colour] : worldVoxels(grid))
+        distinct.insert(colour);
+    QCOMPARE(palette.sourceColours, distinct.size());
+    QVERIFY(distinct.size() > 3000);
+    const QString path = scratch(QStringLiteral("voxq"), QStringLiteral("q.vox"));
+    QVERIFY_OK(VoxFormat().write(grid, path));
+    const Result<VoxelGrid> back = VoxFormat().read(path);
+    QVERIFY_OK(back);
+    QCOMPARE(back->voxelCount(), grid.voxelCount());
+    double sum = 0, worst = 0;
+    const auto after = worldVoxels(back.value());
+    for (const auto &[where, colour] : worldVoxels(grid)) {
+        const glm::vec3 original = toOkLab(unpackRgba8(colour));
+        float best = 1e9f;
+        for (Rgba8 p : palette.colours)
+            best = std::min(best, glm::length(toOkLab(p) - original));
+        const float got = glm::length(toOkLab(unpackRgba8(after.at(where))) - original);
+        QVERIFY2(got <= best + 1e-5f, "each voxel takes its nearest palette entry");
+        sum += got, worst = std::max(worst, double(got));
+    }
+    const double mean = sum / double(grid.voxelCount());
+    QVERIFY2(std::abs(mean - palette.meanError) < 1e-4 && std::abs(worst - palette.maxError) < 1e-4, "the stated error is the error");
+    // Random colours are the worst case; the mean error stays below a just-noticeable 0.05.
+    QVERIFY2(mean < 0.05, qPrintable(QString::number(mean)));
+}
+
+void TestFormats::voxPaletteFile()
+{
+    const QString dir = test::scratchDir(QStringLiteral("voxpal"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/p.txt"), "; two colours\n#ff0000\n00ff00\n"));
+    const VoxelGrid grid = randomGrid({16, 16, 16}, 30, 0.3, 5);
+    WriteOptions o;
+    o.values[QStringLiteral("palette")] = dir + QStringLiteral("/p.txt");
+    QVERIFY_OK(VoxFormat().write(grid, dir + QStringLiteral("/p.vox"), o));
+    const Result<VoxelGrid> back = VoxFormat().read(dir + QStringLiteral("/p.vox"));
+    QVERIFY_OK(back);
+    back->forEachVoxel([&](const glm::ivec3 &, const VoxelAttributes &a) {
+        QVERIFY(a.colour == (Rgba8{255, 0, 0, 255}) || a.colour == (Rgba8{0, 255, 0, 255}));
+    });
+    // The palette of a .vox file, and errors for bad palettes.
+    o.values[QStringLiteral("palette")] = dir + QStringLiteral("/p.vox");
+    QVERIFY_OK(VoxFormat().write(grid, dir + QStringLiteral("/p2.vox"), o));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/bad.txt"), "#ff0000\nnot a colour\n"));
+    o.values[QStringLiteral("palette")] = dir + QStringLiteral("/bad.txt");
+    const Result<WriteReport> bad = VoxFormat().write(grid, dir + QStringLiteral("/p3.vox"), o);
+    QVERIFY(!bad);
+    QVERIFY2(bad.error().message.contains(QLatin1String("line 2")), qPrintable(bad.error().message));
+    QVERIFY(!QFile::exists(dir + QStringLiteral("/p3.vox")));
+}
+
+void TestFormats::voxDefaultPaletteIsTheSpecs()
+{
+    // Entries from the table in MagicaVoxel-file-format-vox.txt (0xAABBGGRR, by colour index).
+    const std::array<Rgba8, 256> &p = VoxFormat::defaultPalette();
+    auto abgr = [](std::uint32_t v) { return Rgba8{std::uint8_t(v), std::uint8_t(v >> 8), std::uint8_t(v >> 16), std::uint8_t(v >> 24)}; };
+    QVERIFY(p[1] == abgr(0xffffffff));
+    QVERIFY(p[2] == abgr(0xffccffff));
+    QVERIFY(p[7] == abgr(0xffffccff));
+    QVERIFY(p[215] == abgr(0xff330000));
+    QVERIFY(p[216] == abgr(0xff0000ee));
+    QVERIFY(p[226] == abgr(0xff00ee00));
+    QVERIFY(p[236] == abgr(0xffee0000));
+    QVERIFY(p[246] == abgr(0xffeeeeee));
+    QVERIFY(p[255] == abgr(0xff111111));
+}
+
+void TestFormats::voxHandAssembled()
+{
+    // Version 150 with no scene graph and no palette: voxels where XYZI puts them, colours
+    // from the default palette.
+    const QByteArray bytes = voxFile(150, sizeChunk(3, 2, 4) + xyziChunk({{0, 0, 0, 1}, {2, 1, 3, 216}, {1, 0, 2, 0}}));
+    const QString path = scratch(QStringLiteral("voxhand"), QStringLiteral("a.vox"));
+    QVERIFY(test::writeFile(path, bytes));
+    const Result<VoxelGrid> g = VoxFormat().read(path);
+    QVERIFY_OK(g);
+    QCOMPARE(g->voxelCount(), std::uint64_t(2)); // colour index 0 is empty
+    QVERIFY(g->voxel({0, 0, 0})->colour == VoxFormat::defaultPalette()[1]);
+    QVERIFY(g->voxel({2, 1, 3})->colour == (Rgba8{0xee, 0, 0, 255}));
+    // With an RGBA chunk: entry i of the chunk is colour index i + 1. Unknown chunks are skipped.
+    QByteArray rgba(1024, '\0');
+    rgba[4 * 4 + 0] = char(10), rgba[4 * 4 + 1] = char(20), rgba[4 * 4 + 2] = char(30), rgba[4 * 4 + 3] = char(255);
+    const QByteArray withPalette = voxFile(200, chunk("PACK", QByteArray("\1\0\0\0", 4)) + sizeChunk(1, 1, 1) + xyziChunk({{0, 0, 0, 5}}) + chunk("MATL", QByteArray(20, '\7')) + chunk("RGBA", rgba));
+    QVERIFY(test::writeFile(path, withPalette));
+    const Result<VoxelGrid> p = VoxFormat().read(path);
+    QVERIFY_OK(p);
+    QVERIFY(p->voxel({0, 0, 0})->colour == (Rgba8{10, 20, 30, 255}));
+}
+
+void TestFormats::voxSceneGraphTransforms()
+{
+    // Two models of 2 x 2 x 2 (pivot (1, 1, 1)); one placed at (10, 0, 0), the other at the
+    // origin turned by _r = 0b0010001 (row 0 -> column 1 negated... see rotationOf): a
+    // quarter turn about z, x -> y.
+    auto trn = [](int id, int child, const QByteArray &t, const QByteArray &r) {
+        QByteArray c;
+        putI32(c, id);
+        c += voxDict({});
+        putI32(c, child), putI32(c, -1), putI32(c, 0), putI32(c, 1);
+        std::vector<std::pair<QByteArray, QByteArray>> frame;
+        if (!t.isEmpty())
+            frame.push_back({"_t", t});
+        if (!r.isEmpty())
+            frame.push_back({"_r", r});
+        c += voxDict(frame);
+        return chunk("nTRN", c);
+    };
+    auto grp = [](int id, std::vector<int> children) {
+        QByteArray c;
+        putI32(c, id);
+        c += voxDict({});
+        putI32(c, std::int32_t(children.size()));
+        for (int ch : children)
+            putI32(c, ch);
+        return chunk("nGRP", c);
+    };
+    auto shp = [](int id, int model) {
+        QByteArray c;
+        putI32(c, id);
+        c += voxDict({});
+        putI32(c, 1), putI32(c, model);
+        c += voxDict({});
+        return chunk("nSHP", c);
+    };
+    // Rotation byte: row 0 has its one in column 1 (bits 0-1 = 1), row 1 in column 0 (bits 2-3 = 0),
+    // row 0's sign negative (bit 4): x' = -y, y' = x: a quarter turn about z.
+    const QByteArray scene = trn(0, 1, {}, {}) + grp(1, {2, 4}) + trn(2, 3, "10 0 0", {}) + shp(3, 0) + trn(4, 5, "0 0 0", "17") + shp(5, 1);
+    const QByteArray bytes = voxFile(150, sizeChunk(2, 2, 2) + xyziChunk({{0, 0, 0, 1}}) + sizeChunk(2, 2, 2) + xyziChunk({{1, 0, 0, 2}}) + scene);
+    const QString path = scratch(QStringLiteral("voxscene"), QStringLiteral("s.vox"));
+    QVERIFY(test::writeFile(path, bytes));
+    const Result<VoxelGrid> g = VoxFormat().read(path);
+    QVERIFY_OK(g);
+    QCOMPARE(g->voxelCount(), std::uint64_t(2));
+    // Model 0's voxel (0,0,0): centre (-0.5,-0.5,-0.5) from the pivot, + (10,0,0): world voxel (9,-1,-1).
+    // Model 1's voxel (1,0,0): centre (0.5,-0.5,-0.5); turned: (0.5, 0.5, -0.5): world voxel (0, 0, -1).
+    // The grid starts at the lowest corner of the placed models, (-1, -1, -1), in voxels of size 1.
+    QCOMPARE(g->spec().origin, glm::dvec3(-1.0, -1.0, -1.0));
+    QVERIFY(g->isOn(glm::ivec3(9, -1, -1) + 1));
+    QVERIFY(g->isOn(glm::ivec3(0, 0, -1) + 1));
+    // A loop in the scene graph is an error, not a hang.
+    const QByteArray loop = voxFile(150, sizeChunk(1, 1, 1) + xyziChunk({{0, 0, 0, 1}}) + trn(0, 1, {}, {}) + grp(1, {0}));
+    QVERIFY(test::writeFile(path, loop));
+    const Result<VoxelGrid> l = VoxFormat().read(path);
+    QVERIFY(!l);
+    QVERIFY2(l.error().message.contains(QLatin1String("loops")), qPrintable(l.error().message));
+}
+
+void TestFormats::binvoxRoundTrip()
+{
+    const VoxelGrid grid = sampleGrid(96);
+    const QString path = scratch(QStringLiteral("binvox"), QStringLiteral("s.binvox"));
+    QVERIFY_OK(BinvoxFormat().write(grid, path));
+    const Result<VoxelGrid> back = BinvoxFormat().read(path);
+    QVERIFY_OK(back);
+    QCOMPARE(back->spec().dims, glm::ivec3(96)); // a cube
+    QVERIFY(std::abs(back->spec().voxelSize - grid.spec().voxelSize) < 1e-6 * grid.spec().voxelSize);
+    QCOMPARE(back->voxelCount(), grid.voxelCount());
+    // The same voxels in the same place (the header's numbers carry 9 digits).
+    std::uint64_t same = 0;
+    back->forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &) {
+        same += grid.isOn(grid.spec().voxelAt(back->spec().indexToWorld(v)));
+    });
+    QCOMPARE(same, grid.voxelCount());
+}
+
+void TestFormats::binvoxHandAssembled()
+{
+    // From the spec: index = x * d * d + z * d + y, runs of (value, count). d = 2: voxels at
+    // indices 1 (x0 z0 y1) and 6, 7 (x1 z1 y0, y1).
+    QByteArray bytes("#binvox 1\ndim 2 2 2\ntranslate 1 2 3\nscale 4\ndata\n");
+    bytes += QByteArray("\0\1\1\1\0\4\1\2", 8);
+    const QString path = scratch(QStringLiteral("binvoxhand"), QStringLiteral("h.binvox"));
+    QVERIFY(test::writeFile(path, bytes));
+    const Result<VoxelGrid> g = BinvoxFormat().read(path);
+    QVERIFY_OK(g);
+    QCOMPARE(g->voxelCount(), std::uint64_t(3));
+    QVERIFY(g->isOn({0, 1, 0}) && g->isOn({1, 0, 1}) && g->isOn({1, 1, 1}));
+    // Voxel (i, j, k)'s centre is translate + (i + 0.5) / d * scale.
+    QCOMPARE(g->spec().indexToWorld({0, 1, 0}), glm::dvec3(1 + 1.0, 2 + 3.0, 3 + 1.0));
+    // And what we write is what the spec says, byte for byte.
+    const QString out = scratch(QStringLiteral("binvoxhand2"), QStringLiteral("w.binvox"));
+    QVERIFY_OK(BinvoxFormat().write(g.value(), out));
+    QCOMPARE(test::readFile(out), bytes);
+}
+
+void TestFormats::upAxisTurnsLikeBlender()
+{
+    VoxelGrid grid = randomGrid({12, 10, 6}, 5, 0.3, 6);
+    grid.metadata()[QStringLiteral("voxsmith_up_axis")] = QStringLiteral("Y");
+    const VoxelGrid z = reorientGrid(grid, 1, 2);
+    QCOMPARE(z.spec().dims, glm::ivec3(12, 6, 10));
+    QCOMPARE(modelUpAxis(z), 2);
+    // Blender's Y-up import: (x, y, z) -> (x, -z, y), in mesh units.
+    grid.forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &) {
+        const glm::dvec3 p = grid.spec().indexToWorld(v);
+        const glm::ivec3 w = z.spec().voxelAt(glm::dvec3(p.x, -p.z, p.y));
+        QVERIFY(z.isOn(w));
+    });
+    QVERIFY(worldVoxels(reorientGrid(z, 2, 1)) == worldVoxels(grid));
+    // A .vdb written Z up has that voxel there, and says so.
+    const QString path = scratch(QStringLiteral("up"), QStringLiteral("z.vdb"));
+    WriteOptions o;
+    o.values[QStringLiteral("up")] = QStringLiteral("z");
+    QVERIFY_OK(VdbFormat().write(grid, path, o));
+    const Result<VoxelGrid> back = VdbFormat().read(path);
+    QVERIFY_OK(back);
+    QCOMPARE(back->metadata().value(QStringLiteral("voxsmith_up_axis")), QStringLiteral("Z"));
+    QVERIFY(worldVoxels(back.value()) == worldVoxels(z));
+    o.values[QStringLiteral("up")] = QStringLiteral("x");
+    QVERIFY(!VdbFormat().write(grid, path, o));
+}
+
+namespace {
+
+/// Every exposed face of every voxel, by brute force: (axis, sign, voxel) -> colour.
+std::map<std::tuple<int, int, int, int, int>, std::uint32_t> exposedFaces(const VoxelGrid &g)
+{
+    std::map<std::tuple<int, int, int, int, int>, std::uint32_t> out;
+    g.forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &a) {
+        for (int axis = 0; axis < 3; ++axis)
+            for (int s : {-1, 1}) {
+                glm::ivec3 n = v;
+                n[axis] += s;
+                if (!g.isOn(n))
+                    out[{axis, s, v.x, v.y, v.z}] = packRgba8(Rgba8{a.colour.r, a.colour.g, a.colour.b, 255});
+            }
+    });
+    return out;
+}
+
+} // namespace
+
+void TestFormats::voxelMeshIsClosedAndExact()
+{
+    for (const VoxelGrid &grid : {randomGrid({20, 16, 12}, 3, 0.45, 7), sampleGrid(48)}) {
+        NullInterrupter n;
+        const auto faces = exposedFaces(grid);
+        for (bool merge : {false, true}) {
+            const std::vector<VoxelQuad> quads = voxelQuads(grid, merge, n);
+            // The quads cover exactly the exposed faces, each once, in the voxel's colour.
+            std::map<std::tuple<int, int, int, int, int>, std::uint32_t> covered;
+            for (const VoxelQuad &q : quads)
+                for (int u = q.u0; u < q.u1; ++u)
+                    for (int v = q.v0; v < q.v1; ++v) {
+                        glm::ivec3 p(0);
+                        p[q.axis] = q.layer - (q.sign > 0 ? 1 : 0);
+                        p[(q.axis + 1) % 3] = u;
+                        p[(q.axis + 2) % 3] = v;
+                        QVERIFY(covered.emplace(std::make_tuple(int(q.axis), int(q.sign), p.x, p.y, p.z), q.colour).second);
+                    }
+            QVERIFY(covered == faces);
+            if (merge)
+                QVERIFY2(quads.size() < faces.size(), "merging merges");
+            // Closed: every directed edge has its reverse, as many times.
+            const VoxelMesh mesh = triangulate(quads, n);
+            std::map<std::pair<std::tuple<int, int, int>, std::tuple<int, int, int>>, int> edges;
+            double volume6 = 0; // six times the enclosed volume, in half-voxel units cubed
+            for (std::size_t t = 0; t < mesh.indices.size(); t += 3) {
+                const glm::ivec3 a = mesh.positions2[mesh.indices[t]], b = mesh.positions2[mesh.indices[t + 1]], c = mesh.positions2[mesh.indices[t + 2]];
+                QVERIFY2(glm::length(glm::cross(glm::dvec3(b - a), glm::dvec3(c - a))) > 0, "no degenerate triangles");
+                const glm::ivec3 tri[3] = {a, b, c};
+                for (int e = 0; e < 3; ++e) {
+                    const glm::ivec3 p = tri[e], q = tri[(e + 1) % 3];
+                    edges[{{p.x, p.y, p.z}, {q.x, q.y, q.z}}] += 1;
+                    edges[{{q.x, q.y, q.z}, {p.x, p.y, p.z}}] -= 1;
+                }
+                volume6 += glm::dot(glm::dvec3(a), glm::cross(glm::dvec3(b), glm::dvec3(c)));
+            }
+            for (const auto &[e, count] : edges)
+                QVERIFY2(count == 0, "an edge without its partner");
+            // It encloses exactly the voxels: volume = voxel count (positions are doubled: / 8).
+            QCOMPARE(volume6 / 6.0 / 8.0, double(grid.voxelCount()));
+        }
+    }
+}
+
+void TestFormats::voxelMeshFilesReadInAssimp()
+{
+    const VoxelGrid grid = sampleGrid(32);
+    const auto bounds = grid.activeBounds();
+    const glm::dvec3 lo = grid.spec().origin + glm::dvec3(bounds->first) * grid.spec().voxelSize;
+    const glm::dvec3 hi = grid.spec().origin + glm::dvec3(bounds->second + 1) * grid.spec().voxelSize;
+    NullInterrupter n;
+    const std::size_t triangles = triangulate(voxelQuads(grid, true, n), n).indices.size() / 3;
+    const QString dir = test::scratchDir(QStringLiteral("voxmesh"));
+    for (const QString &ext : {QStringLiteral("obj"), QStringLiteral("ply"), QStringLiteral("glb")}) {
+        const QString path = dir + QStringLiteral("/m.") + ext;
+        const Result<WriteReport> w = FormatRegistry::forPath(path, VoxelFormat::Write)->write(grid, path);
+        QVERIFY_OK(w);
+        for (const QString &f : w->files)
+            QVERIFY(QFileInfo(f).size() > 0);
+        // assimp reads it back: the triangles, in the mesh's units and place, in colour.
+        const Result<TriangleMesh> mesh = MeshImporter::load(path, MeshImporter::Options{true, false}, n);
+        QVERIFY_OK(mesh);
+        QCOMPARE(mesh->triangleCount(), triangles);
+        const Bounds b = mesh->bounds();
+        QVERIFY2(glm::length(glm::dvec3(b.min) - lo) < 1e-4 && glm::length(glm::dvec3(b.max) - hi) < 1e-4, qPrintable(ext));
+        QVERIFY2(!mesh->hasUniformColour(), qPrintable(ext));
+    }
+    QCOMPARE(QFileInfo(dir + QStringLiteral("/m.obj")).dir().entryList({QStringLiteral("m.*")}, QDir::Files).size(), 5); // obj, mtl, png + ply, glb
+}
+
+void TestFormats::pointCloud()
+{
+    const VoxelGrid grid = sampleGrid(32);
+    const QString path = scratch(QStringLiteral("points"), QStringLiteral("p.ply"));
+    WriteOptions o;
+    o.values[QStringLiteral("ply")] = QStringLiteral("points");
+    QVERIFY_OK(PlyVoxelFormat().write(grid, path, o));
+    const QByteArray bytes = test::readFile(path);
+    const qsizetype end = bytes.indexOf("end_header\n") + 11;
+    QVERIFY(bytes.contains(QByteArray("element vertex ") + QByteArray::number(qulonglong(grid.voxelCount()))));
+    QCOMPARE(std::uint64_t(bytes.size() - end), grid.voxelCount() * (6 * 4 + 3));
+    // The first point is the first voxel's centre, with its colour and a unit normal.
+    float f[6];
+    std::memcpy(f, bytes.constData() + end, sizeof f);
+    const glm::ivec3 first = grid.blocks().front()->origin() + VoxelBlock::localOf(std::countr_zero(grid.blocks().front()->mask()[0]) + 0);
+    if (grid.blocks().front()->mask()[0] != 0) {
+        const glm::dvec3 c = grid.spec().indexToWorld(first);
+        QVERIFY(glm::length(glm::dvec3(f[0], f[1], f[2]) - c) < 1e-5);
+        QVERIFY(std::abs(glm::length(glm::vec3(f[3], f[4], f[5])) - 1.0f) < 1e-4f);
+    }
+}
+
+void TestFormats::nanovdbReadsInNanoVdb()
+{
+    const VoxelGrid grid = sampleGrid(48);
+    const QString path = scratch(QStringLiteral("nvdb"), QStringLiteral("s.nvdb"));
+    QVERIFY_OK(NanoVdbFormat().write(grid, path));
+    auto density = nanovdb::io::readGrid(path.toStdString(), "density");
+    const nanovdb::NanoGrid<float> *g = density.grid<float>();
+    QVERIFY(g);
+    QCOMPARE(std::uint64_t(g->activeVoxelCount()), grid.voxelCount());
+    QVERIFY(g->isFogVolume());
+    auto acc = g->getAccessor();
+    std::uint64_t ones = 0;
+    grid.forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &) { ones += acc.getValue(nanovdb::Coord(v.x, v.y, v.z)) == 1.0f; });
+    QCOMPARE(ones, grid.voxelCount());
+    // Index (i, j, k) is voxel (i, j, k)'s centre, in mesh units.
+    const glm::ivec3 v = grid.blocks().front()->origin();
+    const nanovdb::Vec3d w = g->indexToWorld(nanovdb::Vec3d(v.x, v.y, v.z));
+    QVERIFY(glm::length(glm::dvec3(w[0], w[1], w[2]) - grid.spec().indexToWorld(v)) < 1e-9);
+    auto cd = nanovdb::io::readGrid(path.toStdString(), "Cd");
+    QVERIFY(cd.grid<nanovdb::Vec3f>());
+    QCOMPARE(std::uint64_t(cd.grid<nanovdb::Vec3f>()->activeVoxelCount()), grid.voxelCount());
+}
+
+void TestFormats::levelSetFromMeshAndVoxels()
+{
+    // A sphere of radius 1: the level set is the signed distance to it.
+    const TriangleMesh sphere = meshgen::sphere(1.0, 64, 32);
+    VoxelizeOptions o;
+    o.resolution = 64;
+    Result<VoxelGrid> grid = CpuVoxelizer::voxelize(sphere, o);
+    QVERIFY_OK(grid);
+    const QString dir = test::scratchDir(QStringLiteral("levelset"));
+    WriteOptions w;
+    w.values[QStringLiteral("vdb")] = QStringLiteral("levelset");
+    w.mesh = &sphere;
+    QVERIFY_OK(VdbFormat().write(grid.value(), dir + QStringLiteral("/mesh.vdb"), w));
+    w.mesh = nullptr;
+    o.fill = FillMode::Solid; // from the voxels: a solid's boundary
+    Result<VoxelGrid> solid = CpuVoxelizer::voxelize(sphere, o);
+    QVERIFY_OK(solid);
+    const Result<WriteReport> fromVoxels = VdbFormat().write(solid.value(), dir + QStringLiteral("/voxels.vdb"), w);
+    QVERIFY_OK(fromVoxels);
+    QVERIFY(fromVoxels->warnings.join(QLatin1Char(' ')).contains(QLatin1String("from the voxels")));
+    for (const QString &name : {QStringLiteral("mesh"), QStringLiteral("voxels")}) {
+        openvdb::io::File file((dir + QLatin1Char('/') + name + QStringLiteral(".vdb")).toStdString());
+        file.open();
+        openvdb::FloatGrid::Ptr sdf = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("surface"));
+        QVERIFY(sdf);
+        QCOMPARE(sdf->getGridClass(), openvdb::GRID_LEVEL_SET);
+        const double vs = sdf->voxelSize()[0];
+        QVERIFY(std::abs(vs - grid->spec().voxelSize) < 1e-9);
+        auto value = [&](const openvdb::Vec3d &world) {
+            const openvdb::Coord c = openvdb::Coord::round(sdf->worldToIndex(world));
+            return sdf->tree().getValue(c);
+        };
+        // Inside negative, outside positive, about the distance to the sphere near it.
+        QVERIFY(value({0.0, 0.0, 0.0}) < 0.0f);
+        QVERIFY(value({3.0, 0.0, 0.0}) > 0.0f);
+        if (name == QLatin1String("mesh")) {
+            const float d = value({1.0 + 1.5 * vs, 0.0, 0.0});
+            QVERIFY2(std::abs(d - 1.5 * vs) < 0.6 * vs, qPrintable(QString::number(d / vs)));
+        }
+    }
+}
+
+void TestFormats::hostileFiles_data()
+{
+    QTest::addColumn<QString>("name");
+    QTest::addColumn<QByteArray>("content");
+    QTest::addColumn<QString>("why");
+    const QByteArray good = voxFile(150, sizeChunk(2, 2, 2) + xyziChunk({{0, 0, 0, 1}, {1, 1, 1, 2}}));
+    QTest::newRow("vox empty") << "e.vox" << QByteArray() << "empty";
+    QTest::newRow("vox not vox") << "n.vox" << QByteArray("hello world, not a vox file") << "not a MagicaVoxel file";
+    QTest::newRow("vox truncated") << "t.vox" << good.left(good.size() - 5) << "claims 48 bytes, but the file has 43";
+    QTest::newRow("vox header only") << "h.vox" << good.left(8) << "chunk id";
+    QByteArray claim = voxFile(150, sizeChunk(2, 2, 2) + xyziChunk({{0, 0, 0, 1}}));
+    std::int32_t many = 0x7fffffff;
+    std::memcpy(claim.data() + claim.size() - 8, &many, 4); // XYZI claims 2^31 voxels
+    QTest::newRow("vox voxel count") << "c.vox" << claim << "claims";
+    QByteArray huge = voxFile(150, sizeChunk(100000, 100000, 100000) + xyziChunk({}));
+    QTest::newRow("vox 100000^3") << "g.vox" << huge << "100000 x 100000 x 100000";
+    QByteArray past = good;
+    std::int32_t big = 1 << 30;
+    std::memcpy(past.data() + 16, &big, 4); // MAIN's children past the end
+    QTest::newRow("vox chunk past end") << "p.vox" << past << "claims";
+    QByteArray negative = good;
+    std::int32_t minus = -4;
+    std::memcpy(negative.data() + 24, &minus, 4); // SIZE's content size
+    QTest::newRow("vox negative size") << "m.vox" << negative << "claims";
+    QTest::newRow("vox no models") << "z.vox" << voxFile(150, {}) << "no models";
+    QTest::newRow("vox bad shape") << "s.vox" << voxFile(150, sizeChunk(1, 1, 1) + xyziChunk({{0, 0, 0, 1}}) + [] {
+        QByteArray c;
+        putI32(c, 0);
+        c += voxDict({});
+        putI32(c, 1), putI32(c, 7);
+        c += voxDict({});
+        return chunk("nSHP", c);
+    }()) << "model 7";
+    QTest::newRow("binvox empty") << "e.binvox" << QByteArray() << "not a binvox file";
+    QTest::newRow("binvox 100000^3") << "g.binvox" << QByteArray("#binvox 1\ndim 100000 100000 100000\ndata\n\1\377") << "100000 x 100000 x 100000";
+    QTest::newRow("binvox truncated") << "t.binvox" << QByteArray("#binvox 1\ndim 4 4 4\ndata\n\1\40") << "ends after 32 of 64";
+    QTest::newRow("binvox bad dim") << "d.binvox" << QByteArray("#binvox 1\ndim -1 2 x\ndata\n") << "not positive";
+    QTest::newRow("binvox no data") << "n.binvox" << QByteArray("#binvox 1\ndim 2 2 2\n") << "'data' line";
+    QTest::newRow("binvox version") << "v.binvox" << QByteArray("#binvox 9\ndim 2 2 2\ndata\n") << "version";
+    QTest::newRow("binvox garbage header") << "h.binvox" << QByteArray("#binvox 1\n\xff\xfe garbage\ndata\n") << "not one binvox defines";
+}
+
+void TestFormats::hostileFiles()
+{
+    QFETCH(QString, name);
+    QFETCH(QByteArray, content);
+    QFETCH(QString, why);
+    const QString path = scratch(QStringLiteral("hostile"), name);
+    QVERIFY(test::writeFile(path, content));
+    const Result<VoxelGrid> r = FormatRegistry::forPath(path, VoxelFormat::Read)->read(path);
+    QVERIFY(!r);
+    QVERIFY(r.error().kind == Error::Kind::Input);
+    QVERIFY2(r.error().message.startsWith(QLatin1String("cannot read")) && r.error().message.contains(why), qPrintable(r.error().message));
+}
+
+QTEST_GUILESS_MAIN(TestFormats)
+#include "test_formats.moc"
