@@ -4,6 +4,8 @@
 #include "mesh/meshgen.h"
 #include "formats/openvdbreader.h"
 #include "formats/vdbformat.h"
+#include "formats/voxformat.h"
+#include "formats/binvoxformat.h"
 
 #include <QDir>
 #include <QFile>
@@ -48,6 +50,12 @@ private Q_SLOTS:
     void helpAndVersion();
     void withoutTheImportModule();
     void info();
+    void formatsCommand();
+    void exportsEveryFormat();
+    void convertsBetweenFormats();
+    void formatOptionErrors();
+    void batchFolder();
+    void batchScripts();
 };
 
 void TestCli::voxelizesAMesh()
@@ -280,6 +288,172 @@ void TestCli::withoutTheImportModule()
     r = cli({QStringLiteral("voxelize"), test::assimpModel(QStringLiteral("PLY/cube.ply")), QStringLiteral("-o"), dir + QStringLiteral("/cube.vdb"),
              QStringLiteral("-r"), QStringLiteral("32")});
     QVERIFY2(r.code == 0, qPrintable(r.err));
+}
+
+void TestCli::formatsCommand()
+{
+    const Run r = cli({QStringLiteral("formats")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    for (const auto &f : FormatRegistry::all()) {
+        QVERIFY2(r.out.contains(f->name()), qPrintable(f->name()));
+        for (const FormatOption &o : f->writeOptions())
+            QVERIFY(r.out.contains(QStringLiteral("--") + o.key));
+    }
+    QVERIFY(r.out.contains(QLatin1String("Meshes (input of 'voxelize')")));
+}
+
+void TestCli::exportsEveryFormat()
+{
+    // Every writable format from the command line, by extension; the level set and reading
+    // .vdb files go through the OpenVDB module (voxsmith-cli does not link OpenVDB).
+    const QString dir = test::scratchDir(QStringLiteral("cliformats"));
+    for (const QString &ext : FormatRegistry::extensions(VoxelFormat::Write)) {
+        const Run r = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), dir + QStringLiteral("/s.") + ext,
+                           QStringLiteral("-r"), QStringLiteral("40"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+        QVERIFY2(r.code == 0, qPrintable(ext + QStringLiteral(": ") + r.err));
+        QVERIFY(QFileInfo(dir + QStringLiteral("/s.") + ext).size() > 0);
+    }
+    const Run ls = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), dir + QStringLiteral("/ls.vdb"), QStringLiteral("-r"),
+                        QStringLiteral("40"), QStringLiteral("--vdb"), QStringLiteral("levelset"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+    QVERIFY2(ls.code == 0, qPrintable(ls.err));
+    const Result<VoxelGrid> shell = VdbFormat().read(dir + QStringLiteral("/ls.vdb")); // a level set reads as its shell
+    QVERIFY_OK(shell);
+    QVERIFY(shell->voxelCount() > 0);
+    // .vox is Z up by default: the sample is Z up already, so nothing turns; --up y turns it.
+    const Run up = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), dir + QStringLiteral("/y.vox"), QStringLiteral("-r"),
+                        QStringLiteral("40"), QStringLiteral("--up"), QStringLiteral("y"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+    QVERIFY2(up.code == 0, qPrintable(up.err));
+    const Result<VoxelGrid> z = VoxFormat().read(dir + QStringLiteral("/s.vox")), y = VoxFormat().read(dir + QStringLiteral("/y.vox"));
+    QVERIFY_OK(z);
+    QVERIFY_OK(y);
+    QCOMPARE(y->spec().dims, glm::ivec3(z->spec().dims.x, z->spec().dims.z, z->spec().dims.y));
+}
+
+void TestCli::convertsBetweenFormats()
+{
+    const QString dir = test::scratchDir(QStringLiteral("cliconvert"));
+    Run r = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), dir + QStringLiteral("/s.vdb"), QStringLiteral("-r"),
+                 QStringLiteral("48"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    r = cli({QStringLiteral("convert"), dir + QStringLiteral("/s.vdb"), QStringLiteral("-o"), dir + QStringLiteral("/s.vox")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY2(r.out.contains(QLatin1String("(OpenVDB) ->")) && r.out.contains(QLatin1String("(MagicaVoxel)")), qPrintable(r.out));
+    r = cli({QStringLiteral("convert"), dir + QStringLiteral("/s.vox"), QStringLiteral("-o"), dir + QStringLiteral("/s.binvox")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    r = cli({QStringLiteral("convert"), dir + QStringLiteral("/s.binvox"), QStringLiteral("-o"), dir + QStringLiteral("/back.vdb")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    const Result<VoxelGrid> a = VdbFormat().read(dir + QStringLiteral("/s.vdb")), b = VdbFormat().read(dir + QStringLiteral("/back.vdb"));
+    QVERIFY_OK(a);
+    QVERIFY_OK(b);
+    QCOMPARE(b->voxelCount(), a->voxelCount());
+    // The same voxels in the same place after three formats.
+    std::uint64_t same = 0;
+    b->forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &) { same += a->isOn(a->spec().voxelAt(b->spec().indexToWorld(v))); });
+    QCOMPARE(same, a->voxelCount());
+    // A mesh is not a voxel file.
+    r = cli({QStringLiteral("convert"), test::assimpModel(QStringLiteral("OBJ/spider.obj")), QStringLiteral("-o"), dir + QStringLiteral("/x.vox")});
+    QCOMPARE(r.code, 2);
+    QVERIFY2(r.err.contains(QLatin1String("meshes go through 'voxelize'")), qPrintable(r.err));
+    // A broken input: an error, and no output.
+    QVERIFY(test::writeFile(dir + QStringLiteral("/bad.vox"), "VOX nonsense"));
+    r = cli({QStringLiteral("convert"), dir + QStringLiteral("/bad.vox"), QStringLiteral("-o"), dir + QStringLiteral("/bad.vdb")});
+    QCOMPARE(r.code, 1);
+    QVERIFY(r.err.startsWith(QLatin1String("error: cannot read")));
+    QVERIFY(!QFile::exists(dir + QStringLiteral("/bad.vdb")));
+}
+
+void TestCli::formatOptionErrors()
+{
+    const QString dir = test::scratchDir(QStringLiteral("clioptions"));
+    Run r = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), dir + QStringLiteral("/s.vdb"), QStringLiteral("--palette"), QStringLiteral("p.txt")});
+    QCOMPARE(r.code, 2);
+    QVERIFY2(r.err.contains(QLatin1String("OpenVDB files take no --palette")), qPrintable(r.err));
+    r = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), dir + QStringLiteral("/s.vdb"), QStringLiteral("--vdb"), QStringLiteral("sparkly")});
+    QCOMPARE(r.code, 2);
+    QVERIFY2(r.err.contains(QLatin1String("--vdb takes fog, levelset")), qPrintable(r.err));
+    r = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), dir + QStringLiteral("/s.vox"), QStringLiteral("--palette"), dir + QStringLiteral("/none.txt")});
+    QCOMPARE(r.code, 1);
+    QVERIFY2(r.err.contains(QLatin1String("no such file")), qPrintable(r.err));
+    QVERIFY(!QFile::exists(dir + QStringLiteral("/s.vox")));
+    QVERIFY(QDir(dir).entryList(QDir::Files).isEmpty());
+}
+
+namespace {
+/// A folder of two good meshes and a broken one.
+QString meshFolder(const QString &name)
+{
+    const QString dir = test::scratchDir(name);
+    const QString in = dir + QStringLiteral("/in");
+    QDir().mkpath(in);
+    meshgen::writeObj(meshgen::box(glm::dvec3(0.0), glm::dvec3(1.0, 2.0, 3.0)), in + QStringLiteral("/box.obj"));
+    meshgen::writeObj(meshgen::torus(1.0, 0.3, 32, 16), in + QStringLiteral("/torus.obj"));
+    test::writeFile(in + QStringLiteral("/broken.obj"), "this is not a mesh\nf 1 2 3\n");
+    test::writeFile(in + QStringLiteral("/notes.txt"), "not a mesh file: skipped");
+    return dir;
+}
+} // namespace
+
+void TestCli::batchFolder()
+{
+    const QString dir = meshFolder(QStringLiteral("clibatch"));
+    const Run r = cli({QStringLiteral("voxelize"), dir + QStringLiteral("/in"), QStringLiteral("-o"), dir + QStringLiteral("/out"), QStringLiteral("--format"),
+                       QStringLiteral("vox"), QStringLiteral("-j"), QStringLiteral("2"), QStringLiteral("-r"), QStringLiteral("32"), QStringLiteral("--backend"),
+                       QStringLiteral("cpu")});
+    QCOMPARE(r.code, 1); // one failed
+    QVERIFY2(r.out.contains(QLatin1String("3 meshes: 2 converted, 1 failed")), qPrintable(r.out));
+    QVERIFY2(r.out.contains(QLatin1String("failed: ")) && r.out.contains(QLatin1String("broken.obj")), qPrintable(r.out));
+    QVERIFY2(r.err.contains(QLatin1String("/3] ")), qPrintable(r.err)); // the progress lines
+    QVERIFY_OK(VoxFormat().read(dir + QStringLiteral("/out/box.vox")));
+    QVERIFY_OK(VoxFormat().read(dir + QStringLiteral("/out/torus.vox")));
+    QCOMPARE(QDir(dir + QStringLiteral("/out")).entryList(QDir::Files).size(), 2);
+    // Several files name the inputs one by one; all good: exit 0. -o ending in / is a folder.
+    const Run ok = cli({QStringLiteral("voxelize"), dir + QStringLiteral("/in/box.obj"), QStringLiteral("-o"), dir + QStringLiteral("/one/"),
+                        QStringLiteral("--format"), QStringLiteral("binvox"), QStringLiteral("-r"), QStringLiteral("32"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+    QVERIFY2(ok.code == 0, qPrintable(ok.err + ok.out));
+    QVERIFY_OK(BinvoxFormat().read(dir + QStringLiteral("/one/box.binvox")));
+    // A file as the output of a batch is a usage error.
+    const Run bad = cli({QStringLiteral("voxelize"), dir + QStringLiteral("/in"), QStringLiteral("-o"), dir + QStringLiteral("/x.vox")});
+    QCOMPARE(bad.code, 2);
+}
+
+void TestCli::batchScripts()
+{
+    // The recipes of docs/batch.md, run for real: GNU parallel, and the Slurm array script as
+    // two array tasks (Slurm's variables set by hand: no cluster here).
+    const QString examples = QStringLiteral(QT_TESTCASE_SOURCEDIR "/../docs/examples");
+    const QString dir = meshFolder(QStringLiteral("clirecipes"));
+    QProcess p;
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert(QStringLiteral("VOXSMITH_CLI"), QStringLiteral(VOXSMITH_CLI));
+    env.insert(QStringLiteral("JOBS"), QStringLiteral("2"));
+    p.setProcessEnvironment(env);
+    p.start(examples + QStringLiteral("/voxelize-parallel.sh"), {dir + QStringLiteral("/in"), dir + QStringLiteral("/par"), QStringLiteral("--format"),
+                                                                  QStringLiteral("vox"), QStringLiteral("-r"), QStringLiteral("32"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+    QVERIFY(p.waitForFinished(300000));
+    QCOMPARE(p.exitCode(), 1); // GNU parallel: the number of failed jobs
+    QVERIFY_OK(VoxFormat().read(dir + QStringLiteral("/par/box.vox")));
+    QVERIFY_OK(VoxFormat().read(dir + QStringLiteral("/par/torus.vox")));
+    const QString log = QString::fromUtf8(test::readFile(dir + QStringLiteral("/par/jobs.log")));
+    QCOMPARE(log.count(QLatin1Char('\n')), 4); // a header and three jobs
+    QVERIFY(log.contains(QLatin1String("broken.obj")));
+
+    const QString list = dir + QStringLiteral("/list.txt");
+    QVERIFY(test::writeFile(list, (dir + QStringLiteral("/in/box.obj\n") + dir + QStringLiteral("/in/broken.obj\n") + dir + QStringLiteral("/in/torus.obj\n")).toUtf8()));
+    int failedTasks = 0;
+    for (int task = 0; task < 2; ++task) {
+        env.insert(QStringLiteral("SLURM_ARRAY_TASK_ID"), QString::number(task));
+        env.insert(QStringLiteral("SLURM_ARRAY_TASK_COUNT"), QStringLiteral("2"));
+        p.setProcessEnvironment(env);
+        p.start(examples + QStringLiteral("/voxelize-slurm.sh"), {list, dir + QStringLiteral("/slurm"), QStringLiteral("--format"), QStringLiteral("binvox"),
+                                                                   QStringLiteral("-r"), QStringLiteral("32"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+        QVERIFY(p.waitForFinished(300000));
+        failedTasks += p.exitCode() != 0;
+    }
+    // Task 0 has box and torus (lines 0 and 2), task 1 the broken mesh.
+    QCOMPARE(failedTasks, 1);
+    QVERIFY_OK(BinvoxFormat().read(dir + QStringLiteral("/slurm/box.binvox")));
+    QVERIFY_OK(BinvoxFormat().read(dir + QStringLiteral("/slurm/torus.binvox")));
+    QVERIFY(QString::fromUtf8(test::readFile(dir + QStringLiteral("/slurm/task-1.log"))).contains(QLatin1String("1 failed")));
 }
 
 QTEST_GUILESS_MAIN(TestCli)

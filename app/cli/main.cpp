@@ -397,7 +397,9 @@ int runVoxelize(const QStringList &args)
     if (rasterGiven && options.backend == Backend::Cpu)
         printErr(QStringLiteral("note: --raster applies to the GPU backend; the CPU backend is exact and has no raster mode"));
 
-    const bool batch = inputs.size() > 1 || (inputs.size() == 1 && QFileInfo(inputs.first()).isDir());
+    // A batch: several inputs, a folder of meshes, or a folder to write into (-o out/).
+    const bool batch = inputs.size() > 1 || (inputs.size() == 1 && QFileInfo(inputs.first()).isDir()) || QFileInfo(output).isDir()
+        || output.endsWith(QLatin1Char('/'));
     if (batch) {
         if (!formatExt.isEmpty() && !FormatRegistry::forPath(QStringLiteral("x.") + formatExt, VoxelFormat::Write))
             return usageError(QStringLiteral("--format %1: use one of %2").arg(formatExt, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
