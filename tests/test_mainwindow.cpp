@@ -1,6 +1,8 @@
 // The real main window under Xvfb on llvmpipe: open, voxelize, slice, click, inspect, export.
 #include "testutil.h"
 
+#include "formats/voxformat.h"
+
 #include "editorstate.h"
 #include "editops.h"
 #include "facebuffer.h"
@@ -26,6 +28,9 @@
 #include <QTextBrowser>
 #include <QApplication>
 #include <QComboBox>
+#include <QDialogButtonBox>
+#include <QLineEdit>
+#include <QPushButton>
 #include <QFile>
 #include <QCheckBox>
 #include <QInputDialog>
@@ -101,6 +106,7 @@ private Q_SLOTS:
     void solidFillFromTheDock();
     void corruptFileShowsAnErrorAndKeepsRunning();
     void openVoxelizeSliceClickInspect();
+    void exportAsOtherFormats();
     void exportThroughTheFileMenu();
     void hardwareRasterIsDisabledHere();
     void volumeViewRenders();
@@ -218,6 +224,60 @@ void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
     waitIdle(w);
     QVERIFY(w.lastError().startsWith(QLatin1String("cannot read")));
     QCOMPARE(w.document()->grid().voxelCount(), before);
+}
+
+void TestMainWindow::exportAsOtherFormats()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    const QString dir = test::scratchDir(QStringLiteral("guiexport"));
+    QString filters;
+    w.setFileDialogHook([&](const QString &, const QString &, const QString &filter, bool save) {
+        filters = filter;
+        return save ? dir + QStringLiteral("/knot.vox") : dir + QStringLiteral("/knot.vox");
+    });
+    // File > Export As: the file, then the format's options.
+    w.exportAsAction()->trigger();
+    for (const auto &f : FormatRegistry::all())
+        QVERIFY2(filters.contains(f->nameFilter()), qPrintable(filters));
+    QDialog *dialog = nullptr;
+    QTRY_VERIFY((dialog = w.findChild<QDialog *>(QStringLiteral("ExportOptionsDialog"))) && dialog->isVisible());
+    auto *up = dialog->findChild<QComboBox *>(QStringLiteral("ExportOption_up"));
+    QVERIFY(up);
+    QCOMPARE(up->currentData().toString(), QStringLiteral("z")); // MagicaVoxel is Z up; the knot is Z up
+    QVERIFY(dialog->findChild<QLineEdit *>(QStringLiteral("ExportOption_palette")));
+    for (QLabel *l : dialog->findChildren<QLabel *>())
+        QVERIFY2(!l->text().contains(QLatin1String("--")), "no command-line flags in the GUI");
+    up->setCurrentIndex(up->findData(QStringLiteral("y")));
+    auto *buttons = dialog->findChild<QDialogButtonBox *>();
+    QTest::mouseClick(buttons->button(QDialogButtonBox::Ok), Qt::LeftButton);
+    waitIdle(w);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    const Result<VoxelGrid> vox = VoxFormat().read(dir + QStringLiteral("/knot.vox"));
+    QVERIFY_OK(vox);
+    QCOMPARE(vox->voxelCount(), w.document()->grid().voxelCount());
+    const glm::ivec3 d = w.document()->grid().spec().dims;
+    const glm::ivec3 extent = vox->activeBounds()->second - vox->activeBounds()->first + 1;
+    const glm::ivec3 own = w.document()->grid().activeBounds()->second - w.document()->grid().activeBounds()->first + 1;
+    QCOMPARE(extent, glm::ivec3(own.x, own.z, own.y)); // turned Z up -> Y up
+    (void)d;
+    // The document is not changed by an export.
+    QVERIFY(!w.isWindowModified());
+    // File > Open Voxels reads it back (and lists every format it reads).
+    w.openVoxelsAction()->trigger();
+    waitIdle(w);
+    QVERIFY2(filters.contains(QLatin1String("*.vox")) && filters.contains(QLatin1String("*.binvox")), qPrintable(filters));
+    QCOMPARE(w.document()->grid().voxelCount(), vox->voxelCount());
+    QCOMPARE(w.document()->upAxis(), 1); // written Y up, and the file says so
+    // A mesh export writes its companions; a bad palette is an error box, and no file.
+    w.setFileDialogHook([&](const QString &, const QString &, const QString &, bool) { return dir + QStringLiteral("/bad.vox"); });
+    w.exportAsAction()->trigger();
+    QTRY_VERIFY((dialog = w.findChild<QDialog *>(QStringLiteral("ExportOptionsDialog"))) && dialog->isVisible());
+    dialog->findChild<QLineEdit *>(QStringLiteral("ExportOption_palette"))->setText(dir + QStringLiteral("/missing.png"));
+    QTest::mouseClick(dialog->findChild<QDialogButtonBox *>()->button(QDialogButtonBox::Ok), Qt::LeftButton);
+    waitIdle(w);
+    QVERIFY2(w.lastError().contains(QLatin1String("missing.png")), qPrintable(w.lastError()));
+    QVERIFY(!QFile::exists(dir + QStringLiteral("/bad.vox")));
 }
 
 void TestMainWindow::openVoxelizeSliceClickInspect()

@@ -97,6 +97,8 @@ public:
     InspectorDock *inspector() const { return m_inspector; }
     VoxelizeDock *voxelizeDock() const { return m_voxelizeDock; }
     QAction *exportVdbAction() const { return m_exportVdb; }
+    QAction *exportAsAction() const { return m_exportAs; }
+    QAction *openVoxelsAction() const { return m_openVoxels; }
     QAction *saveAction() const { return m_save; }
     QAction *saveAsAction() const { return m_saveAs; }
     /// @brief Every action with a key, and the views' own keys: (what, keys) pairs, as the

@@ -176,6 +176,7 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
         put32(c, 0);
         putDict(c, {{"_name", "voxsmith"},
                     {VoxelSizeKey.toStdString(), QString::number(spec.voxelSize, 'g', 17).toStdString()},
+                    {"voxsmith_up_axis", up.value() == 2 ? "Z" : "Y"},
                     {OriginKey.toStdString(), QStringLiteral("%1 %2 %3").arg(worldCorner.x, 0, 'g', 17).arg(worldCorner.y, 0, 'g', 17).arg(worldCorner.z, 0, 'g', 17).toStdString()}});
         put32(c, 1);  // child
         put32(c, -1); // reserved
@@ -657,7 +658,10 @@ Result<VoxelGrid> VoxFormat::read(const QString &path, Interrupter &interrupter)
         spec.origin = corner + glm::dvec3(lo) * spec.voxelSize;
         VoxelGrid grid(spec);
         grid.setHasColour(true);
-        grid.metadata()[QStringLiteral("voxsmith_up_axis")] = QStringLiteral("Z");
+        grid.metadata()[QStringLiteral("voxsmith_up_axis")] = QStringLiteral("Z"); // MagicaVoxel's, unless we wrote otherwise
+        if (auto root = p.nodes.find(0); root != p.nodes.end())
+            if (auto u = root->second.attributes.find("voxsmith_up_axis"); u != root->second.attributes.end() && u->second == "Y")
+                grid.metadata()[QStringLiteral("voxsmith_up_axis")] = QStringLiteral("Y");
         grid.metadata()[QStringLiteral("source")] = QFileInfo(path).fileName();
         const std::array<Rgba8, 256> &palette = p.palette ? *p.palette : defaultPalette();
         VoxelGrid::Accessor acc = grid.accessor();
