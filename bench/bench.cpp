@@ -11,6 +11,7 @@
 #include "formats/openvdbreader.h"
 #include "processmemory.h"
 #include "formats/vdbformat.h"
+#include "formats/voxelformat.h"
 #include "voxelize/voxelizer.h"
 
 #include <QCoreApplication>
@@ -202,6 +203,58 @@ int solidCosts(const QStringList &meshes, const std::vector<int> &resolutions, i
         });
 }
 
+/// --export: the time each format takes to write one grid (CPU voxelization with colours),
+/// and the files' size.
+int exportCosts(const QStringList &meshes, const std::vector<int> &resolutions, int repeat, const QString &folder)
+{
+    installOpenVdbReader();
+    std::printf("%-22s %5s %10s  %-16s %9s %10s\n", "mesh", "res", "voxels", "format", "write s", "size MB");
+    return forEachCase(meshes, resolutions, [&](const QString &m, const TriangleMesh &mesh, int n) {
+        VoxelizeOptions o;
+        o.resolution = n;
+        Result<VoxelGrid> grid = CpuVoxelizer::voxelize(mesh, o);
+        if (!grid) {
+            std::fprintf(stderr, "error: %s\n", qPrintable(grid.error().message));
+            return 1;
+        }
+        grid->metadata()[QStringLiteral("voxsmith_up_axis")] = QStringLiteral("Z"); // no turning: the write alone
+        struct Case { QString label, ext; QMap<QString, QString> options; };
+        std::vector<Case> cases;
+        for (const auto &f : FormatRegistry::all())
+            if (f->capabilities() & VoxelFormat::Write)
+                cases.push_back({f->shortName(), f->extensions().first(), {}});
+        cases.push_back({QStringLiteral("vdb levelset"), QStringLiteral("vdb"), {{QStringLiteral("vdb"), QStringLiteral("levelset")}}});
+        cases.push_back({QStringLiteral("ply points"), QStringLiteral("ply"), {{QStringLiteral("ply"), QStringLiteral("points")}}});
+        for (const Case &c : cases) {
+            std::vector<double> times;
+            double bytes = 0;
+            for (int r = 0; r < repeat; ++r) {
+                const QString path = folder + QStringLiteral("/export.") + c.ext;
+                WriteOptions wo;
+                wo.values = c.options;
+                wo.mesh = &mesh;
+                const auto t = Clock::now();
+                Result<WriteReport> w = FormatRegistry::forPath(path, VoxelFormat::Write)->write(grid.value(), path, wo);
+                times.push_back(since(t));
+                if (!w) {
+                    std::fprintf(stderr, "error: %s\n", qPrintable(w.error().message));
+                    return 1;
+                }
+                bytes = 0;
+                for (const QString &f : w->files) {
+                    bytes += double(QFileInfo(f).size());
+                    if (r + 1 == repeat)
+                        QFile::remove(f);
+                }
+            }
+            std::printf("%-22s %5d %10llu  %-16s %9.3f %10.1f\n", qPrintable(QFileInfo(m).fileName().left(22)), n,
+                        static_cast<unsigned long long>(grid->voxelCount()), qPrintable(c.label), median(times), bytes / 1e6);
+            std::fflush(stdout);
+        }
+        return 0;
+    });
+}
+
 void usage()
 {
     std::fputs("usage: voxsmith-bench [options] [MESH...]\n"
@@ -214,6 +267,8 @@ void usage()
                 "  --svg PREFIX             write PREFIX-resolution.svg and PREFIX-triangles.svg\n"
                 "  --quick                  small generated meshes at 64 and 128, one run each\n"
                 "  --documents              time saving, autosaving and opening documents instead\n"
+                "  --export                 time writing every export format instead
+"
                 "  --solid                  time solid fills (whole voxsmith-cli process) against OpenVDB's\n"
                 "                           level set turned fog volume instead\n"
                 "Without MESH: generated tori of 10k, 100k and 1M triangles, assimp test models, and\n"
@@ -230,7 +285,7 @@ int main(int argc, char **argv)
     QStringList args = app.arguments().mid(1);
     std::vector<int> resolutions{256, 512, 1024};
     int repeat = 3;
-    bool peer = true, quick = false, wholeProcess = true, documents = false, solid = false;
+    bool peer = true, quick = false, wholeProcess = true, documents = false, solid = false, exports = false;
     QString json, svg;
     QStringList meshes, modeNames;
     for (int i = 0; i < args.size(); ++i) {
@@ -261,6 +316,8 @@ int main(int argc, char **argv)
             documents = true;
         } else if (a == QLatin1String("--solid")) {
             solid = true;
+        } else if (a == QLatin1String("--export")) {
+            exports = true;
         } else if (a.startsWith(QLatin1Char('-'))) {
             std::fprintf(stderr, "error: unknown option %s\n", qPrintable(a));
             usage();
@@ -297,6 +354,8 @@ int main(int argc, char **argv)
 
     if (documents)
         return documentCosts(meshes, resolutions, repeat, tmp.path());
+    if (exports)
+        return exportCosts(meshes, resolutions, repeat, tmp.path());
     if (solid)
         return solidCosts(meshes, resolutions, repeat, tmp.path(), findCli());
 
