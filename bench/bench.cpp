@@ -267,8 +267,7 @@ void usage()
                 "  --svg PREFIX             write PREFIX-resolution.svg and PREFIX-triangles.svg\n"
                 "  --quick                  small generated meshes at 64 and 128, one run each\n"
                 "  --documents              time saving, autosaving and opening documents instead\n"
-                "  --export                 time writing every export format instead
-"
+                "  --export                 time writing every export format instead\n"
                 "  --solid                  time solid fills (whole voxsmith-cli process) against OpenVDB's\n"
                 "                           level set turned fog volume instead\n"
                 "Without MESH: generated tori of 10k, 100k and 1M triangles, assimp test models, and\n"

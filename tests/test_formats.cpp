@@ -21,6 +21,8 @@
 #include <openvdb/openvdb.h>
 
 #include <QFile>
+#include <QLocale>
+#include <QProcess>
 #include <QTest>
 
 #include <glm/geometric.hpp>
@@ -151,6 +153,7 @@ private Q_SLOTS:
     void pointCloud();
     void nanovdbReadsInNanoVdb();
     void levelSetFromMeshAndVoxels();
+    void openVdbsOwnTools();
     void hostileFiles_data();
     void hostileFiles();
 };
@@ -609,6 +612,50 @@ void TestFormats::levelSetFromMeshAndVoxels()
             QVERIFY2(std::abs(d - 1.5 * vs) < 0.6 * vs, qPrintable(QString::number(d / vs)));
         }
     }
+}
+
+namespace {
+struct Tool
+{
+    int code = -1;
+    QString out;
+};
+Tool runTool(const QString &program, const QStringList &args)
+{
+    QProcess p;
+    p.setProcessChannelMode(QProcess::MergedChannels);
+    p.start(program, args);
+    if (!p.waitForFinished(120000))
+        return {};
+    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2, QString::fromUtf8(p.readAll())};
+}
+} // namespace
+
+void TestFormats::openVdbsOwnTools()
+{
+    // Debian's libopenvdb-tools and libnanovdb-tools (dev.sh installs them): vdb_print reads
+    // our .vdb files, fog and level set; nanovdb_validate checks our .nvdb's checksums and
+    // structure, nanovdb_print lists its grids.
+    const VoxelGrid grid = sampleGrid(48);
+    const QString dir = test::scratchDir(QStringLiteral("vdbtools"));
+    QVERIFY_OK(VdbFormat().write(grid, dir + QStringLiteral("/fog.vdb")));
+    WriteOptions ls;
+    ls.values[QStringLiteral("vdb")] = QStringLiteral("levelset");
+    const TriangleMesh sample = meshgen::sample();
+    ls.mesh = &sample;
+    QVERIFY_OK(VdbFormat().write(grid, dir + QStringLiteral("/ls.vdb"), ls));
+    QVERIFY_OK(NanoVdbFormat().write(grid, dir + QStringLiteral("/fog.nvdb")));
+    Tool t = runTool(QStringLiteral("vdb_print"), {QStringLiteral("-l"), dir + QStringLiteral("/fog.vdb")});
+    QVERIFY2(t.code == 0, qPrintable(t.out));
+    QVERIFY2(t.out.contains(QLatin1String("density")) && t.out.contains(QLatin1String("Cd")), qPrintable(t.out));
+    const QString count = QLocale(QLocale::English).toString(qulonglong(grid.voxelCount())); // "9,544"
+    QVERIFY2(t.out.count(QLatin1String("Number of active voxels:       ") + count) == 2, qPrintable(t.out));
+    t = runTool(QStringLiteral("vdb_print"), {dir + QStringLiteral("/ls.vdb")});
+    QVERIFY2(t.code == 0 && t.out.contains(QLatin1String("surface")), qPrintable(t.out));
+    t = runTool(QStringLiteral("nanovdb_validate"), {QStringLiteral("-v"), dir + QStringLiteral("/fog.nvdb")});
+    QVERIFY2(t.code == 0 && t.out.count(QLatin1String(": passed")) == 2, qPrintable(t.out));
+    t = runTool(QStringLiteral("nanovdb_print"), {dir + QStringLiteral("/fog.nvdb")});
+    QVERIFY2(t.code == 0 && t.out.contains(QLatin1String("FOG")) && t.out.contains(QString::number(grid.voxelCount())), qPrintable(t.out));
 }
 
 void TestFormats::hostileFiles_data()

@@ -1,10 +1,9 @@
 #include "formats/voxelmesh.h"
 
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
-#include <map>
-#include <unordered_map>
 
 namespace voxsmith {
 
@@ -65,12 +64,14 @@ std::vector<VoxelQuad> voxelQuads(const VoxelGrid &grid, bool merge, Interrupter
                 }
                 continue;
             }
-            // Runs along u within a row, then runs with the same span and colour stacked along v.
-            struct Open { std::size_t quad; };
-            std::unordered_map<std::uint64_t, std::size_t> open, next; // (u0, u1, colour) -> quad, for the row above
+            // Runs along u within a row, then runs with the same span and colour stacked along v:
+            // the rows come in order, and the spans of a row in order of u, so the spans of the
+            // row below are matched with a walk, not a lookup.
+            struct Span { int u0, u1; std::uint32_t colour; std::size_t quad; };
+            std::vector<Span> below, here;
             int curLayer = 0, curV = 0;
             bool first = true;
-            auto spanKey = [](int u0, int u1, std::uint32_t c) { return (std::uint64_t(std::uint32_t(u0 + Bias)) << 42) ^ (std::uint64_t(std::uint32_t(u1 + Bias)) << 21) ^ (std::uint64_t(c) * 0x9e3779b97f4a7c15ull); };
+            std::size_t walk = 0;
             std::size_t i = 0;
             while (i < faces.size()) {
                 const int layer = layerOf(faces[i].key), v = vOf(faces[i].key), u0 = uOf(faces[i].key);
@@ -82,23 +83,23 @@ std::vector<VoxelQuad> voxelQuads(const VoxelGrid &grid, bool merge, Interrupter
                     ++j;
                 }
                 if (first || layer != curLayer || v != curV) {
-                    // A new row: the open spans are those of the row just finished, if it is v - 1.
                     const bool adjacent = !first && layer == curLayer && v == curV + 1;
-                    open.swap(next);
-                    next.clear();
+                    below.swap(here);
+                    here.clear();
                     if (!adjacent)
-                        open.clear();
+                        below.clear();
+                    walk = 0;
                     curLayer = layer, curV = v, first = false;
                 }
-                const std::uint64_t k = spanKey(u0, u1, colour);
-                auto it = open.find(k);
-                if (it != open.end() && quads[it->second].u0 == u0 && quads[it->second].u1 == u1 && quads[it->second].colour == colour) {
-                    quads[it->second].v1 = v + 1;
-                    next[k] = it->second;
-                    open.erase(it);
+                while (walk < below.size() && below[walk].u0 < u0)
+                    ++walk;
+                if (walk < below.size() && below[walk].u0 == u0 && below[walk].u1 == u1 && below[walk].colour == colour) {
+                    quads[below[walk].quad].v1 = v + 1;
+                    here.push_back({u0, u1, colour, below[walk].quad});
+                    ++walk;
                 } else {
                     quads.push_back({std::uint8_t(axis), std::int8_t(sign), layer, u0, v, u1, v + 1, colour});
-                    next[k] = quads.size() - 1;
+                    here.push_back({u0, u1, colour, quads.size() - 1});
                 }
                 i = j;
             }
@@ -107,20 +108,6 @@ std::vector<VoxelQuad> voxelQuads(const VoxelGrid &grid, bool merge, Interrupter
 }
 
 namespace {
-
-struct LineKey
-{
-    std::uint8_t axis; // the line runs along this axis
-    int a, b;          // the other two coordinates, in axis order
-    bool operator==(const LineKey &) const = default;
-};
-struct LineHash
-{
-    std::size_t operator()(const LineKey &k) const
-    {
-        return std::size_t((std::uint64_t(std::uint32_t(k.a)) * 0x9e3779b97f4a7c15ull) ^ (std::uint64_t(std::uint32_t(k.b)) * 0xc2b2ae3d27d4eb4full) ^ k.axis);
-    }
-};
 
 glm::ivec3 corner(const VoxelQuad &q, int u, int v)
 {
@@ -131,56 +118,109 @@ glm::ivec3 corner(const VoxelQuad &q, int u, int v)
     return p;
 }
 
-LineKey lineThrough(const glm::ivec3 &p, int axis)
+/// A point on an axis-aligned line: the line (its axis and the other two coordinates) in the
+/// high bits, the coordinate along it in the low 20, so that sorting groups lines and orders
+/// points along them. Coordinates are biased by 2^19.
+constexpr int LineBias = 1 << 19;
+std::uint64_t linePoint(const glm::ivec3 &p, int axis, int along)
 {
     const int o1 = (axis + 1) % 3, o2 = (axis + 2) % 3;
-    return {std::uint8_t(axis), p[std::min(o1, o2)], p[std::max(o1, o2)]};
+    const int a = p[std::min(o1, o2)], b = p[std::max(o1, o2)];
+    return std::uint64_t(axis) << 60 | std::uint64_t(a + LineBias) << 40 | std::uint64_t(b + LineBias) << 20 | std::uint64_t(along + LineBias);
+}
+
+/// Open addressing from (doubled position, colour) to a vertex index.
+class VertexIndex
+{
+public:
+    explicit VertexIndex(std::size_t expected)
+    {
+        std::size_t n = 16;
+        while (n < 2 * expected)
+            n <<= 1;
+        m_slots.assign(n, Slot{});
+        m_mask = n - 1;
+    }
+    /// The index of the vertex, or @p next when it is new.
+    std::uint32_t find(std::uint64_t position, std::uint32_t colour, std::uint32_t next, bool &added)
+    {
+        if (4 * (m_used + 1) > 3 * m_slots.size())
+            grow();
+        std::uint64_t h = position * 0x9e3779b97f4a7c15ull ^ (std::uint64_t(colour) * 0xc2b2ae3d27d4eb4full);
+        h ^= h >> 29;
+        for (std::size_t i = std::size_t(h) & m_mask;; i = (i + 1) & m_mask) {
+            Slot &s = m_slots[i];
+            if (s.index == Empty) {
+                s = {position, colour, next};
+                ++m_used;
+                added = true;
+                return next;
+            }
+            if (s.position == position && s.colour == colour) {
+                added = false;
+                return s.index;
+            }
+        }
+    }
+
+private:
+    static constexpr std::uint32_t Empty = 0xffffffffu;
+    struct Slot { std::uint64_t position = 0; std::uint32_t colour = 0; std::uint32_t index = Empty; };
+    void grow()
+    {
+        std::vector<Slot> old;
+        old.swap(m_slots);
+        m_slots.assign(old.size() * 2, Slot{});
+        m_mask = m_slots.size() - 1;
+        m_used = 0;
+        bool added;
+        for (const Slot &s : old)
+            if (s.index != Empty)
+                find(s.position, s.colour, s.index, added);
+    }
+    std::vector<Slot> m_slots;
+    std::size_t m_mask = 0, m_used = 0;
+};
+
+std::uint64_t packPosition(const glm::ivec3 &p2)
+{
+    constexpr int Bias = 1 << 20;
+    return std::uint64_t(p2.x + Bias) << 42 | std::uint64_t(p2.y + Bias) << 21 | std::uint64_t(p2.z + Bias);
 }
 
 } // namespace
 
 VoxelMesh triangulate(const std::vector<VoxelQuad> &quads, Interrupter &interrupter)
 {
-    // Every quad corner, on the two lines of its quad's edges.
-    std::unordered_map<LineKey, std::vector<int>, LineHash> lines;
-    for (const VoxelQuad &q : quads) {
+    // Every quad corner, on the two lines of its quad's edges, sorted along each line.
+    std::vector<std::uint64_t> points(quads.size() * 8);
+    tbb::parallel_for(std::size_t(0), quads.size(), [&](std::size_t qi) {
+        const VoxelQuad &q = quads[qi];
         const int ua = (q.axis + 1) % 3, va = (q.axis + 2) % 3;
         for (int c = 0; c < 4; ++c) {
             const glm::ivec3 p = corner(q, (c & 1) ? q.u1 : q.u0, (c & 2) ? q.v1 : q.v0);
-            lines[lineThrough(p, ua)].push_back(p[ua]);
-            lines[lineThrough(p, va)].push_back(p[va]);
+            points[8 * qi + 2 * std::size_t(c)] = linePoint(p, ua, p[ua]);
+            points[8 * qi + 2 * std::size_t(c) + 1] = linePoint(p, va, p[va]);
         }
-    }
-    for (auto &[k, v] : lines) {
-        std::sort(v.begin(), v.end());
-        v.erase(std::unique(v.begin(), v.end()), v.end());
-    }
+    });
+    tbb::parallel_sort(points.begin(), points.end());
+    points.erase(std::unique(points.begin(), points.end()), points.end());
     if (interrupter.wasInterrupted(50))
         return {};
 
     VoxelMesh mesh;
-    struct VertexKey
-    {
-        glm::ivec3 p;
-        std::uint32_t colour;
-        bool operator==(const VertexKey &) const = default;
-    };
-    struct VertexHash
-    {
-        std::size_t operator()(const VertexKey &k) const
-        {
-            return std::size_t((std::uint64_t(std::uint32_t(k.p.x)) * 0x9e3779b97f4a7c15ull) ^ (std::uint64_t(std::uint32_t(k.p.y)) * 0xc2b2ae3d27d4eb4full)
-                               ^ (std::uint64_t(std::uint32_t(k.p.z)) * 0x165667b19e3779f9ull) ^ (std::uint64_t(k.colour) << 7));
-        }
-    };
-    std::unordered_map<VertexKey, std::uint32_t, VertexHash> vertexIndex;
+    mesh.positions2.reserve(quads.size() * 2);
+    mesh.colours.reserve(quads.size() * 2);
+    mesh.indices.reserve(quads.size() * 6);
+    VertexIndex index(quads.size() * 2);
     auto vertex = [&](const glm::ivec3 &p2, std::uint32_t colour) {
-        auto [it, added] = vertexIndex.try_emplace(VertexKey{p2, colour}, std::uint32_t(mesh.positions2.size()));
+        bool added = false;
+        const std::uint32_t i = index.find(packPosition(p2), colour, std::uint32_t(mesh.positions2.size()), added);
         if (added) {
             mesh.positions2.push_back(p2);
             mesh.colours.push_back(colour);
         }
-        return it->second;
+        return i;
     };
     std::vector<glm::ivec3> ring;
     for (std::size_t qi = 0; qi < quads.size(); ++qi) {
@@ -191,16 +231,15 @@ VoxelMesh triangulate(const std::vector<VoxelQuad> &quads, Interrupter &interrup
         ring.clear();
         auto edge = [&](const glm::ivec3 &from, const glm::ivec3 &to, int along) {
             ring.push_back(from);
-            const auto it = lines.find(lineThrough(from, along));
-            if (it == lines.end())
-                return;
-            const std::vector<int> &on = it->second;
             const int lo = std::min(from[along], to[along]), hi = std::max(from[along], to[along]);
-            auto first = std::upper_bound(on.begin(), on.end(), lo), last = std::lower_bound(on.begin(), on.end(), hi);
+            auto first = std::upper_bound(points.begin(), points.end(), linePoint(from, along, lo));
+            auto last = std::lower_bound(first, points.end(), linePoint(from, along, hi));
+            if (first == last)
+                return;
             const std::size_t start = ring.size();
             for (auto p = first; p != last; ++p) {
                 glm::ivec3 x = from;
-                x[along] = *p;
+                x[along] = int(*p & 0xfffff) - LineBias;
                 ring.push_back(x);
             }
             if (from[along] > to[along])
