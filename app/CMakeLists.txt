@@ -1,7 +1,7 @@
 # The command-line tool links only voxelcore: proof that the core needs no GUI.
 qt_add_executable(voxsmith-cli cli/main.cpp cli/cliinterrupter.h cli/cliinterrupter.cpp)
 target_link_libraries(voxsmith-cli PRIVATE voxsmith::voxelcore voxsmith_options)
-add_dependencies(voxsmith-cli voxsmith-import) # loaded at run time for non-OBJ meshes and textures
+add_dependencies(voxsmith-cli voxsmith-import voxsmith-openvdb) # loaded at run time: non-OBJ meshes and textures; reading .vdb, level sets
 set_target_properties(voxsmith-cli PROPERTIES MACOSX_BUNDLE OFF WIN32_EXECUTABLE OFF)
 
 # The editor library: document, undo commands, views, docks, main window. Tests link it.

@@ -170,6 +170,8 @@ void TestFormats::registryFindsEveryFormat()
     QVERIFY(!FormatRegistry::forPath(QStringLiteral("a.obj"), VoxelFormat::Read)); // a mesh, not voxels
     for (const auto &f : FormatRegistry::all()) {
         QVERIFY(!f->description().isEmpty());
+        for (const FormatOption &o : f->writeOptions())
+            QVERIFY2(!o.label.isEmpty() && !o.help.isEmpty() && !o.tip.isEmpty() && o.valueLabels.size() == o.values.size(), qPrintable(o.key));
         QCOMPARE(f->writeOptions().first().key, QStringLiteral("up"));
     }
 }

@@ -248,6 +248,9 @@ void TestMainWindow::exportAsOtherFormats()
     QVERIFY(dialog->findChild<QLineEdit *>(QStringLiteral("ExportOption_palette")));
     for (QLabel *l : dialog->findChildren<QLabel *>())
         QVERIFY2(!l->text().contains(QLatin1String("--")), "no command-line flags in the GUI");
+    for (QWidget *wdg : dialog->findChildren<QWidget *>())
+        QVERIFY2(!wdg->toolTip().contains(QLatin1String("--")) && !wdg->toolTip().contains(QLatin1String("levelset")), qPrintable(wdg->toolTip()));
+    QVERIFY(!up->toolTip().isEmpty());
     up->setCurrentIndex(up->findData(QStringLiteral("y")));
     auto *buttons = dialog->findChild<QDialogButtonBox *>();
     QTest::mouseClick(buttons->button(QDialogButtonBox::Ok), Qt::LeftButton);

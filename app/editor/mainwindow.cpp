@@ -1142,7 +1142,7 @@ void MainWindow::askExportOptions(const QString &path)
                 if (!file.isEmpty())
                     edit->setText(file);
             });
-            line->setToolTip(o.help[0].toUpper() + o.help.mid(1));
+            line->setToolTip(o.tip);
             form->addRow(o.label + QLatin1Char(':'), line);
         } else {
             row.combo = new QComboBox(dialog);
@@ -1153,7 +1153,7 @@ void MainWindow::askExportOptions(const QString &path)
             if (o.key == QLatin1String("up"))
                 initial = upDefault == 2 ? QStringLiteral("z") : QStringLiteral("y");
             row.combo->setCurrentIndex(std::max(0, int(o.values.indexOf(initial))));
-            row.combo->setToolTip(o.help[0].toUpper() + o.help.mid(1));
+            row.combo->setToolTip(o.tip);
             form->addRow(o.label + QLatin1Char(':'), row.combo);
         }
         rows->push_back(row);

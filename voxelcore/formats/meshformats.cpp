@@ -41,6 +41,7 @@ FormatOption mergeOption()
     o.key = QStringLiteral("faces");
     o.label = QStringLiteral("Faces");
     o.help = QStringLiteral("merged (default: coplanar faces of one colour become one rectangle) or each (one square per voxel face)");
+    o.tip = QStringLiteral("Merged faces make far fewer triangles and the same closed surface.");
     o.values = {QStringLiteral("merged"), QStringLiteral("each")};
     o.valueLabels = {QStringLiteral("Merged (fewer triangles)"), QStringLiteral("One per voxel face")};
     o.defaultValue = QStringLiteral("merged");
@@ -231,6 +232,7 @@ QList<FormatOption> PlyVoxelFormat::formatOptions() const
     kind.key = QStringLiteral("ply");
     kind.label = QStringLiteral("Contents");
     kind.help = QStringLiteral("mesh (default: the closed surface of the voxels) or points (every voxel centre, with colour and normal)");
+    kind.tip = QStringLiteral("A surface mesh of the voxels' outer faces, or one point at the centre of every voxel with its colour and normal.");
     kind.values = {QStringLiteral("mesh"), QStringLiteral("points")};
     kind.valueLabels = {QStringLiteral("Surface mesh"), QStringLiteral("Point cloud of voxel centres")};
     kind.defaultValue = QStringLiteral("mesh");

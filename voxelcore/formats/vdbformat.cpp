@@ -493,6 +493,9 @@ QList<FormatOption> VdbFormat::formatOptions() const
     kind.label = QStringLiteral("Volume");
     kind.help = QStringLiteral("fog (default: density 1 in every voxel, with Cd colours and normals) or levelset "
                                "(a narrow-band signed distance grid 'surface' in mesh units, from the mesh when there is one)");
+    kind.tip = QStringLiteral("A fog volume holds density 1 in every voxel, with colours and normals. A level set is the signed "
+                              "distance to the surface in mesh units, for remeshing; it is measured from the mesh while the "
+                              "voxels are as the mesh gave them, else from the voxels.");
     kind.values = {QStringLiteral("fog"), QStringLiteral("levelset")};
     kind.valueLabels = {QStringLiteral("Fog volume with colours"), QStringLiteral("Level set (signed distance)")};
     kind.defaultValue = QStringLiteral("fog");

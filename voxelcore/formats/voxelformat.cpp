@@ -35,6 +35,8 @@ QList<FormatOption> VoxelFormat::commonWriteOptions()
     up.label = QStringLiteral("Up axis in the file");
     up.help = QStringLiteral("the file's up axis, y or z; a Y-up model written Z up turns as Blender turns it "
                              "(default: the model's own, Z for .vox)");
+    up.tip = QStringLiteral("Which axis of the file points up. A model turned from Y up to Z up turns the way Blender imports "
+                            "it; Houdini keeps Y up. MagicaVoxel files are Z up.");
     up.values = {QStringLiteral("y"), QStringLiteral("z")};
     up.valueLabels = {QStringLiteral("Y up"), QStringLiteral("Z up")};
     return {up};
@@ -200,6 +202,8 @@ VoxelGrid reorientGrid(const VoxelGrid &grid, int fromUp, int toUp)
         acc.setVoxel(w, b);
     });
     out.sortBlocks();
+    for (const auto &b : out.blocks())
+        b->compact(); // a solid's interior shares one value again
     return out;
 }
 

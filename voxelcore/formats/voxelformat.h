@@ -25,6 +25,7 @@ struct FormatOption
     QString key;          ///< CLI option name without the dashes, e.g. "up"
     QString label;        ///< GUI label, e.g. "Up axis in the file"
     QString help;         ///< one line for `voxsmith-cli --help` and `voxsmith-cli formats`
+    QString tip;          ///< the GUI's tooltip: the same in the GUI's words (no option values)
     QStringList values;   ///< the values it takes; empty: a file name
     QStringList valueLabels; ///< GUI wording of each value (same order as values)
     QString defaultValue; ///< empty: the format decides (help says how)

@@ -188,6 +188,57 @@ std::uint64_t packPosition(const glm::ivec3 &p2)
     return std::uint64_t(p2.x + Bias) << 42 | std::uint64_t(p2.y + Bias) << 21 | std::uint64_t(p2.z + Bias);
 }
 
+/// Where each line's points start and end in the sorted point array: one probe of a flat
+/// table instead of a binary search through all of them.
+class LineRanges
+{
+public:
+    explicit LineRanges(const std::vector<std::uint64_t> &points)
+    {
+        std::size_t lines = 0;
+        for (std::size_t i = 0; i < points.size(); ++i)
+            lines += i == 0 || (points[i] >> 20) != (points[i - 1] >> 20);
+        std::size_t n = 16;
+        while (n < 2 * lines)
+            n <<= 1;
+        m_slots.assign(n, Slot{});
+        m_mask = n - 1;
+        for (std::size_t i = 0; i < points.size();) {
+            const std::uint64_t line = points[i] >> 20;
+            std::size_t j = i + 1;
+            while (j < points.size() && (points[j] >> 20) == line)
+                ++j;
+            for (std::size_t k = hash(line);; k = (k + 1) & m_mask)
+                if (m_slots[k].end == 0) {
+                    m_slots[k] = {line, std::uint32_t(i), std::uint32_t(j)};
+                    break;
+                }
+            i = j;
+        }
+    }
+    /// The range of @p line's points, or an empty one.
+    std::pair<std::uint32_t, std::uint32_t> find(std::uint64_t line) const
+    {
+        for (std::size_t k = hash(line);; k = (k + 1) & m_mask) {
+            const Slot &s = m_slots[k];
+            if (s.end == 0)
+                return {0, 0};
+            if (s.line == line)
+                return {s.begin, s.end};
+        }
+    }
+
+private:
+    struct Slot { std::uint64_t line = 0; std::uint32_t begin = 0, end = 0; };
+    std::size_t hash(std::uint64_t line) const
+    {
+        std::uint64_t h = line * 0x9e3779b97f4a7c15ull;
+        return std::size_t(h ^ (h >> 31)) & m_mask;
+    }
+    std::vector<Slot> m_slots;
+    std::size_t m_mask = 0;
+};
+
 } // namespace
 
 VoxelMesh triangulate(const std::vector<VoxelQuad> &quads, Interrupter &interrupter)
@@ -206,6 +257,36 @@ VoxelMesh triangulate(const std::vector<VoxelQuad> &quads, Interrupter &interrup
     tbb::parallel_sort(points.begin(), points.end());
     points.erase(std::unique(points.begin(), points.end()), points.end());
     if (interrupter.wasInterrupted(50))
+        return {};
+
+    // Each quad edge's corners of other quads, found in parallel: the first of them in the
+    // sorted points and how many (they lie between the edge's ends, in order along the line).
+    const LineRanges ranges(points);
+    struct EdgePoints { std::uint32_t first = 0, count = 0; };
+    std::vector<EdgePoints> edgePoints(quads.size() * 4);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, quads.size(), 4096), [&](const tbb::blocked_range<std::size_t> &r) {
+        for (std::size_t qi = r.begin(); qi != r.end(); ++qi) {
+            const VoxelQuad &q = quads[qi];
+            const int ua = (q.axis + 1) % 3, va = (q.axis + 2) % 3;
+            const glm::ivec3 c00 = corner(q, q.u0, q.v0), c11 = corner(q, q.u1, q.v1);
+            // Edges 0 and 2 run along u (at v0 and v1), 1 and 3 along v (at u1 and u0).
+            const glm::ivec3 from[4] = {c00, corner(q, q.u1, q.v0), c11, corner(q, q.u0, q.v1)};
+            const int along[4] = {ua, va, ua, va};
+            for (int e = 0; e < 4; ++e) {
+                const int a = along[e];
+                const int lo = a == ua ? q.u0 : q.v0, hi = a == ua ? q.u1 : q.v1;
+                const std::uint64_t line = linePoint(from[e], a, 0) >> 20;
+                const auto [begin, end] = ranges.find(line);
+                if (begin == end)
+                    continue;
+                const auto b = points.begin() + begin, en = points.begin() + end;
+                const auto first = std::upper_bound(b, en, linePoint(from[e], a, lo));
+                const auto last = std::lower_bound(first, en, linePoint(from[e], a, hi));
+                edgePoints[4 * qi + std::size_t(e)] = {std::uint32_t(first - points.begin()), std::uint32_t(last - first)};
+            }
+        }
+    });
+    if (interrupter.wasInterrupted(70))
         return {};
 
     VoxelMesh mesh;
@@ -229,17 +310,16 @@ VoxelMesh triangulate(const std::vector<VoxelQuad> &quads, Interrupter &interrup
         // The boundary, counter-clockwise seen from +axis: (u0,v0) -> (u1,v0) -> (u1,v1) -> (u0,v1),
         // with every corner of another quad that lies on an edge.
         ring.clear();
+        int e = 0;
         auto edge = [&](const glm::ivec3 &from, const glm::ivec3 &to, int along) {
             ring.push_back(from);
-            const int lo = std::min(from[along], to[along]), hi = std::max(from[along], to[along]);
-            auto first = std::upper_bound(points.begin(), points.end(), linePoint(from, along, lo));
-            auto last = std::lower_bound(first, points.end(), linePoint(from, along, hi));
-            if (first == last)
+            const EdgePoints ep = edgePoints[4 * qi + std::size_t(e++)];
+            if (ep.count == 0)
                 return;
             const std::size_t start = ring.size();
-            for (auto p = first; p != last; ++p) {
+            for (std::uint32_t k = 0; k < ep.count; ++k) {
                 glm::ivec3 x = from;
-                x[along] = int(*p & 0xfffff) - LineBias;
+                x[along] = int(points[ep.first + k] & 0xfffff) - LineBias;
                 ring.push_back(x);
             }
             if (from[along] > to[along])

@@ -81,6 +81,9 @@ QList<FormatOption> VoxFormat::formatOptions() const
     palette.label = QStringLiteral("Palette");
     palette.help = QStringLiteral("map colours to this palette (a .vox, a palette image such as MagicaVoxel's 256 x 1 .png, or a "
                                   "text file of #rrggbb lines) instead of choosing 255 colours");
+    palette.tip = QStringLiteral("Leave empty to let Voxsmith choose at most 255 colours (your exact colours when there are that "
+                                 "few). Or choose a palette to map the colours to: a MagicaVoxel file, a palette image such as "
+                                 "MagicaVoxel's 256 x 1 picture, or a text file with one colour per line.");
     return {palette};
 }
 
