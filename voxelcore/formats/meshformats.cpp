@@ -11,6 +11,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -177,6 +178,12 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
     });
     if (!r)
         return r.error();
+    // " 0.xxxx" for each 8-bit channel value, once.
+    std::array<std::string, 256> channel;
+    for (int i = 0; i < 256; ++i) {
+        channel[std::size_t(i)] = " ";
+        appendNumber(channel[std::size_t(i)], i / 255.0);
+    }
     r = writeFile(path, [&](QIODevice &f) {
         std::string out = QStringLiteral("# Voxsmith %1: %2 voxels as %3 triangles, in mesh units\nmtllib %4.mtl\no voxels\n")
                               .arg(QStringLiteral(VOXSMITH_VERSION)).arg(grid.voxelCount()).arg(s.mesh.indices.size() / 3).arg(base).toStdString();
@@ -185,7 +192,7 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
             const Rgba8 c = unpackRgba8(s.mesh.colours[v]);
             out += "v ";
             appendNumber(out, p.x), out += ' ', appendNumber(out, p.y), out += ' ', appendNumber(out, p.z);
-            out += ' ', appendNumber(out, c.r / 255.0), out += ' ', appendNumber(out, c.g / 255.0), out += ' ', appendNumber(out, c.b / 255.0);
+            out += channel[c.r], out += channel[c.g], out += channel[c.b];
             out += '\n';
             if (out.size() > (1u << 20)) {
                 writeAll(f, out);
@@ -197,12 +204,24 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
             out += "vt ", appendNumber(out, t.x), out += ' ', appendNumber(out, t.y), out += '\n';
         }
         out += "usemtl palette\n";
+        // A vertex has one colour, so its texture coordinate is its colour's palette entry.
+        std::vector<std::uint32_t> texcoord(s.mesh.colours.size());
+        for (std::size_t v = 0; v < texcoord.size(); ++v)
+            texcoord[v] = s.slot.at(s.mesh.colours[v]) + 1;
         char buf[96];
+        auto number = [](char *at, std::uint32_t v) { return std::to_chars(at, at + 12, v).ptr; };
         for (std::size_t t = 0; t + 2 < s.mesh.indices.size(); t += 3) {
-            const std::uint32_t a = s.mesh.indices[t], b = s.mesh.indices[t + 1], c = s.mesh.indices[t + 2];
-            const int n = std::snprintf(buf, sizeof buf, "f %u/%u %u/%u %u/%u\n", a + 1, s.slot.at(s.mesh.colours[a]) + 1, b + 1,
-                                        s.slot.at(s.mesh.colours[b]) + 1, c + 1, s.slot.at(s.mesh.colours[c]) + 1);
-            out.append(buf, std::size_t(n));
+            char *w = buf;
+            *w++ = 'f';
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t v = s.mesh.indices[t + std::size_t(k)];
+                *w++ = ' ';
+                w = number(w, v + 1);
+                *w++ = '/';
+                w = number(w, texcoord[v]);
+            }
+            *w++ = '\n';
+            out.append(buf, std::size_t(w - buf));
             if (out.size() > (1u << 20)) {
                 writeAll(f, out);
                 out.clear();
