@@ -24,6 +24,19 @@ public:
     virtual bool wasInterrupted(int percent = -1) { (void)percent; return false; }
 };
 
+/// @brief Calls start() now and end() when it goes out of scope, however the work ends.
+class InterrupterScope
+{
+public:
+    InterrupterScope(Interrupter &interrupter, const char *name) : m_i(interrupter) { m_i.start(name); }
+    ~InterrupterScope() { m_i.end(); }
+    InterrupterScope(const InterrupterScope &) = delete;
+    InterrupterScope &operator=(const InterrupterScope &) = delete;
+
+private:
+    Interrupter &m_i;
+};
+
 /// @brief An interrupter that never interrupts and reports nothing.
 class NullInterrupter final : public Interrupter {};
 

@@ -23,16 +23,11 @@ QString BinvoxFormat::description() const
 
 Result<WriteReport> BinvoxFormat::write(const VoxelGrid &source, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {
-    interrupter.start("Writing binvox file");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
-    const Result<int> up = fileUpAxis(*this, source, options);
-    if (!up)
-        return up.error();
-    const int fromUp = modelUpAxis(source);
-    std::optional<VoxelGrid> turned;
-    if (up.value() != fromUp)
-        turned = reorientGrid(source, fromUp, up.value());
-    const VoxelGrid &grid = turned ? *turned : source;
+    const InterrupterScope scope(interrupter, "Writing binvox file");
+    const Result<OrientedGrid> oriented = OrientedGrid::of(*this, source, options);
+    if (!oriented)
+        return oriented.error();
+    const VoxelGrid &grid = oriented->grid();
     const GridSpec &spec = grid.spec();
     const int d = std::max({spec.dims.x, spec.dims.y, spec.dims.z, 1});
     const int words = (d + 63) / 64; // 64-bit words per y column
@@ -120,8 +115,7 @@ Result<WriteReport> BinvoxFormat::write(const VoxelGrid &source, const QString &
 
 Result<VoxelGrid> BinvoxFormat::read(const QString &path, Interrupter &interrupter)
 {
-    interrupter.start("Reading binvox file");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const InterrupterScope scope(interrupter, "Reading binvox file");
     QFile file(path);
     if (!file.open(QIODevice::ReadOnly))
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, file.errorString()));

@@ -52,8 +52,8 @@ FormatOption mergeOption()
 /// The grid in the file's axes, its surface, and the palette of its colours.
 struct Surface
 {
-    std::optional<VoxelGrid> turned;
-    const VoxelGrid *grid = nullptr;
+    std::optional<OrientedGrid> oriented;
+    const VoxelGrid &grid() const { return oriented->grid(); } // not a pointer: a Surface moves
     VoxelMesh mesh;
     std::vector<std::uint32_t> palette;             // distinct colours, sorted
     std::map<std::uint32_t, std::uint32_t> slot;    // colour -> palette entry
@@ -61,7 +61,7 @@ struct Surface
 
     glm::dvec3 world(std::size_t v) const
     {
-        const GridSpec &s = grid->spec();
+        const GridSpec &s = grid().spec();
         return s.origin + glm::dvec3(mesh.positions2[v]) * (0.5 * s.voxelSize);
     }
     glm::vec2 uv(std::uint32_t colour, bool flipV) const
@@ -81,22 +81,19 @@ struct Surface
 
 Result<Surface> surfaceOf(const VoxelFormat &format, const VoxelGrid &source, const WriteOptions &options, Interrupter &interrupter)
 {
-    const Result<int> up = fileUpAxis(format, source, options);
-    if (!up)
-        return up.error();
+    Result<OrientedGrid> oriented = OrientedGrid::of(format, source, options);
+    if (!oriented)
+        return oriented.error();
     const QString faces = options.value(QStringLiteral("faces"));
     if (!faces.isEmpty() && faces != QLatin1String("merged") && faces != QLatin1String("each"))
         return makeError(Error::Kind::Input, QStringLiteral("faces is merged or each, not '%1'").arg(faces));
     Surface s;
-    const int fromUp = modelUpAxis(source);
-    if (up.value() != fromUp)
-        s.turned = reorientGrid(source, fromUp, up.value());
-    s.grid = s.turned ? &*s.turned : &source;
-    const std::vector<VoxelQuad> quads = voxelQuads(*s.grid, faces != QLatin1String("each"), interrupter);
+    s.oriented.emplace(std::move(oriented).value());
+    const std::vector<VoxelQuad> quads = voxelQuads(s.grid(), faces != QLatin1String("each"), interrupter);
     s.mesh = triangulate(quads, interrupter);
     if (interrupter.wasInterrupted())
         return makeError(Error::Kind::Cancelled, QStringLiteral("the export was cancelled"));
-    if (!s.grid->hasColour())
+    if (!s.grid().hasColour())
         for (std::uint32_t &c : s.mesh.colours)
             c = packRgba8(Rgba8{200, 200, 200, 255});
     s.palette = s.mesh.colours;
@@ -160,8 +157,7 @@ QList<FormatOption> ObjVoxelFormat::formatOptions() const { return {mergeOption(
 
 Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {
-    interrupter.start("Writing OBJ mesh");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const InterrupterScope scope(interrupter, "Writing OBJ mesh");
     Result<Surface> surface = surfaceOf(*this, grid, options, interrupter);
     if (!surface)
         return surface.error();
@@ -260,19 +256,15 @@ QList<FormatOption> PlyVoxelFormat::formatOptions() const
 
 Result<WriteReport> PlyVoxelFormat::write(const VoxelGrid &source, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {
-    interrupter.start("Writing PLY file");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const InterrupterScope scope(interrupter, "Writing PLY file");
     const QString kind = options.value(QStringLiteral("ply"));
     if (!kind.isEmpty() && kind != QLatin1String("mesh") && kind != QLatin1String("points"))
         return makeError(Error::Kind::Input, QStringLiteral("a .ply holds a mesh or points, not '%1'").arg(kind));
     if (kind == QLatin1String("points")) {
-        const Result<int> up = fileUpAxis(*this, source, options);
-        if (!up)
-            return up.error();
-        std::optional<VoxelGrid> turned;
-        if (up.value() != modelUpAxis(source))
-            turned = reorientGrid(source, modelUpAxis(source), up.value());
-        const VoxelGrid &grid = turned ? *turned : source;
+        const Result<OrientedGrid> oriented = OrientedGrid::of(*this, source, options);
+        if (!oriented)
+            return oriented.error();
+        const VoxelGrid &grid = oriented->grid();
         const GridSpec &spec = grid.spec();
         Result<void> r = writeFile(path, [&](QIODevice &f) {
             std::string out = QStringLiteral("ply\nformat binary_little_endian 1.0\ncomment Voxsmith %1: voxel centres in mesh units, voxel size %2\n"
@@ -368,8 +360,7 @@ QList<FormatOption> GlbVoxelFormat::formatOptions() const { return {mergeOption(
 
 Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {
-    interrupter.start("Writing glTF file");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const InterrupterScope scope(interrupter, "Writing glTF file");
     Result<Surface> surface = surfaceOf(*this, grid, options, interrupter);
     if (!surface)
         return surface.error();

@@ -18,15 +18,11 @@ QString NanoVdbFormat::description() const
 
 Result<WriteReport> NanoVdbFormat::write(const VoxelGrid &source, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {
-    interrupter.start("Writing NanoVDB file");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
-    const Result<int> up = fileUpAxis(*this, source, options);
-    if (!up)
-        return up.error();
-    std::optional<VoxelGrid> turned;
-    if (up.value() != modelUpAxis(source))
-        turned = reorientGrid(source, modelUpAxis(source), up.value());
-    const VoxelGrid &grid = turned ? *turned : source;
+    const InterrupterScope scope(interrupter, "Writing NanoVDB file");
+    const Result<OrientedGrid> oriented = OrientedGrid::of(*this, source, options);
+    if (!oriented)
+        return oriented.error();
+    const VoxelGrid &grid = oriented->grid();
     const GridSpec &spec = grid.spec();
     const nanovdb::Vec3d origin(spec.origin.x + 0.5 * spec.voxelSize, spec.origin.y + 0.5 * spec.voxelSize, spec.origin.z + 0.5 * spec.voxelSize);
     return [&]() -> Result<WriteReport> {

@@ -456,8 +456,7 @@ Result<VdbFileInfo> inspectVdb(const QString &path)
 
 std::unique_ptr<VoxelGrid> readVdb(const QString &path, const QString &shapeGrid, Interrupter &interrupter, QString &error)
 {
-    interrupter.start("Reading OpenVDB file");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const InterrupterScope scope(interrupter, "Reading OpenVDB file");
     return guarded(path, error, [&] { return readVdbFile(path, shapeGrid, interrupter, error); });
 }
 

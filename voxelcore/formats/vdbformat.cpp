@@ -545,19 +545,15 @@ Result<void> writeFog(const VoxelGrid &grid, const QString &path, bool exact, In
 
 Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {
-    interrupter.start("Writing OpenVDB file");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const InterrupterScope scope(interrupter, "Writing OpenVDB file");
     const QString kind = options.value(QStringLiteral("vdb")).isEmpty() ? QStringLiteral("fog") : options.value(QStringLiteral("vdb"));
     if (kind != QLatin1String("fog") && kind != QLatin1String("levelset"))
         return makeError(Error::Kind::Input, QStringLiteral("a .vdb volume is fog or levelset, not '%1'").arg(kind));
-    const Result<int> up = fileUpAxis(*this, grid, options);
-    if (!up)
-        return up.error();
-    const int fromUp = modelUpAxis(grid);
-    std::optional<VoxelGrid> turned;
-    if (up.value() != fromUp)
-        turned = reorientGrid(grid, fromUp, up.value());
-    const VoxelGrid &g = turned ? *turned : grid;
+    const Result<OrientedGrid> oriented = OrientedGrid::of(*this, grid, options);
+    if (!oriented)
+        return oriented.error();
+    const VoxelGrid &g = oriented->grid();
+    const int fromUp = oriented->modelUpAxis();
 
     if (kind == QLatin1String("fog")) {
         Result<void> r = writeFog(g, path, m_exact, interrupter);
@@ -572,7 +568,7 @@ Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path,
     std::vector<glm::vec3> positions;
     if (options.mesh) {
         positions = options.mesh->positions();
-        if (up.value() != fromUp)
+        if (oriented->isTurned())
             for (glm::vec3 &p : positions)
                 p = fromUp == 1 ? glm::vec3(p.x, -p.z, p.y) : glm::vec3(p.x, p.z, -p.y);
     }

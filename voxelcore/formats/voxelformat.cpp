@@ -173,6 +173,20 @@ Result<int> fileUpAxis(const VoxelFormat &format, const VoxelGrid &grid, const W
     return makeError(Error::Kind::Input, QStringLiteral("the up axis is y or z, not '%1'").arg(up));
 }
 
+Result<OrientedGrid> OrientedGrid::of(const VoxelFormat &format, const VoxelGrid &grid, const WriteOptions &options)
+{
+    const Result<int> up = fileUpAxis(format, grid, options);
+    if (!up)
+        return up.error();
+    OrientedGrid o;
+    o.m_source = &grid;
+    o.m_up = up.value();
+    o.m_modelUp = voxsmith::modelUpAxis(grid);
+    if (o.m_up != o.m_modelUp)
+        o.m_turned = reorientGrid(grid, o.m_modelUp, o.m_up);
+    return o;
+}
+
 VoxelGrid reorientGrid(const VoxelGrid &grid, int fromUp, int toUp)
 {
     if (fromUp == toUp)

@@ -12,6 +12,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace voxsmith {
@@ -149,5 +150,23 @@ VoxelGrid reorientGrid(const VoxelGrid &grid, int fromUp, int toUp);
 int modelUpAxis(const VoxelGrid &grid);
 /// @brief Checks the common options and returns the file's up axis for @p format.
 Result<int> fileUpAxis(const VoxelFormat &format, const VoxelGrid &grid, const WriteOptions &options);
+
+/// @brief A grid in the axes a file wants: the grid itself, or a turned copy when the file's
+/// up axis (fileUpAxis()) is not the model's.
+class OrientedGrid
+{
+public:
+    static Result<OrientedGrid> of(const VoxelFormat &format, const VoxelGrid &grid, const WriteOptions &options);
+    const VoxelGrid &grid() const { return m_turned ? *m_turned : *m_source; }
+    /// @brief The file's up axis (1 Y, 2 Z) and the model's.
+    int upAxis() const { return m_up; }
+    int modelUpAxis() const { return m_modelUp; }
+    bool isTurned() const { return m_turned.has_value(); }
+
+private:
+    const VoxelGrid *m_source = nullptr;
+    std::optional<VoxelGrid> m_turned;
+    int m_up = 1, m_modelUp = 1;
+};
 
 } // namespace voxsmith

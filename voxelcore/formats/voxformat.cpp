@@ -111,16 +111,11 @@ const std::array<Rgba8, 256> &VoxFormat::defaultPalette()
 
 Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {
-    interrupter.start("Writing MagicaVoxel file");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
-    const Result<int> up = fileUpAxis(*this, source, options);
-    if (!up)
-        return up.error();
-    const int fromUp = modelUpAxis(source);
-    std::optional<VoxelGrid> turned;
-    if (up.value() != fromUp)
-        turned = reorientGrid(source, fromUp, up.value());
-    const VoxelGrid &grid = turned ? *turned : source;
+    const InterrupterScope scope(interrupter, "Writing MagicaVoxel file");
+    const Result<OrientedGrid> oriented = OrientedGrid::of(*this, source, options);
+    if (!oriented)
+        return oriented.error();
+    const VoxelGrid &grid = oriented->grid();
 
     WriteReport report;
     Palette palette;
@@ -179,7 +174,7 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
         put32(c, 0);
         putDict(c, {{"_name", "voxsmith"},
                     {VoxelSizeKey.toStdString(), QString::number(spec.voxelSize, 'g', 17).toStdString()},
-                    {"voxsmith_up_axis", up.value() == 2 ? "Z" : "Y"},
+                    {"voxsmith_up_axis", oriented->upAxis() == 2 ? "Z" : "Y"},
                     {OriginKey.toStdString(), QStringLiteral("%1 %2 %3").arg(worldCorner.x, 0, 'g', 17).arg(worldCorner.y, 0, 'g', 17).arg(worldCorner.z, 0, 'g', 17).toStdString()}});
         put32(c, 1);  // child
         put32(c, -1); // reserved
@@ -594,8 +589,7 @@ glm::ivec3 place(const Instance &in, const glm::ivec3 &size, const glm::ivec3 &v
 
 Result<VoxelGrid> VoxFormat::read(const QString &path, Interrupter &interrupter)
 {
-    interrupter.start("Reading MagicaVoxel file");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const InterrupterScope scope(interrupter, "Reading MagicaVoxel file");
     QFile file(path);
     if (!file.open(QIODevice::ReadOnly))
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, file.errorString()));

@@ -35,8 +35,7 @@ void countDegenerate(TriangleMesh &mesh)
 
 Result<TriangleMesh> MeshImporter::load(const QString &path, const Options &options, Interrupter &interrupter)
 {
-    interrupter.start("Loading mesh");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const InterrupterScope scope(interrupter, "Loading mesh");
     const QFileInfo fi(path);
     if (!fi.exists())
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: no such file").arg(path));

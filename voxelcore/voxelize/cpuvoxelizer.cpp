@@ -639,8 +639,7 @@ Result<SurfaceVoxels> CpuVoxelizer::surface(const SurfaceJob &job)
     const VoxelizeOptions &options = job.options;
     const GridSpec &spec = job.spec;
     Interrupter &interrupter = job.interrupter;
-    interrupter.start("Voxelizing on the CPU");
-    struct End { Interrupter &i; ~End() { i.end(); } } end{interrupter};
+    const InterrupterScope scope(interrupter, "Voxelizing on the CPU");
     const auto t0 = Clock::now();
     Job work(job.mesh, options, spec);
     work.toIndexSpace();

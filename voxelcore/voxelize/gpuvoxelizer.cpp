@@ -574,8 +574,7 @@ struct GpuVoxelizer::Pass
         }
         if (std::optional<Error> e = chooseBrick())
             return *e;
-        job.interrupter.start("Voxelizing on the GPU");
-        struct End { Interrupter &i; ~End() { i.end(); } } end{job.interrupter};
+        const InterrupterScope scope(job.interrupter, "Voxelizing on the GPU");
         bin();
         StateGuard guard;
         while (glGetError() != GL_NO_ERROR) {}
