@@ -154,6 +154,7 @@ private Q_SLOTS:
     void nanovdbReadsInNanoVdb();
     void levelSetFromMeshAndVoxels();
     void openVdbsOwnTools();
+    void goxelReadsOurVox();
     void hostileFiles_data();
     void hostileFiles();
 };
@@ -514,7 +515,9 @@ void TestFormats::voxelMeshFilesReadInAssimp()
     const QString dir = test::scratchDir(QStringLiteral("voxmesh"));
     for (const QString &ext : {QStringLiteral("obj"), QStringLiteral("ply"), QStringLiteral("glb")}) {
         const QString path = dir + QStringLiteral("/m.") + ext;
-        const Result<WriteReport> w = FormatRegistry::forPath(path, VoxelFormat::Write)->write(grid, path);
+        WriteOptions o; // glTF defaults to Y up (its definition); kept Z up here to compare bounds
+        o.values[QStringLiteral("up")] = QStringLiteral("z");
+        const Result<WriteReport> w = FormatRegistry::forPath(path, VoxelFormat::Write)->write(grid, path, o);
         QVERIFY_OK(w);
         for (const QString &f : w->files)
             QVERIFY(QFileInfo(f).size() > 0);
@@ -658,6 +661,44 @@ void TestFormats::openVdbsOwnTools()
     QVERIFY2(t.code == 0 && t.out.count(QLatin1String(": passed")) == 2, qPrintable(t.out));
     t = runTool(QStringLiteral("nanovdb_print"), {dir + QStringLiteral("/fog.nvdb")});
     QVERIFY2(t.code == 0 && t.out.contains(QLatin1String("FOG")) && t.out.contains(QString::number(grid.voxelCount())), qPrintable(t.out));
+}
+
+void TestFormats::goxelReadsOurVox()
+{
+    // Goxel (Debian's goxel, a voxel editor with its own MagicaVoxel reader) opens our .vox,
+    // all its models, and exports its voxels as text: "x y z rrggbb" in MagicaVoxel's world.
+    // They must be ours, voxel for voxel and colour for colour (200 colours: an exact palette).
+    const VoxelGrid grid = randomGrid({300, 40, 20}, 200, 0.05, 8);
+    const QString dir = test::scratchDir(QStringLiteral("goxel"));
+    QVERIFY_OK(VoxFormat().write(grid, dir + QStringLiteral("/g.vox")));
+    const bool display = !qEnvironmentVariableIsEmpty("DISPLAY");
+    const QStringList goxel{QStringLiteral("goxel"), dir + QStringLiteral("/g.vox"), QStringLiteral("-e"), dir + QStringLiteral("/g.txt")};
+    const Tool t = display ? runTool(goxel[0], goxel.mid(1)) : runTool(QStringLiteral("xvfb-run"), QStringList{QStringLiteral("-a")} + goxel);
+    QVERIFY2(t.code == 0, qPrintable(t.out));
+    std::set<std::tuple<int, int, int, std::uint32_t>> theirs, ours;
+    glm::ivec3 lo(std::numeric_limits<int>::max());
+    std::vector<std::pair<glm::ivec3, std::uint32_t>> rows;
+    for (const QByteArray &line : test::readFile(dir + QStringLiteral("/g.txt")).split('\n')) {
+        if (line.isEmpty() || line.startsWith('#'))
+            continue;
+        const QList<QByteArray> f = line.split(' ');
+        QCOMPARE(f.size(), 4);
+        const glm::ivec3 v(f[0].toInt(), f[1].toInt(), f[2].toInt());
+        lo = glm::min(lo, v);
+        rows.push_back({v, f[3].toUInt(nullptr, 16)});
+    }
+    for (const auto &[v, rgb] : rows)
+        theirs.insert({v.x - lo.x, v.y - lo.y, v.z - lo.z, rgb});
+    const glm::ivec3 ourLo = grid.activeBounds()->first;
+    grid.forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &a) {
+        ours.insert({v.x - ourLo.x, v.y - ourLo.y, v.z - ourLo.z, std::uint32_t(a.colour.r) << 16 | std::uint32_t(a.colour.g) << 8 | a.colour.b});
+    });
+    QCOMPARE(theirs.size(), std::size_t(grid.voxelCount()));
+    QVERIFY(theirs == ours);
+    // Standing on MagicaVoxel's ground, centred on it.
+    QCOMPARE(lo.z, 0);
+    QCOMPARE(lo.x, -150);
+
 }
 
 void TestFormats::hostileFiles_data()

@@ -181,8 +181,9 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
         appendNumber(channel[std::size_t(i)], i / 255.0);
     }
     r = writeFile(path, [&](QIODevice &f) {
-        std::string out = QStringLiteral("# Voxsmith %1: %2 voxels as %3 triangles, in mesh units\nmtllib %4.mtl\no voxels\n")
-                              .arg(QStringLiteral(VOXSMITH_VERSION)).arg(grid.voxelCount()).arg(s.mesh.indices.size() / 3).arg(base).toStdString();
+        std::string out = QStringLiteral("# Voxsmith %1: %2 voxels as %3 triangles, in mesh units, %4 up\nmtllib %5.mtl\no voxels\n")
+                              .arg(QStringLiteral(VOXSMITH_VERSION)).arg(grid.voxelCount()).arg(s.mesh.indices.size() / 3)
+                              .arg(s.oriented->upAxis() == 2 ? QLatin1Char('Z') : QLatin1Char('Y')).arg(base).toStdString();
         for (std::size_t v = 0; v < s.mesh.positions2.size(); ++v) {
             const glm::dvec3 p = s.world(v);
             const Rgba8 c = unpackRgba8(s.mesh.colours[v]);
@@ -267,11 +268,12 @@ Result<WriteReport> PlyVoxelFormat::write(const VoxelGrid &source, const QString
         const VoxelGrid &grid = oriented->grid();
         const GridSpec &spec = grid.spec();
         Result<void> r = writeFile(path, [&](QIODevice &f) {
-            std::string out = QStringLiteral("ply\nformat binary_little_endian 1.0\ncomment Voxsmith %1: voxel centres in mesh units, voxel size %2\n"
+            std::string out = QStringLiteral("ply\nformat binary_little_endian 1.0\ncomment Voxsmith %1: voxel centres in mesh units, voxel size %2, %4 up\n"
                                              "element vertex %3\nproperty float x\nproperty float y\nproperty float z\n"
                                              "property float nx\nproperty float ny\nproperty float nz\n"
                                              "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n")
-                                  .arg(QStringLiteral(VOXSMITH_VERSION)).arg(spec.voxelSize, 0, 'g', 9).arg(grid.voxelCount()).toStdString();
+                                  .arg(QStringLiteral(VOXSMITH_VERSION)).arg(spec.voxelSize, 0, 'g', 9).arg(grid.voxelCount())
+                                  .arg(oriented->upAxis() == 2 ? QLatin1Char('Z') : QLatin1Char('Y')).toStdString();
             std::uint64_t done = 0;
             for (const auto &b : grid.blocks()) {
                 const glm::ivec3 o = b->origin();
@@ -317,11 +319,12 @@ Result<WriteReport> PlyVoxelFormat::write(const VoxelGrid &source, const QString
         return surface.error();
     const Surface &s = surface.value();
     Result<void> r = writeFile(path, [&](QIODevice &f) {
-        std::string out = QStringLiteral("ply\nformat binary_little_endian 1.0\ncomment Voxsmith %1: the voxels' surface in mesh units\n"
+        std::string out = QStringLiteral("ply\nformat binary_little_endian 1.0\ncomment Voxsmith %1: the voxels' surface in mesh units, %4 up\n"
                                          "element vertex %2\nproperty float x\nproperty float y\nproperty float z\n"
                                          "property uchar red\nproperty uchar green\nproperty uchar blue\n"
                                          "element face %3\nproperty list uchar uint vertex_indices\nend_header\n")
-                              .arg(QStringLiteral(VOXSMITH_VERSION)).arg(s.mesh.positions2.size()).arg(s.mesh.indices.size() / 3).toStdString();
+                              .arg(QStringLiteral(VOXSMITH_VERSION)).arg(s.mesh.positions2.size()).arg(s.mesh.indices.size() / 3)
+                              .arg(s.oriented->upAxis() == 2 ? QLatin1Char('Z') : QLatin1Char('Y')).toStdString();
         for (std::size_t v = 0; v < s.mesh.positions2.size(); ++v) {
             const glm::dvec3 p = s.world(v);
             const Rgba8 c = unpackRgba8(s.mesh.colours[v]);
@@ -396,7 +399,8 @@ Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &
         return o;
     };
     QJsonObject gltf;
-    gltf[QStringLiteral("asset")] = QJsonObject{{QStringLiteral("version"), QStringLiteral("2.0")}, {QStringLiteral("generator"), QStringLiteral("Voxsmith " VOXSMITH_VERSION)}};
+    gltf[QStringLiteral("asset")] = QJsonObject{{QStringLiteral("version"), QStringLiteral("2.0")}, {QStringLiteral("generator"), QStringLiteral("Voxsmith " VOXSMITH_VERSION)},
+                                         {QStringLiteral("extras"), QJsonObject{{QStringLiteral("voxsmith_up_axis"), s.oriented->upAxis() == 2 ? QStringLiteral("Z") : QStringLiteral("Y")}}}};
     gltf[QStringLiteral("scene")] = 0;
     gltf[QStringLiteral("scenes")] = QJsonArray{QJsonObject{{QStringLiteral("nodes"), QJsonArray{0}}}};
     gltf[QStringLiteral("nodes")] = QJsonArray{QJsonObject{{QStringLiteral("mesh"), 0}, {QStringLiteral("name"), QStringLiteral("voxels")}}};

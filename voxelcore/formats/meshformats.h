@@ -41,7 +41,7 @@ public:
 
 /// @brief Binary glTF 2.0 (.glb): the same closed surface, coloured by an embedded palette
 /// texture (nearest filtering). glTF multiplies vertex colours into the texture, so the
-/// file carries the texture alone.
+/// file carries the texture alone. glTF is Y up by definition, so that is the default.
 class GlbVoxelFormat final : public VoxelFormat
 {
 public:
@@ -51,6 +51,7 @@ public:
     int capabilities() const override { return Write; }
     QString description() const override;
     QList<FormatOption> formatOptions() const override;
+    int defaultUpAxis(int) const override { return 1; }
     using VoxelFormat::write;
     Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options,
                               Interrupter &interrupter) override;

@@ -34,7 +34,7 @@ QList<FormatOption> VoxelFormat::commonWriteOptions()
     up.key = QStringLiteral("up");
     up.label = QStringLiteral("Up axis in the file");
     up.help = QStringLiteral("the file's up axis, y or z; a Y-up model written Z up turns as Blender turns it "
-                             "(default: the model's own, Z for .vox)");
+                             "(default: the model's own, Z for .vox, Y for .glb)");
     up.tip = QStringLiteral("Which axis of the file points up. A model turned from Y up to Z up turns the way Blender imports "
                             "it; Houdini keeps Y up. MagicaVoxel files are Z up.");
     up.values = {QStringLiteral("y"), QStringLiteral("z")};
