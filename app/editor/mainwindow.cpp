@@ -676,6 +676,7 @@ void MainWindow::makeEmptyDocument(int size)
     m_voxelizeDock->setNote(QString());
     m_lastVoxelizeSeconds = -1.0;
     m_document->setGrid(std::move(grid));
+    m_gridFromMesh = false;
 }
 
 void MainWindow::openVdb(const QString &abs, bool recovered)
@@ -759,6 +760,7 @@ void MainWindow::openVdb(const QString &abs, bool recovered)
                 m_voxelizeDock->setNote(QString());
                 m_volume->adopt(out->view);
                 m_document->setGrid(std::move(grid), !source.isEmpty() ? source : !meshPath.isEmpty() ? meshPath : abs);
+                m_gridFromMesh = false; // a document's voxels may differ from its mesh's
                 if (out->mesh)
                     m_document->attachMesh(out->mesh);
                 // Only Voxsmith's own documents are saved over; another program's .vdb is
@@ -853,12 +855,12 @@ void MainWindow::probeGpu()
     }
 }
 
-QString MainWindow::askFile(const QString &caption, const QString &filter, bool save, const QString &suggested)
+QString MainWindow::askFile(const QString &caption, const QString &filter, bool save, const QString &suggested, QString *selectedFilter)
 {
     const QString folder = suggested.isEmpty() ? m_lastFolder : QDir(m_lastFolder).filePath(suggested);
     const QString path = m_fileDialogHook ? m_fileDialogHook(caption, folder, filter, save)
-        : save ? QFileDialog::getSaveFileName(this, caption, folder, filter)
-               : QFileDialog::getOpenFileName(this, caption, folder, filter);
+        : save ? QFileDialog::getSaveFileName(this, caption, folder, filter, selectedFilter)
+               : QFileDialog::getOpenFileName(this, caption, folder, filter, selectedFilter);
     if (!path.isEmpty())
         m_lastFolder = QFileInfo(path).absolutePath();
     return path;
@@ -929,6 +931,7 @@ void MainWindow::openFile(const QString &path)
                     }
                     m_document->setUpAxis(modelUpAxis(r.value()));
                     m_document->setGrid(std::move(r).value(), abs);
+                    m_gridFromMesh = false;
                     addRecent(abs);
                 });
         return;
@@ -1025,6 +1028,7 @@ void MainWindow::voxelize(std::optional<VoxelizeOptions> chosen)
                 m_lastBackend = out->stats.backend + (out->stats.raster.isEmpty() ? QString() : QStringLiteral(", ") + out->stats.raster);
                 m_volume->adopt(out->view);
                 m_document->setGrid(std::move(g).value());
+                m_gridFromMesh = true;
                 // A fresh voxelization loses nothing if dropped (the mesh makes it again),
                 // but in a document it differs from what the document's file holds.
                 if (!m_document->filePath().isEmpty())
@@ -1055,8 +1059,8 @@ void MainWindow::exportTo(const QString &path, const QMap<QString, QString> &opt
     // The grid is copied so that edits during a long export cannot race with the writer.
     auto grid = std::make_shared<VoxelGrid>(m_document->grid());
     grid->metadata()[QStringLiteral("voxsmith_up_axis")] = QString(QLatin1Char("XYZ"[m_document->upAxis()]));
-    // The mesh, while the voxels are as it gave them (a level set is then measured from it).
-    std::shared_ptr<const TriangleMesh> mesh = m_document->undoStack()->index() == 0 ? m_document->sharedMesh() : nullptr;
+    // The mesh, while the voxels are as voxelizing it gave them (a level set is then measured from it).
+    std::shared_ptr<const TriangleMesh> mesh = m_gridFromMesh && m_document->undoStack()->index() == 0 ? m_document->sharedMesh() : nullptr;
     auto result = std::make_shared<std::optional<Result<WriteReport>>>();
     runTask(tr("Writing %1").arg(QFileInfo(path).fileName()),
             [=](Interrupter &i) {
@@ -1097,11 +1101,17 @@ void MainWindow::exportAs()
         if (f->capabilities() & VoxelFormat::Write)
             filters << f->nameFilter();
     const QString suggested = QFileInfo(m_document->sourcePath()).completeBaseName();
-    QString path = askFile(tr("Export As"), filters.join(QStringLiteral(";;")), true, suggested);
+    QString chosenFilter;
+    QString path = askFile(tr("Export As"), filters.join(QStringLiteral(";;")), true, suggested, &chosenFilter);
     if (path.isEmpty())
         return;
-    if (!FormatRegistry::forPath(path, VoxelFormat::Write) && QFileInfo(path).suffix().isEmpty())
-        path += QStringLiteral(".vdb");
+    if (QFileInfo(path).suffix().isEmpty()) { // the type chosen in the dialog names the extension
+        QString ext = QStringLiteral("vdb");
+        for (const auto &f : FormatRegistry::all())
+            if ((f->capabilities() & VoxelFormat::Write) && f->nameFilter() == chosenFilter)
+                ext = f->extensions().first();
+        path += QLatin1Char('.') + ext;
+    }
     askExportOptions(path);
 }
 

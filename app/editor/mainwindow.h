@@ -147,7 +147,8 @@ private:
     void probeGpu();
     void runTask(const QString &label, std::function<void(class Interrupter &)> work, std::function<void()> done);
     void showError(const QString &title, const QString &text);
-    QString askFile(const QString &caption, const QString &filter, bool save, const QString &suggested = QString());
+    QString askFile(const QString &caption, const QString &filter, bool save, const QString &suggested = QString(),
+                    QString *selectedFilter = nullptr);
     void addRecent(const QString &path);
     void rebuildRecentMenu();
     void updateStatus();
@@ -190,6 +191,7 @@ private:
     BackgroundTask *m_task = nullptr;
     QProgressDialog *m_progress = nullptr;
     FileDialogHook m_fileDialogHook;
+    bool m_gridFromMesh = false; ///< the grid is a voxelization of the document's mesh (not a file's voxels)
     QString m_lastError;
     QString m_lastFolder;
     double m_lastVoxelizeSeconds = -1.0;
