@@ -367,6 +367,15 @@ void TestFormats::voxSceneGraphTransforms()
     QCOMPARE(g->spec().origin, glm::dvec3(-1.0, -1.0, -1.0));
     QVERIFY(g->isOn(glm::ivec3(9, -1, -1) + 1));
     QVERIFY(g->isOn(glm::ivec3(0, 0, -1) + 1));
+    // Groups that share children: 2^40 paths in a few hundred bytes; an error, not a hang.
+    QByteArray diamond = sizeChunk(1, 1, 1) + xyziChunk({{0, 0, 0, 1}}) + trn(0, 1, {}, {});
+    for (int level = 0; level < 40; ++level)
+        diamond += grp(1 + level, {2 + level, 2 + level});
+    diamond += grp(41, {});
+    QVERIFY(test::writeFile(path, voxFile(150, diamond)));
+    const Result<VoxelGrid> d = VoxFormat().read(path);
+    QVERIFY(!d);
+    QVERIFY2(d.error().message.contains(QLatin1String("4 million paths")), qPrintable(d.error().message));
     // A loop in the scene graph is an error, not a hang.
     const QByteArray loop = voxFile(150, sizeChunk(1, 1, 1) + xyziChunk({{0, 0, 0, 1}}) + trn(0, 1, {}, {}) + grp(1, {0}));
     QVERIFY(test::writeFile(path, loop));

@@ -545,10 +545,13 @@ struct Instance
     glm::ivec3 translation;
 };
 
-void collect(const Parsed &p, int id, const IMat3 &rot, const glm::ivec3 &trans, int depth, std::vector<Instance> &out)
+void collect(const Parsed &p, int id, const IMat3 &rot, const glm::ivec3 &trans, int depth, std::vector<Instance> &out, std::size_t &visits)
 {
     if (depth > 64)
         throw BadFile{QStringLiteral("the scene graph is deeper than 64 nodes (or loops)")};
+    // Groups may share children: a few bytes can describe 2^64 paths. Bound the walk.
+    if (++visits > 4000000)
+        throw BadFile{QStringLiteral("the scene graph has over 4 million paths to its nodes")};
     const auto it = p.nodes.find(id);
     if (it == p.nodes.end())
         throw BadFile{QStringLiteral("the scene graph names a node %1 that is not there").arg(id)};
@@ -559,12 +562,12 @@ void collect(const Parsed &p, int id, const IMat3 &rot, const glm::ivec3 &trans,
         const IMat3 r = rot * n.rotation;
         const glm::ivec3 t = trans + rot * n.translation;
         for (int c : n.children)
-            collect(p, c, r, t, depth + 1, out);
+            collect(p, c, r, t, depth + 1, out, visits);
         break;
     }
     case Node::Group:
         for (int c : n.children)
-            collect(p, c, rot, trans, depth + 1, out);
+            collect(p, c, rot, trans, depth + 1, out, visits);
         break;
     case Node::Shape:
         if (n.model < 0 || std::size_t(n.model) >= p.models.size())
@@ -601,8 +604,9 @@ Result<VoxelGrid> VoxFormat::read(const QString &path, Interrupter &interrupter)
         const Parsed p = parse(data, std::size_t(size));
         // Versions 150 and 200 are what MagicaVoxel writes; later ones keep these chunks, so they are read alike.
         std::vector<Instance> instances;
+        std::size_t visits = 0;
         if (p.nodes.count(0))
-            collect(p, 0, IMat3(1), glm::ivec3(0), 0, instances);
+            collect(p, 0, IMat3(1), glm::ivec3(0), 0, instances, visits);
         else // no scene graph: every model at the origin, corner at (0, 0, 0)
             for (std::size_t i = 0; i < p.models.size(); ++i)
                 instances.push_back({int(i), IMat3(1), p.models[i].size / 2});
