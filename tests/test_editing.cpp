@@ -441,7 +441,7 @@ void TestEditing::incrementalSliceImagesMatchFullRebuild()
             doc.setCursor(at); // the slices move too
         for (int a = 0; a < 3; ++a) {
             const QImage live = views[a]->image();
-            QVERIFY2(live == SliceView::render(doc.grid(), a, doc.cursor()[a]), qPrintable(QStringLiteral("axis %1 after edit %2").arg(a).arg(i)));
+            QVERIFY2(live == SliceView::render(doc.grid(), a, doc.cursor()[a], doc.upAxis()), qPrintable(QStringLiteral("axis %1 after edit %2").arg(a).arg(i)));
         }
     }
     for (SliceView *v : views)
@@ -463,7 +463,7 @@ void TestEditing::incrementalSliceImagesMatchFullRebuild()
         else
             doc.eraseVoxels(edit::brush(at, 7, EditorState::Shape::Cube, 2));
         (void)small.grab();
-        const QImage full = SliceView::render(doc.grid(), 2, doc.cursor().z);
+        const QImage full = SliceView::render(doc.grid(), 2, doc.cursor().z, doc.upAxis());
         QImage expected(small.pooledImage().size(), QImage::Format_ARGB32);
         SliceView::pool(full, expected, k, expected.rect());
         QVERIFY2(small.pooledImage() == expected, qPrintable(QStringLiteral("reduced picture after edit %1").arg(i)));

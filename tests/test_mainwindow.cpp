@@ -107,6 +107,7 @@ private Q_SLOTS:
     void corruptFileShowsAnErrorAndKeepsRunning();
     void openVoxelizeSliceClickInspect();
     void exportAsOtherFormats();
+    void xSliceFollowsTheUpAxis();
     void exportThroughTheFileMenu();
     void hardwareRasterIsDisabledHere();
     void volumeViewRenders();
@@ -281,6 +282,36 @@ void TestMainWindow::exportAsOtherFormats()
     waitIdle(w);
     QVERIFY2(w.lastError().contains(QLatin1String("missing.png")), qPrintable(w.lastError()));
     QVERIFY(!QFile::exists(dir + QStringLiteral("/bad.vox")));
+}
+
+void TestMainWindow::xSliceFollowsTheUpAxis()
+{
+    MainWindow w;
+    openSampleWindow(w); // Z up
+    SliceView *x = w.slicePanel(0)->view();
+    QCOMPARE(x->axis(), 0);
+    const glm::ivec3 d = w.document()->grid().spec().dims;
+    const glm::ivec3 p(x->index(), d.y / 2, d.z / 2);
+    auto step = [&](const glm::ivec3 &delta) { return x->centreOf(p + delta) - x->centreOf(p); };
+    // Z up: Y runs across the X slice, Z up it.
+    QVERIFY(step({0, 1, 0}).x() > 0 && std::abs(step({0, 1, 0}).y()) < 1e-9);
+    QVERIFY(step({0, 0, 1}).y() < 0);
+    QCOMPARE(x->image().size(), QSize(d.y, d.z));
+    // View > Up Axis > Y: the model's Y points up in the X slice too, Z runs across.
+    QAction *yUp = w.findChild<QAction *>(QStringLiteral("UpAxisY"));
+    QVERIFY(yUp);
+    yUp->trigger();
+    QCOMPARE(w.document()->upAxis(), 1);
+    QVERIFY(step({0, 1, 0}).y() < 0 && std::abs(step({0, 1, 0}).x()) < 1e-9);
+    QVERIFY(step({0, 0, 1}).x() > 0);
+    QCOMPARE(x->image().size(), QSize(d.z, d.y));
+    QCOMPARE(x->image(), SliceView::render(w.document()->grid(), 0, x->index(), 1));
+    // Clicks land on the voxel under the mouse, both ways round.
+    const glm::ivec3 q = p + glm::ivec3(0, 3, -2);
+    QCOMPARE(x->voxelAt(x->centreOf(q).toPoint()), std::optional<glm::ivec3>(q));
+    // The Y and Z slices do not change.
+    SliceView *z = w.slicePanel(2)->view();
+    QVERIFY(z->centreOf(p + glm::ivec3(0, 1, 0)).y() < z->centreOf(p).y());
 }
 
 void TestMainWindow::openVoxelizeSliceClickInspect()
@@ -627,7 +658,7 @@ void TestMainWindow::pencilStrokeInASliceView()
     doc->undoStack()->undo();
     QCOMPARE(doc->grid().voxelCount(), before);
     QVERIFY(!doc->grid().isOn(a));
-    QCOMPARE(z->image(), SliceView::render(doc->grid(), 2, z->index()));
+    QCOMPARE(z->image(), SliceView::render(doc->grid(), 2, z->index(), doc->upAxis()));
     doc->undoStack()->redo();
     QCOMPARE(doc->grid().voxelCount(), before + 81);
     // A brush of 3 with mirror in X: a 3x3 square and its image.

@@ -64,7 +64,7 @@ void measureEdits(MainWindow *w)
         t.start();
         w->volumeView()->rebuildGeometry();
         for (int a = 0; a < 3; ++a)
-            (void)SliceView::render(grid, a, doc->cursor()[a]);
+            (void)SliceView::render(grid, a, doc->cursor()[a], doc->upAxis());
         full.push_back(msSince(t));
     }
     std::optional<glm::ivec3> on;

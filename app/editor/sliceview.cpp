@@ -19,8 +19,14 @@ namespace voxsmith {
 
 namespace {
 // The plane's horizontal and vertical axes for a slice axis: X -> (Y, Z), Y -> (X, Z), Z -> (X, Y).
-void planeAxes(int axis, int &u, int &v)
+/// The slice's screen axes: u to the right, v up. The model's up axis points up wherever the
+/// slice contains it: Z up, the X slice shows Y across; Y up, it shows Z across and Y up.
+void planeAxes(int axis, int up, int &u, int &v)
 {
+    if (up == 1 && axis == 0) {
+        u = 2, v = 1;
+        return;
+    }
     u = axis == 0 ? 1 : 0;
     v = axis == 2 ? 1 : 2;
 }
@@ -38,6 +44,12 @@ SliceView::SliceView(Document *document, EditorState *state, int axis, QWidget *
     setMinimumSize(160, 160);
     setAttribute(Qt::WA_OpaquePaintEvent);
     connect(document, &Document::changed, this, &SliceView::documentChanged);
+    // The X slice turns with the up axis: draw it again, fitted.
+    connect(document, &Document::upAxisChanged, this, [this] {
+        resetZoom();
+        m_dirty = m_outlineDirty = true;
+        update();
+    });
 }
 
 int SliceView::sliceCount() const { return m_document->hasGrid() ? m_document->grid().spec().dims[m_axis] : 0; }
@@ -47,7 +59,7 @@ glm::ivec2 SliceView::planeDims() const
     if (!m_document->hasGrid())
         return {1, 1};
     int u, v;
-    planeAxes(m_axis, u, v);
+    planeAxes(m_axis, m_document->upAxis(), u, v);
     const glm::ivec3 d = m_document->grid().spec().dims;
     return {d[u], d[v]};
 }
@@ -102,7 +114,7 @@ const std::vector<QLineF> &SliceView::meshOutline()
     if (!mesh || !m_document->hasGrid())
         return m_outline;
     int u, v;
-    planeAxes(m_axis, u, v);
+    planeAxes(m_axis, m_document->upAxis(), u, v);
     const GridSpec &spec = m_document->grid().spec();
     const double at = m_index + 0.5; // the slice's centre plane, in index space
     for (std::size_t t = 0; t < mesh->triangleCount(); ++t) {
@@ -159,7 +171,7 @@ void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3
         if (m_index < lo[m_axis] || m_index > hi[m_axis])
             return; // the edit is elsewhere
         int u, v;
-        planeAxes(m_axis, u, v);
+        planeAxes(m_axis, m_document->upAxis(), u, v);
         m_dirtyLo = glm::min(m_dirtyLo, glm::ivec2(lo[u], lo[v]));
         m_dirtyHi = glm::max(m_dirtyHi, glm::ivec2(hi[u], hi[v]));
         update();
@@ -182,10 +194,10 @@ namespace {
 const QRgb Background = qRgb(38, 40, 46);
 }
 
-void SliceView::drawRegion(QImage &image, const VoxelGrid &grid, int axis, int index, glm::ivec2 lo, glm::ivec2 hi)
+void SliceView::drawRegion(QImage &image, const VoxelGrid &grid, int axis, int index, glm::ivec2 lo, glm::ivec2 hi, int up)
 {
     int u, v;
-    planeAxes(axis, u, v);
+    planeAxes(axis, up, u, v);
     const int w = image.width(), h = image.height();
     lo = glm::max(lo, glm::ivec2(0));
     hi = glm::min(hi, glm::ivec2(w - 1, h - 1));
@@ -233,15 +245,15 @@ void SliceView::pool(const QImage &image, QImage &pooled, int k, QRect cells)
     }
 }
 
-QImage SliceView::render(const VoxelGrid &grid, int axis, int index)
+QImage SliceView::render(const VoxelGrid &grid, int axis, int index, int up)
 {
     int u, v;
-    planeAxes(axis, u, v);
+    planeAxes(axis, up, u, v);
     const glm::ivec3 d = grid.spec().isValid() ? grid.spec().dims : glm::ivec3(1);
     QImage image(d[u], d[v], QImage::Format_ARGB32);
     image.fill(Background);
     if (grid.spec().isValid())
-        drawRegion(image, grid, axis, index, {0, 0}, {d[u] - 1, d[v] - 1});
+        drawRegion(image, grid, axis, index, {0, 0}, {d[u] - 1, d[v] - 1}, up);
     return image;
 }
 
@@ -251,7 +263,7 @@ void SliceView::rebuildImage()
     m_dirtyLo = glm::ivec2(1 << 30), m_dirtyHi = glm::ivec2(-1);
     m_pooled = QImage();
     m_outlineDirty = true;
-    m_image = render(m_document->grid(), m_axis, m_index);
+    m_image = render(m_document->grid(), m_axis, m_index, m_document->upAxis());
 }
 
 const QImage &SliceView::image()
@@ -259,7 +271,7 @@ const QImage &SliceView::image()
     if (m_dirty) {
         rebuildImage();
     } else if (m_dirtyHi.x >= 0) {
-        drawRegion(m_image, m_document->grid(), m_axis, m_index, m_dirtyLo, m_dirtyHi);
+        drawRegion(m_image, m_document->grid(), m_axis, m_index, m_dirtyLo, m_dirtyHi, m_document->upAxis());
         if (!m_pooled.isNull()) {
             // The zoomed-out picture's cells over the region, in image rows (v grows upwards).
             const int k = m_pooledFactor, h = m_image.height();
@@ -302,7 +314,7 @@ glm::ivec3 SliceView::cellAt(const QPointF &pos) const
     const QPointF q = (pos - origin()) / s;
     const double fu = std::clamp(std::floor(q.x()), -1e6, 1e6), fv = std::clamp(std::floor(q.y()), -1e6, 1e6);
     int u, v;
-    planeAxes(m_axis, u, v);
+    planeAxes(m_axis, m_document->upAxis(), u, v);
     glm::ivec3 p;
     p[m_axis] = m_index, p[u] = int(fu), p[v] = pd.y - 1 - int(fv);
     return p;
@@ -311,7 +323,7 @@ glm::ivec3 SliceView::cellAt(const QPointF &pos) const
 QPointF SliceView::centreOf(const glm::ivec3 &voxel) const
 {
     int u, v;
-    planeAxes(m_axis, u, v);
+    planeAxes(m_axis, m_document->upAxis(), u, v);
     const double s = pixelsPerVoxel();
     const glm::ivec2 pd = planeDims();
     return origin() + QPointF((voxel[u] + 0.5) * s, (pd.y - 1 - voxel[v] + 0.5) * s);
@@ -374,7 +386,7 @@ void SliceView::paintEvent(QPaintEvent *)
     // Where the other two slices cross this one (the cursor), in their axes' colours.
     if (m_document->hasGrid()) {
         int u, v;
-        planeAxes(m_axis, u, v);
+        planeAxes(m_axis, m_document->upAxis(), u, v);
         static const QColor axisColours[3] = {QColor(240, 80, 64, 150), QColor(90, 230, 90, 150), QColor(90, 140, 255, 150)};
         const glm::ivec3 c = m_document->cursor();
         p.setPen(QPen(axisColours[u], 1));
@@ -386,7 +398,7 @@ void SliceView::paintEvent(QPaintEvent *)
     }
     if (m_boxStart && m_boxEnd) {
         int u, v;
-        planeAxes(m_axis, u, v);
+        planeAxes(m_axis, m_document->upAxis(), u, v);
         const glm::ivec3 lo = glm::min(*m_boxStart, *m_boxEnd), hi = glm::max(*m_boxStart, *m_boxEnd);
         const QPointF a = o + QPointF(lo[u] * s, (pd.y - 1 - hi[v]) * s), b = o + QPointF((hi[u] + 1) * s, (pd.y - lo[v]) * s);
         p.setPen(QPen(QColor(60, 255, 230), 2, Qt::DashLine));
@@ -405,7 +417,7 @@ void SliceView::paintEvent(QPaintEvent *)
     QString text = QStringLiteral("%1 = %2 / %3").arg(QLatin1Char(names[m_axis])).arg(m_index).arg(std::max(0, sliceCount() - 1));
     {
         int u, v;
-        planeAxes(m_axis, u, v);
+        planeAxes(m_axis, m_document->upAxis(), u, v);
         text += QStringLiteral("    %1 \u2192  %2 \u2191").arg(QChar::fromLatin1(names[u])).arg(QChar::fromLatin1(names[v]));
     }
     if (m_hover)

@@ -45,8 +45,9 @@ public:
     /// @brief The slice's picture, one pixel per voxel, brought up to date with the edits
     /// since it was last drawn (only the region they touched is drawn again).
     const QImage &image();
-    /// @brief The picture of slice @p index along @p axis drawn from scratch.
-    static QImage render(const VoxelGrid &grid, int axis, int index);
+    /// @brief The picture of slice @p index along @p axis drawn from scratch, for a model whose
+    /// up axis is @p up (1 Y, 2 Z): the X slice of a Y-up model shows Z across and Y up.
+    static QImage render(const VoxelGrid &grid, int axis, int index, int up = 2);
     /// @brief Reduces @p image by @p k into @p pooled (sized to match) over its cells @p cells.
     static void pool(const QImage &image, QImage &pooled, int k, QRect cells);
     /// @brief The zoomed-out picture last drawn (each pixel: the last occupied voxel of its
@@ -77,7 +78,7 @@ protected:
 private:
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
     void rebuildImage();
-    static void drawRegion(QImage &image, const VoxelGrid &grid, int axis, int index, glm::ivec2 lo, glm::ivec2 hi);
+    static void drawRegion(QImage &image, const VoxelGrid &grid, int axis, int index, glm::ivec2 lo, glm::ivec2 hi, int up = 2);
     void toolPress(QMouseEvent *e);
     void stamp(const glm::ivec3 &from, const glm::ivec3 &to);
     std::pair<glm::ivec3, glm::ivec3> boxCorners(const glm::ivec3 &a, const glm::ivec3 &b) const;
