@@ -69,7 +69,11 @@ case "$cmd" in
         fi
         # No display (or no GUI yet): convert with the command-line tool and print the summary.
         if [ $# -gt 0 ]; then
-            exec "$build/app/voxsmith-cli" voxelize "$1" -o "${1%.*}.vdb" --stats
+            case "${1,,}" in
+                *.vox|*.binvox) exec "$build/app/voxsmith-cli" convert "$1" -o "${1%.*}.vdb" ;;
+                *.vdb) exec "$build/app/voxsmith-cli" convert "$1" -o "${1%.*}.vox" ;;
+                *) exec "$build/app/voxsmith-cli" voxelize "$1" -o "${1%.*}.vdb" --stats ;;
+            esac
         fi
         exec "$build/app/voxsmith-cli" voxelize --sample -o "$build/sample.vdb" --stats ;;
     test)
