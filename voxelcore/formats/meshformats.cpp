@@ -148,12 +148,13 @@ std::string encodePng(int width, int height, const std::vector<std::uint32_t> &t
 
 // ---- OBJ ---------------------------------------------------------------------------------
 
-QString ObjVoxelFormat::description() const
-{
-    return QStringLiteral("any 3D package: the voxels' outer faces as one closed mesh, with a palette texture");
-}
+QList<FormatOption> VoxelMeshFormat::formatOptions() const { return {mergeOption()}; }
 
-QList<FormatOption> ObjVoxelFormat::formatOptions() const { return {mergeOption()}; }
+ObjVoxelFormat::ObjVoxelFormat()
+    : VoxelMeshFormat(QStringLiteral("Wavefront OBJ mesh"), QStringLiteral("obj"),
+                      QStringLiteral("any 3D package: the voxels' outer faces as one closed mesh, with a palette texture"))
+{
+}
 
 Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {
@@ -237,9 +238,10 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
 
 // ---- PLY ---------------------------------------------------------------------------------
 
-QString PlyVoxelFormat::description() const
+PlyVoxelFormat::PlyVoxelFormat()
+    : VoxelMeshFormat(QStringLiteral("Stanford PLY"), QStringLiteral("ply"),
+                      QStringLiteral("the voxels' outer faces as one closed mesh with vertex colours, or a point cloud of voxel centres"))
 {
-    return QStringLiteral("the voxels' outer faces as one closed mesh with vertex colours, or a point cloud of voxel centres");
 }
 
 QList<FormatOption> PlyVoxelFormat::formatOptions() const
@@ -354,12 +356,11 @@ Result<WriteReport> PlyVoxelFormat::write(const VoxelGrid &source, const QString
 
 // ---- glTF binary -------------------------------------------------------------------------
 
-QString GlbVoxelFormat::description() const
+GlbVoxelFormat::GlbVoxelFormat()
+    : VoxelMeshFormat(QStringLiteral("glTF binary"), QStringLiteral("glb"),
+                      QStringLiteral("game engines and the web: the voxels' outer faces as one closed mesh, with a palette texture"))
 {
-    return QStringLiteral("game engines and the web: the voxels' outer faces as one closed mesh, with a palette texture");
 }
-
-QList<FormatOption> GlbVoxelFormat::formatOptions() const { return {mergeOption()}; }
 
 Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {

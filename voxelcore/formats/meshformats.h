@@ -5,19 +5,32 @@
 
 namespace voxsmith {
 
+/// @brief What the voxel mesh formats share: written only, one extension named like the
+/// format, the "faces" option (merged or each).
+class VoxelMeshFormat : public VoxelFormat
+{
+public:
+    VoxelMeshFormat(QString name, QString shortName, QString description)
+        : m_name(std::move(name)), m_short(std::move(shortName)), m_description(std::move(description)) {}
+    QString name() const override { return m_name; }
+    QString shortName() const override { return m_short; }
+    QStringList extensions() const override { return {m_short}; }
+    int capabilities() const override { return Write; }
+    QString description() const override { return m_description; }
+    QList<FormatOption> formatOptions() const override;
+
+private:
+    QString m_name, m_short, m_description;
+};
+
 /// @brief Wavefront .obj (+ .mtl and a palette .png beside it): one closed surface of the
 /// voxels' exposed faces, merged per colour (greedy meshing), in mesh units and place.
 /// Colours are vertex colours ("v x y z r g b", which Blender and MeshLab read) and texture
 /// coordinates into the palette image.
-class ObjVoxelFormat final : public VoxelFormat
+class ObjVoxelFormat final : public VoxelMeshFormat
 {
 public:
-    QString name() const override { return QStringLiteral("Wavefront OBJ mesh"); }
-    QString shortName() const override { return QStringLiteral("obj"); }
-    QStringList extensions() const override { return {QStringLiteral("obj")}; }
-    int capabilities() const override { return Write; }
-    QString description() const override;
-    QList<FormatOption> formatOptions() const override;
+    ObjVoxelFormat();
     using VoxelFormat::write;
     Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options,
                               Interrupter &interrupter) override;
@@ -25,16 +38,12 @@ public:
 
 /// @brief Stanford .ply, binary: the same closed surface with vertex colours, or ("ply"
 /// option "points") a point cloud of voxel centres with colours and normals.
-class PlyVoxelFormat final : public VoxelFormat
+class PlyVoxelFormat final : public VoxelMeshFormat
 {
 public:
-    QString name() const override { return QStringLiteral("Stanford PLY"); }
-    QString shortName() const override { return QStringLiteral("ply"); }
-    QStringList extensions() const override { return {QStringLiteral("ply")}; }
-    int capabilities() const override { return Write; }
-    QString description() const override;
-    QList<FormatOption> formatOptions() const override;
+    PlyVoxelFormat();
     using VoxelFormat::write;
+    QList<FormatOption> formatOptions() const override;
     Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options,
                               Interrupter &interrupter) override;
 };
@@ -42,17 +51,12 @@ public:
 /// @brief Binary glTF 2.0 (.glb): the same closed surface, coloured by an embedded palette
 /// texture (nearest filtering). glTF multiplies vertex colours into the texture, so the
 /// file carries the texture alone. glTF is Y up by definition, so that is the default.
-class GlbVoxelFormat final : public VoxelFormat
+class GlbVoxelFormat final : public VoxelMeshFormat
 {
 public:
-    QString name() const override { return QStringLiteral("glTF binary"); }
-    QString shortName() const override { return QStringLiteral("glb"); }
-    QStringList extensions() const override { return {QStringLiteral("glb")}; }
-    int capabilities() const override { return Write; }
-    QString description() const override;
-    QList<FormatOption> formatOptions() const override;
-    int defaultUpAxis(int) const override { return 1; }
+    GlbVoxelFormat();
     using VoxelFormat::write;
+    int defaultUpAxis(int) const override { return 1; }
     Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options,
                               Interrupter &interrupter) override;
 };
