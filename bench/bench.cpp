@@ -217,7 +217,7 @@ int exportCosts(const QStringList &meshes, const std::vector<int> &resolutions, 
             std::fprintf(stderr, "error: %s\n", qPrintable(grid.error().message));
             return 1;
         }
-        grid->metadata()[QStringLiteral("voxsmith_up_axis")] = QStringLiteral("Z"); // no turning: the write alone
+        setModelUpAxis(grid.value(), 2); // Z up, as every format but .glb writes it: no turning, the write alone
         struct Case { QString label, ext; QMap<QString, QString> options; };
         std::vector<Case> cases;
         for (const auto &f : FormatRegistry::all())

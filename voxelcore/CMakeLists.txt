@@ -63,16 +63,22 @@ target_link_libraries(voxelcore_formats
 set_target_properties(voxelcore_formats PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(voxelcore INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,voxelcore_formats>")
 
+# A module voxelcore loads on first use (moduleloader.h): lib<name>.so in build/lib/voxsmith
+# and in the installed module folder, exporting only its entry points.
+function(voxsmith_module name)
+    add_library(${name} MODULE ${ARGN})
+    set_target_properties(${name} PROPERTIES
+        PREFIX "lib"
+        CXX_VISIBILITY_PRESET hidden
+        VISIBILITY_INLINES_HIDDEN ON
+        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/voxsmith)
+    install(TARGETS ${name} LIBRARY DESTINATION ${VOXSMITH_MODULE_INSTALLDIR})
+endfunction()
+
 # The import module: assimp's importers and Qt's image decoders, loaded by voxelcore on first
 # use, so that voxsmith-cli on an OBJ without textures starts without them (about 14 ms).
-add_library(voxsmith-import MODULE mesh/importplugin.cpp)
+voxsmith_module(voxsmith-import mesh/importplugin.cpp)
 target_link_libraries(voxsmith-import PRIVATE voxelcore voxsmith_options assimp::assimp Qt6::Gui)
-set_target_properties(voxsmith-import PROPERTIES
-    PREFIX "lib"
-    CXX_VISIBILITY_PRESET hidden
-    VISIBILITY_INLINES_HIDDEN ON
-    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/voxsmith)
-install(TARGETS voxsmith-import LIBRARY DESTINATION ${VOXSMITH_MODULE_INSTALLDIR})
 
 # Reading .vdb files needs OpenVDB (about 45 ms of dynamic linking at start-up), so it lives
 # in its own library: the GUI and the tests link it, voxsmith-cli does not.
@@ -83,14 +89,8 @@ set_target_properties(voxsmith_openvdb PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The same, as a module that voxsmith-cli loads the first time it reads a .vdb or writes a
 # level set (VdbFormat::openVdb()).
-add_library(voxsmith-openvdb MODULE formats/openvdbmodule.cpp)
+voxsmith_module(voxsmith-openvdb formats/openvdbmodule.cpp)
 target_link_libraries(voxsmith-openvdb PRIVATE voxsmith_openvdb voxsmith_options)
-set_target_properties(voxsmith-openvdb PROPERTIES
-    PREFIX "lib"
-    CXX_VISIBILITY_PRESET hidden
-    VISIBILITY_INLINES_HIDDEN ON
-    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/voxsmith)
-install(TARGETS voxsmith-openvdb LIBRARY DESTINATION ${VOXSMITH_MODULE_INSTALLDIR})
 
 include(${PROJECT_SOURCE_DIR}/shaders/shaders.cmake)
 list(TRANSFORM VOXSMITH_SHADERS PREPEND ${PROJECT_SOURCE_DIR}/shaders/)

@@ -119,6 +119,13 @@ int runInfo()
     return ExitOk;
 }
 
+/// Says in the grid's metadata which mesh it came from and which way is up in it.
+void describeSource(VoxelGrid &grid, const QString &input)
+{
+    grid.metadata()[GridMetadata::Source] = input.isEmpty() ? QStringLiteral("built-in sample") : QFileInfo(input).fileName();
+    setModelUpAxis(grid, input.isEmpty() ? 2 : MeshImporter::upAxisOf(input)); // the sample stands on Z
+}
+
 /// "--KEY VALUE" pairs for the output format, checked against what it takes.
 struct FormatArgs
 {
@@ -198,8 +205,7 @@ void convertMesh(Conversion &c, const VoxelizeOptions &options, const QMap<QStri
         c.error = grid.error().message;
         return;
     }
-    grid->metadata()[GridMetadata::Source] = QFileInfo(c.input).fileName();
-    grid->metadata()[QStringLiteral("voxsmith_up_axis")] = MeshImporter::upAxisOf(c.input) == 2 ? QStringLiteral("Z") : QStringLiteral("Y");
+    describeSource(grid.value(), c.input);
     WriteOptions wo;
     wo.values = formatValues;
     wo.mesh = &loaded.value();
@@ -447,8 +453,7 @@ int runVoxelize(const QStringList &args)
         printErr(QStringLiteral("note: ") + n);
     if (!grid)
         return failure(grid.error().message);
-    grid->metadata()[GridMetadata::Source] = sample ? QStringLiteral("built-in sample") : QFileInfo(input).fileName();
-    grid->metadata()[QStringLiteral("voxsmith_up_axis")] = !sample && MeshImporter::upAxisOf(input) == 1 ? QStringLiteral("Y") : QStringLiteral("Z");
+    describeSource(grid.value(), sample ? QString() : input);
 
     const auto t2 = std::chrono::steady_clock::now();
     WriteOptions wo;

@@ -577,7 +577,7 @@ std::shared_ptr<VoxelGrid> MainWindow::documentSnapshot() const
     if (!m_meshPath.isEmpty())
         m[QStringLiteral("source_path")] = m_meshPath;
     m[QStringLiteral("voxsmith_colour")] = colourName(m_state->colour());
-    m[QStringLiteral("voxsmith_up_axis")] = QString(QLatin1Char("XYZ"[m_document->upAxis()]));
+    setModelUpAxis(*grid, m_document->upAxis());
     QStringList recent;
     for (Rgba8 c : m_state->recentColours())
         recent << colourName(c);
@@ -748,7 +748,7 @@ void MainWindow::openVdb(const QString &abs, bool recovered)
                 const QString filePath = recovered ? grid.metadata().value(QStringLiteral("voxsmith_file")) : abs;
                 const QString source = recovered ? grid.metadata().value(QStringLiteral("voxsmith_source")) : QString();
                 // Ours say which way is up; Houdini's, like most tools', are Y up.
-                m_document->setUpAxis(grid.metadata().value(QStringLiteral("voxsmith_up_axis")) == QLatin1String("Z") ? 2 : 1);
+                m_document->setUpAxis(modelUpAxis(grid));
                 if (document) {
                     restoreDocumentState(grid);
                 } else {
@@ -1058,7 +1058,7 @@ void MainWindow::exportTo(const QString &path, const QMap<QString, QString> &opt
     }
     // The grid is copied so that edits during a long export cannot race with the writer.
     auto grid = std::make_shared<VoxelGrid>(m_document->grid());
-    grid->metadata()[QStringLiteral("voxsmith_up_axis")] = QString(QLatin1Char("XYZ"[m_document->upAxis()]));
+    setModelUpAxis(*grid, m_document->upAxis());
     // The mesh, while the voxels are as voxelizing it gave them (a level set is then measured from it).
     std::shared_ptr<const TriangleMesh> mesh = m_gridFromMesh && m_document->undoStack()->index() == 0 ? m_document->sharedMesh() : nullptr;
     auto result = std::make_shared<std::optional<Result<WriteReport>>>();

@@ -90,10 +90,7 @@ Result<WriteReport> BinvoxFormat::write(const VoxelGrid &source, const QString &
                         y += n;
                     }
                 }
-            if (out.size() > (1u << 20)) {
-                writeAll(file, out);
-                out.clear();
-            }
+            flushWhenFull(file, out);
             if (interrupter.wasInterrupted(int(100 * slab * 8 / d)))
                 throw WriteCancelled{};
         }

@@ -30,11 +30,6 @@ void put32be(std::string &out, std::uint32_t v)
     const char b[4] = {char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
     out.append(b, 4);
 }
-template<typename T>
-void put(std::string &out, const T &v)
-{
-    out.append(reinterpret_cast<const char *>(&v), sizeof v);
-}
 
 FormatOption mergeOption()
 {
@@ -184,7 +179,7 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
     r = writeFile(path, [&](QIODevice &f) {
         std::string out = QStringLiteral("# Voxsmith %1: %2 voxels as %3 triangles, in mesh units, %4 up\nmtllib %5.mtl\no voxels\n")
                               .arg(QStringLiteral(VOXSMITH_VERSION)).arg(grid.voxelCount()).arg(s.mesh.indices.size() / 3)
-                              .arg(s.oriented->upAxis() == 2 ? QLatin1Char('Z') : QLatin1Char('Y')).arg(base).toStdString();
+                              .arg(upAxisName(s.oriented->upAxis())).arg(base).toStdString();
         for (std::size_t v = 0; v < s.mesh.positions2.size(); ++v) {
             const glm::dvec3 p = s.world(v);
             const Rgba8 c = unpackRgba8(s.mesh.colours[v]);
@@ -192,10 +187,7 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
             appendNumber(out, p.x), out += ' ', appendNumber(out, p.y), out += ' ', appendNumber(out, p.z);
             out += channel[c.r], out += channel[c.g], out += channel[c.b];
             out += '\n';
-            if (out.size() > (1u << 20)) {
-                writeAll(f, out);
-                out.clear();
-            }
+            flushWhenFull(f, out);
         }
         for (std::uint32_t colour : s.palette) {
             const glm::vec2 t = s.uv(colour, true);
@@ -220,12 +212,8 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
             }
             *w++ = '\n';
             out.append(buf, std::size_t(w - buf));
-            if (out.size() > (1u << 20)) {
-                writeAll(f, out);
-                out.clear();
-                if (interrupter.wasInterrupted(int(100 * t / std::max<std::size_t>(1, s.mesh.indices.size()))))
-                    throw WriteCancelled{};
-            }
+            if (flushWhenFull(f, out) && interrupter.wasInterrupted(int(100 * t / std::max<std::size_t>(1, s.mesh.indices.size()))))
+                throw WriteCancelled{};
         }
         writeAll(f, out);
     });
@@ -275,7 +263,7 @@ Result<WriteReport> PlyVoxelFormat::write(const VoxelGrid &source, const QString
                                              "property float nx\nproperty float ny\nproperty float nz\n"
                                              "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n")
                                   .arg(QStringLiteral(VOXSMITH_VERSION)).arg(spec.voxelSize, 0, 'g', 9).arg(grid.voxelCount())
-                                  .arg(oriented->upAxis() == 2 ? QLatin1Char('Z') : QLatin1Char('Y')).toStdString();
+                                  .arg(upAxisName(oriented->upAxis())).toStdString();
             std::uint64_t done = 0;
             for (const auto &b : grid.blocks()) {
                 const glm::ivec3 o = b->origin();
@@ -303,12 +291,8 @@ Result<WriteReport> PlyVoxelFormat::write(const VoxelGrid &source, const QString
                     out += char(c.r), out += char(c.g), out += char(c.b);
                 });
                 done += std::uint64_t(b->count());
-                if (out.size() > (1u << 20)) {
-                    writeAll(f, out);
-                    out.clear();
-                    if (interrupter.wasInterrupted(int(100 * done / std::max<std::uint64_t>(1, grid.voxelCount()))))
-                        throw WriteCancelled{};
-                }
+                if (flushWhenFull(f, out) && interrupter.wasInterrupted(int(100 * done / std::max<std::uint64_t>(1, grid.voxelCount()))))
+                    throw WriteCancelled{};
             }
             writeAll(f, out);
         });
@@ -326,26 +310,19 @@ Result<WriteReport> PlyVoxelFormat::write(const VoxelGrid &source, const QString
                                          "property uchar red\nproperty uchar green\nproperty uchar blue\n"
                                          "element face %3\nproperty list uchar uint vertex_indices\nend_header\n")
                               .arg(QStringLiteral(VOXSMITH_VERSION)).arg(s.mesh.positions2.size()).arg(s.mesh.indices.size() / 3)
-                              .arg(s.oriented->upAxis() == 2 ? QLatin1Char('Z') : QLatin1Char('Y')).toStdString();
+                              .arg(upAxisName(s.oriented->upAxis())).toStdString();
         for (std::size_t v = 0; v < s.mesh.positions2.size(); ++v) {
             const glm::dvec3 p = s.world(v);
             const Rgba8 c = unpackRgba8(s.mesh.colours[v]);
             put(out, float(p.x)), put(out, float(p.y)), put(out, float(p.z));
             out += char(c.r), out += char(c.g), out += char(c.b);
-            if (out.size() > (1u << 20)) {
-                writeAll(f, out);
-                out.clear();
-            }
+            flushWhenFull(f, out);
         }
         for (std::size_t t = 0; t + 2 < s.mesh.indices.size(); t += 3) {
             out += char(3);
             put(out, s.mesh.indices[t]), put(out, s.mesh.indices[t + 1]), put(out, s.mesh.indices[t + 2]);
-            if (out.size() > (1u << 20)) {
-                writeAll(f, out);
-                out.clear();
-                if (interrupter.wasInterrupted(int(100 * t / std::max<std::size_t>(1, s.mesh.indices.size()))))
-                    throw WriteCancelled{};
-            }
+            if (flushWhenFull(f, out) && interrupter.wasInterrupted(int(100 * t / std::max<std::size_t>(1, s.mesh.indices.size()))))
+                throw WriteCancelled{};
         }
         writeAll(f, out);
     });
@@ -401,7 +378,7 @@ Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &
     };
     QJsonObject gltf;
     gltf[QStringLiteral("asset")] = QJsonObject{{QStringLiteral("version"), QStringLiteral("2.0")}, {QStringLiteral("generator"), QStringLiteral("Voxsmith " VOXSMITH_VERSION)},
-                                         {QStringLiteral("extras"), QJsonObject{{QStringLiteral("voxsmith_up_axis"), s.oriented->upAxis() == 2 ? QStringLiteral("Z") : QStringLiteral("Y")}}}};
+                                         {QStringLiteral("extras"), QJsonObject{{QLatin1String(UpAxisKey), upAxisName(s.oriented->upAxis())}}}};
     gltf[QStringLiteral("scene")] = 0;
     gltf[QStringLiteral("scenes")] = QJsonArray{QJsonObject{{QStringLiteral("nodes"), QJsonArray{0}}}};
     gltf[QStringLiteral("nodes")] = QJsonArray{QJsonObject{{QStringLiteral("mesh"), 0}, {QStringLiteral("name"), QStringLiteral("voxels")}}};

@@ -46,11 +46,6 @@ constexpr int Log2Leaf = 3, Log2Node4 = 4, Log2Node5 = 5;
 constexpr int Node4Total = Log2Leaf + Log2Node4, Node5Total = Node4Total + Log2Node5; // 7, 12
 
 
-template<typename T>
-void put(std::string &out, const T &value)
-{
-    out.append(reinterpret_cast<const char *>(&value), sizeof value);
-}
 
 void putString(std::string &out, std::string_view s)
 {

@@ -126,6 +126,15 @@ void writeAll(QIODevice &device, const char *bytes, std::size_t size)
     }
 }
 
+bool flushWhenFull(QIODevice &device, std::string &buffer)
+{
+    if (buffer.size() <= (std::size_t(1) << 20))
+        return false;
+    writeAll(device, buffer);
+    buffer.clear();
+    return true;
+}
+
 Result<void> writeFile(const QString &path, const std::function<void(QIODevice &)> &body)
 {
     const QFileInfo target(path);
@@ -158,7 +167,12 @@ Result<void> writeFile(const QString &path, const std::function<void(QIODevice &
 
 int modelUpAxis(const VoxelGrid &grid)
 {
-    return grid.metadata().value(QStringLiteral("voxsmith_up_axis")).compare(QLatin1String("Z"), Qt::CaseInsensitive) == 0 ? 2 : 1;
+    return grid.metadata().value(QLatin1String(UpAxisKey)).compare(QLatin1String("Z"), Qt::CaseInsensitive) == 0 ? 2 : 1;
+}
+
+void setModelUpAxis(VoxelGrid &grid, int axis)
+{
+    grid.metadata()[QLatin1String(UpAxisKey)] = upAxisName(axis);
 }
 
 Result<int> fileUpAxis(const VoxelFormat &format, const VoxelGrid &grid, const WriteOptions &options)
@@ -204,7 +218,7 @@ VoxelGrid reorientGrid(const VoxelGrid &grid, int fromUp, int toUp)
     out.setHasColour(grid.hasColour());
     out.setHasNormals(grid.hasNormals());
     out.metadata() = grid.metadata();
-    out.metadata()[QStringLiteral("voxsmith_up_axis")] = toUp == 2 ? QStringLiteral("Z") : QStringLiteral("Y");
+    setModelUpAxis(out, toUp);
     VoxelGrid::Accessor acc = out.accessor();
     grid.forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &a) {
         VoxelAttributes b = a;

@@ -141,13 +141,29 @@ struct WriteCancelled {};
 /// @brief Writes @p bytes to @p device or throws std::runtime_error.
 void writeAll(QIODevice &device, const char *bytes, std::size_t size);
 inline void writeAll(QIODevice &device, const std::string &bytes) { writeAll(device, bytes.data(), bytes.size()); }
+/// @brief Writes @p buffer to @p device and empties it once it holds over a MiB (writers
+/// build their bytes in a buffer and call this as they go). Returns whether it wrote: a
+/// good moment to ask the interrupter.
+bool flushWhenFull(QIODevice &device, std::string &buffer);
+/// @brief Appends @p value's bytes as they are in memory (little-endian on every target).
+template<typename T>
+void put(std::string &out, const T &value)
+{
+    out.append(reinterpret_cast<const char *>(&value), sizeof value);
+}
 
 /// @brief The grid turned so that its up axis @p fromUp (1 = Y, 2 = Z) becomes @p toUp, the
 /// way Blender imports a Y-up file (x, y, z) -> (x, -z, y), and back. Normals turn with it.
 /// World positions turn with the grid: the voxels stay where the mesh is, in the new axes.
 VoxelGrid reorientGrid(const VoxelGrid &grid, int fromUp, int toUp);
-/// @brief The up axis (1 or 2) the grid's model has, from GridMetadata::Up; Y when unknown.
+/// @brief The grid metadata that holds the model's up axis, "Y" or "Z".
+inline const char *const UpAxisKey = "voxsmith_up_axis";
+/// @brief "Y" or "Z" for up axis 1 or 2.
+inline QString upAxisName(int axis) { return axis == 2 ? QStringLiteral("Z") : QStringLiteral("Y"); }
+/// @brief The up axis (1 or 2) the grid's model has, from its UpAxisKey metadata; Y when unknown.
 int modelUpAxis(const VoxelGrid &grid);
+/// @brief Records @p axis (1 or 2) as the up axis of @p grid's model.
+void setModelUpAxis(VoxelGrid &grid, int axis);
 /// @brief Checks the common options and returns the file's up axis for @p format.
 Result<int> fileUpAxis(const VoxelFormat &format, const VoxelGrid &grid, const WriteOptions &options);
 

@@ -32,7 +32,7 @@ using IMat3 = glm::mat<3, 3, int, glm::defaultp>;
 const QString OriginKey = QStringLiteral("voxsmith_origin");
 const QString VoxelSizeKey = QStringLiteral("voxsmith_voxel_size");
 
-void put32(std::string &out, std::int32_t v) { out.append(reinterpret_cast<const char *>(&v), 4); }
+void put32(std::string &out, std::int32_t v) { put(out, v); }
 void putId(std::string &out, const char *id) { out.append(id, 4); }
 void putString(std::string &out, const std::string &s)
 {
@@ -174,7 +174,7 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
         put32(c, 0);
         putDict(c, {{"_name", "voxsmith"},
                     {VoxelSizeKey.toStdString(), QString::number(spec.voxelSize, 'g', 17).toStdString()},
-                    {"voxsmith_up_axis", oriented->upAxis() == 2 ? "Z" : "Y"},
+                    {UpAxisKey, upAxisName(oriented->upAxis()).toStdString()},
                     {OriginKey.toStdString(), QStringLiteral("%1 %2 %3").arg(worldCorner.x, 0, 'g', 17).arg(worldCorner.y, 0, 'g', 17).arg(worldCorner.z, 0, 'g', 17).toStdString()}});
         put32(c, 1);  // child
         put32(c, -1); // reserved
@@ -298,10 +298,7 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
                     const char bytes[4] = {char(v.x), char(v.y), char(v.z), char(ci)};
                     buffer.append(bytes, 4);
                 });
-                if (buffer.size() > (1u << 20)) {
-                    writeAll(file, buffer);
-                    buffer.clear();
-                }
+                flushWhenFull(file, buffer);
                 done += std::uint64_t(b->count());
                 if (interrupter.wasInterrupted(10 + int(90 * done / std::max<std::uint64_t>(1, grid.voxelCount()))))
                     throw WriteCancelled{};
@@ -659,10 +656,10 @@ Result<VoxelGrid> VoxFormat::read(const QString &path, Interrupter &interrupter)
         spec.origin = corner + glm::dvec3(lo) * spec.voxelSize;
         VoxelGrid grid(spec);
         grid.setHasColour(true);
-        grid.metadata()[QStringLiteral("voxsmith_up_axis")] = QStringLiteral("Z"); // MagicaVoxel's, unless we wrote otherwise
+        setModelUpAxis(grid, 2); // MagicaVoxel's, unless we wrote otherwise
         if (auto root = p.nodes.find(0); root != p.nodes.end())
-            if (auto u = root->second.attributes.find("voxsmith_up_axis"); u != root->second.attributes.end() && u->second == "Y")
-                grid.metadata()[QStringLiteral("voxsmith_up_axis")] = QStringLiteral("Y");
+            if (auto u = root->second.attributes.find(UpAxisKey); u != root->second.attributes.end() && u->second == "Y")
+                setModelUpAxis(grid, 1);
         grid.metadata()[QStringLiteral("source")] = QFileInfo(path).fileName();
         const std::array<Rgba8, 256> &palette = p.palette ? *p.palette : defaultPalette();
         VoxelGrid::Accessor acc = grid.accessor();
