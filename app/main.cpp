@@ -7,6 +7,8 @@
 #include "volumeview.h"
 
 #include <QApplication>
+#include <QEventLoop>
+#include <QPainter>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
 #include <QFile>
@@ -52,21 +54,27 @@ void whenIdle(MainWindow *w, std::function<void()> then)
     timer->start(200);
 }
 
-/// Frames per second of the 3D view orbiting for 3 s, at full detail or the moving level.
+/// Frames per second of the 3D view orbiting for 3 s, at full detail or the moving level: each
+/// frame that reaches the screen turns the camera, which asks for the next one.
 double orbitFps(VolumeView *v, bool interacting)
 {
     v->setInteracting(interacting);
     QElapsedTimer t;
     int frames = 0;
-    t.start();
-    while (t.elapsed() < 3000) {
-        v->orbit(2.0f, 0.0f);
-        v->repaint();
-        QCoreApplication::processEvents();
-        ++frames;
-    }
+    QEventLoop loop;
+    const QMetaObject::Connection next = QObject::connect(v, &VolumeView::frameSwapped, &loop, [&] {
+        if (frames++ == 0)
+            t.start();
+        if (t.elapsed() >= 3000)
+            loop.quit();
+        else
+            v->orbit(2.0f, 0.0f);
+    });
+    v->orbit(2.0f, 0.0f);
+    loop.exec();
+    QObject::disconnect(next);
     v->setInteracting(false);
-    return frames * 1000.0 / double(t.elapsed());
+    return (frames - 1) * 1000.0 / double(t.elapsed());
 }
 
 /// Frames per second of the 3D view while it orbits, and of the slice view while scrubbing.
@@ -141,7 +149,7 @@ int main(int argc, char **argv)
         QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, scratchSettings.path());
 
     MainWindow window;
-    QObject::connect(window.volumeView(), &QOpenGLWidget::frameSwapped, &window, [&window] {
+    QObject::connect(window.volumeView(), &VolumeView::frameSwapped, &window, [&window] {
         if (g_firstPicture < 0.0 && !window.document()->grid().isEmpty())
             g_firstPicture = secondsSinceProcessStart();
     });
@@ -200,7 +208,13 @@ int main(int argc, char **argv)
                 if (measureEditing)
                     measureEdits(&window);
                 if (!shot.isEmpty()) {
-                    const QPixmap pix = window.grab();
+                    // The 3D view draws in a native window of its own, which a widget grab
+                    // leaves out: paint its frame in.
+                    QPixmap pix = window.grab();
+                    if (window.volumeView()->isVisible()) {
+                        QPainter painter(&pix);
+                        painter.drawImage(window.volumeView()->mapTo(&window, QPoint(0, 0)), window.volumeView()->grabFramebuffer());
+                    }
                     if (!pix.save(shot))
                         std::fprintf(stderr, "error: cannot write %s\n", qPrintable(shot));
                 }

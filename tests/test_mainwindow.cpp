@@ -471,19 +471,13 @@ void TestMainWindow::volumeViewRenders()
     for (QPoint p : {QPoint(3, 3), QPoint(img.width() - 4, 3)})
         QVERIFY2(isBackground(img.pixelColor(p)), qPrintable(img.pixelColor(p).name()));
     QVERIFY(view->instanceCount() > 0);
-    // The view is composited with its framebuffer's alpha: translucent overlays (the slice
-    // plane) must leave it opaque, or the window shows through in odd colours. grab() makes
-    // the image opaque, so read the framebuffer itself.
-    view->makeCurrent();
-    QOpenGLFunctions *gl = view->context()->functions();
-    gl->glBindFramebuffer(GL_FRAMEBUFFER, view->defaultFramebufferObject());
-    const int fw = int(view->width() * view->devicePixelRatio()), fh = int(view->height() * view->devicePixelRatio());
-    std::vector<uchar> rgba(std::size_t(fw) * std::size_t(fh) * 4);
-    gl->glReadPixels(0, 0, fw, fh, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-    view->doneCurrent();
+    // Translucent overlays (the slice plane) must leave the framebuffer opaque, or a
+    // compositing window system shows the window through in odd colours.
+    QCOMPARE(img.format(), QImage::Format_RGBA8888);
     int translucent = 0;
-    for (std::size_t i = 3; i < rgba.size(); i += 4)
-        translucent += rgba[i] != 255;
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x)
+            translucent += qAlpha(img.pixel(x, y)) != 255;
     QCOMPARE(translucent, 0);
 }
 
@@ -735,7 +729,7 @@ void TestMainWindow::pencilOnAFaceInThe3DView()
     QCOMPARE(doc->grid().voxelCount(), before + 1);
     QVERIFY(doc->grid().isOn(added)); // on the face, towards the camera
     QCOMPARE(doc->grid().voxel(added)->colour, w.editorState()->colour());
-    view->repaint();
+    view->renderNow();
     // The view's faces were updated in place, and are those of a full rebuild, the new voxel's included.
     FaceBuffer full;
     full.rebuild(doc->grid());

@@ -1,5 +1,7 @@
 #include "volumeview.h"
 
+#include <QVBoxLayout>
+
 #include "editops.h"
 #include "viewfocus.h"
 #include "voxelize/voxelizer.h"
@@ -90,20 +92,44 @@ glm::ivec3 cellOf(std::uint64_t k)
 
 } // namespace
 
-VolumeView::VolumeView(Document *document, EditorState *state, QWidget *parent)
-    : QOpenGLWidget(parent), m_document(document), m_state(state)
+// The native window the view draws in. It takes no input and no focus: the pointer and the
+// keys reach the VolumeView widget under it, as they would a QOpenGLWidget.
+class VolumeView::Surface : public QOpenGLWindow
 {
+public:
+    explicit Surface(VolumeView *view) : m_view(view)
+    {
+        setFlags(flags() | Qt::WindowTransparentForInput | Qt::WindowDoesNotAcceptFocus);
+        connect(this, &QOpenGLWindow::frameSwapped, view, &VolumeView::frameSwapped);
+    }
+    void initializeGL() override { m_view->initializeGL(); }
+    void paintGL() override { m_view->paintGL(); }
+
+private:
+    VolumeView *m_view;
+};
+
+VolumeView::VolumeView(Document *document, EditorState *state, QWidget *parent)
+    : QWidget(parent), m_document(document), m_state(state)
+{
+    m_surface = new Surface(this);
+    m_container = QWidget::createWindowContainer(m_surface, this);
+    m_container->setAttribute(Qt::WA_TransparentForMouseEvents);
+    m_container->setFocusPolicy(Qt::NoFocus);
+    auto *layout = new QVBoxLayout(this);
+    layout->setContentsMargins(0, 0, 0, 0);
+    layout->addWidget(m_container);
     setFocusPolicy(Qt::StrongFocus);
     setMouseTracking(true);
     setMinimumSize(200, 200);
     connect(document, &Document::changed, this, &VolumeView::documentChanged);
-    connect(document, &Document::upAxisChanged, this, [this] { update(); });
+    connect(document, &Document::upAxisChanged, this, [this] { requestFrame(); });
     m_restTimer.setSingleShot(true);
     m_restTimer.setInterval(300);
     connect(&m_restTimer, &QTimer::timeout, this, [this] {
         if (m_button == Qt::NoButton) {
             m_interacting = false;
-            update();
+            requestFrame();
         }
     });
     // Coarse levels follow edits once the user pauses, so that orbiting finds them ready.
@@ -118,7 +144,7 @@ VolumeView::VolumeView(Document *document, EditorState *state, QWidget *parent)
     connect(document, &Document::strokeChanged, this, [this](bool active) {
         if (!active && m_paintAfterStroke) {
             m_paintAfterStroke = false;
-            update();
+            requestFrame();
         }
     });
     // A new tool: the cursor shape, and no half-picked box or hover box of the old one. Other
@@ -132,15 +158,60 @@ VolumeView::VolumeView(Document *document, EditorState *state, QWidget *parent)
             m_boxCorner.reset();
         setCursor(EditorState::cursorShape(m_shownTool));
         if (redraw)
-            update();
+            requestFrame();
     });
 }
 
 VolumeView::~VolumeView()
 {
-    makeCurrent();
-    cleanupGL();
-    doneCurrent();
+    if (isValid()) {
+        makeCurrent();
+        cleanupGL();
+        doneCurrent();
+        disconnect(context(), nullptr, this, nullptr);
+    }
+    delete m_container; // and the GL window with it, while this view is still whole
+}
+
+bool VolumeView::isValid() const { return m_surface->isValid(); }
+void VolumeView::makeCurrent() { m_surface->makeCurrent(); }
+void VolumeView::doneCurrent() { m_surface->doneCurrent(); }
+QOpenGLContext *VolumeView::context() const { return m_surface->context(); }
+void VolumeView::requestFrame() { m_surface->update(); }
+
+void VolumeView::resizeEvent(QResizeEvent *e)
+{
+    QWidget::resizeEvent(e);
+    if (!m_cameraMoved)
+        frameAll(); // keep the whole grid in view until the user takes the camera
+}
+
+void VolumeView::renderNow()
+{
+    if (!m_surface->isExposed())
+        return;
+    m_surface->makeCurrent();
+    paintGL();
+    m_surface->context()->swapBuffers(m_surface);
+    Q_EMIT frameSwapped();
+}
+
+QImage VolumeView::grabFramebuffer()
+{
+    if (!m_surface->isExposed() || !isValid())
+        return {};
+    m_surface->makeCurrent();
+    paintGL();
+    const qreal dpr = m_surface->devicePixelRatio();
+    const int w = int(width() * dpr), h = int(height() * dpr);
+    QImage img(w, h, QImage::Format_RGBA8888);
+    glBindFramebuffer(GL_FRAMEBUFFER, m_surface->defaultFramebufferObject());
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, img.bits());
+    m_surface->context()->swapBuffers(m_surface);
+    img.mirror(false, true);
+    img.setDevicePixelRatio(dpr);
+    return img;
 }
 
 void VolumeView::cleanupGL()
@@ -223,17 +294,12 @@ void VolumeView::initializeGL()
     m_levelsDirty = true;
 }
 
-void VolumeView::resizeGL(int, int)
-{
-    if (!m_cameraMoved)
-        frameAll(); // keep the whole grid in view until the user takes the camera
-}
 
 void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi)
 {
     switch (what) {
     case Document::Change::Selection:
-        update();
+        requestFrame();
         return;
     case Document::Change::Hover:
         if (!m_settingHover)
@@ -241,14 +307,14 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
         // The hovered voxel is drawn here only when this view's mouse set it (a frame can be
         // slow), and taken away when another view's mouse moves on.
         if ((m_settingHover && EditorState::edits(m_state->tool())) || m_hoverDrawn)
-            update();
+            requestFrame();
         return;
     case Document::Change::Cursor:
         if (m_showPlanes) {
             // While the slices are scrubbed, draw the coarse level; full detail once they rest.
             m_interacting = true;
             m_restTimer.start();
-            update();
+            requestFrame();
         }
         return;
     case Document::Change::Voxels:
@@ -267,7 +333,7 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
             m_paintAfterStroke = true;
             return;
         }
-        update();
+        requestFrame();
         return;
     case Document::Change::Mesh:
     case Document::Change::Grid:
@@ -301,29 +367,29 @@ void VolumeView::frameAll()
     const float aspect = float(std::max(1, width())) / float(std::max(1, height()));
     const float half = std::min(glm::radians(20.0f), std::atan(std::tan(glm::radians(20.0f)) * aspect));
     m_distance = 0.5f * glm::length(ext) / std::sin(half) * 1.05f + 1.0f;
-    update();
+    requestFrame();
 }
 
-void VolumeView::setShowMesh(bool on) { m_showMesh = on; update(); }
-void VolumeView::setShowBounds(bool on) { m_showBounds = on; update(); }
-void VolumeView::setShowAxes(bool on) { m_showAxes = on; update(); }
+void VolumeView::setShowMesh(bool on) { m_showMesh = on; requestFrame(); }
+void VolumeView::setShowBounds(bool on) { m_showBounds = on; requestFrame(); }
+void VolumeView::setShowAxes(bool on) { m_showAxes = on; requestFrame(); }
 void VolumeView::cancelBox()
 {
     m_boxCorner.reset();
-    update();
+    requestFrame();
 }
 
 void VolumeView::setShowSlicePlanes(bool on)
 {
     m_showPlanes = on;
-    update();
+    requestFrame();
 }
 
 void VolumeView::orbit(float yaw, float pitch)
 {
     m_yaw += yaw;
     m_pitch = std::clamp(m_pitch + pitch, -89.0f, 89.0f);
-    update();
+    requestFrame();
 }
 
 void VolumeView::setPreset(Preset preset)
@@ -339,19 +405,19 @@ void VolumeView::setPreset(Preset preset)
     case Preset::Bottom: m_yaw = yUp ? 0.0f : -90.0f; m_pitch = -89.9f; break;
     }
     m_cameraMoved = true;
-    update();
+    requestFrame();
 }
 
 void VolumeView::setOrthographic(bool on)
 {
     m_ortho = on;
-    update();
+    requestFrame();
 }
 
 void VolumeView::setInteracting(bool on)
 {
     m_interacting = on;
-    update();
+    requestFrame();
 }
 
 std::size_t VolumeView::instanceCount() const
@@ -538,6 +604,8 @@ void VolumeView::uploadFaces()
 
 void VolumeView::paintGL()
 {
+    const qreal dpr = m_surface->devicePixelRatio();
+    glViewport(0, 0, int(width() * dpr), int(height() * dpr));
     glClearColor(0.18f, 0.19f, 0.22f, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     if (!m_glReady)
@@ -809,7 +877,7 @@ void VolumeView::toolPress(QMouseEvent *e)
             m_boxCorner.reset();
             m_document->editBox(m_state->boxMode(), a, corner, m_state->colour());
         }
-        update();
+        requestFrame();
     }
 }
 
@@ -871,7 +939,7 @@ void VolumeView::mouseMoveEvent(QMouseEvent *e)
         const glm::vec3 up = axes.up;
         const float scale = m_distance / float(std::max(1, height()));
         m_target += (-float(d.x()) * right + float(d.y()) * up) * scale;
-        update();
+        requestFrame();
         return;
     }
     const auto hit = pickFace(pos, m_tooling ? &m_strokeAdded : nullptr);
@@ -901,7 +969,7 @@ void VolumeView::mouseReleaseEvent(QMouseEvent *e)
         const auto v = pick(e->position().toPoint());
         Q_EMIT voxelClicked(v.value_or(glm::ivec3(0)), v.has_value());
     }
-    update();
+    requestFrame();
 }
 
 void VolumeView::wheelEvent(QWheelEvent *e)
@@ -909,7 +977,7 @@ void VolumeView::wheelEvent(QWheelEvent *e)
     m_cameraMoved = true;
     m_distance *= std::pow(0.9f, float(e->angleDelta().y()) / 120.0f);
     m_distance = std::clamp(m_distance, 1.0f, 1e6f);
-    update();
+    requestFrame();
 }
 
 void VolumeView::keyPressEvent(QKeyEvent *e)
@@ -920,9 +988,9 @@ void VolumeView::keyPressEvent(QKeyEvent *e)
     case Qt::Key_Right: orbit(5.0f, 0.0f); break;
     case Qt::Key_Up: orbit(0.0f, 5.0f); break;
     case Qt::Key_Down: orbit(0.0f, -5.0f); break;
-    case Qt::Key_Plus: case Qt::Key_Equal: m_distance *= 0.9f; update(); break;
-    case Qt::Key_Minus: m_distance /= 0.9f; update(); break;
-    default: QOpenGLWidget::keyPressEvent(e);
+    case Qt::Key_Plus: case Qt::Key_Equal: m_distance *= 0.9f; requestFrame(); break;
+    case Qt::Key_Minus: m_distance /= 0.9f; requestFrame(); break;
+    default: QWidget::keyPressEvent(e);
     }
 }
 

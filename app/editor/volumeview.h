@@ -11,7 +11,8 @@
 #include <QOpenGLExtraFunctions>
 #include <QOpenGLShaderProgram>
 #include <QOpenGLVertexArrayObject>
-#include <QOpenGLWidget>
+#include <QOpenGLWindow>
+#include <QWidget>
 
 #include <glm/mat4x4.hpp>
 
@@ -27,7 +28,12 @@ namespace voxsmith {
 /// while the camera moves on big grids. Picks voxels by walking the grid along the mouse ray.
 /// The tools work here too: the left button applies the current tool (orbiting with Select),
 /// the right button orbits and the middle button pans.
-class VolumeView : public QOpenGLWidget, protected QOpenGLExtraFunctions
+///
+/// The widget draws into a native OpenGL window of its own (QOpenGLWindow in a window
+/// container) that lets input through to the widget: a frame then shows only the view's pixels,
+/// where a QOpenGLWidget would have the whole main window composed again for each frame (on a
+/// software rasterizer that took longer than drawing the voxels).
+class VolumeView : public QWidget, protected QOpenGLExtraFunctions
 {
     Q_OBJECT
 public:
@@ -96,17 +102,30 @@ public:
     /// @brief Forces the moving level of detail on or off (measurements).
     void setInteracting(bool on);
 
+    /// @brief Draws a frame now and shows it (measurements), as a scheduled frame would.
+    void renderNow();
+    /// @brief Draws a frame now and returns it with its alpha channel, as the view shows it.
+    QImage grabFramebuffer();
+    /// @brief The OpenGL context exists (the view has been shown once).
+    bool isValid() const;
+    void makeCurrent();
+    void doneCurrent();
+    QOpenGLContext *context() const;
+
 Q_SIGNALS:
     void voxelHovered(glm::ivec3 voxel, bool valid);
     void voxelClicked(glm::ivec3 voxel, bool valid);
     void rendererChanged(const QString &renderer);
     /// @brief The display's OpenGL cannot draw the view (too old, or shaders fail).
     void glProblem(const QString &message);
+    /// @brief A frame reached the screen.
+    void frameSwapped();
 
 protected:
-    void initializeGL() override;
-    void resizeGL(int w, int h) override;
-    void paintGL() override;
+    void initializeGL();
+    void paintGL();
+    void resizeEvent(QResizeEvent *e) override;
+    QSize sizeHint() const override { return {640, 480}; }
     void mousePressEvent(QMouseEvent *e) override;
     void mouseMoveEvent(QMouseEvent *e) override;
     void mouseReleaseEvent(QMouseEvent *e) override;
@@ -143,6 +162,12 @@ public:
     void adopt(std::shared_ptr<Prepared> data) { m_adopted = std::move(data); }
 
 private:
+    class Surface;
+    friend class Surface;
+    Surface *m_surface = nullptr;
+    QWidget *m_container = nullptr; // holds m_surface
+    /// Schedules a frame (the GL window's update(); QWidget::update() paints no GL).
+    void requestFrame();
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
     void rebuildLevels();
     void rebuildCoarseLevels();
