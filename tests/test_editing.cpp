@@ -15,6 +15,7 @@
 #include <QApplication>
 #include <QTest>
 
+#include <optional>
 #include <random>
 
 using namespace voxsmith;
@@ -141,6 +142,7 @@ private Q_SLOTS:
     void strokeIsOneUndoStep();
     void commandMemoryFollowsTheEdit();
     void incrementalFacesMatchFullRebuild();
+    void facesCarryCornerOcclusion();
     void incrementalSliceImagesMatchFullRebuild();
     void paletteMergesSimilarColours();
 };
@@ -379,8 +381,14 @@ void TestEditing::incrementalFacesMatchFullRebuild()
     doc.setGrid(voxelizedSample(64, true), QStringLiteral("sample"));
     FaceBuffer live;
     live.rebuild(doc.grid());
-    // What a GPU buffer would hold, updated only from the dirty ranges as the view uploads.
-    std::vector<FaceBuffer::Face> gpu = live.faces();
+    // What the GPU buffers (one per side) would hold, updated only from the dirty ranges as
+    // the view uploads.
+    std::vector<FaceBuffer::Face> gpu[FaceBuffer::Sides];
+    for (int side = 0; side < FaceBuffer::Sides; ++side) {
+        gpu[side] = live.faces(side);
+        for (const FaceBuffer::Face &f : gpu[side])
+            QCOMPARE(int(f.rgba >> 24), side); // each array holds one side's faces
+    }
     live.markUploaded();
     connect(&doc, &Document::changed, this, [&](Document::Change c, glm::ivec3 lo, glm::ivec3 hi) {
         if (c == Document::Change::Voxels)
@@ -392,13 +400,16 @@ void TestEditing::incrementalFacesMatchFullRebuild()
         randomEdit(doc, rng);
         if (i % 3 == 0)
             doc.undoStack()->undo(); // undo is an edit too
-        if (live.wholeChanged()) {
-            gpu = live.faces();
-        } else {
-            gpu.resize(live.faces().size());
-            for (const auto &[first, last] : live.dirtyRanges()) {
-                std::copy(live.faces().begin() + std::ptrdiff_t(first), live.faces().begin() + std::ptrdiff_t(last), gpu.begin() + std::ptrdiff_t(first));
-                ++partial;
+        for (int side = 0; side < FaceBuffer::Sides; ++side) {
+            const auto &faces = live.faces(side);
+            if (live.wholeChanged()) {
+                gpu[side] = faces;
+            } else {
+                gpu[side].resize(faces.size());
+                for (const auto &[first, last] : live.dirtyRanges(side)) {
+                    std::copy(faces.begin() + std::ptrdiff_t(first), faces.begin() + std::ptrdiff_t(last), gpu[side].begin() + std::ptrdiff_t(first));
+                    ++partial;
+                }
             }
         }
         live.markUploaded();
@@ -407,7 +418,11 @@ void TestEditing::incrementalFacesMatchFullRebuild()
             full.rebuild(doc.grid());
             QCOMPARE(live.faceCount(), full.faceCount());
             QVERIFY2(live.sortedFaces() == full.sortedFaces(), qPrintable(QStringLiteral("after edit %1").arg(i)));
-            QVERIFY2(gpu == live.faces(), qPrintable(QStringLiteral("uploaded copy after edit %1").arg(i)));
+            for (int side = 0; side < FaceBuffer::Sides; ++side) {
+                QVERIFY2(gpu[side] == live.faces(side), qPrintable(QStringLiteral("uploaded copy of side %1 after edit %2").arg(side).arg(i)));
+                for (const FaceBuffer::Face &f : live.faces(side))
+                    QVERIFY(f.size == 0.0f || int(f.rgba >> 24) == side);
+            }
         }
     }
     QVERIFY(partial > 100); // most edits went up as ranges, not whole
@@ -488,4 +503,45 @@ void TestEditing::paletteMergesSimilarColours()
 }
 
 QTEST_MAIN(TestEditing)
+// Each exposed face knows how shut in its four corners are (the 3D view's ambient occlusion):
+// a corner at a wall is 1, in a corner 3, in the open 0; across block borders too.
+void TestEditing::facesCarryCornerOcclusion()
+{
+    GridSpec spec;
+    spec.dims = {16, 16, 16};
+    VoxelGrid grid(spec);
+    VoxelAttributes a;
+    a.samples = 1;
+    // A floor voxel at (7, 7, 7), the last of its block on every axis, with a wall beside
+    // its top face at +x (in the next block along x) and one at +x+y (a corner's diagonal).
+    grid.setVoxel({7, 7, 7}, a);
+    grid.setVoxel({8, 7, 8}, a);
+    grid.sortBlocks();
+    FaceBuffer faces;
+    faces.rebuild(grid);
+    auto occlusionOf = [&](glm::ivec3 v, int side) -> std::optional<std::uint32_t> {
+        std::optional<std::uint32_t> out;
+        faces.forEachFace([&](const FaceBuffer::Face &f) {
+            if (glm::ivec3(int(f.x), int(f.y), int(f.z)) == v && int(f.rgba >> 24) == side)
+                out = f.occlusion;
+        });
+        return out;
+    };
+    // The +z face (side 1) of (7, 7, 7): u = x, v = y; the corners at u = 1 touch the wall.
+    QCOMPARE(occlusionOf({7, 7, 7}, 1).value_or(99), (1u << 2) | (1u << 6));
+    // Add the diagonal (8, 8, 8): the corner (u 1, v 1) now has a wall and a diagonal
+    // neighbour, two; and (7, 8, 8) beside it shuts that corner in: three.
+    grid.setVoxel({8, 8, 8}, a);
+    faces.update(grid, {8, 8, 8}, {8, 8, 8});
+    QCOMPARE(occlusionOf({7, 7, 7}, 1).value_or(99), (1u << 2) | (2u << 6));
+    grid.setVoxel({7, 8, 8}, a);
+    faces.update(grid, {7, 8, 8}, {7, 8, 8});
+    QCOMPARE(occlusionOf({7, 7, 7}, 1).value_or(99), (1u << 2) | (3u << 6) | (1u << 4));
+    FaceBuffer full;
+    full.rebuild(grid);
+    QVERIFY(full.sortedFaces() == faces.sortedFaces());
+    // The bottom face (side 0) sees nothing below it.
+    QCOMPARE(occlusionOf({7, 7, 7}, 0).value_or(99), 0u);
+}
+
 #include "test_editing.moc"

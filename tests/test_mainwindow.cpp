@@ -111,6 +111,7 @@ private Q_SLOTS:
     void exportThroughTheFileMenu();
     void hardwareRasterIsDisabledHere();
     void volumeViewRenders();
+    void volumeViewShadesOcclusionEdgesAndGround();
     void movingViewDrawsWithinItsBudget();
     void meshOutlineFollowsTheSlice();
     void deleteVoxelIsUndoable();
@@ -481,6 +482,80 @@ void TestMainWindow::volumeViewRenders()
     QCOMPARE(translucent, 0);
 }
 
+// The 3D view shades the way voxel editors do: corners shut in by neighbours darker (ambient
+// occlusion), a line along voxel edges, and a grid on the ground; each can be seen in pixels.
+void TestMainWindow::volumeViewShadesOcclusionEdgesAndGround()
+{
+    // A grey 16 x 16 floor with one voxel standing on it, Z up.
+    GridSpec spec;
+    spec.dims = {16, 16, 2};
+    VoxelGrid grid(spec);
+    grid.setHasColour(true);
+    VoxelAttributes a;
+    a.samples = 1;
+    a.colour = Rgba8{180, 180, 180, 255};
+    for (int x = 0; x < 16; ++x)
+        for (int y = 0; y < 16; ++y)
+            grid.setVoxel({x, y, 0}, a);
+    grid.setVoxel({8, 8, 1}, a);
+    grid.sortBlocks();
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.document()->setGrid(std::move(grid), QStringLiteral("floor"));
+    w.document()->setUpAxis(2);
+    VolumeView *view = w.volumeView();
+    waitForView(w);
+    // Looking straight down, parallel, with nothing but the voxels (and the ground) drawn.
+    view->setShowBounds(false);
+    view->setShowAxes(false);
+    view->setShowSlicePlanes(false);
+    QAction *edges = w.findChild<QAction *>(QStringLiteral("Show_voxelEdges"));
+    QAction *ground = w.findChild<QAction *>(QStringLiteral("Show_groundGrid"));
+    QVERIFY(edges && ground);
+    ground->setChecked(true);
+    edges->setChecked(false);
+    w.findChild<QAction *>(QStringLiteral("OrthographicAction"))->setChecked(true);
+    w.findChild<QAction *>(QStringLiteral("CameraPreset%1").arg(int(VolumeView::Preset::Top)))->trigger();
+    const float top = 1.0f; // the floor's top
+    auto grey = [&](const QImage &img, glm::vec3 p) {
+        const QPointF s = view->screenPosition(p) * img.devicePixelRatio();
+        return qGray(img.pixel(int(s.x()), int(s.y())));
+    };
+    // Voxels show at a good size: a voxel is many pixels across.
+    QVERIFY2(view->screenPosition({1, 0, top}).x() - view->screenPosition({0, 0, top}).x() > 12.0,
+             qPrintable(QString::number(view->screenPosition({1, 0, top}).x() - view->screenPosition({0, 0, top}).x())));
+    QImage img = view->grabFramebuffer();
+    // Occlusion: the floor right beside the standing voxel is darker than the open floor.
+    const int open = grey(img, {12.5f, 4.5f, top}), besideVoxel = grey(img, {9.08f, 8.5f, top});
+    QVERIFY2(besideVoxel < open - 12, qPrintable(QStringLiteral("beside %1, open %2").arg(besideVoxel).arg(open)));
+    QCOMPARE(grey(img, {4.5f, 12.5f, top}), open); // open floor is even
+    // Edges: with lines on, a face's border is darker than its middle; off, the same.
+    QCOMPARE(grey(img, {12.03f, 4.5f, top}), open);
+    edges->setChecked(true);
+    QVERIFY(view->showEdges());
+    img = view->grabFramebuffer();
+    QVERIFY2(grey(img, {12.03f, 4.5f, top}) < grey(img, {12.5f, 4.5f, top}) - 20,
+             qPrintable(QStringLiteral("%1 %2").arg(grey(img, {12.03f, 4.5f, top})).arg(grey(img, {12.5f, 4.5f, top}))));
+    // Ground: lines around the model, on the floor's plane, that go with the option.
+    auto around = [&](const QImage &im, glm::vec3 p) {
+        const QPointF s = view->screenPosition(p) * im.devicePixelRatio();
+        int sum = 0;
+        for (int dy = -2; dy <= 2; ++dy)
+            for (int dx = -2; dx <= 2; ++dx)
+                sum += qGray(im.pixel(int(s.x()) + dx, int(s.y()) + dy));
+        return sum;
+    };
+    QVERIFY(view->showGround());
+    const int withGround = around(img, {-2.0f, 4.5f, 0.0f});
+    ground->setChecked(false);
+    QVERIFY(!view->showGround());
+    img = view->grabFramebuffer();
+    const int without = around(img, {-2.0f, 4.5f, 0.0f});
+    QVERIFY2(withGround > without + 25, qPrintable(QStringLiteral("%1 %2").arg(withGround).arg(without)));
+}
+
 // On a software rasterizer the moving camera draws a coarse level of at most 60k faces, and full
 // detail again once it rests; on a GPU it keeps full detail.
 void TestMainWindow::movingViewDrawsWithinItsBudget()
@@ -734,7 +809,7 @@ void TestMainWindow::pencilOnAFaceInThe3DView()
     FaceBuffer full;
     full.rebuild(doc->grid());
     QVERIFY(view->faceBuffer().sortedFaces() == full.sortedFaces());
-    const auto &drawn = view->faceBuffer().faces();
+    const auto drawn = view->faceBuffer().sortedFaces();
     QVERIFY(std::any_of(drawn.begin(), drawn.end(), [&](const FaceBuffer::Face &f) {
         return f.size == 1.0f && glm::ivec3(int(f.x), int(f.y), int(f.z)) == added;
     }));

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <tuple>
+#include <unordered_set>
 
 namespace voxsmith {
 
@@ -31,6 +32,12 @@ void FaceBuffer::blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std:
             }
         return block.isOn(VoxelBlock::offsetOf(l));
     };
+    // Any voxel within one step of the block, across edges and corners too (occlusion).
+    auto onNear = [&](const glm::ivec3 &l) {
+        const int outside = int(l.x < 0 || l.x > 7) + int(l.y < 0 || l.y > 7) + int(l.z < 0 || l.z > 7);
+        return outside <= 1 ? on(l) : grid.isOn(o + l);
+    };
+    auto occlusion = [&](const glm::ivec3 &l, std::uint32_t side) { return occlusionOf(l, int(side), onNear); };
     if (block.isTile()) {
         // A tile's faces are all on its sides: none inside, none against a full neighbour.
         const std::uint32_t rgba = colourOf(grid, block.tileValue());
@@ -46,7 +53,7 @@ void FaceBuffer::blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std:
                     l[axis] = step[axis] < 0 ? 0 : 7, l[u] = a, l[v] = b;
                     if (!on(l + step)) {
                         const glm::ivec3 p = o + l;
-                        out.push_back({float(p.x), float(p.y), float(p.z), 1.0f, rgba | (f << 24)});
+                        out.push_back({float(p.x), float(p.y), float(p.z), 1.0f, rgba | (f << 24), occlusion(l, f)});
                     }
                 }
         }
@@ -58,7 +65,7 @@ void FaceBuffer::blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std:
         const std::uint32_t rgba = colourOf(grid, a);
         for (std::uint32_t f = 0; f < 6; ++f)
             if (!on(l + FaceSteps[f]))
-                out.push_back({float(p.x), float(p.y), float(p.z), 1.0f, rgba | (f << 24)});
+                out.push_back({float(p.x), float(p.y), float(p.z), 1.0f, rgba | (f << 24), occlusion(l, f)});
     });
 }
 
@@ -72,47 +79,102 @@ std::uint64_t FaceBuffer::exposedEstimate(const VoxelGrid &grid)
 
 void FaceBuffer::clear()
 {
-    m_faces.clear();
-    m_slots.clear();
-    m_live = 0;
-    m_dirty.clear();
+    for (Part &p : m_parts)
+        p = Part{};
     m_whole = true;
+}
+
+std::size_t FaceBuffer::faceCount() const
+{
+    std::size_t n = 0;
+    for (const Part &p : m_parts)
+        n += p.live;
+    return n;
 }
 
 void FaceBuffer::rebuild(const VoxelGrid &grid)
 {
     clear();
     m_hasColour = grid.hasColour();
-    // Surfaces have about two exposed faces a voxel; the rest is room for edits to grow into
-    // without moving the whole array.
-    m_faces.reserve(std::size_t(exposedEstimate(grid)) * 5 / 2 + 4096);
-    m_slots.reserve(grid.blockCount());
-    for (const auto &block : grid.blocks()) {
-        const std::size_t first = m_faces.size();
-        blockFaces(grid, *block, m_faces);
-        const std::size_t n = m_faces.size() - first;
-        if (n)
-            m_slots.emplace(edit::key(block->origin() / 8), Slot{first, n, n});
+    // Surfaces have about two exposed faces a voxel, a third of them on each axis; the rest
+    // is room for edits to grow into without moving the whole array.
+    const std::size_t reserve = std::size_t(exposedEstimate(grid)) * 5 / 12 + 1024;
+    for (Part &p : m_parts) {
+        p.faces.reserve(reserve);
+        p.slots.reserve(grid.blockCount());
     }
-    m_live = m_faces.size();
+    std::vector<Face> scratch;
+    for (const auto &block : grid.blocks()) {
+        scratch.clear();
+        blockFaces(grid, *block, scratch);
+        const std::uint64_t k = edit::key(block->origin() / 8);
+        std::size_t first[Sides];
+        for (int side = 0; side < Sides; ++side)
+            first[side] = m_parts[side].faces.size();
+        for (const Face &f : scratch)
+            m_parts[f.rgba >> 24].faces.push_back(f);
+        for (int side = 0; side < Sides; ++side) {
+            Part &p = m_parts[side];
+            const std::size_t n = p.faces.size() - first[side];
+            if (n)
+                p.slots.emplace(k, Slot{first[side], n, n});
+        }
+    }
+    for (Part &p : m_parts)
+        p.live = p.faces.size();
 }
 
-void FaceBuffer::markDirty(std::size_t first, std::size_t last)
+void FaceBuffer::markDirty(Part &part, std::size_t first, std::size_t last)
 {
     if (m_whole || first >= last)
         return;
-    m_dirty.emplace_back(first, last);
+    part.dirty.emplace_back(first, last);
 }
 
 void FaceBuffer::markUploaded()
 {
-    m_dirty.clear();
+    for (Part &p : m_parts)
+        p.dirty.clear();
     m_whole = false;
 }
 
-void FaceBuffer::hole(std::size_t first, std::size_t last)
+void FaceBuffer::hole(Part &part, std::size_t first, std::size_t last)
 {
-    std::fill(m_faces.begin() + std::ptrdiff_t(first), m_faces.begin() + std::ptrdiff_t(last), Face{0, 0, 0, 0, 0});
+    std::fill(part.faces.begin() + std::ptrdiff_t(first), part.faces.begin() + std::ptrdiff_t(last), Face{0, 0, 0, 0, 0, 0});
+}
+
+void FaceBuffer::writeSlot(Part &part, std::uint64_t k, const std::vector<Face> &faces)
+{
+    auto it = part.slots.find(k);
+    if (it == part.slots.end()) {
+        if (faces.empty())
+            return;
+        // A new slot at the end, with room to grow.
+        const std::size_t cap = faces.size() + faces.size() / 2 + 2;
+        it = part.slots.emplace(k, Slot{part.faces.size(), 0, cap}).first;
+        part.faces.resize(part.faces.size() + cap, Face{0, 0, 0, 0, 0, 0});
+        markDirty(part, it->second.offset, it->second.offset + cap);
+    }
+    Slot &s = it->second;
+    part.live -= s.count;
+    if (faces.size() > s.capacity) {
+        hole(part, s.offset, s.offset + s.count);
+        markDirty(part, s.offset, s.offset + s.count);
+        s.capacity = faces.size() + faces.size() / 2 + 2;
+        s.offset = part.faces.size();
+        part.faces.resize(part.faces.size() + s.capacity, Face{0, 0, 0, 0, 0, 0});
+    }
+    const std::size_t oldCount = s.count;
+    std::copy(faces.begin(), faces.end(), part.faces.begin() + std::ptrdiff_t(s.offset));
+    if (oldCount > faces.size())
+        hole(part, s.offset + faces.size(), s.offset + oldCount);
+    s.count = faces.size();
+    part.live += s.count;
+    markDirty(part, s.offset, s.offset + std::max({oldCount, s.count, std::size_t(1)}));
+    if (s.count == 0) {
+        // Keep no slot for an empty block; its room stays a hole until the next compaction.
+        part.slots.erase(it);
+    }
 }
 
 void FaceBuffer::rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, std::vector<Face> &scratch)
@@ -121,48 +183,29 @@ void FaceBuffer::rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, s
     if (const VoxelBlock *b = grid.findBlock(origin))
         blockFaces(grid, *b, scratch);
     const std::uint64_t k = edit::key(origin / 8);
-    auto it = m_slots.find(k);
-    if (it == m_slots.end()) {
-        if (scratch.empty())
-            return;
-        // A new slot at the end, with room to grow.
-        const std::size_t cap = scratch.size() + scratch.size() / 2 + 6;
-        it = m_slots.emplace(k, Slot{m_faces.size(), 0, cap}).first;
-        m_faces.resize(m_faces.size() + cap, Face{0, 0, 0, 0, 0});
-        markDirty(it->second.offset, it->second.offset + cap);
-    }
-    Slot &s = it->second;
-    m_live -= s.count;
-    if (scratch.size() > s.capacity) {
-        hole(s.offset, s.offset + s.count);
-        markDirty(s.offset, s.offset + s.count);
-        s.capacity = scratch.size() + scratch.size() / 2 + 6;
-        s.offset = m_faces.size();
-        m_faces.resize(m_faces.size() + s.capacity, Face{0, 0, 0, 0, 0});
-    }
-    const std::size_t oldCount = s.count;
-    std::copy(scratch.begin(), scratch.end(), m_faces.begin() + std::ptrdiff_t(s.offset));
-    if (oldCount > scratch.size())
-        hole(s.offset + scratch.size(), s.offset + oldCount);
-    s.count = scratch.size();
-    m_live += s.count;
-    markDirty(s.offset, s.offset + std::max({oldCount, s.count, std::size_t(1)}));
-    if (s.count == 0) {
-        // Keep no slot for an empty block; its room stays a hole until the next compaction.
-        m_slots.erase(it);
-    }
+    std::vector<Face> side[Sides];
+    for (const Face &f : scratch)
+        side[f.rgba >> 24].push_back(f);
+    for (int s = 0; s < Sides; ++s)
+        writeSlot(m_parts[s], k, side[s]);
 }
 
 void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::ivec3 &hi)
 {
-    if (grid.hasColour() != m_hasColour || m_faces.empty()) {
+    bool empty = true;
+    std::size_t slots = 0;
+    for (const Part &p : m_parts) {
+        empty = empty && p.faces.empty();
+        slots = std::max(slots, p.slots.size());
+    }
+    if (grid.hasColour() != m_hasColour || empty) {
         rebuild(grid); // every face's colour changes
         return;
     }
     const glm::ivec3 blo = VoxelBlock::originOf(lo - 1), bhi = VoxelBlock::originOf(hi + 1);
     const glm::i64vec3 n = glm::i64vec3((bhi - blo) / 8) + std::int64_t(1);
     std::vector<Face> scratch;
-    if (std::uint64_t(n.x * n.y * n.z) <= 2 * (grid.blockCount() + m_slots.size())) {
+    if (std::uint64_t(n.x * n.y * n.z) <= 2 * (grid.blockCount() + slots)) {
         for (int x = blo.x; x <= bhi.x; x += 8)
             for (int y = blo.y; y <= bhi.y; y += 8)
                 for (int z = blo.z; z <= bhi.z; z += 8)
@@ -175,29 +218,32 @@ void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::
         for (const auto &b : grid.blocks())
             if (inside(b->origin()))
                 origins.push_back(b->origin());
-        for (const auto &[k, s] : m_slots) {
-            const glm::ivec3 o(int(k & 0x1fffff), int((k >> 21) & 0x1fffff), int((k >> 42) & 0x1fffff));
-            const glm::ivec3 origin = ((o ^ 0x100000) - 0x100000) * 8; // sign-extend 21 bits
-            if (inside(origin) && !grid.findBlock(origin))
-                origins.push_back(origin);
-        }
+        std::unordered_set<std::uint64_t> gone;
+        for (const Part &p : m_parts)
+            for (const auto &[k, s] : p.slots) {
+                const glm::ivec3 o(int(k & 0x1fffff), int((k >> 21) & 0x1fffff), int((k >> 42) & 0x1fffff));
+                const glm::ivec3 origin = ((o ^ 0x100000) - 0x100000) * 8; // sign-extend 21 bits
+                if (inside(origin) && !grid.findBlock(origin) && gone.insert(k).second)
+                    origins.push_back(origin);
+            }
         for (const glm::ivec3 &o : origins)
             rebuildBlock(grid, o, scratch);
     }
     // Compact once holes outweigh faces: a full rebuild, uploaded whole.
-    if (m_faces.size() > 65536 && m_faces.size() > 2 * m_live + 65536)
-        rebuild(grid);
+    for (const Part &p : m_parts)
+        if (p.faces.size() > 16384 && p.faces.size() > 2 * p.live + 16384) {
+            rebuild(grid);
+            return;
+        }
 }
 
 std::vector<FaceBuffer::Face> FaceBuffer::sortedFaces() const
 {
     std::vector<Face> out;
-    out.reserve(m_live);
-    for (const Face &f : m_faces)
-        if (f.size != 0.0f)
-            out.push_back(f);
+    out.reserve(faceCount());
+    forEachFace([&](const Face &f) { out.push_back(f); });
     std::sort(out.begin(), out.end(), [](const Face &a, const Face &b) {
-        return std::tie(a.x, a.y, a.z, a.size, a.rgba) < std::tie(b.x, b.y, b.z, b.size, b.rgba);
+        return std::tie(a.x, a.y, a.z, a.size, a.rgba, a.occlusion) < std::tie(b.x, b.y, b.z, b.size, b.rgba, b.occlusion);
     });
     return out;
 }

@@ -13,11 +13,12 @@
 
 namespace voxsmith {
 
-/// @brief The exposed faces of a grid's voxels (faces whose neighbour is empty), laid out
-/// block by block in one array that the view uploads to the GPU as it is. Each block owns a
-/// slot in the array; an edit rewrites the slots of the blocks it touched, and a slot that
+/// @brief The exposed faces of a grid's voxels (faces whose neighbour is empty), in six
+/// arrays, one per side (-z +z -y +y -x +x), laid out block by block so that the view uploads
+/// each to the GPU as it is and draws only the sides that can face the camera. Each block owns
+/// a slot in each array; an edit rewrites the slots of the blocks it touched, and a slot that
 /// outgrows its room moves to the end. Unused entries are holes: faces of size 0, which the
-/// GPU discards as degenerate, so the array never needs a draw call per block.
+/// GPU discards as degenerate, so an array never needs a draw call per block.
 class FaceBuffer
 {
 public:
@@ -25,9 +26,35 @@ public:
     {
         float x, y, z, size;
         std::uint32_t rgba; ///< sRGB colour in the low 24 bits, the face (0-5: -z +z -y +y -x +x) in the high 8
+        /// Ambient occlusion of the face's four corners, two bits each (0: open, 3: in a
+        /// corner), at bit 2 * (u + 2 v) for the corner at (u, v) in {0, 1} along the face's
+        /// axes (axis + 1) % 3 and (axis + 2) % 3.
+        std::uint32_t occlusion = 0;
         friend bool operator==(const Face &, const Face &) = default;
     };
-    static_assert(sizeof(Face) == 20);
+    static_assert(sizeof(Face) == 24);
+    /// @brief The occlusion of a face of voxel @p p on side @p side, from the voxels around
+    /// the cell in front of it (@p on answers whether a voxel is set).
+    template<class On>
+    static std::uint32_t occlusionOf(const glm::ivec3 &p, int side, On &&on)
+    {
+        const glm::ivec3 n = FaceSteps[side];
+        const int axis = n.x ? 0 : (n.y ? 1 : 2);
+        glm::ivec3 du(0), dv(0);
+        du[(axis + 1) % 3] = 1;
+        dv[(axis + 2) % 3] = 1;
+        const glm::ivec3 front = p + n;
+        std::uint32_t out = 0;
+        for (int cv = 0; cv < 2; ++cv)
+            for (int cu = 0; cu < 2; ++cu) {
+                const glm::ivec3 su = cu ? du : -du, sv = cv ? dv : -dv;
+                const bool a = on(front + su), b = on(front + sv);
+                const std::uint32_t level = a && b ? 3u : std::uint32_t(a) + std::uint32_t(b) + std::uint32_t(on(front + su + sv));
+                out |= level << (2 * (cu + 2 * cv));
+            }
+        return out;
+    }
+    static constexpr int Sides = 6;
     /// @brief The neighbour across each face, in the order of Face::rgba's face index.
     static constexpr glm::ivec3 FaceSteps[6] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
 
@@ -38,16 +65,26 @@ public:
     void update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::ivec3 &hi);
     void clear();
 
-    /// @brief The array to draw, holes included.
-    const std::vector<Face> &faces() const { return m_faces; }
-    /// @brief Faces that are not holes.
-    std::size_t faceCount() const { return m_live; }
+    /// @brief The array of one side's faces to draw, holes included.
+    const std::vector<Face> &faces(int side) const { return m_parts[side].faces; }
+    /// @brief Faces that are not holes, of every side or of one.
+    std::size_t faceCount() const;
+    std::size_t faceCount(int side) const { return m_parts[side].live; }
+    /// @brief Calls @p f for every face that is not a hole.
+    template<class F>
+    void forEachFace(F &&f) const
+    {
+        for (const Part &p : m_parts)
+            for (const Face &face : p.faces)
+                if (face.size != 0.0f)
+                    f(face);
+    }
     /// @brief The faces that are not holes, sorted: equal for two buffers that show the same.
     std::vector<Face> sortedFaces() const;
 
-    /// @brief Changes since the last call to markUploaded(): index ranges [first, second) of
-    /// faces() to send again, or everything when wholeChanged().
-    const std::vector<std::pair<std::size_t, std::size_t>> &dirtyRanges() const { return m_dirty; }
+    /// @brief Changes of one side's array since the last call to markUploaded(): index ranges
+    /// [first, second) of faces(side) to send again, or everything when wholeChanged().
+    const std::vector<std::pair<std::size_t, std::size_t>> &dirtyRanges(int side) const { return m_parts[side].dirty; }
     bool wholeChanged() const { return m_whole; }
     void markUploaded();
 
@@ -63,15 +100,20 @@ private:
     {
         std::size_t offset = 0, count = 0, capacity = 0;
     };
+    struct Part
+    {
+        std::vector<Face> faces;
+        std::unordered_map<std::uint64_t, Slot> slots; // block origin -> slot
+        std::size_t live = 0;
+        std::vector<std::pair<std::size_t, std::size_t>> dirty;
+    };
     void rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, std::vector<Face> &scratch);
-    void markDirty(std::size_t first, std::size_t last);
-    void hole(std::size_t first, std::size_t last);
+    void writeSlot(Part &part, std::uint64_t key, const std::vector<Face> &faces);
+    void markDirty(Part &part, std::size_t first, std::size_t last);
+    static void hole(Part &part, std::size_t first, std::size_t last);
 
-    std::vector<Face> m_faces;
-    std::unordered_map<std::uint64_t, Slot> m_slots; // block origin -> slot
-    std::size_t m_live = 0;
+    Part m_parts[Sides];
     bool m_hasColour = false;
-    std::vector<std::pair<std::size_t, std::size_t>> m_dirty;
     bool m_whole = true;
 };
 

@@ -295,17 +295,23 @@ void MainWindow::createActions()
     QMenu *view = menuBar()->addMenu(tr("&View"));
     QAction *frame = view->addAction(tr("&Frame All"), m_volume, &VolumeView::frameAll);
     frame->setShortcut(Qt::Key_F);
-    auto toggle = [&](const QString &name, bool on, auto slot) {
+    // What the 3D view shows, kept in the settings under the key.
+    auto toggle = [&](const QString &name, const char *key, bool on, auto slot) {
         QAction *a = view->addAction(name);
+        a->setObjectName(QStringLiteral("Show_%1").arg(QLatin1String(key)));
         a->setCheckable(true);
         a->setChecked(on);
+        a->setData(on);
         connect(a, &QAction::toggled, m_volume, slot);
+        m_viewToggles.emplace_back(QString::fromLatin1(key), a);
         return a;
     };
-    toggle(tr("Mesh &Wireframe"), false, &VolumeView::setShowMesh);
-    toggle(tr("Grid &Bounds"), true, &VolumeView::setShowBounds);
-    toggle(tr("&Axes"), true, &VolumeView::setShowAxes);
-    toggle(tr("Slice &Planes in 3D"), true, &VolumeView::setShowSlicePlanes);
+    toggle(tr("Mesh &Wireframe"), "meshWireframe", false, &VolumeView::setShowMesh);
+    toggle(tr("Grid &Bounds"), "gridBounds", true, &VolumeView::setShowBounds);
+    toggle(tr("&Axes"), "axes", true, &VolumeView::setShowAxes);
+    toggle(tr("Slice &Planes in 3D"), "slicePlanes", true, &VolumeView::setShowSlicePlanes);
+    toggle(tr("Voxel &Edges"), "voxelEdges", true, &VolumeView::setShowEdges);
+    toggle(tr("&Ground Grid"), "groundGrid", true, &VolumeView::setShowGround);
     view->addSeparator();
     // Views along the axes, on the numeric keypad as in Blender (Ctrl for the opposite side).
     QMenu *camera = view->addMenu(tr("&Camera"));
@@ -1361,6 +1367,8 @@ void MainWindow::readSettings()
     m_lastFolder = s.value(settingsKey("lastFolder"), QDir::homePath()).toString();
     setLayout(s.value(settingsKey("layout"), -1).toInt());
     m_ortho->setChecked(s.value(settingsKey("orthographic"), false).toBool());
+    for (const auto &[key, action] : m_viewToggles)
+        action->setChecked(s.value(QStringLiteral("show/") + key, action->data()).toBool());
     if (s.contains(settingsKey("camera")))
         m_volume->setCameraAngles(s.value(settingsKey("camera")).toPointF());
     VoxelizeOptions o = m_voxelizeDock->options();
@@ -1388,6 +1396,8 @@ void MainWindow::writeSettings()
     s.setValue(settingsKey("lastFolder"), m_lastFolder);
     s.setValue(settingsKey("layout"), m_single);
     s.setValue(settingsKey("orthographic"), m_ortho->isChecked());
+    for (const auto &[key, action] : m_viewToggles)
+        s.setValue(QStringLiteral("show/") + key, action->isChecked());
     s.setValue(settingsKey("camera"), m_volume->cameraAngles());
     const VoxelizeOptions o = m_voxelizeDock->options();
     s.setValue(settingsKey("resolution"), o.resolution);

@@ -173,6 +173,7 @@ private:
     QActionGroup *m_layouts = nullptr;
     QActionGroup *m_upAxes = nullptr;
     QAction *m_ortho = nullptr;
+    std::vector<std::pair<QString, QAction *>> m_viewToggles; // settings key, View menu action
     QToolBar *m_optionsBar = nullptr;
     ConfirmHook m_confirmHook;
     RecoveryHook m_recoveryHook;

@@ -33,14 +33,16 @@ constexpr std::size_t SoftwareMovingBudget = 60'000;
 constexpr std::size_t HardwareMovingBudget = 8'000'000;
 constexpr std::uint64_t RestBudget = 8'000'000; // voxels shown one by one; beyond, cells of 2^k
 
-// One instance per exposed voxel face: the corner comes from gl_VertexID, the face (0-5:
-// -z, +z, -y, +y, -x, +x) from the colour's alpha byte.
-const char *voxelVs = R"(#version 330 core
-layout(location = 2) in vec4 iPosSize;
-layout(location = 3) in vec4 iColour;
+// The voxel faces' vertex shaders. The face (0-5: -z, +z, -y, +y, -x, +x) comes from the
+// colour's alpha byte, the corner from the vertex's index. Coarse levels draw one instance per
+// face (a strip of four vertices); full detail draws plain triangles, six vertices per face,
+// that fetch their face from a buffer texture: a software rasterizer runs its pipeline once
+// per instance, so a million instances cost far more than one draw of six million vertices.
+const char *voxelVsCommon = R"(#version 330 core
 uniform mat4 uViewProjection;
-uniform vec3 uLight;
+uniform vec3 uLight, uFill, uUp; // key light, fill light (camera side), the model's up
 out vec3 vColour;
+out vec2 vFace; // position on the face, one unit a face (or cell)
 const vec3 normals[6] = vec3[6](vec3(0, 0, -1), vec3(0, 0, 1), vec3(0, -1, 0), vec3(0, 1, 0), vec3(-1, 0, 0), vec3(1, 0, 0));
 const ivec3 corners[24] = ivec3[24](
     ivec3(0, 0, 0), ivec3(0, 1, 0), ivec3(1, 1, 0), ivec3(1, 0, 0),
@@ -49,21 +51,75 @@ const ivec3 corners[24] = ivec3[24](
     ivec3(0, 1, 0), ivec3(0, 1, 1), ivec3(1, 1, 1), ivec3(1, 1, 0),
     ivec3(0, 0, 0), ivec3(0, 0, 1), ivec3(0, 1, 1), ivec3(0, 1, 0),
     ivec3(1, 0, 0), ivec3(1, 1, 0), ivec3(1, 1, 1), ivec3(1, 0, 1));
-const int quad[6] = int[6](0, 1, 2, 0, 2, 3);
-void main()
+// The occlusion (0-3) at corner k of a face: two bits at 2 * (u + 2 v), see FaceBuffer::Face.
+uint occlusionAt(int face, int k, uint occlusion)
 {
-    int face = int(iColour.a * 255.0 + 0.5);
-    vec3 corner = vec3(corners[face * 4 + quad[gl_VertexID]]);
-    gl_Position = uViewProjection * vec4(iPosSize.xyz + corner * iPosSize.w, 1.0);
+    ivec3 c = corners[face * 4 + k];
+    int axis = 2 - face / 2;
+    return (occlusion >> uint(2 * (c[(axis + 1) % 3] + 2 * c[(axis + 2) % 3]))) & 3u;
+}
+void emitCorner(vec4 posSize, vec3 colour, int face, int k, uint occlusion)
+{
+    ivec3 ci = corners[face * 4 + k];
+    vec3 c = vec3(ci);
+    gl_Position = uViewProjection * vec4(posSize.xyz + c * posSize.w, 1.0);
     vec3 n = normals[face];
-    float shade = 0.35 + 0.65 * max(dot(n, uLight), 0.0) + 0.1 * n.z;
-    vColour = iColour.rgb * shade;
+    // A light per face from a few directions, as voxel editors shade: the key light, a
+    // dimmer fill from the other side, sky from above; then the corner's occlusion.
+    float shade = 0.28 + 0.5 * max(dot(n, uLight), 0.0) + 0.17 * max(dot(n, uFill), 0.0) + 0.12 * (dot(n, uUp) * 0.5 + 0.5);
+    float ao = 1.0 - 0.17 * float(occlusionAt(face, k, occlusion));
+    vColour = colour * shade * ao;
+    int axis = 2 - face / 2;
+    vFace = vec2(c[(axis + 1) % 3], c[(axis + 2) % 3]);
 }
 )";
+const char *coarseVsMain = R"(
+layout(location = 2) in vec4 iPosSize;
+layout(location = 3) in vec4 iColour;
+const int strip[4] = int[4](0, 1, 3, 2); // two triangles, counter-clockwise
+void main()
+{
+    emitCorner(iPosSize, iColour.rgb, int(iColour.a * 255.0 + 0.5), strip[gl_VertexID], 0u);
+}
+)";
+const char *voxelVsMain = R"(
+uniform usamplerBuffer uFaces; // six words a face: x, y, z, size (floats), rgba, occlusion
+// Two triangles a face, split along the diagonal whose corners are less occluded than the
+// other's, so that occlusion shades smoothly.
+const int triangles[12] = int[12](0, 1, 2, 0, 2, 3, 1, 2, 3, 1, 3, 0);
+void main()
+{
+    int base = (gl_VertexID / 6) * 6;
+    vec4 posSize = vec4(uintBitsToFloat(texelFetch(uFaces, base).r), uintBitsToFloat(texelFetch(uFaces, base + 1).r),
+                        uintBitsToFloat(texelFetch(uFaces, base + 2).r), uintBitsToFloat(texelFetch(uFaces, base + 3).r));
+    uint rgba = texelFetch(uFaces, base + 4).r;
+    uint occlusion = texelFetch(uFaces, base + 5).r;
+    int face = int(rgba >> 24);
+    vec3 colour = vec3(float(rgba & 255u), float((rgba >> 8) & 255u), float((rgba >> 16) & 255u)) / 255.0;
+    bool flip = occlusionAt(face, 0, occlusion) + occlusionAt(face, 2, occlusion) > occlusionAt(face, 1, occlusion) + occlusionAt(face, 3, occlusion);
+    emitCorner(posSize, colour, face, triangles[(flip ? 6 : 0) + gl_VertexID % 6], occlusion);
+}
+)";
+// Voxel edges: a darker line of about a pixel along each face's border, faded out where faces
+// get smaller than a few pixels, so that distant voxels show no moire.
 const char *voxelFs = R"(#version 330 core
 in vec3 vColour;
+in vec2 vFace;
+uniform bool uEdges;
 out vec4 fragColour;
-void main() { fragColour = vec4(vColour, 1.0); }
+void main()
+{
+    vec3 c = vColour;
+    if (uEdges) {
+        vec2 perPixel = max(fwidth(vFace), vec2(1e-6));
+        vec2 f = fract(vFace);
+        vec2 pixels = min(f, 1.0 - f) / perPixel; // distance to the border, in pixels
+        float line = 1.0 - smoothstep(0.4, 1.2, min(pixels.x, pixels.y));
+        float fade = 1.0 - smoothstep(0.12, 0.25, max(perPixel.x, perPixel.y));
+        c *= 1.0 - 0.3 * line * fade;
+    }
+    fragColour = vec4(c, 1.0);
+}
 )";
 const char *lineVs = R"(#version 330 core
 layout(location = 0) in vec3 aPos;
@@ -218,17 +274,21 @@ void VolumeView::cleanupGL()
 {
     if (!m_glReady)
         return;
-    m_voxelVao.destroy();
+    m_faceVao.destroy();
+    glDeleteTextures(FaceBuffer::Sides, m_faceTextures);
+    std::fill(std::begin(m_faceTextures), std::end(m_faceTextures), 0);
     m_coarseVao.destroy();
     m_lineVao.destroy();
-    m_instanceBuffer.destroy();
+    for (auto &buffer : m_instanceBuffer)
+        buffer.destroy();
     m_coarseBuffer.destroy();
     m_lineBuffer.destroy();
     m_voxelProgram.removeAllShaders();
+    m_coarseProgram.removeAllShaders();
     m_lineProgram.removeAllShaders();
     m_glReady = false;
     m_uploadedLevel = -1;
-    m_glFaceCapacity = 0;
+    std::fill(std::begin(m_glFaceCapacity), std::end(m_glFaceCapacity), 0);
 }
 
 void VolumeView::setupInstanceVao(QOpenGLVertexArrayObject &vao, QOpenGLBuffer &buffer)
@@ -266,16 +326,30 @@ void VolumeView::initializeGL()
                              .arg(m_renderer).arg(f.majorVersion()).arg(f.minorVersion()));
         return;
     }
-    m_voxelProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, voxelVs);
+    m_voxelProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, QByteArray(voxelVsCommon) + voxelVsMain);
     m_voxelProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, voxelFs);
+    m_coarseProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, QByteArray(voxelVsCommon) + coarseVsMain);
+    m_coarseProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, voxelFs);
     m_lineProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, lineVs);
     m_lineProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, lineFs);
-    if (!m_voxelProgram.link() || !m_lineProgram.link()) {
-        Q_EMIT glProblem(tr("The 3D view's shaders do not work on %1: %2").arg(m_renderer, m_voxelProgram.log() + m_lineProgram.log()));
+    if (!m_voxelProgram.link() || !m_coarseProgram.link() || !m_lineProgram.link()) {
+        Q_EMIT glProblem(tr("The 3D view's shaders do not work on %1: %2").arg(m_renderer, m_voxelProgram.log() + m_coarseProgram.log() + m_lineProgram.log()));
         return;
     }
 
-    setupInstanceVao(m_voxelVao, m_instanceBuffer);
+    m_faceVao.create();
+    glGenTextures(FaceBuffer::Sides, m_faceTextures);
+    for (int side = 0; side < FaceBuffer::Sides; ++side) {
+        QOpenGLBuffer &b = m_instanceBuffer[side];
+        b.create();
+        b.setUsagePattern(QOpenGLBuffer::DynamicDraw);
+        b.bind();
+        b.allocate(int(sizeof(Instance)));
+        glBindTexture(GL_TEXTURE_BUFFER, m_faceTextures[side]);
+        glTexBuffer(GL_TEXTURE_BUFFER, GL_R32UI, b.bufferId());
+    }
+    glBindTexture(GL_TEXTURE_BUFFER, 0);
+    glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &m_maxTexels);
     setupInstanceVao(m_coarseVao, m_coarseBuffer);
 
     m_lineVao.create();
@@ -290,7 +364,7 @@ void VolumeView::initializeGL()
     m_lineVao.release();
     m_glReady = true;
     m_uploadedLevel = -1;
-    m_glFaceCapacity = 0; // nothing is on this context yet: the next upload is whole
+    std::fill(std::begin(m_glFaceCapacity), std::end(m_glFaceCapacity), 0); // nothing is on this context yet: the next upload is whole
     m_levelsDirty = true;
 }
 
@@ -373,6 +447,8 @@ void VolumeView::frameAll()
 void VolumeView::setShowMesh(bool on) { m_showMesh = on; requestFrame(); }
 void VolumeView::setShowBounds(bool on) { m_showBounds = on; requestFrame(); }
 void VolumeView::setShowAxes(bool on) { m_showAxes = on; requestFrame(); }
+void VolumeView::setShowEdges(bool on) { m_showEdges = on; requestFrame(); }
+void VolumeView::setShowGround(bool on) { m_showGround = on; requestFrame(); }
 void VolumeView::cancelBox()
 {
     m_boxCorner.reset();
@@ -536,9 +612,7 @@ std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces,
     std::size_t count = faces.faceCount();
     for (int scale = 2; count > movingBudget && scale <= 64; scale *= 2) {
         CellMap cells;
-        for (const Instance &f : faces.faces())
-            if (f.size != 0.0f)
-                cells.emplace(cellKey(glm::ivec3(int(f.x), int(f.y), int(f.z)) / scale), f.rgba & 0xffffffu);
+        faces.forEachFace([&](const Instance &f) { cells.emplace(cellKey(glm::ivec3(int(f.x), int(f.y), int(f.z)) / scale), f.rgba & 0xffffffu); });
         levels.push_back(cellFaces(cells, scale));
         count = levels.back().instances.size();
     }
@@ -588,18 +662,51 @@ void VolumeView::uploadLevel(int level)
 
 void VolumeView::uploadFaces()
 {
-    // Only what edits changed goes to the GPU again; the buffer keeps room to grow.
-    const std::vector<Instance> &faces = m_faces.faces();
-    m_instanceBuffer.bind();
-    if (m_faces.wholeChanged() || faces.size() > m_glFaceCapacity) {
-        m_glFaceCapacity = faces.size() + faces.size() / 4 + 1024;
-        m_instanceBuffer.allocate(int(m_glFaceCapacity * sizeof(Instance)));
-        m_instanceBuffer.write(0, faces.data(), int(faces.size() * sizeof(Instance)));
-    } else {
-        for (const auto &[first, last] : m_faces.dirtyRanges())
-            m_instanceBuffer.write(int(first * sizeof(Instance)), faces.data() + first, int((last - first) * sizeof(Instance)));
+    // Only what edits changed goes to the GPU again; the buffers keep room to grow.
+    for (int side = 0; side < FaceBuffer::Sides; ++side) {
+        const std::vector<Instance> &faces = m_faces.faces(side);
+        QOpenGLBuffer &buffer = m_instanceBuffer[side];
+        std::size_t &capacity = m_glFaceCapacity[side];
+        buffer.bind();
+        if (m_faces.wholeChanged() || faces.size() > capacity) {
+            capacity = faces.size() + faces.size() / 4 + 1024;
+            buffer.allocate(int(capacity * sizeof(Instance)));
+            buffer.write(0, faces.data(), int(faces.size() * sizeof(Instance)));
+        } else {
+            for (const auto &[first, last] : m_faces.dirtyRanges(side))
+                buffer.write(int(first * sizeof(Instance)), faces.data() + first, int((last - first) * sizeof(Instance)));
+        }
     }
     m_faces.markUploaded();
+}
+
+std::array<bool, FaceBuffer::Sides> VolumeView::visibleSides() const
+{
+    // A face is seen from the side its normal points to. In parallel projection that is the
+    // view direction's sign per axis; in perspective, where the eye is against the grid's box
+    // (a side whose faces all lie behind the eye cannot show).
+    const float yaw = glm::radians(m_yaw), pitch = glm::radians(m_pitch);
+    const CameraAxes axes = cameraAxes();
+    const glm::vec3 dir = std::cos(pitch) * (std::cos(yaw) * axes.a + std::sin(yaw) * axes.b) + std::sin(pitch) * axes.up;
+    const glm::vec3 eye = m_target + dir * m_distance;
+    // The box of the blocks (edits may reach outside the grid's dimensions).
+    glm::ivec3 blo(0x7fffffff), bhi(-0x7fffffff);
+    if (m_document->hasGrid())
+        for (const auto &b : m_document->grid().blocks()) {
+            blo = glm::min(blo, b->origin());
+            bhi = glm::max(bhi, b->origin() + VoxelBlock::Dim);
+        }
+    const glm::vec3 lo(blo), hi(bhi);
+    std::array<bool, FaceBuffer::Sides> out{};
+    for (int side = 0; side < FaceBuffer::Sides; ++side) {
+        const glm::ivec3 n = FaceBuffer::FaceSteps[side];
+        const int axis = n.x ? 0 : (n.y ? 1 : 2);
+        if (m_ortho)
+            out[std::size_t(side)] = float(n[axis]) * dir[axis] > -1e-4f;
+        else
+            out[std::size_t(side)] = n[axis] > 0 ? eye[axis] > lo[axis] : eye[axis] < hi[axis];
+    }
+    return out;
 }
 
 void VolumeView::paintGL()
@@ -630,27 +737,53 @@ void VolumeView::paintGL()
             level = -1;
     }
     if (level != -2 && (level >= 0 || m_faces.faceCount() > 0)) {
-        m_voxelProgram.bind();
-        glUniformMatrix4fv(m_voxelProgram.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
-        const glm::vec3 light = glm::normalize(glm::vec3(0.4f, 0.3f, 0.85f));
-        glUniform3f(m_voxelProgram.uniformLocation("uLight"), light.x, light.y, light.z);
+        // The lights turn with the model's up axis: the key light high on one side, the fill
+        // lower on the other.
+        const CameraAxes axes = cameraAxes();
+        const glm::vec3 light = glm::normalize(0.4f * axes.a + 0.3f * axes.b + 0.85f * axes.up);
+        const glm::vec3 fill = glm::normalize(-0.6f * axes.a - 0.5f * axes.b + 0.3f * axes.up);
+        auto useProgram = [&](QOpenGLShaderProgram &p) {
+            p.bind();
+            glUniformMatrix4fv(p.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+            glUniform3f(p.uniformLocation("uLight"), light.x, light.y, light.z);
+            glUniform3f(p.uniformLocation("uFill"), fill.x, fill.y, fill.z);
+            glUniform3f(p.uniformLocation("uUp"), axes.up.x, axes.up.y, axes.up.z);
+            glUniform1i(p.uniformLocation("uEdges"), m_showEdges ? 1 : 0);
+        };
         glEnable(GL_CULL_FACE); // faces wind counter-clockwise seen from outside
         if (level >= 0) {
+            useProgram(m_coarseProgram);
             uploadLevel(level);
             m_coarseVao.bind();
-            m_drawnFaces = m_levels[std::size_t(level)].instances.size();
-            glDrawArraysInstanced(GL_TRIANGLES, 0, 6, GLsizei(m_drawnFaces));
+            m_drawnFaces = m_sentFaces = m_levels[std::size_t(level)].instances.size();
+            glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(m_drawnFaces));
             m_coarseVao.release();
         } else {
+            useProgram(m_voxelProgram);
+            glUniform1i(m_voxelProgram.uniformLocation("uFaces"), 0);
             uploadFaces();
-            m_voxelVao.bind();
+            // Only the sides that can face the camera: about half the faces from outside.
+            const auto visible = visibleSides();
             m_drawnFaces = m_faces.faceCount();
-            glDrawArraysInstanced(GL_TRIANGLES, 0, 6, GLsizei(m_faces.faces().size())); // holes are degenerate
-            m_voxelVao.release();
+            m_sentFaces = 0;
+            m_faceVao.bind();
+            glActiveTexture(GL_TEXTURE0);
+            for (int side = 0; side < FaceBuffer::Sides; ++side) {
+                if (!visible[std::size_t(side)])
+                    continue;
+                // A buffer texture holds at least 64k texels (OpenGL 3.3), 128M on llvmpipe and
+                // current GPUs: far more than the faces of the grids shown voxel by voxel.
+                const std::size_t n = std::min(m_faces.faces(side).size(), std::size_t(m_maxTexels) / 6);
+                glBindTexture(GL_TEXTURE_BUFFER, m_faceTextures[side]);
+                m_sentFaces += m_faces.faceCount(side);
+                glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * n)); // holes are degenerate
+            }
+            glBindTexture(GL_TEXTURE_BUFFER, 0);
+            m_faceVao.release();
         }
         glDisable(GL_CULL_FACE);
     } else {
-        m_drawnFaces = 0;
+        m_drawnFaces = m_sentFaces = 0;
     }
 
     // Lines: grid box, axes, selection, slice plane outline, mesh overlay.
@@ -672,6 +805,34 @@ void VolumeView::paintGL()
     const glm::vec3 ext(gridExtent());
     if (m_showBounds && m_document->hasGrid())
         box(glm::vec3(0.0f), ext, glm::vec4(0.7f, 0.7f, 0.75f, 1.0f));
+    if (m_showGround && m_document->hasGrid()) {
+        // The ground under the model: the grid box's floor along the up axis and a margin
+        // around it, in squares of a power of two voxels, about sixteen across the model.
+        const int up = m_document->upAxis() == 1 ? 1 : 2;
+        const int u = 0, v = up == 1 ? 2 : 1; // the two axes across the ground
+        const float longest = std::max(ext[u], ext[v]);
+        float step = 1.0f;
+        while (longest / step > 16.0f)
+            step *= 2.0f;
+        const float margin = std::ceil(longest * 0.25f / step) * step;
+        const float u0 = -margin, u1 = std::ceil((ext[u] + margin) / step) * step;
+        const float v0 = -margin, v1 = std::ceil((ext[v] + margin) / step) * step;
+        const glm::vec4 colour(0.55f, 0.57f, 0.62f, 0.35f);
+        for (float a = u0; a <= u1 + 0.5f * step; a += step) {
+            glm::vec3 p(0.0f), q(0.0f);
+            p[u] = q[u] = a;
+            p[v] = v0;
+            q[v] = v1;
+            line(p, q, colour);
+        }
+        for (float b = v0; b <= v1 + 0.5f * step; b += step) {
+            glm::vec3 p(0.0f), q(0.0f);
+            p[v] = q[v] = b;
+            p[u] = u0;
+            q[u] = u1;
+            line(p, q, colour);
+        }
+    }
     if (m_showAxes) {
         const float len = std::max({ext.x, ext.y, ext.z}) * 0.15f;
         line(glm::vec3(0.0f), glm::vec3(len, 0, 0), glm::vec4(0.95f, 0.25f, 0.2f, 1));

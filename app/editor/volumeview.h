@@ -16,6 +16,7 @@
 
 #include <glm/mat4x4.hpp>
 
+#include <array>
 #include <optional>
 #include <unordered_map>
 #include <memory>
@@ -45,6 +46,12 @@ public:
     void setShowMesh(bool on);
     void setShowBounds(bool on);
     void setShowAxes(bool on);
+    /// @brief Darker lines along the voxels' edges (faded out where voxels are a few pixels).
+    void setShowEdges(bool on);
+    bool showEdges() const { return m_showEdges; }
+    /// @brief A grid on the ground the model stands on (the bottom of the grid box along the up axis).
+    void setShowGround(bool on);
+    bool showGround() const { return m_showGround; }
     /// @brief Draws the three slice planes through the document's cursor.
     void setShowSlicePlanes(bool on);
     bool showSlicePlanes() const { return m_showPlanes; }
@@ -99,6 +106,9 @@ public:
     /// @brief Faces drawn by the last frame: fewer than faceCount() while moving on a
     /// software rasterizer (a coarser level of detail).
     std::size_t drawnFaceCount() const { return m_drawnFaces; }
+    /// @brief Of those, the faces the last frame sent to the GPU: at full detail, only the
+    /// sides that can face the camera.
+    std::size_t sentFaceCount() const { return m_sentFaces; }
     /// @brief Forces the moving level of detail on or off (measurements).
     void setInteracting(bool on);
 
@@ -185,6 +195,8 @@ private:
     void rebuildMeshLines();
     void cleanupGL();
     glm::mat4 viewProjection() const;
+    /// @brief The sides of voxel faces (FaceBuffer's order) that can face the camera.
+    std::array<bool, FaceBuffer::Sides> visibleSides() const;
     /// @brief The two horizontal axes and the up axis the camera orbits with.
     struct CameraAxes { glm::vec3 a, b, up; };
     CameraAxes cameraAxes() const;
@@ -200,7 +212,7 @@ private:
     bool m_levelsDirty = true;
     bool m_coarseStale = false;
     QTimer m_coarseTimer;
-    std::size_t m_glFaceCapacity = 0;
+    std::size_t m_glFaceCapacity[FaceBuffer::Sides] = {};
     bool m_tooling = false;      // the left button is applying a tool
     std::unordered_set<std::uint64_t> m_strokeAdded; // voxels this pencil stroke added (picks pass through them)
     std::optional<glm::ivec3> m_boxCorner;
@@ -214,7 +226,7 @@ private:
     bool m_interacting = false;
     bool m_cameraMoved = false;
     QTimer m_restTimer;
-    bool m_showMesh = false, m_showBounds = true, m_showAxes = true;
+    bool m_showMesh = false, m_showBounds = true, m_showAxes = true, m_showEdges = true, m_showGround = true;
 
     // Camera, in grid index space.
     glm::vec3 m_target{0.0f};
@@ -225,11 +237,13 @@ private:
 
     bool m_glReady = false;
     QString m_renderer;
-    std::size_t m_drawnFaces = 0;
+    std::size_t m_drawnFaces = 0, m_sentFaces = 0;
     std::size_t m_movingBudget = 60000; ///< faces while moving; set from the renderer in initializeGL()
-    QOpenGLShaderProgram m_voxelProgram, m_lineProgram;
-    QOpenGLVertexArrayObject m_voxelVao, m_coarseVao, m_lineVao;
-    QOpenGLBuffer m_instanceBuffer{QOpenGLBuffer::VertexBuffer};
+    QOpenGLShaderProgram m_voxelProgram, m_coarseProgram, m_lineProgram;
+    QOpenGLVertexArrayObject m_faceVao, m_coarseVao, m_lineVao; // m_faceVao has no attributes: faces come from textures
+    QOpenGLBuffer m_instanceBuffer[FaceBuffer::Sides]; // one per side of the faces
+    GLuint m_faceTextures[FaceBuffer::Sides] = {};      // buffer textures over m_instanceBuffer
+    GLint m_maxTexels = 0;
     QOpenGLBuffer m_coarseBuffer{QOpenGLBuffer::VertexBuffer};
     QOpenGLBuffer m_lineBuffer{QOpenGLBuffer::VertexBuffer};
     std::vector<float> m_meshLines; // x y z r g b per vertex, in index space
