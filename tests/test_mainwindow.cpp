@@ -116,6 +116,7 @@ private Q_SLOTS:
     void meshOutlineFollowsTheSlice();
     void deleteVoxelIsUndoable();
     void settingsAreRemembered();
+    void sliceZoomIsKept();
     void clickInOneSliceMovesTheOtherTwo();
     void pencilStrokeInASliceView();
     void boxEraseInASliceView();
@@ -656,6 +657,52 @@ void TestMainWindow::settingsAreRemembered()
         again.close();
     }
     QSettings().remove(QStringLiteral("camera")); // the other tests start from the default view
+}
+
+// A slice view's zoom and pan stay when the model is voxelized again at the same size and at
+// the next start with the same grid; a grid of another size is fitted.
+void TestMainWindow::sliceZoomIsKept()
+{
+    auto zoomIn = [](SliceView *v) {
+        QWheelEvent e(QPointF(v->width() / 3.0, v->height() / 3.0), v->mapToGlobal(QPointF(v->width() / 3.0, v->height() / 3.0)), QPoint(),
+                      QPoint(0, 240), Qt::NoButton, Qt::ControlModifier, Qt::NoScrollPhase, false);
+        QApplication::sendEvent(v, &e);
+    };
+    double zoom = 0.0;
+    QPointF pan;
+    {
+        MainWindow w;
+        openSampleWindow(w);
+        SliceView *z = w.slicePanel(2)->view();
+        QCOMPARE(z->zoom(), 1.0);
+        zoomIn(z);
+        QVERIFY(z->zoom() > 1.5 && z->pan() != QPointF(0, 0));
+        zoom = z->zoom();
+        pan = z->pan();
+        const glm::ivec3 dims = w.document()->grid().spec().dims;
+        w.voxelizeDockResolution(std::max({dims.x, dims.y, dims.z}));
+        w.voxelize(); // the same resolution again: the same slice size
+        QTRY_VERIFY_WITH_TIMEOUT(!w.isBusy(), Timeout);
+        QVERIFY(w.document()->grid().spec().dims == dims);
+        QCOMPARE(z->zoom(), zoom);
+        QCOMPARE(z->pan(), pan);
+        w.close();
+    }
+    {
+        MainWindow again;
+        openSampleWindow(again);
+        SliceView *z = again.slicePanel(2)->view();
+        QCOMPARE(z->zoom(), zoom);
+        QCOMPARE(z->pan(), pan);
+        QCOMPARE(again.slicePanel(0)->view()->zoom(), 1.0); // the others as they were
+        again.voxelizeDockResolution(40); // another size: fitted
+        again.voxelize();
+        QTRY_VERIFY_WITH_TIMEOUT(!again.isBusy() && again.document()->grid().spec().dims.x == 40, Timeout);
+        QCOMPARE(z->zoom(), 1.0);
+        QCOMPARE(z->pan(), QPointF(0, 0));
+        again.close();
+    }
+    QSettings().remove(QStringLiteral("sliceZoom")); // the other tests start fitted
 }
 
 void TestMainWindow::clickInOneSliceMovesTheOtherTwo()

@@ -4,7 +4,10 @@
 
 #include <glm/common.hpp>
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <array>
 #include <tuple>
 #include <unordered_set>
 
@@ -96,28 +99,56 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
 {
     clear();
     m_hasColour = grid.hasColour();
-    // Surfaces have about two exposed faces a voxel, a third of them on each axis; the rest
-    // is room for edits to grow into without moving the whole array.
-    const std::size_t reserve = std::size_t(exposedEstimate(grid)) * 5 / 12 + 1024;
-    for (Part &p : m_parts) {
-        p.faces.reserve(reserve);
+    for (Part &p : m_parts)
         p.slots.reserve(grid.blockCount());
+    // Blocks in chunks on every core; the chunks are joined in order, so the arrays are the
+    // same as one thread would make.
+    struct Chunk
+    {
+        std::vector<Face> faces[Sides];
+        std::vector<std::array<std::uint32_t, Sides>> counts; // per block, faces per side
+    };
+    const auto &blocks = grid.blocks();
+    constexpr std::size_t ChunkBlocks = 256;
+    std::vector<Chunk> chunks((blocks.size() + ChunkBlocks - 1) / ChunkBlocks);
+    tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
+        Chunk &chunk = chunks[c];
+        std::vector<Face> scratch;
+        const std::size_t end = std::min(blocks.size(), (c + 1) * ChunkBlocks);
+        chunk.counts.reserve(end - c * ChunkBlocks);
+        for (std::size_t b = c * ChunkBlocks; b < end; ++b) {
+            scratch.clear();
+            blockFaces(grid, *blocks[b], scratch);
+            std::array<std::uint32_t, Sides> n{};
+            for (const Face &f : scratch) {
+                chunk.faces[f.rgba >> 24].push_back(f);
+                ++n[f.rgba >> 24];
+            }
+            chunk.counts.push_back(n);
+        }
+    });
+    // Room for edits to grow into without moving a whole array: a quarter more.
+    for (int side = 0; side < Sides; ++side) {
+        std::size_t total = 0;
+        for (const Chunk &chunk : chunks)
+            total += chunk.faces[side].size();
+        m_parts[side].faces.reserve(total + total / 4 + 256);
     }
-    std::vector<Face> scratch;
-    for (const auto &block : grid.blocks()) {
-        scratch.clear();
-        blockFaces(grid, *block, scratch);
-        const std::uint64_t k = edit::key(block->origin() / 8);
-        std::size_t first[Sides];
-        for (int side = 0; side < Sides; ++side)
-            first[side] = m_parts[side].faces.size();
-        for (const Face &f : scratch)
-            m_parts[f.rgba >> 24].faces.push_back(f);
+    for (std::size_t c = 0; c < chunks.size(); ++c) {
+        Chunk &chunk = chunks[c];
+        std::size_t offset[Sides];
         for (int side = 0; side < Sides; ++side) {
-            Part &p = m_parts[side];
-            const std::size_t n = p.faces.size() - first[side];
-            if (n)
-                p.slots.emplace(k, Slot{first[side], n, n});
+            offset[side] = m_parts[side].faces.size();
+            m_parts[side].faces.insert(m_parts[side].faces.end(), chunk.faces[side].begin(), chunk.faces[side].end());
+            std::vector<Face>().swap(chunk.faces[side]);
+        }
+        for (std::size_t i = 0; i < chunk.counts.size(); ++i) {
+            const std::uint64_t k = edit::key(blocks[c * ChunkBlocks + i]->origin() / 8);
+            for (int side = 0; side < Sides; ++side)
+                if (const std::size_t n = chunk.counts[i][std::size_t(side)]) {
+                    m_parts[side].slots.emplace(k, Slot{offset[side], n, n});
+                    offset[side] += n;
+                }
         }
     }
     for (Part &p : m_parts)

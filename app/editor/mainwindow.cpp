@@ -1371,6 +1371,9 @@ void MainWindow::readSettings()
         action->setChecked(s.value(QStringLiteral("show/") + key, action->data()).toBool());
     if (s.contains(settingsKey("camera")))
         m_volume->setCameraAngles(s.value(settingsKey("camera")).toPointF());
+    for (int axis = 0; axis < 3; ++axis)
+        if (const QString z = s.value(QStringLiteral("sliceZoom/%1").arg(axis)).toString(); !z.isEmpty())
+            m_slices[axis]->view()->restoreZoomState(z);
     VoxelizeOptions o = m_voxelizeDock->options();
     o.resolution = s.value(settingsKey("resolution"), o.resolution).toInt();
     o.backend = parseBackend(s.value(settingsKey("backend")).toString()).value_or(o.backend);
@@ -1399,6 +1402,8 @@ void MainWindow::writeSettings()
     for (const auto &[key, action] : m_viewToggles)
         s.setValue(QStringLiteral("show/") + key, action->isChecked());
     s.setValue(settingsKey("camera"), m_volume->cameraAngles());
+    for (int axis = 0; axis < 3; ++axis)
+        s.setValue(QStringLiteral("sliceZoom/%1").arg(axis), m_slices[axis]->view()->zoomState());
     const VoxelizeOptions o = m_voxelizeDock->options();
     s.setValue(settingsKey("resolution"), o.resolution);
     s.setValue(settingsKey("backend"), toString(o.backend));

@@ -47,6 +47,7 @@ SliceView::SliceView(Document *document, EditorState *state, int axis, QWidget *
     // The X slice turns with the up axis: draw it again, fitted.
     connect(document, &Document::upAxisChanged, this, [this] {
         resetZoom();
+        m_zoomDims = planeDims();
         m_dirty = m_outlineDirty = true;
         update();
     });
@@ -73,6 +74,7 @@ void SliceView::setAxis(int axis)
     m_index = m_document->cursor()[m_axis];
     m_dirty = m_outlineDirty = true;
     resetZoom();
+    m_zoomDims = planeDims();
     Q_EMIT sliceChanged(m_axis, m_index);
 }
 
@@ -139,6 +141,32 @@ const std::vector<QLineF> &SliceView::meshOutline()
     return m_outline;
 }
 
+QString SliceView::zoomState() const
+{
+    return QStringLiteral("%1 %2 %3 %4 %5").arg(m_zoom, 0, 'g', 17).arg(m_pan.x(), 0, 'g', 17).arg(m_pan.y(), 0, 'g', 17).arg(m_zoomDims.x).arg(m_zoomDims.y);
+}
+
+void SliceView::restoreZoomState(const QString &state)
+{
+    const QStringList f = state.split(QLatin1Char(' '), Qt::SkipEmptyParts);
+    bool ok = f.size() == 5;
+    double v[5] = {};
+    for (int i = 0; ok && i < 5; ++i)
+        v[i] = f[i].toDouble(&ok);
+    if (!ok || !(v[0] >= 0.1 && v[0] <= 400.0) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+        return; // not ours, or damaged: keep the fitted view
+    const glm::ivec2 dims{int(v[3]), int(v[4])};
+    if (!m_document->hasGrid() || planeDims() != dims) {
+        m_pendingZoom = state;
+        return;
+    }
+    m_pendingZoom.clear();
+    m_zoom = v[0];
+    m_pan = QPointF(v[1], v[2]);
+    m_zoomDims = dims;
+    update();
+}
+
 void SliceView::resetZoom()
 {
     m_zoom = 1.0;
@@ -182,7 +210,18 @@ void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3
         m_index = std::clamp(m_document->cursor()[m_axis], 0, std::max(0, sliceCount() - 1));
         m_boxStart.reset();
         m_tooling = false;
-        resetZoom();
+        if (!m_pendingZoom.isEmpty()) {
+            const QString pending = m_pendingZoom;
+            m_pendingZoom.clear();
+            resetZoom();
+            m_zoomDims = planeDims();
+            restoreZoomState(pending);
+            if (!m_pendingZoom.isEmpty() && what == Document::Change::Grid)
+                m_pendingZoom.clear(); // a grid of another size: the saved zoom is not for it
+        } else if (planeDims() != m_zoomDims) {
+            resetZoom(); // another size: fit it; the same size (voxelized again) keeps the view
+        }
+        m_zoomDims = planeDims();
         Q_EMIT sliceChanged(m_axis, m_index);
         m_dirty = m_outlineDirty = true;
         update();

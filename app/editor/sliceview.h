@@ -37,6 +37,13 @@ public:
     QPointF centreOf(const glm::ivec3 &voxel) const;
     /// @brief Fits the slice to the widget.
     void resetZoom();
+    /// @brief The zoom and pan with the slice's size they are for, as text for the settings.
+    /// A new grid of the same slice size (voxelizing again) keeps them; another size fits.
+    QString zoomState() const;
+    /// @brief Applies a zoomState(): now if the slice has its size, or to the next grid that has.
+    void restoreZoomState(const QString &state);
+    double zoom() const { return m_zoom; }
+    QPointF pan() const { return m_pan; }
     /// @brief Draws where the mesh crosses the slice's centre plane.
     void setShowMeshOutline(bool on);
     bool showMeshOutline() const { return m_showOutline; }
@@ -98,6 +105,8 @@ private:
     int m_pooledFactor = 0;
     bool m_dirty = true;
     double m_zoom = 1.0;   // multiplier over the fitted size
+    glm::ivec2 m_zoomDims{0, 0}; // the slice size m_zoom and m_pan are for
+    QString m_pendingZoom; // restoreZoomState() for a grid not here yet
     QPointF m_pan{0, 0};
     QPoint m_lastPos, m_pressPos;
     bool m_dragging = false;

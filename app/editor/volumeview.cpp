@@ -608,13 +608,28 @@ void VolumeView::rebuildCoarseLevels()
 std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces, std::size_t movingBudget)
 {
     // Coarser levels for a moving camera: cells of 2^k voxels, coloured by a voxel with a face.
+    // Each level's cells come from the level below (a cell holds what its eight children
+    // held), and only levels that can fit the budget get faces: the finer ones are never drawn.
     std::vector<Level> levels;
-    std::size_t count = faces.faceCount();
-    for (int scale = 2; count > movingBudget && scale <= 64; scale *= 2) {
-        CellMap cells;
-        faces.forEachFace([&](const Instance &f) { cells.emplace(cellKey(glm::ivec3(int(f.x), int(f.y), int(f.z)) / scale), f.rgba & 0xffffffu); });
+    if (faces.faceCount() <= movingBudget)
+        return levels;
+    CellMap cells;
+    cells.reserve(faces.faceCount() / 3);
+    faces.forEachFace([&](const Instance &f) { cells.emplace(cellKey(glm::ivec3(int(f.x), int(f.y), int(f.z)) / 2), f.rgba & 0xffffffu); });
+    for (int scale = 2; scale <= 64; scale *= 2) {
+        if (scale > 2) {
+            CellMap parents;
+            parents.reserve(cells.size() / 3);
+            for (const auto &[k, rgba] : cells)
+                parents.emplace(cellKey(cellOf(k) / 2), rgba);
+            cells.swap(parents);
+        }
+        // A surface shows about two faces a cell: far more cells than the budget cannot fit it.
+        if (cells.size() > 2 * movingBudget && scale < 64)
+            continue;
         levels.push_back(cellFaces(cells, scale));
-        count = levels.back().instances.size();
+        if (levels.back().instances.size() <= movingBudget)
+            break;
     }
     return levels;
 }
