@@ -416,6 +416,12 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
         m_tooling = false;
         m_strokeAdded.clear();
         frameAll();
+        if (what == Document::Change::Grid && m_movingBudget == SoftwareMovingBudget) {
+            // A software rasterizer shows a new grid at the moving level first (a picture at
+            // once), then full detail once that frame is on screen (the rest timer).
+            m_interacting = true;
+            m_restTimer.start();
+        }
         return;
     }
 }
