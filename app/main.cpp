@@ -71,10 +71,11 @@ double orbitFps(VolumeView *v, bool interacting)
             v->orbit(2.0f, 0.0f);
     });
     v->orbit(2.0f, 0.0f);
+    QTimer::singleShot(20000, &loop, &QEventLoop::quit); // a hidden view shows no frames
     loop.exec();
     QObject::disconnect(next);
     v->setInteracting(false);
-    return (frames - 1) * 1000.0 / double(t.elapsed());
+    return frames > 1 ? (frames - 1) * 1000.0 / double(t.elapsed()) : 0.0;
 }
 
 /// Frames per second of the 3D view while it orbits, and of the slice view while scrubbing.
@@ -155,6 +156,11 @@ int main(int argc, char **argv)
     });
     if (parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits))
         window.autosaver()->setInterval(0); // measurements leave no recovery files
+    if (parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits)) {
+        // Their edits are scripted (a screenshot's strokes, a measurement's): quitting drops
+        // them instead of asking a question nobody is there to answer.
+        window.setConfirmHook([](const QString &) { return MainWindow::Answer::Discard; });
+    }
     if (parser.isSet(autosaveEvery))
         window.autosaver()->setInterval(parser.value(autosaveEvery).toInt());
     if (parser.isSet(size)) {

@@ -25,10 +25,10 @@ xvfb-run -a -s "-screen 0 1600x1000x24" bash -c '
     stroke() { at "$1" "$2"; xdotool mousedown 1; shift 2; while [ $# -gt 1 ]; do at "$1" "$2"; shift 2; done; xdotool mouseup 1; sleep 0.3; }
     at 900 300; xdotool click 1                         # focus the window, move the cursor
     xdotool key p key bracketright key bracketright    # Pencil, brush 3
-    stroke 760 110 820 160 900 120 980 170 1060 110    # a zigzag above the knot in the Z slice
-    xdotool key i; at 826 218; xdotool click 1          # Eyedropper: the yellow ring
+    stroke 800 180 860 230 940 190 1020 240 1090 180   # a zigzag above the knot in the Z slice
+    xdotool key i; at 894 266; xdotool click 1          # Eyedropper: the yellow ring
     xdotool key b key bracketright key bracketright    # Paint, brush 5
-    stroke 395 215 430 225 470 235 510 245 550 255     # across the knot in the 3D view
+    stroke 440 322 480 310 520 298 560 285 600 270     # along the red arm of the knot in the 3D view
     xdotool key p                                       # Pencil again, to show the brush options
     wait $app' "$app" "$out/editing.png"
 echo "screenshots written to $out"

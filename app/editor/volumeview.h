@@ -135,7 +135,7 @@ protected:
     void initializeGL();
     void paintGL();
     void resizeEvent(QResizeEvent *e) override;
-    QSize sizeHint() const override { return {640, 480}; }
+    QSize sizeHint() const override { return {400, 300}; } // a share of the splitter like a slice view's
     void mousePressEvent(QMouseEvent *e) override;
     void mouseMoveEvent(QMouseEvent *e) override;
     void mouseReleaseEvent(QMouseEvent *e) override;
