@@ -268,9 +268,11 @@ void usage()
                 "  --quick                  small generated meshes at 64 and 128, one run each\n"
                 "  --documents              time saving, autosaving and opening documents instead\n"
                 "  --export                 time writing every export format instead\n"
+                "  --gpu-info               print the OpenGL renderer and whether it has hardware\n"
+                "                           conservative raster, and quit\n"
                 "  --solid                  time solid fills (whole voxsmith-cli process) against OpenVDB's\n"
                 "                           level set turned fog volume instead\n"
-                "Without MESH: generated tori of 10k, 100k and 1M triangles, assimp test models, and\n"
+                "Without MESH: generated tori of 10k, 100k and 1M triangles (or name one: torus-1M), assimp test models, and\n"
                 "the scans in ../shared/meshes when that folder exists.\n",
                 stdout);
 }
@@ -284,7 +286,7 @@ int main(int argc, char **argv)
     QStringList args = app.arguments().mid(1);
     std::vector<int> resolutions{256, 512, 1024};
     int repeat = 3;
-    bool peer = true, quick = false, wholeProcess = true, documents = false, solid = false, exports = false;
+    bool peer = true, quick = false, wholeProcess = true, documents = false, solid = false, exports = false, gpuInfo = false;
     QString json, svg;
     QStringList meshes, modeNames;
     for (int i = 0; i < args.size(); ++i) {
@@ -317,6 +319,8 @@ int main(int argc, char **argv)
             solid = true;
         } else if (a == QLatin1String("--export")) {
             exports = true;
+        } else if (a == QLatin1String("--gpu-info")) {
+            gpuInfo = true;
         } else if (a.startsWith(QLatin1Char('-'))) {
             std::fprintf(stderr, "error: unknown option %s\n", qPrintable(a));
             usage();
@@ -330,10 +334,17 @@ int main(int argc, char **argv)
         resolutions = {64, 128};
         repeat = 1;
     }
+    // Generated tori, written as OBJ so that loading is measured like any file's; a MESH
+    // argument torus-10k, torus-100k or torus-1M names one of them.
+    const struct { const char *name; int segments, rings; } tori[] = {
+        {"torus-10k.obj", 100, 50}, {"torus-100k.obj", 316, 158}, {"torus-1M.obj", 1000, 500}};
+    for (QString &m : meshes)
+        for (const auto &t : tori)
+            if (m + QLatin1String(".obj") == QLatin1String(t.name) && !QFile::exists(m)) {
+                m = tmp.filePath(QString::fromLatin1(t.name));
+                meshgen::writeObj(meshgen::torus(1.0, 0.35, t.segments, t.rings), m);
+            }
     if (meshes.isEmpty()) {
-        // Generated tori, written as OBJ so that loading is measured like any file's.
-        const struct { const char *name; int segments, rings; } tori[] = {
-            {"torus-10k.obj", 100, 50}, {"torus-100k.obj", 316, 158}, {"torus-1M.obj", 1000, 500}};
         for (const auto &t : tori) {
             if (quick && t.segments > 316)
                 continue;
@@ -364,6 +375,12 @@ int main(int argc, char **argv)
     if (auto ctx = HeadlessGLContext::create()) {
         context = std::move(ctx).value();
         gpu = std::make_unique<GpuVoxelizer>();
+    }
+    if (gpuInfo) {
+        // For scripts (bench/gpu-check.sh): what this machine's OpenGL is and can do.
+        std::printf("renderer: %s\nhardware conservative raster: %s\n", gpu ? qPrintable(gpu->capabilities().renderer) : "none",
+                    gpu && gpu->capabilities().hasHardwareConservativeRaster() ? "yes" : "no");
+        return gpu ? 0 : 1;
     }
     std::vector<Mode> modes{{QStringLiteral("cpu"), Backend::Cpu, RasterMode::Best}};
     if (gpu) {
@@ -467,7 +484,7 @@ int main(int argc, char **argv)
                 const QString cliText = haveCli ? QString::number(row.cliSeconds, 'f', 3) : QStringLiteral("-");
                 const QString cliMib = haveCli ? QString::number(row.cliPeakMib, 'f', 1) : QStringLiteral("-");
                 const QString bpv = haveCli && row.voxels ? QString::number(row.cliPeakMib * 1048576.0 / double(row.voxels), 'f', 1) : QStringLiteral("-");
-                std::printf("%-22s %9zu %5d %-13s %7.3f %8.3f %7.3f %7.3f %7.3f %10llu %9s %6s %7s %7s %6s\n", qPrintable(row.mesh.left(22)),
+                std::printf("%-22s %9zu %5d %-13s %7.3f %8.3f %7.4f %7.3f %7.3f %10llu %9s %6s %7s %7s %6s\n", qPrintable(row.mesh.left(22)),
                             row.triangles, n, qPrintable(mode.name), row.load, row.voxelize,
                             mode.backend == Backend::Gpu ? median(gpuTime) : 0.0, row.write, row.total,
                             static_cast<unsigned long long>(row.voxels), qPrintable(peerText), qPrintable(ratioText),

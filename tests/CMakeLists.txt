@@ -33,3 +33,7 @@ voxsmith_test(test_editing TIMEOUT 600 LIBS voxsmith::editor)
 voxsmith_test(test_mainwindow GUI TIMEOUT 600 LIBS voxsmith::editor voxsmith::openvdb OpenVDB::openvdb)
 add_dependencies(test_mainwindow voxsmith) # the recovery test runs the real program
 target_compile_definitions(test_mainwindow PRIVATE VOXSMITH_APP="$<TARGET_FILE:voxsmith>")
+
+# bench/gpu-check.sh, the prepared GPU run, works here too (hardware rows: not available).
+add_test(NAME gpu_check_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gpu-check-script.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(gpu_check_script PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")

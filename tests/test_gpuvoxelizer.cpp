@@ -141,6 +141,14 @@ void TestGpuVoxelizer::initTestCase()
     m_context = std::move(ctx).value();
     m_gpu = std::make_unique<GpuVoxelizer>();
     qInfo("GL renderer: %s", qPrintable(m_gpu->capabilities().renderer));
+    // VOXSMITH_TEST_RASTER=hardware runs the exactness cases with the GPU's own conservative
+    // raster (bench/gpu-check.sh does on NVIDIA); the default is the software raster.
+    if (qgetenv("VOXSMITH_TEST_RASTER") == "hardware") {
+        QVERIFY2(m_gpu->capabilities().hasHardwareConservativeRaster(),
+                 "VOXSMITH_TEST_RASTER=hardware needs GL_NV_conservative_raster, which this GPU lacks");
+        m_conservative = RasterMode::Hardware;
+    }
+    qInfo("conservative raster under test: %s", m_conservative == RasterMode::Hardware ? "hardware" : "software");
     m_cases = generatedCases();
     for (const char *m : Models) {
         auto mesh = MeshImporter::load(test::assimpModel(QString::fromLatin1(m)));
@@ -178,7 +186,7 @@ void TestGpuVoxelizer::conservativeMatchesCpu()
     VoxelizeOptions o;
     o.resolution = n;
     o.colour = false;
-    o.raster = RasterMode::Software;
+    o.raster = m_conservative;
     const Result<VoxelGrid> gpu = m_gpu->voxelize(m, o);
     QVERIFY2(gpu, gpu ? "" : qPrintable(gpu.error().message));
     const Result<VoxelGrid> cpu = CpuVoxelizer::voxelize(m, o);
@@ -377,7 +385,7 @@ void TestGpuVoxelizer::solidMatchesCpu()
         VoxelizeOptions o;
         o.resolution = 80;
         o.colour = false;
-        o.raster = RasterMode::Software;
+        o.raster = m_conservative;
         o.fill = FillMode::Solid;
         VoxelizeStats gs, cs;
         NullInterrupter none;
