@@ -19,6 +19,7 @@
 #include <QSurfaceFormat>
 #include <QTimer>
 
+#include <csignal>
 #include <cstdio>
 #include <unistd.h>
 #include <string_view>
@@ -103,6 +104,8 @@ void measureFps(MainWindow *w)
 
 int main(int argc, char **argv)
 {
+    // Over a file-size limit a save or export fails with a message instead of killing the app.
+    std::signal(SIGXFSZ, SIG_IGN);
     QSurfaceFormat format;
     format.setVersion(3, 3);
     format.setProfile(QSurfaceFormat::CoreProfile);

@@ -12,6 +12,8 @@
 #include <QProcess>
 #include <QTest>
 
+#include <sys/stat.h>
+
 using namespace voxsmith;
 
 namespace {
@@ -56,6 +58,7 @@ private Q_SLOTS:
     void formatOptionErrors();
     void batchFolder();
     void batchScripts();
+    void badOutputsAreRefusedBeforeWork();
 };
 
 void TestCli::voxelizesAMesh()
@@ -454,6 +457,64 @@ void TestCli::batchScripts()
     QVERIFY_OK(BinvoxFormat().read(dir + QStringLiteral("/slurm/box.binvox")));
     QVERIFY_OK(BinvoxFormat().read(dir + QStringLiteral("/slurm/torus.binvox")));
     QVERIFY(QString::fromUtf8(test::readFile(dir + QStringLiteral("/slurm/task-1.log"))).contains(QLatin1String("1 failed")));
+}
+
+// Outputs that are not a regular file or a new name are refused before any work, and leave
+// what is there alone: a symbolic link to a device, a pipe, the input itself, a missing
+// folder; over a file-size limit the write fails with a message (no SIGXFSZ), leaving nothing.
+void TestCli::badOutputsAreRefusedBeforeWork()
+{
+    const QString dir = test::scratchDir(QStringLiteral("badoutputs"));
+    const QString mesh = dir + QStringLiteral("/ok.obj");
+    const QByteArray meshBytes("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    QVERIFY(test::writeFile(mesh, meshBytes));
+    auto refused = [&](const QStringList &args, const char *why) {
+        const Run r = cli(args);
+        QVERIFY2(r.code == 1, qPrintable(QString::number(r.code) + r.err));
+        QVERIFY2(r.err.startsWith(QLatin1String("error: cannot write")) && r.err.contains(QLatin1String(why)), qPrintable(r.err));
+        QVERIFY2(!r.out.contains(QLatin1String("voxels")), qPrintable(r.out)); // nothing was voxelized
+    };
+    // A link to /dev/null named like a .vdb: refused, and both stay what they were.
+    const QString link = dir + QStringLiteral("/null.vdb");
+    QVERIFY(QFile::link(QStringLiteral("/dev/null"), link));
+    refused({QStringLiteral("voxelize"), mesh, QStringLiteral("-o"), link}, "not a regular file");
+    QVERIFY(QFileInfo(link).isSymLink());
+    struct stat st {};
+    QCOMPARE(::stat("/dev/null", &st), 0);
+    QVERIFY(S_ISCHR(st.st_mode));
+    // A named pipe.
+    const QString fifo = dir + QStringLiteral("/pipe.vdb");
+    QCOMPARE(::mkfifo(QFile::encodeName(fifo).constData(), 0600), 0);
+    refused({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), fifo}, "not a regular file");
+    QCOMPARE(::stat(QFile::encodeName(fifo).constData(), &st), 0);
+    QVERIFY(S_ISFIFO(st.st_mode));
+    // The input as its own output: a mesh, a voxel file, a batch into the meshes' folder.
+    refused({QStringLiteral("voxelize"), mesh, QStringLiteral("-o"), mesh}, "it is the input file");
+    QCOMPARE(test::readFile(mesh), meshBytes);
+    const QString vox = dir + QStringLiteral("/a.vox");
+    QCOMPARE(cli({QStringLiteral("voxelize"), mesh, QStringLiteral("-o"), vox}).code, 0);
+    const QByteArray voxBytes = test::readFile(vox);
+    refused({QStringLiteral("convert"), vox, QStringLiteral("-o"), dir + QStringLiteral("/./a.vox")}, "it is the input file");
+    QCOMPARE(test::readFile(vox), voxBytes);
+    const QString meshes = dir + QStringLiteral("/meshes");
+    QVERIFY(QDir().mkpath(meshes));
+    QVERIFY(test::writeFile(meshes + QStringLiteral("/m.obj"), meshBytes));
+    refused({QStringLiteral("voxelize"), meshes, QStringLiteral("-o"), meshes + QLatin1Char('/'), QStringLiteral("--format"), QStringLiteral("obj")},
+            "it is the input file");
+    QCOMPARE(test::readFile(meshes + QStringLiteral("/m.obj")), meshBytes);
+    // A folder that is not there, found before the sample is voxelized.
+    refused({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), dir + QStringLiteral("/nowhere/x.vdb")}, "does not exist");
+    // Over a file-size limit of one block: a message, exit 1, and no file (nor a temporary one).
+    const QString big = dir + QStringLiteral("/big.vdb");
+    QProcess p;
+    p.start(QStringLiteral("bash"), {QStringLiteral("-c"), QStringLiteral("ulimit -f 1; exec \"$0\" voxelize --sample -o \"$1\""),
+                                     QStringLiteral(VOXSMITH_CLI), big});
+    QVERIFY(p.waitForFinished(120000));
+    const QString err = QString::fromUtf8(p.readAllStandardError());
+    QVERIFY2(p.exitStatus() == QProcess::NormalExit && p.exitCode() == 1, qPrintable(QString::number(p.exitCode()) + err));
+    QVERIFY2(err.contains(QLatin1String("error: cannot write")), qPrintable(err));
+    QVERIFY(!QFile::exists(big));
+    QVERIFY2(QDir(dir).entryList({QStringLiteral("big.vdb*")}, QDir::Files | QDir::Hidden).isEmpty(), qPrintable(QDir(dir).entryList().join(u' ')));
 }
 
 QTEST_GUILESS_MAIN(TestCli)

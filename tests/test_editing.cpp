@@ -3,6 +3,7 @@
 // (face buffers, slice images) against a full rebuild.
 #include "testutil.h"
 
+#include "backgroundtask.h"
 #include "commands.h"
 #include "document.h"
 #include "editops.h"
@@ -13,6 +14,7 @@
 #include "voxelize/voxelizer.h"
 
 #include <QApplication>
+#include <QSignalSpy>
 #include <QTest>
 
 #include <optional>
@@ -143,6 +145,7 @@ private Q_SLOTS:
     void commandMemoryFollowsTheEdit();
     void incrementalFacesMatchFullRebuild();
     void facesCarryCornerOcclusion();
+    void backgroundWorkOutOfMemory();
     void incrementalSliceImagesMatchFullRebuild();
     void paletteMergesSimilarColours();
 };
@@ -542,6 +545,22 @@ void TestEditing::facesCarryCornerOcclusion()
     QVERIFY(full.sortedFaces() == faces.sortedFaces());
     // The bottom face (side 0) sees nothing below it.
     QCOMPARE(occlusionOf({7, 7, 7}, 0).value_or(99), 0u);
+}
+
+// Work that runs out of memory in the background ends as a task that says so, instead of an
+// exception leaving its thread (which ends the process and the user's edits with it).
+void TestEditing::backgroundWorkOutOfMemory()
+{
+    BackgroundTask task(QStringLiteral("Voxelizing"), [](Interrupter &) { throw std::bad_alloc(); });
+    QSignalSpy finished(&task, &BackgroundTask::finished);
+    task.start();
+    QVERIFY(finished.wait(10000));
+    QVERIFY(task.ranOutOfMemory());
+    BackgroundTask fine(QStringLiteral("Saving"), [](Interrupter &) {});
+    QSignalSpy done(&fine, &BackgroundTask::finished);
+    fine.start();
+    QVERIFY(done.wait(10000));
+    QVERIFY(!fine.ranOutOfMemory());
 }
 
 #include "test_editing.moc"

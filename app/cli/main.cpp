@@ -15,6 +15,7 @@
 #include <QSet>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -250,6 +251,10 @@ int runBatch(const QStringList &inputs, const QString &outDir, const QString &ex
         taken.insert(name);
         work[std::size_t(i)].input = meshes[i];
         work[std::size_t(i)].output = QDir(outDir).filePath(name);
+        // Checked before any work: a mesh written over by its own voxels (meshes/ -o meshes/
+        // --format obj), or an output that is a device or pipe, fails the whole batch at once.
+        if (Result<void> ok = checkOutputPath(work[std::size_t(i)].output, meshes); !ok)
+            return failure(ok.error().message);
     }
     CliInterrupter sigint; // Ctrl+C stops every job cleanly
     std::atomic<std::size_t> next{0}, finished{0};
@@ -428,6 +433,9 @@ int runVoxelize(const QStringList &args)
     if (const QString why = checkFormatOptions(*format, formatValues); !why.isEmpty())
         return usageError(why);
     const QString input = inputs.value(0);
+    // The output is checked before any work: a bad one fails at once, not after voxelizing.
+    if (Result<void> ok = checkOutputPath(output, {input}); !ok)
+        return failure(ok.error().message);
 
     const auto t0 = std::chrono::steady_clock::now();
     CliInterrupter interrupter;
@@ -523,6 +531,8 @@ int runConvert(const QStringList &args)
                               .arg(output, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
     if (const QString why = checkFormatOptions(*writer, formatValues); !why.isEmpty())
         return usageError(why);
+    if (Result<void> ok = checkOutputPath(output, {input}); !ok)
+        return failure(ok.error().message);
     const auto t0 = std::chrono::steady_clock::now();
     CliInterrupter interrupter;
     Result<VoxelGrid> grid = reader->read(input, interrupter);
@@ -562,7 +572,22 @@ int runFormats()
 
 } // namespace
 
+int run(int argc, char **argv);
+
 int main(int argc, char **argv)
+{
+    // Over a file-size limit (ulimit -f) a write fails with "File too large" instead of the
+    // process dying of SIGXFSZ.
+    std::signal(SIGXFSZ, SIG_IGN);
+    try {
+        return run(argc, argv);
+    } catch (const std::bad_alloc &) {
+        std::fputs("error: out of memory\n", stderr);
+        return ExitFailure;
+    }
+}
+
+int run(int argc, char **argv)
 {
     useLargePagesForHeap();
     QCoreApplication app(argc, argv);

@@ -2,6 +2,8 @@
 
 #include <QThread>
 
+#include <new>
+
 namespace voxsmith {
 
 BackgroundTask::BackgroundTask(const QString &label, Work work, QObject *parent)
@@ -19,7 +21,13 @@ BackgroundTask::~BackgroundTask()
 
 void BackgroundTask::start()
 {
-    m_thread = QThread::create([this] { m_work(m_interrupter); });
+    m_thread = QThread::create([this] {
+        try {
+            m_work(m_interrupter);
+        } catch (const std::bad_alloc &) {
+            m_outOfMemory = true; // an exception out of the thread would end the process
+        }
+    });
     connect(m_thread, &QThread::finished, this, &BackgroundTask::finished, Qt::QueuedConnection);
     m_thread->start();
 }

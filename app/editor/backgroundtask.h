@@ -28,11 +28,15 @@ public:
     bool isCancelled() const { return m_interrupter.cancelled; }
     int percent() const { return m_interrupter.percent; }
     const QString &label() const { return m_label; }
+    /// @brief The work ran out of memory (std::bad_alloc): it stopped, and its result is not
+    /// to be used. The window says so and keeps the document as it was.
+    bool ranOutOfMemory() const { return m_outOfMemory; }
 
 Q_SIGNALS:
     void finished();
 
 private:
+    std::atomic<bool> m_outOfMemory{false};
     struct TaskInterrupter final : Interrupter
     {
         std::atomic<int> percent{0};

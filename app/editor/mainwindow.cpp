@@ -895,11 +895,16 @@ void MainWindow::runTask(const QString &label, std::function<void(Interrupter &)
     connect(m_task, &BackgroundTask::finished, this, [this, done = std::move(done)] {
         m_progress->deleteLater();
         m_progress = nullptr;
+        const bool outOfMemory = m_task->ranOutOfMemory();
+        const QString label = m_task->label();
         m_task->deleteLater();
         m_task = nullptr;
         for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_save, m_saveAs, m_exportVdb, m_exportAs})
             a->setEnabled(true);
-        done(); // may start the next task (loading a mesh goes on to voxelize it)
+        if (outOfMemory)
+            showError(tr("Out of memory"), tr("%1 ran out of memory and stopped. Your document is as it was; a lower resolution needs less.").arg(label));
+        else
+            done(); // may start the next task (loading a mesh goes on to voxelize it)
         if (m_task) {
             for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_save, m_saveAs, m_exportVdb, m_exportAs})
                 a->setEnabled(false);

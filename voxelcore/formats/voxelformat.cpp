@@ -135,14 +135,30 @@ bool flushWhenFull(QIODevice &device, std::string &buffer)
     return true;
 }
 
-Result<void> writeFile(const QString &path, const std::function<void(QIODevice &)> &body)
+Result<void> checkOutputPath(const QString &path, const QStringList &inputs)
 {
-    const QFileInfo target(path);
+    const QFileInfo target(path); // follows symbolic links
     if (target.exists() && target.isDir())
         return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: it is a folder").arg(path));
+    // A device, pipe or socket would be replaced by a regular file (as root, /dev/null too).
+    if (target.exists() && !target.isFile())
+        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: it is not a regular file (a device, pipe or socket); choose a file name").arg(path));
     const QFileInfo dir(target.absolutePath());
     if (!dir.exists())
         return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: the folder %2 does not exist").arg(path, dir.filePath()));
+    if (!dir.isWritable())
+        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: the folder %2 is not writable").arg(path, dir.filePath()));
+    if (target.exists())
+        for (const QString &in : inputs)
+            if (!in.isEmpty() && QFileInfo(in).canonicalFilePath() == target.canonicalFilePath())
+                return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: it is the input file; choose another name").arg(path));
+    return {};
+}
+
+Result<void> writeFile(const QString &path, const std::function<void(QIODevice &)> &body)
+{
+    if (Result<void> ok = checkOutputPath(path); !ok)
+        return ok;
     QSaveFile file(path);
     if (!file.open(QIODevice::WriteOnly))
         return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(path, file.errorString()));

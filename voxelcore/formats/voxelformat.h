@@ -136,6 +136,10 @@ public:
 /// folder, which replaces @p path only when @p body returned without throwing. @p body may
 /// throw std::runtime_error (the message reaches the user), WriteCancelled or std::bad_alloc.
 Result<void> writeFile(const QString &path, const std::function<void(QIODevice &)> &body);
+/// @brief Whether @p path can take a new file: a regular file or a new name (never a device,
+/// pipe, socket or folder, symbolic links followed) in a folder that exists and is writable,
+/// and not one of @p inputs. writeFile() checks it; the CLI checks it before any work starts.
+Result<void> checkOutputPath(const QString &path, const QStringList &inputs = {});
 /// @brief Thrown by writers when the interrupter asks them to stop.
 struct WriteCancelled {};
 /// @brief Writes @p bytes to @p device or throws std::runtime_error.
