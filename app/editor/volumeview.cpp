@@ -839,20 +839,18 @@ void VolumeView::paintGL()
         const float u0 = -margin, u1 = std::ceil((ext[u] + margin) / step) * step;
         const float v0 = -margin, v1 = std::ceil((ext[v] + margin) / step) * step;
         const glm::vec4 colour(0.55f, 0.57f, 0.62f, 0.35f);
-        for (float a = u0; a <= u1 + 0.5f * step; a += step) {
-            glm::vec3 p(0.0f), q(0.0f);
-            p[u] = q[u] = a;
-            p[v] = v0;
-            q[v] = v1;
-            line(p, q, colour);
-        }
-        for (float b = v0; b <= v1 + 0.5f * step; b += step) {
-            glm::vec3 p(0.0f), q(0.0f);
-            p[v] = q[v] = b;
-            p[u] = u0;
-            q[u] = u1;
-            line(p, q, colour);
-        }
+        // Lines across axis @p a at every step from a0 to a1, running along axis b from b0 to b1.
+        auto rule = [&](int a, float a0, float a1, int b, float b0, float b1) {
+            for (float t = a0; t <= a1 + 0.5f * step; t += step) {
+                glm::vec3 p(0.0f), q(0.0f);
+                p[a] = q[a] = t;
+                p[b] = b0;
+                q[b] = b1;
+                line(p, q, colour);
+            }
+        };
+        rule(u, u0, u1, v, v0, v1);
+        rule(v, v0, v1, u, u0, u1);
     }
     if (m_showAxes) {
         const float len = std::max({ext.x, ext.y, ext.z}) * 0.15f;
