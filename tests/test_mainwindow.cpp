@@ -583,6 +583,9 @@ void TestMainWindow::movingViewDrawsWithinItsBudget()
     view->setInteracting(false);
     QVERIFY(view->grabFramebuffer().width() > 0);
     QCOMPARE(view->drawnFaceCount(), view->faceCount());
+    // Full detail sends only the sides that can face the camera: from a corner, three of six.
+    QVERIFY2(view->sentFaceCount() > view->faceCount() / 4 && view->sentFaceCount() < view->faceCount() * 3 / 4,
+             qPrintable(QStringLiteral("%1 of %2").arg(view->sentFaceCount()).arg(view->faceCount())));
 }
 
 void TestMainWindow::meshOutlineFollowsTheSlice()

@@ -1,4 +1,4 @@
-// The 3D view's geometry, built apart from the widget: one instance per exposed voxel face,
+// The 3D view's geometry, built apart from the widget: one entry per exposed voxel face, per side,
 // kept per 8^3 block so that an edit rebuilds only the blocks it touched.
 #pragma once
 

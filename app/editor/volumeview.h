@@ -24,8 +24,9 @@
 
 namespace voxsmith {
 
-/// @brief Orbit/pan/zoom view of the grid. Draws one instanced quad per exposed voxel face
-/// (from a FaceBuffer, which edits update block by block), with coarser levels of detail
+/// @brief Orbit/pan/zoom view of the grid. Draws the exposed voxel faces (from a FaceBuffer,
+/// which edits update block by block) that can face the camera, shaded with per-corner
+/// ambient occlusion and edge lines, with coarser levels of detail
 /// while the camera moves on big grids. Picks voxels by walking the grid along the mouse ray.
 /// The tools work here too: the left button applies the current tool (orbiting with Select),
 /// the right button orbits and the middle button pans.
