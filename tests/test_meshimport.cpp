@@ -190,6 +190,13 @@ void TestMeshImport::badInputs_data()
                                         << QStringLiteral("no triangles");
     QTest::newRow("indices out of range") << QStringLiteral("range.obj") << QByteArray("v 0 0 0\nv 1 0 0\nf 1 2 9\n")
                                           << QStringLiteral("no triangles");
+    // Through assimp: its validation names the bad index instead of the steps after it
+    // working on a broken face.
+    QTest::newRow("ply index out of range")
+        << QStringLiteral("range.ply")
+        << QByteArray("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 70000\n")
+        << QStringLiteral("out of range");
 }
 
 void TestMeshImport::badInputs()

@@ -299,7 +299,11 @@ Result<TriangleMesh> loadWithAssimp(const QString &path, const MeshImporter::Opt
     auto *progress = new AssimpProgress(interrupter);
     importer.SetProgressHandler(progress); // the importer owns it from here on
     const QByteArray local = QFile::encodeName(path);
-    const aiScene *scene = importer.ReadFile(local.constData(), aiProcess_Triangulate | aiProcess_SortByPType);
+    // ValidateDataStructure runs before the other steps: a face index out of range, a bad
+    // material reference and the like fail the import with assimp's reason instead of giving
+    // wrong triangles or crashing the steps after it (most mutated files that crashed
+    // triangulation fail here cleanly).
+    const aiScene *scene = importer.ReadFile(local.constData(), aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_SortByPType);
     if (progress->cancelled())
         return makeError(Error::Kind::Cancelled, QStringLiteral("loading %1 was cancelled").arg(path));
     if (!scene || !scene->mRootNode) {
