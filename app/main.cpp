@@ -148,8 +148,9 @@ int main(int argc, char **argv)
 
     // Measurements and screenshots run in a scratch settings scope: they never change the
     // window size, layout or options a user gets at the next start.
+    const bool scripted = parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits);
     QTemporaryDir scratchSettings;
-    if (parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits))
+    if (scripted)
         QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, scratchSettings.path());
 
     MainWindow window;
@@ -157,9 +158,8 @@ int main(int argc, char **argv)
         if (g_firstPicture < 0.0 && !window.document()->grid().isEmpty())
             g_firstPicture = secondsSinceProcessStart();
     });
-    if (parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits))
+    if (scripted) {
         window.autosaver()->setInterval(0); // measurements leave no recovery files
-    if (parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits)) {
         // Their edits are scripted (a screenshot's strokes, a measurement's): quitting drops
         // them instead of asking a question nobody is there to answer.
         window.setConfirmHook([](const QString &) { return MainWindow::Answer::Discard; });
@@ -177,7 +177,7 @@ int main(int argc, char **argv)
         window.voxelizeDockResolution(parser.value(resolution).toInt());
     }
     // After a crash: offer the recovery copy first; restoring it replaces opening the file.
-    const bool restored = !parser.isSet(screenshot) && !parser.isSet(fps) && !parser.isSet(edits) && window.offerRecovery();
+    const bool restored = !scripted && window.offerRecovery();
     const QStringList files = parser.positionalArguments();
     if (!restored) {
         if (files.isEmpty())
@@ -199,7 +199,7 @@ int main(int argc, char **argv)
         });
     }
 
-    if (parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits)) {
+    if (scripted) {
         const QString shot = parser.value(screenshot);
         const bool measure = parser.isSet(fps);
         const bool measureEditing = parser.isSet(edits);

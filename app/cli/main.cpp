@@ -12,6 +12,7 @@
 #include <QCoreApplication>
 #include <QDir>
 #include <QFileInfo>
+#include <QHash>
 #include <QSet>
 
 #include <chrono>
@@ -242,6 +243,11 @@ int runBatch(const QStringList &inputs, const QString &outDir, const QString &ex
     if (!QDir().mkpath(outDir))
         return failure(QStringLiteral("cannot create the output folder %1").arg(outDir));
     std::vector<Conversion> work(std::size_t(meshes.size()));
+    // The inputs by where they really are (links followed), found once: each output is
+    // checked against the ones at its own place, not against every input.
+    QHash<QString, QStringList> inputsAt;
+    for (const QString &m : meshes)
+        inputsAt[QFileInfo(m).canonicalFilePath()] << m;
     QSet<QString> taken;
     for (int i = 0; i < meshes.size(); ++i) {
         const QFileInfo fi(meshes[i]);
@@ -253,7 +259,8 @@ int runBatch(const QStringList &inputs, const QString &outDir, const QString &ex
         work[std::size_t(i)].output = QDir(outDir).filePath(name);
         // Checked before any work: a mesh written over by its own voxels (meshes/ -o meshes/
         // --format obj), or an output that is a device or pipe, fails the whole batch at once.
-        if (Result<void> ok = checkOutputPath(work[std::size_t(i)].output, meshes); !ok)
+        const QString at = QFileInfo(work[std::size_t(i)].output).canonicalFilePath(); // empty for a new name
+        if (Result<void> ok = checkOutputPath(work[std::size_t(i)].output, at.isEmpty() ? QStringList() : inputsAt.value(at)); !ok)
             return failure(ok.error().message);
     }
     CliInterrupter sigint; // Ctrl+C stops every job cleanly

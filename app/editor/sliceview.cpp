@@ -14,6 +14,7 @@
 #include <QWheelEvent>
 
 #include <cmath>
+#include <utility>
 
 namespace voxsmith {
 
@@ -47,7 +48,6 @@ SliceView::SliceView(Document *document, EditorState *state, int axis, QWidget *
     // The X slice turns with the up axis: draw it again, fitted.
     connect(document, &Document::upAxisChanged, this, [this] {
         resetZoom();
-        m_zoomDims = planeDims();
         m_dirty = m_outlineDirty = true;
         update();
     });
@@ -74,7 +74,6 @@ void SliceView::setAxis(int axis)
     m_index = m_document->cursor()[m_axis];
     m_dirty = m_outlineDirty = true;
     resetZoom();
-    m_zoomDims = planeDims();
     Q_EMIT sliceChanged(m_axis, m_index);
 }
 
@@ -171,6 +170,7 @@ void SliceView::resetZoom()
 {
     m_zoom = 1.0;
     m_pan = QPointF(0, 0);
+    m_zoomDims = planeDims(); // fitted to this slice size
     update();
 }
 
@@ -211,17 +211,13 @@ void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3
         m_boxStart.reset();
         m_tooling = false;
         if (!m_pendingZoom.isEmpty()) {
-            const QString pending = m_pendingZoom;
-            m_pendingZoom.clear();
             resetZoom();
-            m_zoomDims = planeDims();
-            restoreZoomState(pending);
-            if (!m_pendingZoom.isEmpty() && what == Document::Change::Grid)
+            restoreZoomState(std::exchange(m_pendingZoom, QString())); // pending again if not for this size
+            if (what == Document::Change::Grid)
                 m_pendingZoom.clear(); // a grid of another size: the saved zoom is not for it
         } else if (planeDims() != m_zoomDims) {
             resetZoom(); // another size: fit it; the same size (voxelized again) keeps the view
         }
-        m_zoomDims = planeDims();
         Q_EMIT sliceChanged(m_axis, m_index);
         m_dirty = m_outlineDirty = true;
         update();

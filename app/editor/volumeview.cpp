@@ -244,30 +244,35 @@ void VolumeView::resizeEvent(QResizeEvent *e)
 
 void VolumeView::renderNow()
 {
-    if (!m_surface->isExposed())
-        return;
-    m_surface->makeCurrent();
-    paintGL();
-    m_surface->context()->swapBuffers(m_surface);
-    Q_EMIT frameSwapped();
+    drawAndSwap(nullptr);
 }
 
 QImage VolumeView::grabFramebuffer()
 {
+    QImage img;
+    drawAndSwap(&img);
+    return img;
+}
+
+void VolumeView::drawAndSwap(QImage *readBack)
+{
     if (!m_surface->isExposed() || !isValid())
-        return {};
+        return;
     m_surface->makeCurrent();
     paintGL();
-    const qreal dpr = m_surface->devicePixelRatio();
-    const int w = int(width() * dpr), h = int(height() * dpr);
-    QImage img(w, h, QImage::Format_RGBA8888);
-    glBindFramebuffer(GL_FRAMEBUFFER, m_surface->defaultFramebufferObject());
-    glPixelStorei(GL_PACK_ALIGNMENT, 4);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, img.bits());
+    if (readBack) {
+        const qreal dpr = m_surface->devicePixelRatio();
+        const int w = int(width() * dpr), h = int(height() * dpr);
+        QImage img(w, h, QImage::Format_RGBA8888);
+        glBindFramebuffer(GL_FRAMEBUFFER, m_surface->defaultFramebufferObject());
+        glPixelStorei(GL_PACK_ALIGNMENT, 4);
+        glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, img.bits());
+        img.mirror(false, true);
+        img.setDevicePixelRatio(dpr);
+        *readBack = std::move(img);
+    }
     m_surface->context()->swapBuffers(m_surface);
-    img.mirror(false, true);
-    img.setDevicePixelRatio(dpr);
-    return img;
+    Q_EMIT frameSwapped();
 }
 
 void VolumeView::cleanupGL()
@@ -541,12 +546,17 @@ VolumeView::CameraAxes VolumeView::cameraAxes() const
     return {glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
 }
 
-glm::mat4 VolumeView::viewProjection() const
+glm::vec3 VolumeView::towardsEye() const
 {
     const float yaw = glm::radians(m_yaw), pitch = glm::radians(m_pitch);
     const CameraAxes axes = cameraAxes();
-    const glm::vec3 dir = std::cos(pitch) * (std::cos(yaw) * axes.a + std::sin(yaw) * axes.b) + std::sin(pitch) * axes.up;
-    const glm::vec3 eye = m_target + dir * m_distance;
+    return std::cos(pitch) * (std::cos(yaw) * axes.a + std::sin(yaw) * axes.b) + std::sin(pitch) * axes.up;
+}
+
+glm::mat4 VolumeView::viewProjection() const
+{
+    const CameraAxes axes = cameraAxes();
+    const glm::vec3 eye = m_target + towardsEye() * m_distance;
     const glm::mat4 view = glm::lookAt(eye, m_target, axes.up);
     const float aspect = float(std::max(1, width())) / float(std::max(1, height()));
     const float ext = float(glm::length(gridExtent()));
@@ -706,9 +716,7 @@ std::array<bool, FaceBuffer::Sides> VolumeView::visibleSides() const
     // A face is seen from the side its normal points to. In parallel projection that is the
     // view direction's sign per axis; in perspective, where the eye is against the grid's box
     // (a side whose faces all lie behind the eye cannot show).
-    const float yaw = glm::radians(m_yaw), pitch = glm::radians(m_pitch);
-    const CameraAxes axes = cameraAxes();
-    const glm::vec3 dir = std::cos(pitch) * (std::cos(yaw) * axes.a + std::sin(yaw) * axes.b) + std::sin(pitch) * axes.up;
+    const glm::vec3 dir = towardsEye();
     const glm::vec3 eye = m_target + dir * m_distance;
     // The box of the blocks (edits may reach outside the grid's dimensions).
     glm::ivec3 blo(0x7fffffff), bhi(-0x7fffffff);

@@ -196,6 +196,10 @@ private:
     void rebuildMeshLines();
     void cleanupGL();
     glm::mat4 viewProjection() const;
+    /// @brief The unit vector from the camera's target to the eye.
+    glm::vec3 towardsEye() const;
+    /// @brief Makes a frame now, reads it into @p readBack when given, and shows it.
+    void drawAndSwap(QImage *readBack);
     /// @brief The sides of voxel faces (FaceBuffer's order) that can face the camera.
     std::array<bool, FaceBuffer::Sides> visibleSides() const;
     /// @brief The two horizontal axes and the up axis the camera orbits with.
