@@ -23,6 +23,15 @@ endif()
 # OpenVDB 10 on Debian ships only a Find module.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB /usr/lib/cmake/OpenVDB)
 
+# Debian keeps a program's private libraries under the multiarch folder
+# (/usr/lib/x86_64-linux-gnu/voxsmith): there, unlike /usr/lib/voxsmith, CPack adds no needless
+# ldconfig calls to the package's scripts. An explicit CMAKE_INSTALL_LIBDIR wins. Before Qt's
+# project setup, which includes GNUInstallDirs.
+if(CMAKE_LIBRARY_ARCHITECTURE AND NOT DEFINED CACHE{CMAKE_INSTALL_LIBDIR})
+    set(CMAKE_INSTALL_LIBDIR lib/${CMAKE_LIBRARY_ARCHITECTURE} CACHE PATH "Object code libraries (LIBDIR)")
+endif()
+include(GNUInstallDirs)
+
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test)
 qt_standard_project_setup()
 find_package(glm REQUIRED)
@@ -40,6 +49,15 @@ target_compile_definitions(voxsmith_options INTERFACE
     QT_NO_CAST_FROM_ASCII QT_NO_CAST_TO_ASCII QT_NO_URL_CAST_FROM_STRING QT_NO_KEYWORDS
     QT_DISABLE_DEPRECATED_BEFORE=0x060400
     VOXSMITH_VERSION="${PROJECT_VERSION}")
+# The hardening Debian builds its packages with (dpkg-buildflags, hardening=+all): a stack
+# protector, checked libc calls, read-only relocations bound at start-up.
+option(VOXSMITH_HARDENING "Build with Debian's hardening flags" ON)
+if(VOXSMITH_HARDENING)
+    target_compile_options(voxsmith_options INTERFACE -fstack-protector-strong -Wformat -Werror=format-security)
+    target_compile_definitions(voxsmith_options INTERFACE $<$<NOT:$<CONFIG:Debug>>:_FORTIFY_SOURCE=2>)
+    target_link_options(voxsmith_options INTERFACE LINKER:-z,relro LINKER:-z,now)
+endif()
+
 
 add_subdirectory(voxelcore)
 add_subdirectory(app)

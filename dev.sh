@@ -21,6 +21,7 @@ packages=(
     fonts-dejavu-core
     xvfb xauth assimp-testmodels
     parallel
+    help2man lintian desktop-file-utils appstream shared-mime-info man-db file
 )
 
 install_missing() {

@@ -40,4 +40,4 @@ qt_add_resources(voxsmith icons PREFIX /icons BASE ${PROJECT_SOURCE_DIR}/resourc
     FILES ${PROJECT_SOURCE_DIR}/resources/icons/voxsmith.svg)
 set_target_properties(voxsmith PROPERTIES MACOSX_BUNDLE OFF WIN32_EXECUTABLE ON)
 
-install(TARGETS voxsmith voxsmith-cli RUNTIME DESTINATION bin)
+install(TARGETS voxsmith voxsmith-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

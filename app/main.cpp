@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <unistd.h>
 #include <string_view>
+#include <vector>
 
 using namespace voxsmith;
 
@@ -138,7 +139,13 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; ++i) {
         const std::string_view a(argv[i]);
         if (a == "-h" || a == "--help" || a == "-?" || a == "--help-all" || a == "-v" || a == "--version") {
-            QCoreApplication core(argc, argv);
+            // The usage line names the command as it is typed ("voxsmith"), not the path it ran
+            // from: the manual page is made from this text.
+            std::vector<char *> args(argv, argv + argc);
+            char name[] = "voxsmith";
+            args[0] = name;
+            int count = argc;
+            QCoreApplication core(count, args.data());
             parser.process(core); // prints and exits
         }
     }

@@ -37,3 +37,8 @@ target_compile_definitions(test_mainwindow PRIVATE VOXSMITH_APP="$<TARGET_FILE:v
 # bench/gpu-check.sh, the prepared GPU run, works here too (hardware rows: not available).
 add_test(NAME gpu_check_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gpu-check-script.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(gpu_check_script PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+
+# The Debian package: lintian, desktop entry, AppStream, MIME types, manual pages, and the
+# unpacked programs converting on their own (tests/install-test.sh).
+add_test(NAME install_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install-test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_package PROPERTIES TIMEOUT 600)

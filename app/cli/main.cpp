@@ -32,12 +32,12 @@ namespace {
 constexpr int ExitOk = 0, ExitFailure = 1, ExitUsage = 2;
 
 const char *usageText =
-    "usage: voxsmith-cli voxelize INPUT... -o OUTPUT [options]\n"
-    "       voxsmith-cli voxelize --sample -o OUTPUT [options]\n"
-    "       voxsmith-cli convert INPUT -o OUTPUT [format options]\n"
-    "       voxsmith-cli formats\n"
-    "       voxsmith-cli info\n"
-    "       voxsmith-cli --help | --version\n"
+    "Usage: voxsmith-cli voxelize INPUT... -o OUTPUT [options]\n"
+    "   or: voxsmith-cli voxelize --sample -o OUTPUT [options]\n"
+    "   or: voxsmith-cli convert INPUT -o OUTPUT [format options]\n"
+    "   or: voxsmith-cli formats\n"
+    "   or: voxsmith-cli info\n"
+    "   or: voxsmith-cli --help | --version\n"
     "\n"
     "voxelize options:\n"
     "  -o, --output PATH       output file; its extension picks the format (see 'formats'); with\n"
