@@ -11,7 +11,9 @@
 #include <QPainter>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
+#include <QDir>
 #include <QFile>
+#include <QFileInfo>
 #include <QScreen>
 #include <QSettings>
 #include <QTemporaryDir>
@@ -134,7 +136,11 @@ int main(int argc, char **argv)
     // For the recovery test: paints N voxels once the model is voxelized, as a user would.
     QCommandLineOption testEdits(QStringLiteral("test-edits"), QStringLiteral("Paint N voxels after loading (tests)."), QStringLiteral("N"));
     testEdits.setFlags(QCommandLineOption::HiddenFromHelp);
-    parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, edits, autosaveEvery, testEdits});
+    // For the documentation's pictures (docs/make-screenshots.sh): a scripted run starts from
+    // these settings (a Voxsmith.conf) instead of none.
+    QCommandLineOption settingsFrom(QStringLiteral("settings"), QStringLiteral("Scripted runs start from these settings (docs)."), QStringLiteral("FILE"));
+    settingsFrom.setFlags(QCommandLineOption::HiddenFromHelp);
+    parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, edits, autosaveEvery, testEdits, settingsFrom});
     // --help and --version answer like any command-line tool, before (and without) a display.
     for (int i = 1; i < argc; ++i) {
         const std::string_view a(argv[i]);
@@ -157,8 +163,16 @@ int main(int argc, char **argv)
     // window size, layout or options a user gets at the next start.
     const bool scripted = parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits);
     QTemporaryDir scratchSettings;
-    if (scripted)
+    if (scripted) {
         QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, scratchSettings.path());
+        if (parser.isSet(settingsFrom)) {
+            const QString into = scratchSettings.filePath(QStringLiteral("Voxsmith/Voxsmith.conf"));
+            if (!QDir().mkpath(QFileInfo(into).path()) || !QFile::copy(parser.value(settingsFrom), into)) {
+                std::fprintf(stderr, "error: cannot read the settings %s\n", qPrintable(parser.value(settingsFrom)));
+                return 1;
+            }
+        }
+    }
 
     MainWindow window;
     QObject::connect(window.volumeView(), &VolumeView::frameSwapped, &window, [&window] {
@@ -231,8 +245,11 @@ int main(int argc, char **argv)
                         QPainter painter(&pix);
                         painter.drawImage(window.volumeView()->mapTo(&window, QPoint(0, 0)), window.volumeView()->grabFramebuffer());
                     }
-                    if (!pix.save(shot))
+                    if (!pix.save(shot)) {
                         std::fprintf(stderr, "error: cannot write %s\n", qPrintable(shot));
+                        QApplication::exit(1);
+                        return;
+                    }
                 }
                 QApplication::quit();
             });

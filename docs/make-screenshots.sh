@@ -13,6 +13,16 @@ export QT_QPA_PLATFORMTHEME=
 run "$app" --size 1400x860 --screenshot "$out/sample.png"
 run "$app" --size 1400x860 --resolution 96 --screenshot "$out/duck.png" /usr/share/assimp/models/Collada/duck.dae
 
+# docs/voxelization.md: one Z slice of the sample at 40, voxelized on the GPU (llvmpipe will do)
+# with plain raster and with conservative raster; each run starts from its own settings.
+settings=$(mktemp -d)
+trap 'rm -rf "$settings"' EXIT
+for pic in none:none:conservative conservative:software:conservative; do
+    IFS=: read -r name raster voxels <<<"$pic"
+    printf '[General]\nbackend=gpu\nraster=%s\nvoxels=%s\nlayout=2\n' "$raster" "$voxels" >"$settings/$name.conf"
+    run "$app" --size 1000x620 --resolution 40 --settings "$settings/$name.conf" --screenshot "$out/raster-$name.png"
+done
+
 # Editing, driven as a user would with xdotool (keys and mouse strokes in the real window);
 # the app saves its own picture once the strokes are done.
 command -v xdotool >/dev/null || { echo "installing xdotool for the editing screenshot"; apt-get install -y -q xdotool >/dev/null; }

@@ -27,7 +27,9 @@ voxsmith_test(test_vdbformat LIBS voxsmith::openvdb OpenVDB::openvdb)
 voxsmith_test(test_formats TIMEOUT 600 LIBS voxsmith::openvdb OpenVDB::openvdb)
 voxsmith_test(test_cli LIBS voxsmith::openvdb)
 add_dependencies(test_cli voxsmith-cli)
-target_compile_definitions(test_cli PRIVATE VOXSMITH_CLI="$<TARGET_FILE:voxsmith-cli>")
+add_dependencies(test_cli voxsmith) # the command-line reference covers the app's options too
+target_compile_definitions(test_cli PRIVATE VOXSMITH_CLI="$<TARGET_FILE:voxsmith-cli>" VOXSMITH_APP="$<TARGET_FILE:voxsmith>"
+    VOXSMITH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 voxsmith_test(test_gpuvoxelizer TIMEOUT 900)
 voxsmith_test(test_editing TIMEOUT 600 LIBS voxsmith::editor)
 voxsmith_test(test_mainwindow GUI TIMEOUT 600 LIBS voxsmith::editor voxsmith::openvdb OpenVDB::openvdb)

@@ -9,6 +9,8 @@
 
 #include <QDir>
 #include <QFile>
+#include <QRegularExpression>
+#include <QSet>
 #include <QProcess>
 #include <QTest>
 
@@ -50,6 +52,7 @@ private Q_SLOTS:
     void usageErrors();
     void gpuBackend();
     void helpAndVersion();
+    void referenceMatchesHelp();
     void withoutTheImportModule();
     void info();
     void formatsCommand();
@@ -241,6 +244,47 @@ void TestCli::helpAndVersion()
     r = cli({QStringLiteral("--version")});
     QCOMPARE(r.code, 0);
     QVERIFY(r.out.contains(QStringLiteral(VOXSMITH_VERSION)));
+}
+
+// docs/cli.md documents every option both programs' --help prints, and nothing else.
+void TestCli::referenceMatchesHelp()
+{
+    QFile file(QStringLiteral(VOXSMITH_SOURCE_DIR "/docs/cli.md"));
+    QVERIFY(file.open(QIODevice::ReadOnly));
+    const QString doc = QString::fromUtf8(file.readAll());
+    const Run cliHelp = cli({QStringLiteral("--help")});
+    const Run appHelp = cli({QStringLiteral("--help")}, QStringLiteral(VOXSMITH_APP));
+    QCOMPARE(cliHelp.code, 0);
+    QCOMPARE(appHelp.code, 0);
+    const QRegularExpression option(QStringLiteral("(?<![\\w-])--[a-z][a-z-]*[a-z]"));
+    auto optionsIn = [&](const QString &text) {
+        QSet<QString> found;
+        for (auto it = option.globalMatch(text); it.hasNext();)
+            found.insert(it.next().captured());
+        return found;
+    };
+    auto documented = [&](const QString &opt) {
+        return doc.contains(QRegularExpression(QStringLiteral("`(-[a-z], )?") + QRegularExpression::escape(opt) + QStringLiteral("(?![a-z-])")));
+    };
+    const QSet<QString> inHelp = optionsIn(cliHelp.out) + optionsIn(appHelp.out);
+    QVERIFY(inHelp.size() > 30);
+    for (const QString &opt : inHelp)
+        QVERIFY2(documented(opt), qPrintable(opt + QStringLiteral(" is in --help but not in docs/cli.md")));
+    // The options the tables describe (their first column) all exist.
+    for (const QString &line : doc.split(QLatin1Char('\n'))) {
+        if (!line.startsWith(QLatin1String("| `")))
+            continue;
+        for (const QString &opt : optionsIn(line.section(QLatin1Char('|'), 1, 1)))
+            QVERIFY2(inHelp.contains(opt), qPrintable(QStringLiteral("docs/cli.md describes %1, which no --help prints").arg(opt)));
+    }
+    // Every usage line, and every exit status the help names.
+    for (const QString &line : cliHelp.out.split(QLatin1Char('\n'))) {
+        const QString l = line.trimmed();
+        if (l.startsWith(QLatin1String("Usage: ")) || l.startsWith(QLatin1String("or: ")))
+            QVERIFY2(doc.contains(l.section(QLatin1Char(' '), 1)), qPrintable(l));
+    }
+    for (const char *row : {"| `voxelize` |", "| `convert` |", "| `formats` |", "| `info` |", "| 0 |", "| 1 |", "| 2 |"})
+        QVERIFY2(doc.contains(QLatin1String(row)), row);
 }
 
 void TestCli::info()
