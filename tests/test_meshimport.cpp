@@ -5,10 +5,13 @@
 #include "mesh/meshgen.h"
 #include "mesh/meshimporter.h"
 
+#include <QDir>
 #include <QFile>
 #include <QTest>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 using namespace voxsmith;
 
@@ -27,6 +30,10 @@ private Q_SLOTS:
     void badInputs();
     void nonFiniteVerticesDropped();
     void missingTextureWarns();
+    void objReaderHostileCases();
+    void mapKdOptionsBeforeTheName();
+    void gltfUrisStayInTheirFolder();
+    void hugeTextureCoordinates();
     void nameFiltersListFormats();
 };
 
@@ -255,6 +262,138 @@ void TestMeshImport::missingTextureWarns()
         QVERIFY(g);
         g->forEachVoxel([](const glm::ivec3 &, const VoxelAttributes &a) { QCOMPARE(a.colour, encodeRgba8(glm::vec4(0.2f, 0.4f, 0.6f, 1.0f))); });
     }
+}
+
+namespace {
+// A 1 x 1 24-bit BMP of one colour (Qt reads it through the import module).
+QByteArray bmp(std::uint8_t r, std::uint8_t g, std::uint8_t b)
+{
+    QByteArray d(58, '\0');
+    auto put32 = [&](int at, std::uint32_t v) { std::memcpy(d.data() + at, &v, 4); };
+    d[0] = 'B';
+    d[1] = 'M';
+    put32(2, 58);
+    put32(10, 54);
+    put32(14, 40);
+    put32(18, 1);
+    put32(22, 1);
+    d[26] = 1;  // planes
+    d[28] = 24; // bits per pixel
+    put32(34, 4);
+    d[54] = char(b);
+    d[55] = char(g);
+    d[56] = char(r);
+    return d;
+}
+} // namespace
+
+// Cases the hostile-input run found in our OBJ reader, each read wrong before.
+void TestMeshImport::objReaderHostileCases()
+{
+    const QString dir = test::scratchDir(QStringLiteral("objhostile"));
+    // A UTF-8 byte order mark used to hide the first vertex and shift every index.
+    QVERIFY(test::writeFile(dir + QStringLiteral("/bom.obj"), "\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+    Result<TriangleMesh> mesh = MeshImporter::load(dir + QStringLiteral("/bom.obj"));
+    QVERIFY2(mesh, mesh ? "" : qPrintable(mesh.error().message));
+    QCOMPARE(int(mesh->triangleCount()), 1);
+    QCOMPARE(mesh->positions()[0], glm::vec3(0.0f));
+    QCOMPARE(mesh->positions()[1], glm::vec3(1.0f, 0.0f, 0.0f));
+
+    // 1e-341 written out with 340 zeros is below double's range: it is 0, not infinity (which
+    // dropped the triangle as non-finite). So is 1000e-5000; 0.5e400 is infinity.
+    const QByteArray tiny = "0." + QByteArray(340, '0') + "1";
+    QVERIFY(test::writeFile(dir + QStringLiteral("/tiny.obj"),
+                            "v " + tiny + " 0 0\nv 1 0 0\nv 0 1 1000e-5000\nv 0.5e400 0 0\nf 1 2 3\nf 1 2 4\n"));
+    mesh = MeshImporter::load(dir + QStringLiteral("/tiny.obj"));
+    QVERIFY(mesh);
+    QCOMPARE(int(mesh->triangleCount()), 1);
+    QCOMPARE(int(mesh->report().droppedNonFinite), 1);
+    QCOMPARE(mesh->positions()[0].x, 0.0f);
+    QCOMPARE(mesh->positions()[2].z, 0.0f);
+
+    // A usemtl that is the last line of a 4 MiB parse chunk held only for that chunk's faces
+    // (none): the faces after it kept the previous material.
+    QVERIFY(test::writeFile(dir + QStringLiteral("/m.mtl"), "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n"));
+    QByteArray big = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl blue\nf 1 2 3\n";
+    const qsizetype chunk = qsizetype(4) << 20;
+    const QByteArray usemtl = "usemtl red\n";
+    big += "# " + QByteArray(chunk - 4 - big.size(), 'x') + "\n"; // the usemtl line starts just before the cut
+    QVERIFY(big.size() < chunk && big.size() + usemtl.size() > chunk);
+    big += usemtl + "f 1 2 3\n";
+    QVERIFY(test::writeFile(dir + QStringLiteral("/chunks.obj"), big));
+    mesh = MeshImporter::load(dir + QStringLiteral("/chunks.obj"));
+    QVERIFY(mesh);
+    QCOMPARE(int(mesh->triangleCount()), 2);
+    QCOMPARE(mesh->materialOf(0).name, QStringLiteral("blue"));
+    QCOMPARE(mesh->materialOf(1).name, QStringLiteral("red"));
+}
+
+// map_Kd options that take words (-clamp on, -imfchan r) made the reader look for a texture
+// named "on t.bmp".
+void TestMeshImport::mapKdOptionsBeforeTheName()
+{
+    const QString dir = test::scratchDir(QStringLiteral("mapkd"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/t.bmp"), bmp(255, 0, 0)));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/m.mtl"),
+                            "newmtl a\nKd 1 1 1\nmap_Kd -clamp on -blendu off -imfchan r -s 1 1 1 -bm 0.5 t.bmp\n"
+                            "newmtl b\nKd 1 1 1\nmap_Kd -type sphere -mm 0 1 -o 0.5 t.bmp\n"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/m.obj"), "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0.5 0.5\n"
+                                                            "usemtl a\nf 1/1 2/1 3/1\nusemtl b\nf 1/1 2/1 4/1\n"));
+    const Result<TriangleMesh> mesh = MeshImporter::load(dir + QStringLiteral("/m.obj"));
+    QVERIFY(mesh);
+    QVERIFY2(mesh->report().warnings.isEmpty(), qPrintable(mesh->report().warnings.join(QLatin1Char(' '))));
+    QCOMPARE(int(mesh->textures().size()), 1);
+    QCOMPARE(mesh->materialOf(0).texture, 0);
+    QCOMPARE(mesh->materialOf(1).texture, 0);
+    const glm::vec4 red = mesh->textures()[0].sampleLinear(glm::vec2(0.5f));
+    QCOMPARE(red, glm::vec4(1.0f, 0.0f, 0.0f, 1.0f));
+}
+
+// A glTF's buffer or image URI may not leave the file's folder: "../../etc/passwd" was read
+// as geometry.
+void TestMeshImport::gltfUrisStayInTheirFolder()
+{
+    const QString dir = test::scratchDir(QStringLiteral("gltfuri"));
+    QVERIFY(QDir().mkpath(dir + QStringLiteral("/inner")));
+    // One triangle: three float positions, 36 bytes.
+    QByteArray bin(36, '\0');
+    const float p[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    std::memcpy(bin.data(), p, sizeof p);
+    QVERIFY(test::writeFile(dir + QStringLiteral("/outside.bin"), bin));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/inner/beside.bin"), bin));
+    auto gltf = [](const char *uri) {
+        return QByteArray(R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
+                          R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],)"
+                          R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],)"
+                          R"("bufferViews":[{"buffer":0,"byteLength":36}],"buffers":[{"byteLength":36,"uri":")") +
+               uri + "\"}]}";
+    };
+    QVERIFY(test::writeFile(dir + QStringLiteral("/inner/good.gltf"), gltf("beside.bin")));
+    Result<TriangleMesh> mesh = MeshImporter::load(dir + QStringLiteral("/inner/good.gltf"));
+    QVERIFY2(mesh, mesh ? "" : qPrintable(mesh.error().message));
+    QCOMPARE(int(mesh->triangleCount()), 1);
+    for (const char *uri : {"../outside.bin", "..%2Foutside.bin", "/etc/passwd", "file:///etc/passwd", "sub/../../outside.bin"}) {
+        QVERIFY(test::writeFile(dir + QStringLiteral("/inner/bad.gltf"), gltf(uri)));
+        mesh = MeshImporter::load(dir + QStringLiteral("/inner/bad.gltf"));
+        QVERIFY2(!mesh, uri);
+        QVERIFY2(mesh.error().message.contains(QLatin1String("outside the file's folder")), qPrintable(mesh.error().message));
+    }
+    // A link beside the file that points outside counts as outside.
+    QFile::remove(dir + QStringLiteral("/inner/link.bin"));
+    QVERIFY(QFile::link(dir + QStringLiteral("/outside.bin"), dir + QStringLiteral("/inner/link.bin")));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/inner/bad.gltf"), gltf("link.bin")));
+    QVERIFY(!MeshImporter::load(dir + QStringLiteral("/inner/bad.gltf")));
+}
+
+// vt 1e30 made the texel lookup convert 3.5e20 to an integer (undefined behaviour; UBSan's
+// float-cast-overflow): the texture repeats, so only the fraction counts.
+void TestMeshImport::hugeTextureCoordinates()
+{
+    const Texture t(2, 1, {0xff0000ffu, 0xffff0000u}, QStringLiteral("two texels"));
+    for (float u : {1e30f, -1e30f, 3e9f})
+        QCOMPARE(t.sampleLinear(glm::vec2(u, 0.5f)), t.sampleLinear(glm::vec2(0.0f, 0.5f)));
+    QCOMPARE(t.sampleLinear(glm::vec2(2.25f, 0.5f)), t.sampleLinear(glm::vec2(0.25f, 0.5f)));
+    QCOMPARE(t.sampleLinear(glm::vec2(std::numeric_limits<float>::infinity(), 0.5f)), glm::vec4(1.0f));
 }
 
 void TestMeshImport::nameFiltersListFormats()

@@ -3,8 +3,13 @@
 #include "mesh/importmodule.h"
 
 #include <QDir>
+#include <QFile>
 #include <QFileInfo>
 #include <QHash>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QUrl>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -31,6 +36,50 @@ void countDegenerate(TriangleMesh &mesh)
     mesh.report().degenerate = n;
 }
 
+/// glTF names its buffers and images by URI, which assimp reads wherever they point: a
+/// downloaded file saying "../../etc/passwd" would be read as geometry. Every URI that is not
+/// embedded data must name a file in the glTF's folder or below it (links followed). Returns
+/// the reason to refuse, or nothing. JSON that cannot be parsed is left to assimp's message.
+QString gltfReachesOutside(const QString &path)
+{
+    QFile file(path);
+    if (!file.open(QIODevice::ReadOnly))
+        return QString();
+    QByteArray json;
+    if (QFileInfo(path).suffix().compare(QLatin1String("glb"), Qt::CaseInsensitive) == 0) {
+        // 12-byte header ("glTF", version, length), then the JSON chunk: length, "JSON", bytes.
+        const QByteArray head = file.read(20);
+        if (head.size() < 20 || !head.startsWith("glTF") || head.mid(16, 4) != "JSON")
+            return QString();
+        std::uint32_t length = 0;
+        std::memcpy(&length, head.constData() + 12, 4);
+        if (length > file.size() - 20)
+            return QString();
+        json = file.read(length);
+    } else {
+        json = file.readAll();
+    }
+    const QJsonDocument doc = QJsonDocument::fromJson(json);
+    if (!doc.isObject())
+        return QString();
+    const QString folder = QFileInfo(path).absoluteDir().canonicalPath();
+    for (const char *kind : {"buffers", "images"}) {
+        for (const QJsonValue &entry : doc.object().value(QLatin1String(kind)).toArray()) {
+            const QString uri = entry.toObject().value(QLatin1String("uri")).toString();
+            if (uri.isEmpty() || uri.startsWith(QLatin1String("data:"), Qt::CaseInsensitive))
+                continue;
+            const QString decoded = QUrl::fromPercentEncoding(uri.toUtf8());
+            const QString target = QDir::cleanPath(QDir(folder).filePath(decoded));
+            const QString canonical = QFileInfo(target).canonicalFilePath();
+            const QString resolved = canonical.isEmpty() ? target : canonical;
+            if (decoded.contains(QLatin1String("://")) || QDir::isAbsolutePath(decoded) || !resolved.startsWith(folder + QLatin1Char('/')))
+                return QStringLiteral("its %1 '%2' is outside the file's folder (glTF files may only use files beside them or below)")
+                    .arg(QLatin1String(kind) == QLatin1String("buffers") ? QStringLiteral("buffer") : QStringLiteral("image"), uri);
+        }
+    }
+    return QString();
+}
+
 } // namespace
 
 Result<TriangleMesh> MeshImporter::load(const QString &path, const Options &options, Interrupter &interrupter)
@@ -47,6 +96,9 @@ Result<TriangleMesh> MeshImporter::load(const QString &path, const Options &opti
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: the file is empty").arg(path));
 
     const bool obj = fi.suffix().compare(QLatin1String("obj"), Qt::CaseInsensitive) == 0;
+    if (fi.suffix().compare(QLatin1String("gltf"), Qt::CaseInsensitive) == 0 || fi.suffix().compare(QLatin1String("glb"), Qt::CaseInsensitive) == 0)
+        if (const QString why = gltfReachesOutside(path); !why.isEmpty())
+            return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, why));
     Result<TriangleMesh> result = (obj && !options.forceAssimp) ? loadObjFast(path, options, interrupter)
                                                                 : importmodule::loadMesh(path, options, interrupter);
     if (!result)

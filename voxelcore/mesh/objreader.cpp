@@ -62,6 +62,40 @@ inline Sv nextLine(Sv &text)
     return line;
 }
 
+/// For a number std::from_chars found out of range: whether it is too small rather than too
+/// large, from its decimal magnitude (the first significant digit's place plus the exponent),
+/// so that 0.000...01 with 340 zeros is 0, not infinity, and 1000e-5000 is 0 too.
+inline bool isTiny(Sv t)
+{
+    std::size_t i = (!t.empty() && (t.front() == '-' || t.front() == '+')) ? 1 : 0;
+    long long magnitude = 0; // the first significant digit is at 10^(magnitude - 1)
+    bool significant = false, point = false;
+    for (; i < t.size(); ++i) {
+        const char ch = t[i];
+        if (ch == '.') {
+            point = true;
+        } else if (ch >= '0' && ch <= '9') {
+            if (!significant && ch != '0')
+                significant = true;
+            if (significant && !point)
+                ++magnitude;
+            else if (!significant && point)
+                --magnitude;
+        } else {
+            break;
+        }
+    }
+    long long exponent = 0;
+    if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+        const char *first = t.data() + i + 1, *last = t.data() + t.size();
+        if (first < last && *first == '+')
+            ++first;
+        if (std::from_chars(first, last, exponent).ec == std::errc::result_out_of_range)
+            exponent = (first < last && *first == '-') ? -(1LL << 40) : (1LL << 40);
+    }
+    return magnitude + exponent < 0;
+}
+
 /// Parses a float. Out-of-range values become what they are: +-infinity for too large (so
 /// that their triangles are dropped as non-finite), 0 for too small. std::from_chars leaves
 /// its output unchanged on overflow, so parse as double and narrow.
@@ -74,10 +108,8 @@ inline bool parseFloat(Sv t, float &out)
     double d = 0.0;
     const auto r = std::from_chars(t.data(), t.data() + t.size(), d);
     if (r.ec == std::errc::result_out_of_range) {
-        const std::size_t e = t.find_first_of("eE");
-        const bool tiny = e != Sv::npos && e + 1 < t.size() && t[e + 1] == '-';
         const bool negative = t.front() == '-';
-        d = tiny ? 0.0 : (negative ? -HUGE_VAL : HUGE_VAL);
+        d = isTiny(t) ? (negative ? -0.0 : 0.0) : (negative ? -HUGE_VAL : HUGE_VAL);
     } else if (r.ec != std::errc()) {
         return false;
     }
@@ -308,6 +340,8 @@ void parseMtl(const QString &path, QHash<QString, MtlMaterial> &out)
         return;
     const QByteArray data = f.readAll();
     Sv text(data.constData(), std::size_t(data.size()));
+    if (text.substr(0, 3) == Sv("\xEF\xBB\xBF", 3))
+        text.remove_prefix(3);
     MtlMaterial *cur = nullptr;
     while (!text.empty()) {
         Sv rest = nextLine(text);
@@ -332,20 +366,23 @@ void parseMtl(const QString &path, QHash<QString, MtlMaterial> &out)
             if (parseFloat(token(rest), v))
                 cur->kd.a = 1.0f - std::clamp(v, 0.0f, 1.0f);
         } else if (key == "map_Kd") {
-            // Options (-s 1 1 1, -bm 0.5...) come before the file name; a name may hold spaces.
+            // Options come before the file name, which may hold spaces. The MTL specification's:
+            // -blendu, -blendv, -clamp and -cc take on or off; -imfchan a channel (r g b m l z);
+            // -type a word; -bm, -boost and -texres a number, -mm two, -o, -s and -t one to three.
             Sv r = trim(rest);
             while (!r.empty() && r.front() == '-') {
-                Sv opt = token(r);
-                int args = (opt == "-s" || opt == "-o" || opt == "-t") ? 3 : (opt == "-mm" ? 2 : 1);
-                Sv probe = r;
-                for (int i = 0; i < args; ++i) {
-                    float dummy;
-                    Sv save = probe;
-                    if (!parseFloat(token(probe), dummy)) {
-                        probe = save;
-                        break;
+                const Sv opt = token(r);
+                if (opt == "-blendu" || opt == "-blendv" || opt == "-clamp" || opt == "-cc" || opt == "-imfchan" || opt == "-type") {
+                    token(r);
+                } else {
+                    const int args = (opt == "-s" || opt == "-o" || opt == "-t") ? 3 : (opt == "-mm" ? 2 : 1);
+                    for (int i = 0; i < args; ++i) {
+                        float dummy;
+                        Sv probe = r;
+                        if (!parseFloat(token(probe), dummy))
+                            break;
+                        r = probe;
                     }
-                    r = probe;
                 }
                 r = trim(r);
             }
@@ -368,7 +405,9 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
         owned = file.readAll();
         mapped = reinterpret_cast<const uchar *>(owned.constData());
     }
-    const Sv all(reinterpret_cast<const char *>(mapped), std::size_t(size));
+    Sv all(reinterpret_cast<const char *>(mapped), std::size_t(size));
+    if (all.substr(0, 3) == Sv("\xEF\xBB\xBF", 3)) // a UTF-8 byte order mark is no part of the first line
+        all.remove_prefix(3);
     if (all.find('\0') != Sv::npos && all.find('\0') < 4096)
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: not a Wavefront OBJ file (binary data)").arg(path));
 
@@ -567,6 +606,9 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
             for (std::size_t t = before; t < mesh.indices().size(); t += 3)
                 mesh.triangleMaterials().push_back(material);
         }
+        // A usemtl after the chunk's last face holds for the faces of the next chunks.
+        while (sw < c.materialSwitches.size())
+            material = materialFor(c.materialSwitches[sw++].second);
     }
     if (useUvs) {
         mesh.positions() = std::move(remappedPos);

@@ -33,9 +33,12 @@ glm::vec4 Texture::sampleLinear(glm::vec2 uv) const
     if (isNull())
         return glm::vec4(1.0f);
     const auto &lut = srgb8ToLinearTable();
-    // Texel centres sit at half-integers; v = 0 is the bottom row of the image.
-    const float x = uv.x * float(m_width) - 0.5f;
-    const float y = (1.0f - uv.y) * float(m_height) - 0.5f;
+    // Texel centres sit at half-integers; v = 0 is the bottom row of the image. The texture
+    // repeats, so only the fraction of uv counts: taking it first keeps a coordinate such as
+    // 1e30 from overflowing the integer texel index (infinity and NaN become NaN here).
+    const float u = uv.x - std::floor(uv.x), v = uv.y - std::floor(uv.y);
+    const float x = u * float(m_width) - 0.5f;
+    const float y = (1.0f - v) * float(m_height) - 0.5f;
     if (!std::isfinite(x) || !std::isfinite(y))
         return glm::vec4(1.0f);
     const float fx = std::floor(x), fy = std::floor(y);
