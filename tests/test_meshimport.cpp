@@ -326,6 +326,13 @@ void TestMeshImport::objReaderHostileCases()
     QCOMPARE(int(mesh->triangleCount()), 2);
     QCOMPARE(mesh->materialOf(0).name, QStringLiteral("blue"));
     QCOMPARE(mesh->materialOf(1).name, QStringLiteral("red"));
+
+    // A material library that never ends (/proc/self/pagemap reads as 8 bytes per page of the
+    // address space) is read only up to a limit: this used to run out of memory.
+    QVERIFY(test::writeFile(dir + QStringLiteral("/pagemap.obj"), "mtllib /proc/self/pagemap\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+    mesh = MeshImporter::load(dir + QStringLiteral("/pagemap.obj"));
+    QVERIFY(mesh);
+    QCOMPARE(int(mesh->triangleCount()), 1);
 }
 
 // map_Kd options that take words (-clamp on, -imfchan r) made the reader look for a texture
@@ -336,15 +343,19 @@ void TestMeshImport::mapKdOptionsBeforeTheName()
     QVERIFY(test::writeFile(dir + QStringLiteral("/t.bmp"), bmp(255, 0, 0)));
     QVERIFY(test::writeFile(dir + QStringLiteral("/m.mtl"),
                             "newmtl a\nKd 1 1 1\nmap_Kd -clamp on -blendu off -imfchan r -s 1 1 1 -bm 0.5 t.bmp\n"
-                            "newmtl b\nKd 1 1 1\nmap_Kd -type sphere -mm 0 1 -o 0.5 t.bmp\n"));
+                            "newmtl b\nKd 1 1 1\nmap_Kd -type sphere -mm 0 1 -o 0.5 t.bmp\n"
+                            "newmtl c\nKd 1 1 1\nmap_Kd ./sub/../t.bmp\n"));
+    QVERIFY(QDir().mkpath(dir + QStringLiteral("/sub")));
     QVERIFY(test::writeFile(dir + QStringLiteral("/m.obj"), "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0.5 0.5\n"
-                                                            "usemtl a\nf 1/1 2/1 3/1\nusemtl b\nf 1/1 2/1 4/1\n"));
+                                                            "usemtl a\nf 1/1 2/1 3/1\nusemtl b\nf 1/1 2/1 4/1\nusemtl c\nf 1/1 3/1 4/1\n"));
     const Result<TriangleMesh> mesh = MeshImporter::load(dir + QStringLiteral("/m.obj"));
     QVERIFY(mesh);
     QVERIFY2(mesh->report().warnings.isEmpty(), qPrintable(mesh->report().warnings.join(QLatin1Char(' '))));
+    // One file, spelled three ways, is decoded once.
     QCOMPARE(int(mesh->textures().size()), 1);
     QCOMPARE(mesh->materialOf(0).texture, 0);
     QCOMPARE(mesh->materialOf(1).texture, 0);
+    QCOMPARE(mesh->materialOf(2).texture, 0);
     const glm::vec4 red = mesh->textures()[0].sampleLinear(glm::vec2(0.5f));
     QCOMPARE(red, glm::vec4(1.0f, 0.0f, 0.0f, 1.0f));
 }

@@ -333,12 +333,16 @@ struct MtlMaterial
     QString texture;
 };
 
+/// The most of a material library that is read: real ones are kilobytes, and an mtllib may
+/// name anything (/proc/self/pagemap, a sparse file of gigabytes).
+constexpr qint64 MaxMtlBytes = qint64(64) << 20;
+
 void parseMtl(const QString &path, QHash<QString, MtlMaterial> &out)
 {
     QFile f(path);
     if (!f.open(QIODevice::ReadOnly))
         return;
-    const QByteArray data = f.readAll();
+    const QByteArray data = f.read(MaxMtlBytes);
     Sv text(data.constData(), std::size_t(data.size()));
     if (text.substr(0, 3) == Sv("\xEF\xBB\xBF", 3))
         text.remove_prefix(3);
@@ -482,30 +486,36 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
         if (lib != library.end()) {
             m.baseColour = lib->kd;
             if (options.loadTextures && !lib->texture.isEmpty()) {
-                auto t = textureIndex.find(lib->texture);
-                if (t == textureIndex.end()) {
-                    int index = -1;
-                    const QString rel = QString(lib->texture).replace(QLatin1Char('\\'), QLatin1Char('/'));
-                    bool found = false;
-                    for (const QString &cand : {dir.filePath(rel), dir.filePath(QFileInfo(rel).fileName())}) {
-                        if (!QFileInfo(cand).isFile())
-                            continue;
-                        found = true;
+                // One decode per file, however the materials spell its name (t.png, ./t.png,
+                // sub/../t.png, a link to it): textures are keyed by their canonical path.
+                const QString rel = QString(lib->texture).replace(QLatin1Char('\\'), QLatin1Char('/'));
+                QString file;
+                for (const QString &cand : {dir.filePath(rel), dir.filePath(QFileInfo(rel).fileName())})
+                    if (QFileInfo(cand).isFile()) {
+                        file = QFileInfo(cand).canonicalFilePath();
+                        break;
+                    }
+                if (file.isEmpty()) {
+                    if (!textureIndex.contains(lib->texture))
+                        report.warnings << QStringLiteral("texture '%1' not found; using the material colour").arg(lib->texture);
+                    textureIndex.insert(lib->texture, -1);
+                    m.texture = -1;
+                } else {
+                    auto t = textureIndex.find(file);
+                    if (t == textureIndex.end()) {
+                        int index = -1;
                         QString why;
-                        Texture texture = importmodule::loadImage(cand, why);
+                        Texture texture = importmodule::loadImage(file, why);
                         if (texture.isNull()) {
-                            report.warnings << QStringLiteral("texture '%1' could not be read (%2); using the material colour").arg(cand, why);
+                            report.warnings << QStringLiteral("texture '%1' could not be read (%2); using the material colour").arg(file, why);
                         } else {
                             index = int(mesh.textures().size());
                             mesh.textures().push_back(std::move(texture));
                         }
-                        break;
+                        t = textureIndex.insert(file, index);
                     }
-                    if (!found)
-                        report.warnings << QStringLiteral("texture '%1' not found; using the material colour").arg(lib->texture);
-                    t = textureIndex.insert(lib->texture, index);
+                    m.texture = t.value();
                 }
-                m.texture = t.value();
             }
         } else if (!name.empty() && !library.isEmpty()) {
             report.warnings << QStringLiteral("material '%1' is not defined; using white").arg(key);
