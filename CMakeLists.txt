@@ -52,7 +52,24 @@ target_compile_definitions(voxsmith_options INTERFACE
 # The hardening Debian builds its packages with (dpkg-buildflags, hardening=+all): a stack
 # protector, checked libc calls, read-only relocations bound at start-up.
 option(VOXSMITH_HARDENING "Build with Debian's hardening flags" ON)
-if(VOXSMITH_HARDENING)
+# AddressSanitizer and UndefinedBehaviorSanitizer (float-cast-overflow included), every finding
+# fatal; ./dev.sh test --sanitize builds the suite this way with clang. _FORTIFY_SOURCE gets in
+# the way of ASan's interceptors, so the hardening flags stay off there.
+option(VOXSMITH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# libFuzzer targets (tests/fuzz, clang): coverage instrumentation for everything of ours.
+option(VOXSMITH_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(VOXSMITH_SANITIZE)
+    set(VOXSMITH_SANITIZER_FLAGS -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    target_compile_options(voxsmith_options INTERFACE ${VOXSMITH_SANITIZER_FLAGS})
+    target_link_options(voxsmith_options INTERFACE ${VOXSMITH_SANITIZER_FLAGS})
+endif()
+if(VOXSMITH_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+        message(FATAL_ERROR "VOXSMITH_FUZZ needs clang (CXX=clang++)")
+    endif()
+    target_compile_options(voxsmith_options INTERFACE -fsanitize=fuzzer-no-link)
+endif()
+if(VOXSMITH_HARDENING AND NOT VOXSMITH_SANITIZE)
     target_compile_options(voxsmith_options INTERFACE -fstack-protector-strong -Wformat -Werror=format-security)
     target_compile_definitions(voxsmith_options INTERFACE $<$<NOT:$<CONFIG:Debug>>:_FORTIFY_SOURCE=2>)
     target_link_options(voxsmith_options INTERFACE LINKER:-z,relro LINKER:-z,now)

@@ -2,6 +2,8 @@
 # One entry point for a fresh Debian 12 machine:
 #   ./dev.sh run [FILE]   install what is missing, build, start Voxsmith (built-in sample without FILE)
 #   ./dev.sh test         install what is missing, build, run the whole test suite
+#   ./dev.sh test --sanitize   the same, then the core and CLI tests built with ASan and UBSan
+#                         (clang, build-sanitize/) and each fuzzer for VOXSMITH_FUZZ_SECONDS (60)
 #   ./dev.sh build        install what is missing and build only
 #   ./dev.sh bench [...]  build and run voxsmith-bench with the given arguments
 # Environment: BUILD_DIR (default ./build), CI=true turns warnings into errors.
@@ -23,10 +25,12 @@ packages=(
     parallel
     help2man lintian desktop-file-utils appstream shared-mime-info man-db file
 )
+# For ./dev.sh test --sanitize: clang with its sanitizer and libFuzzer runtimes.
+sanitize_packages=(clang libclang-rt-14-dev)
 
 install_missing() {
     local missing=()
-    for p in "${packages[@]}"; do
+    for p in "${packages[@]}" "$@"; do
         dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
     done
     [ ${#missing[@]} -eq 0 ] && return 0
@@ -49,6 +53,30 @@ configure_and_build() {
         cmake "$build" -DVOXSMITH_WERROR=$werror >/dev/null
     fi
     cmake --build "$build" --parallel "$(nproc)"
+}
+
+# The core and CLI tests, built with clang, AddressSanitizer and UndefinedBehaviorSanitizer
+# (every finding fatal), then each libFuzzer target: its corpus replayed, then fuzzed for
+# VOXSMITH_FUZZ_SECONDS. Leaks are reported too; lsan.supp names only other projects' libraries.
+sanitize_suite() {
+    local san=${SANITIZE_BUILD_DIR:-$here/build-sanitize}
+    local seconds=${VOXSMITH_FUZZ_SECONDS:-60}
+    if [ ! -f "$san/build.ninja" ]; then
+        # -O1 and line tables only: a third less build time, and stack traces still name lines.
+        CC=clang CXX=clang++ cmake -S "$here" -B "$san" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+            -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+            -DVOXSMITH_SANITIZE=ON -DVOXSMITH_FUZZ=ON -DVOXSMITH_BUILD_BENCH=OFF -DVOXSMITH_FUZZ_SECONDS="$seconds"
+    else
+        cmake "$san" -DVOXSMITH_FUZZ_SECONDS="$seconds" >/dev/null
+    fi
+    local tests=(test_voxelgrid test_cpuvoxelizer test_solidfill test_meshimport test_vdbformat test_formats test_cli)
+    cmake --build "$san" --parallel "$(nproc)" --target "${tests[@]}" voxsmith voxsmith-cli fuzz_obj fuzz_vox fuzz_binvox
+    local pattern
+    pattern="^($(IFS='|'; echo "${tests[*]}")|fuzz_.*)\$"
+    (cd "$san" && ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1 \
+        UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+        LSAN_OPTIONS=suppressions=$here/tests/sanitizers/lsan.supp:print_suppressions=0 \
+        with_display ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 -R "$pattern")
 }
 
 with_display() {
@@ -78,11 +106,19 @@ case "$cmd" in
         fi
         exec "$build/app/voxsmith-cli" voxelize --sample -o "$build/sample.vdb" --stats ;;
     test)
-        install_missing; configure_and_build
-        cd "$build"
-        with_display ctest --output-on-failure --parallel "$(nproc)" --timeout 900 ;;
+        sanitize=false
+        for a in "$@"; do
+            case "$a" in
+                --sanitize) sanitize=true ;;
+                *) echo "usage: ./dev.sh test [--sanitize]" >&2; exit 2 ;;
+            esac
+        done
+        if $sanitize; then install_missing "${sanitize_packages[@]}"; else install_missing; fi
+        configure_and_build
+        (cd "$build" && with_display ctest --output-on-failure --parallel "$(nproc)" --timeout 900)
+        if $sanitize; then sanitize_suite; fi ;;
     bench)
         install_missing; configure_and_build
         exec "$build/bench/voxsmith-bench" "$@" ;;
-    *) echo "usage: ./dev.sh run [FILE] | test | build | bench [ARGS]" >&2; exit 2 ;;
+    *) echo "usage: ./dev.sh run [FILE] | test [--sanitize] | build | bench [ARGS]" >&2; exit 2 ;;
 esac

@@ -1,7 +1,7 @@
 # The command-line tool links only voxelcore: proof that the core needs no GUI.
 qt_add_executable(voxsmith-cli cli/main.cpp cli/cliinterrupter.h cli/cliinterrupter.cpp)
 target_link_libraries(voxsmith-cli PRIVATE voxsmith::voxelcore voxsmith_options)
-add_dependencies(voxsmith-cli voxsmith-import voxsmith-openvdb) # loaded at run time: non-OBJ meshes and textures; reading .vdb, level sets
+add_dependencies(voxsmith-cli voxsmith-import voxsmith-import-helper voxsmith-openvdb) # used at run time: non-OBJ meshes and textures; reading .vdb, level sets
 set_target_properties(voxsmith-cli PROPERTIES MACOSX_BUNDLE OFF WIN32_EXECUTABLE OFF)
 
 # The editor library: document, undo commands, views, docks, main window. Tests link it.
@@ -35,7 +35,7 @@ target_link_libraries(voxsmitheditor
 # The desktop app: little more than main.cpp.
 qt_add_executable(voxsmith main.cpp)
 target_link_libraries(voxsmith PRIVATE voxsmith::editor voxsmith_options)
-add_dependencies(voxsmith voxsmith-import)
+add_dependencies(voxsmith voxsmith-import-helper) # and so the import module
 qt_add_resources(voxsmith icons PREFIX /icons BASE ${PROJECT_SOURCE_DIR}/resources/icons
     FILES ${PROJECT_SOURCE_DIR}/resources/icons/voxsmith.svg)
 set_target_properties(voxsmith PROPERTIES MACOSX_BUNDLE OFF WIN32_EXECUTABLE ON)

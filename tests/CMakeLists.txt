@@ -4,7 +4,7 @@ set(VOXSMITH_ASSIMP_MODELS /usr/share/assimp/models CACHE PATH "assimp-testmodel
 function(voxsmith_test name)
     cmake_parse_arguments(T "GUI" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
     qt_add_executable(${name} ${name}.cpp testutil.h testutil.cpp ${T_SOURCES})
-    add_dependencies(${name} voxsmith-import)
+    add_dependencies(${name} voxsmith-import-helper) # and so the import module
     target_link_libraries(${name} PRIVATE Qt6::Test voxsmith::voxelcore voxsmith_options ${T_LIBS})
     target_compile_definitions(${name} PRIVATE
         VOXSMITH_ASSIMP_MODELS="${VOXSMITH_ASSIMP_MODELS}"
@@ -44,3 +44,4 @@ set_tests_properties(gpu_check_script PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA
 # unpacked programs converting on their own (tests/install-test.sh).
 add_test(NAME install_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install-test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install_package PROPERTIES TIMEOUT 600)
+add_subdirectory(fuzz)

@@ -116,6 +116,9 @@ EOF
 run_unpacked() { (cd "$work" && env -u VOXSMITH_MODULE_DIR LD_DEBUG=files LD_DEBUG_OUTPUT="$work/ld" "$root/usr/bin/voxsmith-cli" "$@"); }
 loaded_from() { cat "$work"/ld.* 2>/dev/null | grep -o "file=[^ ]*$1" | sed 's/^file=//' | sort -u; rm -f "$work"/ld.*; }
 run_unpacked voxelize tetra.ply -r 16 -o tetra.vdb --backend cpu || fail "the unpacked voxsmith-cli could not voxelize a PLY"
+# assimp runs in the import helper, which the package puts beside the modules.
+helper=$(cat "$work"/ld.* 2>/dev/null | grep -o 'initialize program: [^ ]*voxsmith-import-helper' | sed 's/^initialize program: //' | sort -u)
+[ -n "$helper" ] && [ "${helper#"$root"/}" != "$helper" ] || fail "the import helper ran from '${helper:-nowhere}', not the unpacked tree"
 where=$(loaded_from libvoxsmith-import.so)
 [ -n "$where" ] && [ "${where#"$root"/}" != "$where" ] || fail "import module loaded from '${where:-nowhere}', not the unpacked tree"
 run_unpacked convert tetra.vdb -o tetra.vox || fail "the unpacked voxsmith-cli could not read its .vdb"

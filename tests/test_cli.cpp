@@ -8,6 +8,7 @@
 #include "formats/binvoxformat.h"
 
 #include <QDir>
+#include <QElapsedTimer>
 #include <QFile>
 #include <QRegularExpression>
 #include <QSet>
@@ -62,6 +63,7 @@ private Q_SLOTS:
     void batchFolder();
     void batchScripts();
     void badOutputsAreRefusedBeforeWork();
+    void importerFailuresAreContained();
 };
 
 void TestCli::voxelizesAMesh()
@@ -559,6 +561,46 @@ void TestCli::badOutputsAreRefusedBeforeWork()
     QVERIFY2(err.contains(QLatin1String("error: cannot write")), qPrintable(err));
     QVERIFY(!QFile::exists(big));
     QVERIFY2(QDir(dir).entryList({QStringLiteral("big.vdb*")}, QDir::Files | QDir::Hidden).isEmpty(), qPrintable(QDir(dir).entryList().join(u' ')));
+}
+
+// Files that crash or hang assimp (found by mutating PLY files; here written by hand) end the
+// import helper, not voxsmith-cli: exit status 1, an error that says what happened, no output.
+void TestCli::importerFailuresAreContained()
+{
+    const QString dir = test::scratchDir(QStringLiteral("importer"));
+    // Triangulation asserts (ai_assert: abort) on faces a truncated body never gave.
+    QVERIFY(test::writeFile(dir + QStringLiteral("/abort.ply"),
+                            "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z junk\n"
+                            "element face 6\nproperty list uchar int vertex_index\nend_header\n0 0 0\n0 0 1\n"));
+    // A header cut short: assimp's PLY reader reads on at the end of the file for ever.
+    QVERIFY(test::writeFile(dir + QStringLiteral("/hang.ply"), "ply\nformat ascii 1.0\nelement vertex 8\n\nproperty float x"));
+    qputenv("VOXSMITH_IMPORT_TIME_LIMIT", "2");
+    const struct
+    {
+        const char *file, *says;
+    } cases[] = {{"abort.ply", "the importer (assimp) failed on it (signal 6, SIGABRT): ai_assert failure"},
+                 {"hang.ply", "the importer (assimp) was stopped after 2 s without finishing"}};
+    for (const auto &c : cases) {
+        const QString input = dir + QLatin1Char('/') + QLatin1String(c.file);
+        const QString output = dir + QStringLiteral("/out.vdb");
+        QFile::remove(output);
+        QElapsedTimer clock;
+        clock.start();
+        const Run r = cli({QStringLiteral("voxelize"), input, QStringLiteral("-r"), QStringLiteral("16"), QStringLiteral("-o"), output});
+        QVERIFY2(r.code == 1, qPrintable(QStringLiteral("%1: exit %2, %3").arg(QLatin1String(c.file)).arg(r.code).arg(r.err)));
+        QVERIFY2(r.err.contains(QStringLiteral("error: cannot read ") + input + QStringLiteral(": ") + QLatin1String(c.says)), qPrintable(r.err));
+        QVERIFY(!QFile::exists(output));
+        QVERIFY(clock.elapsed() < 30000);
+    }
+    // A good PLY goes through the helper too, and its mesh comes back whole.
+    QVERIFY(test::writeFile(dir + QStringLiteral("/good.ply"),
+                            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                            "element face 1\nproperty list uchar int vertex_index\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+    const Run good = cli({QStringLiteral("voxelize"), dir + QStringLiteral("/good.ply"), QStringLiteral("-r"), QStringLiteral("16"), QStringLiteral("-o"),
+                          dir + QStringLiteral("/good.vdb")});
+    QVERIFY2(good.code == 0, qPrintable(good.err));
+    QVERIFY2(good.out.startsWith(QLatin1String("1 triangles -> ")), qPrintable(good.out));
+    qunsetenv("VOXSMITH_IMPORT_TIME_LIMIT");
 }
 
 QTEST_GUILESS_MAIN(TestCli)

@@ -227,6 +227,17 @@ void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
     waitIdle(w);
     QVERIFY(w.lastError().startsWith(QLatin1String("cannot read")));
     QCOMPARE(w.document()->grid().voxelCount(), before);
+    // A mesh that makes assimp abort ends the import helper, not the app.
+    const QString crasher = test::scratchDir(QStringLiteral("guicrasher")) + QStringLiteral("/abort.ply");
+    QVERIFY(test::writeFile(crasher, "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z junk\n"
+                                     "element face 6\nproperty list uchar int vertex_index\nend_header\n0 0 0\n0 0 1\n"));
+    w.openFile(crasher);
+    waitIdle(w);
+    QVERIFY2(w.lastError().contains(QLatin1String("the importer (assimp) failed on it")), qPrintable(w.lastError()));
+    box = visibleError(w);
+    QVERIFY(box);
+    box->accept();
+    QCOMPARE(w.document()->grid().voxelCount(), before);
 }
 
 void TestMainWindow::exportAsOtherFormats()

@@ -7,6 +7,7 @@ add_library(voxelcore STATIC
     mesh/trianglemesh.h mesh/trianglemesh.cpp
     mesh/meshimporter.h mesh/meshimporter.cpp mesh/objreader.cpp
     mesh/importmodule.h mesh/importmodule.cpp
+    mesh/importhelper.h mesh/importhelper.cpp
     mesh/meshgen.h mesh/meshgen.cpp
     # grid/: the sparse voxel grid and what a voxel holds
     grid/colour.h grid/colour.cpp
@@ -79,6 +80,14 @@ endfunction()
 # use, so that voxsmith-cli on an OBJ without textures starts without them (about 14 ms).
 voxsmith_module(voxsmith-import mesh/importplugin.cpp)
 target_link_libraries(voxsmith-import PRIVATE voxelcore voxsmith_options assimp::assimp Qt6::Gui)
+
+# The import helper: the import module run in a process of its own, under memory and time
+# limits (importhelper.h), beside the modules it loads.
+add_executable(voxsmith-import-helper mesh/importhelpermain.cpp)
+target_link_libraries(voxsmith-import-helper PRIVATE voxelcore voxsmith_options)
+set_target_properties(voxsmith-import-helper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/voxsmith)
+add_dependencies(voxsmith-import-helper voxsmith-import)
+install(TARGETS voxsmith-import-helper RUNTIME DESTINATION ${VOXSMITH_MODULE_INSTALLDIR})
 
 # Reading .vdb files needs OpenVDB (about 45 ms of dynamic linking at start-up), so it lives
 # in its own library: the GUI and the tests link it, voxsmith-cli does not.

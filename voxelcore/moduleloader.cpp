@@ -24,6 +24,7 @@ QStringList searchDirs()
     if (exeDir.isEmpty())
         exeDir = QFileInfo(QFile::symLinkTarget(QStringLiteral("/proc/self/exe"))).absolutePath();
     if (!exeDir.isEmpty()) {
+        dirs << exeDir; // the import helper runs from the module folder itself
         dirs << QDir::cleanPath(exeDir + QStringLiteral("/../lib/voxsmith"));
         dirs << QDir::cleanPath(exeDir + QStringLiteral("/" VOXSMITH_MODULE_RELDIR));
     }
@@ -33,6 +34,16 @@ QStringList searchDirs()
 }
 
 } // namespace
+
+QString findModuleFile(const char *fileName)
+{
+    for (const QString &dir : searchDirs()) {
+        const QString path = QDir(dir).filePath(QString::fromLatin1(fileName));
+        if (QFileInfo(path).isFile())
+            return path;
+    }
+    return QString();
+}
 
 bool resolveSymbol(void *handle, const char *name, void *&out)
 {

@@ -15,6 +15,10 @@ namespace voxsmith {
 /// names the module, e.g. "the import module (assimp, image decoding)").
 void *loadModule(const char *fileName, const char *versionSymbol, const QString &what, QString &error);
 
+/// @brief The path of @p fileName in the first module folder that has it (the import helper
+/// lives beside the modules), or an empty string.
+QString findModuleFile(const char *fileName);
+
 /// @brief Looks up @p name in @p handle into @p out; false if it is missing.
 bool resolveSymbol(void *handle, const char *name, void *&out);
 template<typename F>

@@ -184,7 +184,8 @@ std::vector<PaletteEntry> palette(const VoxelGrid &grid, int maxEntries)
     }
     std::vector<PaletteEntry> out;
     out.reserve(bins.size());
-    for (const auto &[k, bin] : bins) {
+    for (const auto &entry : bins) {
+        const auto &bin = entry.second; // a lambda may not capture a structured binding in clang 14
         auto mean = [&](std::uint64_t s) { return std::uint8_t((s + bin.n / 2) / bin.n); };
         out.push_back({Rgba8{mean(bin.r), mean(bin.g), mean(bin.b), mean(bin.a)}, bin.n});
     }

@@ -1,5 +1,6 @@
 #include "mesh/importmodule.h"
 
+#include "mesh/importhelper.h"
 #include "moduleloader.h"
 
 #include <QCoreApplication>
@@ -47,6 +48,17 @@ const Module &module()
 } // namespace
 
 Result<TriangleMesh> loadMesh(const QString &path, const MeshImporter::Options &options, Interrupter &interrupter)
+{
+    // assimp runs in the helper process where there is one (the helper itself calls
+    // loadInProcess()); in this process otherwise, or when $VOXSMITH_IMPORT_IN_PROCESS is set.
+    static const QString helper = qEnvironmentVariableIsSet("VOXSMITH_IMPORT_IN_PROCESS")
+        ? QString() : findModuleFile(importhelper::FileName);
+    if (!helper.isEmpty())
+        return importhelper::load(helper, path, options, interrupter);
+    return loadInProcess(path, options, interrupter);
+}
+
+Result<TriangleMesh> loadInProcess(const QString &path, const MeshImporter::Options &options, Interrupter &interrupter)
 {
     const Module &m = module();
     if (!m.importMesh)

@@ -15,8 +15,13 @@
 
 namespace voxsmith::importmodule {
 
-/// @brief Reads a mesh with assimp; an Error::Kind::Unsupported error if the module is missing.
+/// @brief Reads a mesh with assimp, in the import helper process (importhelper.h) when it is
+/// installed and $VOXSMITH_IMPORT_IN_PROCESS is not set, else in this process; an
+/// Error::Kind::Unsupported error if the module is missing.
 Result<TriangleMesh> loadMesh(const QString &path, const MeshImporter::Options &options, Interrupter &interrupter);
+
+/// @brief Reads a mesh with assimp in this process (what the helper itself runs).
+Result<TriangleMesh> loadInProcess(const QString &path, const MeshImporter::Options &options, Interrupter &interrupter);
 
 /// @brief assimp's file name patterns ("*.fbx", ...); empty if the module is missing.
 QStringList meshExtensions();

@@ -1,0 +1,24 @@
+# Fuzz targets for the readers we own (OBJ with its MTL, .vox, .binvox). With VOXSMITH_FUZZ
+# (clang) they link libFuzzer and run-fuzzer.sh fuzzes each for a bounded time; otherwise they
+# get standalone.cpp's main(). Either way the suite replays the seed corpus and every crasher
+# found so far (regressions/<target>/) once per input.
+set(VOXSMITH_FUZZ_SECONDS 60 CACHE STRING "How long run-fuzzer.sh fuzzes each target in the fuzz_*_run tests")
+foreach(target obj vox binvox)
+    add_executable(fuzz_${target} fuzz_${target}.cpp fuzzinput.h)
+    target_link_libraries(fuzz_${target} PRIVATE voxsmith::voxelcore voxsmith_options)
+    set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target})
+        list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target})
+    endif()
+    if(VOXSMITH_FUZZ)
+        target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+        add_test(NAME fuzz_${target}_replay COMMAND fuzz_${target} -runs=0 ${inputs})
+        add_test(NAME fuzz_${target}_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run-fuzzer.sh
+                 $<TARGET_FILE:fuzz_${target}> ${target} ${VOXSMITH_FUZZ_SECONDS})
+        set_tests_properties(fuzz_${target}_run PROPERTIES TIMEOUT 900 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+    else()
+        target_sources(fuzz_${target} PRIVATE standalone.cpp)
+        add_test(NAME fuzz_${target}_replay COMMAND fuzz_${target} ${inputs})
+    endif()
+    set_tests_properties(fuzz_${target}_replay PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+endforeach()

@@ -1,0 +1,45 @@
+// voxsmith-import-helper INPUT ANSWER [--no-textures] [--assimp]: reads INPUT with the import
+// module (assimp) and writes the mesh, or the error, to ANSWER (importhelper.h's encoding).
+// Run by importhelper::load() under memory and time limits, so that whatever assimp does with a
+// hostile file (crash, abort, endless loop, gigabytes) ends only this process.
+#include "mesh/importhelper.h"
+#include "mesh/importmodule.h"
+
+#include <QFile>
+#include <QString>
+
+#include <csignal>
+#include <cstdio>
+#include <new>
+
+int main(int argc, char **argv)
+{
+    using namespace voxsmith;
+    std::signal(SIGXFSZ, SIG_IGN);
+    if (argc < 3) {
+        std::fprintf(stderr, "usage: voxsmith-import-helper INPUT ANSWER [--no-textures] [--assimp]\n");
+        return 2;
+    }
+    MeshImporter::Options options;
+    for (int i = 3; i < argc; ++i) {
+        const QByteArray a(argv[i]);
+        if (a == "--no-textures")
+            options.loadTextures = false;
+        else if (a == "--assimp")
+            options.forceAssimp = true;
+    }
+    try {
+        NullInterrupter none; // the caller cancels by ending this process
+        const Result<TriangleMesh> mesh = importmodule::loadInProcess(QFile::decodeName(argv[1]), options, none);
+        const QByteArray answer = importhelper::encode(mesh);
+        QFile out(QFile::decodeName(argv[2]));
+        if (!out.open(QIODevice::WriteOnly | QIODevice::Truncate) || out.write(answer) != answer.size() || !out.flush()) {
+            std::fprintf(stderr, "cannot write the answer to %s\n", argv[2]);
+            return 1;
+        }
+    } catch (const std::bad_alloc &) {
+        std::fprintf(stderr, "out of memory\n");
+        return 3;
+    }
+    return 0;
+}
