@@ -59,9 +59,15 @@ option(VOXSMITH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 # libFuzzer targets (tests/fuzz, clang): coverage instrumentation for everything of ours.
 option(VOXSMITH_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 if(VOXSMITH_SANITIZE)
+    # tests/sanitizers/ignorelist.txt: other projects' headers only (TBB's hash map, which
+    # OpenVDB's trees instantiate in our code).
     set(VOXSMITH_SANITIZER_FLAGS -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+        list(APPEND VOXSMITH_SANITIZER_FLAGS -fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/tests/sanitizers/ignorelist.txt)
+    endif()
     target_compile_options(voxsmith_options INTERFACE ${VOXSMITH_SANITIZER_FLAGS})
     target_link_options(voxsmith_options INTERFACE ${VOXSMITH_SANITIZER_FLAGS})
+    target_compile_definitions(voxsmith_options INTERFACE VOXSMITH_ASAN=1)
 endif()
 if(VOXSMITH_FUZZ)
     if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

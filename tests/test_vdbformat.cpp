@@ -361,7 +361,7 @@ void TestVdbFormat::documentsKeepEveryAttribute()
     grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
         VoxelAttributes b = a;
         b.colour.a = std::uint8_t(k * 37);
-        b.samples = std::uint32_t(k * 1000003);
+        b.samples = std::uint32_t(k) * 1000003u; // wraps, as unsigned arithmetic may
         b.normal = k % 3 ? encodeNormal(glm::vec3(float(k % 7) - 3.0f, 1.0f, 0.5f)) : VoxelAttributes::NoNormal;
         ++k;
         acc.setVoxel(p, b);

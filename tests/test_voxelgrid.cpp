@@ -404,6 +404,11 @@ void TestVoxelGrid::srgbTableMatchesPow()
 // the kernel has the huge-page advice on it ("hg" in its VmFlags), whatever the system's THP mode.
 void TestVoxelGrid::heapGetsLargePages()
 {
+#ifdef VOXSMITH_ASAN
+    // AddressSanitizer replaces glibc's malloc, whose settings this changes; the normal build
+    // runs the test.
+    QSKIP("AddressSanitizer's allocator replaces glibc's malloc");
+#endif
     QVERIFY(useLargePagesForHeap(std::size_t(256) << 20));
     std::vector<char> block(std::size_t(20) << 20, 1);
     const auto at = std::uintptr_t(block.data());

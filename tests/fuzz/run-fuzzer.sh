@@ -10,6 +10,9 @@ here=$(cd "$(dirname "$0")" && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/corpus" "$work/artifacts"
+# Leaks count here (our readers touch no GL, whose driver LeakSanitizer cannot follow).
+export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 cp "$here/corpus/$target/"* "$work/corpus/"
 [ -d "$here/regressions/$target" ] && cp "$here/regressions/$target/"* "$work/corpus/" 2>/dev/null
 "$fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=65536 \

@@ -31,7 +31,8 @@ public:
     void array(const std::vector<T> &v)
     {
         pod(std::uint64_t(v.size()));
-        m_out.append(reinterpret_cast<const char *>(v.data()), qsizetype(v.size() * sizeof(T)));
+        if (!v.empty())
+            m_out.append(reinterpret_cast<const char *>(v.data()), qsizetype(v.size() * sizeof(T)));
     }
     void string(const QString &s) { bytes(s.toUtf8()); }
     void bytes(const QByteArray &b)
@@ -69,7 +70,8 @@ public:
             return {};
         }
         std::vector<T> v(n);
-        std::memcpy(v.data(), m_p, n * sizeof(T));
+        if (n) // memcpy from or to null is undefined even for no bytes
+            std::memcpy(v.data(), m_p, n * sizeof(T));
         take(n * sizeof(T));
         return v;
     }
@@ -260,7 +262,7 @@ Result<TriangleMesh> load(const QString &helper, const QString &path, const Mesh
     p.setArguments(args);
     p.setStandardInputFile(QProcess::nullDevice());
     p.setStandardOutputFile(QProcess::nullDevice());
-#if !defined(__SANITIZE_ADDRESS__) && !(defined(__has_feature) && __has_feature(address_sanitizer))
+#ifndef VOXSMITH_ASAN
     // An address-space limit; AddressSanitizer's shadow memory needs terabytes of it.
     const rlim_t memory = rlim_t(limits.memoryBytes);
     p.setChildProcessModifier([memory] {
