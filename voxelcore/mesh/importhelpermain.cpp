@@ -4,6 +4,7 @@
 // hostile file (crash, abort, endless loop, gigabytes) ends only this process.
 #include "mesh/importhelper.h"
 #include "mesh/importmodule.h"
+#include "processmemory.h"
 
 #include <QFile>
 #include <QString>
@@ -16,6 +17,7 @@ int main(int argc, char **argv)
 {
     using namespace voxsmith;
     std::signal(SIGXFSZ, SIG_IGN);
+    useLargePagesForHeap(); // as voxsmith-cli does: assimp's many allocations fault in fewer pages
     if (argc < 3) {
         std::fprintf(stderr, "usage: voxsmith-import-helper INPUT ANSWER [--no-textures] [--assimp]\n");
         return 2;
