@@ -4,7 +4,12 @@
 # found so far (regressions/<target>/) once per input.
 set(VOXSMITH_FUZZ_SECONDS 60 CACHE STRING "How long run-fuzzer.sh fuzzes each target in the fuzz_*_run tests")
 foreach(target obj vox binvox)
-    add_executable(fuzz_${target} fuzz_${target}.cpp fuzzinput.h)
+    if(target STREQUAL "obj")
+        add_executable(fuzz_${target} fuzz_obj.cpp fuzzinput.h)
+    else()
+        add_executable(fuzz_${target} fuzz_format.cpp fuzzinput.h)
+        target_compile_definitions(fuzz_${target} PRIVATE VOXSMITH_FUZZ_EXTENSION="${target}")
+    endif()
     target_link_libraries(fuzz_${target} PRIVATE voxsmith::voxelcore voxsmith_options)
     set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target})
