@@ -9,6 +9,8 @@
 #include <QFile>
 #include <QTest>
 
+#include <glm/geometric.hpp>
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -34,6 +36,7 @@ private Q_SLOTS:
     void mapKdOptionsBeforeTheName();
     void gltfUrisStayInTheirFolder();
     void hugeTextureCoordinates();
+    void hugePolygonsAreBounded();
     void nameFiltersListFormats();
 };
 
@@ -405,6 +408,57 @@ void TestMeshImport::hugeTextureCoordinates()
         QCOMPARE(t.sampleLinear(glm::vec2(u, 0.5f)), t.sampleLinear(glm::vec2(0.0f, 0.5f)));
     QCOMPARE(t.sampleLinear(glm::vec2(2.25f, 0.5f)), t.sampleLinear(glm::vec2(0.25f, 0.5f)));
     QCOMPARE(t.sampleLinear(glm::vec2(std::numeric_limits<float>::infinity(), 0.5f)), glm::vec4(1.0f));
+}
+
+namespace {
+// A comb: a concave polygon of 2 * teeth + 2 corners in the z = 0 plane, of area 1.5 teeth - 0.25
+// (the last tooth falls straight to the corner).
+QByteArray comb(int teeth, int firstVertex)
+{
+    QByteArray v, f = "f";
+    for (int i = 0; i < teeth; ++i) {
+        v += QByteArray("v ") + QByteArray::number(i) + " 1 0\n";
+        v += QByteArray("v ") + QByteArray::number(i + 0.5) + " 2 0\n";
+    }
+    v += QByteArray("v ") + QByteArray::number(teeth) + " 0 0\nv 0 0 0\n";
+    for (int i = 0; i < 2 * teeth + 2; ++i)
+        f += " " + QByteArray::number(firstVertex + i);
+    return v + f + "\n";
+}
+
+double area(const TriangleMesh &m)
+{
+    double sum = 0.0;
+    for (std::size_t t = 0; t < m.triangleCount(); ++t) {
+        const glm::dvec3 a(m.positions()[m.indices()[3 * t]]), b(m.positions()[m.indices()[3 * t + 1]]), c(m.positions()[m.indices()[3 * t + 2]]);
+        sum += 0.5 * glm::length(glm::cross(b - a, c - a));
+    }
+    return sum;
+}
+} // namespace
+
+// Ear clipping is quadratic at best: 4 faces of 32,000 corners took over a minute. Polygons
+// within the budget are clipped exactly (the triangles' areas add up to the polygon's); beyond
+// it the rest is fanned, with a warning.
+void TestMeshImport::hugePolygonsAreBounded()
+{
+    const QString dir = test::scratchDir(QStringLiteral("hugepolygons"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/comb.obj"), comb(500, 1)));
+    Result<TriangleMesh> mesh = MeshImporter::load(dir + QStringLiteral("/comb.obj"));
+    QVERIFY(mesh);
+    QCOMPARE(int(mesh->triangleCount()), 1000);
+    QVERIFY2(std::abs(area(mesh.value()) - 749.75) < 1e-6, qPrintable(QString::number(area(mesh.value()))));
+    QVERIFY(mesh->report().warnings.isEmpty());
+
+    QByteArray huge;
+    for (int k = 0; k < 4; ++k)
+        huge += comb(16000, 1 + k * 32002);
+    QVERIFY(test::writeFile(dir + QStringLiteral("/huge.obj"), huge));
+    mesh = MeshImporter::load(dir + QStringLiteral("/huge.obj"));
+    QVERIFY(mesh);
+    QCOMPARE(int(mesh->triangleCount()), 4 * 32000);
+    QVERIFY2(mesh->report().warnings.join(QLatin1Char(' ')).contains(QLatin1String("4 concave polygons with too many corners to clip were split as fans")),
+             qPrintable(mesh->report().warnings.join(QLatin1Char(' '))));
 }
 
 void TestMeshImport::nameFiltersListFormats()

@@ -259,11 +259,17 @@ void parseChunk(Sv text, Chunk &c)
 }
 
 /// Splits a polygon into triangles: a fan when it is convex, ear clipping otherwise.
-void triangulate(const std::vector<glm::vec3> &pos, const std::uint32_t *poly, std::size_t n, std::vector<std::uint32_t> &out)
+/// Ear tests one polygon may cost before the rest of it is fanned: ear clipping is quadratic
+/// and worse, and 4 faces of 32,000 corners took over a minute. 2^26 tests is about 0.2 s.
+constexpr std::size_t EarClipBudget = std::size_t(1) << 26;
+
+/// Triangulates one polygon into @p out; returns false when it ran out of EarClipBudget and
+/// fanned the rest (which may cover more than a concave polygon does).
+bool triangulate(const std::vector<glm::vec3> &pos, const std::uint32_t *poly, std::size_t n, std::vector<std::uint32_t> &out)
 {
     if (n == 3) {
         out.insert(out.end(), poly, poly + 3);
-        return;
+        return true;
     }
     // Newell's normal, then project onto the plane of its largest component.
     glm::dvec3 nrm(0.0);
@@ -287,7 +293,7 @@ void triangulate(const std::vector<glm::vec3> &pos, const std::uint32_t *poly, s
     if (convex || !(an[d] > 0.0)) {
         for (std::size_t i = 1; i + 1 < n; ++i)
             out.insert(out.end(), {poly[0], poly[i], poly[i + 1]});
-        return;
+        return true;
     }
     std::vector<std::size_t> ring(n);
     for (std::size_t i = 0; i < n; ++i)
@@ -299,32 +305,33 @@ void triangulate(const std::vector<glm::vec3> &pos, const std::uint32_t *poly, s
             return false;
         return cross(a, b, q) > 0.0 && cross(b, c, q) > 0.0 && cross(c, a, q) > 0.0;
     };
-    std::size_t guard = 0;
-    while (ring.size() > 3 && guard < n * n) {
-        bool clipped = false;
-        for (std::size_t i = 0; i < ring.size(); ++i) {
-            const std::size_t a = ring[(i + ring.size() - 1) % ring.size()], b = ring[i], c = ring[(i + 1) % ring.size()];
-            if (cross(a, b, c) <= 0.0)
-                continue;
-            bool ear = true;
-            for (std::size_t q : ring)
-                if (q != a && q != b && q != c && inside(a, b, c, q)) {
-                    ear = false;
-                    break;
-                }
-            if (!ear)
-                continue;
-            out.insert(out.end(), {poly[a], poly[b], poly[c]});
-            ring.erase(ring.begin() + std::ptrdiff_t(i));
-            clipped = true;
-            break;
+    // Walk around the ring from the last ear: a vertex clipped makes its neighbours the next
+    // candidates. A full round without an ear (self-intersecting) fans the rest rather than
+    // losing it; so does running out of the budget.
+    std::size_t work = 0, i = 0, sinceEar = 0;
+    while (ring.size() > 3 && sinceEar < ring.size() && work < EarClipBudget) {
+        i %= ring.size();
+        const std::size_t a = ring[(i + ring.size() - 1) % ring.size()], b = ring[i], c = ring[(i + 1) % ring.size()];
+        bool ear = cross(a, b, c) > 0.0;
+        for (std::size_t k = 0; ear && k < ring.size(); ++k) {
+            const std::size_t q = ring[k];
+            ++work;
+            if (q != a && q != b && q != c && inside(a, b, c, q))
+                ear = false;
         }
-        if (!clipped)
-            break; // self-intersecting: fan the rest rather than lose it
-        ++guard;
+        if (!ear) {
+            ++i;
+            ++sinceEar;
+            continue;
+        }
+        out.insert(out.end(), {poly[a], poly[b], poly[c]});
+        ring.erase(ring.begin() + std::ptrdiff_t(i));
+        i = (i + ring.size() - 1) % ring.size();
+        sinceEar = 0;
     }
-    for (std::size_t i = 1; i + 1 < ring.size(); ++i)
-        out.insert(out.end(), {poly[ring[0]], poly[ring[i]], poly[ring[i + 1]]});
+    for (std::size_t k = 1; k + 1 < ring.size(); ++k)
+        out.insert(out.end(), {poly[ring[0]], poly[ring[k]], poly[ring[k + 1]]});
+    return work < EarClipBudget;
 }
 
 struct MtlMaterial
@@ -567,7 +574,7 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
     mesh.indices().reserve(corners + corners / 2);
     mesh.triangleMaterials().reserve(faces);
     std::uint32_t material = materialFor(std::string());
-    std::size_t badFaces = 0;
+    std::size_t badFaces = 0, fannedPolygons = 0;
     for (std::size_t ci = 0; ci < chunks.size(); ++ci) {
         if (interrupter.wasInterrupted(50 + int(40 * ci / chunks.size())))
             return makeError(Error::Kind::Cancelled, QStringLiteral("loading %1 was cancelled").arg(path));
@@ -612,7 +619,8 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
                 continue;
             }
             const std::size_t before = mesh.indices().size();
-            triangulate(useUvs ? remappedPos : mesh.positions(), corner.data(), corner.size(), mesh.indices());
+            if (!triangulate(useUvs ? remappedPos : mesh.positions(), corner.data(), corner.size(), mesh.indices()))
+                ++fannedPolygons;
             for (std::size_t t = before; t < mesh.indices().size(); t += 3)
                 mesh.triangleMaterials().push_back(material);
         }
@@ -630,6 +638,9 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
     }
     if (badFaces)
         report.warnings << QStringLiteral("%1 faces with invalid vertex indices were skipped").arg(badFaces);
+    if (fannedPolygons)
+        report.warnings << QStringLiteral("%1 concave polygons with too many corners to clip were split as fans (they may cover more than the polygon)")
+                               .arg(fannedPolygons);
     return mesh;
 }
 
