@@ -88,6 +88,21 @@ vec4 surfaceColour(float b1, float b2)
     return c;
 }
 
+// The triangle's colour at the point of its projection nearest the pixel's centre: for voxels
+// that no sub-sample reaches.
+vec4 fallbackColour(vec2 plo)
+{
+    const vec2 a2 = gA.xy, b2 = gB.xy, c2 = gC.xy;
+    const float area = (b2.x - a2.x) * (c2.y - a2.y) - (b2.y - a2.y) * (c2.x - a2.x);
+    const vec2 centre = clamp(plo + 0.5, gBox.xy, gBox.zw);
+    float w1 = 1.0 / 3.0, w2 = 1.0 / 3.0;
+    if (abs(area) > 0.0) {
+        w1 = clamp(((centre.x - a2.x) * (c2.y - a2.y) - (centre.y - a2.y) * (c2.x - a2.x)) / area, 0.0, 1.0);
+        w2 = clamp(((b2.x - a2.x) * (centre.y - a2.y) - (b2.y - a2.y) * (centre.x - a2.x)) / area, 0.0, 1.0 - w1);
+    }
+    return surfaceColour(w1, w2);
+}
+
 void main()
 {
     const ivec2 pix = ivec2(floor(gl_FragCoord.xy));
@@ -167,10 +182,17 @@ void main()
         }
     if (!any || uAccumulate == 0)
         return;
-    // Thin passes along the other two axes add voxels but not colour: each triangle's colour
-    // is counted once, in the pass along its dominant axis.
-    if (uThinAxis >= 0 && uThinAxis != gDominant)
+    // Thin passes along the other two axes add voxels but not colour sums: each triangle's
+    // colour is counted once, in the pass along its dominant axis. A voxel that only these
+    // passes find still needs a colour (it was black): they leave the fallback colour, which
+    // the compaction uses only where no sum arrived.
+    if (uThinAxis >= 0 && uThinAxis != gDominant) {
+        const uint fallback = packUnorm4x8(fallbackColour(plo)) | 1u;
+        for (int i = 0; i < count; ++i)
+            if (setIndex[i] >= 0)
+                atomicExchange(acc[6u * V + uint(setIndex[i])], fallback);
         return;
+    }
 
     // 4 x 4 sub-samples over the pixel, on the triangle's plane.
     vec4 csum[MaxK];
@@ -208,13 +230,7 @@ void main()
             continue;
         if (nsum[i] == 0u) {
             // Grazed: keep a colour of this triangle in case no sub-sample lands here.
-            const vec2 centre = clamp(plo + 0.5, gBox.xy, gBox.zw);
-            float w1 = 1.0 / 3.0, w2 = 1.0 / 3.0;
-            if (abs(area) > 0.0) {
-                w1 = clamp(((centre.x - a2.x) * (c2.y - a2.y) - (centre.y - a2.y) * (c2.x - a2.x)) / area, 0.0, 1.0);
-                w2 = clamp(((b2.x - a2.x) * (centre.y - a2.y) - (b2.y - a2.y) * (centre.x - a2.x)) / area, 0.0, 1.0 - w1);
-            }
-            atomicExchange(acc[6u * V + uint(idx)], packUnorm4x8(surfaceColour(w1, w2)) | 1u);
+            atomicExchange(acc[6u * V + uint(idx)], packUnorm4x8(fallbackColour(plo)) | 1u);
             if (uNormals != 0) {
                 atomicAdd(acc[7u * V + uint(idx)], uint(int(round(worldNormal.x * 16.0))));
                 atomicAdd(acc[8u * V + uint(idx)], uint(int(round(worldNormal.y * 16.0))));

@@ -117,6 +117,7 @@ private Q_SLOTS:
     void conservativeMatchesCpu();
     void thinSeparates_data();
     void thinSeparates();
+    void thinVoxelsHaveColour();
     void noneReportsMissing();
     void coloursMatchCpu_data();
     void coloursMatchCpu();
@@ -239,6 +240,34 @@ void TestGpuVoxelizer::thinSeparates()
     const test::VoxelSet loose = test::voxelSet(CpuVoxelizer::voxelize(mesh, o).value());
     QVERIFY2(test::difference(t, loose).empty(), "thin voxels are touched voxels");
     QVERIFY(t.size() <= loose.size());
+}
+
+// Voxels that only the thin passes along a triangle's other axes find got no colour at all
+// (black): 80 of the sample's 5,025 at 40. They take the triangle's colour now, as on the CPU.
+void TestGpuVoxelizer::thinVoxelsHaveColour()
+{
+    const TriangleMesh mesh = meshgen::sample();
+    for (int n : {40, 96}) {
+        VoxelizeOptions o;
+        o.resolution = n;
+        o.voxels = VoxelMode::Thin;
+        const Result<VoxelGrid> gpu = m_gpu->voxelize(mesh, o);
+        QVERIFY2(gpu, gpu ? "" : qPrintable(gpu.error().message));
+        const Result<VoxelGrid> cpu = CpuVoxelizer::voxelize(mesh, o);
+        QVERIFY(cpu);
+        std::size_t common = 0, far = 0;
+        gpu->forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
+            const auto b = cpu->voxel(p);
+            if (!b)
+                return;
+            ++common;
+            const glm::vec3 d = glm::abs(glm::vec3(decodeRgba8(a.colour)) - glm::vec3(decodeRgba8(b->colour)));
+            far += std::max({d.x, d.y, d.z}) > 0.3f;
+        });
+        qInfo("thin at %d: %zu voxels in both, %zu of them with colours more than 0.3 apart", n, common, far);
+        QVERIFY(common > 1000);
+        QVERIFY2(far * 500 < common, qPrintable(QString::number(far)));
+    }
 }
 
 void TestGpuVoxelizer::noneReportsMissing()
