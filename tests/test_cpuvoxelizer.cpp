@@ -51,15 +51,13 @@ QString describe(const std::vector<glm::ivec3> &v)
     return QStringLiteral("%1 voxels, e.g. %2").arg(v.size()).arg(s.join(QLatin1Char(' ')));
 }
 
-/// The voxelizer must set every voxel the brute force finds even with boxes shrunk by 1e-7,
-/// and nothing the brute force rejects even with boxes grown by 1e-7. In between are exact
-/// ties (a corner touching a face at 1/24 of a voxel...) that clipping cannot decide in
-/// floating point; the analytic cases pin the ties down.
+/// With boxes grown by the tie margin (VoxelizeOptions::TieMargin), the voxelizer must set
+/// every voxel the brute force finds with 1e-7 less, and nothing it rejects with 1e-7 more.
 void compareWithBruteForce(const TriangleMesh &mesh, const GridSpec &spec)
 {
     const test::VoxelSet got = test::voxelSet(run(mesh, spec));
-    const test::VoxelSet strict = test::bruteForceConservative(mesh, spec, -1e-7);
-    const test::VoxelSet loose = test::bruteForceConservative(mesh, spec, 1e-7);
+    const test::VoxelSet strict = test::bruteForceConservative(mesh, spec, VoxelizeOptions::TieMargin - 1e-7);
+    const test::VoxelSet loose = test::bruteForceConservative(mesh, spec, VoxelizeOptions::TieMargin + 1e-7);
     const auto missing = test::difference(strict, got), extra = test::difference(got, loose);
     QVERIFY2(missing.empty(), qPrintable(QStringLiteral("missing ") + describe(missing)));
     QVERIFY2(extra.empty(), qPrintable(QStringLiteral("extra ") + describe(extra)));
@@ -73,6 +71,7 @@ class TestCpuVoxelizer : public QObject
 private Q_SLOTS:
     void analyticCounts_data();
     void analyticCounts();
+    void tieRuleIsStableUnderScaling();
     void bruteForceShapes_data();
     void bruteForceShapes();
     void randomTriangles_data();
@@ -130,6 +129,33 @@ void TestCpuVoxelizer::analyticCounts()
     const TriangleMesh mesh = meshOf(tris);
     QCOMPARE(int(run(mesh, unitGrid(grid)).voxelCount()), count);
     compareWithBruteForce(mesh, unitGrid(grid));
+}
+
+// A triangle through voxel edges (the plane x = y at 45 degrees) touches the voxels beside the
+// diagonal only along an edge: with an exact test their fate was the last bit of a scaled
+// coordinate (6394 voxels at one scale, 2511 at 1.7782794100389228). With the tie margin the
+// count is the same at every scale and offset, and both backends agree.
+void TestCpuVoxelizer::tieRuleIsStableUnderScaling()
+{
+    const std::vector<Tri> tris{{glm::dvec3(1, 1, 1), glm::dvec3(30, 30, 1), glm::dvec3(1, 1, 30)},
+                                {glm::dvec3(30, 30, 1), glm::dvec3(30, 30, 30), glm::dvec3(1, 1, 30)},
+                                {glm::dvec3(2, 1.5, 3), glm::dvec3(28, 1.5, 3), glm::dvec3(2, 1.5, 27)}}; // a face on y = 1.5 too
+    const TriangleMesh unit = meshOf(tris);
+    const int expected = int(run(unit, unitGrid(32)).voxelCount());
+    // Exactly: 3 voxels across the diagonal per (x = y) step and layer, the face in one layer.
+    QVERIFY(expected > 2000);
+    for (double scale : {1.0, 1.7782794100389228, 0.1, 3.3, 1e-3, 1e3, 12345.678, 0.7071067811865476})
+        // Offsets within what float coordinates hold to a small part of the margin: a few
+        // hundred voxels, and 0.37 mesh units at any scale.
+        for (const glm::dvec3 offset : {glm::dvec3(0.0), glm::dvec3(0.37, -1.1, 5.0) * std::min(scale, 1.0), glm::dvec3(-300.0, 200.0, 17.3) * scale}) {
+            TriangleMesh m = unit;
+            for (glm::vec3 &p : m.positions())
+                p = glm::vec3(glm::dvec3(p) * scale + offset);
+            const GridSpec spec{offset, scale, glm::ivec3(32)};
+            QVERIFY2(int(run(m, spec).voxelCount()) == expected,
+                     qPrintable(QStringLiteral("scale %1, offset (%2, %3, %4): %5 voxels, not %6")
+                                    .arg(scale, 0, 'g', 17).arg(offset.x).arg(offset.y).arg(offset.z).arg(run(m, spec).voxelCount()).arg(expected)));
+        }
 }
 
 void TestCpuVoxelizer::bruteForceShapes_data()

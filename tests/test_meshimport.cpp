@@ -124,9 +124,9 @@ void TestMeshImport::bruteForceOnRealModels()
     const Result<VoxelGrid> g = CpuVoxelizer::voxelize(mesh.value(), o);
     QVERIFY(g);
     const test::VoxelSet got = test::voxelSet(g.value());
-    // Ties within 1e-7 voxel may go either way (see test_cpuvoxelizer).
-    QCOMPARE(test::difference(test::bruteForceConservative(mesh.value(), g->spec(), -1e-7), got).size(), std::size_t(0));
-    QCOMPARE(test::difference(got, test::bruteForceConservative(mesh.value(), g->spec(), 1e-7)).size(), std::size_t(0));
+    // The tie margin, give or take 1e-7 voxel (see test_cpuvoxelizer).
+    QCOMPARE(test::difference(test::bruteForceConservative(mesh.value(), g->spec(), VoxelizeOptions::TieMargin - 1e-7), got).size(), std::size_t(0));
+    QCOMPARE(test::difference(got, test::bruteForceConservative(mesh.value(), g->spec(), VoxelizeOptions::TieMargin + 1e-7)).size(), std::size_t(0));
 }
 
 void TestMeshImport::objReaderMatchesAssimp_data()

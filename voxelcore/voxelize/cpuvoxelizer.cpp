@@ -392,7 +392,10 @@ private:
         const double base = glm::dot(n, a) / n[d];
         const double spanLo = std::min(0.0, cu) + std::min(0.0, cv), spanHi = std::max(0.0, cu) + std::max(0.0, cv);
         const double triLo = std::min({a[d], b[d], c[d]}), triHi = std::max({a[d], b[d], c[d]});
-        const double eps = 1e-9 + std::max(0.0, grow); // widens the candidate range only; the tests decide
+        // Widens the candidate range only; the tests decide. A box grown by g reaches g deeper
+        // and g wider on each side across the column, where the plane's depth moves by up to
+        // g (|cu| + |cv|).
+        const double eps = 1e-9 + std::max(0.0, grow) * (1.0 + std::abs(cu) + std::abs(cv));
         glm::dvec3 q;
         for (int iu = lo[u]; iu <= hi[u]; ++iu)
             for (int iv = lo[v]; iv <= hi[v]; ++iv) {

@@ -47,9 +47,14 @@ struct VoxelizeOptions
     bool normals = false;        ///< compute area-weighted normals
     std::optional<GridSpec> grid;///< an explicit grid instead of one fitted to the mesh
     double voxelSize = 0.0;      ///< > 0: voxels of this edge (mesh units) instead of resolution
+    /// The tie rule both backends share: a voxel that a triangle touches within this many
+    /// voxels is set. Whether a triangle that only touches a voxel's face, edge or corner meets
+    /// it exactly depends on the last bits of its coordinates; with the margin the answer does
+    /// not change when the mesh is scaled or moved. The GPU's shaders use the same 1e-4.
+    static constexpr double TieMargin = 1e-4;
     /// CPU conservative mode only: grows (or, negative, shrinks) every voxel box by this many
-    /// voxels. 0 is exact; tests bracket the GPU's float ties with +-2e-4.
-    double boxGrow = 0.0;
+    /// voxels. TieMargin by default; tests use other values to bracket results.
+    double boxGrow = TieMargin;
 
     static constexpr int MinResolution = 16;
     static constexpr int MaxResolution = 4096;
