@@ -574,12 +574,20 @@ void TestCli::importerFailuresAreContained()
                             "element face 6\nproperty list uchar int vertex_index\nend_header\n0 0 0\n0 0 1\n"));
     // A header cut short: assimp's PLY reader reads on at the end of the file for ever.
     QVERIFY(test::writeFile(dir + QStringLiteral("/hang.ply"), "ply\nformat ascii 1.0\nelement vertex 8\n\nproperty float x"));
+    // 185 bytes that claim 3e8 vertices: assimp allocates 3.5 GB for them, beyond the limit.
+    QVERIFY(test::writeFile(dir + QStringLiteral("/bomb.ply"),
+                            "ply\nformat binary_little_endian 1.0\nelement vertex 300000000\nproperty float x\nproperty float y\n"
+                            "property float z\nelement face 300000000\nproperty list uchar int vertex_indices\nend_header\n"));
     qputenv("VOXSMITH_IMPORT_TIME_LIMIT", "2");
     const struct
     {
         const char *file, *says;
     } cases[] = {{"abort.ply", "the importer (assimp) failed on it (signal 6, SIGABRT): ai_assert failure"},
-                 {"hang.ply", "the importer (assimp) was stopped after 2 s without finishing"}};
+                 {"hang.ply", "the importer (assimp) was stopped after 2 s without finishing"},
+#ifndef VOXSMITH_ASAN // no address-space limit under AddressSanitizer
+                 {"bomb.ply", "the importer (assimp) ran out of the 2.5 GiB it may use for this file"},
+#endif
+    };
     for (const auto &c : cases) {
         const QString input = dir + QLatin1Char('/') + QLatin1String(c.file);
         const QString output = dir + QStringLiteral("/out.vdb");

@@ -233,11 +233,13 @@ Limits limitsFor(std::uint64_t fileBytes)
     const double mib = double(fileBytes) / double(1 << 20);
     bool ok = false;
     const double base = qEnvironmentVariable("VOXSMITH_IMPORT_TIME_LIMIT").toDouble(&ok);
-    // assimp holds a scene several times the file's size, plus its own and Qt's code: 4 GiB and
-    // 24 bytes per byte of file leave room for real meshes and stop a 188-byte header that
-    // claims 3e8 vertices. Time: a minute, and 4 s per MiB (assimp reads about 20 MiB/s).
+    // Address space: the helper's code, libraries and heap reservation take about 1.1 GiB;
+    // assimp holds a scene several times the file's size, and compressed textures decode to
+    // ten times theirs. 2.5 GiB and 32 bytes per byte of file leave room for real meshes and
+    // stop a 185-byte PLY header that claims 3e8 vertices (3.5 GB). Time: a minute, and 4 s
+    // per MiB (assimp reads about 20 MiB/s).
     Limits l;
-    l.memoryBytes = (std::uint64_t(4) << 30) + 24 * fileBytes;
+    l.memoryBytes = (std::uint64_t(5) << 29) + 32 * fileBytes;
     l.seconds = (ok && base > 0.0 ? base : 60.0) + 4.0 * mib;
     return l;
 }
@@ -297,12 +299,18 @@ Result<TriangleMesh> load(const QString &helper, const QString &path, const Mesh
     const QByteArray bytes = answer.readAll();
     if (p.exitCode() != 0 || bytes.isEmpty()) {
         if (p.exitCode() == 3)
-            return makeError(Error::Kind::Limit, QStringLiteral("cannot read %1: the importer (assimp) ran out of its %2 GiB of memory on it")
+            return makeError(Error::Kind::Limit, QStringLiteral("cannot read %1: the importer (assimp) ran out of the %2 GiB it may use for this file")
                                                      .arg(path).arg(double(limits.memoryBytes) / double(1ull << 30), 0, 'f', 1));
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: the importer (assimp) failed on it (exit status %2)%3")
                                                  .arg(path).arg(p.exitCode()).arg(said.isEmpty() ? QString() : QStringLiteral(": ") + said));
     }
-    return decode(bytes.constData(), std::size_t(bytes.size()));
+    Result<TriangleMesh> mesh = decode(bytes.constData(), std::size_t(bytes.size()));
+    // Out of memory reaches us as our module's Limit error or as assimp's own message, which
+    // is what std::bad_alloc says.
+    if (!mesh && (mesh.error().kind == Error::Kind::Limit || mesh.error().message.contains(QLatin1String("bad_alloc"))))
+        return makeError(Error::Kind::Limit, QStringLiteral("cannot read %1: the importer (assimp) ran out of the %2 GiB it may use for this file")
+                                                 .arg(path).arg(double(limits.memoryBytes) / double(1ull << 30), 0, 'f', 1));
+    return mesh;
 }
 
 } // namespace voxsmith::importhelper
