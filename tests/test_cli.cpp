@@ -558,7 +558,8 @@ void TestCli::badOutputsAreRefusedBeforeWork()
     QVERIFY(p.waitForFinished(120000));
     const QString err = QString::fromUtf8(p.readAllStandardError());
     QVERIFY2(p.exitStatus() == QProcess::NormalExit && p.exitCode() == 1, qPrintable(QString::number(p.exitCode()) + err));
-    QVERIFY2(err.contains(QLatin1String("error: cannot write")), qPrintable(err));
+    // The system's words (EFBIG), not "write error".
+    QVERIFY2(err.contains(QStringLiteral("error: cannot write ") + big + QStringLiteral(": File too large")), qPrintable(err));
     QVERIFY(!QFile::exists(big));
     QVERIFY2(QDir(dir).entryList({QStringLiteral("big.vdb*")}, QDir::Files | QDir::Hidden).isEmpty(), qPrintable(QDir(dir).entryList().join(u' ')));
 }

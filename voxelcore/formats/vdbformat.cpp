@@ -433,11 +433,7 @@ public:
     }
 
 private:
-    void writeBytes(const std::string &bytes)
-    {
-        if (m_device.write(bytes.data(), qint64(bytes.size())) != qint64(bytes.size()))
-            throw std::runtime_error("write error");
-    }
+    void writeBytes(const std::string &bytes) { writeAll(m_device, bytes); }
 
     QIODevice &m_device;
     const VoxelGrid &m_grid;

@@ -3,6 +3,9 @@
 #include <QFileInfo>
 #include <QSaveFile>
 
+#include <cerrno>
+#include <cstring>
+
 #include <algorithm>
 #include <mutex>
 #include <new>
@@ -118,9 +121,16 @@ void writeAll(QIODevice &device, const char *bytes, std::size_t size)
 {
     while (size > 0) {
         const qint64 chunk = qint64(std::min<std::size_t>(size, std::size_t(1) << 30));
+        errno = 0;
         const qint64 n = device.write(bytes, chunk);
-        if (n <= 0)
-            throw std::runtime_error(device.errorString().isEmpty() ? "write error" : device.errorString().toStdString());
+        if (n <= 0) {
+            // Qt's text for a full disk is often "Unknown error"; the system's is not.
+            const int err = errno;
+            const QString qt = device.errorString();
+            if (err != 0 && (qt.isEmpty() || qt == QLatin1String("Unknown error")))
+                throw std::runtime_error(std::strerror(err));
+            throw std::runtime_error(qt.isEmpty() ? "write error" : qt.toStdString());
+        }
         bytes += n;
         size -= std::size_t(n);
     }
