@@ -582,6 +582,9 @@ void TestVdbFormat::hostileFiles_data()
     const QByteArray whole = test::readFile(path);
     QTest::newRow("truncated") << whole.left(whole.size() / 2);
     QTest::newRow("header only") << whole.left(64);
+    // Cut inside the file's metadata: OpenVDB read on with garbage lengths (24 GB under ASan).
+    for (int cut : {20, 57, 61, 90, 200})
+        QTest::addRow("cut at %d", cut) << whole.left(cut);
 }
 
 void TestVdbFormat::hostileFiles()
@@ -594,6 +597,7 @@ void TestVdbFormat::hostileFiles()
     QVERIFY(!r);
     QVERIFY(r.error().message.startsWith(QLatin1String("cannot read")));
 }
+
 
 QTEST_GUILESS_MAIN(TestVdbFormat)
 #include "test_vdbformat.moc"

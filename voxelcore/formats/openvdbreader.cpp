@@ -17,6 +17,7 @@
 #include <QStringList>
 
 #include <algorithm>
+#include <cstring>
 #include <mutex>
 #include <optional>
 #include <type_traits>
@@ -24,6 +25,59 @@
 namespace voxsmith {
 
 namespace {
+
+/// OpenVDB reads on past the end of a truncated header with whatever its lengths then hold (a
+/// file cut to 64 bytes made it take 24 GB under AddressSanitizer). So the header, the file's
+/// metadata and the grid count are walked first, each length checked against the bytes that
+/// are left: the layout io::Archive::readHeader and MetaMap::readMeta read. Returns why the file
+/// cannot be an OpenVDB file, or nothing.
+QString truncatedHeader(const QString &path)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return QString();
+    const QByteArray head = f.read(qint64(1) << 20); // file metadata is small; beyond this, OpenVDB checks
+    const bool whole = head.size() == f.size();
+    const char *p = head.constData();
+    qint64 left = head.size();
+    auto take = [&](qint64 n) {
+        if (n < 0 || n > left)
+            return false;
+        p += n;
+        left -= n;
+        return true;
+    };
+    auto int32 = [&](std::int32_t &v) {
+        if (left < 4)
+            return false;
+        std::memcpy(&v, p, 4);
+        return take(4);
+    };
+    const QString cut = QStringLiteral("the file ends inside its header");
+    if (head.size() < 8 || std::memcmp(p, " BDV\0\0\0\0", 8) != 0)
+        return QStringLiteral("not an OpenVDB file");
+    std::int32_t version = 0;
+    take(8);
+    if (!int32(version))
+        return cut;
+    if (version < 222) // older headers differ (compression flags, UUIDs); OpenVDB alone reads them
+        return QString();
+    if (!take(8) || !take(1) || !take(36)) // library major and minor, has grid offsets, the UUID
+        return cut;
+    std::int32_t count = 0;
+    if (!int32(count) || count < 0)
+        return cut;
+    for (std::int32_t i = 0; i < count; ++i) {
+        std::int32_t n = 0;
+        for (int field = 0; field < 3; ++field) // name, type name, value
+            if (!int32(n) || !take(n))
+                return whole ? cut : QString(); // beyond the first MiB: OpenVDB's to check
+    }
+    std::int32_t grids = 0;
+    if (whole && (!int32(grids) || grids < 0))
+        return cut;
+    return QString();
+}
 
 void initializeOpenVdb()
 {
@@ -191,6 +245,8 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
     };
     if (!QFileInfo(path).isFile())
         return fail(QStringLiteral("no such file"));
+    if (const QString bad = truncatedHeader(path); !bad.isEmpty())
+        return fail(bad);
     openvdb::io::File file(QFile::encodeName(path).toStdString());
     file.open(/*delayLoad=*/false);
     const VdbFileInfo info = describe(file);
@@ -444,6 +500,8 @@ Result<VdbFileInfo> inspectVdb(const QString &path)
     QString error;
     if (!QFileInfo(path).isFile())
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: no such file").arg(path));
+    if (const QString bad = truncatedHeader(path); !bad.isEmpty())
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, bad));
     std::optional<VdbFileInfo> info = guarded(path, error, [&]() -> std::optional<VdbFileInfo> {
         openvdb::io::File file(QFile::encodeName(path).toStdString());
         file.open(/*delayLoad=*/false);
