@@ -278,38 +278,36 @@ Result<TriangleMesh> load(const QString &helper, const QString &path, const Mesh
     if (!p.waitForStarted(30000))
         return makeError(Error::Kind::Internal, QStringLiteral("the import helper %1 could not start: %2").arg(helper, p.errorString()));
     while (!p.waitForFinished(50)) {
-        if (interrupter.wasInterrupted(-1)) {
-            p.kill();
-            p.waitForFinished(5000);
+        const bool cancelled = interrupter.wasInterrupted(-1);
+        if (!cancelled && double(clock.elapsed()) / 1000.0 <= limits.seconds)
+            continue;
+        p.kill();
+        p.waitForFinished(5000);
+        if (cancelled)
             return makeError(Error::Kind::Cancelled, QStringLiteral("loading %1 was cancelled").arg(path));
-        }
-        if (double(clock.elapsed()) / 1000.0 > limits.seconds) {
-            p.kill();
-            p.waitForFinished(5000);
-            return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: the importer (assimp) was stopped after %2 s without finishing")
-                                                     .arg(path).arg(limits.seconds, 0, 'f', 0));
-        }
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: the importer (assimp) was stopped after %2 s without finishing")
+                                                 .arg(path).arg(limits.seconds, 0, 'f', 0));
     }
     const QString said = lastLine(p.readAllStandardError());
+    const QString detail = said.isEmpty() ? QString() : QStringLiteral(": ") + said;
+    const Error outOfMemory = makeError(Error::Kind::Limit, QStringLiteral("cannot read %1: the importer (assimp) ran out of the %2 GiB it may use for this file")
+                                                                .arg(path).arg(double(limits.memoryBytes) / double(1ull << 30), 0, 'f', 1));
     if (p.exitStatus() == QProcess::CrashExit) {
         // QProcess keeps the signal that ended the helper as its exit code.
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: the importer (assimp) failed on it (%2)%3")
-                                                 .arg(path, signalName(p.exitCode()), said.isEmpty() ? QString() : QStringLiteral(": ") + said));
+                                                 .arg(path, signalName(p.exitCode()), detail));
     }
     const QByteArray bytes = answer.readAll();
-    if (p.exitCode() != 0 || bytes.isEmpty()) {
-        if (p.exitCode() == 3)
-            return makeError(Error::Kind::Limit, QStringLiteral("cannot read %1: the importer (assimp) ran out of the %2 GiB it may use for this file")
-                                                     .arg(path).arg(double(limits.memoryBytes) / double(1ull << 30), 0, 'f', 1));
+    if (p.exitCode() == 3) // the helper's own bad_alloc
+        return outOfMemory;
+    if (p.exitCode() != 0 || bytes.isEmpty())
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: the importer (assimp) failed on it (exit status %2)%3")
-                                                 .arg(path).arg(p.exitCode()).arg(said.isEmpty() ? QString() : QStringLiteral(": ") + said));
-    }
+                                                 .arg(path).arg(p.exitCode()).arg(detail));
     Result<TriangleMesh> mesh = decode(bytes.constData(), std::size_t(bytes.size()));
     // Out of memory reaches us as our module's Limit error or as assimp's own message, which
     // is what std::bad_alloc says.
     if (!mesh && (mesh.error().kind == Error::Kind::Limit || mesh.error().message.contains(QLatin1String("bad_alloc"))))
-        return makeError(Error::Kind::Limit, QStringLiteral("cannot read %1: the importer (assimp) ran out of the %2 GiB it may use for this file")
-                                                 .arg(path).arg(double(limits.memoryBytes) / double(1ull << 30), 0, 'f', 1));
+        return outOfMemory;
     return mesh;
 }
 

@@ -1,7 +1,7 @@
 // Importing through assimp in a helper process (voxsmith-import-helper): a file that crashes,
 // hangs or exhausts assimp costs that process, not the program and the user's work. The helper
 // reads the mesh with the import module and writes it to a file in shared memory (/dev/shm),
-// which the caller maps and decodes. See INTERNALS.md, "File to mesh".
+// which the caller reads back and decodes. See INTERNALS.md, "File to mesh".
 #pragma once
 
 #include "error.h"

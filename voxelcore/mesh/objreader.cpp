@@ -11,6 +11,7 @@
 #include <QFile>
 #include <QFileInfo>
 #include <QHash>
+#include <QSet>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -60,6 +61,13 @@ inline Sv nextLine(Sv &text)
     const Sv line = text.substr(0, nl);
     text.remove_prefix(nl == Sv::npos ? text.size() : nl + 1);
     return line;
+}
+
+/// Skips a UTF-8 byte order mark, which is no part of the first line.
+inline void skipByteOrderMark(Sv &text)
+{
+    if (text.substr(0, 3) == Sv("\xEF\xBB\xBF", 3))
+        text.remove_prefix(3);
 }
 
 /// For a number std::from_chars found out of range: whether it is too small rather than too
@@ -351,8 +359,7 @@ void parseMtl(const QString &path, QHash<QString, MtlMaterial> &out)
         return;
     const QByteArray data = f.read(MaxMtlBytes);
     Sv text(data.constData(), std::size_t(data.size()));
-    if (text.substr(0, 3) == Sv("\xEF\xBB\xBF", 3))
-        text.remove_prefix(3);
+    skipByteOrderMark(text);
     MtlMaterial *cur = nullptr;
     while (!text.empty()) {
         Sv rest = nextLine(text);
@@ -417,8 +424,7 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
         mapped = reinterpret_cast<const uchar *>(owned.constData());
     }
     Sv all(reinterpret_cast<const char *>(mapped), std::size_t(size));
-    if (all.substr(0, 3) == Sv("\xEF\xBB\xBF", 3)) // a UTF-8 byte order mark is no part of the first line
-        all.remove_prefix(3);
+    skipByteOrderMark(all);
     if (all.find('\0') != Sv::npos && all.find('\0') < 4096)
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: not a Wavefront OBJ file (binary data)").arg(path));
 
@@ -481,7 +487,8 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
                 report.warnings << QStringLiteral("material library '%1' not found; using white").arg(whole);
         }
 
-    QHash<QString, int> materialIndex, textureIndex;
+    QHash<QString, int> materialIndex, textureIndex; // textures by canonical path
+    QSet<QString> missingTextures;                    // names warned about once
     auto materialFor = [&](const std::string &name) -> std::uint32_t {
         const QString key = QString::fromStdString(name);
         auto it = materialIndex.find(key);
@@ -503,9 +510,10 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
                         break;
                     }
                 if (file.isEmpty()) {
-                    if (!textureIndex.contains(lib->texture))
+                    if (!missingTextures.contains(lib->texture)) {
+                        missingTextures.insert(lib->texture);
                         report.warnings << QStringLiteral("texture '%1' not found; using the material colour").arg(lib->texture);
-                    textureIndex.insert(lib->texture, -1);
+                    }
                     m.texture = -1;
                 } else {
                     auto t = textureIndex.find(file);
