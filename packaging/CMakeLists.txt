@@ -139,14 +139,6 @@ install(FILES org.voxsmith.Voxsmith.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/mim
 install(FILES ${PROJECT_SOURCE_DIR}/resources/icons/voxsmith.svg
         DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps RENAME org.voxsmith.Voxsmith.svg)
 install(FILES copyright ${CMAKE_CURRENT_BINARY_DIR}/changelog.gz DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/voxsmith)
-# lintian cannot tell "no libc call to fortify" from "not fortified": the modules are built with
-# _FORTIFY_SOURCE=2 like everything else, but call memcpy and friends only where the compiler
-# cannot know the destination's size.
-file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/lintian-overrides CONTENT
-"voxsmith: hardening-no-fortify-functions [usr/${CMAKE_INSTALL_LIBDIR}/voxsmith/libvoxsmith-import.so]
-voxsmith: hardening-no-fortify-functions [usr/${CMAKE_INSTALL_LIBDIR}/voxsmith/libvoxsmith-openvdb.so]
-")
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lintian-overrides DESTINATION ${CMAKE_INSTALL_DATADIR}/lintian/overrides RENAME voxsmith)
 
 # --- CPack --------------------------------------------------------------------------------------
 set(CPACK_PACKAGE_NAME voxsmith)

@@ -4,11 +4,12 @@ set(VOXSMITH_ASSIMP_MODELS /usr/share/assimp/models CACHE PATH "assimp-testmodel
 function(voxsmith_test name)
     cmake_parse_arguments(T "GUI" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
     qt_add_executable(${name} ${name}.cpp testutil.h testutil.cpp ${T_SOURCES})
-    add_dependencies(${name} voxsmith-import-helper) # and so the import module
+    add_dependencies(${name} voxsmith-import-helper voxsmith-vdb-helper) # and so the import module
     target_link_libraries(${name} PRIVATE Qt6::Test voxsmith::voxelcore voxsmith_options ${T_LIBS})
     target_compile_definitions(${name} PRIVATE
         VOXSMITH_ASSIMP_MODELS="${VOXSMITH_ASSIMP_MODELS}"
-        VOXSMITH_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+        VOXSMITH_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+        VOXSMITH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     set_target_properties(${name} PROPERTIES MACOSX_BUNDLE OFF WIN32_EXECUTABLE OFF)
     add_test(NAME ${name} COMMAND ${name})
     if(T_TIMEOUT)
@@ -28,8 +29,7 @@ voxsmith_test(test_formats TIMEOUT 600 LIBS voxsmith::openvdb OpenVDB::openvdb)
 voxsmith_test(test_cli LIBS voxsmith::openvdb)
 add_dependencies(test_cli voxsmith-cli)
 add_dependencies(test_cli voxsmith) # the command-line reference covers the app's options too
-target_compile_definitions(test_cli PRIVATE VOXSMITH_CLI="$<TARGET_FILE:voxsmith-cli>" VOXSMITH_APP="$<TARGET_FILE:voxsmith>"
-    VOXSMITH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_cli PRIVATE VOXSMITH_CLI="$<TARGET_FILE:voxsmith-cli>" VOXSMITH_APP="$<TARGET_FILE:voxsmith>")
 voxsmith_test(test_gpuvoxelizer TIMEOUT 900)
 voxsmith_test(test_editing TIMEOUT 600 LIBS voxsmith::editor)
 voxsmith_test(test_mainwindow GUI TIMEOUT 600 LIBS voxsmith::editor voxsmith::openvdb OpenVDB::openvdb)

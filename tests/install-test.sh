@@ -121,10 +121,17 @@ helper=$(cat "$work"/ld.* 2>/dev/null | grep -o 'initialize program: [^ ]*voxsmi
 [ -n "$helper" ] && [ "${helper#"$root"/}" != "$helper" ] || fail "the import helper ran from '${helper:-nowhere}', not the unpacked tree"
 where=$(loaded_from libvoxsmith-import.so)
 [ -n "$where" ] && [ "${where#"$root"/}" != "$where" ] || fail "import module loaded from '${where:-nowhere}', not the unpacked tree"
+rm -f "$work"/ld.*
 run_unpacked convert tetra.vdb -o tetra.vox || fail "the unpacked voxsmith-cli could not read its .vdb"
+# OpenVDB reads in the .vdb helper, beside the modules too.
+helper=$(cat "$work"/ld.* 2>/dev/null | grep -o 'initialize program: [^ ]*voxsmith-vdb-helper' | sed 's/^initialize program: //' | sort -u)
+[ -n "$helper" ] && [ "${helper#"$root"/}" != "$helper" ] || fail "the .vdb helper ran from '${helper:-nowhere}', not the unpacked tree"
+rm -f "$work"/ld.*
+[ -s "$work/tetra.vox" ] || fail "no .vox written"
+# A level set is written with OpenVDB's tools, in the OpenVDB module.
+run_unpacked voxelize tetra.ply -r 16 -o tetra-ls.vdb --vdb levelset --backend cpu || fail "the unpacked voxsmith-cli could not write a level set"
 where=$(loaded_from libvoxsmith-openvdb.so)
 [ -n "$where" ] && [ "${where#"$root"/}" != "$where" ] || fail "OpenVDB module loaded from '${where:-nowhere}', not the unpacked tree"
-[ -s "$work/tetra.vox" ] || fail "no .vox written"
 
 if [ $failures -gt 0 ]; then
     echo "$failures check(s) failed"

@@ -610,6 +610,13 @@ void TestCli::importerFailuresAreContained()
     QVERIFY2(good.code == 0, qPrintable(good.err));
     QVERIFY2(good.out.startsWith(QLatin1String("1 triangles -> ")), qPrintable(good.out));
     qunsetenv("VOXSMITH_IMPORT_TIME_LIMIT");
+    // A .vdb on which OpenVDB overflows a heap buffer (tests/hostile/vdb): the .vdb helper ends.
+    const QString crasher = QStringLiteral(VOXSMITH_SOURCE_DIR "/tests/hostile/vdb/leaf-byte-25810.vdb");
+    const QString out = dir + QStringLiteral("/from-vdb.binvox");
+    const Run vdb = cli({QStringLiteral("convert"), crasher, QStringLiteral("-o"), out});
+    QCOMPARE(vdb.code, 1);
+    QVERIFY2(vdb.err.contains(QStringLiteral("error: cannot read ") + crasher + QStringLiteral(": OpenVDB failed on it (")), qPrintable(vdb.err));
+    QVERIFY(!QFile::exists(out));
 }
 
 QTEST_GUILESS_MAIN(TestCli)

@@ -238,6 +238,15 @@ void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
     QVERIFY(box);
     box->accept();
     QCOMPARE(w.document()->grid().voxelCount(), before);
+    // A .vdb on which OpenVDB overflows a heap buffer ends the .vdb helper, not the app.
+    w.openFile(QStringLiteral(VOXSMITH_SOURCE_DIR "/tests/hostile/vdb/leaf-byte-9211.vdb"));
+    waitIdle(w);
+    QVERIFY2(w.lastError().contains(QLatin1String("leaf-byte-9211.vdb: OpenVDB failed on it (")), qPrintable(w.lastError()));
+    box = visibleError(w);
+    QVERIFY(box);
+    box->accept();
+    QVERIFY(w.isVisible());
+    QCOMPARE(w.document()->grid().voxelCount(), before);
 }
 
 void TestMainWindow::exportAsOtherFormats()

@@ -5,6 +5,7 @@
 #include "mesh/meshgen.h"
 #include "formats/openvdbreader.h"
 #include "formats/vdbformat.h"
+#include "formats/vdbhelper.h"
 
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/File.h>
@@ -12,6 +13,7 @@
 #include <openvdb/tools/LevelSetSphere.h>
 
 #include <QDir>
+#include <QElapsedTimer>
 #include <QFile>
 #include <QFileInfo>
 #include <QTest>
@@ -123,6 +125,9 @@ private Q_SLOTS:
     void unreadableGridsAreNamed();
     void hostileFiles_data();
     void hostileFiles();
+    void openVdbFailuresAreContained();
+    void tileBombsAreRefused();
+    void helperAnswersAreChecked();
 };
 
 void TestVdbFormat::writtenFileReadsBackInOpenVdb()
@@ -568,34 +573,189 @@ void TestVdbFormat::unreadableGridsAreNamed()
     QVERIFY2(error.contains(QLatin1String("no grid named 'nothere'")), qPrintable(error));
 }
 
+/// Where the grid count of a .vdb with grid offsets (format 224, as ours are) is: after the
+/// header and the file's metadata.
+qint64 gridCountAt(const QByteArray &file)
+{
+    qint64 at = 8 + 4 + 8 + 1 + 36;
+    auto int32 = [&](qint64 pos) {
+        std::int32_t v = 0;
+        std::memcpy(&v, file.constData() + pos, 4);
+        return v;
+    };
+    const std::int32_t count = int32(at);
+    at += 4;
+    for (std::int32_t i = 0; i < count; ++i)
+        for (int field = 0; field < 3; ++field)
+            at += 4 + int32(at);
+    return at;
+}
+
+void putInt(QByteArray &file, qint64 at, std::int64_t v, int bytes)
+{
+    std::memcpy(file.data() + at, &v, std::size_t(bytes));
+}
+
 void TestVdbFormat::hostileFiles_data()
 {
     QTest::addColumn<QByteArray>("content");
+    QTest::addColumn<QString>("says");
     QByteArray garbage;
     for (int i = 0; i < 10000; ++i)
         garbage.append(char((i * 31 + 7) % 251));
-    QTest::newRow("garbage") << garbage;
-    QTest::newRow("empty") << QByteArray();
+    QTest::newRow("garbage") << garbage << QStringLiteral("not an OpenVDB file");
+    QTest::newRow("empty") << QByteArray() << QStringLiteral("not an OpenVDB file");
     // A real file cut short.
     const QString path = test::scratchDir(QStringLiteral("vdbsrc")) + QStringLiteral("/src.vdb");
     VdbFormat().write(sampleGrid(false), path);
     const QByteArray whole = test::readFile(path);
-    QTest::newRow("truncated") << whole.left(whole.size() / 2);
-    QTest::newRow("header only") << whole.left(64);
+    QTest::newRow("truncated") << whole.left(whole.size() / 2) << QString();
+    QTest::newRow("header only") << whole.left(64) << QStringLiteral("the file ends inside its header");
     // Cut inside the file's metadata: OpenVDB read on with garbage lengths (24 GB under ASan).
     for (int cut : {20, 57, 61, 90, 200})
-        QTest::addRow("cut at %d", cut) << whole.left(cut);
+        QTest::addRow("cut at %d", cut) << whole.left(cut) << QStringLiteral("the file ends inside its header");
+    // One length changed: OpenVDB made a string of it and cleared it, descriptor after
+    // descriptor (6.5 GB in 20 s, for ever). The grid descriptors are walked first now.
+    const qint64 count = gridCountAt(whole);
+    QByteArray b = whole;
+    putInt(b, count, 0x7fffffff, 4);
+    QTest::newRow("grid count 2^31 - 1") << b << QStringLiteral("runs past the end of the file");
+    b = whole;
+    putInt(b, count + 4, 0x7ffffff0, 4);
+    QTest::newRow("grid name 2 GB long") << b << QStringLiteral("the description of grid 1 runs past the end of the file");
+    b = whole;
+    qint64 offsets = count + 4;
+    for (int field = 0; field < 3; ++field) { // name, type, instance parent
+        std::int32_t n = 0;
+        std::memcpy(&n, whole.constData() + offsets, 4);
+        offsets += 4 + n;
+    }
+    putInt(b, offsets + 16, whole.size() + 1000, 8); // where the grid ends
+    QTest::newRow("grid past the end") << b << QStringLiteral("grid 1 lies outside the file");
+    b = whole;
+    putInt(b, offsets, 3, 8); // where the grid starts: inside its own descriptor
+    QTest::newRow("grid inside its descriptor") << b << QStringLiteral("grid 1 lies outside the file");
 }
 
 void TestVdbFormat::hostileFiles()
 {
     QFETCH(QByteArray, content);
+    QFETCH(QString, says);
     const QString path = test::scratchDir(QStringLiteral("vdbhostile")) + QStringLiteral("/h.vdb");
     QVERIFY(test::writeFile(path, content));
     VdbFormat format;
     const Result<VoxelGrid> r = format.read(path);
     QVERIFY(!r);
-    QVERIFY(r.error().message.startsWith(QLatin1String("cannot read")));
+    QVERIFY2(r.error().message.startsWith(QStringLiteral("cannot read ") + path + QStringLiteral(": ")), qPrintable(r.error().message));
+    QVERIFY2(r.error().message.contains(says), qPrintable(r.error().message));
+    // The GUI's way in says the same, in this process as in the helper.
+    const Result<VdbFileInfo> info = inspectVdb(path);
+    const Result<VdbFileInfo> here = inspectVdbInProcess(path);
+    if (!says.isEmpty()) {
+        QVERIFY(!info && !here);
+        QCOMPARE(info.error().message, here.error().message);
+    }
+}
+
+// Files on which OpenVDB itself overflows a heap buffer (one byte changed in a leaf's
+// compressed buffer; glibc then aborts: "malloc(): corrupted top size"), found by mutating
+// our own files. Read in this process they end it; through the helper they are an error.
+void TestVdbFormat::openVdbFailuresAreContained()
+{
+    QVERIFY2(!vdbhelper::helper().isEmpty(), "the .vdb helper is not built beside the modules");
+    const QDir dir(QStringLiteral(VOXSMITH_SOURCE_DIR "/tests/hostile/vdb"));
+    const QStringList files = dir.entryList({QStringLiteral("*.vdb")}, QDir::Files);
+    QVERIFY(files.size() >= 3);
+    for (const QString &name : files) {
+        const QString path = dir.filePath(name);
+        const Result<VoxelGrid> r = VdbFormat().read(path);
+        QVERIFY2(!r, qPrintable(name));
+        QVERIFY2(r.error().message.startsWith(QStringLiteral("cannot read ") + path + QStringLiteral(": OpenVDB failed on it (")),
+                 qPrintable(r.error().message));
+        QString error;
+        NullInterrupter none;
+        QVERIFY(!readVdb(path, QString(), none, error));
+        QCOMPARE(error, r.error().message);
+    }
+    // Cancelling ends the helper.
+    FlagInterrupter cancelled;
+    cancelled.cancel();
+    const QString good = test::scratchDir(QStringLiteral("vdbcancel")) + QStringLiteral("/good.vdb");
+    QVERIFY_OK(VdbFormat().write(sampleGrid(false), good));
+    const Result<VoxelGrid> r = VdbFormat().read(good, cancelled);
+    QVERIFY(!r);
+    QCOMPARE(r.error().kind, Error::Kind::Cancelled);
+}
+
+// 9 KB that declare 16^3 active tiles of 128^3 voxels beside a colour grid: every voxel would
+// need attributes of its own (106 GB). Refused before a voxel is read, on any machine.
+void TestVdbFormat::tileBombsAreRefused()
+{
+    openvdb::initialize();
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setName("density");
+    density->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(2047)), 1.0f, true);
+    QCOMPARE(density->tree().activeTileCount(), openvdb::Index64(4096));
+    auto cd = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    cd->setName("Cd");
+    cd->tree().setValue(openvdb::Coord(0), openvdb::Vec3s(1.0f, 0.0f, 0.0f));
+    const QString path = test::scratchDir(QStringLiteral("vdbbomb")) + QStringLiteral("/bomb.vdb");
+    openvdb::io::File(QFile::encodeName(path).toStdString()).write({density, cd});
+    QVERIFY(QFileInfo(path).size() < 64 * 1024);
+    QElapsedTimer clock;
+    clock.start();
+    const Result<VoxelGrid> r = VdbFormat().read(path);
+    QVERIFY(!r);
+    QVERIFY2(r.error().message.contains(QLatin1String("grid 'density' has 8589934592 active voxels, which would take about 106.4 GB once read")),
+             qPrintable(r.error().message));
+    QVERIFY(clock.elapsed() < 20000);
+}
+
+// The caller's side decodes what the helper wrote with every count checked: a helper that went
+// wrong must not become a crash in the GUI.
+void TestVdbFormat::helperAnswersAreChecked()
+{
+    const VoxelGrid grid = solidGrid(32);
+    helperprocess::Writer w;
+    vdbhelper::encode(Result<VoxelGrid>(grid), w);
+    const QByteArray answer = w.take();
+    const Result<VoxelGrid> back = vdbhelper::decodeGrid(answer.constData(), std::size_t(answer.size()));
+    QVERIFY_OK(back);
+    QCOMPARE(back->voxelCount(), grid.voxelCount());
+    QCOMPARE(back->tileCount(), grid.tileCount());
+    QCOMPARE(back->spec(), grid.spec());
+    std::uint64_t same = 0;
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { same += back->voxel(p) == std::optional<VoxelAttributes>(a); });
+    QCOMPARE(same, grid.voxelCount());
+    // Every prefix and every single-byte change: an error or a grid that is whole, never a crash.
+    int refused = 0;
+    for (qsizetype cut = 0; cut < answer.size(); cut += std::max<qsizetype>(1, answer.size() / 997))
+        refused += !vdbhelper::decodeGrid(answer.constData(), std::size_t(cut));
+    QVERIFY(refused > 900);
+    std::mt19937 random(5);
+    for (int i = 0; i < 2000; ++i) {
+        QByteArray b = answer;
+        b[qsizetype(random() % std::uint32_t(b.size()))] = char(random());
+        const Result<VoxelGrid> g = vdbhelper::decodeGrid(b.constData(), std::size_t(b.size()));
+        if (!g)
+            QCOMPARE(g.error().message, QStringLiteral("the .vdb helper's answer is malformed"));
+        else
+            QVERIFY(g->voxelCount() <= std::uint64_t(g->blockCount()) * 512);
+    }
+    // The file description too.
+    VdbFileInfo info;
+    info.metadata[QStringLiteral("source")] = QStringLiteral("bunny.obj");
+    info.grids.push_back({QStringLiteral("density"), QStringLiteral("float"), QString(), 12, VdbGridInfo::Role::Shape});
+    helperprocess::Writer iw;
+    vdbhelper::encode(Result<VdbFileInfo>(info), iw);
+    const QByteArray ia = iw.take();
+    const Result<VdbFileInfo> ib = vdbhelper::decodeInfo(ia.constData(), std::size_t(ia.size()));
+    QVERIFY_OK(ib);
+    QCOMPARE(ib->metadata, info.metadata);
+    QCOMPARE(ib->grids.size(), std::size_t(1));
+    QCOMPARE(ib->grids[0].activeVoxels, std::uint64_t(12));
+    for (qsizetype cut = 0; cut < ia.size(); ++cut)
+        QVERIFY(!vdbhelper::decodeInfo(ia.constData(), std::size_t(cut)));
 }
 
 

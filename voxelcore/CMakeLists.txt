@@ -3,6 +3,7 @@ add_library(voxelcore STATIC
     error.h interrupter.h
     processmemory.h processmemory.cpp
     moduleloader.h moduleloader.cpp
+    helperprocess.h helperprocess.cpp
     # mesh/: triangle meshes and where they come from
     mesh/trianglemesh.h mesh/trianglemesh.cpp
     mesh/meshimporter.h mesh/meshimporter.cpp mesh/objreader.cpp
@@ -24,6 +25,8 @@ add_library(voxelcore STATIC
     voxelize/solidfill.h voxelize/solidfill.cpp
     # formats/: the format interface and registry (the formats themselves: voxelcore_formats below)
     formats/voxelformat.h formats/voxelformat.cpp
+    formats/vdbfileinfo.h formats/vdbfileinfo.cpp
+    formats/vdbhelper.h formats/vdbhelper.cpp
     # gl/: headless OpenGL contexts and what they offer
     gl/glcontext.h gl/glcontext.cpp
     gl/glcapabilities.h gl/glcapabilities.cpp
@@ -95,6 +98,13 @@ add_library(voxsmith_openvdb STATIC formats/openvdbreader.h formats/openvdbreade
 add_library(voxsmith::openvdb ALIAS voxsmith_openvdb)
 target_link_libraries(voxsmith_openvdb PUBLIC voxelcore PRIVATE voxsmith_options OpenVDB::openvdb)
 set_target_properties(voxsmith_openvdb PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The .vdb helper: OpenVDB reading in a process of its own, under memory and time limits
+# (vdbhelper.h), beside the modules.
+add_executable(voxsmith-vdb-helper formats/vdbhelpermain.cpp)
+target_link_libraries(voxsmith-vdb-helper PRIVATE voxsmith_openvdb voxsmith_options)
+set_target_properties(voxsmith-vdb-helper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/voxsmith)
+install(TARGETS voxsmith-vdb-helper RUNTIME DESTINATION ${VOXSMITH_MODULE_INSTALLDIR})
 
 # The same, as a module that voxsmith-cli loads the first time it reads a .vdb or writes a
 # level set (VdbFormat::openVdb()).

@@ -2,6 +2,7 @@
 
 #include "grid/colour.h"
 #include "formats/vdbformat.h"
+#include "formats/vdbhelper.h"
 #include "grid/voxelblock.h"
 
 #include <tbb/parallel_for.h>
@@ -26,35 +27,62 @@ namespace voxsmith {
 
 namespace {
 
-/// OpenVDB reads on past the end of a truncated header with whatever its lengths then hold (a
-/// file cut to 64 bytes made it take 24 GB under AddressSanitizer). So the header, the file's
-/// metadata and the grid count are walked first, each length checked against the bytes that
-/// are left: the layout io::Archive::readHeader and MetaMap::readMeta read. Returns why the file
-/// cannot be an OpenVDB file, or nothing.
-QString truncatedHeader(const QString &path)
+/// OpenVDB reads on past the end of a file with whatever its lengths then hold: a file cut to
+/// 64 bytes made it take 24 GB under AddressSanitizer, and a grid count or string length
+/// changed by one byte made it allocate and clear gigabytes for names, grid after grid. So
+/// before OpenVDB sees a file, what it reads with lengths is walked, each length checked
+/// against the file: the header, the file's metadata, the grid descriptors (each grid's name,
+/// type and offsets, as io::Archive::readHeader, MetaMap::readMeta and
+/// io::GridDescriptor::read read them) and each grid's metadata and transform type. The trees
+/// themselves are OpenVDB's to read, in the .vdb helper. Returns why the file cannot be an
+/// OpenVDB file, or nothing.
+QString badStructure(const QString &path)
 {
     QFile f(path);
     if (!f.open(QIODevice::ReadOnly))
         return QString();
-    const QByteArray head = f.read(qint64(1) << 20); // file metadata is small; beyond this, OpenVDB checks
-    const bool whole = head.size() == f.size();
-    const char *p = head.constData();
-    qint64 left = head.size();
+    const qint64 size = f.size();
+    const QByteArray small = size < 4096 ? f.readAll() : QByteArray(); // map() refuses empty files
+    const uchar *mapped = size >= 4096 ? f.map(0, size) : nullptr;
+    if (size >= 4096 && !mapped)
+        return QString(); // OpenVDB's to read, then
+    const char *begin = mapped ? reinterpret_cast<const char *>(mapped) : small.constData();
+    qint64 at = 0;
     auto take = [&](qint64 n) {
-        if (n < 0 || n > left)
+        if (n < 0 || n > size - at)
             return false;
-        p += n;
-        left -= n;
+        at += n;
         return true;
     };
     auto int32 = [&](std::int32_t &v) {
-        if (left < 4)
+        if (size - at < 4)
             return false;
-        std::memcpy(&v, p, 4);
+        std::memcpy(&v, begin + at, 4);
         return take(4);
     };
+    auto int64 = [&](std::int64_t &v) {
+        if (size - at < 8)
+            return false;
+        std::memcpy(&v, begin + at, 8);
+        return take(8);
+    };
+    auto string = [&] { // openvdb::readString: a 32-bit length, then the bytes
+        std::int32_t n = 0;
+        return int32(n) && take(qint64(std::uint32_t(n)));
+    };
+    auto metadata = [&] { // MetaMap::readMeta: a count, then name, type and sized value each
+        std::int32_t count = 0;
+        if (!int32(count) || count < 0)
+            return false;
+        for (std::int32_t i = 0; i < count; ++i) {
+            std::int32_t n = 0;
+            if (!string() || !string() || !int32(n) || !take(qint64(std::uint32_t(n))))
+                return false;
+        }
+        return true;
+    };
     const QString cut = QStringLiteral("the file ends inside its header");
-    if (head.size() < 8 || std::memcmp(p, " BDV\0\0\0\0", 8) != 0)
+    if (size < 8 || std::memcmp(begin, " BDV\0\0\0\0", 8) != 0)
         return QStringLiteral("not an OpenVDB file");
     std::int32_t version = 0;
     take(8);
@@ -62,20 +90,31 @@ QString truncatedHeader(const QString &path)
         return cut;
     if (version < 222) // older headers differ (compression flags, UUIDs); OpenVDB alone reads them
         return QString();
-    if (!take(8) || !take(1) || !take(36)) // library major and minor, has grid offsets, the UUID
+    if (!take(8) || size - at < 1) // library version
         return cut;
-    std::int32_t count = 0;
-    if (!int32(count) || count < 0)
+    const bool offsets = begin[at] != 0; // false: written to a stream, grids one after another
+    if (!take(1) || !take(36) || !metadata()) // UUID, the file's metadata
         return cut;
-    for (std::int32_t i = 0; i < count; ++i) {
-        std::int32_t n = 0;
-        for (int field = 0; field < 3; ++field) // name, type name, value
-            if (!int32(n) || !take(n))
-                return whole ? cut : QString(); // beyond the first MiB: OpenVDB's to check
-    }
     std::int32_t grids = 0;
-    if (whole && (!int32(grids) || grids < 0))
+    if (!int32(grids) || grids < 0)
         return cut;
+    if (!offsets)
+        return QString(); // no descriptors to walk: OpenVDB reads the grids in order
+    for (std::int32_t i = 0; i < grids; ++i) {
+        const qint64 start = at;
+        std::int64_t gridPos = 0, blockPos = 0, endPos = 0;
+        if (!string() || !string() || !string() || !int64(gridPos) || !int64(blockPos) || !int64(endPos))
+            return QStringLiteral("the description of grid %1 runs past the end of the file").arg(i + 1);
+        // Each grid lies after its descriptor, and the next descriptor after the grid.
+        if (gridPos < at || blockPos < gridPos || endPos < blockPos || endPos > size || endPos <= start)
+            return QStringLiteral("grid %1 lies outside the file").arg(i + 1);
+        at = gridPos;
+        if (!take(4) || !metadata() || !string()) // compression, the grid's metadata, transform type
+            return QStringLiteral("the description of grid %1 runs past its data").arg(i + 1);
+        if (at > blockPos)
+            return QStringLiteral("the description of grid %1 runs past its data").arg(i + 1);
+        at = endPos;
+    }
     return QString();
 }
 
@@ -245,7 +284,7 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
     };
     if (!QFileInfo(path).isFile())
         return fail(QStringLiteral("no such file"));
-    if (const QString bad = truncatedHeader(path); !bad.isEmpty())
+    if (const QString bad = badStructure(path); !bad.isEmpty())
         return fail(bad);
     openvdb::io::File file(QFile::encodeName(path).toStdString());
     file.open(/*delayLoad=*/false);
@@ -348,6 +387,21 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
         else
             exact = openvdb::gridPtrCast<openvdb::Vec3IGrid>(attr);
     }
+    // What the grid takes once read, before any voxel is: 12 bytes for each voxel with
+    // attributes of its own and about 200 for each 8^3 block. Active tiles stay one value per
+    // block where the blocks line up and no colour or normal grid gives their voxels values of
+    // their own; otherwise each of their voxels costs as a leaf voxel does (a 9 KB file of
+    // 1023 active 128^3 tiles beside a colour grid would take 26 GB).
+    const bool aligned = glm::all(glm::equal(shift & 7, glm::ivec3(0)));
+    const bool levelSet = base->getGridClass() == openvdb::GRID_LEVEL_SET; // tiles: inside, not read
+    const std::uint64_t tileVoxels = active - std::min(active, leafVoxels);
+    const bool expandTiles = !levelSet && (colour || normal || !aligned);
+    const std::uint64_t ownVoxels = leafVoxels + (expandTiles ? tileVoxels : 0);
+    const std::uint64_t blocks = base->baseTree().leafCount() + tileVoxels / 512;
+    const double needed = 12.0 * double(ownVoxels) + 200.0 * double(blocks);
+    if (ownVoxels > VdbFormat::MaxReadVoxels || needed > double(vdbhelper::memoryBudget()))
+        return fail(QStringLiteral("grid '%1' has %2 active voxels, which would take about %3 GB once read; a grid may take at most half of this machine's memory, %4 GB")
+                        .arg(name).arg(active).arg(needed / 1e9, 0, 'f', 1).arg(double(vdbhelper::memoryBudget()) / 1e9, 0, 'f', 1));
     auto grid = std::make_unique<VoxelGrid>(spec);
     grid->setHasColour(bool(colour));
     grid->setHasNormals(bool(normal));
@@ -378,7 +432,6 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
     // up with the grid and the attributes are one value there too: a tile of the exact
     // attribute grid, or no attribute grids at all.
     std::vector<std::unique_ptr<VoxelBlock>> tiles;
-    const bool aligned = glm::all(glm::equal(shift & 7, glm::ivec3(0)));
     auto tile = [&](const openvdb::CoordBBox &box) {
         if (!aligned || (box.min().x() & 7) || (box.min().y() & 7) || (box.min().z() & 7) || (box.dim().x() & 7))
             return false;
@@ -465,42 +518,13 @@ VdbFormat::OpenVdb openVdbFunctions()
     return f;
 }
 
-std::vector<VdbGridInfo> VdbFileInfo::shapeGrids() const
-{
-    std::vector<VdbGridInfo> out;
-    for (const VdbGridInfo &g : grids)
-        if (g.role == VdbGridInfo::Role::Shape)
-            out.push_back(g);
-    return out;
-}
-
-QString VdbFileInfo::defaultShapeGrid() const
-{
-    const std::vector<VdbGridInfo> shapes = shapeGrids();
-    for (const VdbGridInfo &g : shapes)
-        if (g.name == QLatin1String("density"))
-            return g.name;
-    return shapes.empty() ? QString() : shapes.front().name;
-}
-
-QString VdbFileInfo::whyNoShape() const
-{
-    if (grids.empty())
-        return QStringLiteral("it holds no grids");
-    QStringList named;
-    for (const VdbGridInfo &g : grids)
-        named << QStringLiteral("'%1' (%2)").arg(g.name, g.valueType);
-    return QStringLiteral("none of its grids can give voxels: %1; Voxsmith takes voxels from float, double, integer, bool and mask grids")
-        .arg(named.join(QStringLiteral(", ")));
-}
-
-Result<VdbFileInfo> inspectVdb(const QString &path)
+Result<VdbFileInfo> inspectVdbInProcess(const QString &path)
 {
     initializeOpenVdb();
     QString error;
     if (!QFileInfo(path).isFile())
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: no such file").arg(path));
-    if (const QString bad = truncatedHeader(path); !bad.isEmpty())
+    if (const QString bad = badStructure(path); !bad.isEmpty())
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, bad));
     std::optional<VdbFileInfo> info = guarded(path, error, [&]() -> std::optional<VdbFileInfo> {
         openvdb::io::File file(QFile::encodeName(path).toStdString());
@@ -512,10 +536,34 @@ Result<VdbFileInfo> inspectVdb(const QString &path)
     return std::move(*info);
 }
 
-std::unique_ptr<VoxelGrid> readVdb(const QString &path, const QString &shapeGrid, Interrupter &interrupter, QString &error)
+Result<VoxelGrid> readVdbInProcess(const QString &path, const QString &shapeGrid, Interrupter &interrupter)
 {
     const InterrupterScope scope(interrupter, "Reading OpenVDB file");
-    return guarded(path, error, [&] { return readVdbFile(path, shapeGrid, interrupter, error); });
+    QString error;
+    std::unique_ptr<VoxelGrid> grid = guarded(path, error, [&] { return readVdbFile(path, shapeGrid, interrupter, error); });
+    if (!grid)
+        return makeError(error.contains(QLatin1String("cancelled")) ? Error::Kind::Cancelled : Error::Kind::Input, error);
+    return std::move(*grid);
+}
+
+Result<VdbFileInfo> inspectVdb(const QString &path)
+{
+    if (const QString helper = vdbhelper::helper(); !helper.isEmpty()) {
+        NullInterrupter none;
+        return vdbhelper::inspect(helper, path, none);
+    }
+    return inspectVdbInProcess(path);
+}
+
+std::unique_ptr<VoxelGrid> readVdb(const QString &path, const QString &shapeGrid, Interrupter &interrupter, QString &error)
+{
+    const QString helper = vdbhelper::helper();
+    Result<VoxelGrid> grid = helper.isEmpty() ? readVdbInProcess(path, shapeGrid, interrupter) : vdbhelper::read(helper, path, shapeGrid, interrupter);
+    if (!grid) {
+        error = grid.error().message;
+        return nullptr;
+    }
+    return std::make_unique<VoxelGrid>(std::move(grid).value());
 }
 
 } // namespace voxsmith

@@ -2,6 +2,7 @@
 // straight from the VoxelGrid's blocks with Blosc, without OpenVDB. Reading is OpenVDB's job
 // (openvdbreader.cpp), installed by the programs that read.
 #include "formats/vdbformat.h"
+#include "formats/vdbhelper.h"
 
 #include "grid/colour.h"
 #include "mesh/trianglemesh.h"
@@ -579,6 +580,9 @@ Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path,
 
 Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
 {
+    // OpenVDB reads in the .vdb helper where there is one: this process need not load it.
+    if (const QString helper = vdbhelper::helper(); !helper.isEmpty())
+        return vdbhelper::read(helper, path, QString(), interrupter);
     QString why;
     const OpenVdb vdb = openVdb(&why);
     if (!vdb.read)

@@ -1,15 +1,15 @@
-// Importing through assimp in a helper process (voxsmith-import-helper): a file that crashes,
-// hangs or exhausts assimp costs that process, not the program and the user's work. The helper
-// reads the mesh with the import module and writes it to a file in shared memory (/dev/shm),
-// which the caller reads back and decodes. See INTERNALS.md, "File to mesh".
+// Importing through assimp in a helper process (voxsmith-import-helper, helperprocess.h): a
+// file that crashes, hangs or exhausts assimp costs that process, not the program and the
+// user's work. The helper reads the mesh with the import module and writes it to the answer
+// file, which the caller maps and decodes. See INTERNALS.md, "Helper processes".
 #pragma once
 
 #include "error.h"
+#include "helperprocess.h"
 #include "interrupter.h"
 #include "mesh/meshimporter.h"
 #include "mesh/trianglemesh.h"
 
-#include <QByteArray>
 #include <QString>
 
 #include <cstdint>
@@ -20,19 +20,14 @@ namespace voxsmith::importhelper {
 inline constexpr const char *FileName = "voxsmith-import-helper";
 
 /// @brief Encodes a mesh, or the error that stands for it, for the trip back from the helper.
-QByteArray encode(const Result<TriangleMesh> &result);
+void encode(const Result<TriangleMesh> &result, helperprocess::Writer &out);
 
 /// @brief Decodes what encode() wrote; an Error::Kind::Internal error for anything malformed.
 Result<TriangleMesh> decode(const char *data, std::size_t size);
 
-/// @brief The limits the helper runs under for a file of @p fileBytes: address space (bytes)
-/// and wall-clock time (seconds). $VOXSMITH_IMPORT_TIME_LIMIT overrides the time's base.
-struct Limits
-{
-    std::uint64_t memoryBytes = 0;
-    double seconds = 0.0;
-};
-Limits limitsFor(std::uint64_t fileBytes);
+/// @brief The limits the helper runs under for a file of @p fileBytes: 2.5 GiB and 32 bytes
+/// per byte of file; 60 s and 4 s per MiB (helperprocess::timeLimit()).
+helperprocess::Limits limitsFor(std::uint64_t fileBytes);
 
 /// @brief Reads @p path with assimp in the helper at @p helper, under limitsFor(): its mesh, its
 /// error, or an error that says how the helper failed (a signal, a time-out, its memory).

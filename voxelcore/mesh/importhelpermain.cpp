@@ -31,17 +31,22 @@ int main(int argc, char **argv)
             options.forceAssimp = true;
     }
     try {
-        NullInterrupter none; // the caller cancels by ending this process
-        const Result<TriangleMesh> mesh = importmodule::loadInProcess(QFile::decodeName(argv[1]), options, none);
-        const QByteArray answer = importhelper::encode(mesh);
+        helperprocess::ProgressToCaller progress; // the caller cancels by ending this process
+        const Result<TriangleMesh> mesh = importmodule::loadInProcess(QFile::decodeName(argv[1]), options, progress);
         QFile out(QFile::decodeName(argv[2]));
-        if (!out.open(QIODevice::WriteOnly | QIODevice::Truncate) || out.write(answer) != answer.size() || !out.flush()) {
+        helperprocess::Writer w(&out);
+        bool written = out.open(QIODevice::WriteOnly | QIODevice::Truncate);
+        if (written) {
+            importhelper::encode(mesh, w);
+            written = w.finish() && out.flush();
+        }
+        if (!written) {
             std::fprintf(stderr, "cannot write the answer to %s\n", argv[2]);
             return 1;
         }
     } catch (const std::bad_alloc &) {
         std::fprintf(stderr, "out of memory\n");
-        return 3;
+        return helperprocess::OutOfMemoryExit;
     }
     return 0;
 }

@@ -1,0 +1,255 @@
+#include "formats/vdbhelper.h"
+
+#include <QFileInfo>
+
+#include <glm/common.hpp>
+#include <glm/vector_relational.hpp>
+
+#include <bit>
+#include <cmath>
+
+namespace voxsmith::vdbhelper {
+
+namespace {
+
+using helperprocess::Reader;
+using helperprocess::Writer;
+
+constexpr char InfoMagic[8] = {'V', 'X', 'S', 'V', 'D', 'B', 'I', '1'};
+constexpr char GridMagic[8] = {'V', 'X', 'S', 'G', 'R', 'I', 'D', '1'};
+
+Error malformed()
+{
+    return makeError(Error::Kind::Internal, QStringLiteral("the .vdb helper's answer is malformed"));
+}
+
+void header(Writer &w, const char (&magic)[8], const Error *error)
+{
+    w.raw(magic, sizeof magic);
+    w.pod(std::uint8_t(error == nullptr));
+    if (error) {
+        w.pod(std::int32_t(error->kind));
+        w.string(error->message);
+    }
+}
+
+/// Reads the magic and the error, if the answer is one: then @p error is set and false returned.
+bool readHeader(Reader &r, const char (&magic)[8], std::optional<Error> &error)
+{
+    const auto m = r.pod<std::array<char, 8>>();
+    if (!r.ok() || std::memcmp(m.data(), magic, sizeof magic) != 0) {
+        error = malformed();
+        return false;
+    }
+    if (r.pod<std::uint8_t>())
+        return r.ok();
+    const auto kind = r.pod<std::int32_t>();
+    const QString message = r.string();
+    error = (!r.ok() || kind < 0 || kind > int(Error::Kind::Internal)) ? malformed() : makeError(Error::Kind(kind), message);
+    return false;
+}
+
+void writeMap(Writer &w, const QMap<QString, QString> &map)
+{
+    w.pod(std::uint64_t(map.size()));
+    for (auto it = map.cbegin(); it != map.cend(); ++it) {
+        w.string(it.key());
+        w.string(it.value());
+    }
+}
+
+QMap<QString, QString> readMap(Reader &r)
+{
+    QMap<QString, QString> map;
+    const std::uint64_t n = r.count(16);
+    for (std::uint64_t i = 0; r.ok() && i < n; ++i) {
+        const QString key = r.string();
+        map[key] = r.string();
+    }
+    return map;
+}
+
+int popcount(const VoxelBlock::Mask &m)
+{
+    int n = 0;
+    for (std::uint64_t w : m)
+        n += std::popcount(w);
+    return n;
+}
+
+} // namespace
+
+QString helper()
+{
+    static const QString found = helperprocess::find(FileName);
+    return found;
+}
+
+std::uint64_t memoryBudget()
+{
+    const std::uint64_t ram = helperprocess::physicalMemoryBytes();
+    return ram ? ram / 2 : std::uint64_t(4) << 30;
+}
+
+helperprocess::Limits limitsFor(std::uint64_t fileBytes, bool inspect)
+{
+    helperprocess::Limits l;
+    l.memoryBytes = (std::uint64_t(5) << 29) + memoryBudget();
+    // Reading the descriptions takes milliseconds, and the GUI waits for it.
+    l.seconds = helperprocess::timeLimit(fileBytes, inspect ? 10.0 : 60.0, 4.0);
+    return l;
+}
+
+void encode(const Result<VdbFileInfo> &result, Writer &w)
+{
+    header(w, InfoMagic, result ? nullptr : &result.error());
+    if (!result)
+        return;
+    const VdbFileInfo &info = result.value();
+    writeMap(w, info.metadata);
+    w.pod(std::uint64_t(info.grids.size()));
+    for (const VdbGridInfo &g : info.grids) {
+        w.string(g.name);
+        w.string(g.valueType);
+        w.string(g.gridClass);
+        w.pod(g.activeVoxels);
+        w.pod(std::int32_t(g.role));
+    }
+}
+
+Result<VdbFileInfo> decodeInfo(const char *data, std::size_t size)
+{
+    Reader r(data, size);
+    std::optional<Error> error;
+    if (!readHeader(r, InfoMagic, error))
+        return error ? *error : malformed();
+    VdbFileInfo info;
+    info.metadata = readMap(r);
+    const std::uint64_t grids = r.count(28);
+    for (std::uint64_t i = 0; r.ok() && i < grids; ++i) {
+        VdbGridInfo g;
+        g.name = r.string();
+        g.valueType = r.string();
+        g.gridClass = r.string();
+        g.activeVoxels = r.pod<std::uint64_t>();
+        const auto role = r.pod<std::int32_t>();
+        if (role < 0 || role > int(VdbGridInfo::Role::None))
+            r.fail();
+        g.role = VdbGridInfo::Role(role);
+        info.grids.push_back(g);
+    }
+    if (!r.ok() || !r.atEnd())
+        return malformed();
+    return info;
+}
+
+void encode(const Result<VoxelGrid> &result, Writer &w)
+{
+    header(w, GridMagic, result ? nullptr : &result.error());
+    if (!result)
+        return;
+    const VoxelGrid &grid = result.value();
+    const GridSpec &spec = grid.spec();
+    w.pod(spec.origin);
+    w.pod(spec.voxelSize);
+    w.pod(spec.dims);
+    w.pod(std::uint8_t(grid.hasColour()));
+    w.pod(std::uint8_t(grid.hasNormals()));
+    writeMap(w, grid.metadata());
+    w.pod(std::uint64_t(grid.blocks().size()));
+    for (const auto &b : grid.blocks()) {
+        w.pod(b->origin());
+        w.pod(b->mask());
+        const bool shared = b->sharedCount() > 0;
+        w.pod(std::uint8_t(shared));
+        if (shared) {
+            w.pod(b->sharedMask());
+            w.pod(b->sharedValue());
+        }
+        w.array(b->attributes());
+    }
+}
+
+Result<VoxelGrid> decodeGrid(const char *data, std::size_t size)
+{
+    Reader r(data, size);
+    std::optional<Error> error;
+    if (!readHeader(r, GridMagic, error))
+        return error ? *error : malformed();
+    GridSpec spec;
+    spec.origin = r.pod<glm::dvec3>();
+    spec.voxelSize = r.pod<double>();
+    spec.dims = r.pod<glm::ivec3>();
+    const bool finite = std::isfinite(spec.origin.x) && std::isfinite(spec.origin.y) && std::isfinite(spec.origin.z)
+                        && std::isfinite(spec.voxelSize);
+    if (!r.ok() || !finite || !spec.isValid() || glm::any(glm::greaterThan(spec.dims, glm::ivec3(GridSpec::MaxResolution))))
+        return malformed();
+    VoxelGrid grid(spec);
+    grid.setHasColour(r.pod<std::uint8_t>() != 0);
+    grid.setHasNormals(r.pod<std::uint8_t>() != 0);
+    grid.metadata() = readMap(r);
+    constexpr std::size_t MinBlockBytes = sizeof(glm::ivec3) + sizeof(VoxelBlock::Mask) + 1 + 8;
+    const std::uint64_t blocks = r.count(MinBlockBytes);
+    for (std::uint64_t i = 0; r.ok() && i < blocks; ++i) {
+        const auto origin = r.pod<glm::ivec3>();
+        const auto mask = r.pod<VoxelBlock::Mask>();
+        VoxelBlock::Mask shared{};
+        VoxelAttributes value;
+        const bool hasShared = r.pod<std::uint8_t>() != 0;
+        if (hasShared) {
+            shared = r.pod<VoxelBlock::Mask>();
+            value = r.pod<VoxelAttributes>();
+        }
+        std::vector<VoxelAttributes> own = r.array<VoxelAttributes>();
+        VoxelBlock::Mask ownMask{};
+        bool subset = true;
+        for (std::size_t w = 0; w < mask.size(); ++w) {
+            subset = subset && (shared[w] & ~mask[w]) == 0;
+            ownMask[w] = mask[w] & ~shared[w];
+        }
+        // Every block on the grid, at a multiple of 8, with one attribute per voxel it owns.
+        const bool placed = origin == VoxelBlock::originOf(origin) && glm::all(glm::greaterThanEqual(origin, glm::ivec3(0)))
+                            && glm::all(glm::lessThan(origin, spec.dims));
+        if (!r.ok() || !subset || !placed || own.size() != std::size_t(popcount(ownMask)) || grid.findBlock(origin))
+            return malformed();
+        auto block = std::make_unique<VoxelBlock>(origin);
+        block->assignPacked(ownMask, std::move(own));
+        if (hasShared)
+            block->fillShared(shared, value);
+        grid.insertBlock(std::move(block));
+    }
+    if (!r.ok() || !r.atEnd())
+        return malformed();
+    return grid;
+}
+
+Result<VdbFileInfo> inspect(const QString &helper, const QString &path, Interrupter &interrupter)
+{
+    helperprocess::Job job;
+    job.program = helper;
+    job.input = path;
+    job.options << QStringLiteral("--inspect");
+    job.limits = limitsFor(std::uint64_t(QFileInfo(path).size()), true);
+    job.library = QStringLiteral("OpenVDB");
+    Result<VdbFileInfo> info = malformed();
+    if (const Result<void> ran = helperprocess::run(job, interrupter, [&](const char *data, std::size_t size) { info = decodeInfo(data, size); }); !ran)
+        return ran.error();
+    return info;
+}
+
+Result<VoxelGrid> read(const QString &helper, const QString &path, const QString &shapeGrid, Interrupter &interrupter)
+{
+    helperprocess::Job job;
+    job.program = helper;
+    job.input = path;
+    if (!shapeGrid.isEmpty())
+        job.options << QStringLiteral("--grid") << shapeGrid;
+    job.limits = limitsFor(std::uint64_t(QFileInfo(path).size()), false);
+    job.library = QStringLiteral("OpenVDB");
+    Result<VoxelGrid> grid = malformed();
+    if (const Result<void> ran = helperprocess::run(job, interrupter, [&](const char *data, std::size_t size) { grid = decodeGrid(data, size); }); !ran)
+        return ran.error();
+    return grid;
+}
+
+} // namespace voxsmith::vdbhelper

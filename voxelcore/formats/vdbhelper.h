@@ -1,0 +1,47 @@
+// Reading .vdb files through OpenVDB in a helper process (voxsmith-vdb-helper, helperprocess.h):
+// a crafted file that overflows a buffer in OpenVDB's decompression, loops or asks for tens of
+// gigabytes ends that process, and the caller (the GUI's Open, voxsmith-cli) reports it and keeps
+// its own work. The helper reads with openvdbreader.h's in-process functions and writes the file
+// description or the grid to the answer file; this side decodes it with every count checked.
+#pragma once
+
+#include "error.h"
+#include "formats/vdbfileinfo.h"
+#include "grid/voxelgrid.h"
+#include "helperprocess.h"
+#include "interrupter.h"
+
+#include <QString>
+
+#include <cstdint>
+
+namespace voxsmith::vdbhelper {
+
+/// @brief The helper's file name, looked for in the module folders (moduleloader.h).
+inline constexpr const char *FileName = "voxsmith-vdb-helper";
+
+/// @brief The helper found by helperprocess::find(), or empty: then OpenVDB runs in-process.
+QString helper();
+
+/// @brief The memory a .vdb's grid may take once read, in this process or the helper: half the
+/// machine's memory (the grid is held twice on its way, by the helper and by the caller).
+std::uint64_t memoryBudget();
+
+/// @brief The helper's limits for a file of @p fileBytes: memoryBudget() and 2.5 GiB for
+/// OpenVDB's own trees; 60 s to read a grid and 10 s to @p inspect, with 4 s per MiB
+/// (helperprocess::timeLimit()).
+helperprocess::Limits limitsFor(std::uint64_t fileBytes, bool inspect);
+
+void encode(const Result<VdbFileInfo> &info, helperprocess::Writer &out);
+void encode(const Result<VoxelGrid> &grid, helperprocess::Writer &out);
+/// @brief Decode what encode() wrote; an Error::Kind::Internal error for anything malformed
+/// (a block off the grid, counts that do not add up, a spec that is not valid).
+Result<VdbFileInfo> decodeInfo(const char *data, std::size_t size);
+Result<VoxelGrid> decodeGrid(const char *data, std::size_t size);
+
+/// @brief What inspectVdb() says of @p path, from the helper at @p helper.
+Result<VdbFileInfo> inspect(const QString &helper, const QString &path, Interrupter &interrupter);
+/// @brief What readVdb() reads from @p path (grid @p shapeGrid; empty: the default one).
+Result<VoxelGrid> read(const QString &helper, const QString &path, const QString &shapeGrid, Interrupter &interrupter);
+
+} // namespace voxsmith::vdbhelper

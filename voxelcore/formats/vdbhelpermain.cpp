@@ -1,0 +1,60 @@
+// voxsmith-vdb-helper INPUT ANSWER [--inspect | --grid NAME]: reads INPUT with OpenVDB and
+// writes what it holds (--inspect) or its grid, or the error, to ANSWER (vdbhelper.h's
+// encoding). Run by vdbhelper::inspect() and read() under memory and time limits, so that
+// whatever OpenVDB does with a hostile file (overflow, endless loop, gigabytes) ends only this
+// process.
+#include "formats/openvdbreader.h"
+#include "formats/vdbhelper.h"
+#include "processmemory.h"
+
+#include <QFile>
+#include <QString>
+
+#include <csignal>
+#include <cstdio>
+#include <new>
+
+int main(int argc, char **argv)
+{
+    using namespace voxsmith;
+    std::signal(SIGXFSZ, SIG_IGN);
+    useLargePagesForHeap(); // as voxsmith-cli does: a grid's many blocks fault in fewer pages
+    if (argc < 3) {
+        std::fprintf(stderr, "usage: voxsmith-vdb-helper INPUT ANSWER [--inspect | --grid NAME]\n");
+        return 2;
+    }
+    bool inspect = false;
+    QString grid;
+    for (int i = 3; i < argc; ++i) {
+        const QByteArray a(argv[i]);
+        if (a == "--inspect")
+            inspect = true;
+        else if (a == "--grid" && i + 1 < argc)
+            grid = QString::fromUtf8(argv[++i]);
+    }
+    try {
+        const QString input = QFile::decodeName(argv[1]);
+        QFile out(QFile::decodeName(argv[2]));
+        helperprocess::Writer w(&out);
+        bool written = out.open(QIODevice::WriteOnly | QIODevice::Truncate);
+        if (inspect) {
+            const Result<VdbFileInfo> info = inspectVdbInProcess(input);
+            if (written)
+                vdbhelper::encode(info, w);
+        } else {
+            helperprocess::ProgressToCaller progress; // the caller cancels by ending this process
+            const Result<VoxelGrid> read = readVdbInProcess(input, grid, progress);
+            if (written)
+                vdbhelper::encode(read, w);
+        }
+        written = written && w.finish() && out.flush();
+        if (!written) {
+            std::fprintf(stderr, "cannot write the answer to %s\n", argv[2]);
+            return 1;
+        }
+    } catch (const std::bad_alloc &) {
+        std::fprintf(stderr, "out of memory\n");
+        return helperprocess::OutOfMemoryExit;
+    }
+    return 0;
+}

@@ -1,0 +1,174 @@
+#include "helperprocess.h"
+
+#include "moduleloader.h"
+
+#include <QDir>
+#include <QElapsedTimer>
+#include <QFile>
+#include <QFileInfo>
+#include <QProcess>
+#include <QTemporaryFile>
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace voxsmith::helperprocess {
+
+namespace {
+
+QString signalName(int sig)
+{
+    const char *name = sigabbrev_np(sig);
+    return name ? QStringLiteral("signal %1, SIG%2").arg(sig).arg(QLatin1String(name)) : QStringLiteral("signal %1").arg(sig);
+}
+
+QString lastLine(const QByteArray &err)
+{
+    const QList<QByteArray> lines = err.trimmed().split('\n');
+    return lines.isEmpty() ? QString() : QString::fromUtf8(lines.last().trimmed()).left(300);
+}
+
+/// The newest percentage in what the helper printed since the last call (-1: none).
+int newestPercent(QProcess &p)
+{
+    int newest = -1;
+    while (p.canReadLine()) {
+        bool ok = false;
+        const int v = p.readLine().trimmed().toInt(&ok);
+        if (ok && v >= 0 && v <= 100)
+            newest = v;
+    }
+    return newest;
+}
+
+} // namespace
+
+double timeLimit(std::uint64_t fileBytes, double baseSeconds, double secondsPerMiB)
+{
+    bool ok = false;
+    const double base = qEnvironmentVariable("VOXSMITH_IMPORT_TIME_LIMIT").toDouble(&ok);
+    return (ok && base > 0.0 ? base : baseSeconds) + secondsPerMiB * double(fileBytes) / double(1 << 20);
+}
+
+std::uint64_t physicalMemoryBytes()
+{
+    const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+    return pages > 0 && size > 0 ? std::uint64_t(pages) * std::uint64_t(size) : 0;
+}
+
+QString find(const char *fileName)
+{
+    if (qEnvironmentVariableIsSet("VOXSMITH_IMPORT_IN_PROCESS"))
+        return QString();
+    return findModuleFile(fileName);
+}
+
+Error outOfMemory(const Job &job)
+{
+    return makeError(Error::Kind::Limit, QStringLiteral("cannot read %1: %2 ran out of the %3 GiB it may use for this file")
+                                             .arg(job.input, job.library).arg(double(job.limits.memoryBytes) / double(1ull << 30), 0, 'f', 1));
+}
+
+Result<void> run(const Job &job, Interrupter &interrupter, const std::function<void(const char *, std::size_t)> &answer)
+{
+    // The answer goes through shared memory where there is some (/dev/shm is tmpfs).
+    const QString folder = QFileInfo(QStringLiteral("/dev/shm")).isWritable() ? QStringLiteral("/dev/shm") : QDir::tempPath();
+    QTemporaryFile file(folder + QStringLiteral("/voxsmith-answer-XXXXXX"));
+    if (!file.open())
+        return makeError(Error::Kind::Internal, QStringLiteral("cannot create a file for the helper's answer in %1").arg(folder));
+
+    QProcess p;
+    p.setProgram(job.program);
+    p.setArguments(QStringList{job.input, file.fileName()} + job.options);
+    p.setStandardInputFile(QProcess::nullDevice());
+#ifndef VOXSMITH_ASAN
+    // An address-space limit; AddressSanitizer's shadow memory needs terabytes of it.
+    const rlim_t memory = rlim_t(job.limits.memoryBytes);
+    p.setChildProcessModifier([memory] {
+        const rlimit rl{memory, memory};
+        setrlimit(RLIMIT_AS, &rl);
+    });
+#endif
+    QElapsedTimer clock;
+    clock.start();
+    p.start();
+    if (!p.waitForStarted(30000))
+        return makeError(Error::Kind::Internal, QStringLiteral("the helper %1 could not start: %2").arg(job.program, p.errorString()));
+    int percent = -1;
+    while (!p.waitForFinished(50)) {
+        if (const int v = newestPercent(p); v >= 0)
+            percent = v;
+        const bool cancelled = interrupter.wasInterrupted(percent);
+        if (!cancelled && double(clock.elapsed()) / 1000.0 <= job.limits.seconds)
+            continue;
+        p.kill();
+        p.waitForFinished(5000);
+        if (cancelled)
+            return makeError(Error::Kind::Cancelled, QStringLiteral("reading %1 was cancelled").arg(job.input));
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2 was stopped after %3 s without finishing")
+                                                 .arg(job.input, job.library).arg(job.limits.seconds, 0, 'f', 0));
+    }
+    const QString said = lastLine(p.readAllStandardError());
+    const QString detail = said.isEmpty() ? QString() : QStringLiteral(": ") + said;
+    if (p.exitStatus() == QProcess::CrashExit) {
+        // QProcess keeps the signal that ended the helper as its exit code.
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2 failed on it (%3)%4")
+                                                 .arg(job.input, job.library, signalName(p.exitCode()), detail));
+    }
+    if (p.exitCode() == OutOfMemoryExit)
+        return outOfMemory(job);
+    const qint64 size = file.size();
+    if (p.exitCode() != 0 || size <= 0)
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2 failed on it (exit status %3)%4")
+                                                 .arg(job.input, job.library).arg(p.exitCode()).arg(detail));
+    // Mapped, not read: a large grid is not copied once more on its way in.
+    const uchar *data = file.map(0, size);
+    if (!data) {
+        const QByteArray bytes = file.readAll();
+        if (bytes.size() != size)
+            return makeError(Error::Kind::Internal, QStringLiteral("cannot read the helper's answer for %1").arg(job.input));
+        answer(bytes.constData(), std::size_t(bytes.size()));
+        return {};
+    }
+    answer(reinterpret_cast<const char *>(data), std::size_t(size));
+    return {};
+}
+
+bool ProgressToCaller::wasInterrupted(int percent)
+{
+    if (percent < 0 || percent > 100 || m_last.exchange(percent, std::memory_order_relaxed) == percent)
+        return false;
+    char line[8];
+    const int n = std::snprintf(line, sizeof line, "%d\n", percent);
+    // One write of a few bytes to a pipe is atomic: threads do not interleave their lines.
+    [[maybe_unused]] const ssize_t written = ::write(STDOUT_FILENO, line, std::size_t(n));
+    return false;
+}
+
+void Writer::raw(const void *data, std::size_t n)
+{
+    if (!n)
+        return;
+    constexpr qsizetype Piece = 1 << 20;
+    if (m_device && qsizetype(n) >= Piece) { // a large array goes straight through
+        finish();
+        m_ok = m_ok && m_device->write(static_cast<const char *>(data), qint64(n)) == qint64(n);
+        return;
+    }
+    m_buffer.append(static_cast<const char *>(data), qsizetype(n));
+    if (m_device && m_buffer.size() >= Piece)
+        finish();
+}
+
+bool Writer::finish()
+{
+    if (m_device) {
+        m_ok = m_ok && m_device->write(m_buffer) == m_buffer.size();
+        m_buffer.clear();
+    }
+    return m_ok;
+}
+
+} // namespace voxsmith::helperprocess
