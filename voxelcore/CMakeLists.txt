@@ -81,7 +81,7 @@ endfunction()
 
 # The import module: assimp's importers and Qt's image decoders, loaded by voxelcore on first
 # use, so that voxsmith-cli on an OBJ without textures starts without them (about 14 ms).
-voxsmith_module(voxsmith-import mesh/importplugin.cpp)
+voxsmith_module(voxsmith-import mesh/importplugin.cpp mesh/sceneconverter.h mesh/sceneconverter.cpp)
 target_link_libraries(voxsmith-import PRIVATE voxelcore voxsmith_options assimp::assimp Qt6::Gui)
 
 # The import helper: the import module run in a process of its own, under memory and time

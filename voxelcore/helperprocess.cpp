@@ -24,9 +24,14 @@ QString signalName(int sig)
     return name ? QStringLiteral("signal %1, SIG%2").arg(sig).arg(QLatin1String(name)) : QStringLiteral("signal %1").arg(sig);
 }
 
+/// What the helper last said on its standard error; a sanitizer's report by its summary line
+/// (its last line only names the process).
 QString lastLine(const QByteArray &err)
 {
     const QList<QByteArray> lines = err.trimmed().split('\n');
+    for (auto it = lines.crbegin(); it != lines.crend(); ++it)
+        if (it->startsWith("SUMMARY: "))
+            return QString::fromUtf8(it->trimmed()).left(300);
     return lines.isEmpty() ? QString() : QString::fromUtf8(lines.last().trimmed()).left(300);
 }
 

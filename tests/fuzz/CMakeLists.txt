@@ -1,11 +1,18 @@
-# Fuzz targets for the readers we own (OBJ with its MTL, .vox, .binvox). With VOXSMITH_FUZZ
+# Fuzz targets for the readers we own (OBJ with its MTL, .vox, .binvox) and for the import path
+# behind assimp (fuzz_scene: scenes made from the bytes, through the converter, the helper's
+# encoding and a voxelization). With VOXSMITH_FUZZ
 # (clang) they link libFuzzer and run-fuzzer.sh fuzzes each for a bounded time; otherwise they
 # get standalone.cpp's main(). Either way the suite replays the seed corpus and every crasher
 # found so far (regressions/<target>/) once per input.
 set(VOXSMITH_FUZZ_SECONDS 60 CACHE STRING "How long run-fuzzer.sh fuzzes each target in the fuzz_*_run tests")
-foreach(target obj vox binvox)
+foreach(target obj vox binvox scene)
     if(target STREQUAL "obj")
         add_executable(fuzz_${target} fuzz_obj.cpp fuzzinput.h)
+    elseif(target STREQUAL "scene")
+        # The import module's scene converter, built in: the target makes the scenes itself.
+        add_executable(fuzz_${target} fuzz_scene.cpp fuzzinput.h
+                       ${PROJECT_SOURCE_DIR}/voxelcore/mesh/sceneconverter.h ${PROJECT_SOURCE_DIR}/voxelcore/mesh/sceneconverter.cpp)
+        target_link_libraries(fuzz_${target} PRIVATE assimp::assimp Qt6::Gui)
     else()
         add_executable(fuzz_${target} fuzz_format.cpp fuzzinput.h)
         target_compile_definitions(fuzz_${target} PRIVATE VOXSMITH_FUZZ_EXTENSION="${target}")

@@ -1,0 +1,28 @@
+// From what assimp read to a TriangleMesh: the scene graph walked with its transforms, point
+// and line meshes counted and dropped, materials, their base colour and diffuse texture
+// (embedded ones decoded from memory). Part of the import module and of the fuzz_scene target
+// (tests/fuzz/), which feeds it scenes of any shape assimp's validation lets through.
+#pragma once
+
+#include "error.h"
+#include "interrupter.h"
+#include "mesh/meshimporter.h"
+#include "mesh/trianglemesh.h"
+
+#include <QString>
+
+class QImage;
+struct aiScene;
+
+namespace voxsmith {
+
+/// @brief Converts @p scene, read by assimp from @p path (which places textures named by a
+/// relative path) with aiProcess_ValidateDataStructure, aiProcess_Triangulate and
+/// aiProcess_SortByPType.
+Result<TriangleMesh> convertScene(const aiScene &scene, const QString &path, const MeshImporter::Options &options,
+                                  Interrupter &interrupter);
+
+/// @brief A decoded image as a Texture (RGBA8), named @p source; a null one for a null image.
+Texture textureOf(const QImage &image, QString source);
+
+} // namespace voxsmith
