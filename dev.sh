@@ -70,7 +70,7 @@ sanitize_suite() {
         cmake "$san" -DVOXSMITH_FUZZ_SECONDS="$seconds" >/dev/null
     fi
     local tests=(test_voxelgrid test_cpuvoxelizer test_solidfill test_meshimport test_vdbformat test_formats test_cli)
-    cmake --build "$san" --parallel "$(nproc)" --target "${tests[@]}" voxsmith voxsmith-cli fuzz_obj fuzz_vox fuzz_binvox
+    cmake --build "$san" --parallel "$(nproc)" --target "${tests[@]}" voxsmith voxsmith-cli fuzz_obj fuzz_vox fuzz_binvox fuzz_scene
     local pattern
     pattern="^($(IFS='|'; echo "${tests[*]}")|fuzz_.*)\$"
     # Leaks are looked for by the fuzzers (run-fuzzer.sh), not in the test programs: their GL

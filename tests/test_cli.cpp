@@ -15,6 +15,8 @@
 #include <QProcess>
 #include <QTest>
 
+#include <random>
+
 #include <sys/stat.h>
 
 using namespace voxsmith;
@@ -64,6 +66,8 @@ private Q_SLOTS:
     void batchScripts();
     void badOutputsAreRefusedBeforeWork();
     void importerFailuresAreContained();
+    void hostileInputTable_data();
+    void hostileInputTable();
 };
 
 void TestCli::voxelizesAMesh()
@@ -617,6 +621,84 @@ void TestCli::importerFailuresAreContained()
     QCOMPARE(vdb.code, 1);
     QVERIFY2(vdb.err.contains(QStringLiteral("error: cannot read ") + crasher + QStringLiteral(": OpenVDB failed on it (")), qPrintable(vdb.err));
     QVERIFY(!QFile::exists(out));
+}
+
+// The hostile-input table: every format we read, cut short, with bytes changed and as random
+// bytes with its extension. Each run ends within its time limit with exit status 0 and a
+// file, or 1, an error: line and no file (nor a temporary one); never a signal.
+void TestCli::hostileInputTable_data()
+{
+    QTest::addColumn<QString>("source");
+    QTest::addColumn<QString>("kind");
+    const QString voxels = test::scratchDir(QStringLiteral("hostilesrc"));
+    for (const char *ext : {"vdb", "vox", "binvox"}) {
+        const QString out = voxels + QStringLiteral("/sample.") + QLatin1String(ext);
+        if (!QFile::exists(out))
+            cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-r"), QStringLiteral("16"), QStringLiteral("-o"), out,
+                 QStringLiteral("--backend"), QStringLiteral("cpu")});
+    }
+    const QStringList sources{
+        test::assimpModel(QStringLiteral("OBJ/box.obj")),
+        test::assimpModel(QStringLiteral("PLY/cube.ply")),
+        test::assimpModel(QStringLiteral("PLY/cube_binary.ply")),
+        test::assimpModel(QStringLiteral("OFF/Cube.off")),
+        test::assimpModel(QStringLiteral("STL/triangle.stl")),
+        test::assimpModel(QStringLiteral("STL/Spider_binary.stl")),
+        test::assimpModel(QStringLiteral("glTF2/BoxTextured-glTF-Binary/BoxTextured.glb")),
+        test::assimpModel(QStringLiteral("glTF2/BoxTextured-glTF-Embedded/BoxTextured.gltf")),
+        test::assimpModel(QStringLiteral("FBX/box.fbx")),
+        test::assimpModel(QStringLiteral("Collada/cube_triangulate.dae")),
+        voxels + QStringLiteral("/sample.vdb"),
+        voxels + QStringLiteral("/sample.vox"),
+        voxels + QStringLiteral("/sample.binvox"),
+    };
+    for (const QString &source : sources)
+        for (const char *kind : {"cut at a half", "cut at a fifth", "bytes changed 1", "bytes changed 2", "bytes changed 3", "random bytes"})
+            QTest::addRow("%s, %s", qPrintable(QFileInfo(source).fileName()), kind) << source << QString::fromLatin1(kind);
+}
+
+void TestCli::hostileInputTable()
+{
+    QFETCH(QString, source);
+    QFETCH(QString, kind);
+    const QByteArray whole = test::readFile(source);
+    QVERIFY2(!whole.isEmpty(), qPrintable(source));
+    QByteArray bytes = whole;
+    std::mt19937 random(std::uint32_t(qHash(source) ^ qHash(kind)));
+    if (kind == QLatin1String("cut at a half"))
+        bytes = whole.left(whole.size() / 2);
+    else if (kind == QLatin1String("cut at a fifth"))
+        bytes = whole.left(whole.size() / 5);
+    else if (kind.startsWith(QLatin1String("bytes changed")))
+        for (int i = 0; i < 4; ++i)
+            bytes[qsizetype(random() % std::uint32_t(bytes.size()))] = char(random());
+    else
+        for (char &c : bytes)
+            c = char(random());
+    const QString ext = QFileInfo(source).suffix();
+    const QString dir = test::scratchDir(QStringLiteral("hostiletable"));
+    const QString input = dir + QStringLiteral("/input.") + ext;
+    QVERIFY(test::writeFile(input, bytes));
+    const bool voxels = ext == QLatin1String("vdb") || ext == QLatin1String("vox") || ext == QLatin1String("binvox");
+    const QString output = dir + (ext == QLatin1String("binvox") ? QStringLiteral("/out.vox") : QStringLiteral("/out.binvox"));
+    QFile::remove(output);
+    qputenv("VOXSMITH_IMPORT_TIME_LIMIT", "5");
+    QElapsedTimer clock;
+    clock.start();
+    const Run r = voxels ? cli({QStringLiteral("convert"), input, QStringLiteral("-o"), output})
+                         : cli({QStringLiteral("voxelize"), input, QStringLiteral("-r"), QStringLiteral("16"), QStringLiteral("-o"), output,
+                                QStringLiteral("--backend"), QStringLiteral("cpu")});
+    qunsetenv("VOXSMITH_IMPORT_TIME_LIMIT");
+    QVERIFY2(r.code == 0 || r.code == 1, qPrintable(QStringLiteral("exit %1: %2").arg(r.code).arg(r.err)));
+    QVERIFY2(clock.elapsed() < 60000, qPrintable(QStringLiteral("%1 ms").arg(clock.elapsed())));
+    if (r.code == 1) {
+        QVERIFY2(r.err.startsWith(QLatin1String("error: ")) || r.err.contains(QLatin1String("\nerror: ")), qPrintable(r.err));
+        QVERIFY(!QFile::exists(output));
+    } else {
+        QVERIFY2(QFileInfo(output).size() > 0, qPrintable(r.err));
+    }
+    for (const QString &f : QDir(dir).entryList(QDir::Files | QDir::Hidden))
+        QVERIFY2(f.startsWith(QLatin1String("input.")) || f == QFileInfo(output).fileName(), qPrintable(f));
 }
 
 QTEST_GUILESS_MAIN(TestCli)
