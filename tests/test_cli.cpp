@@ -66,6 +66,7 @@ private Q_SLOTS:
     void batchScripts();
     void badOutputsAreRefusedBeforeWork();
     void importerFailuresAreContained();
+    void namesThatAreNotUtf8();
     void hostileInputTable_data();
     void hostileInputTable();
 };
@@ -621,6 +622,21 @@ void TestCli::importerFailuresAreContained()
     QCOMPARE(vdb.code, 1);
     QVERIFY2(vdb.err.contains(QStringLiteral("error: cannot read ") + crasher + QStringLiteral(": OpenVDB failed on it (")), qPrintable(vdb.err));
     QVERIFY(!QFile::exists(out));
+}
+
+// Qt 6 takes arguments as UTF-8: a Latin-1 file name became another name, then "no such file".
+// It is said for what it is. (QProcess passes UTF-8 only, so a shell makes the byte.)
+void TestCli::namesThatAreNotUtf8()
+{
+    const QString dir = test::scratchDir(QStringLiteral("latin1cli"));
+    QProcess p;
+    p.start(QStringLiteral("/bin/sh"), {QStringLiteral("-c"), QStringLiteral("\"$0\" voxelize \"$(printf '%s/m\\374ll.obj')\" -o \"$1/out.vdb\"").arg(dir),
+                                        QStringLiteral(VOXSMITH_CLI), dir});
+    QVERIFY(p.waitForFinished(60000));
+    const QString err = QString::fromUtf8(p.readAllStandardError());
+    QCOMPARE(p.exitCode(), 1);
+    QVERIFY2(err.startsWith(QLatin1String("error: '")) && err.contains(QLatin1String("is not valid UTF-8")), qPrintable(err));
+    QVERIFY(!QFile::exists(dir + QStringLiteral("/out.vdb")));
 }
 
 // The hostile-input table: every format we read, cut short, with bytes changed and as random

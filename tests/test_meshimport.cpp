@@ -9,6 +9,8 @@
 #include <QFile>
 #include <QTest>
 
+#include <cstdio>
+
 #include <glm/geometric.hpp>
 
 #include <cmath>
@@ -34,6 +36,7 @@ private Q_SLOTS:
     void missingTextureWarns();
     void objReaderHostileCases();
     void mapKdOptionsBeforeTheName();
+    void namesThatAreNotUtf8();
     void gltfUrisStayInTheirFolder();
     void hugeTextureCoordinates();
     void hugePolygonsAreBounded();
@@ -361,6 +364,41 @@ void TestMeshImport::mapKdOptionsBeforeTheName()
     QCOMPARE(mesh->materialOf(2).texture, 0);
     const glm::vec4 red = mesh->textures()[0].sampleLinear(glm::vec2(0.5f));
     QCOMPARE(red, glm::vec4(1.0f, 0.0f, 0.0f, 1.0f));
+}
+
+// Names that are not UTF-8 (Windows tools write Latin-1 or Windows-1252) were "not found": Qt 6
+// takes file names as UTF-8 and cannot open, nor list, a file named by other bytes. Such a
+// name is found as Latin-1 (the file renamed to UTF-8, as unzip leaves it) or under its own
+// bytes (through POSIX calls).
+void TestMeshImport::namesThatAreNotUtf8()
+{
+    const QString dir = test::scratchDir(QStringLiteral("latin1"));
+    const QByteArray rawDir = QFile::encodeName(dir);
+    auto writeRaw = [&](const QByteArray &name, const QByteArray &bytes) {
+        QVERIFY(test::writeFile(dir + QStringLiteral("/staging"), bytes));
+        QVERIFY(::rename((rawDir + "/staging").constData(), (rawDir + '/' + name).constData()) == 0);
+    };
+    // Stored under their Latin-1 bytes: "m\xfcll.mtl" names "t\xe9.bmp".
+    writeRaw("m\xfcll.mtl", "newmtl a\nKd 1 1 1\nmap_Kd t\xe9.bmp\n");
+    writeRaw("t\xe9.bmp", bmp(0, 255, 0));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/raw.obj"), "mtllib m\xfcll.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0.5 0.5\nusemtl a\nf 1/1 2/1 3/1\n"));
+    // Renamed to UTF-8 on disk, still Latin-1 in the files: "caf\xe9.mtl" is café.mtl.
+    QVERIFY(test::writeFile(dir + QStringLiteral("/caf\u00e9.mtl"), "newmtl b\nKd 1 1 1\nmap_Kd \xe9t\xe9.bmp\n"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/\u00e9t\u00e9.bmp"), bmp(0, 0, 255)));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/renamed.obj"), "mtllib caf\xe9.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0.5 0.5\nusemtl b\nf 1/1 2/1 3/1\n"));
+    const struct
+    {
+        const char *obj;
+        glm::vec4 colour;
+    } cases[] = {{"raw.obj", {0.0f, 1.0f, 0.0f, 1.0f}}, {"renamed.obj", {0.0f, 0.0f, 1.0f, 1.0f}}};
+    for (const auto &c : cases) {
+        const Result<TriangleMesh> mesh = MeshImporter::load(dir + QLatin1Char('/') + QLatin1String(c.obj));
+        QVERIFY_OK(mesh);
+        QVERIFY2(mesh->report().warnings.isEmpty(), qPrintable(mesh->report().warnings.join(QLatin1Char(' '))));
+        QCOMPARE(int(mesh->textures().size()), 1);
+        QCOMPARE(mesh->materialOf(0).texture, 0);
+        QCOMPARE(mesh->textures()[0].sampleLinear(glm::vec2(0.5f)), c.colour);
+    }
 }
 
 // A glTF's buffer or image URI may not leave the file's folder: "../../etc/passwd" was read

@@ -10,6 +10,7 @@
 #include "voxelize/voxelizer.h"
 
 #include <QCoreApplication>
+#include <QUtf8StringView>
 #include <QDir>
 #include <QFileInfo>
 #include <QHash>
@@ -600,6 +601,14 @@ int run(int argc, char **argv)
     QCoreApplication app(argc, argv);
     QCoreApplication::setApplicationName(QStringLiteral("voxsmith-cli"));
     QCoreApplication::setApplicationVersion(QStringLiteral(VOXSMITH_VERSION));
+    // Qt 6 takes file names as UTF-8: one in another encoding (Latin-1 from an old archive)
+    // would become a different name and then "no such file". Say what it is instead.
+    for (int i = 1; i < argc; ++i)
+        if (!QUtf8StringView(argv[i]).isValidUtf8()) {
+            std::fprintf(stderr, "error: '%s' is not valid UTF-8 (a file name in another encoding?); Voxsmith reads file names in UTF-8 only: rename it, for example with convmv -f latin1 -t utf8\n",
+                         qPrintable(QString::fromUtf8(argv[i])));
+            return ExitFailure;
+        }
     QStringList args = QCoreApplication::arguments().mid(1);
     if (args.isEmpty()) {
         std::fputs(usageText, stderr);

@@ -23,6 +23,7 @@ struct Module
     void (*importMesh)(const QString *, const MeshImporter::Options *, Interrupter *, Result<TriangleMesh> *) = nullptr;
     void (*extensions)(QStringList *) = nullptr;
     bool (*imageFile)(const QString *, Texture *) = nullptr;
+    bool (*imageData)(const QByteArray *, const QString *, Texture *) = nullptr;
     QString error;
 };
 
@@ -36,7 +37,8 @@ const Module &module()
             return;
         Module found;
         if (!resolve(handle, "voxsmith_import_mesh", found.importMesh) || !resolve(handle, "voxsmith_import_extensions", found.extensions)
-            || !resolve(handle, "voxsmith_import_image_file", found.imageFile)) {
+            || !resolve(handle, "voxsmith_import_image_file", found.imageFile)
+            || !resolve(handle, "voxsmith_import_image_data", found.imageData)) {
             m.error = QStringLiteral("the import module lacks an entry point");
             return;
         }
@@ -86,6 +88,19 @@ Texture loadImage(const QString &path, QString &error)
     }
     Texture t;
     if (!m.imageFile(&path, &t))
+        error = QStringLiteral("it could not be decoded");
+    return t;
+}
+
+Texture loadImageData(const QByteArray &data, const QString &source, QString &error)
+{
+    const Module &m = module();
+    if (!m.imageData) {
+        error = m.error;
+        return {};
+    }
+    Texture t;
+    if (!m.imageData(&data, &source, &t))
         error = QStringLiteral("it could not be decoded");
     return t;
 }

@@ -30,4 +30,8 @@ QStringList meshExtensions();
 /// @p error set if it cannot be read or the module is missing.
 Texture loadImage(const QString &path, QString &error);
 
+/// @brief The same for an image file's bytes, read already (a file Qt cannot name: see
+/// objreader.cpp); the texture's source is @p source.
+Texture loadImageData(const QByteArray &data, const QString &source, QString &error);
+
 } // namespace voxsmith::importmodule

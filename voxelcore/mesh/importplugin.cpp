@@ -100,4 +100,10 @@ VOXSMITH_MODULE_EXPORT bool voxsmith_import_image_file(const QString *path, Text
     return !out->isNull();
 }
 
+VOXSMITH_MODULE_EXPORT bool voxsmith_import_image_data(const QByteArray *data, const QString *source, Texture *out)
+{
+    *out = textureOf(QImage::fromData(*data), *source);
+    return !out->isNull();
+}
+
 } // extern "C"

@@ -12,6 +12,13 @@
 #include <QFileInfo>
 #include <QHash>
 #include <QSet>
+#include <QUtf8StringView>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <climits>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -345,19 +352,84 @@ bool triangulate(const std::vector<glm::vec3> &pos, const std::uint32_t *poly, s
 struct MtlMaterial
 {
     glm::vec4 kd{1.0f};
-    QString texture;
+    QByteArray texture; ///< the file name's bytes, as the MTL has them
 };
 
 /// The most of a material library that is read: real ones are kilobytes, and an mtllib may
 /// name anything (/proc/self/pagemap, a sparse file of gigabytes).
 constexpr qint64 MaxMtlBytes = qint64(64) << 20;
+/// The most of a texture file read by its raw name (below): more than any image Qt decodes.
+constexpr qint64 MaxRawImageBytes = qint64(1) << 30;
 
-void parseMtl(const QString &path, QHash<QString, MtlMaterial> &out)
+/// A file an OBJ or MTL names, relative to the OBJ's folder. Qt 6 takes file names as UTF-8:
+/// a name that is not (Latin-1 or Windows-1252, as Windows tools write them) cannot be opened,
+/// nor even listed, through Qt. So such a name is looked for as Latin-1 (stored in UTF-8 on disk,
+/// as unzip and most copies leave it) and then under its own bytes, which only POSIX calls
+/// reach (`raw`).
+struct NamedFile
 {
-    QFile f(path);
-    if (!f.open(QIODevice::ReadOnly))
-        return;
-    const QByteArray data = f.read(MaxMtlBytes);
+    QString path;   ///< a path Qt opens
+    QByteArray raw; ///< or the bytes of one only POSIX calls open
+    QString key;    ///< one per file however it is spelled (canonical path)
+    explicit operator bool() const { return !path.isEmpty() || !raw.isEmpty(); }
+};
+
+NamedFile findNamed(const QDir &dir, QByteArray name)
+{
+    name.replace('\\', '/');
+    NamedFile f;
+    const bool utf8 = QUtf8StringView(name).isValidUtf8();
+    const QString asQt = dir.filePath(utf8 ? QString::fromUtf8(name) : QString::fromLatin1(name));
+    if (QFileInfo(asQt).isFile()) {
+        f.path = asQt;
+        f.key = QFileInfo(asQt).canonicalFilePath();
+        return f;
+    }
+    if (utf8)
+        return f;
+    const QByteArray raw = QFile::encodeName(dir.absolutePath()) + '/' + name;
+    struct stat st;
+    if (::stat(raw.constData(), &st) != 0 || !S_ISREG(st.st_mode))
+        return f;
+    f.raw = raw;
+    char resolved[PATH_MAX];
+    f.key = QStringLiteral("raw:") + QString::fromLatin1(QByteArray(::realpath(raw.constData(), resolved) ? resolved : raw.constData()).toHex());
+    return f;
+}
+
+/// Up to @p max bytes of a regular file named by raw bytes; empty when it cannot be read.
+QByteArray readRaw(const QByteArray &raw, qint64 max)
+{
+    const int fd = ::open(raw.constData(), O_RDONLY | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0)
+        return {};
+    QByteArray out;
+    struct stat st;
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+        out.resize(qsizetype(std::min<qint64>(max, qint64(st.st_size))));
+        qsizetype got = 0;
+        while (got < out.size()) {
+            const ssize_t n = ::read(fd, out.data() + got, std::size_t(out.size() - got));
+            if (n <= 0)
+                break;
+            got += n;
+        }
+        out.truncate(got);
+    }
+    ::close(fd);
+    return out;
+}
+
+QByteArray readNamed(const NamedFile &f, qint64 max)
+{
+    if (!f.raw.isEmpty())
+        return readRaw(f.raw, max);
+    QFile file(f.path);
+    return file.open(QIODevice::ReadOnly) ? file.read(max) : QByteArray();
+}
+
+void parseMtl(const QByteArray &data, QHash<QString, MtlMaterial> &out)
+{
     Sv text(data.constData(), std::size_t(data.size()));
     skipByteOrderMark(text);
     MtlMaterial *cur = nullptr;
@@ -404,7 +476,7 @@ void parseMtl(const QString &path, QHash<QString, MtlMaterial> &out)
                 }
                 r = trim(r);
             }
-            cur->texture = QString::fromUtf8(r.data(), qsizetype(r.size()));
+            cur->texture = QByteArray(r.data(), qsizetype(r.size()));
         }
     }
 }
@@ -471,20 +543,22 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
     QStringList seenLibs;
     for (const Chunk &c : chunks)
         for (const std::string &lib : c.mtllibs) {
-            const QString whole = QString::fromStdString(lib);
-            QStringList candidates{whole};
-            candidates << whole.split(QLatin1Char(' '), Qt::SkipEmptyParts);
-            for (const QString &cand : candidates) {
-                const QString p = dir.filePath(QString(cand).replace(QLatin1Char('\\'), QLatin1Char('/')));
-                if (seenLibs.contains(p) || !QFileInfo(p).isFile())
+            const QByteArray whole = QByteArray::fromStdString(lib);
+            QList<QByteArray> candidates{whole};
+            for (const QByteArray &part : whole.split(' '))
+                if (!part.isEmpty())
+                    candidates << part;
+            for (const QByteArray &cand : candidates) {
+                const NamedFile f = findNamed(dir, cand);
+                if (!f || seenLibs.contains(f.key))
                     continue;
-                seenLibs << p;
-                parseMtl(p, library);
+                seenLibs << f.key;
+                parseMtl(readNamed(f, MaxMtlBytes), library);
                 if (cand == whole)
                     break;
             }
             if (seenLibs.isEmpty())
-                report.warnings << QStringLiteral("material library '%1' not found; using white").arg(whole);
+                report.warnings << QStringLiteral("material library '%1' not found; using white").arg(QString::fromUtf8(whole));
         }
 
     QHash<QString, int> materialIndex, textureIndex; // textures by canonical path
@@ -502,32 +576,33 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
             if (options.loadTextures && !lib->texture.isEmpty()) {
                 // One decode per file, however the materials spell its name (t.png, ./t.png,
                 // sub/../t.png, a link to it): textures are keyed by their canonical path.
-                const QString rel = QString(lib->texture).replace(QLatin1Char('\\'), QLatin1Char('/'));
-                QString file;
-                for (const QString &cand : {dir.filePath(rel), dir.filePath(QFileInfo(rel).fileName())})
-                    if (QFileInfo(cand).isFile()) {
-                        file = QFileInfo(cand).canonicalFilePath();
-                        break;
-                    }
-                if (file.isEmpty()) {
-                    if (!missingTextures.contains(lib->texture)) {
-                        missingTextures.insert(lib->texture);
-                        report.warnings << QStringLiteral("texture '%1' not found; using the material colour").arg(lib->texture);
+                QByteArray rel = lib->texture;
+                rel.replace('\\', '/');
+                NamedFile file = findNamed(dir, rel);
+                if (!file)
+                    file = findNamed(dir, rel.mid(rel.lastIndexOf('/') + 1));
+                const QString said = QString::fromUtf8(lib->texture); // for messages
+                if (!file) {
+                    if (!missingTextures.contains(said)) {
+                        missingTextures.insert(said);
+                        report.warnings << QStringLiteral("texture '%1' not found; using the material colour").arg(said);
                     }
                     m.texture = -1;
                 } else {
-                    auto t = textureIndex.find(file);
+                    auto t = textureIndex.find(file.key);
                     if (t == textureIndex.end()) {
                         int index = -1;
                         QString why;
-                        Texture texture = importmodule::loadImage(file, why);
+                        const QString shown = file.raw.isEmpty() ? file.key : QString::fromUtf8(file.raw);
+                        Texture texture = file.raw.isEmpty() ? importmodule::loadImage(file.key, why)
+                                                             : importmodule::loadImageData(readRaw(file.raw, MaxRawImageBytes), shown, why);
                         if (texture.isNull()) {
-                            report.warnings << QStringLiteral("texture '%1' could not be read (%2); using the material colour").arg(file, why);
+                            report.warnings << QStringLiteral("texture '%1' could not be read (%2); using the material colour").arg(shown, why);
                         } else {
                             index = int(mesh.textures().size());
                             mesh.textures().push_back(std::move(texture));
                         }
-                        t = textureIndex.insert(file, index);
+                        t = textureIndex.insert(file.key, index);
                     }
                     m.texture = t.value();
                 }
