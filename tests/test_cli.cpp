@@ -14,10 +14,14 @@
 #include <QSet>
 #include <QProcess>
 #include <QTest>
+#include <QScopeGuard>
+#include <QThread>
 
+#include <csignal>
 #include <random>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 using namespace voxsmith;
 
@@ -67,6 +71,8 @@ private Q_SLOTS:
     void badOutputsAreRefusedBeforeWork();
     void importerFailuresAreContained();
     void namesThatAreNotUtf8();
+    void fullDisk();
+    void killedDuringExport();
     void hostileInputTable_data();
     void hostileInputTable();
 };
@@ -622,6 +628,60 @@ void TestCli::importerFailuresAreContained()
     QCOMPARE(vdb.code, 1);
     QVERIFY2(vdb.err.contains(QStringLiteral("error: cannot read ") + crasher + QStringLiteral(": OpenVDB failed on it (")), qPrintable(vdb.err));
     QVERIFY(!QFile::exists(out));
+}
+
+// A full disk (a 256 KiB tmpfs; mounting needs root, which CI has): the system's words, exit 1,
+// no file, and the file that was there before is untouched.
+void TestCli::fullDisk()
+{
+    if (::geteuid() != 0)
+        QSKIP("mounting a small tmpfs needs root");
+    const QString dir = test::scratchDir(QStringLiteral("fulldisk"));
+    const QByteArray mount = QFile::encodeName(dir);
+    QProcess m;
+    m.start(QStringLiteral("mount"), {QStringLiteral("-t"), QStringLiteral("tmpfs"), QStringLiteral("-o"), QStringLiteral("size=256k"), QStringLiteral("tmpfs"), dir});
+    QVERIFY(m.waitForFinished(30000));
+    QVERIFY2(m.exitCode() == 0, m.readAllStandardError().constData());
+    auto unmount = qScopeGuard([&] { QProcess::execute(QStringLiteral("umount"), {dir}); });
+    const QString out = dir + QStringLiteral("/out.vdb");
+    QVERIFY(test::writeFile(out, "the old file"));
+    const Run r = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-r"), QStringLiteral("256"), QStringLiteral("-o"), out,
+                       QStringLiteral("--backend"), QStringLiteral("cpu")});
+    QCOMPARE(r.code, 1);
+    QVERIFY2(r.err.contains(QStringLiteral("error: cannot write ") + out + QStringLiteral(": No space left on device")), qPrintable(r.err));
+    QCOMPARE(test::readFile(out), QByteArray("the old file"));
+    QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden), QStringList{QStringLiteral("out.vdb")});
+}
+
+// SIGKILL at any moment of a conversion that replaces a file: the old file or the whole new
+// one, never a part, and nothing else left in the folder (the file is written unnamed, with
+// O_TMPFILE, and linked in place when complete).
+void TestCli::killedDuringExport()
+{
+    const QString dir = test::scratchDir(QStringLiteral("killed"));
+    const QString out = dir + QStringLiteral("/out.vdb");
+    int whole = 0, old = 0;
+    for (int delay = 50; delay <= 1600; delay += 110) {
+        QVERIFY(test::writeFile(out, "the old file"));
+        QProcess p;
+        p.start(QStringLiteral(VOXSMITH_CLI), {QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-r"), QStringLiteral("384"),
+                                               QStringLiteral("-o"), out, QStringLiteral("--backend"), QStringLiteral("cpu")});
+        QVERIFY(p.waitForStarted());
+        QThread::msleep(std::uint64_t(delay));
+        ::kill(pid_t(p.processId()), SIGKILL);
+        p.waitForFinished(30000);
+        const QByteArray bytes = test::readFile(out);
+        if (bytes == "the old file") {
+            ++old;
+        } else {
+            const Result<VoxelGrid> g = VdbFormat().read(out);
+            QVERIFY2(g, qPrintable(QStringLiteral("killed after %1 ms: %2").arg(delay).arg(g ? QString() : g.error().message)));
+            QVERIFY(g->voxelCount() > 0);
+            ++whole;
+        }
+        QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden), QStringList{QStringLiteral("out.vdb")});
+    }
+    QVERIFY(old > 0); // some kills came before the end
 }
 
 // Qt 6 takes arguments as UTF-8: a Latin-1 file name became another name, then "no such file".
