@@ -18,15 +18,20 @@
 
 namespace voxsmith {
 
-Texture textureOf(const QImage &image, QString source)
+Texture textureOf(QImage image, QString source)
 {
     if (image.isNull())
         return {};
-    const QImage rgba = image.convertToFormat(QImage::Format_RGBA8888);
-    std::vector<std::uint32_t> texels(std::size_t(rgba.width()) * std::size_t(rgba.height()));
-    for (int y = 0; y < rgba.height(); ++y)
-        std::memcpy(texels.data() + std::size_t(y) * std::size_t(rgba.width()), rgba.constScanLine(y), std::size_t(rgba.width()) * 4);
-    return Texture(rgba.width(), rgba.height(), std::move(texels), std::move(source));
+    // Converted in place (a 32-bit image keeps its buffer; another one is freed once converted),
+    // so that at most two copies of an image are held at once, not three: an image near Qt's
+    // decoding limit stays within twice it.
+    image.convertTo(QImage::Format_RGBA8888);
+    const int w = image.width(), h = image.height();
+    std::vector<std::uint32_t> texels(std::size_t(w) * std::size_t(h));
+    for (int y = 0; y < h; ++y)
+        std::memcpy(texels.data() + std::size_t(y) * std::size_t(w), image.constScanLine(y), std::size_t(w) * 4);
+    image = QImage();
+    return Texture(w, h, std::move(texels), std::move(source));
 }
 
 namespace {
@@ -228,7 +233,7 @@ private:
                 report.warnings << QStringLiteral("embedded texture '%1' could not be decoded; using the material colour").arg(ref);
                 return {};
             }
-            return textureOf(image, QStringLiteral("embedded:%1").arg(ref));
+            return textureOf(std::move(image), QStringLiteral("embedded:%1").arg(ref));
         }
         QString rel = ref;
         rel.replace(QLatin1Char('\\'), QLatin1Char('/'));
@@ -242,7 +247,7 @@ private:
                 report.warnings << QStringLiteral("texture '%1' could not be decoded; using the material colour").arg(fi.filePath());
                 return {};
             }
-            return textureOf(image, fi.absoluteFilePath());
+            return textureOf(std::move(image), fi.absoluteFilePath());
         }
         report.warnings << QStringLiteral("texture '%1' not found; using the material colour").arg(ref);
         return {};

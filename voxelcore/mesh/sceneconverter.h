@@ -9,9 +9,8 @@
 #include "mesh/meshimporter.h"
 #include "mesh/trianglemesh.h"
 
+#include <QImage>
 #include <QString>
-
-class QImage;
 struct aiScene;
 
 namespace voxsmith {
@@ -23,6 +22,7 @@ Result<TriangleMesh> convertScene(const aiScene &scene, const QString &path, con
                                   Interrupter &interrupter);
 
 /// @brief A decoded image as a Texture (RGBA8), named @p source; a null one for a null image.
-Texture textureOf(const QImage &image, QString source);
+/// Taken by value and converted in place: at most two copies of it are held at once.
+Texture textureOf(QImage image, QString source);
 
 } // namespace voxsmith
