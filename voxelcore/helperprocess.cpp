@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <new>
 
 namespace voxsmith::helperprocess {
 
@@ -139,6 +140,27 @@ Result<void> run(const Job &job, Interrupter &interrupter, const std::function<v
     }
     answer(reinterpret_cast<const char *>(data), std::size_t(size));
     return {};
+}
+
+int serve(const char *answerPath, const std::function<void(Writer &)> &work)
+{
+    try {
+        QFile out(QFile::decodeName(answerPath));
+        Writer w(&out);
+        if (!out.open(QIODevice::WriteOnly | QIODevice::Truncate)) {
+            std::fprintf(stderr, "cannot write the answer to %s\n", answerPath);
+            return 1;
+        }
+        work(w);
+        if (!w.finish() || !out.flush()) {
+            std::fprintf(stderr, "cannot write the answer to %s\n", answerPath);
+            return 1;
+        }
+    } catch (const std::bad_alloc &) {
+        std::fprintf(stderr, "out of memory\n");
+        return OutOfMemoryExit;
+    }
+    return 0;
 }
 
 bool ProgressToCaller::wasInterrupted(int percent)

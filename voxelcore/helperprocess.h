@@ -66,6 +66,12 @@ Result<void> run(const Job &job, Interrupter &interrupter, const std::function<v
 /// @brief The helper's side: main()'s exit status for running out of memory.
 inline constexpr int OutOfMemoryExit = 3;
 
+class Writer;
+/// @brief The helper's side: runs @p work, which reads the input and encodes what it found
+/// into the Writer, onto the answer file @p answerPath. Returns main()'s exit status: 0, 1
+/// when the answer cannot be written, OutOfMemoryExit for std::bad_alloc.
+int serve(const char *answerPath, const std::function<void(Writer &answer)> &work);
+
 /// @brief The helper's side: an interrupter that reports progress on standard output, where
 /// run() reads it (one line per change of percentage). It never interrupts: the caller cancels
 /// by ending the helper.

@@ -223,33 +223,36 @@ Result<VoxelGrid> decodeGrid(const char *data, std::size_t size)
     return grid;
 }
 
-Result<VdbFileInfo> inspect(const QString &helper, const QString &path, Interrupter &interrupter)
+namespace {
+
+helperprocess::Job jobFor(const QString &helper, const QString &path, QStringList options, bool inspect)
 {
     helperprocess::Job job;
     job.program = helper;
     job.input = path;
-    job.options << QStringLiteral("--inspect");
-    job.limits = limitsFor(std::uint64_t(QFileInfo(path).size()), true);
+    job.options = std::move(options);
+    job.limits = limitsFor(std::uint64_t(QFileInfo(path).size()), inspect);
     job.library = QStringLiteral("OpenVDB");
+    return job;
+}
+
+} // namespace
+
+Result<VdbFileInfo> inspect(const QString &helper, const QString &path, Interrupter &interrupter)
+{
     Result<VdbFileInfo> info = malformed();
-    if (const Result<void> ran = helperprocess::run(job, interrupter, [&](const char *data, std::size_t size) { info = decodeInfo(data, size); }); !ran)
-        return ran.error();
-    return info;
+    const Result<void> ran = helperprocess::run(jobFor(helper, path, {QStringLiteral("--inspect")}, true), interrupter,
+                                                [&](const char *data, std::size_t size) { info = decodeInfo(data, size); });
+    return ran ? info : Result<VdbFileInfo>(ran.error());
 }
 
 Result<VoxelGrid> read(const QString &helper, const QString &path, const QString &shapeGrid, Interrupter &interrupter)
 {
-    helperprocess::Job job;
-    job.program = helper;
-    job.input = path;
-    if (!shapeGrid.isEmpty())
-        job.options << QStringLiteral("--grid") << shapeGrid;
-    job.limits = limitsFor(std::uint64_t(QFileInfo(path).size()), false);
-    job.library = QStringLiteral("OpenVDB");
+    const QStringList options = shapeGrid.isEmpty() ? QStringList() : QStringList{QStringLiteral("--grid"), shapeGrid};
     Result<VoxelGrid> grid = malformed();
-    if (const Result<void> ran = helperprocess::run(job, interrupter, [&](const char *data, std::size_t size) { grid = decodeGrid(data, size); }); !ran)
-        return ran.error();
-    return grid;
+    const Result<void> ran = helperprocess::run(jobFor(helper, path, options, false), interrupter,
+                                                [&](const char *data, std::size_t size) { grid = decodeGrid(data, size); });
+    return ran ? std::move(grid) : Result<VoxelGrid>(ran.error());
 }
 
 } // namespace voxsmith::vdbhelper

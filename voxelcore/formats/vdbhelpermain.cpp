@@ -12,7 +12,6 @@
 
 #include <csignal>
 #include <cstdio>
-#include <new>
 
 int main(int argc, char **argv)
 {
@@ -32,29 +31,13 @@ int main(int argc, char **argv)
         else if (a == "--grid" && i + 1 < argc)
             grid = QString::fromUtf8(argv[++i]);
     }
-    try {
-        const QString input = QFile::decodeName(argv[1]);
-        QFile out(QFile::decodeName(argv[2]));
-        helperprocess::Writer w(&out);
-        bool written = out.open(QIODevice::WriteOnly | QIODevice::Truncate);
+    const QString input = QFile::decodeName(argv[1]);
+    return helperprocess::serve(argv[2], [&](helperprocess::Writer &answer) {
         if (inspect) {
-            const Result<VdbFileInfo> info = inspectVdbInProcess(input);
-            if (written)
-                vdbhelper::encode(info, w);
+            vdbhelper::encode(inspectVdbInProcess(input), answer);
         } else {
             helperprocess::ProgressToCaller progress; // the caller cancels by ending this process
-            const Result<VoxelGrid> read = readVdbInProcess(input, grid, progress);
-            if (written)
-                vdbhelper::encode(read, w);
+            vdbhelper::encode(readVdbInProcess(input, grid, progress), answer);
         }
-        written = written && w.finish() && out.flush();
-        if (!written) {
-            std::fprintf(stderr, "cannot write the answer to %s\n", argv[2]);
-            return 1;
-        }
-    } catch (const std::bad_alloc &) {
-        std::fprintf(stderr, "out of memory\n");
-        return helperprocess::OutOfMemoryExit;
-    }
-    return 0;
+    });
 }

@@ -11,7 +11,6 @@
 
 #include <csignal>
 #include <cstdio>
-#include <new>
 
 int main(int argc, char **argv)
 {
@@ -30,23 +29,8 @@ int main(int argc, char **argv)
         else if (a == "--assimp")
             options.forceAssimp = true;
     }
-    try {
+    return helperprocess::serve(argv[2], [&](helperprocess::Writer &answer) {
         helperprocess::ProgressToCaller progress; // the caller cancels by ending this process
-        const Result<TriangleMesh> mesh = importmodule::loadInProcess(QFile::decodeName(argv[1]), options, progress);
-        QFile out(QFile::decodeName(argv[2]));
-        helperprocess::Writer w(&out);
-        bool written = out.open(QIODevice::WriteOnly | QIODevice::Truncate);
-        if (written) {
-            importhelper::encode(mesh, w);
-            written = w.finish() && out.flush();
-        }
-        if (!written) {
-            std::fprintf(stderr, "cannot write the answer to %s\n", argv[2]);
-            return 1;
-        }
-    } catch (const std::bad_alloc &) {
-        std::fprintf(stderr, "out of memory\n");
-        return helperprocess::OutOfMemoryExit;
-    }
-    return 0;
+        importhelper::encode(importmodule::loadInProcess(QFile::decodeName(argv[1]), options, progress), answer);
+    });
 }
