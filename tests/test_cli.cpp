@@ -621,6 +621,42 @@ void TestCli::importerFailuresAreContained()
     QVERIFY2(good.code == 0, qPrintable(good.err));
     QVERIFY2(good.out.startsWith(QLatin1String("1 triangles -> ")), qPrintable(good.out));
     qunsetenv("VOXSMITH_IMPORT_TIME_LIMIT");
+    // Ctrl+C reaches the whole process group, the helper too: the conversion is cancelled, in a
+    // moment, and said to be (the helper does not die of it before the caller decides).
+    {
+        QProcess p;
+        p.start(QStringLiteral("setsid"), {QStringLiteral("--wait"), QStringLiteral(VOXSMITH_CLI), QStringLiteral("voxelize"), dir + QStringLiteral("/hang.ply"),
+                                          QStringLiteral("-r"), QStringLiteral("16"), QStringLiteral("-o"), dir + QStringLiteral("/hang.vdb")});
+        QVERIFY(p.waitForStarted());
+        QThread::msleep(1500);
+        QCOMPARE(::kill(-pid_t(p.processId()), SIGINT), 0); // setsid made it the group's leader
+        QElapsedTimer clock;
+        clock.start();
+        QVERIFY(p.waitForFinished(20000));
+        QVERIFY(clock.elapsed() < 5000);
+        const QString err = QString::fromUtf8(p.readAllStandardError());
+        QVERIFY2(p.exitCode() != 0 && err.contains(QLatin1String("cancelled")) && !err.contains(QLatin1String("SIGINT")), qPrintable(err));
+        QVERIFY(!QFile::exists(dir + QStringLiteral("/hang.vdb")));
+    }
+    // A caller killed outright takes its helper with it: its watchdog was the caller.
+    {
+        auto helpersOn = [](const QString &input) {
+            int n = 0;
+            for (const QString &pid : QDir(QStringLiteral("/proc")).entryList(QDir::Dirs)) {
+                const QByteArray cmd = test::readFile(QStringLiteral("/proc/%1/cmdline").arg(pid));
+                n += cmd.contains("voxsmith-import-helper") && cmd.contains(QFile::encodeName(input));
+            }
+            return n;
+        };
+        const QString hang = dir + QStringLiteral("/hang.ply");
+        QProcess p;
+        p.start(QStringLiteral(VOXSMITH_CLI), {QStringLiteral("voxelize"), hang, QStringLiteral("-r"), QStringLiteral("16"), QStringLiteral("-o"), dir + QStringLiteral("/hang.vdb")});
+        QVERIFY(p.waitForStarted());
+        QTRY_COMPARE_WITH_TIMEOUT(helpersOn(hang), 1, 10000);
+        ::kill(pid_t(p.processId()), SIGKILL);
+        QVERIFY(p.waitForFinished(10000));
+        QTRY_COMPARE_WITH_TIMEOUT(helpersOn(hang), 0, 5000);
+    }
     // A .vdb on which OpenVDB overflows a heap buffer (tests/hostile/vdb): the .vdb helper ends.
     const QString crasher = QStringLiteral(VOXSMITH_SOURCE_DIR "/tests/hostile/vdb/leaf-byte-25810.vdb");
     const QString out = dir + QStringLiteral("/from-vdb.binvox");

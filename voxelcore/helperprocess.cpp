@@ -9,9 +9,11 @@
 #include <QProcess>
 #include <QTemporaryFile>
 
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <new>
 
@@ -89,14 +91,21 @@ Result<void> run(const Job &job, Interrupter &interrupter, const std::function<v
     p.setProgram(job.program);
     p.setArguments(QStringList{job.input, file.fileName()} + job.options);
     p.setStandardInputFile(QProcess::nullDevice());
-#ifndef VOXSMITH_ASAN
-    // An address-space limit; AddressSanitizer's shadow memory needs terabytes of it.
     const rlim_t memory = rlim_t(job.limits.memoryBytes);
     p.setChildProcessModifier([memory] {
+#ifndef VOXSMITH_ASAN
+        // An address-space limit; AddressSanitizer's shadow memory needs terabytes of it.
         const rlimit rl{memory, memory};
         setrlimit(RLIMIT_AS, &rl);
-    });
+#else
+        (void)memory;
 #endif
+        // Ctrl+C in a terminal reaches the whole process group: the caller's interrupter
+        // decides, and ends the helper itself. And a helper outlives no caller (its watchdog
+        // is the caller), however that ends.
+        std::signal(SIGINT, SIG_IGN);
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+    });
     QElapsedTimer clock;
     clock.start();
     p.start();
