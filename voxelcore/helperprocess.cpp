@@ -198,6 +198,33 @@ void Writer::raw(const void *data, std::size_t n)
         finish();
 }
 
+void writeHeader(Writer &w, const char (&magic)[8], const Error *error)
+{
+    w.raw(magic, sizeof magic);
+    w.pod(std::uint8_t(error == nullptr));
+    if (error) {
+        w.pod(std::int32_t(error->kind));
+        w.string(error->message);
+    }
+}
+
+bool readHeader(Reader &r, const char (&magic)[8], std::optional<Error> &error)
+{
+    error.reset();
+    char m[8];
+    for (char &c : m)
+        c = r.pod<char>();
+    if (!r.ok() || std::memcmp(m, magic, sizeof m) != 0)
+        return false;
+    if (r.pod<std::uint8_t>())
+        return r.ok();
+    const auto kind = r.pod<std::int32_t>();
+    const QString message = r.string();
+    if (r.ok() && kind >= 0 && kind <= int(Error::Kind::Internal))
+        error = makeError(Error::Kind(kind), message);
+    return false;
+}
+
 bool Writer::finish()
 {
     if (m_device) {

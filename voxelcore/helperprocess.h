@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <cstring>
 #include <functional>
+#include <optional>
 #include <type_traits>
 #include <vector>
 
@@ -190,5 +191,14 @@ private:
     std::size_t m_left;
     bool m_ok = true;
 };
+
+/// @brief The start of every answer: the helper's 8-byte @p magic, then whether a value follows
+/// or, when @p error is not null, that error (its kind and message).
+void writeHeader(Writer &w, const char (&magic)[8], const Error *error);
+
+/// @brief Reads what writeHeader() wrote. True when a value follows; false otherwise, with
+/// @p error set to the helper's error, or left empty when the header is malformed (a wrong
+/// magic, a cut, an unknown kind).
+bool readHeader(Reader &r, const char (&magic)[8], std::optional<Error> &error);
 
 } // namespace voxsmith::helperprocess

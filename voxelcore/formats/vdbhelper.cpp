@@ -14,6 +14,8 @@ namespace {
 
 using helperprocess::Reader;
 using helperprocess::Writer;
+using helperprocess::readHeader;
+using helperprocess::writeHeader;
 
 constexpr char InfoMagic[8] = {'V', 'X', 'S', 'V', 'D', 'B', 'I', '1'};
 constexpr char GridMagic[8] = {'V', 'X', 'S', 'G', 'R', 'I', 'D', '1'};
@@ -21,32 +23,6 @@ constexpr char GridMagic[8] = {'V', 'X', 'S', 'G', 'R', 'I', 'D', '1'};
 Error malformed()
 {
     return makeError(Error::Kind::Internal, QStringLiteral("the .vdb helper's answer is malformed"));
-}
-
-void header(Writer &w, const char (&magic)[8], const Error *error)
-{
-    w.raw(magic, sizeof magic);
-    w.pod(std::uint8_t(error == nullptr));
-    if (error) {
-        w.pod(std::int32_t(error->kind));
-        w.string(error->message);
-    }
-}
-
-/// Reads the magic and the error, if the answer is one: then @p error is set and false returned.
-bool readHeader(Reader &r, const char (&magic)[8], std::optional<Error> &error)
-{
-    const auto m = r.pod<std::array<char, 8>>();
-    if (!r.ok() || std::memcmp(m.data(), magic, sizeof magic) != 0) {
-        error = malformed();
-        return false;
-    }
-    if (r.pod<std::uint8_t>())
-        return r.ok();
-    const auto kind = r.pod<std::int32_t>();
-    const QString message = r.string();
-    error = (!r.ok() || kind < 0 || kind > int(Error::Kind::Internal)) ? malformed() : makeError(Error::Kind(kind), message);
-    return false;
 }
 
 void writeMap(Writer &w, const QMap<QString, QString> &map)
@@ -102,7 +78,7 @@ helperprocess::Limits limitsFor(std::uint64_t fileBytes, bool inspect)
 
 void encode(const Result<VdbFileInfo> &result, Writer &w)
 {
-    header(w, InfoMagic, result ? nullptr : &result.error());
+    writeHeader(w, InfoMagic, result ? nullptr : &result.error());
     if (!result)
         return;
     const VdbFileInfo &info = result.value();
@@ -145,7 +121,7 @@ Result<VdbFileInfo> decodeInfo(const char *data, std::size_t size)
 
 void encode(const Result<VoxelGrid> &result, Writer &w)
 {
-    header(w, GridMagic, result ? nullptr : &result.error());
+    writeHeader(w, GridMagic, result ? nullptr : &result.error());
     if (!result)
         return;
     const VoxelGrid &grid = result.value();

@@ -15,13 +15,9 @@ using helperprocess::Writer;
 
 void encode(const Result<TriangleMesh> &result, Writer &w)
 {
-    w.bytes(QByteArray(Magic, sizeof Magic));
-    w.pod(std::uint8_t(result.ok()));
-    if (!result) {
-        w.pod(std::int32_t(result.error().kind));
-        w.string(result.error().message);
+    helperprocess::writeHeader(w, Magic, result ? nullptr : &result.error());
+    if (!result)
         return;
-    }
     const TriangleMesh &m = result.value();
     w.array(m.positions());
     w.array(m.normals());
@@ -58,16 +54,9 @@ Result<TriangleMesh> decode(const char *data, std::size_t size)
 {
     const Error bad = makeError(Error::Kind::Internal, QStringLiteral("the import helper's answer is malformed"));
     Reader r(data, size);
-    const QString magic = r.string();
-    if (!r.ok() || magic != QString::fromLatin1(Magic, sizeof Magic))
-        return bad;
-    if (!r.pod<std::uint8_t>()) {
-        const auto kind = r.pod<std::int32_t>();
-        const QString message = r.string();
-        if (!r.ok() || kind < 0 || kind > int(Error::Kind::Internal))
-            return bad;
-        return makeError(Error::Kind(kind), message);
-    }
+    std::optional<Error> error;
+    if (!helperprocess::readHeader(r, Magic, error))
+        return error ? *error : bad;
     TriangleMesh m;
     m.positions() = r.array<glm::vec3>();
     m.normals() = r.array<glm::vec3>();
