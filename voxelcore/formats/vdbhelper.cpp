@@ -5,7 +5,6 @@
 #include <glm/common.hpp>
 #include <glm/vector_relational.hpp>
 
-#include <bit>
 #include <cmath>
 
 namespace voxsmith::vdbhelper {
@@ -43,14 +42,6 @@ QMap<QString, QString> readMap(Reader &r)
         map[key] = r.string();
     }
     return map;
-}
-
-int popcount(const VoxelBlock::Mask &m)
-{
-    int n = 0;
-    for (std::uint64_t w : m)
-        n += std::popcount(w);
-    return n;
 }
 
 } // namespace
@@ -186,7 +177,7 @@ Result<VoxelGrid> decodeGrid(const char *data, std::size_t size)
         // Every block on the grid, at a multiple of 8, with one attribute per voxel it owns.
         const bool placed = origin == VoxelBlock::originOf(origin) && glm::all(glm::greaterThanEqual(origin, glm::ivec3(0)))
                             && glm::all(glm::lessThan(origin, spec.dims));
-        if (!r.ok() || !subset || !placed || own.size() != std::size_t(popcount(ownMask)) || grid.findBlock(origin))
+        if (!r.ok() || !subset || !placed || own.size() != std::size_t(VoxelBlock::countOf(ownMask)) || grid.findBlock(origin))
             return malformed();
         auto block = std::make_unique<VoxelBlock>(origin);
         block->assignPacked(ownMask, std::move(own));

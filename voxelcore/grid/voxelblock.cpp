@@ -85,11 +85,7 @@ void VoxelBlock::dropEmptyShared()
 
 int VoxelBlock::sharedCount() const
 {
-    int n = 0;
-    if (m_shared)
-        for (std::uint64_t w : m_shared->mask)
-            n += std::popcount(w);
-    return n;
+    return m_shared ? countOf(m_shared->mask) : 0;
 }
 
 bool VoxelBlock::isTile() const
@@ -257,10 +253,7 @@ void VoxelBlock::assign(const Mask &mask, const VoxelAttributes *dense)
     m_shared.reset();
     m_mask = mask;
     m_attrs.clear();
-    int n = 0;
-    for (std::uint64_t w : mask)
-        n += std::popcount(w);
-    m_attrs.reserve(std::size_t(n));
+    m_attrs.reserve(std::size_t(countOf(mask)));
     for (int w = 0; w < Size / 64; ++w)
         for (std::uint64_t bits = mask[std::size_t(w)]; bits; bits &= bits - 1)
             m_attrs.push_back(dense[w * 64 + std::countr_zero(bits)]);
@@ -272,10 +265,7 @@ void VoxelBlock::assignPacked(const Mask &mask, std::vector<VoxelAttributes> pac
     m_shared.reset();
     m_mask = mask;
     m_attrs = std::move(packed);
-    std::size_t n = 0;
-    for (std::uint64_t w : mask)
-        n += std::size_t(std::popcount(w));
-    m_attrs.resize(n); // a caller's mismatch must not leave the block inconsistent
+    m_attrs.resize(std::size_t(countOf(mask))); // a caller's mismatch must not leave the block inconsistent
     updatePrefix();
 }
 

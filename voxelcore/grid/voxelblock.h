@@ -49,6 +49,14 @@ public:
     static int offsetOf(const glm::ivec3 &ijk) { return ((ijk.x & 7) << 6) | ((ijk.y & 7) << 3) | (ijk.z & 7); }
     static glm::ivec3 localOf(int offset) { return {offset >> 6, (offset >> 3) & 7, offset & 7}; }
     static glm::ivec3 originOf(const glm::ivec3 &ijk) { return ijk & glm::ivec3(~(Dim - 1)); }
+    /// @brief How many voxels @p mask holds.
+    static int countOf(const Mask &mask)
+    {
+        int n = 0;
+        for (std::uint64_t w : mask)
+            n += std::popcount(w);
+        return n;
+    }
 
     VoxelBlock(const VoxelBlock &other);
     VoxelBlock &operator=(const VoxelBlock &other);
