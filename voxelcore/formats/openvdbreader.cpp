@@ -42,11 +42,12 @@ QString badStructure(const QString &path)
     if (!f.open(QIODevice::ReadOnly))
         return QString();
     const qint64 size = f.size();
-    const QByteArray small = size < 4096 ? f.readAll() : QByteArray(); // map() refuses empty files
-    const uchar *mapped = size >= 4096 ? f.map(0, size) : nullptr;
-    if (size >= 4096 && !mapped)
+    if (size < 8)
+        return QStringLiteral("not an OpenVDB file");
+    const uchar *mapped = f.map(0, size);
+    if (!mapped)
         return QString(); // OpenVDB's to read, then
-    const char *begin = mapped ? reinterpret_cast<const char *>(mapped) : small.constData();
+    const char *begin = reinterpret_cast<const char *>(mapped);
     qint64 at = 0;
     auto take = [&](qint64 n) {
         if (n < 0 || n > size - at)
@@ -82,7 +83,7 @@ QString badStructure(const QString &path)
         return true;
     };
     const QString cut = QStringLiteral("the file ends inside its header");
-    if (size < 8 || std::memcmp(begin, " BDV\0\0\0\0", 8) != 0)
+    if (std::memcmp(begin, " BDV\0\0\0\0", 8) != 0)
         return QStringLiteral("not an OpenVDB file");
     std::int32_t version = 0;
     take(8);
