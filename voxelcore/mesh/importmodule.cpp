@@ -79,30 +79,35 @@ QStringList meshExtensions()
     return out;
 }
 
-Texture loadImage(const QString &path, QString &error)
+namespace {
+
+/// An image through one of the module's decoders (@p decode calls it, if @p available), with
+/// the errors both say.
+template<typename F>
+Texture decodeImage(bool available, const F &decode, QString &error)
 {
-    const Module &m = module();
-    if (!m.imageFile) {
-        error = m.error;
+    if (!available) {
+        error = module().error;
         return {};
     }
     Texture t;
-    if (!m.imageFile(&path, &t))
+    if (!decode(t))
         error = QStringLiteral("it could not be decoded");
     return t;
+}
+
+} // namespace
+
+Texture loadImage(const QString &path, QString &error)
+{
+    const Module &m = module();
+    return decodeImage(m.imageFile != nullptr, [&](Texture &t) { return m.imageFile(&path, &t); }, error);
 }
 
 Texture loadImageData(const QByteArray &data, const QString &source, QString &error)
 {
     const Module &m = module();
-    if (!m.imageData) {
-        error = m.error;
-        return {};
-    }
-    Texture t;
-    if (!m.imageData(&data, &source, &t))
-        error = QStringLiteral("it could not be decoded");
-    return t;
+    return decodeImage(m.imageData != nullptr, [&](Texture &t) { return m.imageData(&data, &source, &t); }, error);
 }
 
 } // namespace voxsmith::importmodule
