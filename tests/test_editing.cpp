@@ -145,6 +145,7 @@ private Q_SLOTS:
     void commandMemoryFollowsTheEdit();
     void incrementalFacesMatchFullRebuild();
     void facesCarryCornerOcclusion();
+    void facesMergeIntoRuns();
     void backgroundWorkOutOfMemory();
     void incrementalSliceImagesMatchFullRebuild();
     void paletteMergesSimilarColours();
@@ -390,7 +391,7 @@ void TestEditing::incrementalFacesMatchFullRebuild()
     for (int side = 0; side < FaceBuffer::Sides; ++side) {
         gpu[side] = live.faces(side);
         for (const FaceBuffer::Face &f : gpu[side])
-            QCOMPARE(int(f.rgba >> 24), side); // each array holds one side's faces
+            QCOMPARE(f.side(), side); // each array holds one side's faces
     }
     live.markUploaded();
     connect(&doc, &Document::changed, this, [&](Document::Change c, glm::ivec3 lo, glm::ivec3 hi) {
@@ -424,7 +425,7 @@ void TestEditing::incrementalFacesMatchFullRebuild()
             for (int side = 0; side < FaceBuffer::Sides; ++side) {
                 QVERIFY2(gpu[side] == live.faces(side), qPrintable(QStringLiteral("uploaded copy of side %1 after edit %2").arg(side).arg(i)));
                 for (const FaceBuffer::Face &f : live.faces(side))
-                    QVERIFY(f.size == 0.0f || int(f.rgba >> 24) == side);
+                    QVERIFY(f.isHole() || f.side() == side);
             }
         }
     }
@@ -545,6 +546,82 @@ void TestEditing::facesCarryCornerOcclusion()
     QVERIFY(full.sortedFaces() == faces.sortedFaces());
     // The bottom face (side 0) sees nothing below it.
     QCOMPARE(occlusionOf({7, 7, 7}, 0).value_or(99), 0u);
+}
+
+// Faces of one side and colour next to each other along the side's first axis are one run
+// (one triangle on the GPU), inside a block and at most FaceBuffer::MaxRun long; taken apart,
+// the runs are exactly the voxels' faces with their own corners' occlusion.
+void TestEditing::facesMergeIntoRuns()
+{
+    GridSpec spec;
+    spec.dims = {32, 16, 16};
+    VoxelGrid grid(spec);
+    grid.setHasColour(true);
+    // A row of 20 voxels along x from (2, 3, 3), crossing two block borders, red but for
+    // x = 12, with a voxel above (4, 3, 3) to give some corners occlusion.
+    for (int x = 2; x < 22; ++x) {
+        VoxelAttributes a;
+        a.samples = 1;
+        a.colour = x == 12 ? Rgba8{0, 0, 255, 255} : Rgba8{255, 0, 0, 255};
+        grid.setVoxel({x, 3, 3}, a);
+    }
+    VoxelAttributes above;
+    above.samples = 1;
+    above.colour = Rgba8{255, 0, 0, 255};
+    grid.setVoxel({4, 4, 4}, above);
+    grid.sortBlocks();
+    FaceBuffer faces;
+    faces.rebuild(grid);
+    // The +z side (1): u is x. Runs, whatever their corners' occlusion: x 2-7 (to the
+    // block's end), 8-11 (blue 12 breaks it), 12, 13-15, 16-21; and the top of (4, 4, 4).
+    std::vector<std::pair<int, int>> runs; // (x, length) of the row's +z runs
+    int top = 0;
+    for (const FaceBuffer::Face &f : faces.faces(1)) {
+        if (f.isHole())
+            continue;
+        QCOMPARE(f.side(), 1);
+        if (int(f.z) == 4)
+            ++top;
+        else
+            runs.emplace_back(int(f.x), f.length());
+    }
+    std::sort(runs.begin(), runs.end());
+    const std::vector<std::pair<int, int>> expected = {{2, 6}, {8, 4}, {12, 1}, {13, 3}, {16, 6}};
+    QCOMPARE(runs, expected);
+    QCOMPARE(top, 1);
+    // No run is longer than MaxRun: a full row of a block is two.
+    VoxelGrid row(spec);
+    for (int x = 0; x < 8; ++x)
+        row.setVoxel({x, 0, 0}, above);
+    FaceBuffer rowFaces;
+    rowFaces.rebuild(row);
+    QCOMPARE(rowFaces.runCount(1), std::size_t(2));
+    QCOMPARE(rowFaces.faceCount(1), std::size_t(8));
+    // Taken apart: every exposed face of every voxel once, with the occlusion of its own
+    // corners, as computed face by face.
+    std::vector<FaceBuffer::Face> single;
+    for (const auto &block : grid.blocks())
+        block->forEachOn([&](int off, const VoxelAttributes &a) {
+            const glm::ivec3 p = block->origin() + VoxelBlock::localOf(off);
+            for (int side = 0; side < FaceBuffer::Sides; ++side)
+                if (!grid.isOn(p + FaceBuffer::FaceSteps[side]))
+                    single.push_back({float(p.x), float(p.y), float(p.z), 1.0f, FaceBuffer::colourOf(grid, a) | (std::uint32_t(side) << 24),
+                                      FaceBuffer::occlusionOf(p, side, [&](const glm::ivec3 &q) { return grid.isOn(q); })});
+        });
+    QCOMPARE(faces.faceCount(), single.size());
+    const auto sorted = faces.sortedFaces();
+    QCOMPARE(sorted.size(), single.size());
+    std::sort(single.begin(), single.end(), [](const FaceBuffer::Face &a, const FaceBuffer::Face &b) {
+        return std::tie(a.x, a.y, a.z, a.size, a.rgba, a.occlusion) < std::tie(b.x, b.y, b.z, b.size, b.rgba, b.occlusion);
+    });
+    QVERIFY(sorted == single);
+    // (4, 4, 4) stands beside the cell in front of (4, 3, 3)'s top face, which the run from
+    // x = 2 holds third: its two corners at v = 1 (y) are occluded, one level each.
+    const auto top3 = std::find_if(sorted.begin(), sorted.end(), [](const FaceBuffer::Face &f) {
+        return glm::ivec3(int(f.x), int(f.y), int(f.z)) == glm::ivec3(4, 3, 3) && f.side() == 1;
+    });
+    QVERIFY(top3 != sorted.end());
+    QCOMPARE(top3->occlusion, (1u << FaceBuffer::cornerBit(0, 1)) | (1u << FaceBuffer::cornerBit(1, 1)));
 }
 
 // Work that runs out of memory in the background ends as a task that says so, instead of an

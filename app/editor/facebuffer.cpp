@@ -20,7 +20,62 @@ std::uint32_t FaceBuffer::colourOf(const VoxelGrid &grid, const VoxelAttributes 
     return std::uint32_t(a.colour.r) | (std::uint32_t(a.colour.g) << 8) | (std::uint32_t(a.colour.b) << 16);
 }
 
+void FaceBuffer::mergeRuns(std::vector<Face> &faces, std::size_t first, const glm::ivec3 &o)
+{
+    // Each face's index by side and place in the block, then every row along u in order.
+    std::array<std::int16_t, Sides * 512> at;
+    at.fill(-1);
+    std::array<int, Sides> perSide{};
+    for (std::size_t i = first; i < faces.size(); ++i) {
+        const Face &f = faces[i];
+        at[std::size_t(f.side() * 512 + VoxelBlock::offsetOf(glm::ivec3(int(f.x), int(f.y), int(f.z)) - o))] = std::int16_t(i - first);
+        ++perSide[std::size_t(f.side())];
+    }
+    thread_local std::vector<Face> runs;
+    runs.clear();
+    for (int side = 0; side < Sides; ++side) {
+        if (!perSide[std::size_t(side)])
+            continue;
+        const int axis = 2 - side / 2, u = (axis + 1) % 3, v = (axis + 2) % 3;
+        auto index = [&](int a, int b, int c) {
+            glm::ivec3 l;
+            l[axis] = a, l[v] = b, l[u] = c;
+            return at[std::size_t(side * 512 + VoxelBlock::offsetOf(l))];
+        };
+        for (int a = 0; a < 8; ++a)
+            for (int b = 0; b < 8; ++b)
+                for (int c = 0; c < 8; ++c) {
+                    const int i = index(a, b, c);
+                    if (i < 0)
+                        continue;
+                    Face run = faces[first + std::size_t(i)];
+                    int length = 1;
+                    while (c + 1 < 8 && length < MaxRun) {
+                        const int j = index(a, b, c + 1);
+                        if (j < 0 || faces[first + std::size_t(j)].colour() != run.colour())
+                            break;
+                        const Face &next = faces[first + std::size_t(j)];
+                        for (int cv = 0; cv < 2; ++cv)
+                            run.occlusion |= ((next.occlusion >> cornerBit(1, cv)) & 3u) << cornerBit(length + 1, cv);
+                        ++length;
+                        ++c;
+                    }
+                    run.rgba = (run.rgba & 0x07ffffffu) | (std::uint32_t(length - 1) << 27);
+                    runs.push_back(run);
+                }
+    }
+    faces.resize(first);
+    faces.insert(faces.end(), runs.begin(), runs.end());
+}
+
 void FaceBuffer::blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> &out)
+{
+    const std::size_t first = out.size();
+    singleFaces(grid, block, out);
+    mergeRuns(out, first, block.origin());
+}
+
+void FaceBuffer::singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> &out)
 {
     const glm::ivec3 o = block.origin();
     const VoxelBlock *nb[6];
@@ -106,7 +161,8 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
     struct Chunk
     {
         std::vector<Face> faces[Sides];
-        std::vector<std::array<std::uint32_t, Sides>> counts; // per block, faces per side
+        std::vector<std::array<std::uint32_t, Sides>> counts; // per block, entries per side
+        std::array<std::size_t, Sides> live{};               // voxel faces per side
     };
     const auto &blocks = grid.blocks();
     constexpr std::size_t ChunkBlocks = 256;
@@ -121,8 +177,9 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
             blockFaces(grid, *blocks[b], scratch);
             std::array<std::uint32_t, Sides> n{};
             for (const Face &f : scratch) {
-                chunk.faces[f.rgba >> 24].push_back(f);
-                ++n[f.rgba >> 24];
+                chunk.faces[f.side()].push_back(f);
+                ++n[std::size_t(f.side())];
+                chunk.live[std::size_t(f.side())] += std::size_t(f.length());
             }
             chunk.counts.push_back(n);
         }
@@ -146,13 +203,19 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
             const std::uint64_t k = edit::key(blocks[c * ChunkBlocks + i]->origin() / 8);
             for (int side = 0; side < Sides; ++side)
                 if (const std::size_t n = chunk.counts[i][std::size_t(side)]) {
-                    m_parts[side].slots.emplace(k, Slot{offset[side], n, n});
+                    std::size_t faces = 0;
+                    for (std::size_t j = offset[side]; j < offset[side] + n; ++j)
+                        faces += std::size_t(m_parts[side].faces[j].length());
+                    m_parts[side].slots.emplace(k, Slot{offset[side], n, n, faces});
                     offset[side] += n;
                 }
         }
     }
     for (Part &p : m_parts)
-        p.live = p.faces.size();
+        p.runs = p.faces.size();
+    for (const Chunk &chunk : chunks)
+        for (int side = 0; side < Sides; ++side)
+            m_parts[side].live += chunk.live[std::size_t(side)];
 }
 
 void FaceBuffer::markDirty(Part &part, std::size_t first, std::size_t last)
@@ -187,7 +250,8 @@ void FaceBuffer::writeSlot(Part &part, std::uint64_t k, const std::vector<Face> 
         markDirty(part, it->second.offset, it->second.offset + cap);
     }
     Slot &s = it->second;
-    part.live -= s.count;
+    part.live -= s.faces;
+    part.runs -= s.count;
     if (faces.size() > s.capacity) {
         hole(part, s.offset, s.offset + s.count);
         markDirty(part, s.offset, s.offset + s.count);
@@ -200,7 +264,11 @@ void FaceBuffer::writeSlot(Part &part, std::uint64_t k, const std::vector<Face> 
     if (oldCount > faces.size())
         hole(part, s.offset + faces.size(), s.offset + oldCount);
     s.count = faces.size();
-    part.live += s.count;
+    s.faces = 0;
+    for (const Face &f : faces)
+        s.faces += std::size_t(f.length());
+    part.live += s.faces;
+    part.runs += s.count;
     markDirty(part, s.offset, s.offset + std::max({oldCount, s.count, std::size_t(1)}));
     if (s.count == 0) {
         // Keep no slot for an empty block; its room stays a hole until the next compaction.
@@ -216,7 +284,7 @@ void FaceBuffer::rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, s
     const std::uint64_t k = edit::key(origin / 8);
     std::vector<Face> side[Sides];
     for (const Face &f : scratch)
-        side[f.rgba >> 24].push_back(f);
+        side[f.side()].push_back(f);
     for (int s = 0; s < Sides; ++s)
         writeSlot(m_parts[s], k, side[s]);
 }
@@ -262,7 +330,7 @@ void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::
     }
     // Compact once holes outweigh faces: a full rebuild, uploaded whole.
     for (const Part &p : m_parts)
-        if (p.faces.size() > 16384 && p.faces.size() > 2 * p.live + 16384) {
+        if (p.faces.size() > 16384 && p.faces.size() > 2 * p.runs + 16384) {
             rebuild(grid);
             return;
         }

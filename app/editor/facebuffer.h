@@ -22,16 +22,45 @@ namespace voxsmith {
 class FaceBuffer
 {
 public:
+    /// @brief One entry of a side's array: a run of 1 to MaxRun faces of one colour, next to
+    /// each other along the face's first axis u = (axis + 1) % 3, from the voxel at (x, y, z)
+    /// on. The GPU draws a run as one triangle, so runs cut the triangles a software
+    /// rasterizer is sent by about 1.7 on scanned meshes.
     struct Face
     {
         float x, y, z, size;
-        std::uint32_t rgba; ///< sRGB colour in the low 24 bits, the face (0-5: -z +z -y +y -x +x) in the high 8
-        /// Ambient occlusion of the face's four corners, two bits each (0: open, 3: in a
-        /// corner), at bit 2 * (u + 2 v) for the corner at (u, v) in {0, 1} along the face's
-        /// axes (axis + 1) % 3 and (axis + 2) % 3.
+        /// sRGB colour in the low 24 bits, the side (0-5: -z +z -y +y -x +x) in bits 24-26,
+        /// the run's length less one in bits 27-29.
+        std::uint32_t rgba;
+        /// Ambient occlusion of the run's corners, two bits each (0: open, 3: in a corner),
+        /// at cornerBit(i, v) for the corner at (i, v), i in [0, length()] along u and v in
+        /// {0, 1} along (axis + 2) % 3. For one face that is bit 2 * (u + 2 v).
         std::uint32_t occlusion = 0;
+        int side() const { return int((rgba >> 24) & 7u); }
+        int length() const { return int((rgba >> 27) & 7u) + 1; }
+        std::uint32_t colour() const { return rgba & 0xffffffu; }
+        bool isHole() const { return size == 0.0f; }
         friend bool operator==(const Face &, const Face &) = default;
     };
+    static constexpr int MaxRun = 7;
+    static constexpr int cornerBit(int i, int v) { return i < 2 ? 2 * i + 4 * v : 4 * i + 2 * v; }
+    /// @brief Calls @p f with each face of a run on its own (length 1, its own corners).
+    template<class F>
+    static void forEachFaceOf(const Face &run, F &&f)
+    {
+        const int axis = 2 - run.side() / 2, u = (axis + 1) % 3;
+        for (int i = 0; i < run.length(); ++i) {
+            Face one = run;
+            float *p = &one.x;
+            p[u] += float(i) * run.size;
+            one.rgba = run.rgba & 0x07ffffffu;
+            one.occlusion = 0;
+            for (int c = 0; c < 2; ++c)
+                for (int v = 0; v < 2; ++v)
+                    one.occlusion |= ((run.occlusion >> cornerBit(i + c, v)) & 3u) << cornerBit(c, v);
+            f(one);
+        }
+    }
     static_assert(sizeof(Face) == 24);
     /// @brief The occlusion of a face of voxel @p p on side @p side, from the voxels around
     /// the cell in front of it (@p on answers whether a voxel is set).
@@ -67,19 +96,21 @@ public:
 
     /// @brief The array of one side's faces to draw, holes included.
     const std::vector<Face> &faces(int side) const { return m_parts[side].faces; }
-    /// @brief Faces that are not holes, of every side or of one.
+    /// @brief Voxel faces (not runs, not holes), of every side or of one.
     std::size_t faceCount() const;
     std::size_t faceCount(int side) const { return m_parts[side].live; }
-    /// @brief Calls @p f for every face that is not a hole.
+    /// @brief Runs that are not holes, of one side: the triangles drawn for it.
+    std::size_t runCount(int side) const { return m_parts[side].runs; }
+    /// @brief Calls @p f for every voxel face, each on its own (runs taken apart).
     template<class F>
     void forEachFace(F &&f) const
     {
         for (const Part &p : m_parts)
             for (const Face &face : p.faces)
-                if (face.size != 0.0f)
-                    f(face);
+                if (!face.isHole())
+                    forEachFaceOf(face, f);
     }
-    /// @brief The faces that are not holes, sorted: equal for two buffers that show the same.
+    /// @brief The voxel faces, sorted: equal for two buffers that show the same.
     std::vector<Face> sortedFaces() const;
 
     /// @brief Changes of one side's array since the last call to markUploaded(): index ranges
@@ -88,7 +119,7 @@ public:
     bool wholeChanged() const { return m_whole; }
     void markUploaded();
 
-    /// @brief The faces of one block, given the grid around it (appended to @p out).
+    /// @brief The faces of one block, given the grid around it, in runs (appended to @p out).
     static void blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> &out);
     /// @brief About how many voxels can show a face: every voxel of its own, and a side's
     /// worth (64) per block whose voxels share a value (a solid's inside shows at most that).
@@ -98,19 +129,22 @@ public:
 private:
     struct Slot
     {
-        std::size_t offset = 0, count = 0, capacity = 0;
+        std::size_t offset = 0, count = 0, capacity = 0; // entries
+        std::size_t faces = 0; // voxel faces in them
     };
     struct Part
     {
         std::vector<Face> faces;
         std::unordered_map<std::uint64_t, Slot> slots; // block origin -> slot
-        std::size_t live = 0;
+        std::size_t live = 0, runs = 0; // voxel faces, entries that are not holes
         std::vector<std::pair<std::size_t, std::size_t>> dirty;
     };
     void rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, std::vector<Face> &scratch);
     void writeSlot(Part &part, std::uint64_t key, const std::vector<Face> &faces);
     void markDirty(Part &part, std::size_t first, std::size_t last);
     static void hole(Part &part, std::size_t first, std::size_t last);
+    static void singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> &out);
+    static void mergeRuns(std::vector<Face> &faces, std::size_t first, const glm::ivec3 &origin);
 
     Part m_parts[Sides];
     bool m_hasColour = false;

@@ -33,17 +33,22 @@ constexpr std::size_t SoftwareMovingBudget = 60'000;
 constexpr std::size_t HardwareMovingBudget = 8'000'000;
 constexpr std::uint64_t RestBudget = 8'000'000; // voxels shown one by one; beyond, cells of 2^k
 
-// The voxel faces' vertex shaders. The face (0-5: -z, +z, -y, +y, -x, +x) comes from the
-// colour's alpha byte, the corner from the vertex's index. Coarse levels draw one instance per
-// face (a strip of four vertices); full detail draws plain triangles, six vertices per face,
-// that fetch their face from a buffer texture: a software rasterizer runs its pipeline once
-// per instance, so a million instances cost far more than one draw of six million vertices.
+// The voxel faces' vertex shaders. The side (0-5: -z, +z, -y, +y, -x, +x) comes from the
+// colour's alpha byte. Coarse levels draw one instance per face (a strip of four vertices).
+// Full detail draws one triangle per run of faces (FaceBuffer::Face), three vertices that fetch
+// their run from a buffer texture: a right triangle with legs twice the run's sides, whose half
+// outside the run the fragment shader discards. A software rasterizer's time goes to the
+// vertices and triangles it is sent, not to pixels (at 512 a face is about a pixel), so one
+// triangle a run instead of two a face draws about three times as fast; and it runs its
+// pipeline once per instance, so a million instances would cost far more than one draw of
+// three million vertices.
 const char *voxelVsCommon = R"(#version 330 core
 uniform mat4 uViewProjection;
-uniform vec3 uLight, uFill, uUp; // key light, fill light (camera side), the model's up
-out vec3 vColour;
-out vec2 vFace; // position on the face, one unit a face (or cell)
-const vec3 normals[6] = vec3[6](vec3(0, 0, -1), vec3(0, 0, 1), vec3(0, -1, 0), vec3(0, 1, 0), vec3(-1, 0, 0), vec3(1, 0, 0));
+// The run's colour word (FaceBuffer::Face::rgba) and occlusion, for the fragment shader: as
+// few outputs as can be, since a software rasterizer sets up each one for every triangle.
+flat out uvec2 vRun;
+out vec2 vFace; // position on the run, one unit a face (or cell)
+// Each face's corners counter-clockwise seen from outside; the first is at (0, 0) on the face.
 const ivec3 corners[24] = ivec3[24](
     ivec3(0, 0, 0), ivec3(0, 1, 0), ivec3(1, 1, 0), ivec3(1, 0, 0),
     ivec3(0, 0, 1), ivec3(1, 0, 1), ivec3(1, 1, 1), ivec3(0, 1, 1),
@@ -51,25 +56,22 @@ const ivec3 corners[24] = ivec3[24](
     ivec3(0, 1, 0), ivec3(0, 1, 1), ivec3(1, 1, 1), ivec3(1, 1, 0),
     ivec3(0, 0, 0), ivec3(0, 0, 1), ivec3(0, 1, 1), ivec3(0, 1, 0),
     ivec3(1, 0, 0), ivec3(1, 1, 0), ivec3(1, 1, 1), ivec3(1, 0, 1));
-// The occlusion (0-3) at corner k of a face: two bits at 2 * (u + 2 v), see FaceBuffer::Face.
-uint occlusionAt(int face, int k, uint occlusion)
+// Corner k (0-3) of a face, or with far = true the big triangle's corner beyond it: the first
+// corner plus twice the way to corner k, stretched along u by the run's length.
+vec3 cornerOf(int face, int k, bool far, float length)
 {
-    ivec3 c = corners[face * 4 + k];
-    int axis = 2 - face / 2;
-    return (occlusion >> uint(2 * (c[(axis + 1) % 3] + 2 * c[(axis + 2) % 3]))) & 3u;
+    vec3 c = vec3(corners[face * 4 + k]);
+    if (!far)
+        return c;
+    vec3 c0 = vec3(corners[face * 4]);
+    int u = (3 - face / 2) % 3; // (axis + 1) % 3
+    return c0 + 2.0 * (c - c0) * (c[u] != c0[u] ? length : 1.0);
 }
-void emitCorner(vec4 posSize, vec3 colour, int face, int k, uint occlusion)
+void emitCorner(vec4 posSize, uint rgba, vec3 c, uint occlusion)
 {
-    ivec3 ci = corners[face * 4 + k];
-    vec3 c = vec3(ci);
     gl_Position = uViewProjection * vec4(posSize.xyz + c * posSize.w, 1.0);
-    vec3 n = normals[face];
-    // A light per face from a few directions, as voxel editors shade: the key light, a
-    // dimmer fill from the other side, sky from above; then the corner's occlusion.
-    float shade = 0.28 + 0.5 * max(dot(n, uLight), 0.0) + 0.17 * max(dot(n, uFill), 0.0) + 0.12 * (dot(n, uUp) * 0.5 + 0.5);
-    float ao = 1.0 - 0.17 * float(occlusionAt(face, k, occlusion));
-    vColour = colour * shade * ao;
-    int axis = 2 - face / 2;
+    vRun = uvec2(rgba, occlusion);
+    int axis = 2 - int((rgba >> 24) & 7u) / 2;
     vFace = vec2(c[(axis + 1) % 3], c[(axis + 2) % 3]);
 }
 )";
@@ -79,37 +81,64 @@ layout(location = 3) in vec4 iColour;
 const int strip[4] = int[4](0, 1, 3, 2); // two triangles, counter-clockwise
 void main()
 {
-    emitCorner(iPosSize, iColour.rgb, int(iColour.a * 255.0 + 0.5), strip[gl_VertexID], 0u);
+    uvec4 c = uvec4(iColour * 255.0 + 0.5);
+    emitCorner(iPosSize, c.r | (c.g << 8) | (c.b << 16) | (c.a << 24), cornerOf(int(c.a), strip[gl_VertexID], false, 1.0), 0u);
 }
 )";
 const char *voxelVsMain = R"(
-uniform usamplerBuffer uFaces; // six words a face: x, y, z, size (floats), rgba, occlusion
-// Two triangles a face, split along the diagonal whose corners are less occluded than the
-// other's, so that occlusion shades smoothly.
-const int triangles[12] = int[12](0, 1, 2, 0, 2, 3, 1, 2, 3, 1, 3, 0);
+uniform usamplerBuffer uFaces; // six words a run: x, y, z, size (floats), rgba, occlusion
 void main()
 {
-    int base = (gl_VertexID / 6) * 6;
+    int k = gl_VertexID % 3;
+#ifdef RGB32_FACES // two texels of three words (OpenGL 4.0): a third of the fetches
+    int base = (gl_VertexID / 3) * 2;
+    uvec3 a = texelFetch(uFaces, base).rgb, b = texelFetch(uFaces, base + 1).rgb;
+    vec4 posSize = vec4(uintBitsToFloat(a), uintBitsToFloat(b.x));
+    uint rgba = b.y, occlusion = b.z;
+#else
+    int base = (gl_VertexID / 3) * 6;
     vec4 posSize = vec4(uintBitsToFloat(texelFetch(uFaces, base).r), uintBitsToFloat(texelFetch(uFaces, base + 1).r),
                         uintBitsToFloat(texelFetch(uFaces, base + 2).r), uintBitsToFloat(texelFetch(uFaces, base + 3).r));
     uint rgba = texelFetch(uFaces, base + 4).r;
     uint occlusion = texelFetch(uFaces, base + 5).r;
-    int face = int(rgba >> 24);
-    vec3 colour = vec3(float(rgba & 255u), float((rgba >> 8) & 255u), float((rgba >> 16) & 255u)) / 255.0;
-    bool flip = occlusionAt(face, 0, occlusion) + occlusionAt(face, 2, occlusion) > occlusionAt(face, 1, occlusion) + occlusionAt(face, 3, occlusion);
-    emitCorner(posSize, colour, face, triangles[(flip ? 6 : 0) + gl_VertexID % 6], occlusion);
+#endif
+    // The triangle's corners: the run's first corner, then the far ones past its second and
+    // fourth.
+    emitCorner(posSize, rgba, cornerOf(int((rgba >> 24) & 7u), k == 0 ? 0 : (k == 1 ? 1 : 3), k != 0, float((rgba >> 27) & 7u) + 1.0), occlusion);
 }
 )";
-// Voxel edges: a darker line of about a pixel along each face's border, faded out where faces
-// get smaller than a few pixels, so that distant voxels show no moire.
+// The run's faces lie where vFace is in [0, length] x [0, 1] (the rest of a full-detail
+// triangle is discarded). The corners' occlusion (two bits each, at FaceBuffer::cornerBit()) is
+// blended bilinearly across each face. Voxel edges: a darker line of about a pixel along each
+// face's border, faded out where faces get smaller than a few pixels, so that distant voxels
+// show no moire.
 const char *voxelFs = R"(#version 330 core
-in vec3 vColour;
+flat in uvec2 vRun;
 in vec2 vFace;
+uniform vec3 uLight, uFill, uUp; // key light, fill light (camera side), the model's up
 uniform bool uEdges;
 out vec4 fragColour;
+const vec3 normals[6] = vec3[6](vec3(0, 0, -1), vec3(0, 0, 1), vec3(0, -1, 0), vec3(0, 1, 0), vec3(-1, 0, 0), vec3(1, 0, 0));
+uint cornerAt(int i, int v)
+{
+    return (vRun.y >> uint(i < 2 ? 2 * i + 4 * v : 4 * i + 2 * v)) & 3u;
+}
 void main()
 {
-    vec3 c = vColour;
+    float length = float((vRun.x >> 27) & 7u) + 1.0;
+    if (vFace.x > length + 0.001 || vFace.y > 1.001)
+        discard;
+    vec2 uv = clamp(vFace, vec2(0.0), vec2(length, 1.0));
+    int i = min(int(uv.x), int(length) - 1);
+    float t = uv.x - float(i);
+    float occlusion = mix(mix(float(cornerAt(i, 0)), float(cornerAt(i + 1, 0)), t),
+                          mix(float(cornerAt(i, 1)), float(cornerAt(i + 1, 1)), t), uv.y);
+    // A light per face from a few directions, as voxel editors shade: the key light, a
+    // dimmer fill from the other side, sky from above; then the corners' occlusion.
+    vec3 n = normals[(vRun.x >> 24) & 7u];
+    float shade = 0.28 + 0.5 * max(dot(n, uLight), 0.0) + 0.17 * max(dot(n, uFill), 0.0) + 0.12 * (dot(n, uUp) * 0.5 + 0.5);
+    vec3 colour = vec3(float(vRun.x & 255u), float((vRun.x >> 8) & 255u), float((vRun.x >> 16) & 255u)) / 255.0;
+    vec3 c = colour * shade * (1.0 - 0.17 * occlusion);
     if (uEdges) {
         vec2 perPixel = max(fwidth(vFace), vec2(1e-6));
         vec2 f = fract(vFace);
@@ -331,7 +360,9 @@ void VolumeView::initializeGL()
                              .arg(m_renderer).arg(f.majorVersion()).arg(f.minorVersion()));
         return;
     }
-    m_voxelProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, QByteArray(voxelVsCommon) + voxelVsMain);
+    // Three-word texels in a buffer texture came with OpenGL 4.0.
+    m_rgb32Faces = f.version() >= qMakePair(4, 0) || context()->hasExtension("GL_ARB_texture_buffer_object_rgb32");
+    m_voxelProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, QByteArray(voxelVsCommon) + (m_rgb32Faces ? "#define RGB32_FACES\n" : "") + voxelVsMain);
     m_voxelProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, voxelFs);
     m_coarseProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, QByteArray(voxelVsCommon) + coarseVsMain);
     m_coarseProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, voxelFs);
@@ -351,7 +382,7 @@ void VolumeView::initializeGL()
         b.bind();
         b.allocate(int(sizeof(Instance)));
         glBindTexture(GL_TEXTURE_BUFFER, m_faceTextures[side]);
-        glTexBuffer(GL_TEXTURE_BUFFER, GL_R32UI, b.bufferId());
+        glTexBuffer(GL_TEXTURE_BUFFER, m_rgb32Faces ? GL_RGB32UI : GL_R32UI, b.bufferId());
     }
     glBindTexture(GL_TEXTURE_BUFFER, 0);
     glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &m_maxTexels);
@@ -588,8 +619,10 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
             // Only voxels with a face to show: a solid's inside stays out of the map.
             faces.clear();
             FaceBuffer::blockFaces(grid, *block, faces);
-            for (const FaceBuffer::Face &f : faces)
-                cells.emplace(cellKey(glm::ivec3(int(f.x), int(f.y), int(f.z)) / baseScale), f.rgba & 0xffffffu);
+            for (const FaceBuffer::Face &run : faces)
+                FaceBuffer::forEachFaceOf(run, [&](const FaceBuffer::Face &f) {
+                    cells.emplace(cellKey(glm::ivec3(int(f.x), int(f.y), int(f.z)) / baseScale), f.colour());
+                });
         }
         out->levels.push_back(cellFaces(cells, baseScale));
         return out;
@@ -802,10 +835,10 @@ void VolumeView::paintGL()
                     continue;
                 // A buffer texture holds at least 64k texels (OpenGL 3.3), 128M on llvmpipe and
                 // current GPUs: far more than the faces of the grids shown voxel by voxel.
-                const std::size_t n = std::min(m_faces.faces(side).size(), std::size_t(m_maxTexels) / 6);
+                const std::size_t n = std::min(m_faces.faces(side).size(), std::size_t(m_maxTexels) / (m_rgb32Faces ? 2 : 6));
                 glBindTexture(GL_TEXTURE_BUFFER, m_faceTextures[side]);
                 m_sentFaces += m_faces.faceCount(side);
-                glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * n)); // holes are degenerate
+                glDrawArrays(GL_TRIANGLES, 0, GLsizei(3 * n)); // holes are degenerate
             }
             glBindTexture(GL_TEXTURE_BUFFER, 0);
             m_faceVao.release();

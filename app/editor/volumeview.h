@@ -249,6 +249,7 @@ private:
     QOpenGLBuffer m_instanceBuffer[FaceBuffer::Sides]; // one per side of the faces
     GLuint m_faceTextures[FaceBuffer::Sides] = {};      // buffer textures over m_instanceBuffer
     GLint m_maxTexels = 0;
+    bool m_rgb32Faces = false; // the face textures' texels hold three words (else one)
     QOpenGLBuffer m_coarseBuffer{QOpenGLBuffer::VertexBuffer};
     QOpenGLBuffer m_lineBuffer{QOpenGLBuffer::VertexBuffer};
     std::vector<float> m_meshLines; // x y z r g b per vertex, in index space
