@@ -100,8 +100,11 @@ void measureFps(MainWindow *w)
     }
     const double slices = frames * 1000.0 / double(t.elapsed());
     std::printf("first picture of the voxels %.2f s after the process started\n", g_firstPicture);
-    std::printf("3D view %dx%d: %.1f fps full detail (%zu faces), %.1f fps while moving; slice view %dx%d scrubbing %.1f fps; %s\n",
-                v->width(), v->height(), still, v->faceCount(), moving, s->width(), s->height(), slices, qPrintable(w->statusSummary()));
+    std::size_t rectangles = 0;
+    for (int side = 0; side < FaceBuffer::Sides; ++side)
+        rectangles += v->faceBuffer().rectangleCount(side);
+    std::printf("3D view %dx%d: %.1f fps full detail (%zu faces in %zu rectangles), %.1f fps while moving; slice view %dx%d scrubbing %.1f fps; %s\n",
+                v->width(), v->height(), still, v->faceCount(), rectangles, moving, s->width(), s->height(), slices, qPrintable(w->statusSummary()));
 }
 } // namespace
 

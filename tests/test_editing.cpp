@@ -13,6 +13,8 @@
 #include "sliceview.h"
 #include "voxelize/voxelizer.h"
 
+#include <glm/geometric.hpp>
+
 #include <QApplication>
 #include <QSignalSpy>
 #include <QTest>
@@ -145,7 +147,7 @@ private Q_SLOTS:
     void commandMemoryFollowsTheEdit();
     void incrementalFacesMatchFullRebuild();
     void facesCarryCornerOcclusion();
-    void facesMergeIntoRuns();
+    void facesMergeIntoRectangles();
     void backgroundWorkOutOfMemory();
     void incrementalSliceImagesMatchFullRebuild();
     void paletteMergesSimilarColours();
@@ -379,6 +381,17 @@ void TestEditing::commandMemoryFollowsTheEdit()
     QVERIFY2(ratio > 30 && ratio < 200, qPrintable(QString::number(ratio)));
 }
 
+// Faces in a side's array that are not a voxel's face on that side (a voxel with nothing there).
+static int facesNotOnTheirSide(const VoxelGrid &grid, const FaceBuffer &faces, int side)
+{
+    int wrong = 0;
+    for (const FaceBuffer::Face &f : faces.faces(side))
+        FaceBuffer::forEachFaceOf(f, side, [&](const FaceBuffer::VoxelFace &v) {
+            wrong += int(v.side != side || !grid.isOn(v.voxel) || grid.isOn(v.voxel + FaceBuffer::FaceSteps[side]));
+        });
+    return wrong;
+}
+
 void TestEditing::incrementalFacesMatchFullRebuild()
 {
     Document doc;
@@ -390,8 +403,7 @@ void TestEditing::incrementalFacesMatchFullRebuild()
     std::vector<FaceBuffer::Face> gpu[FaceBuffer::Sides];
     for (int side = 0; side < FaceBuffer::Sides; ++side) {
         gpu[side] = live.faces(side);
-        for (const FaceBuffer::Face &f : gpu[side])
-            QCOMPARE(f.side(), side); // each array holds one side's faces
+        QCOMPARE(facesNotOnTheirSide(doc.grid(), live, side), 0); // each array holds one side's faces
     }
     live.markUploaded();
     connect(&doc, &Document::changed, this, [&](Document::Change c, glm::ivec3 lo, glm::ivec3 hi) {
@@ -424,8 +436,7 @@ void TestEditing::incrementalFacesMatchFullRebuild()
             QVERIFY2(live.sortedFaces() == full.sortedFaces(), qPrintable(QStringLiteral("after edit %1").arg(i)));
             for (int side = 0; side < FaceBuffer::Sides; ++side) {
                 QVERIFY2(gpu[side] == live.faces(side), qPrintable(QStringLiteral("uploaded copy of side %1 after edit %2").arg(side).arg(i)));
-                for (const FaceBuffer::Face &f : live.faces(side))
-                    QVERIFY(f.isHole() || f.side() == side);
+                QCOMPARE(facesNotOnTheirSide(doc.grid(), live, side), 0);
             }
         }
     }
@@ -525,8 +536,8 @@ void TestEditing::facesCarryCornerOcclusion()
     faces.rebuild(grid);
     auto occlusionOf = [&](glm::ivec3 v, int side) -> std::optional<std::uint32_t> {
         std::optional<std::uint32_t> out;
-        faces.forEachFace([&](const FaceBuffer::Face &f) {
-            if (glm::ivec3(int(f.x), int(f.y), int(f.z)) == v && int(f.rgba >> 24) == side)
+        faces.forEachFace([&](const FaceBuffer::VoxelFace &f) {
+            if (f.voxel == v && f.side == side)
                 out = f.occlusion;
         });
         return out;
@@ -548,17 +559,17 @@ void TestEditing::facesCarryCornerOcclusion()
     QCOMPARE(occlusionOf({7, 7, 7}, 0).value_or(99), 0u);
 }
 
-// Faces of one side and colour next to each other along the side's first axis are one run
-// (one triangle on the GPU), inside a block and at most FaceBuffer::MaxRun long; taken apart,
-// the runs are exactly the voxels' faces with their own corners' occlusion.
-void TestEditing::facesMergeIntoRuns()
+// Faces of one side and colour next to each other are one rectangle (one triangle on the GPU),
+// inside a block, as many faces as its corners' occlusion has room for; taken apart, the
+// rectangles are exactly the voxels' faces with their own corners' occlusion.
+void TestEditing::facesMergeIntoRectangles()
 {
     GridSpec spec;
     spec.dims = {32, 16, 16};
     VoxelGrid grid(spec);
     grid.setHasColour(true);
     // A row of 20 voxels along x from (2, 3, 3), crossing two block borders, red but for
-    // x = 12, with a voxel above (4, 3, 3) to give some corners occlusion.
+    // x = 12, with a voxel at (4, 4, 4) to give some corners occlusion.
     for (int x = 2; x < 22; ++x) {
         VoxelAttributes a;
         a.samples = 1;
@@ -572,56 +583,72 @@ void TestEditing::facesMergeIntoRuns()
     grid.sortBlocks();
     FaceBuffer faces;
     faces.rebuild(grid);
-    // The +z side (1): u is x. Runs, whatever their corners' occlusion: x 2-7 (to the
-    // block's end), 8-11 (blue 12 breaks it), 12, 13-15, 16-21; and the top of (4, 4, 4).
-    std::vector<std::pair<int, int>> runs; // (x, length) of the row's +z runs
+    // The +z side (1): u is x, v is y. Rectangles of one row, whatever their corners'
+    // occlusion: x 2-7 (to the block's end), 8-11 (blue 12 breaks it), 12, 13-15, 16-21; and
+    // the top of (4, 4, 4).
+    std::vector<std::pair<int, int>> rects; // (x, width) of the row's +z rectangles
     int top = 0;
     for (const FaceBuffer::Face &f : faces.faces(1)) {
         if (f.isHole())
             continue;
-        QCOMPARE(f.side(), 1);
+        QCOMPARE(f.height(), 1);
         if (int(f.z) == 4)
             ++top;
         else
-            runs.emplace_back(int(f.x), f.length());
+            rects.emplace_back(int(f.x), f.width());
     }
-    std::sort(runs.begin(), runs.end());
+    std::sort(rects.begin(), rects.end());
     const std::vector<std::pair<int, int>> expected = {{2, 6}, {8, 4}, {12, 1}, {13, 3}, {16, 6}};
-    QCOMPARE(runs, expected);
+    QCOMPARE(rects, expected);
     QCOMPARE(top, 1);
-    // No run is longer than MaxRun: a full row of a block is two.
-    VoxelGrid row(spec);
+    QCOMPARE(faces.rectangleCount(1), std::size_t(6));
+    // A floor of one block, 8 x 8: its top is 8 x 2 rectangles, the most whose 9 x 3 corners
+    // fit (MaxCorners); a row of 8 is one.
+    VoxelGrid floor(spec);
     for (int x = 0; x < 8; ++x)
-        row.setVoxel({x, 0, 0}, above);
-    FaceBuffer rowFaces;
-    rowFaces.rebuild(row);
-    QCOMPARE(rowFaces.runCount(1), std::size_t(2));
-    QCOMPARE(rowFaces.faceCount(1), std::size_t(8));
+        for (int y = 0; y < 8; ++y)
+            floor.setVoxel({x, y, 0}, above);
+    FaceBuffer floorFaces;
+    floorFaces.rebuild(floor);
+    QCOMPARE(floorFaces.rectangleCount(1), std::size_t(4));
+    QCOMPARE(floorFaces.faceCount(1), std::size_t(64));
+    for (const FaceBuffer::Face &f : floorFaces.faces(1))
+        QVERIFY(f.width() == 8 && f.height() == 2);
+    QCOMPARE(floorFaces.rectangleCount(4), std::size_t(1)); // the -x side: u = y, one row of 8
     // Taken apart: every exposed face of every voxel once, with the occlusion of its own
     // corners, as computed face by face.
-    std::vector<FaceBuffer::Face> single;
+    // A sphere's shell too, whose faces make rectangles of every shape and corners of every
+    // level.
+    for (int x = 0; x < 32; ++x)
+        for (int y = 0; y < 16; ++y)
+            for (int z = 8; z < 16; ++z) {
+                const glm::vec3 d = glm::vec3(x, y, z) - glm::vec3(16.0f, 8.0f, 16.0f);
+                if (glm::dot(d, d) < 49.0f && glm::dot(d, d) > 25.0f)
+                    grid.setVoxel({x, y, z}, above);
+            }
+    grid.sortBlocks();
+    faces.rebuild(grid);
+    std::vector<FaceBuffer::VoxelFace> single;
     for (const auto &block : grid.blocks())
         block->forEachOn([&](int off, const VoxelAttributes &a) {
             const glm::ivec3 p = block->origin() + VoxelBlock::localOf(off);
             for (int side = 0; side < FaceBuffer::Sides; ++side)
                 if (!grid.isOn(p + FaceBuffer::FaceSteps[side]))
-                    single.push_back({float(p.x), float(p.y), float(p.z), 1.0f, FaceBuffer::colourOf(grid, a) | (std::uint32_t(side) << 24),
-                                      FaceBuffer::occlusionOf(p, side, [&](const glm::ivec3 &q) { return grid.isOn(q); })});
+                    single.push_back({p, side, FaceBuffer::colourOf(grid, a), FaceBuffer::occlusionOf(p, side, [&](const glm::ivec3 &q) { return grid.isOn(q); })});
         });
     QCOMPARE(faces.faceCount(), single.size());
     const auto sorted = faces.sortedFaces();
-    QCOMPARE(sorted.size(), single.size());
-    std::sort(single.begin(), single.end(), [](const FaceBuffer::Face &a, const FaceBuffer::Face &b) {
-        return std::tie(a.x, a.y, a.z, a.size, a.rgba, a.occlusion) < std::tie(b.x, b.y, b.z, b.size, b.rgba, b.occlusion);
-    });
+    std::sort(single.begin(), single.end());
     QVERIFY(sorted == single);
-    // (4, 4, 4) stands beside the cell in front of (4, 3, 3)'s top face, which the run from
-    // x = 2 holds third: its two corners at v = 1 (y) are occluded, one level each.
-    const auto top3 = std::find_if(sorted.begin(), sorted.end(), [](const FaceBuffer::Face &f) {
-        return glm::ivec3(int(f.x), int(f.y), int(f.z)) == glm::ivec3(4, 3, 3) && f.side() == 1;
-    });
+    std::size_t rectangles = 0;
+    for (int side = 0; side < FaceBuffer::Sides; ++side)
+        rectangles += faces.rectangleCount(side);
+    QVERIFY2(rectangles * 3 < single.size() * 2, qPrintable(QStringLiteral("%1 rectangles for %2 faces").arg(rectangles).arg(single.size())));
+    // (4, 4, 4) stands beside the cell in front of (4, 3, 3)'s top face, which the rectangle
+    // from x = 2 holds third: its two corners at v = 1 (y) are occluded, one level each.
+    const auto top3 = std::find_if(sorted.begin(), sorted.end(), [](const FaceBuffer::VoxelFace &f) { return f.voxel == glm::ivec3(4, 3, 3) && f.side == 1; });
     QVERIFY(top3 != sorted.end());
-    QCOMPARE(top3->occlusion, (1u << FaceBuffer::cornerBit(0, 1)) | (1u << FaceBuffer::cornerBit(1, 1)));
+    QCOMPARE(top3->occlusion, (1u << 4) | (1u << 6));
 }
 
 // Work that runs out of memory in the background ends as a task that says so, instead of an

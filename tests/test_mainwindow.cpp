@@ -880,9 +880,7 @@ void TestMainWindow::pencilOnAFaceInThe3DView()
     full.rebuild(doc->grid());
     QVERIFY(view->faceBuffer().sortedFaces() == full.sortedFaces());
     const auto drawn = view->faceBuffer().sortedFaces();
-    QVERIFY(std::any_of(drawn.begin(), drawn.end(), [&](const FaceBuffer::Face &f) {
-        return f.size == 1.0f && glm::ivec3(int(f.x), int(f.y), int(f.z)) == added;
-    }));
+    QVERIFY(std::any_of(drawn.begin(), drawn.end(), [&](const FaceBuffer::VoxelFace &f) { return f.voxel == added; }));
     QVERIFY2(view->pickFace(centre)->voxel == added, "the new voxel is what the mouse now hits");
     doc->undoStack()->undo();
     QVERIFY(!doc->grid().isOn(added));

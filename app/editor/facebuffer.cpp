@@ -20,62 +20,79 @@ std::uint32_t FaceBuffer::colourOf(const VoxelGrid &grid, const VoxelAttributes 
     return std::uint32_t(a.colour.r) | (std::uint32_t(a.colour.g) << 8) | (std::uint32_t(a.colour.b) << 16);
 }
 
-void FaceBuffer::mergeRuns(std::vector<Face> &faces, std::size_t first, const glm::ivec3 &o)
+void FaceBuffer::mergeFaces(const std::vector<VoxelFace> &faces, const glm::ivec3 &o, std::vector<Face> (&out)[Sides])
 {
-    // Each face's index by side and place in the block, then every row along u in order.
+    // Each face's index by side and place in the block; then, plane by plane, rectangles
+    // grown greedily: as wide as the colour goes along u, then as high along v as whole rows
+    // of that colour and the occlusion's room allow.
     std::array<std::int16_t, Sides * 512> at;
     at.fill(-1);
     std::array<int, Sides> perSide{};
-    for (std::size_t i = first; i < faces.size(); ++i) {
-        const Face &f = faces[i];
-        at[std::size_t(f.side() * 512 + VoxelBlock::offsetOf(glm::ivec3(int(f.x), int(f.y), int(f.z)) - o))] = std::int16_t(i - first);
-        ++perSide[std::size_t(f.side())];
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+        const VoxelFace &f = faces[i];
+        at[std::size_t(f.side * 512 + VoxelBlock::offsetOf(f.voxel - o))] = std::int16_t(i);
+        ++perSide[std::size_t(f.side)];
     }
-    thread_local std::vector<Face> runs;
-    runs.clear();
     for (int side = 0; side < Sides; ++side) {
         if (!perSide[std::size_t(side)])
             continue;
         const int axis = 2 - side / 2, u = (axis + 1) % 3, v = (axis + 2) % 3;
-        auto index = [&](int a, int b, int c) {
-            glm::ivec3 l;
-            l[axis] = a, l[v] = b, l[u] = c;
-            return at[std::size_t(side * 512 + VoxelBlock::offsetOf(l))];
-        };
-        for (int a = 0; a < 8; ++a)
-            for (int b = 0; b < 8; ++b)
-                for (int c = 0; c < 8; ++c) {
-                    const int i = index(a, b, c);
-                    if (i < 0)
-                        continue;
-                    Face run = faces[first + std::size_t(i)];
-                    int length = 1;
-                    while (c + 1 < 8 && length < MaxRun) {
-                        const int j = index(a, b, c + 1);
-                        if (j < 0 || faces[first + std::size_t(j)].colour() != run.colour())
-                            break;
-                        const Face &next = faces[first + std::size_t(j)];
-                        for (int cv = 0; cv < 2; ++cv)
-                            run.occlusion |= ((next.occlusion >> cornerBit(1, cv)) & 3u) << cornerBit(length + 1, cv);
-                        ++length;
-                        ++c;
-                    }
-                    run.rgba = (run.rgba & 0x07ffffffu) | (std::uint32_t(length - 1) << 27);
-                    runs.push_back(run);
+        for (int a = 0; a < 8; ++a) {
+            std::array<int, 64> plane; // face index at u + 8 v, -1 for none or taken
+            for (int j = 0; j < 8; ++j)
+                for (int i = 0; i < 8; ++i) {
+                    glm::ivec3 l;
+                    l[axis] = a, l[u] = i, l[v] = j;
+                    plane[std::size_t(i + 8 * j)] = at[std::size_t(side * 512 + VoxelBlock::offsetOf(l))];
                 }
+            auto colourAt = [&](int i, int j) { return faces[std::size_t(plane[std::size_t(i + 8 * j)])].colour; };
+            for (int j = 0; j < 8; ++j)
+                for (int i = 0; i < 8; ++i) {
+                    if (plane[std::size_t(i + 8 * j)] < 0)
+                        continue;
+                    const std::uint32_t colour = colourAt(i, j);
+                    int w = 1, h = 1;
+                    while (i + w < 8 && (w + 2) * 2 <= MaxCorners && plane[std::size_t(i + w + 8 * j)] >= 0 && colourAt(i + w, j) == colour)
+                        ++w;
+                    while (j + h < 8 && (w + 1) * (h + 2) <= MaxCorners) {
+                        bool row = true;
+                        for (int k = i; k < i + w && row; ++k)
+                            row = plane[std::size_t(k + 8 * (j + h))] >= 0 && colourAt(k, j + h) == colour;
+                        if (!row)
+                            break;
+                        ++h;
+                    }
+                    Face r{};
+                    const VoxelFace &first = faces[std::size_t(plane[std::size_t(i + 8 * j)])];
+                    r.x = float(first.voxel.x), r.y = float(first.voxel.y), r.z = float(first.voxel.z);
+                    r.rgba = colour | (std::uint32_t(w - 1) << 24) | (std::uint32_t(h - 1) << 27);
+                    // Corner (ci, cj) from the face whose corner it is, nearest the first.
+                    for (int cj = 0; cj <= h; ++cj)
+                        for (int ci = 0; ci <= w; ++ci) {
+                            const int fi = std::min(ci, w - 1), fj = std::min(cj, h - 1);
+                            const VoxelFace &f = faces[std::size_t(plane[std::size_t(i + fi + 8 * (j + fj))])];
+                            const std::uint32_t level = (f.occlusion >> (2 * ((ci - fi) + 2 * (cj - fj)))) & 3u;
+                            const int n = cj * (w + 1) + ci;
+                            (n < 16 ? r.occlusion : r.occlusionHigh) |= level << (2 * (n % 16));
+                        }
+                    for (int dj = 0; dj < h; ++dj)
+                        for (int di = 0; di < w; ++di)
+                            plane[std::size_t(i + di + 8 * (j + dj))] = -1;
+                    out[side].push_back(r);
+                }
+        }
     }
-    faces.resize(first);
-    faces.insert(faces.end(), runs.begin(), runs.end());
 }
 
-void FaceBuffer::blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> &out)
+void FaceBuffer::blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> (&out)[Sides])
 {
-    const std::size_t first = out.size();
-    singleFaces(grid, block, out);
-    mergeRuns(out, first, block.origin());
+    thread_local std::vector<VoxelFace> faces;
+    faces.clear();
+    singleFaces(grid, block, faces);
+    mergeFaces(faces, block.origin(), out);
 }
 
-void FaceBuffer::singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> &out)
+void FaceBuffer::singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<VoxelFace> &out)
 {
     const glm::ivec3 o = block.origin();
     const VoxelBlock *nb[6];
@@ -111,7 +128,7 @@ void FaceBuffer::singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std
                     l[axis] = step[axis] < 0 ? 0 : 7, l[u] = a, l[v] = b;
                     if (!on(l + step)) {
                         const glm::ivec3 p = o + l;
-                        out.push_back({float(p.x), float(p.y), float(p.z), 1.0f, rgba | (f << 24), occlusion(l, f)});
+                        out.push_back({o + l, int(f), rgba, occlusion(l, f)});
                     }
                 }
         }
@@ -123,7 +140,7 @@ void FaceBuffer::singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std
         const std::uint32_t rgba = colourOf(grid, a);
         for (std::uint32_t f = 0; f < 6; ++f)
             if (!on(l + FaceSteps[f]))
-                out.push_back({float(p.x), float(p.y), float(p.z), 1.0f, rgba | (f << 24), occlusion(l, f)});
+                out.push_back({p, int(f), rgba, occlusion(l, f)});
     });
 }
 
@@ -169,17 +186,18 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
     std::vector<Chunk> chunks((blocks.size() + ChunkBlocks - 1) / ChunkBlocks);
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
         Chunk &chunk = chunks[c];
-        std::vector<Face> scratch;
         const std::size_t end = std::min(blocks.size(), (c + 1) * ChunkBlocks);
         chunk.counts.reserve(end - c * ChunkBlocks);
         for (std::size_t b = c * ChunkBlocks; b < end; ++b) {
-            scratch.clear();
-            blockFaces(grid, *blocks[b], scratch);
+            std::array<std::size_t, Sides> before;
+            for (int side = 0; side < Sides; ++side)
+                before[std::size_t(side)] = chunk.faces[side].size();
+            blockFaces(grid, *blocks[b], chunk.faces);
             std::array<std::uint32_t, Sides> n{};
-            for (const Face &f : scratch) {
-                chunk.faces[f.side()].push_back(f);
-                ++n[std::size_t(f.side())];
-                chunk.live[std::size_t(f.side())] += std::size_t(f.length());
+            for (int side = 0; side < Sides; ++side) {
+                n[std::size_t(side)] = std::uint32_t(chunk.faces[side].size() - before[std::size_t(side)]);
+                for (std::size_t i = before[std::size_t(side)]; i < chunk.faces[side].size(); ++i)
+                    chunk.live[std::size_t(side)] += chunk.faces[side][i].faceCount();
             }
             chunk.counts.push_back(n);
         }
@@ -205,14 +223,14 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
                 if (const std::size_t n = chunk.counts[i][std::size_t(side)]) {
                     std::size_t faces = 0;
                     for (std::size_t j = offset[side]; j < offset[side] + n; ++j)
-                        faces += std::size_t(m_parts[side].faces[j].length());
+                        faces += m_parts[side].faces[j].faceCount();
                     m_parts[side].slots.emplace(k, Slot{offset[side], n, n, faces});
                     offset[side] += n;
                 }
         }
     }
     for (Part &p : m_parts)
-        p.runs = p.faces.size();
+        p.rectangles = p.faces.size();
     for (const Chunk &chunk : chunks)
         for (int side = 0; side < Sides; ++side)
             m_parts[side].live += chunk.live[std::size_t(side)];
@@ -234,7 +252,7 @@ void FaceBuffer::markUploaded()
 
 void FaceBuffer::hole(Part &part, std::size_t first, std::size_t last)
 {
-    std::fill(part.faces.begin() + std::ptrdiff_t(first), part.faces.begin() + std::ptrdiff_t(last), Face{0, 0, 0, 0, 0, 0});
+    std::fill(part.faces.begin() + std::ptrdiff_t(first), part.faces.begin() + std::ptrdiff_t(last), Hole);
 }
 
 void FaceBuffer::writeSlot(Part &part, std::uint64_t k, const std::vector<Face> &faces)
@@ -246,18 +264,19 @@ void FaceBuffer::writeSlot(Part &part, std::uint64_t k, const std::vector<Face> 
         // A new slot at the end, with room to grow.
         const std::size_t cap = faces.size() + faces.size() / 2 + 2;
         it = part.slots.emplace(k, Slot{part.faces.size(), 0, cap}).first;
-        part.faces.resize(part.faces.size() + cap, Face{0, 0, 0, 0, 0, 0});
+        part.faces.resize(part.faces.size() + cap, Hole);
         markDirty(part, it->second.offset, it->second.offset + cap);
     }
     Slot &s = it->second;
     part.live -= s.faces;
-    part.runs -= s.count;
+    part.rectangles -= s.count;
     if (faces.size() > s.capacity) {
         hole(part, s.offset, s.offset + s.count);
         markDirty(part, s.offset, s.offset + s.count);
         s.capacity = faces.size() + faces.size() / 2 + 2;
         s.offset = part.faces.size();
-        part.faces.resize(part.faces.size() + s.capacity, Face{0, 0, 0, 0, 0, 0});
+        part.faces.resize(part.faces.size() + s.capacity, Hole);
+        markDirty(part, s.offset, s.offset + s.capacity); // its room's holes too
     }
     const std::size_t oldCount = s.count;
     std::copy(faces.begin(), faces.end(), part.faces.begin() + std::ptrdiff_t(s.offset));
@@ -266,9 +285,9 @@ void FaceBuffer::writeSlot(Part &part, std::uint64_t k, const std::vector<Face> 
     s.count = faces.size();
     s.faces = 0;
     for (const Face &f : faces)
-        s.faces += std::size_t(f.length());
+        s.faces += f.faceCount();
     part.live += s.faces;
-    part.runs += s.count;
+    part.rectangles += s.count;
     markDirty(part, s.offset, s.offset + std::max({oldCount, s.count, std::size_t(1)}));
     if (s.count == 0) {
         // Keep no slot for an empty block; its room stays a hole until the next compaction.
@@ -276,17 +295,15 @@ void FaceBuffer::writeSlot(Part &part, std::uint64_t k, const std::vector<Face> 
     }
 }
 
-void FaceBuffer::rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, std::vector<Face> &scratch)
+void FaceBuffer::rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, std::vector<Face> (&scratch)[Sides])
 {
-    scratch.clear();
+    for (auto &side : scratch)
+        side.clear();
     if (const VoxelBlock *b = grid.findBlock(origin))
         blockFaces(grid, *b, scratch);
     const std::uint64_t k = edit::key(origin / 8);
-    std::vector<Face> side[Sides];
-    for (const Face &f : scratch)
-        side[f.side()].push_back(f);
     for (int s = 0; s < Sides; ++s)
-        writeSlot(m_parts[s], k, side[s]);
+        writeSlot(m_parts[s], k, scratch[s]);
 }
 
 void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::ivec3 &hi)
@@ -303,7 +320,7 @@ void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::
     }
     const glm::ivec3 blo = VoxelBlock::originOf(lo - 1), bhi = VoxelBlock::originOf(hi + 1);
     const glm::i64vec3 n = glm::i64vec3((bhi - blo) / 8) + std::int64_t(1);
-    std::vector<Face> scratch;
+    std::vector<Face> scratch[Sides];
     if (std::uint64_t(n.x * n.y * n.z) <= 2 * (grid.blockCount() + slots)) {
         for (int x = blo.x; x <= bhi.x; x += 8)
             for (int y = blo.y; y <= bhi.y; y += 8)
@@ -330,20 +347,18 @@ void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::
     }
     // Compact once holes outweigh faces: a full rebuild, uploaded whole.
     for (const Part &p : m_parts)
-        if (p.faces.size() > 16384 && p.faces.size() > 2 * p.runs + 16384) {
+        if (p.faces.size() > 16384 && p.faces.size() > 2 * p.rectangles + 16384) {
             rebuild(grid);
             return;
         }
 }
 
-std::vector<FaceBuffer::Face> FaceBuffer::sortedFaces() const
+std::vector<FaceBuffer::VoxelFace> FaceBuffer::sortedFaces() const
 {
-    std::vector<Face> out;
+    std::vector<VoxelFace> out;
     out.reserve(faceCount());
-    forEachFace([&](const Face &f) { out.push_back(f); });
-    std::sort(out.begin(), out.end(), [](const Face &a, const Face &b) {
-        return std::tie(a.x, a.y, a.z, a.size, a.rgba, a.occlusion) < std::tie(b.x, b.y, b.z, b.size, b.rgba, b.occlusion);
-    });
+    forEachFace([&](const VoxelFace &f) { out.push_back(f); });
+    std::sort(out.begin(), out.end());
     return out;
 }
 

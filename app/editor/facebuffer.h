@@ -7,6 +7,7 @@
 #include <glm/vec3.hpp>
 
 #include <cstdint>
+#include <tuple>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -22,44 +23,74 @@ namespace voxsmith {
 class FaceBuffer
 {
 public:
-    /// @brief One entry of a side's array: a run of 1 to MaxRun faces of one colour, next to
-    /// each other along the face's first axis u = (axis + 1) % 3, from the voxel at (x, y, z)
-    /// on. The GPU draws a run as one triangle, so runs cut the triangles a software
-    /// rasterizer is sent by about 1.7 on scanned meshes.
+    /// @brief One exposed voxel face on its own: what the faces show, whatever their grouping.
+    struct VoxelFace
+    {
+        glm::ivec3 voxel;
+        int side;                ///< 0-5: -z +z -y +y -x +x
+        std::uint32_t colour;    ///< sRGB, red in the low byte
+        /// Ambient occlusion of the four corners, two bits each (0: open, 3: in a corner), at
+        /// bit 2 * (u + 2 v) for the corner at (u, v) in {0, 1} along the face's axes
+        /// u = (axis + 1) % 3 and v = (axis + 2) % 3.
+        std::uint32_t occlusion;
+        friend bool operator==(const VoxelFace &, const VoxelFace &) = default;
+        friend bool operator<(const VoxelFace &a, const VoxelFace &b)
+        {
+            return std::tie(a.voxel.x, a.voxel.y, a.voxel.z, a.side, a.colour, a.occlusion) <
+                   std::tie(b.voxel.x, b.voxel.y, b.voxel.z, b.side, b.colour, b.occlusion);
+        }
+    };
+    /// @brief One entry of a side's array, as the GPU reads it: a rectangle of width() x
+    /// height() faces of one colour on one side, inside one block, from the voxel at (x, y, z)
+    /// on along u and v. The GPU draws a rectangle as one triangle, so rectangles cut the
+    /// triangles a software rasterizer is sent (by about 3 against two a face on scanned
+    /// meshes).
     struct Face
     {
-        float x, y, z, size;
-        /// sRGB colour in the low 24 bits, the side (0-5: -z +z -y +y -x +x) in bits 24-26,
-        /// the run's length less one in bits 27-29.
+        float x, y, z;
+        /// Occlusion of corners 16-31 (see occlusion).
+        std::uint32_t occlusionHigh;
+        /// sRGB colour in the low 24 bits, the width less one in bits 24-26, the height less
+        /// one in bits 27-29; both 7 in a hole (no rectangle is 8 x 8).
         std::uint32_t rgba;
-        /// Ambient occlusion of the run's corners, two bits each (0: open, 3: in a corner),
-        /// at cornerBit(i, v) for the corner at (i, v), i in [0, length()] along u and v in
-        /// {0, 1} along (axis + 2) % 3. For one face that is bit 2 * (u + 2 v).
-        std::uint32_t occlusion = 0;
-        int side() const { return int((rgba >> 24) & 7u); }
-        int length() const { return int((rgba >> 27) & 7u) + 1; }
+        /// Occlusion of the rectangle's corners, two bits each (0: open, 3: in a corner):
+        /// corner (i, j), i in [0, width()] along u and j in [0, height()] along v, is number
+        /// j * (width() + 1) + i, its bits 2 * number of this word and then occlusionHigh.
+        /// For one face that is bit 2 * (u + 2 v), as in VoxelFace.
+        std::uint32_t occlusion;
+        int width() const { return int((rgba >> 24) & 7u) + 1; }
+        int height() const { return int((rgba >> 27) & 7u) + 1; }
         std::uint32_t colour() const { return rgba & 0xffffffu; }
-        bool isHole() const { return size == 0.0f; }
+        bool isHole() const { return (rgba & HoleBits) == HoleBits; }
+        std::size_t faceCount() const { return isHole() ? 0 : std::size_t(width() * height()); }
+        std::uint32_t cornerOcclusion(int i, int j) const
+        {
+            const int n = j * (width() + 1) + i;
+            return ((n < 16 ? occlusion >> (2 * n) : occlusionHigh >> (2 * (n - 16)))) & 3u;
+        }
         friend bool operator==(const Face &, const Face &) = default;
     };
-    static constexpr int MaxRun = 7;
-    static constexpr int cornerBit(int i, int v) { return i < 2 ? 2 * i + 4 * v : 4 * i + 2 * v; }
-    /// @brief Calls @p f with each face of a run on its own (length 1, its own corners).
+    static constexpr std::uint32_t HoleBits = 0x3f000000u;
+    static constexpr Face Hole = {0, 0, 0, 0, HoleBits, 0};
+    /// @brief The most corners a rectangle's occlusion can hold: (width + 1) (height + 1).
+    static constexpr int MaxCorners = 32;
+    /// @brief Calls @p f with each VoxelFace of a rectangle of side @p side (none for a hole).
     template<class F>
-    static void forEachFaceOf(const Face &run, F &&f)
+    static void forEachFaceOf(const Face &rect, int side, F &&f)
     {
-        const int axis = 2 - run.side() / 2, u = (axis + 1) % 3;
-        for (int i = 0; i < run.length(); ++i) {
-            Face one = run;
-            float *p = &one.x;
-            p[u] += float(i) * run.size;
-            one.rgba = run.rgba & 0x07ffffffu;
-            one.occlusion = 0;
-            for (int c = 0; c < 2; ++c)
-                for (int v = 0; v < 2; ++v)
-                    one.occlusion |= ((run.occlusion >> cornerBit(i + c, v)) & 3u) << cornerBit(c, v);
-            f(one);
-        }
+        if (rect.isHole())
+            return;
+        const int axis = 2 - side / 2, u = (axis + 1) % 3, v = (axis + 2) % 3;
+        for (int j = 0; j < rect.height(); ++j)
+            for (int i = 0; i < rect.width(); ++i) {
+                glm::ivec3 p(int(rect.x), int(rect.y), int(rect.z));
+                p[u] += i, p[v] += j;
+                std::uint32_t occlusion = 0;
+                for (int cv = 0; cv < 2; ++cv)
+                    for (int cu = 0; cu < 2; ++cu)
+                        occlusion |= rect.cornerOcclusion(i + cu, j + cv) << (2 * (cu + 2 * cv));
+                f(VoxelFace{p, side, rect.colour(), occlusion});
+            }
     }
     static_assert(sizeof(Face) == 24);
     /// @brief The occlusion of a face of voxel @p p on side @p side, from the voxels around
@@ -96,22 +127,22 @@ public:
 
     /// @brief The array of one side's faces to draw, holes included.
     const std::vector<Face> &faces(int side) const { return m_parts[side].faces; }
-    /// @brief Voxel faces (not runs, not holes), of every side or of one.
+    /// @brief Voxel faces (not rectangles, not holes), of every side or of one.
     std::size_t faceCount() const;
     std::size_t faceCount(int side) const { return m_parts[side].live; }
-    /// @brief Runs that are not holes, of one side: the triangles drawn for it.
-    std::size_t runCount(int side) const { return m_parts[side].runs; }
-    /// @brief Calls @p f for every voxel face, each on its own (runs taken apart).
+    /// @brief Rectangles that are not holes, of one side: the triangles drawn for it.
+    std::size_t rectangleCount(int side) const { return m_parts[side].rectangles; }
+    /// @brief Calls @p f for every voxel face, each on its own (VoxelFace).
     template<class F>
     void forEachFace(F &&f) const
     {
-        for (const Part &p : m_parts)
-            for (const Face &face : p.faces)
+        for (int side = 0; side < Sides; ++side)
+            for (const Face &face : m_parts[side].faces)
                 if (!face.isHole())
-                    forEachFaceOf(face, f);
+                    forEachFaceOf(face, side, f);
     }
     /// @brief The voxel faces, sorted: equal for two buffers that show the same.
-    std::vector<Face> sortedFaces() const;
+    std::vector<VoxelFace> sortedFaces() const;
 
     /// @brief Changes of one side's array since the last call to markUploaded(): index ranges
     /// [first, second) of faces(side) to send again, or everything when wholeChanged().
@@ -119,8 +150,9 @@ public:
     bool wholeChanged() const { return m_whole; }
     void markUploaded();
 
-    /// @brief The faces of one block, given the grid around it, in runs (appended to @p out).
-    static void blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> &out);
+    /// @brief The faces of one block, given the grid around it, in rectangles, side by side
+    /// (appended to @p out).
+    static void blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> (&out)[Sides]);
     /// @brief About how many voxels can show a face: every voxel of its own, and a side's
     /// worth (64) per block whose voxels share a value (a solid's inside shows at most that).
     static std::uint64_t exposedEstimate(const VoxelGrid &grid);
@@ -136,15 +168,15 @@ private:
     {
         std::vector<Face> faces;
         std::unordered_map<std::uint64_t, Slot> slots; // block origin -> slot
-        std::size_t live = 0, runs = 0; // voxel faces, entries that are not holes
+        std::size_t live = 0, rectangles = 0; // voxel faces, entries that are not holes
         std::vector<std::pair<std::size_t, std::size_t>> dirty;
     };
-    void rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, std::vector<Face> &scratch);
+    void rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, std::vector<Face> (&scratch)[Sides]);
     void writeSlot(Part &part, std::uint64_t key, const std::vector<Face> &faces);
     void markDirty(Part &part, std::size_t first, std::size_t last);
     static void hole(Part &part, std::size_t first, std::size_t last);
-    static void singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> &out);
-    static void mergeRuns(std::vector<Face> &faces, std::size_t first, const glm::ivec3 &origin);
+    static void singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<VoxelFace> &out);
+    static void mergeFaces(const std::vector<VoxelFace> &faces, const glm::ivec3 &origin, std::vector<Face> (&out)[Sides]);
 
     Part m_parts[Sides];
     bool m_hasColour = false;

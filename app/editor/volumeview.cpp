@@ -33,21 +33,22 @@ constexpr std::size_t SoftwareMovingBudget = 60'000;
 constexpr std::size_t HardwareMovingBudget = 8'000'000;
 constexpr std::uint64_t RestBudget = 8'000'000; // voxels shown one by one; beyond, cells of 2^k
 
-// The voxel faces' vertex shaders. The side (0-5: -z, +z, -y, +y, -x, +x) comes from the
-// colour's alpha byte. Coarse levels draw one instance per face (a strip of four vertices).
-// Full detail draws one triangle per run of faces (FaceBuffer::Face), three vertices that fetch
-// their run from a buffer texture: a right triangle with legs twice the run's sides, whose half
-// outside the run the fragment shader discards. A software rasterizer's time goes to the
-// vertices and triangles it is sent, not to pixels (at 512 a face is about a pixel), so one
-// triangle a run instead of two a face draws about three times as fast; and it runs its
-// pipeline once per instance, so a million instances would cost far more than one draw of
+// The voxel faces' vertex shaders. Coarse levels draw one instance per cell face (a strip of
+// four vertices), its side in the colour's alpha byte. Full detail draws one triangle per
+// rectangle of faces (FaceBuffer::Face), side by side, three vertices that fetch their
+// rectangle from a buffer texture: a right triangle with legs twice the rectangle's sides,
+// whose half outside the rectangle the fragment shader discards. A software rasterizer's time
+// goes to the vertices and triangles it is sent, not to pixels (at 512 a face is about a pixel),
+// so one triangle a rectangle instead of two a face draws several times as fast; and it runs
+// its pipeline once per instance, so a million instances would cost far more than one draw of
 // three million vertices.
 const char *voxelVsCommon = R"(#version 330 core
 uniform mat4 uViewProjection;
-// The run's colour word (FaceBuffer::Face::rgba) and occlusion, for the fragment shader: as
-// few outputs as can be, since a software rasterizer sets up each one for every triangle.
-flat out uvec2 vRun;
-out vec2 vFace; // position on the run, one unit a face (or cell)
+// The rectangle's colour word (FaceBuffer::Face::rgba), occlusion and side, for the fragment
+// shader: as few outputs as can be, since a software rasterizer sets up each one for every
+// triangle.
+flat out uvec4 vRect;
+out vec2 vFace; // position on the rectangle, one unit a face (or cell)
 // Each face's corners counter-clockwise seen from outside; the first is at (0, 0) on the face.
 const ivec3 corners[24] = ivec3[24](
     ivec3(0, 0, 0), ivec3(0, 1, 0), ivec3(1, 1, 0), ivec3(1, 0, 0),
@@ -57,21 +58,21 @@ const ivec3 corners[24] = ivec3[24](
     ivec3(0, 0, 0), ivec3(0, 0, 1), ivec3(0, 1, 1), ivec3(0, 1, 0),
     ivec3(1, 0, 0), ivec3(1, 1, 0), ivec3(1, 1, 1), ivec3(1, 0, 1));
 // Corner k (0-3) of a face, or with far = true the big triangle's corner beyond it: the first
-// corner plus twice the way to corner k, stretched along u by the run's length.
-vec3 cornerOf(int face, int k, bool far, float length)
+// corner plus twice the way to corner k, stretched by the rectangle's size along u and v.
+vec3 cornerOf(int side, int k, bool far, vec2 size)
 {
-    vec3 c = vec3(corners[face * 4 + k]);
+    vec3 c = vec3(corners[side * 4 + k]);
     if (!far)
         return c;
-    vec3 c0 = vec3(corners[face * 4]);
-    int u = (3 - face / 2) % 3; // (axis + 1) % 3
-    return c0 + 2.0 * (c - c0) * (c[u] != c0[u] ? length : 1.0);
+    vec3 c0 = vec3(corners[side * 4]);
+    int u = (3 - side / 2) % 3; // (axis + 1) % 3
+    return c0 + 2.0 * (c - c0) * (c[u] != c0[u] ? size.x : size.y);
 }
-void emitCorner(vec4 posSize, uint rgba, vec3 c, uint occlusion)
+void emitCorner(vec4 posSize, int side, vec3 c, uvec3 rect)
 {
     gl_Position = uViewProjection * vec4(posSize.xyz + c * posSize.w, 1.0);
-    vRun = uvec2(rgba, occlusion);
-    int axis = 2 - int((rgba >> 24) & 7u) / 2;
+    vRect = uvec4(rect, uint(side));
+    int axis = 2 - side / 2;
     vFace = vec2(c[(axis + 1) % 3], c[(axis + 2) % 3]);
 }
 )";
@@ -82,62 +83,62 @@ const int strip[4] = int[4](0, 1, 3, 2); // two triangles, counter-clockwise
 void main()
 {
     uvec4 c = uvec4(iColour * 255.0 + 0.5);
-    emitCorner(iPosSize, c.r | (c.g << 8) | (c.b << 16) | (c.a << 24), cornerOf(int(c.a), strip[gl_VertexID], false, 1.0), 0u);
+    emitCorner(iPosSize, int(c.a), cornerOf(int(c.a), strip[gl_VertexID], false, vec2(1.0)), uvec3(c.r | (c.g << 8) | (c.b << 16), 0u, 0u));
 }
 )";
 const char *voxelVsMain = R"(
-uniform usamplerBuffer uFaces; // six words a run: x, y, z, size (floats), rgba, occlusion
+uniform usamplerBuffer uFaces; // six words a rectangle: x, y, z (floats), occlusion high, rgba, occlusion
+uniform int uSide; // every rectangle of a draw is on one side
 void main()
 {
     int k = gl_VertexID % 3;
 #ifdef RGB32_FACES // two texels of three words (OpenGL 4.0): a third of the fetches
     int base = (gl_VertexID / 3) * 2;
     uvec3 a = texelFetch(uFaces, base).rgb, b = texelFetch(uFaces, base + 1).rgb;
-    vec4 posSize = vec4(uintBitsToFloat(a), uintBitsToFloat(b.x));
-    uint rgba = b.y, occlusion = b.z;
 #else
     int base = (gl_VertexID / 3) * 6;
-    vec4 posSize = vec4(uintBitsToFloat(texelFetch(uFaces, base).r), uintBitsToFloat(texelFetch(uFaces, base + 1).r),
-                        uintBitsToFloat(texelFetch(uFaces, base + 2).r), uintBitsToFloat(texelFetch(uFaces, base + 3).r));
-    uint rgba = texelFetch(uFaces, base + 4).r;
-    uint occlusion = texelFetch(uFaces, base + 5).r;
+    uvec3 a = uvec3(texelFetch(uFaces, base).r, texelFetch(uFaces, base + 1).r, texelFetch(uFaces, base + 2).r);
+    uvec3 b = uvec3(texelFetch(uFaces, base + 3).r, texelFetch(uFaces, base + 4).r, texelFetch(uFaces, base + 5).r);
 #endif
-    // The triangle's corners: the run's first corner, then the far ones past its second and
-    // fourth.
-    emitCorner(posSize, rgba, cornerOf(int((rgba >> 24) & 7u), k == 0 ? 0 : (k == 1 ? 1 : 3), k != 0, float((rgba >> 27) & 7u) + 1.0), occlusion);
+    // A hole (both sizes 8) is degenerate: its corners all at its first one.
+    vec2 size = vec2(float((b.y >> 24) & 7u) + 1.0, float((b.y >> 27) & 7u) + 1.0);
+    bool hole = (b.y & 0x3f000000u) == 0x3f000000u;
+    // The triangle's corners: the rectangle's first corner, then the far ones past its
+    // second and fourth.
+    emitCorner(vec4(uintBitsToFloat(a), 1.0), uSide, cornerOf(uSide, k == 0 ? 0 : (k == 1 ? 1 : 3), k != 0 && !hole, size), uvec3(b.y, b.z, b.x));
 }
 )";
-// The run's faces lie where vFace is in [0, length] x [0, 1] (the rest of a full-detail
-// triangle is discarded). The corners' occlusion (two bits each, at FaceBuffer::cornerBit()) is
-// blended bilinearly across each face. Voxel edges: a darker line of about a pixel along each
-// face's border, faded out where faces get smaller than a few pixels, so that distant voxels
-// show no moire.
+// The rectangle's faces lie where vFace is in [0, width] x [0, height] (the rest of a
+// full-detail triangle is discarded). The corners' occlusion (two bits each, corner (i, j) at
+// number j (width + 1) + i, see FaceBuffer::Face) is blended bilinearly across each face. Voxel
+// edges: a darker line of about a pixel along each face's border, faded out where faces get
+// smaller than a few pixels, so that distant voxels show no moire.
 const char *voxelFs = R"(#version 330 core
-flat in uvec2 vRun;
+flat in uvec4 vRect; // rgba, occlusion, occlusion high, side
 in vec2 vFace;
 uniform vec3 uLight, uFill, uUp; // key light, fill light (camera side), the model's up
 uniform bool uEdges;
 out vec4 fragColour;
 const vec3 normals[6] = vec3[6](vec3(0, 0, -1), vec3(0, 0, 1), vec3(0, -1, 0), vec3(0, 1, 0), vec3(-1, 0, 0), vec3(1, 0, 0));
-uint cornerAt(int i, int v)
+float cornerAt(int n)
 {
-    return (vRun.y >> uint(i < 2 ? 2 * i + 4 * v : 4 * i + 2 * v)) & 3u;
+    return float(((n < 16 ? vRect.y : vRect.z) >> uint(2 * (n & 15))) & 3u);
 }
 void main()
 {
-    float length = float((vRun.x >> 27) & 7u) + 1.0;
-    if (vFace.x > length + 0.001 || vFace.y > 1.001)
+    vec2 size = vec2(float((vRect.x >> 24) & 7u) + 1.0, float((vRect.x >> 27) & 7u) + 1.0);
+    if (vFace.x > size.x + 0.001 || vFace.y > size.y + 0.001)
         discard;
-    vec2 uv = clamp(vFace, vec2(0.0), vec2(length, 1.0));
-    int i = min(int(uv.x), int(length) - 1);
-    float t = uv.x - float(i);
-    float occlusion = mix(mix(float(cornerAt(i, 0)), float(cornerAt(i + 1, 0)), t),
-                          mix(float(cornerAt(i, 1)), float(cornerAt(i + 1, 1)), t), uv.y);
+    vec2 uv = clamp(vFace, vec2(0.0), size);
+    ivec2 cell = min(ivec2(uv), ivec2(size) - 1);
+    vec2 t = uv - vec2(cell);
+    int w = int(size.x) + 1, n = cell.y * w + cell.x;
+    float occlusion = mix(mix(cornerAt(n), cornerAt(n + 1), t.x), mix(cornerAt(n + w), cornerAt(n + w + 1), t.x), t.y);
     // A light per face from a few directions, as voxel editors shade: the key light, a
     // dimmer fill from the other side, sky from above; then the corners' occlusion.
-    vec3 n = normals[(vRun.x >> 24) & 7u];
-    float shade = 0.28 + 0.5 * max(dot(n, uLight), 0.0) + 0.17 * max(dot(n, uFill), 0.0) + 0.12 * (dot(n, uUp) * 0.5 + 0.5);
-    vec3 colour = vec3(float(vRun.x & 255u), float((vRun.x >> 8) & 255u), float((vRun.x >> 16) & 255u)) / 255.0;
+    vec3 normal = normals[vRect.w];
+    float shade = 0.28 + 0.5 * max(dot(normal, uLight), 0.0) + 0.17 * max(dot(normal, uFill), 0.0) + 0.12 * (dot(normal, uUp) * 0.5 + 0.5);
+    vec3 colour = vec3(float(vRect.x & 255u), float((vRect.x >> 8) & 255u), float((vRect.x >> 16) & 255u)) / 255.0;
     vec3 c = colour * shade * (1.0 - 0.17 * occlusion);
     if (uEdges) {
         vec2 perPixel = max(fwidth(vFace), vec2(1e-6));
@@ -380,7 +381,7 @@ void VolumeView::initializeGL()
         b.create();
         b.setUsagePattern(QOpenGLBuffer::DynamicDraw);
         b.bind();
-        b.allocate(int(sizeof(Instance)));
+        b.allocate(int(sizeof(FaceBuffer::Face)));
         glBindTexture(GL_TEXTURE_BUFFER, m_faceTextures[side]);
         glTexBuffer(GL_TEXTURE_BUFFER, m_rgb32Faces ? GL_RGB32UI : GL_R32UI, b.bufferId());
     }
@@ -614,15 +615,15 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
     if (baseScale > 1) {
         out->big = true;
         CellMap cells;
-        std::vector<FaceBuffer::Face> faces;
+        std::vector<FaceBuffer::Face> faces[FaceBuffer::Sides];
         for (const auto &block : grid.blocks()) {
             // Only voxels with a face to show: a solid's inside stays out of the map.
-            faces.clear();
+            for (auto &side : faces)
+                side.clear();
             FaceBuffer::blockFaces(grid, *block, faces);
-            for (const FaceBuffer::Face &run : faces)
-                FaceBuffer::forEachFaceOf(run, [&](const FaceBuffer::Face &f) {
-                    cells.emplace(cellKey(glm::ivec3(int(f.x), int(f.y), int(f.z)) / baseScale), f.colour());
-                });
+            for (int side = 0; side < FaceBuffer::Sides; ++side)
+                for (const FaceBuffer::Face &rect : faces[side])
+                    FaceBuffer::forEachFaceOf(rect, side, [&](const FaceBuffer::VoxelFace &f) { cells.emplace(cellKey(f.voxel / baseScale), f.colour); });
         }
         out->levels.push_back(cellFaces(cells, baseScale));
         return out;
@@ -664,7 +665,7 @@ std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces,
         return levels;
     CellMap cells;
     cells.reserve(faces.faceCount() / 3);
-    faces.forEachFace([&](const Instance &f) { cells.emplace(cellKey(glm::ivec3(int(f.x), int(f.y), int(f.z)) / 2), f.rgba & 0xffffffu); });
+    faces.forEachFace([&](const FaceBuffer::VoxelFace &f) { cells.emplace(cellKey(f.voxel / 2), f.colour); });
     for (int scale = 2; scale <= 64; scale *= 2) {
         if (scale > 2) {
             CellMap parents;
@@ -728,17 +729,17 @@ void VolumeView::uploadFaces()
 {
     // Only what edits changed goes to the GPU again; the buffers keep room to grow.
     for (int side = 0; side < FaceBuffer::Sides; ++side) {
-        const std::vector<Instance> &faces = m_faces.faces(side);
+        const std::vector<FaceBuffer::Face> &faces = m_faces.faces(side);
         QOpenGLBuffer &buffer = m_instanceBuffer[side];
         std::size_t &capacity = m_glFaceCapacity[side];
         buffer.bind();
         if (m_faces.wholeChanged() || faces.size() > capacity) {
             capacity = faces.size() + faces.size() / 4 + 1024;
-            buffer.allocate(int(capacity * sizeof(Instance)));
-            buffer.write(0, faces.data(), int(faces.size() * sizeof(Instance)));
+            buffer.allocate(int(capacity * sizeof(FaceBuffer::Face)));
+            buffer.write(0, faces.data(), int(faces.size() * sizeof(FaceBuffer::Face)));
         } else {
             for (const auto &[first, last] : m_faces.dirtyRanges(side))
-                buffer.write(int(first * sizeof(Instance)), faces.data() + first, int((last - first) * sizeof(Instance)));
+                buffer.write(int(first * sizeof(FaceBuffer::Face)), faces.data() + first, int((last - first) * sizeof(FaceBuffer::Face)));
         }
     }
     m_faces.markUploaded();
@@ -837,6 +838,7 @@ void VolumeView::paintGL()
                 // current GPUs: far more than the faces of the grids shown voxel by voxel.
                 const std::size_t n = std::min(m_faces.faces(side).size(), std::size_t(m_maxTexels) / (m_rgb32Faces ? 2 : 6));
                 glBindTexture(GL_TEXTURE_BUFFER, m_faceTextures[side]);
+                glUniform1i(m_voxelProgram.uniformLocation("uSide"), side);
                 m_sentFaces += m_faces.faceCount(side);
                 glDrawArrays(GL_TRIANGLES, 0, GLsizei(3 * n)); // holes are degenerate
             }

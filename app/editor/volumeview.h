@@ -149,7 +149,12 @@ protected:
     void focusOutEvent(QFocusEvent *) override {}
 
 public:
-    using Instance = FaceBuffer::Face;
+    /// @brief One face of a coarse level's cell, drawn as an instance.
+    struct Instance
+    {
+        float x, y, z, size;
+        std::uint32_t rgba; ///< sRGB colour in the low 24 bits, the side in the high 8
+    };
     struct Level
     {
         int scale = 1;
