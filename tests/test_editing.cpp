@@ -11,6 +11,7 @@
 #include "interrupter.h"
 #include "mesh/meshgen.h"
 #include "sliceview.h"
+#include "volumeview.h"
 #include "voxelize/voxelizer.h"
 
 #include <glm/geometric.hpp>
@@ -21,6 +22,8 @@
 
 #include <optional>
 #include <random>
+#include <set>
+#include <tuple>
 
 using namespace voxsmith;
 
@@ -148,6 +151,7 @@ private Q_SLOTS:
     void incrementalFacesMatchFullRebuild();
     void facesCarryCornerOcclusion();
     void facesMergeIntoRectangles();
+    void bigGridsShowCellsAsFaces();
     void backgroundWorkOutOfMemory();
     void incrementalSliceImagesMatchFullRebuild();
     void paletteMergesSimilarColours();
@@ -649,6 +653,35 @@ void TestEditing::facesMergeIntoRectangles()
     const auto top3 = std::find_if(sorted.begin(), sorted.end(), [](const FaceBuffer::VoxelFace &f) { return f.voxel == glm::ivec3(4, 3, 3) && f.side == 1; });
     QVERIFY(top3 != sorted.end());
     QCOMPARE(top3->occlusion, (1u << 4) | (1u << 6));
+}
+
+// A grid with more voxels to show than the 3D view's rest budget is shown as cells of 2^k
+// voxels: a grid of cells, one wherever a voxel inside shows a face, drawn through the same
+// rectangles as full detail (scaled), with coarser levels above it for a moving camera.
+void TestEditing::bigGridsShowCellsAsFaces()
+{
+    const VoxelGrid grid = voxelizedSample(128, true);
+    const std::uint64_t shown = FaceBuffer::exposedEstimate(grid);
+    const auto full = VolumeView::prepare(grid, 1000);
+    QVERIFY(!full->big);
+    QCOMPARE(full->scale, 1);
+    // A budget a third of what shows: cells of 2 voxels (a quarter as many faces).
+    const auto big = VolumeView::prepare(grid, 1000, shown / 3);
+    QVERIFY(big->big);
+    QCOMPARE(big->scale, 2);
+    std::set<std::tuple<int, int, int>> cells, expected;
+    big->faces.forEachFace([&](const FaceBuffer::VoxelFace &f) { cells.emplace(f.voxel.x, f.voxel.y, f.voxel.z); });
+    full->faces.forEachFace([&](const FaceBuffer::VoxelFace &f) { expected.emplace(f.voxel.x / 2, f.voxel.y / 2, f.voxel.z / 2); });
+    // Every cell drawn holds a voxel with a face, and every such voxel's cell that shows a
+    // face is drawn (cells inside others show none).
+    for (const auto &c : cells)
+        QVERIFY(expected.count(c));
+    QVERIFY(cells.size() > expected.size() / 2);
+    QVERIFY(big->faces.faceCount() < full->faces.faceCount() / 2);
+    // The moving levels start above the cells, and the coarsest fits the moving budget.
+    QVERIFY(!big->levels.empty());
+    QVERIFY(big->levels.front().scale >= 4);
+    QVERIFY(big->levels.back().instances.size() <= 1000);
 }
 
 // Work that runs out of memory in the background ends as a task that says so, instead of an

@@ -88,11 +88,11 @@ void FaceBuffer::blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std:
 {
     thread_local std::vector<VoxelFace> faces;
     faces.clear();
-    singleFaces(grid, block, faces);
+    voxelFaces(grid, block, faces);
     mergeFaces(faces, block.origin(), out);
 }
 
-void FaceBuffer::singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<VoxelFace> &out)
+void FaceBuffer::voxelFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<VoxelFace> &out, bool withOcclusion)
 {
     const glm::ivec3 o = block.origin();
     const VoxelBlock *nb[6];
@@ -112,7 +112,7 @@ void FaceBuffer::singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std
         const int outside = int(l.x < 0 || l.x > 7) + int(l.y < 0 || l.y > 7) + int(l.z < 0 || l.z > 7);
         return outside <= 1 ? on(l) : grid.isOn(o + l);
     };
-    auto occlusion = [&](const glm::ivec3 &l, std::uint32_t side) { return occlusionOf(l, int(side), onNear); };
+    auto occlusion = [&](const glm::ivec3 &l, std::uint32_t side) { return withOcclusion ? occlusionOf(l, int(side), onNear) : 0u; };
     if (block.isTile()) {
         // A tile's faces are all on its sides: none inside, none against a full neighbour.
         const std::uint32_t rgba = colourOf(grid, block.tileValue());
@@ -126,10 +126,8 @@ void FaceBuffer::singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std
                 for (int b = 0; b < 8; ++b) {
                     glm::ivec3 l;
                     l[axis] = step[axis] < 0 ? 0 : 7, l[u] = a, l[v] = b;
-                    if (!on(l + step)) {
-                        const glm::ivec3 p = o + l;
+                    if (!on(l + step))
                         out.push_back({o + l, int(f), rgba, occlusion(l, f)});
-                    }
                 }
         }
         return;

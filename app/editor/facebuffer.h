@@ -150,6 +150,10 @@ public:
     bool wholeChanged() const { return m_whole; }
     void markUploaded();
 
+    /// @brief The faces of one block, given the grid around it, one by one (appended to @p
+    /// out), with their corners' occlusion or, without @p withOcclusion, none: a voxel's faces
+    /// come one after the other.
+    static void voxelFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<VoxelFace> &out, bool withOcclusion = true);
     /// @brief The faces of one block, given the grid around it, in rectangles, side by side
     /// (appended to @p out).
     static void blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> (&out)[Sides]);
@@ -175,7 +179,6 @@ private:
     void writeSlot(Part &part, std::uint64_t key, const std::vector<Face> &faces);
     void markDirty(Part &part, std::size_t first, std::size_t last);
     static void hole(Part &part, std::size_t first, std::size_t last);
-    static void singleFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<VoxelFace> &out);
     static void mergeFaces(const std::vector<VoxelFace> &faces, const glm::ivec3 &origin, std::vector<Face> (&out)[Sides]);
 
     Part m_parts[Sides];

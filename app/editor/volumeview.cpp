@@ -31,7 +31,6 @@ namespace {
 // at full detail (1.8M); a real GPU draws full detail at 60 fps, so it keeps it while moving.
 constexpr std::size_t SoftwareMovingBudget = 60'000;
 constexpr std::size_t HardwareMovingBudget = 8'000'000;
-constexpr std::uint64_t RestBudget = 8'000'000; // voxels shown one by one; beyond, cells of 2^k
 
 // The voxel faces' vertex shaders. Coarse levels draw one instance per cell face (a strip of
 // four vertices), its side in the colour's alpha byte. Full detail draws one triangle per
@@ -89,6 +88,7 @@ void main()
 const char *voxelVsMain = R"(
 uniform usamplerBuffer uFaces; // six words a rectangle: x, y, z (floats), occlusion high, rgba, occlusion
 uniform int uSide; // every rectangle of a draw is on one side
+uniform float uScale; // voxels a face is wide: more than one for a big grid's cells
 void main()
 {
     int k = gl_VertexID % 3;
@@ -105,7 +105,7 @@ void main()
     bool hole = (b.y & 0x3f000000u) == 0x3f000000u;
     // The triangle's corners: the rectangle's first corner, then the far ones past its
     // second and fourth.
-    emitCorner(vec4(uintBitsToFloat(a), 1.0), uSide, cornerOf(uSide, k == 0 ? 0 : (k == 1 ? 1 : 3), k != 0 && !hole, size), uvec3(b.y, b.z, b.x));
+    emitCorner(vec4(uintBitsToFloat(a) * uScale, uScale), uSide, cornerOf(uSide, k == 0 ? 0 : (k == 1 ? 1 : 3), k != 0 && !hole, size), uvec3(b.y, b.z, b.x));
 }
 )";
 // The rectangle's faces lie where vFace is in [0, width] x [0, height] (the rest of a
@@ -541,8 +541,6 @@ void VolumeView::setInteracting(bool on)
 
 std::size_t VolumeView::instanceCount() const
 {
-    if (m_big)
-        return m_levels.empty() ? 0 : m_levels.front().instances.size();
     return m_faces.faceCount();
 }
 
@@ -600,7 +598,7 @@ glm::mat4 VolumeView::viewProjection() const
     return proj * view;
 }
 
-std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid, std::size_t movingBudget)
+std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid, std::size_t movingBudget, std::uint64_t restBudget)
 {
     auto out = std::make_shared<Prepared>();
     out->voxels = grid.voxelCount();
@@ -610,22 +608,43 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
     // Grids too big to show voxel by voxel (4096 scans run to 10^8 voxels) start at cells.
     const std::uint64_t shown = FaceBuffer::exposedEstimate(grid);
     int baseScale = 1;
-    while (shown / std::uint64_t(baseScale * baseScale) > RestBudget)
+    while (shown / std::uint64_t(baseScale * baseScale) > restBudget)
         baseScale *= 2;
     if (baseScale > 1) {
+        // A grid of cells of baseScale voxels, one wherever a voxel inside has a face to
+        // show (a solid's inside stays out), coloured by the first such voxel; drawn as its
+        // faces scaled up, as full detail is.
         out->big = true;
-        CellMap cells;
-        std::vector<FaceBuffer::Face> faces[FaceBuffer::Sides];
+        out->scale = baseScale;
+        GridSpec spec = grid.spec();
+        spec.dims = (spec.dims + baseScale - 1) / baseScale;
+        VoxelGrid cells(spec);
+        cells.setHasColour(grid.hasColour());
+        VoxelGrid::Accessor cell(cells);
+        int shift = 0;
+        while ((1 << shift) < baseScale)
+            ++shift;
+        std::vector<FaceBuffer::VoxelFace> faces;
         for (const auto &block : grid.blocks()) {
-            // Only voxels with a face to show: a solid's inside stays out of the map.
-            for (auto &side : faces)
-                side.clear();
-            FaceBuffer::blockFaces(grid, *block, faces);
-            for (int side = 0; side < FaceBuffer::Sides; ++side)
-                for (const FaceBuffer::Face &rect : faces[side])
-                    FaceBuffer::forEachFaceOf(rect, side, [&](const FaceBuffer::VoxelFace &f) { cells.emplace(cellKey(f.voxel / baseScale), f.colour); });
+            faces.clear();
+            FaceBuffer::voxelFaces(grid, *block, faces, false);
+            glm::ivec3 last(0x7fffffff);
+            for (const FaceBuffer::VoxelFace &f : faces) {
+                if (f.voxel == last)
+                    continue; // the voxel's next face
+                last = f.voxel;
+                const glm::ivec3 c(f.voxel.x >> shift, f.voxel.y >> shift, f.voxel.z >> shift); // floor, negatives too
+                if (cell.isOn(c))
+                    continue;
+                VoxelAttributes a;
+                a.samples = 1;
+                a.colour = Rgba8{std::uint8_t(f.colour & 255u), std::uint8_t((f.colour >> 8) & 255u), std::uint8_t((f.colour >> 16) & 255u), 255};
+                cell.setVoxel(c, a);
+            }
         }
-        out->levels.push_back(cellFaces(cells, baseScale));
+        cells.sortBlocks();
+        out->faces.rebuild(cells);
+        out->levels = coarseLevels(out->faces, movingBudget, baseScale);
         return out;
     }
     // Full detail: every voxel face whose neighbour is empty (the others cannot be seen).
@@ -646,20 +665,22 @@ void VolumeView::rebuildLevels()
     m_faces = std::move(data->faces);
     m_levels = std::move(data->levels);
     m_big = data->big;
+    m_faceScale = data->scale;
 }
 
 void VolumeView::rebuildCoarseLevels()
 {
     m_coarseStale = false;
     m_uploadedLevel = -1;
-    m_levels = coarseLevels(m_faces, m_movingBudget);
+    m_levels = coarseLevels(m_faces, m_movingBudget, m_faceScale);
 }
 
-std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces, std::size_t movingBudget)
+std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces, std::size_t movingBudget, int baseScale)
 {
-    // Coarser levels for a moving camera: cells of 2^k voxels, coloured by a voxel with a face.
-    // Each level's cells come from the level below (a cell holds what its eight children
-    // held), and only levels that can fit the budget get faces: the finer ones are never drawn.
+    // Coarser levels for a moving camera: cells of 2^k voxels (of the faces' cells, baseScale
+    // voxels wide), coloured by a voxel with a face. Each level's cells come from the level
+    // below (a cell holds what its eight children held), and only levels that can fit the
+    // budget get faces: the finer ones are never drawn.
     std::vector<Level> levels;
     if (faces.faceCount() <= movingBudget)
         return levels;
@@ -677,7 +698,7 @@ std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces,
         // A surface shows about two faces a cell: far more cells than the budget cannot fit it.
         if (cells.size() > 2 * movingBudget && scale < 64)
             continue;
-        levels.push_back(cellFaces(cells, scale));
+        levels.push_back(cellFaces(cells, scale * baseScale));
         if (levels.back().instances.size() <= movingBudget)
             break;
     }
@@ -786,11 +807,9 @@ void VolumeView::paintGL()
     if (m_meshDirty)
         rebuildMeshLines();
     const glm::mat4 vp = viewProjection();
-    // Which geometry: the cells of a big grid, full detail, or a coarse level while moving.
+    // Which geometry: full detail (a big grid's cells), or a coarse level while moving.
     int level = -1;
-    if (m_big) {
-        level = m_levels.empty() ? -2 : 0;
-    } else if (m_interacting && m_faces.faceCount() > m_movingBudget) {
+    if (m_interacting && m_faces.faceCount() > m_movingBudget) {
         if (m_coarseStale)
             rebuildCoarseLevels();
         level = 0;
@@ -799,7 +818,7 @@ void VolumeView::paintGL()
         if (m_levels.empty())
             level = -1;
     }
-    if (level != -2 && (level >= 0 || m_faces.faceCount() > 0)) {
+    if (level >= 0 || m_faces.faceCount() > 0) {
         // The lights turn with the model's up axis: the key light high on one side, the fill
         // lower on the other.
         const CameraAxes axes = cameraAxes();
@@ -824,6 +843,7 @@ void VolumeView::paintGL()
         } else {
             useProgram(m_voxelProgram);
             glUniform1i(m_voxelProgram.uniformLocation("uFaces"), 0);
+            glUniform1f(m_voxelProgram.uniformLocation("uScale"), float(m_faceScale));
             uploadFaces();
             // Only the sides that can face the camera: about half the faces from outside.
             const auto visible = visibleSides();

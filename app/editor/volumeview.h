@@ -163,15 +163,19 @@ public:
     /// @brief What the view draws of one grid, built without the widget.
     struct Prepared
     {
-        FaceBuffer faces;          // full detail, empty for a big grid
-        std::vector<Level> levels; // coarse levels, or a big grid's cells
+        FaceBuffer faces;          // full detail, or a big grid's cells of scale voxels
+        std::vector<Level> levels; // coarse levels for a moving camera
         bool big = false;
+        int scale = 1;             // voxels a cell of faces is wide
         std::uint64_t voxels = 0;  // the grid it was made for (count and blocks)
         std::size_t blocks = 0;
     };
     /// @brief Builds the view data of @p grid on any thread: the background task that makes
     /// a grid builds it too, so the window does not stall when a big grid arrives.
-    static std::shared_ptr<Prepared> prepare(const VoxelGrid &grid, std::size_t movingBudget);
+    /// Grids with more than @p restBudget voxels that can show a face are shown as cells of
+    /// 2^k voxels, as few as bring them within it.
+    static std::shared_ptr<Prepared> prepare(const VoxelGrid &grid, std::size_t movingBudget, std::uint64_t restBudget = RestBudget);
+    static constexpr std::uint64_t RestBudget = 8'000'000;
     /// @brief Faces drawn while the camera moves on this view's renderer.
     std::size_t movingBudget() const { return m_movingBudget; }
     /// @brief The next new grid (Change::Grid) uses @p data, if it was made for it.
@@ -189,7 +193,7 @@ private:
     void rebuildCoarseLevels();
     /// The exposed faces of a set of cells of @p scale voxels (key -> packed colour).
     static Level cellFaces(const std::unordered_map<std::uint64_t, std::uint32_t> &cells, int scale);
-    static std::vector<Level> coarseLevels(const FaceBuffer &faces, std::size_t movingBudget);
+    static std::vector<Level> coarseLevels(const FaceBuffer &faces, std::size_t movingBudget, int baseScale = 1);
     std::shared_ptr<Prepared> m_adopted;
     void setupInstanceVao(QOpenGLVertexArrayObject &vao, QOpenGLBuffer &buffer);
     void uploadFaces();
@@ -215,9 +219,10 @@ private:
 
     Document *m_document;
     EditorState *m_state;
-    FaceBuffer m_faces;          // full detail (grids up to RestBudget voxels)
+    FaceBuffer m_faces;          // full detail, or a big grid's cells
     std::vector<Level> m_levels; // coarse levels, or the cells of a grid too big to show voxel by voxel
     bool m_big = false;          // the grid is shown as cells only
+    int m_faceScale = 1;         // voxels a cell of m_faces is wide (more than one: m_big)
     int m_uploadedLevel = -1;
     bool m_levelsDirty = true;
     bool m_coarseStale = false;
