@@ -112,6 +112,7 @@ private Q_SLOTS:
     void hardwareRasterIsDisabledHere();
     void volumeViewRenders();
     void volumeViewShadesOcclusionEdgesAndGround();
+    void editsLeaveNoStrayFaces();
     void movingViewDrawsWithinItsBudget();
     void meshOutlineFollowsTheSlice();
     void deleteVoxelIsUndoable();
@@ -505,6 +506,56 @@ void TestMainWindow::volumeViewRenders()
 
 // The 3D view shades the way voxel editors do: corners shut in by neighbours darker (ambient
 // occlusion), a line along voxel edges, and a grid on the ground; each can be seen in pixels.
+// An edit that empties a block leaves holes in the view's face arrays (until they are
+// compacted); the GPU must draw nothing for them. Looking down on an empty corner of the grid
+// after a floor there was added and undone, the corner shows the background, as an untouched
+// corner does.
+void TestMainWindow::editsLeaveNoStrayFaces()
+{
+    GridSpec spec;
+    spec.dims = {16, 16, 16};
+    VoxelGrid grid(spec);
+    grid.setHasColour(true);
+    VoxelAttributes a;
+    a.samples = 1;
+    a.colour = Rgba8{180, 180, 180, 255};
+    grid.setVoxel({12, 12, 12}, a);
+    grid.sortBlocks();
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.document()->setGrid(std::move(grid), QStringLiteral("one voxel"));
+    w.document()->setUpAxis(2);
+    VolumeView *view = w.volumeView();
+    waitForView(w);
+    view->setShowBounds(false);
+    view->setShowAxes(false);
+    view->setShowSlicePlanes(false);
+    w.findChild<QAction *>(QStringLiteral("Show_groundGrid"))->setChecked(false);
+    w.findChild<QAction *>(QStringLiteral("OrthographicAction"))->setChecked(true);
+    w.findChild<QAction *>(QStringLiteral("CameraPreset%1").arg(int(VolumeView::Preset::Top)))->trigger();
+    auto rgb = [&](const QImage &img, glm::vec3 p) {
+        const QPointF s = view->screenPosition(p) * img.devicePixelRatio();
+        return img.pixel(int(s.x()), int(s.y())) & 0xffffffu;
+    };
+    const QImage before = view->grabFramebuffer();
+    // A floor of 8 x 8 voxels in the block at the origin, then undone: its rectangles' slots
+    // are holes now.
+    std::vector<glm::ivec3> floor;
+    for (int x = 0; x < 8; ++x)
+        for (int y = 0; y < 8; ++y)
+            floor.push_back({x, y, 0});
+    QCOMPARE(w.document()->addVoxels(floor, Rgba8{200, 40, 40, 255}), floor.size());
+    QImage img = view->grabFramebuffer();
+    QVERIFY(rgb(img, {0.3f, 0.3f, 1.0f}) != rgb(before, {0.3f, 0.3f, 1.0f})); // the floor shows
+    w.document()->undoStack()->undo();
+    QVERIFY(view->faceBuffer().faces(1).size() > view->faceBuffer().rectangleCount(1)); // holes
+    img = view->grabFramebuffer();
+    for (const glm::vec3 p : {glm::vec3(0.3f, 0.3f, 1.0f), glm::vec3(0.7f, 0.2f, 1.0f), glm::vec3(4.5f, 4.5f, 1.0f)})
+        QCOMPARE(rgb(img, p), rgb(before, p));
+}
+
 void TestMainWindow::volumeViewShadesOcclusionEdgesAndGround()
 {
     // A grey 16 x 16 floor with one voxel standing on it, Z up.

@@ -100,12 +100,12 @@ void main()
     uvec3 a = uvec3(texelFetch(uFaces, base).r, texelFetch(uFaces, base + 1).r, texelFetch(uFaces, base + 2).r);
     uvec3 b = uvec3(texelFetch(uFaces, base + 3).r, texelFetch(uFaces, base + 4).r, texelFetch(uFaces, base + 5).r);
 #endif
-    // A hole (both sizes 8) is degenerate: its corners all at its first one.
+    // The triangle's corners: the rectangle's first corner, then the far ones past its
+    // second and fourth. A hole (both sizes 8) is degenerate: all three at its first corner.
     vec2 size = vec2(float((b.y >> 24) & 7u) + 1.0, float((b.y >> 27) & 7u) + 1.0);
     bool hole = (b.y & 0x3f000000u) == 0x3f000000u;
-    // The triangle's corners: the rectangle's first corner, then the far ones past its
-    // second and fourth.
-    emitCorner(vec4(uintBitsToFloat(a) * uScale, uScale), uSide, cornerOf(uSide, k == 0 ? 0 : (k == 1 ? 1 : 3), k != 0 && !hole, size), uvec3(b.y, b.z, b.x));
+    int corner = hole || k == 0 ? 0 : (k == 1 ? 1 : 3);
+    emitCorner(vec4(uintBitsToFloat(a) * uScale, uScale), uSide, cornerOf(uSide, corner, corner != 0, size), uvec3(b.y, b.z, b.x));
 }
 )";
 // The rectangle's faces lie where vFace is in [0, width] x [0, height] (the rest of a
