@@ -270,12 +270,21 @@ void usage()
                 "  --export                 time writing every export format instead\n"
                 "  --gpu-info               print the OpenGL renderer and whether it has hardware\n"
                 "                           conservative raster, and quit\n"
+                "  --write-mesh NAME FILE   write the generated torus NAME (torus-10k, torus-100k, torus-1M) as\n"
+                "                           OBJ to FILE, and quit (for the peers' runs, bench/peers.sh)\n"
                 "  --solid                  time solid fills (whole voxsmith-cli process) against OpenVDB's\n"
                 "                           level set turned fog volume instead\n"
                 "Without MESH: generated tori of 10k, 100k and 1M triangles (or name one: torus-1M), assimp test models, and\n"
                 "the scans in ../shared/meshes when that folder exists.\n",
                 stdout);
 }
+
+// The generated tori, written as OBJ so that loading is measured like any file's.
+const struct Torus
+{
+    const char *name;
+    int segments, rings;
+} tori[] = {{"torus-10k.obj", 100, 50}, {"torus-100k.obj", 316, 158}, {"torus-1M.obj", 1000, 500}};
 
 } // namespace
 
@@ -321,6 +330,13 @@ int main(int argc, char **argv)
             exports = true;
         } else if (a == QLatin1String("--gpu-info")) {
             gpuInfo = true;
+        } else if (a == QLatin1String("--write-mesh")) {
+            const QString name = next(), file = next();
+            for (const Torus &t : tori)
+                if (name + QLatin1String(".obj") == QLatin1String(t.name))
+                    return meshgen::writeObj(meshgen::torus(1.0, 0.35, t.segments, t.rings), file) ? 0 : 1;
+            std::fprintf(stderr, "error: --write-mesh takes torus-10k, torus-100k or torus-1M and a file\n");
+            return 2;
         } else if (a.startsWith(QLatin1Char('-'))) {
             std::fprintf(stderr, "error: unknown option %s\n", qPrintable(a));
             usage();
@@ -334,10 +350,7 @@ int main(int argc, char **argv)
         resolutions = {64, 128};
         repeat = 1;
     }
-    // Generated tori, written as OBJ so that loading is measured like any file's; a MESH
-    // argument torus-10k, torus-100k or torus-1M names one of them.
-    const struct { const char *name; int segments, rings; } tori[] = {
-        {"torus-10k.obj", 100, 50}, {"torus-100k.obj", 316, 158}, {"torus-1M.obj", 1000, 500}};
+    // A MESH argument torus-10k, torus-100k or torus-1M names a generated torus.
     for (QString &m : meshes)
         for (const auto &t : tori)
             if (m + QLatin1String(".obj") == QLatin1String(t.name) && !QFile::exists(m)) {

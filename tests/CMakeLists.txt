@@ -39,6 +39,8 @@ target_compile_definitions(test_mainwindow PRIVATE VOXSMITH_APP="$<TARGET_FILE:v
 # bench/gpu-check.sh, the prepared GPU run, works here too (hardware rows: not available).
 add_test(NAME gpu_check_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gpu-check-script.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(gpu_check_script PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+add_test(NAME peers_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/peers-script.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(peers_script PROPERTIES TIMEOUT 300)
 
 # The Debian package: lintian, desktop entry, AppStream, MIME types, manual pages, and the
 # unpacked programs converting on their own (tests/install-test.sh).

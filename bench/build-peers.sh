@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Fetches and builds the peers that bench/peers.sh runs, outside the repository (their code
+# never enters it), in PEERS (default: ../peers beside this checkout):
+#   - cuda_voxelizer's CPU path (Forceflow/cuda_voxelizer, with Forceflow/trimesh2), built
+#     with g++ and OpenMP and the host-only stand-ins for the few CUDA types and calls it uses
+#     (bench/peer-stubs; no CUDA toolkit needed, its GPU path is left out);
+#   - OpenVDB's vdb_tool comes from Debian (libopenvdb-tools, which ./dev.sh installs);
+#   - obj2voxel: set OBJ2VOXEL to a built obj2voxel binary to add it (bench/peers.sh).
+#   bench/build-peers.sh                      clones from GitHub
+#   TRIMESH2_GIT=DIR CUDA_VOXELIZER_GIT=DIR bench/build-peers.sh    from other clones
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+peers=${PEERS:-$here/../../peers}
+mkdir -p "$peers"
+peers=$(cd "$peers" && pwd)
+stubs=$here/peer-stubs
+fetch() { # NAME URL-OR-DIR
+    [ -d "$peers/$1/.git" ] || git clone -q "$2" "$peers/$1"
+}
+fetch trimesh2 "${TRIMESH2_GIT:-https://github.com/Forceflow/trimesh2}"
+fetch cuda_voxelizer "${CUDA_VOXELIZER_GIT:-https://github.com/Forceflow/cuda_voxelizer}"
+
+jobs=$(nproc)
+cxx() { g++ -O2 -fopenmp "$@"; }
+# trimesh2: its library without the OpenGL parts.
+mkdir -p "$peers/trimesh2/build"
+if [ ! -f "$peers/trimesh2/build/libtrimesh.a" ]; then
+    ls "$peers"/trimesh2/libsrc/*.cc | grep -v '/GL' |
+        xargs -P "$jobs" -I{} sh -c 'g++ -O2 -fopenmp -I"$0"/include -c "$1" -o "$0"/build/$(basename "$1" .cc).o' "$peers/trimesh2" {}
+    ar rcs "$peers/trimesh2/build/libtrimesh.a" "$peers"/trimesh2/build/*.o
+fi
+# cuda_voxelizer, CPU path: its helper_cuda.h is replaced in the clone (not here) by a stand-in.
+src=$peers/cuda_voxelizer/src
+out=$peers/cuda_voxelizer/build
+mkdir -p "$out"
+cp "$stubs/helper_cuda.h" "$src/libs/cuda/helper_cuda.h"
+for f in main.cpp cpu_voxelizer.cpp util_io.cpp libs/magicavoxel_file_writer/VoxWriter.cpp "$stubs/gpu_stubs.cpp"; do
+    case $f in /*) file=$f ;; *) file=$src/$f ;; esac
+    cxx -std=c++17 -I"$stubs" -I"$src" -I"$peers/trimesh2/include" -c "$file" -o "$out/$(basename "${f%.cpp}").o" &
+done
+wait
+cxx "$out"/*.o "$peers/trimesh2/build/libtrimesh.a" -o "$out/cuda_voxelizer"
+echo "built $out/cuda_voxelizer"
+command -v vdb_tool >/dev/null && echo "vdb_tool: $(command -v vdb_tool)" || echo "vdb_tool: not installed (apt-get install libopenvdb-tools)"

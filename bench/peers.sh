@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# Voxsmith against its peers, side by side on this machine: whole process (a fresh process
+# per run, wall time taken around /usr/bin/time, the same for every tool) and peak memory
+# (maximum resident set, from /usr/bin/time), for each mesh and resolution. The tools take
+# turns (A B C, A B C, ...) so that all see the same machine, and each figure is the median of
+# RUNS runs; every peer's ratio is Voxsmith's figure over its own.
+#   bench/peers.sh [RUNS]            (default 5) prints one Markdown table
+#   CASES="MESH:N ..."               the cases (default: the bunny at 256, 512, 1024, igea at
+#                                    512 and 1024, the 1M-triangle torus at 256, 512, 1024)
+#   PEERS=DIR                        where bench/build-peers.sh built them (default ../peers)
+#   OBJ2VOXEL=FILE                   an obj2voxel binary, if you have one
+# The runs: Voxsmith `voxsmith-cli voxelize MESH -o out.vdb -r N` (colour, default backend);
+# cuda_voxelizer `-f MESH -s N -cpu -o binvox` (its CPU path, no colour); vdb_tool `-read MESH
+# -mesh2ls dim=N -write out.vdb` (a narrow-band level set); obj2voxel `MESH out.vox -r N`.
+# A peer that is not built is reported as such. Torus meshes are written by voxsmith-bench.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+runs=${1:-5}
+build=${BUILD_DIR:-build}
+peers=${PEERS:-../peers}
+cli=$build/app/voxsmith-cli
+bench=$build/bench/voxsmith-bench
+[ -x "$cli" ] || { echo "error: $cli is missing: build the project first (./dev.sh build)"; exit 1; }
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
+bunny=../shared/meshes/stanford-bunny.obj
+igea=../shared/meshes/igea.obj
+cases=${CASES:-"$bunny:256 $bunny:512 $bunny:1024 $igea:512 $igea:1024 torus-1M:256 torus-1M:512 torus-1M:1024"}
+
+tools=(voxsmith)
+cuda=$peers/cuda_voxelizer/build/cuda_voxelizer
+[ -x "$cuda" ] && tools+=(cuda_voxelizer)
+command -v vdb_tool >/dev/null && tools+=(vdb_tool)
+[ -n "${OBJ2VOXEL:-}" ] && [ -x "$OBJ2VOXEL" ] && tools+=(obj2voxel)
+
+# One run of TOOL on MESH at N: prints "seconds KiB", or "failed".
+run() {
+    local tool=$1 mesh=$2 n=$3 dir=$scratch/run
+    rm -rf "$dir" && mkdir -p "$dir"
+    ln -s "$(realpath "$mesh")" "$dir/mesh.obj" # cuda_voxelizer writes beside its input
+    local cmd
+    case $tool in
+    voxsmith) cmd=("$(realpath "$cli")" voxelize "$dir/mesh.obj" -o "$dir/out.vdb" -r "$n") ;;
+    cuda_voxelizer) cmd=("$(realpath "$cuda")" -f "$dir/mesh.obj" -s "$n" -cpu -o binvox) ;;
+    vdb_tool) cmd=(vdb_tool -read "$dir/mesh.obj" -mesh2ls dim="$n" -write "$dir/out.vdb") ;;
+    obj2voxel) cmd=("$OBJ2VOXEL" "$dir/mesh.obj" "$dir/out.vox" -r "$n") ;;
+    esac
+    local t0=$EPOCHREALTIME
+    if (cd "$dir" && /usr/bin/time -f "%M" -o "$dir/time" "${cmd[@]}" >"$dir/log" 2>&1); then
+        local t1=$EPOCHREALTIME
+        echo "$(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.3f", b - a}') $(cat "$dir/time")"
+    else
+        echo failed
+    fi
+}
+median() { sort -g | awk '{a[NR] = $1} END {if (NR == 0) print "?"; else if (NR % 2) print a[(NR + 1) / 2]; else print (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
+
+header="| mesh | N |"
+rule="|---|---|"
+for t in "${tools[@]}"; do
+    header+=" $t s | $t MiB |"
+    rule+="---|---|"
+done
+for t in "${tools[@]:1}"; do
+    header+=" time / $t | memory / $t |"
+    rule+="---|---|"
+done
+echo "$header"
+echo "$rule"
+for c in $cases; do
+    mesh=${c%:*} n=${c##*:}
+    name=$(basename "$mesh" .obj)
+    if [[ $mesh == torus-* ]]; then
+        [ -f "$scratch/$mesh.obj" ] || "$bench" --write-mesh "$mesh" "$scratch/$mesh.obj" || { echo "error: cannot write $mesh"; exit 1; }
+        mesh=$scratch/$mesh.obj
+    fi
+    [ -f "$mesh" ] || { echo "| $name | $n | (no such mesh) |"; continue; }
+    declare -A secs=() kib=()
+    for k in $(seq "$runs"); do
+        for t in "${tools[@]}"; do
+            r=$(run "$t" "$mesh" "$n")
+            [ "$r" = failed ] && continue
+            secs[$t]+="${r% *} " kib[$t]+="${r#* } "
+        done
+    done
+    row="| $name | $n |"
+    declare -A s=() m=()
+    for t in "${tools[@]}"; do
+        s[$t]=$(tr ' ' '\n' <<<"${secs[$t]:-}" | grep . | median)
+        m[$t]=$(tr ' ' '\n' <<<"${kib[$t]:-}" | grep . | median)
+        [ "${s[$t]}" = "?" ] && row+=" failed | failed |" || row+=" ${s[$t]} | $(awk -v k="${m[$t]}" 'BEGIN {printf "%.0f", k / 1024}') |"
+    done
+    for t in "${tools[@]:1}"; do
+        if [ "${s[$t]}" = "?" ] || [ "${s[voxsmith]}" = "?" ]; then
+            row+=" - | - |"
+        else
+            row+=" $(awk -v a="${s[voxsmith]}" -v b="${s[$t]}" 'BEGIN {printf "%.2fx", a / b}') | $(awk -v a="${m[voxsmith]}" -v b="${m[$t]}" 'BEGIN {printf "%.2fx", a / b}') |"
+        fi
+    done
+    echo "$row"
+    unset secs kib s m
+done
+for p in cuda_voxelizer obj2voxel; do
+    [[ " ${tools[*]} " == *" $p "* ]] || echo "($p: not built; see bench/build-peers.sh)"
+done
+command -v vdb_tool >/dev/null || echo "(vdb_tool: not installed; apt-get install libopenvdb-tools)"

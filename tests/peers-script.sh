@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# bench/peers.sh works on this machine: a Markdown table with a row per case, Voxsmith's time
+# and memory in it, each peer that is here with its figures and ratios, and a peer that is not
+# built reported as such. Small cases, one run. Usage: peers-script.sh BUILD_DIR
+set -uo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+fail() { echo "FAIL: $*"; exit 1; }
+empty=$(mktemp -d)
+trap 'rm -rf "$empty"' EXIT
+out=$(BUILD_DIR=$1 PEERS=$empty CASES="torus-10k:64 torus-10k:128" bash "$here/bench/peers.sh" 1 2>&1)
+rc=$?
+echo "$out"
+[ $rc = 0 ] || fail "peers.sh exited with $rc"
+grep -q '^| mesh | N | voxsmith s | voxsmith MiB |' <<<"$out" || fail "no header"
+for n in 64 128; do
+    row=$(grep "^| torus-10k | $n | " <<<"$out") || fail "no row for torus-10k at $n"
+    grep -q "^| torus-10k | $n | [0-9.]\+ | [1-9][0-9]* |" <<<"$row" || fail "no Voxsmith figures at $n: $row"
+    if command -v vdb_tool >/dev/null; then
+        grep -q '| [0-9.]\+x | [0-9.]\+x |$' <<<"$row" || fail "no ratios to vdb_tool at $n: $row"
+    fi
+done
+grep -q '^(cuda_voxelizer: not built; see bench/build-peers.sh)$' <<<"$out" || fail "a peer that is not built is not reported"
+echo "PASS: peers.sh"
