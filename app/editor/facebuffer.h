@@ -14,12 +14,12 @@
 
 namespace voxsmith {
 
-/// @brief The exposed faces of a grid's voxels (faces whose neighbour is empty), in six
-/// arrays, one per side (-z +z -y +y -x +x), laid out block by block so that the view uploads
-/// each to the GPU as it is and draws only the sides that can face the camera. Each block owns
-/// a slot in each array; an edit rewrites the slots of the blocks it touched, and a slot that
-/// outgrows its room moves to the end. Unused entries are holes: faces of size 0, which the
-/// GPU discards as degenerate, so an array never needs a draw call per block.
+/// @brief The exposed faces of a grid's voxels (faces whose neighbour is empty), merged into
+/// rectangles, in six arrays, one per side (-z +z -y +y -x +x), laid out block by block so that
+/// the view uploads each to the GPU as it is and draws only the sides that can face the camera.
+/// Each block owns a slot in each array; an edit rewrites the slots of the blocks it touched,
+/// and a slot that outgrows its room moves to the end. Unused entries are holes (Hole), which
+/// the GPU draws as degenerate triangles, so an array never needs a draw call per block.
 class FaceBuffer
 {
 public:
