@@ -23,6 +23,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <optional>
 #include <unistd.h>
 #include <string_view>
 #include <vector>
@@ -165,11 +166,13 @@ int main(int argc, char **argv)
     // Measurements and screenshots run in a scratch settings scope: they never change the
     // window size, layout or options a user gets at the next start.
     const bool scripted = parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits);
-    QTemporaryDir scratchSettings;
+    // Made only for them: a process that is killed leaves its temporary folder behind.
+    std::optional<QTemporaryDir> scratchSettings;
     if (scripted) {
-        QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, scratchSettings.path());
+        scratchSettings.emplace();
+        QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, scratchSettings->path());
         if (parser.isSet(settingsFrom)) {
-            const QString into = scratchSettings.filePath(QStringLiteral("Voxsmith/Voxsmith.conf"));
+            const QString into = scratchSettings->filePath(QStringLiteral("Voxsmith/Voxsmith.conf"));
             if (!QDir().mkpath(QFileInfo(into).path()) || !QFile::copy(parser.value(settingsFrom), into)) {
                 std::fprintf(stderr, "error: cannot read the settings %s\n", qPrintable(parser.value(settingsFrom)));
                 return 1;

@@ -1336,6 +1336,10 @@ void TestMainWindow::recoveryAfterAKill()
     QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
     env.insert(QStringLiteral("XDG_DATA_HOME"), home.filePath(QStringLiteral("data")));
     env.insert(QStringLiteral("XDG_CONFIG_HOME"), home.filePath(QStringLiteral("config")));
+    // Its temporary folder: a killed process must leave nothing there (it made a scratch
+    // settings folder at every start, which a kill left behind).
+    QVERIFY(QDir().mkpath(home.filePath(QStringLiteral("tmp"))));
+    env.insert(QStringLiteral("TMPDIR"), home.filePath(QStringLiteral("tmp")));
     const QString folder = home.filePath(QStringLiteral("data/Voxsmith/Voxsmith/recovery"));
     const QString model = test::assimpModel(QStringLiteral("Collada/duck.dae"));
     QProcess app;
@@ -1352,6 +1356,9 @@ void TestMainWindow::recoveryAfterAKill()
     ::kill(pid_t(app.processId()), SIGKILL);
     QVERIFY(app.waitForFinished());
     QCOMPARE(QDir(folder).entryList({QStringLiteral("*.vdb")}, QDir::Files).size(), 1);
+    // (Qt keeps its runtime folder there too when XDG_RUNTIME_DIR is not set: that one is reused.)
+    const QStringList left = QDir(home.filePath(QStringLiteral("tmp"))).entryList({QStringLiteral("Voxsmith*")}, QDir::AllEntries | QDir::NoDotAndDotDot | QDir::Hidden);
+    QVERIFY2(left.isEmpty(), qPrintable(left.join(QLatin1Char(' '))));
 
     // What the killed program had: the duck voxelized the same way, 25 voxels painted.
     MainWindow expected;
