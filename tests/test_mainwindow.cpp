@@ -169,6 +169,24 @@ void openSampleWindow(MainWindow &w)
     waitForView(w);
 }
 
+/// Shows @p grid (Z up) in @p w, looking straight down in parallel projection, with nothing
+/// but the voxels (and the ground, as its option says) drawn.
+void showFromAbove(MainWindow &w, VoxelGrid grid, const QString &name)
+{
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.document()->setGrid(std::move(grid), name);
+    w.document()->setUpAxis(2);
+    waitForView(w);
+    VolumeView *view = w.volumeView();
+    view->setShowBounds(false);
+    view->setShowAxes(false);
+    view->setShowSlicePlanes(false);
+    w.findChild<QAction *>(QStringLiteral("OrthographicAction"))->setChecked(true);
+    w.findChild<QAction *>(QStringLiteral("CameraPreset%1").arg(int(VolumeView::Preset::Top)))->trigger();
+}
+
 /// A cell of @p view's slice, (u, v) from the slice's lower left corner.
 glm::ivec3 sliceCell(SliceView *view, int u, int v)
 {
@@ -522,19 +540,9 @@ void TestMainWindow::editsLeaveNoStrayFaces()
     grid.setVoxel({12, 12, 12}, a);
     grid.sortBlocks();
     MainWindow w;
-    w.resize(1200, 800);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
-    w.document()->setGrid(std::move(grid), QStringLiteral("one voxel"));
-    w.document()->setUpAxis(2);
+    showFromAbove(w, std::move(grid), QStringLiteral("one voxel"));
     VolumeView *view = w.volumeView();
-    waitForView(w);
-    view->setShowBounds(false);
-    view->setShowAxes(false);
-    view->setShowSlicePlanes(false);
     w.findChild<QAction *>(QStringLiteral("Show_groundGrid"))->setChecked(false);
-    w.findChild<QAction *>(QStringLiteral("OrthographicAction"))->setChecked(true);
-    w.findChild<QAction *>(QStringLiteral("CameraPreset%1").arg(int(VolumeView::Preset::Top)))->trigger();
     auto rgb = [&](const QImage &img, glm::vec3 p) {
         const QPointF s = view->screenPosition(p) * img.devicePixelRatio();
         return img.pixel(int(s.x()), int(s.y())) & 0xffffffu;
@@ -572,24 +580,13 @@ void TestMainWindow::volumeViewShadesOcclusionEdgesAndGround()
     grid.setVoxel({8, 8, 1}, a);
     grid.sortBlocks();
     MainWindow w;
-    w.resize(1200, 800);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
-    w.document()->setGrid(std::move(grid), QStringLiteral("floor"));
-    w.document()->setUpAxis(2);
+    showFromAbove(w, std::move(grid), QStringLiteral("floor"));
     VolumeView *view = w.volumeView();
-    waitForView(w);
-    // Looking straight down, parallel, with nothing but the voxels (and the ground) drawn.
-    view->setShowBounds(false);
-    view->setShowAxes(false);
-    view->setShowSlicePlanes(false);
     QAction *edges = w.findChild<QAction *>(QStringLiteral("Show_voxelEdges"));
     QAction *ground = w.findChild<QAction *>(QStringLiteral("Show_groundGrid"));
     QVERIFY(edges && ground);
     ground->setChecked(true);
     edges->setChecked(false);
-    w.findChild<QAction *>(QStringLiteral("OrthographicAction"))->setChecked(true);
-    w.findChild<QAction *>(QStringLiteral("CameraPreset%1").arg(int(VolumeView::Preset::Top)))->trigger();
     const float top = 1.0f; // the floor's top
     auto grey = [&](const QImage &img, glm::vec3 p) {
         const QPointF s = view->screenPosition(p) * img.devicePixelRatio();
