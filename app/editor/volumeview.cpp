@@ -638,7 +638,7 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
                     continue;
                 VoxelAttributes a;
                 a.samples = 1;
-                a.colour = Rgba8{std::uint8_t(f.colour & 255u), std::uint8_t((f.colour >> 8) & 255u), std::uint8_t((f.colour >> 16) & 255u), 255};
+                a.colour = unpackRgba8(f.colour | 0xff000000u);
                 cell.setVoxel(c, a);
             }
         }
