@@ -40,6 +40,7 @@ private Q_SLOTS:
     void gltfUrisStayInTheirFolder();
     void hugeTextureCoordinates();
     void hugePolygonsAreBounded();
+    void objFeaturesThatStartMidFile();
     void nameFiltersListFormats();
 };
 
@@ -497,6 +498,47 @@ void TestMeshImport::hugePolygonsAreBounded()
     QCOMPARE(int(mesh->triangleCount()), 4 * 32000);
     QVERIFY2(mesh->report().warnings.join(QLatin1Char(' ')).contains(QLatin1String("4 concave polygons with too many corners to clip were split as fans")),
              qPrintable(mesh->report().warnings.join(QLatin1Char(' '))));
+}
+
+// The OBJ reader stores texture indices, relative flags, face sizes and per-triangle materials
+// only from the first face that needs them (a scan has none of them). Each starts here after
+// faces without it, and must still hold for every face after.
+void TestMeshImport::objFeaturesThatStartMidFile()
+{
+    const QString dir = test::scratchDir(QStringLiteral("objmidfile"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/t.bmp"), bmp(0, 0, 255)));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/m.mtl"), "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 1 1 1\nmap_Kd t.bmp\n"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/m.obj"),
+                            "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nvt 0.25 0.25\nvt 0.75 0.75\n"
+                            "f 1 2 3\n"                 // a triangle: no texture index, absolute, material 0
+                            "usemtl red\nf 1 2 4 3\n"   // a quad: two triangles, red
+                            "f -5 -4 -1\n"              // relative: vertices 1, 2 and 5
+                            "usemtl blue\nf 1/1 2/2 5/1\n" // texture indices
+                            "f -5/-2 -4/-1 -1/-2\n"     // relative texture indices: 1, 2, 1
+                            "f 1 2 3\n"));
+    const Result<TriangleMesh> mesh = MeshImporter::load(dir + QStringLiteral("/m.obj"));
+    QVERIFY_OK(mesh);
+    QVERIFY2(mesh->report().warnings.isEmpty(), qPrintable(mesh->report().warnings.join(QLatin1Char(' '))));
+    QCOMPARE(int(mesh->triangleCount()), 7);
+    const glm::vec3 v[] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 0, 1}};
+    const int corners[7][3] = {{1, 2, 3}, {1, 2, 4}, {1, 4, 3}, {1, 2, 5}, {1, 2, 5}, {1, 2, 5}, {1, 2, 3}};
+    const char *materials[7] = {"", "red", "red", "red", "blue", "blue", "blue"};
+    const glm::vec2 a(0.25f), b(0.75f), none(0.0f);
+    const glm::vec2 uvs[7][3] = {{none, none, none}, {none, none, none}, {none, none, none}, {none, none, none},
+                                 {a, b, a}, {a, b, a}, {none, none, none}};
+    QCOMPARE(mesh->uvs().size(), mesh->positions().size());
+    for (int t = 0; t < 7; ++t) {
+        QCOMPARE(mesh->materialOf(std::size_t(t)).name, QString::fromLatin1(materials[t]));
+        // A quad may be split along either diagonal: compare its two triangles' corners as sets.
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t i = mesh->indices()[std::size_t(3 * t + k)];
+            if (t == 1 || t == 2)
+                QVERIFY(mesh->positions()[i] != v[4]);
+            else
+                QCOMPARE(mesh->positions()[i], v[corners[t][k] - 1]);
+            QCOMPARE(mesh->uvs()[i], uvs[t][k]);
+        }
+    }
 }
 
 void TestMeshImport::nameFiltersListFormats()

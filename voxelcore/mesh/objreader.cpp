@@ -15,6 +15,7 @@
 #include <QUtf8StringView>
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -155,12 +156,80 @@ struct Chunk
     std::vector<glm::vec3> colours;   // only for vertices that had them
     std::vector<std::uint32_t> colourOf; // local vertex -> colours index + 1, or 0
     std::vector<glm::vec2> uvs;
-    std::vector<RawIndex> corners;
-    std::vector<std::uint32_t> faceSizes;
+    std::size_t faces = 0;
     std::vector<std::pair<std::size_t, std::string>> materialSwitches; // (face in chunk, name)
     std::vector<std::string> mtllibs;
     std::size_t points = 0, lines = 0, badFaces = 0;
     bool sawObjContent = false;
+
+    // The face corners. A scan of millions of triangles has nothing but vertex indices, 4
+    // bytes a corner: texture indices, relative flags and face sizes are stored only from the
+    // first corner or face that needs them (before it, they are absent, absolute and 3).
+    std::size_t cornerCount() const { return m_v.size(); }
+    RawIndex corner(std::size_t i) const
+    {
+        RawIndex r;
+        r.v = m_v[i];
+        r.vt = m_hasVt ? m_vt[i] : -1;
+        const std::uint8_t rel = m_hasRelative ? m_relative[i] : 0;
+        r.vRelative = rel & 1u;
+        r.vtRelative = rel & 2u;
+        return r;
+    }
+    void addCorner(const RawIndex &r)
+    {
+        if (!m_hasVt && (r.vt != -1 || r.vtRelative)) {
+            m_hasVt = true;
+            m_vt.reserve(m_v.capacity());
+            m_vt.assign(m_v.size(), -1);
+        }
+        if (!m_hasRelative && (r.vRelative || r.vtRelative)) {
+            m_hasRelative = true;
+            m_relative.reserve(m_v.capacity());
+            m_relative.assign(m_v.size(), 0);
+        }
+        if (m_hasVt)
+            m_vt.push_back(r.vt);
+        if (m_hasRelative)
+            m_relative.push_back(std::uint8_t((r.vRelative ? 1u : 0u) | (r.vtRelative ? 2u : 0u)));
+        m_v.push_back(r.v);
+    }
+    void truncateCorners(std::size_t n)
+    {
+        m_v.resize(n);
+        if (m_hasVt)
+            m_vt.resize(n);
+        if (m_hasRelative)
+            m_relative.resize(n);
+    }
+    void reserveCorners(std::size_t n) { m_v.reserve(n); }
+    void addFace(std::uint32_t n)
+    {
+        if (m_allTriangles && n != 3) {
+            m_allTriangles = false;
+            m_faceSizes.assign(faces, 3);
+        }
+        if (!m_allTriangles)
+            m_faceSizes.push_back(n);
+        ++faces;
+    }
+    std::uint32_t faceSize(std::size_t f) const { return m_allTriangles ? 3u : m_faceSizes[f]; }
+    /// Indices of the triangles the faces become (n - 2 for a face of n corners).
+    std::size_t triangleIndices() const
+    {
+        if (m_allTriangles)
+            return 3 * faces;
+        std::size_t n = 0;
+        for (std::uint32_t size : m_faceSizes)
+            n += 3 * (std::size_t(size) - 2);
+        return n;
+    }
+
+private:
+    std::vector<std::int32_t> m_v, m_vt;
+    std::vector<std::uint8_t> m_relative; // bit 0: v, bit 1: vt
+    std::vector<std::uint32_t> m_faceSizes;
+    bool m_hasVt = false, m_hasRelative = false, m_allTriangles = true;
 };
 
 /// Counts the vertex, texture-coordinate and face lines of a chunk, so that its arrays are
@@ -184,8 +253,7 @@ void reserveChunk(Sv text, Chunk &c)
     }
     c.positions.reserve(v);
     c.uvs.reserve(vt);
-    c.faceSizes.reserve(f);
-    c.corners.reserve(3 * f);
+    c.reserveCorners(3 * f);
 }
 
 void parseChunk(Sv text, Chunk &c)
@@ -220,7 +288,7 @@ void parseChunk(Sv text, Chunk &c)
                     uv[i] = 0.0f;
             c.uvs.push_back(uv);
         } else if (key == "f") {
-            const std::size_t first = c.corners.size();
+            const std::size_t first = c.cornerCount();
             bool ok = true;
             for (Sv t = token(rest); !t.empty(); t = token(rest)) {
                 RawIndex r;
@@ -242,11 +310,11 @@ void parseChunk(Sv text, Chunk &c)
                 r.v = std::int32_t(std::clamp(av, -Limit, Limit));
                 r.vtRelative = vt < 0;
                 r.vt = std::int32_t(std::clamp(at, -Limit, Limit));
-                c.corners.push_back(r);
+                c.addCorner(r);
             }
-            const std::size_t n = c.corners.size() - first;
+            const std::size_t n = c.cornerCount() - first;
             if (!ok || n < 3) {
-                c.corners.resize(first);
+                c.truncateCorners(first);
                 if (ok && n == 2)
                     ++c.lines;
                 else if (ok && n == 1)
@@ -255,10 +323,10 @@ void parseChunk(Sv text, Chunk &c)
                     ++c.badFaces;
                 continue;
             }
-            c.faceSizes.push_back(std::uint32_t(n));
+            c.addFace(std::uint32_t(n));
             c.sawObjContent = true;
         } else if (key == "usemtl") {
-            c.materialSwitches.emplace_back(c.faceSizes.size(), std::string(trim(rest)));
+            c.materialSwitches.emplace_back(c.faces, std::string(trim(rest)));
         } else if (key == "mtllib") {
             c.mtllibs.emplace_back(trim(rest));
         } else if (key == "l") {
@@ -513,19 +581,29 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
         begin = end;
     }
     std::vector<Chunk> chunks(pieces.size());
-    tbb::parallel_for(std::size_t(0), pieces.size(), [&](std::size_t i) { parseChunk(pieces[i], chunks[i]); });
+    // The file is read once: each chunk's pages leave the process once it is parsed, so that
+    // a big OBJ does not stay resident (from the page cache) beside what was read from it.
+    const std::uintptr_t page = std::uintptr_t(sysconf(_SC_PAGESIZE));
+    tbb::parallel_for(std::size_t(0), pieces.size(), [&](std::size_t i) {
+        parseChunk(pieces[i], chunks[i]);
+        const std::uintptr_t begin = (std::uintptr_t(pieces[i].data()) + page - 1) & ~(page - 1);
+        const std::uintptr_t end = (std::uintptr_t(pieces[i].data()) + pieces[i].size()) & ~(page - 1);
+        if (owned.isNull() && end > begin)
+            ::madvise(reinterpret_cast<void *>(begin), end - begin, MADV_DONTNEED);
+    });
     if (interrupter.wasInterrupted(50))
         return makeError(Error::Kind::Cancelled, QStringLiteral("loading %1 was cancelled").arg(path));
 
     bool content = false;
-    std::size_t nv = 0, nt = 0, corners = 0, faces = 0;
+    std::size_t nv = 0, nt = 0, corners = 0, faces = 0, triangleIndices = 0;
     bool anyColour = false;
     for (const Chunk &c : chunks) {
         content |= c.sawObjContent;
         nv += c.positions.size();
         nt += c.uvs.size();
-        corners += c.corners.size();
-        faces += c.faceSizes.size();
+        corners += c.cornerCount();
+        faces += c.faces;
+        triangleIndices += c.triangleIndices();
         anyColour |= !c.colours.empty();
     }
     if (!content)
@@ -646,6 +724,12 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
         for (const Chunk &c : chunks)
             allUvs.insert(allUvs.end(), c.uvs.begin(), c.uvs.end());
     }
+    for (Chunk &c : chunks) { // copied into the mesh: only the faces are left to read
+        std::vector<glm::vec3>().swap(c.positions);
+        std::vector<glm::vec3>().swap(c.colours);
+        std::vector<std::uint32_t>().swap(c.colourOf);
+        std::vector<glm::vec2>().swap(c.uvs);
+    }
 
     std::vector<std::uint32_t> corner;     // final vertex index per corner of the current face
     std::unordered_map<std::uint64_t, std::uint32_t> remap;
@@ -654,8 +738,9 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
     std::vector<glm::vec4> remappedColour;
     if (useUvs)
         remap.reserve(corners);
-    mesh.indices().reserve(corners + corners / 2);
-    mesh.triangleMaterials().reserve(faces);
+    mesh.indices().reserve(triangleIndices); // exact: a face of n corners gives n - 2 triangles
+    std::vector<std::uint32_t> &triangleMaterials = mesh.triangleMaterials(); // empty while all are material 0
+    bool perTriangleMaterials = false;
     std::uint32_t material = materialFor(std::string());
     std::size_t badFaces = 0, fannedPolygons = 0;
     for (std::size_t ci = 0; ci < chunks.size(); ++ci) {
@@ -666,14 +751,14 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
         report.droppedLines += c.lines;
         badFaces += c.badFaces;
         std::size_t next = 0, sw = 0;
-        for (std::size_t f = 0; f < c.faceSizes.size(); ++f) {
+        for (std::size_t f = 0; f < c.faces; ++f) {
             while (sw < c.materialSwitches.size() && c.materialSwitches[sw].first == f)
                 material = materialFor(c.materialSwitches[sw++].second);
-            const std::uint32_t n = c.faceSizes[f];
+            const std::uint32_t n = c.faceSize(f);
             corner.clear();
             bool valid = true;
             for (std::uint32_t k = 0; k < n; ++k) {
-                const RawIndex &r = c.corners[next + k];
+                const RawIndex r = c.corner(next + k);
                 const long long v = r.vRelative ? r.v + (long long)vBase[ci] : r.v;
                 if (v < 0 || std::size_t(v) >= nv) {
                     valid = false;
@@ -704,12 +789,18 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
             const std::size_t before = mesh.indices().size();
             if (!triangulate(useUvs ? remappedPos : mesh.positions(), corner.data(), corner.size(), mesh.indices()))
                 ++fannedPolygons;
-            for (std::size_t t = before; t < mesh.indices().size(); t += 3)
-                mesh.triangleMaterials().push_back(material);
+            if (material != 0 && !perTriangleMaterials) {
+                perTriangleMaterials = true;
+                triangleMaterials.reserve(triangleIndices / 3);
+                triangleMaterials.assign(before / 3, 0);
+            }
+            if (perTriangleMaterials)
+                triangleMaterials.resize(mesh.indices().size() / 3, material);
         }
         // A usemtl after the chunk's last face holds for the faces of the next chunks.
         while (sw < c.materialSwitches.size())
             material = materialFor(c.materialSwitches[sw++].second);
+        chunks[ci] = Chunk(); // its memory serves the voxelizer next
     }
     if (useUvs) {
         mesh.positions() = std::move(remappedPos);

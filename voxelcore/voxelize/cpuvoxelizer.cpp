@@ -140,54 +140,51 @@ class Job
 {
 public:
     Job(const TriangleMesh &mesh, const VoxelizeOptions &options, const GridSpec &spec)
-        : m_mesh(mesh), m_options(options), m_spec(spec)
+        : m_mesh(mesh), m_options(options), m_spec(spec), m_inv(1.0 / spec.voxelSize)
     {
         m_uniform = mesh.hasUniformColour(&m_uniformColour);
         m_dominant = options.colour && options.colourMode == ColourMode::Dominant && !m_uniform;
         m_sample = (options.colour && !m_uniform) || options.normals;
     }
 
-    void toIndexSpace()
-    {
-        const auto &pos = m_mesh.positions();
-        m_p.resize(pos.size());
-        const glm::dvec3 o = m_spec.origin;
-        const double inv = 1.0 / m_spec.voxelSize;
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pos.size(), 1 << 14), [&](const auto &r) {
-            for (std::size_t i = r.begin(); i != r.end(); ++i)
-                m_p[i] = (glm::dvec3(pos[i]) - o) * inv;
-        });
-    }
+    /// Vertex v in index space (voxel units from the grid's origin), worked out where it is
+    /// used rather than kept: an array of them took 24 bytes a vertex, more than the mesh's own.
+    glm::dvec3 point(std::uint32_t v) const { return (glm::dvec3(m_mesh.positions()[v]) - m_spec.origin) * m_inv; }
 
-    /// Voxel index range a triangle can touch: voxel i touches x iff i <= x <= i + 1. Worked
-    /// out once per triangle while binning, clamped to one voxel beyond the grid (so that it
-    /// fits 16 bits and a range that leaves the grid still looks wider than one voxel).
-    /// Returns false for a triangle that misses the grid (or has a non-finite coordinate).
-    bool cacheRange(std::size_t t)
+    struct Range { std::array<std::int16_t, 3> lo, hi; };
+
+    /// Voxel index range triangle t can touch: voxel i touches x iff i <= x <= i + 1, clamped
+    /// to one voxel beyond the grid (so that it fits 16 bits and a range that leaves the grid
+    /// still looks wider than one voxel). Worked out again in each tile rather than kept (12
+    /// bytes a triangle): it costs less than the tests it saves. @p inside is false for a
+    /// triangle that misses the grid (or has a non-finite coordinate).
+    Range rangeOf(std::size_t t, bool *inside = nullptr) const
     {
-        const glm::dvec3 &a = m_p[m_mesh.indices()[3 * t]], &b = m_p[m_mesh.indices()[3 * t + 1]], &c = m_p[m_mesh.indices()[3 * t + 2]];
+        const auto &idx = m_mesh.indices();
+        const glm::dvec3 a = point(idx[3 * t]), b = point(idx[3 * t + 1]), c = point(idx[3 * t + 2]);
         const double g = std::max(0.0, m_options.boxGrow);
         const glm::dvec3 mn = glm::min(a, glm::min(b, c)) - g, mx = glm::max(a, glm::max(b, c)) + g;
-        Range &r = m_range[t];
-        bool inside = true;
+        Range r;
+        bool in = true;
         for (int k = 0; k < 3; ++k) {
             // Clamp in double before converting: coordinates far outside the grid must not overflow.
             const double top = double(m_spec.dims[k]);
             const double l = std::clamp(std::ceil(mn[k]) - 1.0, -1.0, top), h = std::clamp(std::floor(mx[k]), -1.0, top);
             if (!(l <= h)) { // NaN too: never converted
                 r.lo[std::size_t(k)] = 1, r.hi[std::size_t(k)] = 0;
-                inside = false;
+                in = false;
                 continue;
             }
             r.lo[std::size_t(k)] = std::int16_t(l), r.hi[std::size_t(k)] = std::int16_t(h);
         }
-        return inside;
+        if (inside)
+            *inside = in;
+        return r;
     }
 
-    /// The cached range of triangle t clipped to [clampLo, clampHi]; false if that is empty.
-    bool voxelRange(std::size_t t, glm::ivec3 &lo, glm::ivec3 &hi, const glm::ivec3 &clampLo, const glm::ivec3 &clampHi) const
+    /// Range @p r clipped to [clampLo, clampHi]; false if that is empty.
+    static bool voxelRange(const Range &r, glm::ivec3 &lo, glm::ivec3 &hi, const glm::ivec3 &clampLo, const glm::ivec3 &clampHi)
     {
-        const Range &r = m_range[t];
         for (int k = 0; k < 3; ++k) {
             lo[k] = std::max(int(r.lo[std::size_t(k)]), clampLo[k]);
             hi[k] = std::min(int(r.hi[std::size_t(k)]), clampHi[k]);
@@ -200,9 +197,8 @@ public:
     /// How many axes triangle t's range spans more than one voxel along (wide), the last of
     /// them, and the last axis it spans one voxel only along (-1 if none).
     struct RangeShape { int wide = 0, wideAxis = 0, thinAxis = -1; };
-    RangeShape shapeOf(std::size_t t) const
+    static RangeShape shapeOf(const Range &r)
     {
-        const Range &r = m_range[t];
         RangeShape shape;
         for (int k = 0; k < 3; ++k) {
             if (r.lo[std::size_t(k)] != r.hi[std::size_t(k)])
@@ -223,7 +219,6 @@ public:
         const std::size_t chunks = std::min<std::size_t>(256, std::max<std::size_t>(1, n / 4096));
         std::vector<std::vector<std::uint64_t>> pairs(chunks);
         const glm::ivec3 gridHi = m_spec.dims - 1;
-        m_range.resize(n);
         tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
             if (interrupter.wasInterrupted(-1)) {
                 m_cancelled = true;
@@ -234,12 +229,14 @@ public:
             out.reserve((end - begin) * 2);
             for (std::size_t t = begin; t < end; ++t) {
                 glm::ivec3 lo, hi;
-                if (!cacheRange(t) || !voxelRange(t, lo, hi, glm::ivec3(0), gridHi))
+                bool inside = false;
+                const Range range = rangeOf(t, &inside);
+                if (!inside || !voxelRange(range, lo, hi, glm::ivec3(0), gridHi))
                     continue;
                 const glm::ivec3 tlo = lo >> TileLog2, thi = hi >> TileLog2;
                 const glm::ivec3 span = thi - tlo + 1;
                 const bool test = span.x * span.y * span.z > 8;
-                const glm::dvec3 &a = m_p[m_mesh.indices()[3 * t]], &b = m_p[m_mesh.indices()[3 * t + 1]], &cc = m_p[m_mesh.indices()[3 * t + 2]];
+                const glm::dvec3 a = point(m_mesh.indices()[3 * t]), b = point(m_mesh.indices()[3 * t + 1]), cc = point(m_mesh.indices()[3 * t + 2]);
                 for (int z = tlo.z; z <= thi.z; ++z)
                     for (int y = tlo.y; y <= thi.y; ++y)
                         for (int x = tlo.x; x <= thi.x; ++x) {
@@ -329,13 +326,14 @@ private:
     void markConservative(std::uint32_t t, const glm::ivec3 &tileLo, const glm::ivec3 &tileHi, TileScratch &s) const
     {
         glm::ivec3 lo, hi;
-        if (!voxelRange(t, lo, hi, tileLo, tileHi))
+        const Range range = rangeOf(t);
+        if (!voxelRange(range, lo, hi, tileLo, tileHi))
             return;
         const auto &idx = m_mesh.indices();
-        const glm::dvec3 &a = m_p[idx[3 * t]], &b = m_p[idx[3 * t + 1]], &c = m_p[idx[3 * t + 2]];
+        const glm::dvec3 a = point(idx[3 * t]), b = point(idx[3 * t + 1]), c = point(idx[3 * t + 2]);
         const double grow = m_options.boxGrow;
         if (grow >= 0.0) {
-            const RangeShape shape = shapeOf(t);
+            const RangeShape shape = shapeOf(range);
             if (shape.wide <= 1) {
                 // The range, before tile clipping, is one voxel thick across two axes (or a
                 // single voxel): the triangle lies inside that column and, being connected,
@@ -421,7 +419,7 @@ private:
     void markThin(std::uint32_t t, const glm::ivec3 &tileLo, const glm::ivec3 &tileHi, TileScratch &s) const
     {
         const auto &idx = m_mesh.indices();
-        const glm::dvec3 &a = m_p[idx[3 * t]], &b = m_p[idx[3 * t + 1]], &c = m_p[idx[3 * t + 2]];
+        const glm::dvec3 a = point(idx[3 * t]), b = point(idx[3 * t + 1]), c = point(idx[3 * t + 2]);
         const glm::dvec3 n = glm::cross(b - a, c - a);
         const glm::dvec3 mn = glm::min(a, glm::min(b, c)), mx = glm::max(a, glm::max(b, c));
         const double nd = glm::dot(n, a);
@@ -479,10 +477,11 @@ private:
     void sampleInTile(std::uint32_t t, const glm::ivec3 &tileLo, const glm::ivec3 &tileHi, TileScratch &s) const
     {
         glm::ivec3 lo, hi;
-        if (!voxelRange(t, lo, hi, tileLo, tileHi))
+        const Range range = rangeOf(t);
+        if (!voxelRange(range, lo, hi, tileLo, tileHi))
             return;
         const auto &idx = m_mesh.indices();
-        const glm::dvec3 &a = m_p[idx[3 * t]], &b = m_p[idx[3 * t + 1]], &c = m_p[idx[3 * t + 2]];
+        const glm::dvec3 a = point(idx[3 * t]), b = point(idx[3 * t + 1]), c = point(idx[3 * t + 2]);
         const glm::dvec3 cr = glm::cross(b - a, c - a);
         const double len = glm::length(cr);
         const glm::vec3 faceNormal = len > 0.0 ? glm::vec3(cr / len) : glm::vec3(0.0f);
@@ -558,7 +557,7 @@ private:
             // take the surface at the point of the first touching triangle nearest the centre.
             const std::uint32_t t = s.firstTri[std::size_t(i)];
             const auto &idx = m_mesh.indices();
-            const glm::dvec3 &a = m_p[idx[3 * t]], &b = m_p[idx[3 * t + 1]], &c = m_p[idx[3 * t + 2]];
+            const glm::dvec3 a = point(idx[3 * t]), b = point(idx[3 * t + 1]), c = point(idx[3 * t + 2]);
             const glm::ivec3 local(i >> (2 * TileLog2), (i >> TileLog2) & (TileDim - 1), i & (TileDim - 1));
             double wb = 0.0, wc = 0.0;
             closestPointBarycentric(glm::dvec3(tileLo + local) + 0.5, a, b, c, wb, wc);
@@ -618,9 +617,7 @@ private:
     bool m_dominant = false;
     bool m_sample = false;
     glm::vec4 m_uniformColour{1.0f};
-    std::vector<glm::dvec3> m_p;
-    struct Range { std::array<std::int16_t, 3> lo, hi; };
-    std::vector<Range> m_range; // per triangle, from bin()
+    double m_inv; // voxels per mesh unit
     glm::ivec3 m_tiles{0};
     std::vector<std::uint32_t> m_tileTris;
     std::vector<TileWork> m_work;
@@ -645,7 +642,6 @@ Result<SurfaceVoxels> CpuVoxelizer::surface(const SurfaceJob &job)
     const InterrupterScope scope(interrupter, "Voxelizing on the CPU");
     const auto t0 = Clock::now();
     Job work(job.mesh, options, spec);
-    work.toIndexSpace();
     work.bin(interrupter);
     const double setup = secondsSince(t0);
     const auto t1 = Clock::now();
