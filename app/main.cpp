@@ -134,6 +134,7 @@ int main(int argc, char **argv)
     QCommandLineOption size(QStringLiteral("size"), QStringLiteral("Window size WxH."), QStringLiteral("WxH"));
     QCommandLineOption fps(QStringLiteral("measure-fps"), QStringLiteral("Print frames per second of the views and quit."));
     QCommandLineOption viewSize(QStringLiteral("view-size"), QStringLiteral("With --measure-fps: size the window so that the 3D view is WxH."), QStringLiteral("WxH"));
+    QCommandLineOption firstPicture(QStringLiteral("measure-first-picture"), QStringLiteral("Print how long the first picture of the voxels took and quit."));
     QCommandLineOption edits(QStringLiteral("measure-edits"), QStringLiteral("Print how fast the views follow edits and quit."));
     QCommandLineOption autosaveEvery(QStringLiteral("autosave-interval"),
                                      QStringLiteral("Write a recovery copy of unsaved changes every S seconds (0: never), for this run."), QStringLiteral("S"));
@@ -144,7 +145,7 @@ int main(int argc, char **argv)
     // these settings (a Voxsmith.conf) instead of none.
     QCommandLineOption settingsFrom(QStringLiteral("settings"), QStringLiteral("Scripted runs start from these settings (docs)."), QStringLiteral("FILE"));
     settingsFrom.setFlags(QCommandLineOption::HiddenFromHelp);
-    parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, edits, autosaveEvery, testEdits, settingsFrom});
+    parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, firstPicture, edits, autosaveEvery, testEdits, settingsFrom});
     // --help and --version answer like any command-line tool, before (and without) a display.
     for (int i = 1; i < argc; ++i) {
         const std::string_view a(argv[i]);
@@ -165,7 +166,7 @@ int main(int argc, char **argv)
 
     // Measurements and screenshots run in a scratch settings scope: they never change the
     // window size, layout or options a user gets at the next start.
-    const bool scripted = parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(edits);
+    const bool scripted = parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(firstPicture) || parser.isSet(edits);
     // Made only for them: a process that is killed leaves its temporary folder behind.
     std::optional<QTemporaryDir> scratchSettings;
     if (scripted) {
@@ -229,18 +230,21 @@ int main(int argc, char **argv)
     if (scripted) {
         const QString shot = parser.value(screenshot);
         const bool measure = parser.isSet(fps);
+        const bool measureFirst = parser.isSet(firstPicture) && !measure; // --measure-fps prints it too
         const bool measureEditing = parser.isSet(edits);
         const int delayMs = 500 + int(1000.0 * std::max(0.0, parser.value(shotDelay).toDouble()));
         const QStringList vwh = parser.value(viewSize).split(QLatin1Char('x'));
         const QSize wantView = vwh.size() == 2 ? QSize(vwh[0].toInt(), vwh[1].toInt()) : QSize();
-        whenIdle(&window, [&window, shot, measure, measureEditing, wantView, delayMs] {
-            QTimer::singleShot(delayMs, &window, [&window, shot, measure, measureEditing, wantView] {
+        whenIdle(&window, [&window, shot, measure, measureFirst, measureEditing, wantView, delayMs] {
+            QTimer::singleShot(delayMs, &window, [&window, shot, measure, measureFirst, measureEditing, wantView] {
                 for (int i = 0; i < 12 && wantView.isValid() && window.volumeView()->size() != wantView; ++i) {
                     window.resize(window.size() + wantView - window.volumeView()->size());
                     QApplication::processEvents();
                 }
                 if (measure)
                     measureFps(&window);
+                if (measureFirst)
+                    std::printf("first picture of the voxels %.2f s after the process started\n", g_firstPicture);
                 if (measureEditing)
                     measureEdits(&window);
                 if (!shot.isEmpty()) {

@@ -9,16 +9,21 @@
 #                                    512 and 1024, the 1M-triangle torus at 256, 512, 1024)
 #   PEERS=DIR                        where bench/build-peers.sh built them (default ../peers)
 #   OBJ2VOXEL=FILE                   an obj2voxel binary, if you have one
+#   GUI=0                            leaves out the app's first picture (below)
 # The runs: Voxsmith `voxsmith-cli voxelize MESH -o out.vdb -r N` (colour, default backend);
 # cuda_voxelizer `-f MESH -s N -cpu -o binvox` (its CPU path, no colour); vdb_tool `-read MESH
 # -mesh2ls dim=N -write out.vdb` (a narrow-band level set); obj2voxel `MESH out.vox -r N`.
 # A peer that is not built is reported as such. Torus meshes are written by voxsmith-bench.
+# A second table gives Voxsmith's stages in the same runs (load, voxelize and write, from
+# `--stats`) and the app's time to its first picture of the voxels (`voxsmith
+# --measure-first-picture --resolution N MESH` under xvfb-run, taking its turn with the rest).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-5}
 build=${BUILD_DIR:-build}
 peers=${PEERS:-../peers}
 cli=$build/app/voxsmith-cli
+app=$build/app/voxsmith
 bench=$build/bench/voxsmith-bench
 [ -x "$cli" ] || { echo "error: $cli is missing: build the project first (./dev.sh build)"; exit 1; }
 scratch=$(mktemp -d)
@@ -32,15 +37,25 @@ cuda=$peers/cuda_voxelizer/build/cuda_voxelizer
 [ -x "$cuda" ] && tools+=(cuda_voxelizer)
 command -v vdb_tool >/dev/null && tools+=(vdb_tool)
 [ -n "${OBJ2VOXEL:-}" ] && [ -x "$OBJ2VOXEL" ] && tools+=(obj2voxel)
+gui=no
+[ "${GUI:-1}" != 0 ] && [ -x "$app" ] && command -v xvfb-run >/dev/null && gui=yes
 
-# One run of TOOL on MESH at N: prints "seconds KiB", or "failed".
+# The app's first picture of MESH at N, in seconds, or "failed".
+first_picture() {
+    local out
+    out=$(XDG_CONFIG_HOME=$scratch/config xvfb-run -a -s "-screen 0 1920x1200x24" "$app" --measure-first-picture --size 1600x1000 --resolution "$2" "$1" 2>/dev/null)
+    sed -n 's/^first picture of the voxels \([0-9.]*\) s.*/\1/p' <<<"$out" | grep . || echo failed
+}
+
+# One run of TOOL on MESH at N: prints "seconds KiB" (Voxsmith: and its load, voxelize and
+# write seconds), or "failed".
 run() {
     local tool=$1 mesh=$2 n=$3 dir=$scratch/run
     rm -rf "$dir" && mkdir -p "$dir"
     ln -s "$(realpath "$mesh")" "$dir/mesh.obj" # cuda_voxelizer writes beside its input
     local cmd
     case $tool in
-    voxsmith) cmd=("$(realpath "$cli")" voxelize "$dir/mesh.obj" -o "$dir/out.vdb" -r "$n") ;;
+    voxsmith) cmd=("$(realpath "$cli")" voxelize "$dir/mesh.obj" -o "$dir/out.vdb" -r "$n" --stats) ;;
     cuda_voxelizer) cmd=("$(realpath "$cuda")" -f "$dir/mesh.obj" -s "$n" -cpu -o binvox) ;;
     vdb_tool) cmd=(vdb_tool -read "$dir/mesh.obj" -mesh2ls dim="$n" -write "$dir/out.vdb") ;;
     obj2voxel) cmd=("$OBJ2VOXEL" "$dir/mesh.obj" "$dir/out.vox" -r "$n") ;;
@@ -48,7 +63,9 @@ run() {
     local t0=$EPOCHREALTIME
     if (cd "$dir" && /usr/bin/time -f "%M" -o "$dir/time" "${cmd[@]}" >"$dir/log" 2>&1); then
         local t1=$EPOCHREALTIME
-        echo "$(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.3f", b - a}') $(cat "$dir/time")"
+        local stages=
+        [ "$tool" = voxsmith ] && stages=$(awk '$1 == "load" || $1 == "voxelize" || $1 == "write" {printf " %s", $2}' "$dir/log")
+        echo "$(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.3f", b - a}') $(cat "$dir/time")$stages"
     else
         echo failed
     fi
@@ -67,6 +84,7 @@ for t in "${tools[@]:1}"; do
 done
 echo "$header"
 echo "$rule"
+stages=()
 for c in $cases; do
     mesh=${c%:*} n=${c##*:}
     name=$(basename "$mesh" .obj)
@@ -76,13 +94,29 @@ for c in $cases; do
     fi
     [ -f "$mesh" ] || { echo "| $name | $n | (no such mesh) |"; continue; }
     declare -A secs=() kib=()
+    loads= voxelizes= writes= firsts=
     for k in $(seq "$runs"); do
         for t in "${tools[@]}"; do
             r=$(run "$t" "$mesh" "$n")
             [ "$r" = failed ] && continue
-            secs[$t]+="${r% *} " kib[$t]+="${r#* } "
+            read -r sec ki lo vo wr <<<"$r"
+            secs[$t]+="$sec " kib[$t]+="$ki "
+            [ "$t" = voxsmith ] && loads+="$lo " voxelizes+="$vo " writes+="$wr "
         done
+        if [ $gui = yes ]; then
+            f=$(first_picture "$mesh" "$n")
+            [ "$f" = failed ] || firsts+="$f "
+        fi
     done
+    stage_row="| $name | $n |"
+    for v in "$loads" "$voxelizes" "$writes"; do
+        stage_row+=" $(tr ' ' '\n' <<<"$v" | grep . | median) |"
+    done
+    if [ $gui = yes ]; then
+        f=$(tr ' ' '\n' <<<"$firsts" | grep . | median)
+        stage_row+=" ${f/\?/failed} |"
+    fi
+    stages+=("$stage_row")
     row="| $name | $n |"
     declare -A s=() m=()
     for t in "${tools[@]}"; do
@@ -100,6 +134,21 @@ for c in $cases; do
     echo "$row"
     unset secs kib s m
 done
+echo
+echo "Voxsmith's stages in the same runs (medians, seconds):"
+echo
+if [ $gui = yes ]; then
+    echo "| mesh | N | load | voxelize | write | app: first picture |"
+    echo "|---|---|---|---|---|---|"
+else
+    echo "| mesh | N | load | voxelize | write |"
+    echo "|---|---|---|---|---|"
+fi
+for r in "${stages[@]}"; do
+    echo "$r"
+done
+[ $gui = yes ] || echo "(the app's first picture: left out; it needs build/app/voxsmith and xvfb-run)"
+echo
 for p in cuda_voxelizer obj2voxel; do
     [[ " ${tools[*]} " == *" $p "* ]] || echo "($p: not built; see bench/build-peers.sh)"
 done

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # bench/peers.sh works on this machine: a Markdown table with a row per case, Voxsmith's time
-# and memory in it, each peer that is here with its figures and ratios, and a peer that is not
-# built reported as such. Small cases, one run. Usage: peers-script.sh BUILD_DIR
+# and memory in it, each peer that is here with its figures and ratios, a peer that is not
+# built reported as such, and a second table of Voxsmith's stages and the app's first picture.
+# Small cases, one run. Usage: peers-script.sh BUILD_DIR
 set -uo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 fail() { echo "FAIL: $*"; exit 1; }
@@ -20,4 +21,15 @@ for n in 64 128; do
     fi
 done
 grep -q '^(cuda_voxelizer: not built; see bench/build-peers.sh)$' <<<"$out" || fail "a peer that is not built is not reported"
+# The second table: Voxsmith's load, voxelize and write seconds from the same runs, and the
+# app's first picture where it can run (under xvfb-run).
+stages=$(sed -n "/^Voxsmith's stages in the same runs/,\$p" <<<"$out")
+for n in 64 128; do
+    row=$(grep "^| torus-10k | $n | " <<<"$stages") || fail "no stages row at $n"
+    if command -v xvfb-run >/dev/null; then
+        grep -q "^| torus-10k | $n | [0-9.]\+ | [0-9.]\+ | [0-9.]\+ | [0-9.]\+ |$" <<<"$row" || fail "no stage or first-picture times at $n: $row"
+    else
+        grep -q "^| torus-10k | $n | [0-9.]\+ | [0-9.]\+ | [0-9.]\+ |$" <<<"$row" || fail "no stage times at $n: $row"
+    fi
+done
 echo "PASS: peers.sh"
