@@ -4,6 +4,9 @@
 #include "voxelize/cpuvoxelizer.h"
 #include "mesh/meshgen.h"
 #include "mesh/meshimporter.h"
+#include "processmemory.h"
+#include <tbb/global_control.h>
+#include <QFileInfo>
 
 #include <QDir>
 #include <QFile>
@@ -41,6 +44,7 @@ private Q_SLOTS:
     void hugeTextureCoordinates();
     void hugePolygonsAreBounded();
     void objFeaturesThatStartMidFile();
+    void bigObjIsReadChunkByChunk();
     void nameFiltersListFormats();
 };
 
@@ -539,6 +543,33 @@ void TestMeshImport::objFeaturesThatStartMidFile()
             QCOMPARE(mesh->uvs()[i], uvs[t][k]);
         }
     }
+}
+
+// A big OBJ is read a chunk at a time: each chunk's pages of the file leave the process once
+// it is parsed, and its arrays once the mesh has what they held. Reading the 1M-triangle
+// torus used to peak at the whole file plus 12 bytes a corner on top of the mesh.
+void TestMeshImport::bigObjIsReadChunkByChunk()
+{
+    if (SanitizerBuild)
+        QSKIP("the sanitizer's allocator keeps freed memory: memory is measured in the normal build");
+    const QString path = test::scratchDir(QStringLiteral("bigobj")) + QStringLiteral("/torus.obj");
+    QVERIFY(meshgen::writeObj(meshgen::torus(1.0, 0.35, 800, 250), path)); // 400,000 triangles
+    const qint64 fileBytes = QFileInfo(path).size();
+    QVERIFY2(fileBytes > (qint64(12) << 20), qPrintable(QString::number(fileBytes))); // several 4 MiB chunks
+    // One thread: one chunk in flight.
+    const tbb::global_control oneThread(tbb::global_control::max_allowed_parallelism, 1);
+    resetPeakResident();
+    const std::uint64_t before = peakResidentBytes();
+    QVERIFY(before > 0);
+    const Result<TriangleMesh> mesh = MeshImporter::load(path);
+    const std::uint64_t growth = peakResidentBytes() - before;
+    QVERIFY_OK(mesh);
+    QCOMPARE(int(mesh->triangleCount()), 400000);
+    // What is left: the mesh. At the peak, at most as much again (a chunk's arrays, 4 bytes a
+    // corner, beside the mesh's) and one chunk of the file.
+    const std::uint64_t bound = 2 * mesh->memoryUsage() + (std::uint64_t(4) << 20) + (std::uint64_t(1) << 20);
+    QVERIFY2(growth < bound, qPrintable(QStringLiteral("reading a %1 MiB OBJ into a %2 MiB mesh took %3 MiB (at most %4)")
+                                            .arg(fileBytes >> 20).arg(mesh->memoryUsage() >> 20).arg(growth >> 20).arg(bound >> 20)));
 }
 
 void TestMeshImport::nameFiltersListFormats()

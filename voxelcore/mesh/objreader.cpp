@@ -565,7 +565,7 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
     }
     Sv all(reinterpret_cast<const char *>(mapped), std::size_t(size));
     skipByteOrderMark(all);
-    if (all.find('\0') != Sv::npos && all.find('\0') < 4096)
+    if (all.substr(0, 4096).find('\0') != Sv::npos) // only the start: the rest is read chunk by chunk
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: not a Wavefront OBJ file (binary data)").arg(path));
 
     // Chunks of about 4 MiB, cut at line ends.
@@ -710,21 +710,19 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
     std::vector<glm::vec4> colours;
     if (anyColour)
         colours.reserve(nv);
-    for (const Chunk &c : chunks) {
+    // Each chunk's vertices go as soon as they are copied: only its faces are left to read.
+    std::vector<glm::vec2> allUvs;
+    if (useUvs)
+        allUvs.reserve(nt);
+    for (Chunk &c : chunks) {
         mesh.positions().insert(mesh.positions().end(), c.positions.begin(), c.positions.end());
         if (anyColour)
             for (std::size_t i = 0; i < c.positions.size(); ++i) {
                 const std::uint32_t ci = i < c.colourOf.size() ? c.colourOf[i] : 0;
                 colours.push_back(ci ? glm::vec4(glm::clamp(c.colours[ci - 1], 0.0f, 1.0f), 1.0f) : glm::vec4(1.0f));
             }
-    }
-    std::vector<glm::vec2> allUvs;
-    if (useUvs) {
-        allUvs.reserve(nt);
-        for (const Chunk &c : chunks)
+        if (useUvs)
             allUvs.insert(allUvs.end(), c.uvs.begin(), c.uvs.end());
-    }
-    for (Chunk &c : chunks) { // copied into the mesh: only the faces are left to read
         std::vector<glm::vec3>().swap(c.positions);
         std::vector<glm::vec3>().swap(c.colours);
         std::vector<std::uint32_t>().swap(c.colourOf);

@@ -158,24 +158,27 @@ public:
     /// still looks wider than one voxel). Worked out again in each tile rather than kept (12
     /// bytes a triangle): it costs less than the tests it saves. @p inside is false for a
     /// triangle that misses the grid (or has a non-finite coordinate).
-    Range rangeOf(std::size_t t, bool *inside = nullptr) const
+    Range rangeOf(const glm::dvec3 &a, const glm::dvec3 &b, const glm::dvec3 &c, bool *inside = nullptr) const
     {
-        const auto &idx = m_mesh.indices();
-        const glm::dvec3 a = point(idx[3 * t]), b = point(idx[3 * t + 1]), c = point(idx[3 * t + 2]);
         const double g = std::max(0.0, m_options.boxGrow);
         const glm::dvec3 mn = glm::min(a, glm::min(b, c)) - g, mx = glm::max(a, glm::max(b, c)) + g;
         Range r;
         bool in = true;
         for (int k = 0; k < 3; ++k) {
-            // Clamp in double before converting: coordinates far outside the grid must not overflow.
-            const double top = double(m_spec.dims[k]);
-            const double l = std::clamp(std::ceil(mn[k]) - 1.0, -1.0, top), h = std::clamp(std::floor(mx[k]), -1.0, top);
-            if (!(l <= h)) { // NaN too: never converted
+            if (!(mn[k] <= mx[k])) { // NaN: never converted
                 r.lo[std::size_t(k)] = 1, r.hi[std::size_t(k)] = 0;
                 in = false;
                 continue;
             }
-            r.lo[std::size_t(k)] = std::int16_t(l), r.hi[std::size_t(k)] = std::int16_t(h);
+            // Clamped in double first, coordinates far outside the grid cannot overflow the
+            // conversions. Ceiling and floor by truncation: std::ceil and std::floor are calls
+            // on baseline x86-64, and this runs for every triangle in every tile.
+            const int top = m_spec.dims[k];
+            const double lo = std::clamp(mn[k], -2.0, top + 1.0), hi = std::clamp(mx[k], -2.0, top + 1.0);
+            const int lt = int(lo), ht = int(hi);
+            const int ceilLo = lt + (double(lt) < lo ? 1 : 0), floorHi = ht - (double(ht) > hi ? 1 : 0);
+            r.lo[std::size_t(k)] = std::int16_t(std::clamp(ceilLo - 1, -1, top));
+            r.hi[std::size_t(k)] = std::int16_t(std::clamp(floorHi, -1, top));
         }
         if (inside)
             *inside = in;
@@ -217,7 +220,11 @@ public:
         const std::size_t n = m_mesh.triangleCount();
         // Fixed chunks, merged in order, keep the triangles of each tile in increasing order.
         const std::size_t chunks = std::min<std::size_t>(256, std::max<std::size_t>(1, n / 4096));
-        std::vector<std::vector<std::uint64_t>> pairs(chunks);
+        // Per chunk, the tiles each triangle overlaps, in triangle order, 4 bytes each (a
+        // (tile, triangle) pair took 8): a triangle's first tile has NewTriangle set, and a
+        // triangle with none is one Skip. Tile numbers are under 2^21 (128^3 tiles at 4096).
+        constexpr std::uint32_t NewTriangle = 0x80000000u, Skip = 0xffffffffu;
+        std::vector<std::vector<std::uint32_t>> pairs(chunks);
         const glm::ivec3 gridHi = m_spec.dims - 1;
         tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
             if (interrupter.wasInterrupted(-1)) {
@@ -230,39 +237,59 @@ public:
             for (std::size_t t = begin; t < end; ++t) {
                 glm::ivec3 lo, hi;
                 bool inside = false;
-                const Range range = rangeOf(t, &inside);
-                if (!inside || !voxelRange(range, lo, hi, glm::ivec3(0), gridHi))
+                const glm::dvec3 a = point(m_mesh.indices()[3 * t]), b = point(m_mesh.indices()[3 * t + 1]), cc = point(m_mesh.indices()[3 * t + 2]);
+                const Range range = rangeOf(a, b, cc, &inside);
+                if (!inside || !voxelRange(range, lo, hi, glm::ivec3(0), gridHi)) {
+                    out.push_back(Skip);
                     continue;
+                }
                 const glm::ivec3 tlo = lo >> TileLog2, thi = hi >> TileLog2;
                 const glm::ivec3 span = thi - tlo + 1;
                 const bool test = span.x * span.y * span.z > 8;
-                const glm::dvec3 a = point(m_mesh.indices()[3 * t]), b = point(m_mesh.indices()[3 * t + 1]), cc = point(m_mesh.indices()[3 * t + 2]);
+                std::uint32_t mark = NewTriangle;
                 for (int z = tlo.z; z <= thi.z; ++z)
                     for (int y = tlo.y; y <= thi.y; ++y)
                         for (int x = tlo.x; x <= thi.x; ++x) {
                             const double g = std::max(0.0, m_options.boxGrow);
                             if (test && !triangleBoxOverlap(glm::dvec3(x, y, z) * double(TileDim) - g, glm::dvec3(TileDim + 2.0 * g), a, b, cc))
                                 continue;
-                            const std::uint64_t tile = std::uint64_t(x) + std::uint64_t(m_tiles.x) * (std::uint64_t(y) + std::uint64_t(m_tiles.y) * std::uint64_t(z));
-                            out.push_back((tile << 32) | std::uint64_t(t));
+                            const std::uint32_t tile = std::uint32_t(x) + std::uint32_t(m_tiles.x) * (std::uint32_t(y) + std::uint32_t(m_tiles.y) * std::uint32_t(z));
+                            out.push_back(tile | mark);
+                            mark = 0;
                         }
+                if (mark)
+                    out.push_back(Skip);
             }
         });
+        // Calls f(tile, triangle) for chunk c's pairs, in order.
+        auto forEachPair = [&](std::size_t c, auto &&f) {
+            std::size_t t = n * c / chunks - 1; // unsigned: wraps to the first triangle at the first entry
+            for (const std::uint32_t e : pairs[c]) {
+                if (e == Skip) {
+                    ++t;
+                    continue;
+                }
+                if (e & NewTriangle)
+                    ++t;
+                f(e & ~NewTriangle, std::uint32_t(t));
+            }
+        };
         // Counting sort by tile.
         std::vector<std::uint32_t> start(tileCount + 1, 0);
         std::size_t total = 0;
-        for (const auto &v : pairs) {
-            total += v.size();
-            for (std::uint64_t p : v)
-                ++start[std::size_t(p >> 32) + 1];
-        }
+        for (std::size_t c = 0; c < chunks; ++c)
+            forEachPair(c, [&](std::uint32_t tile, std::uint32_t) {
+                ++start[std::size_t(tile) + 1];
+                ++total;
+            });
         for (std::size_t i = 1; i <= tileCount; ++i)
             start[i] += start[i - 1];
         m_tileTris.resize(total);
         std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-        for (const auto &v : pairs)
-            for (std::uint64_t p : v)
-                m_tileTris[fill[std::size_t(p >> 32)]++] = std::uint32_t(p);
+        for (std::size_t c = 0; c < chunks; ++c) {
+            forEachPair(c, [&](std::uint32_t tile, std::uint32_t t) { m_tileTris[fill[tile]++] = t; });
+            std::vector<std::uint32_t>().swap(pairs[c]); // for the tiles' work next
+        }
         for (std::size_t i = 0; i < tileCount; ++i)
             if (start[i + 1] > start[i])
                 m_work.push_back({std::uint32_t(i), start[i], start[i + 1]});
@@ -325,12 +352,12 @@ private:
 
     void markConservative(std::uint32_t t, const glm::ivec3 &tileLo, const glm::ivec3 &tileHi, TileScratch &s) const
     {
-        glm::ivec3 lo, hi;
-        const Range range = rangeOf(t);
-        if (!voxelRange(range, lo, hi, tileLo, tileHi))
-            return;
         const auto &idx = m_mesh.indices();
         const glm::dvec3 a = point(idx[3 * t]), b = point(idx[3 * t + 1]), c = point(idx[3 * t + 2]);
+        glm::ivec3 lo, hi;
+        const Range range = rangeOf(a, b, c);
+        if (!voxelRange(range, lo, hi, tileLo, tileHi))
+            return;
         const double grow = m_options.boxGrow;
         if (grow >= 0.0) {
             const RangeShape shape = shapeOf(range);
@@ -476,12 +503,12 @@ private:
 
     void sampleInTile(std::uint32_t t, const glm::ivec3 &tileLo, const glm::ivec3 &tileHi, TileScratch &s) const
     {
-        glm::ivec3 lo, hi;
-        const Range range = rangeOf(t);
-        if (!voxelRange(range, lo, hi, tileLo, tileHi))
-            return;
         const auto &idx = m_mesh.indices();
         const glm::dvec3 a = point(idx[3 * t]), b = point(idx[3 * t + 1]), c = point(idx[3 * t + 2]);
+        glm::ivec3 lo, hi;
+        const Range range = rangeOf(a, b, c);
+        if (!voxelRange(range, lo, hi, tileLo, tileHi))
+            return;
         const glm::dvec3 cr = glm::cross(b - a, c - a);
         const double len = glm::length(cr);
         const glm::vec3 faceNormal = len > 0.0 ? glm::vec3(cr / len) : glm::vec3(0.0f);
