@@ -165,20 +165,15 @@ public:
         Range r;
         bool in = true;
         for (int k = 0; k < 3; ++k) {
-            if (!(mn[k] <= mx[k])) { // NaN: never converted
+            // Clamp in double before converting: coordinates far outside the grid must not overflow.
+            const double top = double(m_spec.dims[k]);
+            const double l = std::clamp(std::ceil(mn[k]) - 1.0, -1.0, top), h = std::clamp(std::floor(mx[k]), -1.0, top);
+            if (!(l <= h)) { // NaN too: never converted
                 r.lo[std::size_t(k)] = 1, r.hi[std::size_t(k)] = 0;
                 in = false;
                 continue;
             }
-            // Clamped in double first, coordinates far outside the grid cannot overflow the
-            // conversions. Ceiling and floor by truncation: std::ceil and std::floor are calls
-            // on baseline x86-64, and this runs for every triangle in every tile.
-            const int top = m_spec.dims[k];
-            const double lo = std::clamp(mn[k], -2.0, top + 1.0), hi = std::clamp(mx[k], -2.0, top + 1.0);
-            const int lt = int(lo), ht = int(hi);
-            const int ceilLo = lt + (double(lt) < lo ? 1 : 0), floorHi = ht - (double(ht) > hi ? 1 : 0);
-            r.lo[std::size_t(k)] = std::int16_t(std::clamp(ceilLo - 1, -1, top));
-            r.hi[std::size_t(k)] = std::int16_t(std::clamp(floorHi, -1, top));
+            r.lo[std::size_t(k)] = std::int16_t(l), r.hi[std::size_t(k)] = std::int16_t(h);
         }
         if (inside)
             *inside = in;
