@@ -153,11 +153,12 @@ public:
 
     struct Range { std::array<std::int16_t, 3> lo, hi; };
 
-    /// Voxel index range triangle t can touch: voxel i touches x iff i <= x <= i + 1, clamped
-    /// to one voxel beyond the grid (so that it fits 16 bits and a range that leaves the grid
-    /// still looks wider than one voxel). Worked out again in each tile rather than kept (12
-    /// bytes a triangle): it costs less than the tests it saves. @p inside is false for a
-    /// triangle that misses the grid (or has a non-finite coordinate).
+    /// Voxel index range of the triangle (a, b, c): voxel i touches x iff i <= x <= i + 1,
+    /// clamped to one voxel beyond the grid (so that it fits 16 bits and a range that leaves
+    /// the grid still looks wider than one voxel). Worked out again in each tile rather than
+    /// kept: 12 bytes a triangle, as much as the mesh's indices, for about a tenth of the tile
+    /// phase's time. @p inside is false for a triangle that misses the grid (or has a
+    /// non-finite coordinate).
     Range rangeOf(const glm::dvec3 &a, const glm::dvec3 &b, const glm::dvec3 &c, bool *inside = nullptr) const
     {
         const double g = std::max(0.0, m_options.boxGrow);
