@@ -561,6 +561,14 @@ void TestMeshImport::bigObjIsReadChunkByChunk()
     resetPeakResident();
     const std::uint64_t before = peakResidentBytes();
     QVERIFY(before > 0);
+    // The peak starts again from now (clear_refs): else the earlier tests' peak would hide ours.
+    QFile status(QStringLiteral("/proc/self/status"));
+    QVERIFY(status.open(QIODevice::ReadOnly));
+    std::uint64_t resident = 0;
+    for (const QByteArray &line : status.readAll().split('\n'))
+        if (line.startsWith("VmRSS:"))
+            resident = line.mid(6).trimmed().split(' ').value(0).toULongLong() * 1024u;
+    QVERIFY2(before < resident + (std::uint64_t(1) << 20), "the peak resident size could not be reset");
     const Result<TriangleMesh> mesh = MeshImporter::load(path);
     const std::uint64_t growth = peakResidentBytes() - before;
     QVERIFY_OK(mesh);

@@ -595,14 +595,13 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
         return makeError(Error::Kind::Cancelled, QStringLiteral("loading %1 was cancelled").arg(path));
 
     bool content = false;
-    std::size_t nv = 0, nt = 0, corners = 0, faces = 0, triangleIndices = 0;
+    std::size_t nv = 0, nt = 0, corners = 0, triangleIndices = 0;
     bool anyColour = false;
     for (const Chunk &c : chunks) {
         content |= c.sawObjContent;
         nv += c.positions.size();
         nt += c.uvs.size();
         corners += c.cornerCount();
-        faces += c.faces;
         triangleIndices += c.triangleIndices();
         anyColour |= !c.colours.empty();
     }

@@ -193,7 +193,7 @@ public:
         return true;
     }
 
-    /// How many axes triangle t's range spans more than one voxel along (wide), the last of
+    /// How many axes range r spans more than one voxel along (wide), the last of
     /// them, and the last axis it spans one voxel only along (-1 if none).
     struct RangeShape { int wide = 0, wideAxis = 0, thinAxis = -1; };
     static RangeShape shapeOf(const Range &r)
