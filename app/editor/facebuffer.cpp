@@ -176,8 +176,8 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
     struct Chunk
     {
         std::vector<Face> faces[Sides];
-        std::vector<std::array<std::uint32_t, Sides>> counts; // per block, entries per side
-        std::array<std::size_t, Sides> live{};               // voxel faces per side
+        // Per block and side: its entries (rectangles) and the voxel faces in them.
+        std::vector<std::array<std::pair<std::uint32_t, std::uint32_t>, Sides>> counts;
     };
     const auto &blocks = grid.blocks();
     constexpr std::size_t ChunkBlocks = 256;
@@ -191,11 +191,11 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
             for (int side = 0; side < Sides; ++side)
                 before[std::size_t(side)] = chunk.faces[side].size();
             blockFaces(grid, *blocks[b], chunk.faces);
-            std::array<std::uint32_t, Sides> n{};
+            std::array<std::pair<std::uint32_t, std::uint32_t>, Sides> n{};
             for (int side = 0; side < Sides; ++side) {
-                n[std::size_t(side)] = std::uint32_t(chunk.faces[side].size() - before[std::size_t(side)]);
+                n[std::size_t(side)].first = std::uint32_t(chunk.faces[side].size() - before[std::size_t(side)]);
                 for (std::size_t i = before[std::size_t(side)]; i < chunk.faces[side].size(); ++i)
-                    chunk.live[std::size_t(side)] += chunk.faces[side][i].faceCount();
+                    n[std::size_t(side)].second += std::uint32_t(chunk.faces[side][i].faceCount());
             }
             chunk.counts.push_back(n);
         }
@@ -217,21 +217,18 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
         }
         for (std::size_t i = 0; i < chunk.counts.size(); ++i) {
             const std::uint64_t k = edit::key(blocks[c * ChunkBlocks + i]->origin() / 8);
-            for (int side = 0; side < Sides; ++side)
-                if (const std::size_t n = chunk.counts[i][std::size_t(side)]) {
-                    std::size_t faces = 0;
-                    for (std::size_t j = offset[side]; j < offset[side] + n; ++j)
-                        faces += m_parts[side].faces[j].faceCount();
+            for (int side = 0; side < Sides; ++side) {
+                const auto [n, faces] = chunk.counts[i][std::size_t(side)];
+                if (n) {
                     m_parts[side].slots.emplace(k, Slot{offset[side], n, n, faces});
+                    m_parts[side].live += faces;
                     offset[side] += n;
                 }
+            }
         }
     }
     for (Part &p : m_parts)
         p.rectangles = p.faces.size();
-    for (const Chunk &chunk : chunks)
-        for (int side = 0; side < Sides; ++side)
-            m_parts[side].live += chunk.live[std::size_t(side)];
 }
 
 void FaceBuffer::markDirty(Part &part, std::size_t first, std::size_t last)
