@@ -663,11 +663,11 @@ void TestEditing::bigGridsShowCellsAsFaces()
     const VoxelGrid grid = voxelizedSample(128, true);
     const std::uint64_t shown = FaceBuffer::exposedEstimate(grid);
     const auto full = VolumeView::prepare(grid, 1000);
-    QVERIFY(!full->big);
+    QVERIFY(!full->big());
     QCOMPARE(full->scale, 1);
     // A budget a third of what shows: cells of 2 voxels (a quarter as many faces).
     const auto big = VolumeView::prepare(grid, 1000, shown / 3);
-    QVERIFY(big->big);
+    QVERIFY(big->big());
     QCOMPARE(big->scale, 2);
     std::set<std::tuple<int, int, int>> cells, expected;
     big->faces.forEachFace([&](const FaceBuffer::VoxelFace &f) { cells.emplace(f.voxel.x, f.voxel.y, f.voxel.z); });

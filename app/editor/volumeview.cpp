@@ -19,6 +19,7 @@
 #include <glm/matrix.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <unordered_map>
 
@@ -429,7 +430,7 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
         }
         return;
     case Document::Change::Voxels:
-        if (!m_levelsDirty && !m_big) {
+        if (!m_levelsDirty && m_faceScale == 1) {
             m_faces.update(m_document->grid(), lo, hi);
             if (m_levels.size() > 0 || m_faces.faceCount() > m_movingBudget) {
                 m_coarseStale = true;
@@ -614,16 +615,13 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
         // A grid of cells of baseScale voxels, one wherever a voxel inside has a face to
         // show (a solid's inside stays out), coloured by the first such voxel; drawn as its
         // faces scaled up, as full detail is.
-        out->big = true;
         out->scale = baseScale;
         GridSpec spec = grid.spec();
         spec.dims = (spec.dims + baseScale - 1) / baseScale;
         VoxelGrid cells(spec);
         cells.setHasColour(grid.hasColour());
         VoxelGrid::Accessor cell(cells);
-        int shift = 0;
-        while ((1 << shift) < baseScale)
-            ++shift;
+        const int shift = std::countr_zero(unsigned(baseScale)); // a power of two
         std::vector<FaceBuffer::VoxelFace> faces;
         for (const auto &block : grid.blocks()) {
             faces.clear();
@@ -664,7 +662,6 @@ void VolumeView::rebuildLevels()
         data = prepare(grid, m_movingBudget); // nobody built it in the background
     m_faces = std::move(data->faces);
     m_levels = std::move(data->levels);
-    m_big = data->big;
     m_faceScale = data->scale;
 }
 

@@ -165,8 +165,8 @@ public:
     {
         FaceBuffer faces;          // full detail, or a big grid's cells of scale voxels
         std::vector<Level> levels; // coarse levels for a moving camera
-        bool big = false;
         int scale = 1;             // voxels a cell of faces is wide
+        bool big() const { return scale > 1; } // shown as cells only
         std::uint64_t voxels = 0;  // the grid it was made for (count and blocks)
         std::size_t blocks = 0;
     };
@@ -220,9 +220,8 @@ private:
     Document *m_document;
     EditorState *m_state;
     FaceBuffer m_faces;          // full detail, or a big grid's cells
-    std::vector<Level> m_levels; // coarse levels, or the cells of a grid too big to show voxel by voxel
-    bool m_big = false;          // the grid is shown as cells only
-    int m_faceScale = 1;         // voxels a cell of m_faces is wide (more than one: m_big)
+    std::vector<Level> m_levels; // coarse levels for a moving camera
+    int m_faceScale = 1;         // voxels a cell of m_faces is wide (more than one: the grid is shown as cells only)
     int m_uploadedLevel = -1;
     bool m_levelsDirty = true;
     bool m_coarseStale = false;
