@@ -83,6 +83,12 @@ double orbitFps(VolumeView *v, bool interacting)
     return frames > 1 ? (frames - 1) * 1000.0 / double(t.elapsed()) : 0.0;
 }
 
+/// The line bench/measure-views.sh and bench/peers.sh read the first picture's time from.
+void printFirstPicture()
+{
+    std::printf("first picture of the voxels %.2f s after the process started\n", g_firstPicture);
+}
+
 /// Frames per second of the 3D view while it orbits, and of the slice view while scrubbing.
 void measureFps(MainWindow *w)
 {
@@ -100,7 +106,7 @@ void measureFps(MainWindow *w)
         ++frames;
     }
     const double slices = frames * 1000.0 / double(t.elapsed());
-    std::printf("first picture of the voxels %.2f s after the process started\n", g_firstPicture);
+    printFirstPicture();
     std::size_t rectangles = 0;
     for (int side = 0; side < FaceBuffer::Sides; ++side)
         rectangles += v->faceBuffer().rectangleCount(side);
@@ -244,7 +250,7 @@ int main(int argc, char **argv)
                 if (measure)
                     measureFps(&window);
                 if (measureFirst)
-                    std::printf("first picture of the voxels %.2f s after the process started\n", g_firstPicture);
+                    printFirstPicture();
                 if (measureEditing)
                     measureEdits(&window);
                 if (!shot.isEmpty()) {
