@@ -71,6 +71,8 @@ run() {
     fi
 }
 median() { sort -g | awk '{a[NR] = $1} END {if (NR == 0) print "?"; else if (NR % 2) print a[(NR + 1) / 2]; else print (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
+# The median of a space-separated list of numbers ("?" for none).
+median_of() { tr ' ' '\n' <<<"$1" | grep . | median; }
 
 header="| mesh | N |"
 rule="|---|---|"
@@ -110,18 +112,18 @@ for c in $cases; do
     done
     stage_row="| $name | $n |"
     for v in "$loads" "$voxelizes" "$writes"; do
-        stage_row+=" $(tr ' ' '\n' <<<"$v" | grep . | median) |"
+        stage_row+=" $(median_of "$v") |"
     done
     if [ $gui = yes ]; then
-        f=$(tr ' ' '\n' <<<"$firsts" | grep . | median)
+        f=$(median_of "$firsts")
         stage_row+=" ${f/\?/failed} |"
     fi
     stages+=("$stage_row")
     row="| $name | $n |"
     declare -A s=() m=()
     for t in "${tools[@]}"; do
-        s[$t]=$(tr ' ' '\n' <<<"${secs[$t]:-}" | grep . | median)
-        m[$t]=$(tr ' ' '\n' <<<"${kib[$t]:-}" | grep . | median)
+        s[$t]=$(median_of "${secs[$t]:-}")
+        m[$t]=$(median_of "${kib[$t]:-}")
         [ "${s[$t]}" = "?" ] && row+=" failed | failed |" || row+=" ${s[$t]} | $(awk -v k="${m[$t]}" 'BEGIN {printf "%.0f", k / 1024}') |"
     done
     for t in "${tools[@]:1}"; do
