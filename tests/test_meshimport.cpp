@@ -550,7 +550,7 @@ void TestMeshImport::objFeaturesThatStartMidFile()
 // torus used to peak at the whole file plus 12 bytes a corner on top of the mesh.
 void TestMeshImport::bigObjIsReadChunkByChunk()
 {
-    if (SanitizerBuild)
+    if (test::SanitizerBuild)
         QSKIP("the sanitizer's allocator keeps freed memory: memory is measured in the normal build");
     const QString path = test::scratchDir(QStringLiteral("bigobj")) + QStringLiteral("/torus.obj");
     QVERIFY(meshgen::writeObj(meshgen::torus(1.0, 0.35, 800, 250), path)); // 400,000 triangles

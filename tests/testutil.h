@@ -17,6 +17,20 @@ namespace voxsmith::test {
 
 using VoxelSet = std::unordered_set<std::uint64_t>;
 
+/// Whether this is a build with AddressSanitizer or MemorySanitizer: their allocators
+/// keep freed memory (in quarantine), so memory figures there say nothing about ours.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool SanitizerBuild = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
+inline constexpr bool SanitizerBuild = true;
+#else
+inline constexpr bool SanitizerBuild = false;
+#endif
+#else
+inline constexpr bool SanitizerBuild = false;
+#endif
+
 inline std::uint64_t pack(const glm::ivec3 &v)
 {
     return std::uint64_t(std::uint32_t(v.x) & 0x1fffff) | (std::uint64_t(std::uint32_t(v.y) & 0x1fffff) << 21)

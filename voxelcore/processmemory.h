@@ -23,18 +23,4 @@ void resetPeakResident();
 /// advice was taken.
 bool useLargePagesForHeap(std::size_t reserveBytes = std::size_t(1) << 30);
 
-/// @brief Whether this is a build with AddressSanitizer or MemorySanitizer: their allocators
-/// keep freed memory (in quarantine), so memory figures there say nothing about ours.
-#if defined(__SANITIZE_ADDRESS__)
-inline constexpr bool SanitizerBuild = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
-inline constexpr bool SanitizerBuild = true;
-#else
-inline constexpr bool SanitizerBuild = false;
-#endif
-#else
-inline constexpr bool SanitizerBuild = false;
-#endif
-
 } // namespace voxsmith
