@@ -4,6 +4,7 @@
 #include "voxelize/cpuvoxelizer.h"
 #include "mesh/meshgen.h"
 #include "formats/openvdbreader.h"
+#include "grid/colour.h"
 #include "formats/vdbformat.h"
 #include "formats/vdbhelper.h"
 
@@ -20,8 +21,67 @@
 
 #include <glm/geometric.hpp>
 
+#include <tbb/task_arena.h>
+
+
+#include <malloc.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
 #include <random>
 #include <sstream>
+
+// What operator new holds now and at most since peakHeldReset(): the memory a piece of
+// code holds, whatever the allocator keeps or reuses (a resident-set figure in a process
+// that has run other tests shows only what the allocator had to ask the system for).
+#if !VOXSMITH_SANITIZER_BUILD
+namespace {
+std::atomic<std::size_t> g_held{0}, g_peakHeld{0};
+void *counted(void *p)
+{
+    if (p) {
+        const std::size_t now = g_held.fetch_add(malloc_usable_size(p)) + malloc_usable_size(p);
+        std::size_t peak = g_peakHeld.load();
+        while (now > peak && !g_peakHeld.compare_exchange_weak(peak, now)) {
+        }
+    }
+    return p;
+}
+void *allocate(std::size_t n, std::size_t align = 0)
+{
+    void *p = align > alignof(std::max_align_t) ? std::aligned_alloc(align, (std::max<std::size_t>(n, 1) + align - 1) / align * align)
+                                                : std::malloc(std::max<std::size_t>(n, 1));
+    if (!p)
+        throw std::bad_alloc();
+    return counted(p);
+}
+void release(void *p)
+{
+    if (p) {
+        g_held.fetch_sub(malloc_usable_size(p));
+        std::free(p);
+    }
+}
+void peakHeldReset() { g_peakHeld = g_held.load(); }
+} // namespace
+void *operator new(std::size_t n) { return allocate(n); }
+void *operator new[](std::size_t n) { return allocate(n); }
+void *operator new(std::size_t n, std::align_val_t a) { return allocate(n, std::size_t(a)); }
+void *operator new[](std::size_t n, std::align_val_t a) { return allocate(n, std::size_t(a)); }
+void *operator new(std::size_t n, const std::nothrow_t &) noexcept { try { return allocate(n); } catch (...) { return nullptr; } }
+void *operator new[](std::size_t n, const std::nothrow_t &) noexcept { try { return allocate(n); } catch (...) { return nullptr; } }
+void operator delete(void *p) noexcept { release(p); }
+void operator delete[](void *p) noexcept { release(p); }
+void operator delete(void *p, std::size_t) noexcept { release(p); }
+void operator delete[](void *p, std::size_t) noexcept { release(p); }
+void operator delete(void *p, std::align_val_t) noexcept { release(p); }
+void operator delete[](void *p, std::align_val_t) noexcept { release(p); }
+void operator delete(void *p, std::size_t, std::align_val_t) noexcept { release(p); }
+void operator delete[](void *p, std::size_t, std::align_val_t) noexcept { release(p); }
+void operator delete(void *p, const std::nothrow_t &) noexcept { release(p); }
+void operator delete[](void *p, const std::nothrow_t &) noexcept { release(p); }
+#endif
 
 using namespace voxsmith;
 
@@ -85,6 +145,32 @@ VoxelGrid scatteredGrid(int span = 0)
     return grid;
 }
 
+/// A cube of @p side^3 voxels, every one with a colour and normal of its own: its grids
+/// hardly compress, so each is several MiB in the file.
+VoxelGrid denseGrid(int side)
+{
+    GridSpec spec;
+    spec.dims = glm::ivec3(side);
+    spec.voxelSize = 0.25;
+    VoxelGrid grid(spec);
+    grid.setHasColour(true);
+    grid.setHasNormals(true);
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> byte(0, 255);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+    VoxelGrid::Accessor acc = grid.accessor();
+    for (int x = 0; x < side; ++x)
+        for (int y = 0; y < side; ++y)
+            for (int z = 0; z < side; ++z) {
+                VoxelAttributes a;
+                a.colour = Rgba8{std::uint8_t(byte(rng)), std::uint8_t(byte(rng)), std::uint8_t(byte(rng)), 255};
+                a.normal = encodeNormal(glm::normalize(glm::vec3(unit(rng), unit(rng), 1.5f)));
+                a.samples = 1;
+                acc.setVoxel(glm::ivec3(x, y, z), a);
+            }
+    return grid;
+}
+
 /// Archive's seekable writer is protected.
 class Rewriter final : public openvdb::io::Archive
 {
@@ -113,6 +199,7 @@ private Q_SLOTS:
     void roundTripThroughOurReader();
     void streamedTreeIsOpenVdbsOwn_data();
     void streamedTreeIsOpenVdbsOwn();
+    void bigGridsAreWrittenAsTheyAreEncoded();
     void registryFindsVdb();
     void failedWriteLeavesNothing();
     void fullDisk();
@@ -233,6 +320,7 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn_data()
     QTest::newRow("empty") << 3;
     QTest::newRow("negative, several root children") << 4;
     QTest::newRow("solid, interior tiles") << 5;
+    QTest::newRow("dense, MiBs a grid") << 6; // the tree and buffers are moved down in several pieces
 }
 
 // The writer streams the tree from our blocks without building an OpenVDB tree. OpenVDB
@@ -241,7 +329,7 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn_data()
 void TestVdbFormat::streamedTreeIsOpenVdbsOwn()
 {
     QFETCH(int, kind);
-    VoxelGrid grid = kind == 1 ? scatteredGrid() : kind == 4 ? scatteredGrid(9000) : kind == 5 ? solidGrid(128) : sampleGrid(true);
+    VoxelGrid grid = kind == 1 ? scatteredGrid() : kind == 4 ? scatteredGrid(9000) : kind == 5 ? solidGrid(128) : kind == 6 ? denseGrid(96) : sampleGrid(true);
     if (kind == 5)
         QVERIFY2(grid.tileCount() > 100, qPrintable(QStringLiteral("%1 tiles, %2 voxels, %3").arg(grid.tileCount()).arg(grid.voxelCount()).arg(grid.metadata().value(QStringLiteral("inside")))));
     if (kind == 2 || kind == 3) {
@@ -255,6 +343,8 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn()
     QVERIFY_OK(format.write(grid, path));
     const QByteArray ours = test::readFile(path);
     QVERIFY(!ours.isEmpty());
+    if (kind == 6)
+        QVERIFY2(ours.size() > (qsizetype(8) << 20), qPrintable(QString::number(ours.size())));
 
     openvdb::io::File file(path.toStdString());
     file.open(false);
@@ -279,6 +369,47 @@ void TestVdbFormat::streamedTreeIsOpenVdbsOwn()
         qWarning("first difference at byte %lld; OpenVDB's bytes are in %s", qlonglong(firstDiff), qPrintable(ref));
     }
     QCOMPARE(firstDiff, qsizetype(-1));
+}
+
+// A grid's tree and leaf buffers go to the file as they are made, not held until its head
+// (whose metadata holds every leaf's compressed size) can be written.
+void TestVdbFormat::bigGridsAreWrittenAsTheyAreEncoded()
+{
+#if VOXSMITH_SANITIZER_BUILD
+    QSKIP("the sanitizer brings its own operator new: memory is measured in the normal build");
+#else
+    const VoxelGrid grid = denseGrid(128); // 4,096 full leaves
+    const QString path = test::scratchDir(QStringLiteral("vdbbig")) + QStringLiteral("/big.vdb");
+    VdbFormat format;
+    peakHeldReset();
+    const std::size_t before = g_held;
+    QVERIFY_OK(format.write(grid, path));
+    const std::size_t held = g_peakHeld - before;
+    const qint64 fileBytes = QFileInfo(path).size();
+    // Each of the colour and normal grids is over a third of the file (the density, all ones,
+    // is next to nothing): holding one took that much (37 MiB). Now: one batch of leaves (at
+    // most 4 MiB as they are in memory), a MiB of tree or of moving, the per-leaf sizes, and
+    // each thread's buffer for its part of a batch (64 leaves).
+    QVERIFY2(fileBytes > (qint64(40) << 20), qPrintable(QString::number(fileBytes)));
+    const std::size_t bound = (std::size_t(5) << 20) + std::size_t(tbb::this_task_arena::max_concurrency()) * (std::size_t(512) << 10);
+    QVERIFY2(held < bound, qPrintable(QStringLiteral("writing a %1 MiB file held %2 MiB (at most %3)")
+                                          .arg(fileBytes >> 20).arg(held >> 20).arg(bound >> 20)));
+
+    // And what was written is the grid, voxel for voxel.
+    openvdb::io::File file(path.toStdString());
+    file.open(false);
+    const auto cd = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("Cd"));
+    QVERIFY(cd);
+    QCOMPARE(std::uint64_t(cd->activeVoxelCount()), grid.voxelCount());
+    const auto &lut = srgb8ToLinearTable();
+    std::uint64_t same = 0;
+    const auto acc = cd->getConstAccessor();
+    grid.forEachVoxel([&](const glm::ivec3 &c, const VoxelAttributes &a) {
+        if (acc.getValue(openvdb::Coord(c.x, c.y, c.z)) == openvdb::Vec3s(lut[a.colour.r], lut[a.colour.g], lut[a.colour.b]))
+            ++same;
+    });
+    QCOMPARE(same, grid.voxelCount());
+#endif
 }
 
 void TestVdbFormat::registryFindsVdb()

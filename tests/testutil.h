@@ -18,18 +18,19 @@ namespace voxsmith::test {
 using VoxelSet = std::unordered_set<std::uint64_t>;
 
 /// Whether this is a build with AddressSanitizer or MemorySanitizer: their allocators
-/// keep freed memory (in quarantine), so memory figures there say nothing about ours.
+/// keep freed memory (in quarantine), so memory figures there say nothing about ours (and
+/// they bring their own operator new).
 #if defined(__SANITIZE_ADDRESS__)
-inline constexpr bool SanitizerBuild = true;
+#define VOXSMITH_SANITIZER_BUILD 1
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
-inline constexpr bool SanitizerBuild = true;
-#else
-inline constexpr bool SanitizerBuild = false;
+#define VOXSMITH_SANITIZER_BUILD 1
 #endif
-#else
-inline constexpr bool SanitizerBuild = false;
 #endif
+#ifndef VOXSMITH_SANITIZER_BUILD
+#define VOXSMITH_SANITIZER_BUILD 0
+#endif
+inline constexpr bool SanitizerBuild = VOXSMITH_SANITIZER_BUILD;
 
 inline std::uint64_t pack(const glm::ivec3 &v)
 {

@@ -8,10 +8,12 @@
 #include "mesh/trianglemesh.h"
 #include "moduleloader.h"
 
+#include <QFileDevice>
 #include <QFileInfo>
 #include <QSaveFile>
 
 #include <blosc.h>
+#include <unistd.h>
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -19,6 +21,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cerrno>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -235,70 +238,64 @@ Channel<ValueT, F> channel(const char *name, const char *type, const char *gridC
     return {name, type, gridClass, vectorType, std::move(value)};
 }
 
-/// @brief A grid's leaf buffers as Tree::writeBuffers() writes them, encoded in parallel.
+/// @brief The value of a grid's "file_delayed_load" metadata: per leaf its kind byte and the
+/// byte count of its compressed values, each array Blosc-compressed where that makes it
+/// smaller. With @p compressSizes false the sizes are stored as they are: the longest the
+/// value can be for this many leaves, whatever the sizes.
+std::string delayedLoadValue(const std::vector<std::int8_t> &kinds, const std::vector<std::int64_t> &sizes, bool compressSizes)
+{
+    std::string out;
+    if (kinds.empty())
+        return out;
+    put(out, std::uint32_t(kinds.size()));
+    auto array = [&](const void *data, std::size_t bytes, bool compress) {
+        std::string frame;
+        if (compress && bloscArray(data, bytes, frame)) {
+            put(out, std::uint32_t(frame.size()));
+            out += frame;
+        } else {
+            put(out, std::uint32_t(0));
+            out.append(static_cast<const char *>(data), bytes);
+        }
+    };
+    array(kinds.data(), kinds.size(), true);
+    array(sizes.data(), sizes.size() * sizeof(std::int64_t), compressSizes);
+    return out;
+}
+
+/// @brief Leaves [first, last) of a grid's leaf buffers as Tree::writeBuffers() writes them,
+/// encoded in parallel, in parts of 64 leaves.
 ///
 /// Per leaf: the value mask, the kind byte (all inactive values are the background), then
-/// the active values in mask order through putBloscBlock(). Parts of 256 leaves hold only
-/// the compressed bytes. The per-leaf kind and compressed size also make the grid's
-/// "file_delayed_load" metadata, which comes before the tree in the file.
-struct EncodedBuffers
-{
-    std::vector<std::string> parts;
-    std::vector<std::int8_t> kinds;
-    std::vector<std::int64_t> sizes;
-
-    std::string delayedLoadValue() const
-    {
-        std::string out;
-        if (kinds.empty())
-            return out;
-        put(out, std::uint32_t(kinds.size()));
-        auto array = [&](const void *data, std::size_t bytes) {
-            std::string frame;
-            if (bloscArray(data, bytes, frame)) {
-                put(out, std::uint32_t(frame.size()));
-                out += frame;
-            } else {
-                put(out, std::uint32_t(0));
-                out.append(static_cast<const char *>(data), bytes);
-            }
-        };
-        array(kinds.data(), kinds.size());
-        array(sizes.data(), sizes.size() * sizeof(std::int64_t));
-        return out;
-    }
-};
-
+/// the active values in mask order through putBloscBlock(). Each leaf's compressed size
+/// goes to @p sizes, for the grid's "file_delayed_load" metadata.
 template<typename ValueT, typename F>
-EncodedBuffers encodeBuffers(const TreeLayout &layout, WriteProgress &progress, const F &value)
+std::vector<std::string> encodeLeaves(const TreeLayout &layout, std::size_t first, std::size_t last, const F &value,
+                                      std::vector<std::int64_t> &sizes)
 {
+    constexpr std::size_t Part = 64;
     const auto &leaves = layout.leaves;
-    constexpr std::size_t Part = 256, Batch = 32 * Part;
-    EncodedBuffers out;
-    out.parts.resize((leaves.size() + Part - 1) / Part);
-    out.kinds.assign(leaves.size(), NoMaskOrInactiveValues);
-    out.sizes.resize(leaves.size());
-    for (std::size_t first = 0; first < leaves.size(); first += Batch) {
-        const std::size_t last = std::min(leaves.size(), first + Batch);
-        tbb::parallel_for(first / Part, (last + Part - 1) / Part, [&](std::size_t p) {
-            std::string bytes;
-            std::vector<ValueT> values;
-            values.reserve(VoxelBlock::Size);
-            for (std::size_t i = p * Part, end = std::min(last, i + Part); i < end; ++i) {
-                const VoxelBlock &block = *leaves[i];
-                putLeafMask(bytes, block);
-                put(bytes, NoMaskOrInactiveValues);
-                values.clear();
-                block.forEachOn([&](int, const VoxelAttributes &a) { values.push_back(value(a)); });
-                const std::size_t start = bytes.size();
-                putBloscBlock(bytes, values.data(), values.size() * sizeof(ValueT));
-                out.sizes[i] = std::int64_t(bytes.size() - start);
-            }
-            out.parts[p] = std::move(bytes);
-        });
-        progress.advance(last - first);
-    }
-    return out;
+    std::vector<std::string> parts((last - first + Part - 1) / Part);
+    tbb::parallel_for(std::size_t(0), parts.size(), [&](std::size_t p) {
+        // Encoded in a buffer each thread keeps, then copied at its size: appending to the
+        // part itself grows it by doubling, to up to twice its bytes.
+        thread_local std::string bytes;
+        bytes.clear();
+        std::vector<ValueT> values;
+        values.reserve(VoxelBlock::Size);
+        for (std::size_t i = first + p * Part, end = std::min(last, i + Part); i < end; ++i) {
+            const VoxelBlock &block = *leaves[i];
+            putLeafMask(bytes, block);
+            put(bytes, NoMaskOrInactiveValues);
+            values.clear();
+            block.forEachOn([&](int, const VoxelAttributes &a) { values.push_back(value(a)); });
+            const std::size_t start = bytes.size();
+            putBloscBlock(bytes, values.data(), values.size() * sizeof(ValueT));
+            sizes[i] = std::int64_t(bytes.size() - start);
+        }
+        parts[p].assign(bytes);
+    });
+    return parts;
 }
 
 /// Tree::writeTopology(): buffer count, root background, no tiles, the root's children, and
@@ -306,8 +303,8 @@ EncodedBuffers encodeBuffers(const TreeLayout &layout, WriteProgress &progress, 
 /// ones are all background: kind byte, then the active values in offset order as a Blosc
 /// block), then its children; a leaf is its mask. Tiles are 8^3 tiles of the lower internal
 /// nodes, one per tile block.
-template<typename ValueT, typename F>
-void putTopology(std::string &out, const TreeLayout &layout, const F &value)
+template<typename ValueT, typename F, typename Spill>
+void putTopology(std::string &out, const TreeLayout &layout, const F &value, Spill &&spill)
 {
     put(out, std::int32_t(1));
     put(out, ValueT{});
@@ -339,6 +336,7 @@ void putTopology(std::string &out, const TreeLayout &layout, const F &value)
             putBloscBlock(out, tileValues.empty() ? &none : tileValues.data(), tileValues.size() * sizeof(ValueT));
             for (std::size_t i = n4.begin; i != n4.end; ++i)
                 putLeafMask(out, *layout.leaves[i]);
+            spill(out);
         }
     }
 }
@@ -389,58 +387,139 @@ public:
         writeBytes(out);
     }
 
+    /// @brief Writes one grid without holding its tree or its leaf buffers: the head before
+    /// the tree (descriptor, compression, metadata, transform) holds the leaves' compressed
+    /// sizes, known only once they are encoded. So the topology and the buffers are written
+    /// first, as they are made, after room for the longest head the grid can have (its sizes
+    /// stored raw); then the head goes in front and what follows is moved down next to it,
+    /// for the same bytes as OpenVDB's.
     template<typename ValueT, typename F>
     void writeGrid(const Channel<ValueT, F> &ch)
     {
-        const EncodedBuffers buffers = encodeBuffers<ValueT>(m_layout, m_progress, ch.value);
+        const std::size_t n = m_layout.leaves.size();
+        const std::vector<std::int8_t> kinds(n, NoMaskOrInactiveValues);
+        std::vector<std::int64_t> sizes(n, 0);
+        const qint64 start = m_device.pos();
+        std::size_t offsetsAt = 0;
+        auto head = [&](bool compressSizes) {
+            std::string out;
+            putString(out, ch.name);
+            putString(out, ch.type);
+            putString(out, ""); // instance parent
+            offsetsAt = out.size();
+            out.append(3 * sizeof(std::int64_t), '\0'); // the grid's, its buffers' and its end's positions
+            put(out, CompressBlosc | CompressActiveMask);
+            MetaMap meta;
+            meta.string("name", ch.name);
+            if (ch.gridClass)
+                meta.string("class", ch.gridClass);
+            if (ch.vectorType)
+                meta.string("vector_type", ch.vectorType);
+            // What OpenVDB's statistics pass would add (it walks every voxel of every grid).
+            if (m_bounds) {
+                meta.vec3i("file_bbox_min", m_bounds->first);
+                meta.vec3i("file_bbox_max", m_bounds->second);
+                meta.int64("file_voxel_count", std::int64_t(m_grid.voxelCount()));
+            }
+            meta.raw("file_delayed_load", "__delayedload", delayedLoadValue(kinds, sizes, compressSizes));
+            meta.writeTo(out);
+            const GridSpec &spec = m_grid.spec();
+            // OpenVDB's index (i, j, k) is the centre of voxel (i, j, k).
+            putTransform(out, spec.voxelSize, spec.origin + 0.5 * spec.voxelSize);
+            return out;
+        };
+        const qint64 room = qint64(head(false).size());
+        seekTo(start + room);
         std::string out;
-        putString(out, ch.name);
-        putString(out, ch.type);
-        putString(out, ""); // instance parent
-        const qint64 offsetsAt = m_device.pos() + qint64(out.size());
-        out.append(3 * sizeof(std::int64_t), '\0');
-        const qint64 gridPos = m_device.pos() + qint64(out.size());
-        put(out, CompressBlosc | CompressActiveMask);
-        MetaMap meta;
-        meta.string("name", ch.name);
-        if (ch.gridClass)
-            meta.string("class", ch.gridClass);
-        if (ch.vectorType)
-            meta.string("vector_type", ch.vectorType);
-        // What OpenVDB's statistics pass would add (it walks every voxel of every grid).
-        if (m_bounds) {
-            meta.vec3i("file_bbox_min", m_bounds->first);
-            meta.vec3i("file_bbox_max", m_bounds->second);
-            meta.int64("file_voxel_count", std::int64_t(m_grid.voxelCount()));
-        }
-        meta.raw("file_delayed_load", "__delayedload", buffers.delayedLoadValue());
-        meta.writeTo(out);
-        const GridSpec &spec = m_grid.spec();
-        // OpenVDB's index (i, j, k) is the centre of voxel (i, j, k).
-        putTransform(out, spec.voxelSize, spec.origin + 0.5 * spec.voxelSize);
-        putTopology<ValueT>(out, m_layout, ch.value);
-        const qint64 blockPos = m_device.pos() + qint64(out.size());
+        putTopology<ValueT>(out, m_layout, ch.value, [this](std::string &bytes) { flushWhenFull(m_device, bytes); });
         writeBytes(out);
-        for (const std::string &part : buffers.parts)
-            writeBytes(part);
-        const qint64 endPos = m_device.pos();
+        const qint64 blocksFrom = m_device.pos() - room; // where the buffers will be, less the head
+        // Leaves encoded at once, between checks for cancelling: at most 4 MiB of them as
+        // they are in memory, so at most that compressed.
+        constexpr std::size_t LeafBytes = sizeof(VoxelBlock::Mask) + 1 + sizeof(std::int64_t) + VoxelBlock::Size * sizeof(ValueT) + BLOSC_MAX_OVERHEAD;
+        constexpr std::size_t Batch = std::max<std::size_t>(64, (std::size_t(4) << 20) / LeafBytes / 64 * 64);
+        for (std::size_t first = 0; first < n; first += Batch) {
+            const std::size_t last = std::min(n, first + Batch);
+            for (const std::string &part : encodeLeaves<ValueT>(m_layout, first, last, ch.value, sizes))
+                writeBytes(part);
+            m_progress.advance(last - first);
+        }
+        const qint64 written = m_device.pos();
+        m_fileEnd = std::max(m_fileEnd, written);
+
+        std::string h = head(true);
+        const qint64 shift = room - qint64(h.size()); // >= 0: compressed sizes are smaller, or raw
+        const qint64 endPos = written - shift;
         std::string offsets;
-        put(offsets, std::int64_t(gridPos)), put(offsets, std::int64_t(blockPos)), put(offsets, std::int64_t(endPos));
-        if (!m_device.seek(offsetsAt))
-            throw std::runtime_error("cannot seek in the file");
-        writeBytes(offsets);
-        if (!m_device.seek(endPos))
-            throw std::runtime_error("cannot seek in the file");
+        put(offsets, std::int64_t(start) + qint64(offsetsAt) + qint64(3 * sizeof(std::int64_t))); // the grid: compression flags on
+        put(offsets, std::int64_t(blocksFrom + qint64(h.size())));
+        put(offsets, std::int64_t(endPos));
+        h.replace(offsetsAt, offsets.size(), offsets);
+        if (shift > 0)
+            moveDown(start + room, start + qint64(h.size()), written - (start + room));
+        seekTo(start);
+        writeBytes(h);
+        seekTo(endPos);
+    }
+
+    /// @brief Ends the file where the last grid ended: a grid moved down leaves its old tail
+    /// past it.
+    void finish()
+    {
+        const qint64 end = m_device.pos();
+        if (m_fileEnd <= end)
+            return;
+        auto *file = qobject_cast<QFileDevice *>(&m_device);
+        if (!file || !file->flush() || ::ftruncate(file->handle(), end) != 0)
+            throw std::runtime_error(std::string("cannot end the file: ") + std::strerror(errno));
     }
 
 private:
     void writeBytes(const std::string &bytes) { writeAll(m_device, bytes); }
+    void seekTo(qint64 pos)
+    {
+        if (!m_device.seek(pos))
+            throw std::runtime_error("cannot seek in the file");
+    }
+
+    /// @brief Moves @p size bytes of the file from @p from down to @p to (< from), a MiB at a
+    /// time, front to back: each piece is read before anything is written over it.
+    void moveDown(qint64 from, qint64 to, qint64 size)
+    {
+        auto *file = qobject_cast<QFileDevice *>(&m_device);
+        if (!file || !file->flush() || file->handle() < 0)
+            throw std::runtime_error("cannot move data within the file: it is not a plain file");
+        const int fd = file->handle();
+        std::vector<char> piece(std::size_t(1) << 20);
+        for (qint64 done = 0; done < size;) {
+            const std::size_t want = std::size_t(std::min<qint64>(size - done, qint64(piece.size())));
+            std::size_t got = 0;
+            while (got < want) {
+                const ssize_t r = ::pread(fd, piece.data() + got, want - got, off_t(from + done + qint64(got)));
+                if (r < 0 && errno == EINTR)
+                    continue;
+                if (r <= 0)
+                    throw std::runtime_error(std::string("cannot read back the file: ") + (r < 0 ? std::strerror(errno) : "it is shorter than written"));
+                got += std::size_t(r);
+            }
+            for (std::size_t wrote = 0; wrote < want;) {
+                const ssize_t w = ::pwrite(fd, piece.data() + wrote, want - wrote, off_t(to + done + qint64(wrote)));
+                if (w < 0 && errno == EINTR)
+                    continue;
+                if (w <= 0)
+                    throw std::runtime_error(w < 0 ? std::strerror(errno) : "write error");
+                wrote += std::size_t(w);
+            }
+            done += qint64(want);
+        }
+    }
 
     QIODevice &m_device;
     const VoxelGrid &m_grid;
     const TreeLayout &m_layout;
     WriteProgress &m_progress;
     const std::optional<std::pair<glm::ivec3, glm::ivec3>> m_bounds;
+    qint64 m_fileEnd = 0; // the furthest any grid has written
 };
 
 struct Vec3s { float x, y, z; };
@@ -530,6 +609,7 @@ Result<void> writeFog(const VoxelGrid &grid, const QString &path, bool exact, In
             writer.writeGrid(channel<Vec3i>(VdbFormat::AttributesGrid, "Tree_vec3i_5_4_3", nullptr, nullptr, [](const VoxelAttributes &a) {
                 return Vec3i{std::int32_t(packRgba8(a.colour)), std::int32_t(a.normal), std::int32_t(a.samples)};
             }));
+        writer.finish();
     });
 }
 
