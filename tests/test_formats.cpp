@@ -3,6 +3,7 @@
 // (assimp for the meshes, NanoVDB's and OpenVDB's libraries) or bytes assembled by hand from
 // the published specifications.
 #include "testutil.h"
+#include "heldmemory.h"
 
 #include "formats/binvoxformat.h"
 #include "formats/meshformats.h"
@@ -28,6 +29,7 @@
 #include <glm/geometric.hpp>
 
 #include <map>
+#include <optional>
 #include <set>
 #include <random>
 
@@ -152,6 +154,8 @@ private Q_SLOTS:
     void voxelMeshFilesReadInAssimp();
     void pointCloud();
     void nanovdbReadsInNanoVdb();
+    void nanovdbGoesStraightToTheFile();
+    void nanovdbFailedWriteKeepsTheOldFile();
     void levelSetFromMeshAndVoxels();
     void openVdbsOwnTools();
     void goxelReadsOurVox();
@@ -584,6 +588,53 @@ void TestFormats::nanovdbReadsInNanoVdb()
     auto cd = nanovdb::io::readGrid(path.toStdString(), "Cd");
     QVERIFY(cd.grid<nanovdb::Vec3f>());
     QCOMPARE(std::uint64_t(cd.grid<nanovdb::Vec3f>()->activeVoxelCount()), grid.voxelCount());
+}
+
+// NanoVDB's grids are written to the file as NanoVDB's writer makes its stream: nothing
+// beside them as big as the file.
+void TestFormats::nanovdbGoesStraightToTheFile()
+{
+#if VOXSMITH_SANITIZER_BUILD
+    QSKIP("the sanitizer brings its own operator new: memory is measured in the normal build");
+#else
+    const VoxelGrid grid = sampleGrid(160);
+    const QString path = scratch(QStringLiteral("nvdbbig"), QStringLiteral("s.nvdb"));
+    test::resetPeakHeld();
+    const std::size_t before = test::heldBytes();
+    QVERIFY_OK(NanoVdbFormat().write(grid, path));
+    const std::size_t held = test::peakHeldBytes() - before;
+    const std::size_t fileBytes = std::size_t(QFileInfo(path).size());
+    QVERIFY2(fileBytes > (std::size_t(8) << 20), qPrintable(QString::number(fileBytes)));
+    // The grids themselves are the file, and a builder is beside them while it works: held at
+    // most, 0.73 of the file. A string stream as big as the file, then its copy, made 2.0.
+    QVERIFY2(held < fileBytes + fileBytes / 4, qPrintable(QStringLiteral("writing a %1 MiB file held %2 MiB").arg(fileBytes >> 20).arg(held >> 20)));
+    // The bytes are NanoVDB's own, whole: every voxel reads back.
+    auto cd = nanovdb::io::readGrid(path.toStdString(), "Cd");
+    QVERIFY(cd.grid<nanovdb::Vec3f>());
+    QCOMPARE(std::uint64_t(cd.grid<nanovdb::Vec3f>()->activeVoxelCount()), grid.voxelCount());
+    auto density = nanovdb::io::readGrid(path.toStdString(), "density");
+    QVERIFY(density.grid<float>());
+    QCOMPARE(std::uint64_t(density.grid<float>()->activeVoxelCount()), grid.voxelCount());
+#endif
+}
+
+// A write that fails part-way (a file size limit, as a full disk) comes out of NanoVDB's
+// stream writer as the system's error, and the old file stays.
+void TestFormats::nanovdbFailedWriteKeepsTheOldFile()
+{
+    const QString path = scratch(QStringLiteral("nvdbfull"), QStringLiteral("s.nvdb"));
+    QVERIFY(test::writeFile(path, "old contents"));
+    std::optional<Result<WriteReport>> written;
+    {
+        test::FileSizeLimit full(256 * 1024);
+        QVERIFY(full.isSet());
+        written.emplace(NanoVdbFormat().write(sampleGrid(64), path));
+    }
+    QVERIFY(!*written);
+    QVERIFY2(written->error().message.contains(QStringLiteral("cannot write ") + path + QStringLiteral(": File too large")),
+             qPrintable(written->error().message));
+    QCOMPARE(test::readFile(path), QByteArray("old contents"));
+    QCOMPARE(QFileInfo(path).dir().entryList(QDir::Files | QDir::Hidden).size(), 1);
 }
 
 void TestFormats::levelSetFromMeshAndVoxels()

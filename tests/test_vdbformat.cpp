@@ -1,5 +1,6 @@
 // OpenVDB export and import: files read back with OpenVDB itself, voxel by voxel.
 #include "testutil.h"
+#include "heldmemory.h"
 
 #include "voxelize/cpuvoxelizer.h"
 #include "mesh/meshgen.h"
@@ -24,64 +25,8 @@
 #include <tbb/task_arena.h>
 
 
-#include <malloc.h>
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <random>
 #include <sstream>
-
-// What operator new holds now and at most since peakHeldReset(): the memory a piece of
-// code holds, whatever the allocator keeps or reuses (a resident-set figure in a process
-// that has run other tests shows only what the allocator had to ask the system for).
-#if !VOXSMITH_SANITIZER_BUILD
-namespace {
-std::atomic<std::size_t> g_held{0}, g_peakHeld{0};
-void *counted(void *p)
-{
-    if (p) {
-        const std::size_t now = g_held.fetch_add(malloc_usable_size(p)) + malloc_usable_size(p);
-        std::size_t peak = g_peakHeld.load();
-        while (now > peak && !g_peakHeld.compare_exchange_weak(peak, now)) {
-        }
-    }
-    return p;
-}
-void *allocate(std::size_t n, std::size_t align = 0)
-{
-    void *p = align > alignof(std::max_align_t) ? std::aligned_alloc(align, (std::max<std::size_t>(n, 1) + align - 1) / align * align)
-                                                : std::malloc(std::max<std::size_t>(n, 1));
-    if (!p)
-        throw std::bad_alloc();
-    return counted(p);
-}
-void release(void *p)
-{
-    if (p) {
-        g_held.fetch_sub(malloc_usable_size(p));
-        std::free(p);
-    }
-}
-void peakHeldReset() { g_peakHeld = g_held.load(); }
-} // namespace
-void *operator new(std::size_t n) { return allocate(n); }
-void *operator new[](std::size_t n) { return allocate(n); }
-void *operator new(std::size_t n, std::align_val_t a) { return allocate(n, std::size_t(a)); }
-void *operator new[](std::size_t n, std::align_val_t a) { return allocate(n, std::size_t(a)); }
-void *operator new(std::size_t n, const std::nothrow_t &) noexcept { try { return allocate(n); } catch (...) { return nullptr; } }
-void *operator new[](std::size_t n, const std::nothrow_t &) noexcept { try { return allocate(n); } catch (...) { return nullptr; } }
-void operator delete(void *p) noexcept { release(p); }
-void operator delete[](void *p) noexcept { release(p); }
-void operator delete(void *p, std::size_t) noexcept { release(p); }
-void operator delete[](void *p, std::size_t) noexcept { release(p); }
-void operator delete(void *p, std::align_val_t) noexcept { release(p); }
-void operator delete[](void *p, std::align_val_t) noexcept { release(p); }
-void operator delete(void *p, std::size_t, std::align_val_t) noexcept { release(p); }
-void operator delete[](void *p, std::size_t, std::align_val_t) noexcept { release(p); }
-void operator delete(void *p, const std::nothrow_t &) noexcept { release(p); }
-void operator delete[](void *p, const std::nothrow_t &) noexcept { release(p); }
-#endif
 
 using namespace voxsmith;
 
@@ -381,10 +326,10 @@ void TestVdbFormat::bigGridsAreWrittenAsTheyAreEncoded()
     const VoxelGrid grid = denseGrid(128); // 4,096 full leaves
     const QString path = test::scratchDir(QStringLiteral("vdbbig")) + QStringLiteral("/big.vdb");
     VdbFormat format;
-    peakHeldReset();
-    const std::size_t before = g_held;
+    test::resetPeakHeld();
+    const std::size_t before = test::heldBytes();
     QVERIFY_OK(format.write(grid, path));
-    const std::size_t held = g_peakHeld - before;
+    const std::size_t held = test::peakHeldBytes() - before;
     const qint64 fileBytes = QFileInfo(path).size();
     // Each of the colour and normal grids is over a third of the file (the density, all ones,
     // is next to nothing): holding one took that much (37 MiB). Now: one batch of leaves (at

@@ -5,11 +5,75 @@
 #include <nanovdb/util/GridBuilder.h>
 #include <nanovdb/util/IO.h>
 
+#include <array>
+#include <cstring>
 #include <optional>
-#include <sstream>
+#include <ostream>
 #include <stdexcept>
+#include <streambuf>
 
 namespace voxsmith {
+
+namespace {
+
+/// @brief A stream buffer over the output file: NanoVDB's writer writes each grid after room
+/// for the segment's header, then seeks back to write the header and forward again. (It
+/// went into a string stream made as big as the file, then copied out: twice the file's
+/// size beside the grids, 1 GB for the bunny at 1024.)
+class DeviceBuffer final : public std::streambuf
+{
+public:
+    explicit DeviceBuffer(QIODevice &device) : m_device(device) { setp(m_buffer.data(), m_buffer.data() + m_buffer.size()); }
+
+protected:
+    int_type overflow(int_type c) override
+    {
+        flush();
+        if (!traits_type::eq_int_type(c, traits_type::eof())) {
+            *pptr() = traits_type::to_char_type(c);
+            pbump(1);
+        }
+        return traits_type::not_eof(c);
+    }
+    std::streamsize xsputn(const char *s, std::streamsize n) override
+    {
+        if (n > epptr() - pptr()) { // big writes (a grid) go straight to the file
+            flush();
+            writeAll(m_device, s, std::size_t(n));
+            return n;
+        }
+        std::memcpy(pptr(), s, std::size_t(n));
+        pbump(int(n));
+        return n;
+    }
+    int sync() override
+    {
+        flush();
+        return 0;
+    }
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override
+    {
+        flush();
+        const qint64 base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? m_device.pos() : m_device.size();
+        if (base + off < 0 || !m_device.seek(base + off))
+            return pos_type(off_type(-1));
+        return pos_type(off_type(base + off));
+    }
+    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override { return seekoff(off_type(pos), std::ios_base::beg, which); }
+
+private:
+    void flush()
+    {
+        if (pptr() > pbase())
+            writeAll(m_device, pbase(), std::size_t(pptr() - pbase()));
+        setp(m_buffer.data(), m_buffer.data() + m_buffer.size());
+    }
+
+    QIODevice &m_device;
+    std::array<char, 1 << 16> m_buffer{};
+};
+
+} // namespace
 
 QString NanoVdbFormat::description() const
 {
@@ -47,18 +111,13 @@ Result<WriteReport> NanoVdbFormat::write(const VoxelGrid &source, const QString 
                     throw WriteCancelled{};
                 handles.push_back(builder.getHandle<>(spec.voxelSize, origin, "Cd"));
             }
-            // NanoVDB's stream writer seeks forward past what it has written, which a string
-            // stream allows only within its contents: start with room for everything.
-            std::size_t room = 1 << 16;
-            for (const auto &h : handles)
-                room += std::size_t(h.size()) + 1024;
-            std::ostringstream out(std::string(room, '\0'), std::ios_base::binary);
+            DeviceBuffer buffer(file);
+            std::ostream out(&buffer);
+            out.exceptions(std::ios_base::badbit); // what writeAll() throws comes through
             nanovdb::io::writeGrids<nanovdb::HostBuffer, std::vector>(out, handles);
-            const std::streamoff end = out.tellp();
-            if (!out || end <= 0 || std::size_t(end) > room)
-                throw std::runtime_error("NanoVDB could not encode the grids");
-            const std::string bytes = out.str();
-            writeAll(file, bytes.data(), std::size_t(end));
+            out.flush();
+            if (!out)
+                throw std::runtime_error("NanoVDB could not write the grids");
         });
         if (!r)
             return r.error();
