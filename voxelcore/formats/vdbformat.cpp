@@ -263,8 +263,11 @@ std::string delayedLoadValue(const std::vector<std::int8_t> &kinds, const std::v
     return out;
 }
 
+/// Leaves a task encodes (and a part of the output holds).
+constexpr std::size_t LeavesPerPart = 64;
+
 /// @brief Leaves [first, last) of a grid's leaf buffers as Tree::writeBuffers() writes them,
-/// encoded in parallel, in parts of 64 leaves.
+/// encoded in parallel, in parts of LeavesPerPart leaves.
 ///
 /// Per leaf: the value mask, the kind byte (all inactive values are the background), then
 /// the active values in mask order through putBloscBlock(). Each leaf's compressed size
@@ -273,9 +276,8 @@ template<typename ValueT, typename F>
 std::vector<std::string> encodeLeaves(const TreeLayout &layout, std::size_t first, std::size_t last, const F &value,
                                       std::vector<std::int64_t> &sizes)
 {
-    constexpr std::size_t Part = 64;
     const auto &leaves = layout.leaves;
-    std::vector<std::string> parts((last - first + Part - 1) / Part);
+    std::vector<std::string> parts((last - first + LeavesPerPart - 1) / LeavesPerPart);
     tbb::parallel_for(std::size_t(0), parts.size(), [&](std::size_t p) {
         // Encoded in a buffer each thread keeps, then copied at its size: appending to the
         // part itself grows it by doubling, to up to twice its bytes.
@@ -283,7 +285,7 @@ std::vector<std::string> encodeLeaves(const TreeLayout &layout, std::size_t firs
         bytes.clear();
         std::vector<ValueT> values;
         values.reserve(VoxelBlock::Size);
-        for (std::size_t i = first + p * Part, end = std::min(last, i + Part); i < end; ++i) {
+        for (std::size_t i = first + p * LeavesPerPart, end = std::min(last, i + LeavesPerPart); i < end; ++i) {
             const VoxelBlock &block = *leaves[i];
             putLeafMask(bytes, block);
             put(bytes, NoMaskOrInactiveValues);
@@ -437,7 +439,7 @@ public:
         // Leaves encoded at once, between checks for cancelling: at most 4 MiB of them as
         // they are in memory, so at most that compressed.
         constexpr std::size_t LeafBytes = sizeof(VoxelBlock::Mask) + 1 + sizeof(std::int64_t) + VoxelBlock::Size * sizeof(ValueT) + BLOSC_MAX_OVERHEAD;
-        constexpr std::size_t Batch = std::max<std::size_t>(64, (std::size_t(4) << 20) / LeafBytes / 64 * 64);
+        constexpr std::size_t Batch = std::max(LeavesPerPart, (std::size_t(4) << 20) / LeafBytes / LeavesPerPart * LeavesPerPart);
         for (std::size_t first = 0; first < n; first += Batch) {
             const std::size_t last = std::min(n, first + Batch);
             for (const std::string &part : encodeLeaves<ValueT>(m_layout, first, last, ch.value, sizes))
