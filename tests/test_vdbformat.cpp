@@ -24,7 +24,6 @@
 
 #include <tbb/task_arena.h>
 
-
 #include <random>
 #include <sstream>
 

@@ -471,8 +471,7 @@ public:
         const qint64 end = m_device.pos();
         if (m_fileEnd <= end)
             return;
-        auto *file = qobject_cast<QFileDevice *>(&m_device);
-        if (!file || !file->flush() || ::ftruncate(file->handle(), end) != 0)
+        if (::ftruncate(fileHandle(), end) != 0)
             throw std::runtime_error(std::string("cannot end the file: ") + std::strerror(errno));
     }
 
@@ -484,14 +483,23 @@ private:
             throw std::runtime_error("cannot seek in the file");
     }
 
+    /// @brief The file's descriptor, with what the device buffered written out first (for
+    /// moving data within the file and cutting it, which QIODevice cannot do).
+    int fileHandle()
+    {
+        auto *file = qobject_cast<QFileDevice *>(&m_device);
+        if (!file || file->handle() < 0)
+            throw std::runtime_error("cannot move data within the file: it is not a plain file");
+        if (!file->flush())
+            throw std::runtime_error(file->errorString().toStdString());
+        return file->handle();
+    }
+
     /// @brief Moves @p size bytes of the file from @p from down to @p to (< from), a MiB at a
     /// time, front to back: each piece is read before anything is written over it.
     void moveDown(qint64 from, qint64 to, qint64 size)
     {
-        auto *file = qobject_cast<QFileDevice *>(&m_device);
-        if (!file || !file->flush() || file->handle() < 0)
-            throw std::runtime_error("cannot move data within the file: it is not a plain file");
-        const int fd = file->handle();
+        const int fd = fileHandle();
         std::vector<char> piece(std::size_t(1) << 20);
         for (qint64 done = 0; done < size;) {
             const std::size_t want = std::size_t(std::min<qint64>(size - done, qint64(piece.size())));
