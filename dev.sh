@@ -22,7 +22,7 @@ packages=(
     libegl-dev libepoxy-dev libgl1-mesa-dri libegl-mesa0 libglx-mesa0 libgl-dev libgl1
     fonts-dejavu-core
     xvfb xauth assimp-testmodels
-    parallel
+    parallel time git
     help2man lintian desktop-file-utils appstream shared-mime-info man-db file
 )
 # For ./dev.sh test --sanitize: clang with its sanitizer and libFuzzer runtimes.

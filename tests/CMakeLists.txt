@@ -41,6 +41,9 @@ add_test(NAME gpu_check_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gpu-chec
 set_tests_properties(gpu_check_script PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 add_test(NAME peers_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/peers-script.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(peers_script PROPERTIES TIMEOUT 300)
+# Every program a script or test calls comes from a package that dev.sh installs or that a bare
+# Debian 12 has (tests/script-programs.pl).
+add_test(NAME script_programs COMMAND perl ${CMAKE_CURRENT_SOURCE_DIR}/script-programs.pl ${PROJECT_SOURCE_DIR})
 
 # The Debian package: lintian, desktop entry, AppStream, MIME types, manual pages, and the
 # unpacked programs converting on their own (tests/install-test.sh).
