@@ -21,6 +21,17 @@ add_library(voxsmitheditor STATIC
     editor/viewfocus.h
     editor/volumeview.h editor/volumeview.cpp
     editor/voxelizedock.h editor/voxelizedock.cpp
+    editor/tools/edittool.h editor/tools/edittool.cpp
+    editor/tools/registry.cpp
+    editor/tools/tooloptionsbar.h editor/tools/tooloptionsbar.cpp
+    editor/tools/brushtool.h editor/tools/brushtool.cpp
+    editor/tools/select.cpp
+    editor/tools/pencil.cpp
+    editor/tools/erase.cpp
+    editor/tools/paint.cpp
+    editor/tools/box.cpp
+    editor/tools/fill.cpp
+    editor/tools/eyedropper.cpp
 )
 add_library(voxsmith::editor ALIAS voxsmitheditor)
 set_target_properties(voxsmitheditor PROPERTIES AUTOMOC ON)

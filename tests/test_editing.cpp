@@ -451,10 +451,11 @@ void TestEditing::incrementalSliceImagesMatchFullRebuild()
 {
     Document doc;
     EditorState state;
+    ToolBox tools(&doc, &state);
     doc.setGrid(voxelizedSample(64, true), QStringLiteral("sample"));
     SliceView *views[3];
     for (int a = 0; a < 3; ++a)
-        views[a] = new SliceView(&doc, &state, a);
+        views[a] = new SliceView(&doc, &tools, a);
     for (SliceView *v : views)
         v->image();
     std::mt19937 rng(11);
@@ -483,7 +484,7 @@ void TestEditing::incrementalSliceImagesMatchFullRebuild()
 
     // Zoomed out (a 256 grid in a small view), the reduced picture is updated in place too.
     doc.setGrid(voxelizedSample(256, true), QStringLiteral("sample"));
-    SliceView small(&doc, &state, 2);
+    SliceView small(&doc, &tools, 2);
     small.resize(160, 160);
     (void)small.grab(); // paints, building the reduced picture
     int k = 0;

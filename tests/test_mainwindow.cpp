@@ -10,6 +10,7 @@
 #include "palettedock.h"
 #include "autosave.h"
 #include "mainwindow.h"
+#include "tools/edittool.h"
 #include "formats/openvdbreader.h"
 #include "sliceview.h"
 #include "volumeview.h"
@@ -805,7 +806,7 @@ void TestMainWindow::clickInOneSliceMovesTheOtherTwo()
     });
     QVERIFY(on);
     const glm::ivec3 cursor = w.document()->cursor();
-    w.toolAction(int(EditorState::Tool::Eyedropper))->trigger();
+    w.toolAction(QStringLiteral("eyedropper"))->trigger();
     QTest::mouseClick(z, Qt::LeftButton, {}, z->centreOf(*on).toPoint());
     QCOMPARE(w.editorState()->colour(), w.document()->grid().voxel(*on)->colour);
     QCOMPARE(w.document()->cursor(), cursor);
@@ -821,8 +822,8 @@ void TestMainWindow::pencilStrokeInASliceView()
     z->setIndex(z->sliceCount() - 2);
     const std::uint64_t before = doc->grid().voxelCount();
     const int steps = doc->undoStack()->count();
-    w.toolAction(int(EditorState::Tool::Pencil))->trigger();
-    QCOMPARE(w.editorState()->tool(), EditorState::Tool::Pencil);
+    w.toolAction(QStringLiteral("pencil"))->trigger();
+    QCOMPARE(w.editorState()->tool(), QStringLiteral("pencil"));
     const Rgba8 colour{12, 200, 34, 255};
     w.editorState()->setColour(colour);
     // Press at (10, 20), move fast to (60, 20) in two events, then up to (60, 50): the stroke
@@ -874,7 +875,7 @@ void TestMainWindow::boxEraseInASliceView()
     Document *doc = w.document();
     SliceView *z = w.slicePanel(2)->view();
     const VoxelGrid start = doc->grid();
-    w.toolAction(int(EditorState::Tool::Box))->trigger();
+    w.toolAction(QStringLiteral("box"))->trigger();
     w.editorState()->setBoxMode(EditorState::Mode::Erase);
     w.editorState()->setBoxDepth(2);
     const glm::ivec3 a = sliceCell(z, 20, 30), b = sliceCell(z, 90, 100);
@@ -915,7 +916,7 @@ void TestMainWindow::pencilOnAFaceInThe3DView()
     const glm::ivec3 added = hit->voxel + hit->normal;
     QVERIFY(!doc->grid().isOn(added));
     QCOMPARE(glm::abs(hit->normal.x) + glm::abs(hit->normal.y) + glm::abs(hit->normal.z), 1);
-    w.toolAction(int(EditorState::Tool::Pencil))->trigger();
+    w.toolAction(QStringLiteral("pencil"))->trigger();
     const std::uint64_t before = doc->grid().voxelCount();
     const std::size_t faces = view->faceCount();
     QTest::mouseClick(view, Qt::LeftButton, {}, centre);
@@ -934,10 +935,10 @@ void TestMainWindow::pencilOnAFaceInThe3DView()
     QVERIFY(!doc->grid().isOn(added));
     QCOMPARE(view->faceBuffer().faceCount(), faces);
     // Erase in 3D removes what is under the mouse; Eyedropper takes its colour.
-    w.toolAction(int(EditorState::Tool::Eyedropper))->trigger();
+    w.toolAction(QStringLiteral("eyedropper"))->trigger();
     QTest::mouseClick(view, Qt::LeftButton, {}, centre);
     QCOMPARE(w.editorState()->colour(), doc->grid().voxel(hit->voxel)->colour);
-    w.toolAction(int(EditorState::Tool::Erase))->trigger();
+    w.toolAction(QStringLiteral("erase"))->trigger();
     QTest::mouseClick(view, Qt::LeftButton, {}, centre);
     QVERIFY(!doc->grid().isOn(hit->voxel));
     QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Erase"));
@@ -953,16 +954,17 @@ void TestMainWindow::boxAndFillInThe3DView()
     const auto a = view->pick(p1), b = view->pick(p2);
     QVERIFY(a && b && *a != *b);
     // Box, Paint: two clicks pick the corners; every occupied voxel between them is painted.
-    w.toolAction(int(EditorState::Tool::Box))->trigger();
+    w.toolAction(QStringLiteral("box"))->trigger();
     w.editorState()->setBoxMode(EditorState::Mode::Paint);
     const Rgba8 colour{7, 77, 177, 255};
     w.editorState()->setColour(colour);
     const VoxelGrid start = doc->grid();
+    const auto corner = [&w] { return w.toolBox()->current()->preview().corner; };
     QTest::mouseClick(view, Qt::LeftButton, {}, p1);
-    QCOMPARE(view->boxCorner(), a);
+    QCOMPARE(corner(), a);
     QCOMPARE(doc->grid().voxelCount(), start.voxelCount()); // nothing yet
     QTest::mouseClick(view, Qt::LeftButton, {}, p2);
-    QVERIFY(!view->boxCorner());
+    QVERIFY(!corner());
     const glm::ivec3 lo = glm::min(*a, *b), hi = glm::max(*a, *b);
     int painted = 0;
     bool right = true;
@@ -978,11 +980,11 @@ void TestMainWindow::boxAndFillInThe3DView()
     QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Box Paint"));
     // Esc forgets a first corner.
     QTest::mouseClick(view, Qt::LeftButton, {}, p1);
-    QVERIFY(view->boxCorner());
-    view->cancelBox();
-    QVERIFY(!view->boxCorner());
+    QVERIFY(corner());
+    w.findChild<QAction *>(QStringLiteral("ClearSelectionAction"))->trigger(); // Esc
+    QVERIFY(!corner());
     // Fill, Erase, 26 neighbours: the part of the model connected to the clicked voxel goes.
-    w.toolAction(int(EditorState::Tool::Fill))->trigger();
+    w.toolAction(QStringLiteral("fill"))->trigger();
     w.editorState()->setFillMode(EditorState::Mode::Erase);
     w.editorState()->setFillConnectivity(26);
     const auto seed = view->pick(p1);
@@ -1003,15 +1005,15 @@ void TestMainWindow::toolsHaveShortcutsAndUndoIsNamed()
     w.activateWindow();
     QVERIFY(QTest::qWaitForWindowActive(&w));
     w.volumeView()->setFocus();
-    const std::pair<Qt::Key, EditorState::Tool> keys[] = {{Qt::Key_P, EditorState::Tool::Pencil}, {Qt::Key_E, EditorState::Tool::Erase},
-                                                          {Qt::Key_B, EditorState::Tool::Paint}, {Qt::Key_R, EditorState::Tool::Box},
-                                                          {Qt::Key_G, EditorState::Tool::Fill}, {Qt::Key_I, EditorState::Tool::Eyedropper},
-                                                          {Qt::Key_V, EditorState::Tool::Select}};
-    for (const auto &[key, tool] : keys) {
+    const std::pair<Qt::Key, const char *> keys[] = {{Qt::Key_P, "pencil"}, {Qt::Key_E, "erase"}, {Qt::Key_B, "paint"}, {Qt::Key_R, "box"},
+                                                     {Qt::Key_G, "fill"}, {Qt::Key_I, "eyedropper"}, {Qt::Key_V, "select"}};
+    for (const auto &[key, name] : keys) {
+        const QString tool = QString::fromLatin1(name);
         QTest::keyClick(w.volumeView(), key);
         QCOMPARE(w.editorState()->tool(), tool);
-        QVERIFY(w.toolAction(int(tool))->isChecked());
-        QVERIFY2(w.toolAction(int(tool))->toolTip().contains(QStringLiteral("(%1)").arg(QKeySequence(key).toString())), qPrintable(w.toolAction(int(tool))->toolTip()));
+        QCOMPARE(w.toolBox()->current()->objectName(), tool);
+        QVERIFY(w.toolAction(tool)->isChecked());
+        QVERIFY2(w.toolAction(tool)->toolTip().contains(QStringLiteral("(%1)").arg(QKeySequence(key).toString())), qPrintable(w.toolAction(tool)->toolTip()));
     }
     QTest::keyClick(w.volumeView(), Qt::Key_BracketRight);
     QTest::keyClick(w.volumeView(), Qt::Key_BracketRight);

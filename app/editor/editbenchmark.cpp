@@ -93,7 +93,7 @@ void measureEdits(MainWindow *w)
     syncViews(w);
     // 2. A pencil stroke of 200 events, brush 4, in the Z slice view: each event until the
     //    event loop is free again (the edit, the views' updates and their painting).
-    w->editorState()->setTool(EditorState::Tool::Pencil);
+    w->editorState()->setTool(QStringLiteral("pencil"));
     w->editorState()->setBrushSize(4);
     SliceView *z = w->slicePanel(2)->view();
     // The pointer rests over the slice, as a user's would: Qt sends the widget under it moves

@@ -200,3 +200,60 @@ std::vector<PaletteEntry> palette(const VoxelGrid &grid, int maxEntries)
 }
 
 } // namespace voxsmith::edit
+
+namespace voxsmith::edit {
+
+std::optional<FaceHit> castRay(const VoxelGrid &grid, const Ray &ray, const std::unordered_set<std::uint64_t> *skip)
+{
+    if (!grid.spec().isValid() || grid.isEmpty())
+        return std::nullopt;
+    const glm::dvec3 origin = ray.origin, dir = ray.dir;
+    // Clip the ray to the grid box, then walk voxels.
+    const glm::dvec3 ext(grid.spec().dims);
+    double t0 = 0.0, t1 = ray.length;
+    int entryAxis = -1;
+    for (int k = 0; k < 3; ++k) {
+        if (std::abs(dir[k]) < 1e-12) {
+            if (origin[k] < 0.0 || origin[k] > ext[k])
+                return std::nullopt;
+            continue;
+        }
+        double ta = (0.0 - origin[k]) / dir[k], tb = (ext[k] - origin[k]) / dir[k];
+        if (ta > tb)
+            std::swap(ta, tb);
+        if (ta > t0)
+            t0 = ta, entryAxis = k;
+        t1 = std::min(t1, tb);
+    }
+    if (t0 > t1)
+        return std::nullopt;
+    const glm::dvec3 p = origin + dir * (t0 + 1e-6);
+    glm::ivec3 v = glm::clamp(glm::ivec3(glm::floor(p)), glm::ivec3(0), glm::ivec3(ext) - 1);
+    const glm::ivec3 step(dir.x > 0 ? 1 : -1, dir.y > 0 ? 1 : -1, dir.z > 0 ? 1 : -1);
+    glm::dvec3 tMax, tDelta;
+    for (int k = 0; k < 3; ++k) {
+        const double next = step[k] > 0 ? v[k] + 1.0 : double(v[k]);
+        tMax[k] = std::abs(dir[k]) < 1e-12 ? 1e300 : (next - p[k]) / dir[k];
+        tDelta[k] = std::abs(dir[k]) < 1e-12 ? 1e300 : 1.0 / std::abs(dir[k]);
+    }
+    // The face of the first voxel is the grid box's side the ray came in by.
+    glm::ivec3 normal(0);
+    const glm::dvec3 a = glm::abs(dir);
+    const int first = entryAxis >= 0 ? entryAxis : (a.x >= a.y ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2));
+    normal[first] = -step[first];
+    const int steps = int(ext.x + ext.y + ext.z) + 3;
+    for (int i = 0; i < steps; ++i) {
+        if (grid.isOn(v) && !(skip && skip->count(key(v))))
+            return FaceHit{v, normal};
+        const int k = tMax.x < tMax.y ? (tMax.x < tMax.z ? 0 : 2) : (tMax.y < tMax.z ? 1 : 2);
+        v[k] += step[k];
+        normal = glm::ivec3(0);
+        normal[k] = -step[k];
+        if (v[k] < 0 || v[k] >= int(ext[k]))
+            return std::nullopt;
+        tMax[k] += tDelta[k];
+    }
+    return std::nullopt;
+}
+
+} // namespace voxsmith::edit

@@ -7,6 +7,8 @@
 
 #include <glm/vec3.hpp>
 
+#include <optional>
+#include <unordered_set>
 #include <vector>
 
 namespace voxsmith::edit {
@@ -50,6 +52,27 @@ struct PaletteEntry
 /// about 1/32 of the range per channel are one entry (their mean), so a textured model lists
 /// its main colours instead of every texel.
 std::vector<PaletteEntry> palette(const VoxelGrid &grid, int maxEntries);
+
+/// @brief A ray in grid index space: from @p origin along @p dir (unit length) for @p length.
+struct Ray
+{
+    glm::dvec3 origin{0.0};
+    glm::dvec3 dir{0.0, 0.0, -1.0};
+    double length = 1e9;
+};
+
+/// @brief An occupied voxel a ray hits, and the side of it the ray came through.
+struct FaceHit
+{
+    glm::ivec3 voxel;  ///< the occupied voxel hit
+    glm::ivec3 normal; ///< a unit axis step from it towards where the ray came from
+    bool operator==(const FaceHit &) const = default;
+};
+
+/// @brief The first occupied voxel of @p grid along @p ray (Amanatides & Woo's walk, clipped
+/// to the grid's box), voxels whose key() is in @p skip counting as empty; nothing when the
+/// ray misses every occupied voxel.
+std::optional<FaceHit> castRay(const VoxelGrid &grid, const Ray &ray, const std::unordered_set<std::uint64_t> *skip = nullptr);
 
 /// @brief Index of a voxel in 21 bits per axis, for hash sets of voxels.
 inline std::uint64_t key(const glm::ivec3 &p)

@@ -15,7 +15,7 @@ bool assign(T &member, const T &value)
 }
 } // namespace
 
-void EditorState::setTool(Tool t) { if (assign(m_tool, t)) Q_EMIT changed(); }
+void EditorState::setTool(const QString &id) { if (assign(m_tool, id)) Q_EMIT changed(); }
 void EditorState::setBrushSize(int n) { if (assign(m_brushSize, std::clamp(n, 1, MaxBrush))) Q_EMIT changed(); }
 void EditorState::setBrushShape(Shape s) { if (assign(m_shape, s)) Q_EMIT changed(); }
 void EditorState::setMirror(int axes) { if (assign(m_mirror, axes & 7)) Q_EMIT changed(); }

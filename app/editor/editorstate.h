@@ -5,6 +5,7 @@
 
 #include <QList>
 #include <QObject>
+#include <QString>
 
 namespace voxsmith {
 
@@ -14,8 +15,6 @@ class EditorState : public QObject
 {
     Q_OBJECT
 public:
-    enum class Tool { Select, Pencil, Erase, Paint, Box, Fill, Eyedropper };
-    Q_ENUM(Tool)
     enum class Shape { Cube, Sphere };
     Q_ENUM(Shape)
     /// @brief What the box and the fill do to the voxels they cover.
@@ -27,12 +26,9 @@ public:
 
     explicit EditorState(QObject *parent = nullptr) : QObject(parent) {}
 
-    Tool tool() const { return m_tool; }
-    void setTool(Tool t);
-    /// @brief Whether the tool changes voxels (the others only look).
-    static bool edits(Tool t) { return t != Tool::Select && t != Tool::Eyedropper; }
-    /// @brief The mouse cursor the views show for @p t: a cross for tools that aim at a voxel.
-    static Qt::CursorShape cursorShape(Tool t) { return t == Tool::Select ? Qt::ArrowCursor : Qt::CrossCursor; }
+    /// @brief The current tool's id ("select", "pencil": ToolInfo::id); the ToolBox follows it.
+    const QString &tool() const { return m_tool; }
+    void setTool(const QString &id);
 
     /// @brief Brush edge in voxels, 1 to MaxBrush.
     int brushSize() const { return m_brushSize; }
@@ -71,7 +67,7 @@ Q_SIGNALS:
     void changed();
 
 private:
-    Tool m_tool = Tool::Select;
+    QString m_tool = QStringLiteral("select");
     int m_brushSize = 1;
     Shape m_shape = Shape::Cube;
     int m_mirror = 0;

@@ -9,6 +9,8 @@
 #include "formats/openvdbreader.h"
 #include "palettedock.h"
 #include "sliceview.h"
+#include "tools/edittool.h"
+#include "tools/tooloptionsbar.h"
 #include "volumeview.h"
 #include "formats/voxelformat.h"
 #include "voxelizedock.h"
@@ -75,14 +77,14 @@ std::optional<Rgba8> parseColourName(const QString &s)
 } // namespace
 
 MainWindow::MainWindow(QWidget *parent)
-    : QMainWindow(parent), m_document(new Document(this)), m_state(new EditorState(this))
+    : QMainWindow(parent), m_document(new Document(this)), m_state(new EditorState(this)), m_toolBox(new ToolBox(m_document, m_state, this))
 {
     installOpenVdbReader(); // File > Open reads .vdb files
     setObjectName(QStringLiteral("MainWindow"));
     setAcceptDrops(true);
-    m_volume = new VolumeView(m_document, m_state, this);
+    m_volume = new VolumeView(m_document, m_toolBox, this);
     for (int axis = 0; axis < 3; ++axis)
-        m_slices[axis] = new SlicePanel(m_document, m_state, axis, this);
+        m_slices[axis] = new SlicePanel(m_document, m_toolBox, axis, this);
     // Four views, 3D and Z on top, X and Y below; each splitter can be dragged.
     auto *split = new QSplitter(Qt::Vertical, this);
     split->setObjectName(QStringLiteral("ViewSplitter"));
@@ -107,19 +109,9 @@ MainWindow::MainWindow(QWidget *parent)
         m_rendererLabel->setText(tr("Display: %1").arg(r));
     });
     connect(m_volume, &VolumeView::glProblem, this, [this](const QString &m) { showError(tr("3D view unavailable"), m); });
-    auto select = [this](glm::ivec3 v, bool valid) {
-        m_document->select(valid && m_document->grid().isOn(v) ? std::optional<glm::ivec3>(v) : std::nullopt);
-    };
-    connect(m_volume, &VolumeView::voxelClicked, this, [this, select](glm::ivec3 v, bool valid) {
-        select(v, valid);
-        if (m_document->selection())
-            m_document->setCursor(v); // the slices go to the voxel picked in 3D
-    });
     connect(m_volume, &VolumeView::voxelHovered, m_inspector, &InspectorDock::setHovered);
-    for (SlicePanel *panel : m_slices) {
-        connect(panel->view(), &SliceView::voxelClicked, this, select);
+    for (SlicePanel *panel : m_slices)
         connect(panel->view(), &SliceView::voxelHovered, m_inspector, &InspectorDock::setHovered);
-    }
     // The status line counts voxels and the title names the source: neither follows the
     // mouse (hover, cursor, selection), which changes at every event of a stroke.
     connect(m_document, &Document::changed, this, [this](Document::Change c) {
@@ -246,44 +238,30 @@ void MainWindow::createActions()
     del->setShortcut(QKeySequence::Delete);
     QAction *clear = edit->addAction(tr("Clear &Selection"), this, [this] {
         m_document->select(std::nullopt);
-        m_volume->cancelBox(); // and a box half picked in 3D
+        m_toolBox->cancel(); // and a box half picked in 3D
     });
     clear->setShortcut(Qt::Key_Escape);
+    clear->setObjectName(QStringLiteral("ClearSelectionAction"));
     edit->addSeparator();
     edit->addAction(tr("&Preferences..."), this, &MainWindow::editPreferences)->setMenuRole(QAction::PreferencesRole);
 
-    // Tools: one exclusive group, in the Tools menu and the toolbar, a key each.
+    // Tools: one exclusive group, in the Tools menu and the toolbar, a key each, from the registry.
     QMenu *tools = menuBar()->addMenu(tr("&Tools"));
-    m_tools = new QActionGroup(this);
-    struct ToolInfo
-    {
-        EditorState::Tool tool;
-        QString name, tip;
-        Qt::Key key;
-    };
-    const ToolInfo infos[] = {
-        {EditorState::Tool::Select, tr("&Select"), tr("Select and inspect voxels; click a slice to move the other two there"), Qt::Key_V},
-        {EditorState::Tool::Pencil, tr("&Pencil"), tr("Add voxels in the current colour: on the face under the mouse in 3D, at the cell in a slice"), Qt::Key_P},
-        {EditorState::Tool::Erase, tr("&Erase"), tr("Remove voxels"), Qt::Key_E},
-        {EditorState::Tool::Paint, tr("P&aint"), tr("Recolour existing voxels"), Qt::Key_B},
-        {EditorState::Tool::Box, tr("&Box"), tr("Add, erase or paint a box: drag a rectangle in a slice, or click two corners in 3D"), Qt::Key_R},
-        {EditorState::Tool::Fill, tr("&Fill"), tr("Paint or erase the connected voxels under the mouse"), Qt::Key_G},
-        {EditorState::Tool::Eyedropper, tr("E&yedropper"), tr("Take the colour of the voxel under the mouse"), Qt::Key_I},
-    };
-    for (const ToolInfo &t : infos) {
-        QAction *a = tools->addAction(t.name);
+    m_toolActions = new QActionGroup(this);
+    for (const ToolInfo &t : toolRegistry()) {
+        QAction *a = tools->addAction(t.icon(), t.menuText());
         a->setCheckable(true);
-        a->setShortcut(t.key);
-        a->setData(int(t.tool));
-        a->setObjectName(QStringLiteral("Tool%1").arg(int(t.tool)));
-        a->setToolTip(QStringLiteral("%1 (%2): %3").arg(QString(t.name).remove(QLatin1Char('&')), QKeySequence(t.key).toString(QKeySequence::NativeText), t.tip));
-        a->setStatusTip(t.tip);
-        a->setChecked(t.tool == m_state->tool());
-        m_tools->addAction(a);
-        connect(a, &QAction::triggered, this, [this, tool = t.tool] { m_state->setTool(tool); });
+        a->setShortcut(t.shortcut);
+        a->setData(t.id);
+        a->setObjectName(QStringLiteral("Tool-%1").arg(t.id));
+        a->setToolTip(t.toolTip());
+        a->setStatusTip(t.statusTip());
+        a->setChecked(t.id == m_state->tool());
+        m_toolActions->addAction(a);
+        connect(a, &QAction::triggered, this, [this, id = t.id] { m_state->setTool(id); });
     }
-    connect(m_state, &EditorState::changed, this, [this] {
-        if (QAction *a = toolAction(int(m_state->tool())))
+    connect(m_toolBox, &ToolBox::currentChanged, this, [this](EditTool *t) {
+        if (QAction *a = toolAction(t->objectName()))
             a->setChecked(true);
     });
     tools->addSeparator();
@@ -393,116 +371,23 @@ void MainWindow::createToolBars()
     for (QAction *a : findChildren<QAction *>(QStringLiteral("RedoAction")))
         main->addAction(a);
     main->addSeparator();
-    main->addActions(m_tools->actions());
+    main->addActions(m_toolActions->actions());
 
     // The current tool's options, in the user's words; the others are hidden.
-    m_optionsBar = addToolBar(tr("Tool Options"));
-    m_optionsBar->setObjectName(QStringLiteral("ToolOptionsBar"));
-    QList<QAction *> brushItems, boxItems, fillItems;
-    auto label = [this](const QString &text) { return m_optionsBar->addWidget(new QLabel(text, m_optionsBar)); };
-    brushItems << label(tr(" Brush "));
-    auto *size = new QSpinBox(m_optionsBar);
-    size->setObjectName(QStringLiteral("BrushSize"));
-    size->setRange(1, EditorState::MaxBrush);
-    size->setSuffix(tr(" voxels"));
-    size->setToolTip(tr("Brush size ([ and ] change it)"));
-    brushItems << m_optionsBar->addWidget(size);
-    auto *shape = new QComboBox(m_optionsBar);
-    shape->setObjectName(QStringLiteral("BrushShape"));
-    shape->addItem(tr("Cube"), int(EditorState::Shape::Cube));
-    shape->addItem(tr("Sphere"), int(EditorState::Shape::Sphere));
-    shape->setToolTip(tr("Brush shape; in a slice it is a square or a disc"));
-    brushItems << m_optionsBar->addWidget(shape);
-    brushItems << label(tr(" Mirror "));
-    QAction *mirror[3];
-    for (int k = 0; k < 3; ++k) {
-        mirror[k] = m_optionsBar->addAction(QString(QLatin1Char("XYZ"[k])));
-        mirror[k]->setCheckable(true);
-        mirror[k]->setObjectName(QStringLiteral("Mirror%1").arg(QLatin1Char("XYZ"[k])));
-        mirror[k]->setToolTip(tr("Mirror edits across the grid's middle %1 plane").arg(QLatin1Char("XYZ"[k])));
-        brushItems << mirror[k];
-        connect(mirror[k], &QAction::toggled, this, [this, k](bool on) { m_state->setMirror(on ? m_state->mirror() | (1 << k) : m_state->mirror() & ~(1 << k)); });
-    }
-    auto modeBox = [this](const QString &name, bool withAdd) {
-        auto *box = new QComboBox(m_optionsBar);
-        box->setObjectName(name);
-        if (withAdd)
-            box->addItem(tr("Add"), int(EditorState::Mode::Add));
-        box->addItem(tr("Paint"), int(EditorState::Mode::Paint));
-        box->addItem(tr("Erase"), int(EditorState::Mode::Erase));
-        return box;
-    };
-    boxItems << label(tr(" Box "));
-    QComboBox *boxMode = modeBox(QStringLiteral("BoxMode"), true);
-    boxItems << m_optionsBar->addWidget(boxMode);
-    boxItems << label(tr(" Depth "));
-    auto *depth = new QSpinBox(m_optionsBar);
-    depth->setObjectName(QStringLiteral("BoxDepth"));
-    depth->setRange(1, 4096);
-    depth->setSuffix(tr(" layers"));
-    depth->setToolTip(tr("Layers a box dragged in a slice covers, from the slice upwards"));
-    boxItems << m_optionsBar->addWidget(depth);
-    fillItems << label(tr(" Fill "));
-    QComboBox *fillMode = modeBox(QStringLiteral("FillMode"), false);
-    fillItems << m_optionsBar->addWidget(fillMode);
-    auto *connectivity = new QComboBox(m_optionsBar);
-    connectivity->setObjectName(QStringLiteral("FillConnectivity"));
-    connectivity->addItem(tr("Faces (6)"), 6);
-    connectivity->addItem(tr("Faces, edges, corners (26)"), 26);
-    connectivity->setToolTip(tr("Which neighbours the fill spreads to"));
-    fillItems << m_optionsBar->addWidget(connectivity);
-    fillItems << label(tr(" Tolerance "));
-    auto *tolerance = new QSpinBox(m_optionsBar);
-    tolerance->setObjectName(QStringLiteral("FillTolerance"));
-    tolerance->setRange(-1, 255);
-    tolerance->setSpecialValueText(tr("any colour"));
-    tolerance->setToolTip(tr("How far a voxel's colour may be from the clicked one's (per channel, 0 to 255)"));
-    fillItems << m_optionsBar->addWidget(tolerance);
-    auto *inPlane = new QCheckBox(tr("In slice only"), m_optionsBar);
-    inPlane->setObjectName(QStringLiteral("FillInPlane"));
-    inPlane->setToolTip(tr("In a slice view, fill only within the slice"));
-    fillItems << m_optionsBar->addWidget(inPlane);
-
-    connect(size, &QSpinBox::valueChanged, m_state, &EditorState::setBrushSize);
-    connect(shape, &QComboBox::currentIndexChanged, this, [this, shape] { m_state->setBrushShape(EditorState::Shape(shape->currentData().toInt())); });
-    connect(boxMode, &QComboBox::currentIndexChanged, this, [this, boxMode] { m_state->setBoxMode(EditorState::Mode(boxMode->currentData().toInt())); });
-    connect(depth, &QSpinBox::valueChanged, m_state, &EditorState::setBoxDepth);
-    connect(fillMode, &QComboBox::currentIndexChanged, this, [this, fillMode] { m_state->setFillMode(EditorState::Mode(fillMode->currentData().toInt())); });
-    connect(connectivity, &QComboBox::currentIndexChanged, this, [this, connectivity] { m_state->setFillConnectivity(connectivity->currentData().toInt()); });
-    connect(tolerance, &QSpinBox::valueChanged, m_state, &EditorState::setFillTolerance);
-    connect(inPlane, &QCheckBox::toggled, m_state, &EditorState::setFillInPlane);
-    auto sync = [=, this] {
-        using Tool = EditorState::Tool;
-        const Tool t = m_state->tool();
-        const bool brush = t == Tool::Pencil || t == Tool::Erase || t == Tool::Paint;
-        for (QAction *a : brushItems)
-            a->setVisible(brush);
-        for (QAction *a : boxItems)
-            a->setVisible(t == Tool::Box);
-        for (QAction *a : fillItems)
-            a->setVisible(t == Tool::Fill);
-        const QSignalBlocker b1(size), b2(shape), b3(boxMode), b4(depth), b5(fillMode), b6(connectivity), b7(tolerance), b8(inPlane);
-        size->setValue(m_state->brushSize());
-        shape->setCurrentIndex(shape->findData(int(m_state->brushShape())));
-        boxMode->setCurrentIndex(boxMode->findData(int(m_state->boxMode())));
-        depth->setValue(m_state->boxDepth());
-        fillMode->setCurrentIndex(fillMode->findData(int(m_state->fillMode())));
-        connectivity->setCurrentIndex(connectivity->findData(m_state->fillConnectivity()));
-        tolerance->setValue(m_state->fillTolerance());
-        inPlane->setChecked(m_state->fillInPlane());
-        for (int k = 0; k < 3; ++k) {
-            const QSignalBlocker b(mirror[k]);
-            mirror[k]->setChecked(m_state->mirror() & (1 << k));
-        }
-    };
-    connect(m_state, &EditorState::changed, this, sync);
-    sync();
+    m_optionsBar = new ToolOptionsBar(m_state, this);
+    addToolBar(m_optionsBar);
+    QHash<EditTool *, QList<QAction *>> options;
+    for (EditTool *t : m_toolBox->tools())
+        options.insert(t, t->options(*m_optionsBar));
+    auto show = [this, options](EditTool *t) { m_optionsBar->showOnly(options.value(t)); };
+    connect(m_toolBox, &ToolBox::currentChanged, this, show);
+    show(m_toolBox->current());
 }
 
-QAction *MainWindow::toolAction(int tool) const
+QAction *MainWindow::toolAction(const QString &id) const
 {
-    for (QAction *a : m_tools->actions())
-        if (a->data().toInt() == tool)
+    for (QAction *a : m_toolActions->actions())
+        if (a->data().toString() == id)
             return a;
     return nullptr;
 }

@@ -26,6 +26,8 @@ class EditorState;
 class InspectorDock;
 class PaletteDock;
 class SlicePanel;
+class ToolBox;
+class ToolOptionsBar;
 class VolumeView;
 class VoxelizeDock;
 
@@ -76,7 +78,9 @@ public:
     EditorState *editorState() const { return m_state; }
     PaletteDock *paletteDock() const { return m_palette; }
     /// @brief The action that picks @p tool (Tools menu and toolbar).
-    QAction *toolAction(int tool) const;
+    /// @brief The Tools menu's action of tool @p id (ToolInfo::id).
+    QAction *toolAction(const QString &id) const;
+    ToolBox *toolBox() const { return m_toolBox; }
     /// @brief Four views (3D and X, Y, Z slices), or one of them alone: -1 four, 0-2 a slice, 3 the 3D view.
     void setLayout(int single);
     int viewLayout() const { return m_single; }
@@ -165,16 +169,17 @@ private:
 
     Document *m_document;
     EditorState *m_state;
+    ToolBox *m_toolBox;
     VolumeView *m_volume;
     SlicePanel *m_slices[3];
     QSplitter *m_rows[2] = {nullptr, nullptr};
     int m_single = -1;
-    QActionGroup *m_tools = nullptr;
+    QActionGroup *m_toolActions = nullptr;
     QActionGroup *m_layouts = nullptr;
     QActionGroup *m_upAxes = nullptr;
     QAction *m_ortho = nullptr;
     std::vector<std::pair<QString, QAction *>> m_viewToggles; // settings key, View menu action
-    QToolBar *m_optionsBar = nullptr;
+    ToolOptionsBar *m_optionsBar = nullptr;
     ConfirmHook m_confirmHook;
     RecoveryHook m_recoveryHook;
     GridChoiceHook m_gridChoiceHook;

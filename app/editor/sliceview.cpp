@@ -1,6 +1,7 @@
 #include "sliceview.h"
 
 #include "editops.h"
+#include "tools/edittool.h"
 #include "viewfocus.h"
 
 #include <QCheckBox>
@@ -33,13 +34,13 @@ void planeAxes(int axis, int up, int &u, int &v)
 }
 } // namespace
 
-SliceView::SliceView(Document *document, EditorState *state, int axis, QWidget *parent)
-    : QWidget(parent), m_document(document), m_state(state), m_axis(std::clamp(axis, 0, 2))
+SliceView::SliceView(Document *document, ToolBox *tools, int axis, QWidget *parent)
+    : QWidget(parent), m_document(document), m_tools(tools), m_axis(std::clamp(axis, 0, 2))
 {
     m_index = document->cursor()[m_axis];
-    connect(state, &EditorState::changed, this, [this] {
-        setCursor(EditorState::cursorShape(m_state->tool()));
-    });
+    connect(tools, &ToolBox::currentChanged, this, [this](EditTool *t) { setCursor(t->cursor()); });
+    setCursor(tools->current()->cursor());
+    connect(tools, &ToolBox::previewChanged, this, qOverload<>(&QWidget::update));
     setMouseTracking(true);
     setFocusPolicy(Qt::StrongFocus);
     setMinimumSize(160, 160);
@@ -208,7 +209,6 @@ void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3
     case Document::Change::Mesh:
     case Document::Change::Grid:
         m_index = std::clamp(m_document->cursor()[m_axis], 0, std::max(0, sliceCount() - 1));
-        m_boxStart.reset();
         m_tooling = false;
         if (!m_pendingZoom.isEmpty()) {
             resetZoom();
@@ -431,10 +431,11 @@ void SliceView::paintEvent(QPaintEvent *)
         const double y = o.y() + (pd.y - 1 - c[v] + 0.5) * s;
         p.drawLine(QPointF(o.x(), y), QPointF(o.x() + pd.x * s, y));
     }
-    if (m_boxStart && m_boxEnd) {
+    if (const ToolPreview preview = m_tools->current()->preview();
+        preview.box && preview.boxAxis == m_axis && preview.box->first[m_axis] == m_index) {
         int u, v;
         planeAxes(m_axis, m_document->upAxis(), u, v);
-        const glm::ivec3 lo = glm::min(*m_boxStart, *m_boxEnd), hi = glm::max(*m_boxStart, *m_boxEnd);
+        const auto [lo, hi] = *preview.box;
         const QPointF a = o + QPointF(lo[u] * s, (pd.y - 1 - hi[v]) * s), b = o + QPointF((hi[u] + 1) * s, (pd.y - lo[v]) * s);
         p.setPen(QPen(QColor(60, 255, 230), 2, Qt::DashLine));
         p.setBrush(QColor(60, 255, 230, 40));
@@ -485,96 +486,37 @@ void SliceView::wheelEvent(QWheelEvent *e)
     }
 }
 
+ToolEvent SliceView::toolEvent(QMouseEvent *e) const
+{
+    ToolEvent t;
+    t.view = ToolEvent::View::Slice;
+    t.axis = m_axis;
+    t.slice = m_index;
+    t.cell = cellAt(e->position());
+    t.pos = e->position();
+    t.lastPos = m_lastPos;
+    t.button = e->button();
+    t.modifiers = e->modifiers();
+    return t;
+}
+
 void SliceView::mousePressEvent(QMouseEvent *e)
 {
     m_lastPos = m_pressPos = e->position().toPoint();
-    if (e->button() == Qt::LeftButton && m_state->tool() != EditorState::Tool::Select) {
-        toolPress(e);
+    if (e->button() == Qt::LeftButton && m_tools->current()->takesLeftButton()) {
+        m_tooling = true;
+        m_tools->press(toolEvent(e));
         return;
     }
     m_dragging = true;
 }
 
-std::pair<glm::ivec3, glm::ivec3> SliceView::boxCorners(const glm::ivec3 &a, const glm::ivec3 &b) const
-{
-    glm::ivec3 lo = glm::min(a, b), hi = glm::max(a, b);
-    lo[m_axis] = m_index;
-    hi[m_axis] = m_index + m_state->boxDepth() - 1;
-    return {lo, hi};
-}
-
-void SliceView::stamp(const glm::ivec3 &from, const glm::ivec3 &to)
-{
-    std::vector<glm::ivec3> voxels;
-    const glm::ivec3 dims = m_document->grid().spec().dims;
-    // Stamps a quarter of the brush apart cover the line without gaps; closer ones would only
-    // repeat voxels (a 64-voxel brush over a long jump would list millions).
-    const int spacing = std::max(1, m_state->brushSize() / 4);
-    const std::vector<glm::ivec3> path = edit::line(from, to);
-    for (std::size_t i = 0; i < path.size(); ++i) {
-        if (i % std::size_t(spacing) != 0 && i + 1 != path.size())
-            continue;
-        const std::vector<glm::ivec3> b = edit::brush(path[i], m_state->brushSize(), m_state->brushShape(), m_axis);
-        voxels.insert(voxels.end(), b.begin(), b.end());
-    }
-    voxels = edit::mirrored(voxels, m_state->mirror(), dims);
-    switch (m_state->tool()) {
-    case EditorState::Tool::Pencil: m_document->addVoxels(voxels, m_state->colour()); break;
-    case EditorState::Tool::Erase: m_document->eraseVoxels(voxels); break;
-    case EditorState::Tool::Paint: m_document->paintVoxels(voxels, m_state->colour()); break;
-    default: break;
-    }
-}
-
-void SliceView::toolPress(QMouseEvent *e)
-{
-    using Tool = EditorState::Tool;
-    if (!m_document->hasGrid())
-        return;
-    const glm::ivec3 cell = cellAt(e->position());
-    switch (m_state->tool()) {
-    case Tool::Pencil:
-    case Tool::Erase:
-    case Tool::Paint:
-        m_tooling = true;
-        m_lastCell = cell;
-        m_document->beginStroke();
-        stamp(cell, cell);
-        break;
-    case Tool::Box:
-        m_tooling = true;
-        m_boxStart = m_boxEnd = cell;
-        update();
-        break;
-    case Tool::Fill:
-        if (m_document->grid().isOn(cell))
-            m_document->floodFill(cell,
-                                  edit::FloodOptions{m_state->fillConnectivity(), m_state->fillTolerance(), m_state->fillInPlane() ? m_axis : -1},
-                                  m_state->fillMode(), m_state->colour());
-        break;
-    case Tool::Eyedropper:
-        if (const auto a = m_document->grid().voxel(cell))
-            m_state->setColour(a->colour);
-        break;
-    case Tool::Select: break;
-    }
-}
-
 void SliceView::mouseMoveEvent(QMouseEvent *e)
 {
     const QPoint pos = e->position().toPoint();
-    if (m_tooling) {
-        const glm::ivec3 cell = cellAt(e->position());
-        if (m_state->tool() == EditorState::Tool::Box) {
-            if (cell != m_boxEnd) {
-                m_boxEnd = cell;
-                update();
-            }
-        } else if (cell != m_lastCell) {
-            stamp(m_lastCell, cell); // the line between the two events: no gaps
-            m_lastCell = cell;
-        }
-    } else if (m_dragging && (pos - m_pressPos).manhattanLength() >= 4) {
+    if (m_tooling)
+        m_tools->move(toolEvent(e));
+    else if (m_dragging && (pos - m_pressPos).manhattanLength() >= 4) {
         m_pan += pos - m_lastPos;
         update();
     }
@@ -593,23 +535,11 @@ void SliceView::mouseReleaseEvent(QMouseEvent *e)
     m_dragging = false;
     if (m_tooling && e->button() == Qt::LeftButton) {
         m_tooling = false;
-        if (m_state->tool() == EditorState::Tool::Box && m_boxStart) {
-            const auto [lo, hi] = boxCorners(*m_boxStart, cellAt(e->position()));
-            m_boxStart.reset();
-            m_boxEnd.reset();
-            m_document->editBox(m_state->boxMode(), lo, hi, m_state->colour());
-            update();
-        } else {
-            m_document->endStroke();
-        }
+        m_tools->release(toolEvent(e));
         return;
     }
-    if ((e->position().toPoint() - m_pressPos).manhattanLength() < 4 && e->button() == Qt::LeftButton
-        && m_state->tool() == EditorState::Tool::Select) {
-        const auto v = voxelAt(e->position());
-        if (v)
-            m_document->setCursor(*v); // the other two slices go through the clicked voxel
-        Q_EMIT voxelClicked(v.value_or(glm::ivec3(0)), v.has_value());
+    if ((e->position().toPoint() - m_pressPos).manhattanLength() < 4 && e->button() == Qt::LeftButton) {
+        m_tools->click(toolEvent(e));
     }
 }
 
@@ -643,10 +573,10 @@ void SliceView::keyPressEvent(QKeyEvent *e)
 
 void SliceView::resizeEvent(QResizeEvent *) { update(); }
 
-SlicePanel::SlicePanel(Document *document, EditorState *state, int axis, QWidget *parent) : QWidget(parent)
+SlicePanel::SlicePanel(Document *document, ToolBox *tools, int axis, QWidget *parent) : QWidget(parent)
 {
     static const char *const names[3] = {QT_TR_NOOP("X slice"), QT_TR_NOOP("Y slice"), QT_TR_NOOP("Z slice")};
-    m_view = new SliceView(document, state, axis, this);
+    m_view = new SliceView(document, tools, axis, this);
     m_view->setObjectName(QStringLiteral("SliceView%1").arg(QLatin1Char("XYZ"[m_view->axis()])));
     m_slider = new QSlider(Qt::Horizontal, this);
     m_slider->setToolTip(tr("Slice (mouse wheel or Page Up / Page Down over the slice)"));

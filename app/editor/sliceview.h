@@ -2,7 +2,7 @@
 #pragma once
 
 #include "document.h"
-#include "editorstate.h"
+#include "tools/edittool.h"
 
 #include <QImage>
 #include <QWidget>
@@ -16,13 +16,13 @@ namespace voxsmith {
 /// @brief Paints slice @p index along @p axis (0 = X, 1 = Y, 2 = Z): the slice through the
 /// document's cursor, so that the three slice views stay linked. The wheel and Page Up /
 /// Page Down step through slices, Ctrl+wheel zooms, the middle or right button pans (the left
-/// button too with the Select tool). The left button applies the current tool. Grid lines
+/// button too with the Select tool). The left button applies the current tool (ToolBox: the view turns the mouse into ToolEvents). Grid lines
 /// appear once voxels are large on screen; lines show where the other two slices cross.
 class SliceView : public QWidget
 {
     Q_OBJECT
 public:
-    SliceView(Document *document, EditorState *state, int axis, QWidget *parent = nullptr);
+    SliceView(Document *document, ToolBox *tools, int axis, QWidget *parent = nullptr);
 
     int axis() const { return m_axis; }
     int index() const { return m_index; }
@@ -69,7 +69,6 @@ public:
 Q_SIGNALS:
     void sliceChanged(int axis, int index);
     void voxelHovered(glm::ivec3 voxel, bool valid);
-    void voxelClicked(glm::ivec3 voxel, bool valid);
 
 protected:
     void paintEvent(QPaintEvent *) override;
@@ -86,20 +85,17 @@ private:
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
     void rebuildImage();
     static void drawRegion(QImage &image, const VoxelGrid &grid, int axis, int index, glm::ivec2 lo, glm::ivec2 hi, int up = 2);
-    void toolPress(QMouseEvent *e);
-    void stamp(const glm::ivec3 &from, const glm::ivec3 &to);
-    std::pair<glm::ivec3, glm::ivec3> boxCorners(const glm::ivec3 &a, const glm::ivec3 &b) const;
+    /// @brief The mouse event as the tools take it.
+    ToolEvent toolEvent(QMouseEvent *e) const;
     glm::ivec2 planeDims() const;
     double pixelsPerVoxel() const;
     QPointF origin() const;
 
     Document *m_document;
-    EditorState *m_state;
+    ToolBox *m_tools;
     int m_axis = 2, m_index = 0;
     glm::ivec2 m_dirtyLo{1 << 30}, m_dirtyHi{-1}; // the part of m_image edits made stale (u, v)
     bool m_tooling = false;      // the left button is applying a tool
-    glm::ivec3 m_lastCell{0};
-    std::optional<glm::ivec3> m_boxStart, m_boxEnd;
     QImage m_image;
     QImage m_pooled;       // m_image reduced by m_pooledFactor, for zoomed-out views
     int m_pooledFactor = 0;
@@ -121,7 +117,7 @@ class SlicePanel : public QWidget
 {
     Q_OBJECT
 public:
-    SlicePanel(Document *document, EditorState *state, int axis, QWidget *parent = nullptr);
+    SlicePanel(Document *document, ToolBox *tools, int axis, QWidget *parent = nullptr);
     SliceView *view() const { return m_view; }
     QSlider *slider() const { return m_slider; }
     QCheckBox *outlineBox() const { return m_outlineBox; }

@@ -1,4 +1,5 @@
 #include "volumeview.h"
+#include "tools/edittool.h"
 
 #include <QVBoxLayout>
 
@@ -196,8 +197,8 @@ private:
     VolumeView *m_view;
 };
 
-VolumeView::VolumeView(Document *document, EditorState *state, QWidget *parent)
-    : QWidget(parent), m_document(document), m_state(state)
+VolumeView::VolumeView(Document *document, ToolBox *tools, QWidget *parent)
+    : QWidget(parent), m_document(document), m_tools(tools)
 {
     m_surface = new Surface(this);
     m_container = QWidget::createWindowContainer(m_surface, this);
@@ -234,19 +235,15 @@ VolumeView::VolumeView(Document *document, EditorState *state, QWidget *parent)
             requestFrame();
         }
     });
-    // A new tool: the cursor shape, and no half-picked box or hover box of the old one. Other
-    // changes (colour, brush) draw nothing here, so they cost no frame.
-    connect(state, &EditorState::changed, this, [this] {
-        if (m_state->tool() == m_shownTool)
-            return;
-        m_shownTool = m_state->tool();
-        const bool redraw = m_boxCorner.has_value() || m_hoverDrawn;
-        if (m_shownTool != EditorState::Tool::Box)
-            m_boxCorner.reset();
-        setCursor(EditorState::cursorShape(m_shownTool));
-        if (redraw)
+    // A new tool: the cursor shape, and no hover box of the old one. Other changes (colour,
+    // brush) draw nothing here, so they cost no frame.
+    connect(tools, &ToolBox::currentChanged, this, [this](EditTool *t) {
+        setCursor(t->cursor());
+        if (m_hoverDrawn)
             requestFrame();
     });
+    setCursor(tools->current()->cursor());
+    connect(tools, &ToolBox::previewChanged, this, &VolumeView::requestFrame);
 }
 
 VolumeView::~VolumeView()
@@ -418,7 +415,7 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
             m_hoverIsMine = false;
         // The hovered voxel is drawn here only when this view's mouse set it (a frame can be
         // slow), and taken away when another view's mouse moves on.
-        if ((m_settingHover && EditorState::edits(m_state->tool())) || m_hoverDrawn)
+        if ((m_settingHover && m_tools->current()->editsVoxels()) || m_hoverDrawn)
             requestFrame();
         return;
     case Document::Change::Cursor:
@@ -450,9 +447,7 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
     case Document::Change::Mesh:
     case Document::Change::Grid:
         m_levelsDirty = m_meshDirty = true;
-        m_boxCorner.reset();
         m_tooling = false;
-        m_strokeAdded.clear();
         frameAll();
         if (what == Document::Change::Grid && m_movingBudget == SoftwareMovingBudget) {
             // A software rasterizer shows a new grid at the moving level first (a picture at
@@ -493,11 +488,6 @@ void VolumeView::setShowBounds(bool on) { m_showBounds = on; requestFrame(); }
 void VolumeView::setShowAxes(bool on) { m_showAxes = on; requestFrame(); }
 void VolumeView::setShowEdges(bool on) { m_showEdges = on; requestFrame(); }
 void VolumeView::setShowGround(bool on) { m_showGround = on; requestFrame(); }
-void VolumeView::cancelBox()
-{
-    m_boxCorner.reset();
-    requestFrame();
-}
 
 void VolumeView::setShowSlicePlanes(bool on)
 {
@@ -931,12 +921,12 @@ void VolumeView::paintGL()
         }
     }
     m_hoverDrawn = false;
-    if (const auto &hov = m_document->hovered(); hov && EditorState::edits(m_state->tool()) && m_hoverIsMine) {
+    if (const auto &hov = m_document->hovered(); hov && m_tools->current()->editsVoxels() && m_hoverIsMine) {
         box(glm::vec3(*hov) - 0.02f, glm::vec3(*hov) + 1.02f, glm::vec4(1.0f, 1.0f, 1.0f, 0.8f));
         m_hoverDrawn = true;
     }
-    if (m_boxCorner)
-        box(glm::vec3(*m_boxCorner) - 0.05f, glm::vec3(*m_boxCorner) + 1.05f, glm::vec4(0.2f, 1.0f, 0.9f, 1.0f));
+    if (const auto corner = m_tools->current()->preview().corner)
+        box(glm::vec3(*corner) - 0.05f, glm::vec3(*corner) + 1.05f, glm::vec4(0.2f, 1.0f, 0.9f, 1.0f));
     const glm::vec4 planeColours[3] = {{0.95f, 0.3f, 0.25f, 1.0f}, {0.35f, 0.9f, 0.35f, 1.0f}, {0.35f, 0.55f, 1.0f, 1.0f}};
     const bool planes = m_showPlanes && m_document->hasGrid();
     if (planes)
@@ -989,66 +979,26 @@ std::optional<glm::ivec3> VolumeView::pick(const QPoint &pos) const
     return hit ? std::optional<glm::ivec3>(hit->voxel) : std::nullopt;
 }
 
-std::optional<VolumeView::Hit> VolumeView::pickFace(const QPoint &pos, const std::unordered_set<std::uint64_t> *skip) const
+std::optional<edit::Ray> VolumeView::rayAt(const QPointF &pos) const
 {
-    if (!m_document->hasGrid() || m_document->grid().isEmpty())
-        return std::nullopt;
     const glm::mat4 inv = glm::inverse(viewProjection());
     const float x = 2.0f * (float(pos.x()) + 0.5f) / float(std::max(1, width())) - 1.0f;
     const float y = 1.0f - 2.0f * (float(pos.y()) + 0.5f) / float(std::max(1, height()));
     glm::vec4 a = inv * glm::vec4(x, y, -1.0f, 1.0f), b = inv * glm::vec4(x, y, 1.0f, 1.0f);
     const glm::dvec3 origin = glm::dvec3(a) / double(a.w), far = glm::dvec3(b) / double(b.w);
-    glm::dvec3 dir = far - origin;
+    const glm::dvec3 dir = far - origin;
     const double len = glm::length(dir);
     if (!(len > 0.0))
         return std::nullopt;
-    dir /= len;
-    // Clip the ray to the grid box, then walk voxels (Amanatides & Woo).
-    const glm::dvec3 ext = gridExtent();
-    double t0 = 0.0, t1 = len;
-    int entryAxis = -1;
-    for (int k = 0; k < 3; ++k) {
-        if (std::abs(dir[k]) < 1e-12) {
-            if (origin[k] < 0.0 || origin[k] > ext[k])
-                return std::nullopt;
-            continue;
-        }
-        double ta = (0.0 - origin[k]) / dir[k], tb = (ext[k] - origin[k]) / dir[k];
-        if (ta > tb)
-            std::swap(ta, tb);
-        if (ta > t0)
-            t0 = ta, entryAxis = k;
-        t1 = std::min(t1, tb);
-    }
-    if (t0 > t1)
+    return edit::Ray{origin, dir / len, len};
+}
+
+std::optional<VolumeView::Hit> VolumeView::pickFace(const QPoint &pos, const std::unordered_set<std::uint64_t> *skip) const
+{
+    if (!m_document->hasGrid())
         return std::nullopt;
-    const glm::dvec3 p = origin + dir * (t0 + 1e-6);
-    glm::ivec3 v = glm::clamp(glm::ivec3(glm::floor(p)), glm::ivec3(0), glm::ivec3(ext) - 1);
-    const glm::ivec3 step(dir.x > 0 ? 1 : -1, dir.y > 0 ? 1 : -1, dir.z > 0 ? 1 : -1);
-    glm::dvec3 tMax, tDelta;
-    for (int k = 0; k < 3; ++k) {
-        const double next = step[k] > 0 ? v[k] + 1.0 : double(v[k]);
-        tMax[k] = std::abs(dir[k]) < 1e-12 ? 1e300 : (next - p[k]) / dir[k];
-        tDelta[k] = std::abs(dir[k]) < 1e-12 ? 1e300 : 1.0 / std::abs(dir[k]);
-    }
-    // The face of the first voxel is the grid box's side the ray came in by.
-    glm::ivec3 normal(0);
-    const int first = entryAxis >= 0 ? entryAxis : int(glm::abs(dir).x >= glm::abs(dir).y ? (glm::abs(dir).x >= glm::abs(dir).z ? 0 : 2)
-                                                                                         : (glm::abs(dir).y >= glm::abs(dir).z ? 1 : 2));
-    normal[first] = -step[first];
-    const VoxelGrid &grid = m_document->grid();
-    for (int i = 0; i < 3 * 8192; ++i) {
-        if (grid.isOn(v) && !(skip && skip->count(edit::key(v))))
-            return Hit{v, normal};
-        const int k = tMax.x < tMax.y ? (tMax.x < tMax.z ? 0 : 2) : (tMax.y < tMax.z ? 1 : 2);
-        v[k] += step[k];
-        normal = glm::ivec3(0);
-        normal[k] = -step[k];
-        if (v[k] < 0 || v[k] >= int(ext[k]))
-            return std::nullopt;
-        tMax[k] += tDelta[k];
-    }
-    return std::nullopt;
+    const auto ray = rayAt(pos);
+    return ray ? edit::castRay(m_document->grid(), *ray, skip) : std::nullopt;
 }
 
 QPointF VolumeView::project(const glm::ivec3 &v) const
@@ -1058,107 +1008,32 @@ QPointF VolumeView::project(const glm::ivec3 &v) const
     return QPointF((ndc.x + 1.0f) * 0.5f * float(width()), (1.0f - ndc.y) * 0.5f * float(height()));
 }
 
-std::vector<glm::ivec3> VolumeView::brushAt(const glm::ivec3 &centre) const
+ToolEvent VolumeView::toolEvent(const QPoint &pos, const QPoint &last, QMouseEvent *e) const
 {
-    return edit::mirrored(edit::brush(centre, m_state->brushSize(), m_state->brushShape()), m_state->mirror(),
-                          m_document->grid().spec().dims);
+    ToolEvent t;
+    t.view = ToolEvent::View::Volume;
+    t.pos = pos;
+    t.lastPos = last;
+    t.hit = pickFace(pos, m_tools->current()->passThrough());
+    t.rayAt = [this](QPointF p) { return rayAt(p); };
+    t.button = e->button();
+    t.modifiers = e->modifiers();
+    return t;
 }
 
 void VolumeView::mousePressEvent(QMouseEvent *e)
 {
     m_lastPos = m_pressPos = e->position().toPoint();
     m_button = e->button();
-    const EditorState::Tool tool = m_state->tool();
     // With a tool, the left button applies it; Alt orbits and Shift pans with it as before.
-    if (e->button() == Qt::LeftButton && tool != EditorState::Tool::Select && !(e->modifiers() & (Qt::AltModifier | Qt::ShiftModifier))) {
+    if (e->button() == Qt::LeftButton && m_tools->current()->takesLeftButton() && !(e->modifiers() & (Qt::AltModifier | Qt::ShiftModifier))) {
         m_button = Qt::NoButton; // the left button applies the tool instead of orbiting
-        toolPress(e);
+        m_tooling = true;
+        m_tools->press(toolEvent(m_pressPos, m_pressPos, e));
         return;
     }
     m_cameraMoved = true;
     m_interacting = true;
-}
-
-void VolumeView::toolPress(QMouseEvent *e)
-{
-    using Tool = EditorState::Tool;
-    const QPoint pos = e->position().toPoint();
-    const Tool tool = m_state->tool();
-    if (tool == Tool::Pencil || tool == Tool::Erase || tool == Tool::Paint) {
-        m_tooling = true;
-        m_strokeAdded.clear();
-        m_haveStamp = false;
-        m_document->beginStroke();
-        toolMove(pos, pos);
-        return;
-    }
-    const auto hit = pickFace(pos);
-    if (tool == Tool::Eyedropper) {
-        if (hit)
-            if (const auto a = m_document->grid().voxel(hit->voxel))
-                m_state->setColour(a->colour);
-        return;
-    }
-    if (tool == Tool::Fill) {
-        if (hit)
-            m_document->floodFill(hit->voxel, edit::FloodOptions{m_state->fillConnectivity(), m_state->fillTolerance(), -1},
-                                  m_state->fillMode(), m_state->colour());
-        return;
-    }
-    if (tool == Tool::Box) {
-        if (!hit)
-            return;
-        // Adding boxes starts on the empty side of the face; erasing and painting on the voxel.
-        const glm::ivec3 corner = m_state->boxMode() == EditorState::Mode::Add ? hit->voxel + hit->normal : hit->voxel;
-        if (!m_boxCorner) {
-            m_boxCorner = corner;
-        } else {
-            const glm::ivec3 a = *m_boxCorner;
-            m_boxCorner.reset();
-            m_document->editBox(m_state->boxMode(), a, corner, m_state->colour());
-        }
-        requestFrame();
-    }
-}
-
-void VolumeView::toolMove(const QPoint &from, const QPoint &to)
-{
-    // Sample the mouse path every pixel or two: a fast stroke leaves no gaps.
-    const QPoint d = to - from;
-    const int n = std::max(1, std::max(std::abs(d.x()), std::abs(d.y())) / 2);
-    std::vector<glm::ivec3> voxels;
-    std::unordered_set<std::uint64_t> centres;
-    for (int i = (from == to ? n : 1); i <= n; ++i) {
-        const QPoint p = from + d * i / n;
-        const auto hit = pickFace(p, &m_strokeAdded);
-        if (!hit)
-            continue;
-        const glm::ivec3 c = m_state->tool() == EditorState::Tool::Pencil ? hit->voxel + hit->normal : hit->voxel;
-        // Stamps closer than a quarter of the brush would only repeat its voxels.
-        const glm::ivec3 d = glm::abs(c - m_lastStamp);
-        if (m_haveStamp && std::max({d.x, d.y, d.z}) < std::max(1, m_state->brushSize() / 4))
-            continue;
-        if (!centres.insert(edit::key(c)).second)
-            continue;
-        m_lastStamp = c;
-        m_haveStamp = true;
-        const std::vector<glm::ivec3> b = brushAt(c);
-        voxels.insert(voxels.end(), b.begin(), b.end());
-    }
-    if (voxels.empty())
-        return;
-    switch (m_state->tool()) {
-    case EditorState::Tool::Pencil:
-        // The pencil builds on the surface as the stroke began: what it adds is not hit again.
-        for (const glm::ivec3 &v : voxels)
-            if (!m_document->grid().isOn(v))
-                m_strokeAdded.insert(edit::key(v));
-        m_document->addVoxels(voxels, m_state->colour());
-        break;
-    case EditorState::Tool::Erase: m_document->eraseVoxels(voxels); break;
-    case EditorState::Tool::Paint: m_document->paintVoxels(voxels, m_state->colour()); break;
-    default: break;
-    }
 }
 
 void VolumeView::mouseMoveEvent(QMouseEvent *e)
@@ -1168,7 +1043,7 @@ void VolumeView::mouseMoveEvent(QMouseEvent *e)
     const QPoint last = m_lastPos;
     m_lastPos = pos;
     if (m_tooling) {
-        toolMove(last, pos);
+        m_tools->move(toolEvent(pos, last, e));
     } else if ((m_button == Qt::LeftButton || m_button == Qt::RightButton) && !(e->modifiers() & Qt::ShiftModifier)) {
         orbit(-float(d.x()) * 0.4f, float(d.y()) * 0.4f);
         return;
@@ -1182,32 +1057,28 @@ void VolumeView::mouseMoveEvent(QMouseEvent *e)
         requestFrame();
         return;
     }
-    const auto hit = pickFace(pos, m_tooling ? &m_strokeAdded : nullptr);
-    std::optional<glm::ivec3> v;
-    if (hit)
-        v = m_state->tool() == EditorState::Tool::Pencil || (m_state->tool() == EditorState::Tool::Box && m_state->boxMode() == EditorState::Mode::Add)
-            ? hit->voxel + hit->normal : hit->voxel;
+    const ToolEvent t = toolEvent(pos, last, e);
+    const std::optional<glm::ivec3> v = m_tools->current()->aim(t);
     m_settingHover = true;
     m_document->setHovered(v);
     m_settingHover = false;
     m_hoverIsMine = v.has_value();
-    Q_EMIT voxelHovered(hit ? hit->voxel : glm::ivec3(0), hit.has_value());
+    Q_EMIT voxelHovered(t.hit ? t.hit->voxel : glm::ivec3(0), t.hit.has_value());
 }
 
 void VolumeView::mouseReleaseEvent(QMouseEvent *e)
 {
+    const QPoint pos = e->position().toPoint();
     if (m_tooling) {
         m_tooling = false;
-        m_strokeAdded.clear();
-        m_document->endStroke();
+        m_tools->release(toolEvent(pos, m_lastPos, e));
         return;
     }
-    const bool click = (e->position().toPoint() - m_pressPos).manhattanLength() < 4;
+    const bool click = (pos - m_pressPos).manhattanLength() < 4;
     m_button = Qt::NoButton;
     m_interacting = false;
-    if (click && e->button() == Qt::LeftButton && m_state->tool() == EditorState::Tool::Select) {
-        const auto v = pick(e->position().toPoint());
-        Q_EMIT voxelClicked(v.value_or(glm::ivec3(0)), v.has_value());
+    if (click && e->button() == Qt::LeftButton) {
+        m_tools->click(toolEvent(pos, m_lastPos, e));
     }
     requestFrame();
 }

@@ -2,7 +2,7 @@
 #pragma once
 
 #include "document.h"
-#include "editorstate.h"
+#include "tools/edittool.h"
 #include "facebuffer.h"
 
 #include <QElapsedTimer>
@@ -39,7 +39,7 @@ class VolumeView : public QWidget, protected QOpenGLExtraFunctions
 {
     Q_OBJECT
 public:
-    VolumeView(Document *document, EditorState *state, QWidget *parent = nullptr);
+    VolumeView(Document *document, ToolBox *tools, QWidget *parent = nullptr);
     ~VolumeView() override;
 
     /// @brief Points the camera at the whole grid (or mesh).
@@ -79,18 +79,12 @@ public:
 
     /// @brief The voxel under widget position @p pos, if any.
     std::optional<glm::ivec3> pick(const QPoint &pos) const;
-    struct Hit
-    {
-        glm::ivec3 voxel;  ///< the occupied voxel hit
-        glm::ivec3 normal; ///< the side of it the ray came through (a unit axis step)
-    };
+    using Hit = edit::FaceHit;
+    /// @brief The ray under widget position @p pos, in grid index space.
+    std::optional<edit::Ray> rayAt(const QPointF &pos) const;
     /// @brief The voxel under @p pos and the face the ray enters it by; voxels in @p skip
     /// (edit::key) count as empty.
     std::optional<Hit> pickFace(const QPoint &pos, const std::unordered_set<std::uint64_t> *skip = nullptr) const;
-    /// @brief The first corner of a box being picked, if any.
-    const std::optional<glm::ivec3> &boxCorner() const { return m_boxCorner; }
-    /// @brief Forgets the first corner of a box being picked (Esc).
-    void cancelBox();
     /// @brief The face geometry shown at full detail.
     const FaceBuffer &faceBuffer() const { return m_faces; }
     /// @brief Widget position of the centre of voxel @p v (for tests and tools).
@@ -125,7 +119,6 @@ public:
 
 Q_SIGNALS:
     void voxelHovered(glm::ivec3 voxel, bool valid);
-    void voxelClicked(glm::ivec3 voxel, bool valid);
     void rendererChanged(const QString &renderer);
     /// @brief The display's OpenGL cannot draw the view (too old, or shaders fail).
     void glProblem(const QString &message);
@@ -197,11 +190,8 @@ private:
     std::shared_ptr<Prepared> m_adopted;
     void setupInstanceVao(QOpenGLVertexArrayObject &vao, QOpenGLBuffer &buffer);
     void uploadFaces();
-    void toolPress(QMouseEvent *e);
-    void toolMove(const QPoint &from, const QPoint &to);
-    void toolRelease(QMouseEvent *e);
-    /// Voxels the current brush covers around @p centre (with mirror images).
-    std::vector<glm::ivec3> brushAt(const glm::ivec3 &centre) const;
+    /// @brief The mouse at @p pos (the last event's at @p last) as the tools take it.
+    ToolEvent toolEvent(const QPoint &pos, const QPoint &last, QMouseEvent *e) const;
     void rebuildMeshLines();
     void cleanupGL();
     glm::mat4 viewProjection() const;
@@ -218,7 +208,7 @@ private:
     void uploadLevel(int level);
 
     Document *m_document;
-    EditorState *m_state;
+    ToolBox *m_tools;
     FaceBuffer m_faces;          // full detail, or a big grid's cells
     std::vector<Level> m_levels; // coarse levels for a moving camera
     int m_faceScale = 1;         // voxels a cell of m_faces is wide (more than one: the grid is shown as cells only)
@@ -228,12 +218,7 @@ private:
     QTimer m_coarseTimer;
     std::size_t m_glFaceCapacity[FaceBuffer::Sides] = {};
     bool m_tooling = false;      // the left button is applying a tool
-    std::unordered_set<std::uint64_t> m_strokeAdded; // voxels this pencil stroke added (picks pass through them)
-    std::optional<glm::ivec3> m_boxCorner;
-    glm::ivec3 m_lastStamp{0};   // the last brush centre of this stroke
-    bool m_haveStamp = false;
     bool m_showPlanes = true;
-    EditorState::Tool m_shownTool = EditorState::Tool::Select;
     bool m_settingHover = false, m_hoverIsMine = false, m_hoverDrawn = false;
     bool m_paintAfterStroke = false; // a slow full-detail paint waits for another view's stroke to end
     bool m_meshDirty = true;

@@ -1,0 +1,441 @@
+// The editing tools without a window: each tool driven by synthetic ToolEvents, as the slice
+// views and the 3D view make them, against a Document; strokes, brush sizes, mirror, boxes in
+// a slice and in 3D, fill, eyedropper, select, and the undo step of each.
+#include "testutil.h"
+
+#include "document.h"
+#include "editops.h"
+#include "tools/brushtool.h"
+#include "tools/edittool.h"
+
+#include <QSignalSpy>
+#include <QTest>
+
+#include <set>
+
+using namespace voxsmith;
+
+namespace {
+
+constexpr Rgba8 Red{220, 30, 30, 255};
+constexpr Rgba8 Blue{30, 30, 220, 255};
+
+/// A grid of @p n voxels a side with its bottom layer (z = 0) filled in red.
+VoxelGrid floorGrid(int n = 32)
+{
+    GridSpec spec;
+    spec.dims = glm::ivec3(n);
+    VoxelGrid g(spec);
+    g.setHasColour(true);
+    for (int x = 0; x < n; ++x)
+        for (int y = 0; y < n; ++y)
+            g.setVoxel({x, y, 0}, VoxelAttributes{Red});
+    return g;
+}
+
+/// A document, its editor state and its tools, as one window has them.
+struct Editor
+{
+    Document doc;
+    EditorState state;
+    ToolBox tools{&doc, &state};
+
+    explicit Editor(VoxelGrid grid = floorGrid())
+    {
+        doc.setGrid(std::move(grid), QStringLiteral("test"));
+        state.setColour(Blue);
+    }
+    EditTool *use(const char *id)
+    {
+        state.setTool(QString::fromLatin1(id));
+        return tools.current();
+    }
+};
+
+/// A slice view's event at @p cell in the slice across @p axis.
+ToolEvent sliceEvent(const glm::ivec3 &cell, int axis = 2)
+{
+    ToolEvent e;
+    e.view = ToolEvent::View::Slice;
+    e.axis = axis;
+    e.slice = cell[axis];
+    e.cell = cell;
+    e.button = Qt::LeftButton;
+    return e;
+}
+
+/// The 3D view looking straight down -Z at the grid, a voxel 4 pixels wide: the mouse over
+/// voxel column (x, y) is at pixel (4x + 2, 4y + 2), so a stroke's path is a path over the floor.
+/// @p at and @p last are voxel columns.
+constexpr double Pixels = 4.0;
+ToolEvent topEvent(const Document &doc, QPointF at, QPointF last)
+{
+    ToolEvent e;
+    e.view = ToolEvent::View::Volume;
+    e.pos = at * Pixels + QPointF(2, 2);
+    e.lastPos = last * Pixels + QPointF(2, 2);
+    e.rayAt = [](QPointF p) { return std::optional<edit::Ray>(edit::Ray{{p.x() / Pixels, p.y() / Pixels, 1000.0}, {0.0, 0.0, -1.0}, 2000.0}); };
+    e.hit = edit::castRay(doc.grid(), *e.rayAt(e.pos));
+    e.button = Qt::LeftButton;
+    return e;
+}
+
+/// A slice stroke through @p cells: press on the first, the cell changing to each next, release.
+void sliceStroke(ToolBox &tools, const std::vector<glm::ivec3> &cells, int axis = 2)
+{
+    tools.press(sliceEvent(cells.front(), axis));
+    for (std::size_t i = 1; i < cells.size(); ++i)
+        tools.move(sliceEvent(cells[i], axis));
+    tools.release(sliceEvent(cells.back(), axis));
+}
+
+std::set<std::tuple<int, int, int>> voxelsAbove(const VoxelGrid &g, int z)
+{
+    std::set<std::tuple<int, int, int>> out;
+    g.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
+        if (p.z >= z)
+            out.insert({p.x, p.y, p.z});
+    });
+    return out;
+}
+
+} // namespace
+
+class TestTools : public QObject
+{
+    Q_OBJECT
+private Q_SLOTS:
+    void registryListsEveryToolOnce();
+    void toolBoxFollowsTheState();
+    void pencilStrokeInASliceHasNoGaps();
+    void brushSizeAndMirrorInASlice();
+    void wideBrushStrokeCoversItsBand();
+    void eraseAndPaintStrokes();
+    void pencilIn3dBuildsOnTheSurfaceItStartedOn();
+    void paintIn3dRecoloursTheHitVoxels();
+    void boxInASliceCoversItsDepth();
+    void boxIn3dTakesTwoCorners();
+    void halfMadeBoxIsDroppedOnEscToolChangeAndNewGrid();
+    void fillInASliceAndIn3d();
+    void eyedropperTakesTheColour();
+    void selectMovesTheCursorAndSelects();
+    void toolsAimWhereTheyAct();
+};
+
+void TestTools::registryListsEveryToolOnce()
+{
+    const std::vector<ToolInfo> &all = toolRegistry();
+    QCOMPARE(int(all.size()), 7);
+    std::set<QString> ids, keys;
+    Document doc;
+    EditorState state;
+    for (const ToolInfo &t : all) {
+        QVERIFY2(ids.insert(t.id).second, qPrintable(t.id));
+        QVERIFY2(keys.insert(t.shortcut.toString()).second, qPrintable(t.shortcut.toString()));
+        QVERIFY(!t.title().isEmpty() && !t.title().contains(QLatin1Char('&')));
+        QVERIFY2(t.toolTip().contains(QStringLiteral("(%1)").arg(t.shortcut.toString(QKeySequence::NativeText))), qPrintable(t.toolTip()));
+        QVERIFY(t.make(&doc, &state) != nullptr);
+    }
+    QCOMPARE(all.front().id, QStringLiteral("select")); // the state's default tool
+}
+
+void TestTools::toolBoxFollowsTheState()
+{
+    Editor ed;
+    QCOMPARE(ed.tools.current()->objectName(), QStringLiteral("select"));
+    QSignalSpy changed(&ed.tools, &ToolBox::currentChanged);
+    ed.state.setTool(QStringLiteral("fill"));
+    QCOMPARE(ed.tools.current(), ed.tools.tool(QStringLiteral("fill")));
+    QCOMPARE(changed.size(), 1);
+    ed.state.setBrushSize(5); // not a tool change
+    QCOMPARE(changed.size(), 1);
+    ed.state.setTool(QStringLiteral("no-such-tool")); // old settings: the first tool
+    QCOMPARE(ed.tools.current()->objectName(), QStringLiteral("select"));
+    QVERIFY(!ed.tools.tool(QStringLiteral("select"))->takesLeftButton());
+    QVERIFY(ed.tools.tool(QStringLiteral("pencil"))->takesLeftButton());
+    QVERIFY(!ed.tools.tool(QStringLiteral("eyedropper"))->editsVoxels());
+}
+
+void TestTools::pencilStrokeInASliceHasNoGaps()
+{
+    Editor ed;
+    ed.use("pencil");
+    const std::uint64_t before = ed.doc.grid().voxelCount();
+    // The mouse jumps from x = 2 to x = 10 between two events: the cells between are drawn too.
+    sliceStroke(ed.tools, {{2, 4, 5}, {3, 4, 5}, {10, 4, 5}});
+    QCOMPARE(ed.doc.grid().voxelCount(), before + 9);
+    for (int x = 2; x <= 10; ++x) {
+        QVERIFY(ed.doc.grid().isOn({x, 4, 5}));
+        QCOMPARE(ed.doc.grid().voxel({x, 4, 5})->colour, Blue);
+    }
+    QCOMPARE(ed.doc.undoStack()->count(), 1); // one stroke, one step
+    QVERIFY(!ed.doc.inStroke());
+    ed.doc.undoStack()->undo();
+    QCOMPARE(ed.doc.grid().voxelCount(), before);
+}
+
+void TestTools::brushSizeAndMirrorInASlice()
+{
+    Editor ed;
+    ed.use("pencil");
+    ed.state.setBrushSize(3);
+    ed.state.setMirror(1); // across the middle X plane
+    sliceStroke(ed.tools, {{5, 10, 7}});
+    // A flat 3 x 3 square in the Z slice, and its mirror image at x = 31 - x.
+    const auto added = voxelsAbove(ed.doc.grid(), 1);
+    QCOMPARE(int(added.size()), 18);
+    for (int x : {4, 5, 6, 25, 26, 27})
+        for (int y : {9, 10, 11})
+            QVERIFY2(added.count({x, y, 7}), qPrintable(QStringLiteral("(%1, %2, 7)").arg(x).arg(y)));
+    // A sphere brush in a slice is a disc.
+    ed.doc.undoStack()->undo();
+    ed.state.setMirror(0);
+    ed.state.setBrushSize(5);
+    ed.state.setBrushShape(EditorState::Shape::Sphere);
+    sliceStroke(ed.tools, {{15, 15, 9}});
+    QCOMPARE(voxelsAbove(ed.doc.grid(), 1).size(), edit::brush({15, 15, 9}, 5, EditorState::Shape::Sphere, 2).size());
+    QVERIFY(voxelsAbove(ed.doc.grid(), 1).size() < 25);
+}
+
+void TestTools::wideBrushStrokeCoversItsBand()
+{
+    // Stamps are a quarter of the brush apart (not one per cell), and still leave no gap.
+    Editor ed(floorGrid(64));
+    ed.use("pencil");
+    ed.state.setBrushSize(8);
+    auto *brush = qobject_cast<BrushTool *>(ed.tools.current());
+    QVERIFY(brush);
+    QCOMPARE(brush->spacing(), 2);
+    sliceStroke(ed.tools, {{10, 20, 30}, {40, 20, 30}});
+    // Brush of 8 centred on c covers c-3 .. c+4.
+    const auto added = voxelsAbove(ed.doc.grid(), 1);
+    QCOMPARE(int(added.size()), (40 + 4 - (10 - 3) + 1) * 8);
+    for (int x = 7; x <= 44; ++x)
+        for (int y = 17; y <= 24; ++y)
+            QVERIFY(added.count({x, y, 30}));
+}
+
+void TestTools::eraseAndPaintStrokes()
+{
+    Editor ed;
+    ed.use("erase");
+    sliceStroke(ed.tools, {{0, 3, 0}, {31, 3, 0}});
+    for (int x = 0; x < 32; ++x)
+        QVERIFY(!ed.doc.grid().isOn({x, 3, 0}));
+    QCOMPARE(ed.doc.grid().voxelCount(), std::uint64_t(32 * 31));
+    ed.use("paint");
+    ed.state.setColour(Blue);
+    sliceStroke(ed.tools, {{4, 0, 0}, {4, 31, 0}});
+    int blue = 0;
+    ed.doc.grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
+        if (a.colour == Blue) {
+            ++blue;
+            QCOMPARE(p.x, 4);
+        }
+    });
+    QCOMPARE(blue, 31); // the erased voxel at (4, 3) stays off: paint adds nothing
+    QCOMPARE(ed.doc.undoStack()->count(), 2);
+    ed.doc.undoStack()->undo();
+    ed.doc.undoStack()->undo();
+    QCOMPARE(ed.doc.grid().voxelCount(), std::uint64_t(32 * 32));
+}
+
+void TestTools::pencilIn3dBuildsOnTheSurfaceItStartedOn()
+{
+    // Looking down at the floor, a stroke back and forth over the same voxels adds one layer:
+    // what the stroke added is passed through, not built on.
+    Editor ed;
+    ed.use("pencil");
+    const Document &doc = ed.doc;
+    ed.tools.press(topEvent(doc, {5, 5}, {5, 5}));
+    ed.tools.move(topEvent(doc, {15, 5}, {5, 5}));
+    ed.tools.move(topEvent(doc, {5, 5}, {15, 5}));
+    ed.tools.move(topEvent(doc, {15, 6}, {5, 5}));
+    ed.tools.release(topEvent(doc, {15, 6}, {15, 6}));
+    const auto added = voxelsAbove(doc.grid(), 1);
+    QVERIFY(added.size() >= 11);
+    for (const auto &[x, y, z] : added)
+        QCOMPARE(z, 1);
+    for (int x = 5; x <= 15; ++x)
+        QVERIFY(added.count({x, 5, 1}));
+    QCOMPARE(ed.doc.undoStack()->count(), 1);
+    // A new stroke starts on the new surface.
+    ed.tools.press(topEvent(doc, {5, 5}, {5, 5}));
+    ed.tools.release(topEvent(doc, {5, 5}, {5, 5}));
+    QVERIFY(doc.grid().isOn({5, 5, 2}));
+}
+
+void TestTools::paintIn3dRecoloursTheHitVoxels()
+{
+    Editor ed;
+    ed.use("paint");
+    ed.state.setBrushSize(1);
+    ed.tools.press(topEvent(ed.doc, {8, 8}, {8, 8}));
+    ed.tools.release(topEvent(ed.doc, {8, 8}, {8, 8}));
+    QCOMPARE(ed.doc.grid().voxel({8, 8, 0})->colour, Blue);
+    QCOMPARE(ed.doc.grid().voxelCount(), std::uint64_t(32 * 32));
+    QCOMPARE(ed.doc.undoStack()->undoText(), QStringLiteral("Paint"));
+}
+
+void TestTools::boxInASliceCoversItsDepth()
+{
+    Editor ed;
+    EditTool *box = ed.use("box");
+    ed.state.setBoxMode(EditorState::Mode::Add);
+    ed.state.setBoxDepth(3);
+    QSignalSpy preview(&ed.tools, &ToolBox::previewChanged);
+    ed.tools.press(sliceEvent({2, 2, 4}));
+    ed.tools.move(sliceEvent({5, 6, 4}));
+    const ToolPreview p = box->preview();
+    QVERIFY(p.box);
+    QCOMPARE(p.boxAxis, 2);
+    QCOMPARE(p.box->first, glm::ivec3(2, 2, 4));
+    QCOMPARE(p.box->second, glm::ivec3(5, 6, 4));
+    QVERIFY(preview.size() >= 2);
+    QCOMPARE(ed.doc.grid().voxelCount(), std::uint64_t(32 * 32)); // nothing until release
+    ed.tools.release(sliceEvent({5, 6, 4}));
+    QVERIFY(!box->preview().box);
+    QCOMPARE(voxelsAbove(ed.doc.grid(), 1).size(), std::size_t(4 * 5 * 3));
+    QVERIFY(ed.doc.grid().isOn({5, 6, 6}) && !ed.doc.grid().isOn({5, 6, 7}));
+    // Dragged the other way round, in the X slice, erasing.
+    ed.state.setBoxMode(EditorState::Mode::Erase);
+    ed.state.setBoxDepth(1);
+    ed.tools.press(sliceEvent({3, 6, 6}, 0));
+    ed.tools.move(sliceEvent({3, 2, 4}, 0));
+    ed.tools.release(sliceEvent({3, 2, 4}, 0));
+    for (int y = 2; y <= 6; ++y)
+        for (int z = 4; z <= 6; ++z)
+            QVERIFY(!ed.doc.grid().isOn({3, y, z}));
+    QCOMPARE(ed.doc.undoStack()->count(), 2);
+}
+
+void TestTools::boxIn3dTakesTwoCorners()
+{
+    Editor ed;
+    EditTool *box = ed.use("box");
+    ed.state.setBoxMode(EditorState::Mode::Add);
+    ed.tools.press(topEvent(ed.doc, {3, 3}, {3, 3}));
+    ed.tools.release(topEvent(ed.doc, {3, 3}, {3, 3}));
+    // Adding starts on the empty side of the face.
+    QCOMPARE(box->preview().corner, std::optional<glm::ivec3>(glm::ivec3(3, 3, 1)));
+    QCOMPARE(ed.doc.undoStack()->count(), 0);
+    ed.tools.press(topEvent(ed.doc, {6, 4}, {6, 4}));
+    QVERIFY(!box->preview().corner);
+    QCOMPARE(voxelsAbove(ed.doc.grid(), 1).size(), std::size_t(4 * 2));
+    QCOMPARE(ed.doc.undoStack()->undoText(), QStringLiteral("Box"));
+    // Painting: the corners are the voxels hit.
+    ed.state.setBoxMode(EditorState::Mode::Paint);
+    ed.state.setColour(Red);
+    ed.tools.press(topEvent(ed.doc, {10, 10}, {10, 10}));
+    QCOMPARE(box->preview().corner, std::optional<glm::ivec3>(glm::ivec3(10, 10, 0)));
+}
+
+void TestTools::halfMadeBoxIsDroppedOnEscToolChangeAndNewGrid()
+{
+    Editor ed;
+    EditTool *box = ed.use("box");
+    ed.tools.press(topEvent(ed.doc, {3, 3}, {3, 3}));
+    QVERIFY(box->preview().corner);
+    ed.tools.cancel(); // Esc
+    QVERIFY(!box->preview().corner);
+    ed.tools.press(topEvent(ed.doc, {3, 3}, {3, 3}));
+    ed.use("pencil");
+    QVERIFY(!box->preview().corner);
+    ed.use("box");
+    ed.tools.press(sliceEvent({1, 1, 1}));
+    QVERIFY(box->preview().box);
+    ed.doc.setGrid(floorGrid(16));
+    QVERIFY(!box->preview().box);
+    QVERIFY(!box->isBusy());
+}
+
+void TestTools::fillInASliceAndIn3d()
+{
+    // Two layers: the floor and a second red layer at z = 1. A fill in the Z slice at z = 1
+    // that stays in the slice paints one layer; in 3D it paints both.
+    VoxelGrid g = floorGrid(16);
+    for (int x = 0; x < 16; ++x)
+        for (int y = 0; y < 16; ++y)
+            g.setVoxel({x, y, 1}, VoxelAttributes{Red});
+    Editor ed(g);
+    ed.use("fill");
+    ed.state.setFillMode(EditorState::Mode::Paint);
+    ed.state.setFillInPlane(true);
+    ed.tools.press(sliceEvent({4, 4, 1}));
+    ed.tools.release(sliceEvent({4, 4, 1}));
+    int blue = 0;
+    ed.doc.grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { blue += a.colour == Blue && p.z == 1; });
+    QCOMPARE(blue, 256);
+    QCOMPARE(ed.doc.grid().voxel({4, 4, 0})->colour, Red);
+    ed.doc.undoStack()->undo();
+    // A click on an empty cell fills nothing.
+    ed.tools.press(sliceEvent({4, 4, 5}));
+    QCOMPARE(ed.doc.undoStack()->count(), 1); // the undone step, still there to redo
+    QVERIFY(ed.doc.undoStack()->canRedo());
+    // In 3D, erasing, the whole connected model goes.
+    ed.state.setFillMode(EditorState::Mode::Erase);
+    ed.tools.press(topEvent(ed.doc, {2, 2}, {2, 2}));
+    QCOMPARE(ed.doc.grid().voxelCount(), std::uint64_t(0));
+    ed.doc.undoStack()->undo();
+    QCOMPARE(ed.doc.grid().voxelCount(), std::uint64_t(512));
+}
+
+void TestTools::eyedropperTakesTheColour()
+{
+    VoxelGrid g = floorGrid(16);
+    const Rgba8 green{20, 200, 40, 255};
+    g.setVoxel({7, 7, 0}, VoxelAttributes{green});
+    Editor ed(g);
+    ed.use("eyedropper");
+    ed.tools.press(topEvent(ed.doc, {7, 7}, {7, 7}));
+    QCOMPARE(ed.state.colour(), green);
+    ed.tools.press(sliceEvent({2, 2, 0}));
+    QCOMPARE(ed.state.colour(), Red);
+    QCOMPARE(ed.state.recentColours().front(), Red);
+    ed.tools.press(sliceEvent({2, 2, 9})); // empty: the colour stays
+    QCOMPARE(ed.state.colour(), Red);
+    QCOMPARE(ed.doc.undoStack()->count(), 0);
+}
+
+void TestTools::selectMovesTheCursorAndSelects()
+{
+    Editor ed;
+    ed.use("select");
+    ed.tools.click(sliceEvent({6, 7, 0}));
+    QCOMPARE(ed.doc.cursor(), glm::ivec3(6, 7, 0));
+    QCOMPARE(ed.doc.selection(), std::optional<glm::ivec3>(glm::ivec3(6, 7, 0)));
+    // An empty voxel: the cursor goes there, nothing is selected.
+    ed.tools.click(sliceEvent({6, 7, 3}));
+    QCOMPARE(ed.doc.cursor(), glm::ivec3(6, 7, 3));
+    QVERIFY(!ed.doc.selection());
+    // In 3D the slices go to the voxel picked.
+    ed.tools.click(topEvent(ed.doc, {12, 2}, {12, 2}));
+    QCOMPARE(ed.doc.selection(), std::optional<glm::ivec3>(glm::ivec3(12, 2, 0)));
+    QCOMPARE(ed.doc.cursor(), glm::ivec3(12, 2, 0));
+    // Outside the grid: nothing selected, the cursor stays.
+    ed.tools.click(sliceEvent({-3, 2, 0}));
+    QVERIFY(!ed.doc.selection());
+    QCOMPARE(ed.doc.cursor(), glm::ivec3(12, 2, 0));
+}
+
+void TestTools::toolsAimWhereTheyAct()
+{
+    Editor ed;
+    const ToolEvent e = topEvent(ed.doc, {4, 9}, {4, 9});
+    QVERIFY(e.hit);
+    QCOMPARE(e.hit->normal, glm::ivec3(0, 0, 1));
+    QCOMPARE(ed.use("pencil")->aim(e), std::optional<glm::ivec3>(glm::ivec3(4, 9, 1)));
+    QCOMPARE(ed.use("erase")->aim(e), std::optional<glm::ivec3>(glm::ivec3(4, 9, 0)));
+    ed.state.setBoxMode(EditorState::Mode::Add);
+    QCOMPARE(ed.use("box")->aim(e), std::optional<glm::ivec3>(glm::ivec3(4, 9, 1)));
+    ed.state.setBoxMode(EditorState::Mode::Erase);
+    QCOMPARE(ed.use("box")->aim(e), std::optional<glm::ivec3>(glm::ivec3(4, 9, 0)));
+    // A ray that misses the model aims at nothing.
+    ToolEvent miss = e;
+    miss.hit = edit::castRay(ed.doc.grid(), edit::Ray{{4.5, 9.5, 1000.0}, {0.0, 0.0, 1.0}, 2000.0});
+    QVERIFY(!miss.hit);
+    QVERIFY(!ed.use("pencil")->aim(miss));
+}
+
+QTEST_MAIN(TestTools)
+#include "test_tools.moc"
