@@ -15,7 +15,7 @@ build=${BUILD_DIR:-$here/build}
 # Debian 12 packages the project needs to build, test and run.
 packages=(
     build-essential cmake ninja-build ccache pkg-config
-    qt6-base-dev libqt6opengl6-dev qt6-image-formats-plugins
+    qt6-base-dev libqt6opengl6-dev qt6-image-formats-plugins libqt6svg6
     libglm-dev libassimp-dev
     libopenvdb-dev libtbb-dev libboost-dev libboost-iostreams-dev libimath-dev libblosc-dev zlib1g-dev
     libnanovdb-dev libopenvdb-tools libnanovdb-tools goxel

@@ -38,6 +38,13 @@ set_target_properties(voxsmitheditor PROPERTIES AUTOMOC ON)
 # Help > User Guide shows the guide of this very build, with its pictures.
 qt_add_resources(voxsmitheditor userguide PREFIX /docs BASE ${PROJECT_SOURCE_DIR}/docs
     FILES ${PROJECT_SOURCE_DIR}/docs/user-guide.md ${PROJECT_SOURCE_DIR}/docs/images/sample.png ${PROJECT_SOURCE_DIR}/docs/images/editing.png)
+# Our icons for the tools and the toolbar (resources/icons, drawn for Voxsmith).
+qt_add_resources(voxsmitheditor editoricons PREFIX /icons BASE ${PROJECT_SOURCE_DIR}/resources/icons
+    FILES ${PROJECT_SOURCE_DIR}/resources/icons/undo.svg ${PROJECT_SOURCE_DIR}/resources/icons/redo.svg
+          ${PROJECT_SOURCE_DIR}/resources/icons/tools/select.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/pencil.svg
+          ${PROJECT_SOURCE_DIR}/resources/icons/tools/erase.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/paint.svg
+          ${PROJECT_SOURCE_DIR}/resources/icons/tools/box.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/fill.svg
+          ${PROJECT_SOURCE_DIR}/resources/icons/tools/eyedropper.svg)
 target_include_directories(voxsmitheditor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/editor)
 target_link_libraries(voxsmitheditor
     PUBLIC voxsmith::voxelcore Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets

@@ -166,7 +166,7 @@ set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 # OpenGL needs a driver (Mesa's software one at least); the image plugins read TGA and other
 # textures that Qt does not read by itself.
-set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libgl1-mesa-dri, qt6-image-formats-plugins")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libgl1-mesa-dri, qt6-image-formats-plugins, libqt6svg6")
 # Stripped binaries; their debug symbols go to voxsmith-dbgsym (a .ddeb, by build id).
 set(CPACK_DEBIAN_DEBUGINFO_PACKAGE ON)
 # As Debian's dh_strip does, the compilers' .comment section goes too (lintian: unneeded section).

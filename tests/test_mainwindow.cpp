@@ -46,6 +46,7 @@
 #include <QSettings>
 #include <QSlider>
 #include <QSpinBox>
+#include <QToolBar>
 #include <QStatusBar>
 #include <QStandardItemModel>
 #include <QProcess>
@@ -125,6 +126,8 @@ private Q_SLOTS:
     void pencilOnAFaceInThe3DView();
     void boxAndFillInThe3DView();
     void toolsHaveShortcutsAndUndoIsNamed();
+    void toolbarHasIconsAndKeepsStill();
+    void toolOptionsFollowTheTool();
     void voxelizingAgainAsksFirst();
     void singleViewLayout();
     void firstWindowFitsTheScreen();
@@ -996,6 +999,86 @@ void TestMainWindow::boxAndFillInThe3DView()
     QVERIFY(!doc->grid().isOn(*seed));
     doc->undoStack()->undo();
     QCOMPARE(doc->grid().voxelCount(), before);
+}
+
+void TestMainWindow::toolbarHasIconsAndKeepsStill()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    auto *bar = w.findChild<QToolBar *>(QStringLiteral("ToolsBar"));
+    QVERIFY(bar);
+    // Every tool in the registry is in the Tools menu and the toolbar, with an icon that draws
+    // (our SVGs: the Qt SVG module must be there).
+    QList<QAction *> actions;
+    for (const ToolInfo &t : toolRegistry()) {
+        QAction *a = w.toolAction(t.id);
+        QVERIFY2(a, qPrintable(t.id));
+        QVERIFY2(bar->actions().contains(a), qPrintable(t.id));
+        const QImage icon = a->icon().pixmap(24, 24).toImage();
+        QVERIFY2(!icon.isNull(), qPrintable(t.id));
+        int inked = 0;
+        for (int y = 0; y < icon.height(); ++y)
+            for (int x = 0; x < icon.width(); ++x)
+                inked += qAlpha(icon.pixel(x, y)) > 128;
+        QVERIFY2(inked > 40, qPrintable(QStringLiteral("%1: %2 pixels drawn").arg(t.id).arg(inked)));
+        actions << a;
+    }
+    actions << w.findChild<QAction *>(QStringLiteral("UndoAction")) << w.findChild<QAction *>(QStringLiteral("RedoAction"));
+    auto places = [&] {
+        QList<QRect> r;
+        for (QAction *a : actions)
+            r << bar->widgetForAction(a)->geometry();
+        return r;
+    };
+    QCoreApplication::processEvents();
+    const QList<QRect> before = places();
+    // An edit names itself in Undo's text; the buttons stay where they were.
+    std::optional<glm::ivec3> v;
+    w.document()->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (!v) v = p; });
+    w.document()->paintVoxels({*v}, Rgba8{1, 2, 3, 255});
+    QCOMPARE(w.findChild<QAction *>(QStringLiteral("UndoAction"))->text().remove(QLatin1Char('&')), QStringLiteral("Undo Paint"));
+    QCoreApplication::processEvents();
+    QCOMPARE(places(), before);
+    w.document()->undoStack()->undo();
+    QCoreApplication::processEvents();
+    QCOMPARE(places(), before);
+}
+
+void TestMainWindow::toolOptionsFollowTheTool()
+{
+    // Each tool shows its own options and only those; the brush tools share one set.
+    MainWindow w;
+    openSampleWindow(w);
+    auto visible = [&w](const char *name) {
+        auto *bar = w.findChild<QToolBar *>(QStringLiteral("ToolOptionsBar"));
+        for (QAction *a : bar->actions())
+            if (auto *widget = bar->widgetForAction(a); widget && widget->objectName() == QLatin1String(name))
+                return a->isVisible();
+        for (QAction *a : bar->actions())
+            if (a->objectName() == QLatin1String(name))
+                return a->isVisible();
+        qFatal("no option %s", name);
+    };
+    const struct { const char *tool; bool brush, box, fill; } rows[] = {
+        {"select", false, false, false}, {"pencil", true, false, false}, {"erase", true, false, false}, {"paint", true, false, false},
+        {"box", false, true, false},     {"fill", false, false, true},   {"eyedropper", false, false, false},
+    };
+    for (const auto &r : rows) {
+        w.toolAction(QString::fromLatin1(r.tool))->trigger();
+        QVERIFY2(visible("BrushSize") == r.brush && visible("MirrorX") == r.brush, r.tool);
+        QVERIFY2(visible("BoxMode") == r.box && visible("BoxDepth") == r.box, r.tool);
+        QVERIFY2(visible("FillMode") == r.fill && visible("FillInPlane") == r.fill, r.tool);
+    }
+    QCOMPARE(w.findChildren<QSpinBox *>(QStringLiteral("BrushSize")).size(), 1);
+    // The options and the state follow each other.
+    auto *size = w.findChild<QSpinBox *>(QStringLiteral("BrushSize"));
+    w.editorState()->setBrushSize(7);
+    QCOMPARE(size->value(), 7);
+    size->setValue(12);
+    QCOMPARE(w.editorState()->brushSize(), 12);
+    auto *mode = w.findChild<QComboBox *>(QStringLiteral("BoxMode"));
+    mode->setCurrentIndex(mode->findData(int(EditorState::Mode::Erase)));
+    QCOMPARE(w.editorState()->boxMode(), EditorState::Mode::Erase);
 }
 
 void TestMainWindow::toolsHaveShortcutsAndUndoIsNamed()

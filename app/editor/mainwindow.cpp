@@ -227,9 +227,11 @@ void MainWindow::createActions()
     QMenu *edit = menuBar()->addMenu(tr("&Edit"));
     QAction *undo = m_document->undoStack()->createUndoAction(this, tr("&Undo"));
     undo->setObjectName(QStringLiteral("UndoAction"));
+    undo->setIcon(QIcon::fromTheme(QStringLiteral("edit-undo"), QIcon(QStringLiteral(":/icons/undo.svg"))));
     undo->setShortcut(QKeySequence::Undo);
     QAction *redo = m_document->undoStack()->createRedoAction(this, tr("&Redo"));
     redo->setObjectName(QStringLiteral("RedoAction"));
+    redo->setIcon(QIcon::fromTheme(QStringLiteral("edit-redo"), QIcon(QStringLiteral(":/icons/redo.svg"))));
     redo->setShortcuts({QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z), QKeySequence(Qt::CTRL | Qt::Key_Y)});
     edit->addAction(undo);
     edit->addAction(redo);
@@ -366,6 +368,8 @@ void MainWindow::createToolBars()
 {
     QToolBar *main = addToolBar(tr("Tools"));
     main->setObjectName(QStringLiteral("ToolsBar"));
+    // Icons only: the buttons keep their places when Undo's text names the last edit.
+    main->setToolButtonStyle(Qt::ToolButtonIconOnly);
     for (QAction *a : findChildren<QAction *>(QStringLiteral("UndoAction")))
         main->addAction(a);
     for (QAction *a : findChildren<QAction *>(QStringLiteral("RedoAction")))
