@@ -6,21 +6,21 @@ set_target_properties(voxsmith-cli PROPERTIES MACOSX_BUNDLE OFF WIN32_EXECUTABLE
 
 # The editor library: document, undo commands, views, docks, main window. Tests link it.
 add_library(voxsmitheditor STATIC
-    editor/autosave.h editor/autosave.cpp
+    editor/document/autosave.h editor/document/autosave.cpp
     editor/backgroundtask.h editor/backgroundtask.cpp
-    editor/commands.h editor/commands.cpp
-    editor/document.h editor/document.cpp
+    editor/document/commands.h editor/document/commands.cpp
+    editor/document/document.h editor/document/document.cpp
     editor/editbenchmark.h editor/editbenchmark.cpp
-    editor/editops.h editor/editops.cpp
-    editor/editorstate.h editor/editorstate.cpp
-    editor/facebuffer.h editor/facebuffer.cpp
-    editor/inspectordock.h editor/inspectordock.cpp
+    editor/document/editops.h editor/document/editops.cpp
+    editor/document/editorstate.h editor/document/editorstate.cpp
+    editor/views/facebuffer.h editor/views/facebuffer.cpp
+    editor/docks/inspectordock.h editor/docks/inspectordock.cpp
     editor/mainwindow.h editor/mainwindow.cpp
-    editor/palettedock.h editor/palettedock.cpp
-    editor/sliceview.h editor/sliceview.cpp
-    editor/viewfocus.h
-    editor/volumeview.h editor/volumeview.cpp
-    editor/voxelizedock.h editor/voxelizedock.cpp
+    editor/docks/palettedock.h editor/docks/palettedock.cpp
+    editor/views/sliceview.h editor/views/sliceview.cpp
+    editor/views/viewfocus.h
+    editor/views/volumeview.h editor/views/volumeview.cpp
+    editor/docks/voxelizedock.h editor/docks/voxelizedock.cpp
     editor/tools/edittool.h editor/tools/edittool.cpp
     editor/tools/registry.cpp
     editor/tools/tooloptionsbar.h editor/tools/tooloptionsbar.cpp

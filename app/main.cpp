@@ -1,10 +1,10 @@
 // voxsmith: the desktop app. Parses arguments, builds the main window, runs.
-#include "autosave.h"
-#include "document.h"
+#include "document/autosave.h"
+#include "document/document.h"
 #include "editbenchmark.h"
 #include "mainwindow.h"
-#include "sliceview.h"
-#include "volumeview.h"
+#include "views/sliceview.h"
+#include "views/volumeview.h"
 
 #include <QApplication>
 #include <QEventLoop>

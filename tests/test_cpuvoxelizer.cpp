@@ -4,6 +4,7 @@
 #include "voxelize/cpuvoxelizer.h"
 #include "voxelize/voxelizer.h"
 #include "mesh/meshgen.h"
+#include "interrupter.h"
 
 #include <QTest>
 
@@ -69,6 +70,8 @@ class TestCpuVoxelizer : public QObject
 {
     Q_OBJECT
 private Q_SLOTS:
+    void optionsRoundTripAsText();
+    void metadataGivesTheOptionsBack();
     void analyticCounts_data();
     void analyticCounts();
     void tieRuleIsStableUnderScaling();
@@ -437,6 +440,103 @@ void TestCpuVoxelizer::refusesWhatItCannotDo()
     QVERIFY(!g);
     QCOMPARE(g.error().kind, Error::Kind::Limit);
     QVERIFY(!CpuVoxelizer::voxelize(TriangleMesh{}, VoxelizeOptions{}));
+}
+
+namespace {
+bool sameOptions(const VoxelizeOptions &a, const VoxelizeOptions &b)
+{
+    return a.resolution == b.resolution && a.voxelSize == b.voxelSize && a.backend == b.backend && a.raster == b.raster
+        && a.voxels == b.voxels && a.fill == b.fill && a.inside == b.inside && a.fillColour == b.fillColour && a.colour == b.colour
+        && a.colourMode == b.colourMode && a.normals == b.normals;
+}
+} // namespace
+
+void TestCpuVoxelizer::optionsRoundTripAsText()
+{
+    // Every value of every option, each against a base where it differs: written as text and
+    // read back over that base, the options are what they were.
+    std::vector<VoxelizeOptions> all;
+    auto vary = [&](auto set) {
+        VoxelizeOptions o;
+        set(o);
+        all.push_back(o);
+    };
+    for (int n : {VoxelizeOptions::MinResolution, 100, 256, VoxelizeOptions::MaxResolution})
+        vary([n](VoxelizeOptions &o) { o.resolution = n; });
+    for (double size : {0.0, 0.125, 1e-3 / 3.0})
+        vary([size](VoxelizeOptions &o) { o.voxelSize = size; });
+    for (Backend b : {Backend::Auto, Backend::Cpu, Backend::Gpu})
+        vary([b](VoxelizeOptions &o) { o.backend = b; });
+    for (RasterMode m : {RasterMode::Best, RasterMode::Hardware, RasterMode::Software, RasterMode::None})
+        vary([m](VoxelizeOptions &o) { o.raster = m; });
+    for (VoxelMode m : {VoxelMode::Conservative, VoxelMode::Thin})
+        vary([m](VoxelizeOptions &o) { o.voxels = m; });
+    for (FillMode m : {FillMode::Surface, FillMode::Solid})
+        vary([m](VoxelizeOptions &o) { o.fill = m; });
+    for (InsideMethod m : {InsideMethod::Auto, InsideMethod::Flood, InsideMethod::Winding, InsideMethod::Parity})
+        vary([m](VoxelizeOptions &o) { o.inside = m; });
+    for (std::optional<Rgba8> c : {std::optional<Rgba8>(), std::optional<Rgba8>(Rgba8{1, 2, 3, 255}), std::optional<Rgba8>(Rgba8{250, 128, 0, 7})})
+        vary([c](VoxelizeOptions &o) { o.fillColour = c; });
+    for (ColourMode m : {ColourMode::Mean, ColourMode::Dominant})
+        vary([m](VoxelizeOptions &o) { o.colourMode = m; });
+    for (bool on : {false, true})
+        vary([on](VoxelizeOptions &o) { o.colour = on; o.normals = !on; });
+    // A base unlike the defaults in every field that has text (so a key read wrong shows).
+    VoxelizeOptions other;
+    other.resolution = 999;
+    other.backend = Backend::Gpu;
+    other.raster = RasterMode::Software;
+    other.voxels = VoxelMode::Thin;
+    other.fill = FillMode::Solid;
+    other.inside = InsideMethod::Parity;
+    other.colour = false;
+    other.colourMode = ColourMode::Dominant;
+    other.normals = true;
+    for (const VoxelizeOptions &o : all) {
+        // The base gets what the options do not write (no voxel size, no interior colour).
+        VoxelizeOptions back = other;
+        back.voxelSize = 0.0;
+        back.fillColour.reset();
+        QString text;
+        for (const auto &[key, value] : optionsToText(o)) {
+            QVERIFY2(setOptionFromText(back, key, value), qPrintable(key + QLatin1Char('=') + value));
+            text += key + QLatin1Char('=') + value + QLatin1Char(' ');
+        }
+        QVERIFY2(sameOptions(back, o), qPrintable(text));
+    }
+    // What it refuses leaves the options as they were; a resolution out of range is clamped.
+    VoxelizeOptions o;
+    const VoxelizeOptions before = o;
+    for (const auto &[key, value] : {std::pair{"backend", "quantum"}, {"raster", "plain (three axes)"}, {"colour", "yes"}, {"voxelSize", "-1"},
+                                     {"interiorColour", "#12"}, {"resolution", "many"}, {"nonsense", "1"}})
+        QVERIFY2(!setOptionFromText(o, QString::fromLatin1(key), QString::fromLatin1(value)), key);
+    QVERIFY(sameOptions(o, before));
+    QVERIFY(setOptionFromText(o, QStringLiteral("resolution"), QStringLiteral("100000")));
+    QCOMPARE(o.resolution, VoxelizeOptions::MaxResolution);
+}
+
+void TestCpuVoxelizer::metadataGivesTheOptionsBack()
+{
+    // What Voxelizer::run() writes in the grid's metadata reads back as the options it ran with.
+    for (const bool solid : {false, true}) {
+        VoxelizeOptions o;
+        o.resolution = 40;
+        o.backend = Backend::Cpu;
+        o.fill = solid ? FillMode::Solid : FillMode::Surface;
+        o.voxels = solid ? VoxelMode::Conservative : VoxelMode::Thin;
+        o.colourMode = ColourMode::Dominant;
+        NullInterrupter none;
+        Result<VoxelGrid> g = Voxelizer::run(meshgen::sample(), o, none);
+        QVERIFY_OK(g);
+        VoxelizeOptions base;
+        base.resolution = 300;
+        const VoxelizeOptions back = optionsFromMetadata(g->metadata(), base);
+        QCOMPARE(back.resolution, 40);
+        QCOMPARE(toString(back.backend), QStringLiteral("cpu"));
+        QCOMPARE(toString(back.fill), toString(o.fill));
+        QCOMPARE(toString(back.voxels), toString(o.voxels));
+        QCOMPARE(toString(back.colourMode), QStringLiteral("dominant"));
+    }
 }
 
 QTEST_GUILESS_MAIN(TestCpuVoxelizer)

@@ -4,14 +4,14 @@
 #include "testutil.h"
 
 #include "backgroundtask.h"
-#include "commands.h"
-#include "document.h"
-#include "editops.h"
-#include "facebuffer.h"
+#include "document/commands.h"
+#include "document/document.h"
+#include "document/editops.h"
+#include "views/facebuffer.h"
 #include "interrupter.h"
 #include "mesh/meshgen.h"
-#include "sliceview.h"
-#include "volumeview.h"
+#include "views/sliceview.h"
+#include "views/volumeview.h"
 #include "voxelize/voxelizer.h"
 
 #include <glm/geometric.hpp>

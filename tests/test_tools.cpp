@@ -3,8 +3,8 @@
 // a slice and in 3D, fill, eyedropper, select, and the undo step of each.
 #include "testutil.h"
 
-#include "document.h"
-#include "editops.h"
+#include "document/document.h"
+#include "document/editops.h"
 #include "tools/brushtool.h"
 #include "tools/edittool.h"
 

@@ -30,6 +30,34 @@ using namespace voxsmith;
 
 namespace {
 
+/// A voxelize option flag and the key of the options' text form it sets; %1 in the error is
+/// the flag as given, %2 the value.
+struct OptionFlag
+{
+    const char *flag, *key, *error;
+    const char *refused = nullptr; ///< a value the key takes but the flag does not
+};
+
+const OptionFlag *optionFlag(const QString &a)
+{
+    static const OptionFlag flags[] = {
+        {"--backend", "backend", "%1 takes auto, cpu or gpu, not '%2'"},
+        {"--raster", "raster", "%1 takes hardware, software or none, not '%2'", "best"},
+        {"--voxels", "voxels", "%1 takes conservative or thin, not '%2'"},
+        {"--fill", "fill", "%1 takes surface or solid, not '%2'"},
+        {"--inside", "inside", "%1 takes auto, winding, parity or flood, not '%2'"},
+        {"--color", "colourMode", "%1 takes mean or dominant, not '%2'"},
+        {"--colour", "colourMode", "%1 takes mean or dominant, not '%2'"},
+        {"--fill-color", "interiorColour", "%1 takes a colour as #rrggbb or r,g,b, not '%2'"},
+        {"--fill-colour", "interiorColour", "%1 takes a colour as #rrggbb or r,g,b, not '%2'"},
+    };
+    for (const OptionFlag &f : flags)
+        if (a == QLatin1String(f.flag))
+            return &f;
+    return nullptr;
+}
+
+
 constexpr int ExitOk = 0, ExitFailure = 1, ExitUsage = 2;
 
 const char *usageText =
@@ -358,35 +386,12 @@ int runVoxelize(const QStringList &args)
             if (!ok || !(size > 0.0) || !std::isfinite(size))
                 return usageError(QStringLiteral("--voxel-size must be a positive number, not '%1'").arg(v));
             options.voxelSize = size;
-        } else if (a == QLatin1String("--inside")) {
-            if (!value(v) || !parseInsideMethod(v))
-                return usageError(QStringLiteral("--inside takes auto, winding, parity or flood"));
-            options.inside = *parseInsideMethod(v);
-        } else if (a == QLatin1String("--fill-color") || a == QLatin1String("--fill-colour")) {
-            if (!value(v) || !parseColour(v))
-                return usageError(QStringLiteral("--fill-color takes a colour as #rrggbb or r,g,b, not '%1'").arg(v));
-            options.fillColour = parseColour(v);
-        } else if (a == QLatin1String("--backend")) {
-            if (!value(v) || !parseBackend(v))
-                return usageError(QStringLiteral("--backend takes auto, cpu or gpu"));
-            options.backend = *parseBackend(v);
-        } else if (a == QLatin1String("--raster")) {
-            if (!value(v) || !parseRasterMode(v) || v == QLatin1String("best"))
-                return usageError(QStringLiteral("--raster takes hardware, software or none"));
-            options.raster = *parseRasterMode(v);
-            rasterGiven = true;
-        } else if (a == QLatin1String("--voxels")) {
-            if (!value(v) || !parseVoxelMode(v))
-                return usageError(QStringLiteral("--voxels takes conservative or thin"));
-            options.voxels = *parseVoxelMode(v);
-        } else if (a == QLatin1String("--fill")) {
-            if (!value(v) || !parseFillMode(v))
-                return usageError(QStringLiteral("--fill takes surface or solid"));
-            options.fill = *parseFillMode(v);
-        } else if (a == QLatin1String("--color") || a == QLatin1String("--colour")) {
-            if (!value(v) || !parseColourMode(v))
-                return usageError(QStringLiteral("--color takes mean or dominant"));
-            options.colourMode = *parseColourMode(v);
+        } else if (const OptionFlag *f = optionFlag(a)) {
+            // The options' one text form (setOptionFromText), with the CLI's words for a bad value.
+            const bool given = value(v);
+            if (!given || (f->refused && v == QLatin1String(f->refused)) || !setOptionFromText(options, QString::fromLatin1(f->key), v))
+                return usageError(QString::fromLatin1(f->error).arg(a, given ? v : QString()));
+            rasterGiven = rasterGiven || a == QLatin1String("--raster");
         } else if (a == QLatin1String("--no-color") || a == QLatin1String("--no-colour")) {
             options.colour = false;
         } else if (a == QLatin1String("--normals")) {

@@ -1,8 +1,8 @@
 #include "editbenchmark.h"
 
 #include "mainwindow.h"
-#include "sliceview.h"
-#include "volumeview.h"
+#include "views/sliceview.h"
+#include "views/volumeview.h"
 
 #include <QApplication>
 #include <QCursor>

@@ -1,19 +1,19 @@
 #include "mainwindow.h"
 
-#include "autosave.h"
+#include "document/autosave.h"
 #include "backgroundtask.h"
-#include "editorstate.h"
-#include "inspectordock.h"
+#include "document/editorstate.h"
+#include "docks/inspectordock.h"
 #include "mesh/meshgen.h"
 #include "mesh/meshimporter.h"
 #include "formats/openvdbreader.h"
-#include "palettedock.h"
-#include "sliceview.h"
+#include "docks/palettedock.h"
+#include "views/sliceview.h"
 #include "tools/edittool.h"
 #include "tools/tooloptionsbar.h"
-#include "volumeview.h"
+#include "views/volumeview.h"
 #include "formats/voxelformat.h"
-#include "voxelizedock.h"
+#include "docks/voxelizedock.h"
 #include "formats/vdbformat.h"
 #include "voxelize/voxelizer.h"
 
@@ -493,16 +493,7 @@ void MainWindow::restoreDocumentState(VoxelGrid &grid)
     if (auto c = parseColourName(m.value(QStringLiteral("voxsmith_colour"))))
         m_state->setColour(*c);
     // The settings it was voxelized with, for Voxelize Again.
-    VoxelizeOptions o = m_voxelizeDock->options();
-    bool ok = false;
-    const int n = m.value(GridMetadata::Resolution).toInt(&ok);
-    if (ok)
-        o.resolution = std::clamp(n, VoxelizeOptions::MinResolution, VoxelizeOptions::MaxResolution);
-    o.backend = parseBackend(m.value(GridMetadata::Backend)).value_or(o.backend);
-    o.raster = parseRasterMode(m.value(GridMetadata::Raster)).value_or(o.raster);
-    o.voxels = parseVoxelMode(m.value(GridMetadata::Voxels)).value_or(o.voxels);
-    o.fill = parseFillMode(m.value(GridMetadata::Fill)).value_or(o.fill);
-    o.colourMode = parseColourMode(m.value(GridMetadata::Colour)).value_or(o.colourMode);
+    VoxelizeOptions o = optionsFromMetadata(m, m_voxelizeDock->options());
     o.colour = grid.hasColour();
     o.normals = grid.hasNormals();
     m_voxelizeDock->setOptions(o);
@@ -1268,18 +1259,10 @@ void MainWindow::readSettings()
     for (int axis = 0; axis < 3; ++axis)
         if (const QString z = s.value(QStringLiteral("sliceZoom/%1").arg(axis)).toString(); !z.isEmpty())
             m_slices[axis]->view()->restoreZoomState(z);
+    // The voxelize options in their text form, a key each (optionsToText()).
     VoxelizeOptions o = m_voxelizeDock->options();
-    o.resolution = s.value(settingsKey("resolution"), o.resolution).toInt();
-    o.backend = parseBackend(s.value(settingsKey("backend")).toString()).value_or(o.backend);
-    o.raster = parseRasterMode(s.value(settingsKey("raster")).toString()).value_or(o.raster);
-    o.voxels = parseVoxelMode(s.value(settingsKey("voxels")).toString()).value_or(o.voxels);
-    o.fill = parseFillMode(s.value(settingsKey("fill")).toString()).value_or(o.fill);
-    o.colourMode = parseColourMode(s.value(settingsKey("colourMode")).toString()).value_or(o.colourMode);
-    o.inside = parseInsideMethod(s.value(settingsKey("inside")).toString()).value_or(o.inside);
-    if (s.contains(settingsKey("interiorColour")))
-        o.fillColour = parseColourName(s.value(settingsKey("interiorColour")).toString());
-    o.colour = s.value(settingsKey("colour"), o.colour).toBool();
-    o.normals = s.value(settingsKey("normals"), o.normals).toBool();
+    for (const QString &key : s.childKeys())
+        setOptionFromText(o, key, s.value(key).toString());
     m_voxelizeDock->setOptions(o);
     rebuildRecentMenu();
     m_autosaver->setInterval(s.value(settingsKey("autosaveMinutes"), DefaultAutosaveMinutes).toInt() * 60);
@@ -1298,20 +1281,11 @@ void MainWindow::writeSettings()
     s.setValue(settingsKey("camera"), m_volume->cameraAngles());
     for (int axis = 0; axis < 3; ++axis)
         s.setValue(QStringLiteral("sliceZoom/%1").arg(axis), m_slices[axis]->view()->zoomState());
-    const VoxelizeOptions o = m_voxelizeDock->options();
-    s.setValue(settingsKey("resolution"), o.resolution);
-    s.setValue(settingsKey("backend"), toString(o.backend));
-    s.setValue(settingsKey("raster"), toString(o.raster));
-    s.setValue(settingsKey("voxels"), toString(o.voxels));
-    s.setValue(settingsKey("fill"), toString(o.fill));
-    s.setValue(settingsKey("colourMode"), toString(o.colourMode));
-    s.setValue(settingsKey("inside"), toString(o.inside));
-    if (o.fillColour)
-        s.setValue(settingsKey("interiorColour"), colourName(*o.fillColour));
-    else
-        s.remove(settingsKey("interiorColour"));
-    s.setValue(settingsKey("colour"), o.colour);
-    s.setValue(settingsKey("normals"), o.normals);
+    // What the options leave out (no interior colour, no voxel size) is not kept either.
+    s.remove(QStringLiteral("interiorColour"));
+    s.remove(QStringLiteral("voxelSize"));
+    for (const auto &[key, value] : optionsToText(m_voxelizeDock->options()))
+        s.setValue(key, value);
 }
 
 void MainWindow::closeEvent(QCloseEvent *e)

@@ -1,7 +1,7 @@
 // The main window: menus, the 3D and slice views, docks, status bar, background work.
 #pragma once
 
-#include "document.h"
+#include "document/document.h"
 #include "gl/glcapabilities.h"
 
 #include <QMainWindow>

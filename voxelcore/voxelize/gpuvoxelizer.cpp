@@ -614,7 +614,8 @@ struct GpuVoxelizer::Pass
         SurfaceVoxels out;
         out.blocks = std::move(blocks);
         out.metadata[GridMetadata::Backend] = QStringLiteral("gpu");
-        out.metadata[GridMetadata::Raster] = thin ? QStringLiteral("plain (three axes)") : toString(raster);
+        // Thin voxels are plain rasterization along all three axes: raster mode "none".
+        out.metadata[GridMetadata::Raster] = toString(thin ? RasterMode::None : raster);
         out.metadata[GridMetadata::Renderer] = caps.renderer;
         if (VoxelizeStats *stats = job.stats) {
             stats->backend = QStringLiteral("gpu");

@@ -2,6 +2,9 @@
 
 #include <QStringList>
 
+#include <algorithm>
+#include <cmath>
+
 namespace voxsmith {
 
 QString toString(Backend b)
@@ -116,6 +119,98 @@ std::optional<FillMode> parseFillMode(const QString &s)
         if (s == toString(m))
             return m;
     return std::nullopt;
+}
+
+} // namespace voxsmith
+
+namespace voxsmith {
+
+QString colourText(Rgba8 c)
+{
+    return QStringLiteral("#%1%2%3%4").arg(c.r, 2, 16, QLatin1Char('0')).arg(c.g, 2, 16, QLatin1Char('0')).arg(c.b, 2, 16, QLatin1Char('0'))
+        .arg(c.a, 2, 16, QLatin1Char('0'));
+}
+
+namespace {
+QString boolText(bool on) { return on ? QStringLiteral("true") : QStringLiteral("false"); }
+std::optional<bool> parseBool(const QString &s)
+{
+    if (s == QLatin1String("true"))
+        return true;
+    if (s == QLatin1String("false"))
+        return false;
+    return std::nullopt;
+}
+/// Sets @p member from @p parsed, if it parsed.
+template<typename T>
+bool assign(T &member, const std::optional<T> &parsed)
+{
+    if (!parsed)
+        return false;
+    member = *parsed;
+    return true;
+}
+} // namespace
+
+QList<std::pair<QString, QString>> optionsToText(const VoxelizeOptions &o)
+{
+    QList<std::pair<QString, QString>> t;
+    t.append({QStringLiteral("resolution"), QString::number(o.resolution)});
+    if (o.voxelSize > 0.0)
+        t.append({QStringLiteral("voxelSize"), QString::number(o.voxelSize, 'g', 17)});
+    t.append({QStringLiteral("backend"), toString(o.backend)});
+    t.append({QStringLiteral("raster"), toString(o.raster)});
+    t.append({QStringLiteral("voxels"), toString(o.voxels)});
+    t.append({QStringLiteral("fill"), toString(o.fill)});
+    t.append({QStringLiteral("inside"), toString(o.inside)});
+    if (o.fillColour)
+        t.append({QStringLiteral("interiorColour"), colourText(*o.fillColour)});
+    t.append({QStringLiteral("colour"), boolText(o.colour)});
+    t.append({QStringLiteral("colourMode"), toString(o.colourMode)});
+    t.append({QStringLiteral("normals"), boolText(o.normals)});
+    return t;
+}
+
+bool setOptionFromText(VoxelizeOptions &o, const QString &key, const QString &value)
+{
+    if (key == QLatin1String("resolution")) {
+        bool ok = false;
+        const int n = value.toInt(&ok);
+        if (ok)
+            o.resolution = std::clamp(n, VoxelizeOptions::MinResolution, VoxelizeOptions::MaxResolution);
+        return ok;
+    }
+    if (key == QLatin1String("voxelSize")) {
+        bool ok = false;
+        const double size = value.toDouble(&ok);
+        if (!ok || !(size > 0.0) || !std::isfinite(size))
+            return false;
+        o.voxelSize = size;
+        return true;
+    }
+    if (key == QLatin1String("backend"))
+        return assign(o.backend, parseBackend(value));
+    if (key == QLatin1String("raster"))
+        return assign(o.raster, parseRasterMode(value));
+    if (key == QLatin1String("voxels"))
+        return assign(o.voxels, parseVoxelMode(value));
+    if (key == QLatin1String("fill"))
+        return assign(o.fill, parseFillMode(value));
+    if (key == QLatin1String("inside"))
+        return assign(o.inside, parseInsideMethod(value));
+    if (key == QLatin1String("interiorColour")) {
+        const std::optional<Rgba8> c = parseColour(value);
+        if (c)
+            o.fillColour = c;
+        return c.has_value();
+    }
+    if (key == QLatin1String("colour"))
+        return assign(o.colour, parseBool(value));
+    if (key == QLatin1String("colourMode"))
+        return assign(o.colourMode, parseColourMode(value));
+    if (key == QLatin1String("normals"))
+        return assign(o.normals, parseBool(value));
+    return false;
 }
 
 } // namespace voxsmith

@@ -6,7 +6,10 @@
 
 #include <QString>
 
+#include <QList>
+
 #include <optional>
+#include <utility>
 
 namespace voxsmith {
 
@@ -92,5 +95,23 @@ std::optional<InsideMethod> parseInsideMethod(const QString &s);
 std::optional<ColourMode> parseColourMode(const QString &s);
 /// @brief "#rrggbb", "rrggbb", "#rrggbbaa" or "r,g,b[,a]" (0 to 255) as an sRGB colour.
 std::optional<Rgba8> parseColour(const QString &s);
+/// @brief "#rrggbbaa", which parseColour() reads back.
+QString colourText(Rgba8 c);
+
+/// @name The one text form of the options, which the settings, the file metadata, the CLI and
+/// the GUI share: a (key, value) pair per option.
+/// @{
+/// @brief @p o as text, in a fixed order. Keys and values: resolution (a number), voxelSize
+/// (a number, only when set), backend (auto, cpu, gpu), raster (best, hardware, software,
+/// none), voxels (conservative, thin), fill (surface, solid), inside (auto, flood, winding,
+/// parity), interiorColour (a colour, only when set), colour (true, false), colourMode (mean,
+/// dominant), normals (true, false). The explicit grid and the test-only box growth are no
+/// user choices and have no text.
+QList<std::pair<QString, QString>> optionsToText(const VoxelizeOptions &o);
+/// @brief Sets option @p key from @p value as optionsToText() writes it (a resolution out of
+/// range is clamped to it). Returns false, leaving @p o as it was, for a key it does not know
+/// or a value that key does not take.
+bool setOptionFromText(VoxelizeOptions &o, const QString &key, const QString &value);
+/// @}
 
 } // namespace voxsmith

@@ -25,6 +25,17 @@ const QString GridMetadata::Colour = QStringLiteral("colour");
 const QString GridMetadata::Resolution = QStringLiteral("resolution");
 const QString GridMetadata::Source = QStringLiteral("source");
 
+VoxelizeOptions optionsFromMetadata(const QMap<QString, QString> &metadata, VoxelizeOptions base)
+{
+    // The metadata's keys are the text form's, but for the colour mode (its "colour").
+    for (const QString &key : {GridMetadata::Resolution, GridMetadata::Backend, GridMetadata::Raster, GridMetadata::Voxels, GridMetadata::Fill})
+        if (metadata.contains(key))
+            setOptionFromText(base, key, metadata.value(key));
+    if (metadata.contains(GridMetadata::Colour))
+        setOptionFromText(base, QStringLiteral("colourMode"), metadata.value(GridMetadata::Colour));
+    return base;
+}
+
 GridSpec Voxelizer::gridFor(const TriangleMesh &mesh, const VoxelizeOptions &options)
 {
     if (options.grid)

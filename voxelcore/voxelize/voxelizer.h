@@ -31,6 +31,12 @@ struct GridMetadata
     static const QString Source;     ///< the mesh file
 };
 
+/// @brief The options a grid was voxelized with, as far as its metadata (GridMetadata, as
+/// Voxelizer::run() writes it) says, over @p base: resolution, backend, raster, voxels, fill
+/// and colour mode (the inside test is a report there, not the option). Colour and normals
+/// come from the grid itself.
+VoxelizeOptions optionsFromMetadata(const QMap<QString, QString> &metadata, VoxelizeOptions base);
+
 /// @brief What the frame asks of a backend: the surface voxels of @p mesh in @p spec.
 struct SurfaceJob
 {

@@ -3,8 +3,8 @@
 // half-made work (a stroke, a box's first corner) and says what the views should draw for it.
 #pragma once
 
-#include "document.h"
-#include "editorstate.h"
+#include "document/document.h"
+#include "document/editorstate.h"
 
 #include <QKeySequence>
 #include <QObject>

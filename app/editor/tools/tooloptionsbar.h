@@ -2,7 +2,7 @@
 // current tool's show. Groups that several tools share (the brush) are built once.
 #pragma once
 
-#include "editorstate.h"
+#include "document/editorstate.h"
 
 #include <QHash>
 #include <QList>

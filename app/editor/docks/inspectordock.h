@@ -1,7 +1,7 @@
 // The inspector: everything about one voxel, the hovered one or the selected one.
 #pragma once
 
-#include "document.h"
+#include "document/document.h"
 
 #include <QDockWidget>
 

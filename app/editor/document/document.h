@@ -2,8 +2,8 @@
 // undo stack. Every edit is an operation of the document that pushes its own undo command.
 #pragma once
 
-#include "editops.h"
-#include "editorstate.h"
+#include "document/editops.h"
+#include "document/editorstate.h"
 #include "mesh/trianglemesh.h"
 #include "grid/voxelgrid.h"
 #include "voxelize/voxelizeoptions.h"

@@ -1,4 +1,4 @@
-#include "autosave.h"
+#include "document/autosave.h"
 
 #include "backgroundtask.h"
 #include "formats/openvdbreader.h"

@@ -1,9 +1,9 @@
 // The 3D view: voxels as lit cubes, the mesh overlay, the grid box, the slice plane, picking.
 #pragma once
 
-#include "document.h"
+#include "document/document.h"
 #include "tools/edittool.h"
-#include "facebuffer.h"
+#include "views/facebuffer.h"
 
 #include <QElapsedTimer>
 #include <QTimer>

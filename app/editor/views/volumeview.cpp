@@ -1,10 +1,10 @@
-#include "volumeview.h"
+#include "views/volumeview.h"
 #include "tools/edittool.h"
 
 #include <QVBoxLayout>
 
-#include "editops.h"
-#include "viewfocus.h"
+#include "document/editops.h"
+#include "views/viewfocus.h"
 #include "voxelize/voxelizer.h"
 
 #include <QKeyEvent>

@@ -1,8 +1,8 @@
 // The colour dock: the current colour, the colours the model uses and the recent ones.
 #pragma once
 
-#include "document.h"
-#include "editorstate.h"
+#include "document/document.h"
+#include "document/editorstate.h"
 
 #include <QDockWidget>
 #include <QTimer>

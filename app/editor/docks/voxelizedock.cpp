@@ -1,4 +1,4 @@
-#include "voxelizedock.h"
+#include "docks/voxelizedock.h"
 
 #include "grid/gridspec.h"
 #include "voxelize/voxelizer.h"

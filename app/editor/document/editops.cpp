@@ -1,4 +1,4 @@
-#include "editops.h"
+#include "document/editops.h"
 
 #include <glm/common.hpp>
 

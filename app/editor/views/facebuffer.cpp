@@ -1,6 +1,6 @@
-#include "facebuffer.h"
+#include "views/facebuffer.h"
 
-#include "editops.h"
+#include "document/editops.h"
 
 #include <glm/common.hpp>
 

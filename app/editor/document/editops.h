@@ -2,7 +2,7 @@
 // interpolation, flood fill and the model's palette. The document and the tools use these.
 #pragma once
 
-#include "editorstate.h"
+#include "document/editorstate.h"
 #include "grid/voxelgrid.h"
 
 #include <glm/vec3.hpp>

@@ -1,4 +1,4 @@
-#include "editorstate.h"
+#include "document/editorstate.h"
 
 #include <algorithm>
 

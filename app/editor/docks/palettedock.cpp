@@ -1,6 +1,6 @@
-#include "palettedock.h"
+#include "docks/palettedock.h"
 
-#include "editops.h"
+#include "document/editops.h"
 
 #include <QColorDialog>
 #include <QLabel>

@@ -1,4 +1,4 @@
-#include "inspectordock.h"
+#include "docks/inspectordock.h"
 
 #include <QFormLayout>
 #include <QLabel>

@@ -1,8 +1,8 @@
-#include "sliceview.h"
+#include "views/sliceview.h"
 
-#include "editops.h"
+#include "document/editops.h"
 #include "tools/edittool.h"
-#include "viewfocus.h"
+#include "views/viewfocus.h"
 
 #include <QCheckBox>
 #include <QHBoxLayout>

@@ -1,4 +1,4 @@
-#include "commands.h"
+#include "document/commands.h"
 
 namespace voxsmith {
 

@@ -1,7 +1,7 @@
 // The slice view: one axis-aligned layer of voxels, crisp at any zoom, with hover and click.
 #pragma once
 
-#include "document.h"
+#include "document/document.h"
 #include "tools/edittool.h"
 
 #include <QImage>

@@ -1,7 +1,7 @@
 // Voxelize settings: resolution with a live preview, raster mode, voxel definition, fill, colour.
 #pragma once
 
-#include "document.h"
+#include "document/document.h"
 #include "gl/glcapabilities.h"
 #include "voxelize/voxelizeoptions.h"
 

@@ -1,7 +1,7 @@
 // Undo commands: one per user action, each storing only the voxels it changed.
 #pragma once
 
-#include "document.h"
+#include "document/document.h"
 
 #include <QUndoCommand>
 

@@ -1,6 +1,6 @@
-#include "document.h"
+#include "document/document.h"
 
-#include "commands.h"
+#include "document/commands.h"
 
 #include <QFileInfo>
 
