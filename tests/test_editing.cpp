@@ -8,6 +8,7 @@
 #include "document/document.h"
 #include "document/editops.h"
 #include "views/facebuffer.h"
+#include "formats/voxelformat.h"
 #include "interrupter.h"
 #include "mesh/meshgen.h"
 #include "views/sliceview.h"
@@ -139,6 +140,8 @@ class TestEditing : public QObject
 {
     Q_OBJECT
 private Q_SLOTS:
+    void documentKnowsWhereItCameFrom();
+    void documentStateRoundTripsThroughItsSnapshot();
     void brushShapes();
     void mirrorAndLine();
     void floodFillConnectivity();
@@ -520,6 +523,77 @@ void TestEditing::paletteMergesSimilarColours()
     QVERIFY(p[0].colour.r >= 240 && p[0].colour.g <= 3);
     QCOMPARE(p[1].colour, (Rgba8{0, 0, 200, 255}));
     QCOMPARE(edit::palette(g, 1).size(), std::size_t(1));
+}
+
+void TestEditing::documentKnowsWhereItCameFrom()
+{
+    Document doc;
+    auto mesh = std::make_shared<const TriangleMesh>(meshgen::sample());
+    doc.setMesh(mesh, QStringLiteral("knot.obj"), QStringLiteral("/models/knot.obj"), {QStringLiteral("2 faces skipped")});
+    QCOMPARE(doc.meshPath(), QStringLiteral("/models/knot.obj"));
+    QCOMPARE(doc.loadNotes(), QStringList{QStringLiteral("2 faces skipped")});
+    QVERIFY(!doc.isUntouchedVoxelization());
+    VoxelizeOptions o;
+    o.resolution = 48;
+    o.fill = FillMode::Solid;
+    doc.setVoxelization(voxelizedSample(48, true), o);
+    QVERIFY(doc.isUntouchedVoxelization());
+    QCOMPARE(doc.voxelizeOptions().resolution, 48);
+    QVERIFY(doc.voxelizeOptions().fill == FillMode::Solid);
+    QCOMPARE(doc.meshPath(), QStringLiteral("/models/knot.obj")); // a voxelization keeps the mesh's origin
+    // An edit makes it something voxelizing the mesh would not give; undoing it, again what it gives.
+    std::optional<glm::ivec3> v;
+    doc.grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (!v) v = p; });
+    QVERIFY(doc.eraseVoxels({*v}) == 1);
+    QVERIFY(!doc.isUntouchedVoxelization());
+    doc.undoStack()->undo();
+    QVERIFY(doc.isUntouchedVoxelization());
+    // Voxels from a file are no voxelization of the mesh; a new mesh forgets the old origin.
+    doc.setGrid(voxelizedSample(32, false));
+    QVERIFY(!doc.isUntouchedVoxelization());
+    doc.setMesh(mesh, QStringLiteral("Built-in sample"));
+    QVERIFY(doc.meshPath().isEmpty() && doc.loadNotes().isEmpty());
+}
+
+void TestEditing::documentStateRoundTripsThroughItsSnapshot()
+{
+    Document doc;
+    EditorState state;
+    doc.setMesh(std::make_shared<const TriangleMesh>(meshgen::sample()), QStringLiteral("knot.obj"), QStringLiteral("/models/knot.obj"));
+    VoxelizeOptions o;
+    o.resolution = 40;
+    o.backend = Backend::Cpu;
+    o.colourMode = ColourMode::Dominant;
+    NullInterrupter none;
+    Result<VoxelGrid> g = Voxelizer::run(meshgen::sample(), o, none);
+    QVERIFY_OK(g);
+    doc.setVoxelization(std::move(g).value(), o);
+    doc.setUpAxis(1);
+    const Rgba8 a{10, 20, 30, 255}, b{200, 100, 50, 128};
+    state.setColour(a);
+    state.setColour(b);
+    const std::shared_ptr<VoxelGrid> saved = doc.snapshot(state);
+    QCOMPARE(saved->metadata().value(QStringLiteral("voxsmith_document")), QStringLiteral("1"));
+    QCOMPARE(saved->metadata().value(QStringLiteral("source_path")), QStringLiteral("/models/knot.obj"));
+    QVERIFY(!doc.grid().metadata().contains(QStringLiteral("voxsmith_document"))); // a copy: the document's own grid is as it was
+    // Opened again in another window: the colours, the mesh path and the options come back,
+    // and the grid keeps none of the editor's keys (an export of it is no document).
+    Document back;
+    EditorState state2;
+    VoxelGrid copy = *saved;
+    VoxelizeOptions base;
+    base.inside = InsideMethod::Parity; // not in the metadata: the base's
+    back.restoreState(copy, state2, base);
+    QCOMPARE(state2.colour(), b);
+    QCOMPARE(state2.recentColours().mid(0, 2), (QList<Rgba8>{b, a}));
+    QCOMPARE(back.meshPath(), QStringLiteral("/models/knot.obj"));
+    QCOMPARE(back.voxelizeOptions().resolution, 40);
+    QVERIFY(back.voxelizeOptions().backend == Backend::Cpu && back.voxelizeOptions().colourMode == ColourMode::Dominant);
+    QVERIFY(back.voxelizeOptions().inside == InsideMethod::Parity);
+    QVERIFY(back.voxelizeOptions().colour);
+    for (const QString &key : copy.metadata().keys())
+        QVERIFY2(!key.startsWith(QLatin1String("voxsmith_")), qPrintable(key));
+    QCOMPARE(modelUpAxis(copy), 1);
 }
 
 QTEST_MAIN(TestEditing)

@@ -64,16 +64,6 @@ constexpr int MaxRecent = 8;
 constexpr int DefaultAutosaveMinutes = 2;
 QString settingsKey(const char *k) { return QString::fromLatin1(k); }
 
-QString colourName(Rgba8 c)
-{
-    return QStringLiteral("#%1").arg(packRgba8(c) , 8, 16, QLatin1Char('0'));
-}
-std::optional<Rgba8> parseColourName(const QString &s)
-{
-    bool ok = false;
-    const std::uint32_t w = s.startsWith(QLatin1Char('#')) ? s.mid(1).toUInt(&ok, 16) : 0u;
-    return ok && s.size() == 9 ? std::optional<Rgba8>(unpackRgba8(w)) : std::nullopt;
-}
 } // namespace
 
 MainWindow::MainWindow(QWidget *parent)
@@ -451,7 +441,7 @@ void MainWindow::saveAs(std::function<void()> then)
     // First time: next to the source mesh (or the .vdb another program wrote), same name.
     QString suggested = m_document->filePath();
     if (suggested.isEmpty()) {
-        const QFileInfo src(m_meshPath.isEmpty() ? m_document->sourcePath() : m_meshPath);
+        const QFileInfo src(m_document->meshPath().isEmpty() ? m_document->sourcePath() : m_document->meshPath());
         suggested = src.isAbsolute() ? src.absolutePath() + QLatin1Char('/') + src.completeBaseName() + QStringLiteral(".vdb")
                                      : (src.fileName().isEmpty() ? tr("Untitled") : src.completeBaseName()) + QStringLiteral(".vdb");
     }
@@ -461,45 +451,6 @@ void MainWindow::saveAs(std::function<void()> then)
     if (!path.endsWith(QLatin1String(".vdb"), Qt::CaseInsensitive))
         path += QStringLiteral(".vdb");
     saveTo(path, std::move(then));
-}
-
-std::shared_ptr<VoxelGrid> MainWindow::documentSnapshot() const
-{
-    auto grid = std::make_shared<VoxelGrid>(m_document->grid());
-    auto &m = grid->metadata();
-    m[QStringLiteral("voxsmith_document")] = QStringLiteral("1");
-    m[QStringLiteral("voxsmith_name")] = m_document->displayName();
-    if (!m_meshPath.isEmpty())
-        m[QStringLiteral("source_path")] = m_meshPath;
-    m[QStringLiteral("voxsmith_colour")] = colourName(m_state->colour());
-    setModelUpAxis(*grid, m_document->upAxis());
-    QStringList recent;
-    for (Rgba8 c : m_state->recentColours())
-        recent << colourName(c);
-    m[QStringLiteral("voxsmith_recent_colours")] = recent.join(QLatin1Char(','));
-    return grid;
-}
-
-void MainWindow::restoreDocumentState(VoxelGrid &grid)
-{
-    auto &m = grid.metadata();
-    QList<Rgba8> recent;
-    for (const QString &name : m.value(QStringLiteral("voxsmith_recent_colours")).split(QLatin1Char(','), Qt::SkipEmptyParts))
-        if (auto c = parseColourName(name))
-            recent << *c;
-    // setColour() puts a colour first among the recent ones: oldest first, current last.
-    for (auto it = recent.crbegin(); it != recent.crend(); ++it)
-        m_state->setColour(*it);
-    if (auto c = parseColourName(m.value(QStringLiteral("voxsmith_colour"))))
-        m_state->setColour(*c);
-    // The settings it was voxelized with, for Voxelize Again.
-    VoxelizeOptions o = optionsFromMetadata(m, m_voxelizeDock->options());
-    o.colour = grid.hasColour();
-    o.normals = grid.hasNormals();
-    m_voxelizeDock->setOptions(o);
-    m_meshPath = m.value(QStringLiteral("source_path"));
-    for (auto it = m.begin(); it != m.end();)
-        it = it.key().startsWith(QLatin1String("voxsmith_")) ? m.erase(it) : std::next(it);
 }
 
 void MainWindow::saveTo(const QString &path, std::function<void()> then)
@@ -514,7 +465,7 @@ void MainWindow::saveTo(const QString &path, std::function<void()> then)
     }
     const QString abs = QFileInfo(path).absoluteFilePath();
     m_document->endStroke();
-    std::shared_ptr<const VoxelGrid> grid = documentSnapshot();
+    std::shared_ptr<const VoxelGrid> grid = m_document->snapshot(*m_state);
     const int index = m_document->undoStack()->index(); // the state written
     auto error = std::make_shared<QString>();
     runTask(tr("Saving %1").arg(QFileInfo(abs).fileName()),
@@ -557,12 +508,9 @@ void MainWindow::makeEmptyDocument(int size)
     VoxelGrid grid(spec);
     grid.setHasColour(true);
     m_document->setMesh(nullptr, QString());
-    m_meshPath.clear();
-    m_loadNotes.clear();
     m_voxelizeDock->setNote(QString());
     m_lastVoxelizeSeconds = -1.0;
     m_document->setGrid(std::move(grid));
-    m_gridFromMesh = false;
 }
 
 void MainWindow::openVdb(const QString &abs, bool recovered)
@@ -636,17 +584,15 @@ void MainWindow::openVdb(const QString &abs, bool recovered)
                 // Ours say which way is up; Houdini's, like most tools', are Y up.
                 m_document->setUpAxis(modelUpAxis(grid));
                 if (document) {
-                    restoreDocumentState(grid);
-                } else {
-                    m_meshPath.clear();
-                }
-                const QString meshPath = m_meshPath;
+                    m_document->restoreState(grid, *m_state, m_voxelizeDock->options());
+                    m_voxelizeDock->setOptions(m_document->voxelizeOptions()); // for Voxelize Again
+                } else
+                    m_document->setOrigin(QString());
+                const QString meshPath = m_document->meshPath();
                 m_lastVoxelizeSeconds = -1.0; // the status line has no voxelize time for a file
-                m_loadNotes.clear();
                 m_voxelizeDock->setNote(QString());
                 m_volume->adopt(out->view);
                 m_document->setGrid(std::move(grid), !source.isEmpty() ? source : !meshPath.isEmpty() ? meshPath : abs);
-                m_gridFromMesh = false; // a document's voxels may differ from its mesh's
                 if (out->mesh)
                     m_document->attachMesh(out->mesh);
                 // Only Voxsmith's own documents are saved over; another program's .vdb is
@@ -666,7 +612,7 @@ void MainWindow::autosave()
 {
     if (!m_document->hasEdits() || !m_autosaveNeeded || !m_document->hasGrid() || m_autosaver->isSaving() || m_document->inStroke())
         return;
-    std::shared_ptr<VoxelGrid> grid = documentSnapshot();
+    std::shared_ptr<VoxelGrid> grid = m_document->snapshot(*m_state);
     grid->metadata()[QStringLiteral("voxsmith_file")] = m_document->filePath();
     grid->metadata()[QStringLiteral("voxsmith_source")] = m_document->sourcePath();
     grid->metadata()[QStringLiteral("voxsmith_autosaved")] = QDateTime::currentDateTime().toString(Qt::ISODate);
@@ -822,7 +768,6 @@ void MainWindow::openFile(const QString &path)
                     }
                     m_document->setUpAxis(modelUpAxis(r.value()));
                     m_document->setGrid(std::move(r).value(), abs);
-                    m_gridFromMesh = false;
                     addRecent(abs);
                 });
         return;
@@ -839,10 +784,8 @@ void MainWindow::openFile(const QString &path)
                 }
                 const QStringList warnings = r->report().warnings;
                 m_document->setUpAxis(MeshImporter::upAxisOf(abs));
-                m_document->setMesh(std::make_shared<const TriangleMesh>(std::move(r).value()), abs);
-                m_meshPath = abs;
+                m_document->setMesh(std::make_shared<const TriangleMesh>(std::move(r).value()), abs, abs, warnings);
                 addRecent(abs);
-                m_loadNotes = warnings;
                 m_voxelizeDock->setNote(warnings.join(QLatin1Char('\n')));
                 voxelize(); // at once: the window is never idle between loading and voxelizing
             });
@@ -854,8 +797,6 @@ void MainWindow::openSample()
         return;
     m_document->setUpAxis(2); // the knot stands on a plate in the XY plane
     m_document->setMesh(std::make_shared<const TriangleMesh>(meshgen::sample()), tr("Built-in sample"));
-    m_meshPath.clear();
-    m_loadNotes.clear();
     // The sample is small: 128 unless the command line said otherwise, without changing the
     // resolution the user set (and the settings keep).
     VoxelizeOptions o = m_voxelizeDock->options();
@@ -918,14 +859,13 @@ void MainWindow::voxelize(std::optional<VoxelizeOptions> chosen)
                 m_lastVoxelizeSeconds = out->seconds;
                 m_lastBackend = out->stats.backend + (out->stats.raster.isEmpty() ? QString() : QStringLiteral(", ") + out->stats.raster);
                 m_volume->adopt(out->view);
-                m_document->setGrid(std::move(g).value());
-                m_gridFromMesh = true;
+                m_document->setVoxelization(std::move(g).value(), options);
                 // A fresh voxelization loses nothing if dropped (the mesh makes it again),
                 // but in a document it differs from what the document's file holds.
                 if (!m_document->filePath().isEmpty())
                     m_document->markUnsaved();
                 // Said in the dock, where the settings are: the status line keeps the figures.
-                QStringList notes = m_loadNotes + out->notes;
+                QStringList notes = m_document->loadNotes() + out->notes;
                 for (QString &n : notes)
                     if (!n.isEmpty())
                         n[0] = n[0].toUpper();
@@ -951,7 +891,7 @@ void MainWindow::exportTo(const QString &path, const QMap<QString, QString> &opt
     auto grid = std::make_shared<VoxelGrid>(m_document->grid());
     setModelUpAxis(*grid, m_document->upAxis());
     // The mesh, while the voxels are as voxelizing it gave them (a level set is then measured from it).
-    std::shared_ptr<const TriangleMesh> mesh = m_gridFromMesh && m_document->undoStack()->index() == 0 ? m_document->sharedMesh() : nullptr;
+    std::shared_ptr<const TriangleMesh> mesh = m_document->isUntouchedVoxelization() ? m_document->sharedMesh() : nullptr;
     auto result = std::make_shared<std::optional<Result<WriteReport>>>();
     runTask(tr("Writing %1").arg(QFileInfo(path).fileName()),
             [=](Interrupter &i) {

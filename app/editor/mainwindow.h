@@ -77,7 +77,6 @@ public:
     SlicePanel *slicePanel(int axis = 2) const { return m_slices[axis]; }
     EditorState *editorState() const { return m_state; }
     PaletteDock *paletteDock() const { return m_palette; }
-    /// @brief The action that picks @p tool (Tools menu and toolbar).
     /// @brief The Tools menu's action of tool @p id (ToolInfo::id).
     QAction *toolAction(const QString &id) const;
     ToolBox *toolBox() const { return m_toolBox; }
@@ -139,11 +138,6 @@ private:
     /// @brief Opens a .vdb: asks which grid where several could give the voxels, restores a
     /// document's state; @p recovered: a recovery file, opened as unsaved.
     void openVdb(const QString &path, bool recovered);
-    /// @brief A copy of the grid with the document's state in its metadata, for saving.
-    std::shared_ptr<VoxelGrid> documentSnapshot() const;
-    /// @brief Applies what a document's metadata holds (colours, settings) and takes it out
-    /// of the grid's metadata.
-    void restoreDocumentState(VoxelGrid &grid);
     void autosave();
     /// @brief newDocument() once the unsaved changes were dealt with.
     void makeEmptyDocument(int size);
@@ -185,8 +179,6 @@ private:
     GridChoiceHook m_gridChoiceHook;
     Autosaver *m_autosaver = nullptr;
     bool m_autosaveNeeded = false;
-    QString m_meshPath; // the document's source mesh, absolute, or empty
-    QStringList m_loadNotes; // the mesh importer's warnings, shown with the voxelizer's notes
     PaletteDock *m_palette = nullptr;
     InspectorDock *m_inspector = nullptr;
     VoxelizeDock *m_voxelizeDock = nullptr;
@@ -197,7 +189,6 @@ private:
     BackgroundTask *m_task = nullptr;
     QProgressDialog *m_progress = nullptr;
     FileDialogHook m_fileDialogHook;
-    bool m_gridFromMesh = false; ///< the grid is a voxelization of the document's mesh (not a file's voxels)
     QString m_lastError;
     QString m_lastFolder;
     double m_lastVoxelizeSeconds = -1.0;

@@ -13,11 +13,15 @@ namespace voxsmith {
 
 Document::Document(QObject *parent) : QObject(parent) {}
 
-void Document::setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &source)
+void Document::setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &source, const QString &meshPath,
+                       const QStringList &loadNotes)
 {
     m_mesh = std::move(mesh);
     m_grid = VoxelGrid();
+    m_fromMesh = false;
     m_source = source;
+    m_meshPath = meshPath;
+    m_loadNotes = loadNotes;
     setFilePath(QString());
     m_selection.reset();
     m_hovered.reset();
@@ -25,9 +29,23 @@ void Document::setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &
     Q_EMIT changed(Change::Mesh, {}, {});
 }
 
+void Document::setVoxelization(VoxelGrid grid, const VoxelizeOptions &options)
+{
+    setGrid(std::move(grid));
+    m_fromMesh = true;
+    m_options = options;
+}
+
+void Document::setOrigin(const QString &meshPath, const QStringList &loadNotes)
+{
+    m_meshPath = meshPath;
+    m_loadNotes = loadNotes;
+}
+
 void Document::setGrid(VoxelGrid grid, const QString &source)
 {
     m_grid = std::move(grid);
+    m_fromMesh = false;
     if (!source.isEmpty()) {
         m_source = source;
         m_mesh.reset(); // a loaded .vdb has no mesh

@@ -9,6 +9,7 @@
 #include "voxelize/voxelizeoptions.h"
 
 #include <QObject>
+#include <QStringList>
 #include <QUndoStack>
 
 #include <memory>
@@ -68,9 +69,43 @@ public:
     int editCount() const;
 
     /// @brief Replaces the mesh (and drops the grid). Not undoable: it is a new document.
-    void setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &source);
-    /// @brief Replaces the grid, keeping the mesh. Not undoable: a new voxelization.
+    /// @p meshPath: the mesh's file, absolute (empty for the sample); @p loadNotes: what the
+    /// importer warned of, shown with the voxelizer's notes.
+    void setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &source, const QString &meshPath = QString(),
+                 const QStringList &loadNotes = QStringList());
+    /// @brief Replaces the grid with voxels from elsewhere (a file, a new empty grid). With a
+    /// @p source the mesh goes too. Not undoable.
     void setGrid(VoxelGrid grid, const QString &source = QString());
+    /// @brief Replaces the grid with a fresh voxelization of the mesh with @p options. Not undoable.
+    void setVoxelization(VoxelGrid grid, const VoxelizeOptions &options);
+
+    /// @name Where the document came from.
+    /// @{
+    /// @brief The mesh file the document was made from, absolute: the one opened, or a saved
+    /// document's `source_path`; empty for the sample, a new document or another program's voxels.
+    const QString &meshPath() const { return m_meshPath; }
+    /// @brief What the mesh importer warned of when the mesh was loaded.
+    const QStringList &loadNotes() const { return m_loadNotes; }
+    /// @brief Sets both, where the grid comes without a mesh (a .vdb, a document's file).
+    void setOrigin(const QString &meshPath, const QStringList &loadNotes = QStringList());
+    /// @brief The options the grid was voxelized with (a saved document's, from its file).
+    const VoxelizeOptions &voxelizeOptions() const { return m_options; }
+    /// @brief Whether the grid is still exactly the voxelization of the mesh: made by
+    /// setVoxelization() and not edited since (a level set can then be measured from the mesh).
+    bool isUntouchedVoxelization() const { return m_fromMesh && m_undo.index() == 0; }
+    /// @}
+
+    /// @name Saving and restoring the document's state with its voxels.
+    /// @{
+    /// @brief A copy of the grid whose metadata carries the document's state (`voxsmith_document`,
+    /// its name, `source_path`, the up axis) and @p state's current and recent colours: what
+    /// File > Save and the recovery copies write.
+    std::shared_ptr<VoxelGrid> snapshot(const EditorState &state) const;
+    /// @brief Takes a saved document's state out of @p grid's metadata (every `voxsmith_` key),
+    /// before setGrid(): the colours go to @p state, the mesh path and the voxelize options
+    /// (over @p base, with the grid's colour and normals) stay with the document.
+    void restoreState(VoxelGrid &grid, EditorState &state, const VoxelizeOptions &base);
+    /// @}
     std::shared_ptr<const TriangleMesh> sharedMesh() const { return m_mesh; }
     /// @brief The axis that is up (1 Y, 2 Z): the 3D view stands the model on it. Kept per
     /// document (saved with it); a new mesh gets its file format's convention.
@@ -136,6 +171,10 @@ private:
     VoxelGrid m_grid;
     QString m_source;
     QString m_filePath;
+    QString m_meshPath;
+    QStringList m_loadNotes;
+    VoxelizeOptions m_options;
+    bool m_fromMesh = false;
     int m_upAxis = 1;
     std::optional<glm::ivec3> m_selection, m_hovered;
     glm::ivec3 m_cursor{0};

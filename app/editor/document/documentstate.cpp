@@ -1,0 +1,66 @@
+// The document's state in a grid's metadata: what File > Save and the recovery copies write
+// beside the voxels, and what opening such a file takes back out.
+#include "document/document.h"
+
+#include "formats/voxelformat.h"
+#include "voxelize/voxelizer.h"
+
+namespace voxsmith {
+
+namespace {
+const QString DocumentKey = QStringLiteral("voxsmith_document");
+const QString NameKey = QStringLiteral("voxsmith_name");
+const QString ColourKey = QStringLiteral("voxsmith_colour");
+const QString RecentKey = QStringLiteral("voxsmith_recent_colours");
+const QString SourcePathKey = QStringLiteral("source_path");
+
+/// "#aabbggrr" as packRgba8() packs it: the form documents have always stored.
+QString colourName(Rgba8 c) { return QStringLiteral("#%1").arg(packRgba8(c), 8, 16, QLatin1Char('0')); }
+
+std::optional<Rgba8> parseColourName(const QString &s)
+{
+    bool ok = false;
+    const std::uint32_t w = s.startsWith(QLatin1Char('#')) ? s.mid(1).toUInt(&ok, 16) : 0u;
+    return ok && s.size() == 9 ? std::optional<Rgba8>(unpackRgba8(w)) : std::nullopt;
+}
+} // namespace
+
+std::shared_ptr<VoxelGrid> Document::snapshot(const EditorState &state) const
+{
+    auto grid = std::make_shared<VoxelGrid>(m_grid);
+    auto &m = grid->metadata();
+    m[DocumentKey] = QStringLiteral("1");
+    m[NameKey] = displayName();
+    if (!m_meshPath.isEmpty())
+        m[SourcePathKey] = m_meshPath;
+    m[ColourKey] = colourName(state.colour());
+    setModelUpAxis(*grid, m_upAxis);
+    QStringList recent;
+    for (Rgba8 c : state.recentColours())
+        recent << colourName(c);
+    m[RecentKey] = recent.join(QLatin1Char(','));
+    return grid;
+}
+
+void Document::restoreState(VoxelGrid &grid, EditorState &state, const VoxelizeOptions &base)
+{
+    auto &m = grid.metadata();
+    QList<Rgba8> recent;
+    for (const QString &name : m.value(RecentKey).split(QLatin1Char(','), Qt::SkipEmptyParts))
+        if (auto c = parseColourName(name))
+            recent << *c;
+    // setColour() puts a colour first among the recent ones: oldest first, current last.
+    for (auto it = recent.crbegin(); it != recent.crend(); ++it)
+        state.setColour(*it);
+    if (auto c = parseColourName(m.value(ColourKey)))
+        state.setColour(*c);
+    // The settings it was voxelized with, for Voxelize Again.
+    m_options = optionsFromMetadata(m, base);
+    m_options.colour = grid.hasColour();
+    m_options.normals = grid.hasNormals();
+    setOrigin(m.value(SourcePathKey));
+    for (auto it = m.begin(); it != m.end();)
+        it = it.key().startsWith(QLatin1String("voxsmith_")) ? m.erase(it) : std::next(it);
+}
+
+} // namespace voxsmith
