@@ -143,10 +143,9 @@ int documentCosts(const QStringList &meshes, const std::vector<int> &resolutions
                     return 1;
                 saved.push_back(since(t));
                 t = Clock::now();
-                QString error;
                 NullInterrupter none;
-                if (!readVdb(docPath, QString(), none, error)) {
-                    std::fprintf(stderr, "error: %s\n", qPrintable(error));
+                if (const Result<VoxelGrid> back = readVdb(docPath, QString(), none); !back) {
+                    std::fprintf(stderr, "error: %s\n", qPrintable(back.error().message));
                     return 1;
                 }
                 opened.push_back(since(t));

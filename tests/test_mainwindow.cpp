@@ -1155,10 +1155,9 @@ void TestMainWindow::voxelizingAgainAsksFirst()
     QCOMPARE(doc->filePath(), saved);
     QVERIFY(doc->hasEdits()); // the new voxels are not what erased.vdb holds
     {
-        QString error;
         NullInterrupter none;
-        const std::unique_ptr<VoxelGrid> back = readVdb(saved, QString(), none, error);
-        QVERIFY2(back, qPrintable(error));
+        const Result<VoxelGrid> back = readVdb(saved, QString(), none);
+        QVERIFY_OK(back);
         QVERIFY(back->isEmpty());
     }
     // Discard: voxelizes at once.
@@ -1507,10 +1506,9 @@ void TestMainWindow::twoInstancesKeepTheirOwnRecoveryFiles()
     QVERIFY(third.orphans().empty());
     // Each file holds its own instance's grid.
     for (MainWindow *w : {&a, &b}) {
-        QString error;
         NullInterrupter none;
-        std::unique_ptr<VoxelGrid> g = readVdb(w->autosaver()->recoveryPath(), QString(), none, error);
-        QVERIFY2(g, qPrintable(error));
+        Result<VoxelGrid> g = readVdb(w->autosaver()->recoveryPath(), QString(), none);
+        QVERIFY_OK(g);
         QCOMPARE(g->voxelCount(), w->document()->grid().voxelCount());
     }
     // Saving removes the recovery file; undoing back to the saved state keeps it away.

@@ -30,6 +30,14 @@
 using namespace voxsmith;
 
 namespace {
+
+/// What readVdb() says of @p path where it cannot read it; empty where it can.
+QString readVdbError(const QString &path, const QString &grid)
+{
+    NullInterrupter none;
+    const Result<VoxelGrid> g = readVdb(path, grid, none);
+    return g ? QString() : g.error().message;
+}
 bool cdExists(openvdb::io::File &file) { return file.hasGrid("Cd"); }
 
 VoxelGrid sampleGrid(bool normals)
@@ -149,6 +157,7 @@ private Q_SLOTS:
     void fullDisk();
     void existingFileSurvivesAFailedWrite();
     void cancelledWriteLeavesNothing();
+    void cancelledReadIsACancellation();
     void documentsKeepEveryAttribute();
     void solidTilesStayTiles();
     void otherProgramsFilesOpen();
@@ -450,10 +459,9 @@ void TestVdbFormat::documentsKeepEveryAttribute()
     VdbFormat format;
     format.setExactAttributes(true);
     QVERIFY(format.write(grid, path));
-    QString error;
     NullInterrupter none;
-    const std::unique_ptr<VoxelGrid> back = readVdb(path, QString(), none, error);
-    QVERIFY2(back, qPrintable(error));
+    const Result<VoxelGrid> back = readVdb(path, QString(), none);
+    QVERIFY_OK(back);
     QCOMPARE(back->voxelCount(), grid.voxelCount());
     std::uint64_t wrong = 0;
     grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { wrong += back->voxel(p) != std::optional<VoxelAttributes>(a); });
@@ -468,8 +476,8 @@ void TestVdbFormat::documentsKeepEveryAttribute()
     // Without it (an export), the sample counts are not kept.
     VdbFormat plain;
     QVERIFY(plain.write(grid, path));
-    const std::unique_ptr<VoxelGrid> exported = readVdb(path, QString(), none, error);
-    QVERIFY2(exported, qPrintable(error));
+    const Result<VoxelGrid> exported = readVdb(path, QString(), none);
+    QVERIFY_OK(exported);
     QCOMPARE(exported->voxelCount(), grid.voxelCount());
     std::uint64_t kept = 0;
     grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { kept += exported->voxel(p)->samples == a.samples; });
@@ -503,10 +511,9 @@ void TestVdbFormat::solidTilesStayTiles()
     });
     QCOMPARE(wrong, std::uint64_t(0));
     // Our reader keeps them as tiles, with every attribute.
-    QString error;
     NullInterrupter none;
-    const std::unique_ptr<VoxelGrid> back = readVdb(path, QString(), none, error);
-    QVERIFY2(back, qPrintable(error));
+    const Result<VoxelGrid> back = readVdb(path, QString(), none);
+    QVERIFY_OK(back);
     QCOMPARE(back->tileCount(), grid.tileCount());
     QCOMPARE(back->voxelCount(), grid.voxelCount());
     grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { wrong += back->voxel(p) != std::optional<VoxelAttributes>(a); });
@@ -514,8 +521,8 @@ void TestVdbFormat::solidTilesStayTiles()
     // A file without the attributes grid (an export) still reads whole, its tiles as voxels.
     VdbFormat plain;
     QVERIFY(plain.write(grid, path));
-    const std::unique_ptr<VoxelGrid> exported = readVdb(path, QString(), none, error);
-    QVERIFY2(exported, qPrintable(error));
+    const Result<VoxelGrid> exported = readVdb(path, QString(), none);
+    QVERIFY_OK(exported);
     QCOMPARE(exported->voxelCount(), grid.voxelCount());
 }
 
@@ -548,10 +555,9 @@ void TestVdbFormat::otherProgramsFilesOpen()
     QVERIFY(!info->isDocument());
     QCOMPARE(info->shapeGrids().size(), std::size_t(2));
     QCOMPARE(info->defaultShapeGrid(), QStringLiteral("density"));
-    QString error;
     NullInterrupter none;
-    std::unique_ptr<VoxelGrid> g = readVdb(path, QString(), none, error);
-    QVERIFY2(g, qPrintable(error));
+    Result<VoxelGrid> g = readVdb(path, QString(), none);
+    QVERIFY_OK(g);
     QCOMPARE(g->voxelCount(), std::uint64_t(8 * 8 * 8 + 1));
     QCOMPARE(g->spec().voxelSize, 0.25);
     // The grid starts at the lowest voxel: index (-8, 0, 0) is voxel (0, 0, 0).
@@ -560,8 +566,8 @@ void TestVdbFormat::otherProgramsFilesOpen()
     QVERIFY(g->hasColour());
     QCOMPARE(g->voxel({11, 4, 5})->colour, (Rgba8{0, 255, 0, 255}));
     // The mask, chosen by name.
-    g = readVdb(path, QStringLiteral("selection"), none, error);
-    QVERIFY2(g, qPrintable(error));
+    g = readVdb(path, QStringLiteral("selection"), none);
+    QVERIFY_OK(g);
     QCOMPARE(g->voxelCount(), std::uint64_t(2));
     QVERIFY(!g->hasColour()); // the colour grid's transform is the fog's, not the mask's
     // A bool grid and a float grid alone.
@@ -573,8 +579,8 @@ void TestVdbFormat::otherProgramsFilesOpen()
         openvdb::io::File f((dir + QStringLiteral("/bool.vdb")).toStdString());
         f.write({flags});
     }
-    g = readVdb(dir + QStringLiteral("/bool.vdb"), QString(), none, error);
-    QVERIFY2(g, qPrintable(error));
+    g = readVdb(dir + QStringLiteral("/bool.vdb"), QString(), none);
+    QVERIFY_OK(g);
     QCOMPARE(g->voxelCount(), std::uint64_t(5));
     QVERIFY(g->isOn({4, 4, 4}) && !g->isOn({1, 2, 3}));
 }
@@ -589,10 +595,9 @@ void TestVdbFormat::levelSetOpensAsItsSurface()
         openvdb::io::File f(path.toStdString());
         f.write({sphere});
     }
-    QString error;
     NullInterrupter none;
-    std::unique_ptr<VoxelGrid> g = readVdb(path, QString(), none, error);
-    QVERIFY2(g, qPrintable(error));
+    Result<VoxelGrid> g = readVdb(path, QString(), none);
+    QVERIFY_OK(g);
     // Independently: every voxel whose centre is inside, with a 6-neighbour outside.
     auto acc = sphere->getConstAccessor();
     std::uint64_t expected = 0, missing = 0;
@@ -638,13 +643,17 @@ void TestVdbFormat::unreadableGridsAreNamed()
     }
     QString error;
     NullInterrupter none;
-    QVERIFY(!readVdb(dir + QStringLiteral("/vel.vdb"), QString(), none, error));
+    error = readVdbError(dir + QStringLiteral("/vel.vdb"), QString());
+    QVERIFY(!error.isEmpty());
     QVERIFY2(error.contains(QLatin1String("'vel' (vec3s)")), qPrintable(error));
-    QVERIFY(!readVdb(dir + QStringLiteral("/rotated.vdb"), QString(), none, error));
+    error = readVdbError(dir + QStringLiteral("/rotated.vdb"), QString());
+    QVERIFY(!error.isEmpty());
     QVERIFY2(error.contains(QLatin1String("grid 'density'")) && error.contains(QLatin1String("rotated")), qPrintable(error));
-    QVERIFY(!readVdb(dir + QStringLiteral("/rotated.vdb"), QStringLiteral("vel"), none, error));
+    error = readVdbError(dir + QStringLiteral("/rotated.vdb"), QStringLiteral("vel"));
+    QVERIFY(!error.isEmpty());
     QVERIFY2(error.contains(QLatin1String("grid 'vel' holds vec3s values")), qPrintable(error));
-    QVERIFY(!readVdb(dir + QStringLiteral("/rotated.vdb"), QStringLiteral("nothere"), none, error));
+    error = readVdbError(dir + QStringLiteral("/rotated.vdb"), QStringLiteral("nothere"));
+    QVERIFY(!error.isEmpty());
     QVERIFY2(error.contains(QLatin1String("no grid named 'nothere'")), qPrintable(error));
 }
 
@@ -747,10 +756,7 @@ void TestVdbFormat::openVdbFailuresAreContained()
         QVERIFY2(!r, qPrintable(name));
         QVERIFY2(r.error().message.startsWith(QStringLiteral("cannot read ") + path + QStringLiteral(": OpenVDB failed on it (")),
                  qPrintable(r.error().message));
-        QString error;
-        NullInterrupter none;
-        QVERIFY(!readVdb(path, QString(), none, error));
-        QCOMPARE(error, r.error().message);
+        QCOMPARE(readVdbError(path, QString()), r.error().message);
     }
     // Cancelling ends the helper.
     FlagInterrupter cancelled;
@@ -833,6 +839,30 @@ void TestVdbFormat::helperAnswersAreChecked()
         QVERIFY(!vdbhelper::decodeInfo(ia.constData(), std::size_t(cut)));
 }
 
+
+void TestVdbFormat::cancelledReadIsACancellation()
+{
+    // A cancelled read is an error of kind Cancelled (callers stay quiet about it), through the
+    // helper, in this process and through the format: not a message to search for a word.
+    const QString path = test::scratchDir(QStringLiteral("vdbcancel")) + QStringLiteral("/s.vdb");
+    QVERIFY_OK(VdbFormat().write(sampleGrid(false), path));
+    FlagInterrupter stop;
+    stop.cancel();
+    for (const Result<VoxelGrid> &r : {readVdb(path, QString(), stop), readVdbInProcess(path, QString(), stop), VdbFormat().read(path, stop)}) {
+        QVERIFY(!r);
+        QVERIFY2(r.error().kind == Error::Kind::Cancelled, qPrintable(r.error().message));
+    }
+    // And a bad file is no cancellation.
+    const QString bad = test::scratchDir(QStringLiteral("vdbcancel")) + QStringLiteral("/bad.vdb");
+    QFile f(bad);
+    QVERIFY(f.open(QIODevice::WriteOnly));
+    f.write("not a vdb file at all");
+    f.close();
+    NullInterrupter none;
+    const Result<VoxelGrid> r = readVdbInProcess(bad, QString(), none);
+    QVERIFY(!r);
+    QVERIFY(r.error().kind == Error::Kind::Input);
+}
 
 QTEST_GUILESS_MAIN(TestVdbFormat)
 #include "test_vdbformat.moc"

@@ -553,7 +553,7 @@ void MainWindow::openVdb(const QString &abs, bool recovered)
     struct Out
     {
         std::unique_ptr<VoxelGrid> grid;
-        QString error;
+        Error error;
         std::shared_ptr<const TriangleMesh> mesh;
         std::shared_ptr<VolumeView::Prepared> view;
     };
@@ -562,7 +562,11 @@ void MainWindow::openVdb(const QString &abs, bool recovered)
     const std::size_t budget = m_volume->movingBudget();
     runTask(tr("Reading %1").arg(recovered ? tr("the recovered document") : QFileInfo(abs).fileName()),
             [=](Interrupter &i) {
-                out->grid = readVdb(abs, shape, i, out->error);
+                Result<VoxelGrid> read = readVdb(abs, shape, i);
+                if (read)
+                    out->grid = std::make_unique<VoxelGrid>(std::move(read).value());
+                else
+                    out->error = read.error();
                 if (out->grid)
                     out->view = VolumeView::prepare(*out->grid, budget);
                 // A document's source mesh comes back too, for Voxelize Again and the wireframe.
@@ -575,7 +579,8 @@ void MainWindow::openVdb(const QString &abs, bool recovered)
             },
             [=, this] {
                 if (!out->grid) {
-                    showError(tr("Cannot open voxels"), out->error);
+                    if (out->error.kind != Error::Kind::Cancelled) // a cancelled open says nothing, as everywhere
+                        showError(tr("Cannot open voxels"), out->error.message);
                     return;
                 }
                 VoxelGrid &grid = *out->grid;

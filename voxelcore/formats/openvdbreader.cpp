@@ -276,11 +276,17 @@ private:
     std::optional<openvdb::Vec3DGrid::ConstAccessor> m_dAcc;
 };
 
-std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shapeName, Interrupter &interrupter, QString &error)
+/// Reads @p path into a grid, or returns null with @p error set (Cancelled when @p interrupter
+/// stopped it, Input otherwise).
+std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shapeName, Interrupter &interrupter, Error &error)
 {
     initializeOpenVdb();
     auto fail = [&](const QString &message) {
-        error = QStringLiteral("cannot read %1: %2").arg(path, message);
+        error = makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, message));
+        return nullptr;
+    };
+    auto cancelled = [&] {
+        error = makeError(Error::Kind::Cancelled, QStringLiteral("reading %1 was cancelled").arg(path));
         return nullptr;
     };
     if (!QFileInfo(path).isFile())
@@ -308,10 +314,8 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
     const openvdb::Index64 leafVoxels = base->baseTree().activeLeafVoxelCount();
     if (leafVoxels > VdbFormat::MaxReadVoxels || (active - std::min(active, leafVoxels)) / 512 > VdbFormat::MaxReadVoxels / 16)
         return fail(QStringLiteral("grid '%1' has %2 voxels, more than %3").arg(name).arg(active).arg(VdbFormat::MaxReadVoxels));
-    if (interrupter.wasInterrupted(40)) {
-        error = QStringLiteral("reading %1 was cancelled").arg(path);
-        return nullptr;
-    }
+    if (interrupter.wasInterrupted(40))
+        return cancelled();
     // Every shape voxel, by grid type; false when cancelled, nothing for a type not handled.
     // Every shape voxel, by grid type; tile(box) may take an active tile whole (true).
     auto forEachVoxel = [&](const auto &f, const auto &tile) -> std::optional<bool> {
@@ -336,10 +340,8 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
         const std::optional<bool> done = forEachVoxel([&](const openvdb::Coord &c) { bbox.expand(c); }, noTiles);
         if (!done)
             return fail(QStringLiteral("grid '%1' has a type this build cannot read (%2)").arg(name, described->valueType));
-        if (!*done) {
-            error = QStringLiteral("reading %1 was cancelled").arg(path);
-            return nullptr;
-        }
+        if (!*done)
+            return cancelled();
     } else {
         bbox = base->evalActiveVoxelBoundingBox();
     }
@@ -472,10 +474,8 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
         grid->insertBlock(std::move(t));
     if (!done)
         return fail(QStringLiteral("grid '%1' has a type this build cannot read (%2)").arg(name, described->valueType));
-    if (!*done) {
-        error = QStringLiteral("reading %1 was cancelled").arg(path);
-        return nullptr;
-    }
+    if (!*done)
+        return cancelled();
     grid->sortBlocks();
     // A solid's surface blocks hold its interior value many times over: shared, as the fill
     // made them (the count of voxels does not change).
@@ -483,26 +483,24 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
     return grid;
 }
 
-/// Runs @p f, turning OpenVDB's and the standard library's exceptions into @p error.
+/// Runs @p f, turning OpenVDB's and the standard library's exceptions into @p error: the
+/// edge of the module that calls OpenVDB.
 template<typename F>
-auto guarded(const QString &path, QString &error, F &&f) -> decltype(f())
+auto guarded(const QString &path, Error &error, F &&f) -> decltype(f())
 {
     try {
         return f();
     } catch (const std::bad_alloc &) {
-        error = QStringLiteral("cannot read %1: out of memory").arg(path);
+        error = makeError(Error::Kind::Limit, QStringLiteral("cannot read %1: out of memory").arg(path));
     } catch (const openvdb::Exception &e) {
-        error = QStringLiteral("cannot read %1: %2").arg(path, QString::fromUtf8(e.what()));
+        error = makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, QString::fromUtf8(e.what())));
     } catch (const std::exception &e) {
-        error = QStringLiteral("cannot read %1: %2").arg(path, QString::fromUtf8(e.what()));
+        error = makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, QString::fromUtf8(e.what())));
     }
     return {};
 }
 
-std::unique_ptr<VoxelGrid> readDefault(const QString &path, Interrupter &interrupter, QString &error)
-{
-    return readVdb(path, QString(), interrupter, error);
-}
+Result<VoxelGrid> readDefault(const QString &path, Interrupter &interrupter) { return readVdb(path, QString(), interrupter); }
 
 } // namespace
 
@@ -522,7 +520,7 @@ VdbFormat::OpenVdb openVdbFunctions()
 Result<VdbFileInfo> inspectVdbInProcess(const QString &path)
 {
     initializeOpenVdb();
-    QString error;
+    Error error;
     if (!QFileInfo(path).isFile())
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: no such file").arg(path));
     if (const QString bad = badStructure(path); !bad.isEmpty())
@@ -533,17 +531,17 @@ Result<VdbFileInfo> inspectVdbInProcess(const QString &path)
         return describe(file);
     });
     if (!info)
-        return makeError(Error::Kind::Input, error);
+        return error;
     return std::move(*info);
 }
 
 Result<VoxelGrid> readVdbInProcess(const QString &path, const QString &shapeGrid, Interrupter &interrupter)
 {
     const InterrupterScope scope(interrupter, "Reading OpenVDB file");
-    QString error;
+    Error error;
     std::unique_ptr<VoxelGrid> grid = guarded(path, error, [&] { return readVdbFile(path, shapeGrid, interrupter, error); });
     if (!grid)
-        return makeError(error.contains(QLatin1String("cancelled")) ? Error::Kind::Cancelled : Error::Kind::Input, error);
+        return error;
     return std::move(*grid);
 }
 
@@ -556,15 +554,10 @@ Result<VdbFileInfo> inspectVdb(const QString &path)
     return inspectVdbInProcess(path);
 }
 
-std::unique_ptr<VoxelGrid> readVdb(const QString &path, const QString &shapeGrid, Interrupter &interrupter, QString &error)
+Result<VoxelGrid> readVdb(const QString &path, const QString &shapeGrid, Interrupter &interrupter)
 {
     const QString helper = vdbhelper::helper();
-    Result<VoxelGrid> grid = helper.isEmpty() ? readVdbInProcess(path, shapeGrid, interrupter) : vdbhelper::read(helper, path, shapeGrid, interrupter);
-    if (!grid) {
-        error = grid.error().message;
-        return nullptr;
-    }
-    return std::make_unique<VoxelGrid>(std::move(grid).value());
+    return helper.isEmpty() ? readVdbInProcess(path, shapeGrid, interrupter) : vdbhelper::read(helper, path, shapeGrid, interrupter);
 }
 
 } // namespace voxsmith

@@ -32,9 +32,9 @@ bool writeOpenVdbLevelSet(const VoxelGrid &grid, const std::vector<glm::vec3> *p
 /// (vdbhelper.h) where there is one, else in this process (inspectVdbInProcess()).
 Result<VdbFileInfo> inspectVdb(const QString &path);
 
-/// @brief Reads @p path into a grid, or returns null with @p error set: in the .vdb helper
-/// where there is one, else in this process (readVdbInProcess()).
-std::unique_ptr<VoxelGrid> readVdb(const QString &path, const QString &shapeGrid, Interrupter &interrupter, QString &error);
+/// @brief Reads @p path into a grid: in the .vdb helper where there is one, else in this
+/// process (readVdbInProcess()). A cancelled read is an Error of kind Cancelled.
+Result<VoxelGrid> readVdb(const QString &path, const QString &shapeGrid, Interrupter &interrupter);
 
 /// @brief inspectVdb() with OpenVDB in this process (what the helper runs).
 Result<VdbFileInfo> inspectVdbInProcess(const QString &path);

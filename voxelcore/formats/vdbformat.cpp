@@ -677,11 +677,7 @@ Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
     const OpenVdb vdb = openVdb(&why);
     if (!vdb.read)
         return makeError(Error::Kind::Unsupported, QStringLiteral("cannot read %1: %2").arg(path, why));
-    QString error;
-    std::unique_ptr<VoxelGrid> grid = vdb.read(path, interrupter, error);
-    if (!grid)
-        return makeError(error.contains(QLatin1String("cancelled")) ? Error::Kind::Cancelled : Error::Kind::Input, error);
-    return std::move(*grid);
+    return vdb.read(path, interrupter);
 }
 
 VOXSMITH_REGISTER_FORMAT(VdbFormat, 10)

@@ -55,8 +55,8 @@ public:
     /// that, the OpenVDB module is loaded on first use).
     struct OpenVdb
     {
-        /// Reads @p path into a grid, or returns null with @p error set.
-        std::unique_ptr<VoxelGrid> (*read)(const QString &path, Interrupter &interrupter, QString &error) = nullptr;
+        /// Reads @p path into a grid (a cancelled read: an Error of kind Cancelled).
+        Result<VoxelGrid> (*read)(const QString &path, Interrupter &interrupter) = nullptr;
         /// Writes a level set of @p grid's spec to @p device: from the triangles when
         /// @p positions is not null (already in the file's axes), else from the voxels.
         bool (*writeLevelSet)(const VoxelGrid &grid, const std::vector<glm::vec3> *positions,
