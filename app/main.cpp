@@ -21,6 +21,7 @@
 #include <QSurfaceFormat>
 #include <QTimer>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <optional>
@@ -165,6 +166,15 @@ int main(int argc, char **argv)
             QCoreApplication core(count, args.data());
             parser.process(core); // prints and exits
         }
+    }
+    // Without a display Qt would abort with its platform plugin's advice; one line says what
+    // to do instead. A platform asked for (QT_QPA_PLATFORM, -platform) is Qt's to try.
+    const bool platformGiven = !qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")
+        || std::any_of(argv + 1, argv + argc, [](const char *a) { return std::string_view(a) == "-platform"; });
+    if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY") && !platformGiven) {
+        std::fprintf(stderr, "voxsmith: no display to show the window on (DISPLAY and WAYLAND_DISPLAY are not set); "
+                             "voxsmith-cli converts files without one (voxsmith-cli --help)\n");
+        return 1;
     }
     QApplication app(argc, argv);
     QApplication::setWindowIcon(QIcon(QStringLiteral(":/icons/voxsmith.svg")));

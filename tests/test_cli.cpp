@@ -50,6 +50,7 @@ class TestCli : public QObject
     Q_OBJECT
 private Q_SLOTS:
     void initTestCase() { installOpenVdbReader(); }
+    void appWithoutADisplaySaysSo();
     void voxelizesAMesh();
     void voxelizesTheSample();
     void solidFill();
@@ -811,6 +812,28 @@ void TestCli::hostileInputTable()
     }
     for (const QString &f : QDir(dir).entryList(QDir::Files | QDir::Hidden))
         QVERIFY2(f.startsWith(QLatin1String("input.")) || f == QFileInfo(output).fileName(), qPrintable(f));
+}
+
+void TestCli::appWithoutADisplaySaysSo()
+{
+    // The desktop app with no display: one line that points to the command-line tool, exit 1,
+    // not Qt's abort (exit 134) with its advice to reinstall.
+    QProcess p;
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    for (const char *v : {"DISPLAY", "WAYLAND_DISPLAY", "QT_QPA_PLATFORM"})
+        env.remove(QString::fromLatin1(v));
+    p.setProcessEnvironment(env);
+    p.start(QStringLiteral(VOXSMITH_APP), {});
+    QVERIFY(p.waitForFinished(30000));
+    const QString err = QString::fromUtf8(p.readAllStandardError());
+    QCOMPARE(p.exitStatus(), QProcess::NormalExit);
+    QCOMPARE(p.exitCode(), 1);
+    QCOMPARE(err.count(QLatin1Char('\n')), 1);
+    QVERIFY2(err.contains(QLatin1String("no display")) && err.contains(QLatin1String("voxsmith-cli")), qPrintable(err));
+    // --version still answers without one.
+    p.start(QStringLiteral(VOXSMITH_APP), {QStringLiteral("--version")});
+    QVERIFY(p.waitForFinished(30000));
+    QCOMPARE(p.exitCode(), 0);
 }
 
 QTEST_GUILESS_MAIN(TestCli)

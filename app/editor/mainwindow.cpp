@@ -703,13 +703,18 @@ QString MainWindow::askFile(const QString &caption, const QString &filter, bool 
     return path;
 }
 
+void MainWindow::setFileActionsEnabled(bool on)
+{
+    for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_save, m_saveAs, m_exportVdb, m_exportAs})
+        a->setEnabled(on);
+}
+
 void MainWindow::runTask(const QString &label, std::function<void(Interrupter &)> work, std::function<void()> done)
 {
     if (m_task)
         return; // one piece of work at a time; the menus say so by being disabled
     m_task = new BackgroundTask(label, std::move(work), this);
-    for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_save, m_saveAs, m_exportVdb, m_exportAs})
-        a->setEnabled(false);
+    setFileActionsEnabled(false);
     m_voxelizeDock->voxelizeButton()->setEnabled(false);
     m_progress = new QProgressDialog(label, tr("Cancel"), 0, 100, this);
     m_progress->setWindowModality(Qt::WindowModal);
@@ -730,15 +735,13 @@ void MainWindow::runTask(const QString &label, std::function<void(Interrupter &)
         const QString label = m_task->label();
         m_task->deleteLater();
         m_task = nullptr;
-        for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_save, m_saveAs, m_exportVdb, m_exportAs})
-            a->setEnabled(true);
+        setFileActionsEnabled(true);
         if (outOfMemory)
             showError(tr("Out of memory"), tr("%1 ran out of memory and stopped. Your document is as it was; a lower resolution needs less.").arg(label));
         else
             done(); // may start the next task (loading a mesh goes on to voxelize it)
         if (m_task) {
-            for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_save, m_saveAs, m_exportVdb, m_exportAs})
-                a->setEnabled(false);
+            setFileActionsEnabled(false);
             return;
         }
         m_voxelizeDock->voxelizeButton()->setEnabled(m_document->mesh() != nullptr);

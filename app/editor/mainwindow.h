@@ -143,6 +143,8 @@ private:
     void makeEmptyDocument(int size);
     void editPreferences();
     void probeGpu();
+    /// @brief The file actions (New, Open, Save, Export...), off while background work runs.
+    void setFileActionsEnabled(bool on);
     void runTask(const QString &label, std::function<void(class Interrupter &)> work, std::function<void()> done);
     void showError(const QString &title, const QString &text);
     QString askFile(const QString &caption, const QString &filter, bool save, const QString &suggested = QString(),
