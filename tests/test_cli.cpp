@@ -639,8 +639,17 @@ void TestCli::importerFailuresAreContained()
         QVERIFY2(p.exitCode() != 0 && err.contains(QLatin1String("cancelled")) && !err.contains(QLatin1String("SIGINT")), qPrintable(err));
         QVERIFY(!QFile::exists(dir + QStringLiteral("/hang.vdb")));
     }
-    // A caller killed outright takes its helper with it: its watchdog was the caller.
+    // A caller killed outright takes its helper with it: its watchdog was the caller. The
+    // helper's answer file has no name, so nothing is left in shared memory either.
     {
+        auto answerFiles = [] {
+            QStringList names;
+            for (const QString &folder : {QStringLiteral("/dev/shm"), QDir::tempPath()})
+                for (const QString &f : QDir(folder).entryList({QStringLiteral("voxsmith-answer-*")}, QDir::Files))
+                    names << folder + QLatin1Char('/') + f;
+            return names;
+        };
+        const QStringList answersBefore = answerFiles();
         auto helpersOn = [](const QString &input) {
             int n = 0;
             for (const QString &pid : QDir(QStringLiteral("/proc")).entryList(QDir::Dirs)) {
@@ -654,9 +663,11 @@ void TestCli::importerFailuresAreContained()
         p.start(QStringLiteral(VOXSMITH_CLI), {QStringLiteral("voxelize"), hang, QStringLiteral("-r"), QStringLiteral("16"), QStringLiteral("-o"), dir + QStringLiteral("/hang.vdb")});
         QVERIFY(p.waitForStarted());
         QTRY_COMPARE_WITH_TIMEOUT(helpersOn(hang), 1, 10000);
+        QCOMPARE(answerFiles(), answersBefore); // while the helper works
         ::kill(pid_t(p.processId()), SIGKILL);
         QVERIFY(p.waitForFinished(10000));
         QTRY_COMPARE_WITH_TIMEOUT(helpersOn(hang), 0, 5000);
+        QCOMPARE(answerFiles(), answersBefore);
     }
     // A .vdb on which OpenVDB overflows a heap buffer (tests/hostile/vdb): the .vdb helper ends.
     const QString crasher = QStringLiteral(VOXSMITH_SOURCE_DIR "/tests/hostile/vdb/leaf-byte-25810.vdb");

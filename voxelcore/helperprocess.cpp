@@ -7,9 +7,10 @@
 #include <QFile>
 #include <QFileInfo>
 #include <QProcess>
-#include <QTemporaryFile>
-
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/prctl.h>
+#include <sys/stat.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -79,20 +80,53 @@ Error outOfMemory(const Job &job)
                                              .arg(job.input, job.library).arg(double(job.limits.memoryBytes) / double(1ull << 30), 0, 'f', 1));
 }
 
+namespace {
+
+/// A file for the helper's answer that has no name (O_TMPFILE; where the file system has no
+/// such files, a name removed at once): however the caller ends, even killed, nothing is left
+/// behind. The descriptor closes on exec except in the helper, which opens /dev/fd/N.
+int answerFile(const QString &folder)
+{
+    const QByteArray dir = QFile::encodeName(folder);
+    int fd = ::open(dir.constData(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
+    if (fd >= 0)
+        return fd;
+    QByteArray name = dir + "/voxsmith-answer-XXXXXX";
+    fd = ::mkostemp(name.data(), O_CLOEXEC);
+    if (fd >= 0)
+        ::unlink(name.constData());
+    return fd;
+}
+
+/// Closes a descriptor when it goes out of scope.
+struct Descriptor
+{
+    int fd;
+    ~Descriptor()
+    {
+        if (fd >= 0)
+            ::close(fd);
+    }
+};
+
+} // namespace
+
 Result<void> run(const Job &job, Interrupter &interrupter, const std::function<void(const char *, std::size_t)> &answer)
 {
     // The answer goes through shared memory where there is some (/dev/shm is tmpfs).
     const QString folder = QFileInfo(QStringLiteral("/dev/shm")).isWritable() ? QStringLiteral("/dev/shm") : QDir::tempPath();
-    QTemporaryFile file(folder + QStringLiteral("/voxsmith-answer-XXXXXX"));
-    if (!file.open())
+    const Descriptor file{answerFile(folder)};
+    if (file.fd < 0)
         return makeError(Error::Kind::Internal, QStringLiteral("cannot create a file for the helper's answer in %1").arg(folder));
+    const int fd = file.fd;
 
     QProcess p;
     p.setProgram(job.program);
-    p.setArguments(QStringList{job.input, file.fileName()} + job.options);
+    p.setArguments(QStringList{job.input, QStringLiteral("/dev/fd/%1").arg(fd)} + job.options);
     p.setStandardInputFile(QProcess::nullDevice());
     const rlim_t memory = rlim_t(job.limits.memoryBytes);
-    p.setChildProcessModifier([memory] {
+    p.setChildProcessModifier([memory, fd] {
+        ::fcntl(fd, F_SETFD, 0); // the helper keeps the answer's descriptor across exec
 #ifndef VOXSMITH_ASAN
         // An address-space limit; AddressSanitizer's shadow memory needs terabytes of it.
         const rlimit rl{memory, memory};
@@ -134,20 +168,27 @@ Result<void> run(const Job &job, Interrupter &interrupter, const std::function<v
     }
     if (p.exitCode() == OutOfMemoryExit)
         return outOfMemory(job);
-    const qint64 size = file.size();
+    struct stat st {};
+    const qint64 size = ::fstat(fd, &st) == 0 ? qint64(st.st_size) : -1;
     if (p.exitCode() != 0 || size <= 0)
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2 failed on it (exit status %3)%4")
                                                  .arg(job.input, job.library).arg(p.exitCode()).arg(detail));
     // Mapped, not read: a large grid is not copied once more on its way in.
-    const uchar *data = file.map(0, size);
-    if (!data) {
-        const QByteArray bytes = file.readAll();
-        if (bytes.size() != size)
+    void *data = ::mmap(nullptr, std::size_t(size), PROT_READ, MAP_SHARED, fd, 0);
+    if (data == MAP_FAILED) {
+        QByteArray bytes(size, Qt::Uninitialized);
+        if (::pread(fd, bytes.data(), std::size_t(size), 0) != size)
             return makeError(Error::Kind::Internal, QStringLiteral("cannot read the helper's answer for %1").arg(job.input));
         answer(bytes.constData(), std::size_t(bytes.size()));
         return {};
     }
-    answer(reinterpret_cast<const char *>(data), std::size_t(size));
+    struct Unmap
+    {
+        void *data;
+        std::size_t size;
+        ~Unmap() { ::munmap(data, size); }
+    } unmap{data, std::size_t(size)};
+    answer(static_cast<const char *>(data), std::size_t(size));
     return {};
 }
 
