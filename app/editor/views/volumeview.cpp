@@ -1,9 +1,9 @@
 #include "views/volumeview.h"
-#include "tools/edittool.h"
 
 #include <QVBoxLayout>
 
 #include "document/editops.h"
+#include "tools/edittool.h"
 #include "views/viewfocus.h"
 #include "voxelize/voxelizer.h"
 
@@ -243,7 +243,15 @@ VolumeView::VolumeView(Document *document, ToolBox *tools, QWidget *parent)
             requestFrame();
     });
     setCursor(tools->current()->cursor());
-    connect(tools, &ToolBox::previewChanged, this, &VolumeView::requestFrame);
+    // Of a tool's preview this view draws the corner picked in 3D: a box dragged in a slice
+    // costs it no frame (a frame can take long on a software renderer).
+    connect(tools, &ToolBox::previewChanged, this, [this] {
+        const std::optional<glm::ivec3> corner = m_tools->current()->preview().corner;
+        if (corner != m_shownCorner) {
+            m_shownCorner = corner;
+            requestFrame();
+        }
+    });
 }
 
 VolumeView::~VolumeView()

@@ -219,6 +219,7 @@ private:
     std::size_t m_glFaceCapacity[FaceBuffer::Sides] = {};
     bool m_tooling = false;      // the left button is applying a tool
     bool m_showPlanes = true;
+    std::optional<glm::ivec3> m_shownCorner; // the tool's 3D corner the last requested frame shows
     bool m_settingHover = false, m_hoverIsMine = false, m_hoverDrawn = false;
     bool m_paintAfterStroke = false; // a slow full-detail paint waits for another view's stroke to end
     bool m_meshDirty = true;
