@@ -160,6 +160,15 @@ void MainWindow::createDocks()
 
 void MainWindow::createActions()
 {
+    createFileMenu();
+    createEditMenu();
+    createToolsMenu();
+    createViewMenu();
+    createHelpMenu();
+}
+
+void MainWindow::createFileMenu()
+{
     QMenu *file = menuBar()->addMenu(tr("&File"));
     m_new = file->addAction(tr("&New..."), this, [this] {
         if (m_task || !maybeSave(tr("starting a new document"), [this] { m_new->trigger(); }))
@@ -213,7 +222,10 @@ void MainWindow::createActions()
     file->addSeparator();
     QAction *quit = file->addAction(tr("&Quit"), this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
+}
 
+void MainWindow::createEditMenu()
+{
     QMenu *edit = menuBar()->addMenu(tr("&Edit"));
     QAction *undo = m_document->undoStack()->createUndoAction(this, tr("&Undo"));
     undo->setObjectName(QStringLiteral("UndoAction"));
@@ -236,7 +248,10 @@ void MainWindow::createActions()
     clear->setObjectName(QStringLiteral("ClearSelectionAction"));
     edit->addSeparator();
     edit->addAction(tr("&Preferences..."), this, &MainWindow::editPreferences)->setMenuRole(QAction::PreferencesRole);
+}
 
+void MainWindow::createToolsMenu()
+{
     // Tools: one exclusive group, in the Tools menu and the toolbar, a key each, from the registry.
     QMenu *tools = menuBar()->addMenu(tr("&Tools"));
     m_toolActions = new QActionGroup(this);
@@ -261,7 +276,10 @@ void MainWindow::createActions()
     bigger->setShortcut(Qt::Key_BracketRight);
     QAction *smaller = tools->addAction(tr("S&maller Brush"), this, [this] { m_state->setBrushSize(m_state->brushSize() - 1); });
     smaller->setShortcut(Qt::Key_BracketLeft);
+}
 
+void MainWindow::createViewMenu()
+{
     QMenu *view = menuBar()->addMenu(tr("&View"));
     QAction *frame = view->addAction(tr("&Frame All"), m_volume, &VolumeView::frameAll);
     frame->setShortcut(Qt::Key_F);
@@ -344,7 +362,10 @@ void MainWindow::createActions()
     view->addAction(m_palette->toggleViewAction());
     for (QDockWidget *d : findChildren<QDockWidget *>(QStringLiteral("UndoHistoryDock")))
         view->addAction(d->toggleViewAction());
+}
 
+void MainWindow::createHelpMenu()
+{
     QMenu *help = menuBar()->addMenu(tr("&Help"));
     QAction *guide = help->addAction(tr("&User Guide"), this, &MainWindow::showUserGuide);
     guide->setShortcut(QKeySequence::HelpContents);

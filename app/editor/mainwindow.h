@@ -128,7 +128,13 @@ protected:
     void dropEvent(QDropEvent *e) override;
 
 private:
+    /// @brief The menus and their actions, a function a menu.
     void createActions();
+    void createFileMenu();
+    void createEditMenu();
+    void createToolsMenu();
+    void createViewMenu();
+    void createHelpMenu();
     void createDocks();
     void createToolBars();
     /// @brief Asks "Save the changes before @p doing?" where there are unsaved changes.

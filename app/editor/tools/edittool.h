@@ -130,7 +130,7 @@ struct ToolInfo
     QString menuText() const;
     QString statusTip() const;
     QString toolTip() const;
-    /// @brief The tool's icon: the icon theme's (when it has one) over ours in resources/icons/tools.
+    /// @brief The tool's icon, ours (resources/icons/tools/ID.svg): icon themes have no voxel tools.
     QIcon icon() const;
 };
 
