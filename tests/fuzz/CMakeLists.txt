@@ -34,3 +34,12 @@ foreach(target obj vox binvox scene)
     endif()
     set_tests_properties(fuzz_${target}_replay PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 endforeach()
+
+# A target leaves nothing in /dev/shm once it exits (its inputs' folder goes with it).
+if(VOXSMITH_FUZZ)
+    set(replay_only -runs=0)
+endif()
+add_test(NAME fuzz_inputs_removed COMMAND bash -c
+    "\"$0\" ${replay_only} \"$1\" >/dev/null 2>&1 & pid=$!; wait $pid || exit 1; for d in /dev/shm /tmp; do [ ! -e $d/voxsmith-fuzz-$pid ] || { echo \"left $d/voxsmith-fuzz-$pid\"; exit 1; }; done"
+    $<TARGET_FILE:fuzz_vox> ${CMAKE_CURRENT_SOURCE_DIR}/corpus/vox)
+set_tests_properties(fuzz_inputs_removed PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen")

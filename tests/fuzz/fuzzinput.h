@@ -13,16 +13,27 @@
 
 namespace voxsmith::fuzz {
 
-/// @brief Writes one input to a file named @p name in a folder of this process (in /dev/shm
-/// where it exists, so that each run costs no disk write) and returns its path.
+/// @brief The folder of this process's inputs (in /dev/shm where it exists, so that each run
+/// costs no disk write), removed with what is in it when the process exits.
+struct InputFolder
+{
+    QString path;
+    InputFolder()
+    {
+        const QString base = QDir(QStringLiteral("/dev/shm")).exists() ? QStringLiteral("/dev/shm") : QDir::tempPath();
+        path = QStringLiteral("%1/voxsmith-fuzz-%2").arg(base).arg(::getpid());
+        QDir().mkpath(path);
+    }
+    ~InputFolder() { QDir(path).removeRecursively(); }
+    InputFolder(const InputFolder &) = delete;
+    InputFolder &operator=(const InputFolder &) = delete;
+};
+
+/// @brief Writes one input to a file named @p name in this process's folder and returns its path.
 inline QString writeInput(const std::uint8_t *data, std::size_t size, const char *name)
 {
-    static const QString dir = [] {
-        const QString base = QDir(QStringLiteral("/dev/shm")).exists() ? QStringLiteral("/dev/shm") : QDir::tempPath();
-        const QString d = QStringLiteral("%1/voxsmith-fuzz-%2").arg(base).arg(::getpid());
-        QDir().mkpath(d);
-        return d;
-    }();
+    static const InputFolder folder;
+    const QString &dir = folder.path;
     const QString path = dir + QLatin1Char('/') + QLatin1String(name);
     QFile f(path);
     if (f.open(QIODevice::WriteOnly | QIODevice::Truncate))
