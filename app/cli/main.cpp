@@ -338,7 +338,8 @@ int runBatch(const QStringList &inputs, const QString &outDir, const QString &ex
     return failed ? ExitFailure : ExitOk;
 }
 
-int runVoxelize(const QStringList &args)
+/// @brief What `voxelize` was asked: inputs, output, options.
+struct VoxelizeArgs
 {
     QStringList inputs;
     QString output, formatExt;
@@ -346,6 +347,18 @@ int runVoxelize(const QStringList &args)
     int jobs = 1;
     VoxelizeOptions options;
     QMap<QString, QString> formatValues;
+};
+
+/// @brief Reads `voxelize`'s arguments into @p parsed. Returns the exit status of a usage error
+/// (said on stderr), or nothing when they are good.
+std::optional<int> parseVoxelizeArgs(const QStringList &args, VoxelizeArgs &parsed)
+{
+    QStringList &inputs = parsed.inputs;
+    QString &output = parsed.output, &formatExt = parsed.formatExt;
+    bool &sample = parsed.sample, &stats = parsed.stats, &rasterGiven = parsed.rasterGiven;
+    int &jobs = parsed.jobs;
+    VoxelizeOptions &options = parsed.options;
+    QMap<QString, QString> &formatValues = parsed.formatValues;
     const QStringList formatKeys = formatOptionKeys();
     for (int i = 0; i < args.size(); ++i) {
         const QString &a = args[i];
@@ -421,35 +434,35 @@ int runVoxelize(const QStringList &args)
     if (rasterGiven && options.backend == Backend::Cpu)
         printErr(QStringLiteral("note: --raster applies to the GPU backend; the CPU backend is exact and has no raster mode"));
 
-    // A batch: several inputs, a folder of meshes, or a folder to write into (-o out/).
-    const bool batch = inputs.size() > 1 || (inputs.size() == 1 && QFileInfo(inputs.first()).isDir()) || QFileInfo(output).isDir()
-        || output.endsWith(QLatin1Char('/'));
-    if (batch) {
-        if (!formatExt.isEmpty() && !FormatRegistry::forPath(QStringLiteral("x.") + formatExt, VoxelFormat::Write))
-            return usageError(QStringLiteral("--format %1: use one of %2").arg(formatExt, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
-        if (formatExt.isEmpty() && FormatRegistry::forPath(output, VoxelFormat::Write) && !QFileInfo(output).isDir())
-            return usageError(QStringLiteral("with several inputs, -o is a folder (and --format picks the format), not the file '%1'").arg(output));
-        if (QFileInfo(output).exists() && !QFileInfo(output).isDir())
-            return usageError(QStringLiteral("with several inputs, -o is a folder; %1 is a file").arg(output));
-        const QString ext = formatExt.isEmpty() ? QStringLiteral("vdb") : formatExt;
-        const QString why = checkFormatOptions(*FormatRegistry::forPath(QStringLiteral("x.") + ext, VoxelFormat::Write), formatValues);
-        if (!why.isEmpty())
-            return usageError(why);
-        return runBatch(inputs, output, ext, jobs, options, formatValues);
-    }
-    if (!formatExt.isEmpty())
-        return usageError(QStringLiteral("--format is for a batch (several inputs or a folder); for one file, the output's extension picks the format"));
-    std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(output, VoxelFormat::Write);
-    if (!format)
-        return usageError(QStringLiteral("cannot tell the output format from '%1': use one of the extensions %2")
-                              .arg(output, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
-    if (const QString why = checkFormatOptions(*format, formatValues); !why.isEmpty())
-        return usageError(why);
-    const QString input = inputs.value(0);
-    // The output is checked before any work: a bad one fails at once, not after voxelizing.
-    if (Result<void> ok = checkOutputPath(output, {input}); !ok)
-        return failure(ok.error().message);
+    return std::nullopt;
+}
 
+/// @brief Prints --stats's stage lines for one conversion.
+void printVoxelizeStats(const TriangleMesh &mesh, const VoxelGrid &grid, const VoxelizeStats &vstats, const VoxelFormat &format,
+                        double loadSeconds, double voxelizeSeconds, double writeSeconds)
+{
+    std::printf("  load      %8.3f s  (%zu vertices, %zu textures, %llu degenerate triangles)\n", loadSeconds,
+                mesh.vertexCount(), mesh.textures().size(), static_cast<unsigned long long>(mesh.report().degenerate));
+    std::printf("  voxelize  %8.3f s  (setup %.3f, voxelize %.3f, readback %.3f, sparse build %.3f)\n", voxelizeSeconds,
+                vstats.setupSeconds, vstats.voxelizeSeconds, vstats.readbackSeconds, vstats.buildSeconds);
+    if (!vstats.fillMethod.isEmpty())
+        std::printf("  fill      %8.3f s  (%s; %s; %zu tiles of 8^3)\n", vstats.fillSeconds, qPrintable(vstats.fillMethod),
+                    qPrintable(vstats.fillDetail), grid.tileCount());
+    if (!vstats.raster.isEmpty())
+        std::printf("  gpu       raster %s, %d pass(es), %llu fragments, peak GPU memory %s\n", qPrintable(vstats.raster),
+                    vstats.passes, static_cast<unsigned long long>(vstats.fragments), qPrintable(megabytes(double(vstats.peakGpuBytes))));
+    std::printf("  write     %8.3f s  (%s)\n", writeSeconds, qPrintable(format.name()));
+    std::printf("  memory    grid %s, mesh %s, peak process %s\n", qPrintable(megabytes(double(grid.memoryUsage()))),
+                qPrintable(megabytes(double(mesh.memoryUsage()))), qPrintable(megabytes(double(peakResidentBytes()))));
+}
+
+/// @brief Voxelizes one mesh (or the sample) into @p a.output with @p format: load,
+/// voxelize, write, then the summary line (and --stats).
+int voxelizeOne(const VoxelizeArgs &a, VoxelFormat &format)
+{
+    const QString input = a.inputs.value(0);
+    const bool sample = a.sample;
+    const VoxelizeOptions &options = a.options;
     const auto t0 = std::chrono::steady_clock::now();
     CliInterrupter interrupter;
     TriangleMesh mesh;
@@ -478,9 +491,9 @@ int runVoxelize(const QStringList &args)
 
     const auto t2 = std::chrono::steady_clock::now();
     WriteOptions wo;
-    wo.values = formatValues;
+    wo.values = a.formatValues;
     wo.mesh = &mesh;
-    Result<WriteReport> written = format->write(grid.value(), output, wo, interrupter);
+    Result<WriteReport> written = format.write(grid.value(), a.output, wo, interrupter);
     if (!written)
         return failure(written.error().message);
     printReport(written.value());
@@ -491,22 +504,46 @@ int runVoxelize(const QStringList &args)
     std::printf("%zu triangles -> %llu voxels, grid %dx%dx%d, %.3f s (%s backend) -> %s\n", mesh.triangleCount(),
                 static_cast<unsigned long long>(grid->voxelCount()), d.x, d.y, d.z, total, qPrintable(vstats.backend),
                 qPrintable(written->files.join(QStringLiteral(", "))));
-    if (stats) {
-        std::printf("  load      %8.3f s  (%zu vertices, %zu textures, %llu degenerate triangles)\n", loadSeconds,
-                    mesh.vertexCount(), mesh.textures().size(), static_cast<unsigned long long>(mesh.report().degenerate));
-        std::printf("  voxelize  %8.3f s  (setup %.3f, voxelize %.3f, readback %.3f, sparse build %.3f)\n", voxelizeSeconds,
-                    vstats.setupSeconds, vstats.voxelizeSeconds, vstats.readbackSeconds, vstats.buildSeconds);
-        if (!vstats.fillMethod.isEmpty())
-            std::printf("  fill      %8.3f s  (%s; %s; %zu tiles of 8^3)\n", vstats.fillSeconds, qPrintable(vstats.fillMethod),
-                        qPrintable(vstats.fillDetail), grid->tileCount());
-        if (!vstats.raster.isEmpty())
-            std::printf("  gpu       raster %s, %d pass(es), %llu fragments, peak GPU memory %s\n", qPrintable(vstats.raster),
-                        vstats.passes, static_cast<unsigned long long>(vstats.fragments), qPrintable(megabytes(double(vstats.peakGpuBytes))));
-        std::printf("  write     %8.3f s  (%s)\n", writeSeconds, qPrintable(format->name()));
-        std::printf("  memory    grid %s, mesh %s, peak process %s\n", qPrintable(megabytes(double(grid->memoryUsage()))),
-                    qPrintable(megabytes(double(mesh.memoryUsage()))), qPrintable(megabytes(double(peakResidentBytes()))));
-    }
+    if (a.stats)
+        printVoxelizeStats(mesh, grid.value(), vstats, format, loadSeconds, voxelizeSeconds, writeSeconds);
     return ExitOk;
+}
+
+int runVoxelize(const QStringList &args)
+{
+    VoxelizeArgs a;
+    if (const std::optional<int> refused = parseVoxelizeArgs(args, a))
+        return *refused;
+    const QStringList &inputs = a.inputs;
+    const QString &output = a.output, &formatExt = a.formatExt;
+    // A batch: several inputs, a folder of meshes, or a folder to write into (-o out/).
+    const bool batch = inputs.size() > 1 || (inputs.size() == 1 && QFileInfo(inputs.first()).isDir()) || QFileInfo(output).isDir()
+        || output.endsWith(QLatin1Char('/'));
+    if (batch) {
+        if (!formatExt.isEmpty() && !FormatRegistry::forPath(QStringLiteral("x.") + formatExt, VoxelFormat::Write))
+            return usageError(QStringLiteral("--format %1: use one of %2").arg(formatExt, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
+        if (formatExt.isEmpty() && FormatRegistry::forPath(output, VoxelFormat::Write) && !QFileInfo(output).isDir())
+            return usageError(QStringLiteral("with several inputs, -o is a folder (and --format picks the format), not the file '%1'").arg(output));
+        if (QFileInfo(output).exists() && !QFileInfo(output).isDir())
+            return usageError(QStringLiteral("with several inputs, -o is a folder; %1 is a file").arg(output));
+        const QString ext = formatExt.isEmpty() ? QStringLiteral("vdb") : formatExt;
+        const QString why = checkFormatOptions(*FormatRegistry::forPath(QStringLiteral("x.") + ext, VoxelFormat::Write), a.formatValues);
+        if (!why.isEmpty())
+            return usageError(why);
+        return runBatch(inputs, output, ext, a.jobs, a.options, a.formatValues);
+    }
+    if (!formatExt.isEmpty())
+        return usageError(QStringLiteral("--format is for a batch (several inputs or a folder); for one file, the output's extension picks the format"));
+    std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(output, VoxelFormat::Write);
+    if (!format)
+        return usageError(QStringLiteral("cannot tell the output format from '%1': use one of the extensions %2")
+                              .arg(output, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
+    if (const QString why = checkFormatOptions(*format, a.formatValues); !why.isEmpty())
+        return usageError(why);
+    // The output is checked before any work: a bad one fails at once, not after voxelizing.
+    if (Result<void> ok = checkOutputPath(output, {inputs.value(0)}); !ok)
+        return failure(ok.error().message);
+    return voxelizeOne(a, *format);
 }
 
 int runConvert(const QStringList &args)
