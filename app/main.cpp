@@ -114,6 +114,54 @@ void measureFps(MainWindow *w)
     std::printf("3D view %dx%d: %.1f fps full detail (%zu faces in %zu rectangles), %.1f fps while moving; slice view %dx%d scrubbing %.1f fps; %s\n",
                 v->width(), v->height(), still, v->faceCount(), rectangles, moving, s->width(), s->height(), slices, qPrintable(w->statusSummary()));
 }
+/// What a scripted run (a screenshot, a measurement) does once the window is idle.
+struct ScriptedRun
+{
+    QString screenshot;
+    bool measureFps = false, measureFirstPicture = false, measureEdits = false;
+    int delayMs = 500;
+    QSize viewSize; ///< the 3D view's size to reach first, if valid
+};
+
+/// Saves the window to @p path, the 3D view's frame painted in (it draws in a native window of
+/// its own, which a widget grab leaves out). False, said on stderr, when it cannot be written.
+bool saveScreenshot(MainWindow &window, const QString &path)
+{
+    QPixmap pix = window.grab();
+    if (window.volumeView()->isVisible()) {
+        QPainter painter(&pix);
+        painter.drawImage(window.volumeView()->mapTo(&window, QPoint(0, 0)), window.volumeView()->grabFramebuffer());
+    }
+    if (pix.save(path))
+        return true;
+    std::fprintf(stderr, "error: cannot write %s\n", qPrintable(path));
+    return false;
+}
+
+/// Once the window's work is done (and @p run's delay has passed): sizes the 3D view, measures,
+/// takes the screenshot and quits.
+void scheduleScriptedRun(MainWindow &window, const ScriptedRun &run)
+{
+    whenIdle(&window, [&window, run] {
+        QTimer::singleShot(run.delayMs, &window, [&window, run] {
+            for (int i = 0; i < 12 && run.viewSize.isValid() && window.volumeView()->size() != run.viewSize; ++i) {
+                window.resize(window.size() + run.viewSize - window.volumeView()->size());
+                QApplication::processEvents();
+            }
+            if (run.measureFps)
+                measureFps(&window);
+            if (run.measureFirstPicture)
+                printFirstPicture();
+            if (run.measureEdits)
+                measureEdits(&window);
+            if (!run.screenshot.isEmpty() && !saveScreenshot(window, run.screenshot)) {
+                QApplication::exit(1);
+                return;
+            }
+            QApplication::quit();
+        });
+    });
+}
 } // namespace
 
 int main(int argc, char **argv)
@@ -244,42 +292,15 @@ int main(int argc, char **argv)
     }
 
     if (scripted) {
-        const QString shot = parser.value(screenshot);
-        const bool measure = parser.isSet(fps);
-        const bool measureFirst = parser.isSet(firstPicture) && !measure; // --measure-fps prints it too
-        const bool measureEditing = parser.isSet(edits);
-        const int delayMs = 500 + int(1000.0 * std::max(0.0, parser.value(shotDelay).toDouble()));
+        ScriptedRun run;
+        run.screenshot = parser.value(screenshot);
+        run.measureFps = parser.isSet(fps);
+        run.measureFirstPicture = parser.isSet(firstPicture) && !run.measureFps; // --measure-fps prints it too
+        run.measureEdits = parser.isSet(edits);
+        run.delayMs = 500 + int(1000.0 * std::max(0.0, parser.value(shotDelay).toDouble()));
         const QStringList vwh = parser.value(viewSize).split(QLatin1Char('x'));
-        const QSize wantView = vwh.size() == 2 ? QSize(vwh[0].toInt(), vwh[1].toInt()) : QSize();
-        whenIdle(&window, [&window, shot, measure, measureFirst, measureEditing, wantView, delayMs] {
-            QTimer::singleShot(delayMs, &window, [&window, shot, measure, measureFirst, measureEditing, wantView] {
-                for (int i = 0; i < 12 && wantView.isValid() && window.volumeView()->size() != wantView; ++i) {
-                    window.resize(window.size() + wantView - window.volumeView()->size());
-                    QApplication::processEvents();
-                }
-                if (measure)
-                    measureFps(&window);
-                if (measureFirst)
-                    printFirstPicture();
-                if (measureEditing)
-                    measureEdits(&window);
-                if (!shot.isEmpty()) {
-                    // The 3D view draws in a native window of its own, which a widget grab
-                    // leaves out: paint its frame in.
-                    QPixmap pix = window.grab();
-                    if (window.volumeView()->isVisible()) {
-                        QPainter painter(&pix);
-                        painter.drawImage(window.volumeView()->mapTo(&window, QPoint(0, 0)), window.volumeView()->grabFramebuffer());
-                    }
-                    if (!pix.save(shot)) {
-                        std::fprintf(stderr, "error: cannot write %s\n", qPrintable(shot));
-                        QApplication::exit(1);
-                        return;
-                    }
-                }
-                QApplication::quit();
-            });
-        });
+        run.viewSize = vwh.size() == 2 ? QSize(vwh[0].toInt(), vwh[1].toInt()) : QSize();
+        scheduleScriptedRun(window, run);
     }
     return app.exec();
 }
