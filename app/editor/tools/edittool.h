@@ -6,6 +6,7 @@
 #include "document/document.h"
 #include "document/editorstate.h"
 
+#include <QIcon>
 #include <QKeySequence>
 #include <QObject>
 #include <QPointF>
@@ -16,6 +17,7 @@
 #include <memory>
 #include <optional>
 #include <unordered_set>
+#include <vector>
 
 class QAction;
 
