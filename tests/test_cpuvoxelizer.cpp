@@ -508,7 +508,7 @@ void TestCpuVoxelizer::optionsRoundTripAsText()
     VoxelizeOptions o;
     const VoxelizeOptions before = o;
     for (const auto &[key, value] : {std::pair{"backend", "quantum"}, {"raster", "plain (three axes)"}, {"colour", "yes"}, {"voxelSize", "-1"},
-                                     {"interiorColour", "#12"}, {"resolution", "many"}, {"nonsense", "1"}})
+                                     {"interior", "#12"}, {"resolution", "many"}, {"nonsense", "1"}})
         QVERIFY2(!setOptionFromText(o, QString::fromLatin1(key), QString::fromLatin1(value)), key);
     QVERIFY(sameOptions(o, before));
     QVERIFY(setOptionFromText(o, QStringLiteral("resolution"), QStringLiteral("100000")));

@@ -140,6 +140,7 @@ private Q_SLOTS:
     void newDocumentIsAnEmptyGrid();
     void autosaveIntervalIsAPreference();
     void helpAndVersionNeedNoDisplay();
+    void oldSettingsKeepTheInteriorColour();
     void sampleKeepsTheUsersResolution();
     void rasterChoiceFollowsTheBackend();
     void estimateMatchesTheVoxelization();
@@ -1682,6 +1683,26 @@ void TestMainWindow::helpAndVersionNeedNoDisplay()
     }
 }
 
+void TestMainWindow::oldSettingsKeepTheInteriorColour()
+{
+    // Settings from before the options' text form: the interior colour packed as #aabbggrr
+    // under "interiorColour". It reads as that colour, and is written back as "interior".
+    QSettings().setValue(QStringLiteral("interiorColour"), QStringLiteral("#80c04020"));
+    {
+        MainWindow w;
+        QCOMPARE(w.voxelizeDock()->options().fillColour, std::optional<Rgba8>(Rgba8{0x20, 0x40, 0xc0, 0x80}));
+        QVERIFY(w.close());
+    }
+    QVERIFY(!QSettings().contains(QStringLiteral("interiorColour")));
+    QCOMPARE(QSettings().value(QStringLiteral("interior")).toString(), QStringLiteral("#2040c080"));
+    {
+        MainWindow w; // and the new key reads back the same
+        QCOMPARE(w.voxelizeDock()->options().fillColour, std::optional<Rgba8>(Rgba8{0x20, 0x40, 0xc0, 0x80}));
+        QVERIFY(w.close());
+    }
+    QSettings().remove(QStringLiteral("interior"));
+}
+
 void TestMainWindow::sampleKeepsTheUsersResolution()
 {
     QSettings().setValue(QStringLiteral("resolution"), 300);
@@ -1726,7 +1747,7 @@ void TestMainWindow::solidFillFromTheDock()
     {
         ~Restore()
         {
-            for (const char *k : {"fill", "inside", "interiorColour", "resolution", "backend"})
+            for (const char *k : {"fill", "inside", "interior", "interiorColour", "resolution", "backend"})
                 QSettings().remove(QString::fromLatin1(k));
         }
     } restore;

@@ -48,8 +48,8 @@ const OptionFlag *optionFlag(const QString &a)
         {"--inside", "inside", "%1 takes auto, winding, parity or flood, not '%2'"},
         {"--color", "colourMode", "%1 takes mean or dominant, not '%2'"},
         {"--colour", "colourMode", "%1 takes mean or dominant, not '%2'"},
-        {"--fill-color", "interiorColour", "%1 takes a colour as #rrggbb or r,g,b, not '%2'"},
-        {"--fill-colour", "interiorColour", "%1 takes a colour as #rrggbb or r,g,b, not '%2'"},
+        {"--fill-color", "interior", "%1 takes a colour as #rrggbb or r,g,b, not '%2'"},
+        {"--fill-colour", "interior", "%1 takes a colour as #rrggbb or r,g,b, not '%2'"},
     };
     for (const OptionFlag &f : flags)
         if (a == QLatin1String(f.flag))

@@ -612,8 +612,9 @@ void MainWindow::openVdb(const QString &abs, bool recovered)
                 if (document) {
                     m_document->restoreState(grid, *m_state, m_voxelizeDock->options());
                     m_voxelizeDock->setOptions(m_document->voxelizeOptions()); // for Voxelize Again
-                } else
+                } else {
                     m_document->setOrigin(QString());
+                }
                 const QString meshPath = m_document->meshPath();
                 m_lastVoxelizeSeconds = -1.0; // the status line has no voxelize time for a file
                 m_voxelizeDock->setNote(QString());
@@ -1232,6 +1233,11 @@ void MainWindow::readSettings()
     VoxelizeOptions o = m_voxelizeDock->options();
     for (const QString &key : s.childKeys())
         setOptionFromText(o, key, s.value(key).toString());
+    // Settings written before the text form kept the interior colour as "interiorColour",
+    // packed as documents keep colours; writeSettings() replaces it with "interior".
+    if (!s.contains(settingsKey("interior")))
+        if (const auto old = parsePackedColourName(s.value(settingsKey("interiorColour")).toString()))
+            o.fillColour = old;
     m_voxelizeDock->setOptions(o);
     rebuildRecentMenu();
     m_autosaver->setInterval(s.value(settingsKey("autosaveMinutes"), DefaultAutosaveMinutes).toInt() * 60);
@@ -1251,7 +1257,8 @@ void MainWindow::writeSettings()
     for (int axis = 0; axis < 3; ++axis)
         s.setValue(QStringLiteral("sliceZoom/%1").arg(axis), m_slices[axis]->view()->zoomState());
     // What the options leave out (no interior colour, no voxel size) is not kept either.
-    s.remove(QStringLiteral("interiorColour"));
+    s.remove(QStringLiteral("interiorColour")); // the old settings' key
+    s.remove(QStringLiteral("interior"));
     s.remove(QStringLiteral("voxelSize"));
     for (const auto &[key, value] : optionsToText(m_voxelizeDock->options()))
         s.setValue(key, value);

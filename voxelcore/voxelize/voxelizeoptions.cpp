@@ -164,7 +164,7 @@ QList<std::pair<QString, QString>> optionsToText(const VoxelizeOptions &o)
     t.append({QStringLiteral("fill"), toString(o.fill)});
     t.append({QStringLiteral("inside"), toString(o.inside)});
     if (o.fillColour)
-        t.append({QStringLiteral("interiorColour"), colourText(*o.fillColour)});
+        t.append({QStringLiteral("interior"), colourText(*o.fillColour)});
     t.append({QStringLiteral("colour"), boolText(o.colour)});
     t.append({QStringLiteral("colourMode"), toString(o.colourMode)});
     t.append({QStringLiteral("normals"), boolText(o.normals)});
@@ -198,7 +198,7 @@ bool setOptionFromText(VoxelizeOptions &o, const QString &key, const QString &va
         return assign(o.fill, parseFillMode(value));
     if (key == QLatin1String("inside"))
         return assign(o.inside, parseInsideMethod(value));
-    if (key == QLatin1String("interiorColour")) {
+    if (key == QLatin1String("interior")) {
         const std::optional<Rgba8> c = parseColour(value);
         if (c)
             o.fillColour = c;

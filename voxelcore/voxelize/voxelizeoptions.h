@@ -104,7 +104,7 @@ QString colourText(Rgba8 c);
 /// @brief @p o as text, in a fixed order. Keys and values: resolution (a number), voxelSize
 /// (a number, only when set), backend (auto, cpu, gpu), raster (best, hardware, software,
 /// none), voxels (conservative, thin), fill (surface, solid), inside (auto, flood, winding,
-/// parity), interiorColour (a colour, only when set), colour (true, false), colourMode (mean,
+/// parity), interior (a colour as #rrggbbaa, only when set), colour (true, false), colourMode (mean,
 /// dominant), normals (true, false). The explicit grid and the test-only box growth are no
 /// user choices and have no text.
 QList<std::pair<QString, QString>> optionsToText(const VoxelizeOptions &o);

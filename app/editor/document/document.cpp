@@ -31,9 +31,8 @@ void Document::setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &
 
 void Document::setVoxelization(VoxelGrid grid, const VoxelizeOptions &options)
 {
-    setGrid(std::move(grid));
-    m_fromMesh = true;
     m_options = options;
+    replaceGrid(std::move(grid), QString(), true);
 }
 
 void Document::setOrigin(const QString &meshPath, const QStringList &loadNotes)
@@ -42,10 +41,12 @@ void Document::setOrigin(const QString &meshPath, const QStringList &loadNotes)
     m_loadNotes = loadNotes;
 }
 
-void Document::setGrid(VoxelGrid grid, const QString &source)
+void Document::setGrid(VoxelGrid grid, const QString &source) { replaceGrid(std::move(grid), source, false); }
+
+void Document::replaceGrid(VoxelGrid grid, const QString &source, bool fromMesh)
 {
     m_grid = std::move(grid);
-    m_fromMesh = false;
+    m_fromMesh = fromMesh; // before changed(): listeners see what the new grid is
     if (!source.isEmpty()) {
         m_source = source;
         m_mesh.reset(); // a loaded .vdb has no mesh

@@ -24,6 +24,12 @@ struct VoxelChange
     std::optional<VoxelAttributes> before, after;
 };
 
+/// @brief A colour as "#aabbggrr" (packRgba8()): how documents keep their colours, and how
+/// settings before the options' text form kept the interior colour. parsePackedColourName()
+/// reads it back (nothing for any other text).
+QString packedColourName(Rgba8 c);
+std::optional<Rgba8> parsePackedColourName(const QString &s);
+
 /// @brief What the user works on. Views read it and listen to changed(). Edits go through
 /// the operations below (addVoxels(), eraseBox(), floodFill(), ...), each of which pushes one
 /// QUndoCommand on undoStack(); views and tools never build commands. Between beginStroke()
@@ -160,6 +166,8 @@ Q_SIGNALS:
 
 private:
     friend class SetVoxelsCommand;
+    /// setGrid() and setVoxelization(): @p fromMesh says which.
+    void replaceGrid(VoxelGrid grid, const QString &source, bool fromMesh);
     /// @p unique: the list has no duplicates (a box, a fill), so none are looked for.
     std::size_t edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name, bool unique = false);
     /// @brief For SetVoxelsCommand only: applies the after (or before) states without an

@@ -13,17 +13,16 @@ const QString NameKey = QStringLiteral("voxsmith_name");
 const QString ColourKey = QStringLiteral("voxsmith_colour");
 const QString RecentKey = QStringLiteral("voxsmith_recent_colours");
 const QString SourcePathKey = QStringLiteral("source_path");
+} // namespace
 
-/// "#aabbggrr" as packRgba8() packs it: the form documents have always stored.
-QString colourName(Rgba8 c) { return QStringLiteral("#%1").arg(packRgba8(c), 8, 16, QLatin1Char('0')); }
+QString packedColourName(Rgba8 c) { return QStringLiteral("#%1").arg(packRgba8(c), 8, 16, QLatin1Char('0')); }
 
-std::optional<Rgba8> parseColourName(const QString &s)
+std::optional<Rgba8> parsePackedColourName(const QString &s)
 {
     bool ok = false;
     const std::uint32_t w = s.startsWith(QLatin1Char('#')) ? s.mid(1).toUInt(&ok, 16) : 0u;
     return ok && s.size() == 9 ? std::optional<Rgba8>(unpackRgba8(w)) : std::nullopt;
 }
-} // namespace
 
 std::shared_ptr<VoxelGrid> Document::snapshot(const EditorState &state) const
 {
@@ -33,11 +32,11 @@ std::shared_ptr<VoxelGrid> Document::snapshot(const EditorState &state) const
     m[NameKey] = displayName();
     if (!m_meshPath.isEmpty())
         m[SourcePathKey] = m_meshPath;
-    m[ColourKey] = colourName(state.colour());
+    m[ColourKey] = packedColourName(state.colour());
     setModelUpAxis(*grid, m_upAxis);
     QStringList recent;
     for (Rgba8 c : state.recentColours())
-        recent << colourName(c);
+        recent << packedColourName(c);
     m[RecentKey] = recent.join(QLatin1Char(','));
     return grid;
 }
@@ -47,12 +46,12 @@ void Document::restoreState(VoxelGrid &grid, EditorState &state, const VoxelizeO
     auto &m = grid.metadata();
     QList<Rgba8> recent;
     for (const QString &name : m.value(RecentKey).split(QLatin1Char(','), Qt::SkipEmptyParts))
-        if (auto c = parseColourName(name))
+        if (auto c = parsePackedColourName(name))
             recent << *c;
     // setColour() puts a colour first among the recent ones: oldest first, current last.
     for (auto it = recent.crbegin(); it != recent.crend(); ++it)
         state.setColour(*it);
-    if (auto c = parseColourName(m.value(ColourKey)))
+    if (auto c = parsePackedColourName(m.value(ColourKey)))
         state.setColour(*c);
     // The settings it was voxelized with, for Voxelize Again.
     m_options = optionsFromMetadata(m, base);
