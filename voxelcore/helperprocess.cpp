@@ -8,9 +8,7 @@
 #include <QFileInfo>
 #include <QProcess>
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/prctl.h>
-#include <sys/stat.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -115,10 +113,10 @@ Result<void> run(const Job &job, Interrupter &interrupter, const std::function<v
 {
     // The answer goes through shared memory where there is some (/dev/shm is tmpfs).
     const QString folder = QFileInfo(QStringLiteral("/dev/shm")).isWritable() ? QStringLiteral("/dev/shm") : QDir::tempPath();
-    const Descriptor file{answerFile(folder)};
-    if (file.fd < 0)
+    const Descriptor answerFd{answerFile(folder)};
+    if (answerFd.fd < 0)
         return makeError(Error::Kind::Internal, QStringLiteral("cannot create a file for the helper's answer in %1").arg(folder));
-    const int fd = file.fd;
+    const int fd = answerFd.fd;
 
     QProcess p;
     p.setProgram(job.program);
@@ -168,27 +166,23 @@ Result<void> run(const Job &job, Interrupter &interrupter, const std::function<v
     }
     if (p.exitCode() == OutOfMemoryExit)
         return outOfMemory(job);
-    struct stat st {};
-    const qint64 size = ::fstat(fd, &st) == 0 ? qint64(st.st_size) : -1;
+    QFile file;
+    if (!file.open(fd, QIODevice::ReadOnly, QFileDevice::DontCloseHandle))
+        return makeError(Error::Kind::Internal, QStringLiteral("cannot read the helper's answer for %1").arg(job.input));
+    const qint64 size = file.size();
     if (p.exitCode() != 0 || size <= 0)
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2 failed on it (exit status %3)%4")
                                                  .arg(job.input, job.library).arg(p.exitCode()).arg(detail));
     // Mapped, not read: a large grid is not copied once more on its way in.
-    void *data = ::mmap(nullptr, std::size_t(size), PROT_READ, MAP_SHARED, fd, 0);
-    if (data == MAP_FAILED) {
-        QByteArray bytes(size, Qt::Uninitialized);
-        if (::pread(fd, bytes.data(), std::size_t(size), 0) != size)
+    const uchar *data = file.map(0, size);
+    if (!data) {
+        const QByteArray bytes = file.readAll();
+        if (bytes.size() != size)
             return makeError(Error::Kind::Internal, QStringLiteral("cannot read the helper's answer for %1").arg(job.input));
         answer(bytes.constData(), std::size_t(bytes.size()));
         return {};
     }
-    struct Unmap
-    {
-        void *data;
-        std::size_t size;
-        ~Unmap() { ::munmap(data, size); }
-    } unmap{data, std::size_t(size)};
-    answer(static_cast<const char *>(data), std::size_t(size));
+    answer(reinterpret_cast<const char *>(data), std::size_t(size));
     return {};
 }
 

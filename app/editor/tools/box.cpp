@@ -63,12 +63,7 @@ public:
         Q_EMIT previewChanged();
     }
 
-    std::optional<glm::ivec3> aim(const ToolEvent &e) const override
-    {
-        if (!e.hit)
-            return std::nullopt;
-        return state()->boxMode() == EditorState::Mode::Add ? e.hit->voxel + e.hit->normal : e.hit->voxel;
-    }
+    std::optional<glm::ivec3> aim(const ToolEvent &e) const override { return aimAt(e, state()->boxMode() == EditorState::Mode::Add); }
 
     ToolPreview preview() const override
     {

@@ -55,12 +55,7 @@ void BrushTool::deactivate()
         release(ToolEvent{});
 }
 
-std::optional<glm::ivec3> BrushTool::aim(const ToolEvent &e) const
-{
-    if (!e.hit)
-        return std::nullopt;
-    return addsOnTop() ? e.hit->voxel + e.hit->normal : e.hit->voxel;
-}
+std::optional<glm::ivec3> BrushTool::aim(const ToolEvent &e) const { return aimAt(e, addsOnTop()); }
 
 void BrushTool::stampLine(const glm::ivec3 &from, const glm::ivec3 &to, int flatAxis)
 {

@@ -10,9 +10,13 @@ EditTool::EditTool(Document *document, EditorState *state, QObject *parent)
 {
 }
 
-std::optional<glm::ivec3> EditTool::aim(const ToolEvent &e) const
+std::optional<glm::ivec3> EditTool::aim(const ToolEvent &e) const { return aimAt(e, false); }
+
+std::optional<glm::ivec3> EditTool::aimAt(const ToolEvent &e, bool emptySide)
 {
-    return e.hit ? std::optional<glm::ivec3>(e.hit->voxel) : std::nullopt;
+    if (!e.hit)
+        return std::nullopt;
+    return emptySide ? e.hit->voxel + e.hit->normal : e.hit->voxel;
 }
 
 QString ToolInfo::menuText() const { return QCoreApplication::translate("Tools", name); }

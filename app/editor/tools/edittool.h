@@ -109,6 +109,8 @@ Q_SIGNALS:
 
 protected:
     void setBusy(bool on) { m_busy = on; }
+    /// @brief The voxel hit in @p e, or with @p emptySide the empty one on the face hit.
+    static std::optional<glm::ivec3> aimAt(const ToolEvent &e, bool emptySide);
 
 private:
     Document *m_document;
