@@ -333,7 +333,7 @@ int main(int argc, char **argv)
             const QString name = next(), file = next();
             for (const Torus &t : tori)
                 if (name + QLatin1String(".obj") == QLatin1String(t.name))
-                    return meshgen::writeObj(meshgen::torus(1.0, 0.35, t.segments, t.rings), file) ? 0 : 1;
+                    return meshgen::writeObj(meshgen::torus(1.0, 0.35, t.segments, t.rings), file).ok() ? 0 : 1;
             std::fprintf(stderr, "error: --write-mesh takes torus-10k, torus-100k or torus-1M and a file\n");
             return 2;
         } else if (a.startsWith(QLatin1Char('-'))) {

@@ -328,7 +328,7 @@ void TestCli::withoutTheImportModule()
     QVERIFY(QFile::copy(QStringLiteral(VOXSMITH_CLI), copy));
     QVERIFY(QFile::setPermissions(copy, QFile::permissions(copy) | QFile::ExeOwner));
     const QString obj = dir + QStringLiteral("/box.obj");
-    QVERIFY(meshgen::writeObj(meshgen::box(glm::dvec3(0.0), glm::dvec3(1.0, 2.0, 3.0)), obj));
+    QVERIFY(meshgen::writeObj(meshgen::box(glm::dvec3(0.0), glm::dvec3(1.0, 2.0, 3.0)), obj).ok());
 
     Run r = cli({QStringLiteral("voxelize"), obj, QStringLiteral("-o"), dir + QStringLiteral("/box.vdb"), QStringLiteral("-r"), QStringLiteral("32")}, copy);
     QVERIFY2(r.code == 0, qPrintable(r.err));

@@ -553,7 +553,7 @@ void TestMeshImport::bigObjIsReadChunkByChunk()
     if (test::SanitizerBuild)
         QSKIP("the sanitizer's allocator keeps freed memory: memory is measured in the normal build");
     const QString path = test::scratchDir(QStringLiteral("bigobj")) + QStringLiteral("/torus.obj");
-    QVERIFY(meshgen::writeObj(meshgen::torus(1.0, 0.35, 800, 250), path)); // 400,000 triangles
+    QVERIFY(meshgen::writeObj(meshgen::torus(1.0, 0.35, 800, 250), path).ok()); // 400,000 triangles
     const qint64 fileBytes = QFileInfo(path).size();
     QVERIFY2(fileBytes > (qint64(12) << 20), qPrintable(QString::number(fileBytes))); // several 4 MiB chunks
     // One thread: one chunk in flight.

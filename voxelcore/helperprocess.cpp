@@ -243,21 +243,20 @@ void writeHeader(Writer &w, const char (&magic)[8], const Error *error)
     }
 }
 
-bool readHeader(Reader &r, const char (&magic)[8], std::optional<Error> &error)
+Result<void> readHeader(Reader &r, const char (&magic)[8], const Error &malformed)
 {
-    error.reset();
     char m[8];
     for (char &c : m)
         c = r.pod<char>();
     if (!r.ok() || std::memcmp(m, magic, sizeof m) != 0)
-        return false;
+        return malformed;
     if (r.pod<std::uint8_t>())
-        return r.ok();
+        return r.ok() ? Result<void>() : malformed;
     const auto kind = r.pod<std::int32_t>();
     const QString message = r.string();
     if (r.ok() && kind >= 0 && kind <= int(Error::Kind::Internal))
-        error = makeError(Error::Kind(kind), message);
-    return false;
+        return makeError(Error::Kind(kind), message);
+    return malformed;
 }
 
 bool Writer::finish()

@@ -196,9 +196,8 @@ private:
 /// or, when @p error is not null, that error (its kind and message).
 void writeHeader(Writer &w, const char (&magic)[8], const Error *error);
 
-/// @brief Reads what writeHeader() wrote. True when a value follows; false otherwise, with
-/// @p error set to the helper's error, or left empty when the header is malformed (a wrong
-/// magic, a cut, an unknown kind).
-bool readHeader(Reader &r, const char (&magic)[8], std::optional<Error> &error);
+/// @brief Reads what writeHeader() wrote: success when a value follows; otherwise the helper's
+/// error, or @p malformed when the header is (a wrong magic, a cut, an unknown kind).
+Result<void> readHeader(Reader &r, const char (&magic)[8], const Error &malformed);
 
 } // namespace voxsmith::helperprocess

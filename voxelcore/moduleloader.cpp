@@ -51,7 +51,7 @@ bool resolveSymbol(void *handle, const char *name, void *&out)
     return out != nullptr;
 }
 
-void *loadModule(const char *fileName, const char *versionSymbol, const QString &what, QString &error)
+Result<void *> loadModule(const char *fileName, const char *versionSymbol, const QString &what)
 {
     QStringList tried;
     for (const QString &dir : searchDirs()) {
@@ -62,22 +62,20 @@ void *loadModule(const char *fileName, const char *versionSymbol, const QString 
         }
         void *handle = dlopen(QFile::encodeName(path).constData(), RTLD_NOW | RTLD_LOCAL);
         if (!handle) {
-            error = QStringLiteral("%1 %2 could not be loaded: %3").arg(what, path, QString::fromLocal8Bit(dlerror()));
-            return nullptr;
+            return makeError(Error::Kind::Internal,
+                             QStringLiteral("%1 %2 could not be loaded: %3").arg(what, path, QString::fromLocal8Bit(dlerror())));
         }
         const char *(*version)() = nullptr;
         if (!resolve(handle, versionSymbol, version)) {
-            error = QStringLiteral("%1 %2 lacks an entry point").arg(what, path);
-            return nullptr;
+            return makeError(Error::Kind::Internal, QStringLiteral("%1 %2 lacks an entry point").arg(what, path));
         }
         if (std::strcmp(version(), VOXSMITH_VERSION) != 0) {
-            error = QStringLiteral("%1 %2 is version %3, not %4").arg(what, path, QString::fromLatin1(version()), QStringLiteral(VOXSMITH_VERSION));
-            return nullptr;
+            return makeError(Error::Kind::Internal, QStringLiteral("%1 %2 is version %3, not %4")
+                                                        .arg(what, path, QString::fromLatin1(version()), QStringLiteral(VOXSMITH_VERSION)));
         }
         return handle;
     }
-    error = QStringLiteral("%1 is not installed; looked for %2").arg(what, tried.join(QStringLiteral(", ")));
-    return nullptr;
+    return makeError(Error::Kind::Unsupported, QStringLiteral("%1 is not installed; looked for %2").arg(what, tried.join(QStringLiteral(", "))));
 }
 
 } // namespace voxsmith

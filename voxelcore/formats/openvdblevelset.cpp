@@ -30,8 +30,8 @@ struct Forward
 
 } // namespace
 
-bool writeOpenVdbLevelSet(const VoxelGrid &grid, const std::vector<glm::vec3> *positions, const std::vector<std::uint32_t> *indices,
-                          float halfWidth, QIODevice &device, Interrupter &interrupter, QString &error)
+Result<void> writeOpenVdbLevelSet(const VoxelGrid &grid, const std::vector<glm::vec3> *positions, const std::vector<std::uint32_t> *indices,
+                                  float halfWidth, QIODevice &device, Interrupter &interrupter)
 {
     static std::once_flag initialized;
     std::call_once(initialized, [] { openvdb::initialize(); });
@@ -75,14 +75,13 @@ bool writeOpenVdbLevelSet(const VoxelGrid &grid, const std::vector<glm::vec3> *p
         const std::string bytes = out.str();
         writeAll(device, bytes);
     } catch (const WriteCancelled &) {
-        throw;
+        return makeError(Error::Kind::Cancelled, QStringLiteral("the level set was cancelled"));
     } catch (const std::bad_alloc &) {
-        throw;
+        return makeError(Error::Kind::Limit, QStringLiteral("out of memory"));
     } catch (const std::exception &e) {
-        error = QString::fromUtf8(e.what());
-        return false;
+        return makeError(Error::Kind::Output, QString::fromUtf8(e.what()));
     }
-    return true;
+    return {};
 }
 
 } // namespace voxsmith

@@ -259,10 +259,10 @@ Result<std::vector<Rgba8>> readPaletteFile(const QString &path, int maxColours)
         for (Rgba8 c : p.value())
             addUnique(c);
     } else if (ext == QLatin1String("png") || ext == QLatin1String("gif") || ext == QLatin1String("bmp")) {
-        QString error;
-        const Texture t = importmodule::loadImage(path, error);
-        if (t.isNull())
-            return makeError(Error::Kind::Input, QStringLiteral("cannot read the palette %1: %2").arg(path, error));
+        const Result<Texture> image = importmodule::loadImage(path);
+        if (!image)
+            return makeError(image.error().kind, QStringLiteral("cannot read the palette %1: %2").arg(path, image.error().message));
+        const Texture &t = image.value();
         if (std::uint64_t(t.width()) * std::uint64_t(t.height()) > 65536)
             return makeError(Error::Kind::Input, QStringLiteral("cannot read the palette %1: a palette image has at most 65536 pixels, this one is %2 x %3")
                                                      .arg(path).arg(t.width()).arg(t.height()));

@@ -39,7 +39,7 @@ namespace {
 std::mutex g_openVdbMutex;
 VdbFormat::OpenVdb g_openVdb;
 bool g_moduleTried = false;
-QString g_moduleError;
+Error g_moduleError{Error::Kind::Unsupported, QStringLiteral("OpenVDB is not in this program")};
 
 // io::Archive and friends, OpenVDB 10.
 constexpr std::int64_t Magic = 0x56444220;
@@ -543,22 +543,24 @@ void VdbFormat::setOpenVdb(const OpenVdb &functions)
     g_openVdb = functions;
 }
 
-VdbFormat::OpenVdb VdbFormat::openVdb(QString *why)
+Result<VdbFormat::OpenVdb> VdbFormat::openVdb()
 {
     std::lock_guard lock(g_openVdbMutex);
     if (!g_openVdb.read && !g_moduleTried) {
         g_moduleTried = true;
-        if (void *handle = loadModule("libvoxsmith-openvdb.so", "voxsmith_openvdb_version",
-                                      QStringLiteral("the OpenVDB module"), g_moduleError)) {
+        const Result<void *> handle = loadModule("libvoxsmith-openvdb.so", "voxsmith_openvdb_version", QStringLiteral("the OpenVDB module"));
+        if (!handle) {
+            g_moduleError = handle.error();
+        } else {
             void (*functions)(OpenVdb *) = nullptr;
-            if (resolve(handle, "voxsmith_openvdb_functions", functions))
+            if (resolve(handle.value(), "voxsmith_openvdb_functions", functions))
                 functions(&g_openVdb);
             else
-                g_moduleError = QStringLiteral("the OpenVDB module lacks an entry point");
+                g_moduleError = makeError(Error::Kind::Internal, QStringLiteral("the OpenVDB module lacks an entry point"));
         }
     }
-    if (!g_openVdb.read && why)
-        *why = g_moduleError;
+    if (!g_openVdb.read || !g_openVdb.writeLevelSet)
+        return g_moduleError;
     return g_openVdb;
 }
 
@@ -643,10 +645,9 @@ Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path,
             return r.error();
         return WriteReport{{path}, {}, {}};
     }
-    QString why;
-    const OpenVdb vdb = openVdb(&why);
-    if (!vdb.writeLevelSet)
-        return makeError(Error::Kind::Unsupported, QStringLiteral("cannot write a level set: %1").arg(why));
+    const Result<OpenVdb> vdb = openVdb();
+    if (!vdb)
+        return makeError(vdb.error().kind, QStringLiteral("cannot write a level set: %1").arg(vdb.error().message));
     std::vector<glm::vec3> positions;
     if (options.mesh) {
         positions = options.mesh->positions();
@@ -654,12 +655,15 @@ Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path,
             for (glm::vec3 &p : positions)
                 p = fromUp == 1 ? glm::vec3(p.x, -p.z, p.y) : glm::vec3(p.x, p.z, -p.y);
     }
-    QString error;
+    Result<void> levelSet;
     Result<void> r = writeFile(path, [&](QIODevice &file) {
-        if (!vdb.writeLevelSet(g, options.mesh ? &positions : nullptr, options.mesh ? &options.mesh->indices() : nullptr,
-                               LevelSetHalfWidth, file, interrupter, error))
-            throw std::runtime_error(error.toStdString());
+        levelSet = vdb->writeLevelSet(g, options.mesh ? &positions : nullptr, options.mesh ? &options.mesh->indices() : nullptr,
+                                      LevelSetHalfWidth, file, interrupter);
+        if (!levelSet)
+            throw WriteCancelled{}; // abandons the file; what went wrong is levelSet's
     });
+    if (!levelSet && levelSet.error().kind != Error::Kind::Cancelled)
+        return makeError(levelSet.error().kind, QStringLiteral("cannot write %1: %2").arg(path, levelSet.error().message));
     if (!r)
         return r.error();
     WriteReport report{{path}, {}, {}};
@@ -673,11 +677,10 @@ Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
     // OpenVDB reads in the .vdb helper where there is one: this process need not load it.
     if (const QString helper = vdbhelper::helper(); !helper.isEmpty())
         return vdbhelper::read(helper, path, QString(), interrupter);
-    QString why;
-    const OpenVdb vdb = openVdb(&why);
-    if (!vdb.read)
-        return makeError(Error::Kind::Unsupported, QStringLiteral("cannot read %1: %2").arg(path, why));
-    return vdb.read(path, interrupter);
+    const Result<OpenVdb> vdb = openVdb();
+    if (!vdb)
+        return makeError(vdb.error().kind, QStringLiteral("cannot read %1: %2").arg(path, vdb.error().message));
+    return vdb->read(path, interrupter);
 }
 
 VOXSMITH_REGISTER_FORMAT(VdbFormat, 10)

@@ -58,16 +58,17 @@ public:
         /// Reads @p path into a grid (a cancelled read: an Error of kind Cancelled).
         Result<VoxelGrid> (*read)(const QString &path, Interrupter &interrupter) = nullptr;
         /// Writes a level set of @p grid's spec to @p device: from the triangles when
-        /// @p positions is not null (already in the file's axes), else from the voxels.
-        bool (*writeLevelSet)(const VoxelGrid &grid, const std::vector<glm::vec3> *positions,
-                              const std::vector<std::uint32_t> *indices, float halfWidth, QIODevice &device,
-                              Interrupter &interrupter, QString &error) = nullptr;
+        /// @p positions is not null (already in the file's axes), else from the voxels
+        /// (a cancelled run: an Error of kind Cancelled).
+        Result<void> (*writeLevelSet)(const VoxelGrid &grid, const std::vector<glm::vec3> *positions,
+                                      const std::vector<std::uint32_t> *indices, float halfWidth, QIODevice &device,
+                                      Interrupter &interrupter) = nullptr;
     };
     /// @brief Installs OpenVDB's side (thread-safe; installOpenVdbReader() calls it).
     static void setOpenVdb(const OpenVdb &functions);
-    /// @brief OpenVDB's side, loading the OpenVDB module if nothing was installed; functions
-    /// are null and @p why says why when neither is there.
-    static OpenVdb openVdb(QString *why = nullptr);
+    /// @brief OpenVDB's side, loading the OpenVDB module if nothing was installed; an Error
+    /// (Unsupported, or Internal for a broken module) when neither is there.
+    static Result<OpenVdb> openVdb();
 
 private:
     bool m_exact = false;

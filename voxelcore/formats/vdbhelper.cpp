@@ -87,9 +87,8 @@ void encode(const Result<VdbFileInfo> &result, Writer &w)
 Result<VdbFileInfo> decodeInfo(const char *data, std::size_t size)
 {
     Reader r(data, size);
-    std::optional<Error> error;
-    if (!readHeader(r, InfoMagic, error))
-        return error ? *error : malformed();
+    if (Result<void> header = readHeader(r, InfoMagic, malformed()); !header)
+        return header.error();
     VdbFileInfo info;
     info.metadata = readMap(r);
     const std::uint64_t grids = r.count(28);
@@ -140,9 +139,8 @@ void encode(const Result<VoxelGrid> &result, Writer &w)
 Result<VoxelGrid> decodeGrid(const char *data, std::size_t size)
 {
     Reader r(data, size);
-    std::optional<Error> error;
-    if (!readHeader(r, GridMagic, error))
-        return error ? *error : malformed();
+    if (Result<void> header = readHeader(r, GridMagic, malformed()); !header)
+        return header.error();
     GridSpec spec;
     spec.origin = r.pod<glm::dvec3>();
     spec.voxelSize = r.pod<double>();

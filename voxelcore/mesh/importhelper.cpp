@@ -54,9 +54,8 @@ Result<TriangleMesh> decode(const char *data, std::size_t size)
 {
     const Error bad = makeError(Error::Kind::Internal, QStringLiteral("the import helper's answer is malformed"));
     Reader r(data, size);
-    std::optional<Error> error;
-    if (!helperprocess::readHeader(r, Magic, error))
-        return error ? *error : bad;
+    if (Result<void> header = helperprocess::readHeader(r, Magic, bad); !header)
+        return header.error();
     TriangleMesh m;
     m.positions() = r.array<glm::vec3>();
     m.normals() = r.array<glm::vec3>();

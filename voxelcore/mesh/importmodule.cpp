@@ -32,9 +32,12 @@ const Module &module()
     static Module m;
     static std::once_flag once;
     std::call_once(once, [] {
-        void *handle = loadModule(FileName, "voxsmith_import_version", QStringLiteral("the import module (assimp, image decoding)"), m.error);
-        if (!handle)
+        const Result<void *> loaded = loadModule(FileName, "voxsmith_import_version", QStringLiteral("the import module (assimp, image decoding)"));
+        if (!loaded) {
+            m.error = loaded.error().message;
             return;
+        }
+        void *handle = loaded.value();
         Module found;
         if (!resolve(handle, "voxsmith_import_mesh", found.importMesh) || !resolve(handle, "voxsmith_import_extensions", found.extensions)
             || !resolve(handle, "voxsmith_import_image_file", found.imageFile)
@@ -81,33 +84,31 @@ QStringList meshExtensions()
 
 namespace {
 
-/// An image through one of the module's decoders (@p decode calls it, if @p available), with
-/// the errors both say.
+/// An image through one of the module's decoders (@p decode calls it, if @p available), or
+/// the error either says.
 template<typename F>
-Texture decodeImage(bool available, const F &decode, QString &error)
+Result<Texture> decodeImage(bool available, const F &decode)
 {
-    if (!available) {
-        error = module().error;
-        return {};
-    }
+    if (!available)
+        return makeError(Error::Kind::Unsupported, module().error);
     Texture t;
-    if (!decode(t))
-        error = QStringLiteral("it could not be decoded");
+    if (!decode(t) || t.isNull())
+        return makeError(Error::Kind::Input, QStringLiteral("it could not be decoded"));
     return t;
 }
 
 } // namespace
 
-Texture loadImage(const QString &path, QString &error)
+Result<Texture> loadImage(const QString &path)
 {
     const Module &m = module();
-    return decodeImage(m.imageFile != nullptr, [&](Texture &t) { return m.imageFile(&path, &t); }, error);
+    return decodeImage(m.imageFile != nullptr, [&](Texture &t) { return m.imageFile(&path, &t); });
 }
 
-Texture loadImageData(const QByteArray &data, const QString &source, QString &error)
+Result<Texture> loadImageData(const QByteArray &data, const QString &source)
 {
     const Module &m = module();
-    return decodeImage(m.imageData != nullptr, [&](Texture &t) { return m.imageData(&data, &source, &t); }, error);
+    return decodeImage(m.imageData != nullptr, [&](Texture &t) { return m.imageData(&data, &source, &t); });
 }
 
 } // namespace voxsmith::importmodule

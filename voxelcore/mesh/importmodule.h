@@ -26,12 +26,13 @@ Result<TriangleMesh> loadInProcess(const QString &path, const MeshImporter::Opti
 /// @brief assimp's file name patterns ("*.fbx", ...); empty if the module is missing.
 QStringList meshExtensions();
 
-/// @brief Decodes an image file (PNG, JPEG, BMP, TGA...) into a texture; a null texture with
-/// @p error set if it cannot be read or the module is missing.
-Texture loadImage(const QString &path, QString &error);
+/// @brief Decodes an image file (PNG, JPEG, BMP, TGA...) into a texture (never a null one); an
+/// Error of kind Input if it cannot be decoded, Unsupported if the module is missing. The
+/// message is a reason to put after the file's name ("it could not be decoded").
+Result<Texture> loadImage(const QString &path);
 
 /// @brief The same for an image file's bytes, read already (a file Qt cannot name: see
 /// objreader.cpp); the texture's source is @p source.
-Texture loadImageData(const QByteArray &data, const QString &source, QString &error);
+Result<Texture> loadImageData(const QByteArray &data, const QString &source);
 
 } // namespace voxsmith::importmodule

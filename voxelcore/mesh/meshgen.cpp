@@ -154,14 +154,11 @@ TriangleMesh sample()
     return mesh;
 }
 
-bool writeObj(const TriangleMesh &mesh, const QString &path, QString *error)
+Result<void> writeObj(const TriangleMesh &mesh, const QString &path)
 {
     QSaveFile f(path);
-    if (!f.open(QIODevice::WriteOnly)) {
-        if (error)
-            *error = f.errorString();
-        return false;
-    }
+    if (!f.open(QIODevice::WriteOnly))
+        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(path, f.errorString()));
     QByteArray out;
     out.reserve(1 << 20);
     char line[128];
@@ -178,12 +175,9 @@ bool writeObj(const TriangleMesh &mesh, const QString &path, QString *error)
             flush();
     }
     flush();
-    if (!f.commit()) {
-        if (error)
-            *error = f.errorString();
-        return false;
-    }
-    return true;
+    if (!f.commit())
+        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(path, f.errorString()));
+    return {};
 }
 
 } // namespace voxsmith::meshgen

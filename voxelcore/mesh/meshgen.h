@@ -18,7 +18,8 @@ TriangleMesh sphere(double radius, int slices, int stacks);
 TriangleMesh sample();
 /// @brief Appends @p other to @p mesh (materials and attributes merged).
 void append(TriangleMesh &mesh, const TriangleMesh &other);
-/// @brief Writes positions and faces as a Wavefront OBJ with 6 decimals (no attributes).
-bool writeObj(const TriangleMesh &mesh, const QString &path, QString *error = nullptr);
+/// @brief Writes positions and faces as a Wavefront OBJ with 6 decimals (no attributes),
+/// whole or not at all (an Error of kind Output).
+Result<void> writeObj(const TriangleMesh &mesh, const QString &path);
 
 } // namespace voxsmith::meshgen

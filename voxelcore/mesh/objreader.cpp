@@ -669,15 +669,15 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
                     auto t = textureIndex.find(file.key);
                     if (t == textureIndex.end()) {
                         int index = -1;
-                        QString why;
                         const QString shown = file.raw.isEmpty() ? file.key : QString::fromUtf8(file.raw);
-                        Texture texture = file.raw.isEmpty() ? importmodule::loadImage(file.key, why)
-                                                             : importmodule::loadImageData(readRaw(file.raw, MaxRawImageBytes), shown, why);
-                        if (texture.isNull()) {
-                            report.warnings << QStringLiteral("texture '%1' could not be read (%2); using the material colour").arg(shown, why);
+                        Result<Texture> texture = file.raw.isEmpty() ? importmodule::loadImage(file.key)
+                                                                     : importmodule::loadImageData(readRaw(file.raw, MaxRawImageBytes), shown);
+                        if (!texture) {
+                            report.warnings << QStringLiteral("texture '%1' could not be read (%2); using the material colour")
+                                                   .arg(shown, texture.error().message);
                         } else {
                             index = int(mesh.textures().size());
-                            mesh.textures().push_back(std::move(texture));
+                            mesh.textures().push_back(std::move(texture).value());
                         }
                         t = textureIndex.insert(file.key, index);
                     }

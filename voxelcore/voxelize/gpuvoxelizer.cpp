@@ -284,7 +284,7 @@ struct GpuVoxelizer::Pass
 
     static GLint loc(GLuint prg, const char *name) { return glGetUniformLocation(prg, name); }
 
-    std::optional<Error> chooseBrick()
+    Result<void> chooseBrick()
     {
         std::int64_t budget = std::min<std::int64_t>(AccumulatorBudget, caps.maxBufferBytes);
         if (caps.maxShaderStorageBlockSize > 0)
@@ -308,7 +308,7 @@ struct GpuVoxelizer::Pass
                                                      .arg(caps.maxShaderStorageBlockSize));
         self.m_lastBrick = brick;
         bricks = (spec.dims + brick - 1) / brick;
-        return std::nullopt;
+        return {};
     }
 
     /// Index-space positions in double precision, and triangles sorted by (brick, material).
@@ -353,7 +353,7 @@ struct GpuVoxelizer::Pass
     }
 
     /// Mesh, triangle lists, textures, the brick's accumulator and record buffers.
-    std::optional<Error> upload()
+    Result<void> upload()
     {
         std::vector<std::uint32_t> triangleList(binned.size());
         for (std::size_t i = 0; i < binned.size(); ++i)
@@ -398,12 +398,12 @@ struct GpuVoxelizer::Pass
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, uvBuf);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, colBuf);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, recBuf);
-        return std::nullopt;
+        return {};
     }
 
     /// The voxelize program for the raster mode, the compaction program, their uniforms,
     /// and the fixed-function state (conservative raster on where the hardware does it).
-    std::optional<Error> preparePrograms()
+    Result<void> preparePrograms()
     {
         Impl &d = *self.d;
         if (!d.vao)
@@ -455,7 +455,7 @@ struct GpuVoxelizer::Pass
         glProgramUniform1i(cp, loc(cp, "uColour"), options.colour ? 1 : 0);
         glProgramUniform1i(cp, loc(cp, "uNormals"), options.normals ? 1 : 0);
         glProgramUniform1ui(cp, loc(cp, "uCapacity"), GLuint(brickVoxels));
-        return std::nullopt;
+        return {};
     }
 
     void endRaster()
@@ -504,7 +504,7 @@ struct GpuVoxelizer::Pass
     }
 
     /// Reads the brick's records back and packs them into 8^3 blocks.
-    std::optional<Error> readBrick(const glm::ivec3 &origin, Clock::time_point drawn)
+    Result<void> readBrick(const glm::ivec3 &origin, Clock::time_point drawn)
     {
         Impl &d = *self.d;
         glFinish(); // the readback below waits anyway; this splits GPU time from transfer time
@@ -554,7 +554,7 @@ struct GpuVoxelizer::Pass
             blocks.push_back(std::move(block));
         }
         buildSeconds += secondsSince(tb);
-        return std::nullopt;
+        return {};
     }
 
     Result<SurfaceVoxels> run()
@@ -572,16 +572,16 @@ struct GpuVoxelizer::Pass
                 return r.error();
             raster = r.value();
         }
-        if (std::optional<Error> e = chooseBrick())
-            return *e;
+        if (Result<void> e = chooseBrick(); !e)
+            return e.error();
         const InterrupterScope scope(job.interrupter, "Voxelizing on the GPU");
         bin();
         StateGuard guard;
         while (glGetError() != GL_NO_ERROR) {}
-        if (std::optional<Error> e = upload())
-            return *e;
-        if (std::optional<Error> e = preparePrograms())
-            return *e;
+        if (Result<void> e = upload(); !e)
+            return e.error();
+        if (Result<void> e = preparePrograms(); !e)
+            return e.error();
         const double setupSeconds = secondsSince(t0);
         std::size_t done = 0;
         for (std::size_t begin = 0; begin < binned.size();) {
@@ -594,9 +594,9 @@ struct GpuVoxelizer::Pass
             const glm::ivec3 origin = bc * brick;
             const auto drawn = Clock::now();
             drawBrick(begin, end, origin);
-            if (std::optional<Error> e = readBrick(origin, drawn)) {
+            if (Result<void> e = readBrick(origin, drawn); !e) {
                 endRaster();
-                return *e;
+                return e.error();
             }
             done += end - begin;
             begin = end;
