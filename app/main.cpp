@@ -1,6 +1,7 @@
 // voxsmith: the desktop app. Parses arguments, builds the main window, runs.
 #include "document/autosave.h"
 #include "document/document.h"
+#include "documentactions.h"
 #include "editbenchmark.h"
 #include "mainwindow.h"
 #include "views/sliceview.h"
@@ -251,13 +252,13 @@ int main(int argc, char **argv)
             g_firstPicture = secondsSinceProcessStart();
     });
     if (scripted) {
-        window.autosaver()->setInterval(0); // measurements leave no recovery files
+        window.files()->autosaver()->setInterval(0); // measurements leave no recovery files
         // Their edits are scripted (a screenshot's strokes, a measurement's): quitting drops
         // them instead of asking a question nobody is there to answer.
-        window.setConfirmHook([](const QString &) { return MainWindow::Answer::Discard; });
+        window.files()->setConfirmHook([](const QString &) { return DocumentActions::Answer::Discard; });
     }
     if (parser.isSet(autosaveEvery))
-        window.autosaver()->setInterval(parser.value(autosaveEvery).toInt());
+        window.files()->autosaver()->setInterval(parser.value(autosaveEvery).toInt());
     if (parser.isSet(size)) {
         const QStringList wh = parser.value(size).split(QLatin1Char('x'));
         if (wh.size() == 2)
@@ -266,16 +267,16 @@ int main(int argc, char **argv)
     window.show();
     if (parser.isSet(resolution)) {
         // Applied before the first voxelization of the file or sample.
-        window.voxelizeDockResolution(parser.value(resolution).toInt());
+        window.files()->overrideResolution(parser.value(resolution).toInt());
     }
     // After a crash: offer the recovery copy first; restoring it replaces opening the file.
-    const bool restored = !scripted && window.offerRecovery();
+    const bool restored = !scripted && window.files()->offerRecovery();
     const QStringList files = parser.positionalArguments();
     if (!restored) {
         if (files.isEmpty())
-            window.openSample();
+            window.files()->openSample();
         else
-            window.openFile(files.first());
+            window.files()->openFile(files.first());
     }
     if (parser.isSet(testEdits)) {
         const int n = parser.value(testEdits).toInt();

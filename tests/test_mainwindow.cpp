@@ -9,6 +9,7 @@
 #include "docks/inspectordock.h"
 #include "docks/palettedock.h"
 #include "document/autosave.h"
+#include "documentactions.h"
 #include "mainwindow.h"
 #include "tools/edittool.h"
 #include "formats/openvdbreader.h"
@@ -168,7 +169,7 @@ void openSampleWindow(MainWindow &w)
     w.resize(1400, 900);
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
-    w.openSample();
+    w.files()->openSample();
     waitIdle(w);
     QVERIFY(w.document()->hasGrid());
     waitForView(w);
@@ -216,7 +217,7 @@ void TestMainWindow::startUpShowsTheSample()
     w.resize(1200, 800);
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
-    w.openSample();
+    w.files()->openSample();
     waitIdle(w);
     QVERIFY(w.document()->hasGrid());
     QVERIFY(w.document()->grid().voxelCount() > 10000);
@@ -230,12 +231,12 @@ void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
     MainWindow w;
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
-    w.openSample();
+    w.files()->openSample();
     waitIdle(w);
     const std::uint64_t before = w.document()->grid().voxelCount();
     const QString bad = test::scratchDir(QStringLiteral("guibad")) + QStringLiteral("/broken.obj");
     QVERIFY(test::writeFile(bad, QByteArray(3000, '\x01')));
-    w.openFile(bad);
+    w.files()->openFile(bad);
     waitIdle(w);
     QVERIFY2(w.lastError().contains(QLatin1String("broken.obj")), qPrintable(w.lastError()));
     QMessageBox *box = visibleError(w);
@@ -247,7 +248,7 @@ void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
     // A bad .vdb too.
     const QString badVdb = test::scratchDir(QStringLiteral("guibadvdb")) + QStringLiteral("/broken.vdb");
     QVERIFY(test::writeFile(badVdb, "not a vdb"));
-    w.openFile(badVdb);
+    w.files()->openFile(badVdb);
     waitIdle(w);
     QVERIFY(w.lastError().startsWith(QLatin1String("cannot read")));
     QCOMPARE(w.document()->grid().voxelCount(), before);
@@ -255,7 +256,7 @@ void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
     const QString crasher = test::scratchDir(QStringLiteral("guicrasher")) + QStringLiteral("/abort.ply");
     QVERIFY(test::writeFile(crasher, "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z junk\n"
                                      "element face 6\nproperty list uchar int vertex_index\nend_header\n0 0 0\n0 0 1\n"));
-    w.openFile(crasher);
+    w.files()->openFile(crasher);
     waitIdle(w);
     QVERIFY2(w.lastError().contains(QLatin1String("the importer (assimp) failed on it")), qPrintable(w.lastError()));
     box = visibleError(w);
@@ -263,7 +264,7 @@ void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
     box->accept();
     QCOMPARE(w.document()->grid().voxelCount(), before);
     // A .vdb on which OpenVDB overflows a heap buffer ends the .vdb helper, not the app.
-    w.openFile(QStringLiteral(VOXSMITH_SOURCE_DIR "/tests/hostile/vdb/leaf-byte-9211.vdb"));
+    w.files()->openFile(QStringLiteral(VOXSMITH_SOURCE_DIR "/tests/hostile/vdb/leaf-byte-9211.vdb"));
     waitIdle(w);
     QVERIFY2(w.lastError().contains(QLatin1String("leaf-byte-9211.vdb: OpenVDB failed on it (")), qPrintable(w.lastError()));
     box = visibleError(w);
@@ -279,7 +280,7 @@ void TestMainWindow::exportAsOtherFormats()
     openSampleWindow(w);
     const QString dir = test::scratchDir(QStringLiteral("guiexport"));
     QString filters;
-    w.setFileDialogHook([&](const QString &, const QString &, const QString &filter, bool save) {
+    w.files()->setFileDialogHook([&](const QString &, const QString &, const QString &filter, bool save) {
         filters = filter;
         return save ? dir + QStringLiteral("/knot.vox") : dir + QStringLiteral("/knot.vox");
     });
@@ -320,7 +321,7 @@ void TestMainWindow::exportAsOtherFormats()
     QCOMPARE(w.document()->grid().voxelCount(), vox->voxelCount());
     QCOMPARE(w.document()->upAxis(), 1); // written Y up, and the file says so
     // A mesh export writes its companions; a bad palette is an error box, and no file.
-    w.setFileDialogHook([&](const QString &, const QString &, const QString &, bool) { return dir + QStringLiteral("/bad.vox"); });
+    w.files()->setFileDialogHook([&](const QString &, const QString &, const QString &, bool) { return dir + QStringLiteral("/bad.vox"); });
     w.exportAsAction()->trigger();
     QTRY_VERIFY((dialog = w.findChild<QDialog *>(QStringLiteral("ExportOptionsDialog"))) && dialog->isVisible());
     dialog->findChild<QLineEdit *>(QStringLiteral("ExportOption_palette"))->setText(dir + QStringLiteral("/missing.png"));
@@ -369,7 +370,7 @@ void TestMainWindow::openVoxelizeSliceClickInspect()
     useSoftwareGpu(w, 64);
     const QString model = test::assimpModel(QStringLiteral("Collada/duck.dae"));
     // File > Open Mesh, with the dialog answered by the hook.
-    w.setFileDialogHook([&](const QString &, const QString &, const QString &filter, bool save) {
+    w.files()->setFileDialogHook([&](const QString &, const QString &, const QString &filter, bool save) {
         return !save && filter.contains(QLatin1String("*.dae")) ? model : QString();
     });
     w.openMeshAction()->trigger();
@@ -433,11 +434,11 @@ void TestMainWindow::exportThroughTheFileMenu()
     MainWindow w;
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
-    w.openSample();
+    w.files()->openSample();
     waitIdle(w);
     const QString out = test::scratchDir(QStringLiteral("guiexport")) + QStringLiteral("/exported"); // the action adds .vdb
     QString askedFilter;
-    w.setFileDialogHook([&](const QString &, const QString &, const QString &filter, bool save) {
+    w.files()->setFileDialogHook([&](const QString &, const QString &, const QString &filter, bool save) {
         askedFilter = filter;
         return save ? out : QString();
     });
@@ -491,7 +492,7 @@ void TestMainWindow::volumeViewRenders()
     w.resize(1200, 800);
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
-    w.openSample();
+    w.files()->openSample();
     waitIdle(w);
     VolumeView *view = w.volumeView();
     const QImage img = view->grabFramebuffer();
@@ -638,8 +639,8 @@ void TestMainWindow::movingViewDrawsWithinItsBudget()
     w.resize(1200, 800);
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
-    w.voxelizeDockResolution(256);
-    w.openSample();
+    w.files()->overrideResolution(256);
+    w.files()->openSample();
     waitIdle(w);
     VolumeView *view = w.volumeView();
     waitForView(w);
@@ -667,7 +668,7 @@ void TestMainWindow::meshOutlineFollowsTheSlice()
     // and the outline's segments lie on the plate's sides; slices above it cut the knot only.
     MainWindow w;
     w.show();
-    w.openSample();
+    w.files()->openSample();
     waitIdle(w);
     SlicePanel *panel = w.slicePanel();
     SliceView *view = panel->view();
@@ -696,7 +697,7 @@ void TestMainWindow::deleteVoxelIsUndoable()
 {
     MainWindow w;
     w.show();
-    w.openSample();
+    w.files()->openSample();
     waitIdle(w);
     Document *doc = w.document();
     std::optional<glm::ivec3> target;
@@ -756,8 +757,8 @@ void TestMainWindow::sliceZoomIsKept()
         zoom = z->zoom();
         pan = z->pan();
         const glm::ivec3 dims = w.document()->grid().spec().dims;
-        w.voxelizeDockResolution(std::max({dims.x, dims.y, dims.z}));
-        w.voxelize(); // the same resolution again: the same slice size
+        w.files()->overrideResolution(std::max({dims.x, dims.y, dims.z}));
+        w.files()->voxelize(); // the same resolution again: the same slice size
         QTRY_VERIFY_WITH_TIMEOUT(!w.isBusy(), Timeout);
         QVERIFY(w.document()->grid().spec().dims == dims);
         QCOMPARE(z->zoom(), zoom);
@@ -771,8 +772,8 @@ void TestMainWindow::sliceZoomIsKept()
         QCOMPARE(z->zoom(), zoom);
         QCOMPARE(z->pan(), pan);
         QCOMPARE(again.slicePanel(0)->view()->zoom(), 1.0); // the others as they were
-        again.voxelizeDockResolution(40); // another size: fitted
-        again.voxelize();
+        again.files()->overrideResolution(40); // another size: fitted
+        again.files()->voxelize();
         QTRY_VERIFY_WITH_TIMEOUT(!again.isBusy() && again.document()->grid().spec().dims.x == 40, Timeout);
         QCOMPARE(z->zoom(), 1.0);
         QCOMPARE(z->pan(), QPointF(0, 0));
@@ -1131,15 +1132,15 @@ void TestMainWindow::voxelizingAgainAsksFirst()
     openSampleWindow(w);
     Document *doc = w.document();
     QStringList asked;
-    using Answer = MainWindow::Answer;
+    using Answer = DocumentActions::Answer;
     Answer answer = Answer::Cancel;
-    w.setConfirmHook([&](const QString &q) { asked << q; return answer; });
-    w.voxelize(); // no edits: no question
+    w.files()->setConfirmHook([&](const QString &q) { asked << q; return answer; });
+    w.files()->voxelize(); // no edits: no question
     waitIdle(w);
     QVERIFY(asked.isEmpty());
     doc->eraseBox({0, 0, 0}, doc->grid().spec().dims);
     QVERIFY(doc->grid().isEmpty());
-    w.voxelize(); // Cancel
+    w.files()->voxelize(); // Cancel
     waitIdle(w);
     QCOMPARE(asked.size(), 1);
     QVERIFY2(asked[0].contains(QLatin1String("before voxelizing again")), qPrintable(asked[0]));
@@ -1147,9 +1148,9 @@ void TestMainWindow::voxelizingAgainAsksFirst()
     QVERIFY(doc->hasEdits());
     // Save: the edits go to a file first (Save As, the dialog answered), then it voxelizes.
     const QString saved = test::scratchDir(QStringLiteral("voxelizeagain")) + QStringLiteral("/erased.vdb");
-    w.setFileDialogHook([&](const QString &, const QString &, const QString &, bool save) { return save ? saved : QString(); });
+    w.files()->setFileDialogHook([&](const QString &, const QString &, const QString &, bool save) { return save ? saved : QString(); });
     answer = Answer::Save;
-    w.voxelize();
+    w.files()->voxelize();
     waitIdle(w);
     QCOMPARE(asked.size(), 2);
     QVERIFY(!doc->grid().isEmpty());
@@ -1164,7 +1165,7 @@ void TestMainWindow::voxelizingAgainAsksFirst()
     // Discard: voxelizes at once.
     doc->eraseBox({0, 0, 0}, doc->grid().spec().dims);
     answer = Answer::Discard;
-    w.voxelize();
+    w.files()->voxelize();
     waitIdle(w);
     QCOMPARE(asked.size(), 3);
     QVERIFY(!doc->grid().isEmpty());
@@ -1217,9 +1218,9 @@ void TestMainWindow::losingEditsAsksFirst()
     openSampleWindow(w);
     Document *doc = w.document();
     QStringList asked;
-    using Answer = MainWindow::Answer;
+    using Answer = DocumentActions::Answer;
     Answer answer = Answer::Cancel;
-    w.setConfirmHook([&](const QString &q) { asked << q; return answer; });
+    w.files()->setConfirmHook([&](const QString &q) { asked << q; return answer; });
     QVERIFY(!w.isWindowModified());
     QVERIFY(w.close()); // no edits: closes without a question
     QVERIFY(!w.isVisible());
@@ -1235,11 +1236,11 @@ void TestMainWindow::losingEditsAsksFirst()
     // Cancel: quitting, opening a file, opening the sample and New leave everything as it was.
     QVERIFY(!w.close());
     QVERIFY(w.isVisible());
-    w.openFile(test::assimpModel(QStringLiteral("Collada/duck.dae")));
+    w.files()->openFile(test::assimpModel(QStringLiteral("Collada/duck.dae")));
     QVERIFY(!w.isBusy());
-    w.openSample();
+    w.files()->openSample();
     QVERIFY(!w.isBusy());
-    w.newDocument(32);
+    w.files()->newDocument(32);
     QCOMPARE(asked.size(), 4);
     QVERIFY2(asked[0].contains(QLatin1String("before quitting")), qPrintable(asked[0]));
     QVERIFY(asked[1].contains(QLatin1String("before opening duck.dae")));
@@ -1255,14 +1256,14 @@ void TestMainWindow::losingEditsAsksFirst()
     QVERIFY(w.isWindowModified());
     // An export is a file for other programs: the document stays unsaved.
     const QString dir = test::scratchDir(QStringLiteral("losingedits"));
-    w.exportTo(dir + QStringLiteral("/exported.vdb"));
+    w.files()->exportTo(dir + QStringLiteral("/exported.vdb"));
     waitIdle(w);
     QVERIFY(QFile::exists(dir + QStringLiteral("/exported.vdb")));
     QVERIFY(w.isWindowModified());
     // Save on quit: Save As asks for a name next to the source (the sample has none: a bare
     // name), saves, then the window closes.
     QString suggested;
-    w.setFileDialogHook([&](const QString &, const QString &folder, const QString &, bool save) {
+    w.files()->setFileDialogHook([&](const QString &, const QString &folder, const QString &, bool save) {
         suggested = folder;
         return save ? dir + QStringLiteral("/edited") : QString(); // .vdb is added
     });
@@ -1301,7 +1302,7 @@ void TestMainWindow::savedDocumentReopensExactly()
         QVERIFY(QTest::qWaitForWindowExposed(&w));
         useSoftwareGpu(w, 48);
         w.voxelizeDock()->normals()->setChecked(true);
-        w.openFile(model);
+        w.files()->openFile(model);
         QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
         Document *doc = w.document();
         QVERIFY(doc->grid().hasColour() && doc->grid().hasNormals());
@@ -1316,7 +1317,7 @@ void TestMainWindow::savedDocumentReopensExactly()
         QVERIFY(w.isWindowModified());
         // Save As suggests a .vdb next to the mesh.
         QString suggested;
-        w.setFileDialogHook([&](const QString &, const QString &folder, const QString &filter, bool save) {
+        w.files()->setFileDialogHook([&](const QString &, const QString &folder, const QString &filter, bool save) {
             suggested = folder;
             return save && filter.contains(QLatin1String("*.vdb")) ? dir + QStringLiteral("/duck.vdb") : QString();
         });
@@ -1334,7 +1335,7 @@ void TestMainWindow::savedDocumentReopensExactly()
         saved = doc->grid();
         recent = w.editorState()->recentColours();
         // Save (Ctrl+S) writes to the same file without asking.
-        w.setFileDialogHook([](const QString &, const QString &, const QString &, bool) -> QString {
+        w.files()->setFileDialogHook([](const QString &, const QString &, const QString &, bool) -> QString {
             qFatal("Save asked for a file name");
             return {};
         });
@@ -1353,7 +1354,7 @@ void TestMainWindow::savedDocumentReopensExactly()
     MainWindow w;
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
-    w.openFile(dir + QStringLiteral("/duck.vdb"));
+    w.files()->openFile(dir + QStringLiteral("/duck.vdb"));
     waitIdle(w);
     QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
     compareGrids(saved, w.document()->grid());
@@ -1381,7 +1382,7 @@ void TestMainWindow::failedSaveKeepsTheOldFile()
     const QString dir = test::scratchDir(QStringLiteral("failedsave"));
     const QString path = dir + QStringLiteral("/kept.vdb");
     doc->eraseBox({0, 0, 0}, {10, 200, 200});
-    w.saveTo(path);
+    w.files()->saveTo(path);
     waitIdle(w);
     QVERIFY(!w.isWindowModified());
     const QByteArray before = test::readFile(path);
@@ -1391,7 +1392,7 @@ void TestMainWindow::failedSaveKeepsTheOldFile()
         // A file size limit makes the write fail part-way, as a full disk does.
         test::FileSizeLimit full(32 * 1024);
         QVERIFY(full.isSet());
-        w.save();
+        w.files()->save();
         waitIdle(w);
     }
     QVERIFY2(w.lastError().contains(QLatin1String("cannot write")), qPrintable(w.lastError()));
@@ -1400,7 +1401,7 @@ void TestMainWindow::failedSaveKeepsTheOldFile()
     QVERIFY(w.isWindowModified());
     QVERIFY(doc->hasEdits());
     // A folder that vanished: said, nothing lost.
-    w.saveTo(dir + QStringLiteral("/gone/x.vdb"));
+    w.files()->saveTo(dir + QStringLiteral("/gone/x.vdb"));
     waitIdle(w);
     QVERIFY2(w.lastError().contains(QLatin1String("does not exist")), qPrintable(w.lastError()));
     QVERIFY(w.isWindowModified());
@@ -1452,19 +1453,19 @@ void TestMainWindow::recoveryAfterAKill()
         o.resolution = 40;
         expected.voxelizeDock()->setOptions(o);
     }
-    expected.openFile(model);
+    expected.files()->openFile(model);
     QTRY_VERIFY_WITH_TIMEOUT(expected.document()->hasGrid() && !expected.isBusy(), Timeout);
     std::vector<glm::ivec3> first;
     expected.document()->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (first.size() < 25) first.push_back(p); });
     expected.document()->paintVoxels(first, Rgba8{18, 52, 86, 255});
 
     MainWindow w;
-    w.autosaver()->setFolder(folder);
+    w.files()->autosaver()->setFolder(folder);
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     QString offered;
-    w.setRecoveryHook([&](const QString &q) { offered = q; return MainWindow::Recovery::Restore; });
-    QVERIFY(w.offerRecovery());
+    w.files()->setRecoveryHook([&](const QString &q) { offered = q; return DocumentActions::Recovery::Restore; });
+    QVERIFY(w.files()->offerRecovery());
     waitIdle(w);
     QVERIFY2(offered.contains(QLatin1String("duck.dae")), qPrintable(offered));
     QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
@@ -1474,11 +1475,11 @@ void TestMainWindow::recoveryAfterAKill()
     QVERIFY2(w.windowTitle().startsWith(QLatin1String("duck.dae")), qPrintable(w.windowTitle()));
     QVERIFY(w.document()->filePath().isEmpty()); // it was never saved
     // The orphan is gone: this instance keeps the recovery copy from now on.
-    QVERIFY(w.autosaver()->orphans().empty());
+    QVERIFY(w.files()->autosaver()->orphans().empty());
     QVERIFY(QDir(folder).entryList({QStringLiteral("*.vdb")}, QDir::Files).isEmpty());
     // Quitting with Discard leaves no recovery file.
-    w.autosaver()->setInterval(0);
-    w.setConfirmHook([](const QString &) { return MainWindow::Answer::Discard; });
+    w.files()->autosaver()->setInterval(0);
+    w.files()->setConfirmHook([](const QString &) { return DocumentActions::Answer::Discard; });
     QVERIFY(w.close());
     QVERIFY(QDir(folder).entryList({QStringLiteral("*.vdb")}, QDir::Files).isEmpty());
 }
@@ -1488,38 +1489,38 @@ void TestMainWindow::twoInstancesKeepTheirOwnRecoveryFiles()
     const QString folder = test::scratchDir(QStringLiteral("tworecovery"));
     MainWindow a, b;
     for (MainWindow *w : {&a, &b}) {
-        w->autosaver()->setFolder(folder);
+        w->files()->autosaver()->setFolder(folder);
         openSampleWindow(*w);
     }
     a.document()->eraseBox({0, 0, 0}, {20, 200, 200});
     b.document()->eraseBox({0, 0, 0}, {40, 200, 200});
     for (MainWindow *w : {&a, &b}) {
-        w->autosaver()->setInterval(1);
-        QTRY_VERIFY_WITH_TIMEOUT(QFile::exists(w->autosaver()->recoveryPath()), 20000);
-        QTRY_VERIFY(!w->autosaver()->isSaving());
-        w->autosaver()->setInterval(0);
+        w->files()->autosaver()->setInterval(1);
+        QTRY_VERIFY_WITH_TIMEOUT(QFile::exists(w->files()->autosaver()->recoveryPath()), 20000);
+        QTRY_VERIFY(!w->files()->autosaver()->isSaving());
+        w->files()->autosaver()->setInterval(0);
     }
-    QVERIFY(a.autosaver()->recoveryPath() != b.autosaver()->recoveryPath());
+    QVERIFY(a.files()->autosaver()->recoveryPath() != b.files()->autosaver()->recoveryPath());
     // Both are running: neither file is an orphan to the other, nor to a third start.
-    QVERIFY(a.autosaver()->orphans().empty());
+    QVERIFY(a.files()->autosaver()->orphans().empty());
     Autosaver third;
     third.setFolder(folder);
     QVERIFY(third.orphans().empty());
     // Each file holds its own instance's grid.
     for (MainWindow *w : {&a, &b}) {
         NullInterrupter none;
-        Result<VoxelGrid> g = readVdb(w->autosaver()->recoveryPath(), QString(), none);
+        Result<VoxelGrid> g = readVdb(w->files()->autosaver()->recoveryPath(), QString(), none);
         QVERIFY_OK(g);
         QCOMPARE(g->voxelCount(), w->document()->grid().voxelCount());
     }
     // Saving removes the recovery file; undoing back to the saved state keeps it away.
-    a.saveTo(folder + QStringLiteral("/a-saved.vdb"));
+    a.files()->saveTo(folder + QStringLiteral("/a-saved.vdb"));
     waitIdle(a);
-    QVERIFY(!QFile::exists(a.autosaver()->recoveryPath()));
-    QVERIFY(QFile::exists(b.autosaver()->recoveryPath()));
-    b.setConfirmHook([](const QString &) { return MainWindow::Answer::Discard; });
+    QVERIFY(!QFile::exists(a.files()->autosaver()->recoveryPath()));
+    QVERIFY(QFile::exists(b.files()->autosaver()->recoveryPath()));
+    b.files()->setConfirmHook([](const QString &) { return DocumentActions::Answer::Discard; });
     QVERIFY(b.close());
-    QVERIFY(!QFile::exists(b.autosaver()->recoveryPath()));
+    QVERIFY(!QFile::exists(b.files()->autosaver()->recoveryPath()));
 }
 
 void TestMainWindow::otherProgramsVdbFilesOpen()
@@ -1555,14 +1556,14 @@ void TestMainWindow::otherProgramsVdbFilesOpen()
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     QStringList offered;
     QString wanted = QStringLiteral("mask (bool");
-    w.setGridChoiceHook([&](const QStringList &choices) {
+    w.files()->setGridChoiceHook([&](const QStringList &choices) {
         offered = choices;
         for (int i = 0; i < choices.size(); ++i)
             if (choices[i].startsWith(wanted))
                 return i;
         return -1;
     });
-    w.openFile(several);
+    w.files()->openFile(several);
     waitIdle(w);
     QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
     QCOMPARE(offered.size(), 2); // smoke and mask; vel and color give no voxels
@@ -1571,7 +1572,7 @@ void TestMainWindow::otherProgramsVdbFilesOpen()
     QCOMPARE(w.document()->grid().voxelCount(), std::uint64_t(4));
     QVERIFY(w.document()->filePath().isEmpty()); // not ours: Save asks for a name
     wanted = QStringLiteral("smoke");
-    w.openFile(several);
+    w.files()->openFile(several);
     waitIdle(w);
     QCOMPARE(w.document()->grid().voxelCount(), std::uint64_t(10));
     QVERIFY(w.document()->grid().hasColour());
@@ -1579,7 +1580,7 @@ void TestMainWindow::otherProgramsVdbFilesOpen()
     // Cancel opens nothing.
     const std::uint64_t before = w.document()->grid().voxelCount();
     wanted = QStringLiteral("nothing");
-    w.openFile(several);
+    w.files()->openFile(several);
     QVERIFY(!w.isBusy());
     QCOMPARE(w.document()->grid().voxelCount(), before);
     // A file with no grid that can give voxels: the message names the grids and types.
@@ -1591,7 +1592,7 @@ void TestMainWindow::otherProgramsVdbFilesOpen()
         openvdb::io::File f(velocity.toStdString());
         f.write({vel});
     }
-    w.openFile(velocity);
+    w.files()->openFile(velocity);
     waitIdle(w);
     QVERIFY2(w.lastError().contains(QLatin1String("'vel' (vec3s)")), qPrintable(w.lastError()));
     QCOMPARE(w.document()->grid().voxelCount(), before);
@@ -1606,7 +1607,7 @@ void TestMainWindow::newDocumentIsAnEmptyGrid()
     w.document()->eraseBox({0, 0, 0}, {8, 200, 200});
     QVERIFY(w.document()->hasEdits());
     int asked = 0;
-    w.setConfirmHook([&asked](const QString &) { ++asked; return MainWindow::Answer::Discard; });
+    w.files()->setConfirmHook([&asked](const QString &) { ++asked; return DocumentActions::Answer::Discard; });
     // File > New asks for the size in a dialog: answer it as a user would, once it shows.
     QAction *newAction = nullptr;
     for (QAction *a : w.findChildren<QAction *>())
@@ -1639,7 +1640,7 @@ void TestMainWindow::autosaveIntervalIsAPreference()
     QSettings().remove(QStringLiteral("autosaveMinutes"));
     {
         MainWindow w;
-        QCOMPARE(w.autosaver()->interval(), 120); // 2 minutes unless changed
+        QCOMPARE(w.files()->autosaver()->interval(), 120); // 2 minutes unless changed
         w.show();
         QVERIFY(QTest::qWaitForWindowExposed(&w));
         // Edit > Preferences, answered as a user would once it shows: 5 minutes.
@@ -1659,10 +1660,10 @@ void TestMainWindow::autosaveIntervalIsAPreference()
                 prefs = a;
         QVERIFY(prefs);
         prefs->trigger();
-        QCOMPARE(w.autosaver()->interval(), 300);
+        QCOMPARE(w.files()->autosaver()->interval(), 300);
     }
     MainWindow again; // the next start
-    QCOMPARE(again.autosaver()->interval(), 300);
+    QCOMPARE(again.files()->autosaver()->interval(), 300);
     QSettings().remove(QStringLiteral("autosaveMinutes"));
 }
 
@@ -1758,7 +1759,7 @@ void TestMainWindow::solidFillFromTheDock()
     VoxelizeDock *dock = w.voxelizeDock();
     dock->backend()->setCurrentIndex(dock->backend()->findData(int(Backend::Cpu)));
     dock->resolution()->setValue(96);
-    w.openFile(test::assimpModel(QStringLiteral("STL/sphereWithHole.stl")));
+    w.files()->openFile(test::assimpModel(QStringLiteral("STL/sphereWithHole.stl")));
     QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
     const std::uint64_t surface = w.document()->grid().voxelCount();
     // Inside and Interior mean something only for a solid; a solid has conservative voxels.
@@ -1792,10 +1793,10 @@ void TestMainWindow::solidFillFromTheDock()
     doc->undoStack()->redo();
     // Saved and reopened: the same voxels, the interior still tiles.
     const VoxelGrid saved = g;
-    w.saveTo(dir + QStringLiteral("/solid.vdb"));
+    w.files()->saveTo(dir + QStringLiteral("/solid.vdb"));
     waitIdle(w);
     QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
-    w.openFile(dir + QStringLiteral("/solid.vdb"));
+    w.files()->openFile(dir + QStringLiteral("/solid.vdb"));
     QTRY_VERIFY_WITH_TIMEOUT(!w.isBusy() && w.document()->filePath().endsWith(QLatin1String("solid.vdb")), Timeout);
     compareGrids(saved, w.document()->grid());
     QCOMPARE(w.document()->grid().tileCount(), saved.tileCount());
@@ -1812,11 +1813,11 @@ void TestMainWindow::estimateMatchesTheVoxelization()
     VoxelizeDock *dock = w.voxelizeDock();
     dock->backend()->setCurrentIndex(dock->backend()->findData(int(Backend::Cpu)));
     dock->resolution()->setValue(200);
-    w.openFile(test::assimpModel(QStringLiteral("Collada/duck.dae")));
+    w.files()->openFile(test::assimpModel(QStringLiteral("Collada/duck.dae")));
     QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
     for (VoxelMode mode : {VoxelMode::Conservative, VoxelMode::Thin}) {
         dock->voxels()->setCurrentIndex(dock->voxels()->findData(int(mode)));
-        w.voxelize();
+        w.files()->voxelize();
         waitIdle(w);
         const auto e = dock->estimate();
         QVERIFY(e);
@@ -1848,9 +1849,9 @@ void TestMainWindow::statusLineKeepsItsFigures()
         QVERIFY2(w.statusSummary().contains(QLatin1String("GPU: none, software OpenGL")), qPrintable(w.statusSummary()));
     // A .vdb has no voxelize time, nor the notes of the last voxelization.
     const QString path = test::scratchDir(QStringLiteral("statusline")) + QStringLiteral("/s.vdb");
-    w.exportTo(path);
+    w.files()->exportTo(path);
     waitIdle(w);
-    w.openFile(path);
+    w.files()->openFile(path);
     waitIdle(w);
     QVERIFY2(!w.statusSummary().contains(QLatin1String("voxelized in")), qPrintable(w.statusSummary()));
     QVERIFY(!w.voxelizeDock()->note()->isVisible());
@@ -1913,7 +1914,7 @@ void openPyramidWindow(MainWindow &w, const QString &dir)
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     useSoftwareGpu(w, 32);
-    w.openFile(writePyramidGltf(dir + QStringLiteral("/pyramid.gltf")));
+    w.files()->openFile(writePyramidGltf(dir + QStringLiteral("/pyramid.gltf")));
     QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
     QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
 }
@@ -1938,10 +1939,10 @@ void TestMainWindow::yUpModelsStandUp()
     base = screen({0, 0, 0});
     QVERIFY2(base.y() - apex.y() < 0.1 * w.volumeView()->height(), qPrintable(QStringLiteral("apex %1, base %2").arg(apex.y()).arg(base.y())));
     // The choice is the document's: saved and reopened with it.
-    w.saveTo(dir + QStringLiteral("/pyramid.vdb"));
+    w.files()->saveTo(dir + QStringLiteral("/pyramid.vdb"));
     waitIdle(w);
     MainWindow again;
-    again.openFile(dir + QStringLiteral("/pyramid.vdb"));
+    again.files()->openFile(dir + QStringLiteral("/pyramid.vdb"));
     waitIdle(again);
     QCOMPARE(again.document()->upAxis(), 2);
     QVERIFY(again.findChild<QAction *>(QStringLiteral("UpAxisZ"))->isChecked());
@@ -1984,7 +1985,7 @@ void TestMainWindow::cancelInTheLastStageKeepsTheOldGrid()
     VoxelizeDock *dock = w.voxelizeDock();
     dock->backend()->setCurrentIndex(dock->backend()->findData(int(Backend::Cpu)));
     dock->resolution()->setValue(1024);
-    w.voxelize();
+    w.files()->voxelize();
     // The voxels are made (the dialog shows 99%); the view's data for them is being built.
     QProgressDialog *progress = nullptr;
     QTRY_VERIFY_WITH_TIMEOUT((progress = w.findChild<QProgressDialog *>()) && progress->value() == 99, Timeout);

@@ -1,6 +1,6 @@
 # voxelcore: mesh import, grid model, voxelizers, formats, headless GL. No QtWidgets here.
 add_library(voxelcore STATIC
-    error.h interrupter.h
+    error.h interrupter.h counttext.h
     processmemory.h processmemory.cpp
     moduleloader.h moduleloader.cpp
     helperprocess.h helperprocess.cpp
