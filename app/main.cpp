@@ -163,6 +163,156 @@ void scheduleScriptedRun(MainWindow &window, const ScriptedRun &run)
         });
     });
 }
+
+/// The command line's options, added to a parser.
+struct AppOptions
+{
+    QCommandLineParser parser;
+    QCommandLineOption resolution{QStringLiteral("resolution"), QStringLiteral("Voxelize at N."), QStringLiteral("N")};
+    QCommandLineOption screenshot{QStringLiteral("screenshot"), QStringLiteral("Save a picture of the window to FILE and quit."), QStringLiteral("FILE")};
+    QCommandLineOption shotDelay{QStringLiteral("screenshot-delay"), QStringLiteral("With --screenshot: wait S seconds after the work is done (for scripted input)."), QStringLiteral("S")};
+    QCommandLineOption size{QStringLiteral("size"), QStringLiteral("Window size WxH."), QStringLiteral("WxH")};
+    QCommandLineOption fps{QStringLiteral("measure-fps"), QStringLiteral("Print frames per second of the views and quit.")};
+    QCommandLineOption viewSize{QStringLiteral("view-size"), QStringLiteral("With --measure-fps: size the window so that the 3D view is WxH."), QStringLiteral("WxH")};
+    QCommandLineOption firstPicture{QStringLiteral("measure-first-picture"), QStringLiteral("Print how long the first picture of the voxels took and quit.")};
+    QCommandLineOption edits{QStringLiteral("measure-edits"), QStringLiteral("Print how fast the views follow edits and quit.")};
+    QCommandLineOption autosaveEvery{QStringLiteral("autosave-interval"),
+                                     QStringLiteral("Write a recovery copy of unsaved changes every S seconds (0: never), for this run."), QStringLiteral("S")};
+    // For the recovery test: paints N voxels once the model is voxelized, as a user would.
+    QCommandLineOption testEdits{QStringLiteral("test-edits"), QStringLiteral("Paint N voxels after loading (tests)."), QStringLiteral("N")};
+    // For the documentation's pictures (docs/make-screenshots.sh): a scripted run starts from
+    // these settings (a Voxsmith.conf) instead of none.
+    QCommandLineOption settingsFrom{QStringLiteral("settings"), QStringLiteral("Scripted runs start from these settings (docs)."), QStringLiteral("FILE")};
+
+    AppOptions()
+    {
+        parser.setApplicationDescription(QStringLiteral("Voxsmith: turn meshes into voxels, inspect them, export them."));
+        parser.addHelpOption();
+        parser.addVersionOption();
+        parser.addPositionalArgument(QStringLiteral("file"), QStringLiteral("A mesh or a .vdb to open (default: the built-in sample)."));
+        testEdits.setFlags(QCommandLineOption::HiddenFromHelp);
+        settingsFrom.setFlags(QCommandLineOption::HiddenFromHelp);
+        parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, firstPicture, edits, autosaveEvery, testEdits, settingsFrom});
+    }
+    /// Measurements and screenshots: runs that quit by themselves.
+    bool scripted() const { return parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(firstPicture) || parser.isSet(edits); }
+};
+
+/// --help and --version answer like any command-line tool, before (and without) a display:
+/// prints and exits when one of them is on the command line.
+void answerHelp(int argc, char **argv, QCommandLineParser &parser)
+{
+    for (int i = 1; i < argc; ++i) {
+        const std::string_view a(argv[i]);
+        if (a == "-h" || a == "--help" || a == "-?" || a == "--help-all" || a == "-v" || a == "--version") {
+            // The usage line names the command as it is typed ("voxsmith"), not the path it ran
+            // from: the manual page is made from this text.
+            std::vector<char *> args(argv, argv + argc);
+            char name[] = "voxsmith";
+            args[0] = name;
+            int count = argc;
+            QCoreApplication core(count, args.data());
+            parser.process(core); // prints and exits
+        }
+    }
+}
+
+/// Without a display Qt would abort with its platform plugin's advice; one line says what to
+/// do instead. A platform asked for (QT_QPA_PLATFORM, -platform) is Qt's to try.
+bool haveDisplay(int argc, char **argv)
+{
+    const bool platformGiven = !qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")
+        || std::any_of(argv + 1, argv + argc, [](const char *a) { return std::string_view(a) == "-platform"; });
+    if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY") && !platformGiven) {
+        std::fprintf(stderr, "voxsmith: no display to show the window on (DISPLAY and WAYLAND_DISPLAY are not set); "
+                             "voxsmith-cli converts files without one (voxsmith-cli --help)\n");
+        return false;
+    }
+    return true;
+}
+
+/// Measurements and screenshots run in a scratch settings scope (made only for them: a
+/// process that is killed leaves its temporary folder behind): they never change the window
+/// size, layout or options a user gets at the next start. False if --settings cannot be read.
+bool useScratchSettings(const AppOptions &o, std::optional<QTemporaryDir> &scratch)
+{
+    scratch.emplace();
+    QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, scratch->path());
+    if (!o.parser.isSet(o.settingsFrom))
+        return true;
+    const QString into = scratch->filePath(QStringLiteral("Voxsmith/Voxsmith.conf"));
+    if (!QDir().mkpath(QFileInfo(into).path()) || !QFile::copy(o.parser.value(o.settingsFrom), into)) {
+        std::fprintf(stderr, "error: cannot read the settings %s\n", qPrintable(o.parser.value(o.settingsFrom)));
+        return false;
+    }
+    return true;
+}
+
+/// The window's options from the command line, then what it opens: the recovery copy where
+/// one is restored, else the file named, else the sample.
+void startWindow(MainWindow &window, const AppOptions &o)
+{
+    QObject::connect(window.volumeView(), &VolumeView::frameSwapped, &window, [&window] {
+        if (g_firstPicture < 0.0 && !window.document()->grid().isEmpty())
+            g_firstPicture = secondsSinceProcessStart();
+    });
+    const QCommandLineParser &parser = o.parser;
+    if (o.scripted()) {
+        window.files()->autosaver()->setInterval(0); // measurements leave no recovery files
+        // Their edits are scripted (a screenshot's strokes, a measurement's): quitting drops
+        // them instead of asking a question nobody is there to answer.
+        window.files()->setConfirmHook([](const QString &) { return DocumentActions::Answer::Discard; });
+    }
+    if (parser.isSet(o.autosaveEvery))
+        window.files()->autosaver()->setInterval(parser.value(o.autosaveEvery).toInt());
+    if (parser.isSet(o.size)) {
+        const QStringList wh = parser.value(o.size).split(QLatin1Char('x'));
+        if (wh.size() == 2)
+            window.resize(wh[0].toInt(), wh[1].toInt());
+    }
+    window.show();
+    if (parser.isSet(o.resolution)) // applied before the first voxelization of the file or sample
+        window.files()->overrideResolution(parser.value(o.resolution).toInt());
+    // After a crash: offer the recovery copy first; restoring it replaces opening the file.
+    const bool restored = !o.scripted() && window.files()->offerRecovery();
+    const QStringList files = parser.positionalArguments();
+    if (!restored) {
+        if (files.isEmpty())
+            window.files()->openSample();
+        else
+            window.files()->openFile(files.first());
+    }
+}
+
+/// --test-edits N: paints N voxels once the model is there, as a user would.
+void paintTestEdits(MainWindow &window, int n)
+{
+    whenIdle(&window, [&window, n] {
+        std::vector<glm::ivec3> voxels;
+        window.document()->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
+            if (int(voxels.size()) < n)
+                voxels.push_back(p);
+        });
+        window.document()->paintVoxels(voxels, Rgba8{18, 52, 86, 255});
+        std::printf("painted %zu voxels\n", voxels.size());
+        std::fflush(stdout);
+    });
+}
+
+ScriptedRun scriptedRun(const AppOptions &o)
+{
+    const QCommandLineParser &parser = o.parser;
+    ScriptedRun run;
+    run.screenshot = parser.value(o.screenshot);
+    run.measureFps = parser.isSet(o.fps);
+    run.measureFirstPicture = parser.isSet(o.firstPicture) && !run.measureFps; // --measure-fps prints it too
+    run.measureEdits = parser.isSet(o.edits);
+    run.delayMs = 500 + int(1000.0 * std::max(0.0, parser.value(o.shotDelay).toDouble()));
+    const QStringList vwh = parser.value(o.viewSize).split(QLatin1Char('x'));
+    run.viewSize = vwh.size() == 2 ? QSize(vwh[0].toInt(), vwh[1].toInt()) : QSize();
+    return run;
+}
+
 } // namespace
 
 int main(int argc, char **argv)
@@ -179,129 +329,22 @@ int main(int argc, char **argv)
     QCoreApplication::setApplicationName(QStringLiteral("Voxsmith"));
     QCoreApplication::setApplicationVersion(QStringLiteral(VOXSMITH_VERSION));
 
-    QCommandLineParser parser;
-    parser.setApplicationDescription(QStringLiteral("Voxsmith: turn meshes into voxels, inspect them, export them."));
-    parser.addHelpOption();
-    parser.addVersionOption();
-    parser.addPositionalArgument(QStringLiteral("file"), QStringLiteral("A mesh or a .vdb to open (default: the built-in sample)."));
-    QCommandLineOption resolution(QStringLiteral("resolution"), QStringLiteral("Voxelize at N."), QStringLiteral("N"));
-    QCommandLineOption screenshot(QStringLiteral("screenshot"), QStringLiteral("Save a picture of the window to FILE and quit."), QStringLiteral("FILE"));
-    QCommandLineOption shotDelay(QStringLiteral("screenshot-delay"), QStringLiteral("With --screenshot: wait S seconds after the work is done (for scripted input)."), QStringLiteral("S"));
-    QCommandLineOption size(QStringLiteral("size"), QStringLiteral("Window size WxH."), QStringLiteral("WxH"));
-    QCommandLineOption fps(QStringLiteral("measure-fps"), QStringLiteral("Print frames per second of the views and quit."));
-    QCommandLineOption viewSize(QStringLiteral("view-size"), QStringLiteral("With --measure-fps: size the window so that the 3D view is WxH."), QStringLiteral("WxH"));
-    QCommandLineOption firstPicture(QStringLiteral("measure-first-picture"), QStringLiteral("Print how long the first picture of the voxels took and quit."));
-    QCommandLineOption edits(QStringLiteral("measure-edits"), QStringLiteral("Print how fast the views follow edits and quit."));
-    QCommandLineOption autosaveEvery(QStringLiteral("autosave-interval"),
-                                     QStringLiteral("Write a recovery copy of unsaved changes every S seconds (0: never), for this run."), QStringLiteral("S"));
-    // For the recovery test: paints N voxels once the model is voxelized, as a user would.
-    QCommandLineOption testEdits(QStringLiteral("test-edits"), QStringLiteral("Paint N voxels after loading (tests)."), QStringLiteral("N"));
-    testEdits.setFlags(QCommandLineOption::HiddenFromHelp);
-    // For the documentation's pictures (docs/make-screenshots.sh): a scripted run starts from
-    // these settings (a Voxsmith.conf) instead of none.
-    QCommandLineOption settingsFrom(QStringLiteral("settings"), QStringLiteral("Scripted runs start from these settings (docs)."), QStringLiteral("FILE"));
-    settingsFrom.setFlags(QCommandLineOption::HiddenFromHelp);
-    parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, firstPicture, edits, autosaveEvery, testEdits, settingsFrom});
-    // --help and --version answer like any command-line tool, before (and without) a display.
-    for (int i = 1; i < argc; ++i) {
-        const std::string_view a(argv[i]);
-        if (a == "-h" || a == "--help" || a == "-?" || a == "--help-all" || a == "-v" || a == "--version") {
-            // The usage line names the command as it is typed ("voxsmith"), not the path it ran
-            // from: the manual page is made from this text.
-            std::vector<char *> args(argv, argv + argc);
-            char name[] = "voxsmith";
-            args[0] = name;
-            int count = argc;
-            QCoreApplication core(count, args.data());
-            parser.process(core); // prints and exits
-        }
-    }
-    // Without a display Qt would abort with its platform plugin's advice; one line says what
-    // to do instead. A platform asked for (QT_QPA_PLATFORM, -platform) is Qt's to try.
-    const bool platformGiven = !qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")
-        || std::any_of(argv + 1, argv + argc, [](const char *a) { return std::string_view(a) == "-platform"; });
-    if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY") && !platformGiven) {
-        std::fprintf(stderr, "voxsmith: no display to show the window on (DISPLAY and WAYLAND_DISPLAY are not set); "
-                             "voxsmith-cli converts files without one (voxsmith-cli --help)\n");
+    AppOptions options;
+    answerHelp(argc, argv, options.parser);
+    if (!haveDisplay(argc, argv))
         return 1;
-    }
     QApplication app(argc, argv);
     QApplication::setWindowIcon(QIcon(QStringLiteral(":/icons/voxsmith.svg")));
-    parser.process(app);
-
-    // Measurements and screenshots run in a scratch settings scope: they never change the
-    // window size, layout or options a user gets at the next start.
-    const bool scripted = parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(firstPicture) || parser.isSet(edits);
-    // Made only for them: a process that is killed leaves its temporary folder behind.
+    options.parser.process(app);
     std::optional<QTemporaryDir> scratchSettings;
-    if (scripted) {
-        scratchSettings.emplace();
-        QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, scratchSettings->path());
-        if (parser.isSet(settingsFrom)) {
-            const QString into = scratchSettings->filePath(QStringLiteral("Voxsmith/Voxsmith.conf"));
-            if (!QDir().mkpath(QFileInfo(into).path()) || !QFile::copy(parser.value(settingsFrom), into)) {
-                std::fprintf(stderr, "error: cannot read the settings %s\n", qPrintable(parser.value(settingsFrom)));
-                return 1;
-            }
-        }
-    }
+    if (options.scripted() && !useScratchSettings(options, scratchSettings))
+        return 1;
 
     MainWindow window;
-    QObject::connect(window.volumeView(), &VolumeView::frameSwapped, &window, [&window] {
-        if (g_firstPicture < 0.0 && !window.document()->grid().isEmpty())
-            g_firstPicture = secondsSinceProcessStart();
-    });
-    if (scripted) {
-        window.files()->autosaver()->setInterval(0); // measurements leave no recovery files
-        // Their edits are scripted (a screenshot's strokes, a measurement's): quitting drops
-        // them instead of asking a question nobody is there to answer.
-        window.files()->setConfirmHook([](const QString &) { return DocumentActions::Answer::Discard; });
-    }
-    if (parser.isSet(autosaveEvery))
-        window.files()->autosaver()->setInterval(parser.value(autosaveEvery).toInt());
-    if (parser.isSet(size)) {
-        const QStringList wh = parser.value(size).split(QLatin1Char('x'));
-        if (wh.size() == 2)
-            window.resize(wh[0].toInt(), wh[1].toInt());
-    }
-    window.show();
-    if (parser.isSet(resolution)) {
-        // Applied before the first voxelization of the file or sample.
-        window.files()->overrideResolution(parser.value(resolution).toInt());
-    }
-    // After a crash: offer the recovery copy first; restoring it replaces opening the file.
-    const bool restored = !scripted && window.files()->offerRecovery();
-    const QStringList files = parser.positionalArguments();
-    if (!restored) {
-        if (files.isEmpty())
-            window.files()->openSample();
-        else
-            window.files()->openFile(files.first());
-    }
-    if (parser.isSet(testEdits)) {
-        const int n = parser.value(testEdits).toInt();
-        whenIdle(&window, [&window, n] {
-            std::vector<glm::ivec3> voxels;
-            window.document()->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
-                if (int(voxels.size()) < n)
-                    voxels.push_back(p);
-            });
-            window.document()->paintVoxels(voxels, Rgba8{18, 52, 86, 255});
-            std::printf("painted %zu voxels\n", voxels.size());
-            std::fflush(stdout);
-        });
-    }
-
-    if (scripted) {
-        ScriptedRun run;
-        run.screenshot = parser.value(screenshot);
-        run.measureFps = parser.isSet(fps);
-        run.measureFirstPicture = parser.isSet(firstPicture) && !run.measureFps; // --measure-fps prints it too
-        run.measureEdits = parser.isSet(edits);
-        run.delayMs = 500 + int(1000.0 * std::max(0.0, parser.value(shotDelay).toDouble()));
-        const QStringList vwh = parser.value(viewSize).split(QLatin1Char('x'));
-        run.viewSize = vwh.size() == 2 ? QSize(vwh[0].toInt(), vwh[1].toInt()) : QSize();
-        scheduleScriptedRun(window, run);
-    }
+    startWindow(window, options);
+    if (options.parser.isSet(options.testEdits))
+        paintTestEdits(window, options.parser.value(options.testEdits).toInt());
+    if (options.scripted())
+        scheduleScriptedRun(window, scriptedRun(options));
     return app.exec();
 }

@@ -252,8 +252,9 @@ void convertMesh(Conversion &c, const VoxelizeOptions &options, const QMap<QStri
     c.seconds = secondsSince(t0);
 }
 
-int runBatch(const QStringList &inputs, const QString &outDir, const QString &ext, int jobs, const VoxelizeOptions &options,
-             const QMap<QString, QString> &formatValues)
+/// @brief A batch's meshes: the files named, and the mesh files (by extension) directly in
+/// the folders named, in name order.
+QStringList batchMeshes(const QStringList &inputs)
 {
     QStringList meshes;
     for (const QString &in : inputs) {
@@ -267,10 +268,14 @@ int runBatch(const QStringList &inputs, const QString &outDir, const QString &ex
             meshes << in;
         }
     }
-    if (meshes.isEmpty())
-        return failure(QStringLiteral("no meshes to convert in %1").arg(inputs.join(QStringLiteral(", "))));
-    if (!QDir().mkpath(outDir))
-        return failure(QStringLiteral("cannot create the output folder %1").arg(outDir));
+    return meshes;
+}
+
+/// @brief A conversion per mesh into @p outDir, each output named after its mesh with @p ext
+/// (a.obj and a.ply: a.vdb and a.ply.vdb); refused, before any work, when an output would
+/// replace an input or is not a regular file.
+Result<std::vector<Conversion>> planBatch(const QStringList &meshes, const QString &outDir, const QString &ext)
+{
     std::vector<Conversion> work(std::size_t(meshes.size()));
     // The inputs by where they really are (links followed), found once: each output is
     // checked against the ones at its own place, not against every input.
@@ -290,9 +295,14 @@ int runBatch(const QStringList &inputs, const QString &outDir, const QString &ex
         // --format obj), or an output that is a device or pipe, fails the whole batch at once.
         const QString at = QFileInfo(work[std::size_t(i)].output).canonicalFilePath(); // empty for a new name
         if (Result<void> ok = checkOutputPath(work[std::size_t(i)].output, at.isEmpty() ? QStringList() : inputsAt.value(at)); !ok)
-            return failure(ok.error().message);
+            return ok.error();
     }
-    CliInterrupter sigint; // Ctrl+C stops every job cleanly
+    return work;
+}
+
+/// @brief Runs @p work on @p jobs threads, printing a line per conversion as it ends.
+void runConversions(std::vector<Conversion> &work, int jobs, const VoxelizeOptions &options, const QMap<QString, QString> &formatValues)
+{
     std::atomic<std::size_t> next{0}, finished{0};
     std::mutex printMutex;
     auto worker = [&] {
@@ -328,6 +338,22 @@ int runBatch(const QStringList &inputs, const QString &outDir, const QString &ex
     worker();
     for (std::thread &t : threads)
         t.join();
+}
+
+int runBatch(const QStringList &inputs, const QString &outDir, const QString &ext, int jobs, const VoxelizeOptions &options,
+             const QMap<QString, QString> &formatValues)
+{
+    const QStringList meshes = batchMeshes(inputs);
+    if (meshes.isEmpty())
+        return failure(QStringLiteral("no meshes to convert in %1").arg(inputs.join(QStringLiteral(", "))));
+    if (!QDir().mkpath(outDir))
+        return failure(QStringLiteral("cannot create the output folder %1").arg(outDir));
+    Result<std::vector<Conversion>> planned = planBatch(meshes, outDir, ext);
+    if (!planned)
+        return failure(planned.error().message);
+    std::vector<Conversion> &work = planned.value();
+    CliInterrupter sigint; // Ctrl+C stops every job cleanly
+    runConversions(work, jobs, options, formatValues);
     std::size_t failed = 0;
     for (const Conversion &c : work)
         failed += !c.ok;
@@ -351,12 +377,64 @@ struct VoxelizeArgs
 
 /// @brief Reads `voxelize`'s arguments into @p parsed. Returns the exit status of a usage error
 /// (said on stderr), or nothing when they are good.
+bool isNumberFlag(const QString &a)
+{
+    for (const char *f : {"-j", "--jobs", "-r", "--resolution", "--voxel-size"})
+        if (a == QLatin1String(f))
+            return true;
+    return false;
+}
+
+/// @brief -j/--jobs, -r/--resolution and --voxel-size with their value @p v (null when the
+/// command line ends first) into @p parsed; a usage error's exit status if @p v is refused.
+std::optional<int> parseNumberFlag(const QString &a, const QString *v, VoxelizeArgs &parsed)
+{
+    bool ok = false;
+    if (a == QLatin1String("-j") || a == QLatin1String("--jobs")) {
+        if (!v || (parsed.jobs = v->toInt(&ok), !ok) || parsed.jobs < 1 || parsed.jobs > 256)
+            return usageError(QStringLiteral("%1 takes a number of jobs from 1 to 256").arg(a));
+    } else if (a == QLatin1String("-r") || a == QLatin1String("--resolution")) {
+        if (!v)
+            return usageError(QStringLiteral("%1 needs a number").arg(a));
+        const int n = v->toInt(&ok);
+        if (!ok || n < VoxelizeOptions::MinResolution || n > VoxelizeOptions::MaxResolution)
+            return usageError(QStringLiteral("resolution must be a whole number from %1 to %2, not '%3'")
+                                  .arg(VoxelizeOptions::MinResolution).arg(VoxelizeOptions::MaxResolution).arg(*v));
+        parsed.options.resolution = n;
+    } else {
+        if (!v)
+            return usageError(QStringLiteral("--voxel-size needs a number"));
+        const double size = v->toDouble(&ok);
+        if (!ok || !(size > 0.0) || !std::isfinite(size))
+            return usageError(QStringLiteral("--voxel-size must be a positive number, not '%1'").arg(*v));
+        parsed.options.voxelSize = size;
+    }
+    return std::nullopt;
+}
+
+/// @brief What the arguments must say together (an input or --sample, an output); notes
+/// for options that do not apply.
+std::optional<int> checkVoxelizeArgs(const VoxelizeArgs &parsed)
+{
+    const VoxelizeOptions &options = parsed.options;
+    if (parsed.inputs.isEmpty() && !parsed.sample)
+        return usageError(QStringLiteral("voxelize needs an input mesh (or --sample)"));
+    if (!parsed.inputs.isEmpty() && parsed.sample)
+        return usageError(QStringLiteral("give either an input mesh or --sample, not both"));
+    if (parsed.output.isEmpty())
+        return usageError(QStringLiteral("voxelize needs an output: -o OUTPUT"));
+    if (options.fill != FillMode::Solid && (options.inside != InsideMethod::Auto || options.fillColour))
+        printErr(QStringLiteral("note: --inside and --fill-color apply to --fill solid"));
+    if (parsed.rasterGiven && options.backend == Backend::Cpu)
+        printErr(QStringLiteral("note: --raster applies to the GPU backend; the CPU backend is exact and has no raster mode"));
+    return std::nullopt;
+}
+
 std::optional<int> parseVoxelizeArgs(const QStringList &args, VoxelizeArgs &parsed)
 {
     QStringList &inputs = parsed.inputs;
     QString &output = parsed.output, &formatExt = parsed.formatExt;
     bool &sample = parsed.sample, &stats = parsed.stats, &rasterGiven = parsed.rasterGiven;
-    int &jobs = parsed.jobs;
     VoxelizeOptions &options = parsed.options;
     QMap<QString, QString> &formatValues = parsed.formatValues;
     const QStringList formatKeys = formatOptionKeys();
@@ -378,27 +456,10 @@ std::optional<int> parseVoxelizeArgs(const QStringList &args, VoxelizeArgs &pars
             formatExt = formatExt.toLower();
             if (formatExt.startsWith(QLatin1Char('.')))
                 formatExt.remove(0, 1);
-        } else if (a == QLatin1String("-j") || a == QLatin1String("--jobs")) {
-            bool ok = false;
-            if (!value(v) || (jobs = v.toInt(&ok), !ok) || jobs < 1 || jobs > 256)
-                return usageError(QStringLiteral("%1 takes a number of jobs from 1 to 256").arg(a));
-        } else if (a == QLatin1String("-r") || a == QLatin1String("--resolution")) {
-            bool ok = false;
-            if (!value(v))
-                return usageError(QStringLiteral("%1 needs a number").arg(a));
-            const int n = v.toInt(&ok);
-            if (!ok || n < VoxelizeOptions::MinResolution || n > VoxelizeOptions::MaxResolution)
-                return usageError(QStringLiteral("resolution must be a whole number from %1 to %2, not '%3'")
-                                      .arg(VoxelizeOptions::MinResolution).arg(VoxelizeOptions::MaxResolution).arg(v));
-            options.resolution = n;
-        } else if (a == QLatin1String("--voxel-size")) {
-            bool ok = false;
-            if (!value(v))
-                return usageError(QStringLiteral("--voxel-size needs a number"));
-            const double size = v.toDouble(&ok);
-            if (!ok || !(size > 0.0) || !std::isfinite(size))
-                return usageError(QStringLiteral("--voxel-size must be a positive number, not '%1'").arg(v));
-            options.voxelSize = size;
+        } else if (isNumberFlag(a)) {
+            const bool given = value(v);
+            if (const std::optional<int> refused = parseNumberFlag(a, given ? &v : nullptr, parsed))
+                return refused;
         } else if (const OptionFlag *f = optionFlag(a)) {
             // The options' one text form (setOptionFromText), with the CLI's words for a bad value.
             const bool given = value(v);
@@ -423,18 +484,7 @@ std::optional<int> parseVoxelizeArgs(const QStringList &args, VoxelizeArgs &pars
             inputs << a;
         }
     }
-    if (inputs.isEmpty() && !sample)
-        return usageError(QStringLiteral("voxelize needs an input mesh (or --sample)"));
-    if (!inputs.isEmpty() && sample)
-        return usageError(QStringLiteral("give either an input mesh or --sample, not both"));
-    if (output.isEmpty())
-        return usageError(QStringLiteral("voxelize needs an output: -o OUTPUT"));
-    if (options.fill != FillMode::Solid && (options.inside != InsideMethod::Auto || options.fillColour))
-        printErr(QStringLiteral("note: --inside and --fill-color apply to --fill solid"));
-    if (rasterGiven && options.backend == Backend::Cpu)
-        printErr(QStringLiteral("note: --raster applies to the GPU backend; the CPU backend is exact and has no raster mode"));
-
-    return std::nullopt;
+    return checkVoxelizeArgs(parsed);
 }
 
 /// @brief Prints --stats's stage lines for one conversion.

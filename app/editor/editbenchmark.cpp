@@ -40,24 +40,13 @@ void sendMouse(QWidget *target, QEvent::Type type, const QPointF &pos, Qt::Mouse
     QMouseEvent e(type, pos, target->mapToGlobal(pos), Qt::LeftButton, buttons, Qt::NoModifier);
     QApplication::sendEvent(target, &e);
 }
-} // namespace
 
-void measureEdits(MainWindow *w)
+/// 1. Full rebuild of the view data (3D faces and levels, the three slice images) against a
+///    one-voxel edit followed by the incremental update.
+void measureOneVoxelEdit(MainWindow *w)
 {
     Document *doc = w->document();
-    if (!doc->hasGrid() || doc->grid().isEmpty()) {
-        std::fprintf(stderr, "error: nothing to edit\n");
-        return;
-    }
-    QApplication::processEvents();
-    const int startIndex = doc->undoStack()->index();
     const VoxelGrid &grid = doc->grid();
-    const glm::ivec3 dims = grid.spec().dims;
-    std::printf("grid %d x %d x %d, %llu voxels, %zu faces\n", dims.x, dims.y, dims.z, static_cast<unsigned long long>(grid.voxelCount()),
-                w->volumeView()->faceCount());
-
-    // 1. Full rebuild of the view data (3D faces and levels, the three slice images) against a
-    //    one-voxel edit followed by the incremental update.
     std::vector<double> full, one;
     for (int i = 0; i < 5; ++i) {
         QElapsedTimer t;
@@ -88,11 +77,14 @@ void measureEdits(MainWindow *w)
     }
     std::printf("one-voxel edit to current view data: median %.3f ms; full rebuild %.1f ms; ratio 1/%.0f\n", median(one), median(full),
                 median(full) / std::max(1e-6, median(one)));
+}
 
-    doc->undoStack()->setIndex(startIndex);
-    syncViews(w);
-    // 2. A pencil stroke of 200 events, brush 4, in the Z slice view: each event until the
-    //    event loop is free again (the edit, the views' updates and their painting).
+/// 2. A pencil stroke of 200 events, brush 4, in the Z slice view: each event until the
+///    event loop is free again (the edit, the views' updates and their painting).
+void measurePencilStroke(MainWindow *w, int startIndex)
+{
+    Document *doc = w->document();
+    const VoxelGrid &grid = doc->grid();
     w->editorState()->setTool(QStringLiteral("pencil"));
     w->editorState()->setBrushSize(4);
     SliceView *z = w->slicePanel(2)->view();
@@ -140,7 +132,13 @@ void measureEdits(MainWindow *w)
                 z->width(), z->height(), median(events), worst, release, static_cast<unsigned long long>(grid.voxelCount() - before),
                 doc->undoStack()->index() - startIndex);
 
-    // 3. A box of 100^3 voxels and a flood fill over it (a million voxels).
+}
+
+/// 3. A box of 100^3 voxels and a flood fill over it (a million voxels).
+void measureBoxAndFill(MainWindow *w)
+{
+    Document *doc = w->document();
+    const glm::ivec3 dims = doc->grid().spec().dims;
     glm::ivec3 a = glm::clamp(doc->cursor() - 50, glm::ivec3(0), glm::max(dims - 100, glm::ivec3(0)));
     QElapsedTimer t;
     t.start();
@@ -157,6 +155,28 @@ void measureEdits(MainWindow *w)
     syncViews(w);
     const double fillMs = msSince(t);
     std::printf("box add: %zu voxels in %.1f ms; flood fill paint: %zu voxels in %.1f ms (to current view data)\n", added, boxMs, filled, fillMs);
+}
+
+} // namespace
+
+void measureEdits(MainWindow *w)
+{
+    Document *doc = w->document();
+    if (!doc->hasGrid() || doc->grid().isEmpty()) {
+        std::fprintf(stderr, "error: nothing to edit\n");
+        return;
+    }
+    QApplication::processEvents();
+    const int startIndex = doc->undoStack()->index();
+    const VoxelGrid &grid = doc->grid();
+    const glm::ivec3 dims = grid.spec().dims;
+    std::printf("grid %d x %d x %d, %llu voxels, %zu faces\n", dims.x, dims.y, dims.z, static_cast<unsigned long long>(grid.voxelCount()),
+                w->volumeView()->faceCount());
+    measureOneVoxelEdit(w);
+    doc->undoStack()->setIndex(startIndex);
+    syncViews(w);
+    measurePencilStroke(w, startIndex);
+    measureBoxAndFill(w);
     doc->undoStack()->setIndex(startIndex);
     QApplication::processEvents();
 }

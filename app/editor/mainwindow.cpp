@@ -262,8 +262,20 @@ void MainWindow::createViewMenu()
     toggle(tr("Voxel &Edges"), "voxelEdges", true, &VolumeView::setShowEdges);
     toggle(tr("&Ground Grid"), "groundGrid", true, &VolumeView::setShowGround);
     view->addSeparator();
+    createCameraMenu(view->addMenu(tr("&Camera")));
+    createUpAxisMenu(view->addMenu(tr("&Up Axis")));
+    createLayoutMenu(view->addMenu(tr("&Layout")));
+    view->addSeparator();
+    view->addAction(m_voxelizeDock->toggleViewAction());
+    view->addAction(m_inspector->toggleViewAction());
+    view->addAction(m_palette->toggleViewAction());
+    for (QDockWidget *d : findChildren<QDockWidget *>(QStringLiteral("UndoHistoryDock")))
+        view->addAction(d->toggleViewAction());
+}
+
+void MainWindow::createCameraMenu(QMenu *camera)
+{
     // Views along the axes, on the numeric keypad as in Blender (Ctrl for the opposite side).
-    QMenu *camera = view->addMenu(tr("&Camera"));
     const std::tuple<VolumeView::Preset, QString, QKeySequence> presets[] = {
         {VolumeView::Preset::Front, tr("&Front"), QKeySequence(Qt::KeypadModifier | Qt::Key_1)},
         {VolumeView::Preset::Back, tr("&Back"), QKeySequence(Qt::ControlModifier | Qt::KeypadModifier | Qt::Key_1)},
@@ -283,8 +295,11 @@ void MainWindow::createViewMenu()
     m_ortho->setCheckable(true);
     m_ortho->setShortcut(QKeySequence(Qt::KeypadModifier | Qt::Key_5));
     connect(m_ortho, &QAction::toggled, m_volume, &VolumeView::setOrthographic);
+}
+
+void MainWindow::createUpAxisMenu(QMenu *up)
+{
     // Which way is up: the file's convention at first, then the user's, kept with the document.
-    QMenu *up = view->addMenu(tr("&Up Axis"));
     m_upAxes = new QActionGroup(this);
     for (const auto &[axis, name] : {std::pair{1, tr("&Y Up")}, std::pair{2, tr("&Z Up")}}) {
         QAction *a = up->addAction(name);
@@ -303,7 +318,10 @@ void MainWindow::createViewMenu()
     };
     connect(m_document, &Document::upAxisChanged, this, syncUp);
     syncUp();
-    QMenu *layout = view->addMenu(tr("&Layout"));
+}
+
+void MainWindow::createLayoutMenu(QMenu *layout)
+{
     m_layouts = new QActionGroup(this);
     const std::pair<int, QString> layouts[] = {{-1, tr("&Four Views")}, {3, tr("&3D View Only")}, {0, tr("&X Slice Only")},
                                                {1, tr("&Y Slice Only")}, {2, tr("&Z Slice Only")}};
@@ -317,12 +335,6 @@ void MainWindow::createViewMenu()
         m_layouts->addAction(a);
         connect(a, &QAction::triggered, this, [this, which = which] { setLayout(which); });
     }
-    view->addSeparator();
-    view->addAction(m_voxelizeDock->toggleViewAction());
-    view->addAction(m_inspector->toggleViewAction());
-    view->addAction(m_palette->toggleViewAction());
-    for (QDockWidget *d : findChildren<QDockWidget *>(QStringLiteral("UndoHistoryDock")))
-        view->addAction(d->toggleViewAction());
 }
 
 void MainWindow::createHelpMenu()

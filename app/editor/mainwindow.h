@@ -85,6 +85,10 @@ private:
     void createEditMenu();
     void createToolsMenu();
     void createViewMenu();
+    /// @brief The View menu's submenus.
+    void createCameraMenu(QMenu *camera);
+    void createUpAxisMenu(QMenu *up);
+    void createLayoutMenu(QMenu *layout);
     void createHelpMenu();
     void createDocks();
     void createToolBars();

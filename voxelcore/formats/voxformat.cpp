@@ -109,17 +109,16 @@ const std::array<Rgba8, 256> &VoxFormat::defaultPalette()
     return table;
 }
 
-Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &path, const WriteOptions &options, Interrupter &interrupter)
-{
-    const InterrupterScope scope(interrupter, "Writing MagicaVoxel file");
-    const Result<OrientedGrid> oriented = OrientedGrid::of(*this, source, options);
-    if (!oriented)
-        return oriented.error();
-    const VoxelGrid &grid = oriented->grid();
+namespace {
 
-    WriteReport report;
+/// The models of a scene, by tile (z, y, x): MagicaVoxel's order.
+using Models = std::map<std::tuple<int, int, int>, Model>;
+
+/// The palette for @p grid: the colours of @p paletteFile (each voxel mapped to its nearest)
+/// when one is named, else the grid's colours quantized to 255, or one grey for no colours.
+Result<Palette> choosePalette(const VoxelGrid &grid, const QString &paletteFile)
+{
     Palette palette;
-    const QString paletteFile = options.value(QStringLiteral("palette"));
     if (!paletteFile.isEmpty()) {
         Result<std::vector<Rgba8>> fixed = readPaletteFile(paletteFile, 255);
         if (!fixed)
@@ -132,17 +131,16 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
     } else {
         palette = quantize(grid, 255);
     }
-    if (grid.hasColour())
-        report.notes << QStringLiteral("palette: ") + palette.summary();
+    return palette;
+}
 
-    // Models: tiles of 256 from the block-aligned corner of the voxels, so each 8^3 block
-    // falls in one tile; each model is its voxels' bounding box.
-    const auto bounds = grid.activeBounds();
-    const glm::ivec3 bmin = bounds ? bounds->first : glm::ivec3(0), bmax = bounds ? bounds->second : glm::ivec3(0);
-    const glm::ivec3 tile0 = (bmin >> 3) << 3;
-    std::map<std::tuple<int, int, int>, Model> models;
+/// Models: tiles of 256 from the block-aligned corner @p tile0 of the voxels, so each 8^3 block
+/// falls in one tile; each model is its voxels' bounding box.
+Models tileModels(const VoxelGrid &grid, const glm::ivec3 &tile0)
+{
+    Models models;
     for (const auto &b : grid.blocks()) {
-        const glm::ivec3 t = (b->origin() - tile0) / ModelSize;
+        const glm::ivec3 t = (b->origin() - tile0) / VoxFormat::ModelSize;
         Model &m = models[{t.z, t.y, t.x}];
         m.tile = t;
         m.blocks.push_back(b.get());
@@ -154,72 +152,48 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
             m.hi = glm::max(m.hi, v);
         });
     }
-    if (interrupter.wasInterrupted(10))
-        return makeError(Error::Kind::Cancelled, QStringLiteral("writing %1 was cancelled").arg(path));
+    return models;
+}
 
-    // World voxel coordinates: centred on MagicaVoxel's ground, standing on it.
-    const glm::ivec3 shift{(bmin.x + bmax.x + 1) / 2, (bmin.y + bmax.y + 1) / 2, bmin.z};
-    const glm::ivec3 extent = bmax - bmin + 1;
-    if (bounds && (extent.x > WorldSize || extent.y > WorldSize || extent.z > WorldHeight))
-        report.warnings << QStringLiteral("the scene is %1 x %2 x %3 voxels; MagicaVoxel shows at most %4 x %4 x %5, so it will not show "
-                                          "all of it (the file holds every voxel; choose a lower resolution for MagicaVoxel)")
-                               .arg(extent.x).arg(extent.y).arg(extent.z).arg(WorldSize).arg(WorldHeight);
-
-    // Scene graph: root transform 0 -> group 1 -> (transform 2 + 2m -> shape 3 + 2m -> model m).
-    const GridSpec &spec = grid.spec();
-    const glm::dvec3 worldCorner = spec.origin + glm::dvec3(shift) * spec.voxelSize; // mesh position of world voxel (0,0,0)'s corner
+/// The scene graph after the models: root transform 0 (with @p root's keys) -> group 1 ->
+/// (transform 2 + 2m, at the model's centre less @p shift -> shape 3 + 2m -> model m), one
+/// layer, then the palette.
+std::string sceneChunks(const Models &models, const glm::ivec3 &shift, const Dict &root, const Palette &palette)
+{
     std::string scene;
-    {
-        std::string c;
-        put32(c, 0);
-        putDict(c, {{"_name", "voxsmith"},
-                    {VoxelSizeKey.toStdString(), QString::number(spec.voxelSize, 'g', 17).toStdString()},
-                    {UpAxisKey, upAxisName(oriented->upAxis()).toStdString()},
-                    {OriginKey.toStdString(), QStringLiteral("%1 %2 %3").arg(worldCorner.x, 0, 'g', 17).arg(worldCorner.y, 0, 'g', 17).arg(worldCorner.z, 0, 'g', 17).toStdString()}});
-        put32(c, 1);  // child
-        put32(c, -1); // reserved
-        put32(c, -1); // layer
-        put32(c, 1);  // frames
-        putDict(c, {});
-        scene += chunk("nTRN", c);
-    }
-    {
-        std::string c;
-        put32(c, 1);
-        putDict(c, {});
-        put32(c, std::int32_t(std::max<std::size_t>(models.size(), 1)));
-        for (std::size_t m = 0; m < std::max<std::size_t>(models.size(), 1); ++m)
-            put32(c, std::int32_t(2 + 2 * m));
-        scene += chunk("nGRP", c);
-    }
-    std::size_t index = 0;
-    std::string sizes; // SIZE chunks, by model
-    std::vector<glm::ivec3> modelSize;
+    std::string c;
+    put32(c, 0);
+    putDict(c, root);
+    put32(c, 1), put32(c, -1), put32(c, -1), put32(c, 1); // child, reserved, layer, frames
+    putDict(c, {});
+    scene += chunk("nTRN", c);
+    c.clear();
+    put32(c, 1);
+    putDict(c, {});
+    put32(c, std::int32_t(std::max<std::size_t>(models.size(), 1)));
+    for (std::size_t m = 0; m < std::max<std::size_t>(models.size(), 1); ++m)
+        put32(c, std::int32_t(2 + 2 * m));
+    scene += chunk("nGRP", c);
+    std::int32_t index = 0;
     for (const auto &[key, m] : models) {
         const glm::ivec3 size = m.hi - m.lo + 1;
-        modelSize.push_back(size);
         const glm::ivec3 t = m.lo - shift + size / 2;
-        std::string c;
-        put32(c, std::int32_t(2 + 2 * index));
+        c.clear();
+        put32(c, 2 + 2 * index);
         putDict(c, {{"_name", QStringLiteral("part %1 %2 %3").arg(m.tile.x).arg(m.tile.y).arg(m.tile.z).toStdString()}});
-        put32(c, std::int32_t(3 + 2 * index));
-        put32(c, -1);
-        put32(c, 0);
-        put32(c, 1);
+        put32(c, 3 + 2 * index), put32(c, -1), put32(c, 0), put32(c, 1);
         putDict(c, {{"_t", QStringLiteral("%1 %2 %3").arg(t.x).arg(t.y).arg(t.z).toStdString()}});
         scene += chunk("nTRN", c);
         std::string s;
-        put32(s, std::int32_t(3 + 2 * index));
+        put32(s, 3 + 2 * index);
         putDict(s, {});
-        put32(s, 1);
-        put32(s, std::int32_t(index));
+        put32(s, 1), put32(s, index);
         putDict(s, {});
         scene += chunk("nSHP", s);
         ++index;
     }
     if (models.empty()) { // an empty grid: one empty 1^3 model, as MagicaVoxel needs one
-        modelSize.push_back(glm::ivec3(1));
-        std::string c;
+        c.clear();
         put32(c, 2);
         putDict(c, {});
         put32(c, 3), put32(c, -1), put32(c, 0), put32(c, 1);
@@ -232,29 +206,122 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
         putDict(s, {});
         scene += chunk("nSHP", s);
     }
-    {
-        std::string c;
-        put32(c, 0);
-        putDict(c, {});
-        put32(c, -1);
-        scene += chunk("LAYR", c);
-    }
+    c.clear();
+    put32(c, 0);
+    putDict(c, {});
+    put32(c, -1);
+    scene += chunk("LAYR", c);
     std::string rgba(256 * 4, '\0');
     for (std::size_t i = 0; i < palette.colours.size() && i < 255; ++i) {
-        const Rgba8 c = palette.colours[i];
-        rgba[4 * i] = char(c.r), rgba[4 * i + 1] = char(c.g), rgba[4 * i + 2] = char(c.b), rgba[4 * i + 3] = char(255);
+        const Rgba8 p = palette.colours[i];
+        rgba[4 * i] = char(p.r), rgba[4 * i + 1] = char(p.g), rgba[4 * i + 2] = char(p.b), rgba[4 * i + 3] = char(255);
     }
     scene += chunk("RGBA", rgba);
+    return scene;
+}
 
-    std::uint64_t children = scene.size();
-    std::size_t mi = 0;
-    for (const auto &[key, m] : models) {
-        (void)key;
+/// The size of MAIN's children: a SIZE and an XYZI chunk per model, then @p sceneBytes.
+std::uint64_t childrenBytes(const Models &models, std::size_t sceneBytes)
+{
+    std::uint64_t children = sceneBytes;
+    for (const auto &[key, m] : models)
         children += 12 + 12 + 12 + 4 + 4 * m.count;
-        ++mi;
-    }
     if (models.empty())
         children += 12 + 12 + 12 + 4;
+    return children;
+}
+
+/// The models' SIZE and XYZI chunks, their voxels' colours as entries of @p palette (all
+/// entry 1 when it is null). Throws WriteCancelled when @p interrupter says so.
+void writeModels(QIODevice &file, const Models &models, const Palette *palette, std::uint64_t voxels, Interrupter &interrupter)
+{
+    std::uint64_t done = 0;
+    std::string buffer;
+    for (const auto &[key, m] : models) {
+        const glm::ivec3 size = m.hi - m.lo + 1;
+        std::string c;
+        put32(c, size.x), put32(c, size.y), put32(c, size.z);
+        buffer = chunk("SIZE", c);
+        putId(buffer, "XYZI");
+        put32(buffer, std::int32_t(4 + 4 * m.count));
+        put32(buffer, 0);
+        put32(buffer, std::int32_t(m.count));
+        for (const VoxelBlock *b : m.blocks) {
+            const glm::ivec3 o = b->origin() - m.lo;
+            std::uint32_t lastColour = 0xffffffffu;
+            std::uint8_t lastIndex = 1;
+            b->forEachOn([&](int offset, const VoxelAttributes &a) {
+                const glm::ivec3 v = o + VoxelBlock::localOf(offset);
+                std::uint8_t ci = 1;
+                if (palette) {
+                    const std::uint32_t colour = packRgba8(Rgba8{a.colour.r, a.colour.g, a.colour.b, 0});
+                    if (colour != lastColour) {
+                        lastColour = colour;
+                        lastIndex = std::uint8_t(palette->entryOf(a.colour) + 1);
+                    }
+                    ci = lastIndex;
+                }
+                const char bytes[4] = {char(v.x), char(v.y), char(v.z), char(ci)};
+                buffer.append(bytes, 4);
+            });
+            flushWhenFull(file, buffer);
+            done += std::uint64_t(b->count());
+            if (interrupter.wasInterrupted(10 + int(90 * done / std::max<std::uint64_t>(1, voxels))))
+                throw WriteCancelled{};
+        }
+        writeAll(file, buffer);
+    }
+    if (models.empty()) {
+        std::string c;
+        put32(c, 1), put32(c, 1), put32(c, 1);
+        buffer = chunk("SIZE", c);
+        std::string x;
+        put32(x, 0);
+        buffer += chunk("XYZI", x);
+        writeAll(file, buffer);
+    }
+}
+
+} // namespace
+
+Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &path, const WriteOptions &options, Interrupter &interrupter)
+{
+    const InterrupterScope scope(interrupter, "Writing MagicaVoxel file");
+    const Result<OrientedGrid> oriented = OrientedGrid::of(*this, source, options);
+    if (!oriented)
+        return oriented.error();
+    const VoxelGrid &grid = oriented->grid();
+
+    WriteReport report;
+    const QString paletteFile = options.value(QStringLiteral("palette"));
+    const Result<Palette> palette = choosePalette(grid, paletteFile);
+    if (!palette)
+        return palette.error();
+    if (grid.hasColour())
+        report.notes << QStringLiteral("palette: ") + palette->summary();
+
+    const auto bounds = grid.activeBounds();
+    const glm::ivec3 bmin = bounds ? bounds->first : glm::ivec3(0), bmax = bounds ? bounds->second : glm::ivec3(0);
+    const Models models = tileModels(grid, (bmin >> 3) << 3);
+    if (interrupter.wasInterrupted(10))
+        return makeError(Error::Kind::Cancelled, QStringLiteral("writing %1 was cancelled").arg(path));
+
+    // World voxel coordinates: centred on MagicaVoxel's ground, standing on it.
+    const glm::ivec3 shift{(bmin.x + bmax.x + 1) / 2, (bmin.y + bmax.y + 1) / 2, bmin.z};
+    const glm::ivec3 extent = bmax - bmin + 1;
+    if (bounds && (extent.x > WorldSize || extent.y > WorldSize || extent.z > WorldHeight))
+        report.warnings << QStringLiteral("the scene is %1 x %2 x %3 voxels; MagicaVoxel shows at most %4 x %4 x %5, so it will not show "
+                                          "all of it (the file holds every voxel; choose a lower resolution for MagicaVoxel)")
+                               .arg(extent.x).arg(extent.y).arg(extent.z).arg(WorldSize).arg(WorldHeight);
+
+    const GridSpec &spec = grid.spec();
+    const glm::dvec3 worldCorner = spec.origin + glm::dvec3(shift) * spec.voxelSize; // mesh position of world voxel (0,0,0)'s corner
+    const Dict root{{"_name", "voxsmith"},
+                    {VoxelSizeKey.toStdString(), QString::number(spec.voxelSize, 'g', 17).toStdString()},
+                    {UpAxisKey, upAxisName(oriented->upAxis()).toStdString()},
+                    {OriginKey.toStdString(), QStringLiteral("%1 %2 %3").arg(worldCorner.x, 0, 'g', 17).arg(worldCorner.y, 0, 'g', 17).arg(worldCorner.z, 0, 'g', 17).toStdString()}};
+    const std::string scene = sceneChunks(models, shift, root, palette.value());
+    const std::uint64_t children = childrenBytes(models, scene.size());
     if (children > std::uint64_t(std::numeric_limits<std::int32_t>::max()))
         return makeError(Error::Kind::Limit, QStringLiteral("cannot write %1: %2 voxels are more than a .vox file can hold (2 GiB)").arg(path).arg(grid.voxelCount()));
 
@@ -267,53 +334,7 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
         put32(head, 0);
         put32(head, std::int32_t(children));
         writeAll(file, head);
-        std::size_t n = 0;
-        std::uint64_t done = 0;
-        std::string buffer;
-        for (const auto &[key, m] : models) {
-            (void)key;
-            const glm::ivec3 size = modelSize[n++];
-            std::string c;
-            put32(c, size.x), put32(c, size.y), put32(c, size.z);
-            buffer = chunk("SIZE", c);
-            putId(buffer, "XYZI");
-            put32(buffer, std::int32_t(4 + 4 * m.count));
-            put32(buffer, 0);
-            put32(buffer, std::int32_t(m.count));
-            for (const VoxelBlock *b : m.blocks) {
-                const glm::ivec3 o = b->origin() - m.lo;
-                std::uint32_t lastColour = 0xffffffffu;
-                std::uint8_t lastIndex = 1;
-                b->forEachOn([&](int offset, const VoxelAttributes &a) {
-                    const glm::ivec3 v = o + VoxelBlock::localOf(offset);
-                    std::uint8_t ci = 1;
-                    if (!single) {
-                        const std::uint32_t key = packRgba8(Rgba8{a.colour.r, a.colour.g, a.colour.b, 0});
-                        if (key != lastColour) {
-                            lastColour = key;
-                            lastIndex = std::uint8_t(palette.entryOf(a.colour) + 1);
-                        }
-                        ci = lastIndex;
-                    }
-                    const char bytes[4] = {char(v.x), char(v.y), char(v.z), char(ci)};
-                    buffer.append(bytes, 4);
-                });
-                flushWhenFull(file, buffer);
-                done += std::uint64_t(b->count());
-                if (interrupter.wasInterrupted(10 + int(90 * done / std::max<std::uint64_t>(1, grid.voxelCount()))))
-                    throw WriteCancelled{};
-            }
-            writeAll(file, buffer);
-        }
-        if (models.empty()) {
-            std::string c;
-            put32(c, 1), put32(c, 1), put32(c, 1);
-            buffer = chunk("SIZE", c);
-            std::string x;
-            put32(x, 0);
-            buffer += chunk("XYZI", x);
-            writeAll(file, buffer);
-        }
+        writeModels(file, models, single ? nullptr : &palette.value(), grid.voxelCount(), interrupter);
         writeAll(file, scene);
     });
     if (!written)

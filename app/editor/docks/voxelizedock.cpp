@@ -41,53 +41,9 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     setObjectName(QStringLiteral("VoxelizeDock"));
     auto *w = new QWidget(this);
     auto *form = new QFormLayout;
-    m_resolution = new QSpinBox(w);
-    m_resolution->setRange(VoxelizeOptions::MinResolution, VoxelizeOptions::MaxResolution);
-    m_resolution->setValue(256);
-    m_resolution->setToolTip(tr("Voxels along the longest side of the mesh's bounding box"));
-    m_preview = new QLabel(w);
-    m_preview->setWordWrap(true);
-    m_backend = new QComboBox(w);
-    m_backend->addItem(tr("Automatic"), int(Backend::Auto));
-    m_backend->addItem(tr("CPU (exact reference)"), int(Backend::Cpu));
-    m_backend->addItem(tr("GPU"), int(Backend::Gpu));
-    m_raster = new QComboBox(w);
-    m_raster->addItem(tr("Best available"), int(RasterMode::Best));
-    m_raster->addItem(tr("Hardware (conservative)"), int(RasterMode::Hardware));
-    m_raster->addItem(tr("Software (conservative)"), int(RasterMode::Software));
-    m_raster->addItem(tr("None (plain, leaves holes)"), int(RasterMode::None));
-    m_raster->setToolTip(tr("How the GPU finds the voxels a triangle covers"));
-    m_voxels = new QComboBox(w);
-    m_voxels->addItem(tr("Conservative: every voxel touched"), int(VoxelMode::Conservative));
-    m_voxels->addItem(tr("Thin: fewest voxels without gaps"), int(VoxelMode::Thin));
-    m_fill = new QComboBox(w);
-    m_fill->addItem(tr("Surface"), int(FillMode::Surface));
-    m_fill->addItem(tr("Solid"), int(FillMode::Solid));
-    m_fill->setItemData(0, tr("Only the voxels the surface touches"), Qt::ToolTipRole);
-    m_fill->setItemData(1, tr("The surface and every voxel inside it; the interior is stored as 8 x 8 x 8 tiles"), Qt::ToolTipRole);
-    m_inside = new QComboBox(w);
-    m_inside->addItem(tr("Automatic"), int(InsideMethod::Auto));
-    m_inside->addItem(tr("Winding number"), int(InsideMethod::Winding));
-    m_inside->addItem(tr("Ray parity"), int(InsideMethod::Parity));
-    m_inside->addItem(tr("Flood from outside"), int(InsideMethod::Flood));
-    m_inside->setItemData(0, tr("The exact test for the mesh: winding number for a closed, consistently oriented mesh, "
-                                "ray parity where faces are flipped, winding number per tile where it has holes"), Qt::ToolTipRole);
-    m_inside->setItemData(1, tr("Generalized winding number: handles holes, gaps and overlapping parts; needs consistently oriented faces"), Qt::ToolTipRole);
-    m_inside->setItemData(2, tr("Counts surface crossings along rays: any orientation, but the overlap of two closed parts is left empty"), Qt::ToolTipRole);
-    m_inside->setItemData(3, tr("Everything the outside cannot reach: ignores orientation, but leaks through any hole"), Qt::ToolTipRole);
-    m_interior = new QComboBox(w);
-    m_interior->addItem(tr("Mean of the surface"));
-    m_interior->addItem(tr("Choose..."));
-    m_interior->setToolTip(tr("The colour of the voxels inside"));
-    m_colour = new QCheckBox(tr("Colour"), w);
-    m_colour->setChecked(true);
-    m_colourMode = new QComboBox(w);
-    m_colourMode->addItem(tr("Mean of the surface"), int(ColourMode::Mean));
-    m_colourMode->addItem(tr("Largest area"), int(ColourMode::Dominant));
-    m_colourMode->setItemData(0, tr("Each voxel's colour is the area-weighted mean of the surface in it"), Qt::ToolTipRole);
-    m_colourMode->setItemData(1, tr("Each voxel takes the colour covering most of its surface: no new colours, good for palettes "
-                                    "(computed on the CPU)"), Qt::ToolTipRole);
-    m_normals = new QCheckBox(tr("Normals"), w);
+    createGridFields(w);
+    createFillFields(w);
+    createColourFields(w);
     m_button = new QPushButton(tr("Voxelize"), w);
     m_button->setDefault(true);
     form->addRow(tr("Resolution"), m_resolution);
@@ -112,6 +68,73 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
     layout->addWidget(m_note);
     layout->addStretch(1);
     setWidget(w);
+    connectFields();
+    updatePreview();
+    updateRaster();
+    updateFill();
+}
+
+void VoxelizeDock::createGridFields(QWidget *w)
+{
+    m_resolution = new QSpinBox(w);
+    m_resolution->setRange(VoxelizeOptions::MinResolution, VoxelizeOptions::MaxResolution);
+    m_resolution->setValue(256);
+    m_resolution->setToolTip(tr("Voxels along the longest side of the mesh's bounding box"));
+    m_preview = new QLabel(w);
+    m_preview->setWordWrap(true);
+    m_backend = new QComboBox(w);
+    m_backend->addItem(tr("Automatic"), int(Backend::Auto));
+    m_backend->addItem(tr("CPU (exact reference)"), int(Backend::Cpu));
+    m_backend->addItem(tr("GPU"), int(Backend::Gpu));
+    m_raster = new QComboBox(w);
+    m_raster->addItem(tr("Best available"), int(RasterMode::Best));
+    m_raster->addItem(tr("Hardware (conservative)"), int(RasterMode::Hardware));
+    m_raster->addItem(tr("Software (conservative)"), int(RasterMode::Software));
+    m_raster->addItem(tr("None (plain, leaves holes)"), int(RasterMode::None));
+    m_raster->setToolTip(tr("How the GPU finds the voxels a triangle covers"));
+    m_voxels = new QComboBox(w);
+    m_voxels->addItem(tr("Conservative: every voxel touched"), int(VoxelMode::Conservative));
+    m_voxels->addItem(tr("Thin: fewest voxels without gaps"), int(VoxelMode::Thin));
+}
+
+void VoxelizeDock::createFillFields(QWidget *w)
+{
+    m_fill = new QComboBox(w);
+    m_fill->addItem(tr("Surface"), int(FillMode::Surface));
+    m_fill->addItem(tr("Solid"), int(FillMode::Solid));
+    m_fill->setItemData(0, tr("Only the voxels the surface touches"), Qt::ToolTipRole);
+    m_fill->setItemData(1, tr("The surface and every voxel inside it; the interior is stored as 8 x 8 x 8 tiles"), Qt::ToolTipRole);
+    m_inside = new QComboBox(w);
+    m_inside->addItem(tr("Automatic"), int(InsideMethod::Auto));
+    m_inside->addItem(tr("Winding number"), int(InsideMethod::Winding));
+    m_inside->addItem(tr("Ray parity"), int(InsideMethod::Parity));
+    m_inside->addItem(tr("Flood from outside"), int(InsideMethod::Flood));
+    m_inside->setItemData(0, tr("The exact test for the mesh: winding number for a closed, consistently oriented mesh, "
+                                "ray parity where faces are flipped, winding number per tile where it has holes"), Qt::ToolTipRole);
+    m_inside->setItemData(1, tr("Generalized winding number: handles holes, gaps and overlapping parts; needs consistently oriented faces"), Qt::ToolTipRole);
+    m_inside->setItemData(2, tr("Counts surface crossings along rays: any orientation, but the overlap of two closed parts is left empty"), Qt::ToolTipRole);
+    m_inside->setItemData(3, tr("Everything the outside cannot reach: ignores orientation, but leaks through any hole"), Qt::ToolTipRole);
+    m_interior = new QComboBox(w);
+    m_interior->addItem(tr("Mean of the surface"));
+    m_interior->addItem(tr("Choose..."));
+    m_interior->setToolTip(tr("The colour of the voxels inside"));
+}
+
+void VoxelizeDock::createColourFields(QWidget *w)
+{
+    m_colour = new QCheckBox(tr("Colour"), w);
+    m_colour->setChecked(true);
+    m_colourMode = new QComboBox(w);
+    m_colourMode->addItem(tr("Mean of the surface"), int(ColourMode::Mean));
+    m_colourMode->addItem(tr("Largest area"), int(ColourMode::Dominant));
+    m_colourMode->setItemData(0, tr("Each voxel's colour is the area-weighted mean of the surface in it"), Qt::ToolTipRole);
+    m_colourMode->setItemData(1, tr("Each voxel takes the colour covering most of its surface: no new colours, good for palettes "
+                                    "(computed on the CPU)"), Qt::ToolTipRole);
+    m_normals = new QCheckBox(tr("Normals"), w);
+}
+
+void VoxelizeDock::connectFields()
+{
     connect(m_resolution, &QSpinBox::valueChanged, this, &VoxelizeDock::updatePreview);
     connect(m_colour, &QCheckBox::toggled, this, &VoxelizeDock::updatePreview);
     connect(m_colour, &QCheckBox::toggled, m_colourMode, &QWidget::setEnabled);
@@ -128,15 +151,12 @@ VoxelizeDock::VoxelizeDock(Document *document, QWidget *parent)
         else
             setInteriorColour(std::nullopt);
     });
-    connect(document, &Document::changed, this, [this](Document::Change c) {
+    connect(m_document, &Document::changed, this, [this](Document::Change c) {
         if (c == Document::Change::Mesh)
             m_area = -1.0; // measured again for the new mesh, once
         if (c == Document::Change::Mesh || c == Document::Change::Grid)
             updatePreview();
     });
-    updatePreview();
-    updateRaster();
-    updateFill();
 }
 
 void VoxelizeDock::updateFill()

@@ -67,6 +67,12 @@ private:
     QLabel *m_preview;
     QLabel *m_note;
     void updateFill();
+    /// @brief The constructor's stages: the fields of the grid (resolution, backend, raster,
+    /// voxels), of the fill (fill, inside, interior) and of the colours, then their signals.
+    void createGridFields(QWidget *w);
+    void createFillFields(QWidget *w);
+    void createColourFields(QWidget *w);
+    void connectFields();
     void chooseInteriorColour();
     QComboBox *m_backend, *m_raster, *m_voxels, *m_fill, *m_inside, *m_interior, *m_colourMode;
     std::optional<Rgba8> m_interiorColour;

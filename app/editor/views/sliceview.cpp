@@ -369,6 +369,15 @@ void SliceView::paintEvent(QPaintEvent *)
     image(); // up to date
     QPainter p(this);
     p.fillRect(rect(), QColor(28, 29, 33));
+    paintVoxels(p);
+    if (m_showOutline)
+        paintMeshOutline(p);
+    paintMarks(p);
+    paintCaption(p);
+}
+
+void SliceView::paintVoxels(QPainter &p)
+{
     const glm::ivec2 pd = planeDims();
     const double s = pixelsPerVoxel();
     const QPointF o = origin();
@@ -398,18 +407,32 @@ void SliceView::paintEvent(QPaintEvent *)
     }
     p.setPen(QColor(160, 160, 170));
     p.drawRect(target);
-    if (m_showOutline) {
-        // Plane (u, v) to widget: v grows upwards.
-        const std::vector<QLineF> &lines = meshOutline();
-        QVector<QLineF> mapped;
-        mapped.reserve(qsizetype(lines.size()));
-        for (const QLineF &l : lines)
-            mapped.append(QLineF(o.x() + l.x1() * s, o.y() + (pd.y - l.y1()) * s, o.x() + l.x2() * s, o.y() + (pd.y - l.y2()) * s));
-        p.setRenderHint(QPainter::Antialiasing, true);
-        p.setPen(QPen(QColor(80, 230, 255), 1.5));
-        p.drawLines(mapped);
-        p.setRenderHint(QPainter::Antialiasing, false);
-    }
+}
+
+void SliceView::paintMeshOutline(QPainter &p)
+{
+    const glm::ivec2 pd = planeDims();
+    const double s = pixelsPerVoxel();
+    const QPointF o = origin();
+    // Plane (u, v) to widget: v grows upwards.
+    const std::vector<QLineF> &lines = meshOutline();
+    QVector<QLineF> mapped;
+    mapped.reserve(qsizetype(lines.size()));
+    for (const QLineF &l : lines)
+        mapped.append(QLineF(o.x() + l.x1() * s, o.y() + (pd.y - l.y1()) * s, o.x() + l.x2() * s, o.y() + (pd.y - l.y2()) * s));
+    p.setRenderHint(QPainter::Antialiasing, true);
+    p.setPen(QPen(QColor(80, 230, 255), 1.5));
+    p.drawLines(mapped);
+    p.setRenderHint(QPainter::Antialiasing, false);
+}
+
+void SliceView::paintMarks(QPainter &p) const
+{
+    const glm::ivec2 pd = planeDims();
+    const double s = pixelsPerVoxel();
+    const QPointF o = origin();
+    int u, v;
+    planeAxes(m_axis, m_document->upAxis(), u, v);
     auto outline = [&](const glm::ivec3 &vox, const QColor &c) {
         if (vox[m_axis] != m_index)
             return;
@@ -420,8 +443,6 @@ void SliceView::paintEvent(QPaintEvent *)
     };
     // Where the other two slices cross this one (the cursor), in their axes' colours.
     if (m_document->hasGrid()) {
-        int u, v;
-        planeAxes(m_axis, m_document->upAxis(), u, v);
         static const QColor axisColours[3] = {QColor(240, 80, 64, 150), QColor(90, 230, 90, 150), QColor(90, 140, 255, 150)};
         const glm::ivec3 c = m_document->cursor();
         p.setPen(QPen(axisColours[u], 1));
@@ -433,8 +454,6 @@ void SliceView::paintEvent(QPaintEvent *)
     }
     if (const ToolPreview preview = m_tools->current()->preview();
         preview.box && preview.boxAxis == m_axis && preview.box->first[m_axis] == m_index) {
-        int u, v;
-        planeAxes(m_axis, m_document->upAxis(), u, v);
         const auto [lo, hi] = *preview.box;
         const QPointF a = o + QPointF(lo[u] * s, (pd.y - 1 - hi[v]) * s), b = o + QPointF((hi[u] + 1) * s, (pd.y - lo[v]) * s);
         p.setPen(QPen(QColor(60, 255, 230), 2, Qt::DashLine));
@@ -448,14 +467,15 @@ void SliceView::paintEvent(QPaintEvent *)
         outline(*h, QColor(255, 255, 255, 120));
     if (const auto &sel = m_document->selection())
         outline(*sel, QColor(255, 220, 30));
-    p.setPen(QColor(220, 220, 225));
+}
+
+void SliceView::paintCaption(QPainter &p) const
+{
+    int u, v;
+    planeAxes(m_axis, m_document->upAxis(), u, v);
     static const char *names = "XYZ";
     QString text = QStringLiteral("%1 = %2 / %3").arg(QLatin1Char(names[m_axis])).arg(m_index).arg(std::max(0, sliceCount() - 1));
-    {
-        int u, v;
-        planeAxes(m_axis, m_document->upAxis(), u, v);
-        text += QStringLiteral("    %1 \u2192  %2 \u2191").arg(QChar::fromLatin1(names[u])).arg(QChar::fromLatin1(names[v]));
-    }
+    text += QStringLiteral("    %1 \u2192  %2 \u2191").arg(QChar::fromLatin1(names[u])).arg(QChar::fromLatin1(names[v]));
     if (m_hover)
         text += QStringLiteral("    voxel (%1, %2, %3)").arg(m_hover->x).arg(m_hover->y).arg(m_hover->z);
     // On a dark plate, so that it reads over voxels of any colour.

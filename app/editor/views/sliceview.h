@@ -8,6 +8,7 @@
 #include <QWidget>
 
 class QCheckBox;
+class QPainter;
 class QLabel;
 class QSlider;
 
@@ -90,6 +91,13 @@ private:
     glm::ivec2 planeDims() const;
     double pixelsPerVoxel() const;
     QPointF origin() const;
+    /// @brief paintEvent()'s layers: the slice's voxels (pooled when zoomed out past one
+    /// voxel a pixel, with a grid when zoomed in), the mesh's outline, the marks (the other
+    /// slices' lines, the tool's box, hover and selection) and the caption.
+    void paintVoxels(QPainter &p);
+    void paintMeshOutline(QPainter &p);
+    void paintMarks(QPainter &p) const;
+    void paintCaption(QPainter &p) const;
 
     Document *m_document;
     ToolBox *m_tools;

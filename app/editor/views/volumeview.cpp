@@ -788,6 +788,35 @@ std::array<bool, FaceBuffer::Sides> VolumeView::visibleSides() const
     return out;
 }
 
+/// Coloured line segments (x y z r g b a per end) for the line program.
+struct VolumeView::Lines
+{
+    std::vector<float> data;
+    void line(glm::vec3 a, glm::vec3 b, glm::vec4 c)
+    {
+        data.insert(data.end(), {a.x, a.y, a.z, c.r, c.g, c.b, c.a, b.x, b.y, b.z, c.r, c.g, c.b, c.a});
+    }
+    /// The twelve edges of the box from @p lo to @p hi.
+    void box(glm::vec3 lo, glm::vec3 hi, glm::vec4 c)
+    {
+        for (int i = 0; i < 12; ++i) {
+            const int a = i / 4, j = i % 4;
+            glm::vec3 p = lo, q = lo;
+            const int u = (a + 1) % 3, v = (a + 2) % 3;
+            p[u] = q[u] = (j & 1) ? hi[u] : lo[u];
+            p[v] = q[v] = (j & 2) ? hi[v] : lo[v];
+            q[a] = hi[a];
+            line(p, q, c);
+        }
+    }
+};
+
+namespace {
+
+const glm::vec4 PlaneColours[3] = {{0.95f, 0.3f, 0.25f, 1.0f}, {0.35f, 0.9f, 0.35f, 1.0f}, {0.35f, 0.55f, 1.0f, 1.0f}};
+
+} // namespace
+
 void VolumeView::paintGL()
 {
     const qreal dpr = m_surface->devicePixelRatio();
@@ -802,88 +831,88 @@ void VolumeView::paintGL()
     if (m_meshDirty)
         rebuildMeshLines();
     const glm::mat4 vp = viewProjection();
-    // Which geometry: full detail (a big grid's cells), or a coarse level while moving.
-    int level = -1;
-    if (m_interacting && m_faces.faceCount() > m_movingBudget) {
-        if (m_coarseStale)
-            rebuildCoarseLevels();
-        level = 0;
-        while (level + 1 < int(m_levels.size()) && m_levels[std::size_t(level)].instances.size() > m_movingBudget)
-            ++level;
-        if (m_levels.empty())
-            level = -1;
-    }
-    if (level >= 0 || m_faces.faceCount() > 0) {
-        // The lights turn with the model's up axis: the key light high on one side, the fill
-        // lower on the other.
-        const CameraAxes axes = cameraAxes();
-        const glm::vec3 light = glm::normalize(0.4f * axes.a + 0.3f * axes.b + 0.85f * axes.up);
-        const glm::vec3 fill = glm::normalize(-0.6f * axes.a - 0.5f * axes.b + 0.3f * axes.up);
-        auto useProgram = [&](QOpenGLShaderProgram &p) {
-            p.bind();
-            glUniformMatrix4fv(p.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
-            glUniform3f(p.uniformLocation("uLight"), light.x, light.y, light.z);
-            glUniform3f(p.uniformLocation("uFill"), fill.x, fill.y, fill.z);
-            glUniform3f(p.uniformLocation("uUp"), axes.up.x, axes.up.y, axes.up.z);
-            glUniform1i(p.uniformLocation("uEdges"), m_showEdges ? 1 : 0);
-        };
-        glEnable(GL_CULL_FACE); // faces wind counter-clockwise seen from outside
-        if (level >= 0) {
-            useProgram(m_coarseProgram);
-            uploadLevel(level);
-            m_coarseVao.bind();
-            m_drawnFaces = m_sentFaces = m_levels[std::size_t(level)].instances.size();
-            glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(m_drawnFaces));
-            m_coarseVao.release();
-        } else {
-            useProgram(m_voxelProgram);
-            glUniform1i(m_voxelProgram.uniformLocation("uFaces"), 0);
-            glUniform1f(m_voxelProgram.uniformLocation("uScale"), float(m_faceScale));
-            uploadFaces();
-            // Only the sides that can face the camera: about half the faces from outside.
-            const auto visible = visibleSides();
-            m_drawnFaces = m_faces.faceCount();
-            m_sentFaces = 0;
-            m_faceVao.bind();
-            glActiveTexture(GL_TEXTURE0);
-            for (int side = 0; side < FaceBuffer::Sides; ++side) {
-                if (!visible[std::size_t(side)])
-                    continue;
-                // A buffer texture holds at least 64k texels (OpenGL 3.3), 128M on llvmpipe and
-                // current GPUs: far more than the faces of the grids shown voxel by voxel.
-                const std::size_t n = std::min(m_faces.faces(side).size(), std::size_t(m_maxTexels) / (m_rgb32Faces ? 2 : 6));
-                glBindTexture(GL_TEXTURE_BUFFER, m_faceTextures[side]);
-                glUniform1i(m_voxelProgram.uniformLocation("uSide"), side);
-                m_sentFaces += m_faces.faceCount(side);
-                glDrawArrays(GL_TRIANGLES, 0, GLsizei(3 * n)); // holes are degenerate
-            }
-            glBindTexture(GL_TEXTURE_BUFFER, 0);
-            m_faceVao.release();
-        }
-        glDisable(GL_CULL_FACE);
-    } else {
-        m_drawnFaces = m_sentFaces = 0;
-    }
+    drawVoxels(vp, drawnLevel());
+    Lines lines;
+    addGuideLines(lines);
+    addMarkLines(lines);
+    if (m_showMesh)
+        lines.data.insert(lines.data.end(), m_meshLines.begin(), m_meshLines.end());
+    drawLines(vp, lines);
+}
 
-    // Lines: grid box, axes, selection, slice plane outline, mesh overlay.
-    std::vector<float> lines;
-    auto line = [&](glm::vec3 a, glm::vec3 b, glm::vec4 c) {
-        lines.insert(lines.end(), {a.x, a.y, a.z, c.r, c.g, c.b, c.a, b.x, b.y, b.z, c.r, c.g, c.b, c.a});
+int VolumeView::drawnLevel()
+{
+    // Full detail (a big grid's cells), or a coarse level while moving.
+    if (!m_interacting || m_faces.faceCount() <= m_movingBudget)
+        return -1;
+    if (m_coarseStale)
+        rebuildCoarseLevels();
+    if (m_levels.empty())
+        return -1;
+    int level = 0;
+    while (level + 1 < int(m_levels.size()) && m_levels[std::size_t(level)].instances.size() > m_movingBudget)
+        ++level;
+    return level;
+}
+
+void VolumeView::drawVoxels(const glm::mat4 &vp, int level)
+{
+    m_drawnFaces = m_sentFaces = 0;
+    if (level < 0 && m_faces.faceCount() == 0)
+        return;
+    // The lights turn with the model's up axis: the key light high on one side, the fill
+    // lower on the other.
+    const CameraAxes axes = cameraAxes();
+    const glm::vec3 light = glm::normalize(0.4f * axes.a + 0.3f * axes.b + 0.85f * axes.up);
+    const glm::vec3 fill = glm::normalize(-0.6f * axes.a - 0.5f * axes.b + 0.3f * axes.up);
+    auto useProgram = [&](QOpenGLShaderProgram &p) {
+        p.bind();
+        glUniformMatrix4fv(p.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+        glUniform3f(p.uniformLocation("uLight"), light.x, light.y, light.z);
+        glUniform3f(p.uniformLocation("uFill"), fill.x, fill.y, fill.z);
+        glUniform3f(p.uniformLocation("uUp"), axes.up.x, axes.up.y, axes.up.z);
+        glUniform1i(p.uniformLocation("uEdges"), m_showEdges ? 1 : 0);
     };
-    auto box = [&](glm::vec3 lo, glm::vec3 hi, glm::vec4 c) {
-        for (int i = 0; i < 12; ++i) {
-            const int a = i / 4, j = i % 4;
-            glm::vec3 p = lo, q = lo;
-            const int u = (a + 1) % 3, v = (a + 2) % 3;
-            p[u] = q[u] = (j & 1) ? hi[u] : lo[u];
-            p[v] = q[v] = (j & 2) ? hi[v] : lo[v];
-            q[a] = hi[a];
-            line(p, q, c);
+    glEnable(GL_CULL_FACE); // faces wind counter-clockwise seen from outside
+    if (level >= 0) {
+        useProgram(m_coarseProgram);
+        uploadLevel(level);
+        m_coarseVao.bind();
+        m_drawnFaces = m_sentFaces = m_levels[std::size_t(level)].instances.size();
+        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(m_drawnFaces));
+        m_coarseVao.release();
+    } else {
+        useProgram(m_voxelProgram);
+        glUniform1i(m_voxelProgram.uniformLocation("uFaces"), 0);
+        glUniform1f(m_voxelProgram.uniformLocation("uScale"), float(m_faceScale));
+        uploadFaces();
+        // Only the sides that can face the camera: about half the faces from outside.
+        const auto visible = visibleSides();
+        m_drawnFaces = m_faces.faceCount();
+        m_faceVao.bind();
+        glActiveTexture(GL_TEXTURE0);
+        for (int side = 0; side < FaceBuffer::Sides; ++side) {
+            if (!visible[std::size_t(side)])
+                continue;
+            // A buffer texture holds at least 64k texels (OpenGL 3.3), 128M on llvmpipe and
+            // current GPUs: far more than the faces of the grids shown voxel by voxel.
+            const std::size_t n = std::min(m_faces.faces(side).size(), std::size_t(m_maxTexels) / (m_rgb32Faces ? 2 : 6));
+            glBindTexture(GL_TEXTURE_BUFFER, m_faceTextures[side]);
+            glUniform1i(m_voxelProgram.uniformLocation("uSide"), side);
+            m_sentFaces += m_faces.faceCount(side);
+            glDrawArrays(GL_TRIANGLES, 0, GLsizei(3 * n)); // holes are degenerate
         }
-    };
+        glBindTexture(GL_TEXTURE_BUFFER, 0);
+        m_faceVao.release();
+    }
+    glDisable(GL_CULL_FACE);
+}
+
+void VolumeView::addGuideLines(Lines &lines) const
+{
     const glm::vec3 ext(gridExtent());
     if (m_showBounds && m_document->hasGrid())
-        box(glm::vec3(0.0f), ext, glm::vec4(0.7f, 0.7f, 0.75f, 1.0f));
+        lines.box(glm::vec3(0.0f), ext, glm::vec4(0.7f, 0.7f, 0.75f, 1.0f));
     if (m_showGround && m_document->hasGrid()) {
         // The ground under the model: the grid box's floor along the up axis and a margin
         // around it, in squares of a power of two voxels, about sixteen across the model.
@@ -904,7 +933,7 @@ void VolumeView::paintGL()
                 p[a] = q[a] = t;
                 p[b] = b0;
                 q[b] = b1;
-                line(p, q, colour);
+                lines.line(p, q, colour);
             }
         };
         rule(u, u0, u1, v, v0, v1);
@@ -912,73 +941,79 @@ void VolumeView::paintGL()
     }
     if (m_showAxes) {
         const float len = std::max({ext.x, ext.y, ext.z}) * 0.15f;
-        line(glm::vec3(0.0f), glm::vec3(len, 0, 0), glm::vec4(0.95f, 0.25f, 0.2f, 1));
-        line(glm::vec3(0.0f), glm::vec3(0, len, 0), glm::vec4(0.3f, 0.85f, 0.3f, 1));
-        line(glm::vec3(0.0f), glm::vec3(0, 0, len), glm::vec4(0.3f, 0.5f, 1.0f, 1));
+        lines.line(glm::vec3(0.0f), glm::vec3(len, 0, 0), glm::vec4(0.95f, 0.25f, 0.2f, 1));
+        lines.line(glm::vec3(0.0f), glm::vec3(0, len, 0), glm::vec4(0.3f, 0.85f, 0.3f, 1));
+        lines.line(glm::vec3(0.0f), glm::vec3(0, 0, len), glm::vec4(0.3f, 0.5f, 1.0f, 1));
     }
+    if (m_showPlanes && m_document->hasGrid())
+        for (int axis = 0; axis < 3; ++axis) {
+            glm::vec3 lo(0.0f), hi = ext;
+            lo[axis] = float(m_document->cursor()[axis]);
+            hi[axis] = lo[axis] + 1.0f;
+            lines.box(lo, hi, PlaneColours[axis]);
+        }
+}
+
+void VolumeView::addMarkLines(Lines &lines)
+{
+    const glm::vec3 ext(gridExtent());
     if (const auto &sel = m_document->selection()) {
         // The voxel's box, and a cross through it along the three axes (a twentieth of the
         // grid each way): visible however small one voxel is on screen.
         const glm::vec3 c = glm::vec3(*sel) + 0.5f;
         const float arm = std::max(2.0f, 0.05f * std::max({ext.x, ext.y, ext.z}));
-        box(glm::vec3(*sel) - 0.05f, glm::vec3(*sel) + 1.05f, glm::vec4(1.0f, 0.9f, 0.1f, 1.0f));
+        lines.box(glm::vec3(*sel) - 0.05f, glm::vec3(*sel) + 1.05f, glm::vec4(1.0f, 0.9f, 0.1f, 1.0f));
         for (int axis = 0; axis < 3; ++axis) {
             glm::vec3 d(0.0f);
             d[axis] = arm;
-            line(c - d, c + d, glm::vec4(1.0f, 0.9f, 0.1f, 1.0f));
+            lines.line(c - d, c + d, glm::vec4(1.0f, 0.9f, 0.1f, 1.0f));
         }
     }
     m_hoverDrawn = false;
     if (const auto &hov = m_document->hovered(); hov && m_tools->current()->editsVoxels() && m_hoverIsMine) {
-        box(glm::vec3(*hov) - 0.02f, glm::vec3(*hov) + 1.02f, glm::vec4(1.0f, 1.0f, 1.0f, 0.8f));
+        lines.box(glm::vec3(*hov) - 0.02f, glm::vec3(*hov) + 1.02f, glm::vec4(1.0f, 1.0f, 1.0f, 0.8f));
         m_hoverDrawn = true;
     }
     if (const auto corner = m_tools->current()->preview().corner)
-        box(glm::vec3(*corner) - 0.05f, glm::vec3(*corner) + 1.05f, glm::vec4(0.2f, 1.0f, 0.9f, 1.0f));
-    const glm::vec4 planeColours[3] = {{0.95f, 0.3f, 0.25f, 1.0f}, {0.35f, 0.9f, 0.35f, 1.0f}, {0.35f, 0.55f, 1.0f, 1.0f}};
-    const bool planes = m_showPlanes && m_document->hasGrid();
-    if (planes)
+        lines.box(glm::vec3(*corner) - 0.05f, glm::vec3(*corner) + 1.05f, glm::vec4(0.2f, 1.0f, 0.9f, 1.0f));
+}
+
+void VolumeView::drawLines(const glm::mat4 &vp, const Lines &lines)
+{
+    if (lines.data.empty())
+        return;
+    glEnable(GL_BLEND);
+    // Blend colour only: the widget is composited with its alpha, which must stay opaque.
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+    m_lineProgram.bind();
+    glUniformMatrix4fv(m_lineProgram.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+    m_lineVao.bind();
+    m_lineBuffer.bind();
+    m_lineBuffer.allocate(lines.data.data(), int(lines.data.size() * sizeof(float)));
+    glDrawArrays(GL_LINES, 0, GLsizei(lines.data.size() / 7));
+    // The slice planes themselves, translucent.
+    if (m_showPlanes && m_document->hasGrid()) {
+        const glm::vec3 ext(gridExtent());
+        std::vector<float> quad;
         for (int axis = 0; axis < 3; ++axis) {
-            glm::vec3 lo(0.0f), hi = ext;
-            lo[axis] = float(m_document->cursor()[axis]);
-            hi[axis] = lo[axis] + 1.0f;
-            box(lo, hi, planeColours[axis]);
-        }
-    if (m_showMesh)
-        lines.insert(lines.end(), m_meshLines.begin(), m_meshLines.end());
-    if (!lines.empty()) {
-        glEnable(GL_BLEND);
-        // Blend colour only: the widget is composited with its alpha, which must stay opaque.
-        glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
-        m_lineProgram.bind();
-        glUniformMatrix4fv(m_lineProgram.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
-        m_lineVao.bind();
-        m_lineBuffer.bind();
-        m_lineBuffer.allocate(lines.data(), int(lines.size() * sizeof(float)));
-        glDrawArrays(GL_LINES, 0, GLsizei(lines.size() / 7));
-        // The slice planes themselves, translucent.
-        if (planes) {
-            std::vector<float> quad;
-            for (int axis = 0; axis < 3; ++axis) {
-                const float at = float(m_document->cursor()[axis]) + 0.5f;
-                const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-                const glm::vec4 c = planeColours[axis];
-                for (auto [a, b] : {std::pair{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}}) {
-                    glm::vec3 p;
-                    p[axis] = at;
-                    p[u] = a ? ext[u] : 0.0f;
-                    p[v] = b ? ext[v] : 0.0f;
-                    quad.insert(quad.end(), {p.x, p.y, p.z, c.r, c.g, c.b, 0.12f});
-                }
+            const float at = float(m_document->cursor()[axis]) + 0.5f;
+            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+            const glm::vec4 c = PlaneColours[axis];
+            for (auto [a, b] : {std::pair{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}}) {
+                glm::vec3 p;
+                p[axis] = at;
+                p[u] = a ? ext[u] : 0.0f;
+                p[v] = b ? ext[v] : 0.0f;
+                quad.insert(quad.end(), {p.x, p.y, p.z, c.r, c.g, c.b, 0.12f});
             }
-            glDepthMask(GL_FALSE);
-            m_lineBuffer.allocate(quad.data(), int(quad.size() * sizeof(float)));
-            glDrawArrays(GL_TRIANGLES, 0, GLsizei(quad.size() / 7));
-            glDepthMask(GL_TRUE);
         }
-        m_lineVao.release();
-        glDisable(GL_BLEND);
+        glDepthMask(GL_FALSE);
+        m_lineBuffer.allocate(quad.data(), int(quad.size() * sizeof(float)));
+        glDrawArrays(GL_TRIANGLES, 0, GLsizei(quad.size() / 7));
+        glDepthMask(GL_TRUE);
     }
+    m_lineVao.release();
+    glDisable(GL_BLEND);
 }
 
 std::optional<glm::ivec3> VolumeView::pick(const QPoint &pos) const

@@ -206,6 +206,17 @@ private:
     CameraAxes cameraAxes() const;
     glm::dvec3 gridExtent() const;
     void uploadLevel(int level);
+    /// @brief A frame's stages (paintGL()): which level of detail to draw (-1: every face,
+    /// else a coarse level while the camera moves), the voxels, then the lines.
+    struct Lines;
+    int drawnLevel();
+    void drawVoxels(const glm::mat4 &vp, int level);
+    /// @brief The grid box, the ground, the axes and the slice planes' outlines.
+    void addGuideLines(Lines &lines) const;
+    /// @brief The selected voxel, the hovered one and the tool's corner.
+    void addMarkLines(Lines &lines);
+    /// @brief The lines, then the slice planes themselves, translucent.
+    void drawLines(const glm::mat4 &vp, const Lines &lines);
 
     Document *m_document;
     ToolBox *m_tools;
