@@ -276,182 +276,233 @@ private:
     std::optional<openvdb::Vec3DGrid::ConstAccessor> m_dAcc;
 };
 
-/// Reads @p path into a grid, or returns null with @p error set (Cancelled when @p interrupter
-/// stopped it, Input otherwise).
-std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shapeName, Interrupter &interrupter, Error &error)
+/// Reading one .vdb into a grid, in stages (read() runs them). Each stage returns false with
+/// error() set: Cancelled when the interrupter stopped it, Input otherwise.
+class VdbFileReader
 {
-    initializeOpenVdb();
-    auto fail = [&](const QString &message) {
-        error = makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, message));
-        return nullptr;
-    };
-    auto cancelled = [&] {
-        error = makeError(Error::Kind::Cancelled, QStringLiteral("reading %1 was cancelled").arg(path));
-        return nullptr;
-    };
-    if (!QFileInfo(path).isFile())
-        return fail(QStringLiteral("no such file"));
-    if (const QString bad = badStructure(path); !bad.isEmpty())
-        return fail(bad);
-    openvdb::io::File file(QFile::encodeName(path).toStdString());
-    file.open(/*delayLoad=*/false);
-    const VdbFileInfo info = describe(file);
-    const QString name = shapeName.isEmpty() ? info.defaultShapeGrid() : shapeName;
-    if (name.isEmpty())
-        return fail(info.whyNoShape());
-    const auto described = std::find_if(info.grids.begin(), info.grids.end(), [&](const VdbGridInfo &g) { return g.name == name; });
-    if (described == info.grids.end())
-        return fail(QStringLiteral("it has no grid named '%1'").arg(name));
-    if (described->role != VdbGridInfo::Role::Shape)
-        return fail(QStringLiteral("grid '%1' holds %2 values; Voxsmith takes voxels from float, double, integer, bool and mask grids")
-                        .arg(name, described->valueType));
-    const openvdb::GridBase::Ptr base = file.readGrid(name.toStdString());
-    const openvdb::math::Transform &xf = base->transform();
-    if (const QString bad = checkTransform(xf); !bad.isEmpty())
-        return fail(QStringLiteral("grid '%1': %2").arg(name, bad));
-    const openvdb::Index64 active = base->activeVoxelCount();
-    // Leaf voxels cost memory each; tiles (a solid's interior) only per 8^3 block.
-    const openvdb::Index64 leafVoxels = base->baseTree().activeLeafVoxelCount();
-    if (leafVoxels > VdbFormat::MaxReadVoxels || (active - std::min(active, leafVoxels)) / 512 > VdbFormat::MaxReadVoxels / 16)
-        return fail(QStringLiteral("grid '%1' has %2 voxels, more than %3").arg(name).arg(active).arg(VdbFormat::MaxReadVoxels));
-    if (interrupter.wasInterrupted(40))
-        return cancelled();
-    // Every shape voxel, by grid type; false when cancelled, nothing for a type not handled.
-    // Every shape voxel, by grid type; tile(box) may take an active tile whole (true).
-    auto forEachVoxel = [&](const auto &f, const auto &tile) -> std::optional<bool> {
-        if (auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(base))
-            return forEachShapeVoxel(*g, interrupter, active, f, tile);
-        if (auto g = openvdb::gridPtrCast<openvdb::DoubleGrid>(base))
-            return forEachShapeVoxel(*g, interrupter, active, f, tile);
-        if (auto g = openvdb::gridPtrCast<openvdb::BoolGrid>(base))
-            return forEachShapeVoxel(*g, interrupter, active, f, tile);
-        if (auto g = openvdb::gridPtrCast<openvdb::MaskGrid>(base))
-            return forEachShapeVoxel(*g, interrupter, active, f, tile);
-        if (auto g = openvdb::gridPtrCast<openvdb::Int32Grid>(base))
-            return forEachShapeVoxel(*g, interrupter, active, f, tile);
-        if (auto g = openvdb::gridPtrCast<openvdb::Int64Grid>(base))
-            return forEachShapeVoxel(*g, interrupter, active, f, tile);
-        return std::nullopt;
-    };
-    auto noTiles = [](const openvdb::CoordBBox &) { return false; };
-    openvdb::CoordBBox bbox;
-    if (base->getGridClass() == openvdb::GRID_LEVEL_SET) {
-        // The band reaches outside the surface: the grid is the surface voxels' bounds.
-        const std::optional<bool> done = forEachVoxel([&](const openvdb::Coord &c) { bbox.expand(c); }, noTiles);
-        if (!done)
-            return fail(QStringLiteral("grid '%1' has a type this build cannot read (%2)").arg(name, described->valueType));
-        if (!*done)
-            return cancelled();
-    } else {
-        bbox = base->evalActiveVoxelBoundingBox();
+public:
+    VdbFileReader(const QString &path, Interrupter &interrupter)
+        : m_path(path), m_interrupter(interrupter), m_file(QFile::encodeName(path).toStdString())
+    {
     }
-    glm::ivec3 shift(0), dims(1);
-    if (!bbox.empty()) {
-        shift = glm::ivec3(bbox.min().x(), bbox.min().y(), bbox.min().z());
-        const openvdb::Coord ext = bbox.dim();
-        dims = glm::ivec3(ext.x(), ext.y(), ext.z());
+    const Error &error() const { return m_error; }
+
+    /// Opens the file and reads the shape grid @p shapeName (the file's default when empty);
+    /// refuses a grid that is not a shape, has a bad transform or more voxels than we read.
+    bool readShape(const QString &shapeName)
+    {
+        m_file.open(/*delayLoad=*/false);
+        m_info = describe(m_file);
+        m_name = shapeName.isEmpty() ? m_info.defaultShapeGrid() : shapeName;
+        if (m_name.isEmpty())
+            return fail(m_info.whyNoShape());
+        const auto described = std::find_if(m_info.grids.begin(), m_info.grids.end(), [&](const VdbGridInfo &g) { return g.name == m_name; });
+        if (described == m_info.grids.end())
+            return fail(QStringLiteral("it has no grid named '%1'").arg(m_name));
+        m_valueType = described->valueType;
+        if (described->role != VdbGridInfo::Role::Shape)
+            return fail(QStringLiteral("grid '%1' holds %2 values; Voxsmith takes voxels from float, double, integer, bool and mask grids")
+                            .arg(m_name, m_valueType));
+        m_base = m_file.readGrid(m_name.toStdString());
+        if (const QString bad = checkTransform(m_base->transform()); !bad.isEmpty())
+            return fail(QStringLiteral("grid '%1': %2").arg(m_name, bad));
+        m_active = m_base->activeVoxelCount();
+        // Leaf voxels cost memory each; tiles (a solid's interior) only per 8^3 block.
+        m_leafVoxels = m_base->baseTree().activeLeafVoxelCount();
+        if (m_leafVoxels > VdbFormat::MaxReadVoxels || (m_active - std::min(m_active, m_leafVoxels)) / 512 > VdbFormat::MaxReadVoxels / 16)
+            return fail(QStringLiteral("grid '%1' has %2 voxels, more than %3").arg(m_name).arg(m_active).arg(VdbFormat::MaxReadVoxels));
+        return !m_interrupter.wasInterrupted(40) || cancelled();
     }
-    // Our own files keep their grid as written: index 0 stays 0 and the dims are stored.
-    if (openvdb::MetaMap::Ptr meta = file.getMetadata()) {
-        const auto stored = meta->getMetadata<openvdb::Vec3IMetadata>("voxsmith_dims");
-        if (stored && shift.x >= 0 && shift.y >= 0 && shift.z >= 0) {
-            const openvdb::Vec3i d = stored->value();
-            const glm::ivec3 sd(d.x(), d.y(), d.z());
-            if (glm::all(glm::greaterThanEqual(sd, shift + dims)) && glm::all(glm::lessThanEqual(sd, glm::ivec3(GridSpec::MaxResolution)))) {
-                dims = sd;
-                shift = glm::ivec3(0);
+
+    /// Where the voxels go: the grid's spec, and the shift from the file's indices to ours.
+    bool place()
+    {
+        openvdb::CoordBBox bbox;
+        if (isLevelSet()) {
+            // The band reaches outside the surface: the grid is the surface voxels' bounds.
+            auto noTiles = [](const openvdb::CoordBBox &) { return false; };
+            if (!visited(forEachVoxel([&](const openvdb::Coord &c) { bbox.expand(c); }, noTiles)))
+                return false;
+        } else {
+            bbox = m_base->evalActiveVoxelBoundingBox();
+        }
+        glm::ivec3 dims(1);
+        if (!bbox.empty()) {
+            m_shift = glm::ivec3(bbox.min().x(), bbox.min().y(), bbox.min().z());
+            const openvdb::Coord ext = bbox.dim();
+            dims = glm::ivec3(ext.x(), ext.y(), ext.z());
+        }
+        // Our own files keep their grid as written: index 0 stays 0 and the dims are stored.
+        if (openvdb::MetaMap::Ptr meta = m_file.getMetadata()) {
+            const auto stored = meta->getMetadata<openvdb::Vec3IMetadata>("voxsmith_dims");
+            if (stored && m_shift.x >= 0 && m_shift.y >= 0 && m_shift.z >= 0) {
+                const openvdb::Vec3i d = stored->value();
+                const glm::ivec3 sd(d.x(), d.y(), d.z());
+                if (glm::all(glm::greaterThanEqual(sd, m_shift + dims)) && glm::all(glm::lessThanEqual(sd, glm::ivec3(GridSpec::MaxResolution)))) {
+                    dims = sd;
+                    m_shift = glm::ivec3(0);
+                }
             }
         }
+        if (glm::any(glm::greaterThan(dims, glm::ivec3(GridSpec::MaxResolution))))
+            return fail(QStringLiteral("the grid spans %1x%2x%3 voxels, more than %4 along an axis").arg(dims.x).arg(dims.y).arg(dims.z).arg(GridSpec::MaxResolution));
+        const openvdb::math::Transform &xf = m_base->transform();
+        m_spec.voxelSize = xf.voxelSize().x();
+        m_spec.dims = dims;
+        const openvdb::Vec3d c0 = xf.indexToWorld(openvdb::Coord(m_shift.x, m_shift.y, m_shift.z));
+        m_spec.origin = glm::dvec3(c0.x(), c0.y(), c0.z()) - 0.5 * m_spec.voxelSize;
+        return true;
     }
-    if (glm::any(glm::greaterThan(dims, glm::ivec3(GridSpec::MaxResolution))))
-        return fail(QStringLiteral("the grid spans %1x%2x%3 voxels, more than %4 along an axis").arg(dims.x).arg(dims.y).arg(dims.z).arg(GridSpec::MaxResolution));
-    GridSpec spec;
-    spec.voxelSize = xf.voxelSize().x();
-    spec.dims = dims;
-    const openvdb::Vec3d c0 = xf.indexToWorld(openvdb::Coord(shift.x, shift.y, shift.z));
-    spec.origin = glm::dvec3(c0.x(), c0.y(), c0.z()) - 0.5 * spec.voxelSize;
 
-    // The attribute grids that share the shape's transform (others would put colours on the
-    // wrong voxels).
-    VectorSampler colour, normal;
-    openvdb::Vec3IGrid::ConstPtr exact;
-    for (const VdbGridInfo &g : info.grids) {
-        using Role = VdbGridInfo::Role;
-        const bool wanted = (g.role == Role::Colour && !colour) || (g.role == Role::Normal && !normal) || (g.role == Role::Attributes && !exact);
-        if (!wanted)
-            continue;
-        openvdb::GridBase::Ptr attr = file.readGrid(g.name.toStdString());
-        if (!(attr->transform() == xf))
-            continue;
-        if (g.role == Role::Colour)
-            colour = VectorSampler(attr);
-        else if (g.role == Role::Normal)
-            normal = VectorSampler(attr);
-        else
-            exact = openvdb::gridPtrCast<openvdb::Vec3IGrid>(attr);
+    /// The attribute grids that share the shape's transform (others would put colours on the
+    /// wrong voxels).
+    void readAttributes()
+    {
+        for (const VdbGridInfo &g : m_info.grids) {
+            using Role = VdbGridInfo::Role;
+            const bool wanted = (g.role == Role::Colour && !m_colour) || (g.role == Role::Normal && !m_normal) || (g.role == Role::Attributes && !m_exact);
+            if (!wanted)
+                continue;
+            openvdb::GridBase::Ptr attr = m_file.readGrid(g.name.toStdString());
+            if (!(attr->transform() == m_base->transform()))
+                continue;
+            if (g.role == Role::Colour)
+                m_colour = VectorSampler(attr);
+            else if (g.role == Role::Normal)
+                m_normal = VectorSampler(attr);
+            else
+                m_exact = openvdb::gridPtrCast<openvdb::Vec3IGrid>(attr);
+        }
+        if (m_exact)
+            m_exactAcc.emplace(m_exact->getConstAccessor());
     }
-    // What the grid takes once read, before any voxel is: 12 bytes for each voxel with
-    // attributes of its own and about 200 for each 8^3 block. Active tiles stay one value per
-    // block where the blocks line up and no colour or normal grid gives their voxels values of
-    // their own; otherwise each of their voxels costs as a leaf voxel does (a 9 KB file of
-    // 1023 active 128^3 tiles beside a colour grid would take 26 GB).
-    const bool aligned = glm::all(glm::equal(shift & 7, glm::ivec3(0)));
-    const bool levelSet = base->getGridClass() == openvdb::GRID_LEVEL_SET; // tiles: inside, not read
-    const std::uint64_t tileVoxels = active - std::min(active, leafVoxels);
-    const bool expandTiles = !levelSet && (colour || normal || !aligned);
-    const std::uint64_t ownVoxels = leafVoxels + (expandTiles ? tileVoxels : 0);
-    const std::uint64_t blocks = base->baseTree().leafCount() + tileVoxels / 512;
-    const double needed = 12.0 * double(ownVoxels) + 200.0 * double(blocks);
-    if (ownVoxels > VdbFormat::MaxReadVoxels || needed > double(vdbhelper::memoryBudget()))
-        return fail(QStringLiteral("grid '%1' has %2 active voxels, which would take about %3 GB once read; a grid may take at most half of this machine's memory, %4 GB")
-                        .arg(name).arg(active).arg(needed / 1e9, 0, 'f', 1).arg(double(vdbhelper::memoryBudget()) / 1e9, 0, 'f', 1));
-    auto grid = std::make_unique<VoxelGrid>(spec);
-    grid->setHasColour(bool(colour));
-    grid->setHasNormals(bool(normal));
-    for (auto it = info.metadata.cbegin(); it != info.metadata.cend(); ++it)
-        if (it.key() != QLatin1String("voxsmith_dims") && it.key() != QLatin1String("voxsmith_version"))
-            grid->metadata()[it.key()] = it.value();
-    std::optional<openvdb::Vec3IGrid::ConstAccessor> exactAcc;
-    if (exact)
-        exactAcc.emplace(exact->getConstAccessor());
-    VoxelGrid::Accessor acc = grid->accessor();
-    auto add = [&](const openvdb::Coord &c) {
+
+    /// What the grid takes once read, before any voxel is: 12 bytes for each voxel with
+    /// attributes of its own and about 200 for each 8^3 block. Active tiles stay one value per
+    /// block where the blocks line up and no colour or normal grid gives their voxels values of
+    /// their own; otherwise each of their voxels costs as a leaf voxel does (a 9 KB file of
+    /// 1023 active 128^3 tiles beside a colour grid would take 26 GB).
+    bool fitsInMemory()
+    {
+        const std::uint64_t tileVoxels = m_active - std::min(m_active, m_leafVoxels);
+        const bool expandTiles = !isLevelSet() && (m_colour || m_normal || !aligned()); // a level set's tiles: inside, not read
+        const std::uint64_t ownVoxels = m_leafVoxels + (expandTiles ? tileVoxels : 0);
+        const std::uint64_t blocks = m_base->baseTree().leafCount() + tileVoxels / 512;
+        const double needed = 12.0 * double(ownVoxels) + 200.0 * double(blocks);
+        if (ownVoxels > VdbFormat::MaxReadVoxels || needed > double(vdbhelper::memoryBudget()))
+            return fail(QStringLiteral("grid '%1' has %2 active voxels, which would take about %3 GB once read; a grid may take at most half of this machine's memory, %4 GB")
+                            .arg(m_name).arg(m_active).arg(needed / 1e9, 0, 'f', 1).arg(double(vdbhelper::memoryBudget()) / 1e9, 0, 'f', 1));
+        return true;
+    }
+
+    /// The voxels, with their attributes, into a new grid; null when a stage failed.
+    std::unique_ptr<VoxelGrid> readVoxels()
+    {
+        auto grid = std::make_unique<VoxelGrid>(m_spec);
+        grid->setHasColour(bool(m_colour));
+        grid->setHasNormals(bool(m_normal));
+        for (auto it = m_info.metadata.cbegin(); it != m_info.metadata.cend(); ++it)
+            if (it.key() != QLatin1String("voxsmith_dims") && it.key() != QLatin1String("voxsmith_version"))
+                grid->metadata()[it.key()] = it.value();
+        VoxelGrid::Accessor acc = grid->accessor();
+        auto add = [&](const openvdb::Coord &c) { acc.setVoxel(glm::ivec3(c.x(), c.y(), c.z()) - m_shift, attributesAt(c)); };
+        std::vector<std::unique_ptr<VoxelBlock>> tiles;
+        auto tile = [&](const openvdb::CoordBBox &box) { return takeTile(box, tiles, add); };
+        const std::optional<bool> done = forEachVoxel(add, tile);
+        for (auto &t : tiles)
+            grid->insertBlock(std::move(t));
+        if (!visited(done))
+            return nullptr;
+        grid->sortBlocks();
+        // A solid's surface blocks hold its interior value many times over: shared, as the fill
+        // made them (the count of voxels does not change).
+        tbb::parallel_for(std::size_t(0), grid->blocks().size(), [&](std::size_t i) { grid->blocks()[i]->compact(); });
+        return grid;
+    }
+
+private:
+    bool fail(const QString &message)
+    {
+        m_error = makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(m_path, message));
+        return false;
+    }
+    bool cancelled()
+    {
+        m_error = makeError(Error::Kind::Cancelled, QStringLiteral("reading %1 was cancelled").arg(m_path));
+        return false;
+    }
+    /// forEachVoxel()'s answer as a stage's: nothing for a type not handled, false when cancelled.
+    bool visited(std::optional<bool> done)
+    {
+        if (!done)
+            return fail(QStringLiteral("grid '%1' has a type this build cannot read (%2)").arg(m_name, m_valueType));
+        return *done || cancelled();
+    }
+    bool isLevelSet() const { return m_base->getGridClass() == openvdb::GRID_LEVEL_SET; }
+    bool aligned() const { return glm::all(glm::equal(m_shift & 7, glm::ivec3(0))); }
+
+    /// Every shape voxel, by grid type; tile(box) may take an active tile whole (true).
+    /// False when cancelled, nothing for a type not handled.
+    template<typename F, typename T>
+    std::optional<bool> forEachVoxel(const F &f, const T &tile)
+    {
+        if (auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(m_base))
+            return forEachShapeVoxel(*g, m_interrupter, m_active, f, tile);
+        if (auto g = openvdb::gridPtrCast<openvdb::DoubleGrid>(m_base))
+            return forEachShapeVoxel(*g, m_interrupter, m_active, f, tile);
+        if (auto g = openvdb::gridPtrCast<openvdb::BoolGrid>(m_base))
+            return forEachShapeVoxel(*g, m_interrupter, m_active, f, tile);
+        if (auto g = openvdb::gridPtrCast<openvdb::MaskGrid>(m_base))
+            return forEachShapeVoxel(*g, m_interrupter, m_active, f, tile);
+        if (auto g = openvdb::gridPtrCast<openvdb::Int32Grid>(m_base))
+            return forEachShapeVoxel(*g, m_interrupter, m_active, f, tile);
+        if (auto g = openvdb::gridPtrCast<openvdb::Int64Grid>(m_base))
+            return forEachShapeVoxel(*g, m_interrupter, m_active, f, tile);
+        return std::nullopt;
+    }
+
+    /// The attributes of the voxel at @p c: the exact ones where the file has them, else
+    /// sampled from the colour and normal grids.
+    VoxelAttributes attributesAt(const openvdb::Coord &c)
+    {
         VoxelAttributes a;
         openvdb::Vec3i e;
-        if (exactAcc && exactAcc->probeValue(c, e)) {
-            a = exactAttributes(e);
-        } else {
-            a.samples = 1;
-            if (colour) {
-                const glm::vec3 v = colour(c);
-                a.colour = encodeRgba8(glm::vec4(v, 1.0f));
-            }
-            if (normal)
-                a.normal = encodeNormal(normal(c));
-        }
-        acc.setVoxel(glm::ivec3(c.x(), c.y(), c.z()) - shift, a);
-    };
-    // An active tile stays one value per 8^3 block (a solid's interior) where the blocks line
-    // up with the grid and the attributes are one value there too: a tile of the exact
-    // attribute grid, or no attribute grids at all.
-    std::vector<std::unique_ptr<VoxelBlock>> tiles;
-    auto tile = [&](const openvdb::CoordBBox &box) {
-        if (!aligned || (box.min().x() & 7) || (box.min().y() & 7) || (box.min().z() & 7) || (box.dim().x() & 7))
-            return false;
-        auto uniformAt = [&](const openvdb::Coord &c) -> std::optional<VoxelAttributes> {
-            VoxelAttributes a;
-            if (exactAcc) {
-                openvdb::Vec3i e;
-                const int leafDepth = int(openvdb::Vec3IGrid::TreeType::DEPTH) - 1;
-                if (!exactAcc->probeValue(c, e) || exactAcc->getValueDepth(c) >= leafDepth)
-                    return std::nullopt;
-                return exactAttributes(e);
-            }
-            if (colour || normal)
+        if (m_exactAcc && m_exactAcc->probeValue(c, e))
+            return exactAttributes(e);
+        a.samples = 1;
+        if (m_colour)
+            a.colour = encodeRgba8(glm::vec4(m_colour(c), 1.0f));
+        if (m_normal)
+            a.normal = encodeNormal(m_normal(c));
+        return a;
+    }
+
+    /// The attributes every voxel of the 8^3 block at @p c shares, if they are one value
+    /// there: a tile of the exact attribute grid, or no attribute grids at all.
+    std::optional<VoxelAttributes> uniformAt(const openvdb::Coord &c)
+    {
+        if (m_exactAcc) {
+            openvdb::Vec3i e;
+            const int leafDepth = int(openvdb::Vec3IGrid::TreeType::DEPTH) - 1;
+            if (!m_exactAcc->probeValue(c, e) || m_exactAcc->getValueDepth(c) >= leafDepth)
                 return std::nullopt;
-            a.samples = 1;
-            return a;
-        };
+            return exactAttributes(e);
+        }
+        if (m_colour || m_normal)
+            return std::nullopt;
+        VoxelAttributes a;
+        a.samples = 1;
+        return a;
+    }
+
+    /// An active tile stays one value per 8^3 block (a solid's interior) where the blocks line
+    /// up with the grid and the attributes are one value there too (into @p tiles); its other
+    /// blocks go voxel by voxel through @p add. False: not taken, visit its voxels.
+    template<typename Add>
+    bool takeTile(const openvdb::CoordBBox &box, std::vector<std::unique_ptr<VoxelBlock>> &tiles, const Add &add)
+    {
+        if (!aligned() || (box.min().x() & 7) || (box.min().y() & 7) || (box.min().z() & 7) || (box.dim().x() & 7))
+            return false;
         if (!uniformAt(box.min()))
             return false;
         for (int x = box.min().x(); x <= box.max().x(); x += 8)
@@ -459,7 +510,7 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
                 for (int z = box.min().z(); z <= box.max().z(); z += 8) {
                     const openvdb::Coord c(x, y, z);
                     if (const std::optional<VoxelAttributes> a = uniformAt(c)) {
-                        auto b = std::make_unique<VoxelBlock>(glm::ivec3(x, y, z) - shift);
+                        auto b = std::make_unique<VoxelBlock>(glm::ivec3(x, y, z) - m_shift);
                         b->fillTile(*a);
                         tiles.push_back(std::move(b));
                     } else {
@@ -468,18 +519,45 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
                     }
                 }
         return true;
-    };
-    const std::optional<bool> done = forEachVoxel(add, tile);
-    for (auto &t : tiles)
-        grid->insertBlock(std::move(t));
-    if (!done)
-        return fail(QStringLiteral("grid '%1' has a type this build cannot read (%2)").arg(name, described->valueType));
-    if (!*done)
-        return cancelled();
-    grid->sortBlocks();
-    // A solid's surface blocks hold its interior value many times over: shared, as the fill
-    // made them (the count of voxels does not change).
-    tbb::parallel_for(std::size_t(0), grid->blocks().size(), [&](std::size_t i) { grid->blocks()[i]->compact(); });
+    }
+
+    QString m_path;
+    Interrupter &m_interrupter;
+    openvdb::io::File m_file;
+    Error m_error;
+    VdbFileInfo m_info;
+    QString m_name, m_valueType;
+    openvdb::GridBase::Ptr m_base;
+    openvdb::Index64 m_active = 0, m_leafVoxels = 0;
+    glm::ivec3 m_shift{0};
+    GridSpec m_spec;
+    VectorSampler m_colour, m_normal;
+    openvdb::Vec3IGrid::ConstPtr m_exact;
+    std::optional<openvdb::Vec3IGrid::ConstAccessor> m_exactAcc;
+};
+
+/// Reads @p path into a grid, or returns null with @p error set (Cancelled when @p interrupter
+/// stopped it, Input otherwise).
+std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shapeName, Interrupter &interrupter, Error &error)
+{
+    initializeOpenVdb();
+    if (!QFileInfo(path).isFile()) {
+        error = makeError(Error::Kind::Input, QStringLiteral("cannot read %1: no such file").arg(path));
+        return nullptr;
+    }
+    if (const QString bad = badStructure(path); !bad.isEmpty()) {
+        error = makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, bad));
+        return nullptr;
+    }
+    VdbFileReader reader(path, interrupter);
+    std::unique_ptr<VoxelGrid> grid;
+    if (reader.readShape(shapeName) && reader.place()) {
+        reader.readAttributes();
+        if (reader.fitsInMemory())
+            grid = reader.readVoxels();
+    }
+    if (!grid)
+        error = reader.error();
     return grid;
 }
 
