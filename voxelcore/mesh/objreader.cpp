@@ -2,6 +2,7 @@
 // and big scans come as OBJ, so it gets a reader of its own: several times faster than assimp,
 // correctly rounded numbers (std::from_chars), NaN and infinity read as what they are (and
 // their triangles dropped later), polygons triangulated by ear clipping.
+#include "counttext.h"
 #include "mesh/importmodule.h"
 #include "mesh/meshimporter.h"
 
@@ -549,6 +550,314 @@ void parseMtl(const QByteArray &data, QHash<QString, MtlMaterial> &out)
     }
 }
 
+/// Chunks of about 4 MiB of @p all, cut at line ends.
+std::vector<Sv> splitAtLines(Sv all)
+{
+    std::vector<Sv> pieces;
+    const std::size_t target = std::size_t(4) << 20;
+    for (std::size_t begin = 0; begin < all.size();) {
+        std::size_t end = std::min(all.size(), begin + target);
+        if (end < all.size()) {
+            const std::size_t nl = all.find('\n', end);
+            end = nl == Sv::npos ? all.size() : nl + 1;
+        }
+        pieces.push_back(all.substr(begin, end - begin));
+        begin = end;
+    }
+    return pieces;
+}
+
+/// Parses the pieces in parallel. The file is read once: where it is @p mapped, each chunk's
+/// pages leave the process once it is parsed, so that a big OBJ does not stay resident (from
+/// the page cache) beside what was read from it.
+std::vector<Chunk> parseChunks(const std::vector<Sv> &pieces, bool mapped)
+{
+    std::vector<Chunk> chunks(pieces.size());
+    const std::uintptr_t page = std::uintptr_t(sysconf(_SC_PAGESIZE));
+    tbb::parallel_for(std::size_t(0), pieces.size(), [&](std::size_t i) {
+        parseChunk(pieces[i], chunks[i]);
+        const std::uintptr_t begin = (std::uintptr_t(pieces[i].data()) + page - 1) & ~(page - 1);
+        const std::uintptr_t end = (std::uintptr_t(pieces[i].data()) + pieces[i].size()) & ~(page - 1);
+        if (mapped && end > begin)
+            ::madvise(reinterpret_cast<void *>(begin), end - begin, MADV_DONTNEED);
+    });
+    return chunks;
+}
+
+/// What the chunks hold together.
+struct ObjTotals
+{
+    bool content = false, anyColour = false;
+    std::size_t positions = 0, uvs = 0, corners = 0, triangleIndices = 0;
+
+    explicit ObjTotals(const std::vector<Chunk> &chunks)
+    {
+        for (const Chunk &c : chunks) {
+            content |= c.sawObjContent;
+            positions += c.positions.size();
+            uvs += c.uvs.size();
+            corners += c.cornerCount();
+            triangleIndices += c.triangleIndices();
+            anyColour |= !c.colours.empty();
+        }
+    }
+};
+
+/// Builds the mesh from the parsed chunks, in stages: the material libraries, the vertices,
+/// then the faces (with their materials and textures, found on first use).
+class ObjAssembler
+{
+public:
+    ObjAssembler(const QString &path, const MeshImporter::Options &options, std::vector<Chunk> &chunks)
+        : m_options(options), m_dir(QFileInfo(path).absoluteDir()), m_chunks(chunks), m_totals(chunks)
+    {
+        m_mesh.sourcePath() = path;
+    }
+    const ObjTotals &totals() const { return m_totals; }
+    TriangleMesh &mesh() { return m_mesh; }
+
+    /// Materials from every mtllib (a name with spaces: whole, else each word).
+    void readLibraries()
+    {
+        QStringList seenLibs;
+        for (const Chunk &c : m_chunks)
+            for (const std::string &lib : c.mtllibs) {
+                const QByteArray whole = QByteArray::fromStdString(lib);
+                QList<QByteArray> candidates{whole};
+                for (const QByteArray &part : whole.split(' '))
+                    if (!part.isEmpty())
+                        candidates << part;
+                for (const QByteArray &cand : candidates) {
+                    const NamedFile f = findNamed(m_dir, cand);
+                    if (!f || seenLibs.contains(f.key))
+                        continue;
+                    seenLibs << f.key;
+                    parseMtl(readNamed(f, MaxMtlBytes), m_library);
+                    if (cand == whole)
+                        break;
+                }
+                if (seenLibs.isEmpty())
+                    warn(QStringLiteral("material library '%1' not found; using white").arg(QString::fromUtf8(whole)));
+            }
+        bool anyTexture = false;
+        for (const Chunk &c : m_chunks)
+            for (const auto &sw : c.materialSwitches)
+                anyTexture |= m_library.value(QString::fromStdString(sw.second)).texture.size() > 0;
+        m_useUvs = anyTexture && m_options.loadTextures && m_totals.uvs > 0;
+    }
+
+    /// Positions (and colours, and texture coordinates where a texture needs them) in file
+    /// order. Each chunk's vertices go as soon as they are copied: only its faces are left.
+    void copyVertices()
+    {
+        m_base.assign(m_chunks.size() + 1, {0, 0});
+        for (std::size_t i = 0; i < m_chunks.size(); ++i)
+            m_base[i + 1] = {m_base[i].first + m_chunks[i].positions.size(), m_base[i].second + m_chunks[i].uvs.size()};
+        m_mesh.positions().reserve(m_totals.positions);
+        if (m_totals.anyColour)
+            m_colours.reserve(m_totals.positions);
+        if (m_useUvs)
+            m_uvs.reserve(m_totals.uvs);
+        for (Chunk &c : m_chunks) {
+            m_mesh.positions().insert(m_mesh.positions().end(), c.positions.begin(), c.positions.end());
+            if (m_totals.anyColour)
+                for (std::size_t i = 0; i < c.positions.size(); ++i) {
+                    const std::uint32_t ci = i < c.colourOf.size() ? c.colourOf[i] : 0;
+                    m_colours.push_back(ci ? glm::vec4(glm::clamp(c.colours[ci - 1], 0.0f, 1.0f), 1.0f) : glm::vec4(1.0f));
+                }
+            if (m_useUvs)
+                m_uvs.insert(m_uvs.end(), c.uvs.begin(), c.uvs.end());
+            std::vector<glm::vec3>().swap(c.positions);
+            std::vector<glm::vec3>().swap(c.colours);
+            std::vector<std::uint32_t>().swap(c.colourOf);
+            std::vector<glm::vec2>().swap(c.uvs);
+        }
+    }
+
+    /// The faces, triangulated, chunk by chunk; false when @p interrupter stopped it.
+    bool addFaces(Interrupter &interrupter)
+    {
+        if (m_useUvs)
+            m_remap.reserve(m_totals.corners);
+        m_mesh.indices().reserve(m_totals.triangleIndices); // exact: a face of n corners gives n - 2 triangles
+        m_material = materialFor(std::string());
+        for (std::size_t ci = 0; ci < m_chunks.size(); ++ci) {
+            if (interrupter.wasInterrupted(50 + int(40 * ci / m_chunks.size())))
+                return false;
+            addChunkFaces(ci);
+            m_chunks[ci] = Chunk(); // its memory serves the voxelizer next
+        }
+        return true;
+    }
+
+    /// The vertex arrays the faces index, and the warnings for what was skipped.
+    void finish()
+    {
+        if (m_useUvs) {
+            m_mesh.positions() = std::move(m_remappedPos);
+            m_mesh.uvs() = std::move(m_remappedUv);
+            if (m_totals.anyColour)
+                m_mesh.colours() = std::move(m_remappedColour);
+        } else if (m_totals.anyColour) {
+            m_mesh.colours() = std::move(m_colours);
+        }
+        if (m_badFaces)
+            warn(QStringLiteral("%1 with invalid vertex indices %2 skipped")
+                     .arg(countText(m_badFaces, QStringLiteral("face"), QStringLiteral("faces")), m_badFaces == 1 ? QStringLiteral("was") : QStringLiteral("were")));
+        if (m_fannedPolygons)
+            warn(QStringLiteral("%1 with too many corners to clip %2 split as fans (they may cover more than the polygon)")
+                     .arg(countText(m_fannedPolygons, QStringLiteral("concave polygon"), QStringLiteral("concave polygons")),
+                          m_fannedPolygons == 1 ? QStringLiteral("was") : QStringLiteral("were")));
+    }
+
+private:
+    void warn(const QString &w) { m_mesh.report().warnings << w; }
+
+    void addChunkFaces(std::size_t ci)
+    {
+        const Chunk &c = m_chunks[ci];
+        ImportReport &report = m_mesh.report();
+        report.droppedPoints += c.points;
+        report.droppedLines += c.lines;
+        m_badFaces += c.badFaces;
+        std::size_t next = 0, sw = 0;
+        for (std::size_t f = 0; f < c.faces; ++f) {
+            while (sw < c.materialSwitches.size() && c.materialSwitches[sw].first == f)
+                m_material = materialFor(c.materialSwitches[sw++].second);
+            const std::uint32_t n = c.faceSize(f);
+            const bool valid = resolveCorners(c, ci, next, n);
+            next += n;
+            if (!valid) {
+                ++m_badFaces;
+                continue;
+            }
+            const std::size_t before = m_mesh.indices().size();
+            if (!triangulate(m_useUvs ? m_remappedPos : m_mesh.positions(), m_corner.data(), m_corner.size(), m_mesh.indices()))
+                ++m_fannedPolygons;
+            std::vector<std::uint32_t> &triangleMaterials = m_mesh.triangleMaterials(); // empty while all are material 0
+            if (m_material != 0 && !m_perTriangleMaterials) {
+                m_perTriangleMaterials = true;
+                triangleMaterials.reserve(m_totals.triangleIndices / 3);
+                triangleMaterials.assign(before / 3, 0);
+            }
+            if (m_perTriangleMaterials)
+                triangleMaterials.resize(m_mesh.indices().size() / 3, m_material);
+        }
+        // A usemtl after the chunk's last face holds for the faces of the next chunks.
+        while (sw < c.materialSwitches.size())
+            m_material = materialFor(c.materialSwitches[sw++].second);
+    }
+
+    /// The @p n corners of chunk @p ci's face from corner @p first as final vertex indices
+    /// (into m_corner): absolute, 0-based, and with texture coordinates, one vertex per
+    /// (position, uv) pair. False for a face with a bad vertex index.
+    bool resolveCorners(const Chunk &c, std::size_t ci, std::size_t first, std::uint32_t n)
+    {
+        m_corner.clear();
+        for (std::uint32_t k = 0; k < n; ++k) {
+            const RawIndex r = c.corner(first + k);
+            const long long v = r.vRelative ? r.v + (long long)m_base[ci].first : r.v;
+            if (v < 0 || std::size_t(v) >= m_totals.positions)
+                return false;
+            if (!m_useUvs) {
+                m_corner.push_back(std::uint32_t(v));
+                continue;
+            }
+            long long t = r.vtRelative ? r.vt + (long long)m_base[ci].second : r.vt;
+            if (t < 0 || t >= (long long)m_totals.uvs)
+                t = -1;
+            const std::uint64_t key = (std::uint64_t(v) << 32) | std::uint64_t(t + 1);
+            auto [it, inserted] = m_remap.try_emplace(key, std::uint32_t(m_remappedPos.size()));
+            if (inserted) {
+                m_remappedPos.push_back(m_mesh.positions()[std::size_t(v)]);
+                m_remappedUv.push_back(t >= 0 ? m_uvs[std::size_t(t)] : glm::vec2(0.0f));
+                if (m_totals.anyColour)
+                    m_remappedColour.push_back(m_colours[std::size_t(v)]);
+            }
+            m_corner.push_back(it->second);
+        }
+        return true;
+    }
+
+    /// One Material per name used, in order of first use.
+    std::uint32_t materialFor(const std::string &name)
+    {
+        const QString key = QString::fromStdString(name);
+        auto it = m_materialIndex.find(key);
+        if (it != m_materialIndex.end())
+            return std::uint32_t(it.value());
+        Material m;
+        m.name = key;
+        const auto lib = m_library.find(key);
+        if (lib != m_library.end()) {
+            m.baseColour = lib->kd;
+            if (m_options.loadTextures && !lib->texture.isEmpty())
+                m.texture = textureFor(lib->texture);
+        } else if (!name.empty() && !m_library.isEmpty()) {
+            warn(QStringLiteral("material '%1' is not defined; using white").arg(key));
+        }
+        m_mesh.materials().push_back(std::move(m));
+        m_materialIndex.insert(key, int(m_mesh.materials().size()) - 1);
+        return std::uint32_t(m_mesh.materials().size() - 1);
+    }
+
+    /// The texture a material names, decoded once per file however the materials spell its
+    /// name (t.png, ./t.png, sub/../t.png, a link to it): textures are keyed by their
+    /// canonical path. -1 when it is missing or cannot be decoded (said once).
+    int textureFor(const QByteArray &named)
+    {
+        QByteArray rel = named;
+        rel.replace('\\', '/');
+        NamedFile file = findNamed(m_dir, rel);
+        if (!file)
+            file = findNamed(m_dir, rel.mid(rel.lastIndexOf('/') + 1));
+        if (!file) {
+            const QString said = QString::fromUtf8(named); // for messages
+            if (!m_missingTextures.contains(said)) {
+                m_missingTextures.insert(said);
+                warn(QStringLiteral("texture '%1' not found; using the material colour").arg(said));
+            }
+            return -1;
+        }
+        auto t = m_textureIndex.find(file.key);
+        if (t != m_textureIndex.end())
+            return t.value();
+        int index = -1;
+        const QString shown = file.raw.isEmpty() ? file.key : QString::fromUtf8(file.raw);
+        Result<Texture> texture = file.raw.isEmpty() ? importmodule::loadImage(file.key)
+                                                     : importmodule::loadImageData(readRaw(file.raw, MaxRawImageBytes), shown);
+        if (!texture) {
+            warn(QStringLiteral("texture '%1' could not be read (%2); using the material colour").arg(shown, texture.error().message));
+        } else {
+            index = int(m_mesh.textures().size());
+            m_mesh.textures().push_back(std::move(texture).value());
+        }
+        m_textureIndex.insert(file.key, index);
+        return index;
+    }
+
+    const MeshImporter::Options &m_options;
+    const QDir m_dir;
+    std::vector<Chunk> &m_chunks;
+    const ObjTotals m_totals;
+    TriangleMesh m_mesh;
+    QHash<QString, MtlMaterial> m_library;
+    QHash<QString, int> m_materialIndex, m_textureIndex; // textures by canonical path
+    QSet<QString> m_missingTextures;                      // names warned about once
+    bool m_useUvs = false;
+    std::vector<std::pair<std::size_t, std::size_t>> m_base; // each chunk's first (v, vt) in the file
+    std::vector<glm::vec4> m_colours;
+    std::vector<glm::vec2> m_uvs;
+    std::vector<std::uint32_t> m_corner; // final vertex index per corner of the current face
+    std::unordered_map<std::uint64_t, std::uint32_t> m_remap;
+    std::vector<glm::vec3> m_remappedPos;
+    std::vector<glm::vec2> m_remappedUv;
+    std::vector<glm::vec4> m_remappedColour;
+    std::uint32_t m_material = 0;
+    bool m_perTriangleMaterials = false;
+    std::size_t m_badFaces = 0, m_fannedPolygons = 0;
+};
+
 } // namespace
 
 Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Options &options, Interrupter &interrupter)
@@ -567,252 +876,21 @@ Result<TriangleMesh> loadObjFast(const QString &path, const MeshImporter::Option
     skipByteOrderMark(all);
     if (all.substr(0, 4096).find('\0') != Sv::npos) // only the start: the rest is read chunk by chunk
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: not a Wavefront OBJ file (binary data)").arg(path));
-
-    // Chunks of about 4 MiB, cut at line ends.
-    std::vector<Sv> pieces;
-    const std::size_t target = std::size_t(4) << 20;
-    for (std::size_t begin = 0; begin < all.size();) {
-        std::size_t end = std::min(all.size(), begin + target);
-        if (end < all.size()) {
-            const std::size_t nl = all.find('\n', end);
-            end = nl == Sv::npos ? all.size() : nl + 1;
-        }
-        pieces.push_back(all.substr(begin, end - begin));
-        begin = end;
-    }
-    std::vector<Chunk> chunks(pieces.size());
-    // The file is read once: each chunk's pages leave the process once it is parsed, so that
-    // a big OBJ does not stay resident (from the page cache) beside what was read from it.
-    const std::uintptr_t page = std::uintptr_t(sysconf(_SC_PAGESIZE));
-    tbb::parallel_for(std::size_t(0), pieces.size(), [&](std::size_t i) {
-        parseChunk(pieces[i], chunks[i]);
-        const std::uintptr_t begin = (std::uintptr_t(pieces[i].data()) + page - 1) & ~(page - 1);
-        const std::uintptr_t end = (std::uintptr_t(pieces[i].data()) + pieces[i].size()) & ~(page - 1);
-        if (owned.isNull() && end > begin)
-            ::madvise(reinterpret_cast<void *>(begin), end - begin, MADV_DONTNEED);
-    });
+    std::vector<Chunk> chunks = parseChunks(splitAtLines(all), owned.isNull());
     if (interrupter.wasInterrupted(50))
         return makeError(Error::Kind::Cancelled, QStringLiteral("loading %1 was cancelled").arg(path));
 
-    bool content = false;
-    std::size_t nv = 0, nt = 0, corners = 0, triangleIndices = 0;
-    bool anyColour = false;
-    for (const Chunk &c : chunks) {
-        content |= c.sawObjContent;
-        nv += c.positions.size();
-        nt += c.uvs.size();
-        corners += c.cornerCount();
-        triangleIndices += c.triangleIndices();
-        anyColour |= !c.colours.empty();
-    }
-    if (!content)
+    ObjAssembler assembler(path, options, chunks);
+    if (!assembler.totals().content)
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: not a Wavefront OBJ file (no vertices or faces)").arg(path));
-    if (nv >= 0xffffffffull || corners >= 0xffffffffull)
+    if (assembler.totals().positions >= 0xffffffffull || assembler.totals().corners >= 0xffffffffull)
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: too many vertices").arg(path));
-
-    TriangleMesh mesh;
-    mesh.sourcePath() = path;
-    ImportReport &report = mesh.report();
-
-    // Materials from every mtllib, then one Material per name used, in order of first use.
-    QHash<QString, MtlMaterial> library;
-    const QDir dir = QFileInfo(path).absoluteDir();
-    QStringList seenLibs;
-    for (const Chunk &c : chunks)
-        for (const std::string &lib : c.mtllibs) {
-            const QByteArray whole = QByteArray::fromStdString(lib);
-            QList<QByteArray> candidates{whole};
-            for (const QByteArray &part : whole.split(' '))
-                if (!part.isEmpty())
-                    candidates << part;
-            for (const QByteArray &cand : candidates) {
-                const NamedFile f = findNamed(dir, cand);
-                if (!f || seenLibs.contains(f.key))
-                    continue;
-                seenLibs << f.key;
-                parseMtl(readNamed(f, MaxMtlBytes), library);
-                if (cand == whole)
-                    break;
-            }
-            if (seenLibs.isEmpty())
-                report.warnings << QStringLiteral("material library '%1' not found; using white").arg(QString::fromUtf8(whole));
-        }
-
-    QHash<QString, int> materialIndex, textureIndex; // textures by canonical path
-    QSet<QString> missingTextures;                    // names warned about once
-    auto materialFor = [&](const std::string &name) -> std::uint32_t {
-        const QString key = QString::fromStdString(name);
-        auto it = materialIndex.find(key);
-        if (it != materialIndex.end())
-            return std::uint32_t(it.value());
-        Material m;
-        m.name = key;
-        const auto lib = library.find(key);
-        if (lib != library.end()) {
-            m.baseColour = lib->kd;
-            if (options.loadTextures && !lib->texture.isEmpty()) {
-                // One decode per file, however the materials spell its name (t.png, ./t.png,
-                // sub/../t.png, a link to it): textures are keyed by their canonical path.
-                QByteArray rel = lib->texture;
-                rel.replace('\\', '/');
-                NamedFile file = findNamed(dir, rel);
-                if (!file)
-                    file = findNamed(dir, rel.mid(rel.lastIndexOf('/') + 1));
-                const QString said = QString::fromUtf8(lib->texture); // for messages
-                if (!file) {
-                    if (!missingTextures.contains(said)) {
-                        missingTextures.insert(said);
-                        report.warnings << QStringLiteral("texture '%1' not found; using the material colour").arg(said);
-                    }
-                    m.texture = -1;
-                } else {
-                    auto t = textureIndex.find(file.key);
-                    if (t == textureIndex.end()) {
-                        int index = -1;
-                        const QString shown = file.raw.isEmpty() ? file.key : QString::fromUtf8(file.raw);
-                        Result<Texture> texture = file.raw.isEmpty() ? importmodule::loadImage(file.key)
-                                                                     : importmodule::loadImageData(readRaw(file.raw, MaxRawImageBytes), shown);
-                        if (!texture) {
-                            report.warnings << QStringLiteral("texture '%1' could not be read (%2); using the material colour")
-                                                   .arg(shown, texture.error().message);
-                        } else {
-                            index = int(mesh.textures().size());
-                            mesh.textures().push_back(std::move(texture).value());
-                        }
-                        t = textureIndex.insert(file.key, index);
-                    }
-                    m.texture = t.value();
-                }
-            }
-        } else if (!name.empty() && !library.isEmpty()) {
-            report.warnings << QStringLiteral("material '%1' is not defined; using white").arg(key);
-        }
-        mesh.materials().push_back(std::move(m));
-        materialIndex.insert(key, int(mesh.materials().size()) - 1);
-        return std::uint32_t(mesh.materials().size() - 1);
-    };
-
-    // Resolve every corner to absolute 0-based (v, vt) indices; -1 marks a bad index.
-    std::vector<std::size_t> vBase(chunks.size() + 1, 0), tBase(chunks.size() + 1, 0);
-    for (std::size_t i = 0; i < chunks.size(); ++i) {
-        vBase[i + 1] = vBase[i] + chunks[i].positions.size();
-        tBase[i + 1] = tBase[i] + chunks[i].uvs.size();
-    }
-    bool anyTexture = false;
-    for (const Chunk &c : chunks)
-        for (const auto &sw : c.materialSwitches)
-            anyTexture |= library.value(QString::fromStdString(sw.second)).texture.size() > 0;
-    const bool useUvs = anyTexture && options.loadTextures && nt > 0;
-
-    // Positions (and colours) in file order.
-    mesh.positions().reserve(nv);
-    std::vector<glm::vec4> colours;
-    if (anyColour)
-        colours.reserve(nv);
-    // Each chunk's vertices go as soon as they are copied: only its faces are left to read.
-    std::vector<glm::vec2> allUvs;
-    if (useUvs)
-        allUvs.reserve(nt);
-    for (Chunk &c : chunks) {
-        mesh.positions().insert(mesh.positions().end(), c.positions.begin(), c.positions.end());
-        if (anyColour)
-            for (std::size_t i = 0; i < c.positions.size(); ++i) {
-                const std::uint32_t ci = i < c.colourOf.size() ? c.colourOf[i] : 0;
-                colours.push_back(ci ? glm::vec4(glm::clamp(c.colours[ci - 1], 0.0f, 1.0f), 1.0f) : glm::vec4(1.0f));
-            }
-        if (useUvs)
-            allUvs.insert(allUvs.end(), c.uvs.begin(), c.uvs.end());
-        std::vector<glm::vec3>().swap(c.positions);
-        std::vector<glm::vec3>().swap(c.colours);
-        std::vector<std::uint32_t>().swap(c.colourOf);
-        std::vector<glm::vec2>().swap(c.uvs);
-    }
-
-    std::vector<std::uint32_t> corner;     // final vertex index per corner of the current face
-    std::unordered_map<std::uint64_t, std::uint32_t> remap;
-    std::vector<glm::vec3> remappedPos;
-    std::vector<glm::vec2> remappedUv;
-    std::vector<glm::vec4> remappedColour;
-    if (useUvs)
-        remap.reserve(corners);
-    mesh.indices().reserve(triangleIndices); // exact: a face of n corners gives n - 2 triangles
-    std::vector<std::uint32_t> &triangleMaterials = mesh.triangleMaterials(); // empty while all are material 0
-    bool perTriangleMaterials = false;
-    std::uint32_t material = materialFor(std::string());
-    std::size_t badFaces = 0, fannedPolygons = 0;
-    for (std::size_t ci = 0; ci < chunks.size(); ++ci) {
-        if (interrupter.wasInterrupted(50 + int(40 * ci / chunks.size())))
-            return makeError(Error::Kind::Cancelled, QStringLiteral("loading %1 was cancelled").arg(path));
-        const Chunk &c = chunks[ci];
-        report.droppedPoints += c.points;
-        report.droppedLines += c.lines;
-        badFaces += c.badFaces;
-        std::size_t next = 0, sw = 0;
-        for (std::size_t f = 0; f < c.faces; ++f) {
-            while (sw < c.materialSwitches.size() && c.materialSwitches[sw].first == f)
-                material = materialFor(c.materialSwitches[sw++].second);
-            const std::uint32_t n = c.faceSize(f);
-            corner.clear();
-            bool valid = true;
-            for (std::uint32_t k = 0; k < n; ++k) {
-                const RawIndex r = c.corner(next + k);
-                const long long v = r.vRelative ? r.v + (long long)vBase[ci] : r.v;
-                if (v < 0 || std::size_t(v) >= nv) {
-                    valid = false;
-                    break;
-                }
-                if (!useUvs) {
-                    corner.push_back(std::uint32_t(v));
-                    continue;
-                }
-                long long t = r.vtRelative ? r.vt + (long long)tBase[ci] : r.vt;
-                if (t < 0 || t >= (long long)nt)
-                    t = -1;
-                const std::uint64_t key = (std::uint64_t(v) << 32) | std::uint64_t(t + 1);
-                auto [it, inserted] = remap.try_emplace(key, std::uint32_t(remappedPos.size()));
-                if (inserted) {
-                    remappedPos.push_back(mesh.positions()[std::size_t(v)]);
-                    remappedUv.push_back(t >= 0 ? allUvs[std::size_t(t)] : glm::vec2(0.0f));
-                    if (anyColour)
-                        remappedColour.push_back(colours[std::size_t(v)]);
-                }
-                corner.push_back(it->second);
-            }
-            next += n;
-            if (!valid) {
-                ++badFaces;
-                continue;
-            }
-            const std::size_t before = mesh.indices().size();
-            if (!triangulate(useUvs ? remappedPos : mesh.positions(), corner.data(), corner.size(), mesh.indices()))
-                ++fannedPolygons;
-            if (material != 0 && !perTriangleMaterials) {
-                perTriangleMaterials = true;
-                triangleMaterials.reserve(triangleIndices / 3);
-                triangleMaterials.assign(before / 3, 0);
-            }
-            if (perTriangleMaterials)
-                triangleMaterials.resize(mesh.indices().size() / 3, material);
-        }
-        // A usemtl after the chunk's last face holds for the faces of the next chunks.
-        while (sw < c.materialSwitches.size())
-            material = materialFor(c.materialSwitches[sw++].second);
-        chunks[ci] = Chunk(); // its memory serves the voxelizer next
-    }
-    if (useUvs) {
-        mesh.positions() = std::move(remappedPos);
-        mesh.uvs() = std::move(remappedUv);
-        if (anyColour)
-            mesh.colours() = std::move(remappedColour);
-    } else if (anyColour) {
-        mesh.colours() = std::move(colours);
-    }
-    if (badFaces)
-        report.warnings << QStringLiteral("%1 faces with invalid vertex indices were skipped").arg(badFaces);
-    if (fannedPolygons)
-        report.warnings << QStringLiteral("%1 concave polygons with too many corners to clip were split as fans (they may cover more than the polygon)")
-                               .arg(fannedPolygons);
-    return mesh;
+    assembler.readLibraries();
+    assembler.copyVertices();
+    if (!assembler.addFaces(interrupter))
+        return makeError(Error::Kind::Cancelled, QStringLiteral("loading %1 was cancelled").arg(path));
+    assembler.finish();
+    return std::move(assembler.mesh());
 }
 
 } // namespace voxsmith
