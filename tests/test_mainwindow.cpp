@@ -852,25 +852,7 @@ void TestMainWindow::pencilStrokeInASliceView()
     QCOMPARE(doc->grid().voxelCount(), before);
     QVERIFY(!doc->grid().isOn(a));
     QCOMPARE(z->image(), SliceView::render(doc->grid(), 2, z->index(), doc->upAxis()));
-    doc->undoStack()->redo();
-    QCOMPARE(doc->grid().voxelCount(), before + 81);
-    // A brush of 3 with mirror in X: a 3x3 square and its image.
-    w.editorState()->setBrushSize(3);
-    w.editorState()->setMirror(1);
-    const glm::ivec3 d = sliceCell(z, 20, 90);
-    QTest::mouseClick(z, Qt::LeftButton, {}, z->centreOf(d).toPoint());
-    QCOMPARE(doc->grid().voxelCount(), before + 81 + 18);
-    QVERIFY(doc->grid().isOn(glm::ivec3(doc->grid().spec().dims.x - 1 - 21, 91, d.z)));
-    // A big brush over a long jump in one event: a solid band, no gaps between the stamps.
-    w.editorState()->setMirror(0);
-    w.editorState()->setBrushSize(8);
-    const glm::ivec3 e = sliceCell(z, 10, 110), f = sliceCell(z, 110, 110);
-    QTest::mousePress(z, Qt::LeftButton, {}, z->centreOf(e).toPoint());
-    QTest::mouseMove(z, z->centreOf(f).toPoint());
-    QTest::mouseRelease(z, Qt::LeftButton, {}, z->centreOf(f).toPoint());
-    for (int u = 10 - 3; u <= 110 + 4; ++u)
-        for (int v = 110 - 3; v <= 110 + 4; ++v)
-            QVERIFY2(doc->grid().isOn(sliceCell(z, u, v)), qPrintable(QStringLiteral("cell %1, %2").arg(u).arg(v)));
+    // Brush sizes, mirror and the band a wide brush covers are the tools' (test_tools).
 }
 
 void TestMainWindow::boxEraseInASliceView()
@@ -894,19 +876,9 @@ void TestMainWindow::boxEraseInASliceView()
     QTest::mouseMove(z, z->centreOf(b).toPoint());
     QTest::mouseRelease(z, Qt::LeftButton, {}, z->centreOf(b).toPoint());
     QCOMPARE(doc->grid().voxelCount(), start.voxelCount() - std::uint64_t(inside));
-    bool outsideKept = true;
-    start.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
-        const bool in = p.x >= 20 && p.x <= 90 && p.y >= 30 && p.y <= 100 && p.z >= a.z && p.z <= a.z + 1;
-        if (in == doc->grid().isOn(p))
-            outsideKept = false;
-    });
-    QVERIFY(outsideKept);
+    QVERIFY(!doc->grid().isOn(a) && !doc->grid().isOn(b));
     QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Box Erase"));
-    doc->undoStack()->undo();
-    QCOMPARE(doc->grid().voxelCount(), start.voxelCount());
-    bool same = true;
-    start.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &v) { same = same && doc->grid().voxel(p) == v; });
-    QVERIFY(same);
+    // Which voxels a box takes, and its undo, are the Box tool's (test_tools).
 }
 
 void TestMainWindow::pencilOnAFaceInThe3DView()
