@@ -150,10 +150,10 @@ int runInfo()
     return ExitOk;
 }
 
-/// Says in the grid's metadata which mesh it came from and which way is up in it.
+/// Says in the grid's metadata which way is up in the mesh it came from (the voxelizer names
+/// the mesh).
 void describeSource(VoxelGrid &grid, const QString &input)
 {
-    grid.metadata()[GridMetadata::Source] = input.isEmpty() ? QStringLiteral("built-in sample") : QFileInfo(input).fileName();
     setModelUpAxis(grid, input.isEmpty() ? 2 : MeshImporter::upAxisOf(input)); // the sample stands on Z
 }
 

@@ -552,7 +552,6 @@ void DocumentActions::voxelize(std::optional<VoxelizeOptions> chosen)
                 }
                 if (m_document->sharedMesh() != mesh)
                     return; // a newer mesh arrived meanwhile
-                g->metadata()[GridMetadata::Source] = QFileInfo(m_document->sourcePath()).fileName();
                 m_lastVoxelizeSeconds = out->seconds;
                 m_lastBackend = out->stats.backend + (out->stats.raster.isEmpty() ? QString() : QStringLiteral(", ") + out->stats.raster);
                 m_volume->adopt(out->view);

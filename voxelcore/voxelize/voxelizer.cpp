@@ -6,6 +6,7 @@
 #include "voxelize/solidfill.h"
 
 #include <QDir>
+#include <QFileInfo>
 
 #include <glm/vector_relational.hpp>
 
@@ -100,7 +101,7 @@ Result<VoxelGrid> Voxelizer::frame(const TriangleMesh &mesh, const VoxelizeOptio
         if (options.colour)
             grid.metadata()[GridMetadata::Colour] = toString(options.colourMode);
         grid.metadata()[GridMetadata::Resolution] = QString::number(std::max({spec.dims.x, spec.dims.y, spec.dims.z}));
-        grid.metadata()[GridMetadata::Source] = mesh.sourcePath();
+        grid.metadata()[GridMetadata::Source] = QFileInfo(mesh.sourcePath()).fileName();
         const double assemble = std::chrono::duration<double>(Clock::now() - tg).count();
         if (stats) {
             stats->buildSeconds += assemble;

@@ -28,7 +28,7 @@ struct GridMetadata
     static const QString Inside;     ///< solid only: the inside test and why it was chosen
     static const QString Colour;     ///< with colours: mean or dominant
     static const QString Resolution; ///< voxels along the longest side
-    static const QString Source;     ///< the mesh file
+    static const QString Source;     ///< the mesh file's name ("bunny.obj", "built-in sample")
 };
 
 /// @brief The options a grid was voxelized with, as far as its metadata (GridMetadata, as
