@@ -15,6 +15,7 @@ add_library(voxelcore STATIC
     grid/gridspec.h grid/gridspec.cpp
     grid/voxelblock.h grid/voxelblock.cpp
     grid/voxelgrid.h grid/voxelgrid.cpp
+    grid/voxelmask.h grid/voxelmask.cpp
     # voxelize/: the one frame, both backends, the predicates and the solid fill
     voxelize/voxelizeoptions.h voxelize/voxelizeoptions.cpp
     voxelize/voxelizer.h voxelize/voxelizer.cpp

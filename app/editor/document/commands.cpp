@@ -3,8 +3,8 @@
 namespace voxsmith {
 
 SetVoxelsCommand::SetVoxelsCommand(Document *document, std::vector<VoxelChange> changes, const QString &text,
-                                   std::uint64_t stroke, bool turnsColourOn)
-    : QUndoCommand(text), m_document(document), m_changes(std::move(changes)), m_stroke(stroke), m_turnsColourOn(turnsColourOn)
+                                   std::uint64_t stroke, bool turnsColourOn, QUndoCommand *parent)
+    : QUndoCommand(text, parent), m_document(document), m_changes(std::move(changes)), m_stroke(stroke), m_turnsColourOn(turnsColourOn)
 {
     if (m_stroke != 0) {
         m_index.reserve(m_changes.size());
@@ -51,5 +51,21 @@ std::size_t SetVoxelsCommand::memoryUsage() const
         + m_index.size() * (sizeof(std::pair<const std::uint64_t, std::uint32_t>) + 2 * sizeof(void *))
         + m_index.bucket_count() * sizeof(void *);
 }
+
+SetSelectionCommand::SetSelectionCommand(Document *document, VoxelMask before, VoxelMask after, const QString &text, QUndoCommand *parent)
+    : QUndoCommand(text, parent), m_document(document), m_before(std::move(before)), m_after(std::move(after))
+{
+}
+
+void SetSelectionCommand::undo() { m_document->applySelection(m_before); }
+
+void SetSelectionCommand::redo() { m_document->applySelection(m_after); }
+
+SwapGridCommand::SwapGridCommand(Document *document, VoxelGrid other, const QString &text)
+    : QUndoCommand(text), m_document(document), m_other(std::move(other))
+{
+}
+
+void SwapGridCommand::swap() { m_document->swapGrid(m_other); }
 
 } // namespace voxsmith

@@ -21,7 +21,7 @@ public:
     /// @brief @p changes: each voxel once, with its state now (before) and after the edit.
     /// @p turnsColourOn: the grid had no colour and gets it with this edit.
     SetVoxelsCommand(Document *document, std::vector<VoxelChange> changes, const QString &text, std::uint64_t stroke,
-                     bool turnsColourOn);
+                     bool turnsColourOn, QUndoCommand *parent = nullptr);
     void undo() override;
     void redo() override;
     int id() const override { return int(CommandId::SetVoxels); }
@@ -38,6 +38,35 @@ private:
     std::unordered_map<std::uint64_t, std::uint32_t> m_index; // voxel -> m_changes slot, while merging
     std::uint64_t m_stroke;
     bool m_turnsColourOn;
+};
+
+/// @brief Replaces the selection (the cells the selection's operations act on), keeping the
+/// one before. As a child of another command, part of that step (Move, Paste, Turn).
+class SetSelectionCommand : public QUndoCommand
+{
+public:
+    SetSelectionCommand(Document *document, VoxelMask before, VoxelMask after, const QString &text, QUndoCommand *parent = nullptr);
+    void undo() override;
+    void redo() override;
+
+private:
+    Document *m_document;
+    VoxelMask m_before, m_after;
+};
+
+/// @brief Swaps the whole grid for another (turning or flipping the whole model, whose box
+/// changes shape): holds the other grid, so it costs one grid's memory.
+class SwapGridCommand : public QUndoCommand
+{
+public:
+    SwapGridCommand(Document *document, VoxelGrid other, const QString &text);
+    void undo() override { swap(); }
+    void redo() override { swap(); }
+
+private:
+    void swap();
+    Document *m_document;
+    VoxelGrid m_other;
 };
 
 } // namespace voxsmith

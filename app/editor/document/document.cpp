@@ -24,6 +24,7 @@ void Document::setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &
     m_loadNotes = loadNotes;
     setFilePath(QString());
     m_selection.reset();
+    m_cells.clear();
     m_hovered.reset();
     m_undo.clear();
     Q_EMIT changed(Change::Mesh, {}, {});
@@ -53,6 +54,7 @@ void Document::replaceGrid(VoxelGrid grid, const QString &source, bool fromMesh)
         setFilePath(QString()); // until the caller says it is a document's file
     }
     m_selection.reset();
+    m_cells.clear();
     m_hovered.reset();
     m_cursor = glm::max(m_grid.spec().dims / 2, glm::ivec3(0));
     m_stroke = 0;

@@ -5,7 +5,9 @@
 #include "document/editops.h"
 #include "document/editorstate.h"
 #include "mesh/trianglemesh.h"
+#include "error.h"
 #include "grid/voxelgrid.h"
+#include "grid/voxelmask.h"
 #include "voxelize/voxelizeoptions.h"
 
 #include <QObject>
@@ -42,7 +44,7 @@ public:
         Mesh,      ///< a new mesh (the grid is cleared)
         Grid,      ///< a whole new grid (voxelized or loaded)
         Voxels,    ///< some voxels changed, within the region given
-        Selection, ///< the selected voxel changed
+        Selection, ///< the inspected voxel or the selection changed
         Cursor,    ///< the cursor (where the three slices cross) moved; lo is the new cursor
         Hover,     ///< the voxel under the mouse changed
     };
@@ -148,6 +150,54 @@ public:
     std::size_t deleteVoxel(const glm::ivec3 &voxel);
     /// @}
 
+    /// @name The selection: a set of cells (selectedCells()) that the operations below act
+    /// on, shown in every view. Changing it is an undo step ("Select"), as in Tiled.
+    /// @{
+    const VoxelMask &selectedCells() const { return m_cells; }
+    /// @brief How a new set of cells changes the selection: replaces it (a plain click),
+    /// adds to it (Shift) or takes from it (Ctrl).
+    enum class SelectOp { Replace, Add, Subtract };
+    /// @brief Changes the selection by @p cells (clipped to the grid) as @p op says, as one
+    /// undo step named @p name; false when nothing changed.
+    bool changeSelection(VoxelMask cells, SelectOp op, const QString &name);
+    /// @brief Edit > Select All (every occupied voxel), Select None, Invert Selection (every
+    /// cell of the grid that is not selected).
+    bool selectAll();
+    bool selectNone();
+    bool invertSelection();
+    /// @brief The occupied voxels in the box from @p a to @p b; those connected to @p seed
+    /// (edit::floodFill()); those whose colour is within @p tolerance per channel of @p colour
+    /// (-1: any colour).
+    VoxelMask occupiedInBox(const glm::ivec3 &a, const glm::ivec3 &b) const;
+    VoxelMask connectedTo(const glm::ivec3 &seed, const edit::FloodOptions &options) const;
+    VoxelMask withColour(Rgba8 colour, int tolerance) const;
+
+    /// @brief What the selection can do, each one undo step; each returns the voxels it
+    /// changed. Delete erases the selected voxels; Fill makes every selected cell a voxel of
+    /// @p colour; Paint recolours the selected voxels; Hollow erases the selected voxels whose
+    /// six neighbours are all occupied, leaving a shell one voxel thick.
+    std::size_t deleteSelection();
+    std::size_t fillSelection(Rgba8 colour);
+    std::size_t paintSelection(Rgba8 colour);
+    std::size_t hollowSelection();
+    /// @brief Moves the selected voxels (and the selection) by @p offset, over what is there;
+    /// refused, changing nothing, where a selected cell would leave the grid.
+    Result<void> moveSelection(const glm::ivec3 &offset);
+    /// @brief Turns by @p quarterTurns of 90 degrees about @p axis (right-handed), or mirrors
+    /// along @p axis: the selected voxels within their box (refused where they would leave
+    /// the grid), or, with nothing selected, the whole model with its grid (whose sides swap).
+    Result<void> turn(int axis, int quarterTurns);
+    Result<void> flip(int axis);
+    /// @brief The selected voxels as bytes for the clipboard (MIME type ClipboardMime):
+    /// their indices and attributes. Empty when nothing is selected.
+    QByteArray copySelection() const;
+    static constexpr const char *ClipboardMime = "application/x-voxsmith-voxels";
+    /// @brief Puts copied voxels back at their indices (moved inside the grid where they
+    /// would leave it), over what is there, and selects them: one undo step ("Paste").
+    /// Refused for bytes that are not copied voxels, or a copy bigger than the grid.
+    Result<std::size_t> paste(const QByteArray &bytes);
+    /// @}
+
     /// @brief From here to endStroke() edits merge into one undo step (mouse press to release).
     void beginStroke();
     void endStroke();
@@ -166,6 +216,18 @@ Q_SIGNALS:
 
 private:
     friend class SetVoxelsCommand;
+    friend class SetSelectionCommand;
+    friend class SwapGridCommand;
+    /// @brief For SetSelectionCommand only: makes @p cells the selection.
+    void applySelection(const VoxelMask &cells);
+    /// @brief For SwapGridCommand only: swaps the grid with @p other (the selection goes).
+    void swapGrid(VoxelGrid &other);
+    /// @brief Pushes a step that changes @p changes' voxels and sets the selection to @p after.
+    void pushVoxelsAndSelection(std::vector<VoxelChange> changes, VoxelMask after, const QString &name);
+    /// @brief The selected voxels' new places under @p map, one step named @p name; refused
+    /// where one would leave the grid.
+    template<typename Map>
+    Result<void> remapSelection(const Map &map, const QString &name);
     /// setGrid() and setVoxelization(): @p fromMesh says which.
     void replaceGrid(VoxelGrid grid, const QString &source, bool fromMesh);
     /// @p unique: the list has no duplicates (a box, a fill), so none are looked for.
@@ -185,6 +247,7 @@ private:
     bool m_fromMesh = false;
     int m_upAxis = 1;
     std::optional<glm::ivec3> m_selection, m_hovered;
+    VoxelMask m_cells;
     glm::ivec3 m_cursor{0};
     QUndoStack m_undo;
     std::uint64_t m_stroke = 0, m_strokeSerial = 0;

@@ -1,0 +1,392 @@
+// The selection without a window: VoxelMask's set operations, the ways to select (box,
+// connected voxels, by colour, all, none, invert, with Shift adding and Ctrl taking away),
+// and what a selection can do (delete, fill, paint, hollow, move, turn, flip, copy and paste),
+// each with its undo and redo.
+#include "testutil.h"
+
+#include "document/document.h"
+#include "grid/voxelmask.h"
+
+#include <QTest>
+
+#include <random>
+
+using namespace voxsmith;
+
+namespace {
+
+/// A document with an empty grid of @p dims and colour on.
+void emptyGrid(Document &doc, const glm::ivec3 &dims)
+{
+    GridSpec spec;
+    spec.dims = dims;
+    spec.voxelSize = 1.0;
+    VoxelGrid g(spec);
+    g.setHasColour(true);
+    doc.setGrid(std::move(g), QStringLiteral("test"));
+}
+
+/// An L of voxels (red bar along X, green bar along Y) and a blue voxel apart, with normals.
+void lShape(Document &doc)
+{
+    emptyGrid(doc, {20, 16, 12});
+    std::vector<glm::ivec3> red, green;
+    for (int x = 2; x <= 9; ++x)
+        red.push_back({x, 3, 4});
+    for (int y = 4; y <= 8; ++y)
+        green.push_back({2, y, 4});
+    doc.addVoxels(red, Rgba8{255, 0, 0, 255});
+    doc.addVoxels(green, Rgba8{0, 255, 0, 255});
+    doc.addVoxels({{15, 12, 9}}, Rgba8{0, 0, 255, 255});
+    doc.undoStack()->clear();
+}
+
+/// Every voxel of @p g with its attributes, as comparable values.
+std::vector<std::tuple<int, int, int, std::uint32_t, std::uint32_t>> voxelsOf(const VoxelGrid &g)
+{
+    std::vector<std::tuple<int, int, int, std::uint32_t, std::uint32_t>> out;
+    g.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { out.emplace_back(p.x, p.y, p.z, packRgba8(a.colour), a.normal); });
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+VoxelMask maskOf(std::initializer_list<glm::ivec3> cells)
+{
+    VoxelMask m;
+    for (const glm::ivec3 &c : cells)
+        m.insert(c);
+    return m;
+}
+
+} // namespace
+
+class TestSelection : public QObject
+{
+    Q_OBJECT
+private Q_SLOTS:
+    void maskSetOperations();
+    void selectingChangesTheSelectionByItsOperation();
+    void selectAllNoneAndInvert();
+    void deleteFillPaintAndHollow();
+    void moveThenUndoChangesNothing();
+    void moveOverOtherVoxelsAndOutOfTheGrid();
+    void fourTurnsAndTwoFlipsGiveTheSameVoxels();
+    void turningTheWholeModelTurnsItsGrid();
+    void copyThenPasteInPlaceChangesNothing();
+    void pasteBetweenDocumentsOfOtherSizes();
+    void pasteRefusesWhatIsNotACopy();
+};
+
+void TestSelection::maskSetOperations()
+{
+    VoxelMask a;
+    QVERIFY(a.empty());
+    QVERIFY(!a.bounds());
+    a.insertBox({-3, 0, 0}, {10, 1, 0}); // across blocks, negative indices included
+    QCOMPARE(a.count(), std::uint64_t(14 * 2));
+    QVERIFY(a.contains({-3, 1, 0}) && a.contains({10, 0, 0}) && !a.contains({11, 0, 0}) && !a.contains({0, 2, 0}));
+    QCOMPARE(a.bounds()->first, glm::ivec3(-3, 0, 0));
+    QCOMPARE(a.bounds()->second, glm::ivec3(10, 1, 0));
+    a.insert({0, 0, 0}); // already in
+    QCOMPARE(a.count(), std::uint64_t(28));
+    VoxelMask b;
+    b.insertBox({5, 0, 0}, {20, 0, 0});
+    VoxelMask u = a, s = a, i = a;
+    u.unite(b);
+    s.subtract(b);
+    i.intersect(b);
+    QCOMPARE(u.count(), std::uint64_t(28 + 10)); // 11..20 on row 0
+    QCOMPARE(s.count(), std::uint64_t(28 - 6));  // 5..10 of row 0 gone
+    QCOMPARE(i.count(), std::uint64_t(6));
+    QVERIFY(!s.contains({5, 0, 0}) && s.contains({5, 1, 0}));
+    // Inverting twice in a box gives the set back; shifting by a block or by one moves it.
+    VoxelMask in;
+    in.insertBox({0, 0, 0}, {3, 3, 3});
+    in.erase({1, 1, 1});
+    QCOMPARE(in.count(), std::uint64_t(63));
+    const VoxelMask inv = in.inverted({4, 4, 4});
+    QCOMPARE(inv.count(), std::uint64_t(1));
+    QVERIFY(inv.contains({1, 1, 1}));
+    QVERIFY(inv.inverted({4, 4, 4}) == in);
+    for (const glm::ivec3 d : {glm::ivec3(8, 0, -16), glm::ivec3(1, -2, 3)}) {
+        const VoxelMask moved = in.shifted(d);
+        QCOMPARE(moved.count(), in.count());
+        QVERIFY(moved.contains(glm::ivec3(0, 0, 0) + d) && !moved.contains(glm::ivec3(1, 1, 1) + d));
+        QVERIFY(moved.shifted(-d) == in);
+    }
+    // Erasing the last cell of a block leaves an empty set equal to a new one.
+    VoxelMask one = maskOf({{100, 100, 100}});
+    one.erase({100, 100, 100});
+    QVERIFY(one.empty() && one == VoxelMask());
+    QCOMPARE(one.memoryUsage(), std::size_t(0));
+}
+
+void TestSelection::selectingChangesTheSelectionByItsOperation()
+{
+    Document doc;
+    lShape(doc);
+    using Op = Document::SelectOp;
+    // A box over the corner of the L takes the occupied voxels in it only.
+    QVERIFY(doc.changeSelection(doc.occupiedInBox({0, 0, 0}, {4, 5, 6}), Op::Replace, QStringLiteral("Select")));
+    QCOMPARE(doc.selectedCells().count(), std::uint64_t(3 + 2)); // (2..4, 3) red and (2, 4..5) green
+    QCOMPARE(doc.undoStack()->count(), 1);
+    // Shift adds, Ctrl takes away; the same selection again is no step.
+    QVERIFY(doc.changeSelection(maskOf({{15, 12, 9}}), Op::Add, QStringLiteral("Select")));
+    QCOMPARE(doc.selectedCells().count(), std::uint64_t(6));
+    QVERIFY(doc.changeSelection(maskOf({{2, 3, 4}}), Op::Subtract, QStringLiteral("Select")));
+    QCOMPARE(doc.selectedCells().count(), std::uint64_t(5));
+    QVERIFY(!doc.changeSelection(maskOf({{2, 3, 4}}), Op::Subtract, QStringLiteral("Select")));
+    QCOMPARE(doc.undoStack()->count(), 3);
+    // Cells outside the grid are not selected.
+    QVERIFY(doc.changeSelection(maskOf({{-1, 0, 0}, {19, 15, 11}, {20, 0, 0}}), Op::Replace, QStringLiteral("Select")));
+    QCOMPARE(doc.selectedCells().count(), std::uint64_t(1));
+    // Connected voxels: the L is one piece (any colour), the red bar alone (same colour).
+    const VoxelMask wholeL = doc.connectedTo({5, 3, 4}, edit::FloodOptions{6, -1, -1});
+    QCOMPARE(wholeL.count(), std::uint64_t(8 + 5));
+    const VoxelMask redBar = doc.connectedTo({5, 3, 4}, edit::FloodOptions{6, 0, -1});
+    QCOMPARE(redBar.count(), std::uint64_t(8));
+    // By colour: every voxel of it anywhere.
+    QCOMPARE(doc.withColour(Rgba8{0, 0, 255, 255}, 0).count(), std::uint64_t(1));
+    QCOMPARE(doc.withColour(Rgba8{0, 250, 5, 255}, 10).count(), std::uint64_t(5));
+    QCOMPARE(doc.withColour(Rgba8{0, 0, 0, 255}, -1).count(), doc.grid().voxelCount());
+    // Undo and redo walk the selections back and forth.
+    doc.undoStack()->undo();
+    QCOMPARE(doc.selectedCells().count(), std::uint64_t(5));
+    doc.undoStack()->setIndex(0);
+    QVERIFY(doc.selectedCells().empty());
+    doc.undoStack()->redo();
+    QCOMPARE(doc.selectedCells().count(), std::uint64_t(5));
+}
+
+void TestSelection::selectAllNoneAndInvert()
+{
+    Document doc;
+    lShape(doc);
+    QVERIFY(doc.selectAll());
+    QCOMPARE(doc.selectedCells().count(), doc.grid().voxelCount());
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Select All"));
+    QVERIFY(doc.invertSelection());
+    QCOMPARE(doc.selectedCells().count(), std::uint64_t(20 * 16 * 12) - doc.grid().voxelCount());
+    QVERIFY(!doc.selectedCells().contains({15, 12, 9}));
+    QVERIFY(doc.selectNone());
+    QVERIFY(doc.selectedCells().empty());
+    QVERIFY(!doc.selectNone()); // nothing to drop: no step
+    QCOMPARE(doc.undoStack()->count(), 3);
+    // A new grid starts with nothing selected.
+    doc.selectAll();
+    emptyGrid(doc, {8, 8, 8});
+    QVERIFY(doc.selectedCells().empty());
+}
+
+void TestSelection::deleteFillPaintAndHollow()
+{
+    Document doc;
+    lShape(doc);
+    const auto start = voxelsOf(doc.grid());
+    // Delete takes the selected voxels only.
+    doc.changeSelection(doc.connectedTo({5, 3, 4}, {6, 0, -1}), Document::SelectOp::Replace, QStringLiteral("Select"));
+    QCOMPARE(doc.deleteSelection(), std::size_t(8));
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(6));
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Delete"));
+    doc.undoStack()->undo();
+    QVERIFY(voxelsOf(doc.grid()) == start);
+    // Fill makes every selected cell a voxel of the colour, empty or not; Paint only recolours.
+    VoxelMask box;
+    box.insertBox({8, 2, 4}, {10, 4, 4}); // 9 cells, 2 of them red voxels
+    doc.changeSelection(box, Document::SelectOp::Replace, QStringLiteral("Select"));
+    const Rgba8 grey{90, 90, 90, 255};
+    QCOMPARE(doc.paintSelection(grey), std::size_t(2));
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(14));
+    QCOMPARE(doc.fillSelection(grey), std::size_t(7));
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(14 + 7));
+    QCOMPARE(doc.grid().voxel({10, 2, 4})->colour, grey);
+    doc.undoStack()->undo();
+    doc.undoStack()->undo();
+    QVERIFY(voxelsOf(doc.grid()) == start);
+    // Hollow: a 5^3 cube keeps its shell (125 - 27 inside).
+    Document cube;
+    emptyGrid(cube, {9, 9, 9});
+    cube.editBox(EditorState::Mode::Add, {2, 2, 2}, {6, 6, 6}, Rgba8{1, 2, 3, 255});
+    cube.selectAll();
+    QCOMPARE(cube.hollowSelection(), std::size_t(27));
+    QCOMPARE(cube.grid().voxelCount(), std::uint64_t(98));
+    QVERIFY(!cube.grid().isOn({4, 4, 4}) && cube.grid().isOn({2, 4, 4}));
+    QCOMPARE(cube.hollowSelection(), std::size_t(0)); // a shell has no inside
+}
+
+void TestSelection::moveThenUndoChangesNothing()
+{
+    Document doc;
+    lShape(doc);
+    const auto start = voxelsOf(doc.grid());
+    doc.changeSelection(doc.connectedTo({5, 3, 4}, {6, -1, -1}), Document::SelectOp::Replace, QStringLiteral("Select"));
+    const VoxelMask selected = doc.selectedCells();
+    const int steps = doc.undoStack()->count();
+    QVERIFY(doc.moveSelection({3, 1, 2}).ok());
+    QCOMPARE(doc.undoStack()->count(), steps + 1); // one step: voxels and selection
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Move"));
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(14));
+    QVERIFY(!doc.grid().isOn({2, 3, 4}));
+    QCOMPARE(doc.grid().voxel({5, 4, 6})->colour, (Rgba8{255, 0, 0, 255}));
+    QCOMPARE(doc.grid().voxel({5, 9, 6})->colour, (Rgba8{0, 255, 0, 255}));
+    QVERIFY(doc.selectedCells() == selected.shifted({3, 1, 2}));
+    doc.undoStack()->undo();
+    QVERIFY(voxelsOf(doc.grid()) == start);
+    QVERIFY(doc.selectedCells() == selected);
+    doc.undoStack()->redo();
+    QVERIFY(doc.selectedCells() == selected.shifted({3, 1, 2}));
+    // Moving by one voxel at a time there and back gives the voxels back.
+    for (int i = 0; i < 3; ++i)
+        QVERIFY(doc.moveSelection({0, 0, -1}).ok());
+    for (int i = 0; i < 3; ++i)
+        QVERIFY(doc.moveSelection({0, 0, 1}).ok());
+    QVERIFY(doc.selectedCells() == selected.shifted({3, 1, 2}));
+}
+
+void TestSelection::moveOverOtherVoxelsAndOutOfTheGrid()
+{
+    Document doc;
+    lShape(doc);
+    // The blue voxel moved onto the red bar replaces the red voxel there.
+    doc.changeSelection(maskOf({{15, 12, 9}}), Document::SelectOp::Replace, QStringLiteral("Select"));
+    QVERIFY(doc.moveSelection({-10, -9, -5}).ok());
+    QCOMPARE(doc.grid().voxel({5, 3, 4})->colour, (Rgba8{0, 0, 255, 255}));
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(13));
+    doc.undoStack()->undo();
+    QCOMPARE(doc.grid().voxel({5, 3, 4})->colour, (Rgba8{255, 0, 0, 255}));
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(14));
+    // Out of the grid: refused, nothing changes, no step.
+    const int steps = doc.undoStack()->count();
+    const Result<void> r = doc.moveSelection({5, 0, 0});
+    QVERIFY(!r);
+    QVERIFY(r.error().message.contains(QLatin1String("leave the grid")));
+    QCOMPARE(doc.undoStack()->count(), steps);
+    QVERIFY(doc.grid().isOn({15, 12, 9}));
+}
+
+void TestSelection::fourTurnsAndTwoFlipsGiveTheSameVoxels()
+{
+    Document doc;
+    emptyGrid(doc, {24, 24, 24});
+    // A random lump with normals, off the centre and not cubic.
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> x(3, 11), y(5, 9), z(4, 15), c(0, 255);
+    std::vector<glm::ivec3> cells;
+    for (int i = 0; i < 300; ++i)
+        cells.push_back({x(rng), y(rng), z(rng)});
+    doc.addVoxels(cells, Rgba8{std::uint8_t(c(rng)), 10, 20, 255});
+    doc.selectAll();
+    const auto start = voxelsOf(doc.grid());
+    const VoxelMask selected = doc.selectedCells();
+    for (int axis = 0; axis < 3; ++axis) {
+        for (int i = 0; i < 4; ++i) {
+            QVERIFY(doc.turn(axis, 1).ok());
+            if (i == 0)
+                QVERIFY(voxelsOf(doc.grid()) != start);
+        }
+        QVERIFY2(voxelsOf(doc.grid()) == start, qPrintable(QStringLiteral("axis %1").arg(axis)));
+        QVERIFY(doc.selectedCells() == selected);
+        QVERIFY(doc.flip(axis).ok());
+        QVERIFY(voxelsOf(doc.grid()) != start);
+        QVERIFY(doc.flip(axis).ok());
+        QVERIFY(voxelsOf(doc.grid()) == start);
+    }
+    // A turn keeps the selection's box where it was, about its centre: 9 x 5 becomes 5 x 9.
+    const auto before = doc.selectedCells().bounds();
+    QVERIFY(doc.turn(2, 1).ok());
+    const auto after = doc.selectedCells().bounds();
+    QCOMPARE(after->second - after->first, glm::ivec3(before->second.y - before->first.y, before->second.x - before->first.x,
+                                                       before->second.z - before->first.z));
+    QCOMPARE((after->first + after->second) / 2, (before->first + before->second) / 2);
+    // One step each, and undoing every one gives the voxels back.
+    doc.undoStack()->setIndex(1); // after Select All
+    QVERIFY(voxelsOf(doc.grid()) == start);
+}
+
+void TestSelection::turningTheWholeModelTurnsItsGrid()
+{
+    Document doc;
+    lShape(doc); // 20 x 16 x 12
+    const auto start = voxelsOf(doc.grid());
+    QVERIFY(doc.turn(2, 1).ok()); // nothing selected: the whole model and its grid
+    QCOMPARE(doc.grid().spec().dims, glm::ivec3(16, 20, 12));
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(14));
+    // The red bar along X now runs along Y: (x, 3) -> (16 - 1 - 3, x).
+    QCOMPARE(doc.grid().voxel({12, 5, 4})->colour, (Rgba8{255, 0, 0, 255}));
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Turn"));
+    doc.undoStack()->undo();
+    QCOMPARE(doc.grid().spec().dims, glm::ivec3(20, 16, 12));
+    QVERIFY(voxelsOf(doc.grid()) == start);
+    QVERIFY(doc.turn(0, -1).ok());
+    QCOMPARE(doc.grid().spec().dims, glm::ivec3(20, 12, 16));
+    QVERIFY(doc.turn(0, 1).ok());
+    QVERIFY(voxelsOf(doc.grid()) == start);
+    QVERIFY(doc.flip(1).ok());
+    QCOMPARE(doc.grid().voxel({2, 12, 4})->colour, (Rgba8{255, 0, 0, 255}));
+}
+
+void TestSelection::copyThenPasteInPlaceChangesNothing()
+{
+    Document doc;
+    lShape(doc);
+    const auto start = voxelsOf(doc.grid());
+    doc.changeSelection(doc.connectedTo({5, 3, 4}, {6, -1, -1}), Document::SelectOp::Replace, QStringLiteral("Select"));
+    const QByteArray copied = doc.copySelection();
+    QVERIFY(!copied.isEmpty());
+    const Result<std::size_t> pasted = doc.paste(copied);
+    QVERIFY(pasted.ok());
+    QCOMPARE(pasted.value(), std::size_t(0)); // the same voxels where they are: nothing changes
+    QVERIFY(voxelsOf(doc.grid()) == start);
+    // Cut: copy, then delete; paste puts them back.
+    doc.deleteSelection();
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(1));
+    QCOMPARE(doc.paste(copied).value(), std::size_t(13));
+    QVERIFY(voxelsOf(doc.grid()) == start);
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Paste"));
+    QCOMPARE(doc.selectedCells().count(), std::uint64_t(13));
+    doc.undoStack()->undo();
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(1));
+    QVERIFY(Document().copySelection().isEmpty());
+}
+
+void TestSelection::pasteBetweenDocumentsOfOtherSizes()
+{
+    Document from;
+    lShape(from);
+    from.changeSelection(maskOf({{15, 12, 9}, {9, 3, 4}}), Document::SelectOp::Replace, QStringLiteral("Select"));
+    const QByteArray copied = from.copySelection();
+    // A smaller grid: moved in just enough to fit, by voxel index.
+    Document to;
+    emptyGrid(to, {12, 12, 12});
+    QCOMPARE(to.paste(copied).value(), std::size_t(2));
+    QVERIFY(to.grid().isOn({11, 11, 9})); // (15, 12, 9) moved by (-4, -1, 0)
+    QCOMPARE(to.grid().voxel({11, 11, 9})->colour, (Rgba8{0, 0, 255, 255}));
+    QVERIFY(to.grid().isOn({5, 2, 4})); // (9, 3, 4) too
+    QCOMPARE(to.grid().voxel({5, 2, 4})->colour, (Rgba8{255, 0, 0, 255}));
+    QCOMPARE(to.selectedCells().count(), std::uint64_t(2));
+    // Too big for the grid: refused.
+    Document tiny;
+    emptyGrid(tiny, {4, 4, 4});
+    const Result<std::size_t> r = tiny.paste(copied);
+    QVERIFY(!r);
+    QVERIFY(r.error().message.contains(QLatin1String("do not fit")));
+    QCOMPARE(tiny.undoStack()->count(), 0);
+}
+
+void TestSelection::pasteRefusesWhatIsNotACopy()
+{
+    Document doc;
+    lShape(doc);
+    doc.selectAll();
+    QByteArray copied = doc.copySelection();
+    for (const QByteArray &bad : {QByteArray(), QByteArray("hello"), copied.left(copied.size() - 3), copied + "x",
+                                  QByteArray(copied).replace(8 + 1, 8, QByteArray(8, '\xff'))}) {
+        const Result<std::size_t> r = doc.paste(bad);
+        QVERIFY(!r);
+        QVERIFY(r.error().message.contains(QLatin1String("no voxels copied")));
+    }
+    QCOMPARE(doc.undoStack()->count(), 1);
+}
+
+QTEST_MAIN(TestSelection)
+#include "test_selection.moc"

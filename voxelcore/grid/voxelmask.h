@@ -1,0 +1,78 @@
+// A set of grid cells, stored as a bit mask per 8^3 block: what a selection is.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+namespace voxsmith {
+
+/// @brief A sparse set of cells (voxel indices, occupied or not) of a grid, one bit each in a
+/// 512-bit mask per 8^3 block that has any: memory follows the blocks the set touches (64
+/// bytes and a map node each), not the grid. Blocks are kept in index order (z, y, x of their
+/// origin), so forEach() visits the cells in the same order every time.
+class VoxelMask
+{
+public:
+    static constexpr int BlockSize = 8;
+    using Bits = std::array<std::uint64_t, 8>; ///< bit (x + 8 y + 64 z) of a block
+
+    bool empty() const { return m_count == 0; }
+    /// @brief How many cells are in the set.
+    std::uint64_t count() const { return m_count; }
+    bool contains(const glm::ivec3 &cell) const;
+    void insert(const glm::ivec3 &cell);
+    void erase(const glm::ivec3 &cell);
+    void clear();
+    /// @brief Every cell from @p lo to @p hi, both included.
+    void insertBox(const glm::ivec3 &lo, const glm::ivec3 &hi);
+
+    /// @brief This set and @p other's cells; this set less @p other's; the cells of both.
+    void unite(const VoxelMask &other);
+    void subtract(const VoxelMask &other);
+    void intersect(const VoxelMask &other);
+    /// @brief The cells of the box from 0 to @p dims - 1 that are not in the set.
+    VoxelMask inverted(const glm::ivec3 &dims) const;
+    /// @brief The set moved by @p offset.
+    VoxelMask shifted(const glm::ivec3 &offset) const;
+
+    /// @brief The smallest box holding every cell (lo, hi both included); nothing when empty.
+    std::optional<std::pair<glm::ivec3, glm::ivec3>> bounds() const;
+    /// @brief Calls @p f(cell) for every cell, in block order.
+    template<typename F>
+    void forEach(const F &f) const
+    {
+        for (const auto &[key, bits] : m_blocks) {
+            const glm::ivec3 o = originOf(key);
+            for (int w = 0; w < 8; ++w)
+                for (std::uint64_t word = bits[std::size_t(w)]; word; word &= word - 1) {
+                    const int i = 64 * w + __builtin_ctzll(word);
+                    f(o + glm::ivec3(i & 7, (i >> 3) & 7, i >> 6));
+                }
+        }
+    }
+    /// @brief The cells as a list, in forEach()'s order.
+    std::vector<glm::ivec3> cells() const;
+    /// @brief Bytes the set holds (its blocks and their map nodes, about).
+    std::size_t memoryUsage() const { return m_blocks.size() * (sizeof(Bits) + 48); }
+
+    bool operator==(const VoxelMask &other) const { return m_count == other.m_count && m_blocks == other.m_blocks; }
+
+private:
+    using Key = std::tuple<int, int, int>; // block origin's z, y, x: index order
+    static Key keyOf(const glm::ivec3 &cell);
+    static glm::ivec3 originOf(const Key &key) { return {std::get<2>(key), std::get<1>(key), std::get<0>(key)}; }
+    static int bitOf(const glm::ivec3 &cell);
+    static int popcount(const Bits &b);
+
+    std::map<Key, Bits> m_blocks;
+    std::uint64_t m_count = 0;
+};
+
+} // namespace voxsmith
