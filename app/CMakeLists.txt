@@ -17,6 +17,7 @@ add_library(voxsmitheditor STATIC
     editor/docks/inspectordock.h editor/docks/inspectordock.cpp
     editor/mainwindow.h editor/mainwindow.cpp
     editor/documentactions.h editor/documentactions.cpp
+    editor/selectionactions.h editor/selectionactions.cpp
     editor/docks/palettedock.h editor/docks/palettedock.cpp
     editor/views/sliceview.h editor/views/sliceview.cpp
     editor/views/viewfocus.h

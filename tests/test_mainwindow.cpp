@@ -23,6 +23,8 @@
 #include <openvdb/openvdb.h>
 
 #include <QAction>
+#include <QMimeData>
+#include <QClipboard>
 #include <QDir>
 #include <QTimer>
 #include <QProgressDialog>
@@ -119,6 +121,7 @@ private Q_SLOTS:
     void movingViewDrawsWithinItsBudget();
     void meshOutlineFollowsTheSlice();
     void deleteVoxelIsUndoable();
+    void selectionThroughMenusKeysAndMouse();
     void settingsAreRemembered();
     void sliceZoomIsKept();
     void clickInOneSliceMovesTheOtherTwo();
@@ -707,7 +710,7 @@ void TestMainWindow::deleteVoxelIsUndoable()
     w.activateWindow();
     QVERIFY(QTest::qWaitForWindowActive(&w));
     w.volumeView()->setFocus();
-    QTest::keyClick(w.volumeView(), Qt::Key_Delete); // Edit > Delete Voxel's shortcut
+    QTest::keyClick(w.volumeView(), Qt::Key_Delete); // Edit > Delete's shortcut, with nothing selected
     QCOMPARE(doc->grid().voxelCount(), before - 1);
     QVERIFY(!doc->grid().isOn(*target));
     doc->undoStack()->undo();
@@ -715,6 +718,76 @@ void TestMainWindow::deleteVoxelIsUndoable()
     QVERIFY(doc->grid().isOn(*target));
     doc->undoStack()->redo();
     QVERIFY(!doc->grid().isOn(*target));
+}
+
+void TestMainWindow::selectionThroughMenusKeysAndMouse()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    w.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    Document *doc = w.document();
+    SliceView *z = w.slicePanel(2)->view();
+    z->setFocus();
+    const std::uint64_t voxels = doc->grid().voxelCount();
+    const QImage plain = z->grab().toImage();
+    // Ctrl+A selects every voxel: the status line counts them and the slice shows them.
+    QTest::keyClick(z, Qt::Key_A, Qt::ControlModifier);
+    QCOMPARE(doc->selectedCells().count(), voxels);
+    QVERIFY2(w.statusSummary().contains(QStringLiteral("%1 voxels selected").arg(QLocale().toString(qulonglong(voxels)))), qPrintable(w.statusSummary()));
+    QVERIFY(z->grab().toImage() != plain);
+    // Esc drops it.
+    QTest::keyClick(z, Qt::Key_Escape);
+    QVERIFY(doc->selectedCells().empty());
+    QVERIFY(!w.statusSummary().contains(QLatin1String("selected")));
+    // The Select tool in Box mode (from its options bar): a rectangle dragged in the slice.
+    w.toolAction(QStringLiteral("select"))->trigger();
+    auto *mode = w.findChild<QComboBox *>(QStringLiteral("SelectMode"));
+    QVERIFY(mode && mode->isVisible());
+    mode->setCurrentIndex(mode->findData(int(EditorState::SelectMode::Box)));
+    QCOMPARE(w.editorState()->selectMode(), EditorState::SelectMode::Box);
+    std::optional<glm::ivec3> on;
+    doc->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
+        if (!on && p.z == z->index())
+            on = p;
+    });
+    QVERIFY(on);
+    const glm::ivec3 a = *on - glm::ivec3(3, 3, 0), b = *on + glm::ivec3(3, 3, 0);
+    QTest::mousePress(z, Qt::LeftButton, {}, z->centreOf(a).toPoint());
+    QTest::mouseMove(z, z->centreOf(b).toPoint());
+    QTest::mouseRelease(z, Qt::LeftButton, {}, z->centreOf(b).toPoint());
+    const VoxelMask boxed = doc->selectedCells();
+    QVERIFY(boxed.contains(*on));
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Select Box"));
+    // The arrow keys move it in the slice's plane, Shift by 8; a move is one undo step.
+    QTest::keyClick(z, Qt::Key_Right);
+    QVERIFY(doc->selectedCells() == boxed.shifted({1, 0, 0}));
+    QTest::keyClick(z, Qt::Key_Up, Qt::ShiftModifier);
+    QVERIFY(doc->selectedCells() == boxed.shifted({1, 8, 0}));
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Move"));
+    QTest::keyClick(z, Qt::Key_Z, Qt::ControlModifier);
+    QTest::keyClick(z, Qt::Key_Z, Qt::ControlModifier);
+    QVERIFY(doc->selectedCells() == boxed);
+    // Copy, Delete, Paste through the system clipboard: the voxels come back where they were.
+    const std::uint64_t before = doc->grid().voxelCount();
+    QTest::keyClick(z, Qt::Key_C, Qt::ControlModifier);
+    QVERIFY(QApplication::clipboard()->mimeData()->hasFormat(QString::fromLatin1(Document::ClipboardMime)));
+    QTest::keyClick(z, Qt::Key_Delete);
+    QCOMPARE(doc->grid().voxelCount(), before - boxed.count());
+    QTest::keyClick(z, Qt::Key_V, Qt::ControlModifier);
+    QCOMPARE(doc->grid().voxelCount(), before);
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Paste"));
+    // Model > Turn Z with nothing selected turns the whole model and its grid.
+    QTest::keyClick(z, Qt::Key_A, Qt::ControlModifier | Qt::ShiftModifier); // Select None
+    QVERIFY(doc->selectedCells().empty());
+    const glm::ivec3 dims = doc->grid().spec().dims;
+    w.findChild<QAction *>(QStringLiteral("TurnZAction"))->trigger();
+    QCOMPARE(doc->grid().spec().dims, glm::ivec3(dims.y, dims.x, dims.z));
+    QCOMPARE(doc->grid().voxelCount(), before);
+    // Paste with nothing of ours on the clipboard says so.
+    QApplication::clipboard()->setText(QStringLiteral("not voxels"));
+    w.findChild<QAction *>(QStringLiteral("PasteAction"))->trigger();
+    QVERIFY(w.lastError().contains(QLatin1String("no voxels copied")));
 }
 
 void TestMainWindow::settingsAreRemembered()
@@ -964,6 +1037,7 @@ void TestMainWindow::boxAndFillInThe3DView()
     w.toolAction(QStringLiteral("fill"))->trigger();
     w.editorState()->setFillMode(EditorState::Mode::Erase);
     w.editorState()->setFillConnectivity(26);
+    w.editorState()->setFillTolerance(-1); // any colour (the default is the clicked one's)
     const auto seed = view->pick(p1);
     const std::size_t region = edit::floodFill(doc->grid(), *seed, {26, -1, -1}).size();
     QVERIFY(region > 100);

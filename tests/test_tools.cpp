@@ -120,6 +120,9 @@ private Q_SLOTS:
     void eyedropperTakesTheColour();
     void selectMovesTheCursorAndSelects();
     void toolsAimWhereTheyAct();
+    void fillTakesTheClickedColourAtFirst();
+    void selectBoxInASliceWithShiftAndCtrl();
+    void selectBoxIn3dWandAndColour();
 };
 
 void TestTools::registryListsEveryToolOnce()
@@ -435,6 +438,104 @@ void TestTools::toolsAimWhereTheyAct()
     miss.hit = edit::castRay(ed.doc.grid(), edit::Ray{{4.5, 9.5, 1000.0}, {0.0, 0.0, 1.0}, 2000.0});
     QVERIFY(!miss.hit);
     QVERIFY(!ed.use("pencil")->aim(miss));
+}
+
+void TestTools::fillTakesTheClickedColourAtFirst()
+{
+    // A floor of red with a blue square in it: a click on the red with the new state's fill
+    // paints the red only (tolerance 0), not the whole connected model.
+    VoxelGrid g = floorGrid(16);
+    for (int x = 4; x < 8; ++x)
+        for (int y = 4; y < 8; ++y)
+            g.setVoxel({x, y, 0}, VoxelAttributes{Blue});
+    Editor ed(g);
+    QCOMPARE(ed.state.fillTolerance(), 0);
+    const Rgba8 green{20, 200, 40, 255};
+    ed.state.setColour(green);
+    ed.use("fill");
+    ed.tools.press(sliceEvent({0, 0, 0}));
+    int painted = 0, blue = 0;
+    ed.doc.grid().forEachVoxel([&](const glm::ivec3 &, const VoxelAttributes &a) {
+        painted += a.colour == green;
+        blue += a.colour == Blue;
+    });
+    QCOMPARE(painted, 256 - 16);
+    QCOMPARE(blue, 16);
+}
+
+void TestTools::selectBoxInASliceWithShiftAndCtrl()
+{
+    Editor ed(floorGrid(16));
+    EditTool *select = ed.use("select");
+    QVERIFY(!select->takesLeftButton()); // Pick navigates with the left button
+    ed.state.setSelectMode(EditorState::SelectMode::Box);
+    QVERIFY(select->takesLeftButton());
+    // A rectangle dragged in the Z slice at z = 0 selects the floor's voxels in it.
+    sliceStroke(ed.tools, {{2, 2, 0}, {4, 3, 0}, {5, 6, 0}});
+    QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(4 * 5));
+    QCOMPARE(ed.doc.undoStack()->undoText(), QStringLiteral("Select Box"));
+    QVERIFY(!select->preview().box);
+    // Shift adds another rectangle; Ctrl takes a column away.
+    ToolEvent a = sliceEvent({10, 10, 0}), b = sliceEvent({11, 11, 0});
+    a.modifiers = b.modifiers = Qt::ShiftModifier;
+    ed.tools.press(a);
+    ed.tools.move(b);
+    QVERIFY(select->preview().box); // the rectangle shows while it is dragged
+    ed.tools.release(b);
+    QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(20 + 4));
+    a = sliceEvent({2, 0, 0});
+    b = sliceEvent({2, 15, 0});
+    a.modifiers = b.modifiers = Qt::ControlModifier;
+    ed.tools.press(a);
+    ed.tools.release(b);
+    QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(24 - 5));
+    QVERIFY(!ed.doc.selectedCells().contains({2, 4, 0}) && ed.doc.selectedCells().contains({3, 4, 0}));
+    // A plain drag replaces it; one above the floor selects nothing (no voxels there).
+    sliceStroke(ed.tools, {{0, 0, 3}, {15, 15, 3}});
+    QVERIFY(ed.doc.selectedCells().empty());
+    QCOMPARE(ed.doc.grid().voxelCount(), std::uint64_t(256)); // selecting edits nothing
+    // Undo goes back through the selections.
+    ed.doc.undoStack()->undo();
+    QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(19));
+}
+
+void TestTools::selectBoxIn3dWandAndColour()
+{
+    VoxelGrid g = floorGrid(16);
+    for (int x = 4; x < 8; ++x)
+        for (int y = 4; y < 8; ++y)
+            g.setVoxel({x, y, 0}, VoxelAttributes{Blue});
+    g.setVoxel({12, 12, 0}, VoxelAttributes{Blue});
+    Editor ed(g);
+    ed.use("select");
+    // Box in 3D: two corners clicked on the floor.
+    ed.state.setSelectMode(EditorState::SelectMode::Box);
+    ed.tools.press(topEvent(ed.doc, {1, 1}, {1, 1}));
+    QVERIFY(ed.tools.current()->preview().corner);
+    ed.tools.press(topEvent(ed.doc, {3, 2}, {3, 2}));
+    QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(3 * 2));
+    // Magic wand: the blue square connected to the clicked voxel, not the lone blue voxel.
+    ed.state.setSelectMode(EditorState::SelectMode::Wand);
+    ed.tools.press(sliceEvent({5, 5, 0}));
+    QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(16));
+    QCOMPARE(ed.doc.undoStack()->undoText(), QStringLiteral("Magic Wand"));
+    // With any colour, the wand takes the whole floor.
+    ed.state.setSelectTolerance(-1);
+    ed.tools.press(topEvent(ed.doc, {5, 5}, {5, 5}));
+    QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(256));
+    // By colour: every blue voxel, the lone one too; a click on nothing changes nothing.
+    ed.state.setSelectTolerance(0);
+    ed.state.setSelectMode(EditorState::SelectMode::Colour);
+    ed.tools.press(sliceEvent({6, 6, 0}));
+    QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(17));
+    QVERIFY(ed.doc.selectedCells().contains({12, 12, 0}));
+    const int steps = ed.doc.undoStack()->count();
+    ed.tools.press(sliceEvent({6, 6, 5}));
+    QCOMPARE(ed.doc.undoStack()->count(), steps);
+    // Pick mode inspects again, as before.
+    ed.state.setSelectMode(EditorState::SelectMode::Pick);
+    ed.tools.click(sliceEvent({3, 3, 0}));
+    QCOMPARE(*ed.doc.selection(), glm::ivec3(3, 3, 0));
 }
 
 QTEST_MAIN(TestTools)

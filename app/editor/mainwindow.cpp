@@ -1,7 +1,9 @@
 #include "mainwindow.h"
 
 #include "document/autosave.h"
+#include "counttext.h"
 #include "documentactions.h"
+#include "selectionactions.h"
 #include "document/editorstate.h"
 #include "docks/inspectordock.h"
 #include "mesh/meshgen.h"
@@ -89,6 +91,7 @@ MainWindow::MainWindow(QWidget *parent)
     setCentralWidget(split);
     createDocks();
     m_files = new DocumentActions(this, m_document, m_state, m_voxelizeDock, m_volume);
+    m_selectionActions = new SelectionActions(this, m_document, m_state, m_toolBox, m_files);
     createActions();
     createToolBars();
     m_statusLabel = new QLabel(this);
@@ -106,7 +109,7 @@ MainWindow::MainWindow(QWidget *parent)
     // The status line counts voxels and the title names the source: neither follows the
     // mouse (hover, cursor, selection), which changes at every event of a stroke.
     connect(m_document, &Document::changed, this, [this](Document::Change c) {
-        if (c == Document::Change::Mesh || c == Document::Change::Grid || c == Document::Change::Voxels)
+        if (c == Document::Change::Mesh || c == Document::Change::Grid || c == Document::Change::Voxels || c == Document::Change::Selection)
             updateStatus();
         if (c == Document::Change::Mesh || c == Document::Change::Grid)
             updateTitle();
@@ -154,6 +157,7 @@ void MainWindow::createActions()
 {
     createFileMenu();
     createEditMenu();
+    m_selectionActions->fillModelMenu(menuBar()->addMenu(tr("&Model")));
     createToolsMenu();
     createViewMenu();
     createHelpMenu();
@@ -199,14 +203,7 @@ void MainWindow::createEditMenu()
     edit->addAction(undo);
     edit->addAction(redo);
     edit->addSeparator();
-    QAction *del = edit->addAction(tr("&Delete Voxel"), this, &MainWindow::deleteSelectedVoxel);
-    del->setShortcut(QKeySequence::Delete);
-    QAction *clear = edit->addAction(tr("Clear &Selection"), this, [this] {
-        m_document->select(std::nullopt);
-        m_toolBox->cancel(); // and a box half picked in 3D
-    });
-    clear->setShortcut(Qt::Key_Escape);
-    clear->setObjectName(QStringLiteral("ClearSelectionAction"));
+    m_selectionActions->addToEditMenu(edit);
     edit->addSeparator();
     edit->addAction(tr("&Preferences..."), this, &MainWindow::editPreferences)->setMenuRole(QAction::PreferencesRole);
 }
@@ -435,12 +432,6 @@ void MainWindow::setFileActionsEnabled(bool on)
         a->setEnabled(on);
 }
 
-void MainWindow::deleteSelectedVoxel()
-{
-    if (const auto &sel = m_document->selection())
-        m_document->deleteVoxel(*sel);
-}
-
 void MainWindow::addRecent(const QString &path)
 {
     QSettings s;
@@ -472,11 +463,13 @@ void MainWindow::updateStatus()
 {
     QStringList parts;
     if (const TriangleMesh *m = m_document->mesh())
-        parts << tr("%1 triangles").arg(QLocale().toString(qulonglong(m->triangleCount())));
+        parts << countText(m->triangleCount(), tr("triangle"), tr("triangles"));
     if (m_document->hasGrid()) {
         const glm::ivec3 d = m_document->grid().spec().dims;
-        parts << tr("%1 voxels").arg(QLocale().toString(qulonglong(m_document->grid().voxelCount())));
+        parts << countText(m_document->grid().voxelCount(), tr("voxel"), tr("voxels"));
         parts << tr("grid %1 x %2 x %3").arg(d.x).arg(d.y).arg(d.z);
+        if (const std::uint64_t n = m_document->selectedCells().count())
+            parts << tr("%1 selected").arg(countText(n, tr("voxel"), tr("voxels")));
     }
     if (const QString voxelized = m_files->lastVoxelizeSummary(); !voxelized.isEmpty())
         parts << voxelized;
@@ -553,6 +546,7 @@ QList<QPair<QString, QString>> MainWindow::shortcutList() const
         {QT_TR_NOOP("Slice view: first / last slice"), QT_TR_NOOP("Home / End")},
         {QT_TR_NOOP("Slice view: fit the slice"), QT_TR_NOOP("0")},
         {QT_TR_NOOP("Slice view: zoom"), QT_TR_NOOP("Ctrl + mouse wheel")},
+        {QT_TR_NOOP("Slice view: move the selection"), QT_TR_NOOP("Arrow keys (with Shift: by 8)")},
         {QT_TR_NOOP("3D view: orbit"), QT_TR_NOOP("Arrow keys, or drag (right button with an editing tool)")},
         {QT_TR_NOOP("3D view: zoom"), QT_TR_NOOP("+ / -, or the mouse wheel")},
         {QT_TR_NOOP("3D view: pan"), QT_TR_NOOP("Middle button, or Shift + drag")},

@@ -20,6 +20,7 @@ class QToolBar;
 namespace voxsmith {
 
 class DocumentActions;
+class SelectionActions;
 class EditorState;
 class InspectorDock;
 class PaletteDock;
@@ -103,13 +104,13 @@ private:
     void about();
     void showUserGuide();
     void showShortcuts();
-    void deleteSelectedVoxel();
     void readSettings();
     void writeSettings();
 
     Document *m_document;
     EditorState *m_state;
     DocumentActions *m_files = nullptr;
+    SelectionActions *m_selectionActions = nullptr;
     ToolBox *m_toolBox;
     VolumeView *m_volume;
     SlicePanel *m_slices[3];

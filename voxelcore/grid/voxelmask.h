@@ -57,6 +57,25 @@ public:
                 }
         }
     }
+    /// @brief Calls @p f(cell) for the cells whose coordinate along @p axis is @p index (a
+    /// slice), visiting only the blocks that cross it.
+    template<typename F>
+    void forEachInSlice(int axis, int index, const F &f) const
+    {
+        const int base = index >= 0 ? index / BlockSize * BlockSize : -((-index + BlockSize - 1) / BlockSize) * BlockSize;
+        for (const auto &[key, bits] : m_blocks) {
+            const glm::ivec3 o = originOf(key);
+            if (o[axis] != base)
+                continue;
+            for (int w = 0; w < 8; ++w)
+                for (std::uint64_t word = bits[std::size_t(w)]; word; word &= word - 1) {
+                    const int i = 64 * w + __builtin_ctzll(word);
+                    const glm::ivec3 c = o + glm::ivec3(i & 7, (i >> 3) & 7, i >> 6);
+                    if (c[axis] == index)
+                        f(c);
+                }
+        }
+    }
     /// @brief The cells as a list, in forEach()'s order.
     std::vector<glm::ivec3> cells() const;
     /// @brief Bytes the set holds (its blocks and their map nodes, about).

@@ -176,7 +176,7 @@ public:
     /// changed. Delete erases the selected voxels; Fill makes every selected cell a voxel of
     /// @p colour; Paint recolours the selected voxels; Hollow erases the selected voxels whose
     /// six neighbours are all occupied, leaving a shell one voxel thick.
-    std::size_t deleteSelection();
+    std::size_t deleteSelection(const QString &name = QString());
     std::size_t fillSelection(Rgba8 colour);
     std::size_t paintSelection(Rgba8 colour);
     std::size_t hollowSelection();

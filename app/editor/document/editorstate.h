@@ -56,12 +56,26 @@ public:
     int fillConnectivity() const { return m_connectivity; }
     void setFillConnectivity(int n);
     /// @brief Largest difference per colour channel (0 to 255) a filled voxel may have from
-    /// the clicked one; -1 fills whatever the colour.
+    /// the clicked one (0 at first: the same colour); -1 fills whatever the colour.
     int fillTolerance() const { return m_tolerance; }
     void setFillTolerance(int t);
     /// @brief In a slice view, whether the fill stays in the slice.
     bool fillInPlane() const { return m_inPlane; }
     void setFillInPlane(bool on);
+
+    /// @brief What a click of the Select tool does: inspect a voxel (and move the slices
+    /// there), or select a box, the connected voxels of a colour (Magic Wand), or every voxel
+    /// of a colour. Shift adds to the selection, Ctrl takes from it.
+    enum class SelectMode { Pick, Box, Wand, Colour };
+    Q_ENUM(SelectMode)
+    SelectMode selectMode() const { return m_selectMode; }
+    void setSelectMode(SelectMode m);
+    /// @brief The Magic Wand's neighbours (6 or 26) and, for the Wand and by colour, the
+    /// largest difference per channel from the clicked colour (-1: any colour).
+    int selectConnectivity() const { return m_selectConnectivity; }
+    void setSelectConnectivity(int n);
+    int selectTolerance() const { return m_selectTolerance; }
+    void setSelectTolerance(int t);
 
 Q_SIGNALS:
     void changed();
@@ -77,7 +91,10 @@ private:
     int m_boxDepth = 1;
     Mode m_fillMode = Mode::Paint;
     int m_connectivity = 6;
-    int m_tolerance = -1;
+    int m_tolerance = 0; // the same colour: "any colour" recoloured a whole model at one click
+    SelectMode m_selectMode = SelectMode::Pick;
+    int m_selectConnectivity = 6;
+    int m_selectTolerance = 0;
     bool m_inPlane = false;
 };
 

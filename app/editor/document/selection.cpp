@@ -114,7 +114,10 @@ VoxelMask Document::withColour(Rgba8 colour, int tolerance) const
     return out;
 }
 
-std::size_t Document::deleteSelection() { return edit(Mode::Erase, m_cells.cells(), {}, tr("Delete"), true); }
+std::size_t Document::deleteSelection(const QString &name)
+{
+    return edit(Mode::Erase, m_cells.cells(), {}, name.isEmpty() ? tr("Delete") : name, true);
+}
 
 std::size_t Document::fillSelection(Rgba8 colour)
 {

@@ -1,7 +1,14 @@
-// Select: a click selects the voxel under the mouse (the inspector shows it); in a slice it also
-// moves the other two slices there, in 3D the slices go to the voxel picked. The left button
-// otherwise navigates: it pans a slice and orbits the 3D view.
+// Select: inspects voxels, or selects them. In Pick mode a click selects the voxel under the
+// mouse for the inspector; in a slice it also moves the other two slices there, in 3D the
+// slices go to the voxel picked, and the left button otherwise navigates (it pans a slice and
+// orbits the 3D view). In Box mode a rectangle dragged in a slice (over the depth's layers) or
+// two corners clicked in 3D select the voxels in the box; Magic Wand selects the connected
+// voxels of the clicked one's colour; Colour selects every voxel of it. Shift adds to the
+// selection, Ctrl takes from it.
 #include "edittool.h"
+#include "tooloptionsbar.h"
+
+#include <glm/common.hpp>
 
 namespace voxsmith {
 
@@ -10,12 +17,143 @@ class Select : public EditTool
 {
 public:
     using EditTool::EditTool;
+    using Mode = EditorState::SelectMode;
 
-    bool takesLeftButton() const override { return false; }
+    bool takesLeftButton() const override { return state()->selectMode() != Mode::Pick; }
     bool editsVoxels() const override { return false; }
-    Qt::CursorShape cursor() const override { return Qt::ArrowCursor; }
+    Qt::CursorShape cursor() const override { return state()->selectMode() == Mode::Pick ? Qt::ArrowCursor : Qt::CrossCursor; }
 
     void click(const ToolEvent &e) override
+    {
+        if (state()->selectMode() == Mode::Pick)
+            pick(e);
+    }
+
+    void press(const ToolEvent &e) override
+    {
+        Document *d = document();
+        if (!d->hasGrid())
+            return;
+        switch (state()->selectMode()) {
+        case Mode::Pick: return;
+        case Mode::Box: pressBox(e); return;
+        case Mode::Wand:
+        case Mode::Colour:
+            if (const std::optional<glm::ivec3> v = voxelAt(e)) {
+                const int t = state()->selectTolerance();
+                if (state()->selectMode() == Mode::Wand)
+                    d->changeSelection(d->connectedTo(*v, edit::FloodOptions{state()->selectConnectivity(), t, -1}), op(e), tr("Magic Wand"));
+                else
+                    d->changeSelection(d->withColour(d->grid().voxel(*v)->colour, t), op(e), tr("Select Colour"));
+            }
+            return;
+        }
+    }
+
+    void cellChanged(const ToolEvent &e) override
+    {
+        if (isBusy() && m_end != e.cell) {
+            m_end = e.cell;
+            Q_EMIT previewChanged();
+        }
+    }
+
+    void release(const ToolEvent &e) override
+    {
+        if (!isBusy())
+            return;
+        setBusy(false);
+        glm::ivec3 lo = glm::min(m_start, e.cell), hi = glm::max(m_start, e.cell);
+        lo[m_axis] = m_start[m_axis];
+        hi[m_axis] = m_start[m_axis] + state()->boxDepth() - 1;
+        document()->changeSelection(document()->occupiedInBox(lo, hi), m_op, tr("Select Box"));
+        Q_EMIT previewChanged();
+    }
+
+    void cancel() override
+    {
+        if (!isBusy() && !m_corner)
+            return;
+        setBusy(false);
+        m_corner.reset();
+        Q_EMIT previewChanged();
+    }
+
+    std::optional<glm::ivec3> aim(const ToolEvent &e) const override
+    {
+        return state()->selectMode() == Mode::Pick ? std::nullopt : aimAt(e, false);
+    }
+
+    ToolPreview preview() const override
+    {
+        ToolPreview p;
+        if (isBusy()) {
+            p.box = {glm::min(m_start, m_end), glm::max(m_start, m_end)};
+            p.boxAxis = m_axis;
+        }
+        p.corner = m_corner;
+        return p;
+    }
+
+    QList<QAction *> options(ToolOptionsBar &bar) override
+    {
+        EditorState *s = state();
+        return {bar.label(tr(" Select ")),
+                bar.comboBox(QStringLiteral("SelectMode"),
+                             {{tr("Pick and inspect"), int(Mode::Pick)}, {tr("Box"), int(Mode::Box)}, {tr("Magic wand"), int(Mode::Wand)},
+                              {tr("By colour"), int(Mode::Colour)}},
+                             tr("What a click does: inspect a voxel, or select a box, the connected voxels of a colour, or every voxel of a "
+                                "colour (Shift adds to the selection, Ctrl takes from it)"),
+                             [s] { return int(s->selectMode()); }, [s](int m) { s->setSelectMode(Mode(m)); }),
+                bar.label(tr(" Depth ")),
+                bar.spinBox(QStringLiteral("SelectDepth"), 1, 4096, tr(" layers"), tr("Layers a box dragged in a slice covers, from the slice upwards"),
+                            [s] { return s->boxDepth(); }, [s](int n) { s->setBoxDepth(n); }),
+                bar.comboBox(QStringLiteral("SelectConnectivity"), {{tr("Faces (6)"), 6}, {tr("Faces, edges, corners (26)"), 26}},
+                             tr("Which neighbours the magic wand spreads to"), [s] { return s->selectConnectivity(); },
+                             [s](int n) { s->setSelectConnectivity(n); }),
+                bar.label(tr(" Tolerance ")),
+                bar.spinBox(QStringLiteral("SelectTolerance"), -1, 255, QString(),
+                            tr("How far a voxel's colour may be from the clicked one's (per channel, 0 to 255)"), [s] { return s->selectTolerance(); },
+                            [s](int t) { s->setSelectTolerance(t); }, tr("any colour"))};
+    }
+
+private:
+    static Document::SelectOp op(const ToolEvent &e)
+    {
+        if (e.modifiers & Qt::ShiftModifier)
+            return Document::SelectOp::Add;
+        if (e.modifiers & Qt::ControlModifier)
+            return Document::SelectOp::Subtract;
+        return Document::SelectOp::Replace;
+    }
+
+    /// The occupied voxel clicked: the slice's cell, or the voxel hit in 3D.
+    std::optional<glm::ivec3> voxelAt(const ToolEvent &e) const
+    {
+        const std::optional<glm::ivec3> v = e.inSlice() ? std::optional<glm::ivec3>(e.cell) : aimAt(e, false);
+        return v && document()->grid().isOn(*v) ? v : std::nullopt;
+    }
+
+    void pressBox(const ToolEvent &e)
+    {
+        if (e.inSlice()) {
+            setBusy(true);
+            m_axis = e.axis;
+            m_start = m_end = e.cell;
+            m_op = op(e);
+        } else if (const auto corner = aimAt(e, false)) {
+            if (!m_corner) {
+                m_corner = corner;
+            } else {
+                const glm::ivec3 a = *m_corner;
+                m_corner.reset();
+                document()->changeSelection(document()->occupiedInBox(a, *corner), op(e), tr("Select Box"));
+            }
+        }
+        Q_EMIT previewChanged();
+    }
+
+    void pick(const ToolEvent &e)
     {
         Document *d = document();
         if (!d->hasGrid())
@@ -33,14 +171,19 @@ public:
         if (!e.inSlice() && d->selection())
             d->setCursor(*v); // the slices go to the voxel picked in 3D
     }
+
+    int m_axis = 2;
+    glm::ivec3 m_start{0}, m_end{0};
+    Document::SelectOp m_op = Document::SelectOp::Replace;
+    std::optional<glm::ivec3> m_corner;
 };
 } // namespace
 
 ToolInfo selectTool()
 {
     return {QStringLiteral("select"), QT_TRANSLATE_NOOP("Tools", "&Select"),
-            QT_TRANSLATE_NOOP("Tools", "Select and inspect voxels; click a slice to move the other two there"), QKeySequence(Qt::Key_V),
-            [](Document *d, EditorState *s) { return std::make_unique<Select>(d, s); }};
+            QT_TRANSLATE_NOOP("Tools", "Inspect voxels, or select them by box, magic wand or colour (Shift adds, Ctrl takes away)"),
+            QKeySequence(Qt::Key_V), [](Document *d, EditorState *s) { return std::make_unique<Select>(d, s); }};
 }
 
 } // namespace voxsmith

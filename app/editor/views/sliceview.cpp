@@ -4,6 +4,7 @@
 #include "tools/edittool.h"
 #include "views/viewfocus.h"
 
+#include <QApplication>
 #include <QCheckBox>
 #include <QHBoxLayout>
 #include <QKeyEvent>
@@ -84,7 +85,7 @@ void SliceView::setIndex(int index)
     if (index == m_index)
         return;
     m_index = index;
-    m_dirty = m_outlineDirty = true;
+    m_dirty = m_outlineDirty = m_selectionDirty = true;
     // The mouse is over another voxel now (the header names it): hover again.
     if (m_hover) {
         const auto v = voxelAt(QPointF(m_lastPos)); // where the mouse last was over this view
@@ -179,6 +180,7 @@ void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3
 {
     switch (what) {
     case Document::Change::Selection:
+        m_selectionDirty = true;
         update();
         return;
     case Document::Change::Hover: {
@@ -191,7 +193,7 @@ void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3
     case Document::Change::Cursor:
         if (lo[m_axis] != m_index) {
             m_index = std::clamp(lo[m_axis], 0, std::max(0, sliceCount() - 1));
-            m_dirty = m_outlineDirty = true;
+            m_dirty = m_outlineDirty = m_selectionDirty = true;
             Q_EMIT sliceChanged(m_axis, m_index);
         }
         update(); // the crossing lines move
@@ -210,6 +212,7 @@ void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3
     case Document::Change::Grid:
         m_index = std::clamp(m_document->cursor()[m_axis], 0, std::max(0, sliceCount() - 1));
         m_tooling = false;
+        m_selectionDirty = true;
         if (!m_pendingZoom.isEmpty()) {
             resetZoom();
             restoreZoomState(std::exchange(m_pendingZoom, QString())); // pending again if not for this size
@@ -372,8 +375,53 @@ void SliceView::paintEvent(QPaintEvent *)
     paintVoxels(p);
     if (m_showOutline)
         paintMeshOutline(p);
+    paintSelection(p);
     paintMarks(p);
     paintCaption(p);
+}
+
+void SliceView::paintSelection(QPainter &p)
+{
+    const glm::ivec2 pd = planeDims();
+    if (m_selectionDirty) {
+        m_selectionDirty = false;
+        m_selectionEdges.clear();
+        m_selectionImage = QImage();
+        const VoxelMask &cells = m_document->selectedCells();
+        if (!cells.empty() && pd.x > 0 && pd.y > 0) {
+            int u, v;
+            planeAxes(m_axis, m_document->upAxis(), u, v);
+            m_selectionImage = QImage(pd.x, pd.y, QImage::Format_ARGB32_Premultiplied);
+            m_selectionImage.fill(Qt::transparent);
+            const QRgb tint = qRgba(90, 70, 20, 110); // premultiplied amber
+            cells.forEachInSlice(m_axis, m_index, [&](const glm::ivec3 &c) {
+                if (c[u] < 0 || c[u] >= pd.x || c[v] < 0 || c[v] >= pd.y)
+                    return;
+                m_selectionImage.setPixel(c[u], pd.y - 1 - c[v], tint);
+                // An edge on each side whose neighbour in the slice is not selected.
+                for (int side = 0; side < 4; ++side) {
+                    glm::ivec3 n = c;
+                    const int along = side < 2 ? u : v, step = side % 2 ? 1 : -1;
+                    n[along] += step;
+                    if (cells.contains(n))
+                        continue;
+                    const double x0 = c[u] + (side == 1 ? 1 : 0), y0 = c[v] + (side == 3 ? 1 : 0);
+                    m_selectionEdges.push_back(side < 2 ? QLineF(x0, c[v], x0, c[v] + 1) : QLineF(c[u], y0, c[u] + 1, y0));
+                }
+            });
+        }
+    }
+    if (m_selectionImage.isNull())
+        return;
+    const double s = pixelsPerVoxel();
+    const QPointF o = origin();
+    p.drawImage(QRectF(o, QSizeF(pd.x * s, pd.y * s)), m_selectionImage);
+    QVector<QLineF> mapped;
+    mapped.reserve(qsizetype(m_selectionEdges.size()));
+    for (const QLineF &l : m_selectionEdges)
+        mapped.append(QLineF(o.x() + l.x1() * s, o.y() + (pd.y - l.y1()) * s, o.x() + l.x2() * s, o.y() + (pd.y - l.y2()) * s));
+    p.setPen(QPen(QColor(255, 200, 40), 1.5, Qt::DashLine));
+    p.drawLines(mapped);
 }
 
 void SliceView::paintVoxels(QPainter &p)
@@ -581,6 +629,19 @@ void SliceView::leaveEvent(QEvent *)
 
 void SliceView::keyPressEvent(QKeyEvent *e)
 {
+    // The arrow keys move the selection in the slice's plane: one voxel, or 8 with Shift.
+    const bool arrow = e->key() == Qt::Key_Left || e->key() == Qt::Key_Right || e->key() == Qt::Key_Up || e->key() == Qt::Key_Down;
+    if (arrow && !m_document->selectedCells().empty()) {
+        int u, v;
+        planeAxes(m_axis, m_document->upAxis(), u, v);
+        const int step = (e->modifiers() & Qt::ShiftModifier) ? 8 : 1;
+        glm::ivec3 offset(0);
+        offset[u] = e->key() == Qt::Key_Left ? -step : e->key() == Qt::Key_Right ? step : 0;
+        offset[v] = e->key() == Qt::Key_Down ? -step : e->key() == Qt::Key_Up ? step : 0;
+        if (!m_document->moveSelection(offset))
+            QApplication::beep(); // it would leave the grid
+        return;
+    }
     switch (e->key()) {
     case Qt::Key_PageUp: setIndex(m_index + 1); break;
     case Qt::Key_PageDown: setIndex(m_index - 1); break;

@@ -97,6 +97,9 @@ private:
     void paintVoxels(QPainter &p);
     void paintMeshOutline(QPainter &p);
     void paintMarks(QPainter &p) const;
+    /// @brief The selected cells of this slice: tinted, and outlined where they meet cells
+    /// that are not selected.
+    void paintSelection(QPainter &p);
     void paintCaption(QPainter &p) const;
 
     Document *m_document;
@@ -105,6 +108,9 @@ private:
     glm::ivec2 m_dirtyLo{1 << 30}, m_dirtyHi{-1}; // the part of m_image edits made stale (u, v)
     bool m_tooling = false;      // the left button is applying a tool
     QImage m_image;
+    QImage m_selectionImage;    // the slice's selected cells, a pixel each
+    std::vector<QLineF> m_selectionEdges; // their outline, in plane units (u, v up)
+    bool m_selectionDirty = true;
     QImage m_pooled;       // m_image reduced by m_pooledFactor, for zoomed-out views
     int m_pooledFactor = 0;
     bool m_dirty = true;

@@ -969,6 +969,9 @@ void VolumeView::addMarkLines(Lines &lines)
             lines.line(c - d, c + d, glm::vec4(1.0f, 0.9f, 0.1f, 1.0f));
         }
     }
+    // The selection's box, in the slices' amber (the slices show its cells).
+    if (const auto b = m_document->selectedCells().bounds())
+        lines.box(glm::vec3(b->first) - 0.03f, glm::vec3(b->second) + 1.03f, glm::vec4(1.0f, 0.78f, 0.16f, 1.0f));
     m_hoverDrawn = false;
     if (const auto &hov = m_document->hovered(); hov && m_tools->current()->editsVoxels() && m_hoverIsMine) {
         lines.box(glm::vec3(*hov) - 0.02f, glm::vec3(*hov) + 1.02f, glm::vec4(1.0f, 1.0f, 1.0f, 0.8f));

@@ -213,7 +213,7 @@ private:
     void drawVoxels(const glm::mat4 &vp, int level);
     /// @brief The grid box, the ground, the axes and the slice planes' outlines.
     void addGuideLines(Lines &lines) const;
-    /// @brief The selected voxel, the hovered one and the tool's corner.
+    /// @brief The inspected voxel, the selection's box, the hovered voxel and the tool's corner.
     void addMarkLines(Lines &lines);
     /// @brief The lines, then the slice planes themselves, translucent.
     void drawLines(const glm::mat4 &vp, const Lines &lines);
