@@ -1677,6 +1677,22 @@ void TestMainWindow::newDocumentIsAnEmptyGrid()
     QVERIFY(!w.document()->mesh());
     QCOMPARE(w.windowTitle(), QStringLiteral("Untitled[*] - Voxsmith"));
     QCOMPARE(asked, 1); // once, before the size
+    // The Pencil draws on the floor in the 3D view: there is nothing else to click on.
+    w.toolAction(QStringLiteral("pencil"))->trigger();
+    VolumeView *view = w.volumeView();
+    view->renderNow();
+    const int up = w.document()->upAxis();
+    glm::ivec3 floorCell(16);
+    floorCell[up] = 0;
+    const QPoint at = view->project(floorCell).toPoint();
+    QVERIFY(view->rect().contains(at));
+    QTest::mouseClick(view, Qt::LeftButton, {}, at);
+    QCOMPARE(w.document()->grid().voxelCount(), std::uint64_t(1));
+    std::optional<glm::ivec3> drawn;
+    w.document()->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { drawn = p; });
+    QCOMPARE((*drawn)[up], 0); // on the floor
+    QVERIFY(glm::length(glm::vec3(*drawn - floorCell)) < 3.0f);
+    w.document()->undoStack()->undo();
     QVERIFY(w.document()->addVoxels({{3, 4, 5}}, w.editorState()->colour()) == 1);
     QVERIFY(w.isWindowModified());
 }

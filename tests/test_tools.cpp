@@ -75,7 +75,7 @@ ToolEvent topEvent(const Document &doc, QPointF at, QPointF last)
     e.pos = at * Pixels + QPointF(2, 2);
     e.lastPos = last * Pixels + QPointF(2, 2);
     e.rayAt = [](QPointF p) { return std::optional<edit::Ray>(edit::Ray{{p.x() / Pixels, p.y() / Pixels, 1000.0}, {0.0, 0.0, -1.0}, 2000.0}); };
-    e.hit = edit::castRay(doc.grid(), *e.rayAt(e.pos));
+    e.hit = edit::castRayOrFloor(doc.grid(), *e.rayAt(e.pos), doc.upAxis());
     e.button = Qt::LeftButton;
     return e;
 }
@@ -123,6 +123,7 @@ private Q_SLOTS:
     void fillTakesTheClickedColourAtFirst();
     void selectBoxInASliceWithShiftAndCtrl();
     void selectBoxIn3dWandAndColour();
+    void drawingOnTheFloorOfAnEmptyGrid();
 };
 
 void TestTools::registryListsEveryToolOnce()
@@ -536,6 +537,40 @@ void TestTools::selectBoxIn3dWandAndColour()
     ed.state.setSelectMode(EditorState::SelectMode::Pick);
     ed.tools.click(sliceEvent({3, 3, 0}));
     QCOMPARE(*ed.doc.selection(), glm::ivec3(3, 3, 0));
+}
+
+void TestTools::drawingOnTheFloorOfAnEmptyGrid()
+{
+    GridSpec spec;
+    spec.dims = glm::ivec3(16);
+    Editor ed{VoxelGrid(spec)};
+    ed.doc.setUpAxis(2); // the camera of topEvent looks down Z onto the floor at z = 0
+    EditTool *pencil = ed.use("pencil");
+    // Nothing to hit: the floor is there, and the aim is the cell on it.
+    const ToolEvent at = topEvent(ed.doc, {3, 4}, {3, 4});
+    QVERIFY(at.hit && !at.hitsVoxel());
+    QCOMPARE(pencil->aim(at), std::optional<glm::ivec3>(glm::ivec3(3, 4, 0)));
+    ed.tools.press(at);
+    ed.tools.move(topEvent(ed.doc, {9, 4}, {3, 4}));
+    ed.tools.release(topEvent(ed.doc, {9, 4}, {9, 4}));
+    // A line on the floor (the brush steps along the path), then on the voxels drawn.
+    QVERIFY(ed.doc.grid().isOn({3, 4, 0}) && ed.doc.grid().isOn({9, 4, 0}));
+    for (int x = 3; x <= 9; ++x)
+        QVERIFY2(ed.doc.grid().isOn({x, 4, 0}), qPrintable(QStringLiteral("x %1").arg(x)));
+    QCOMPARE(ed.doc.undoStack()->count(), 1);
+    ed.tools.press(topEvent(ed.doc, {3, 4}, {3, 4}));
+    ed.tools.release(topEvent(ed.doc, {3, 4}, {3, 4}));
+    QVERIFY(ed.doc.grid().isOn({3, 4, 1})); // on top of the voxel now under the mouse
+    // Tools that act on voxels do nothing on the floor: Erase with a big brush next to them.
+    const std::uint64_t count = ed.doc.grid().voxelCount();
+    ed.state.setBrushSize(8);
+    EditTool *erase = ed.use("erase");
+    QVERIFY(!erase->aim(topEvent(ed.doc, {10, 5}, {10, 5})));
+    ed.tools.press(topEvent(ed.doc, {10, 5}, {10, 5})); // the brush would reach (6..9, 4, 0)
+    ed.tools.release(topEvent(ed.doc, {10, 5}, {10, 5}));
+    QCOMPARE(ed.doc.grid().voxelCount(), count);
+    // Outside the grid's box there is no floor.
+    QVERIFY(!topEvent(ed.doc, {20, 4}, {20, 4}).hit);
 }
 
 QTEST_MAIN(TestTools)

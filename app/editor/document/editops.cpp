@@ -1,6 +1,7 @@
 #include "document/editops.h"
 
 #include <glm/common.hpp>
+#include <glm/vector_relational.hpp>
 
 #include <algorithm>
 #include <array>
@@ -254,6 +255,27 @@ std::optional<FaceHit> castRay(const VoxelGrid &grid, const Ray &ray, const std:
         tMax[k] += tDelta[k];
     }
     return std::nullopt;
+}
+
+std::optional<FaceHit> castRayOrFloor(const VoxelGrid &grid, const Ray &ray, int upAxis, const std::unordered_set<std::uint64_t> *skip)
+{
+    if (auto hit = castRay(grid, ray, skip))
+        return hit;
+    const glm::ivec3 dims = grid.spec().dims;
+    if (!grid.spec().isValid() || upAxis < 0 || upAxis > 2 || !(ray.dir[upAxis] < -1e-9) || ray.origin[upAxis] <= 0.0)
+        return std::nullopt;
+    const double t = -ray.origin[upAxis] / ray.dir[upAxis];
+    if (t > ray.length)
+        return std::nullopt;
+    const glm::dvec3 p = ray.origin + ray.dir * t;
+    glm::ivec3 cell(glm::floor(p));
+    cell[upAxis] = 0;
+    if (glm::any(glm::lessThan(cell, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(cell, dims)))
+        return std::nullopt;
+    glm::ivec3 below = cell, up(0);
+    below[upAxis] = -1;
+    up[upAxis] = 1;
+    return FaceHit{below, up};
 }
 
 } // namespace voxsmith::edit

@@ -74,6 +74,12 @@ struct FaceHit
 /// ray misses every occupied voxel.
 std::optional<FaceHit> castRay(const VoxelGrid &grid, const Ray &ray, const std::unordered_set<std::uint64_t> *skip = nullptr);
 
+/// @brief castRay(), or where it finds nothing, the grid's floor: the face at 0 along
+/// @p upAxis, hit from above within the grid's box, as if by a voxel just below layer 0
+/// (outside the grid: `voxel + normal` is the cell on the floor). So a new grid, or the
+/// ground beside a model, can be drawn on in 3D.
+std::optional<FaceHit> castRayOrFloor(const VoxelGrid &grid, const Ray &ray, int upAxis, const std::unordered_set<std::uint64_t> *skip = nullptr);
+
 /// @brief Index of a voxel in 21 bits per axis, for hash sets of voxels.
 inline std::uint64_t key(const glm::ivec3 &p)
 {

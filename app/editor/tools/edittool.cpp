@@ -16,7 +16,9 @@ std::optional<glm::ivec3> EditTool::aimAt(const ToolEvent &e, bool emptySide)
 {
     if (!e.hit)
         return std::nullopt;
-    return emptySide ? e.hit->voxel + e.hit->normal : e.hit->voxel;
+    if (emptySide)
+        return e.hit->voxel + e.hit->normal;
+    return e.inSlice() || e.hitsVoxel() ? std::optional<glm::ivec3>(e.hit->voxel) : std::nullopt; // the floor has no voxel to act on
 }
 
 QString ToolInfo::menuText() const { return QCoreApplication::translate("Tools", name); }

@@ -36,7 +36,9 @@ struct ToolEvent
     int slice = 0;
     /// @brief In a slice view: the cell of the slice under the mouse, inside the grid or not.
     glm::ivec3 cell{0};
-    /// @brief In the 3D view: the occupied voxel under the mouse and the face the ray enters by.
+    /// @brief In the 3D view: the occupied voxel under the mouse and the face the ray enters
+    /// by; where there is none, the grid's floor (edit::castRayOrFloor(): a "voxel" just
+    /// below layer 0, so that `voxel + normal` is the cell on the floor).
     std::optional<edit::FaceHit> hit;
     /// @brief Widget positions: where the mouse is and where the last event had it.
     QPointF pos, lastPos;
@@ -46,6 +48,8 @@ struct ToolEvent
     Qt::KeyboardModifiers modifiers;
 
     bool inSlice() const { return view == View::Slice; }
+    /// @brief Whether hit is a voxel (not the floor).
+    bool hitsVoxel() const { return hit && hit->voxel.x >= 0 && hit->voxel.y >= 0 && hit->voxel.z >= 0; }
 };
 
 /// @brief What a tool asks the views to draw besides the voxels.
@@ -84,6 +88,8 @@ public:
 
     /// @brief Whether the left button applies the tool; false: it navigates the view (Select).
     virtual bool takesLeftButton() const { return true; }
+    /// @brief Whether the tool reads Shift with the left button in 3D (which otherwise pans).
+    virtual bool takesShift() const { return false; }
     /// @brief Whether the tool changes voxels (the 3D view then shows what it aims at).
     virtual bool editsVoxels() const { return true; }
     virtual Qt::CursorShape cursor() const { return Qt::CrossCursor; }

@@ -20,6 +20,7 @@ public:
     using Mode = EditorState::SelectMode;
 
     bool takesLeftButton() const override { return state()->selectMode() != Mode::Pick; }
+    bool takesShift() const override { return state()->selectMode() != Mode::Pick; } // Shift adds to the selection
     bool editsVoxels() const override { return false; }
     Qt::CursorShape cursor() const override { return state()->selectMode() == Mode::Pick ? Qt::ArrowCursor : Qt::CrossCursor; }
 

@@ -1060,7 +1060,9 @@ ToolEvent VolumeView::toolEvent(const QPoint &pos, const QPoint &last, QMouseEve
     t.view = ToolEvent::View::Volume;
     t.pos = pos;
     t.lastPos = last;
-    t.hit = pickFace(pos, m_tools->current()->passThrough());
+    // Where no voxel is under the mouse, the floor is (a new grid is drawn on from there).
+    const auto ray = m_document->hasGrid() ? rayAt(pos) : std::nullopt;
+    t.hit = ray ? edit::castRayOrFloor(m_document->grid(), *ray, m_document->upAxis(), m_tools->current()->passThrough()) : std::nullopt;
     t.rayAt = [this](QPointF p) { return rayAt(p); };
     t.button = e->button();
     t.modifiers = e->modifiers();
@@ -1071,8 +1073,10 @@ void VolumeView::mousePressEvent(QMouseEvent *e)
 {
     m_lastPos = m_pressPos = e->position().toPoint();
     m_button = e->button();
-    // With a tool, the left button applies it; Alt orbits and Shift pans with it as before.
-    if (e->button() == Qt::LeftButton && m_tools->current()->takesLeftButton() && !(e->modifiers() & (Qt::AltModifier | Qt::ShiftModifier))) {
+    // With a tool, the left button applies it; Alt orbits and Shift pans with it as before
+    // (but for a tool that reads Shift: a selection's Shift adds).
+    const Qt::KeyboardModifiers navigate = m_tools->current()->takesShift() ? Qt::AltModifier : (Qt::AltModifier | Qt::ShiftModifier);
+    if (e->button() == Qt::LeftButton && m_tools->current()->takesLeftButton() && !(e->modifiers() & navigate)) {
         m_button = Qt::NoButton; // the left button applies the tool instead of orbiting
         m_tooling = true;
         m_tools->press(toolEvent(m_pressPos, m_pressPos, e));
@@ -1109,7 +1113,7 @@ void VolumeView::mouseMoveEvent(QMouseEvent *e)
     m_document->setHovered(v);
     m_settingHover = false;
     m_hoverIsMine = v.has_value();
-    Q_EMIT voxelHovered(t.hit ? t.hit->voxel : glm::ivec3(0), t.hit.has_value());
+    Q_EMIT voxelHovered(t.hitsVoxel() ? t.hit->voxel : glm::ivec3(0), t.hitsVoxel());
 }
 
 void VolumeView::mouseReleaseEvent(QMouseEvent *e)
