@@ -23,6 +23,7 @@
 #include <openvdb/openvdb.h>
 
 #include <QAction>
+#include <QUndoView>
 #include <QMimeData>
 #include <QClipboard>
 #include <QDir>
@@ -1120,8 +1121,11 @@ void TestMainWindow::toolOptionsFollowTheTool()
     QCOMPARE(w.findChildren<QSpinBox *>(QStringLiteral("BrushSize")).size(), 1);
     // The options and the state follow each other.
     auto *size = w.findChild<QSpinBox *>(QStringLiteral("BrushSize"));
+    w.editorState()->setBrushSize(1);
+    QCOMPARE(size->text(), QStringLiteral("1 voxel")); // counts read right
     w.editorState()->setBrushSize(7);
     QCOMPARE(size->value(), 7);
+    QCOMPARE(size->text(), QStringLiteral("7 voxels"));
     size->setValue(12);
     QCOMPARE(w.editorState()->brushSize(), 12);
     auto *mode = w.findChild<QComboBox *>(QStringLiteral("BoxMode"));
@@ -1170,6 +1174,18 @@ void TestMainWindow::toolsHaveShortcutsAndUndoIsNamed()
     QTest::mouseClick(model->viewport(), Qt::LeftButton, {}, model->visualItemRect(model->item(2)).center());
     QCOMPARE(w.editorState()->colour(), (Rgba8{std::uint8_t(first.red()), std::uint8_t(first.green()), std::uint8_t(first.blue()), 255}));
     QCOMPARE(w.paletteDock()->recentColours()->count(), 1);
+    // A model colour's context menu replaces it in the model with the current colour.
+    const Rgba8 from{std::uint8_t(first.red()), std::uint8_t(first.green()), std::uint8_t(first.blue()), 255};
+    const std::uint64_t ofIt = w.document()->withColour(from, PaletteDock::SwatchTolerance).count();
+    QVERIFY(ofIt > 0);
+    const Rgba8 to{3, 250, 250, 255};
+    w.editorState()->setColour(to);
+    QCOMPARE(model->currentItem(), model->item(2));
+    QVERIFY(model->actions().contains(w.paletteDock()->replaceWithCurrentAction()));
+    w.paletteDock()->replaceWithCurrentAction()->trigger();
+    QCOMPARE(w.document()->withColour(from, PaletteDock::SwatchTolerance).count(), std::uint64_t(0));
+    QCOMPARE(w.document()->withColour(to, 0).count(), ofIt);
+    QCOMPARE(w.document()->undoStack()->undoText(), QStringLiteral("Replace Colour"));
 }
 
 void TestMainWindow::voxelizingAgainAsksFirst()
@@ -1400,6 +1416,7 @@ void TestMainWindow::savedDocumentReopensExactly()
     MainWindow w;
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.voxelizeDock()->backend()->setCurrentIndex(w.voxelizeDock()->backend()->findData(int(Backend::Auto)));
     w.files()->openFile(dir + QStringLiteral("/duck.vdb"));
     waitIdle(w);
     QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
@@ -1411,6 +1428,7 @@ void TestMainWindow::savedDocumentReopensExactly()
     QCOMPARE(w.editorState()->recentColours(), recent);
     QCOMPARE(w.voxelizeDock()->resolution()->value(), 48);
     QCOMPARE(w.voxelizeDock()->raster()->currentData().toInt(), int(RasterMode::Software));
+    QCOMPARE(int(w.voxelizeDock()->options().backend), int(Backend::Auto)); // the user's, not the file's "gpu"
     QVERIFY(w.document()->mesh());
     QVERIFY(!w.document()->grid().metadata().contains(QStringLiteral("voxsmith_document"))); // an export is no document
     // The file is an OpenVDB file like any other to other programs.
@@ -1520,6 +1538,9 @@ void TestMainWindow::recoveryAfterAKill()
     QVERIFY(w.document()->hasEdits());
     QVERIFY2(w.windowTitle().startsWith(QLatin1String("duck.dae")), qPrintable(w.windowTitle()));
     QVERIFY(w.document()->filePath().isEmpty()); // it was never saved
+    // The Undo History says why it is empty.
+    auto *history = w.findChild<QUndoView *>(QStringLiteral("UndoHistory"));
+    QVERIFY(history && history->emptyLabel().contains(QLatin1String("restored after a crash")));
     // The orphan is gone: this instance keeps the recovery copy from now on.
     QVERIFY(w.files()->autosaver()->orphans().empty());
     QVERIFY(QDir(folder).entryList({QStringLiteral("*.vdb")}, QDir::Files).isEmpty());
@@ -1941,12 +1962,27 @@ void TestMainWindow::slicesTakeKeysWithoutAClick()
     // The header's voxel follows the slice: the hovered voxel is in the new slice.
     QVERIFY(w.document()->hovered());
     QCOMPARE((*w.document()->hovered())[2], before + 1);
-    // Not while typing in a number field.
-    w.voxelizeDock()->resolution()->setFocus();
+    // After typing in a number field, Enter gives the keys back to the view that had them,
+    // and so does the mouse coming back into a view: Ctrl+Z and the tools' keys work again.
+    w.activateWindow(); // shortcuts (Ctrl+Z) go to the active window
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    QSpinBox *resolution = w.voxelizeDock()->resolution();
+    resolution->setFocus();
+    QTest::keyClick(resolution, Qt::Key_A, Qt::ControlModifier);
+    QTest::keyClicks(resolution, QStringLiteral("100"));
+    QCOMPARE(w.focusWidget(), resolution);
+    QTest::keyClick(resolution, Qt::Key_Return);
+    QCOMPARE(resolution->value(), 100);
+    QCOMPARE(w.focusWidget(), slice);
+    resolution->setFocus();
     moveTo(w.volumeView(), QPoint(10, 10));
     moveTo(slice, QPoint(slice->width() / 2, slice->height() / 2));
-    QTest::qWait(50);
-    QCOMPARE(w.focusWidget(), w.voxelizeDock()->resolution());
+    QTRY_COMPARE(w.focusWidget(), slice);
+    w.document()->eraseBox({0, 0, 0}, {200, 200, 200});
+    QTest::keyClick(w.focusWidget(), Qt::Key_Z, Qt::ControlModifier);
+    QVERIFY(!w.document()->hasEdits());
+    QTest::keyClick(w.focusWidget(), Qt::Key_P); // the Pencil's key
+    QCOMPARE(w.editorState()->tool(), QStringLiteral("pencil"));
 }
 
 namespace {

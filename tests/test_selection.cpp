@@ -75,6 +75,7 @@ private Q_SLOTS:
     void copyThenPasteInPlaceChangesNothing();
     void pasteBetweenDocumentsOfOtherSizes();
     void pasteRefusesWhatIsNotACopy();
+    void replacingAColourRecoloursItsVoxels();
 };
 
 void TestSelection::maskSetOperations()
@@ -386,6 +387,22 @@ void TestSelection::pasteRefusesWhatIsNotACopy()
         QVERIFY(r.error().message.contains(QLatin1String("no voxels copied")));
     }
     QCOMPARE(doc.undoStack()->count(), 1);
+}
+
+void TestSelection::replacingAColourRecoloursItsVoxels()
+{
+    Document doc;
+    lShape(doc);
+    const Rgba8 grey{90, 90, 90, 255};
+    // Red and a shade of it within the tolerance go; green and blue stay.
+    doc.paintVoxels({{9, 3, 4}}, Rgba8{250, 4, 3, 255});
+    QCOMPARE(doc.replaceColour(Rgba8{255, 0, 0, 255}, 8, grey), std::size_t(8));
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Replace Colour"));
+    QCOMPARE(doc.withColour(grey, 0).count(), std::uint64_t(8));
+    QCOMPARE(doc.withColour(Rgba8{0, 255, 0, 255}, 0).count(), std::uint64_t(5));
+    doc.undoStack()->undo();
+    QCOMPARE(doc.withColour(Rgba8{255, 0, 0, 255}, 0).count(), std::uint64_t(7));
+    QCOMPARE(doc.replaceColour(Rgba8{1, 2, 3, 255}, 0, grey), std::size_t(0)); // no voxel of it: no step
 }
 
 QTEST_MAIN(TestSelection)

@@ -312,7 +312,11 @@ void DocumentActions::openVdb(const QString &abs, bool recovered)
                 m_document->setUpAxis(modelUpAxis(grid));
                 if (document) {
                     m_document->restoreState(grid, *m_state, m_dock->options());
-                    m_dock->setOptions(m_document->voxelizeOptions()); // for Voxelize Again
+                    // For Voxelize Again; the backend stays the user's: the file records the
+                    // one that ran ("cpu" for Automatic here), a machine's choice, not the document's.
+                    VoxelizeOptions shown = m_document->voxelizeOptions();
+                    shown.backend = m_dock->options().backend;
+                    m_dock->setOptions(shown);
                 } else {
                     m_document->setOrigin(QString());
                 }
@@ -330,6 +334,7 @@ void DocumentActions::openVdb(const QString &abs, bool recovered)
                     m_document->markUnsaved();
                     Autosaver::remove(abs); // from now on this instance keeps the recovery copy
                     m_autosaveNeeded = true;
+                    Q_EMIT restoredFromRecovery();
                 } else {
                     Q_EMIT fileUsed(abs);
                 }

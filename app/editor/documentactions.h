@@ -131,6 +131,8 @@ Q_SIGNALS:
     void fileUsed(const QString &path);
     /// @brief A passing message for the status bar, for @p milliseconds.
     void message(const QString &text, int milliseconds);
+    /// @brief A recovery copy was restored: its undo steps were not kept.
+    void restoredFromRecovery();
 
 private:
     /// @brief Opens a .vdb: asks which grid where several could give the voxels, restores a

@@ -157,6 +157,84 @@ void measureBoxAndFill(MainWindow *w)
     std::printf("box add: %zu voxels in %.1f ms; flood fill paint: %zu voxels in %.1f ms (to current view data)\n", added, boxMs, filled, fillMs);
 }
 
+/// 4. The selection at the model's size: Select All then a move by one voxel, copy and paste
+///    of about a million voxels, a quarter turn of the whole model, the magic wand over the
+///    whole connected surface; each until every view's data is up to date.
+void measureSelection(MainWindow *w)
+{
+    Document *doc = w->document();
+    const VoxelGrid &grid = doc->grid();
+    QElapsedTimer t;
+    t.start();
+    doc->selectAll();
+    syncViews(w);
+    const double selectAll = msSince(t);
+    const std::uint64_t all = doc->selectedCells().count();
+    // The move a key makes, up by one. A voxelized model fills its grid along the longest
+    // axis, so a move of all of it would leave the grid (refused): the top layer's voxels
+    // are taken out of the selection first (they are overwritten by the move).
+    const int up = doc->upAxis();
+    const glm::ivec3 dims = grid.spec().dims;
+    if (doc->selectedCells().bounds()->second[up] + 1 >= dims[up]) {
+        glm::ivec3 lo(0), hi = dims - 1;
+        lo[up] = dims[up] - 1;
+        VoxelMask topLayer;
+        topLayer.insertBox(lo, hi);
+        doc->changeSelection(topLayer, Document::SelectOp::Subtract, QStringLiteral("Select"));
+    }
+    glm::ivec3 step(0);
+    step[up] = 1;
+    t.restart();
+    const bool moved = doc->moveSelection(step).ok();
+    const double moveDocument = msSince(t);
+    syncViews(w);
+    QApplication::processEvents();
+    const double move = msSince(t);
+    std::printf("select all: %llu voxels in %.0f ms; move %llu of them up by one voxel%s: %.0f ms to current view data (the document's step %.0f ms)\n",
+                static_cast<unsigned long long>(all), selectAll, static_cast<unsigned long long>(doc->selectedCells().count()),
+                moved ? "" : " (refused)", move, moveDocument);
+    doc->undoStack()->undo();
+    // About a million voxels: the lowest layers along Z that hold that many.
+    std::vector<std::uint64_t> perLayer(std::size_t(grid.spec().dims.z), 0);
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { ++perLayer[std::size_t(p.z)]; });
+    int top = 0;
+    for (std::uint64_t n = 0; top < int(perLayer.size()) && n + perLayer[std::size_t(top)] <= 1000000; ++top)
+        n += perLayer[std::size_t(top)];
+    doc->changeSelection(doc->occupiedInBox(glm::ivec3(0), glm::ivec3(grid.spec().dims.x - 1, grid.spec().dims.y - 1, std::max(0, top - 1))),
+                         Document::SelectOp::Replace, QStringLiteral("Select"));
+    const std::uint64_t part = doc->selectedCells().count();
+    t.restart();
+    const QByteArray copied = doc->copySelection();
+    const double copy = msSince(t);
+    doc->deleteSelection();
+    syncViews(w);
+    t.restart();
+    const std::size_t pasted = doc->paste(copied).value();
+    const double pasteDocument = msSince(t);
+    syncViews(w);
+    const double paste = msSince(t);
+    std::printf("copy %llu voxels: %.0f ms; paste them: %zu voxels in %.0f ms to current view data (the document's step %.0f ms)\n",
+                static_cast<unsigned long long>(part), copy, pasted, paste, pasteDocument);
+    doc->selectNone();
+    t.restart();
+    doc->turn(2, 1);
+    const double turnDocument = msSince(t);
+    syncViews(w);
+    const double turn = msSince(t);
+    doc->undoStack()->undo();
+    syncViews(w);
+    std::optional<glm::ivec3> seed;
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (!seed) seed = p; });
+    t.restart();
+    doc->changeSelection(doc->connectedTo(*seed, edit::FloodOptions{26, -1, -1}), Document::SelectOp::Replace, QStringLiteral("Magic Wand"));
+    const double wandDocument = msSince(t);
+    syncViews(w);
+    const double wand = msSince(t);
+    std::printf("turn the whole model 90 degrees: %.0f ms to current view data (the document's step %.0f ms); magic wand (26 neighbours, any "
+                "colour): %llu voxels in %.0f ms to current view data (the document's step %.0f ms)\n",
+                turn, turnDocument, static_cast<unsigned long long>(doc->selectedCells().count()), wand, wandDocument);
+}
+
 } // namespace
 
 void measureEdits(MainWindow *w)
@@ -177,6 +255,8 @@ void measureEdits(MainWindow *w)
     syncViews(w);
     measurePencilStroke(w, startIndex);
     measureBoxAndFill(w);
+    doc->undoStack()->setIndex(startIndex);
+    measureSelection(w);
     doc->undoStack()->setIndex(startIndex);
     QApplication::processEvents();
 }

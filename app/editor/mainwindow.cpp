@@ -119,10 +119,24 @@ MainWindow::MainWindow(QWidget *parent)
 
     connect(m_files, &DocumentActions::busyChanged, this, [this](bool busy) { setFileActionsEnabled(!busy); });
     connect(m_files, &DocumentActions::fileUsed, this, &MainWindow::addRecent);
+    connect(m_files, &DocumentActions::restoredFromRecovery, this, [this] {
+        // The steps before the crash are gone with the instance that made them: say so.
+        if (auto *view = findChild<QUndoView *>(QStringLiteral("UndoHistory")))
+            view->setEmptyLabel(tr("<restored after a crash: the earlier steps are not kept>"));
+    });
     connect(m_files, &DocumentActions::message, statusBar(), &QStatusBar::showMessage);
     connect(m_files, &DocumentActions::taskFinished, this, [this] {
         updateStatus();
         Q_EMIT taskFinished();
+    });
+    // Enter in the resolution field gives the keys back to the view that had them.
+    connect(qApp, &QApplication::focusChanged, this, [this](QWidget *, QWidget *now) {
+        if (now && (qobject_cast<SliceView *>(now) || now == m_volume || m_volume->isAncestorOf(now)))
+            m_lastView = now;
+    });
+    connect(m_voxelizeDock->resolution(), &QSpinBox::editingFinished, this, [this] {
+        if (focusWidget() == m_voxelizeDock->resolution()) // Enter, not the focus leaving
+            (m_lastView ? m_lastView.data() : m_slices[2]->view())->setFocus(Qt::OtherFocusReason);
     });
     probeGpu();
     // The views start with the keys, not the first spin box of a dock.
@@ -149,7 +163,12 @@ void MainWindow::createDocks()
     history->setObjectName(QStringLiteral("UndoHistoryDock"));
     auto *undoView = new QUndoView(m_document->undoStack(), history);
     undoView->setEmptyLabel(tr("<start>")); // as voxelized or opened
+    undoView->setObjectName(QStringLiteral("UndoHistory"));
     history->setWidget(undoView);
+    connect(m_document, &Document::changed, undoView, [undoView](Document::Change c) {
+        if (c == Document::Change::Mesh || c == Document::Change::Grid)
+            undoView->setEmptyLabel(tr("<start>"));
+    });
     addDockWidget(Qt::LeftDockWidgetArea, history);
 }
 

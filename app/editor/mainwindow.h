@@ -5,6 +5,7 @@
 #include "gl/glcapabilities.h"
 
 #include <QMainWindow>
+#include <QPointer>
 
 #include <functional>
 #include <optional>
@@ -129,6 +130,7 @@ private:
     QAction *m_new = nullptr, *m_save = nullptr, *m_saveAs = nullptr;
     QMenu *m_recentMenu = nullptr;
     QLabel *m_statusLabel = nullptr, *m_rendererLabel = nullptr;
+    QPointer<QWidget> m_lastView; // the view that last had the keys
     std::optional<GLCapabilities> m_gpu;
     QString m_gpuProblem;
 };

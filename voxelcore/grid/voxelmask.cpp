@@ -30,18 +30,31 @@ int VoxelMask::popcount(const Bits &b)
     return n;
 }
 
+VoxelMask::Bits *VoxelMask::block(const Key &key, bool make) const
+{
+    if (m_cache.bits && m_cache.key == key)
+        return m_cache.bits;
+    auto &blocks = const_cast<std::map<Key, Bits> &>(m_blocks);
+    auto it = make ? blocks.try_emplace(key, Bits{}).first : blocks.find(key);
+    if (it == blocks.end())
+        return nullptr;
+    m_cache.key = key;
+    m_cache.bits = &it->second;
+    return m_cache.bits;
+}
+
 bool VoxelMask::contains(const glm::ivec3 &cell) const
 {
-    const auto it = m_blocks.find(keyOf(cell));
-    if (it == m_blocks.end())
+    const Bits *bits = block(keyOf(cell), false);
+    if (!bits)
         return false;
     const int b = bitOf(cell);
-    return (it->second[std::size_t(b >> 6)] >> (b & 63)) & 1u;
+    return ((*bits)[std::size_t(b >> 6)] >> (b & 63)) & 1u;
 }
 
 void VoxelMask::insert(const glm::ivec3 &cell)
 {
-    Bits &bits = m_blocks.try_emplace(keyOf(cell), Bits{}).first->second;
+    Bits &bits = *block(keyOf(cell), true);
     const int b = bitOf(cell);
     std::uint64_t &w = bits[std::size_t(b >> 6)];
     const std::uint64_t bit = std::uint64_t(1) << (b & 63);
@@ -62,13 +75,16 @@ void VoxelMask::erase(const glm::ivec3 &cell)
     if (w & bit) {
         w &= ~bit;
         --m_count;
-        if (popcount(it->second) == 0)
+        if (popcount(it->second) == 0) {
+            m_cache.bits = nullptr;
             m_blocks.erase(it);
+        }
     }
 }
 
 void VoxelMask::clear()
 {
+    m_cache.bits = nullptr;
     m_blocks.clear();
     m_count = 0;
 }
@@ -95,6 +111,7 @@ void VoxelMask::unite(const VoxelMask &other)
 
 void VoxelMask::subtract(const VoxelMask &other)
 {
+    m_cache.bits = nullptr;
     for (const auto &[key, bits] : other.m_blocks) {
         const auto it = m_blocks.find(key);
         if (it == m_blocks.end())
@@ -111,6 +128,7 @@ void VoxelMask::subtract(const VoxelMask &other)
 
 void VoxelMask::intersect(const VoxelMask &other)
 {
+    m_cache.bits = nullptr;
     for (auto it = m_blocks.begin(); it != m_blocks.end();) {
         const auto o = other.m_blocks.find(it->first);
         m_count -= std::uint64_t(popcount(it->second));

@@ -90,8 +90,25 @@ private:
     static int bitOf(const glm::ivec3 &cell);
     static int popcount(const Bits &b);
 
+    /// The block reached last (cells come in runs of one block): a copy starts without it.
+    struct Cache
+    {
+        Key key;
+        Bits *bits = nullptr;
+        Cache() = default;
+        Cache(const Cache &) {}
+        Cache &operator=(const Cache &)
+        {
+            bits = nullptr;
+            return *this;
+        }
+    };
+    /// The block of @p key, made when @p make, else null where there is none.
+    Bits *block(const Key &key, bool make) const;
+
     std::map<Key, Bits> m_blocks;
     std::uint64_t m_count = 0;
+    mutable Cache m_cache;
 };
 
 } // namespace voxsmith

@@ -1,7 +1,10 @@
 #include "docks/palettedock.h"
 
+#include "counttext.h"
+
 #include "document/editops.h"
 
+#include <QAction>
 #include <QColorDialog>
 #include <QLabel>
 #include <QListWidget>
@@ -73,6 +76,27 @@ PaletteDock::PaletteDock(Document *document, EditorState *state, QWidget *parent
         connect(list, &QListWidget::itemClicked, this, [this](QListWidgetItem *item) {
             m_state->setColour(toRgba8(item->data(Qt::UserRole).value<QColor>()));
         });
+    // A model colour's commands: the voxels of that colour take another.
+    m_replaceWithCurrent = new QAction(tr("Replace with the Current Colour"), this);
+    m_replaceWithCurrent->setObjectName(QStringLiteral("ReplaceWithCurrentColour"));
+    connect(m_replaceWithCurrent, &QAction::triggered, this, [this] {
+        if (const auto from = chosenSwatch())
+            m_document->replaceColour(*from, SwatchTolerance, m_state->colour());
+    });
+    m_editColour = new QAction(tr("Edit Colour..."), this);
+    m_editColour->setObjectName(QStringLiteral("EditModelColour"));
+    connect(m_editColour, &QAction::triggered, this, [this] {
+        const auto from = chosenSwatch();
+        if (!from)
+            return;
+        const QColor c = QColorDialog::getColor(toQColor(*from), this, tr("Replace a Model Colour"));
+        if (c.isValid())
+            m_document->replaceColour(*from, SwatchTolerance, toRgba8(c));
+    });
+    m_model->setContextMenuPolicy(Qt::ActionsContextMenu);
+    m_model->addActions({m_replaceWithCurrent, m_editColour});
+    m_model->setToolTip(tr("Click a colour to draw with it; right-click to replace it in the model with another"));
+    connect(m_model, &QListWidget::itemDoubleClicked, m_editColour, &QAction::trigger);
     connect(state, &EditorState::changed, this, &PaletteDock::refreshState);
     // Edits change the model's colours; reading them waits until the user pauses.
     m_refresh.setSingleShot(true);
@@ -105,8 +129,16 @@ void PaletteDock::refreshModelColours()
     if (!m_document->hasGrid() || !m_document->grid().hasColour())
         return;
     for (const edit::PaletteEntry &e : edit::palette(m_document->grid(), MaxModelColours))
-        addSwatch(m_model, e.colour, tr("RGB %1, %2, %3: %n voxels", nullptr, int(std::min<std::uint64_t>(e.count, 0x7fffffff)))
-                                         .arg(e.colour.r).arg(e.colour.g).arg(e.colour.b));
+        addSwatch(m_model, e.colour, tr("RGB %1, %2, %3: %4").arg(e.colour.r).arg(e.colour.g).arg(e.colour.b)
+                                         .arg(countText(e.count, tr("voxel"), tr("voxels"))));
+}
+
+std::optional<Rgba8> PaletteDock::chosenSwatch() const
+{
+    const QListWidgetItem *item = m_model->currentItem();
+    if (!item)
+        return std::nullopt;
+    return toRgba8(item->data(Qt::UserRole).value<QColor>());
 }
 
 void PaletteDock::chooseColour()

@@ -148,6 +148,9 @@ public:
     std::size_t floodFill(const glm::ivec3 &seed, const edit::FloodOptions &options, Mode mode, Rgba8 colour);
     /// @brief Turns one voxel off ("Delete Voxel").
     std::size_t deleteVoxel(const glm::ivec3 &voxel);
+    /// @brief Recolours every voxel whose colour is within @p tolerance per channel of
+    /// @p from with @p to ("Replace Colour"): what editing a swatch of the model's colours does.
+    std::size_t replaceColour(Rgba8 from, int tolerance, Rgba8 to);
     /// @}
 
     /// @name The selection: a set of cells (selectedCells()) that the operations below act

@@ -141,6 +141,11 @@ std::size_t Document::fillSelection(Rgba8 colour)
     return n;
 }
 
+std::size_t Document::replaceColour(Rgba8 from, int tolerance, Rgba8 to)
+{
+    return edit(Mode::Paint, withColour(from, tolerance).cells(), to, tr("Replace Colour"), true);
+}
+
 std::size_t Document::paintSelection(Rgba8 colour) { return edit(Mode::Paint, m_cells.cells(), colour, tr("Paint Selection"), true); }
 
 std::size_t Document::hollowSelection()
@@ -188,29 +193,29 @@ Result<void> Document::remapSelection(const Map &map, const QString &name)
         return makeError(Error::Kind::Input, tr("The selection would leave the grid; nothing was changed."));
     if (m_cells.count() > MaxEditedVoxels)
         return makeError(Error::Kind::Limit, tr("The selection is too big to %1 (more than %2 cells).").arg(name.toLower()).arg(MaxEditedVoxels));
-    std::vector<VoxelChange> changes;
-    std::unordered_map<std::uint64_t, std::size_t> at; // voxel -> its change
+    // The map is one to one: each selected voxel lands on its new cell (over what is there,
+    // whose state before is the grid's now), and each cell it left that no voxel lands on is
+    // cleared. Empty selected cells move no voxel and clear nothing.
     VoxelGrid::Accessor acc = m_grid.accessor();
-    auto change = [&](const glm::ivec3 &p) -> VoxelChange & {
-        auto [it, fresh] = at.try_emplace(edit::key(p), changes.size());
-        if (fresh) {
-            const VoxelAttributes *a = acc.find(p);
-            changes.push_back({p, a ? std::optional<VoxelAttributes>(*a) : std::nullopt, a ? std::optional<VoxelAttributes>(*a) : std::nullopt});
-        }
-        return changes[it->second];
-    };
-    std::vector<std::pair<glm::ivec3, VoxelAttributes>> moved;
+    VoxelMask landed;
     m_cells.forEach([&](const glm::ivec3 &p) {
-        if (const VoxelAttributes *a = acc.find(p))
-            moved.emplace_back(p, *a);
+        if (acc.find(p))
+            landed.insert(map.cell(p));
     });
-    for (const auto &[p, a] : moved)
-        change(p).after.reset();
-    for (const auto &[p, a] : moved) {
-        VoxelAttributes b = a;
-        b.normal = map.normal(a.normal);
-        change(map.cell(p)).after = b;
-    }
+    std::vector<VoxelChange> changes;
+    changes.reserve(std::size_t(2 * landed.count()));
+    m_cells.forEach([&](const glm::ivec3 &p) {
+        const VoxelAttributes *a = acc.find(p);
+        if (!a)
+            return;
+        if (!landed.contains(p))
+            changes.push_back({p, *a, std::nullopt});
+        VoxelAttributes b = *a;
+        b.normal = map.normal(a->normal);
+        const glm::ivec3 q = map.cell(p);
+        const VoxelAttributes *there = acc.find(q);
+        changes.push_back({q, there ? std::optional<VoxelAttributes>(*there) : std::nullopt, b});
+    });
     std::erase_if(changes, [](const VoxelChange &c) { return c.before == c.after; });
     pushVoxelsAndSelection(std::move(changes), std::move(after), name);
     return {};

@@ -83,7 +83,7 @@ public:
                 bar.modeBox(QStringLiteral("BoxMode"), true, [s] { return s->boxMode(); }, [s](EditorState::Mode m) { s->setBoxMode(m); }),
                 bar.label(tr(" Depth ")),
                 bar.spinBox(QStringLiteral("BoxDepth"), 1, 4096, tr(" layers"), tr("Layers a box dragged in a slice covers, from the slice upwards"),
-                            [s] { return s->boxDepth(); }, [s](int n) { s->setBoxDepth(n); })};
+                            [s] { return s->boxDepth(); }, [s](int n) { s->setBoxDepth(n); }, QString(), tr(" layer"))};
     }
 
 private:

@@ -123,7 +123,7 @@ QList<QAction *> BrushTool::options(ToolOptionsBar &bar)
         QList<QAction *> items;
         items << bar.label(tr(" Brush "));
         items << bar.spinBox(QStringLiteral("BrushSize"), 1, EditorState::MaxBrush, tr(" voxels"), tr("Brush size ([ and ] change it)"),
-                             [s] { return s->brushSize(); }, [s](int n) { s->setBrushSize(n); });
+                             [s] { return s->brushSize(); }, [s](int n) { s->setBrushSize(n); }, QString(), tr(" voxel"));
         items << bar.comboBox(QStringLiteral("BrushShape"), {{tr("Cube"), int(EditorState::Shape::Cube)}, {tr("Sphere"), int(EditorState::Shape::Sphere)}},
                               tr("Brush shape; in a slice it is a square or a disc"), [s] { return int(s->brushShape()); },
                               [s](int v) { s->setBrushShape(EditorState::Shape(v)); });

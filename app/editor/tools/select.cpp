@@ -108,7 +108,7 @@ public:
                              [s] { return int(s->selectMode()); }, [s](int m) { s->setSelectMode(Mode(m)); }),
                 bar.label(tr(" Depth ")),
                 bar.spinBox(QStringLiteral("SelectDepth"), 1, 4096, tr(" layers"), tr("Layers a box dragged in a slice covers, from the slice upwards"),
-                            [s] { return s->boxDepth(); }, [s](int n) { s->setBoxDepth(n); }),
+                            [s] { return s->boxDepth(); }, [s](int n) { s->setBoxDepth(n); }, QString(), tr(" layer")),
                 bar.comboBox(QStringLiteral("SelectConnectivity"), {{tr("Faces (6)"), 6}, {tr("Faces, edges, corners (26)"), 26}},
                              tr("Which neighbours the magic wand spreads to"), [s] { return s->selectConnectivity(); },
                              [s](int n) { s->setSelectConnectivity(n); }),

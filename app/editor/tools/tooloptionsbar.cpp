@@ -36,19 +36,24 @@ void ToolOptionsBar::follow(const std::function<void()> &sync)
 QAction *ToolOptionsBar::label(const QString &text) { return addWidget(new QLabel(text, this)); }
 
 QAction *ToolOptionsBar::spinBox(const QString &objectName, int lo, int hi, const QString &suffix, const QString &tip,
-                                 const std::function<int()> &get, const std::function<void(int)> &set, const QString &special)
+                                 const std::function<int()> &get, const std::function<void(int)> &set, const QString &special,
+                                 const QString &suffixOne)
 {
     auto *box = new QSpinBox(this);
     box->setObjectName(objectName);
     box->setRange(lo, hi);
     box->setSuffix(suffix);
+    // "1 voxel", "2 voxels"
+    auto fit = [box, suffix, suffixOne](int n) { box->setSuffix(n == 1 && !suffixOne.isEmpty() ? suffixOne : suffix); };
+    connect(box, &QSpinBox::valueChanged, box, fit);
     box->setToolTip(tip);
     if (!special.isEmpty())
         box->setSpecialValueText(special);
     connect(box, &QSpinBox::valueChanged, this, set);
-    follow([box, get] {
+    follow([box, get, fit] {
         const QSignalBlocker block(box);
         box->setValue(get());
+        fit(box->value());
     });
     return addWidget(box);
 }

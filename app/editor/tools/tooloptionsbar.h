@@ -31,8 +31,10 @@ public:
     /// back on every change) and returns its action.
     /// @{
     QAction *label(const QString &text);
+    /// @brief A spin box whose @p suffix reads @p suffixOne at 1 when given (" voxel", " voxels").
     QAction *spinBox(const QString &objectName, int lo, int hi, const QString &suffix, const QString &tip,
-                     const std::function<int()> &get, const std::function<void(int)> &set, const QString &special = QString());
+                     const std::function<int()> &get, const std::function<void(int)> &set, const QString &special = QString(),
+                     const QString &suffixOne = QString());
     /// @brief A combo box of (text, value) items.
     QAction *comboBox(const QString &objectName, const QList<std::pair<QString, int>> &items, const QString &tip,
                       const std::function<int()> &get, const std::function<void(int)> &set);

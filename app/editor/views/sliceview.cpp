@@ -378,6 +378,11 @@ void SliceView::paintEvent(QPaintEvent *)
     paintSelection(p);
     paintMarks(p);
     paintCaption(p);
+    if (hasFocus()) { // the keys go here: say so
+        p.setPen(QPen(palette().color(QPalette::Highlight), 2));
+        p.setBrush(Qt::NoBrush);
+        p.drawRect(QRectF(rect()).adjusted(1, 1, -1, -1));
+    }
 }
 
 void SliceView::paintSelection(QPainter &p)

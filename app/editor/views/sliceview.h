@@ -81,6 +81,8 @@ protected:
     void resizeEvent(QResizeEvent *) override;
     void leaveEvent(QEvent *) override;
     void enterEvent(QEnterEvent *) override;
+    void focusInEvent(QFocusEvent *) override { update(); } // the focus frame
+    void focusOutEvent(QFocusEvent *) override { update(); }
 
 private:
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
