@@ -785,6 +785,13 @@ void TestMainWindow::selectionThroughMenusKeysAndMouse()
     w.findChild<QAction *>(QStringLiteral("TurnZAction"))->trigger();
     QCOMPARE(doc->grid().spec().dims, glm::ivec3(dims.y, dims.x, dims.z));
     QCOMPARE(doc->grid().voxelCount(), before);
+    // Model > Crop to Selection: the grid shrinks to the selection's box.
+    doc->changeSelection(doc->occupiedInBox(glm::ivec3(2), glm::ivec3(40)), Document::SelectOp::Replace, QStringLiteral("Select"));
+    const auto kept = doc->selectedCells().bounds();
+    QVERIFY(kept);
+    w.findChild<QAction *>(QStringLiteral("CropAction"))->trigger();
+    QCOMPARE(doc->grid().spec().dims, kept->second - kept->first + 1);
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Crop"));
     // Paste with nothing of ours on the clipboard says so.
     QApplication::clipboard()->setText(QStringLiteral("not voxels"));
     w.findChild<QAction *>(QStringLiteral("PasteAction"))->trigger();

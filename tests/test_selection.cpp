@@ -76,6 +76,7 @@ private Q_SLOTS:
     void pasteBetweenDocumentsOfOtherSizes();
     void pasteRefusesWhatIsNotACopy();
     void replacingAColourRecoloursItsVoxels();
+    void cropAndResizeTheCanvas();
 };
 
 void TestSelection::maskSetOperations()
@@ -403,6 +404,35 @@ void TestSelection::replacingAColourRecoloursItsVoxels()
     doc.undoStack()->undo();
     QCOMPARE(doc.withColour(Rgba8{255, 0, 0, 255}, 0).count(), std::uint64_t(7));
     QCOMPARE(doc.replaceColour(Rgba8{1, 2, 3, 255}, 0, grey), std::size_t(0)); // no voxel of it: no step
+}
+
+void TestSelection::cropAndResizeTheCanvas()
+{
+    Document doc;
+    lShape(doc); // 20 x 16 x 12, voxel size 1 at the origin
+    const auto start = voxelsOf(doc.grid());
+    QVERIFY(!doc.cropToSelection()); // nothing selected
+    // Crop to the red bar: a 8 x 1 x 1 grid whose voxels stay where they were in the model.
+    doc.changeSelection(doc.connectedTo({5, 3, 4}, {6, 0, -1}), Document::SelectOp::Replace, QStringLiteral("Select"));
+    QVERIFY(doc.cropToSelection().ok());
+    QCOMPARE(doc.grid().spec().dims, glm::ivec3(8, 1, 1));
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(8));
+    QCOMPARE(doc.grid().spec().origin, glm::dvec3(2.0, 3.0, 4.0));
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Crop"));
+    doc.undoStack()->undo();
+    QCOMPARE(doc.grid().spec().dims, glm::ivec3(20, 16, 12));
+    QVERIFY(voxelsOf(doc.grid()) == start);
+    // Grow by 2 before X and 3 after Z: indices shift by the 2, nothing is lost.
+    QVERIFY(doc.resizeCanvas({2, 0, 0}, {0, 0, 3}).ok());
+    QCOMPARE(doc.grid().spec().dims, glm::ivec3(22, 16, 15));
+    QCOMPARE(doc.grid().voxelCount(), std::uint64_t(14));
+    QVERIFY(doc.grid().isOn({4, 3, 4}) && !doc.grid().isOn({2, 3, 4}));
+    QCOMPARE(doc.grid().spec().origin.x, -2.0);
+    // Shrinking past a side is refused; to nothing too.
+    QVERIFY(!doc.resizeCanvas({-22, 0, 0}, {0, 0, 0}));
+    QVERIFY(!doc.resizeCanvas({0, 0, 0}, {0, 0, GridSpec::MaxResolution}));
+    doc.undoStack()->undo();
+    QVERIFY(voxelsOf(doc.grid()) == start);
 }
 
 QTEST_MAIN(TestSelection)

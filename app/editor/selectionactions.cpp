@@ -8,7 +8,12 @@
 #include <QApplication>
 #include <QClipboard>
 #include <QMenu>
+#include <QDialog>
+#include <QDialogButtonBox>
+#include <QFormLayout>
+#include <QLabel>
 #include <QMimeData>
+#include <QSpinBox>
 
 namespace voxsmith {
 
@@ -47,6 +52,13 @@ void SelectionActions::addToEditMenu(QMenu *edit)
 
 void SelectionActions::fillModelMenu(QMenu *model)
 {
+    QAction *crop = model->addAction(tr("&Crop to Selection"), this, [this] {
+        if (const Result<void> r = m_document->cropToSelection(); !r)
+            m_files->showError(tr("Cannot crop"), r.error().message);
+    });
+    crop->setObjectName(QStringLiteral("CropAction"));
+    model->addAction(tr("&Resize Canvas..."), this, &SelectionActions::askResizeCanvas)->setObjectName(QStringLiteral("ResizeCanvasAction"));
+    model->addSeparator();
     static const char *axes = "XYZ";
     for (int axis = 0; axis < 3; ++axis) {
         const QChar name = QLatin1Char(axes[axis]);
@@ -114,6 +126,38 @@ void SelectionActions::escape()
         m_document->selectNone();
     else
         m_document->select(std::nullopt);
+}
+
+void SelectionActions::askResizeCanvas()
+{
+    if (!m_document->hasGrid())
+        return;
+    QDialog dialog(m_window);
+    dialog.setObjectName(QStringLiteral("ResizeCanvasDialog"));
+    dialog.setWindowTitle(tr("Resize Canvas"));
+    auto *form = new QFormLayout(&dialog);
+    const glm::ivec3 dims = m_document->grid().spec().dims;
+    form->addRow(new QLabel(tr("The grid is %1 x %2 x %3 voxels. Add voxels on each side (a negative number takes them away; "
+                               "voxels outside the new grid go).").arg(dims.x).arg(dims.y).arg(dims.z), &dialog));
+    QSpinBox *boxes[6];
+    static const char *axes = "XYZ";
+    for (int i = 0; i < 6; ++i) {
+        const int axis = i / 2;
+        boxes[i] = new QSpinBox(&dialog);
+        boxes[i]->setObjectName(QStringLiteral("Resize%1%2").arg(QLatin1Char(axes[axis])).arg(i % 2 ? QStringLiteral("High") : QStringLiteral("Low")));
+        boxes[i]->setRange(1 - dims[axis], GridSpec::MaxResolution - dims[axis]);
+        form->addRow(i % 2 ? tr("After the last %1:").arg(QLatin1Char(axes[axis])) : tr("Before %1 = 0:").arg(QLatin1Char(axes[axis])), boxes[i]);
+    }
+    auto *buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
+    form->addRow(buttons);
+    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    if (dialog.exec() != QDialog::Accepted)
+        return;
+    const glm::ivec3 low(boxes[0]->value(), boxes[2]->value(), boxes[4]->value());
+    const glm::ivec3 high(boxes[1]->value(), boxes[3]->value(), boxes[5]->value());
+    if (const Result<void> r = m_document->resizeCanvas(low, high); !r)
+        m_files->showError(tr("Cannot resize the canvas"), r.error().message);
 }
 
 void SelectionActions::turn(int axis, int quarterTurns)

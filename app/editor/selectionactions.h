@@ -25,7 +25,8 @@ public:
 
     /// @brief Adds the selection's commands to the Edit menu @p edit (after Undo and Redo).
     void addToEditMenu(QMenu *edit);
-    /// @brief Fills the Model menu: turns and flips of the selection, or of the whole model.
+    /// @brief Fills the Model menu: crop and resize the grid; turns and flips of the
+    /// selection, or of the whole model.
     void fillModelMenu(QMenu *model);
 
     void cut();
@@ -37,6 +38,8 @@ public:
     void escape();
 
 private:
+    /// @brief Model > Resize Canvas: how many voxels to add or take on each side.
+    void askResizeCanvas();
     void turn(int axis, int quarterTurns);
     void flip(int axis);
 

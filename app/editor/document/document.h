@@ -191,6 +191,13 @@ public:
     /// the grid), or, with nothing selected, the whole model with its grid (whose sides swap).
     Result<void> turn(int axis, int quarterTurns);
     Result<void> flip(int axis);
+    /// @brief Grows (or, with negative numbers, shrinks) the grid by @p low cells before
+    /// index 0 and @p high after the last, along each axis ("Resize Canvas"): the voxels keep
+    /// their places in the model (their indices shift by @p low), those outside the new grid
+    /// go; one undo step. Refused when a side would be under 1 or over GridSpec::MaxResolution.
+    Result<void> resizeCanvas(const glm::ivec3 &low, const glm::ivec3 &high, const QString &name = QString());
+    /// @brief Shrinks the grid to the selection's box ("Crop"); refused with nothing selected.
+    Result<void> cropToSelection();
     /// @brief The selected voxels as bytes for the clipboard (MIME type ClipboardMime):
     /// their indices and attributes. Empty when nothing is selected.
     QByteArray copySelection() const;

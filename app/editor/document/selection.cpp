@@ -340,6 +340,43 @@ Result<void> Document::flip(int axis)
     return remapSelection(BoxFlip{axis, b->first, b->second}, tr("Flip"));
 }
 
+Result<void> Document::resizeCanvas(const glm::ivec3 &low, const glm::ivec3 &high, const QString &name)
+{
+    if (!hasGrid())
+        return makeError(Error::Kind::Input, tr("There is no grid to resize."));
+    const GridSpec &spec = m_grid.spec();
+    const glm::ivec3 dims = spec.dims + low + high;
+    if (glm::any(glm::lessThan(dims, glm::ivec3(1))) || glm::any(glm::greaterThan(dims, glm::ivec3(GridSpec::MaxResolution))))
+        return makeError(Error::Kind::Input, tr("A grid is 1 to %1 voxels along each side; this one would be %2 x %3 x %4.")
+                                                 .arg(GridSpec::MaxResolution).arg(dims.x).arg(dims.y).arg(dims.z));
+    if (low == glm::ivec3(0) && high == glm::ivec3(0))
+        return {};
+    GridSpec resized = spec;
+    resized.dims = dims;
+    resized.origin = spec.origin - glm::dvec3(low) * spec.voxelSize;
+    VoxelGrid g(resized);
+    g.setHasColour(m_grid.hasColour());
+    g.setHasNormals(m_grid.hasNormals());
+    g.metadata() = m_grid.metadata();
+    VoxelGrid::Accessor acc = g.accessor();
+    m_grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
+        const glm::ivec3 q = p + low;
+        if (resized.contains(q))
+            acc.setVoxel(q, a);
+    });
+    g.sortBlocks();
+    m_undo.push(new SwapGridCommand(this, std::move(g), name.isEmpty() ? tr("Resize Canvas") : name));
+    return {};
+}
+
+Result<void> Document::cropToSelection()
+{
+    const auto b = m_cells.bounds();
+    if (!b)
+        return makeError(Error::Kind::Input, tr("Select what to keep first: Crop shrinks the grid to the selection's box."));
+    return resizeCanvas(-b->first, -(m_grid.spec().dims - 1 - b->second), tr("Crop"));
+}
+
 QByteArray Document::copySelection() const
 {
     if (m_cells.empty())
