@@ -31,7 +31,7 @@ add_library(voxsmitheditor STATIC
     editor/tools/pencil.cpp
     editor/tools/erase.cpp
     editor/tools/paint.cpp
-    editor/tools/box.cpp
+    editor/tools/box.cpp editor/tools/boxgesture.h
     editor/tools/fill.cpp
     editor/tools/eyedropper.cpp
 )

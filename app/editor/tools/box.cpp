@@ -1,6 +1,7 @@
 // Box: adds, erases or paints a box. In a slice, drag a rectangle (it covers the box depth's
 // layers from the slice upwards); in 3D, click two corners (adding starts on the empty side
 // of the face, erasing and painting on the voxel).
+#include "boxgesture.h"
 #include "edittool.h"
 #include "tooloptionsbar.h"
 
@@ -18,63 +19,37 @@ public:
     {
         if (!document()->hasGrid())
             return;
-        if (e.inSlice()) {
-            setBusy(true);
-            m_axis = e.axis;
-            m_start = m_end = e.cell;
-        } else if (const auto corner = aim(e)) {
-            if (!m_corner) {
-                m_corner = corner;
-            } else {
-                const glm::ivec3 a = *m_corner;
-                m_corner.reset();
-                document()->editBox(state()->boxMode(), a, *corner, state()->colour());
-            }
-        }
+        if (const auto box = m_gesture.press(e, aim(e)))
+            document()->editBox(state()->boxMode(), box->first, box->second, state()->colour());
+        setBusy(m_gesture.dragging());
         Q_EMIT previewChanged();
     }
 
     void cellChanged(const ToolEvent &e) override
     {
-        if (isBusy() && m_end != e.cell) {
-            m_end = e.cell;
+        if (m_gesture.cellChanged(e))
             Q_EMIT previewChanged();
-        }
     }
 
     void release(const ToolEvent &e) override
     {
-        if (!isBusy())
-            return;
         setBusy(false);
-        glm::ivec3 lo = glm::min(m_start, e.cell), hi = glm::max(m_start, e.cell);
-        lo[m_axis] = m_start[m_axis];
-        hi[m_axis] = m_start[m_axis] + state()->boxDepth() - 1;
-        document()->editBox(state()->boxMode(), lo, hi, state()->colour());
-        Q_EMIT previewChanged();
+        if (const auto box = m_gesture.release(e, state()->boxDepth())) {
+            document()->editBox(state()->boxMode(), box->first, box->second, state()->colour());
+            Q_EMIT previewChanged();
+        }
     }
 
     void cancel() override
     {
-        if (!isBusy() && !m_corner)
-            return;
         setBusy(false);
-        m_corner.reset();
-        Q_EMIT previewChanged();
+        if (m_gesture.cancel())
+            Q_EMIT previewChanged();
     }
 
     std::optional<glm::ivec3> aim(const ToolEvent &e) const override { return aimAt(e, state()->boxMode() == EditorState::Mode::Add); }
 
-    ToolPreview preview() const override
-    {
-        ToolPreview p;
-        if (isBusy()) {
-            p.box = {glm::min(m_start, m_end), glm::max(m_start, m_end)};
-            p.boxAxis = m_axis;
-        }
-        p.corner = m_corner;
-        return p;
-    }
+    ToolPreview preview() const override { return m_gesture.preview(); }
 
     QList<QAction *> options(ToolOptionsBar &bar) override
     {
@@ -87,9 +62,7 @@ public:
     }
 
 private:
-    int m_axis = 2;
-    glm::ivec3 m_start{0}, m_end{0};
-    std::optional<glm::ivec3> m_corner;
+    BoxGesture m_gesture;
 };
 } // namespace
 

@@ -5,6 +5,7 @@
 // two corners clicked in 3D select the voxels in the box; Magic Wand selects the connected
 // voxels of the clicked one's colour; Colour selects every voxel of it. Shift adds to the
 // selection, Ctrl takes from it.
+#include "boxgesture.h"
 #include "edittool.h"
 #include "tooloptionsbar.h"
 
@@ -53,31 +54,24 @@ public:
 
     void cellChanged(const ToolEvent &e) override
     {
-        if (isBusy() && m_end != e.cell) {
-            m_end = e.cell;
+        if (m_gesture.cellChanged(e))
             Q_EMIT previewChanged();
-        }
     }
 
     void release(const ToolEvent &e) override
     {
-        if (!isBusy())
-            return;
         setBusy(false);
-        glm::ivec3 lo = glm::min(m_start, e.cell), hi = glm::max(m_start, e.cell);
-        lo[m_axis] = m_start[m_axis];
-        hi[m_axis] = m_start[m_axis] + state()->boxDepth() - 1;
-        document()->changeSelection(document()->occupiedInBox(lo, hi), m_op, tr("Select Box"));
-        Q_EMIT previewChanged();
+        if (const auto box = m_gesture.release(e, state()->boxDepth())) {
+            document()->changeSelection(document()->occupiedInBox(box->first, box->second), m_op, tr("Select Box"));
+            Q_EMIT previewChanged();
+        }
     }
 
     void cancel() override
     {
-        if (!isBusy() && !m_corner)
-            return;
         setBusy(false);
-        m_corner.reset();
-        Q_EMIT previewChanged();
+        if (m_gesture.cancel())
+            Q_EMIT previewChanged();
     }
 
     std::optional<glm::ivec3> aim(const ToolEvent &e) const override
@@ -85,16 +79,7 @@ public:
         return state()->selectMode() == Mode::Pick ? std::nullopt : aimAt(e, false);
     }
 
-    ToolPreview preview() const override
-    {
-        ToolPreview p;
-        if (isBusy()) {
-            p.box = {glm::min(m_start, m_end), glm::max(m_start, m_end)};
-            p.boxAxis = m_axis;
-        }
-        p.corner = m_corner;
-        return p;
-    }
+    ToolPreview preview() const override { return m_gesture.preview(); }
 
     QList<QAction *> options(ToolOptionsBar &bar) override
     {
@@ -137,20 +122,10 @@ private:
 
     void pressBox(const ToolEvent &e)
     {
-        if (e.inSlice()) {
-            setBusy(true);
-            m_axis = e.axis;
-            m_start = m_end = e.cell;
-            m_op = op(e);
-        } else if (const auto corner = aimAt(e, false)) {
-            if (!m_corner) {
-                m_corner = corner;
-            } else {
-                const glm::ivec3 a = *m_corner;
-                m_corner.reset();
-                document()->changeSelection(document()->occupiedInBox(a, *corner), op(e), tr("Select Box"));
-            }
-        }
+        m_op = op(e); // a box dragged in a slice takes the press's modifiers
+        if (const auto box = m_gesture.press(e, aimAt(e, false)))
+            document()->changeSelection(document()->occupiedInBox(box->first, box->second), op(e), tr("Select Box"));
+        setBusy(m_gesture.dragging());
         Q_EMIT previewChanged();
     }
 
@@ -173,10 +148,8 @@ private:
             d->setCursor(*v); // the slices go to the voxel picked in 3D
     }
 
-    int m_axis = 2;
-    glm::ivec3 m_start{0}, m_end{0};
+    BoxGesture m_gesture;
     Document::SelectOp m_op = Document::SelectOp::Replace;
-    std::optional<glm::ivec3> m_corner;
 };
 } // namespace
 
