@@ -310,16 +310,7 @@ void DocumentActions::openVdb(const QString &abs, bool recovered)
                 const QString source = recovered ? grid.metadata().value(QStringLiteral("voxsmith_source")) : QString();
                 // Ours say which way is up; Houdini's, like most tools', are Y up.
                 m_document->setUpAxis(modelUpAxis(grid));
-                if (document) {
-                    m_document->restoreState(grid, *m_state, m_dock->options());
-                    // For Voxelize Again; the backend stays the user's: the file records the
-                    // one that ran ("cpu" for Automatic here), a machine's choice, not the document's.
-                    VoxelizeOptions shown = m_document->voxelizeOptions();
-                    shown.backend = m_dock->options().backend;
-                    m_dock->setOptions(shown);
-                } else {
-                    m_document->setOrigin(QString());
-                }
+                takeDocumentState(grid, document);
                 const QString meshPath = m_document->meshPath();
                 m_lastVoxelizeSeconds = -1.0; // the status line has no voxelize time for a file
                 m_dock->setNote(QString());
@@ -339,6 +330,20 @@ void DocumentActions::openVdb(const QString &abs, bool recovered)
                     Q_EMIT fileUsed(abs);
                 }
             });
+}
+
+void DocumentActions::takeDocumentState(VoxelGrid &grid, bool document)
+{
+    if (!document) {
+        m_document->setOrigin(QString());
+        return;
+    }
+    m_document->restoreState(grid, *m_state, m_dock->options());
+    // For Voxelize Again; the backend stays the user's: the file records the one that ran
+    // ("cpu" for Automatic here), a machine's choice, not the document's.
+    VoxelizeOptions shown = m_document->voxelizeOptions();
+    shown.backend = m_dock->options().backend;
+    m_dock->setOptions(shown);
 }
 
 void DocumentActions::autosave()
