@@ -34,6 +34,7 @@ add_library(voxsmitheditor STATIC
     editor/tools/box.cpp editor/tools/boxgesture.h
     editor/tools/fill.cpp
     editor/tools/eyedropper.cpp
+    editor/tools/shape.cpp
 )
 add_library(voxsmith::editor ALIAS voxsmitheditor)
 set_target_properties(voxsmitheditor PROPERTIES AUTOMOC ON)
@@ -46,7 +47,7 @@ qt_add_resources(voxsmitheditor editoricons PREFIX /icons BASE ${PROJECT_SOURCE_
           ${PROJECT_SOURCE_DIR}/resources/icons/tools/select.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/pencil.svg
           ${PROJECT_SOURCE_DIR}/resources/icons/tools/erase.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/paint.svg
           ${PROJECT_SOURCE_DIR}/resources/icons/tools/box.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/fill.svg
-          ${PROJECT_SOURCE_DIR}/resources/icons/tools/eyedropper.svg)
+          ${PROJECT_SOURCE_DIR}/resources/icons/tools/eyedropper.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/shape.svg)
 target_include_directories(voxsmitheditor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/editor)
 target_link_libraries(voxsmitheditor
     PUBLIC voxsmith::voxelcore Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets

@@ -124,12 +124,13 @@ private Q_SLOTS:
     void selectBoxInASliceWithShiftAndCtrl();
     void selectBoxIn3dWandAndColour();
     void drawingOnTheFloorOfAnEmptyGrid();
+    void shapesLineEllipsoidAndCylinder();
 };
 
 void TestTools::registryListsEveryToolOnce()
 {
     const std::vector<ToolInfo> &all = toolRegistry();
-    QCOMPARE(int(all.size()), 7);
+    QCOMPARE(int(all.size()), 8);
     std::set<QString> ids, keys;
     Document doc;
     EditorState state;
@@ -571,6 +572,54 @@ void TestTools::drawingOnTheFloorOfAnEmptyGrid()
     QCOMPARE(ed.doc.grid().voxelCount(), count);
     // Outside the grid's box there is no floor.
     QVERIFY(!topEvent(ed.doc, {20, 4}, {20, 4}).hit);
+}
+
+void TestTools::shapesLineEllipsoidAndCylinder()
+{
+    GridSpec spec;
+    spec.dims = glm::ivec3(32);
+    Editor ed{VoxelGrid(spec)};
+    ed.doc.setUpAxis(2);
+    ed.use("shape");
+    // A line dragged in the Z slice: from the press to the release, no gaps, one step.
+    ed.state.setShapeKind(EditorState::ShapeKind::Line);
+    sliceStroke(ed.tools, {{2, 2, 5}, {6, 4, 5}, {12, 7, 5}});
+    QCOMPARE(ed.doc.grid().voxelCount(), std::uint64_t(11)); // 11 steps along X
+    QVERIFY(ed.doc.grid().isOn({2, 2, 5}) && ed.doc.grid().isOn({12, 7, 5}));
+    QCOMPARE(ed.doc.undoStack()->undoText(), QStringLiteral("Line"));
+    ed.doc.undoStack()->undo();
+    // An ellipsoid filling a 9^3 box (a ball of radius 4.5 about the box's centre)...
+    ed.state.setShapeKind(EditorState::ShapeKind::Ellipsoid);
+    ed.state.setBoxDepth(9);
+    sliceStroke(ed.tools, {{10, 10, 10}, {18, 18, 10}});
+    const std::uint64_t ball = ed.doc.grid().voxelCount();
+    QCOMPARE(ball, std::uint64_t(edit::ellipsoid({10, 10, 10}, {18, 18, 18}, false).size()));
+    QVERIFY(ball > 300 && ball < 9 * 9 * 9); // about 4/3 pi 4.5^3 = 382
+    QVERIFY(ed.doc.grid().isOn({14, 14, 14}) && !ed.doc.grid().isOn({10, 10, 10}));
+    ed.doc.undoStack()->undo();
+    // ... hollow: its shell only, its centre empty.
+    ed.state.setShapeHollow(true);
+    sliceStroke(ed.tools, {{10, 10, 10}, {18, 18, 10}});
+    QVERIFY(ed.doc.grid().voxelCount() < ball && !ed.doc.grid().isOn({14, 14, 14}) && ed.doc.grid().isOn({14, 14, 10}));
+    ed.doc.undoStack()->undo();
+    // A cylinder in 3D between two corners on the floor stands on the up axis: one layer
+    // here (the corners are both on the floor), a disc; mirrored in X as the brush is.
+    ed.state.setShapeHollow(false);
+    ed.state.setShapeKind(EditorState::ShapeKind::Cylinder);
+    ed.state.setMirror(1);
+    ed.tools.press(topEvent(ed.doc, {2, 2}, {2, 2}));
+    QVERIFY(ed.tools.current()->preview().corner);
+    ed.tools.press(topEvent(ed.doc, {8, 8}, {8, 8}));
+    const std::size_t disc = edit::cylinder({2, 2, 0}, {8, 8, 0}, 2, false).size();
+    QCOMPARE(ed.doc.grid().voxelCount(), std::uint64_t(2 * disc));
+    QVERIFY(ed.doc.grid().isOn({5, 5, 0}) && ed.doc.grid().isOn({31 - 5, 5, 0}));
+    QCOMPARE(ed.doc.undoStack()->undoText(), QStringLiteral("Cylinder"));
+    // A tall cylinder's cross sections are the same disc; its hollow form has open ends closed.
+    const auto tall = edit::cylinder({0, 0, 0}, {6, 6, 9}, 2, false);
+    QCOMPARE(tall.size(), 10 * edit::cylinder({0, 0, 0}, {6, 6, 0}, 2, false).size());
+    const auto shell = edit::cylinder({0, 0, 0}, {6, 6, 9}, 2, true);
+    QVERIFY(std::find(shell.begin(), shell.end(), glm::ivec3(3, 3, 0)) != shell.end());  // an end
+    QVERIFY(std::find(shell.begin(), shell.end(), glm::ivec3(3, 3, 5)) == shell.end());  // inside
 }
 
 QTEST_MAIN(TestTools)

@@ -145,6 +145,11 @@ std::size_t Document::addVoxels(const std::vector<glm::ivec3> &voxels, Rgba8 col
     return edit(Mode::Add, voxels, colour, tr("Pencil"));
 }
 
+std::size_t Document::addShape(const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name)
+{
+    return edit(Mode::Add, voxels, colour, name);
+}
+
 std::size_t Document::eraseVoxels(const std::vector<glm::ivec3> &voxels) { return edit(Mode::Erase, voxels, {}, tr("Erase")); }
 
 std::size_t Document::paintVoxels(const std::vector<glm::ivec3> &voxels, Rgba8 colour)

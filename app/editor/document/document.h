@@ -146,6 +146,9 @@ public:
     std::size_t eraseBox(const glm::ivec3 &a, const glm::ivec3 &b) { return editBox(Mode::Erase, a, b, {}); }
     /// @brief Paints or erases the region edit::floodFill() finds from @p seed.
     std::size_t floodFill(const glm::ivec3 &seed, const edit::FloodOptions &options, Mode mode, Rgba8 colour);
+    /// @brief Turns empty voxels on in @p colour, as one step named @p name (the Shape tool's
+    /// "Line", "Ellipsoid", "Cylinder").
+    std::size_t addShape(const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name);
     /// @brief Turns one voxel off ("Delete Voxel").
     std::size_t deleteVoxel(const glm::ivec3 &voxel);
     /// @brief Recolours every voxel whose colour is within @p tolerance per channel of

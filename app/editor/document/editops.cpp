@@ -1,6 +1,7 @@
 #include "document/editops.h"
 
 #include <glm/common.hpp>
+#include <glm/geometric.hpp>
 #include <glm/vector_relational.hpp>
 
 #include <algorithm>
@@ -255,6 +256,54 @@ std::optional<FaceHit> castRay(const VoxelGrid &grid, const Ray &ray, const std:
         tMax[k] += tDelta[k];
     }
     return std::nullopt;
+}
+
+namespace {
+/// The cells of the box from @p a to @p b inside the solid @p in (a test on a cell's centre),
+/// all or only those with a 6-neighbour outside it.
+template<typename In>
+std::vector<glm::ivec3> solidInBox(const glm::ivec3 &a, const glm::ivec3 &b, bool hollow, const In &in)
+{
+    const glm::ivec3 lo = glm::min(a, b), hi = glm::max(a, b);
+    std::vector<glm::ivec3> out;
+    for (int z = lo.z; z <= hi.z; ++z)
+        for (int y = lo.y; y <= hi.y; ++y)
+            for (int x = lo.x; x <= hi.x; ++x) {
+                const glm::ivec3 p(x, y, z);
+                if (!in(p))
+                    continue;
+                bool shell = !hollow;
+                for (int k = 0; k < 6 && !shell; ++k) {
+                    glm::ivec3 q = p;
+                    q[k / 2] += k % 2 ? 1 : -1;
+                    shell = glm::any(glm::lessThan(q, lo)) || glm::any(glm::greaterThan(q, hi)) || !in(q);
+                }
+                if (shell)
+                    out.push_back(p);
+            }
+    return out;
+}
+} // namespace
+
+std::vector<glm::ivec3> ellipsoid(const glm::ivec3 &a, const glm::ivec3 &b, bool hollow)
+{
+    const glm::dvec3 lo(glm::min(a, b)), hi(glm::max(a, b));
+    const glm::dvec3 centre = (lo + hi + 1.0) * 0.5, radius = (hi - lo + 1.0) * 0.5;
+    return solidInBox(a, b, hollow, [&](const glm::ivec3 &p) {
+        const glm::dvec3 d = (glm::dvec3(p) + 0.5 - centre) / radius;
+        return glm::dot(d, d) <= 1.0;
+    });
+}
+
+std::vector<glm::ivec3> cylinder(const glm::ivec3 &a, const glm::ivec3 &b, int axis, bool hollow)
+{
+    const glm::dvec3 lo(glm::min(a, b)), hi(glm::max(a, b));
+    const glm::dvec3 centre = (lo + hi + 1.0) * 0.5, radius = (hi - lo + 1.0) * 0.5;
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    return solidInBox(a, b, hollow, [&](const glm::ivec3 &p) {
+        const double du = (p[u] + 0.5 - centre[u]) / radius[u], dv = (p[v] + 0.5 - centre[v]) / radius[v];
+        return du * du + dv * dv <= 1.0;
+    });
 }
 
 std::optional<FaceHit> castRayOrFloor(const VoxelGrid &grid, const Ray &ray, int upAxis, const std::unordered_set<std::uint64_t> *skip)

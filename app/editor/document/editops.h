@@ -27,6 +27,13 @@ std::vector<glm::ivec3> mirrored(const std::vector<glm::ivec3> &voxels, int mirr
 /// longest axis: a fast stroke sampled at two mouse positions leaves no gap between them.
 std::vector<glm::ivec3> line(const glm::ivec3 &a, const glm::ivec3 &b);
 
+/// @brief The voxels of the ellipsoid that fills the box from @p lo to @p hi (both included):
+/// those whose centres lie in it; with @p hollow only those with a 6-neighbour outside it.
+std::vector<glm::ivec3> ellipsoid(const glm::ivec3 &lo, const glm::ivec3 &hi, bool hollow);
+/// @brief The same for the cylinder along @p axis that fills the box (an ellipse across it);
+/// hollow: its side and both ends, one voxel thick.
+std::vector<glm::ivec3> cylinder(const glm::ivec3 &lo, const glm::ivec3 &hi, int axis, bool hollow);
+
 /// @brief The voxels of the box between two corners, both included, clipped to @p dims.
 std::vector<glm::ivec3> box(const glm::ivec3 &a, const glm::ivec3 &b, const glm::ivec3 &dims);
 

@@ -25,6 +25,8 @@ void EditorState::setFillMode(Mode m) { if (assign(m_fillMode, m == Mode::Add ? 
 void EditorState::setFillConnectivity(int n) { if (assign(m_connectivity, n == 26 ? 26 : 6)) Q_EMIT changed(); }
 void EditorState::setFillTolerance(int t) { if (assign(m_tolerance, std::clamp(t, -1, 255))) Q_EMIT changed(); }
 void EditorState::setFillInPlane(bool on) { if (assign(m_inPlane, on)) Q_EMIT changed(); }
+void EditorState::setShapeKind(ShapeKind k) { if (assign(m_shapeKind, k)) Q_EMIT changed(); }
+void EditorState::setShapeHollow(bool on) { if (assign(m_shapeHollow, on)) Q_EMIT changed(); }
 void EditorState::setSelectMode(SelectMode m) { if (assign(m_selectMode, m)) Q_EMIT changed(); }
 void EditorState::setSelectConnectivity(int n) { if (assign(m_selectConnectivity, n == 26 ? 26 : 6)) Q_EMIT changed(); }
 void EditorState::setSelectTolerance(int t) { if (assign(m_selectTolerance, std::clamp(t, -1, 255))) Q_EMIT changed(); }

@@ -77,6 +77,15 @@ public:
     int selectTolerance() const { return m_selectTolerance; }
     void setSelectTolerance(int t);
 
+    /// @brief What the Shape tool draws between its two corners, and whether a sphere or
+    /// cylinder is a shell one voxel thick.
+    enum class ShapeKind { Line, Ellipsoid, Cylinder };
+    Q_ENUM(ShapeKind)
+    ShapeKind shapeKind() const { return m_shapeKind; }
+    void setShapeKind(ShapeKind k);
+    bool shapeHollow() const { return m_shapeHollow; }
+    void setShapeHollow(bool on);
+
 Q_SIGNALS:
     void changed();
 
@@ -95,6 +104,8 @@ private:
     SelectMode m_selectMode = SelectMode::Pick;
     int m_selectConnectivity = 6;
     int m_selectTolerance = 0;
+    ShapeKind m_shapeKind = ShapeKind::Line;
+    bool m_shapeHollow = false;
     bool m_inPlane = false;
 };
 

@@ -9,6 +9,7 @@
     X(eraseTool)          \
     X(paintTool)          \
     X(boxTool)            \
+    X(shapeTool)          \
     X(fillTool)           \
     X(eyedropperTool)
 
