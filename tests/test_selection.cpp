@@ -264,6 +264,16 @@ void TestSelection::moveOverOtherVoxelsAndOutOfTheGrid()
     QVERIFY(r.error().message.contains(QLatin1String("leave the grid")));
     QCOMPARE(doc.undoStack()->count(), steps);
     QVERIFY(doc.grid().isOn({15, 12, 9}));
+    // A long row along X turned about Z would stick out of the grid's 16 along Y: refused,
+    // for one turn or three, with no step.
+    VoxelMask row;
+    row.insertBox({1, 0, 4}, {19, 0, 4});
+    doc.changeSelection(row, Document::SelectOp::Replace, QStringLiteral("Select"));
+    const int before = doc.undoStack()->count();
+    QVERIFY(!doc.turn(2, 1));
+    QVERIFY(!doc.turn(2, -1));
+    QCOMPARE(doc.undoStack()->count(), before);
+    QVERIFY(doc.turn(2, 2).ok()); // a half turn keeps the box
 }
 
 void TestSelection::fourTurnsAndTwoFlipsGiveTheSameVoxels()
@@ -300,7 +310,10 @@ void TestSelection::fourTurnsAndTwoFlipsGiveTheSameVoxels()
     QCOMPARE(after->second - after->first, glm::ivec3(before->second.y - before->first.y, before->second.x - before->first.x,
                                                        before->second.z - before->first.z));
     QCOMPARE((after->first + after->second) / 2, (before->first + before->second) / 2);
-    // One step each, and undoing every one gives the voxels back.
+    // Three quarter turns are one step; undoing every one gives the voxels back.
+    const int steps = doc.undoStack()->count();
+    QVERIFY(doc.turn(0, -1).ok());
+    QCOMPARE(doc.undoStack()->count(), steps + 1);
     doc.undoStack()->setIndex(1); // after Select All
     QVERIFY(voxelsOf(doc.grid()) == start);
 }

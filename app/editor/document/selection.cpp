@@ -316,16 +316,32 @@ Result<void> Document::turn(int axis, int quarterTurns)
         m_undo.push(new SwapGridCommand(this, std::move(g), name));
         return {};
     }
-    // The selection's box turns about its centre, a quarter turn at a time.
-    for (int i = 0; i < q; ++i) {
-        const auto b = m_cells.bounds();
-        const int index = m_undo.index();
-        if (Result<void> r = remapSelection(BoxTurn(axis, b->first, b->second), name); !r) {
-            m_undo.setIndex(index); // the turns made so far go
-            return r;
-        }
+    // The selection's box turns about its centre, a quarter turn at a time, as one step. The
+    // box is either as it was or as after the first quarter turn, so the first decides whether
+    // the turns stay in the grid.
+    const auto b = m_cells.bounds();
+    if (q == 2) { // a half turn keeps the box where it is, whatever fits a quarter turn
+        struct HalfTurn
+        {
+            BoxFlip u, v;
+            glm::ivec3 cell(const glm::ivec3 &p) const { return v.cell(u.cell(p)); }
+            std::uint32_t normal(std::uint32_t n) const { return v.normal(u.normal(n)); }
+        };
+        return remapSelection(HalfTurn{{(axis + 1) % 3, b->first, b->second}, {(axis + 2) % 3, b->first, b->second}}, name);
     }
-    return {};
+    const BoxTurn first(axis, b->first, b->second);
+    const glm::ivec3 lo = first.cell(glm::ivec3(b->first.x, b->second.y, b->second.z)), hi = first.cell(glm::ivec3(b->second.x, b->first.y, b->first.z));
+    const glm::ivec3 turnedLo = glm::min(lo, hi), turnedHi = glm::max(lo, hi);
+    if (glm::any(glm::lessThan(turnedLo, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(turnedHi, m_grid.spec().dims)))
+        return makeError(Error::Kind::Input, tr("The selection would leave the grid; nothing was changed."));
+    if (q == 1 || m_cells.count() > MaxEditedVoxels)
+        return remapSelection(first, name); // (which refuses too big a selection)
+    m_undo.beginMacro(name); // nothing below refuses: the first turn decided
+    Result<void> r;
+    for (int i = 0; i < q && r; ++i)
+        r = remapSelection(BoxTurn(axis, m_cells.bounds()->first, m_cells.bounds()->second), name);
+    m_undo.endMacro();
+    return r;
 }
 
 Result<void> Document::flip(int axis)
