@@ -146,6 +146,7 @@ private Q_SLOTS:
     void mirrorAndLine();
     void floodFillConnectivity();
     void floodFillTolerance();
+    void floodFillMatchesAVoxelByVoxelSearch();
     void editsChangeOnlyWhatTheySay();
     void randomEditsUndoAndRedo_data();
     void randomEditsUndoAndRedo();
@@ -241,6 +242,55 @@ void TestEditing::floodFillTolerance()
     // Only through voxels within the tolerance: a break in the colours stops the fill.
     g.setVoxel({12, 1, 1}, VoxelAttributes{Rgba8{250, 50, 50, 255}, VoxelAttributes::NoNormal, 1});
     QCOMPARE(edit::floodFill(g, {10, 1, 1}, {26, 35, -1}).size(), std::size_t(5)); // 70 to 110; 130 lies beyond the break
+}
+
+void TestEditing::floodFillMatchesAVoxelByVoxelSearch()
+{
+    // The fill works on whole blocks of bits; a plain breadth-first search over voxels, written
+    // here, must find the same cells for random grids spanning many blocks (and reaching their
+    // faces, edges and corners), with every connectivity, tolerance and plane.
+    std::mt19937 rng(29);
+    for (int round = 0; round < 24; ++round) {
+        const glm::ivec3 dims(19 + int(rng() % 14), 17 + int(rng() % 14), 18 + int(rng() % 14));
+        VoxelGrid g(GridSpec{{0, 0, 0}, 1.0, dims});
+        g.setHasColour(true);
+        const double density = 0.25 + 0.05 * double(round % 6);
+        std::uniform_real_distribution<double> uni(0, 1);
+        for (int z = 0; z < dims.z; ++z)
+            for (int y = 0; y < dims.y; ++y)
+                for (int x = 0; x < dims.x; ++x)
+                    if (uni(rng) < density)
+                        g.setVoxel({x, y, z}, VoxelAttributes{Rgba8{std::uint8_t(rng() % 4 * 20), 9, 9, 255}, VoxelAttributes::NoNormal, 1});
+        const edit::FloodOptions options{round % 2 ? 26 : 6, round % 3 == 0 ? -1 : int(round % 3 - 1) * 20, round % 4 == 3 ? int(rng() % 3) : -1};
+        glm::ivec3 seed(0);
+        for (int tries = 0; tries < 1000 && !g.isOn(seed); ++tries)
+            seed = glm::ivec3(int(rng() % unsigned(dims.x)), int(rng() % unsigned(dims.y)), int(rng() % unsigned(dims.z)));
+        QVERIFY(g.isOn(seed));
+
+        const Rgba8 start = g.voxel(seed)->colour;
+        test::VoxelSet seen{test::pack(seed)};
+        std::vector<glm::ivec3> queue{seed};
+        for (std::size_t head = 0; head < queue.size(); ++head)
+            for (int dx = -1; dx <= 1; ++dx)
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dz = -1; dz <= 1; ++dz) {
+                        const glm::ivec3 d(dx, dy, dz);
+                        const int n = std::abs(dx) + std::abs(dy) + std::abs(dz);
+                        if (n == 0 || (options.connectivity == 6 && n != 1) || (options.planeAxis >= 0 && d[options.planeAxis] != 0))
+                            continue;
+                        const glm::ivec3 q = queue[head] + d;
+                        const auto a = g.voxel(q);
+                        if (!a || (options.tolerance >= 0 && std::abs(int(a->colour.r) - int(start.r)) > options.tolerance))
+                            continue;
+                        if (seen.insert(test::pack(q)).second)
+                            queue.push_back(q);
+                    }
+        const std::vector<glm::ivec3> found = edit::floodFill(g, seed, options);
+        QCOMPARE(found.size(), queue.size());
+        for (const glm::ivec3 &p : found)
+            QVERIFY(seen.count(test::pack(p)));
+        QCOMPARE(edit::floodMask(g, seed, options).count(), std::uint64_t(queue.size()));
+    }
 }
 
 void TestEditing::editsChangeOnlyWhatTheySay()

@@ -109,6 +109,17 @@ void VoxelMask::unite(const VoxelMask &other)
     }
 }
 
+void VoxelMask::uniteBlock(const glm::ivec3 &origin, const Bits &bits)
+{
+    if (popcount(bits) == 0)
+        return;
+    Bits &mine = *block(keyOf(origin), true);
+    m_count -= std::uint64_t(popcount(mine));
+    for (std::size_t w = 0; w < 8; ++w)
+        mine[w] |= bits[w];
+    m_count += std::uint64_t(popcount(mine));
+}
+
 void VoxelMask::subtract(const VoxelMask &other)
 {
     m_cache.bits = nullptr;

@@ -42,6 +42,26 @@ public:
     /// @brief The set moved by @p offset.
     VoxelMask shifted(const glm::ivec3 &offset) const;
 
+    /// @brief The bits of the block whose first cell is @p origin (multiples of 8), or null
+    /// where the set has none. Safe to call from several threads at once (it keeps no cache).
+    const Bits *findBlock(const glm::ivec3 &origin) const
+    {
+        const auto it = m_blocks.find(keyOf(origin));
+        return it == m_blocks.end() ? nullptr : &it->second;
+    }
+    /// @brief The cell of bit @p bit of a block at @p origin.
+    static glm::ivec3 cellOf(const glm::ivec3 &origin, int bit) { return origin + glm::ivec3(bit & 7, (bit >> 3) & 7, bit >> 6); }
+    /// @brief Adds the cells of @p bits to the block at @p origin (multiples of 8): whole
+    /// blocks at a time, for algorithms that work on blocks (the flood fill).
+    void uniteBlock(const glm::ivec3 &origin, const Bits &bits);
+    /// @brief Calls @p f(origin, bits) for every block that holds cells, in block order.
+    template<typename F>
+    void forEachBlock(const F &f) const
+    {
+        for (const auto &[key, bits] : m_blocks)
+            f(originOf(key), bits);
+    }
+
     /// @brief The smallest box holding every cell (lo, hi both included); nothing when empty.
     std::optional<std::pair<glm::ivec3, glm::ivec3>> bounds() const;
     /// @brief Calls @p f(cell) for every cell, in block order.

@@ -92,76 +92,206 @@ std::vector<glm::ivec3> box(const glm::ivec3 &a, const glm::ivec3 &b, const glm:
 }
 
 namespace {
-/// A visited set as one bit per voxel in 8^3 blocks that exist only where the fill went.
-class VisitedSet
-{
-public:
-    bool insert(const glm::ivec3 &p)
-    {
-        auto &bits = m_blocks[key(VoxelBlock::originOf(p))];
-        const int off = VoxelBlock::offsetOf(p);
-        std::uint64_t &w = bits[std::size_t(off >> 6)];
-        const std::uint64_t bit = std::uint64_t(1) << (off & 63);
-        if (w & bit)
-            return false;
-        w |= bit;
-        return true;
-    }
-
-private:
-    std::unordered_map<std::uint64_t, std::array<std::uint64_t, 8>> m_blocks;
-};
-
 bool within(Rgba8 a, Rgba8 b, int tol)
 {
     return std::abs(int(a.r) - int(b.r)) <= tol && std::abs(int(a.g) - int(b.g)) <= tol && std::abs(int(a.b) - int(b.b)) <= tol
         && std::abs(int(a.a) - int(b.a)) <= tol;
 }
+
+// The flood fill works on whole 8^3 blocks of bits (VoxelMask's layout: word z, bit x + 8 y):
+// within a block it grows the reached cells by one step in every direction with shifts, keeps
+// those that may be reached, and repeats until nothing changes; then it hands the cells on
+// the block's faces, edges and corners to the blocks beside it. A block is visited again only
+// when a neighbour hands it new cells.
+using Bits = VoxelMask::Bits;
+constexpr std::uint64_t ColumnX0 = 0x0101010101010101ull, ColumnX7 = ColumnX0 << 7;
+
+std::uint64_t xPlus(std::uint64_t w) { return (w << 1) & ~ColumnX0; }   // cell x goes to x + 1
+std::uint64_t xMinus(std::uint64_t w) { return (w >> 1) & ~ColumnX7; }  // cell x goes to x - 1
+
+/// One step of growth within the block: 6 neighbours, or the 3x3x3 box (26).
+Bits grow(const Bits &b, bool box)
+{
+    Bits out;
+    if (box) {
+        Bits xy;
+        for (std::size_t z = 0; z < 8; ++z) {
+            const std::uint64_t x = b[z] | xPlus(b[z]) | xMinus(b[z]);
+            xy[z] = x | (x << 8) | (x >> 8);
+        }
+        for (std::size_t z = 0; z < 8; ++z)
+            out[z] = xy[z] | (z > 0 ? xy[z - 1] : 0) | (z < 7 ? xy[z + 1] : 0);
+        return out;
+    }
+    for (std::size_t z = 0; z < 8; ++z)
+        out[z] = b[z] | xPlus(b[z]) | xMinus(b[z]) | (b[z] << 8) | (b[z] >> 8) | (z > 0 ? b[z - 1] : 0) | (z < 7 ? b[z + 1] : 0);
+    return out;
+}
+
+/// The cells of the block beside this one in direction @p d (each -1, 0 or 1) that touch
+/// @p b's cells: the layer on that side, moved across, and (26 neighbours) grown by one along
+/// the axes @p d does not cross.
+Bits handOn(const Bits &b, const glm::ivec3 &d, bool box)
+{
+    Bits out{};
+    for (int z = 0; z < 8; ++z) {
+        if (d.z != 0 && z != (d.z > 0 ? 7 : 0))
+            continue;
+        std::uint64_t w = b[std::size_t(z)];
+        if (d.x > 0)
+            w = (w & ColumnX7) >> 7;
+        else if (d.x < 0)
+            w = (w & ColumnX0) << 7;
+        else if (box)
+            w |= xPlus(w) | xMinus(w);
+        if (d.y > 0)
+            w >>= 56;
+        else if (d.y < 0)
+            w = (w & 0xffu) << 56;
+        else if (box)
+            w |= (w << 8) | (w >> 8);
+        if (!w)
+            continue;
+        if (d.z != 0) {
+            out[std::size_t(d.z > 0 ? 0 : 7)] |= w;
+            continue;
+        }
+        out[std::size_t(z)] |= w;
+        if (box) {
+            if (z > 0)
+                out[std::size_t(z - 1)] |= w;
+            if (z < 7)
+                out[std::size_t(z + 1)] |= w;
+        }
+    }
+    return out;
+}
+
+bool anyBit(const Bits &b)
+{
+    std::uint64_t any = 0;
+    for (std::uint64_t w : b)
+        any |= w;
+    return any != 0;
+}
+
+struct FloodBlock
+{
+    glm::ivec3 origin{0};
+    Bits open{};    // cells the fill may enter
+    Bits reached{}; // cells it entered
+    bool queued = false;
+};
+
+/// The cells of @p block the fill may enter: voxels on, of a colour within the tolerance,
+/// in the plane when it keeps to one.
+Bits openCells(const VoxelBlock &block, const VoxelAttributes &start, const FloodOptions &options, int planeIndex)
+{
+    Bits out{};
+    const glm::ivec3 o = block.origin();
+    block.forEachOn([&](int offset, const VoxelAttributes &a) {
+        const glm::ivec3 l = VoxelBlock::localOf(offset);
+        if (options.planeAxis >= 0 && o[options.planeAxis] + l[options.planeAxis] != planeIndex)
+            return;
+        if (options.tolerance >= 0 && !within(a.colour, start.colour, options.tolerance))
+            return;
+        const int bit = l.x + 8 * l.y + 64 * l.z;
+        out[std::size_t(bit >> 6)] |= std::uint64_t(1) << (bit & 63);
+    });
+    return out;
+}
 } // namespace
 
-std::vector<glm::ivec3> floodFill(const VoxelGrid &grid, const glm::ivec3 &seed, const FloodOptions &options)
+VoxelMask floodMask(const VoxelGrid &grid, const glm::ivec3 &seed, const FloodOptions &options)
 {
-    std::vector<glm::ivec3> out;
+    VoxelMask out;
     const std::optional<VoxelAttributes> start = grid.voxel(seed);
     if (!start)
         return out;
-    std::vector<glm::ivec3> steps;
+    const bool box = options.connectivity == 26;
+    const int planeIndex = options.planeAxis >= 0 ? seed[options.planeAxis] : 0;
+    std::vector<glm::ivec3> sides;
     for (int x = -1; x <= 1; ++x)
         for (int y = -1; y <= 1; ++y)
             for (int z = -1; z <= 1; ++z) {
                 const glm::ivec3 d(x, y, z);
                 const int n = std::abs(x) + std::abs(y) + std::abs(z);
-                if (n == 0 || (options.connectivity != 26 && n != 1))
+                if (n == 0 || (!box && n != 1) || (options.planeAxis >= 0 && d[options.planeAxis] != 0))
                     continue;
-                if (options.planeAxis >= 0 && d[options.planeAxis] != 0)
-                    continue;
-                steps.push_back(d);
+                sides.push_back(d);
             }
-    VisitedSet visited;
-    visited.insert(seed);
-    out.push_back(seed);
-    // The output doubles as the queue: out[head..] are reached but not yet expanded.
-    const VoxelBlock *cached = nullptr;
-    glm::ivec3 cachedOrigin(0x7fffffff);
-    for (std::size_t head = 0; head < out.size(); ++head) {
-        const glm::ivec3 p = out[head];
-        for (const glm::ivec3 &d : steps) {
-            const glm::ivec3 q = p + d;
-            const glm::ivec3 o = VoxelBlock::originOf(q);
-            if (o != cachedOrigin) {
-                cached = grid.findBlock(o);
-                cachedOrigin = o;
+
+    std::unordered_map<std::uint64_t, FloodBlock> blocks;
+    auto key = [](const glm::ivec3 &o) {
+        return (std::uint64_t(std::uint32_t(o.x >> 3) & 0x1fffff) << 42) | (std::uint64_t(std::uint32_t(o.y >> 3) & 0x1fffff) << 21)
+            | std::uint64_t(std::uint32_t(o.z >> 3) & 0x1fffff);
+    };
+    // The state of the block at @p o, made on first use; null where the grid has no block.
+    auto state = [&](const glm::ivec3 &o) -> FloodBlock * {
+        const auto it = blocks.find(key(o));
+        if (it != blocks.end())
+            return &it->second;
+        const VoxelBlock *block = grid.findBlock(o);
+        if (!block)
+            return nullptr;
+        FloodBlock &b = blocks[key(o)];
+        b.origin = o;
+        b.open = openCells(*block, *start, options, planeIndex);
+        return &b;
+    };
+
+    std::vector<glm::ivec3> queue;
+    const glm::ivec3 seedOrigin = VoxelBlock::originOf(seed);
+    FloodBlock *first = state(seedOrigin);
+    const glm::ivec3 l = seed - seedOrigin;
+    const int bit = l.x + 8 * l.y + 64 * l.z;
+    first->reached[std::size_t(bit >> 6)] |= std::uint64_t(1) << (bit & 63);
+    first->queued = true;
+    queue.push_back(seedOrigin);
+    while (!queue.empty()) {
+        const glm::ivec3 o = queue.back();
+        queue.pop_back();
+        FloodBlock &b = blocks[key(o)];
+        b.queued = false;
+        for (;;) { // grow within the block until it stops
+            Bits next = grow(b.reached, box);
+            bool changed = false;
+            for (std::size_t w = 0; w < 8; ++w) {
+                next[w] &= b.open[w];
+                changed = changed || next[w] != b.reached[w];
             }
-            if (!cached)
+            if (!changed)
+                break;
+            b.reached = next;
+        }
+        const Bits reached = b.reached; // `b` may move as blocks are added below
+        for (const glm::ivec3 &d : sides) {
+            const Bits given = handOn(reached, d, box);
+            if (!anyBit(given))
                 continue;
-            const VoxelAttributes *a = cached->find(VoxelBlock::offsetOf(q));
-            if (!a || (options.tolerance >= 0 && !within(a->colour, start->colour, options.tolerance)))
+            FloodBlock *n = state(o + d * VoxelBlock::Dim);
+            if (!n)
                 continue;
-            if (visited.insert(q))
-                out.push_back(q);
+            bool more = false;
+            for (std::size_t w = 0; w < 8; ++w) {
+                const std::uint64_t add = given[w] & n->open[w] & ~n->reached[w];
+                n->reached[w] |= add;
+                more = more || add != 0;
+            }
+            if (more && !n->queued) {
+                n->queued = true;
+                queue.push_back(o + d * VoxelBlock::Dim);
+            }
         }
     }
+    for (const auto &entry : blocks)
+        out.uniteBlock(entry.second.origin, entry.second.reached);
     return out;
+}
+
+std::vector<glm::ivec3> floodFill(const VoxelGrid &grid, const glm::ivec3 &seed, const FloodOptions &options)
+{
+    return floodMask(grid, seed, options).cells();
 }
 
 std::vector<PaletteEntry> palette(const VoxelGrid &grid, int maxEntries)

@@ -4,6 +4,7 @@
 
 #include "document/editorstate.h"
 #include "grid/voxelgrid.h"
+#include "grid/voxelmask.h"
 
 #include <glm/vec3.hpp>
 
@@ -46,8 +47,12 @@ struct FloodOptions
 
 /// @brief The occupied voxels connected to @p seed (itself occupied) through occupied voxels,
 /// optionally only those whose colour is within the tolerance of the seed's. Empty when the
-/// seed is off. Visits each voxel once: time and memory follow the region, not the grid.
+/// seed is off. The cells come in block order.
 std::vector<glm::ivec3> floodFill(const VoxelGrid &grid, const glm::ivec3 &seed, const FloodOptions &options);
+/// @brief The same cells as a set. It works on whole 8^3 blocks of bits, visiting a block
+/// again only when a neighbour reaches new cells of it: time follows the blocks the region
+/// touches.
+VoxelMask floodMask(const VoxelGrid &grid, const glm::ivec3 &seed, const FloodOptions &options);
 
 struct PaletteEntry
 {
