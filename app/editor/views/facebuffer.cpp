@@ -22,29 +22,25 @@ std::uint32_t FaceBuffer::colourOf(const VoxelGrid &grid, const VoxelAttributes 
 
 void FaceBuffer::mergeFaces(const std::vector<VoxelFace> &faces, const glm::ivec3 &o, std::vector<Face> (&out)[Sides])
 {
-    // Each face's index by side and place in the block; then, plane by plane, rectangles
-    // grown greedily: as wide as the colour goes along u, then as high along v as whole rows
-    // of that colour and the occlusion's room allow.
-    std::array<std::int16_t, Sides * 512> at;
-    at.fill(-1);
-    std::array<int, Sides> perSide{};
+    // Each face's index by side, plane and place in the plane (u + 8 v); then, plane by
+    // plane (only those that hold faces), rectangles grown greedily: as wide as the colour goes
+    // along u, then as high along v as whole rows of that colour and the occlusion's room allow.
+    std::array<std::array<std::int16_t, 64>, Sides * 8> planes;
+    std::array<std::uint8_t, Sides * 8> perPlane{};
     for (std::size_t i = 0; i < faces.size(); ++i) {
         const VoxelFace &f = faces[i];
-        at[std::size_t(f.side * 512 + VoxelBlock::offsetOf(f.voxel - o))] = std::int16_t(i);
-        ++perSide[std::size_t(f.side)];
+        const glm::ivec3 l = f.voxel - o;
+        const int axis = 2 - f.side / 2, u = (axis + 1) % 3, v = (axis + 2) % 3;
+        const std::size_t p = std::size_t(f.side * 8 + l[axis]);
+        if (perPlane[p]++ == 0)
+            planes[p].fill(-1);
+        planes[p][std::size_t(l[u] + 8 * l[v])] = std::int16_t(i);
     }
     for (int side = 0; side < Sides; ++side) {
-        if (!perSide[std::size_t(side)])
-            continue;
-        const int axis = 2 - side / 2, u = (axis + 1) % 3, v = (axis + 2) % 3;
         for (int a = 0; a < 8; ++a) {
-            std::array<int, 64> plane; // face index at u + 8 v, -1 for none or taken
-            for (int j = 0; j < 8; ++j)
-                for (int i = 0; i < 8; ++i) {
-                    glm::ivec3 l;
-                    l[axis] = a, l[u] = i, l[v] = j;
-                    plane[std::size_t(i + 8 * j)] = at[std::size_t(side * 512 + VoxelBlock::offsetOf(l))];
-                }
+            if (!perPlane[std::size_t(side * 8 + a)])
+                continue;
+            std::array<std::int16_t, 64> &plane = planes[std::size_t(side * 8 + a)]; // -1: none or taken
             auto colourAt = [&](int i, int j) { return faces[std::size_t(plane[std::size_t(i + 8 * j)])].colour; };
             for (int j = 0; j < 8; ++j)
                 for (int i = 0; i < 8; ++i) {
@@ -92,26 +88,59 @@ void FaceBuffer::blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std:
     mergeFaces(faces, block.origin(), out);
 }
 
+namespace {
+/// Which cells are on in a block and the one-cell ring around it (faces, edges and corners of
+/// the 26 blocks beside it): row [x + 1][y + 1] holds z = -1 to 8 in bits 0 to 9. The faces
+/// and their occlusion then ask a bit, not the grid.
+class PaddedBlock
+{
+public:
+    PaddedBlock(const VoxelGrid &grid, const VoxelBlock &block)
+    {
+        const VoxelBlock::Mask &m = block.mask(); // word x, bit 8 y + z
+        for (int x = 0; x < 8; ++x)
+            for (int y = 0; y < 8; ++y)
+                m_rows[x + 1][y + 1] = std::uint16_t(((m[std::size_t(x)] >> (8 * y)) & 0xffu) << 1);
+        const glm::ivec3 o = block.origin();
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz) {
+                    if (dx == 0 && dy == 0 && dz == 0)
+                        continue;
+                    const VoxelBlock *nb = grid.findBlock(o + glm::ivec3(dx, dy, dz) * 8);
+                    if (!nb)
+                        continue;
+                    // The padded cells on that side and the neighbour's cells they are.
+                    auto range = [](int d, int &lo, int &hi) {
+                        lo = d < 0 ? -1 : d > 0 ? 8 : 0;
+                        hi = d == 0 ? 7 : lo;
+                    };
+                    int x0, x1, y0, y1, z0, z1;
+                    range(dx, x0, x1), range(dy, y0, y1), range(dz, z0, z1);
+                    for (int x = x0; x <= x1; ++x)
+                        for (int y = y0; y <= y1; ++y)
+                            for (int z = z0; z <= z1; ++z)
+                                if (nb->isOn(VoxelBlock::offsetOf(glm::ivec3(x, y, z) & 7)))
+                                    m_rows[x + 1][y + 1] |= std::uint16_t(1u << (z + 1));
+                }
+    }
+    /// Whether the cell at @p l (each -1 to 8, local to the block) is on.
+    bool on(const glm::ivec3 &l) const { return (m_rows[l.x + 1][l.y + 1] >> (l.z + 1)) & 1u; }
+
+private:
+    std::uint16_t m_rows[10][10] = {};
+};
+} // namespace
+
 void FaceBuffer::voxelFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<VoxelFace> &out, bool withOcclusion)
 {
     const glm::ivec3 o = block.origin();
     const VoxelBlock *nb[6];
     for (int i = 0; i < 6; ++i)
         nb[i] = grid.findBlock(o + FaceSteps[i] * 8);
-    auto on = [&](glm::ivec3 l) {
-        for (int a = 0; a < 3; ++a)
-            if (l[a] < 0 || l[a] > 7) {
-                const VoxelBlock *b = nb[(2 - a) * 2 + (l[a] < 0 ? 0 : 1)];
-                l[a] &= 7;
-                return b && b->isOn(VoxelBlock::offsetOf(l));
-            }
-        return block.isOn(VoxelBlock::offsetOf(l));
-    };
-    // Any voxel within one step of the block, across edges and corners too (occlusion).
-    auto onNear = [&](const glm::ivec3 &l) {
-        const int outside = int(l.x < 0 || l.x > 7) + int(l.y < 0 || l.y > 7) + int(l.z < 0 || l.z > 7);
-        return outside <= 1 ? on(l) : grid.isOn(o + l);
-    };
+    const PaddedBlock padded(grid, block);
+    auto on = [&](const glm::ivec3 &l) { return padded.on(l); };
+    auto onNear = on;
     auto occlusion = [&](const glm::ivec3 &l, std::uint32_t side) { return withOcclusion ? occlusionOf(l, int(side), onNear) : 0u; };
     if (block.isTile()) {
         // A tile's faces are all on its sides: none inside, none against a full neighbour.
@@ -284,10 +313,8 @@ void FaceBuffer::writeSlot(Part &part, std::uint64_t k, const std::vector<Face> 
     part.live += s.faces;
     part.rectangles += s.count;
     markDirty(part, s.offset, s.offset + std::max({oldCount, s.count, std::size_t(1)}));
-    if (s.count == 0) {
-        // Keep no slot for an empty block; its room stays a hole until the next compaction.
-        part.slots.erase(it);
-    }
+    // An empty block keeps its slot: its room stays a hole until the next compaction, and
+    // voxels put back there (a cut and a paste, an undo) fill it again instead of moving.
 }
 
 void FaceBuffer::rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, std::vector<Face> (&scratch)[Sides])
@@ -315,17 +342,16 @@ void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::
     }
     const glm::ivec3 blo = VoxelBlock::originOf(lo - 1), bhi = VoxelBlock::originOf(hi + 1);
     const glm::i64vec3 n = glm::i64vec3((bhi - blo) / 8) + std::int64_t(1);
-    std::vector<Face> scratch[Sides];
+    std::vector<glm::ivec3> origins;
     if (std::uint64_t(n.x * n.y * n.z) <= 2 * (grid.blockCount() + slots)) {
         for (int x = blo.x; x <= bhi.x; x += 8)
             for (int y = blo.y; y <= bhi.y; y += 8)
                 for (int z = blo.z; z <= bhi.z; z += 8)
-                    rebuildBlock(grid, {x, y, z}, scratch);
+                    origins.push_back({x, y, z});
     } else {
         // A region larger than the grid's blocks: visit the blocks that exist, and the slots
         // of blocks that may have gone.
         auto inside = [&](const glm::ivec3 &o) { return glm::all(glm::greaterThanEqual(o, blo)) && glm::all(glm::lessThanEqual(o, bhi)); };
-        std::vector<glm::ivec3> origins;
         for (const auto &b : grid.blocks())
             if (inside(b->origin()))
                 origins.push_back(b->origin());
@@ -334,11 +360,53 @@ void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::
             for (const auto &[k, s] : p.slots) {
                 const glm::ivec3 o(int(k & 0x1fffff), int((k >> 21) & 0x1fffff), int((k >> 42) & 0x1fffff));
                 const glm::ivec3 origin = ((o ^ 0x100000) - 0x100000) * 8; // sign-extend 21 bits
-                if (inside(origin) && !grid.findBlock(origin) && gone.insert(k).second)
+                if (s.count > 0 && inside(origin) && !grid.findBlock(origin) && gone.insert(k).second)
                     origins.push_back(origin);
             }
+    }
+    // Most of the grid touched (a move or turn of everything): building it all again is as
+    // quick, leaves no holes, and is sent to the GPU in one piece instead of a range a block.
+    std::size_t existing = 0;
+    for (const glm::ivec3 &o : origins)
+        existing += grid.findBlock(o) != nullptr;
+    if (existing > grid.blockCount() / 2 && grid.blockCount() > 1024) {
+        rebuild(grid);
+        return;
+    }
+    if (origins.size() < 64) {
+        std::vector<Face> scratch[Sides];
         for (const glm::ivec3 &o : origins)
             rebuildBlock(grid, o, scratch);
+    } else {
+        // The blocks' faces on every core, then written into their slots in order.
+        struct Built
+        {
+            std::vector<Face> faces[Sides];
+        };
+        std::vector<Built> built(origins.size());
+        tbb::parallel_for(std::size_t(0), origins.size(), [&](std::size_t i) {
+            if (const VoxelBlock *b = grid.findBlock(origins[i]))
+                blockFaces(grid, *b, built[i].faces);
+        });
+        // Room for the blocks that outgrow theirs, made once (not a copy of the array each
+        // time one more block needs to move to its end).
+        for (int side = 0; side < Sides; ++side) {
+            Part &part = m_parts[side];
+            std::size_t extra = 0;
+            for (std::size_t i = 0; i < origins.size(); ++i) {
+                const std::size_t needed = built[i].faces[side].size();
+                const auto it = part.slots.find(edit::key(origins[i] / 8));
+                if (needed > (it == part.slots.end() ? 0 : it->second.capacity))
+                    extra += needed + needed / 2 + 2;
+            }
+            if (part.faces.size() + extra > part.faces.capacity())
+                part.faces.reserve(part.faces.size() + extra + (part.faces.size() + extra) / 4);
+        }
+        for (std::size_t i = 0; i < origins.size(); ++i) {
+            const std::uint64_t k = edit::key(origins[i] / 8);
+            for (int side = 0; side < Sides; ++side)
+                writeSlot(m_parts[side], k, built[i].faces[side]);
+        }
     }
     // Compact once holes outweigh faces: a full rebuild, uploaded whole.
     for (const Part &p : m_parts)

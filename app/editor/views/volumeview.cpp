@@ -167,15 +167,86 @@ void main() { fragColour = vColour; }
 )";
 
 
-// Cells of 2^k voxels, keyed by their index (biased by one so that neighbours of cell 0 fit).
-using CellMap = std::unordered_map<std::uint64_t, std::uint32_t>; // key -> packed colour
-std::uint64_t cellKey(const glm::ivec3 &c)
+// Cells of 2^k voxels that hold a voxel with a face, kept as 8^3 blocks of cells: a bit each
+// and, in the order they came, each cell's colour (the first voxel's to reach it). Faces and
+// cells come block by block, so the last block is remembered; no hash lookup per face.
+class CellSet
 {
-    return std::uint64_t(c.x + 1) | (std::uint64_t(c.y + 1) << 21) | (std::uint64_t(c.z + 1) << 42);
-}
-glm::ivec3 cellOf(std::uint64_t k)
+public:
+    struct Block
+    {
+        glm::ivec3 origin;
+        std::array<std::uint64_t, 8> bits{}; // bit x + 8 y + 64 z
+        std::vector<std::pair<std::uint16_t, std::uint32_t>> cells; // bit, packed colour
+        bool has(int bit) const { return (bits[std::size_t(bit >> 6)] >> (bit & 63)) & 1u; }
+    };
+    static int bitOf(const glm::ivec3 &c) { return (c.x & 7) | ((c.y & 7) << 3) | ((c.z & 7) << 6); }
+    static glm::ivec3 cellOf(const glm::ivec3 &origin, int bit) { return origin + glm::ivec3(bit & 7, (bit >> 3) & 7, bit >> 6); }
+
+    void insert(const glm::ivec3 &c, std::uint32_t rgba)
+    {
+        const glm::ivec3 o = c & glm::ivec3(~7);
+        if (!m_last || m_last->origin != o) {
+            const auto [it, fresh] = m_index.try_emplace(key(o), std::uint32_t(m_blocks.size()));
+            if (fresh)
+                m_blocks.push_back(Block{o, {}, {}});
+            m_last = &m_blocks[it->second];
+        }
+        const int bit = bitOf(c);
+        std::uint64_t &w = m_last->bits[std::size_t(bit >> 6)];
+        const std::uint64_t mask = std::uint64_t(1) << (bit & 63);
+        if (w & mask)
+            return;
+        w |= mask;
+        m_last->cells.emplace_back(std::uint16_t(bit), rgba);
+        ++m_count;
+    }
+    const Block *find(const glm::ivec3 &origin) const
+    {
+        const auto it = m_index.find(key(origin));
+        return it == m_index.end() ? nullptr : &m_blocks[it->second];
+    }
+    std::size_t size() const { return m_count; }
+    const std::vector<Block> &blocks() const { return m_blocks; }
+    void reserve(std::size_t blocks)
+    {
+        m_blocks.reserve(blocks);
+        m_index.reserve(blocks);
+    }
+
+private:
+    // Block coordinates biased by one, so that the blocks beside block 0 have keys too.
+    static std::uint64_t key(const glm::ivec3 &o)
+    {
+        return std::uint64_t((o.x >> 3) + 1) | (std::uint64_t((o.y >> 3) + 1) << 21) | (std::uint64_t((o.z >> 3) + 1) << 42);
+    }
+    std::unordered_map<std::uint64_t, std::uint32_t> m_index;
+    std::vector<Block> m_blocks;
+    Block *m_last = nullptr; // the block of the last insert(), found again after a block is added
+    std::size_t m_count = 0;
+};
+
+/// The exposed faces of a set of cells of @p scale voxels: one per cell side whose
+/// neighbouring cell is empty.
+VolumeView::Level cellFaces(const CellSet &cells, int scale)
 {
-    return glm::ivec3(int(k & 0x1fffff) - 1, int((k >> 21) & 0x1fffff) - 1, int((k >> 42) & 0x1fffff) - 1);
+    VolumeView::Level level;
+    level.scale = scale;
+    for (const CellSet::Block &b : cells.blocks()) {
+        const CellSet::Block *beside[6];
+        for (int f = 0; f < 6; ++f)
+            beside[f] = cells.find(b.origin + FaceBuffer::FaceSteps[f] * 8);
+        for (const auto &[bit, rgba] : b.cells) {
+            const glm::ivec3 c = CellSet::cellOf(b.origin, bit);
+            for (std::uint32_t f = 0; f < 6; ++f) {
+                const glm::ivec3 n = c + FaceBuffer::FaceSteps[f];
+                const CellSet::Block *holder = (n & glm::ivec3(~7)) == b.origin ? &b : beside[f];
+                if (!holder || !holder->has(CellSet::bitOf(n)))
+                    level.instances.push_back({float(c.x * scale), float(c.y * scale), float(c.z * scale), float(scale), rgba | (f << 24)});
+            }
+        }
+    }
+    return level;
 }
 
 } // namespace
@@ -679,16 +750,17 @@ std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces,
     std::vector<Level> levels;
     if (faces.faceCount() <= movingBudget)
         return levels;
-    CellMap cells;
-    cells.reserve(faces.faceCount() / 3);
-    faces.forEachFace([&](const FaceBuffer::VoxelFace &f) { cells.emplace(cellKey(f.voxel / 2), f.colour); });
+    CellSet cells;
+    cells.reserve(faces.faceCount() / 64 + 16);
+    faces.forEachFace([&](const FaceBuffer::VoxelFace &f) { cells.insert(f.voxel / 2, f.colour); });
     for (int scale = 2; scale <= 64; scale *= 2) {
         if (scale > 2) {
-            CellMap parents;
-            parents.reserve(cells.size() / 3);
-            for (const auto &[k, rgba] : cells)
-                parents.emplace(cellKey(cellOf(k) / 2), rgba);
-            cells.swap(parents);
+            CellSet parents;
+            parents.reserve(cells.blocks().size() / 4 + 16);
+            for (const CellSet::Block &b : cells.blocks())
+                for (const auto &[bit, rgba] : b.cells)
+                    parents.insert(CellSet::cellOf(b.origin, bit) / 2, rgba);
+            cells = std::move(parents);
         }
         // A surface shows about two faces a cell: far more cells than the budget cannot fit it.
         if (cells.size() > 2 * movingBudget && scale < 64)
@@ -698,20 +770,6 @@ std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces,
             break;
     }
     return levels;
-}
-
-VolumeView::Level VolumeView::cellFaces(const std::unordered_map<std::uint64_t, std::uint32_t> &cells, int scale)
-{
-    // One face per cell side whose neighbouring cell is empty.
-    Level level;
-    level.scale = scale;
-    for (const auto &[k, rgba] : cells) {
-        const glm::ivec3 c = cellOf(k);
-        for (std::uint32_t f = 0; f < 6; ++f)
-            if (!cells.count(cellKey(c + FaceBuffer::FaceSteps[f])))
-                level.instances.push_back({float(c.x * scale), float(c.y * scale), float(c.z * scale), float(scale), rgba | (f << 24)});
-    }
-    return level;
 }
 
 void VolumeView::rebuildMeshLines()
@@ -754,8 +812,19 @@ void VolumeView::uploadFaces()
             buffer.allocate(int(capacity * sizeof(FaceBuffer::Face)));
             buffer.write(0, faces.data(), int(faces.size() * sizeof(FaceBuffer::Face)));
         } else {
-            for (const auto &[first, last] : m_faces.dirtyRanges(side))
+            // Ranges close together go as one write (a big edit changes thousands of blocks,
+            // and each write is a call into the driver): the entries between them are sent
+            // again as they are.
+            std::vector<std::pair<std::size_t, std::size_t>> ranges = m_faces.dirtyRanges(side);
+            std::sort(ranges.begin(), ranges.end());
+            constexpr std::size_t Gap = 2048; // entries (48 KiB)
+            for (std::size_t i = 0; i < ranges.size();) {
+                const std::size_t first = ranges[i].first;
+                std::size_t last = ranges[i].second;
+                for (++i; i < ranges.size() && ranges[i].first <= last + Gap; ++i)
+                    last = std::max(last, ranges[i].second);
                 buffer.write(int(first * sizeof(FaceBuffer::Face)), faces.data() + first, int((last - first) * sizeof(FaceBuffer::Face)));
+            }
         }
     }
     m_faces.markUploaded();

@@ -184,8 +184,6 @@ private:
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
     void rebuildLevels();
     void rebuildCoarseLevels();
-    /// The exposed faces of a set of cells of @p scale voxels (key -> packed colour).
-    static Level cellFaces(const std::unordered_map<std::uint64_t, std::uint32_t> &cells, int scale);
     static std::vector<Level> coarseLevels(const FaceBuffer &faces, std::size_t movingBudget, int baseScale = 1);
     std::shared_ptr<Prepared> m_adopted;
     void setupInstanceVao(QOpenGLVertexArrayObject &vao, QOpenGLBuffer &buffer);
