@@ -769,6 +769,28 @@ void TestMainWindow::selectionThroughMenusKeysAndMouse()
     QTest::keyClick(z, Qt::Key_Z, Qt::ControlModifier);
     QTest::keyClick(z, Qt::Key_Z, Qt::ControlModifier);
     QVERIFY(doc->selectedCells() == boxed);
+    // A drag that starts on the selection moves it: the slice shows it where it would land
+    // while the button is down, and the release makes the move, one step.
+    const int stepsBeforeDrag = doc->undoStack()->count();
+    const QImage selected = z->grab().toImage();
+    std::optional<glm::ivec3> landing; // a cell the drag brings a selected voxel to, off the selection and the mouse
+    boxed.forEach([&](const glm::ivec3 &c) {
+        const glm::ivec3 to = c + glm::ivec3(4, 0, 0);
+        if (!landing && c.z == z->index() && !boxed.contains(to) && to != *on + glm::ivec3(4, 0, 0))
+            landing = to;
+    });
+    QVERIFY(landing);
+    const QPoint landingPixel = z->centreOf(*landing).toPoint();
+    QTest::mousePress(z, Qt::LeftButton, {}, z->centreOf(*on).toPoint());
+    QTest::mouseMove(z, z->centreOf(*on + glm::ivec3(4, 0, 0)).toPoint());
+    QVERIFY(z->grab().toImage().pixel(landingPixel) != selected.pixel(landingPixel));
+    QCOMPARE(doc->undoStack()->count(), stepsBeforeDrag); // nothing moved yet
+    QTest::mouseMove(z, z->centreOf(*on + glm::ivec3(5, 2, 0)).toPoint());
+    QTest::mouseRelease(z, Qt::LeftButton, {}, z->centreOf(*on + glm::ivec3(5, 2, 0)).toPoint());
+    QVERIFY(doc->selectedCells() == boxed.shifted({5, 2, 0}));
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Move"));
+    QTest::keyClick(z, Qt::Key_Z, Qt::ControlModifier);
+    QVERIFY(doc->selectedCells() == boxed);
     // Copy, Delete, Paste through the system clipboard: the voxels come back where they were.
     const std::uint64_t before = doc->grid().voxelCount();
     QTest::keyClick(z, Qt::Key_C, Qt::ControlModifier);
@@ -778,6 +800,20 @@ void TestMainWindow::selectionThroughMenusKeysAndMouse()
     QTest::keyClick(z, Qt::Key_V, Qt::ControlModifier);
     QCOMPARE(doc->grid().voxelCount(), before);
     QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Paste"));
+    // The paste floats (the status line says how to place it): Esc takes it away, and a
+    // second paste stays once another step places it.
+    QVERIFY(doc->isFloating());
+    QVERIFY2(w.statusSummary().contains(QLatin1String("float")), qPrintable(w.statusSummary()));
+    QTest::keyClick(z, Qt::Key_Escape);
+    QCOMPARE(doc->grid().voxelCount(), before - boxed.count());
+    QTest::keyClick(z, Qt::Key_V, Qt::ControlModifier);
+    QTest::keyClick(z, Qt::Key_Right); // moves the floating paste: still one step
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Paste"));
+    QTest::keyClick(z, Qt::Key_Left);
+    QCOMPARE(doc->grid().voxelCount(), before);
+    w.findChild<QAction *>(QStringLiteral("PaintSelectionAction"))->trigger(); // places it
+    QVERIFY(!doc->isFloating());
+    QVERIFY(!w.statusSummary().contains(QLatin1String("float")));
     // Model > Turn Z with nothing selected turns the whole model and its grid.
     QTest::keyClick(z, Qt::Key_A, Qt::ControlModifier | Qt::ShiftModifier); // Select None
     QVERIFY(doc->selectedCells().empty());

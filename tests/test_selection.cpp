@@ -8,7 +8,9 @@
 #include "grid/voxelmask.h"
 
 #include <QTest>
+#include <QtEndian>
 
+#include <functional>
 #include <random>
 
 using namespace voxsmith;
@@ -70,9 +72,11 @@ private Q_SLOTS:
     void deleteFillPaintAndHollow();
     void moveThenUndoChangesNothing();
     void moveOverOtherVoxelsAndOutOfTheGrid();
+    void blockwiseMovesMatchVoxelByVoxelOnes();
     void fourTurnsAndTwoFlipsGiveTheSameVoxels();
     void turningTheWholeModelTurnsItsGrid();
     void copyThenPasteInPlaceChangesNothing();
+    void aPasteFloatsUntilAnotherStep();
     void pasteBetweenDocumentsOfOtherSizes();
     void pasteRefusesWhatIsNotACopy();
     void replacingAColourRecoloursItsVoxels();
@@ -276,6 +280,102 @@ void TestSelection::moveOverOtherVoxelsAndOutOfTheGrid()
     QVERIFY(doc.turn(2, 2).ok()); // a half turn keeps the box
 }
 
+void TestSelection::blockwiseMovesMatchVoxelByVoxelOnes()
+{
+    // Moves, turns and flips rebuild whole blocks; here each is done again voxel by voxel from
+    // its definition (the selected voxels leave their cells, then land on their new ones over
+    // what is there) on random grids whose selections cover blocks partly, with empty selected
+    // cells and with the moved voxels landing on selected and unselected ones.
+    std::mt19937 rng(31);
+    for (int round = 0; round < 30; ++round) {
+        Document doc;
+        emptyGrid(doc, {40, 36, 38});
+        std::uniform_int_distribution<int> c(0, 255), coin(0, 2);
+        std::vector<glm::ivec3> cells;
+        for (int z = 4; z < 30; ++z)
+            for (int y = 5; y < 28; ++y)
+                for (int x = 6; x < 31; ++x)
+                    if (coin(rng) == 0)
+                        cells.push_back({x, y, z});
+        doc.addVoxels(cells, Rgba8{std::uint8_t(c(rng)), 40, 90, 255});
+        doc.paintVoxels(std::vector<glm::ivec3>(cells.begin(), cells.begin() + std::ptrdiff_t(cells.size() / 3)), Rgba8{9, 200, 7, 255});
+        VoxelMask sel;
+        const glm::ivec3 lo(7 + int(rng() % 5), 6 + int(rng() % 6), 5 + int(rng() % 7));
+        sel.insertBox(lo, lo + glm::ivec3(6 + int(rng() % 12), 5 + int(rng() % 10), 7 + int(rng() % 9)));
+        for (int i = 0; i < 40; ++i)
+            sel.erase(lo + glm::ivec3(int(rng() % 8), int(rng() % 8), int(rng() % 8)));
+        doc.changeSelection(sel, Document::SelectOp::Replace, QStringLiteral("Select"));
+        sel = doc.selectedCells();
+        const VoxelGrid before = doc.grid();
+        const auto original = voxelsOf(before);
+
+        const int kind = round % 4;
+        const int axis = int(rng() % 3);
+        const glm::ivec3 offset(int(rng() % 7) - 3, int(rng() % 7) - 3, int(rng() % 7) - 3);
+        const auto box = *sel.bounds();
+        std::function<glm::ivec3(glm::ivec3)> map;
+        if (kind == 0) {
+            map = [&](glm::ivec3 p) { return p + offset; };
+            QVERIFY(doc.moveSelection(offset).ok());
+        } else if (kind == 3) {
+            map = [&](glm::ivec3 p) {
+                p[axis] = box.first[axis] + box.second[axis] - p[axis];
+                return p;
+            };
+            QVERIFY(doc.flip(axis).ok());
+        } else { // a quarter turn (kind 1) or a half turn (kind 2) about the box's centre
+            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+            const glm::ivec3 l = box.first, h = box.second;
+            glm::ivec3 newLo = l;
+            newLo[u] = l[u] + ((h[u] - l[u]) - (h[v] - l[v])) / 2;
+            newLo[v] = l[v] + ((h[v] - l[v]) - (h[u] - l[u])) / 2;
+            map = [=](glm::ivec3 p) {
+                if (kind == 2) {
+                    p[u] = l[u] + h[u] - p[u];
+                    p[v] = l[v] + h[v] - p[v];
+                    return p;
+                }
+                glm::ivec3 q = p;
+                q[u] = newLo[u] + (h[v] - p[v]);
+                q[v] = newLo[v] + (p[u] - l[u]);
+                return q;
+            };
+            QVERIFY(doc.turn(axis, kind).ok());
+        }
+        VoxelGrid expected = before;
+        std::vector<std::pair<glm::ivec3, VoxelAttributes>> moving;
+        sel.forEach([&](const glm::ivec3 &p) {
+            if (const auto a = before.voxel(p)) {
+                moving.emplace_back(map(p), *a);
+                expected.clearVoxel(p);
+            }
+        });
+        for (const auto &[q, a] : moving) // (no normals here: the turns of normals are checked above)
+            expected.setVoxel(q, a);
+        QCOMPARE(voxelsOf(doc.grid()), voxelsOf(expected));
+        QCOMPARE(doc.grid().voxelCount(), expected.voxelCount());
+        VoxelMask movedSel;
+        sel.forEach([&](const glm::ivec3 &p) { movedSel.insert(map(p)); });
+        QVERIFY(doc.selectedCells() == movedSel);
+        doc.undoStack()->undo();
+        QCOMPARE(voxelsOf(doc.grid()), original);
+        QVERIFY(doc.selectedCells() == sel);
+        doc.undoStack()->redo();
+        QCOMPARE(voxelsOf(doc.grid()), voxelsOf(expected));
+
+        // Copy and paste after deleting the selection gives the moved voxels back, and the paste
+        // over other voxels replaces them.
+        const QByteArray copied = doc.copySelection();
+        doc.deleteSelection();
+        const auto deleted = voxelsOf(doc.grid());
+        const auto pasted = doc.paste(copied);
+        QVERIFY(pasted.ok());
+        QCOMPARE(voxelsOf(doc.grid()), voxelsOf(expected));
+        doc.undoStack()->undo();
+        QCOMPARE(voxelsOf(doc.grid()), deleted);
+    }
+}
+
 void TestSelection::fourTurnsAndTwoFlipsGiveTheSameVoxels()
 {
     Document doc;
@@ -364,6 +464,52 @@ void TestSelection::copyThenPasteInPlaceChangesNothing()
     QVERIFY(Document().copySelection().isEmpty());
 }
 
+void TestSelection::aPasteFloatsUntilAnotherStep()
+{
+    Document doc;
+    lShape(doc);
+    const auto start = voxelsOf(doc.grid());
+    // Copy the blue voxel and paste it onto the red bar: it floats there.
+    doc.changeSelection(maskOf({{15, 12, 9}}), Document::SelectOp::Replace, QStringLiteral("Select"));
+    const QByteArray blue = doc.copySelection();
+    doc.selectNone();
+    const int steps = doc.undoStack()->count();
+    QVERIFY(doc.paste(blue, {-10, -9, -5}).ok());
+    QVERIFY(doc.isFloating());
+    QCOMPARE(doc.grid().voxel({5, 3, 4})->colour, (Rgba8{0, 0, 255, 255}));
+    // Moving it brings the red voxel it covered back, and the paste stays one step.
+    QVERIFY(doc.moveSelection({1, 0, 0}).ok());
+    QVERIFY(doc.moveSelection({1, 0, 0}).ok());
+    QVERIFY(doc.isFloating());
+    QCOMPARE(doc.undoStack()->count(), steps + 1);
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Paste"));
+    QCOMPARE(doc.grid().voxel({5, 3, 4})->colour, (Rgba8{255, 0, 0, 255}));
+    QCOMPARE(doc.grid().voxel({6, 3, 4})->colour, (Rgba8{255, 0, 0, 255}));
+    QCOMPARE(doc.grid().voxel({7, 3, 4})->colour, (Rgba8{0, 0, 255, 255}));
+    QVERIFY(doc.selectedCells() == maskOf({{7, 3, 4}}));
+    QVERIFY(!doc.moveSelection({30, 0, 0})); // out of the grid: refused, still floating where it was
+    QVERIFY(doc.isFloating());
+    QCOMPARE(doc.grid().voxel({7, 3, 4})->colour, (Rgba8{0, 0, 255, 255}));
+    // Dropping it takes the paste away: the grid and the selection as before it.
+    QVERIFY(doc.dropFloating());
+    QVERIFY(!doc.isFloating());
+    QVERIFY(voxelsOf(doc.grid()) == start);
+    QVERIFY(doc.selectedCells().empty());
+    QVERIFY(!doc.dropFloating());
+    // Another step places it: a move then leaves the covered cell empty, as moves do.
+    QVERIFY(doc.paste(blue, {-10, -9, -5}).ok());
+    doc.paintSelection(Rgba8{0, 0, 200, 255});
+    QVERIFY(!doc.isFloating());
+    QVERIFY(doc.moveSelection({0, 1, 0}).ok());
+    QVERIFY(!doc.grid().isOn({5, 3, 4}));
+    QCOMPARE(doc.grid().voxel({5, 4, 4})->colour, (Rgba8{0, 0, 200, 255}));
+    // An undo places it too.
+    QVERIFY(doc.paste(blue, {-10, -9, -5}).ok());
+    QVERIFY(doc.isFloating());
+    doc.undoStack()->undo();
+    QVERIFY(!doc.isFloating());
+}
+
 void TestSelection::pasteBetweenDocumentsOfOtherSizes()
 {
     Document from;
@@ -400,6 +546,14 @@ void TestSelection::pasteRefusesWhatIsNotACopy()
         QVERIFY(!r);
         QVERIFY(r.error().message.contains(QLatin1String("no voxels copied")));
     }
+    // Two voxels at the ends of the index range (crafted: no grid holds them) do not fit.
+    QByteArray far = copied.left(8 + 1 + 8 + 2 * 24);
+    qToLittleEndian<quint64>(2, far.data() + 9);
+    qToLittleEndian<qint32>(std::numeric_limits<qint32>::min(), far.data() + 17);
+    qToLittleEndian<qint32>(std::numeric_limits<qint32>::max(), far.data() + 17 + 24);
+    const Result<std::size_t> r = doc.paste(far);
+    QVERIFY(!r);
+    QVERIFY2(r.error().message.contains(QLatin1String("do not fit")), qPrintable(r.error().message));
     QCOMPARE(doc.undoStack()->count(), 1);
 }
 

@@ -489,6 +489,8 @@ void MainWindow::updateStatus()
         parts << tr("grid %1 x %2 x %3").arg(d.x).arg(d.y).arg(d.z);
         if (const std::uint64_t n = m_document->selectedCells().count())
             parts << tr("%1 selected").arg(countText(n, tr("voxel"), tr("voxels")));
+        if (m_document->isFloating())
+            parts << tr("the pasted voxels float: the arrow keys or a drag move them, Esc takes them away, any other edit places them");
     }
     if (const QString voxelized = m_files->lastVoxelizeSummary(); !voxelized.isEmpty())
         parts << voxelized;

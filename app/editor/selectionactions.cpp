@@ -118,10 +118,12 @@ void SelectionActions::deleteSelected()
 void SelectionActions::escape()
 {
     const ToolPreview p = m_tools->current()->preview();
-    if (p.box || p.corner) {
-        m_tools->cancel(); // a box half made
+    if (p.box || p.corner || p.moveOffset) {
+        m_tools->cancel(); // a box half made, a drag of the selection
         return;
     }
+    if (m_document->dropFloating())
+        return; // the paste goes; the selection before it comes back
     if (!m_document->selectedCells().empty())
         m_document->selectNone();
     else

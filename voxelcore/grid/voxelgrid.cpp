@@ -149,6 +149,31 @@ void VoxelGrid::insertBlock(std::unique_ptr<VoxelBlock> block)
     m_blocks.push_back(std::move(block));
 }
 
+std::unique_ptr<VoxelBlock> VoxelGrid::exchangeBlock(const glm::ivec3 &blockOrigin, std::unique_ptr<VoxelBlock> block)
+{
+    if (block && block->isEmpty())
+        block.reset();
+    std::unique_ptr<VoxelBlock> old;
+    const auto it = m_index.find(keyOf(blockOrigin));
+    if (it != m_index.end()) {
+        old = std::move(m_blocks[it->second]);
+        m_voxelCount -= std::uint64_t(old->count());
+        if (block) {
+            m_voxelCount += std::uint64_t(block->count());
+            m_blocks[it->second] = std::move(block);
+            return old;
+        }
+        removeBlock(blockOrigin); // (its slot is empty now: the last block moves into it)
+        return old;
+    }
+    if (block) {
+        m_voxelCount += std::uint64_t(block->count());
+        m_index.emplace(keyOf(blockOrigin), std::uint32_t(m_blocks.size()));
+        m_blocks.push_back(std::move(block));
+    }
+    return old;
+}
+
 void VoxelGrid::reindex()
 {
     m_index.clear();

@@ -62,6 +62,10 @@ public:
     /// @brief Adds a finished block, replacing any block at the same origin. Empty blocks are
     /// dropped. This is how voxelizers and readers fill a grid without per-voxel calls.
     void insertBlock(std::unique_ptr<VoxelBlock> block);
+    /// @brief Puts @p block (null or empty: none) at @p blockOrigin and hands back the block
+    /// that was there (null where there was none): how undo steps that keep whole blocks
+    /// swap them in and out.
+    std::unique_ptr<VoxelBlock> exchangeBlock(const glm::ivec3 &blockOrigin, std::unique_ptr<VoxelBlock> block);
     const std::vector<std::unique_ptr<VoxelBlock>> &blocks() const { return m_blocks; }
     /// @brief Counts the voxels again, after blocks were changed in place through blocks()
     /// (the solid fill does, in parallel). Empty blocks must not be left behind.

@@ -61,6 +61,25 @@ void SetSelectionCommand::undo() { m_document->applySelection(m_before); }
 
 void SetSelectionCommand::redo() { m_document->applySelection(m_after); }
 
+SwapBlocksCommand::SwapBlocksCommand(Document *document, Blocks blocks, const QString &text, bool turnsColourOn, QUndoCommand *parent)
+    : QUndoCommand(text, parent), m_document(document), m_blocks(std::move(blocks)), m_turnsColourOn(turnsColourOn)
+{
+}
+
+void SwapBlocksCommand::undo()
+{
+    if (m_turnsColourOn)
+        m_document->setHasColour(false);
+    m_document->swapBlocks(m_blocks);
+}
+
+void SwapBlocksCommand::redo()
+{
+    if (m_turnsColourOn)
+        m_document->setHasColour(true);
+    m_document->swapBlocks(m_blocks);
+}
+
 SwapGridCommand::SwapGridCommand(Document *document, VoxelGrid other, const QString &text)
     : QUndoCommand(text), m_document(document), m_other(std::move(other))
 {

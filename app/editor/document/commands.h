@@ -54,6 +54,27 @@ private:
     VoxelMask m_before, m_after;
 };
 
+/// @brief Swaps whole 8^3 blocks in and out of the grid (a move, turn or paste of many
+/// voxels): holds the blocks of the other state, so its memory follows the blocks it changed
+/// (about 12 bytes a voxel in them) and undo and redo cost a pointer swap per block.
+class SwapBlocksCommand : public QUndoCommand
+{
+public:
+    /// Each block origin with its block in the other state (null: no voxels there).
+    using Blocks = std::vector<std::pair<glm::ivec3, std::unique_ptr<VoxelBlock>>>;
+    /// @p blocks: the blocks after the step. @p turnsColourOn: the grid had no colour and
+    /// gets it with this step.
+    SwapBlocksCommand(Document *document, Blocks blocks, const QString &text, bool turnsColourOn, QUndoCommand *parent = nullptr);
+    void undo() override;
+    void redo() override;
+    std::size_t blockCount() const { return m_blocks.size(); }
+
+private:
+    Document *m_document;
+    Blocks m_blocks;
+    bool m_turnsColourOn;
+};
+
 /// @brief Swaps the whole grid for another (turning or flipping the whole model, whose box
 /// changes shape): holds the other grid, so it costs one grid's memory.
 class SwapGridCommand : public QUndoCommand

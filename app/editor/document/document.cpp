@@ -11,7 +11,17 @@
 
 namespace voxsmith {
 
-Document::Document(QObject *parent) : QObject(parent) {}
+Document::Document(QObject *parent) : QObject(parent)
+{
+    // Any step, undo or redo but the floating paste's own places it.
+    connect(&m_undo, &QUndoStack::indexChanged, this, [this] {
+        if (!m_floatingStep && m_floating) {
+            m_floating.reset();
+            const auto b = m_cells.bounds(); // the status line says it floats no more
+            Q_EMIT changed(Change::Selection, b ? b->first : glm::ivec3(0), b ? b->second : glm::ivec3(0));
+        }
+    });
+}
 
 void Document::setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &source, const QString &meshPath,
                        const QStringList &loadNotes)

@@ -205,10 +205,18 @@ public:
     /// their indices and attributes. Empty when nothing is selected.
     QByteArray copySelection() const;
     static constexpr const char *ClipboardMime = "application/x-voxsmith-voxels";
-    /// @brief Puts copied voxels back at their indices (moved inside the grid where they
-    /// would leave it), over what is there, and selects them: one undo step ("Paste").
-    /// Refused for bytes that are not copied voxels, or a copy bigger than the grid.
-    Result<std::size_t> paste(const QByteArray &bytes);
+    /// @brief Puts copied voxels back at their indices moved by @p offset (and inside the
+    /// grid where they would leave it), over what is there, and selects them: one undo step
+    /// ("Paste"), which floats (isFloating()). Refused for bytes that are not copied voxels,
+    /// or a copy bigger than the grid.
+    Result<std::size_t> paste(const QByteArray &bytes, const glm::ivec3 &offset = glm::ivec3(0));
+    /// @brief Whether the last step is a paste that still floats: moveSelection() then moves
+    /// the pasted voxels as part of that one step, and what they covered comes back where
+    /// they leave; dropFloating() takes the paste away. Any other step, an undo or a redo
+    /// places them.
+    bool isFloating() const { return m_floating.has_value(); }
+    /// @brief Takes a floating paste away (its step is undone); false when none floats.
+    bool dropFloating();
     /// @}
 
     /// @brief From here to endStroke() edits merge into one undo step (mouse press to release).
@@ -231,12 +239,17 @@ private:
     friend class SetVoxelsCommand;
     friend class SetSelectionCommand;
     friend class SwapGridCommand;
+    friend class SwapBlocksCommand;
     /// @brief For SetSelectionCommand only: makes @p cells the selection.
     void applySelection(const VoxelMask &cells);
     /// @brief For SwapGridCommand only: swaps the grid with @p other (the selection goes).
     void swapGrid(VoxelGrid &other);
-    /// @brief Pushes a step that changes @p changes' voxels and sets the selection to @p after.
-    void pushVoxelsAndSelection(std::vector<VoxelChange> changes, VoxelMask after, const QString &name);
+    /// @brief For SwapBlocksCommand only: swaps each of @p blocks with the grid's block at
+    /// its origin, and says which region changed.
+    void swapBlocks(std::vector<std::pair<glm::ivec3, std::unique_ptr<VoxelBlock>>> &blocks);
+    /// @brief Pushes a step that puts @p blocks in the grid and sets the selection to @p after.
+    void pushBlocksAndSelection(std::vector<std::pair<glm::ivec3, std::unique_ptr<VoxelBlock>>> blocks, VoxelMask after,
+                                const QString &name, bool turnsColourOn = false);
     /// @brief The selected voxels' new places under @p map, one step named @p name; refused
     /// where one would leave the grid.
     template<typename Map>
@@ -263,6 +276,14 @@ private:
     VoxelMask m_cells;
     glm::ivec3 m_cursor{0};
     QUndoStack m_undo;
+    /// The copy a floating paste came from, and where it lies now (see isFloating()).
+    struct Floating
+    {
+        QByteArray bytes;
+        glm::ivec3 offset{0};
+    };
+    std::optional<Floating> m_floating;
+    bool m_floatingStep = false; // the stack is changed for the floating paste: it still floats
     std::uint64_t m_stroke = 0, m_strokeSerial = 0;
 };
 

@@ -3,24 +3,146 @@
 #include "document/commands.h"
 #include "document/document.h"
 
-#include <QDataStream>
+#include <QtEndian>
 #include <cstring>
-#include <QIODevice>
 
 #include <glm/common.hpp>
 #include <glm/vector_relational.hpp>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
 #include <unordered_map>
 
 namespace voxsmith {
 
 namespace {
 
-/// Cells past this many are refused by the operations that keep each voxel's before and
-/// after (44 bytes each): a selection of a solid's whole interior would take gigabytes.
+/// Cells past this many are refused by the operations that move, turn or paste voxels (their
+/// undo steps keep the blocks they change, and the selection's new cells): a selection of a
+/// solid's whole interior would take gigabytes.
 constexpr std::uint64_t MaxEditedVoxels = std::uint64_t(1) << 26;
 
 constexpr char CopyMagic[8] = {'V', 'X', 'S', 'M', 'C', 'O', 'P', '1'};
+
+using Blocks = SwapBlocksCommand::Blocks;
+
+/// A block being rebuilt: its voxels as dense arrays at VoxelBlock's offsets.
+struct DenseBlock
+{
+    VoxelBlock::Mask mask{};
+    std::array<VoxelAttributes, VoxelBlock::Size> attrs;
+
+    explicit DenseBlock(const VoxelBlock *b)
+    {
+        if (!b)
+            return;
+        mask = b->mask();
+        b->forEachOn([&](int o, const VoxelAttributes &a) { attrs[std::size_t(o)] = a; });
+    }
+    bool on(int o) const { return (mask[std::size_t(o >> 6)] >> (o & 63)) & 1u; }
+    void set(int o, const VoxelAttributes &a)
+    {
+        mask[std::size_t(o >> 6)] |= std::uint64_t(1) << (o & 63);
+        attrs[std::size_t(o)] = a;
+    }
+    void clear(int o) { mask[std::size_t(o >> 6)] &= ~(std::uint64_t(1) << (o & 63)); }
+    /// Whether it holds what @p b holds (null: nothing).
+    bool same(const VoxelBlock *b) const
+    {
+        if (!b)
+            return VoxelBlock::countOf(mask) == 0;
+        if (mask != b->mask())
+            return false;
+        bool equal = true;
+        b->forEachOn([&](int o, const VoxelAttributes &a) { equal = equal && attrs[std::size_t(o)] == a; });
+        return equal;
+    }
+    /// The block at @p origin holding these voxels; null when there are none.
+    std::unique_ptr<VoxelBlock> block(const glm::ivec3 &origin) const
+    {
+        if (VoxelBlock::countOf(mask) == 0)
+            return nullptr;
+        auto out = std::make_unique<VoxelBlock>(origin);
+        out->assign(mask, attrs.data());
+        return out;
+    }
+};
+
+/// Calls @p f(bit) for every bit of a VoxelMask block.
+template<typename F>
+void forEachBit(const VoxelMask::Bits &bits, const F &f)
+{
+    for (int w = 0; w < 8; ++w)
+        for (std::uint64_t word = bits[std::size_t(w)]; word; word &= word - 1)
+            f(64 * w + __builtin_ctzll(word));
+}
+
+/// The origins of the blocks that hold cells of @p a or @p b, each once.
+std::vector<glm::ivec3> blocksOf(const VoxelMask &a, const VoxelMask &b)
+{
+    std::vector<glm::ivec3> out;
+    a.forEachBlock([&](const glm::ivec3 &o, const VoxelMask::Bits &) { out.push_back(o); });
+    b.forEachBlock([&](const glm::ivec3 &o, const VoxelMask::Bits &) { out.push_back(o); });
+    auto less = [](const glm::ivec3 &p, const glm::ivec3 &q) { return std::tie(p.z, p.y, p.x) < std::tie(q.z, q.y, q.x); };
+    std::sort(out.begin(), out.end(), less);
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+/// The blocks at @p origins rebuilt, in parallel: @p edit(origin, block) changes a copy of
+/// the grid's block and returns how many voxels it changed (summed into @p changedVoxels);
+/// only the blocks that differ come back.
+template<typename Edit>
+Blocks rebuildBlocks(const VoxelGrid &grid, const std::vector<glm::ivec3> &origins, const Edit &edit, std::size_t *changedVoxels = nullptr)
+{
+    std::vector<std::unique_ptr<VoxelBlock>> built(origins.size());
+    std::vector<char> changed(origins.size(), 0);
+    std::atomic<std::size_t> voxels{0};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, origins.size(), 32), [&](const tbb::blocked_range<std::size_t> &r) {
+        std::size_t n = 0;
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const VoxelBlock *old = grid.findBlock(origins[i]);
+            DenseBlock d(old);
+            n += edit(origins[i], d);
+            if (d.same(old))
+                continue;
+            changed[i] = 1;
+            built[i] = d.block(origins[i]);
+        }
+        voxels += n;
+    });
+    if (changedVoxels)
+        *changedVoxels = voxels;
+    Blocks out;
+    for (std::size_t i = 0; i < origins.size(); ++i)
+        if (changed[i])
+            out.emplace_back(origins[i], std::move(built[i]));
+    return out;
+}
+
+/// A grid's voxels looked up from one thread, remembering the last block.
+class BlockReader
+{
+public:
+    explicit BlockReader(const VoxelGrid &grid) : m_grid(grid) {}
+    const VoxelAttributes *find(const glm::ivec3 &p)
+    {
+        const glm::ivec3 o = VoxelBlock::originOf(p);
+        if (o != m_origin) {
+            m_origin = o;
+            m_block = m_grid.findBlock(o);
+        }
+        return m_block ? m_block->find(VoxelBlock::offsetOf(p)) : nullptr;
+    }
+
+private:
+    const VoxelGrid &m_grid;
+    glm::ivec3 m_origin{0x7fffffff};
+    const VoxelBlock *m_block = nullptr;
+};
 
 std::uint32_t turnNormal(std::uint32_t code, int axis, bool flip)
 {
@@ -96,10 +218,7 @@ VoxelMask Document::occupiedInBox(const glm::ivec3 &a, const glm::ivec3 &b) cons
 
 VoxelMask Document::connectedTo(const glm::ivec3 &seed, const edit::FloodOptions &options) const
 {
-    VoxelMask out;
-    for (const glm::ivec3 &p : edit::floodFill(m_grid, seed, options))
-        out.insert(p);
-    return out;
+    return edit::floodMask(m_grid, seed, options);
 }
 
 VoxelMask Document::withColour(Rgba8 colour, int tolerance) const
@@ -167,13 +286,26 @@ std::size_t Document::hollowSelection()
     return edit(Mode::Erase, inner, {}, tr("Hollow"), true);
 }
 
-void Document::pushVoxelsAndSelection(std::vector<VoxelChange> changes, VoxelMask after, const QString &name)
+void Document::pushBlocksAndSelection(Blocks blocks, VoxelMask after, const QString &name, bool turnsColourOn)
 {
     auto *step = new QUndoCommand(name);
-    if (!changes.empty())
-        new SetVoxelsCommand(this, std::move(changes), name, 0, false, step);
+    if (!blocks.empty())
+        new SwapBlocksCommand(this, std::move(blocks), name, turnsColourOn, step);
     new SetSelectionCommand(this, m_cells, std::move(after), name, step);
     m_undo.push(step);
+}
+
+void Document::swapBlocks(Blocks &blocks)
+{
+    if (blocks.empty())
+        return;
+    glm::ivec3 lo(0x7fffffff), hi(-0x7fffffff);
+    for (auto &[origin, block] : blocks) {
+        block = m_grid.exchangeBlock(origin, std::move(block));
+        lo = glm::min(lo, origin);
+        hi = glm::max(hi, origin + (VoxelBlock::Dim - 1));
+    }
+    Q_EMIT changed(Change::Voxels, lo, glm::min(hi, m_grid.spec().dims - 1));
 }
 
 template<typename Map>
@@ -193,31 +325,27 @@ Result<void> Document::remapSelection(const Map &map, const QString &name)
         return makeError(Error::Kind::Input, tr("The selection would leave the grid; nothing was changed."));
     if (m_cells.count() > MaxEditedVoxels)
         return makeError(Error::Kind::Limit, tr("The selection is too big to %1 (more than %2 cells).").arg(name.toLower()).arg(MaxEditedVoxels));
-    // The map is one to one: each selected voxel lands on its new cell (over what is there,
-    // whose state before is the grid's now), and each cell it left that no voxel lands on is
-    // cleared. Empty selected cells move no voxel and clear nothing.
-    VoxelGrid::Accessor acc = m_grid.accessor();
-    VoxelMask landed;
-    m_cells.forEach([&](const glm::ivec3 &p) {
-        if (acc.find(p))
-            landed.insert(map.cell(p));
+    // Block by block, in parallel: the selected voxels leave their cells, then each lands on
+    // its new cell (the map is one to one; its source() finds where a cell's voxel comes
+    // from), over what is there. Empty selected cells move no voxel and clear nothing.
+    const VoxelGrid &grid = m_grid;
+    Blocks blocks = rebuildBlocks(grid, blocksOf(m_cells, after), [&](const glm::ivec3 &o, DenseBlock &d) -> std::size_t {
+        if (const VoxelMask::Bits *left = m_cells.findBlock(o))
+            forEachBit(*left, [&](int bit) { d.clear(VoxelBlock::offsetOf(VoxelMask::cellOf(o, bit))); });
+        if (const VoxelMask::Bits *landed = after.findBlock(o)) {
+            BlockReader reader(grid);
+            forEachBit(*landed, [&](int bit) {
+                const glm::ivec3 c = VoxelMask::cellOf(o, bit);
+                if (const VoxelAttributes *a = reader.find(map.source(c))) {
+                    VoxelAttributes b = *a;
+                    b.normal = map.normal(a->normal);
+                    d.set(VoxelBlock::offsetOf(c), b);
+                }
+            });
+        }
+        return 0;
     });
-    std::vector<VoxelChange> changes;
-    changes.reserve(std::size_t(2 * landed.count()));
-    m_cells.forEach([&](const glm::ivec3 &p) {
-        const VoxelAttributes *a = acc.find(p);
-        if (!a)
-            return;
-        if (!landed.contains(p))
-            changes.push_back({p, *a, std::nullopt});
-        VoxelAttributes b = *a;
-        b.normal = map.normal(a->normal);
-        const glm::ivec3 q = map.cell(p);
-        const VoxelAttributes *there = acc.find(q);
-        changes.push_back({q, there ? std::optional<VoxelAttributes>(*there) : std::nullopt, b});
-    });
-    std::erase_if(changes, [](const VoxelChange &c) { return c.before == c.after; });
-    pushVoxelsAndSelection(std::move(changes), std::move(after), name);
+    pushBlocksAndSelection(std::move(blocks), std::move(after), name);
     return {};
 }
 
@@ -225,10 +353,26 @@ Result<void> Document::moveSelection(const glm::ivec3 &offset)
 {
     if (m_cells.empty() || offset == glm::ivec3(0))
         return {};
+    if (m_floating) {
+        // The paste is made again further on, in place of the one before: one step, and
+        // what the voxels covered comes back.
+        const auto b = m_cells.bounds();
+        if (glm::any(glm::lessThan(b->first + offset, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(b->second + offset, m_grid.spec().dims)))
+            return makeError(Error::Kind::Input, tr("The selection would leave the grid; nothing was changed."));
+        const Floating f = *m_floating;
+        m_floatingStep = true;
+        m_undo.undo();
+        const Result<std::size_t> r = paste(f.bytes, f.offset + offset);
+        m_floatingStep = false;
+        if (!r)
+            return r.error();
+        return {};
+    }
     struct Shift
     {
         glm::ivec3 d;
         glm::ivec3 cell(const glm::ivec3 &p) const { return p + d; }
+        glm::ivec3 source(const glm::ivec3 &q) const { return q - d; }
         std::uint32_t normal(std::uint32_t n) const { return n; }
     };
     return remapSelection(Shift{offset}, tr("Move"));
@@ -258,6 +402,15 @@ struct BoxTurn
         q[v] = newLo[v] + (p[u] - lo[u]);
         return q;
     }
+    /// The cell that lands on @p q.
+    glm::ivec3 source(const glm::ivec3 &q) const
+    {
+        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+        glm::ivec3 p = q;
+        p[v] = hi[v] - (q[u] - newLo[u]);
+        p[u] = lo[u] + (q[v] - newLo[v]);
+        return p;
+    }
     std::uint32_t normal(std::uint32_t n) const { return turnNormal(n, axis, false); }
 };
 
@@ -271,6 +424,7 @@ struct BoxFlip
         p[axis] = lo[axis] + hi[axis] - p[axis];
         return p;
     }
+    glm::ivec3 source(const glm::ivec3 &q) const { return cell(q); }
     std::uint32_t normal(std::uint32_t n) const { return turnNormal(n, axis, true); }
 };
 
@@ -325,6 +479,7 @@ Result<void> Document::turn(int axis, int quarterTurns)
         {
             BoxFlip u, v;
             glm::ivec3 cell(const glm::ivec3 &p) const { return v.cell(u.cell(p)); }
+            glm::ivec3 source(const glm::ivec3 &q) const { return u.cell(v.cell(q)); }
             std::uint32_t normal(std::uint32_t n) const { return v.normal(u.normal(n)); }
         };
         return remapSelection(HalfTurn{{(axis + 1) % 3, b->first, b->second}, {(axis + 2) % 3, b->first, b->second}}, name);
@@ -393,82 +548,116 @@ Result<void> Document::cropToSelection()
     return resizeCanvas(-b->first, -(m_grid.spec().dims - 1 - b->second), tr("Crop"));
 }
 
+namespace {
+// The clipboard's bytes: the magic, a colour flag (1 byte), the voxel count (8 bytes), then
+// per voxel x, y, z (signed) and the packed colour, normal and samples, each 4 bytes, all
+// little-endian.
+constexpr std::size_t CopyHeader = sizeof CopyMagic + 1 + 8, CopyRecord = 24;
+} // namespace
+
 QByteArray Document::copySelection() const
 {
     if (m_cells.empty())
         return {};
-    QByteArray out;
-    QDataStream s(&out, QIODevice::WriteOnly);
-    s.setByteOrder(QDataStream::LittleEndian);
-    s.writeRawData(CopyMagic, sizeof CopyMagic);
     std::vector<std::pair<glm::ivec3, VoxelAttributes>> voxels;
-    VoxelGrid::Accessor acc = const_cast<VoxelGrid &>(m_grid).accessor();
+    BlockReader reader(m_grid);
     m_cells.forEach([&](const glm::ivec3 &p) {
-        if (const VoxelAttributes *a = acc.find(p))
+        if (const VoxelAttributes *a = reader.find(p))
             voxels.emplace_back(p, *a);
     });
-    s << quint8(m_grid.hasColour()) << quint64(voxels.size());
-    for (const auto &[p, a] : voxels)
-        s << qint32(p.x) << qint32(p.y) << qint32(p.z) << quint32(packRgba8(a.colour)) << quint32(a.normal) << quint32(a.samples);
+    QByteArray out(qsizetype(CopyHeader + CopyRecord * voxels.size()), Qt::Uninitialized);
+    uchar *d = reinterpret_cast<uchar *>(out.data());
+    std::memcpy(d, CopyMagic, sizeof CopyMagic);
+    d[sizeof CopyMagic] = m_grid.hasColour() ? 1 : 0;
+    qToLittleEndian<quint64>(voxels.size(), d + sizeof CopyMagic + 1);
+    d += CopyHeader;
+    for (const auto &[p, a] : voxels) {
+        const quint32 record[6] = {quint32(p.x), quint32(p.y), quint32(p.z), packRgba8(a.colour), a.normal, a.samples};
+        qToLittleEndian<quint32>(record, 6, d);
+        d += CopyRecord;
+    }
     return out;
 }
 
-Result<std::size_t> Document::paste(const QByteArray &bytes)
+bool Document::dropFloating()
+{
+    if (!m_floating)
+        return false;
+    m_floating.reset(); // (before the undo, whose change signals the views see)
+    m_floatingStep = true;
+    m_undo.undo();
+    m_floatingStep = false;
+    return true;
+}
+
+Result<std::size_t> Document::paste(const QByteArray &bytes, const glm::ivec3 &offset)
 {
     const Error bad = makeError(Error::Kind::Input, tr("The clipboard holds no voxels copied from Voxsmith."));
-    if (!hasGrid())
+    if (!hasGrid() || std::size_t(bytes.size()) < CopyHeader || std::memcmp(bytes.constData(), CopyMagic, sizeof CopyMagic) != 0)
         return bad;
-    QDataStream s(bytes);
-    s.setByteOrder(QDataStream::LittleEndian);
-    char magic[sizeof CopyMagic];
-    quint8 colour = 0;
-    quint64 n = 0;
-    if (s.readRawData(magic, sizeof magic) != int(sizeof magic) || std::memcmp(magic, CopyMagic, sizeof magic) != 0)
+    const uchar *d = reinterpret_cast<const uchar *>(bytes.constData());
+    const bool colour = d[sizeof CopyMagic] != 0;
+    const quint64 n = qFromLittleEndian<quint64>(d + sizeof CopyMagic + 1);
+    if (n > MaxEditedVoxels || std::size_t(bytes.size()) != CopyHeader + CopyRecord * n)
         return bad;
-    s >> colour >> n;
-    constexpr std::uint64_t Record = 24;
-    if (s.status() != QDataStream::Ok || n > std::uint64_t(bytes.size()) / Record || n > MaxEditedVoxels)
-        return bad;
+    d += CopyHeader;
     std::vector<std::pair<glm::ivec3, VoxelAttributes>> voxels(static_cast<std::size_t>(n));
     glm::ivec3 lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());
     for (auto &[p, a] : voxels) {
-        qint32 x, y, z;
-        quint32 c, normal, samples;
-        s >> x >> y >> z >> c >> normal >> samples;
-        p = {x, y, z};
-        a = VoxelAttributes{unpackRgba8(c), normal, samples};
+        quint32 record[6];
+        qFromLittleEndian<quint32>(d, 6, record);
+        d += CopyRecord;
+        p = glm::ivec3(qint32(record[0]), qint32(record[1]), qint32(record[2])) + offset;
+        a = VoxelAttributes{unpackRgba8(record[3]), record[4], record[5]};
         lo = glm::min(lo, p);
         hi = glm::max(hi, p);
     }
-    if (s.status() != QDataStream::Ok || !s.atEnd())
-        return bad;
     if (voxels.empty())
         return std::size_t(0);
     const glm::ivec3 dims = m_grid.spec().dims;
-    if (glm::any(glm::greaterThan(hi - lo + 1, dims)))
+    const glm::i64vec3 size = glm::i64vec3(hi) - glm::i64vec3(lo) + std::int64_t(1); // (crafted bytes may span every int)
+    if (glm::any(glm::greaterThan(size, glm::i64vec3(dims))))
         return makeError(Error::Kind::Input, tr("The copied voxels (%1 x %2 x %3) do not fit in this grid (%4 x %5 x %6).")
-                                                 .arg(hi.x - lo.x + 1).arg(hi.y - lo.y + 1).arg(hi.z - lo.z + 1).arg(dims.x).arg(dims.y).arg(dims.z));
+                                                 .arg(size.x).arg(size.y).arg(size.z).arg(dims.x).arg(dims.y).arg(dims.z));
     // Where they were, moved in just enough to be inside.
     const glm::ivec3 shift = glm::max(glm::ivec3(0) - lo, glm::ivec3(0)) + glm::min(dims - 1 - hi, glm::ivec3(0));
-    std::vector<VoxelChange> changes;
+    // Sorted into the blocks they land in, then each block rebuilt (in parallel) with its
+    // voxels over what is there; where a cell comes twice the first copy wins.
     VoxelMask after;
-    VoxelGrid::Accessor acc = m_grid.accessor();
-    for (const auto &[p, a] : voxels) {
-        const glm::ivec3 q = p + shift;
-        if (after.contains(q))
-            continue;
+    std::vector<std::vector<std::uint32_t>> byBlock;
+    std::unordered_map<std::uint64_t, std::uint32_t> slot;
+    std::uint64_t lastKey = ~std::uint64_t(0);
+    std::uint32_t last = 0;
+    for (std::uint32_t i = 0; i < voxels.size(); ++i) {
+        const glm::ivec3 q = voxels[i].first + shift;
+        const glm::ivec3 o = VoxelBlock::originOf(q);
+        const std::uint64_t k = edit::key(o);
+        if (k != lastKey) {
+            const auto [it, fresh] = slot.try_emplace(k, std::uint32_t(byBlock.size()));
+            if (fresh)
+                byBlock.emplace_back();
+            lastKey = k;
+            last = it->second;
+        }
+        byBlock[last].push_back(i);
         after.insert(q);
-        const VoxelAttributes *now = acc.find(q);
-        if (!now || !(*now == a))
-            changes.push_back({q, now ? std::optional<VoxelAttributes>(*now) : std::nullopt, a});
     }
-    const std::size_t changed = changes.size();
-    const bool turnsColourOn = colour && !m_grid.hasColour();
-    auto *step = new QUndoCommand(tr("Paste"));
-    if (!changes.empty())
-        new SetVoxelsCommand(this, std::move(changes), tr("Paste"), 0, turnsColourOn, step);
-    new SetSelectionCommand(this, m_cells, std::move(after), tr("Paste"), step);
-    m_undo.push(step);
+    std::size_t changed = 0;
+    Blocks blocks = rebuildBlocks(m_grid, blocksOf(after, VoxelMask()), [&](const glm::ivec3 &o, DenseBlock &d) -> std::size_t {
+        std::size_t n = 0;
+        const std::vector<std::uint32_t> &mine = byBlock[slot.at(edit::key(o))];
+        for (auto it = mine.rbegin(); it != mine.rend(); ++it) { // backwards: the first copy wins
+            const auto &[p, a] = voxels[*it];
+            const int off = VoxelBlock::offsetOf(p + shift);
+            n += !d.on(off) || !(d.attrs[std::size_t(off)] == a);
+            d.set(off, a);
+        }
+        return n;
+    }, &changed);
+    const bool floatingStep = std::exchange(m_floatingStep, true);
+    m_floating = Floating{bytes, offset + shift}; // before the step, which the views see
+    pushBlocksAndSelection(std::move(blocks), std::move(after), tr("Paste"), colour && !m_grid.hasColour());
+    m_floatingStep = floatingStep;
     return changed;
 }
 

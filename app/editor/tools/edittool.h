@@ -61,6 +61,10 @@ struct ToolPreview
     int boxAxis = -1;
     /// @brief A corner picked in 3D, waiting for the second.
     std::optional<glm::ivec3> corner;
+    /// @brief The selection being dragged in the slice view of axis @p moveAxis, this far
+    /// from where it lies: the view shows it where it would land.
+    std::optional<glm::ivec3> moveOffset;
+    int moveAxis = -1;
     bool operator==(const ToolPreview &) const = default;
 };
 

@@ -4,10 +4,13 @@
 // orbits the 3D view). In Box mode a rectangle dragged in a slice (over the depth's layers) or
 // two corners clicked in 3D select the voxels in the box; Magic Wand selects the connected
 // voxels of the clicked one's colour; Colour selects every voxel of it. Shift adds to the
-// selection, Ctrl takes from it.
+// selection, Ctrl takes from it. In those modes a drag in a slice that starts on the selection
+// moves it (shown where it would land until the button is released).
 #include "boxgesture.h"
 #include "edittool.h"
 #include "tooloptionsbar.h"
+
+#include <QApplication>
 
 #include <glm/common.hpp>
 
@@ -36,6 +39,14 @@ public:
         Document *d = document();
         if (!d->hasGrid())
             return;
+        if (state()->selectMode() != Mode::Pick && e.inSlice() && op(e) == Document::SelectOp::Replace && d->selectedCells().contains(e.cell)) {
+            m_moveFrom = e.cell; // a drag on the selection moves it
+            m_moveAxis = e.axis;
+            m_moveBy = glm::ivec3(0);
+            setBusy(true);
+            Q_EMIT previewChanged();
+            return;
+        }
         switch (state()->selectMode()) {
         case Mode::Pick: return;
         case Mode::Box: pressBox(e); return;
@@ -54,6 +65,15 @@ public:
 
     void cellChanged(const ToolEvent &e) override
     {
+        if (m_moveFrom) {
+            glm::ivec3 by = e.cell - *m_moveFrom;
+            by[m_moveAxis] = 0; // in the slice's plane
+            if (by != m_moveBy) {
+                m_moveBy = by;
+                Q_EMIT previewChanged();
+            }
+            return;
+        }
         if (m_gesture.cellChanged(e))
             Q_EMIT previewChanged();
     }
@@ -61,6 +81,13 @@ public:
     void release(const ToolEvent &e) override
     {
         setBusy(false);
+        if (m_moveFrom) {
+            m_moveFrom.reset();
+            if (m_moveBy != glm::ivec3(0) && !document()->moveSelection(m_moveBy))
+                QApplication::beep(); // it would leave the grid
+            Q_EMIT previewChanged();
+            return;
+        }
         if (const auto box = m_gesture.release(e, state()->boxDepth())) {
             document()->changeSelection(document()->occupiedInBox(box->first, box->second), m_op, tr("Select Box"));
             Q_EMIT previewChanged();
@@ -70,7 +97,9 @@ public:
     void cancel() override
     {
         setBusy(false);
-        if (m_gesture.cancel())
+        const bool moving = m_moveFrom.has_value();
+        m_moveFrom.reset();
+        if (m_gesture.cancel() || moving)
             Q_EMIT previewChanged();
     }
 
@@ -79,7 +108,15 @@ public:
         return state()->selectMode() == Mode::Pick ? std::nullopt : aimAt(e, false);
     }
 
-    ToolPreview preview() const override { return m_gesture.preview(); }
+    ToolPreview preview() const override
+    {
+        ToolPreview p = m_gesture.preview();
+        if (m_moveFrom) {
+            p.moveOffset = m_moveBy;
+            p.moveAxis = m_moveAxis;
+        }
+        return p;
+    }
 
     QList<QAction *> options(ToolOptionsBar &bar) override
     {
@@ -150,6 +187,9 @@ private:
 
     BoxGesture m_gesture;
     Document::SelectOp m_op = Document::SelectOp::Replace;
+    std::optional<glm::ivec3> m_moveFrom; // the cell a drag of the selection started on
+    glm::ivec3 m_moveBy{0};
+    int m_moveAxis = 2;
 };
 } // namespace
 

@@ -391,18 +391,22 @@ void SliceView::paintSelection(QPainter &p)
     if (m_selectionDirty) {
         m_selectionDirty = false;
         m_selectionEdges.clear();
-        m_selectionImage = QImage();
+        m_selectionImage = m_selectedVoxels = QImage();
         const VoxelMask &cells = m_document->selectedCells();
         if (!cells.empty() && pd.x > 0 && pd.y > 0) {
             int u, v;
             planeAxes(m_axis, m_document->upAxis(), u, v);
             m_selectionImage = QImage(pd.x, pd.y, QImage::Format_ARGB32_Premultiplied);
             m_selectionImage.fill(Qt::transparent);
+            m_selectedVoxels = m_selectionImage.copy(); // their colours, for a drag's preview
+            const VoxelGrid &grid = m_document->grid();
             const QRgb tint = qRgba(90, 70, 20, 110); // premultiplied amber
             cells.forEachInSlice(m_axis, m_index, [&](const glm::ivec3 &c) {
                 if (c[u] < 0 || c[u] >= pd.x || c[v] < 0 || c[v] >= pd.y)
                     return;
                 m_selectionImage.setPixel(c[u], pd.y - 1 - c[v], tint);
+                if (const auto a = grid.voxel(c))
+                    m_selectedVoxels.setPixel(c[u], pd.y - 1 - c[v], grid.hasColour() ? qRgb(a->colour.r, a->colour.g, a->colour.b) : qRgb(200, 200, 200));
                 // An edge on each side whose neighbour in the slice is not selected.
                 for (int side = 0; side < 4; ++side) {
                     glm::ivec3 n = c;
@@ -419,7 +423,16 @@ void SliceView::paintSelection(QPainter &p)
     if (m_selectionImage.isNull())
         return;
     const double s = pixelsPerVoxel();
-    const QPointF o = origin();
+    QPointF o = origin();
+    // A drag of the selection in this view: its voxels where they would land.
+    const ToolPreview preview = m_tools->current()->preview();
+    if (preview.moveOffset && preview.moveAxis == m_axis) {
+        int u, v;
+        planeAxes(m_axis, m_document->upAxis(), u, v);
+        o += QPointF((*preview.moveOffset)[u] * s, -(*preview.moveOffset)[v] * s);
+        p.setRenderHint(QPainter::SmoothPixmapTransform, false);
+        p.drawImage(QRectF(o, QSizeF(pd.x * s, pd.y * s)), m_selectedVoxels);
+    }
     p.drawImage(QRectF(o, QSizeF(pd.x * s, pd.y * s)), m_selectionImage);
     QVector<QLineF> mapped;
     mapped.reserve(qsizetype(m_selectionEdges.size()));

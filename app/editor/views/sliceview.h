@@ -111,6 +111,7 @@ private:
     bool m_tooling = false;      // the left button is applying a tool
     QImage m_image;
     QImage m_selectionImage;    // the slice's selected cells, a pixel each
+    QImage m_selectedVoxels;    // the colours of the selected voxels, a pixel each
     std::vector<QLineF> m_selectionEdges; // their outline, in plane units (u, v up)
     bool m_selectionDirty = true;
     QImage m_pooled;       // m_image reduced by m_pooledFactor, for zoomed-out views
