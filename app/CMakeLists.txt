@@ -35,6 +35,7 @@ add_library(voxsmitheditor STATIC
     editor/tools/fill.cpp
     editor/tools/eyedropper.cpp
     editor/tools/shape.cpp
+    editor/tools/extrude.cpp
 )
 add_library(voxsmith::editor ALIAS voxsmitheditor)
 set_target_properties(voxsmitheditor PROPERTIES AUTOMOC ON)
@@ -47,7 +48,8 @@ qt_add_resources(voxsmitheditor editoricons PREFIX /icons BASE ${PROJECT_SOURCE_
           ${PROJECT_SOURCE_DIR}/resources/icons/tools/select.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/pencil.svg
           ${PROJECT_SOURCE_DIR}/resources/icons/tools/erase.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/paint.svg
           ${PROJECT_SOURCE_DIR}/resources/icons/tools/box.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/fill.svg
-          ${PROJECT_SOURCE_DIR}/resources/icons/tools/eyedropper.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/shape.svg)
+          ${PROJECT_SOURCE_DIR}/resources/icons/tools/eyedropper.svg ${PROJECT_SOURCE_DIR}/resources/icons/tools/shape.svg
+          ${PROJECT_SOURCE_DIR}/resources/icons/tools/extrude.svg)
 target_include_directories(voxsmitheditor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/editor)
 target_link_libraries(voxsmitheditor
     PUBLIC voxsmith::voxelcore Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets

@@ -125,12 +125,13 @@ private Q_SLOTS:
     void selectBoxIn3dWandAndColour();
     void drawingOnTheFloorOfAnEmptyGrid();
     void shapesLineEllipsoidAndCylinder();
+    void extrudePullsAFaceOutAndPushesItIn();
 };
 
 void TestTools::registryListsEveryToolOnce()
 {
     const std::vector<ToolInfo> &all = toolRegistry();
-    QCOMPARE(int(all.size()), 8);
+    QCOMPARE(int(all.size()), 9);
     std::set<QString> ids, keys;
     Document doc;
     EditorState state;
@@ -528,7 +529,8 @@ void TestTools::selectBoxIn3dWandAndColour()
     // By colour: every blue voxel, the lone one too; a click on nothing changes nothing.
     ed.state.setSelectTolerance(0);
     ed.state.setSelectMode(EditorState::SelectMode::Colour);
-    ed.tools.press(sliceEvent({6, 6, 0}));
+    ed.tools.press(sliceEvent({6, 6, 0})); // on the selection: a click selects on release (a drag would move it)
+    ed.tools.release(sliceEvent({6, 6, 0}));
     QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(17));
     QVERIFY(ed.doc.selectedCells().contains({12, 12, 0}));
     const int steps = ed.doc.undoStack()->count();
@@ -620,6 +622,64 @@ void TestTools::shapesLineEllipsoidAndCylinder()
     const auto shell = edit::cylinder({0, 0, 0}, {6, 6, 9}, 2, true);
     QVERIFY(std::find(shell.begin(), shell.end(), glm::ivec3(3, 3, 0)) != shell.end());  // an end
     QVERIFY(std::find(shell.begin(), shell.end(), glm::ivec3(3, 3, 5)) == shell.end());  // inside
+}
+
+void TestTools::extrudePullsAFaceOutAndPushesItIn()
+{
+    Editor ed; // the red floor, 32 x 32 at z = 0
+    // A blue voxel on the floor, and a selection-free face: the whole floor's top, but not the
+    // blue voxel's top (another plane) nor the red voxel under it (its top face is covered).
+    ed.doc.addVoxels({{20, 20, 1}}, Blue);
+    ed.doc.undoStack()->clear();
+    QCOMPARE(edit::faceRegion(ed.doc.grid(), {3, 3, 0}, 1).size(), std::size_t(32 * 32 - 1));
+    QCOMPARE(edit::faceRegion(ed.doc.grid(), {20, 20, 1}, 1).size(), std::size_t(1));
+    QVERIFY(edit::faceRegion(ed.doc.grid(), {20, 20, 0}, 1).empty());
+    ed.use("extrude");
+    // The mouse's ray runs along +X at a height of the pointer's y (voxel units): dragging
+    // up pulls the face out by the layers it rises past the face's middle.
+    glm::ivec3 clicked(3, 3, 0);
+    auto at = [&](double height) {
+        ToolEvent e;
+        e.view = ToolEvent::View::Volume;
+        e.pos = QPointF(0, height);
+        e.rayAt = [](QPointF p) { return std::optional<edit::Ray>(edit::Ray{{-100.0, 10.5, p.y()}, {1.0, 0.0, 0.0}, 1000.0}); };
+        e.hit = edit::FaceHit{clicked, {0, 0, 1}};
+        e.button = Qt::LeftButton;
+        return e;
+    };
+    const std::uint64_t start = ed.doc.grid().voxelCount();
+    ed.tools.press(at(1.0));
+    ed.tools.move(at(4.2)); // three layers
+    QCOMPARE(ed.doc.grid().voxelCount(), start + 3 * (32 * 32 - 1));
+    QCOMPARE(ed.doc.grid().voxel({3, 3, 3})->colour, Red);
+    QCOMPARE(ed.doc.grid().voxel({20, 20, 1})->colour, Blue); // over empty cells only
+    ed.tools.move(at(2.1)); // back to one
+    ed.tools.release(at(2.1));
+    QCOMPARE(ed.doc.grid().voxelCount(), start + (32 * 32 - 1));
+    QVERIFY(!ed.doc.grid().isOn({3, 3, 2}));
+    QCOMPARE(ed.doc.undoStack()->count(), 1);
+    QCOMPARE(ed.doc.undoStack()->undoText(), QStringLiteral("Extrude"));
+    ed.doc.undoStack()->undo();
+    QCOMPARE(ed.doc.grid().voxelCount(), start);
+    // Dragging down pushes it in: the face's own layer goes; with a selection, only its part.
+    VoxelMask half;
+    half.insertBox({0, 0, 0}, {15, 31, 0});
+    ed.doc.changeSelection(half, Document::SelectOp::Replace, QStringLiteral("Select"));
+    ed.tools.press(at(1.0));
+    ed.tools.release(at(0.2));
+    QCOMPARE(ed.doc.grid().voxelCount(), start - 16 * 32);
+    QVERIFY(!ed.doc.grid().isOn({3, 3, 0}) && ed.doc.grid().isOn({20, 3, 0}));
+    // Esc in the middle of a drag puts everything back.
+    ed.doc.selectNone();
+    clicked = {20, 3, 0};
+    const std::uint64_t now = ed.doc.grid().voxelCount();
+    const int steps = ed.doc.undoStack()->count();
+    ed.tools.press(at(1.0));
+    ed.tools.move(at(5.0));
+    QVERIFY(ed.doc.grid().voxelCount() > now);
+    ed.tools.cancel();
+    QCOMPARE(ed.doc.grid().voxelCount(), now);
+    QCOMPARE(ed.doc.undoStack()->count(), steps + 1); // (the stroke's step holds no change)
 }
 
 QTEST_MAIN(TestTools)

@@ -182,6 +182,27 @@ std::size_t Document::floodFill(const glm::ivec3 &seed, const edit::FloodOptions
 
 std::size_t Document::deleteVoxel(const glm::ivec3 &voxel) { return edit(Mode::Erase, {voxel}, {}, tr("Delete Voxel")); }
 
+std::size_t Document::putVoxels(const std::vector<std::pair<glm::ivec3, std::optional<VoxelAttributes>>> &voxels, const QString &name)
+{
+    if (!hasGrid())
+        return 0;
+    std::vector<VoxelChange> changes;
+    VoxelGrid::Accessor acc = m_grid.accessor();
+    for (const auto &[p, to] : voxels) {
+        if (!m_grid.spec().contains(p))
+            continue;
+        const VoxelAttributes *now = acc.find(p);
+        const std::optional<VoxelAttributes> before = now ? std::optional<VoxelAttributes>(*now) : std::nullopt;
+        if (before != to)
+            changes.push_back({p, before, to});
+    }
+    if (changes.empty())
+        return 0;
+    const std::size_t n = changes.size();
+    m_undo.push(new SetVoxelsCommand(this, std::move(changes), name, m_stroke, false));
+    return n;
+}
+
 std::size_t Document::edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name, bool unique)
 {
     if (!hasGrid() || voxels.empty())

@@ -151,6 +151,9 @@ public:
     std::size_t addShape(const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name);
     /// @brief Turns one voxel off ("Delete Voxel").
     std::size_t deleteVoxel(const glm::ivec3 &voxel);
+    /// @brief Gives each listed voxel the state listed (its attributes, or off), as a step
+    /// named @p name: how a tool that keeps what it covered puts it back (Extrude).
+    std::size_t putVoxels(const std::vector<std::pair<glm::ivec3, std::optional<VoxelAttributes>>> &voxels, const QString &name);
     /// @brief Recolours every voxel whose colour is within @p tolerance per channel of
     /// @p from with @p to ("Replace Colour"): what editing a swatch of the model's colours does.
     std::size_t replaceColour(Rgba8 from, int tolerance, Rgba8 to);

@@ -294,6 +294,31 @@ std::vector<glm::ivec3> floodFill(const VoxelGrid &grid, const glm::ivec3 &seed,
     return floodMask(grid, seed, options).cells();
 }
 
+std::vector<glm::ivec3> faceRegion(const VoxelGrid &grid, const glm::ivec3 &voxel, int side, const VoxelMask &within)
+{
+    static constexpr glm::ivec3 Steps[6] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
+    std::vector<glm::ivec3> out;
+    if (side < 0 || side > 5)
+        return out;
+    const glm::ivec3 n = Steps[side];
+    const int axis = n.x ? 0 : (n.y ? 1 : 2), u = (axis + 1) % 3, v = (axis + 2) % 3;
+    auto open = [&](const glm::ivec3 &p) {
+        return grid.isOn(p) && !(grid.spec().contains(p + n) && grid.isOn(p + n)) && (within.empty() || within.contains(p));
+    };
+    if (!open(voxel))
+        return out;
+    std::unordered_set<std::uint64_t> seen{key(voxel)};
+    out.push_back(voxel);
+    for (std::size_t head = 0; head < out.size(); ++head)
+        for (int s = 0; s < 4; ++s) {
+            glm::ivec3 q = out[head];
+            q[s < 2 ? u : v] += s % 2 ? 1 : -1;
+            if (grid.spec().contains(q) && open(q) && seen.insert(key(q)).second)
+                out.push_back(q);
+        }
+    return out;
+}
+
 std::vector<PaletteEntry> palette(const VoxelGrid &grid, int maxEntries)
 {
     struct Bin

@@ -54,6 +54,12 @@ std::vector<glm::ivec3> floodFill(const VoxelGrid &grid, const glm::ivec3 &seed,
 /// touches.
 VoxelMask floodMask(const VoxelGrid &grid, const glm::ivec3 &seed, const FloodOptions &options);
 
+/// @brief The face Extrude pulls: the voxels whose face on side @p side (0-5: -z +z -y +y -x
+/// +x, FaceBuffer's order) is open, in the plane of @p voxel's, joined to it through such
+/// voxels across their edges (4 neighbours in the plane). With a non-empty @p within only its
+/// cells. Empty when @p voxel's face is not open.
+std::vector<glm::ivec3> faceRegion(const VoxelGrid &grid, const glm::ivec3 &voxel, int side, const VoxelMask &within = VoxelMask());
+
 struct PaletteEntry
 {
     Rgba8 colour;

@@ -10,6 +10,7 @@
     X(paintTool)          \
     X(boxTool)            \
     X(shapeTool)          \
+    X(extrudeTool)        \
     X(fillTool)           \
     X(eyedropperTool)
 

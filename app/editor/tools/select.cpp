@@ -40,13 +40,21 @@ public:
         if (!d->hasGrid())
             return;
         if (state()->selectMode() != Mode::Pick && e.inSlice() && op(e) == Document::SelectOp::Replace && d->selectedCells().contains(e.cell)) {
-            m_moveFrom = e.cell; // a drag on the selection moves it
+            // On the selection: a drag moves it; a click without one selects as any click does.
+            m_moveFrom = e.cell;
+            m_pressed = e;
             m_moveAxis = e.axis;
             m_moveBy = glm::ivec3(0);
             setBusy(true);
-            Q_EMIT previewChanged();
             return;
         }
+        select(e);
+    }
+
+    /// What a press does in each mode (away from the selection, or a click on it).
+    void select(const ToolEvent &e)
+    {
+        Document *d = document();
         switch (state()->selectMode()) {
         case Mode::Pick: return;
         case Mode::Box: pressBox(e); return;
@@ -70,6 +78,7 @@ public:
             by[m_moveAxis] = 0; // in the slice's plane
             if (by != m_moveBy) {
                 m_moveBy = by;
+                m_dragged = true; // (back where it started is still a drag: no click)
                 Q_EMIT previewChanged();
             }
             return;
@@ -82,11 +91,17 @@ public:
     {
         setBusy(false);
         if (m_moveFrom) {
+            const bool dragged = m_moveBy != glm::ivec3(0) || m_dragged;
             m_moveFrom.reset();
-            if (m_moveBy != glm::ivec3(0) && !document()->moveSelection(m_moveBy))
-                QApplication::beep(); // it would leave the grid
-            Q_EMIT previewChanged();
-            return;
+            m_dragged = false;
+            if (!dragged) {
+                select(m_pressed); // a click: as anywhere else (a box then ends below)
+            } else {
+                if (m_moveBy != glm::ivec3(0) && !document()->moveSelection(m_moveBy))
+                    QApplication::beep(); // it would leave the grid
+                Q_EMIT previewChanged();
+                return;
+            }
         }
         if (const auto box = m_gesture.release(e, state()->boxDepth())) {
             document()->changeSelection(document()->occupiedInBox(box->first, box->second), m_op, tr("Select Box"));
@@ -188,6 +203,8 @@ private:
     BoxGesture m_gesture;
     Document::SelectOp m_op = Document::SelectOp::Replace;
     std::optional<glm::ivec3> m_moveFrom; // the cell a drag of the selection started on
+    ToolEvent m_pressed;                   // its press, for a click that does not drag
+    bool m_dragged = false;
     glm::ivec3 m_moveBy{0};
     int m_moveAxis = 2;
 };
