@@ -10,46 +10,14 @@
 namespace voxsmith {
 
 namespace {
-class Box : public EditTool
+class Box : public BoxGestureTool
 {
 public:
-    using EditTool::EditTool;
+    using BoxGestureTool::BoxGestureTool;
 
-    void press(const ToolEvent &e) override
-    {
-        if (!document()->hasGrid())
-            return;
-        if (const auto box = m_gesture.press(e, aim(e)))
-            document()->editBox(state()->boxMode(), box->first, box->second, state()->colour());
-        setBusy(m_gesture.dragging());
-        Q_EMIT previewChanged();
-    }
-
-    void cellChanged(const ToolEvent &e) override
-    {
-        if (m_gesture.cellChanged(e))
-            Q_EMIT previewChanged();
-    }
-
-    void release(const ToolEvent &e) override
-    {
-        setBusy(false);
-        if (const auto box = m_gesture.release(e, state()->boxDepth())) {
-            document()->editBox(state()->boxMode(), box->first, box->second, state()->colour());
-            Q_EMIT previewChanged();
-        }
-    }
-
-    void cancel() override
-    {
-        setBusy(false);
-        if (m_gesture.cancel())
-            Q_EMIT previewChanged();
-    }
+    void press(const ToolEvent &e) override { pressBox(e); }
 
     std::optional<glm::ivec3> aim(const ToolEvent &e) const override { return aimAt(e, state()->boxMode() == EditorState::Mode::Add); }
-
-    ToolPreview preview() const override { return m_gesture.preview(); }
 
     QList<QAction *> options(ToolOptionsBar &bar) override
     {
@@ -62,7 +30,10 @@ public:
     }
 
 private:
-    BoxGesture m_gesture;
+    void boxMade(const BoxGesture::Box &box, const ToolEvent &) override
+    {
+        document()->editBox(state()->boxMode(), box.first, box.second, state()->colour());
+    }
 };
 } // namespace
 

@@ -67,6 +67,9 @@ public:
         return had;
     }
     bool dragging() const { return m_dragging; }
+    /// @brief The slice a drag started in (its axis) and the cell it started on.
+    int axis() const { return m_axis; }
+    const glm::ivec3 &start() const { return m_start; }
     ToolPreview preview() const
     {
         ToolPreview p;
@@ -83,6 +86,55 @@ private:
     int m_axis = 2;
     glm::ivec3 m_start{0}, m_end{0};
     std::optional<glm::ivec3> m_corner;
+};
+
+/// @brief A tool that marks boxes with a BoxGesture (Box, Shape, Select's Box mode): it hands
+/// the mouse to the gesture, draws its preview, and calls boxMade() with each box finished.
+class BoxGestureTool : public EditTool
+{
+public:
+    using EditTool::EditTool;
+
+    void cellChanged(const ToolEvent &e) override
+    {
+        if (m_gesture.cellChanged(e))
+            Q_EMIT previewChanged();
+    }
+    void release(const ToolEvent &e) override
+    {
+        setBusy(false);
+        if (const auto box = m_gesture.release(e, state()->boxDepth())) {
+            boxMade(*box, e);
+            Q_EMIT previewChanged();
+        }
+    }
+    void cancel() override
+    {
+        setBusy(false);
+        if (m_gesture.cancel())
+            Q_EMIT previewChanged();
+    }
+    ToolPreview preview() const override { return m_gesture.preview(); }
+
+protected:
+    /// @brief A press: starts a rectangle in a slice, or picks a corner in 3D (the tool's
+    /// aim()); the second corner finishes the box.
+    void pressBox(const ToolEvent &e)
+    {
+        if (!document()->hasGrid())
+            return;
+        if (const auto box = m_gesture.press(e, aim(e)))
+            boxMade(*box, e);
+        setBusy(m_gesture.dragging());
+        Q_EMIT previewChanged();
+    }
+    /// @brief A box is finished, by the event @p e: two corners in 3D, or a rectangle dragged
+    /// in a slice (gesture().axis() and start() say where it began).
+    virtual void boxMade(const BoxGesture::Box &box, const ToolEvent &e) = 0;
+    const BoxGesture &gesture() const { return m_gesture; }
+
+private:
+    BoxGesture m_gesture;
 };
 
 } // namespace voxsmith

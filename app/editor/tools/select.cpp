@@ -17,10 +17,10 @@
 namespace voxsmith {
 
 namespace {
-class Select : public EditTool
+class Select : public BoxGestureTool
 {
 public:
-    using EditTool::EditTool;
+    using BoxGestureTool::BoxGestureTool;
     using Mode = EditorState::SelectMode;
 
     bool takesLeftButton() const override { return state()->selectMode() != Mode::Pick; }
@@ -57,7 +57,10 @@ public:
         Document *d = document();
         switch (state()->selectMode()) {
         case Mode::Pick: return;
-        case Mode::Box: pressBox(e); return;
+        case Mode::Box:
+            m_op = op(e); // a box dragged in a slice takes the press's modifiers
+            pressBox(e);
+            return;
         case Mode::Wand:
         case Mode::Colour:
             if (const std::optional<glm::ivec3> v = voxelAt(e)) {
@@ -83,14 +86,13 @@ public:
             }
             return;
         }
-        if (m_gesture.cellChanged(e))
-            Q_EMIT previewChanged();
+        BoxGestureTool::cellChanged(e);
     }
 
     void release(const ToolEvent &e) override
     {
-        setBusy(false);
         if (m_moveFrom) {
+            setBusy(false);
             const bool dragged = m_moveBy != glm::ivec3(0) || m_dragged;
             m_moveFrom.reset();
             m_dragged = false;
@@ -103,19 +105,16 @@ public:
                 return;
             }
         }
-        if (const auto box = m_gesture.release(e, state()->boxDepth())) {
-            document()->changeSelection(document()->occupiedInBox(box->first, box->second), m_op, tr("Select Box"));
-            Q_EMIT previewChanged();
-        }
+        BoxGestureTool::release(e);
     }
 
     void cancel() override
     {
-        setBusy(false);
-        const bool moving = m_moveFrom.has_value();
-        m_moveFrom.reset();
-        if (m_gesture.cancel() || moving)
+        if (m_moveFrom) {
+            m_moveFrom.reset();
             Q_EMIT previewChanged();
+        }
+        BoxGestureTool::cancel();
     }
 
     std::optional<glm::ivec3> aim(const ToolEvent &e) const override
@@ -125,7 +124,7 @@ public:
 
     ToolPreview preview() const override
     {
-        ToolPreview p = m_gesture.preview();
+        ToolPreview p = BoxGestureTool::preview();
         if (m_moveFrom) {
             p.moveOffset = m_moveBy;
             p.moveAxis = m_moveAxis;
@@ -172,15 +171,6 @@ private:
         return v && document()->grid().isOn(*v) ? v : std::nullopt;
     }
 
-    void pressBox(const ToolEvent &e)
-    {
-        m_op = op(e); // a box dragged in a slice takes the press's modifiers
-        if (const auto box = m_gesture.press(e, aimAt(e, false)))
-            document()->changeSelection(document()->occupiedInBox(box->first, box->second), op(e), tr("Select Box"));
-        setBusy(m_gesture.dragging());
-        Q_EMIT previewChanged();
-    }
-
     void pick(const ToolEvent &e)
     {
         Document *d = document();
@@ -200,7 +190,12 @@ private:
             d->setCursor(*v); // the slices go to the voxel picked in 3D
     }
 
-    BoxGesture m_gesture;
+    void boxMade(const BoxGesture::Box &box, const ToolEvent &e) override
+    {
+        // Two corners in 3D take the second click's modifiers; a rectangle, the press's.
+        document()->changeSelection(document()->occupiedInBox(box.first, box.second), e.inSlice() ? m_op : op(e), tr("Select Box"));
+    }
+
     Document::SelectOp m_op = Document::SelectOp::Replace;
     std::optional<glm::ivec3> m_moveFrom; // the cell a drag of the selection started on
     ToolEvent m_pressed;                   // its press, for a click that does not drag

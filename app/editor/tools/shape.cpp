@@ -10,50 +10,15 @@
 namespace voxsmith {
 
 namespace {
-class Shape : public EditTool
+class Shape : public BoxGestureTool
 {
 public:
-    using EditTool::EditTool;
+    using BoxGestureTool::BoxGestureTool;
     using Kind = EditorState::ShapeKind;
 
-    void press(const ToolEvent &e) override
-    {
-        if (!document()->hasGrid())
-            return;
-        if (const auto box = m_gesture.press(e, aim(e)))
-            draw(box->first, box->second, document()->upAxis(), *box);
-        setBusy(m_gesture.dragging());
-        m_axis = e.axis;
-        m_start = e.cell;
-        Q_EMIT previewChanged();
-    }
-
-    void cellChanged(const ToolEvent &e) override
-    {
-        if (m_gesture.cellChanged(e))
-            Q_EMIT previewChanged();
-    }
-
-    void release(const ToolEvent &e) override
-    {
-        setBusy(false);
-        if (const auto box = m_gesture.release(e, state()->boxDepth())) {
-            // A line in a slice goes from the press to the release, in the slice.
-            draw(box->first, box->second, m_axis, {m_start, e.cell});
-            Q_EMIT previewChanged();
-        }
-    }
-
-    void cancel() override
-    {
-        setBusy(false);
-        if (m_gesture.cancel())
-            Q_EMIT previewChanged();
-    }
+    void press(const ToolEvent &e) override { pressBox(e); }
 
     std::optional<glm::ivec3> aim(const ToolEvent &e) const override { return aimAt(e, true); }
-    ToolPreview preview() const override { return m_gesture.preview(); }
-
     QList<QAction *> options(ToolOptionsBar &bar) override
     {
         EditorState *s = state();
@@ -69,6 +34,14 @@ public:
     }
 
 private:
+    void boxMade(const BoxGesture::Box &box, const ToolEvent &e) override
+    {
+        if (e.inSlice()) // a line in a slice goes from the press to the release, in the slice
+            draw(box.first, box.second, gesture().axis(), {gesture().start(), e.cell});
+        else
+            draw(box.first, box.second, document()->upAxis(), box);
+    }
+
     /// The shape in the box from @p lo to @p hi (a cylinder along @p axis), or the line
     /// between @p ends; mirrored, added in the current colour as one step.
     void draw(const glm::ivec3 &lo, const glm::ivec3 &hi, int axis, const BoxGesture::Box &ends)
@@ -92,9 +65,6 @@ private:
         document()->addShape(edit::mirrored(voxels, state()->mirror(), document()->grid().spec().dims), state()->colour(), name);
     }
 
-    BoxGesture m_gesture;
-    int m_axis = 2;
-    glm::ivec3 m_start{0};
 };
 } // namespace
 
