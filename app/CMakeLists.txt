@@ -41,7 +41,8 @@ add_library(voxsmith::editor ALIAS voxsmitheditor)
 set_target_properties(voxsmitheditor PROPERTIES AUTOMOC ON)
 # Help > User Guide shows the guide of this very build, with its pictures.
 qt_add_resources(voxsmitheditor userguide PREFIX /docs BASE ${PROJECT_SOURCE_DIR}/docs
-    FILES ${PROJECT_SOURCE_DIR}/docs/user-guide.md ${PROJECT_SOURCE_DIR}/docs/images/sample.png ${PROJECT_SOURCE_DIR}/docs/images/editing.png)
+    FILES ${PROJECT_SOURCE_DIR}/docs/user-guide.md ${PROJECT_SOURCE_DIR}/docs/images/sample.png ${PROJECT_SOURCE_DIR}/docs/images/editing.png
+          ${PROJECT_SOURCE_DIR}/docs/images/selecting.png)
 # Our icons for the tools and the toolbar (resources/icons, drawn for Voxsmith).
 qt_add_resources(voxsmitheditor editoricons PREFIX /icons BASE ${PROJECT_SOURCE_DIR}/resources/icons
     FILES ${PROJECT_SOURCE_DIR}/resources/icons/undo.svg ${PROJECT_SOURCE_DIR}/resources/icons/redo.svg

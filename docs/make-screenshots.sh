@@ -41,4 +41,22 @@ xvfb-run -a -s "-screen 0 1600x1000x24" bash -c '
     stroke 440 322 480 310 520 298 560 285 600 270     # along the red arm of the knot in the 3D view
     xdotool key p                                       # Pencil again, to show the brush options
     wait $app' "$app" "$out/editing.png"
+# Selecting: the magic wand (tolerance 60) on the yellow part of the knot in the Z slice,
+# copied and pasted (it floats), and dragged: the picture is taken with the button still down,
+# so the slice shows the pasted voxels where they would land.
+xvfb-run -a -s "-screen 0 1600x1000x24" bash -c '
+    "$0" --size 1400x860 --screenshot "$1" --screenshot-delay 12 &
+    app=$!
+    wid=$(xdotool search --sync --onlyvisible --name "Voxsmith" | head -1)
+    sleep 4
+    at() { xdotool mousemove --window "$wid" "$1" "$2"; sleep 0.1; }
+    at 900 300; xdotool click 1                         # focus the window
+    xdotool key v; sleep 0.3                            # Select
+    at 507 38; xdotool click 1; sleep 0.5; xdotool key Down Down Return; sleep 0.3   # mode: Magic wand
+    at 995 38; xdotool click 1; sleep 0.2; xdotool key End BackSpace BackSpace BackSpace; xdotool type 60; xdotool key Return
+    at 894 266; xdotool click 1; sleep 0.8              # the yellow ring
+    xdotool key ctrl+c ctrl+v; sleep 0.8                # copy, paste
+    at 894 266; xdotool mousedown 1; sleep 0.2          # drag it down and to the right
+    at 920 300; at 960 360; at 990 390
+    wait $app' "$app" "$out/selecting.png"
 echo "screenshots written to $out"

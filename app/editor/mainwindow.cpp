@@ -490,7 +490,7 @@ void MainWindow::updateStatus()
         if (const std::uint64_t n = m_document->selectedCells().count())
             parts << tr("%1 selected").arg(countText(n, tr("voxel"), tr("voxels")));
         if (m_document->isFloating())
-            parts << tr("the pasted voxels float: the arrow keys or a drag move them, Esc takes them away, any other edit places them");
+            parts << tr("the paste floats: move it with the arrow keys or a drag, Esc takes it away");
     }
     if (const QString voxelized = m_files->lastVoxelizeSummary(); !voxelized.isEmpty())
         parts << voxelized;
