@@ -126,6 +126,7 @@ private Q_SLOTS:
     void drawingOnTheFloorOfAnEmptyGrid();
     void shapesLineEllipsoidAndCylinder();
     void extrudePullsAFaceOutAndPushesItIn();
+    void brushSelectionIsOneStep();
 };
 
 void TestTools::registryListsEveryToolOnce()
@@ -680,6 +681,40 @@ void TestTools::extrudePullsAFaceOutAndPushesItIn()
     ed.tools.cancel();
     QCOMPARE(ed.doc.grid().voxelCount(), now);
     QCOMPARE(ed.doc.undoStack()->count(), steps + 1); // (the stroke's step holds no change)
+}
+
+void TestTools::brushSelectionIsOneStep()
+{
+    Editor ed; // the red floor, 32 x 32 at z = 0
+    ed.use("select");
+    ed.state.setSelectMode(EditorState::SelectMode::Brush);
+    ed.state.setBrushSize(3);
+    // A stroke along X in the Z slice of the floor: a band three voxels wide, with no gaps
+    // between the mouse's cells, as one undo step.
+    const int steps = ed.doc.undoStack()->count();
+    sliceStroke(ed.tools, {{5, 5, 0}, {9, 5, 0}, {12, 5, 0}});
+    QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(10 * 3));
+    QVERIFY(ed.doc.selectedCells().contains({4, 4, 0}) && ed.doc.selectedCells().contains({13, 6, 0}));
+    QCOMPARE(ed.doc.undoStack()->count(), steps + 1);
+    QCOMPARE(ed.doc.undoStack()->undoText(), QStringLiteral("Brush Select"));
+    // Only voxels: the empty cells above the floor are not taken.
+    sliceStroke(ed.tools, {{5, 5, 1}, {9, 5, 1}});
+    QVERIFY(ed.doc.selectedCells().empty());
+    ed.doc.undoStack()->undo();
+    QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(30));
+    // Ctrl takes from it.
+    ToolEvent take = sliceEvent({8, 5, 0});
+    take.modifiers = Qt::ControlModifier;
+    ed.tools.press(take);
+    ed.tools.release(take);
+    QCOMPARE(ed.doc.selectedCells().count(), std::uint64_t(30 - 9));
+    // In 3D, about the voxels the stroke hits.
+    ed.doc.selectNone();
+    ed.tools.press(topEvent(ed.doc, {20, 20}, {20, 20}));
+    ed.tools.move(topEvent(ed.doc, {24, 20}, {20, 20}));
+    ed.tools.release(topEvent(ed.doc, {24, 20}, {24, 20}));
+    QVERIFY(ed.doc.selectedCells().contains({20, 20, 0}) && ed.doc.selectedCells().contains({24, 20, 0}));
+    QCOMPARE(ed.doc.undoStack()->undoText(), QStringLiteral("Brush Select"));
 }
 
 QTEST_MAIN(TestTools)

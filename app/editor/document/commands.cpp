@@ -52,9 +52,19 @@ std::size_t SetVoxelsCommand::memoryUsage() const
         + m_index.bucket_count() * sizeof(void *);
 }
 
-SetSelectionCommand::SetSelectionCommand(Document *document, VoxelMask before, VoxelMask after, const QString &text, QUndoCommand *parent)
-    : QUndoCommand(text, parent), m_document(document), m_before(std::move(before)), m_after(std::move(after))
+SetSelectionCommand::SetSelectionCommand(Document *document, VoxelMask before, VoxelMask after, const QString &text, QUndoCommand *parent,
+                                         std::uint64_t stroke)
+    : QUndoCommand(text, parent), m_document(document), m_before(std::move(before)), m_after(std::move(after)), m_stroke(stroke)
 {
+}
+
+bool SetSelectionCommand::mergeWith(const QUndoCommand *other)
+{
+    const auto *o = static_cast<const SetSelectionCommand *>(other);
+    if (m_stroke == 0 || o->m_stroke != m_stroke || o->text() != text())
+        return false;
+    m_after = o->m_after; // the stroke's first before, its last after
+    return true;
 }
 
 void SetSelectionCommand::undo() { m_document->applySelection(m_before); }

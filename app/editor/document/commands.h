@@ -10,7 +10,7 @@
 namespace voxsmith {
 
 /// @brief Ids for QUndoCommand::id(), so that the steps of one stroke merge.
-enum class CommandId { SetVoxels = 1 };
+enum class CommandId { SetVoxels = 1, SetSelection = 2 };
 
 /// @brief Sets or clears a set of voxels, keeping each one's state before and after: its
 /// memory grows with the voxels it changed, not with the grid. Commands pushed during one
@@ -41,17 +41,22 @@ private:
 };
 
 /// @brief Replaces the selection (the cells the selection's operations act on), keeping the
-/// one before. As a child of another command, part of that step (Move, Paste, Turn).
+/// one before. As a child of another command, part of that step (Move, Paste, Turn). Those
+/// pushed during one stroke (the same non-zero @p stroke, a brush dragged) merge into one step.
 class SetSelectionCommand : public QUndoCommand
 {
 public:
-    SetSelectionCommand(Document *document, VoxelMask before, VoxelMask after, const QString &text, QUndoCommand *parent = nullptr);
+    SetSelectionCommand(Document *document, VoxelMask before, VoxelMask after, const QString &text, QUndoCommand *parent = nullptr,
+                        std::uint64_t stroke = 0);
     void undo() override;
     void redo() override;
+    int id() const override { return m_stroke ? int(CommandId::SetSelection) : -1; }
+    bool mergeWith(const QUndoCommand *other) override;
 
 private:
     Document *m_document;
     VoxelMask m_before, m_after;
+    std::uint64_t m_stroke;
 };
 
 /// @brief Swaps whole 8^3 blocks in and out of the grid (a move, turn or paste of many

@@ -66,7 +66,7 @@ public:
     /// @brief What a click of the Select tool does: inspect a voxel (and move the slices
     /// there), or select a box, the connected voxels of a colour (Magic Wand), or every voxel
     /// of a colour. Shift adds to the selection, Ctrl takes from it.
-    enum class SelectMode { Pick, Box, Wand, Colour };
+    enum class SelectMode { Pick, Box, Wand, Colour, Brush };
     Q_ENUM(SelectMode)
     SelectMode selectMode() const { return m_selectMode; }
     void setSelectMode(SelectMode m);

@@ -179,7 +179,7 @@ bool Document::changeSelection(VoxelMask cells, SelectOp op, const QString &name
         after.subtract(cells);
     if (after == m_cells)
         return false;
-    m_undo.push(new SetSelectionCommand(this, m_cells, std::move(after), name));
+    m_undo.push(new SetSelectionCommand(this, m_cells, std::move(after), name, nullptr, m_stroke));
     return true;
 }
 

@@ -4,8 +4,10 @@
 // orbits the 3D view). In Box mode a rectangle dragged in a slice (over the depth's layers) or
 // two corners clicked in 3D select the voxels in the box; Magic Wand selects the connected
 // voxels of the clicked one's colour; Colour selects every voxel of it. Shift adds to the
-// selection, Ctrl takes from it. In those modes a drag in a slice that starts on the selection
-// moves it (shown where it would land until the button is released).
+// selection, Ctrl takes from it. Brush selects the voxels a brush is dragged over (in a slice,
+// flat in it; in 3D, about the voxels hit), as one step. In the other modes a drag in a slice
+// that starts on the selection moves it (shown where it would land until the button is
+// released).
 #include "boxgesture.h"
 #include "edittool.h"
 #include "tooloptionsbar.h"
@@ -39,7 +41,8 @@ public:
         Document *d = document();
         if (!d->hasGrid())
             return;
-        if (state()->selectMode() != Mode::Pick && e.inSlice() && op(e) == Document::SelectOp::Replace && d->selectedCells().contains(e.cell)) {
+        const Mode mode = state()->selectMode();
+        if (mode != Mode::Pick && mode != Mode::Brush && e.inSlice() && op(e) == Document::SelectOp::Replace && d->selectedCells().contains(e.cell)) {
             // On the selection: a drag moves it; a click without one selects as any click does.
             m_moveFrom = e.cell;
             m_pressed = e;
@@ -71,11 +74,31 @@ public:
                     d->changeSelection(d->withColour(d->grid().voxel(*v)->colour, t), op(e), tr("Select Colour"));
             }
             return;
+        case Mode::Brush: // a stroke, one step: the first stamp as the modifiers say, the rest add (or take)
+            m_brushOp = op(e);
+            m_lastCell = e.cell;
+            d->beginStroke();
+            m_brushing = true;
+            setBusy(true);
+            stamp(e, {e.cell});
+            m_brushOp = m_brushOp == Document::SelectOp::Subtract ? m_brushOp : Document::SelectOp::Add;
+            return;
         }
+    }
+
+    void move(const ToolEvent &e) override
+    {
+        if (m_brushing && !e.inSlice())
+            stamp(e, {});
     }
 
     void cellChanged(const ToolEvent &e) override
     {
+        if (m_brushing) {
+            stamp(e, edit::line(m_lastCell, e.cell)); // no gaps between two mouse positions
+            m_lastCell = e.cell;
+            return;
+        }
         if (m_moveFrom) {
             glm::ivec3 by = e.cell - *m_moveFrom;
             by[m_moveAxis] = 0; // in the slice's plane
@@ -91,6 +114,10 @@ public:
 
     void release(const ToolEvent &e) override
     {
+        if (m_brushing) {
+            endBrush();
+            return;
+        }
         if (m_moveFrom) {
             setBusy(false);
             const bool dragged = m_moveBy != glm::ivec3(0) || m_dragged;
@@ -110,6 +137,8 @@ public:
 
     void cancel() override
     {
+        if (m_brushing)
+            endBrush(); // (what it selected stays, as a brush stroke's voxels do)
         if (m_moveFrom) {
             m_moveFrom.reset();
             Q_EMIT previewChanged();
@@ -138,9 +167,9 @@ public:
         return {bar.label(tr(" Select ")),
                 bar.comboBox(QStringLiteral("SelectMode"),
                              {{tr("Pick and inspect"), int(Mode::Pick)}, {tr("Box"), int(Mode::Box)}, {tr("Magic wand"), int(Mode::Wand)},
-                              {tr("By colour"), int(Mode::Colour)}},
-                             tr("What a click does: inspect a voxel, or select a box, the connected voxels of a colour, or every voxel of a "
-                                "colour (Shift adds to the selection, Ctrl takes from it)"),
+                              {tr("By colour"), int(Mode::Colour)}, {tr("Brush"), int(Mode::Brush)}},
+                             tr("What a click does: inspect a voxel, or select a box, the connected voxels of a colour, every voxel of a "
+                                "colour, or the voxels a brush is dragged over (Shift adds to the selection, Ctrl takes from it)"),
                              [s] { return int(s->selectMode()); }, [s](int m) { s->setSelectMode(Mode(m)); }),
                 bar.label(tr(" Depth ")),
                 bar.spinBox(QStringLiteral("SelectDepth"), 1, 4096, tr(" layers"), tr("Layers a box dragged in a slice covers, from the slice upwards"),
@@ -151,7 +180,11 @@ public:
                 bar.label(tr(" Tolerance ")),
                 bar.spinBox(QStringLiteral("SelectTolerance"), -1, 255, QString(),
                             tr("How far a voxel's colour may be from the clicked one's (per channel, 0 to 255)"), [s] { return s->selectTolerance(); },
-                            [s](int t) { s->setSelectTolerance(t); }, tr("any colour"))};
+                            [s](int t) { s->setSelectTolerance(t); }, tr("any colour")),
+                bar.label(tr(" Brush ")),
+                bar.spinBox(QStringLiteral("SelectBrushSize"), 1, EditorState::MaxBrush, tr(" voxels"),
+                            tr("The brush's size in Brush mode ([ and ] change it); its shape is the brush tools'"),
+                            [s] { return s->brushSize(); }, [s](int n) { s->setBrushSize(n); }, QString(), tr(" voxel"))};
     }
 
 private:
@@ -190,6 +223,33 @@ private:
             d->setCursor(*v); // the slices go to the voxel picked in 3D
     }
 
+    /// Selects (or takes away) the voxels under the brush at @p centres (a slice's cells, flat
+    /// in it), or in 3D at the voxel hit.
+    void stamp(const ToolEvent &e, const std::vector<glm::ivec3> &centres)
+    {
+        Document *d = document();
+        std::vector<glm::ivec3> at = centres;
+        if (!e.inSlice()) {
+            at.clear();
+            if (e.hitsVoxel())
+                at.push_back(e.hit->voxel);
+        }
+        VoxelMask cells;
+        for (const glm::ivec3 &c : at)
+            for (const glm::ivec3 &p : edit::brush(c, state()->brushSize(), state()->brushShape(), e.inSlice() ? e.axis : -1))
+                if (d->grid().spec().contains(p) && d->grid().isOn(p))
+                    cells.insert(p);
+        if (!cells.empty() || m_brushOp == Document::SelectOp::Replace)
+            d->changeSelection(std::move(cells), m_brushOp, tr("Brush Select"));
+    }
+
+    void endBrush()
+    {
+        m_brushing = false;
+        setBusy(false);
+        document()->endStroke();
+    }
+
     void boxMade(const BoxGesture::Box &box, const ToolEvent &e) override
     {
         // Two corners in 3D take the second click's modifiers; a rectangle, the press's.
@@ -200,6 +260,9 @@ private:
     std::optional<glm::ivec3> m_moveFrom; // the cell a drag of the selection started on
     ToolEvent m_pressed;                   // its press, for a click that does not drag
     bool m_dragged = false;
+    bool m_brushing = false;               // a brush stroke (Brush mode) is under way
+    Document::SelectOp m_brushOp = Document::SelectOp::Add;
+    glm::ivec3 m_lastCell{0};
     glm::ivec3 m_moveBy{0};
     int m_moveAxis = 2;
 };
