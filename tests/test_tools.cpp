@@ -575,6 +575,32 @@ void TestTools::drawingOnTheFloorOfAnEmptyGrid()
     QCOMPARE(ed.doc.grid().voxelCount(), count);
     // Outside the grid's box there is no floor.
     QVERIFY(!topEvent(ed.doc, {20, 4}, {20, 4}).hit);
+
+    // With the slice planes shown (the cursor at x = 10), a ray across the grid that meets
+    // no voxel and never comes down to the floor draws in the slice it reaches first, on the
+    // side it comes from; the tools that act on voxels do nothing there.
+    ToolEvent across;
+    across.view = ToolEvent::View::Volume;
+    across.planes = glm::ivec3(10, 99, 99); // (the other two planes lie outside: ignored)
+    across.rayAt = [](QPointF p) { return std::optional<edit::Ray>(edit::Ray{{-100.0, p.x() + 0.5, p.y() + 0.5}, {1.0, 0.0, 0.0}, 1000.0}); };
+    across.pos = QPointF(5, 7);
+    across.button = Qt::LeftButton;
+    across.hit = edit::castRayOrFloor(ed.doc.grid(), *across.rayAt(across.pos), ed.doc.upAxis(), nullptr, across.planes);
+    QVERIFY(across.hit && across.hit->surface && !across.hitsVoxel());
+    QVERIFY(!edit::castRayOrFloor(ed.doc.grid(), *across.rayAt(across.pos), ed.doc.upAxis())); // no planes: nothing
+    QVERIFY(!erase->aim(across));
+    pencil = ed.use("pencil");
+    ed.state.setBrushSize(1);
+    QCOMPARE(pencil->aim(across), std::optional<glm::ivec3>(glm::ivec3(10, 5, 7)));
+    ed.tools.press(across);
+    ed.tools.release(across);
+    QVERIFY(ed.doc.grid().isOn({10, 5, 7}));
+    // From the other side, the same slice's cell: the ray comes into it from +x.
+    ToolEvent back = across;
+    back.rayAt = [](QPointF p) { return std::optional<edit::Ray>(edit::Ray{{100.0, p.x() + 0.5, p.y() + 0.5}, {-1.0, 0.0, 0.0}, 1000.0}); };
+    back.pos = QPointF(6, 7);
+    back.hit = edit::castRayOrFloor(ed.doc.grid(), *back.rayAt(back.pos), ed.doc.upAxis(), nullptr, back.planes);
+    QCOMPARE(pencil->aim(back), std::optional<glm::ivec3>(glm::ivec3(10, 6, 7)));
 }
 
 void TestTools::shapesLineEllipsoidAndCylinder()

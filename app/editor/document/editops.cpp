@@ -461,25 +461,43 @@ std::vector<glm::ivec3> cylinder(const glm::ivec3 &a, const glm::ivec3 &b, int a
     });
 }
 
-std::optional<FaceHit> castRayOrFloor(const VoxelGrid &grid, const Ray &ray, int upAxis, const std::unordered_set<std::uint64_t> *skip)
+std::optional<FaceHit> castRayOrFloor(const VoxelGrid &grid, const Ray &ray, int upAxis, const std::unordered_set<std::uint64_t> *skip,
+                                      const std::optional<glm::ivec3> &planes)
 {
     if (auto hit = castRay(grid, ray, skip))
         return hit;
     const glm::ivec3 dims = grid.spec().dims;
-    if (!grid.spec().isValid() || upAxis < 0 || upAxis > 2 || !(ray.dir[upAxis] < -1e-9) || ray.origin[upAxis] <= 0.0)
+    if (!grid.spec().isValid())
         return std::nullopt;
-    const double t = -ray.origin[upAxis] / ray.dir[upAxis];
-    if (t > ray.length)
-        return std::nullopt;
-    const glm::dvec3 p = ray.origin + ray.dir * t;
-    glm::ivec3 cell(glm::floor(p));
-    cell[upAxis] = 0;
-    if (glm::any(glm::lessThan(cell, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(cell, dims)))
-        return std::nullopt;
-    glm::ivec3 below = cell, up(0);
-    below[upAxis] = -1;
-    up[upAxis] = 1;
-    return FaceHit{below, up};
+    std::optional<FaceHit> best;
+    double bestT = ray.length;
+    // The cell of layer @p index across @p axis where the ray crosses @p face (a coordinate
+    // along the axis), if that is nearer than what was found.
+    auto reach = [&](int axis, int index, double face) {
+        if (std::abs(ray.dir[axis]) < 1e-9)
+            return;
+        const double t = (face - ray.origin[axis]) / ray.dir[axis];
+        if (t <= 0.0 || t > bestT)
+            return;
+        glm::ivec3 cell(glm::floor(ray.origin + ray.dir * t));
+        cell[axis] = index;
+        if (glm::any(glm::lessThan(cell, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(cell, dims)))
+            return;
+        glm::ivec3 n(0);
+        n[axis] = ray.dir[axis] < 0 ? 1 : -1;
+        best = FaceHit{cell - n, n, true};
+        bestT = t;
+    };
+    // The floor: the bottom of layer 0, seen from above only (its "voxel" is just below it).
+    // It comes first, so that a new grid is drawn on from the floor up.
+    if (upAxis >= 0 && upAxis <= 2 && ray.dir[upAxis] < -1e-9 && ray.origin[upAxis] > 0.0)
+        reach(upAxis, 0, 0.0);
+    // Else the nearest slice layer, where the ray comes into it.
+    if (planes && !best)
+        for (int axis = 0; axis < 3; ++axis)
+            if ((*planes)[axis] >= 0 && (*planes)[axis] < dims[axis])
+                reach(axis, (*planes)[axis], ray.dir[axis] < 0 ? (*planes)[axis] + 1.0 : double((*planes)[axis]));
+    return best;
 }
 
 } // namespace voxsmith::edit

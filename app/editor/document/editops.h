@@ -84,6 +84,9 @@ struct FaceHit
 {
     glm::ivec3 voxel;  ///< the occupied voxel hit
     glm::ivec3 normal; ///< a unit axis step from it towards where the ray came from
+    /// A surface to draw on, not a voxel: the grid's floor or a slice plane (castRayOrFloor());
+    /// `voxel + normal` is the cell on it, `voxel` holds nothing to act on.
+    bool surface = false;
     bool operator==(const FaceHit &) const = default;
 };
 
@@ -95,8 +98,13 @@ std::optional<FaceHit> castRay(const VoxelGrid &grid, const Ray &ray, const std:
 /// @brief castRay(), or where it finds nothing, the grid's floor: the face at 0 along
 /// @p upAxis, hit from above within the grid's box, as if by a voxel just below layer 0
 /// (outside the grid: `voxel + normal` is the cell on the floor). So a new grid, or the
-/// ground beside a model, can be drawn on in 3D.
-std::optional<FaceHit> castRayOrFloor(const VoxelGrid &grid, const Ray &ray, int upAxis, const std::unordered_set<std::uint64_t> *skip = nullptr);
+/// ground beside a model, can be drawn on in 3D. Where the ray misses the floor too, with
+/// @p planes (the cursor, where the 3D view shows the three slice planes through it), the
+/// slice layer it reaches first: `voxel + normal` is then the cell in that slice, on the side
+/// the ray comes from (looking across the grid from the side, one draws in the air on a
+/// slice). Both are hits with `surface` set.
+std::optional<FaceHit> castRayOrFloor(const VoxelGrid &grid, const Ray &ray, int upAxis, const std::unordered_set<std::uint64_t> *skip = nullptr,
+                                      const std::optional<glm::ivec3> &planes = std::nullopt);
 
 /// @brief Index of a voxel in 21 bits per axis, for hash sets of voxels.
 inline std::uint64_t key(const glm::ivec3 &p)

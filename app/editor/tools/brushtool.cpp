@@ -87,9 +87,9 @@ void BrushTool::stampPath(const ToolEvent &e, QPointF from, QPointF to)
         const auto ray = e.rayAt(from + d * double(i) / double(n));
         if (!ray)
             continue;
-        const auto hit = edit::castRayOrFloor(document()->grid(), *ray, document()->upAxis(), &m_added);
-        if (!hit || (!addsOnTop() && !document()->grid().spec().contains(hit->voxel)))
-            continue; // nothing there, or only the floor, which only adding tools draw on
+        const auto hit = edit::castRayOrFloor(document()->grid(), *ray, document()->upAxis(), &m_added, e.planes);
+        if (!hit || (!addsOnTop() && hit->surface))
+            continue; // nothing there, or only the floor or a slice plane, which only adding tools draw on
         const glm::ivec3 c = addsOnTop() ? hit->voxel + hit->normal : hit->voxel;
         const glm::ivec3 step = glm::abs(c - m_lastStamp);
         if (m_haveStamp && std::max({step.x, step.y, step.z}) < spacing())

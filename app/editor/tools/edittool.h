@@ -37,8 +37,8 @@ struct ToolEvent
     /// @brief In a slice view: the cell of the slice under the mouse, inside the grid or not.
     glm::ivec3 cell{0};
     /// @brief In the 3D view: the occupied voxel under the mouse and the face the ray enters
-    /// by; where there is none, the grid's floor (edit::castRayOrFloor(): a "voxel" just
-    /// below layer 0, so that `voxel + normal` is the cell on the floor).
+    /// by; where there is none, the grid's floor or a slice plane (edit::castRayOrFloor(): a
+    /// hit marked `surface`, whose `voxel + normal` is the cell on it).
     std::optional<edit::FaceHit> hit;
     /// @brief Widget positions: where the mouse is and where the last event had it.
     QPointF pos, lastPos;
@@ -48,8 +48,11 @@ struct ToolEvent
     Qt::KeyboardModifiers modifiers;
 
     bool inSlice() const { return view == View::Slice; }
-    /// @brief Whether hit is a voxel (not the floor).
-    bool hitsVoxel() const { return hit && hit->voxel.x >= 0 && hit->voxel.y >= 0 && hit->voxel.z >= 0; }
+    /// @brief In the 3D view: the cursor, where the view shows the slice planes through it
+    /// (they are surfaces to draw on, as the floor is); nothing where it does not.
+    std::optional<glm::ivec3> planes;
+    /// @brief Whether hit is a voxel (not the floor or a slice plane).
+    bool hitsVoxel() const { return hit && !hit->surface; }
 };
 
 /// @brief What a tool asks the views to draw besides the voxels.

@@ -215,7 +215,7 @@ private:
                 d->setCursor(e.cell); // the other two slices go through the clicked voxel
                 v = e.cell;
             }
-        } else if (e.hit) {
+        } else if (e.hitsVoxel()) {
             v = e.hit->voxel;
         }
         d->select(v && d->grid().isOn(*v) ? v : std::nullopt);

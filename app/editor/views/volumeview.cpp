@@ -1129,9 +1129,12 @@ ToolEvent VolumeView::toolEvent(const QPoint &pos, const QPoint &last, QMouseEve
     t.view = ToolEvent::View::Volume;
     t.pos = pos;
     t.lastPos = last;
-    // Where no voxel is under the mouse, the floor is (a new grid is drawn on from there).
+    // Where no voxel is under the mouse, the floor or a slice plane is (a new grid is drawn
+    // on from there).
+    if (m_showPlanes && m_document->hasGrid())
+        t.planes = m_document->cursor();
     const auto ray = m_document->hasGrid() ? rayAt(pos) : std::nullopt;
-    t.hit = ray ? edit::castRayOrFloor(m_document->grid(), *ray, m_document->upAxis(), m_tools->current()->passThrough()) : std::nullopt;
+    t.hit = ray ? edit::castRayOrFloor(m_document->grid(), *ray, m_document->upAxis(), m_tools->current()->passThrough(), t.planes) : std::nullopt;
     t.rayAt = [this](QPointF p) { return rayAt(p); };
     t.button = e->button();
     t.modifiers = e->modifiers();
