@@ -200,6 +200,50 @@ Bits openCells(const VoxelBlock &block, const VoxelAttributes &start, const Floo
     });
     return out;
 }
+/// The steps to the blocks beside one that the fill may cross into: 6 faces, or with @p box
+/// their edges and corners too, none across @p planeAxis (0-2) when the fill keeps to a slice.
+std::vector<glm::ivec3> floodSides(bool box, int planeAxis)
+{
+    std::vector<glm::ivec3> sides;
+    for (int x = -1; x <= 1; ++x)
+        for (int y = -1; y <= 1; ++y)
+            for (int z = -1; z <= 1; ++z) {
+                const glm::ivec3 d(x, y, z);
+                const int n = std::abs(x) + std::abs(y) + std::abs(z);
+                if (n == 0 || (!box && n != 1) || (planeAxis >= 0 && d[planeAxis] != 0))
+                    continue;
+                sides.push_back(d);
+            }
+    return sides;
+}
+
+/// Grows @p b's reached cells within the block, a step at a time, until they stop.
+void growWithin(FloodBlock &b, bool box)
+{
+    for (;;) {
+        Bits next = grow(b.reached, box);
+        bool changed = false;
+        for (std::size_t w = 0; w < 8; ++w) {
+            next[w] &= b.open[w];
+            changed = changed || next[w] != b.reached[w];
+        }
+        if (!changed)
+            return;
+        b.reached = next;
+    }
+}
+
+/// Gives @p n the cells of @p given it may enter and has not reached; true when it gained any.
+bool receive(FloodBlock &n, const Bits &given)
+{
+    bool more = false;
+    for (std::size_t w = 0; w < 8; ++w) {
+        const std::uint64_t add = given[w] & n.open[w] & ~n.reached[w];
+        n.reached[w] |= add;
+        more = more || add != 0;
+    }
+    return more;
+}
 } // namespace
 
 VoxelMask floodMask(const VoxelGrid &grid, const glm::ivec3 &seed, const FloodOptions &options)
@@ -210,16 +254,7 @@ VoxelMask floodMask(const VoxelGrid &grid, const glm::ivec3 &seed, const FloodOp
         return out;
     const bool box = options.connectivity == 26;
     const int planeIndex = options.planeAxis >= 0 ? seed[options.planeAxis] : 0;
-    std::vector<glm::ivec3> sides;
-    for (int x = -1; x <= 1; ++x)
-        for (int y = -1; y <= 1; ++y)
-            for (int z = -1; z <= 1; ++z) {
-                const glm::ivec3 d(x, y, z);
-                const int n = std::abs(x) + std::abs(y) + std::abs(z);
-                if (n == 0 || (!box && n != 1) || (options.planeAxis >= 0 && d[options.planeAxis] != 0))
-                    continue;
-                sides.push_back(d);
-            }
+    const std::vector<glm::ivec3> sides = floodSides(box, options.planeAxis);
 
     std::unordered_map<std::uint64_t, FloodBlock> blocks;
     auto key = [](const glm::ivec3 &o) {
@@ -253,32 +288,14 @@ VoxelMask floodMask(const VoxelGrid &grid, const glm::ivec3 &seed, const FloodOp
         queue.pop_back();
         FloodBlock &b = blocks[key(o)];
         b.queued = false;
-        for (;;) { // grow within the block until it stops
-            Bits next = grow(b.reached, box);
-            bool changed = false;
-            for (std::size_t w = 0; w < 8; ++w) {
-                next[w] &= b.open[w];
-                changed = changed || next[w] != b.reached[w];
-            }
-            if (!changed)
-                break;
-            b.reached = next;
-        }
-        const Bits reached = b.reached; // `b` may move as blocks are added below
+        growWithin(b, box);
+        const Bits reached = b.reached;
         for (const glm::ivec3 &d : sides) {
             const Bits given = handOn(reached, d, box);
             if (!anyBit(given))
                 continue;
             FloodBlock *n = state(o + d * VoxelBlock::Dim);
-            if (!n)
-                continue;
-            bool more = false;
-            for (std::size_t w = 0; w < 8; ++w) {
-                const std::uint64_t add = given[w] & n->open[w] & ~n->reached[w];
-                n->reached[w] |= add;
-                more = more || add != 0;
-            }
-            if (more && !n->queued) {
+            if (n && receive(*n, given) && !n->queued) {
                 n->queued = true;
                 queue.push_back(o + d * VoxelBlock::Dim);
             }

@@ -328,18 +328,11 @@ void FaceBuffer::rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, s
         writeSlot(m_parts[s], k, scratch[s]);
 }
 
-void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::ivec3 &hi)
+std::vector<glm::ivec3> FaceBuffer::touchedBlocks(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::ivec3 &hi) const
 {
-    bool empty = true;
     std::size_t slots = 0;
-    for (const Part &p : m_parts) {
-        empty = empty && p.faces.empty();
+    for (const Part &p : m_parts)
         slots = std::max(slots, p.slots.size());
-    }
-    if (grid.hasColour() != m_hasColour || empty) {
-        rebuild(grid); // every face's colour changes
-        return;
-    }
     const glm::ivec3 blo = VoxelBlock::originOf(lo - 1), bhi = VoxelBlock::originOf(hi + 1);
     const glm::i64vec3 n = glm::i64vec3((bhi - blo) / 8) + std::int64_t(1);
     std::vector<glm::ivec3> origins;
@@ -348,22 +341,68 @@ void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::
             for (int y = blo.y; y <= bhi.y; y += 8)
                 for (int z = blo.z; z <= bhi.z; z += 8)
                     origins.push_back({x, y, z});
-    } else {
-        // A region larger than the grid's blocks: visit the blocks that exist, and the slots
-        // of blocks that may have gone.
-        auto inside = [&](const glm::ivec3 &o) { return glm::all(glm::greaterThanEqual(o, blo)) && glm::all(glm::lessThanEqual(o, bhi)); };
-        for (const auto &b : grid.blocks())
-            if (inside(b->origin()))
-                origins.push_back(b->origin());
-        std::unordered_set<std::uint64_t> gone;
-        for (const Part &p : m_parts)
-            for (const auto &[k, s] : p.slots) {
-                const glm::ivec3 o(int(k & 0x1fffff), int((k >> 21) & 0x1fffff), int((k >> 42) & 0x1fffff));
-                const glm::ivec3 origin = ((o ^ 0x100000) - 0x100000) * 8; // sign-extend 21 bits
-                if (s.count > 0 && inside(origin) && !grid.findBlock(origin) && gone.insert(k).second)
-                    origins.push_back(origin);
-            }
+        return origins;
     }
+    // A region larger than the grid's blocks: visit the blocks that exist, and the slots of
+    // blocks that may have gone.
+    auto inside = [&](const glm::ivec3 &o) { return glm::all(glm::greaterThanEqual(o, blo)) && glm::all(glm::lessThanEqual(o, bhi)); };
+    for (const auto &b : grid.blocks())
+        if (inside(b->origin()))
+            origins.push_back(b->origin());
+    std::unordered_set<std::uint64_t> gone;
+    for (const Part &p : m_parts)
+        for (const auto &[k, s] : p.slots) {
+            const glm::ivec3 o(int(k & 0x1fffff), int((k >> 21) & 0x1fffff), int((k >> 42) & 0x1fffff));
+            const glm::ivec3 origin = ((o ^ 0x100000) - 0x100000) * 8; // sign-extend 21 bits
+            if (s.count > 0 && inside(origin) && !grid.findBlock(origin) && gone.insert(k).second)
+                origins.push_back(origin);
+        }
+    return origins;
+}
+
+void FaceBuffer::rebuildBlocks(const VoxelGrid &grid, const std::vector<glm::ivec3> &origins)
+{
+    // The blocks' faces on every core, then written into their slots in order.
+    struct Built
+    {
+        std::vector<Face> faces[Sides];
+    };
+    std::vector<Built> built(origins.size());
+    tbb::parallel_for(std::size_t(0), origins.size(), [&](std::size_t i) {
+        if (const VoxelBlock *b = grid.findBlock(origins[i]))
+            blockFaces(grid, *b, built[i].faces);
+    });
+    // Room for the blocks that outgrow theirs, made once (not a copy of the array each time
+    // one more block needs to move to its end).
+    for (int side = 0; side < Sides; ++side) {
+        Part &part = m_parts[side];
+        std::size_t extra = 0;
+        for (std::size_t i = 0; i < origins.size(); ++i) {
+            const std::size_t needed = built[i].faces[side].size();
+            const auto it = part.slots.find(edit::key(origins[i] / 8));
+            if (needed > (it == part.slots.end() ? 0 : it->second.capacity))
+                extra += needed + needed / 2 + 2;
+        }
+        if (part.faces.size() + extra > part.faces.capacity())
+            part.faces.reserve(part.faces.size() + extra + (part.faces.size() + extra) / 4);
+    }
+    for (std::size_t i = 0; i < origins.size(); ++i) {
+        const std::uint64_t k = edit::key(origins[i] / 8);
+        for (int side = 0; side < Sides; ++side)
+            writeSlot(m_parts[side], k, built[i].faces[side]);
+    }
+}
+
+void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::ivec3 &hi)
+{
+    bool empty = true;
+    for (const Part &p : m_parts)
+        empty = empty && p.faces.empty();
+    if (grid.hasColour() != m_hasColour || empty) {
+        rebuild(grid); // every face's colour changes
+        return;
+    }
+    const std::vector<glm::ivec3> origins = touchedBlocks(grid, lo, hi);
     // Most of the grid touched (a move or turn of everything): building it all again is as
     // quick, leaves no holes, and is sent to the GPU in one piece instead of a range a block.
     std::size_t existing = 0;
@@ -378,35 +417,7 @@ void FaceBuffer::update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::
         for (const glm::ivec3 &o : origins)
             rebuildBlock(grid, o, scratch);
     } else {
-        // The blocks' faces on every core, then written into their slots in order.
-        struct Built
-        {
-            std::vector<Face> faces[Sides];
-        };
-        std::vector<Built> built(origins.size());
-        tbb::parallel_for(std::size_t(0), origins.size(), [&](std::size_t i) {
-            if (const VoxelBlock *b = grid.findBlock(origins[i]))
-                blockFaces(grid, *b, built[i].faces);
-        });
-        // Room for the blocks that outgrow theirs, made once (not a copy of the array each
-        // time one more block needs to move to its end).
-        for (int side = 0; side < Sides; ++side) {
-            Part &part = m_parts[side];
-            std::size_t extra = 0;
-            for (std::size_t i = 0; i < origins.size(); ++i) {
-                const std::size_t needed = built[i].faces[side].size();
-                const auto it = part.slots.find(edit::key(origins[i] / 8));
-                if (needed > (it == part.slots.end() ? 0 : it->second.capacity))
-                    extra += needed + needed / 2 + 2;
-            }
-            if (part.faces.size() + extra > part.faces.capacity())
-                part.faces.reserve(part.faces.size() + extra + (part.faces.size() + extra) / 4);
-        }
-        for (std::size_t i = 0; i < origins.size(); ++i) {
-            const std::uint64_t k = edit::key(origins[i] / 8);
-            for (int side = 0; side < Sides; ++side)
-                writeSlot(m_parts[side], k, built[i].faces[side]);
-        }
+        rebuildBlocks(grid, origins);
     }
     // Compact once holes outweigh faces: a full rebuild, uploaded whole.
     for (const Part &p : m_parts)

@@ -176,6 +176,10 @@ private:
         std::vector<std::pair<std::size_t, std::size_t>> dirty;
     };
     void rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, std::vector<Face> (&scratch)[Sides]);
+    /// The blocks at @p origins (more than a few), their faces built on every core.
+    void rebuildBlocks(const VoxelGrid &grid, const std::vector<glm::ivec3> &origins);
+    /// The blocks whose faces can change when voxels in [@p lo, @p hi] change.
+    std::vector<glm::ivec3> touchedBlocks(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::ivec3 &hi) const;
     void writeSlot(Part &part, std::uint64_t key, const std::vector<Face> &faces);
     void markDirty(Part &part, std::size_t first, std::size_t last);
     static void hole(Part &part, std::size_t first, std::size_t last);
