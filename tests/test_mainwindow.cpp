@@ -115,6 +115,7 @@ private Q_SLOTS:
     void exportAsOtherFormats();
     void xSliceFollowsTheUpAxis();
     void exportThroughTheFileMenu();
+    void exportDoesNotReplaceTheDocument();
     void hardwareRasterIsDisabledHere();
     void volumeViewRenders();
     void volumeViewShadesOcclusionEdgesAndGround();
@@ -431,6 +432,63 @@ void TestMainWindow::openVoxelizeSliceClickInspect()
     for (int axis = 0; axis < 3; ++axis)
         QCOMPARE(w.slicePanel(axis)->view()->index(), (*picked)[axis]);
     QCOMPARE(ins->field(QStringLiteral("index"))->text(), QStringLiteral("%1, %2, %3").arg(picked->x).arg(picked->y).arg(picked->z));
+}
+
+// After Save wrote duck.vdb, Export VDB suggests another name, and an export over the
+// document's own file asks to Save instead: the document is never replaced by an export.
+void TestMainWindow::exportDoesNotReplaceTheDocument()
+{
+    const QString dir = test::scratchDir(QStringLiteral("exportover"));
+    const QString model = test::assimpModel(QStringLiteral("Collada/duck.dae"));
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    useSoftwareGpu(w, 32);
+    w.files()->openFile(model);
+    QTRY_VERIFY_WITH_TIMEOUT(w.document()->hasGrid() && !w.isBusy(), Timeout);
+    const QString own = dir + QStringLiteral("/duck.vdb");
+    QString suggested;
+    QString answer = own;
+    w.files()->setFileDialogHook([&](const QString &, const QString &folder, const QString &, bool save) {
+        suggested = folder;
+        return save ? answer : QString();
+    });
+    w.saveAsAction()->trigger();
+    waitIdle(w);
+    QCOMPARE(w.document()->filePath(), own);
+    QFile f(own);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    const QByteArray saved = f.readAll();
+    f.close();
+    // The suggestion is not the document's name.
+    answer.clear();
+    w.exportVdbAction()->trigger();
+    QCOMPARE(QFileInfo(suggested).fileName(), QStringLiteral("duck-export.vdb"));
+    // Over the document's own file: asked, with what would be lost; Cancel leaves all as it was.
+    QStringList asked;
+    DocumentActions::Answer reply = DocumentActions::Answer::Cancel;
+    w.files()->setConfirmHook([&](const QString &q) { asked << q; return reply; });
+    answer = own;
+    w.exportVdbAction()->trigger();
+    waitIdle(w);
+    QCOMPARE(asked.size(), 1);
+    QVERIFY2(asked.front().contains(QLatin1String("own file")) && asked.front().contains(QLatin1String("source mesh")), qPrintable(asked.front()));
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    QCOMPARE(f.readAll(), saved);
+    f.close();
+    QCOMPARE(w.document()->filePath(), own);
+    // Export As to it (another type chosen, then .vdb typed) asks before any options; Save saves.
+    std::optional<glm::ivec3> one;
+    w.document()->grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (!one) one = p; });
+    QVERIFY(w.document()->paintVoxels({*one}, Rgba8{1, 2, 3, 255}) == 1);
+    QVERIFY(w.isWindowModified());
+    reply = DocumentActions::Answer::Save;
+    w.exportAsAction()->trigger();
+    waitIdle(w);
+    QCOMPARE(asked.size(), 2);
+    QVERIFY(!w.isWindowModified()); // saved, as a document
+    QCOMPARE(w.document()->filePath(), own);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
 }
 
 void TestMainWindow::exportThroughTheFileMenu()

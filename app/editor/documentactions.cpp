@@ -110,7 +110,10 @@ void DocumentActions::askOpenVoxels()
 
 void DocumentActions::askExportVdb()
 {
-    const QString suggested = QFileInfo(m_document->sourcePath()).completeBaseName() + QStringLiteral(".vdb");
+    // Not the document's own name: an export there would replace the document (see exportTo()).
+    const QString base = QFileInfo(m_document->sourcePath()).completeBaseName();
+    const bool own = !m_document->filePath().isEmpty() && QFileInfo(m_document->filePath()).completeBaseName() == base;
+    const QString suggested = base + (own ? QStringLiteral("-export.vdb") : QStringLiteral(".vdb"));
     const QString path = askFile(tr("Export VDB"), FormatRegistry::forName(QStringLiteral("vdb"))->nameFilter(), true, suggested);
     if (!path.isEmpty())
         exportTo(path.endsWith(QLatin1String(".vdb"), Qt::CaseInsensitive) ? path : path + QStringLiteral(".vdb"));
@@ -593,6 +596,26 @@ void DocumentActions::exportTo(const QString &path, const QMap<QString, QString>
                                            .arg(path, FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
         return;
     }
+    if (isDocumentFile(path)) {
+        // An export there would turn the document into a plain file for other programs.
+        const QString question = tr("%1 is this document's own file. Save the document instead?").arg(QFileInfo(path).fileName());
+        const QString detail = tr("An export keeps only what other programs read: the link to the source mesh, the voxels' exact "
+                                  "colours, normals and sample counts, and the document's colours would be lost from that file. "
+                                  "To export, choose another name.");
+        Answer answer = Answer::Cancel;
+        if (m_confirmHook) {
+            answer = m_confirmHook(question + QLatin1Char(' ') + detail);
+        } else {
+            QMessageBox box(QMessageBox::Warning, tr("Export Over the Document"), question, QMessageBox::Save | QMessageBox::Cancel, m_window);
+            box.setObjectName(QStringLiteral("ExportOverDocumentBox"));
+            box.setInformativeText(detail);
+            box.setDefaultButton(QMessageBox::Save);
+            answer = box.exec() == QMessageBox::Save ? Answer::Save : Answer::Cancel;
+        }
+        if (answer == Answer::Save)
+            save();
+        return;
+    }
     // The grid is copied so that edits during a long export cannot race with the writer.
     auto grid = std::make_shared<VoxelGrid>(m_document->grid());
     setModelUpAxis(*grid, m_document->upAxis());
@@ -631,6 +654,16 @@ void DocumentActions::exportTo(const QString &path, const QMap<QString, QString>
             });
 }
 
+bool DocumentActions::isDocumentFile(const QString &path) const
+{
+    if (m_document->filePath().isEmpty())
+        return false;
+    const QFileInfo a(path), b(m_document->filePath());
+    if (a.exists() && b.exists())
+        return a.canonicalFilePath() == b.canonicalFilePath(); // (links to it too)
+    return a.absoluteFilePath() == b.absoluteFilePath();
+}
+
 void DocumentActions::exportAs()
 {
     QStringList filters;
@@ -654,6 +687,10 @@ void DocumentActions::exportAs()
 
 void DocumentActions::askExportOptions(const QString &path)
 {
+    if (isDocumentFile(path)) {
+        exportTo(path); // which says why not, before any options are asked for
+        return;
+    }
     std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(path, VoxelFormat::Write);
     if (!format) {
         exportTo(path); // says which extensions work

@@ -151,6 +151,8 @@ private:
     void makeEmptyDocument(int size);
     /// @brief Export As's second step: the chosen format's options, then the export.
     void askExportOptions(const QString &path);
+    /// @brief Whether @p path is the file the document is saved in (or a link to it).
+    bool isDocumentFile(const QString &path) const;
     void autosave();
     void runTask(const QString &label, std::function<void(Interrupter &)> work, std::function<void()> done);
 
