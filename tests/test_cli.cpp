@@ -457,6 +457,9 @@ QString meshFolder(const QString &name)
 void TestCli::batchFolder()
 {
     const QString dir = meshFolder(QStringLiteral("clibatch"));
+    // Named like meshes but not files to read: a folder and a pipe, each skipped with a word.
+    QDir().mkpath(dir + QStringLiteral("/in/sub.obj"));
+    QVERIFY(::mkfifo(QFile::encodeName(dir + QStringLiteral("/in/pipe.obj")).constData(), 0600) == 0);
     const Run r = cli({QStringLiteral("voxelize"), dir + QStringLiteral("/in"), QStringLiteral("-o"), dir + QStringLiteral("/out"), QStringLiteral("--format"),
                        QStringLiteral("vox"), QStringLiteral("-j"), QStringLiteral("2"), QStringLiteral("-r"), QStringLiteral("32"), QStringLiteral("--backend"),
                        QStringLiteral("cpu")});
@@ -464,6 +467,10 @@ void TestCli::batchFolder()
     QVERIFY2(r.out.contains(QLatin1String("3 meshes: 2 converted, 1 failed")), qPrintable(r.out));
     QVERIFY2(r.out.contains(QLatin1String("failed: ")) && r.out.contains(QLatin1String("broken.obj")), qPrintable(r.out));
     QVERIFY2(r.err.contains(QLatin1String("/3] ")), qPrintable(r.err)); // the progress lines
+    QVERIFY2(r.err.contains(QRegularExpression(QStringLiteral("(^|\\n)error: \\[\\d/3\\] broken\\.obj: "))), qPrintable(r.err));
+    QVERIFY2(r.err.contains(QLatin1String("warning: skipped ")) && r.err.contains(QLatin1String("sub.obj: not a regular file"))
+                 && r.err.contains(QLatin1String("pipe.obj: not a regular file")),
+             qPrintable(r.err));
     QVERIFY_OK(VoxFormat().read(dir + QStringLiteral("/out/box.vox")));
     QVERIFY_OK(VoxFormat().read(dir + QStringLiteral("/out/torus.vox")));
     QCOMPARE(QDir(dir + QStringLiteral("/out")).entryList(QDir::Files).size(), 2);

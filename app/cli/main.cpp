@@ -253,19 +253,28 @@ void convertMesh(Conversion &c, const VoxelizeOptions &options, const QMap<QStri
 }
 
 /// @brief A batch's meshes: the files named, and the mesh files (by extension) directly in
-/// the folders named, in name order.
-QStringList batchMeshes(const QStringList &inputs)
+/// the folders named, in name order. Entries of those folders named like meshes that are not
+/// readable regular files (a folder, a pipe, a device, a file one may not read) go to
+/// @p skipped, each with the reason.
+QStringList batchMeshes(const QStringList &inputs, QStringList *skipped)
 {
     QStringList meshes;
     for (const QString &in : inputs) {
         const QFileInfo fi(in);
-        if (fi.isDir()) {
-            const QFileInfoList entries = QDir(in).entryInfoList(QDir::Files | QDir::Readable, QDir::Name);
-            for (const QFileInfo &e : entries)
-                if (MeshImporter::isMeshFile(e.filePath()))
-                    meshes << e.filePath();
-        } else {
+        if (!fi.isDir()) {
             meshes << in;
+            continue;
+        }
+        const QFileInfoList entries = QDir(in).entryInfoList(QDir::AllEntries | QDir::System | QDir::NoDotAndDotDot, QDir::Name);
+        for (const QFileInfo &e : entries) {
+            if (!MeshImporter::isMeshFile(e.filePath()))
+                continue;
+            if (!e.isFile())
+                *skipped << QStringLiteral("%1: not a regular file").arg(e.filePath());
+            else if (!e.isReadable())
+                *skipped << QStringLiteral("%1: cannot be read (permission denied)").arg(e.filePath());
+            else
+                meshes << e.filePath();
         }
     }
     return meshes;
@@ -329,7 +338,7 @@ void runConversions(std::vector<Conversion> &work, int jobs, const VoxelizeOptio
                 std::fprintf(stderr, "%s -> %s: %llu voxels, %.2f s\n", qPrintable(tag), qPrintable(QFileInfo(c.output).fileName()),
                              static_cast<unsigned long long>(c.voxels), c.seconds);
             else
-                std::fprintf(stderr, "%s: failed: %s\n", qPrintable(tag), qPrintable(c.error));
+                std::fprintf(stderr, "error: %s: %s\n", qPrintable(tag), qPrintable(c.error));
         }
     };
     std::vector<std::thread> threads;
@@ -343,7 +352,10 @@ void runConversions(std::vector<Conversion> &work, int jobs, const VoxelizeOptio
 int runBatch(const QStringList &inputs, const QString &outDir, const QString &ext, int jobs, const VoxelizeOptions &options,
              const QMap<QString, QString> &formatValues)
 {
-    const QStringList meshes = batchMeshes(inputs);
+    QStringList skipped;
+    const QStringList meshes = batchMeshes(inputs, &skipped);
+    for (const QString &why : skipped)
+        printErr(QStringLiteral("warning: skipped ") + why);
     if (meshes.isEmpty())
         return failure(QStringLiteral("no meshes to convert in %1").arg(inputs.join(QStringLiteral(", "))));
     if (!QDir().mkpath(outDir))
