@@ -67,6 +67,7 @@ class TestSelection : public QObject
     Q_OBJECT
 private Q_SLOTS:
     void maskSetOperations();
+    void boxesMatchCellByCellInserts();
     void selectingChangesTheSelectionByItsOperation();
     void selectAllNoneAndInvert();
     void deleteFillPaintAndHollow();
@@ -125,6 +126,24 @@ void TestSelection::maskSetOperations()
     one.erase({100, 100, 100});
     QVERIFY(one.empty() && one == VoxelMask());
     QCOMPARE(one.memoryUsage(), std::size_t(0));
+}
+
+void TestSelection::boxesMatchCellByCellInserts()
+{
+    // insertBox fills rows of bits a block at a time; the same cells one by one must agree.
+    std::mt19937 rng(5);
+    for (int round = 0; round < 40; ++round) {
+        const glm::ivec3 a(int(rng() % 40) - 20, int(rng() % 40) - 20, int(rng() % 40) - 20);
+        const glm::ivec3 b = a + glm::ivec3(int(rng() % 19), int(rng() % 19), int(rng() % 19));
+        VoxelMask boxed, one;
+        boxed.insertBox(b, a); // corners in either order
+        for (int z = a.z; z <= b.z; ++z)
+            for (int y = a.y; y <= b.y; ++y)
+                for (int x = a.x; x <= b.x; ++x)
+                    one.insert({x, y, z});
+        QVERIFY(boxed == one);
+        QCOMPARE(boxed.count(), std::uint64_t(b.x - a.x + 1) * std::uint64_t(b.y - a.y + 1) * std::uint64_t(b.z - a.z + 1));
+    }
 }
 
 void TestSelection::selectingChangesTheSelectionByItsOperation()
@@ -203,7 +222,7 @@ void TestSelection::deleteFillPaintAndHollow()
     const Rgba8 grey{90, 90, 90, 255};
     QCOMPARE(doc.paintSelection(grey), std::size_t(2));
     QCOMPARE(doc.grid().voxelCount(), std::uint64_t(14));
-    QCOMPARE(doc.fillSelection(grey), std::size_t(7));
+    QCOMPARE(doc.fillSelection(grey).value(), std::size_t(7));
     QCOMPARE(doc.grid().voxelCount(), std::uint64_t(14 + 7));
     QCOMPARE(doc.grid().voxel({10, 2, 4})->colour, grey);
     doc.undoStack()->undo();
@@ -218,6 +237,18 @@ void TestSelection::deleteFillPaintAndHollow()
     QCOMPARE(cube.grid().voxelCount(), std::uint64_t(98));
     QVERIFY(!cube.grid().isOn({4, 4, 4}) && cube.grid().isOn({2, 4, 4}));
     QCOMPARE(cube.hollowSelection(), std::size_t(0)); // a shell has no inside
+    // Fill past 2^26 cells (the whole of a 512 x 512 x 257 grid) is refused with the reason,
+    // before anything is made.
+    Document big;
+    emptyGrid(big, {512, 512, 257});
+    QVERIFY(big.invertSelection());
+    QCOMPARE(big.selectedCells().count(), std::uint64_t(512) * 512 * 257);
+    const int steps = big.undoStack()->count();
+    const Result<std::size_t> refused = big.fillSelection(grey);
+    QVERIFY(!refused);
+    QVERIFY2(refused.error().message.contains(QLatin1String("too big to fill")), qPrintable(refused.error().message));
+    QCOMPARE(big.undoStack()->count(), steps);
+    QVERIFY(big.grid().isEmpty());
 }
 
 void TestSelection::moveThenUndoChangesNothing()

@@ -42,7 +42,11 @@ void SelectionActions::addToEditMenu(QMenu *edit)
     add(tr("&Invert Selection"), QKeySequence(Qt::CTRL | Qt::Key_I), QStringLiteral("InvertSelectionAction"), [this] { m_document->invertSelection(); });
     add(tr("Drop &Selection"), QKeySequence(Qt::Key_Escape), QStringLiteral("ClearSelectionAction"), &SelectionActions::escape);
     edit->addSeparator();
-    add(tr("&Fill Selection"), QKeySequence(), QStringLiteral("FillSelectionAction"), [this] { m_document->fillSelection(m_state->colour()); })
+    add(tr("&Fill Selection"), QKeySequence(), QStringLiteral("FillSelectionAction"),
+        [this] {
+            if (const Result<std::size_t> r = m_document->fillSelection(m_state->colour()); !r)
+                m_files->showError(tr("Cannot fill"), r.error().message);
+        })
         ->setToolTip(tr("Every selected cell becomes a voxel of the current colour"));
     add(tr("Pa&int Selection"), QKeySequence(), QStringLiteral("PaintSelectionAction"), [this] { m_document->paintSelection(m_state->colour()); })
         ->setToolTip(tr("The selected voxels take the current colour"));

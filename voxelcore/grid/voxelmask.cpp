@@ -91,11 +91,23 @@ void VoxelMask::clear()
 
 void VoxelMask::insertBox(const glm::ivec3 &a, const glm::ivec3 &b)
 {
+    // A block at a time: the box's part of each block it crosses is rows of bits.
     const glm::ivec3 lo = glm::min(a, b), hi = glm::max(a, b);
-    for (int z = lo.z; z <= hi.z; ++z)
-        for (int y = lo.y; y <= hi.y; ++y)
-            for (int x = lo.x; x <= hi.x; ++x)
-                insert({x, y, z});
+    const glm::ivec3 first = originOf(keyOf(lo)), last = originOf(keyOf(hi));
+    for (int oz = first.z; oz <= last.z; oz += BlockSize)
+        for (int oy = first.y; oy <= last.y; oy += BlockSize)
+            for (int ox = first.x; ox <= last.x; ox += BlockSize) {
+                const glm::ivec3 o(ox, oy, oz);
+                const glm::ivec3 l0 = glm::max(lo - o, glm::ivec3(0)), l1 = glm::min(hi - o, glm::ivec3(BlockSize - 1));
+                const std::uint64_t row = ((std::uint64_t(1) << (l1.x - l0.x + 1)) - 1) << l0.x;
+                std::uint64_t word = 0;
+                for (int y = l0.y; y <= l1.y; ++y)
+                    word |= row << (8 * y);
+                Bits bits{};
+                for (int z = l0.z; z <= l1.z; ++z)
+                    bits[std::size_t(z)] = word;
+                uniteBlock(o, bits);
+            }
 }
 
 void VoxelMask::unite(const VoxelMask &other)

@@ -183,10 +183,10 @@ public:
 
     /// @brief What the selection can do, each one undo step; each returns the voxels it
     /// changed. Delete erases the selected voxels; Fill makes every selected cell a voxel of
-    /// @p colour; Paint recolours the selected voxels; Hollow erases the selected voxels whose
+    /// @p colour (refused, with the reason, past 2^26 cells); Paint recolours the selected voxels; Hollow erases the selected voxels whose
     /// six neighbours are all occupied, leaving a shell one voxel thick.
     std::size_t deleteSelection(const QString &name = QString());
-    std::size_t fillSelection(Rgba8 colour);
+    Result<std::size_t> fillSelection(Rgba8 colour);
     std::size_t paintSelection(Rgba8 colour);
     std::size_t hollowSelection();
     /// @brief Moves the selected voxels (and the selection) by @p offset, over what is there;

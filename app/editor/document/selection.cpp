@@ -238,26 +238,35 @@ std::size_t Document::deleteSelection(const QString &name)
     return edit(Mode::Erase, m_cells.cells(), {}, name.isEmpty() ? tr("Delete") : name, true);
 }
 
-std::size_t Document::fillSelection(Rgba8 colour)
+Result<std::size_t> Document::fillSelection(Rgba8 colour)
 {
-    // Empty cells become voxels of the colour, and the voxels there take it: one step.
-    const std::vector<glm::ivec3> cells = m_cells.cells();
-    if (cells.size() > MaxEditedVoxels)
-        return 0;
-    std::vector<VoxelChange> changes;
-    VoxelGrid::Accessor acc = m_grid.accessor();
-    for (const glm::ivec3 &p : cells) {
-        const VoxelAttributes *a = acc.find(p);
-        if (!a)
-            changes.push_back({p, std::nullopt, VoxelAttributes{colour, VoxelAttributes::NoNormal, 0}});
-        else if (!(a->colour == colour && m_grid.hasColour()))
-            changes.push_back({p, *a, VoxelAttributes{colour, a->normal, a->samples}});
-    }
-    if (changes.empty())
-        return 0;
-    const std::size_t n = changes.size();
-    m_undo.push(new SetVoxelsCommand(this, std::move(changes), tr("Fill Selection"), 0, !m_grid.hasColour()));
-    return n;
+    // Empty cells become voxels of the colour, and the voxels there take it (keeping their
+    // normals): one step, block by block in parallel.
+    if (m_cells.count() > MaxEditedVoxels)
+        return makeError(Error::Kind::Limit, tr("The selection is too big to fill (more than %1 cells).").arg(MaxEditedVoxels));
+    if (m_cells.empty() || !hasGrid())
+        return std::size_t(0);
+    const bool hadColour = m_grid.hasColour();
+    std::size_t changed = 0;
+    Blocks blocks = rebuildBlocks(m_grid, blocksOf(m_cells, VoxelMask()), [&](const glm::ivec3 &o, DenseBlock &d) -> std::size_t {
+        std::size_t n = 0;
+        if (const VoxelMask::Bits *cells = m_cells.findBlock(o))
+            forEachBit(*cells, [&](int bit) {
+                const int off = VoxelBlock::offsetOf(VoxelMask::cellOf(o, bit));
+                if (!d.on(off)) {
+                    d.set(off, VoxelAttributes{colour, VoxelAttributes::NoNormal, 0});
+                    ++n;
+                } else if (!(d.attrs[std::size_t(off)].colour == colour && hadColour)) {
+                    d.attrs[std::size_t(off)].colour = colour;
+                    ++n;
+                }
+            });
+        return n;
+    }, &changed);
+    if (blocks.empty())
+        return std::size_t(0);
+    m_undo.push(new SwapBlocksCommand(this, std::move(blocks), tr("Fill Selection"), !hadColour));
+    return changed;
 }
 
 std::size_t Document::replaceColour(Rgba8 from, int tolerance, Rgba8 to)
