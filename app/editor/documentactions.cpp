@@ -119,6 +119,20 @@ void DocumentActions::askExportVdb()
         exportTo(path.endsWith(QLatin1String(".vdb"), Qt::CaseInsensitive) ? path : path + QStringLiteral(".vdb"));
 }
 
+DocumentActions::Answer DocumentActions::confirm(const QString &title, const QString &boxName, const QString &question, const QString &detail,
+                                                 bool discard, bool warning)
+{
+    if (m_confirmHook)
+        return m_confirmHook(question + QLatin1Char(' ') + detail);
+    QMessageBox box(warning ? QMessageBox::Warning : QMessageBox::Question, title, question,
+                    QMessageBox::Save | (discard ? QMessageBox::Discard : QMessageBox::NoButton) | QMessageBox::Cancel, m_window);
+    box.setObjectName(boxName);
+    box.setInformativeText(detail);
+    box.setDefaultButton(QMessageBox::Save);
+    const int r = box.exec();
+    return r == QMessageBox::Save ? Answer::Save : r == QMessageBox::Discard ? Answer::Discard : Answer::Cancel;
+}
+
 bool DocumentActions::maybeSave(const QString &doing, std::function<void()> retry)
 {
     if (!m_document->hasEdits())
@@ -126,17 +140,7 @@ bool DocumentActions::maybeSave(const QString &doing, std::function<void()> retr
     const int n = m_document->editCount();
     const QString question = tr("Save the changes to %1 before %2?").arg(m_document->displayName(), doing);
     const QString detail = n > 0 ? tr("%1 %2 in no file yet.").arg(countText(qulonglong(n), tr("edit"), tr("edits")), n == 1 ? tr("is") : tr("are")) : tr("The changes are in no file yet.");
-    Answer answer = Answer::Cancel;
-    if (m_confirmHook) {
-        answer = m_confirmHook(question + QLatin1Char(' ') + detail);
-    } else {
-        QMessageBox box(QMessageBox::Question, tr("Unsaved Changes"), question, QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, m_window);
-        box.setObjectName(QStringLiteral("ConfirmBox"));
-        box.setInformativeText(detail);
-        box.setDefaultButton(QMessageBox::Save);
-        const int r = box.exec();
-        answer = r == QMessageBox::Save ? Answer::Save : r == QMessageBox::Discard ? Answer::Discard : Answer::Cancel;
-    }
+    const Answer answer = confirm(tr("Unsaved Changes"), QStringLiteral("ConfirmBox"), question, detail, true, false);
     if (answer == Answer::Discard)
         return true;
     if (answer == Answer::Save)
@@ -602,17 +606,7 @@ void DocumentActions::exportTo(const QString &path, const QMap<QString, QString>
         const QString detail = tr("An export keeps only what other programs read: the link to the source mesh, the voxels' exact "
                                   "colours, normals and sample counts, and the document's colours would be lost from that file. "
                                   "To export, choose another name.");
-        Answer answer = Answer::Cancel;
-        if (m_confirmHook) {
-            answer = m_confirmHook(question + QLatin1Char(' ') + detail);
-        } else {
-            QMessageBox box(QMessageBox::Warning, tr("Export Over the Document"), question, QMessageBox::Save | QMessageBox::Cancel, m_window);
-            box.setObjectName(QStringLiteral("ExportOverDocumentBox"));
-            box.setInformativeText(detail);
-            box.setDefaultButton(QMessageBox::Save);
-            answer = box.exec() == QMessageBox::Save ? Answer::Save : Answer::Cancel;
-        }
-        if (answer == Answer::Save)
+        if (confirm(tr("Export Over the Document"), QStringLiteral("ExportOverDocumentBox"), question, detail, false, true) == Answer::Save)
             save();
         return;
     }

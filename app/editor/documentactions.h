@@ -153,6 +153,10 @@ private:
     void askExportOptions(const QString &path);
     /// @brief Whether @p path is the file the document is saved in (or a link to it).
     bool isDocumentFile(const QString &path) const;
+    /// @brief Asks @p question, @p detail under it, through the confirm hook or in a message
+    /// box named @p boxName (a warning's look with @p warning): Save (the default) or Cancel,
+    /// and Discard too with @p discard.
+    Answer confirm(const QString &title, const QString &boxName, const QString &question, const QString &detail, bool discard, bool warning);
     void autosave();
     void runTask(const QString &label, std::function<void(Interrupter &)> work, std::function<void()> done);
 

@@ -240,10 +240,7 @@ VoxelGrid reorientGrid(const VoxelGrid &grid, int fromUp, int toUp)
         t.origin = {s.origin.x, -(s.origin.z + s.dims.z * s.voxelSize), s.origin.y};
     else
         t.origin = {s.origin.x, s.origin.z, -(s.origin.y + s.dims.y * s.voxelSize)};
-    VoxelGrid out(t);
-    out.setHasColour(grid.hasColour());
-    out.setHasNormals(grid.hasNormals());
-    out.metadata() = grid.metadata();
+    VoxelGrid out = grid.emptyLike(t);
     setModelUpAxis(out, toUp);
     VoxelGrid::Accessor acc = out.accessor();
     grid.forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &a) {

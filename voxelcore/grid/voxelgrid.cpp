@@ -149,6 +149,15 @@ void VoxelGrid::insertBlock(std::unique_ptr<VoxelBlock> block)
     m_blocks.push_back(std::move(block));
 }
 
+VoxelGrid VoxelGrid::emptyLike(const GridSpec &spec) const
+{
+    VoxelGrid out(spec);
+    out.m_hasColour = m_hasColour;
+    out.m_hasNormals = m_hasNormals;
+    out.m_metadata = m_metadata;
+    return out;
+}
+
 std::unique_ptr<VoxelBlock> VoxelGrid::exchangeBlock(const glm::ivec3 &blockOrigin, std::unique_ptr<VoxelBlock> block)
 {
     if (block && block->isEmpty())

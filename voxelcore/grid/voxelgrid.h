@@ -29,6 +29,9 @@ public:
 
     const GridSpec &spec() const { return m_spec; }
     void setSpec(const GridSpec &spec) { m_spec = spec; }
+    /// @brief A grid with no voxels on @p spec, with this one's colour and normal flags and
+    /// metadata: where this one's voxels go when they are turned, flipped or resized.
+    VoxelGrid emptyLike(const GridSpec &spec) const;
 
     /// @brief Whether voxel colours carry information (false: colour was not computed).
     bool hasColour() const { return m_hasColour; }
@@ -105,6 +108,30 @@ public:
         VoxelBlock *m_block = nullptr;
     };
     Accessor accessor() { return Accessor(*this); }
+
+    /// @brief The same for reading only (OpenVDB's ConstAccessor): it remembers the last block
+    /// looked at, also where there was none. Threads may read one grid at once, each with its
+    /// own, while nothing changes the grid.
+    class ConstAccessor
+    {
+    public:
+        explicit ConstAccessor(const VoxelGrid &grid) : m_grid(&grid) {}
+        const VoxelAttributes *find(const glm::ivec3 &ijk)
+        {
+            const glm::ivec3 o = VoxelBlock::originOf(ijk);
+            if (o != m_origin) {
+                m_origin = o;
+                m_block = m_grid->findBlock(o);
+            }
+            return m_block ? m_block->find(VoxelBlock::offsetOf(ijk)) : nullptr;
+        }
+
+    private:
+        const VoxelGrid *m_grid;
+        glm::ivec3 m_origin{0x7fffffff};
+        const VoxelBlock *m_block = nullptr;
+    };
+    ConstAccessor constAccessor() const { return ConstAccessor(*this); }
 
 private:
     static std::uint64_t keyOf(const glm::ivec3 &blockOrigin);

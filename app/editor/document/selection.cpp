@@ -123,27 +123,6 @@ Blocks rebuildBlocks(const VoxelGrid &grid, const std::vector<glm::ivec3> &origi
     return out;
 }
 
-/// A grid's voxels looked up from one thread, remembering the last block.
-class BlockReader
-{
-public:
-    explicit BlockReader(const VoxelGrid &grid) : m_grid(grid) {}
-    const VoxelAttributes *find(const glm::ivec3 &p)
-    {
-        const glm::ivec3 o = VoxelBlock::originOf(p);
-        if (o != m_origin) {
-            m_origin = o;
-            m_block = m_grid.findBlock(o);
-        }
-        return m_block ? m_block->find(VoxelBlock::offsetOf(p)) : nullptr;
-    }
-
-private:
-    const VoxelGrid &m_grid;
-    glm::ivec3 m_origin{0x7fffffff};
-    const VoxelBlock *m_block = nullptr;
-};
-
 std::uint32_t turnNormal(std::uint32_t code, int axis, bool flip)
 {
     if (code == VoxelAttributes::NoNormal)
@@ -342,7 +321,7 @@ Result<void> Document::remapSelection(const Map &map, const QString &name)
         if (const VoxelMask::Bits *left = m_cells.findBlock(o))
             forEachBit(*left, [&](int bit) { d.clear(VoxelBlock::offsetOf(VoxelMask::cellOf(o, bit))); });
         if (const VoxelMask::Bits *landed = after.findBlock(o)) {
-            BlockReader reader(grid);
+            VoxelGrid::ConstAccessor reader = grid.constAccessor();
             forEachBit(*landed, [&](int bit) {
                 const glm::ivec3 c = VoxelMask::cellOf(o, bit);
                 if (const VoxelAttributes *a = reader.find(map.source(c))) {
@@ -443,10 +422,7 @@ VoxelGrid remapGrid(const VoxelGrid &grid, const glm::ivec3 &dims, const Map &ma
 {
     GridSpec spec = grid.spec();
     spec.dims = dims;
-    VoxelGrid out(spec);
-    out.setHasColour(grid.hasColour());
-    out.setHasNormals(grid.hasNormals());
-    out.metadata() = grid.metadata();
+    VoxelGrid out = grid.emptyLike(spec);
     VoxelGrid::Accessor acc = out.accessor();
     grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
         VoxelAttributes b = a;
@@ -534,10 +510,7 @@ Result<void> Document::resizeCanvas(const glm::ivec3 &low, const glm::ivec3 &hig
     GridSpec resized = spec;
     resized.dims = dims;
     resized.origin = spec.origin - glm::dvec3(low) * spec.voxelSize;
-    VoxelGrid g(resized);
-    g.setHasColour(m_grid.hasColour());
-    g.setHasNormals(m_grid.hasNormals());
-    g.metadata() = m_grid.metadata();
+    VoxelGrid g = m_grid.emptyLike(resized);
     VoxelGrid::Accessor acc = g.accessor();
     m_grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
         const glm::ivec3 q = p + low;
@@ -569,7 +542,7 @@ QByteArray Document::copySelection() const
     if (m_cells.empty())
         return {};
     std::vector<std::pair<glm::ivec3, VoxelAttributes>> voxels;
-    BlockReader reader(m_grid);
+    VoxelGrid::ConstAccessor reader = m_grid.constAccessor();
     m_cells.forEach([&](const glm::ivec3 &p) {
         if (const VoxelAttributes *a = reader.find(p))
             voxels.emplace_back(p, *a);
