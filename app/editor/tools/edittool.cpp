@@ -18,7 +18,7 @@ std::optional<glm::ivec3> EditTool::aimAt(const ToolEvent &e, bool emptySide)
         return std::nullopt;
     if (emptySide)
         return e.hit->voxel + e.hit->normal;
-    return e.inSlice() || e.hitsVoxel() ? std::optional<glm::ivec3>(e.hit->voxel) : std::nullopt; // the floor has no voxel to act on
+    return e.inSlice() || e.hitsVoxel() ? std::optional<glm::ivec3>(e.hit->voxel) : std::nullopt; // the floor and the slice planes hold no voxel to act on
 }
 
 QString ToolInfo::menuText() const { return QCoreApplication::translate("Tools", name); }

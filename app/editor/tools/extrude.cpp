@@ -18,7 +18,6 @@ class Extrude : public EditTool
 public:
     using EditTool::EditTool;
 
-    bool editsVoxels() const override { return true; }
     std::optional<glm::ivec3> aim(const ToolEvent &e) const override { return e.hitsVoxel() ? std::optional<glm::ivec3>(e.hit->voxel) : std::nullopt; }
 
     void press(const ToolEvent &e) override

@@ -201,6 +201,7 @@ void SliceView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3
     case Document::Change::Voxels: {
         if (m_index < lo[m_axis] || m_index > hi[m_axis])
             return; // the edit is elsewhere
+        m_selectedVoxels = QImage(); // a drag shows the voxels' colours as they are now
         int u, v;
         planeAxes(m_axis, m_document->upAxis(), u, v);
         m_dirtyLo = glm::min(m_dirtyLo, glm::ivec2(lo[u], lo[v]));
@@ -398,15 +399,11 @@ void SliceView::paintSelection(QPainter &p)
             planeAxes(m_axis, m_document->upAxis(), u, v);
             m_selectionImage = QImage(pd.x, pd.y, QImage::Format_ARGB32_Premultiplied);
             m_selectionImage.fill(Qt::transparent);
-            m_selectedVoxels = m_selectionImage.copy(); // their colours, for a drag's preview
-            const VoxelGrid &grid = m_document->grid();
             const QRgb tint = qRgba(90, 70, 20, 110); // premultiplied amber
             cells.forEachInSlice(m_axis, m_index, [&](const glm::ivec3 &c) {
                 if (c[u] < 0 || c[u] >= pd.x || c[v] < 0 || c[v] >= pd.y)
                     return;
                 m_selectionImage.setPixel(c[u], pd.y - 1 - c[v], tint);
-                if (const auto a = grid.voxel(c))
-                    m_selectedVoxels.setPixel(c[u], pd.y - 1 - c[v], grid.hasColour() ? qRgb(a->colour.r, a->colour.g, a->colour.b) : qRgb(200, 200, 200));
                 // An edge on each side whose neighbour in the slice is not selected.
                 for (int side = 0; side < 4; ++side) {
                     glm::ivec3 n = c;
@@ -430,6 +427,16 @@ void SliceView::paintSelection(QPainter &p)
         int u, v;
         planeAxes(m_axis, m_document->upAxis(), u, v);
         o += QPointF((*preview.moveOffset)[u] * s, -(*preview.moveOffset)[v] * s);
+        if (m_selectedVoxels.isNull()) { // their colours, made when a drag first needs them
+            const VoxelGrid &grid = m_document->grid();
+            m_selectedVoxels = QImage(pd.x, pd.y, QImage::Format_ARGB32_Premultiplied);
+            m_selectedVoxels.fill(Qt::transparent);
+            m_document->selectedCells().forEachInSlice(m_axis, m_index, [&](const glm::ivec3 &c) {
+                const auto a = c[u] >= 0 && c[u] < pd.x && c[v] >= 0 && c[v] < pd.y ? grid.voxel(c) : std::nullopt;
+                if (a)
+                    m_selectedVoxels.setPixel(c[u], pd.y - 1 - c[v], grid.hasColour() ? qRgb(a->colour.r, a->colour.g, a->colour.b) : qRgb(200, 200, 200));
+            });
+        }
         p.setRenderHint(QPainter::SmoothPixmapTransform, false);
         p.drawImage(QRectF(o, QSizeF(pd.x * s, pd.y * s)), m_selectedVoxels);
     }
