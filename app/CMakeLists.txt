@@ -13,6 +13,7 @@ add_library(voxsmitheditor STATIC
     editor/editbenchmark.h editor/editbenchmark.cpp
     editor/document/editops.h editor/document/editops.cpp
     editor/document/editorstate.h editor/document/editorstate.cpp
+    editor/views/cellgrid.h editor/views/cellgrid.cpp
     editor/views/facebuffer.h editor/views/facebuffer.cpp
     editor/docks/inspectordock.h editor/docks/inspectordock.cpp
     editor/mainwindow.h editor/mainwindow.cpp

@@ -7,6 +7,7 @@
 #include "document/commands.h"
 #include "document/document.h"
 #include "document/editops.h"
+#include "views/cellgrid.h"
 #include "views/facebuffer.h"
 #include "formats/voxelformat.h"
 #include "interrupter.h"
@@ -156,6 +157,7 @@ private Q_SLOTS:
     void facesCarryCornerOcclusion();
     void facesMergeIntoRectangles();
     void bigGridsShowCellsAsFaces();
+    void cellsFollowEditsAsARebuildWould();
     void backgroundWorkOutOfMemory();
     void incrementalSliceImagesMatchFullRebuild();
     void paletteMergesSimilarColours();
@@ -807,6 +809,69 @@ void TestEditing::bigGridsShowCellsAsFaces()
     QVERIFY(!big->levels.empty());
     QVERIFY(big->levels.front().scale >= 4);
     QVERIFY(big->levels.back().instances.size() <= 1000);
+}
+
+// A big grid's cells follow edits and undos block by block, and end as building them again
+// would: the same cells, colours and faces, at scales inside one block (2) and across blocks
+// (16).
+void TestEditing::cellsFollowEditsAsARebuildWould()
+{
+    for (const int scale : {2, 16}) {
+        Document doc;
+        doc.setGrid(voxelizedSample(scale == 2 ? 96 : 160, true), QStringLiteral("sample")); // room for a block of cells and more
+        CellGrid cells(doc.grid(), scale);
+        FaceBuffer faces;
+        faces.rebuild(cells.cells());
+        int updates = 0;
+        connect(&doc, &Document::changed, &doc, [&](Document::Change what, glm::ivec3 lo, glm::ivec3 hi) {
+            if (what != Document::Change::Voxels)
+                return;
+            if (const auto changed = cells.update(doc.grid(), lo, hi))
+                faces.update(cells.cells(), changed->first, changed->second);
+            ++updates;
+        });
+        std::mt19937 random(7 + scale);
+        auto anywhere = [&](int margin) {
+            const glm::ivec3 d = doc.grid().spec().dims;
+            return glm::ivec3(int(random() % unsigned(d.x + 2 * margin)) - margin, int(random() % unsigned(d.y + 2 * margin)) - margin,
+                              int(random() % unsigned(d.z + 2 * margin)) - margin);
+        };
+        std::vector<glm::ivec3> model;
+        doc.grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { model.push_back(p); });
+        const Rgba8 colours[3] = {{200, 30, 30, 255}, {30, 200, 30, 255}, {30, 30, 200, 255}};
+        for (int i = 0; i < 40; ++i) {
+            // On the model mostly, anywhere in the grid and just outside it at times.
+            const glm::ivec3 p = i % 3 ? model[random() % model.size()] : anywhere(4);
+            switch (i % 5) {
+            case 0: doc.eraseVoxels({p, p + glm::ivec3(1, 0, 0)}); break;
+            case 1: doc.addVoxels({p}, colours[i % 3]); break;
+            case 2: doc.editBox(EditorState::Mode::Add, p, p + glm::ivec3(int(random() % 20)), colours[i % 3]); break;
+            case 3: doc.editBox(EditorState::Mode::Erase, p, p + glm::ivec3(int(random() % 30)), colours[0]); break;
+            default: doc.undoStack()->undo(); break;
+            }
+        }
+        // A solid where a block of cells ends: the voxel taken out at the first cell of the next
+        // block bares one in the block before.
+        const int edge = 8 * scale;
+        doc.editBox(EditorState::Mode::Add, glm::ivec3(edge - 12, 0, 0), glm::ivec3(edge + 11, 23, 23), colours[1]);
+        doc.eraseVoxels({glm::ivec3(edge, 11, 11)});
+        QVERIFY2(doc.grid().isOn(glm::ivec3(edge - 1, 11, 11)) && !doc.grid().isOn(glm::ivec3(edge, 11, 11)), qPrintable(QString::number(scale)));
+        QVERIFY2(cells.cells().isOn(glm::ivec3(edge - 1, 11, 11) / scale), qPrintable(QString::number(scale)));
+        doc.undoStack()->undo();
+        doc.undoStack()->undo();
+        doc.undoStack()->redo();
+        QVERIFY2(updates > 30, qPrintable(QString::number(updates)));
+        const CellGrid fresh(doc.grid(), scale);
+        QCOMPARE(cells.cells().voxelCount(), fresh.cells().voxelCount());
+        fresh.cells().forEachVoxel([&](const glm::ivec3 &c, const VoxelAttributes &a) {
+            const auto mine = cells.cells().voxel(c);
+            QVERIFY(mine);
+            QCOMPARE(mine->colour, a.colour);
+        });
+        FaceBuffer expected;
+        expected.rebuild(fresh.cells());
+        QVERIFY(faces.sortedFaces() == expected.sortedFaces());
+    }
 }
 
 // Work that runs out of memory in the background ends as a task that says so, instead of an

@@ -126,6 +126,8 @@ public:
     }
     /// Whether the cell at @p l (each -1 to 8, local to the block) is on.
     bool on(const glm::ivec3 &l) const { return (m_rows[l.x + 1][l.y + 1] >> (l.z + 1)) & 1u; }
+    /// The row at (@p x, @p y) (each -1 to 8): z = -1 to 8 in bits 0 to 9.
+    std::uint32_t row(int x, int y) const { return m_rows[x + 1][y + 1]; }
 
 private:
     std::uint16_t m_rows[10][10] = {};
@@ -171,6 +173,21 @@ void FaceBuffer::voxelFaces(const VoxelGrid &grid, const VoxelBlock &block, std:
     });
 }
 
+VoxelBlock::Mask FaceBuffer::exposedVoxels(const VoxelGrid &grid, const VoxelBlock &block)
+{
+    const PaddedBlock padded(grid, block);
+    VoxelBlock::Mask out{};
+    for (int x = 0; x < 8; ++x)
+        for (int y = 0; y < 8; ++y) {
+            // A voxel whose six neighbours are all on shows no face.
+            const std::uint32_t c = padded.row(x, y);
+            const std::uint32_t covered = (c >> 1) & (c << 1) & padded.row(x - 1, y) & padded.row(x + 1, y) & padded.row(x, y - 1) & padded.row(x, y + 1);
+            const std::uint64_t exposed = ((c & ~covered) >> 1) & 0xffu;
+            out[std::size_t(x)] |= exposed << (8 * y);
+        }
+    return out;
+}
+
 std::uint64_t FaceBuffer::exposedEstimate(const VoxelGrid &grid)
 {
     std::uint64_t n = 0;
@@ -199,7 +216,7 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
     clear();
     m_hasColour = grid.hasColour();
     for (Part &p : m_parts)
-        p.slots.reserve(grid.blockCount());
+        p.slotIndex.reserve(grid.blockCount()), p.slots.reserve(grid.blockCount());
     // Blocks in chunks on every core; the chunks are joined in order, so the arrays are the
     // same as one thread would make.
     struct Chunk
@@ -245,11 +262,12 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
             std::vector<Face>().swap(chunk.faces[side]);
         }
         for (std::size_t i = 0; i < chunk.counts.size(); ++i) {
-            const std::uint64_t k = edit::key(blocks[c * ChunkBlocks + i]->origin() / 8);
+            const glm::ivec3 origin = blocks[c * ChunkBlocks + i]->origin();
+            const std::uint64_t k = edit::key(origin / 8);
             for (int side = 0; side < Sides; ++side) {
                 const auto [n, faces] = chunk.counts[i][std::size_t(side)];
                 if (n) {
-                    m_parts[side].slots.emplace(k, Slot{offset[side], n, n, faces});
+                    addSlot(m_parts[side], k, Slot{offset[side], n, n, faces, origin});
                     m_parts[side].live += faces;
                     offset[side] += n;
                 }
@@ -281,17 +299,17 @@ void FaceBuffer::hole(Part &part, std::size_t first, std::size_t last)
 
 void FaceBuffer::writeSlot(Part &part, std::uint64_t k, const std::vector<Face> &faces)
 {
-    auto it = part.slots.find(k);
-    if (it == part.slots.end()) {
+    Slot *found = findSlot(part, k);
+    if (!found) {
         if (faces.empty())
             return;
         // A new slot at the end, with room to grow.
         const std::size_t cap = faces.size() + faces.size() / 2 + 2;
-        it = part.slots.emplace(k, Slot{part.faces.size(), 0, cap}).first;
+        found = &addSlot(part, k, Slot{part.faces.size(), 0, cap, 0, originOfKey(k)});
         part.faces.resize(part.faces.size() + cap, Hole);
-        markDirty(part, it->second.offset, it->second.offset + cap);
+        markDirty(part, found->offset, found->offset + cap);
     }
-    Slot &s = it->second;
+    Slot &s = *found;
     part.live -= s.faces;
     part.rectangles -= s.count;
     if (faces.size() > s.capacity) {
@@ -351,12 +369,9 @@ std::vector<glm::ivec3> FaceBuffer::touchedBlocks(const VoxelGrid &grid, const g
             origins.push_back(b->origin());
     std::unordered_set<std::uint64_t> gone;
     for (const Part &p : m_parts)
-        for (const auto &[k, s] : p.slots) {
-            const glm::ivec3 o(int(k & 0x1fffff), int((k >> 21) & 0x1fffff), int((k >> 42) & 0x1fffff));
-            const glm::ivec3 origin = ((o ^ 0x100000) - 0x100000) * 8; // sign-extend 21 bits
-            if (s.count > 0 && inside(origin) && !grid.findBlock(origin) && gone.insert(k).second)
-                origins.push_back(origin);
-        }
+        for (const Slot &s : p.slots)
+            if (s.count > 0 && inside(s.origin) && !grid.findBlock(s.origin) && gone.insert(edit::key(s.origin / 8)).second)
+                origins.push_back(s.origin);
     return origins;
 }
 
@@ -379,8 +394,8 @@ void FaceBuffer::rebuildBlocks(const VoxelGrid &grid, const std::vector<glm::ive
         std::size_t extra = 0;
         for (std::size_t i = 0; i < origins.size(); ++i) {
             const std::size_t needed = built[i].faces[side].size();
-            const auto it = part.slots.find(edit::key(origins[i] / 8));
-            if (needed > (it == part.slots.end() ? 0 : it->second.capacity))
+            const Slot *slot = findSlot(part, edit::key(origins[i] / 8));
+            if (needed > (slot ? slot->capacity : 0))
                 extra += needed + needed / 2 + 2;
         }
         if (part.faces.size() + extra > part.faces.capacity())

@@ -141,6 +141,16 @@ public:
                 if (!face.isHole())
                     forEachFaceOf(face, side, f);
     }
+    /// @brief Calls @p f(blockOrigin, first, count, faces) for each block's entries [first,
+    /// first + count) of one side's array, which hold @p faces voxel faces (what to draw of the
+    /// blocks in a region).
+    template<class F>
+    void forEachSlot(int side, F &&f) const
+    {
+        for (const Slot &s : m_parts[side].slots)
+            if (s.count)
+                f(s.origin, s.offset, s.count, s.faces);
+    }
     /// @brief The voxel faces, sorted: equal for two buffers that show the same.
     std::vector<VoxelFace> sortedFaces() const;
 
@@ -157,6 +167,8 @@ public:
     /// @brief The faces of one block, given the grid around it, in rectangles, side by side
     /// (appended to @p out).
     static void blockFaces(const VoxelGrid &grid, const VoxelBlock &block, std::vector<Face> (&out)[Sides]);
+    /// @brief The voxels of @p block that show at least one face (a neighbour is empty).
+    static VoxelBlock::Mask exposedVoxels(const VoxelGrid &grid, const VoxelBlock &block);
     /// @brief About how many voxels can show a face: every voxel of its own, and a side's
     /// worth (64) per block whose voxels share a value (a solid's inside shows at most that).
     static std::uint64_t exposedEstimate(const VoxelGrid &grid);
@@ -167,20 +179,38 @@ private:
     {
         std::size_t offset = 0, count = 0, capacity = 0; // entries
         std::size_t faces = 0; // voxel faces in them
+        glm::ivec3 origin{0}; // the block's
     };
     struct Part
     {
         std::vector<Face> faces;
-        std::unordered_map<std::uint64_t, Slot> slots; // block origin -> slot
+        std::vector<Slot> slots; // in the order blocks got them (an emptied block keeps its slot)
+        std::unordered_map<std::uint64_t, std::uint32_t> slotIndex; // edit::key(origin / 8) -> slots[]
         std::size_t live = 0, rectangles = 0; // voxel faces, entries that are not holes
         std::vector<std::pair<std::size_t, std::size_t>> dirty;
     };
+    /// The origin of the block whose slot key (edit::key of origin / 8) is @p k.
+    static glm::ivec3 originOfKey(std::uint64_t k)
+    {
+        const glm::ivec3 o(int(k & 0x1fffff), int((k >> 21) & 0x1fffff), int((k >> 42) & 0x1fffff));
+        return ((o ^ 0x100000) - 0x100000) * 8; // sign-extend 21 bits
+    }
     void rebuildBlock(const VoxelGrid &grid, const glm::ivec3 &origin, std::vector<Face> (&scratch)[Sides]);
     /// The blocks at @p origins (more than a few), their faces built on every core.
     void rebuildBlocks(const VoxelGrid &grid, const std::vector<glm::ivec3> &origins);
     /// The blocks whose faces can change when voxels in [@p lo, @p hi] change.
     std::vector<glm::ivec3> touchedBlocks(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::ivec3 &hi) const;
     void writeSlot(Part &part, std::uint64_t key, const std::vector<Face> &faces);
+    static Slot *findSlot(Part &part, std::uint64_t key)
+    {
+        const auto it = part.slotIndex.find(key);
+        return it == part.slotIndex.end() ? nullptr : &part.slots[it->second];
+    }
+    static Slot &addSlot(Part &part, std::uint64_t key, const Slot &slot)
+    {
+        part.slotIndex.emplace(key, std::uint32_t(part.slots.size()));
+        return part.slots.emplace_back(slot);
+    }
     void markDirty(Part &part, std::size_t first, std::size_t last);
     static void hole(Part &part, std::size_t first, std::size_t last);
     static void mergeFaces(const std::vector<VoxelFace> &faces, const glm::ivec3 &origin, std::vector<Face> (&out)[Sides]);

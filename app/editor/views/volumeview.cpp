@@ -160,10 +160,18 @@ uniform mat4 uViewProjection;
 out vec4 vColour;
 void main() { gl_Position = uViewProjection * vec4(aPos, 1.0); vColour = aColour; }
 )";
+// Lines are drawn over the voxel layer's colour and tested against its depth (uLayerDepth).
 const char *lineFs = R"(#version 330 core
 in vec4 vColour;
+uniform sampler2D uDepth;
+uniform bool uLayerDepth;
 out vec4 fragColour;
-void main() { fragColour = vColour; }
+void main()
+{
+    if (uLayerDepth && gl_FragCoord.z >= texelFetch(uDepth, ivec2(gl_FragCoord.xy), 0).r)
+        discard;
+    fragColour = vColour;
+}
 )";
 
 
@@ -398,6 +406,12 @@ void VolumeView::cleanupGL()
     m_voxelProgram.removeAllShaders();
     m_coarseProgram.removeAllShaders();
     m_lineProgram.removeAllShaders();
+    if (m_layer.fbo) {
+        glDeleteFramebuffers(1, &m_layer.fbo);
+        glDeleteRenderbuffers(1, &m_layer.colour);
+        glDeleteTextures(1, &m_layer.depth);
+    }
+    m_layer = Layer{};
     m_glReady = false;
     m_uploadedLevel = -1;
     std::fill(std::begin(m_glFaceCapacity), std::end(m_glFaceCapacity), 0);
@@ -499,15 +513,41 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
         return;
     case Document::Change::Cursor:
         if (m_showPlanes) {
-            // While the slices are scrubbed, draw the coarse level; full detail once they rest.
-            m_interacting = true;
-            m_restTimer.start();
+            // The planes are lines over the voxels' last frame. Where that cannot be kept,
+            // the coarse level is drawn while the slices are scrubbed, full detail once they rest.
+            if (!redrawsRegions()) {
+                m_interacting = true;
+                m_restTimer.start();
+            }
             requestFrame();
         }
         return;
     case Document::Change::Voxels:
-        if (!m_levelsDirty && m_faceScale == 1) {
-            m_faces.update(m_document->grid(), lo, hi);
+        if (!m_levelsDirty && (m_faceScale == 1 || m_cells)) {
+            // A big grid's cells first, then the faces of the cells that changed.
+            if (!m_cells)
+                m_faces.update(m_document->grid(), lo, hi);
+            else if (const auto changed = m_cells->update(m_document->grid(), lo, hi))
+                m_faces.update(m_cells->cells(), changed->first, changed->second);
+            // The region of the screen to draw again: the voxels whose faces can change (a
+            // big grid's whole cells), as boxes in index space.
+            const int s = m_faceScale;
+            auto down = [s](int v) { return float((v >= 0 ? v : v - s + 1) / s * s); };
+            const glm::vec3 dlo(down(lo.x - 1), down(lo.y - 1), down(lo.z - 1));
+            const glm::vec3 dhi(down(hi.x + 1) + float(s), down(hi.y + 1) + float(s), down(hi.z + 1) + float(s));
+            if (m_damage.size() >= 64) {
+                // A long stroke between two frames: one box around it all.
+                for (std::size_t i = 1; i < m_damage.size(); ++i) {
+                    m_damage[0].first = glm::min(m_damage[0].first, m_damage[i].first);
+                    m_damage[0].second = glm::max(m_damage[0].second, m_damage[i].second);
+                }
+                m_damage.resize(1);
+            }
+            m_damage.emplace_back(dlo, dhi);
+            if (m_blockBounds) {
+                m_blockBounds->first = glm::min(m_blockBounds->first, VoxelBlock::originOf(lo));
+                m_blockBounds->second = glm::max(m_blockBounds->second, VoxelBlock::originOf(hi) + VoxelBlock::Dim);
+            }
             if (m_levels.size() > 0 || m_faces.faceCount() > m_movingBudget) {
                 m_coarseStale = true;
                 m_coarseTimer.start();
@@ -516,8 +556,10 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
             m_levelsDirty = true;
         }
         // On a software renderer a full-detail frame of a big grid takes longer than a mouse
-        // event should: during a stroke in a slice view, this view shows its end only.
-        if (m_document->inStroke() && !m_tooling && m_movingBudget == SoftwareMovingBudget && instanceCount() > m_movingBudget) {
+        // event should: where the view cannot draw only what changed, a stroke in a slice
+        // view shows here at its end only.
+        if (!redrawsRegions() && m_document->inStroke() && !m_tooling && m_movingBudget == SoftwareMovingBudget &&
+            instanceCount() > m_movingBudget) {
             m_paintAfterStroke = true;
             return;
         }
@@ -675,43 +717,13 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
     out->blocks = grid.blockCount();
     if (grid.isEmpty())
         return out;
-    // Grids too big to show voxel by voxel (4096 scans run to 10^8 voxels) start at cells.
-    const std::uint64_t shown = FaceBuffer::exposedEstimate(grid);
-    int baseScale = 1;
-    while (shown / std::uint64_t(baseScale * baseScale) > restBudget)
-        baseScale *= 2;
-    if (baseScale > 1) {
-        // A grid of cells of baseScale voxels, one wherever a voxel inside has a face to
-        // show (a solid's inside stays out), coloured by the first such voxel; drawn as its
-        // faces scaled up, as full detail is.
-        out->scale = baseScale;
-        GridSpec spec = grid.spec();
-        spec.dims = (spec.dims + baseScale - 1) / baseScale;
-        VoxelGrid cells(spec);
-        cells.setHasColour(grid.hasColour());
-        VoxelGrid::Accessor cell(cells);
-        const int shift = std::countr_zero(unsigned(baseScale)); // a power of two
-        std::vector<FaceBuffer::VoxelFace> faces;
-        for (const auto &block : grid.blocks()) {
-            faces.clear();
-            FaceBuffer::voxelFaces(grid, *block, faces, false);
-            glm::ivec3 last(0x7fffffff);
-            for (const FaceBuffer::VoxelFace &f : faces) {
-                if (f.voxel == last)
-                    continue; // the voxel's next face
-                last = f.voxel;
-                const glm::ivec3 c(f.voxel.x >> shift, f.voxel.y >> shift, f.voxel.z >> shift); // floor, negatives too
-                if (cell.isOn(c))
-                    continue;
-                VoxelAttributes a;
-                a.samples = 1;
-                a.colour = unpackRgba8(f.colour | 0xff000000u);
-                cell.setVoxel(c, a);
-            }
-        }
-        cells.sortBlocks();
-        out->faces.rebuild(cells);
-        out->levels = coarseLevels(out->faces, movingBudget, baseScale);
+    // Grids too big to show voxel by voxel (4096 scans run to 10^8 voxels) start at cells,
+    // drawn as their faces scaled up, as full detail is.
+    if (const int scale = CellGrid::scaleFor(grid, restBudget); scale > 1) {
+        out->scale = scale;
+        out->cells = std::make_unique<CellGrid>(grid, scale);
+        out->faces.rebuild(out->cells->cells());
+        out->levels = coarseLevels(out->faces, movingBudget, scale);
         return out;
     }
     // Full detail: every voxel face whose neighbour is empty (the others cannot be seen).
@@ -732,6 +744,10 @@ void VolumeView::rebuildLevels()
     m_faces = std::move(data->faces);
     m_levels = std::move(data->levels);
     m_faceScale = data->scale;
+    m_cells = std::move(data->cells);
+    m_layer.valid = false;
+    m_damage.clear();
+    m_blockBounds.reset();
 }
 
 void VolumeView::rebuildCoarseLevels()
@@ -837,14 +853,18 @@ std::array<bool, FaceBuffer::Sides> VolumeView::visibleSides() const
     // (a side whose faces all lie behind the eye cannot show).
     const glm::vec3 dir = towardsEye();
     const glm::vec3 eye = m_target + dir * m_distance;
-    // The box of the blocks (edits may reach outside the grid's dimensions).
-    glm::ivec3 blo(0x7fffffff), bhi(-0x7fffffff);
-    if (m_document->hasGrid())
-        for (const auto &b : m_document->grid().blocks()) {
-            blo = glm::min(blo, b->origin());
-            bhi = glm::max(bhi, b->origin() + VoxelBlock::Dim);
-        }
-    const glm::vec3 lo(blo), hi(bhi);
+    // The box of the blocks (edits may reach outside the grid's dimensions): found once for a
+    // grid, then grown with each edit (a box too big only shows a side more).
+    if (!m_blockBounds) {
+        glm::ivec3 blo(0x7fffffff), bhi(-0x7fffffff);
+        if (m_document->hasGrid())
+            for (const auto &b : m_document->grid().blocks()) {
+                blo = glm::min(blo, b->origin());
+                bhi = glm::max(bhi, b->origin() + VoxelBlock::Dim);
+            }
+        m_blockBounds = std::pair{blo, bhi};
+    }
+    const glm::vec3 lo(m_blockBounds->first), hi(m_blockBounds->second);
     std::array<bool, FaceBuffer::Sides> out{};
     for (int side = 0; side < FaceBuffer::Sides; ++side) {
         const glm::ivec3 n = FaceBuffer::FaceSteps[side];
@@ -889,24 +909,165 @@ const glm::vec4 PlaneColours[3] = {{0.95f, 0.3f, 0.25f, 1.0f}, {0.35f, 0.9f, 0.3
 void VolumeView::paintGL()
 {
     const qreal dpr = m_surface->devicePixelRatio();
-    glViewport(0, 0, int(width() * dpr), int(height() * dpr));
+    const QSize size(int(width() * dpr), int(height() * dpr));
+    glViewport(0, 0, size.width(), size.height());
     glClearColor(0.18f, 0.19f, 0.22f, 1.0f);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    if (!m_glReady)
+    if (!m_glReady) {
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         return; // initializeGL reported why
-    glEnable(GL_DEPTH_TEST);
+    }
     if (m_levelsDirty)
         rebuildLevels();
     if (m_meshDirty)
         rebuildMeshLines();
     const glm::mat4 vp = viewProjection();
-    drawVoxels(vp, drawnLevel());
+    const int level = drawnLevel();
+    const GLuint target = m_surface->defaultFramebufferObject();
+    const bool layered = prepareLayer(size);
+    glEnable(GL_DEPTH_TEST);
+    if (layered) {
+        // The voxels into their layer (what changed, if anything), copied to the window; the
+        // lines over it.
+        glBindFramebuffer(GL_FRAMEBUFFER, m_layer.fbo);
+        drawVoxelLayer(vp, level, size);
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, m_layer.fbo);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
+        glBlitFramebuffer(0, 0, size.width(), size.height(), 0, 0, size.width(), size.height(), GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        glBindFramebuffer(GL_FRAMEBUFFER, target);
+        glClear(GL_DEPTH_BUFFER_BIT);
+    } else {
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        drawVoxels(vp, level);
+        m_lastPass = VoxelPass::Full;
+    }
     Lines lines;
     addGuideLines(lines);
     addMarkLines(lines);
     if (m_showMesh)
         lines.data.insert(lines.data.end(), m_meshLines.begin(), m_meshLines.end());
-    drawLines(vp, lines);
+    drawLines(vp, lines, layered ? m_layer.depth : 0);
+}
+
+bool VolumeView::prepareLayer(QSize size)
+{
+    if (m_layer.tried && !m_layer.ok)
+        return false;
+    if (m_layer.ok && m_layer.size == size)
+        return true;
+    m_layer.tried = true;
+    m_layer.valid = false;
+    m_layer.size = size;
+    if (!m_layer.fbo) {
+        glGenFramebuffers(1, &m_layer.fbo);
+        glGenRenderbuffers(1, &m_layer.colour);
+        glGenTextures(1, &m_layer.depth);
+    }
+    glBindRenderbuffer(GL_RENDERBUFFER, m_layer.colour);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, size.width(), size.height());
+    glBindRenderbuffer(GL_RENDERBUFFER, 0);
+    glBindTexture(GL_TEXTURE_2D, m_layer.depth);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, size.width(), size.height(), 0, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_NONE);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    glBindFramebuffer(GL_FRAMEBUFFER, m_layer.fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, m_layer.colour);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, m_layer.depth, 0);
+    m_layer.ok = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    glBindFramebuffer(GL_FRAMEBUFFER, m_surface->defaultFramebufferObject());
+    return m_layer.ok;
+}
+
+void VolumeView::drawVoxelLayer(const glm::mat4 &vp, int level, QSize size)
+{
+    // The layer as it is serves when nothing it shows has changed but the voxels in m_damage:
+    // then only their region of the screen is drawn again. A moving camera's coarse level is
+    // drawn whole (the camera moved).
+    const int up = m_document->upAxis();
+    const bool same = m_layer.valid && level < 0 && m_layer.level == level && m_layer.vp == vp && m_layer.up == up &&
+                      m_layer.edges == m_showEdges && m_layer.scale == m_faceScale && !m_faces.wholeChanged();
+    std::optional<QRect> region;
+    if (same) {
+        region = damageRect(vp, size);
+        if (region && region->isEmpty()) {
+            m_damage.clear(); // nothing changed on screen
+            m_lastPass = VoxelPass::None;
+            return;
+        }
+    }
+    if (region) {
+        glEnable(GL_SCISSOR_TEST);
+        glScissor(region->x(), region->y(), region->width(), region->height());
+    }
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    drawVoxels(vp, level, region ? &*region : nullptr);
+    glDisable(GL_SCISSOR_TEST);
+    m_damage.clear();
+    m_layer.valid = true;
+    m_layer.vp = vp;
+    m_layer.level = level;
+    m_layer.up = up;
+    m_layer.edges = m_showEdges;
+    m_layer.scale = m_faceScale;
+    m_lastPass = region ? VoxelPass::Region : VoxelPass::Full;
+}
+
+std::optional<QRect> VolumeView::damageRect(const glm::mat4 &vp, QSize size) const
+{
+    if (m_damage.empty())
+        return QRect();
+    float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
+    for (const auto &[lo, hi] : m_damage)
+        for (int c = 0; c < 8; ++c) {
+            const glm::vec4 p = vp * glm::vec4(c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z, 1.0f);
+            if (p.w < 1e-4f)
+                return std::nullopt; // behind the eye: its projection cannot be told
+            const float x = (p.x / p.w * 0.5f + 0.5f) * float(size.width()), y = (p.y / p.w * 0.5f + 0.5f) * float(size.height());
+            x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        }
+    // Two pixels more each way: the edge lines and the rasterizer's rounding.
+    const QRect r = QRect(QPoint(int(std::floor(x0)) - 2, int(std::floor(y0)) - 2), QPoint(int(std::ceil(x1)) + 2, int(std::ceil(y1)) + 2))
+                        .intersected(QRect(QPoint(0, 0), size));
+    if (std::int64_t(r.width()) * r.height() * 2 > std::int64_t(size.width()) * size.height())
+        return std::nullopt; // most of the view: as quick to draw it all
+    return r;
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> VolumeView::rangesIn(int side, const glm::mat4 &vp, const QRect &region, QSize frame,
+                                                                      std::size_t &faces) const
+{
+    // The region's four sides as planes in index space: clip x >= xmin w and so on, from the
+    // rows of the projection. A block is left out when its box lies wholly outside one.
+    const glm::vec4 rx(vp[0][0], vp[1][0], vp[2][0], vp[3][0]), ry(vp[0][1], vp[1][1], vp[2][1], vp[3][1]);
+    const glm::vec4 rw(vp[0][3], vp[1][3], vp[2][3], vp[3][3]);
+    auto ndc = [](int px, int n) { return 2.0f * float(px) / float(std::max(1, n)) - 1.0f; };
+    const float xmin = ndc(region.left(), frame.width()), xmax = ndc(region.right() + 1, frame.width());
+    const float ymin = ndc(region.top(), frame.height()), ymax = ndc(region.bottom() + 1, frame.height());
+    const glm::vec4 planes[4] = {rx - xmin * rw, xmax * rw - rx, ry - ymin * rw, ymax * rw - ry};
+    const float span = float(VoxelBlock::Dim * m_faceScale);
+    std::vector<std::pair<std::size_t, std::size_t>> ranges;
+    m_faces.forEachSlot(side, [&](const glm::ivec3 &origin, std::size_t first, std::size_t count, std::size_t slotFaces) {
+        const glm::vec3 lo = glm::vec3(origin) * float(m_faceScale);
+        for (const glm::vec4 &p : planes) {
+            // The box's corner farthest along the plane's normal.
+            const glm::vec3 c(p.x > 0 ? lo.x + span : lo.x, p.y > 0 ? lo.y + span : lo.y, p.z > 0 ? lo.z + span : lo.z);
+            if (p.x * c.x + p.y * c.y + p.z * c.z + p.w < 0.0f)
+                return;
+        }
+        ranges.emplace_back(first, first + count);
+        faces += slotFaces;
+    });
+    // Ranges a few entries apart go as one draw: what lies between is drawn too, harmlessly.
+    std::sort(ranges.begin(), ranges.end());
+    std::vector<std::pair<std::size_t, std::size_t>> merged;
+    for (const auto &r : ranges) {
+        if (!merged.empty() && r.first <= merged.back().second + 256)
+            merged.back().second = std::max(merged.back().second, r.second);
+        else
+            merged.push_back(r);
+    }
+    return merged;
 }
 
 int VolumeView::drawnLevel()
@@ -924,7 +1085,7 @@ int VolumeView::drawnLevel()
     return level;
 }
 
-void VolumeView::drawVoxels(const glm::mat4 &vp, int level)
+void VolumeView::drawVoxels(const glm::mat4 &vp, int level, const QRect *region)
 {
     m_drawnFaces = m_sentFaces = 0;
     if (level < 0 && m_faces.faceCount() == 0)
@@ -968,6 +1129,15 @@ void VolumeView::drawVoxels(const glm::mat4 &vp, int level)
             const std::size_t n = std::min(m_faces.faces(side).size(), std::size_t(m_maxTexels) / (m_rgb32Faces ? 2 : 6));
             glBindTexture(GL_TEXTURE_BUFFER, m_faceTextures[side]);
             glUniform1i(m_voxelProgram.uniformLocation("uSide"), side);
+            if (region) {
+                const QSize frame(int(width() * m_surface->devicePixelRatio()), int(height() * m_surface->devicePixelRatio()));
+                for (const auto &[first, last] : rangesIn(side, vp, *region, frame, m_sentFaces)) {
+                    const std::size_t end = std::min(last, n);
+                    if (first < end)
+                        glDrawArrays(GL_TRIANGLES, GLint(3 * first), GLsizei(3 * (end - first)));
+                }
+                continue;
+            }
             m_sentFaces += m_faces.faceCount(side);
             glDrawArrays(GL_TRIANGLES, 0, GLsizei(3 * n)); // holes are degenerate
         }
@@ -1050,7 +1220,7 @@ void VolumeView::addMarkLines(Lines &lines)
         lines.box(glm::vec3(*corner) - 0.05f, glm::vec3(*corner) + 1.05f, glm::vec4(0.2f, 1.0f, 0.9f, 1.0f));
 }
 
-void VolumeView::drawLines(const glm::mat4 &vp, const Lines &lines)
+void VolumeView::drawLines(const glm::mat4 &vp, const Lines &lines, GLuint depthTexture)
 {
     if (lines.data.empty())
         return;
@@ -1059,6 +1229,11 @@ void VolumeView::drawLines(const glm::mat4 &vp, const Lines &lines)
     glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
     m_lineProgram.bind();
     glUniformMatrix4fv(m_lineProgram.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+    glUniform1i(m_lineProgram.uniformLocation("uLayerDepth"), depthTexture ? 1 : 0);
+    glUniform1i(m_lineProgram.uniformLocation("uDepth"), 1);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, depthTexture);
+    glActiveTexture(GL_TEXTURE0);
     m_lineVao.bind();
     m_lineBuffer.bind();
     m_lineBuffer.allocate(lines.data.data(), int(lines.data.size() * sizeof(float)));
@@ -1086,6 +1261,9 @@ void VolumeView::drawLines(const glm::mat4 &vp, const Lines &lines)
     }
     m_lineVao.release();
     glDisable(GL_BLEND);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    glActiveTexture(GL_TEXTURE0);
 }
 
 std::optional<glm::ivec3> VolumeView::pick(const QPoint &pos) const

@@ -3,6 +3,7 @@
 
 #include "document/document.h"
 #include "tools/edittool.h"
+#include "views/cellgrid.h"
 #include "views/facebuffer.h"
 
 #include <QElapsedTimer>
@@ -106,6 +107,11 @@ public:
     std::size_t sentFaceCount() const { return m_sentFaces; }
     /// @brief Forces the moving level of detail on or off (measurements).
     void setInteracting(bool on);
+    /// @brief What the last frame drew of the voxels: all of them, only the screen region of
+    /// what changed since the frame before (an edit), or none (the frame before's voxels with
+    /// new lines over them: the hover, the slice planes, the selection's box).
+    enum class VoxelPass { Full, Region, None };
+    VoxelPass lastVoxelPass() const { return m_lastPass; }
 
     /// @brief Draws a frame now and shows it (measurements), as a scheduled frame would.
     void renderNow();
@@ -159,6 +165,7 @@ public:
         FaceBuffer faces;          // full detail, or a big grid's cells of scale voxels
         std::vector<Level> levels; // coarse levels for a moving camera
         int scale = 1;             // voxels a cell of faces is wide
+        std::unique_ptr<CellGrid> cells; // a big grid's cells, which edits update
         bool big() const { return scale > 1; } // shown as cells only
         std::uint64_t voxels = 0;  // the grid it was made for (count and blocks)
         std::size_t blocks = 0;
@@ -208,19 +215,33 @@ private:
     /// else a coarse level while the camera moves), the voxels, then the lines.
     struct Lines;
     int drawnLevel();
-    void drawVoxels(const glm::mat4 &vp, int level);
+    /// Draws the voxels; with @p region (framebuffer pixels) only the blocks that can show
+    /// there (the caller scissors to it).
+    void drawVoxels(const glm::mat4 &vp, int level, const QRect *region = nullptr);
+    /// The entries of one side's faces to draw for @p region: the slots of the blocks whose box
+    /// can show in it, merged into ranges.
+    /// @p faces counts the voxel faces in them.
+    std::vector<std::pair<std::size_t, std::size_t>> rangesIn(int side, const glm::mat4 &vp, const QRect &region, QSize frame, std::size_t &faces) const;
+    /// Makes sure the voxel layer's framebuffer is @p size; false where it cannot be made.
+    bool prepareLayer(QSize size);
+    /// Draws the voxels into the layer: all of them, the changed region only, or nothing.
+    void drawVoxelLayer(const glm::mat4 &vp, int level, QSize size);
+    /// The framebuffer rectangle the boxes changed since the last layer can show in; nothing
+    /// when that cannot be told (a box behind the eye) or is most of the view.
+    std::optional<QRect> damageRect(const glm::mat4 &vp, QSize size) const;
     /// @brief The grid box, the ground, the axes and the slice planes' outlines.
     void addGuideLines(Lines &lines) const;
     /// @brief The inspected voxel, the selection's box, the hovered voxel and the tool's corner.
     void addMarkLines(Lines &lines);
     /// @brief The lines, then the slice planes themselves, translucent.
-    void drawLines(const glm::mat4 &vp, const Lines &lines);
+    void drawLines(const glm::mat4 &vp, const Lines &lines, GLuint depthTexture);
 
     Document *m_document;
     ToolBox *m_tools;
     FaceBuffer m_faces;          // full detail, or a big grid's cells
     std::vector<Level> m_levels; // coarse levels for a moving camera
     int m_faceScale = 1;         // voxels a cell of m_faces is wide (more than one: the grid is shown as cells only)
+    std::unique_ptr<CellGrid> m_cells; // those cells
     int m_uploadedLevel = -1;
     bool m_levelsDirty = true;
     bool m_coarseStale = false;
@@ -231,6 +252,24 @@ private:
     std::optional<glm::ivec3> m_shownCorner; // the tool's 3D corner the last requested frame shows
     bool m_settingHover = false, m_hoverIsMine = false, m_hoverDrawn = false;
     bool m_paintAfterStroke = false; // a slow full-detail paint waits for another view's stroke to end
+    /// The voxels' last frame (colour, and depth that the lines are tested against), so that a
+    /// frame draws again only the screen region of what changed since, or no voxels at all.
+    struct Layer
+    {
+        GLuint fbo = 0, colour = 0, depth = 0;
+        QSize size;
+        bool tried = false, ok = false; // the framebuffer works on this driver (else voxels draw every frame)
+        bool valid = false;             // holds the frame of the state below
+        glm::mat4 vp{0.0f};
+        int level = -2, up = -1, scale = 1;
+        bool edges = false;
+    };
+    Layer m_layer;
+    std::vector<std::pair<glm::vec3, glm::vec3>> m_damage; // index-space boxes changed since the layer was drawn
+    VoxelPass m_lastPass = VoxelPass::Full;
+    mutable std::optional<std::pair<glm::ivec3, glm::ivec3>> m_blockBounds; // the grid's blocks' box, for visibleSides()
+    /// Whether frames are cheap when only lines or a small region change (the layer works).
+    bool redrawsRegions() const { return m_layer.ok || !m_layer.tried; }
     bool m_meshDirty = true;
     bool m_interacting = false;
     bool m_cameraMoved = false;
