@@ -54,6 +54,7 @@
 #include <QStatusBar>
 #include <QStandardItemModel>
 #include <QProcess>
+#include <QRegularExpression>
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QSurfaceFormat>
@@ -121,6 +122,7 @@ private Q_SLOTS:
     void volumeViewShadesOcclusionEdgesAndGround();
     void editsLeaveNoStrayFaces();
     void movingViewDrawsWithinItsBudget();
+    void editsRedrawOnlyTheirRegion();
     void meshOutlineFollowsTheSlice();
     void deleteVoxelIsUndoable();
     void selectionThroughMenusKeysAndMouse();
@@ -158,6 +160,7 @@ private Q_SLOTS:
     void hoveringMovesNothing();
     void cameraPresetsAndOrthographic();
     void measurementsLeaveTheSettingsAlone();
+    void editBenchmarkTimesEventToFrame();
 };
 
 namespace {
@@ -722,6 +725,59 @@ void TestMainWindow::movingViewDrawsWithinItsBudget()
     // Full detail sends only the sides that can face the camera: from a corner, three of six.
     QVERIFY2(view->sentFaceCount() > view->faceCount() / 4 && view->sentFaceCount() < view->faceCount() * 3 / 4,
              qPrintable(QStringLiteral("%1 of %2").arg(view->sentFaceCount()).arg(view->faceCount())));
+}
+
+// An edit's frame draws the voxels again only in the screen region the edit can show in, and
+// looks as a frame drawn whole does; the slice planes moving and the hover draw no voxels.
+void TestMainWindow::editsRedrawOnlyTheirRegion()
+{
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.files()->overrideResolution(128);
+    w.files()->openSample();
+    waitIdle(w);
+    waitForView(w);
+    VolumeView *view = w.volumeView();
+    Document *doc = w.document();
+    QTRY_VERIFY(view->grabFramebuffer().width() > 0 && view->drawnFaceCount() == view->faceCount());
+    (void)view->grabFramebuffer();
+    QCOMPARE(view->lastVoxelPass(), VolumeView::VoxelPass::None); // nothing changed
+    // The slice planes move: lines only.
+    doc->setCursor(doc->cursor() + glm::ivec3(1, 1, 1));
+    (void)view->grabFramebuffer();
+    QCOMPARE(view->lastVoxelPass(), VolumeView::VoxelPass::None);
+    // Voxels off and on where the camera sees them, in two places.
+    const QPoint centre = view->rect().center();
+    const auto hit = view->pick(centre);
+    QVERIFY(hit);
+    const auto other = view->pick(centre + QPoint(centre.x() / 2, 0));
+    QVERIFY(other);
+    QVERIFY(doc->eraseVoxels({*hit}) == 1);
+    QVERIFY(doc->addVoxels({*other + glm::ivec3(0, 0, 1), *other + glm::ivec3(1, 0, 1)}, Rgba8{30, 200, 40, 255}) > 0);
+    const QImage region = view->grabFramebuffer();
+    QCOMPARE(view->lastVoxelPass(), VolumeView::VoxelPass::Region);
+    QVERIFY2(view->sentFaceCount() * 10 < view->faceCount(), qPrintable(QStringLiteral("%1 of %2").arg(view->sentFaceCount()).arg(view->faceCount())));
+    // The same frame drawn whole.
+    view->rebuildGeometry();
+    const QImage whole = view->grabFramebuffer();
+    QCOMPARE(view->lastVoxelPass(), VolumeView::VoxelPass::Full);
+    QCOMPARE(region.size(), whole.size());
+    int differ = 0;
+    for (int y = 0; y < whole.height(); ++y)
+        for (int x = 0; x < whole.width(); ++x) {
+            const QRgb a = region.pixel(x, y), b = whole.pixel(x, y);
+            differ += std::abs(qRed(a) - qRed(b)) + std::abs(qGreen(a) - qGreen(b)) + std::abs(qBlue(a) - qBlue(b)) > 6;
+        }
+    QVERIFY2(differ == 0, qPrintable(QStringLiteral("%1 pixels differ").arg(differ)));
+    // The edit undone shows the voxel again, as a whole frame does.
+    doc->undoStack()->undo();
+    doc->undoStack()->undo();
+    const QImage undone = view->grabFramebuffer();
+    QCOMPARE(view->lastVoxelPass(), VolumeView::VoxelPass::Region);
+    view->rebuildGeometry();
+    QCOMPARE(undone, view->grabFramebuffer());
 }
 
 void TestMainWindow::meshOutlineFollowsTheSlice()
@@ -2272,6 +2328,32 @@ void TestMainWindow::measurementsLeaveTheSettingsAlone()
     QVERIFY(!QImage(home.filePath(QStringLiteral("shot.png"))).isNull());
     QVERIFY(!QDir(home.filePath(QStringLiteral("data/Voxsmith/Voxsmith/recovery"))).exists()
             || QDir(home.filePath(QStringLiteral("data/Voxsmith/Voxsmith/recovery"))).isEmpty());
+}
+
+// The edit benchmark times each edit, undo and redo from its event to the next frame of every
+// view, and says so where a view drew none (its figures go to docs/performance.md, not here).
+void TestMainWindow::editBenchmarkTimesEventToFrame()
+{
+    QTemporaryDir home;
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert(QStringLiteral("XDG_CONFIG_HOME"), home.filePath(QStringLiteral("config")));
+    env.insert(QStringLiteral("XDG_DATA_HOME"), home.filePath(QStringLiteral("data")));
+    QProcess app;
+    app.setProcessEnvironment(env);
+    app.start(QStringLiteral(VOXSMITH_APP), {QStringLiteral("--measure-edits"), QStringLiteral("--size"), QStringLiteral("900x600"),
+                                              QStringLiteral("--resolution"), QStringLiteral("40")});
+    QVERIFY(app.waitForFinished(180000));
+    const QString out = QString::fromUtf8(app.readAllStandardOutput());
+    QVERIFY2(app.exitCode() == 0, app.readAllStandardError().constData());
+    for (const char *what : {"one-voxel edit", "undo", "redo"}) {
+        const QRegularExpression line(QStringLiteral("%1 to the next frame: median (\\d+) ms").arg(QLatin1String(what)));
+        QVERIFY2(line.match(out).hasMatch(), qPrintable(out));
+    }
+    QVERIFY2(out.contains(QStringLiteral("each event to the next frame of the Z slice and the 3D view: median ")), qPrintable(out));
+    for (const char *what : {"box add", "select all", "paste them", "turn the whole model 90 degrees", "magic wand"})
+        QVERIFY2(out.contains(QRegularExpression(QStringLiteral("%1[^;\\n]*[,:] \\d+ ms to the next frame").arg(QLatin1String(what)))),
+                 qPrintable(QStringLiteral("%1 in %2").arg(QLatin1String(what), out)));
+    QVERIFY2(!out.contains(QStringLiteral("no frame")), qPrintable(out));
 }
 
 int main(int argc, char **argv)

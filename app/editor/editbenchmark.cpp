@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 namespace voxsmith {
@@ -41,14 +42,120 @@ void sendMouse(QWidget *target, QEvent::Type type, const QPointF &pos, Qt::Mouse
     QApplication::sendEvent(target, &e);
 }
 
-/// 1. Full rebuild of the view data (3D faces and levels, the three slice images) against a
-///    one-voxel edit followed by the incremental update.
+/// Lets the views come to rest: nothing left to paint from before (the 3D view draws full
+/// detail 300 ms after its camera stops). As a software renderer draws when the frame is
+/// shown, the last frame is read back to wait for it.
+void settle(MainWindow *w)
+{
+    QElapsedTimer settle;
+    settle.start();
+    (void)w->volumeView()->grabFramebuffer();
+    for (int quiet = 0; settle.elapsed() < 30000 && (quiet < 10 || settle.elapsed() < 350);) {
+        QElapsedTimer round;
+        round.start();
+        QApplication::processEvents(QEventLoop::AllEvents, 20);
+        quiet = round.elapsed() < 5 ? quiet + 1 : 0;
+        if (quiet == 0)
+            QThread::msleep(20);
+    }
+}
+
+/// Watches the four views for their next frame: the three slice views' paints and the 3D
+/// view's frames reaching the screen.
+class FrameWatch : public QObject
+{
+public:
+    static constexpr unsigned Slices = 7u, Volume = 8u, All = 15u;
+    explicit FrameWatch(MainWindow *w) : m_window(w)
+    {
+        for (int a = 0; a < 3; ++a)
+            w->slicePanel(a)->view()->installEventFilter(this);
+        connect(w->volumeView(), &VolumeView::frameSwapped, this, [this] { drew(3); });
+        connect(w->document(), &Document::changed, this, [this](Document::Change what) {
+            if (what != Document::Change::Hover)
+                m_changed = true;
+        });
+    }
+    ~FrameWatch() override
+    {
+        for (int a = 0; a < 3; ++a)
+            m_window->slicePanel(a)->view()->removeEventFilter(this);
+    }
+    /// Runs the event loop until each view in @p views drew a frame after @p t started (none
+    /// when the document did not change); returns the milliseconds to the last of them (and in
+    /// @p slices and @p volume to each kind's last), or a negative number when a view drew
+    /// none within 30 s.
+    double wait(const QElapsedTimer &t, unsigned views, double *slices = nullptr, double *volume = nullptr)
+    {
+        if (!m_changed)
+            views = 0;
+        while ((m_drawn & views) != views && t.elapsed() < 30000)
+            QApplication::processEvents(QEventLoop::AllEvents);
+        const double all = (m_drawn & views) == views ? msSince(t) : -1.0;
+        if (slices)
+            *slices = m_slicesAt >= 0 ? m_slicesAt - m_startedAt : -1.0;
+        if (volume)
+            *volume = m_volumeAt >= 0 ? m_volumeAt - m_startedAt : -1.0;
+        return all;
+    }
+    /// Forgets the frames drawn so far; @p t is the timer the next wait() is given.
+    void reset(const QElapsedTimer &t)
+    {
+        m_timer = &t;
+        m_drawn = 0;
+        m_changed = false;
+        m_startedAt = msSince(t);
+        m_slicesAt = m_volumeAt = -1.0;
+    }
+
+protected:
+    bool eventFilter(QObject *o, QEvent *e) override
+    {
+        if (e->type() == QEvent::Paint)
+            for (int a = 0; a < 3; ++a)
+                if (o == m_window->slicePanel(a)->view())
+                    drew(a);
+        return false;
+    }
+
+private:
+    void drew(int view)
+    {
+        if (!m_timer)
+            return;
+        m_drawn |= 1u << view;
+        (view == 3 ? m_volumeAt : m_slicesAt) = msSince(*m_timer) + m_startedAt;
+    }
+    MainWindow *m_window;
+    const QElapsedTimer *m_timer = nullptr;
+    unsigned m_drawn = 0;
+    bool m_changed = false;
+    double m_startedAt = 0.0, m_slicesAt = -1.0, m_volumeAt = -1.0;
+};
+
+/// Runs @p edit, then the event loop until every view in @p views drew its next frame: the
+/// milliseconds from the edit's start to the last of those frames.
+template<class F>
+double toNextFrames(FrameWatch &watch, unsigned views, F &&edit)
+{
+    QElapsedTimer t;
+    t.start();
+    watch.reset(t);
+    edit();
+    return watch.wait(t, views);
+}
+
+std::string ms(double v) { return v < 0 ? std::string("no frame in 30 s") : QString::asprintf("%.0f ms", v).toStdString(); }
+
+/// 1. A one-voxel edit (a Pencil click in the Z slice view where the three slices cross), its
+///    undo and its redo, each from the event to the next frame of all four views; against a
+///    full rebuild of the views' data.
 void measureOneVoxelEdit(MainWindow *w)
 {
     Document *doc = w->document();
     const VoxelGrid &grid = doc->grid();
-    std::vector<double> full, one;
-    for (int i = 0; i < 5; ++i) {
+    std::vector<double> full;
+    for (int i = 0; i < 3; ++i) {
         QElapsedTimer t;
         t.start();
         w->volumeView()->rebuildGeometry();
@@ -56,31 +163,46 @@ void measureOneVoxelEdit(MainWindow *w)
             (void)SliceView::render(grid, a, doc->cursor()[a], doc->upAxis());
         full.push_back(msSince(t));
     }
-    std::optional<glm::ivec3> on;
+    // An empty cell on the model's surface, where the pencil adds one voxel: the one above a
+    // voxel on the cursor's Z slice.
+    std::optional<glm::ivec3> cell;
     grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
-        if (!on && p.z == doc->cursor().z)
-            on = p;
+        if (!cell && p.z == doc->cursor().z && !grid.isOn(p + glm::ivec3(0, 1, 0)) && p.y + 1 < grid.spec().dims.y)
+            cell = p + glm::ivec3(0, 1, 0);
     });
-    if (!on)
-        grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (!on) on = p; });
-    doc->setCursor(*on); // the edit crosses all three slices
-    syncViews(w);
-    for (int i = 0; i < 21; ++i) {
-        QElapsedTimer t;
-        t.start();
-        if (i % 2 == 0)
-            doc->eraseVoxels({*on});
-        else
-            doc->undoStack()->undo();
-        syncViews(w);
-        one.push_back(msSince(t));
+    if (!cell) {
+        std::printf("one-voxel edit: no empty cell beside the model on its slice\n");
+        return;
     }
-    std::printf("one-voxel edit to current view data: median %.3f ms; full rebuild %.1f ms; ratio 1/%.0f\n", median(one), median(full),
-                median(full) / std::max(1e-6, median(one)));
+    doc->setCursor(*cell); // the edit crosses all three slices
+    w->editorState()->setTool(QStringLiteral("pencil"));
+    w->editorState()->setBrushSize(1);
+    SliceView *z = w->slicePanel(2)->view();
+    QAction *undo = w->findChild<QAction *>(QStringLiteral("UndoAction"));
+    QAction *redo = w->findChild<QAction *>(QStringLiteral("RedoAction"));
+    FrameWatch watch(w);
+    std::vector<double> edits, undos, redos;
+    for (int i = 0; i < 7; ++i) {
+        settle(w);
+        const QPointF pos = z->centreOf(*cell);
+        edits.push_back(toNextFrames(watch, FrameWatch::All, [&] {
+            sendMouse(z, QEvent::MouseButtonPress, pos, Qt::LeftButton);
+            sendMouse(z, QEvent::MouseButtonRelease, pos, Qt::NoButton);
+        }));
+        settle(w);
+        undos.push_back(toNextFrames(watch, FrameWatch::All, [&] { undo->trigger(); }));
+        settle(w);
+        redos.push_back(toNextFrames(watch, FrameWatch::All, [&] { redo->trigger(); }));
+        settle(w);
+        undo->trigger();
+    }
+    std::printf("one-voxel edit to the next frame: median %s; undo to the next frame: median %s; redo to the next frame: median %s "
+                "(all four views; the views' data alone rebuilt in full: %.0f ms)\n",
+                ms(median(edits)).c_str(), ms(median(undos)).c_str(), ms(median(redos)).c_str(), median(full));
 }
 
 /// 2. A pencil stroke of 200 events, brush 4, in the Z slice view: each event until the
-///    event loop is free again (the edit, the views' updates and their painting).
+///    Z slice and the 3D view drew their next frame.
 void measurePencilStroke(MainWindow *w, int startIndex)
 {
     Document *doc = w->document();
@@ -91,24 +213,12 @@ void measurePencilStroke(MainWindow *w, int startIndex)
     // The pointer rests over the slice, as a user's would: Qt sends the widget under it moves
     // of its own, and the 3D view would show those as hover.
     QCursor::setPos(z->mapToGlobal(z->rect().center()));
-    // Nothing left to paint from before: the views come to rest (the 3D view draws full detail
-    // 300 ms after the slices stop moving), and as a software renderer draws when the frame is
-    // shown, the last frame is read back to wait for it.
-    QElapsedTimer settle;
-    settle.start();
-    (void)w->volumeView()->grabFramebuffer();
-    for (int quiet = 0; settle.elapsed() < 30000 && (quiet < 10 || settle.elapsed() < 800);) {
-        QElapsedTimer round;
-        round.start();
-        QApplication::processEvents(QEventLoop::AllEvents, 20);
-        quiet = round.elapsed() < 5 ? quiet + 1 : 0;
-        if (quiet == 0)
-            QThread::msleep(20);
-    }
+    settle(w);
     const auto bounds = grid.activeBounds();
     const glm::ivec3 lo = bounds->first, hi = bounds->second;
     std::vector<double> events;
     const std::uint64_t before = grid.voxelCount();
+    FrameWatch watch(w);
     for (int i = 0; i < 200; ++i) {
         // A zigzag over the model's extent in the slice, three cells per event.
         const double s = double(i) / 199.0;
@@ -116,59 +226,70 @@ void measurePencilStroke(MainWindow *w, int startIndex)
         const int v = lo.y + int((hi.y - lo.y) * (0.5 + 0.4 * ((i / 20) % 2 ? 1.0 - (i % 20) / 20.0 : (i % 20) / 20.0) - 0.2));
         glm::ivec3 cell(u, v, z->index());
         const QPointF pos = z->centreOf(cell);
-        QElapsedTimer t;
-        t.start();
-        sendMouse(z, i == 0 ? QEvent::MouseButtonPress : i == 199 ? QEvent::MouseButtonRelease : QEvent::MouseMove, pos,
-                  i == 199 ? Qt::NoButton : Qt::LeftButton);
-        QApplication::processEvents();
-        events.push_back(msSince(t));
+        events.push_back(toNextFrames(watch, (1u << 2) | FrameWatch::Volume, [&] {
+            sendMouse(z, i == 0 ? QEvent::MouseButtonPress : i == 199 ? QEvent::MouseButtonRelease : QEvent::MouseMove, pos,
+                      i == 199 ? Qt::NoButton : Qt::LeftButton);
+        }));
     }
-    // The release ends the stroke, and the 3D view, which waited for it, draws its frame then.
     const double release = events.back();
     events.pop_back();
     const double worst = *std::max_element(events.begin(), events.end());
-    std::printf("pencil stroke, 200 events, brush 4, Z slice view %dx%d: press and moves median %.2f ms, max %.2f ms; release with the 3D view's "
-                "frame %.1f ms (%llu voxels added, %d undo step)\n",
-                z->width(), z->height(), median(events), worst, release, static_cast<unsigned long long>(grid.voxelCount() - before),
-                doc->undoStack()->index() - startIndex);
-
+    std::printf("pencil stroke, 200 events, brush 4, Z slice view %dx%d: each event to the next frame of the Z slice and the 3D view: "
+                "median %s, max %s; the release %s (%llu voxels added, %d undo step)\n",
+                z->width(), z->height(), ms(median(events)).c_str(), ms(worst).c_str(), ms(release).c_str(),
+                static_cast<unsigned long long>(grid.voxelCount() - before), doc->undoStack()->index() - startIndex);
 }
 
-/// 3. A box of 100^3 voxels and a flood fill over it (a million voxels).
+/// An edit's two times: its own step in the document, and from its start to the next frame
+/// of every view.
+struct Timing
+{
+    double step = 0.0, frames = 0.0;
+    std::string text() const { return ms(frames) + QString::asprintf(" to the next frame (the document's step %.0f ms)", step).toStdString(); }
+};
+
+template<class F>
+Timing timed(MainWindow *w, FrameWatch &watch, F &&edit)
+{
+    settle(w);
+    QElapsedTimer t;
+    t.start();
+    watch.reset(t);
+    edit();
+    Timing out;
+    out.step = msSince(t);
+    out.frames = watch.wait(t, FrameWatch::All);
+    return out;
+}
+
+/// 3. A box of 100^3 voxels and a flood fill over it (a million voxels), around the point where
+///    the three slices cross.
 void measureBoxAndFill(MainWindow *w)
 {
     Document *doc = w->document();
     const glm::ivec3 dims = doc->grid().spec().dims;
     glm::ivec3 a = glm::clamp(doc->cursor() - 50, glm::ivec3(0), glm::max(dims - 100, glm::ivec3(0)));
-    QElapsedTimer t;
-    t.start();
+    FrameWatch watch(w);
     // Cleared first, so that the box is a million voxels of one colour.
     doc->eraseBox(a, a + 99);
-    syncViews(w);
-    t.restart();
-    const std::size_t added = doc->editBox(EditorState::Mode::Add, a, a + 99, Rgba8{200, 30, 30, 255});
-    syncViews(w);
-    const double boxMs = msSince(t);
-    t.restart();
+    std::size_t added = 0, filled = 0;
+    const Timing box = timed(w, watch, [&] { added = doc->editBox(EditorState::Mode::Add, a, a + 99, Rgba8{200, 30, 30, 255}); });
     // Tolerance 0 from the box's colour: the fill covers the box, not the model it touches.
-    const std::size_t filled = doc->floodFill(a + 50, edit::FloodOptions{6, 0, -1}, EditorState::Mode::Paint, Rgba8{30, 200, 30, 255});
-    syncViews(w);
-    const double fillMs = msSince(t);
-    std::printf("box add: %zu voxels in %.1f ms; flood fill paint: %zu voxels in %.1f ms (to current view data)\n", added, boxMs, filled, fillMs);
+    const Timing fill = timed(w, watch, [&] {
+        filled = doc->floodFill(a + 50, edit::FloodOptions{6, 0, -1}, EditorState::Mode::Paint, Rgba8{30, 200, 30, 255});
+    });
+    std::printf("box add: %zu voxels, %s; flood fill paint: %zu voxels, %s\n", added, box.text().c_str(), filled, fill.text().c_str());
 }
 
 /// 4. The selection at the model's size: Select All then a move by one voxel, copy and paste
 ///    of about a million voxels, a quarter turn of the whole model, the magic wand over the
-///    whole connected surface; each until every view's data is up to date.
+///    whole connected surface; each to the next frame of every view.
 void measureSelection(MainWindow *w)
 {
     Document *doc = w->document();
     const VoxelGrid &grid = doc->grid();
-    QElapsedTimer t;
-    t.start();
-    doc->selectAll();
-    syncViews(w);
-    const double selectAll = msSince(t);
+    FrameWatch watch(w);
+    const Timing selectAll = timed(w, watch, [&] { doc->selectAll(); });
     const std::uint64_t all = doc->selectedCells().count();
     // The move a key makes, up by one. A voxelized model fills its grid along the longest
     // axis, so a move of all of it would leave the grid (refused): the top layer's voxels
@@ -184,15 +305,11 @@ void measureSelection(MainWindow *w)
     }
     glm::ivec3 step(0);
     step[up] = 1;
-    t.restart();
-    const bool moved = doc->moveSelection(step).ok();
-    const double moveDocument = msSince(t);
-    syncViews(w);
-    QApplication::processEvents();
-    const double move = msSince(t);
-    std::printf("select all: %llu voxels in %.0f ms; move %llu of them up by one voxel%s: %.0f ms to current view data (the document's step %.0f ms)\n",
-                static_cast<unsigned long long>(all), selectAll, static_cast<unsigned long long>(doc->selectedCells().count()),
-                moved ? "" : " (refused)", move, moveDocument);
+    bool moved = false;
+    const Timing move = timed(w, watch, [&] { moved = doc->moveSelection(step).ok(); });
+    std::printf("select all: %llu voxels, %s; move %llu of them up by one voxel%s: %s\n", static_cast<unsigned long long>(all),
+                selectAll.text().c_str(), static_cast<unsigned long long>(doc->selectedCells().count()), moved ? "" : " (refused)",
+                move.text().c_str());
     doc->undoStack()->undo();
     // About a million voxels: the lowest layers along Z that hold that many.
     std::vector<std::uint64_t> perLayer(std::size_t(grid.spec().dims.z), 0);
@@ -203,36 +320,24 @@ void measureSelection(MainWindow *w)
     doc->changeSelection(doc->occupiedInBox(glm::ivec3(0), glm::ivec3(grid.spec().dims.x - 1, grid.spec().dims.y - 1, std::max(0, top - 1))),
                          Document::SelectOp::Replace, QStringLiteral("Select"));
     const std::uint64_t part = doc->selectedCells().count();
-    t.restart();
+    QElapsedTimer t;
+    t.start();
     const QByteArray copied = doc->copySelection();
     const double copy = msSince(t);
     doc->deleteSelection();
-    syncViews(w);
-    t.restart();
-    const std::size_t pasted = doc->paste(copied).value();
-    const double pasteDocument = msSince(t);
-    syncViews(w);
-    const double paste = msSince(t);
-    std::printf("copy %llu voxels: %.0f ms; paste them: %zu voxels in %.0f ms to current view data (the document's step %.0f ms)\n",
-                static_cast<unsigned long long>(part), copy, pasted, paste, pasteDocument);
+    std::size_t pasted = 0;
+    const Timing paste = timed(w, watch, [&] { pasted = doc->paste(copied).value(); });
+    std::printf("copy %llu voxels: %.0f ms; paste them: %zu voxels, %s\n", static_cast<unsigned long long>(part), copy, pasted, paste.text().c_str());
     doc->selectNone();
-    t.restart();
-    doc->turn(2, 1);
-    const double turnDocument = msSince(t);
-    syncViews(w);
-    const double turn = msSince(t);
+    const Timing turn = timed(w, watch, [&] { doc->turn(2, 1); });
     doc->undoStack()->undo();
-    syncViews(w);
     std::optional<glm::ivec3> seed;
     grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { if (!seed) seed = p; });
-    t.restart();
-    doc->changeSelection(doc->connectedTo(*seed, edit::FloodOptions{26, -1, -1}), Document::SelectOp::Replace, QStringLiteral("Magic Wand"));
-    const double wandDocument = msSince(t);
-    syncViews(w);
-    const double wand = msSince(t);
-    std::printf("turn the whole model 90 degrees: %.0f ms to current view data (the document's step %.0f ms); magic wand (26 neighbours, any "
-                "colour): %llu voxels in %.0f ms to current view data (the document's step %.0f ms)\n",
-                turn, turnDocument, static_cast<unsigned long long>(doc->selectedCells().count()), wand, wandDocument);
+    const Timing wand = timed(w, watch, [&] {
+        doc->changeSelection(doc->connectedTo(*seed, edit::FloodOptions{26, -1, -1}), Document::SelectOp::Replace, QStringLiteral("Magic Wand"));
+    });
+    std::printf("turn the whole model 90 degrees: %s; magic wand (26 neighbours, any colour): %llu voxels, %s\n", turn.text().c_str(),
+                static_cast<unsigned long long>(doc->selectedCells().count()), wand.text().c_str());
 }
 
 } // namespace
