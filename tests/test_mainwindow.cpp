@@ -16,6 +16,7 @@
 #include "views/sliceview.h"
 #include "views/volumeview.h"
 #include "docks/voxelizedock.h"
+#include "mesh/meshgen.h"
 #include "mesh/meshimporter.h"
 #include "voxelize/voxelizer.h"
 
@@ -123,6 +124,7 @@ private Q_SLOTS:
     void editsLeaveNoStrayFaces();
     void movingViewDrawsWithinItsBudget();
     void editsRedrawOnlyTheirRegion();
+    void distantVoxelsShadeWithoutMoire();
     void meshOutlineFollowsTheSlice();
     void deleteVoxelIsUndoable();
     void selectionThroughMenusKeysAndMouse();
@@ -778,6 +780,96 @@ void TestMainWindow::editsRedrawOnlyTheirRegion()
     QCOMPARE(view->lastVoxelPass(), VolumeView::VoxelPass::Region);
     view->rebuildGeometry();
     QCOMPARE(undone, view->grabFramebuffer());
+}
+
+namespace {
+/// The mean of each @p k x @p k square's grey levels (a box filter, then every k-th pixel).
+std::vector<double> downsampled(const QImage &img, int k, int &w, int &h)
+{
+    w = img.width() / k, h = img.height() / k;
+    std::vector<double> out(std::size_t(w * h), 0.0);
+    for (int y = 0; y < h * k; ++y)
+        for (int x = 0; x < w * k; ++x)
+            out[std::size_t(y / k * w + x / k)] += qGray(img.pixel(x, y)) / double(k * k);
+    return out;
+}
+/// How much of the image is detail finer than three pixels: the mean difference between a
+/// pixel's grey level and its 3 x 3 neighbourhood's mean, over the pixels that are not the
+/// background (@p background) and not beside it.
+double fineDetail(const QImage &img, QRgb background)
+{
+    double sum = 0.0;
+    int n = 0;
+    for (int y = 1; y + 1 < img.height(); ++y)
+        for (int x = 1; x + 1 < img.width(); ++x) {
+            double mean = 0.0;
+            bool model = true;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const QRgb c = img.pixel(x + dx, y + dy);
+                    model = model && (c & 0xffffffu) != (background & 0xffffffu);
+                    mean += qGray(c) / 9.0;
+                }
+            if (model) {
+                sum += std::abs(qGray(img.pixel(x, y)) - mean);
+                ++n;
+            }
+        }
+    return n ? sum / n : 0.0;
+}
+} // namespace
+
+// Voxels much smaller than a pixel alias when each face is shaded as it is (a terrace of faces
+// turned two ways makes rings and noise): the 3D view shades them from the surface they make
+// instead. The same torus at 512 and at 2048 (cells of 2 voxels, each well under a pixel) then
+// looks alike once both are reduced to squares of 8 pixels, and neither is grainy.
+void TestMainWindow::distantVoxelsShadeWithoutMoire()
+{
+    MainWindow w;
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    VolumeView *view = w.volumeView();
+    view->setShowBounds(false);
+    view->setShowAxes(false);
+    view->setShowSlicePlanes(false);
+    view->setShowGround(false);
+    const TriangleMesh torus = meshgen::torus(1.0, 0.4, 192, 96);
+    QImage shots[2];
+    for (int i = 0; i < 2; ++i) {
+        VoxelizeOptions o;
+        o.resolution = i ? 2048 : 512;
+        o.backend = Backend::Cpu;
+        NullInterrupter none;
+        Result<VoxelGrid> grid = Voxelizer::run(torus, o, none);
+        QVERIFY(grid);
+        w.document()->setGrid(std::move(grid).value(), QStringLiteral("torus"));
+        waitForView(w);
+        QTRY_VERIFY_WITH_TIMEOUT(view->grabFramebuffer().width() > 0 && view->drawnFaceCount() == view->faceCount(), Timeout);
+        shots[i] = view->grabFramebuffer();
+    }
+    const QRgb background = shots[0].pixel(2, 2);
+    int dw = 0, dh = 0;
+    const std::vector<double> a = downsampled(shots[0], 8, dw, dh), b = downsampled(shots[1], 8, dw, dh);
+    double differ = 0.0;
+    int model = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        if (std::abs(a[i] - qGray(background)) > 2 || std::abs(b[i] - qGray(background)) > 2) {
+            differ += std::abs(a[i] - b[i]);
+            ++model;
+        }
+    differ /= std::max(1, model);
+    const double fine512 = fineDetail(shots[0], background), fine2048 = fineDetail(shots[1], background);
+    const QString figures = QStringLiteral("mean difference %1 grey levels in %2 squares; fine detail %3 at 512, %4 at 2048")
+                                .arg(differ, 0, 'f', 1).arg(model).arg(fine512, 0, 'f', 1).arg(fine2048, 0, 'f', 1);
+    qInfo("%s", qPrintable(figures));
+    // Bounds: reduced to squares of 8 pixels the two differ by about 2 grey levels of 255 (6 is
+    // well short of what a different picture gives: half a model's shade or its shape moved);
+    // each face shaded on its own left fine detail of about 15.5 at both sizes, shaded from the
+    // surface it is about 3 (the torus's outline and tessellation), so 6 tells the two apart.
+    QVERIFY2(model > 500, qPrintable(figures));
+    QVERIFY2(differ < 6.0, qPrintable(figures));
+    QVERIFY2(fine2048 < 6.0 && fine512 < 6.0, qPrintable(figures));
 }
 
 void TestMainWindow::meshOutlineFollowsTheSlice()

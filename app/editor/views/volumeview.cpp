@@ -114,13 +114,17 @@ void main()
 // full-detail triangle is discarded). The corners' occlusion (two bits each, corner (i, j) at
 // number j (width + 1) + i, see FaceBuffer::Face) is blended bilinearly across each face. Voxel
 // edges: a darker line of about a pixel along each face's border, faded out where faces get
-// smaller than a few pixels, so that distant voxels show no moire.
+// smaller than a few pixels. Faces smaller than a pixel cannot be shaded one by one without
+// aliasing (a terrace of faces turned two ways makes rings and noise): the second output holds
+// the plain colour and how far below a pixel the face is, and the compose pass shades such
+// pixels from the surface the depth buffer shows instead (see composeFs).
 const char *voxelFs = R"(#version 330 core
 flat in uvec4 vRect; // rgba, occlusion, occlusion high, side
 in vec2 vFace;
 uniform vec3 uLight, uFill, uUp; // key light, fill light (camera side), the model's up
 uniform bool uEdges;
-out vec4 fragColour;
+layout(location = 0) out vec4 fragColour;
+layout(location = 1) out vec4 fragAlbedo; // colour, and 0 (a face of pixels) to 1 (below a pixel)
 const vec3 normals[6] = vec3[6](vec3(0, 0, -1), vec3(0, 0, 1), vec3(0, -1, 0), vec3(0, 1, 0), vec3(-1, 0, 0), vec3(1, 0, 0));
 float cornerAt(int n)
 {
@@ -141,9 +145,10 @@ void main()
     vec3 normal = normals[vRect.w];
     float shade = 0.28 + 0.5 * max(dot(normal, uLight), 0.0) + 0.17 * max(dot(normal, uFill), 0.0) + 0.12 * (dot(normal, uUp) * 0.5 + 0.5);
     vec3 colour = vec3(float(vRect.x & 255u), float((vRect.x >> 8) & 255u), float((vRect.x >> 16) & 255u)) / 255.0;
-    vec3 c = colour * shade * (1.0 - 0.17 * occlusion);
+    vec2 perPixel = max(fwidth(vFace), vec2(1e-6)); // faces per pixel
+    float small = smoothstep(0.4, 1.2, max(perPixel.x, perPixel.y));
+    vec3 c = colour * shade * (1.0 - 0.17 * occlusion * (1.0 - small));
     if (uEdges) {
-        vec2 perPixel = max(fwidth(vFace), vec2(1e-6));
         vec2 f = fract(vFace);
         vec2 pixels = min(f, 1.0 - f) / perPixel; // distance to the border, in pixels
         float line = 1.0 - smoothstep(0.4, 1.2, min(pixels.x, pixels.y));
@@ -151,6 +156,65 @@ void main()
         c *= 1.0 - 0.3 * line * fade;
     }
     fragColour = vec4(c, 1.0);
+    fragAlbedo = vec4(colour, small);
+}
+)";
+// The voxel layer to the window: each pixel as its faces were shaded, or where they were
+// smaller than a pixel, its plain colour lit by the normal of the surface the depth buffer
+// shows, measured over a few pixels (a voxel's terrace is well under a pixel deep there, so
+// the surface reads smooth), with the same lights as the faces.
+const char *composeVs = R"(#version 330 core
+void main()
+{
+    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)); // a triangle over the screen
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
+)";
+const char *composeFs = R"(#version 330 core
+uniform sampler2D uShaded, uAlbedo, uDepth;
+uniform mat4 uInverse; // clip space to index space
+uniform vec3 uLight, uFill, uUp, uTowardsEye;
+uniform vec2 uSize;
+out vec4 fragColour;
+const int Reach = 3; // pixels
+vec3 pointAt(ivec2 p, float depth)
+{
+    vec4 w = uInverse * vec4((vec2(p) + 0.5) / uSize * 2.0 - 1.0, depth * 2.0 - 1.0, 1.0);
+    return w.xyz / w.w;
+}
+// The step from the centre towards the neighbour (on one axis) on the same surface: the side
+// whose depth is nearer the centre's, none where both are background.
+bool stepAlong(ivec2 p, ivec2 d, float depth, vec3 centre, out vec3 s)
+{
+    float a = texelFetch(uDepth, p + d, 0).r, b = texelFetch(uDepth, p - d, 0).r;
+    bool useA = a < 1.0 && (b >= 1.0 || abs(a - depth) <= abs(b - depth));
+    if (!useA && b >= 1.0)
+        return false;
+    s = useA ? pointAt(p + d, a) - centre : centre - pointAt(p - d, b);
+    return true;
+}
+void main()
+{
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    fragColour = texelFetch(uShaded, p, 0);
+    vec4 albedo = texelFetch(uAlbedo, p, 0);
+    if (albedo.a <= 0.0) // a face of pixels, or the background
+        return;
+    float depth = texelFetch(uDepth, p, 0).r;
+    ivec2 size = ivec2(uSize);
+    if (p.x < Reach || p.y < Reach || p.x >= size.x - Reach || p.y >= size.y - Reach)
+        return;
+    vec3 centre = pointAt(p, depth), dx, dy;
+    if (!stepAlong(p, ivec2(Reach, 0), depth, centre, dx) || !stepAlong(p, ivec2(0, Reach), depth, centre, dy))
+        return;
+    vec3 n = cross(dx, dy);
+    if (dot(n, n) < 1e-12)
+        return;
+    n = normalize(n);
+    if (dot(n, uTowardsEye) < 0.0)
+        n = -n;
+    float shade = 0.28 + 0.5 * max(dot(n, uLight), 0.0) + 0.17 * max(dot(n, uFill), 0.0) + 0.12 * (dot(n, uUp) * 0.5 + 0.5);
+    fragColour = vec4(mix(fragColour.rgb, albedo.rgb * shade, albedo.a), 1.0);
 }
 )";
 const char *lineVs = R"(#version 330 core
@@ -406,10 +470,11 @@ void VolumeView::cleanupGL()
     m_voxelProgram.removeAllShaders();
     m_coarseProgram.removeAllShaders();
     m_lineProgram.removeAllShaders();
+    m_composeProgram.removeAllShaders();
     if (m_layer.fbo) {
         glDeleteFramebuffers(1, &m_layer.fbo);
-        glDeleteRenderbuffers(1, &m_layer.colour);
-        glDeleteTextures(1, &m_layer.depth);
+        const GLuint textures[3] = {m_layer.colour, m_layer.albedo, m_layer.depth};
+        glDeleteTextures(3, textures);
     }
     m_layer = Layer{};
     m_glReady = false;
@@ -460,8 +525,11 @@ void VolumeView::initializeGL()
     m_coarseProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, voxelFs);
     m_lineProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, lineVs);
     m_lineProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, lineFs);
-    if (!m_voxelProgram.link() || !m_coarseProgram.link() || !m_lineProgram.link()) {
-        Q_EMIT glProblem(tr("The 3D view's shaders do not work on %1: %2").arg(m_renderer, m_voxelProgram.log() + m_coarseProgram.log() + m_lineProgram.log()));
+    m_composeProgram.addShaderFromSourceCode(QOpenGLShader::Vertex, composeVs);
+    m_composeProgram.addShaderFromSourceCode(QOpenGLShader::Fragment, composeFs);
+    if (!m_voxelProgram.link() || !m_coarseProgram.link() || !m_lineProgram.link() || !m_composeProgram.link()) {
+        Q_EMIT glProblem(tr("The 3D view's shaders do not work on %1: %2")
+                             .arg(m_renderer, m_voxelProgram.log() + m_coarseProgram.log() + m_lineProgram.log() + m_composeProgram.log()));
         return;
     }
 
@@ -701,8 +769,17 @@ glm::mat4 VolumeView::viewProjection() const
     const glm::vec3 eye = m_target + towardsEye() * m_distance;
     const glm::mat4 view = glm::lookAt(eye, m_target, axes.up);
     const float aspect = float(std::max(1, width())) / float(std::max(1, height()));
-    const float ext = float(glm::length(gridExtent()));
-    const float nearPlane = std::max(0.01f, m_distance - 2.0f * ext), farPlane = m_distance + 2.0f * ext;
+    // Near and far planes around what can be drawn (the grid box, the ground's margin round
+    // it, edits outside it), so that the depth buffer resolves the surface finely: the compose
+    // pass reads the surface's slope from it.
+    const glm::vec3 ext(gridExtent());
+    const float pad = 0.35f * std::max({ext.x, ext.y, ext.z});
+    const glm::vec3 lo(-pad), hi = ext + pad;
+    const glm::vec3 nearest = glm::clamp(eye, lo, hi);
+    const glm::vec3 farthest(eye.x < 0.5f * (lo.x + hi.x) ? hi.x : lo.x, eye.y < 0.5f * (lo.y + hi.y) ? hi.y : lo.y,
+                             eye.z < 0.5f * (lo.z + hi.z) ? hi.z : lo.z);
+    const float farPlane = glm::length(farthest - eye) * 1.05f + 1.0f;
+    const float nearPlane = std::max({0.9f * glm::length(nearest - eye), farPlane * 1e-4f, 0.01f});
     // Orthographic: the same framing as the perspective view at the target's distance.
     const float h = m_distance * std::tan(glm::radians(20.0f));
     const glm::mat4 proj = m_ortho ? glm::ortho(-h * aspect, h * aspect, -h, h, nearPlane, farPlane)
@@ -930,10 +1007,9 @@ void VolumeView::paintGL()
         // lines over it.
         glBindFramebuffer(GL_FRAMEBUFFER, m_layer.fbo);
         drawVoxelLayer(vp, level, size);
-        glBindFramebuffer(GL_READ_FRAMEBUFFER, m_layer.fbo);
-        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
-        glBlitFramebuffer(0, 0, size.width(), size.height(), 0, 0, size.width(), size.height(), GL_COLOR_BUFFER_BIT, GL_NEAREST);
         glBindFramebuffer(GL_FRAMEBUFFER, target);
+        composeLayer(vp, size);
+        glEnable(GL_DEPTH_TEST);
         glClear(GL_DEPTH_BUFFER_BIT);
     } else {
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -959,21 +1035,27 @@ bool VolumeView::prepareLayer(QSize size)
     m_layer.size = size;
     if (!m_layer.fbo) {
         glGenFramebuffers(1, &m_layer.fbo);
-        glGenRenderbuffers(1, &m_layer.colour);
+        glGenTextures(1, &m_layer.colour);
+        glGenTextures(1, &m_layer.albedo);
         glGenTextures(1, &m_layer.depth);
     }
-    glBindRenderbuffer(GL_RENDERBUFFER, m_layer.colour);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, size.width(), size.height());
-    glBindRenderbuffer(GL_RENDERBUFFER, 0);
-    glBindTexture(GL_TEXTURE_2D, m_layer.depth);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, size.width(), size.height(), 0, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, nullptr);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    auto texture = [&](GLuint t, GLint format, GLenum layout, GLenum type) {
+        glBindTexture(GL_TEXTURE_2D, t);
+        glTexImage2D(GL_TEXTURE_2D, 0, format, size.width(), size.height(), 0, layout, type, nullptr);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    };
+    texture(m_layer.colour, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE);
+    texture(m_layer.albedo, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE);
+    texture(m_layer.depth, GL_DEPTH_COMPONENT24, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_NONE);
     glBindTexture(GL_TEXTURE_2D, 0);
     glBindFramebuffer(GL_FRAMEBUFFER, m_layer.fbo);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, m_layer.colour);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, m_layer.colour, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, m_layer.albedo, 0);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, m_layer.depth, 0);
+    const GLenum outputs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, outputs);
     m_layer.ok = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
     glBindFramebuffer(GL_FRAMEBUFFER, m_surface->defaultFramebufferObject());
     return m_layer.ok;
@@ -1011,6 +1093,44 @@ void VolumeView::drawVoxelLayer(const glm::mat4 &vp, int level, QSize size)
     m_layer.edges = m_showEdges;
     m_layer.scale = m_faceScale;
     m_lastPass = region ? VoxelPass::Region : VoxelPass::Full;
+}
+
+VolumeView::Lights VolumeView::lights() const
+{
+    // The lights turn with the model's up axis: the key light high on one side, the fill
+    // lower on the other.
+    const CameraAxes axes = cameraAxes();
+    return {glm::normalize(0.4f * axes.a + 0.3f * axes.b + 0.85f * axes.up), glm::normalize(-0.6f * axes.a - 0.5f * axes.b + 0.3f * axes.up), axes.up};
+}
+
+void VolumeView::composeLayer(const glm::mat4 &vp, QSize size)
+{
+    glDisable(GL_DEPTH_TEST);
+    m_composeProgram.bind();
+    const Lights l = lights();
+    const glm::mat4 inverse = glm::inverse(vp);
+    const glm::vec3 towards = towardsEye();
+    glUniformMatrix4fv(m_composeProgram.uniformLocation("uInverse"), 1, GL_FALSE, glm::value_ptr(inverse));
+    glUniform3f(m_composeProgram.uniformLocation("uLight"), l.light.x, l.light.y, l.light.z);
+    glUniform3f(m_composeProgram.uniformLocation("uFill"), l.fill.x, l.fill.y, l.fill.z);
+    glUniform3f(m_composeProgram.uniformLocation("uUp"), l.up.x, l.up.y, l.up.z);
+    glUniform3f(m_composeProgram.uniformLocation("uTowardsEye"), towards.x, towards.y, towards.z);
+    glUniform2f(m_composeProgram.uniformLocation("uSize"), float(size.width()), float(size.height()));
+    const GLuint textures[3] = {m_layer.colour, m_layer.albedo, m_layer.depth};
+    const char *names[3] = {"uShaded", "uAlbedo", "uDepth"};
+    for (int i = 0; i < 3; ++i) {
+        glActiveTexture(GLenum(GL_TEXTURE0 + i));
+        glBindTexture(GL_TEXTURE_2D, textures[i]);
+        glUniform1i(m_composeProgram.uniformLocation(names[i]), i);
+    }
+    m_faceVao.bind(); // no attributes: the triangle comes from gl_VertexID
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    m_faceVao.release();
+    for (int i = 2; i >= 0; --i) {
+        glActiveTexture(GLenum(GL_TEXTURE0 + i));
+        glBindTexture(GL_TEXTURE_2D, 0);
+    }
+    m_composeProgram.release();
 }
 
 std::optional<QRect> VolumeView::damageRect(const glm::mat4 &vp, QSize size) const
@@ -1090,17 +1210,13 @@ void VolumeView::drawVoxels(const glm::mat4 &vp, int level, const QRect *region)
     m_drawnFaces = m_sentFaces = 0;
     if (level < 0 && m_faces.faceCount() == 0)
         return;
-    // The lights turn with the model's up axis: the key light high on one side, the fill
-    // lower on the other.
-    const CameraAxes axes = cameraAxes();
-    const glm::vec3 light = glm::normalize(0.4f * axes.a + 0.3f * axes.b + 0.85f * axes.up);
-    const glm::vec3 fill = glm::normalize(-0.6f * axes.a - 0.5f * axes.b + 0.3f * axes.up);
+    const Lights l = lights();
     auto useProgram = [&](QOpenGLShaderProgram &p) {
         p.bind();
         glUniformMatrix4fv(p.uniformLocation("uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
-        glUniform3f(p.uniformLocation("uLight"), light.x, light.y, light.z);
-        glUniform3f(p.uniformLocation("uFill"), fill.x, fill.y, fill.z);
-        glUniform3f(p.uniformLocation("uUp"), axes.up.x, axes.up.y, axes.up.z);
+        glUniform3f(p.uniformLocation("uLight"), l.light.x, l.light.y, l.light.z);
+        glUniform3f(p.uniformLocation("uFill"), l.fill.x, l.fill.y, l.fill.z);
+        glUniform3f(p.uniformLocation("uUp"), l.up.x, l.up.y, l.up.z);
         glUniform1i(p.uniformLocation("uEdges"), m_showEdges ? 1 : 0);
     };
     glEnable(GL_CULL_FACE); // faces wind counter-clockwise seen from outside

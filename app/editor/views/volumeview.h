@@ -226,6 +226,11 @@ private:
     bool prepareLayer(QSize size);
     /// Draws the voxels into the layer: all of them, the changed region only, or nothing.
     void drawVoxelLayer(const glm::mat4 &vp, int level, QSize size);
+    /// The layer to the window's framebuffer (shading faces smaller than a pixel from the
+    /// depth buffer's surface).
+    void composeLayer(const glm::mat4 &vp, QSize size);
+    struct Lights { glm::vec3 light, fill, up; };
+    Lights lights() const;
     /// The framebuffer rectangle the boxes changed since the last layer can show in; nothing
     /// when that cannot be told (a box behind the eye) or is most of the view.
     std::optional<QRect> damageRect(const glm::mat4 &vp, QSize size) const;
@@ -256,7 +261,7 @@ private:
     /// frame draws again only the screen region of what changed since, or no voxels at all.
     struct Layer
     {
-        GLuint fbo = 0, colour = 0, depth = 0;
+        GLuint fbo = 0, colour = 0, albedo = 0, depth = 0; // textures: the faces shaded, plain (see voxelFs), depth
         QSize size;
         bool tried = false, ok = false; // the framebuffer works on this driver (else voxels draw every frame)
         bool valid = false;             // holds the frame of the state below
@@ -287,7 +292,7 @@ private:
     QString m_renderer;
     std::size_t m_drawnFaces = 0, m_sentFaces = 0;
     std::size_t m_movingBudget = 60000; ///< faces while moving; set from the renderer in initializeGL()
-    QOpenGLShaderProgram m_voxelProgram, m_coarseProgram, m_lineProgram;
+    QOpenGLShaderProgram m_voxelProgram, m_coarseProgram, m_lineProgram, m_composeProgram;
     QOpenGLVertexArrayObject m_faceVao, m_coarseVao, m_lineVao; // m_faceVao has no attributes: faces come from textures
     QOpenGLBuffer m_instanceBuffer[FaceBuffer::Sides]; // one per side of the faces
     GLuint m_faceTextures[FaceBuffer::Sides] = {};      // buffer textures over m_instanceBuffer
