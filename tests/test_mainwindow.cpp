@@ -29,7 +29,8 @@
 #include <QClipboard>
 #include <QDir>
 #include <QTimer>
-#include <QProgressDialog>
+#include <QProgressBar>
+#include <QStatusBar>
 #include <QTableWidget>
 #include <QTextBrowser>
 #include <QApplication>
@@ -2324,6 +2325,9 @@ void TestMainWindow::helpMenuShowsTheGuideAndTheKeys()
     table->window()->close();
 }
 
+// Voxelizing shows its progress in the status bar, with Cancel, through both its phases (the
+// voxels, then the views' data); the window stays usable to look at the old voxels, edits wait
+// with a word why; Cancel in either phase keeps the old grid.
 void TestMainWindow::cancelInTheLastStageKeepsTheOldGrid()
 {
     MainWindow w;
@@ -2332,16 +2336,46 @@ void TestMainWindow::cancelInTheLastStageKeepsTheOldGrid()
     VoxelizeDock *dock = w.voxelizeDock();
     dock->backend()->setCurrentIndex(dock->backend()->findData(int(Backend::Cpu)));
     dock->resolution()->setValue(1024);
-    w.files()->voxelize();
-    // The voxels are made (the dialog shows 99%); the view's data for them is being built.
-    QProgressDialog *progress = nullptr;
-    QTRY_VERIFY_WITH_TIMEOUT((progress = w.findChild<QProgressDialog *>()) && progress->value() == 99, Timeout);
-    QPushButton *cancel = progress->findChild<QPushButton *>();
-    QVERIFY(cancel);
-    cancel->click(); // the Cancel button, as a user presses it
-    waitIdle(w);
-    QCOMPARE(w.document()->grid().voxelCount(), before);
-    QCOMPARE(std::max({w.document()->grid().spec().dims.x, w.document()->grid().spec().dims.y, w.document()->grid().spec().dims.z}), 128);
+    QWidget *progress = w.findChild<QWidget *>(QStringLiteral("TaskProgress"));
+    QVERIFY(progress && !progress->isVisible());
+    QProgressBar *bar = progress->findChild<QProgressBar *>();
+    QToolButton *cancel = progress->findChild<QToolButton *>(QStringLiteral("TaskCancel"));
+    QVERIFY(bar && cancel);
+    QAction *selectAll = w.findChild<QAction *>(QStringLiteral("SelectAllAction"));
+    QVERIFY(selectAll && selectAll->isEnabled());
+    for (const bool late : {false, true}) {
+        w.files()->voxelize();
+        QVERIFY(w.isBusy());
+        QTRY_VERIFY_WITH_TIMEOUT(progress->isVisible(), Timeout);
+        QVERIFY(!w.findChild<QAction *>(QStringLiteral("UndoAction"))->isEnabled());
+        QVERIFY(!selectAll->isEnabled());
+        if (!late) {
+            // Meanwhile the old voxels are there to look at; a Pencil click waits, and says so.
+            w.editorState()->setTool(QStringLiteral("pencil"));
+            SliceView *slice = w.slicePanel()->view();
+            std::optional<glm::ivec3> empty;
+            for (int x = 0; x < 128 && !empty; ++x)
+                if (!w.document()->grid().isOn(glm::ivec3(x, 0, slice->index())))
+                    empty = glm::ivec3(x, 0, slice->index());
+            QVERIFY(empty);
+            QTest::mouseClick(slice, Qt::LeftButton, {}, slice->centreOf(*empty).toPoint());
+            QVERIFY(!w.document()->grid().isOn(*empty));
+            QVERIFY2(w.statusBar()->currentMessage().contains(QLatin1String("not changed")), qPrintable(w.statusBar()->currentMessage()));
+            QTRY_VERIFY_WITH_TIMEOUT(bar->value() > 0 && bar->value() < 80, Timeout); // the voxels
+        } else {
+            QTRY_VERIFY_WITH_TIMEOUT(bar->value() >= 80, Timeout); // the views' data
+        }
+        QElapsedTimer t;
+        t.start();
+        cancel->click(); // as a user presses it
+        waitIdle(w);
+        qInfo("cancelled %s in %lld ms", late ? "while the views' data was made" : "while voxelizing", static_cast<long long>(t.elapsed()));
+        QVERIFY(!progress->isVisible());
+        QCOMPARE(w.document()->grid().voxelCount(), before);
+        QCOMPARE(std::max({w.document()->grid().spec().dims.x, w.document()->grid().spec().dims.y, w.document()->grid().spec().dims.z}), 128);
+        QVERIFY(!w.document()->isLocked());
+        QVERIFY(selectAll->isEnabled());
+    }
 }
 
 void TestMainWindow::hoveringMovesNothing()

@@ -37,6 +37,22 @@ private:
     Interrupter &m_i;
 };
 
+/// @brief One phase of longer work: passes cancel through, and maps the phase's own progress
+/// (0-100) into [@p from, @p to] of the whole.
+class PhaseInterrupter final : public Interrupter
+{
+public:
+    PhaseInterrupter(Interrupter &whole, int from, int to) : m_whole(whole), m_from(from), m_to(to) {}
+    bool wasInterrupted(int percent = -1) override
+    {
+        return m_whole.wasInterrupted(percent < 0 ? -1 : m_from + (m_to - m_from) * percent / 100);
+    }
+
+private:
+    Interrupter &m_whole;
+    int m_from, m_to;
+};
+
 /// @brief An interrupter that never interrupts and reports nothing.
 class NullInterrupter final : public Interrupter {};
 

@@ -27,7 +27,6 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QMessageBox>
-#include <QProgressDialog>
 #include <QPushButton>
 #include <QTimer>
 #include <QUndoStack>
@@ -412,23 +411,20 @@ void DocumentActions::runTask(const QString &label, std::function<void(Interrupt
     if (m_task)
         return; // one piece of work at a time; the menus say so by being disabled
     m_task = new BackgroundTask(label, std::move(work), this);
+    // No dialog: the progress shows in the status bar (with Cancel), and the window stays
+    // usable meanwhile, to look at and inspect the voxels; edits wait, as the work's result
+    // may replace them.
+    m_document->setLocked(tr("%1: the voxels can be looked at, not changed, until it is done.").arg(label));
     Q_EMIT busyChanged(true);
     m_dock->voxelizeButton()->setEnabled(false);
-    m_progress = new QProgressDialog(label, tr("Cancel"), 0, 100, m_window);
-    m_progress->setWindowModality(Qt::WindowModal);
-    m_progress->setMinimumDuration(400);
-    m_progress->setAutoClose(false);
-    m_progress->setAutoReset(false);
-    connect(m_progress, &QProgressDialog::canceled, m_task, &BackgroundTask::cancel);
-    auto *timer = new QTimer(m_progress);
+    auto *timer = new QTimer(m_task);
     connect(timer, &QTimer::timeout, this, [this] {
-        if (m_task && m_progress)
-            m_progress->setValue(std::clamp(m_task->percent(), 0, 99));
+        if (m_task)
+            Q_EMIT taskProgress(m_task->label(), std::clamp(m_task->percent(), 0, 99), m_task->isCancelled());
     });
     timer->start(100);
     connect(m_task, &BackgroundTask::finished, this, [this, done = std::move(done)] {
-        m_progress->deleteLater();
-        m_progress = nullptr;
+        m_document->setLocked(QString());
         const bool outOfMemory = m_task->ranOutOfMemory();
         const QString label = m_task->label();
         m_task->deleteLater();
@@ -549,12 +545,13 @@ void DocumentActions::voxelize(std::optional<VoxelizeOptions> chosen)
             [=](Interrupter &i) {
                 QElapsedTimer t;
                 t.start();
-                out->grid.emplace(Voxelizer::run(*mesh, options, i, &out->stats, &out->notes));
+                // The voxels, then the 3D view's data, here rather than on the GUI thread; the
+                // progress moves through both, and Cancel works until the new grid is shown.
+                PhaseInterrupter voxelizing(i, 0, 80), viewData(i, 80, 100);
+                out->grid.emplace(Voxelizer::run(*mesh, options, voxelizing, &out->stats, &out->notes));
                 out->seconds = double(t.nsecsElapsed()) * 1e-9;
-                // The 3D view's data too, here rather than on the GUI thread; Cancel still
-                // works until the new grid is shown.
-                if (*out->grid)
-                    out->view = VolumeView::prepare(out->grid->value(), budget);
+                if (*out->grid && !i.wasInterrupted())
+                    out->view = VolumeView::prepare(out->grid->value(), budget, VolumeView::RestBudget, &viewData);
                 if (i.wasInterrupted())
                     out->grid.emplace(makeError(Error::Kind::Cancelled, QStringLiteral("cancelled")));
             },

@@ -10,7 +10,6 @@
 #include <functional>
 #include <optional>
 
-class QProgressDialog;
 class QWidget;
 
 namespace voxsmith {
@@ -127,6 +126,9 @@ Q_SIGNALS:
     void busyChanged(bool busy);
     /// @brief Background work finished (successfully or not) and nothing follows it.
     void taskFinished();
+    /// @brief How far the background work @p label is (every tenth of a second while it
+    /// runs), and whether Cancel was asked for.
+    void taskProgress(const QString &label, int percent, bool cancelling);
     /// @brief @p path was opened or saved (for Recent Files).
     void fileUsed(const QString &path);
     /// @brief A passing message for the status bar, for @p milliseconds.
@@ -168,7 +170,6 @@ private:
     Autosaver *m_autosaver;
     bool m_autosaveNeeded = false;
     BackgroundTask *m_task = nullptr;
-    QProgressDialog *m_progress = nullptr;
     ConfirmHook m_confirmHook;
     RecoveryHook m_recoveryHook;
     GridChoiceHook m_gridChoiceHook;

@@ -48,7 +48,9 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
-#include <QProgressDialog>
+#include <QPointer>
+#include <QProgressBar>
+#include <QToolButton>
 #include <QPushButton>
 #include <QScreen>
 #include <QSettings>
@@ -97,6 +99,7 @@ MainWindow::MainWindow(QWidget *parent)
     m_statusLabel = new QLabel(this);
     m_rendererLabel = new QLabel(this);
     statusBar()->addWidget(m_statusLabel, 1);
+    createTaskProgress();
     statusBar()->addPermanentWidget(m_rendererLabel);
 
     connect(m_volume, &VolumeView::rendererChanged, this, [this](const QString &r) {
@@ -117,7 +120,13 @@ MainWindow::MainWindow(QWidget *parent)
     connect(m_document->undoStack(), &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
     connect(m_document, &Document::filePathChanged, this, &MainWindow::updateTitle);
 
-    connect(m_files, &DocumentActions::busyChanged, this, [this](bool busy) { setFileActionsEnabled(!busy); });
+    connect(m_files, &DocumentActions::busyChanged, this, [this](bool busy) {
+        setFileActionsEnabled(!busy);
+        setEditActionsEnabled(!busy);
+        if (!busy)
+            m_taskProgress->hide();
+    });
+    connect(m_toolBox, &ToolBox::refused, this, [this](const QString &why) { statusBar()->showMessage(why, 4000); });
     connect(m_files, &DocumentActions::fileUsed, this, &MainWindow::addRecent);
     connect(m_files, &DocumentActions::restoredFromRecovery, this, [this] {
         // The steps before the crash are gone with the instance that made them: say so.
@@ -176,7 +185,8 @@ void MainWindow::createActions()
 {
     createFileMenu();
     createEditMenu();
-    m_selectionActions->fillModelMenu(menuBar()->addMenu(tr("&Model")));
+    m_modelMenu = menuBar()->addMenu(tr("&Model"));
+    m_selectionActions->fillModelMenu(m_modelMenu);
     createToolsMenu();
     createViewMenu();
     createHelpMenu();
@@ -210,7 +220,7 @@ void MainWindow::createFileMenu()
 
 void MainWindow::createEditMenu()
 {
-    QMenu *edit = menuBar()->addMenu(tr("&Edit"));
+    QMenu *edit = m_editMenu = menuBar()->addMenu(tr("&Edit"));
     QAction *undo = m_document->undoStack()->createUndoAction(this, tr("&Undo"));
     undo->setObjectName(QStringLiteral("UndoAction"));
     undo->setIcon(QIcon::fromTheme(QStringLiteral("edit-undo"), QIcon(QStringLiteral(":/icons/undo.svg"))));
@@ -449,6 +459,53 @@ void MainWindow::setFileActionsEnabled(bool on)
 {
     for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_save, m_saveAs, m_exportVdb, m_exportAs})
         a->setEnabled(on);
+}
+
+void MainWindow::setEditActionsEnabled(bool on)
+{
+    // Off: every Edit and Model action that is on now, remembered; on: those again (what
+    // enables them otherwise, the selection, the undo stack, cannot change meanwhile).
+    if (!on) {
+        for (QMenu *menu : {m_editMenu, m_modelMenu})
+            for (QAction *a : menu->actions())
+                if (a->isEnabled() && !a->isSeparator()) {
+                    a->setEnabled(false);
+                    m_heldActions.push_back(a);
+                }
+        return;
+    }
+    for (const QPointer<QAction> &a : std::exchange(m_heldActions, {}))
+        if (a)
+            a->setEnabled(true);
+}
+
+void MainWindow::createTaskProgress()
+{
+    // Background work's progress, where it leaves the views usable: its name, a bar, Cancel.
+    m_taskProgress = new QWidget(this);
+    m_taskProgress->setObjectName(QStringLiteral("TaskProgress"));
+    auto *layout = new QHBoxLayout(m_taskProgress);
+    layout->setContentsMargins(0, 0, 0, 0);
+    auto *label = new QLabel(m_taskProgress);
+    auto *bar = new QProgressBar(m_taskProgress);
+    bar->setRange(0, 100);
+    bar->setMaximumWidth(160);
+    auto *cancel = new QToolButton(m_taskProgress);
+    cancel->setObjectName(QStringLiteral("TaskCancel"));
+    cancel->setText(tr("Cancel"));
+    cancel->setToolTip(tr("Stop this work; the voxels stay as they are"));
+    layout->addWidget(label);
+    layout->addWidget(bar);
+    layout->addWidget(cancel);
+    connect(cancel, &QToolButton::clicked, m_files, &DocumentActions::cancelWork);
+    connect(m_files, &DocumentActions::taskProgress, this, [this, label, bar, cancel](const QString &what, int percent, bool cancelling) {
+        label->setText(cancelling ? tr("%1: cancelling").arg(what) : what);
+        bar->setValue(percent);
+        cancel->setEnabled(!cancelling);
+        m_taskProgress->show();
+    });
+    statusBar()->addPermanentWidget(m_taskProgress);
+    m_taskProgress->hide();
 }
 
 void MainWindow::addRecent(const QString &path)

@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <optional>
+#include <vector>
 
 class QAction;
 class QLabel;
@@ -98,6 +99,9 @@ private:
     void probeGpu();
     /// @brief The file actions (New, Open, Save, Export...), off while background work runs.
     void setFileActionsEnabled(bool on);
+    /// @brief The Edit and Model menus' actions off while background work runs, then back.
+    void setEditActionsEnabled(bool on);
+    void createTaskProgress();
     void addRecent(const QString &path);
     void rebuildRecentMenu();
     void updateStatus();
@@ -130,6 +134,9 @@ private:
     QAction *m_new = nullptr, *m_save = nullptr, *m_saveAs = nullptr;
     QMenu *m_recentMenu = nullptr;
     QLabel *m_statusLabel = nullptr, *m_rendererLabel = nullptr;
+    QWidget *m_taskProgress = nullptr; // background work's name, progress and Cancel
+    QMenu *m_editMenu = nullptr, *m_modelMenu = nullptr;
+    std::vector<QPointer<QAction>> m_heldActions; // turned off while background work runs
     QPointer<QWidget> m_lastView; // the view that last had the keys
     std::optional<GLCapabilities> m_gpu;
     QString m_gpuProblem;

@@ -227,6 +227,13 @@ public:
     void endStroke();
     bool inStroke() const { return m_stroke != 0; }
 
+    /// @brief While work in the background will replace the voxels (voxelizing, opening), the
+    /// tools and the keys that edit refuse with @p why (said to the user); empty: editable.
+    /// The voxels can still be looked at and inspected.
+    void setLocked(const QString &why) { m_locked = why; }
+    const QString &lockReason() const { return m_locked; }
+    bool isLocked() const { return !m_locked.isEmpty(); }
+
 Q_SIGNALS:
     /// @brief The file the document is saved in changed (setFilePath()).
     void filePathChanged();
@@ -288,6 +295,7 @@ private:
     std::optional<Floating> m_floating;
     bool m_floatingStep = false; // the stack is changed for the floating paste: it still floats
     std::uint64_t m_stroke = 0, m_strokeSerial = 0;
+    QString m_locked;
 };
 
 } // namespace voxsmith

@@ -3,6 +3,8 @@
 #include <QCoreApplication>
 #include <QIcon>
 
+#include <utility>
+
 namespace voxsmith {
 
 EditTool::EditTool(Document *document, EditorState *state, QObject *parent)
@@ -87,12 +89,19 @@ void ToolBox::follow()
 
 void ToolBox::press(const ToolEvent &e)
 {
+    m_refusing = m_document->isLocked();
+    if (m_refusing) {
+        Q_EMIT refused(m_document->lockReason());
+        return;
+    }
     m_lastCell = e.cell;
     m_current->press(e);
 }
 
 void ToolBox::move(const ToolEvent &e)
 {
+    if (m_refusing)
+        return;
     m_current->move(e);
     if (e.inSlice() && m_lastCell != e.cell) {
         m_lastCell = e.cell;
@@ -102,11 +111,20 @@ void ToolBox::move(const ToolEvent &e)
 
 void ToolBox::release(const ToolEvent &e)
 {
+    if (std::exchange(m_refusing, false))
+        return;
     m_current->release(e);
     m_lastCell.reset();
 }
 
-void ToolBox::click(const ToolEvent &e) { m_current->click(e); }
+void ToolBox::click(const ToolEvent &e)
+{
+    if (m_document->isLocked()) {
+        Q_EMIT refused(m_document->lockReason());
+        return;
+    }
+    m_current->click(e);
+}
 
 void ToolBox::cancel()
 {

@@ -184,6 +184,8 @@ Q_SIGNALS:
     void currentChanged(voxsmith::EditTool *tool);
     /// @brief The current tool's preview changed: the views draw it again.
     void previewChanged();
+    /// @brief A press was refused (the document is locked): @p why, for the status bar.
+    void refused(const QString &why);
 
 private:
     void follow();
@@ -194,6 +196,7 @@ private:
     std::vector<EditTool *> m_order;
     EditTool *m_current = nullptr;
     std::optional<glm::ivec3> m_lastCell;
+    bool m_refusing = false; // the press was refused: its moves and release too
 };
 
 } // namespace voxsmith

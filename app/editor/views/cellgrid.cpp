@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <tuple>
 #include <unordered_map>
@@ -58,9 +59,9 @@ std::unique_ptr<VoxelBlock> cellsOf(const VoxelGrid &grid, const glm::ivec3 &ori
 
 } // namespace
 
-CellGrid::CellGrid(const VoxelGrid &grid, int scale) : m_shift(std::countr_zero(unsigned(std::max(1, scale))))
+CellGrid::CellGrid(const VoxelGrid &grid, int scale, Interrupter *interrupter) : m_shift(std::countr_zero(unsigned(std::max(1, scale))))
 {
-    rebuild(grid);
+    rebuild(grid, interrupter);
 }
 
 int CellGrid::scaleFor(const VoxelGrid &grid, std::uint64_t budget)
@@ -72,7 +73,7 @@ int CellGrid::scaleFor(const VoxelGrid &grid, std::uint64_t budget)
     return scale;
 }
 
-void CellGrid::rebuild(const VoxelGrid &grid)
+void CellGrid::rebuild(const VoxelGrid &grid, Interrupter *interrupter)
 {
     GridSpec spec = grid.spec();
     spec.dims = (spec.dims + scale() - 1) / scale();
@@ -89,7 +90,13 @@ void CellGrid::rebuild(const VoxelGrid &grid)
         groups[it->second].second.push_back(b.get());
     }
     std::vector<std::unique_ptr<VoxelBlock>> built(groups.size());
+    std::atomic<std::size_t> done{0};
+    std::atomic<bool> stop{false};
     tbb::parallel_for(std::size_t(0), groups.size(), [&](std::size_t i) {
+        if (stop.load(std::memory_order_relaxed))
+            return;
+        if (interrupter && (++done % 64) == 0 && interrupter->wasInterrupted(int(100 * done / groups.size())))
+            stop = true;
         std::sort(groups[i].second.begin(), groups[i].second.end(), before);
         built[i] = cellsOf(grid, groups[i].first, m_shift, groups[i].second);
     });

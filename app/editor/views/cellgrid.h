@@ -3,6 +3,7 @@
 #pragma once
 
 #include "grid/voxelgrid.h"
+#include "interrupter.h"
 
 #include <glm/vec3.hpp>
 
@@ -18,8 +19,9 @@ namespace voxsmith {
 class CellGrid
 {
 public:
-    /// @brief The cells of @p grid at @p scale voxels a cell, built on every core.
-    CellGrid(const VoxelGrid &grid, int scale);
+    /// @brief The cells of @p grid at @p scale voxels a cell, built on every core; reports to
+    /// @p interrupter and stops early (cells left out) when it says so.
+    CellGrid(const VoxelGrid &grid, int scale, Interrupter *interrupter = nullptr);
     int scale() const { return 1 << m_shift; }
     const VoxelGrid &cells() const { return m_cells; }
     /// @brief The cells again after voxels in [@p lo, @p hi] changed. Returns the box of cells
@@ -32,7 +34,7 @@ public:
 private:
     /// The block of cells whose first cell is @p origin, from the grid's voxels (null: no cell on).
     std::unique_ptr<VoxelBlock> buildBlock(const VoxelGrid &grid, const glm::ivec3 &origin) const;
-    void rebuild(const VoxelGrid &grid);
+    void rebuild(const VoxelGrid &grid, Interrupter *interrupter = nullptr);
 
     int m_shift = 1;
     VoxelGrid m_cells;

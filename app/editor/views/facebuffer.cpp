@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <tuple>
 #include <unordered_set>
 
@@ -211,7 +212,7 @@ std::size_t FaceBuffer::faceCount() const
     return n;
 }
 
-void FaceBuffer::rebuild(const VoxelGrid &grid)
+void FaceBuffer::rebuild(const VoxelGrid &grid, Interrupter *interrupter)
 {
     clear();
     m_hasColour = grid.hasColour();
@@ -228,7 +229,14 @@ void FaceBuffer::rebuild(const VoxelGrid &grid)
     const auto &blocks = grid.blocks();
     constexpr std::size_t ChunkBlocks = 256;
     std::vector<Chunk> chunks((blocks.size() + ChunkBlocks - 1) / ChunkBlocks);
+    std::atomic<std::size_t> done{0};
+    std::atomic<bool> stop{false};
     tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t c) {
+        if (stop.load(std::memory_order_relaxed) ||
+            (interrupter && interrupter->wasInterrupted(int(100 * done++ / std::max<std::size_t>(1, chunks.size()))))) {
+            stop = true;
+            return;
+        }
         Chunk &chunk = chunks[c];
         const std::size_t end = std::min(blocks.size(), (c + 1) * ChunkBlocks);
         chunk.counts.reserve(end - c * ChunkBlocks);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "grid/voxelgrid.h"
+#include "interrupter.h"
 
 #include <glm/vec3.hpp>
 
@@ -118,8 +119,9 @@ public:
     /// @brief The neighbour across each face, in the order of Face::rgba's face index.
     static constexpr glm::ivec3 FaceSteps[6] = {{0, 0, -1}, {0, 0, 1}, {0, -1, 0}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}};
 
-    /// @brief Builds every block's faces, in the grid's block order, with no holes.
-    void rebuild(const VoxelGrid &grid);
+    /// @brief Builds every block's faces, in the grid's block order, with no holes; reports to
+    /// @p interrupter and stops early (faces left out) when it says so.
+    void rebuild(const VoxelGrid &grid, Interrupter *interrupter = nullptr);
     /// @brief Rebuilds the blocks whose faces can change when voxels in [@p lo, @p hi] change:
     /// those blocks and their neighbours. The result has the same faces as rebuild() would give.
     void update(const VoxelGrid &grid, const glm::ivec3 &lo, const glm::ivec3 &hi);

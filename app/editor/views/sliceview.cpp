@@ -656,7 +656,7 @@ void SliceView::keyPressEvent(QKeyEvent *e)
 {
     // The arrow keys move the selection in the slice's plane: one voxel, or 8 with Shift.
     const bool arrow = e->key() == Qt::Key_Left || e->key() == Qt::Key_Right || e->key() == Qt::Key_Up || e->key() == Qt::Key_Down;
-    if (arrow && !m_document->selectedCells().empty()) {
+    if (arrow && !m_document->selectedCells().empty() && !m_document->isLocked()) {
         int u, v;
         planeAxes(m_axis, m_document->upAxis(), u, v);
         const int step = (e->modifiers() & Qt::ShiftModifier) ? 8 : 1;

@@ -787,8 +787,11 @@ glm::mat4 VolumeView::viewProjection() const
     return proj * view;
 }
 
-std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid, std::size_t movingBudget, std::uint64_t restBudget)
+std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid, std::size_t movingBudget, std::uint64_t restBudget,
+                                                          Interrupter *interrupter)
 {
+    NullInterrupter none;
+    Interrupter &whole = interrupter ? *interrupter : none;
     auto out = std::make_shared<Prepared>();
     out->voxels = grid.voxelCount();
     out->blocks = grid.blockCount();
@@ -798,14 +801,21 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
     // drawn as their faces scaled up, as full detail is.
     if (const int scale = CellGrid::scaleFor(grid, restBudget); scale > 1) {
         out->scale = scale;
-        out->cells = std::make_unique<CellGrid>(grid, scale);
-        out->faces.rebuild(out->cells->cells());
-        out->levels = coarseLevels(out->faces, movingBudget, scale);
+        PhaseInterrupter cells(whole, 0, 40), faces(whole, 40, 90);
+        out->cells = std::make_unique<CellGrid>(grid, scale, &cells);
+        if (!whole.wasInterrupted(40))
+            out->faces.rebuild(out->cells->cells(), &faces);
+        PhaseInterrupter levels(whole, 90, 100);
+        if (!whole.wasInterrupted(90))
+            out->levels = coarseLevels(out->faces, movingBudget, scale, &levels);
         return out;
     }
     // Full detail: every voxel face whose neighbour is empty (the others cannot be seen).
-    out->faces.rebuild(grid);
-    out->levels = coarseLevels(out->faces, movingBudget);
+    PhaseInterrupter faces(whole, 0, 85);
+    out->faces.rebuild(grid, &faces);
+    PhaseInterrupter levels(whole, 85, 100);
+    if (!whole.wasInterrupted(85))
+        out->levels = coarseLevels(out->faces, movingBudget, 1, &levels);
     return out;
 }
 
@@ -834,7 +844,7 @@ void VolumeView::rebuildCoarseLevels()
     m_levels = coarseLevels(m_faces, m_movingBudget, m_faceScale);
 }
 
-std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces, std::size_t movingBudget, int baseScale)
+std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces, std::size_t movingBudget, int baseScale, Interrupter *interrupter)
 {
     // Coarser levels for a moving camera: cells of 2^k voxels (of the faces' cells, baseScale
     // voxels wide), coloured by a voxel with a face. Each level's cells come from the level
@@ -845,8 +855,17 @@ std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces,
         return levels;
     CellSet cells;
     cells.reserve(faces.faceCount() / 64 + 16);
-    faces.forEachFace([&](const FaceBuffer::VoxelFace &f) { cells.insert(f.voxel / 2, f.colour); });
-    for (int scale = 2; scale <= 64; scale *= 2) {
+    std::size_t seen = 0;
+    bool stop = false;
+    faces.forEachFace([&](const FaceBuffer::VoxelFace &f) {
+        if ((++seen & 0xffff) == 0 && interrupter)
+            stop = stop || interrupter->wasInterrupted(int(50 * seen / std::max<std::size_t>(1, faces.faceCount())));
+        if (!stop)
+            cells.insert(f.voxel / 2, f.colour);
+    });
+    for (int scale = 2; scale <= 64 && !stop; scale *= 2) {
+        if (interrupter && interrupter->wasInterrupted(50 + scale / 2))
+            break;
         if (scale > 2) {
             CellSet parents;
             parents.reserve(cells.blocks().size() / 4 + 16);

@@ -173,8 +173,10 @@ public:
     /// @brief Builds the view data of @p grid on any thread: the background task that makes
     /// a grid builds it too, so the window does not stall when a big grid arrives.
     /// Grids with more than @p restBudget voxels that can show a face are shown as cells of
-    /// 2^k voxels, as few as bring them within it.
-    static std::shared_ptr<Prepared> prepare(const VoxelGrid &grid, std::size_t movingBudget, std::uint64_t restBudget = RestBudget);
+    /// 2^k voxels, as few as bring them within it. Reports to @p interrupter, and stops early
+    /// when it says so (then the result is not to be used).
+    static std::shared_ptr<Prepared> prepare(const VoxelGrid &grid, std::size_t movingBudget, std::uint64_t restBudget = RestBudget,
+                                             Interrupter *interrupter = nullptr);
     static constexpr std::uint64_t RestBudget = 8'000'000;
     /// @brief Faces drawn while the camera moves on this view's renderer.
     std::size_t movingBudget() const { return m_movingBudget; }
@@ -191,7 +193,8 @@ private:
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
     void rebuildLevels();
     void rebuildCoarseLevels();
-    static std::vector<Level> coarseLevels(const FaceBuffer &faces, std::size_t movingBudget, int baseScale = 1);
+    /// Stops early (fewer levels) when @p interrupter says so.
+    static std::vector<Level> coarseLevels(const FaceBuffer &faces, std::size_t movingBudget, int baseScale = 1, Interrupter *interrupter = nullptr);
     std::shared_ptr<Prepared> m_adopted;
     void setupInstanceVao(QOpenGLVertexArrayObject &vao, QOpenGLBuffer &buffer);
     void uploadFaces();
