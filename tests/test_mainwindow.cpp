@@ -5,6 +5,7 @@
 
 #include "document/editorstate.h"
 #include "document/editops.h"
+#include "views/cellgrid.h"
 #include "views/facebuffer.h"
 #include "docks/inspectordock.h"
 #include "docks/palettedock.h"
@@ -126,6 +127,7 @@ private Q_SLOTS:
     void movingViewDrawsWithinItsBudget();
     void editsRedrawOnlyTheirRegion();
     void distantVoxelsShadeWithoutMoire();
+    void bigGridsShowCoarseFirst();
     void meshOutlineFollowsTheSlice();
     void deleteVoxelIsUndoable();
     void selectionThroughMenusKeysAndMouse();
@@ -871,6 +873,44 @@ void TestMainWindow::distantVoxelsShadeWithoutMoire()
     QVERIFY2(model > 500, qPrintable(figures));
     QVERIFY2(differ < 6.0, qPrintable(figures));
     QVERIFY2(fine2048 < 6.0 && fine512 < 6.0, qPrintable(figures));
+}
+
+// A big grid arrives with its cells and coarse levels only: the first frame shows the coarse
+// level at once, the faces come from a thread of the view's, and edits made meanwhile show in
+// them as a rebuild would have them.
+void TestMainWindow::bigGridsShowCoarseFirst()
+{
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    VolumeView *view = w.volumeView();
+    NullInterrupter none;
+    VoxelizeOptions o;
+    o.resolution = 256;
+    o.backend = Backend::Cpu;
+    Result<VoxelGrid> made = Voxelizer::run(meshgen::torus(1.0, 0.4, 96, 48), o, none);
+    QVERIFY(made);
+    const VoxelGrid &grid = made.value();
+    // A rest budget a third of what shows: cells of 2 voxels, as a 2048 grid gets them.
+    const std::uint64_t budget = FaceBuffer::exposedEstimate(grid) / 3;
+    const auto data = VolumeView::prepare(grid, view->movingBudget(), budget, nullptr, true);
+    QVERIFY(data->big() && data->facesPending && data->faces.faceCount() == 0 && !data->levels.empty());
+    const std::size_t coarsest = data->levels.back().instances.size(), finest = data->levels.front().instances.size();
+    view->adopt(data); // the view takes what it holds
+    w.document()->setGrid(VoxelGrid(grid), QStringLiteral("torus"));
+    QVERIFY(view->grabFramebuffer().width() > 0);
+    QVERIFY2(view->drawnFaceCount() >= coarsest && view->drawnFaceCount() <= finest, qPrintable(QString::number(view->drawnFaceCount()))); // a coarse level
+    // An edit while the faces may still be built.
+    glm::ivec3 on(0);
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { on = p; });
+    QVERIFY(w.document()->editBox(EditorState::Mode::Erase, on - 6, on + 6, Rgba8{}) > 20);
+    QTRY_VERIFY_WITH_TIMEOUT(view->faceCount() > 0, Timeout);
+    const CellGrid cells(w.document()->grid(), 2);
+    FaceBuffer expected;
+    expected.rebuild(cells.cells());
+    QVERIFY(view->faceBuffer().sortedFaces() == expected.sortedFaces());
+    QTRY_VERIFY_WITH_TIMEOUT(view->grabFramebuffer().width() > 0 && view->drawnFaceCount() == view->faceCount(), Timeout);
 }
 
 void TestMainWindow::meshOutlineFollowsTheSlice()

@@ -296,7 +296,7 @@ void DocumentActions::openVdb(const QString &abs, bool recovered)
                 else
                     out->error = read.error();
                 if (out->grid)
-                    out->view = VolumeView::prepare(*out->grid, budget);
+                    out->view = VolumeView::prepare(*out->grid, budget, VolumeView::RestBudget, nullptr, true);
                 // A document's source mesh comes back too, for Voxelize Again and the wireframe.
                 const QString meshPath = out->grid && document ? out->grid->metadata().value(QStringLiteral("source_path")) : QString();
                 if (!meshPath.isEmpty() && QFileInfo(meshPath).isFile()) {
@@ -551,7 +551,7 @@ void DocumentActions::voxelize(std::optional<VoxelizeOptions> chosen)
                 out->grid.emplace(Voxelizer::run(*mesh, options, voxelizing, &out->stats, &out->notes));
                 out->seconds = double(t.nsecsElapsed()) * 1e-9;
                 if (*out->grid && !i.wasInterrupted())
-                    out->view = VolumeView::prepare(out->grid->value(), budget, VolumeView::RestBudget, &viewData);
+                    out->view = VolumeView::prepare(out->grid->value(), budget, VolumeView::RestBudget, &viewData, true);
                 if (i.wasInterrupted())
                     out->grid.emplace(makeError(Error::Kind::Cancelled, QStringLiteral("cancelled")));
             },

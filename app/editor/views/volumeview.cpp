@@ -399,6 +399,10 @@ VolumeView::VolumeView(Document *document, ToolBox *tools, QWidget *parent)
 
 VolumeView::~VolumeView()
 {
+    if (m_facesThread.joinable()) {
+        m_facesCancel->cancel();
+        m_facesThread.join();
+    }
     if (isValid()) {
         makeCurrent();
         cleanupGL();
@@ -591,6 +595,11 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
         }
         return;
     case Document::Change::Voxels:
+        if (m_facesThread.joinable()) {
+            m_pendingEdits.emplace_back(lo, hi); // the faces are being built from the cells
+            requestFrame();
+            return;
+        }
         if (!m_levelsDirty && (m_faceScale == 1 || m_cells)) {
             // A big grid's cells first, then the faces of the cells that changed.
             if (!m_cells)
@@ -734,6 +743,7 @@ void VolumeView::syncGeometry()
 {
     if (m_levelsDirty)
         rebuildLevels();
+    finishFaces();
     if (m_glReady && isValid()) {
         makeCurrent();
         uploadFaces();
@@ -788,7 +798,7 @@ glm::mat4 VolumeView::viewProjection() const
 }
 
 std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid, std::size_t movingBudget, std::uint64_t restBudget,
-                                                          Interrupter *interrupter)
+                                                          Interrupter *interrupter, bool deferFaces)
 {
     NullInterrupter none;
     Interrupter &whole = interrupter ? *interrupter : none;
@@ -803,6 +813,14 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
         out->scale = scale;
         PhaseInterrupter cells(whole, 0, 40), faces(whole, 40, 90);
         out->cells = std::make_unique<CellGrid>(grid, scale, &cells);
+        if (deferFaces) {
+            // A picture at once from the coarse levels; the view builds the faces after.
+            PhaseInterrupter levels(whole, 40, 100);
+            if (!whole.wasInterrupted(40))
+                out->levels = coarseLevels(out->cells->cells(), movingBudget, scale, &levels);
+            out->facesPending = true;
+            return out;
+        }
         if (!whole.wasInterrupted(40))
             out->faces.rebuild(out->cells->cells(), &faces);
         PhaseInterrupter levels(whole, 90, 100);
@@ -819,8 +837,43 @@ std::shared_ptr<VolumeView::Prepared> VolumeView::prepare(const VoxelGrid &grid,
     return out;
 }
 
+void VolumeView::startFaces()
+{
+    // The cells stay as they are meanwhile: edits wait in m_pendingEdits (finishFaces()).
+    m_facesCancel = std::make_unique<FlagInterrupter>();
+    m_facesThread = std::thread([this, cells = m_cells.get(), cancel = m_facesCancel.get()] {
+        auto faces = std::make_unique<FaceBuffer>();
+        faces->rebuild(cells->cells(), cancel);
+        m_builtFaces = std::move(faces);
+        QMetaObject::invokeMethod(this, [this] { finishFaces(); }, Qt::QueuedConnection);
+    });
+}
+
+void VolumeView::finishFaces()
+{
+    if (!m_facesThread.joinable())
+        return;
+    m_facesThread.join();
+    const bool cancelled = m_facesCancel->wasInterrupted(-1);
+    std::unique_ptr<FaceBuffer> built = std::move(m_builtFaces);
+    if (cancelled || !built)
+        return; // a new grid came (rebuildLevels())
+    m_faces = std::move(*built);
+    for (const auto &[lo, hi] : std::exchange(m_pendingEdits, {}))
+        if (const auto changed = m_cells->update(m_document->grid(), lo, hi))
+            m_faces.update(m_cells->cells(), changed->first, changed->second);
+    m_layer.valid = false;
+    m_uploadedLevel = -1;
+    requestFrame();
+}
+
 void VolumeView::rebuildLevels()
 {
+    if (m_facesThread.joinable()) {
+        m_facesCancel->cancel();
+        finishFaces();
+    }
+    m_pendingEdits.clear();
     m_levelsDirty = false;
     m_coarseStale = false;
     m_uploadedLevel = -1;
@@ -835,6 +888,8 @@ void VolumeView::rebuildLevels()
     m_layer.valid = false;
     m_damage.clear();
     m_blockBounds.reset();
+    if (data->facesPending && m_cells)
+        startFaces();
 }
 
 void VolumeView::rebuildCoarseLevels()
@@ -844,26 +899,15 @@ void VolumeView::rebuildCoarseLevels()
     m_levels = coarseLevels(m_faces, m_movingBudget, m_faceScale);
 }
 
-std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces, std::size_t movingBudget, int baseScale, Interrupter *interrupter)
+namespace {
+/// Coarser levels for a moving camera from @p cells, the cells of 2 base cells that hold one
+/// with a face: cells of 2^k voxels (baseScale voxels a base cell), coloured by a voxel with a
+/// face. Each level's cells come from the level below (a cell holds what its eight children
+/// held), and only levels that can fit the budget get faces: the finer ones are never drawn.
+std::vector<VolumeView::Level> levelsFrom(CellSet &cells, std::size_t movingBudget, int baseScale, Interrupter *interrupter)
 {
-    // Coarser levels for a moving camera: cells of 2^k voxels (of the faces' cells, baseScale
-    // voxels wide), coloured by a voxel with a face. Each level's cells come from the level
-    // below (a cell holds what its eight children held), and only levels that can fit the
-    // budget get faces: the finer ones are never drawn.
-    std::vector<Level> levels;
-    if (faces.faceCount() <= movingBudget)
-        return levels;
-    CellSet cells;
-    cells.reserve(faces.faceCount() / 64 + 16);
-    std::size_t seen = 0;
-    bool stop = false;
-    faces.forEachFace([&](const FaceBuffer::VoxelFace &f) {
-        if ((++seen & 0xffff) == 0 && interrupter)
-            stop = stop || interrupter->wasInterrupted(int(50 * seen / std::max<std::size_t>(1, faces.faceCount())));
-        if (!stop)
-            cells.insert(f.voxel / 2, f.colour);
-    });
-    for (int scale = 2; scale <= 64 && !stop; scale *= 2) {
+    std::vector<VolumeView::Level> levels;
+    for (int scale = 2; scale <= 64; scale *= 2) {
         if (interrupter && interrupter->wasInterrupted(50 + scale / 2))
             break;
         if (scale > 2) {
@@ -882,6 +926,43 @@ std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces,
             break;
     }
     return levels;
+}
+} // namespace
+
+std::vector<VolumeView::Level> VolumeView::coarseLevels(const FaceBuffer &faces, std::size_t movingBudget, int baseScale, Interrupter *interrupter)
+{
+    if (faces.faceCount() <= movingBudget)
+        return {};
+    CellSet cells;
+    cells.reserve(faces.faceCount() / 64 + 16);
+    std::size_t seen = 0;
+    bool stop = false;
+    faces.forEachFace([&](const FaceBuffer::VoxelFace &f) {
+        if ((++seen & 0xffff) == 0 && interrupter)
+            stop = stop || interrupter->wasInterrupted(int(50 * seen / std::max<std::size_t>(1, faces.faceCount())));
+        if (!stop)
+            cells.insert(f.voxel / 2, f.colour);
+    });
+    return stop ? std::vector<Level>{} : levelsFrom(cells, movingBudget, baseScale, interrupter);
+}
+
+std::vector<VolumeView::Level> VolumeView::coarseLevels(const VoxelGrid &grid, std::size_t movingBudget, int baseScale, Interrupter *interrupter)
+{
+    // The voxels (a big grid's cells) that show a face are those the faces would be of.
+    CellSet cells;
+    cells.reserve(grid.blockCount() * 2 + 16);
+    std::size_t seen = 0;
+    for (const auto &b : grid.blocks()) {
+        if ((++seen & 0x3ff) == 0 && interrupter && interrupter->wasInterrupted(int(50 * seen / grid.blockCount())))
+            return {};
+        const VoxelBlock::Mask exposed = FaceBuffer::exposedVoxels(grid, *b);
+        for (int w = 0; w < VoxelBlock::Size / 64; ++w)
+            for (std::uint64_t bits = exposed[std::size_t(w)]; bits; bits &= bits - 1) {
+                const int off = w * 64 + std::countr_zero(bits);
+                cells.insert((b->origin() + VoxelBlock::localOf(off)) / 2, FaceBuffer::colourOf(grid, *b->find(off)));
+            }
+    }
+    return levelsFrom(cells, movingBudget, baseScale, interrupter);
 }
 
 void VolumeView::rebuildMeshLines()
@@ -1211,8 +1292,10 @@ std::vector<std::pair<std::size_t, std::size_t>> VolumeView::rangesIn(int side, 
 
 int VolumeView::drawnLevel()
 {
-    // Full detail (a big grid's cells), or a coarse level while moving.
-    if (!m_interacting || m_faces.faceCount() <= m_movingBudget)
+    // Full detail (a big grid's cells), or a coarse level while moving and while the faces
+    // are being built.
+    const bool building = m_facesThread.joinable();
+    if (!building && (!m_interacting || m_faces.faceCount() <= m_movingBudget))
         return -1;
     if (m_coarseStale)
         rebuildCoarseLevels();

@@ -21,6 +21,7 @@
 #include <optional>
 #include <unordered_map>
 #include <memory>
+#include <thread>
 #include <unordered_set>
 
 namespace voxsmith {
@@ -166,6 +167,7 @@ public:
         std::vector<Level> levels; // coarse levels for a moving camera
         int scale = 1;             // voxels a cell of faces is wide
         std::unique_ptr<CellGrid> cells; // a big grid's cells, which edits update
+        bool facesPending = false; // a big grid's faces are left to the view to build (it shows the coarse levels meanwhile)
         bool big() const { return scale > 1; } // shown as cells only
         std::uint64_t voxels = 0;  // the grid it was made for (count and blocks)
         std::size_t blocks = 0;
@@ -175,8 +177,10 @@ public:
     /// Grids with more than @p restBudget voxels that can show a face are shown as cells of
     /// 2^k voxels, as few as bring them within it. Reports to @p interrupter, and stops early
     /// when it says so (then the result is not to be used).
+    /// With @p deferFaces, a big grid's faces are not built: the view shows its coarse levels
+    /// (made from the cells) at once and builds the faces on a thread of its own.
     static std::shared_ptr<Prepared> prepare(const VoxelGrid &grid, std::size_t movingBudget, std::uint64_t restBudget = RestBudget,
-                                             Interrupter *interrupter = nullptr);
+                                             Interrupter *interrupter = nullptr, bool deferFaces = false);
     static constexpr std::uint64_t RestBudget = 8'000'000;
     /// @brief Faces drawn while the camera moves on this view's renderer.
     std::size_t movingBudget() const { return m_movingBudget; }
@@ -195,6 +199,12 @@ private:
     void rebuildCoarseLevels();
     /// Stops early (fewer levels) when @p interrupter says so.
     static std::vector<Level> coarseLevels(const FaceBuffer &faces, std::size_t movingBudget, int baseScale = 1, Interrupter *interrupter = nullptr);
+    /// The same from a big grid's cells (the cells that show a face), before any faces exist.
+    static std::vector<Level> coarseLevels(const VoxelGrid &cells, std::size_t movingBudget, int baseScale, Interrupter *interrupter);
+    /// Builds the faces of m_cells on a thread (Prepared::facesPending); edits meanwhile wait
+    /// in m_pendingEdits. finishFaces() waits for it and takes the faces in.
+    void startFaces();
+    void finishFaces();
     std::shared_ptr<Prepared> m_adopted;
     void setupInstanceVao(QOpenGLVertexArrayObject &vao, QOpenGLBuffer &buffer);
     void uploadFaces();
@@ -250,6 +260,10 @@ private:
     std::vector<Level> m_levels; // coarse levels for a moving camera
     int m_faceScale = 1;         // voxels a cell of m_faces is wide (more than one: the grid is shown as cells only)
     std::unique_ptr<CellGrid> m_cells; // those cells
+    std::thread m_facesThread;         // building m_cells' faces (startFaces())
+    std::unique_ptr<FaceBuffer> m_builtFaces;
+    std::unique_ptr<FlagInterrupter> m_facesCancel;
+    std::vector<std::pair<glm::ivec3, glm::ivec3>> m_pendingEdits; // voxel boxes changed while the faces were built
     int m_uploadedLevel = -1;
     bool m_levelsDirty = true;
     bool m_coarseStale = false;
