@@ -1198,8 +1198,17 @@ void TestMainWindow::pencilStrokeInASliceView()
     // Press at (10, 20), move fast to (60, 20) in two events, then up to (60, 50): the stroke
     // is interpolated between events.
     const glm::ivec3 a = sliceCell(z, 10, 20), b = sliceCell(z, 60, 20), c = sliceCell(z, 60, 50);
+    VolumeView *view = w.volumeView();
+    QTRY_VERIFY(view->grabFramebuffer().width() > 0 && view->drawnFaceCount() == view->faceCount());
+    int frames = 0;
+    connect(view, &VolumeView::frameSwapped, &w, [&] { ++frames; });
     QTest::mousePress(z, Qt::LeftButton, {}, z->centreOf(a).toPoint());
     QTest::mouseMove(z, z->centreOf(sliceCell(z, 35, 20)).toPoint());
+    // The 3D view follows the stroke as it goes (it does not wait for the release), drawing
+    // only the region the stroke changed.
+    QTRY_VERIFY(frames > 0);
+    QCOMPARE(view->lastVoxelPass(), VolumeView::VoxelPass::Region);
+    QVERIFY(doc->inStroke());
     QTest::mouseMove(z, z->centreOf(b).toPoint());
     QTest::mouseMove(z, z->centreOf(c).toPoint());
     QTest::mouseRelease(z, Qt::LeftButton, {}, z->centreOf(c).toPoint());

@@ -353,6 +353,7 @@ void measureEdits(MainWindow *w)
     const int startIndex = doc->undoStack()->index();
     const VoxelGrid &grid = doc->grid();
     const glm::ivec3 dims = grid.spec().dims;
+    w->volumeView()->syncGeometry(); // a big grid's faces may still be on their way
     std::printf("grid %d x %d x %d, %llu voxels, %zu faces\n", dims.x, dims.y, dims.z, static_cast<unsigned long long>(grid.voxelCount()),
                 w->volumeView()->faceCount());
     measureOneVoxelEdit(w);
