@@ -120,13 +120,7 @@ MainWindow::MainWindow(QWidget *parent)
     connect(m_document->undoStack(), &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
     connect(m_document, &Document::filePathChanged, this, &MainWindow::updateTitle);
 
-    connect(m_files, &DocumentActions::busyChanged, this, [this](bool busy) {
-        setFileActionsEnabled(!busy);
-        setEditActionsEnabled(!busy);
-        if (!busy)
-            m_taskProgress->hide();
-    });
-    connect(m_toolBox, &ToolBox::refused, this, [this](const QString &why) { statusBar()->showMessage(why, 4000); });
+    connect(m_files, &DocumentActions::busyChanged, this, [this](bool busy) { setFileActionsEnabled(!busy); });
     connect(m_files, &DocumentActions::fileUsed, this, &MainWindow::addRecent);
     connect(m_files, &DocumentActions::restoredFromRecovery, this, [this] {
         // The steps before the crash are gone with the instance that made them: say so.
@@ -506,6 +500,13 @@ void MainWindow::createTaskProgress()
     });
     statusBar()->addPermanentWidget(m_taskProgress);
     m_taskProgress->hide();
+    // While it runs the voxels can be looked at, not edited.
+    connect(m_files, &DocumentActions::busyChanged, this, [this](bool busy) {
+        setEditActionsEnabled(!busy);
+        if (!busy)
+            m_taskProgress->hide();
+    });
+    connect(m_toolBox, &ToolBox::refused, this, [this](const QString &why) { statusBar()->showMessage(why, 4000); });
 }
 
 void MainWindow::addRecent(const QString &path)

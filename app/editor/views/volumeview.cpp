@@ -569,6 +569,25 @@ void VolumeView::initializeGL()
 }
 
 
+void VolumeView::addDamage(const glm::ivec3 &lo, const glm::ivec3 &hi)
+{
+    // The region of the screen to draw again: the voxels whose faces can change (a big grid's
+    // whole cells), as boxes in index space.
+    const int s = m_faceScale;
+    auto down = [s](int v) { return float((v >= 0 ? v : v - s + 1) / s * s); };
+    const glm::vec3 dlo(down(lo.x - 1), down(lo.y - 1), down(lo.z - 1));
+    const glm::vec3 dhi(down(hi.x + 1) + float(s), down(hi.y + 1) + float(s), down(hi.z + 1) + float(s));
+    if (m_damage.size() >= 64) {
+        // A long stroke between two frames: one box around it all.
+        for (std::size_t i = 1; i < m_damage.size(); ++i) {
+            m_damage[0].first = glm::min(m_damage[0].first, m_damage[i].first);
+            m_damage[0].second = glm::max(m_damage[0].second, m_damage[i].second);
+        }
+        m_damage.resize(1);
+    }
+    m_damage.emplace_back(dlo, dhi);
+}
+
 void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi)
 {
     switch (what) {
@@ -606,21 +625,7 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
                 m_faces.update(m_document->grid(), lo, hi);
             else if (const auto changed = m_cells->update(m_document->grid(), lo, hi))
                 m_faces.update(m_cells->cells(), changed->first, changed->second);
-            // The region of the screen to draw again: the voxels whose faces can change (a
-            // big grid's whole cells), as boxes in index space.
-            const int s = m_faceScale;
-            auto down = [s](int v) { return float((v >= 0 ? v : v - s + 1) / s * s); };
-            const glm::vec3 dlo(down(lo.x - 1), down(lo.y - 1), down(lo.z - 1));
-            const glm::vec3 dhi(down(hi.x + 1) + float(s), down(hi.y + 1) + float(s), down(hi.z + 1) + float(s));
-            if (m_damage.size() >= 64) {
-                // A long stroke between two frames: one box around it all.
-                for (std::size_t i = 1; i < m_damage.size(); ++i) {
-                    m_damage[0].first = glm::min(m_damage[0].first, m_damage[i].first);
-                    m_damage[0].second = glm::max(m_damage[0].second, m_damage[i].second);
-                }
-                m_damage.resize(1);
-            }
-            m_damage.emplace_back(dlo, dhi);
+            addDamage(lo, hi);
             if (m_blockBounds) {
                 m_blockBounds->first = glm::min(m_blockBounds->first, VoxelBlock::originOf(lo));
                 m_blockBounds->second = glm::max(m_blockBounds->second, VoxelBlock::originOf(hi) + VoxelBlock::Dim);

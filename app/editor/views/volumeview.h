@@ -195,6 +195,8 @@ private:
     /// Schedules a frame (the GL window's update(); QWidget::update() paints no GL).
     void requestFrame();
     void documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
+    /// Records that the faces of voxels in [@p lo, @p hi] and around them may have changed on screen.
+    void addDamage(const glm::ivec3 &lo, const glm::ivec3 &hi);
     void rebuildLevels();
     void rebuildCoarseLevels();
     /// Stops early (fewer levels) when @p interrupter says so.
