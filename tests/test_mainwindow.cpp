@@ -737,12 +737,7 @@ void TestMainWindow::movingViewDrawsWithinItsBudget()
 void TestMainWindow::editsRedrawOnlyTheirRegion()
 {
     MainWindow w;
-    w.resize(1200, 800);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
-    w.files()->overrideResolution(128);
-    w.files()->openSample();
-    waitIdle(w);
+    openSampleWindow(w); // at 128
     waitForView(w);
     VolumeView *view = w.volumeView();
     Document *doc = w.document();
