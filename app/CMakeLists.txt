@@ -11,6 +11,7 @@ add_library(voxsmitheditor STATIC
     editor/document/commands.h editor/document/commands.cpp
     editor/document/document.h editor/document/document.cpp editor/document/documentstate.cpp editor/document/selection.cpp
     editor/editbenchmark.h editor/editbenchmark.cpp
+    editor/taskbenchmark.h editor/taskbenchmark.cpp
     editor/document/editops.h editor/document/editops.cpp
     editor/document/editorstate.h editor/document/editorstate.cpp
     editor/views/cellgrid.h editor/views/cellgrid.cpp

@@ -3,6 +3,7 @@
 #include "document/document.h"
 #include "documentactions.h"
 #include "editbenchmark.h"
+#include "taskbenchmark.h"
 #include "mainwindow.h"
 #include "views/sliceview.h"
 #include "views/volumeview.h"
@@ -85,6 +86,33 @@ double orbitFps(VolumeView *v, bool interacting)
     return frames > 1 ? (frames - 1) * 1000.0 / double(t.elapsed()) : 0.0;
 }
 
+/// Frames per second of the 3D view when only its lines change (the slice planes follow a
+/// cursor moved each frame, as when scrubbing a slice): the voxels' frame is kept.
+double lineFps(MainWindow *w)
+{
+    VolumeView *v = w->volumeView();
+    Document *doc = w->document();
+    const glm::ivec3 start = doc->cursor();
+    const int depth = std::max(1, doc->grid().spec().dims.z);
+    QElapsedTimer t;
+    int frames = 0;
+    QEventLoop loop;
+    const QMetaObject::Connection next = QObject::connect(v, &VolumeView::frameSwapped, &loop, [&] {
+        if (frames++ == 0)
+            t.start();
+        if (t.elapsed() >= 3000)
+            loop.quit();
+        else
+            doc->setCursor(glm::ivec3(start.x, start.y, (doc->cursor().z + 1) % depth));
+    });
+    doc->setCursor(glm::ivec3(start.x, start.y, (start.z + 1) % depth));
+    QTimer::singleShot(20000, &loop, &QEventLoop::quit);
+    loop.exec();
+    QObject::disconnect(next);
+    doc->setCursor(start);
+    return frames > 1 ? (frames - 1) * 1000.0 / double(t.elapsed()) : 0.0;
+}
+
 /// The line bench/measure-views.sh and bench/peers.sh read the first picture's time from.
 void printFirstPicture()
 {
@@ -92,11 +120,45 @@ void printFirstPicture()
 }
 
 /// Frames per second of the 3D view while it orbits, and of the slice view while scrubbing.
+/// The median of @p v (0 when empty).
+double median(std::vector<double> v)
+{
+    if (v.empty())
+        return 0.0;
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return v[v.size() / 2];
+}
+
+/// The GPU's own time of full-detail frames while orbiting (GL timer queries; each frame waits
+/// for its result, so the frame rate is measured apart, before).
+QString gpuFrameTimes(VolumeView *v)
+{
+    v->timeGpu(true);
+    const VolumeView::GpuTimes &g = v->gpuTimes();
+    if (!g.available) {
+        v->timeGpu(false);
+        return QStringLiteral("GPU time: the driver has no timer queries");
+    }
+    (void)orbitFps(v, false);
+    std::vector<double> total(g.voxels.size());
+    for (std::size_t i = 0; i < total.size(); ++i)
+        total[i] = g.voxels[i] + g.compose[i] + g.lines[i];
+    const QString line = QStringLiteral("GPU time per full-detail frame: median %1 ms (voxels %2 ms, shading %3 ms, lines %4 ms; %5 frames)")
+                             .arg(median(total), 0, 'f', 1)
+                             .arg(median(g.voxels), 0, 'f', 1)
+                             .arg(median(g.compose), 0, 'f', 1)
+                             .arg(median(g.lines), 0, 'f', 1)
+                             .arg(total.size());
+    v->timeGpu(false);
+    return line;
+}
+
 void measureFps(MainWindow *w)
 {
     VolumeView *v = w->volumeView();
     const double still = orbitFps(v, false);
     const double moving = orbitFps(v, true);
+    const double lines = lineFps(w);
     SliceView *s = w->slicePanel()->view();
     int frames = 0;
     QElapsedTimer t;
@@ -112,14 +174,17 @@ void measureFps(MainWindow *w)
     std::size_t rectangles = 0;
     for (int side = 0; side < FaceBuffer::Sides; ++side)
         rectangles += v->faceBuffer().rectangleCount(side);
-    std::printf("3D view %dx%d: %.1f fps full detail (%zu faces in %zu rectangles), %.1f fps while moving; slice view %dx%d scrubbing %.1f fps; %s\n",
-                v->width(), v->height(), still, v->faceCount(), rectangles, moving, s->width(), s->height(), slices, qPrintable(w->statusSummary()));
+    std::printf("3D view %dx%d: %.1f fps full detail (%zu faces in %zu rectangles), %.1f fps while moving, %.1f fps with the slice planes moving; "
+                "slice view %dx%d scrubbing %.1f fps; %s\n",
+                v->width(), v->height(), still, v->faceCount(), rectangles, moving, lines, s->width(), s->height(), slices, qPrintable(w->statusSummary()));
+    std::printf("%s\n", qPrintable(gpuFrameTimes(v)));
 }
 /// What a scripted run (a screenshot, a measurement) does once the window is idle.
 struct ScriptedRun
 {
     QString screenshot;
-    bool measureFps = false, measureFirstPicture = false, measureEdits = false;
+    bool measureFps = false, measureFirstPicture = false, measureEdits = false, measureCancel = false;
+    QString file; ///< the file opened (the sample when empty)
     int delayMs = 500;
     QSize viewSize; ///< the 3D view's size to reach first, if valid
 };
@@ -155,6 +220,8 @@ void scheduleScriptedRun(MainWindow &window, const ScriptedRun &run)
                 printFirstPicture();
             if (run.measureEdits)
                 measureEdits(&window);
+            if (run.measureCancel)
+                measureCancel(&window, run.file);
             if (!run.screenshot.isEmpty() && !saveScreenshot(window, run.screenshot)) {
                 QApplication::exit(1);
                 return;
@@ -176,6 +243,7 @@ struct AppOptions
     QCommandLineOption viewSize{QStringLiteral("view-size"), QStringLiteral("With --measure-fps: size the window so that the 3D view is WxH."), QStringLiteral("WxH")};
     QCommandLineOption firstPicture{QStringLiteral("measure-first-picture"), QStringLiteral("Print how long the first picture of the voxels took and quit.")};
     QCommandLineOption edits{QStringLiteral("measure-edits"), QStringLiteral("Print how fast the views follow edits and quit.")};
+    QCommandLineOption cancel{QStringLiteral("measure-cancel"), QStringLiteral("Print how fast Cancel stops opening and voxelizing the mesh, and quit.")};
     QCommandLineOption autosaveEvery{QStringLiteral("autosave-interval"),
                                      QStringLiteral("Write a recovery copy of unsaved changes every S seconds (0: never), for this run."), QStringLiteral("S")};
     // For the recovery test: paints N voxels once the model is voxelized, as a user would.
@@ -192,10 +260,10 @@ struct AppOptions
         parser.addPositionalArgument(QStringLiteral("file"), QStringLiteral("A mesh or a .vdb to open (default: the built-in sample)."));
         testEdits.setFlags(QCommandLineOption::HiddenFromHelp);
         settingsFrom.setFlags(QCommandLineOption::HiddenFromHelp);
-        parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, firstPicture, edits, autosaveEvery, testEdits, settingsFrom});
+        parser.addOptions({resolution, screenshot, shotDelay, size, fps, viewSize, firstPicture, edits, cancel, autosaveEvery, testEdits, settingsFrom});
     }
     /// Measurements and screenshots: runs that quit by themselves.
-    bool scripted() const { return parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(firstPicture) || parser.isSet(edits); }
+    bool scripted() const { return parser.isSet(screenshot) || parser.isSet(fps) || parser.isSet(firstPicture) || parser.isSet(edits) || parser.isSet(cancel); }
 };
 
 /// --help and --version answer like any command-line tool, before (and without) a display:
@@ -307,6 +375,8 @@ ScriptedRun scriptedRun(const AppOptions &o)
     run.measureFps = parser.isSet(o.fps);
     run.measureFirstPicture = parser.isSet(o.firstPicture) && !run.measureFps; // --measure-fps prints it too
     run.measureEdits = parser.isSet(o.edits);
+    run.measureCancel = parser.isSet(o.cancel);
+    run.file = parser.positionalArguments().value(0);
     run.delayMs = 500 + int(1000.0 * std::max(0.0, parser.value(o.shotDelay).toDouble()));
     const QStringList vwh = parser.value(o.viewSize).split(QLatin1Char('x'));
     run.viewSize = vwh.size() == 2 ? QSize(vwh[0].toInt(), vwh[1].toInt()) : QSize();

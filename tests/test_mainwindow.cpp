@@ -166,6 +166,7 @@ private Q_SLOTS:
     void cameraPresetsAndOrthographic();
     void measurementsLeaveTheSettingsAlone();
     void editBenchmarkTimesEventToFrame();
+    void cancelBenchmarkPressesInEachPhase();
 };
 
 namespace {
@@ -759,6 +760,9 @@ void TestMainWindow::editsRedrawOnlyTheirRegion()
     const QImage region = view->grabFramebuffer();
     QCOMPARE(view->lastVoxelPass(), VolumeView::VoxelPass::Region);
     QVERIFY2(view->sentFaceCount() * 10 < view->faceCount(), qPrintable(QStringLiteral("%1 of %2").arg(view->sentFaceCount()).arg(view->faceCount())));
+    // A frame after it with nothing new shows the kept frame (voxels neither drawn nor shaded).
+    QCOMPARE(view->grabFramebuffer(), region);
+    QCOMPARE(view->lastVoxelPass(), VolumeView::VoxelPass::None);
     // The same frame drawn whole.
     view->rebuildGeometry();
     const QImage whole = view->grabFramebuffer();
@@ -2420,6 +2424,29 @@ void TestMainWindow::cancelInTheLastStageKeepsTheOldGrid()
         QVERIFY(!w.document()->isLocked());
         QVERIFY(selectAll->isEnabled());
     }
+    // Cancel pressed as the work ends (its result waits for the window): the old voxels stay
+    // too, and a mesh loaded then is not taken, nor voxelized.
+    w.files()->voxelize();
+    QElapsedTimer t;
+    t.start();
+    while (!w.files()->taskEnded() && t.elapsed() < Timeout)
+        QThread::msleep(5); // no events: the result cannot be taken meanwhile
+    QVERIFY(w.files()->taskEnded());
+    cancel->click();
+    waitIdle(w);
+    QCOMPARE(w.document()->grid().voxelCount(), before);
+    QVERIFY2(w.statusBar()->currentMessage().contains(QLatin1String("cancelled")), qPrintable(w.statusBar()->currentMessage()));
+    const QString source = w.document()->sourcePath();
+    w.files()->openFile(test::assimpModel(QStringLiteral("OBJ/box.obj")));
+    QVERIFY(w.isBusy());
+    t.start();
+    while (!w.files()->taskEnded() && t.elapsed() < Timeout)
+        QThread::msleep(5);
+    cancel->click();
+    waitIdle(w);
+    QVERIFY(!w.isBusy());
+    QCOMPARE(w.document()->sourcePath(), source);
+    QCOMPARE(w.document()->grid().voxelCount(), before);
 }
 
 void TestMainWindow::hoveringMovesNothing()
@@ -2524,6 +2551,27 @@ void TestMainWindow::editBenchmarkTimesEventToFrame()
         QVERIFY2(out.contains(QRegularExpression(QStringLiteral("%1[^;\\n]*[,:] \\d+ ms to the next frame").arg(QLatin1String(what)))),
                  qPrintable(QStringLiteral("%1 in %2").arg(QLatin1String(what), out)));
     QVERIFY2(!out.contains(QStringLiteral("no frame")), qPrintable(out));
+}
+
+// `voxsmith --measure-cancel` on a small mesh: its lines, and the voxels kept after every Cancel.
+void TestMainWindow::cancelBenchmarkPressesInEachPhase()
+{
+    QTemporaryDir home;
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert(QStringLiteral("XDG_CONFIG_HOME"), home.filePath(QStringLiteral("config")));
+    env.insert(QStringLiteral("XDG_DATA_HOME"), home.filePath(QStringLiteral("data")));
+    QProcess app;
+    app.setProcessEnvironment(env);
+    app.start(QStringLiteral(VOXSMITH_APP), {QStringLiteral("--measure-cancel"), QStringLiteral("--size"), QStringLiteral("900x600"),
+                                              QStringLiteral("--resolution"), QStringLiteral("200"), test::assimpModel(QStringLiteral("OBJ/spider.obj"))});
+    QVERIFY(app.waitForFinished(180000));
+    const QString out = QString::fromUtf8(app.readAllStandardOutput());
+    QVERIFY2(app.exitCode() == 0, app.readAllStandardError().constData());
+    QVERIFY2(out.contains(QRegularExpression(QStringLiteral("mesh loaded at \\d+ ms, voxelized at \\d+ ms, views' data at \\d+ ms"))), qPrintable(out));
+    for (const char *phase : {"loading the mesh", "voxelizing", "building the views' data"})
+        QVERIFY2(out.contains(QRegularExpression(QStringLiteral("Cancel while %1: (median \\d+ ms|not caught)").arg(QLatin1String(phase)))),
+                 qPrintable(out));
+    QVERIFY2(out.contains(QStringLiteral("the voxels after every Cancel: those from before")), qPrintable(out));
 }
 
 int main(int argc, char **argv)

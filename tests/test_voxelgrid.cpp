@@ -5,6 +5,7 @@
 #include "grid/gridspec.h"
 #include "processmemory.h"
 #include "grid/voxelgrid.h"
+#include "interrupter.h"
 
 #include <QFile>
 #include <QTest>
@@ -32,6 +33,7 @@ private Q_SLOTS:
     void accessorMatchesGrid();
     void blockOrderFollowsOpenVdb();
     void insertBlockReplaces();
+    void adoptBlocksEqualsInsertingEach();
     void copyIsDeep();
     void tilesSplitOnEdit();
     void sharedVoxelsBehaveAsVoxels();
@@ -291,6 +293,52 @@ void TestVoxelGrid::insertBlockReplaces()
     g.insertBlock(std::make_unique<VoxelBlock>(glm::ivec3(8, 0, 0))); // empty replaces and removes
     QCOMPARE(g.voxelCount(), 0u);
     QCOMPARE(g.blockCount(), 0u);
+}
+
+// A voxelizer's blocks, in the order its threads made them: adopted at once, they make the
+// grid that inserting each and sorting makes (order, index, count); a cancel leaves it empty.
+void TestVoxelGrid::adoptBlocksEqualsInsertingEach()
+{
+    auto made = [&] {
+        std::mt19937 r(11);
+        std::vector<std::unique_ptr<VoxelBlock>> blocks;
+        for (int x = -4; x < 6; ++x)
+            for (int y = 0; y < 5; ++y)
+                for (int z = -3; z < 4; ++z) {
+                    auto b = std::make_unique<VoxelBlock>(glm::ivec3(8 * x, 8 * y, 8 * z));
+                    for (int k = int(r() % 6); k > 0; --k) { // some blocks empty
+                        VoxelAttributes a;
+                        a.samples = r();
+                        b->set(int(r() % 512), a);
+                    }
+                    blocks.push_back(std::move(b));
+                }
+        std::shuffle(blocks.begin(), blocks.end(), std::mt19937(3));
+        return blocks;
+    };
+    VoxelGrid inserted, adopted;
+    for (auto &b : made())
+        inserted.insertBlock(std::move(b));
+    inserted.sortBlocks();
+    QVERIFY(adopted.adoptBlocks(made()));
+    QCOMPARE(adopted.voxelCount(), inserted.voxelCount());
+    QCOMPARE(adopted.blockCount(), inserted.blockCount());
+    QVERIFY(inserted.voxelCount() > 100 && inserted.blockCount() < 350);
+    for (std::size_t i = 0; i < inserted.blocks().size(); ++i) {
+        const VoxelBlock &a = *adopted.blocks()[i], &b = *inserted.blocks()[i];
+        QCOMPARE(a.origin(), b.origin());
+        QCOMPARE(adopted.findBlock(a.origin()), &a); // indexed
+        std::vector<std::pair<int, std::uint32_t>> va, vb;
+        a.forEachOn([&](int off, const VoxelAttributes &v) { va.emplace_back(off, v.samples); });
+        b.forEachOn([&](int off, const VoxelAttributes &v) { vb.emplace_back(off, v.samples); });
+        QCOMPARE(va, vb);
+    }
+    FlagInterrupter stop;
+    stop.cancel();
+    VoxelGrid cancelled;
+    QVERIFY(!cancelled.adoptBlocks(made(), &stop));
+    QCOMPARE(cancelled.voxelCount(), 0u);
+    QCOMPARE(cancelled.blockCount(), 0u);
 }
 
 void TestVoxelGrid::copyIsDeep()

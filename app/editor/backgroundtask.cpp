@@ -27,6 +27,7 @@ void BackgroundTask::start()
         } catch (const std::bad_alloc &) {
             m_outOfMemory = true; // an exception out of the thread would end the process
         }
+        m_ended = true;
     });
     connect(m_thread, &QThread::finished, this, &BackgroundTask::finished, Qt::QueuedConnection);
     m_thread->start();

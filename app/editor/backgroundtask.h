@@ -5,9 +5,12 @@
 
 #include <QObject>
 #include <QString>
+#include <QThreadPool>
 
 #include <atomic>
 #include <functional>
+#include <memory>
+#include <type_traits>
 
 class QThread;
 
@@ -15,6 +18,15 @@ namespace voxsmith {
 
 /// @brief One piece of work on a thread of its own. The work gets an Interrupter that
 /// reports progress to percent() and answers cancel(); finished() comes on the GUI thread.
+/// @brief Frees @p object on a pool thread, so that work that was cancelled ends without
+/// waiting for a big grid's memory to be given back (a second at 4096).
+template<class T>
+void freeElsewhere(T &&object)
+{
+    auto held = std::make_shared<std::decay_t<T>>(std::forward<T>(object));
+    QThreadPool::globalInstance()->start([held]() mutable { held.reset(); });
+}
+
 class BackgroundTask : public QObject
 {
     Q_OBJECT
@@ -27,6 +39,8 @@ public:
     void cancel() { m_interrupter.cancelled = true; }
     bool isCancelled() const { return m_interrupter.cancelled; }
     int percent() const { return m_interrupter.percent; }
+    /// @brief The work has returned (its finished() may still wait in the event queue).
+    bool hasEnded() const { return m_ended; }
     const QString &label() const { return m_label; }
     /// @brief The work ran out of memory (std::bad_alloc): it stopped, and its result is not
     /// to be used. The window says so and keeps the document as it was.
@@ -37,6 +51,7 @@ Q_SIGNALS:
 
 private:
     std::atomic<bool> m_outOfMemory{false};
+    std::atomic<bool> m_ended{false};
     struct TaskInterrupter final : Interrupter
     {
         std::atomic<int> percent{0};

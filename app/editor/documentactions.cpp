@@ -61,6 +61,12 @@ DocumentActions::~DocumentActions()
     delete m_task; // waits for (and cancels) work in flight
 }
 
+QString DocumentActions::taskLabel() const { return m_task ? m_task->label() : QString(); }
+
+int DocumentActions::taskPercent() const { return m_task ? m_task->percent() : -1; }
+
+bool DocumentActions::taskEnded() const { return m_task && m_task->hasEnded(); }
+
 void DocumentActions::cancelWork()
 {
     if (m_task)
@@ -306,8 +312,8 @@ void DocumentActions::openVdb(const QString &abs, bool recovered)
                 }
             },
             [=, this] {
-                if (!out->grid) {
-                    if (out->error.kind != Error::Kind::Cancelled) // a cancelled open says nothing, as everywhere
+                if (!out->grid || m_cancelPressed) { // Cancel pressed as the reading ended keeps what there was too
+                    if (!m_cancelPressed && out->error.kind != Error::Kind::Cancelled) // a cancelled open says nothing, as everywhere
                         showError(tr("Cannot open voxels"), out->error.message);
                     return;
                 }
@@ -427,6 +433,9 @@ void DocumentActions::runTask(const QString &label, std::function<void(Interrupt
         m_document->setLocked(QString());
         const bool outOfMemory = m_task->ranOutOfMemory();
         const QString label = m_task->label();
+        // Work that ended as Cancel was pressed: a read or a voxelization is dropped (done()
+        // looks), a save or an export that got written is reported as written.
+        m_cancelPressed = m_task->isCancelled();
         m_task->deleteLater();
         m_task = nullptr;
         Q_EMIT busyChanged(false);
@@ -469,8 +478,8 @@ void DocumentActions::openVoxelFile(const QString &abs)
             [=](Interrupter &i) { result->emplace(format->read(abs, i)); },
             [=, this] {
                 Result<VoxelGrid> &r = **result;
-                if (!r) {
-                    if (r.error().kind != Error::Kind::Cancelled)
+                if (!r || m_cancelPressed) {
+                    if (!m_cancelPressed && r.error().kind != Error::Kind::Cancelled)
                         showError(tr("Cannot open voxels"), r.error().message);
                     return;
                 }
@@ -487,8 +496,8 @@ void DocumentActions::openMesh(const QString &abs)
             [=](Interrupter &i) { mesh->emplace(MeshImporter::load(abs, MeshImporter::Options{}, i)); },
             [=, this] {
                 Result<TriangleMesh> &r = **mesh;
-                if (!r) {
-                    if (r.error().kind != Error::Kind::Cancelled)
+                if (!r || m_cancelPressed) { // (Cancel pressed as the loading ended: nothing follows)
+                    if (!m_cancelPressed && r.error().kind != Error::Kind::Cancelled)
                         showError(tr("Cannot open mesh"), r.error().message);
                     return;
                 }
@@ -552,16 +561,22 @@ void DocumentActions::voxelize(std::optional<VoxelizeOptions> chosen)
                 out->seconds = double(t.nsecsElapsed()) * 1e-9;
                 if (*out->grid && !i.wasInterrupted())
                     out->view = VolumeView::prepare(out->grid->value(), budget, VolumeView::RestBudget, &viewData, true);
-                if (i.wasInterrupted())
+                if (i.wasInterrupted()) {
+                    freeElsewhere(std::move(out->view));
+                    if (*out->grid)
+                        freeElsewhere(std::move(*out->grid).value());
                     out->grid.emplace(makeError(Error::Kind::Cancelled, QStringLiteral("cancelled")));
+                }
             },
             [=, this] {
                 Result<VoxelGrid> &g = *out->grid;
+                if (m_cancelPressed || (!g && g.error().kind == Error::Kind::Cancelled)) {
+                    // Cancel pressed as the work ended counts too: the user asked for the old voxels.
+                    Q_EMIT message(m_document->grid().isEmpty() ? tr("Voxelization cancelled") : tr("Voxelization cancelled; the previous voxels are kept"), 5000);
+                    return;
+                }
                 if (!g) {
-                    if (g.error().kind != Error::Kind::Cancelled)
-                        showError(tr("Cannot voxelize"), g.error().message);
-                    else
-                        Q_EMIT message(tr("Voxelization cancelled; the previous voxels are kept"), 5000);
+                    showError(tr("Cannot voxelize"), g.error().message);
                     return;
                 }
                 if (m_document->sharedMesh() != mesh)

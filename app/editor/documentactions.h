@@ -85,6 +85,12 @@ public:
     Autosaver *autosaver() const { return m_autosaver; }
     /// @brief Whether background work (loading, voxelizing, saving, exporting) is running.
     bool isBusy() const { return m_task != nullptr; }
+    /// @brief The name of the work in flight (as the status bar shows it) and how far it is
+    /// (0-100); empty and -1 when none runs.
+    QString taskLabel() const;
+    int taskPercent() const;
+    /// @brief The work in flight has ended and its result waits for the event loop.
+    bool taskEnded() const;
     /// @brief Cancels the work in flight, if any (the window is closing).
     void cancelWork();
     /// @brief "voxelized in 1.25 s (CPU)" after a voxelization; empty when the grid came
@@ -170,6 +176,7 @@ private:
     Autosaver *m_autosaver;
     bool m_autosaveNeeded = false;
     BackgroundTask *m_task = nullptr;
+    bool m_cancelPressed = false; ///< for the finished work's done(): Cancel was pressed
     ConfirmHook m_confirmHook;
     RecoveryHook m_recoveryHook;
     GridChoiceHook m_gridChoiceHook;

@@ -1,9 +1,14 @@
 #include "grid/voxelgrid.h"
 
+#include "interrupter.h"
+
+#include <tbb/parallel_sort.h>
+
 #include <glm/common.hpp>
 #include <glm/vector_relational.hpp>
 
 #include <algorithm>
+#include <cassert>
 
 namespace voxsmith {
 
@@ -191,13 +196,44 @@ void VoxelGrid::reindex()
         m_index.emplace(keyOf(m_blocks[i]->origin()), i);
 }
 
+namespace {
+bool originBefore(const std::unique_ptr<VoxelBlock> &a, const std::unique_ptr<VoxelBlock> &b)
+{
+    const glm::ivec3 &p = a->origin(), &q = b->origin();
+    return p.x != q.x ? p.x < q.x : p.y != q.y ? p.y < q.y : p.z < q.z;
+}
+} // namespace
+
 void VoxelGrid::sortBlocks()
 {
-    std::sort(m_blocks.begin(), m_blocks.end(), [](const auto &a, const auto &b) {
-        const glm::ivec3 &p = a->origin(), &q = b->origin();
-        return p.x != q.x ? p.x < q.x : p.y != q.y ? p.y < q.y : p.z < q.z;
-    });
+    std::sort(m_blocks.begin(), m_blocks.end(), originBefore);
     reindex();
+}
+
+bool VoxelGrid::adoptBlocks(std::vector<std::unique_ptr<VoxelBlock>> blocks, Interrupter *interrupter)
+{
+    assert(m_blocks.empty());
+    auto stopped = [&] { return interrupter && interrupter->wasInterrupted(-1); };
+    std::erase_if(blocks, [](const std::unique_ptr<VoxelBlock> &b) { return !b || b->isEmpty(); });
+    if (stopped())
+        return false;
+    tbb::parallel_sort(blocks.begin(), blocks.end(), originBefore);
+    if (stopped())
+        return false;
+    for (std::size_t i = 1; i < blocks.size(); ++i)
+        if (blocks[i - 1]->origin() == blocks[i]->origin()) {
+            // Two at one origin (not what a voxelizer makes): the way of insertBlock() then.
+            for (auto &b : blocks)
+                insertBlock(std::move(b));
+            sortBlocks();
+            return true;
+        }
+    m_blocks = std::move(blocks);
+    m_voxelCount = 0;
+    for (const auto &b : m_blocks)
+        m_voxelCount += std::uint64_t(b->count());
+    reindex();
+    return true;
 }
 
 std::optional<std::pair<glm::ivec3, glm::ivec3>> VoxelGrid::activeBounds() const

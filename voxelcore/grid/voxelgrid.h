@@ -14,6 +14,8 @@
 
 namespace voxsmith {
 
+class Interrupter;
+
 /// @brief A sparse grid of voxels, stored as 8^3 blocks that exist only where voxels are on.
 /// Memory grows with the number of occupied voxels (about 12 bytes each plus a small
 /// per-block cost), never with the grid's volume.
@@ -76,6 +78,12 @@ public:
     /// @brief Puts blocks in a fixed (x, y, z lexicographic) order: iteration and files then
     /// do not depend on the order in which threads produced blocks.
     void sortBlocks();
+    /// @brief Fills an empty grid with @p blocks made apart (by tiles or bricks: no two at one
+    /// origin), in sortBlocks()'s order, with one parallel sort and one index for them all
+    /// instead of a lookup per block; empty blocks are dropped. What a voxelizer's blocks
+    /// become: the same grid as insertBlock() for each and sortBlocks(). Stops, the grid left
+    /// empty, when @p interrupter says so (it is asked between the steps).
+    bool adoptBlocks(std::vector<std::unique_ptr<VoxelBlock>> blocks, Interrupter *interrupter = nullptr);
 
     /// @brief Bounding box of the occupied voxels, inclusive; nothing when empty.
     std::optional<std::pair<glm::ivec3, glm::ivec3>> activeBounds() const;

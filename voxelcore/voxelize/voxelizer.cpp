@@ -90,11 +90,8 @@ Result<VoxelGrid> Voxelizer::frame(const TriangleMesh &mesh, const VoxelizeOptio
         VoxelGrid grid(spec);
         grid.setHasColour(options.colour);
         grid.setHasNormals(options.normals);
-        for (auto &b : pass->blocks)
-            grid.insertBlock(std::move(b));
-        pass->blocks.clear();
-        pass->blocks.shrink_to_fit();
-        grid.sortBlocks();
+        if (!grid.adoptBlocks(std::move(pass->blocks), &interrupter))
+            return makeError(Error::Kind::Cancelled, QStringLiteral("voxelization was cancelled"));
         grid.metadata() = pass->metadata;
         grid.metadata()[GridMetadata::Voxels] = toString(options.voxels);
         grid.metadata()[GridMetadata::Fill] = toString(options.fill);

@@ -1,6 +1,7 @@
 #include "document/document.h"
 
 #include "document/commands.h"
+#include "backgroundtask.h"
 
 #include <QFileInfo>
 
@@ -8,6 +9,7 @@
 
 #include <cstdlib>
 #include <unordered_set>
+#include <utility>
 
 namespace voxsmith {
 
@@ -27,7 +29,7 @@ void Document::setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &
                        const QStringList &loadNotes)
 {
     m_mesh = std::move(mesh);
-    m_grid = VoxelGrid();
+    freeElsewhere(std::exchange(m_grid, VoxelGrid())); // (a big grid takes a while to free)
     m_fromMesh = false;
     m_source = source;
     m_meshPath = meshPath;
@@ -56,7 +58,7 @@ void Document::setGrid(VoxelGrid grid, const QString &source) { replaceGrid(std:
 
 void Document::replaceGrid(VoxelGrid grid, const QString &source, bool fromMesh)
 {
-    m_grid = std::move(grid);
+    freeElsewhere(std::exchange(m_grid, std::move(grid)));
     m_fromMesh = fromMesh; // before changed(): listeners see what the new grid is
     if (!source.isEmpty()) {
         m_source = source;

@@ -82,7 +82,11 @@ void CellGrid::rebuild(const VoxelGrid &grid, Interrupter *interrupter)
     // The grid's blocks by the cells block they fall in, each group in (x, y, z) order.
     std::unordered_map<std::uint64_t, std::size_t> index;
     std::vector<std::pair<glm::ivec3, std::vector<const VoxelBlock *>>> groups;
+    std::size_t seen = 0;
     for (const auto &b : grid.blocks()) {
+        // (0.2 s for the bunny's 0.9M blocks at 4096: Cancel is looked at on the way)
+        if (interrupter && ++seen % 4096 == 0 && interrupter->wasInterrupted(0))
+            return;
         const glm::ivec3 origin = VoxelBlock::originOf(shifted(b->origin(), m_shift));
         const auto [it, added] = index.emplace(edit::key(origin / 8), groups.size());
         if (added)

@@ -10,6 +10,7 @@
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QOpenGLContext>
+#include <QOpenGLTimerQuery>
 #include <QSurfaceFormat>
 #include <QWheelEvent>
 
@@ -176,7 +177,7 @@ uniform mat4 uInverse; // clip space to index space
 uniform vec3 uLight, uFill, uUp, uTowardsEye;
 uniform vec2 uSize;
 out vec4 fragColour;
-const int Reach = 3; // pixels
+const int Reach = 3; // pixels (composeLayer() knows it)
 vec3 pointAt(ivec2 p, float depth)
 {
     vec4 w = uInverse * vec4((vec2(p) + 0.5) / uSize * 2.0 - 1.0, depth * 2.0 - 1.0, 1.0);
@@ -477,10 +478,12 @@ void VolumeView::cleanupGL()
     m_composeProgram.removeAllShaders();
     if (m_layer.fbo) {
         glDeleteFramebuffers(1, &m_layer.fbo);
-        const GLuint textures[3] = {m_layer.colour, m_layer.albedo, m_layer.depth};
-        glDeleteTextures(3, textures);
+        glDeleteFramebuffers(1, &m_layer.composedFbo);
+        const GLuint textures[4] = {m_layer.colour, m_layer.albedo, m_layer.depth, m_layer.composed};
+        glDeleteTextures(4, textures);
     }
     m_layer = Layer{};
+    m_gpuTimer.reset(); // its queries belong to this context
     m_glReady = false;
     m_uploadedLevel = -1;
     std::fill(std::begin(m_glFaceCapacity), std::end(m_glFaceCapacity), 0);
@@ -1088,6 +1091,45 @@ const glm::vec4 PlaneColours[3] = {{0.95f, 0.3f, 0.25f, 1.0f}, {0.35f, 0.9f, 0.3
 
 } // namespace
 
+/// Three timer queries, one per pass of a frame.
+struct VolumeView::GpuTimer
+{
+    QOpenGLTimerQuery voxels, compose, lines;
+    bool ok = false;
+    GpuTimer() { ok = voxels.create() && compose.create() && lines.create(); }
+};
+
+void VolumeView::timeGpu(bool on)
+{
+    m_gpuTimes = GpuTimes{};
+    if (!on) {
+        if (m_gpuTimer && isValid()) {
+            makeCurrent();
+            m_gpuTimer.reset();
+            doneCurrent();
+        }
+        m_gpuTimer.reset();
+        return;
+    }
+    makeCurrent();
+    m_gpuTimer = std::make_unique<GpuTimer>();
+    m_gpuTimes.available = m_gpuTimer->ok;
+    doneCurrent();
+    if (!m_gpuTimes.available)
+        m_gpuTimer.reset();
+}
+
+/// Runs @p pass, timed by @p query when it is given.
+template<class F>
+void timedPass(QOpenGLTimerQuery *query, F &&pass)
+{
+    if (query)
+        query->begin();
+    pass();
+    if (query)
+        query->end();
+}
+
 void VolumeView::paintGL()
 {
     const qreal dpr = m_surface->devicePixelRatio();
@@ -1107,26 +1149,40 @@ void VolumeView::paintGL()
     const GLuint target = m_surface->defaultFramebufferObject();
     const bool layered = prepareLayer(size);
     glEnable(GL_DEPTH_TEST);
-    if (layered) {
-        // The voxels into their layer (what changed, if anything), copied to the window; the
-        // lines over it.
-        glBindFramebuffer(GL_FRAMEBUFFER, m_layer.fbo);
-        drawVoxelLayer(vp, level, size);
-        glBindFramebuffer(GL_FRAMEBUFFER, target);
-        composeLayer(vp, size);
-        glEnable(GL_DEPTH_TEST);
-        glClear(GL_DEPTH_BUFFER_BIT);
-    } else {
-        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        drawVoxels(vp, level);
-        m_lastPass = VoxelPass::Full;
+    GpuTimer *timer = m_gpuTimer.get();
+    timedPass(timer ? &timer->voxels : nullptr, [&] {
+        if (layered) {
+            // The voxels into their layer (what changed, if anything), copied to the window;
+            // the lines over it.
+            glBindFramebuffer(GL_FRAMEBUFFER, m_layer.fbo);
+            drawVoxelLayer(vp, level, size);
+        } else {
+            glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+            drawVoxels(vp, level);
+            m_lastPass = VoxelPass::Full;
+        }
+    });
+    timedPass(timer ? &timer->compose : nullptr, [&] {
+        if (layered) {
+            composeLayer(vp, size, target);
+            glEnable(GL_DEPTH_TEST);
+            glClear(GL_DEPTH_BUFFER_BIT);
+        }
+    });
+    timedPass(timer ? &timer->lines : nullptr, [&] {
+        Lines lines;
+        addGuideLines(lines);
+        addMarkLines(lines);
+        if (m_showMesh)
+            lines.data.insert(lines.data.end(), m_meshLines.begin(), m_meshLines.end());
+        drawLines(vp, lines, layered ? m_layer.depth : 0);
+    });
+    if (timer) {
+        // Waits for the GPU (a measurement's frames may): nanoseconds to milliseconds.
+        m_gpuTimes.voxels.push_back(double(timer->voxels.waitForResult()) * 1e-6);
+        m_gpuTimes.compose.push_back(double(timer->compose.waitForResult()) * 1e-6);
+        m_gpuTimes.lines.push_back(double(timer->lines.waitForResult()) * 1e-6);
     }
-    Lines lines;
-    addGuideLines(lines);
-    addMarkLines(lines);
-    if (m_showMesh)
-        lines.data.insert(lines.data.end(), m_meshLines.begin(), m_meshLines.end());
-    drawLines(vp, lines, layered ? m_layer.depth : 0);
 }
 
 bool VolumeView::prepareLayer(QSize size)
@@ -1137,12 +1193,15 @@ bool VolumeView::prepareLayer(QSize size)
         return true;
     m_layer.tried = true;
     m_layer.valid = false;
+    m_layer.composedValid = false;
     m_layer.size = size;
     if (!m_layer.fbo) {
         glGenFramebuffers(1, &m_layer.fbo);
         glGenTextures(1, &m_layer.colour);
         glGenTextures(1, &m_layer.albedo);
         glGenTextures(1, &m_layer.depth);
+        glGenFramebuffers(1, &m_layer.composedFbo);
+        glGenTextures(1, &m_layer.composed);
     }
     auto texture = [&](GLuint t, GLint format, GLenum layout, GLenum type) {
         glBindTexture(GL_TEXTURE_2D, t);
@@ -1162,6 +1221,11 @@ bool VolumeView::prepareLayer(QSize size)
     const GLenum outputs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     glDrawBuffers(2, outputs);
     m_layer.ok = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    texture(m_layer.composed, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    glBindFramebuffer(GL_FRAMEBUFFER, m_layer.composedFbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, m_layer.composed, 0);
+    m_layer.ok = m_layer.ok && glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
     glBindFramebuffer(GL_FRAMEBUFFER, m_surface->defaultFramebufferObject());
     return m_layer.ok;
 }
@@ -1197,6 +1261,7 @@ void VolumeView::drawVoxelLayer(const glm::mat4 &vp, int level, QSize size)
     m_layer.up = up;
     m_layer.edges = m_showEdges;
     m_layer.scale = m_faceScale;
+    m_layer.region = region;
     m_lastPass = region ? VoxelPass::Region : VoxelPass::Full;
 }
 
@@ -1208,9 +1273,40 @@ VolumeView::Lights VolumeView::lights() const
     return {glm::normalize(0.4f * axes.a + 0.3f * axes.b + 0.85f * axes.up), glm::normalize(-0.6f * axes.a - 0.5f * axes.b + 0.3f * axes.up), axes.up};
 }
 
-void VolumeView::composeLayer(const glm::mat4 &vp, QSize size)
+void VolumeView::composeLayer(const glm::mat4 &vp, QSize size, GLuint target)
 {
+    // A frame of all new voxels (a moving camera's) is shaded straight to the window. Others
+    // keep what they show in m_layer.composed, shade again there only where the voxel pass drew
+    // (nowhere: the lines alone changed), and copy it to the window.
     glDisable(GL_DEPTH_TEST);
+    if (m_lastPass == VoxelPass::Full) {
+        m_layer.composedValid = false;
+        glBindFramebuffer(GL_FRAMEBUFFER, target);
+        shadeLayer(vp, size);
+        return;
+    }
+    if (m_lastPass == VoxelPass::Region || !m_layer.composedValid) {
+        glBindFramebuffer(GL_FRAMEBUFFER, m_layer.composedFbo);
+        if (m_layer.region && m_layer.composedValid) {
+            // Grown by the pixels composeFs looks across (Reach): those around the region see
+            // into it.
+            const QRect r = m_layer.region->adjusted(-3, -3, 3, 3) & QRect(QPoint(0, 0), size);
+            glEnable(GL_SCISSOR_TEST);
+            glScissor(r.x(), r.y(), r.width(), r.height());
+        }
+        shadeLayer(vp, size);
+        glDisable(GL_SCISSOR_TEST);
+        m_layer.composedValid = true;
+    }
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, m_layer.composedFbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
+    glBlitFramebuffer(0, 0, size.width(), size.height(), 0, 0, size.width(), size.height(), GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, target);
+}
+
+/// composeFs over the whole framebuffer (or its scissor).
+void VolumeView::shadeLayer(const glm::mat4 &vp, QSize size)
+{
     m_composeProgram.bind();
     const Lights l = lights();
     const glm::mat4 inverse = glm::inverse(vp);

@@ -108,6 +108,15 @@ public:
     std::size_t sentFaceCount() const { return m_sentFaces; }
     /// @brief Forces the moving level of detail on or off (measurements).
     void setInteracting(bool on);
+    /// @brief The GPU's own time for each frame's passes, measured with GL timer queries
+    /// while timeGpu(true) is on (measurements: each frame then waits for its result).
+    struct GpuTimes
+    {
+        std::vector<double> voxels, compose, lines; // ms per frame
+        bool available = false;                     // the driver has timer queries
+    };
+    void timeGpu(bool on);
+    const GpuTimes &gpuTimes() const { return m_gpuTimes; }
     /// @brief What the last frame drew of the voxels: all of them, only the screen region of
     /// what changed since the frame before (an edit), or none (the frame before's voxels with
     /// new lines over them: the hover, the slice planes, the selection's box).
@@ -241,9 +250,10 @@ private:
     bool prepareLayer(QSize size);
     /// Draws the voxels into the layer: all of them, the changed region only, or nothing.
     void drawVoxelLayer(const glm::mat4 &vp, int level, QSize size);
-    /// The layer to the window's framebuffer (shading faces smaller than a pixel from the
-    /// depth buffer's surface).
-    void composeLayer(const glm::mat4 &vp, QSize size);
+    /// The layer to the window's framebuffer @p target (shading faces smaller than a pixel
+    /// from the depth buffer's surface), through a frame of its own kept for the next.
+    void composeLayer(const glm::mat4 &vp, QSize size, GLuint target);
+    void shadeLayer(const glm::mat4 &vp, QSize size);
     struct Lights { glm::vec3 light, fill, up; };
     Lights lights() const;
     /// The framebuffer rectangle the boxes changed since the last layer can show in; nothing
@@ -281,6 +291,9 @@ private:
     struct Layer
     {
         GLuint fbo = 0, colour = 0, albedo = 0, depth = 0; // textures: the faces shaded, plain (see voxelFs), depth
+        GLuint composedFbo = 0, composed = 0; // the frame's voxels as shown (composeFs): made again only where the layer changed
+        std::optional<QRect> region;          // where the last pass drew (none: everywhere)
+        bool composedValid = false;           // m_layer.composed shows the layer
         QSize size;
         bool tried = false, ok = false; // the framebuffer works on this driver (else voxels draw every frame)
         bool valid = false;             // holds the frame of the state below
@@ -289,6 +302,9 @@ private:
         bool edges = false;
     };
     Layer m_layer;
+    struct GpuTimer;
+    std::unique_ptr<GpuTimer> m_gpuTimer; // while timeGpu() is on
+    GpuTimes m_gpuTimes;
     std::vector<std::pair<glm::vec3, glm::vec3>> m_damage; // index-space boxes changed since the layer was drawn
     VoxelPass m_lastPass = VoxelPass::Full;
     mutable std::optional<std::pair<glm::ivec3, glm::ivec3>> m_blockBounds; // the grid's blocks' box, for visibleSides()
