@@ -5,6 +5,7 @@
 #include "editbenchmark.h"
 #include "taskbenchmark.h"
 #include "mainwindow.h"
+#include "processmemory.h"
 #include "views/sliceview.h"
 #include "views/volumeview.h"
 
@@ -389,6 +390,7 @@ int main(int argc, char **argv)
 {
     // Over a file-size limit a save or export fails with a message instead of killing the app.
     std::signal(SIGXFSZ, SIG_IGN);
+    keepMemoryReserve(); // out of memory in background work ends in a message, not an abort
     QSurfaceFormat format;
     format.setVersion(3, 3);
     format.setProfile(QSurfaceFormat::CoreProfile);

@@ -74,6 +74,7 @@ private Q_SLOTS:
     void namesThatAreNotUtf8();
     void fullDisk();
     void killedDuringExport();
+    void objExportIsOneSet();
     void hostileInputTable_data();
     void hostileInputTable();
 };
@@ -737,6 +738,60 @@ void TestCli::killedDuringExport()
         QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden), QStringList{QStringLiteral("out.vdb")});
     }
     QVERIFY(old > 0); // some kills came before the end
+}
+
+// An .obj export is three files (the mesh, its .mtl and its .png) replaced together or not at
+// all: over a file-size limit that the texture and the material fit in but the mesh does not,
+// the old three stay as they were; killed at any moment, the folder holds the old three or
+// the new three, never a mix, and nothing else.
+void TestCli::objExportIsOneSet()
+{
+    const QString dir = test::scratchDir(QStringLiteral("objset"));
+    const QStringList names{QStringLiteral("m.mtl"), QStringLiteral("m.obj"), QStringLiteral("m.png")};
+    auto exportAt = [&](const QString &folder, int n) {
+        return cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-r"), QString::number(n), QStringLiteral("-o"),
+                    folder + QStringLiteral("/m.obj"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+    };
+    auto setIn = [&](const QString &folder) {
+        QList<QByteArray> set;
+        for (const QString &n : names)
+            set << test::readFile(folder + QLatin1Char('/') + n);
+        return set;
+    };
+    QCOMPARE(exportAt(dir, 48).code, 0);
+    const QList<QByteArray> old = setIn(dir);
+    QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden), names);
+    QVERIFY(old[2].size() < 4096 && old[0].size() < 4096); // the texture and the material fit under the limit
+    QProcess p;
+    p.start(QStringLiteral("bash"), {QStringLiteral("-c"), QStringLiteral("ulimit -f 8; exec \"$0\" voxelize --sample -r 200 --backend cpu -o \"$1\""),
+                                     QStringLiteral(VOXSMITH_CLI), dir + QStringLiteral("/m.obj")});
+    QVERIFY(p.waitForFinished(120000));
+    const QString err = QString::fromUtf8(p.readAllStandardError());
+    QVERIFY2(p.exitCode() == 1 && err.contains(QStringLiteral("File too large")), qPrintable(err));
+    QCOMPARE(setIn(dir), old);
+    QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden), names);
+    // The new set, made apart, for the kills to be compared with.
+    const QString ref = test::scratchDir(QStringLiteral("objsetref"));
+    QCOMPARE(exportAt(ref, 320).code, 0);
+    const QList<QByteArray> fresh = setIn(ref);
+    int olds = 0, news = 0;
+    for (int delay = 40; delay <= 1500; delay += 120) {
+        for (int i = 0; i < 3; ++i)
+            QVERIFY(test::writeFile(dir + QLatin1Char('/') + names[i], old[i]));
+        QProcess k;
+        k.start(QStringLiteral(VOXSMITH_CLI), {QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-r"), QStringLiteral("320"),
+                                               QStringLiteral("-o"), dir + QStringLiteral("/m.obj"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+        QVERIFY(k.waitForStarted());
+        QThread::msleep(std::uint64_t(delay));
+        ::kill(pid_t(k.processId()), SIGKILL);
+        k.waitForFinished(30000);
+        const QList<QByteArray> now = setIn(dir);
+        QVERIFY2(now == old || now == fresh, qPrintable(QStringLiteral("killed after %1 ms: a mix of the old and the new files").arg(delay)));
+        (now == old ? olds : news)++;
+        QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden), names);
+    }
+    qInfo("killed with the old set in place %d times, with the new %d times", olds, news);
+    QVERIFY(olds > 0); // some kills came before the end
 }
 
 // Qt 6 takes arguments as UTF-8: a Latin-1 file name became another name, then "no such file".

@@ -8,6 +8,10 @@
 #include "interrupter.h"
 
 #include <QFile>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <csignal>
+#include <unistd.h>
 #include <QTest>
 
 #include <map>
@@ -43,6 +47,7 @@ private Q_SLOTS:
     void srgbRoundTrip();
     void srgbTableMatchesPow();
     void heapGetsLargePages();
+    void memoryReserveLetsUnwindingAllocate();
 };
 
 void TestVoxelGrid::tilesSplitOnEdit()
@@ -493,6 +498,62 @@ void TestVoxelGrid::srgbRoundTrip()
         QCOMPARE(encodeRgba8(decodeRgba8(in)), in);
     }
     QCOMPARE(encodeRgba8(glm::vec4(2.0f, -1.0f, 0.0f, 1.0f)), (Rgba8{255, 0, 0, 255}));
+}
+
+// Out of address space, code that an exception unwinds through may allocate (OpenVDB's tree
+// destructors do: `--vdb levelset` of igea at 2048 under `ulimit -v 2000000` aborted). With the
+// reserve, the first failure gives it back and throws, and the unwinding allocation succeeds;
+// without it, the process ends in std::terminate. In a child process with an address-space
+// limit: exit 0 is the clean catch.
+void TestVoxelGrid::memoryReserveLetsUnwindingAllocate()
+{
+#if defined(__SANITIZE_ADDRESS__)
+    QSKIP("AddressSanitizer reserves more address space than the limit this test sets");
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+    QSKIP("AddressSanitizer reserves more address space than the limit this test sets");
+#endif
+#endif
+    auto child = [](bool reserve) {
+        const pid_t pid = fork();
+        if (pid == 0) {
+            rlimit limit{};
+            getrlimit(RLIMIT_AS, &limit);
+            std::uint64_t used = 0;
+            if (QFile status(QStringLiteral("/proc/self/status")); status.open(QIODevice::ReadOnly))
+                for (const QByteArray &line : status.readAll().split('\n'))
+                    if (line.startsWith("VmSize:"))
+                        used = line.mid(7).trimmed().split(' ').value(0).toULongLong() * 1024;
+            limit.rlim_cur = rlim_t(used + (std::uint64_t(512) << 20));
+            setrlimit(RLIMIT_AS, &limit);
+            if (reserve)
+                keepMemoryReserve(std::size_t(64) << 20);
+            struct AllocatesWhenUnwound
+            {
+                ~AllocatesWhenUnwound()
+                {
+                    std::vector<char> v(std::size_t(32) << 20);
+                    v[0] = 1;
+                }
+            };
+            std::vector<std::unique_ptr<char[]>> hog; // still held while the exception passes
+            try {
+                AllocatesWhenUnwound a;
+                for (;;)
+                    hog.emplace_back(new char[std::size_t(8) << 20]);
+            } catch (const std::bad_alloc &) {
+                _exit(0);
+            }
+            _exit(2);
+        }
+        int status = 0;
+        waitpid(pid, &status, 0);
+        return status;
+    };
+    const int with = child(true);
+    QVERIFY2(WIFEXITED(with) && WEXITSTATUS(with) == 0, qPrintable(QString::number(with)));
+    const int without = child(false);
+    QVERIFY2(WIFSIGNALED(without) && WTERMSIG(without) == SIGABRT, qPrintable(QString::number(without))); // what the reserve prevents
 }
 
 QTEST_GUILESS_MAIN(TestVoxelGrid)

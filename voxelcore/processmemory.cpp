@@ -9,7 +9,9 @@
 #define VOXSMITH_GLIBC_HEAP 1
 #endif
 
+#include <atomic>
 #include <cstdlib>
+#include <new>
 #include <limits>
 
 namespace voxsmith {
@@ -61,6 +63,28 @@ bool useLargePagesForHeap(std::size_t reserveBytes)
     (void)reserveBytes;
     return false;
 #endif
+}
+
+namespace {
+std::atomic<void *> g_reserve{nullptr};
+
+void releaseReserve()
+{
+    if (void *r = g_reserve.exchange(nullptr))
+        std::free(r);
+    throw std::bad_alloc();
+}
+} // namespace
+
+void keepMemoryReserve(std::size_t bytes)
+{
+    if (!g_reserve.load()) {
+        void *r = std::malloc(bytes);
+        void *none = nullptr;
+        if (r && !g_reserve.compare_exchange_strong(none, r))
+            std::free(r);
+    }
+    std::set_new_handler(releaseReserve);
 }
 
 } // namespace voxsmith

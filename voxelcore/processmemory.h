@@ -23,4 +23,11 @@ void resetPeakResident();
 /// advice was taken.
 bool useLargePagesForHeap(std::size_t reserveBytes = std::size_t(1) << 30);
 
+/// @brief Keeps @p bytes of address space (untouched: no memory) in reserve for the moment an
+/// allocation fails: the new handler gives it back and throws std::bad_alloc, so that the code
+/// the exception unwinds through can still allocate (OpenVDB's tree destructors do; without
+/// room they throw again and the process aborts). Call in main(), and again after a
+/// std::bad_alloc was handled, to put the reserve back.
+void keepMemoryReserve(std::size_t bytes = std::size_t(128) << 20);
+
 } // namespace voxsmith

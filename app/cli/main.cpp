@@ -326,6 +326,7 @@ void runConversions(std::vector<Conversion> &work, int jobs, const VoxelizeOptio
                 convertMesh(c, options, formatValues, quiet);
             } catch (const std::bad_alloc &) {
                 c.error = QStringLiteral("out of memory");
+                keepMemoryReserve(); // for the next mesh
             } catch (const std::exception &e) {
                 c.error = QString::fromUtf8(e.what());
             }
@@ -691,6 +692,7 @@ int main(int argc, char **argv)
     // Over a file-size limit (ulimit -f) a write fails with "File too large" instead of the
     // process dying of SIGXFSZ.
     std::signal(SIGXFSZ, SIG_IGN);
+    voxsmith::keepMemoryReserve(); // out of memory ends in the line below, not an abort
     try {
         return run(argc, argv);
     } catch (const std::bad_alloc &) {

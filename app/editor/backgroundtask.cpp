@@ -1,5 +1,7 @@
 #include "backgroundtask.h"
 
+#include "processmemory.h"
+
 #include <QThread>
 
 #include <new>
@@ -26,6 +28,7 @@ void BackgroundTask::start()
             m_work(m_interrupter);
         } catch (const std::bad_alloc &) {
             m_outOfMemory = true; // an exception out of the thread would end the process
+            keepMemoryReserve();  // given back to let the exception through: kept again
         }
         m_ended = true;
     });

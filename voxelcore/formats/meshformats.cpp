@@ -162,21 +162,18 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
     const QString base = info.completeBaseName();
     const QString mtlPath = info.dir().filePath(base + QStringLiteral(".mtl"));
     const QString pngPath = info.dir().filePath(base + QStringLiteral(".png"));
-    Result<void> r = writeFile(pngPath, [&](QIODevice &f) { writeAll(f, s.png()); });
-    if (!r)
-        return r.error();
-    r = writeFile(mtlPath, [&](QIODevice &f) {
-        writeAll(f, QStringLiteral("# Voxsmith voxel palette\nnewmtl palette\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nillum 1\nmap_Kd %1.png\n").arg(base).toStdString());
-    });
-    if (!r)
-        return r.error();
     // " 0.xxxx" for each 8-bit channel value, once.
     std::array<std::string, 256> channel;
     for (int i = 0; i < 256; ++i) {
         channel[std::size_t(i)] = " ";
         appendNumber(channel[std::size_t(i)], i / 255.0);
     }
-    r = writeFile(path, [&](QIODevice &f) {
+    // The texture, the material and the mesh as one set: all of them replaced, or none.
+    auto png = [&](QIODevice &f) { writeAll(f, s.png()); };
+    auto mtl = [&](QIODevice &f) {
+        writeAll(f, QStringLiteral("# Voxsmith voxel palette\nnewmtl palette\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nillum 1\nmap_Kd %1.png\n").arg(base).toStdString());
+    };
+    auto obj = [&](QIODevice &f) {
         std::string out = QStringLiteral("# Voxsmith %1: %2 voxels as %3 triangles, in mesh units, %4 up\nmtllib %5.mtl\no voxels\n")
                               .arg(QStringLiteral(VOXSMITH_VERSION)).arg(grid.voxelCount()).arg(s.mesh.indices.size() / 3)
                               .arg(upAxisName(s.oriented->upAxis())).arg(base).toStdString();
@@ -216,8 +213,8 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
                 throw WriteCancelled{};
         }
         writeAll(f, out);
-    });
-    if (!r)
+    };
+    if (Result<void> r = writeFiles({{pngPath, png}, {mtlPath, mtl}, {path, obj}}); !r)
         return r.error();
     WriteReport report{{path, mtlPath, pngPath}, {}, {}};
     report.notes << QStringLiteral("%1 triangles, %2 colours").arg(s.mesh.indices.size() / 3).arg(s.palette.size());

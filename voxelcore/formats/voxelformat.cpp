@@ -165,15 +165,15 @@ Result<void> checkOutputPath(const QString &path, const QStringList &inputs)
     return {};
 }
 
-Result<void> writeFile(const QString &path, const std::function<void(QIODevice &)> &body)
+namespace {
+/// Runs @p body into @p file; the error for @p path, with the file's temporary discarded, when
+/// it throws or the data cannot all be written.
+Result<void> writeBody(QSaveFile &file, const QString &path, const std::function<void(QIODevice &)> &body)
 {
-    if (Result<void> ok = checkOutputPath(path); !ok)
-        return ok;
-    QSaveFile file(path);
-    if (!file.open(QIODevice::WriteOnly))
-        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(path, file.errorString()));
     try {
         body(file);
+        if (!file.flush())
+            throw std::runtime_error(file.errorString().toStdString());
     } catch (const WriteCancelled &) {
         file.cancelWriting();
         return makeError(Error::Kind::Cancelled, QStringLiteral("writing %1 was cancelled").arg(path));
@@ -186,8 +186,36 @@ Result<void> writeFile(const QString &path, const std::function<void(QIODevice &
         return makeError(Error::Kind::Output,
                          QStringLiteral("cannot write %1: %2").arg(path, why.isEmpty() || why == QLatin1String("Unknown error") ? QString::fromUtf8(e.what()) : why));
     }
-    if (!file.commit())
-        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(path, file.errorString()));
+    return {};
+}
+} // namespace
+
+Result<void> writeFile(const QString &path, const std::function<void(QIODevice &)> &body) { return writeFiles({{path, body}}); }
+
+Result<void> writeFiles(const std::vector<FileBody> &files)
+{
+    for (const FileBody &f : files)
+        if (Result<void> ok = checkOutputPath(f.path); !ok)
+            return ok;
+    // Every file written to its temporary first; a QSaveFile not committed discards its own.
+    std::vector<std::unique_ptr<QSaveFile>> written;
+    for (const FileBody &f : files) {
+        auto file = std::make_unique<QSaveFile>(f.path);
+        if (!file->open(QIODevice::WriteOnly))
+            return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(f.path, file->errorString()));
+        if (Result<void> r = writeBody(*file, f.path, f.body); !r)
+            return r;
+        written.push_back(std::move(file));
+    }
+    for (std::size_t i = 0; i < written.size(); ++i)
+        if (!written[i]->commit()) {
+            QString replaced;
+            for (std::size_t j = 0; j < i; ++j)
+                replaced += (j ? QStringLiteral(", ") : QString()) + files[j].path;
+            return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2%3")
+                                                      .arg(files[i].path, written[i]->errorString(),
+                                                           replaced.isEmpty() ? QString() : QStringLiteral(" (%1 already replaced)").arg(replaced)));
+        }
     return {};
 }
 

@@ -136,6 +136,18 @@ public:
 /// folder, which replaces @p path only when @p body returned without throwing. @p body may
 /// throw std::runtime_error (the message reaches the user), WriteCancelled or std::bad_alloc.
 Result<void> writeFile(const QString &path, const std::function<void(QIODevice &)> &body);
+/// @brief One file of a set for writeFiles().
+struct FileBody
+{
+    QString path;
+    std::function<void(QIODevice &)> body;
+};
+/// @brief Writes files that belong together (a mesh, its material and its texture) all or
+/// nothing: each body writes to a temporary file beside its target, and only when every one
+/// is written in full are they put in place, in the order given (the file that names the
+/// others last). A failure, a cancel, a full disk or a file-size limit replaces none of them:
+/// the old set stays whole. Only a kill in the last step, the renames, can split a set.
+Result<void> writeFiles(const std::vector<FileBody> &files);
 /// @brief Whether @p path can take a new file: a regular file or a new name (never a device,
 /// pipe, socket or folder, symbolic links followed) in a folder that exists and is writable,
 /// and not one of @p inputs. writeFile() checks it; the CLI checks it before any work starts.
