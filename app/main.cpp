@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <functional>
 #include <optional>
 #include <unistd.h>
 #include <string_view>
@@ -63,11 +64,10 @@ void whenIdle(MainWindow *w, std::function<void()> then)
     timer->start(200);
 }
 
-/// Frames per second of the 3D view orbiting for 3 s, at full detail or the moving level: each
-/// frame that reaches the screen turns the camera, which asks for the next one.
-double orbitFps(VolumeView *v, bool interacting)
+/// Frames per second of the 3D view over 3 s, where each frame that reaches the screen runs
+/// @p step, which asks for the next one.
+double framesPerSecond(VolumeView *v, const std::function<void()> &step)
 {
-    v->setInteracting(interacting);
     QElapsedTimer t;
     int frames = 0;
     QEventLoop loop;
@@ -77,41 +77,36 @@ double orbitFps(VolumeView *v, bool interacting)
         if (t.elapsed() >= 3000)
             loop.quit();
         else
-            v->orbit(2.0f, 0.0f);
+            step();
     });
-    v->orbit(2.0f, 0.0f);
+    step();
     QTimer::singleShot(20000, &loop, &QEventLoop::quit); // a hidden view shows no frames
     loop.exec();
     QObject::disconnect(next);
-    v->setInteracting(false);
     return frames > 1 ? (frames - 1) * 1000.0 / double(t.elapsed()) : 0.0;
+}
+
+/// Frames per second of the 3D view orbiting, at full detail or the moving level.
+double orbitFps(VolumeView *v, bool interacting)
+{
+    v->setInteracting(interacting);
+    const double fps = framesPerSecond(v, [v] { v->orbit(2.0f, 0.0f); });
+    v->setInteracting(false);
+    return fps;
 }
 
 /// Frames per second of the 3D view when only its lines change (the slice planes follow a
 /// cursor moved each frame, as when scrubbing a slice): the voxels' frame is kept.
 double lineFps(MainWindow *w)
 {
-    VolumeView *v = w->volumeView();
     Document *doc = w->document();
     const glm::ivec3 start = doc->cursor();
     const int depth = std::max(1, doc->grid().spec().dims.z);
-    QElapsedTimer t;
-    int frames = 0;
-    QEventLoop loop;
-    const QMetaObject::Connection next = QObject::connect(v, &VolumeView::frameSwapped, &loop, [&] {
-        if (frames++ == 0)
-            t.start();
-        if (t.elapsed() >= 3000)
-            loop.quit();
-        else
-            doc->setCursor(glm::ivec3(start.x, start.y, (doc->cursor().z + 1) % depth));
+    const double fps = framesPerSecond(w->volumeView(), [doc, start, depth] {
+        doc->setCursor(glm::ivec3(start.x, start.y, (doc->cursor().z + 1) % depth));
     });
-    doc->setCursor(glm::ivec3(start.x, start.y, (start.z + 1) % depth));
-    QTimer::singleShot(20000, &loop, &QEventLoop::quit);
-    loop.exec();
-    QObject::disconnect(next);
     doc->setCursor(start);
-    return frames > 1 ? (frames - 1) * 1000.0 / double(t.elapsed()) : 0.0;
+    return fps;
 }
 
 /// The line bench/measure-views.sh and bench/peers.sh read the first picture's time from.
@@ -120,7 +115,6 @@ void printFirstPicture()
     std::printf("first picture of the voxels %.2f s after the process started\n", g_firstPicture);
 }
 
-/// Frames per second of the 3D view while it orbits, and of the slice view while scrubbing.
 /// The median of @p v (0 when empty).
 double median(std::vector<double> v)
 {
@@ -154,6 +148,7 @@ QString gpuFrameTimes(VolumeView *v)
     return line;
 }
 
+/// Frames per second of the 3D view while it orbits, and of the slice view while scrubbing.
 void measureFps(MainWindow *w)
 {
     VolumeView *v = w->volumeView();

@@ -2527,9 +2527,10 @@ void TestMainWindow::measurementsLeaveTheSettingsAlone()
             || QDir(home.filePath(QStringLiteral("data/Voxsmith/Voxsmith/recovery"))).isEmpty());
 }
 
-// The edit benchmark times each edit, undo and redo from its event to the next frame of every
-// view, and says so where a view drew none (its figures go to docs/performance.md, not here).
-void TestMainWindow::editBenchmarkTimesEventToFrame()
+namespace {
+/// Runs the app with @p args (a scripted run: it quits by itself) in a scratch home; its
+/// standard output in @p out. False, said, when it did not end well within 3 minutes.
+bool runScripted(const QStringList &args, QString &out)
 {
     QTemporaryDir home;
     QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
@@ -2537,11 +2538,24 @@ void TestMainWindow::editBenchmarkTimesEventToFrame()
     env.insert(QStringLiteral("XDG_DATA_HOME"), home.filePath(QStringLiteral("data")));
     QProcess app;
     app.setProcessEnvironment(env);
-    app.start(QStringLiteral(VOXSMITH_APP), {QStringLiteral("--measure-edits"), QStringLiteral("--size"), QStringLiteral("900x600"),
-                                              QStringLiteral("--resolution"), QStringLiteral("40")});
-    QVERIFY(app.waitForFinished(180000));
-    const QString out = QString::fromUtf8(app.readAllStandardOutput());
-    QVERIFY2(app.exitCode() == 0, app.readAllStandardError().constData());
+    app.start(QStringLiteral(VOXSMITH_APP), args);
+    const bool ended = app.waitForFinished(180000);
+    out = QString::fromUtf8(app.readAllStandardOutput());
+    if (ended && app.exitStatus() == QProcess::NormalExit && app.exitCode() == 0)
+        return true;
+    qWarning("%s: %s", qPrintable(args.first()), app.readAllStandardError().constData());
+    return false;
+}
+} // namespace
+
+// The edit benchmark times each edit, undo and redo from its event to the next frame of every
+// view, and says so where a view drew none (its figures go to docs/performance.md, not here).
+void TestMainWindow::editBenchmarkTimesEventToFrame()
+{
+    QString out;
+    QVERIFY(runScripted({QStringLiteral("--measure-edits"), QStringLiteral("--size"), QStringLiteral("900x600"), QStringLiteral("--resolution"),
+                         QStringLiteral("40")},
+                        out));
     for (const char *what : {"one-voxel edit", "undo", "redo"}) {
         const QRegularExpression line(QStringLiteral("%1 to the next frame: median (\\d+) ms").arg(QLatin1String(what)));
         QVERIFY2(line.match(out).hasMatch(), qPrintable(out));
@@ -2556,17 +2570,10 @@ void TestMainWindow::editBenchmarkTimesEventToFrame()
 // `voxsmith --measure-cancel` on a small mesh: its lines, and the voxels kept after every Cancel.
 void TestMainWindow::cancelBenchmarkPressesInEachPhase()
 {
-    QTemporaryDir home;
-    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-    env.insert(QStringLiteral("XDG_CONFIG_HOME"), home.filePath(QStringLiteral("config")));
-    env.insert(QStringLiteral("XDG_DATA_HOME"), home.filePath(QStringLiteral("data")));
-    QProcess app;
-    app.setProcessEnvironment(env);
-    app.start(QStringLiteral(VOXSMITH_APP), {QStringLiteral("--measure-cancel"), QStringLiteral("--size"), QStringLiteral("900x600"),
-                                              QStringLiteral("--resolution"), QStringLiteral("200"), test::assimpModel(QStringLiteral("OBJ/spider.obj"))});
-    QVERIFY(app.waitForFinished(180000));
-    const QString out = QString::fromUtf8(app.readAllStandardOutput());
-    QVERIFY2(app.exitCode() == 0, app.readAllStandardError().constData());
+    QString out;
+    QVERIFY(runScripted({QStringLiteral("--measure-cancel"), QStringLiteral("--size"), QStringLiteral("900x600"), QStringLiteral("--resolution"),
+                         QStringLiteral("200"), test::assimpModel(QStringLiteral("OBJ/spider.obj"))},
+                        out));
     QVERIFY2(out.contains(QRegularExpression(QStringLiteral("mesh loaded at \\d+ ms, voxelized at \\d+ ms, views' data at \\d+ ms"))), qPrintable(out));
     for (const char *phase : {"loading the mesh", "voxelizing", "building the views' data"})
         QVERIFY2(out.contains(QRegularExpression(QStringLiteral("Cancel while %1: (median \\d+ ms|not caught)").arg(QLatin1String(phase)))),
