@@ -39,6 +39,7 @@ private Q_SLOTS:
     void missingTextureWarns();
     void objReaderHostileCases();
     void mapKdOptionsBeforeTheName();
+    void objFilesOutsideItsFolderAreNotRead();
     void namesThatAreNotUtf8();
     void gltfUrisStayInTheirFolder();
     void hugeTextureCoordinates();
@@ -369,6 +370,38 @@ void TestMeshImport::mapKdOptionsBeforeTheName()
     QCOMPARE(mesh->materialOf(2).texture, 0);
     const glm::vec4 red = mesh->textures()[0].sampleLinear(glm::vec2(0.5f));
     QCOMPARE(red, glm::vec4(1.0f, 0.0f, 0.0f, 1.0f));
+}
+
+// An OBJ's material libraries and textures are read from its folder and below only, as a
+// glTF's are: `map_Kd /etc/shadow` was opened. Outside (by a path, by "..", by a link), the
+// file is not read and the warning says why; below (a textures folder) it is.
+void TestMeshImport::objFilesOutsideItsFolderAreNotRead()
+{
+    const QString root = test::scratchDir(QStringLiteral("objoutside"));
+    const QString dir = root + QStringLiteral("/model");
+    QVERIFY(QDir().mkpath(dir + QStringLiteral("/textures")));
+    QVERIFY(test::writeFile(root + QStringLiteral("/secret.bmp"), bmp(0, 255, 0)));
+    QVERIFY(test::writeFile(root + QStringLiteral("/up.mtl"), "newmtl u\nKd 0 0 1\n"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/textures/t.bmp"), bmp(255, 0, 0)));
+    QVERIFY(QFile::link(root + QStringLiteral("/secret.bmp"), dir + QStringLiteral("/link.bmp")));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/m.mtl"),
+                            QStringLiteral("newmtl a\nKd 1 1 1\nmap_Kd textures/t.bmp\n"
+                                           "newmtl b\nKd 1 1 1\nmap_Kd ../secret.bmp\n"
+                                           "newmtl c\nKd 1 1 1\nmap_Kd %1/secret.bmp\n"
+                                           "newmtl d\nKd 1 1 1\nmap_Kd link.bmp\n").arg(root).toUtf8()));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/m.obj"), "mtllib m.mtl\nmtllib ../up.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0.5 0.5\n"
+                                                            "usemtl a\nf 1/1 2/1 3/1\nusemtl b\nf 1/1 2/1 4/1\n"
+                                                            "usemtl c\nf 1/1 3/1 4/1\nusemtl d\nf 2/1 3/1 4/1\n"));
+    const Result<TriangleMesh> mesh = MeshImporter::load(dir + QStringLiteral("/m.obj"));
+    QVERIFY(mesh);
+    const QString warnings = mesh->report().warnings.join(QLatin1Char('\n'));
+    QCOMPARE(int(mesh->textures().size()), 1); // textures/t.bmp only
+    QCOMPARE(mesh->materialOf(0).texture, 0);
+    for (std::size_t t : {std::size_t(1), std::size_t(2), std::size_t(3)})
+        QCOMPARE(mesh->materialOf(t).texture, -1);
+    QVERIFY2(warnings.count(QStringLiteral("is outside the mesh's folder")) == 4, qPrintable(warnings)); // ../up.mtl and three textures
+    QVERIFY2(warnings.contains(QStringLiteral("material library '../up.mtl' is outside the mesh's folder")), qPrintable(warnings));
+    QVERIFY2(warnings.contains(QStringLiteral("texture 'link.bmp' is outside the mesh's folder")), qPrintable(warnings));
 }
 
 // Names that are not UTF-8 (Windows tools write Latin-1 or Windows-1252) were "not found": Qt 6

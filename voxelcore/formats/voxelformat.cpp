@@ -3,6 +3,8 @@
 #include <QFileInfo>
 #include <QSaveFile>
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
 
@@ -205,6 +207,10 @@ Result<void> writeFiles(const std::vector<FileBody> &files)
             return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(f.path, file->errorString()));
         if (Result<void> r = writeBody(*file, f.path, f.body); !r)
             return r;
+        // On the disk before any of them is renamed, so that the renames follow one another
+        // at once (each commit would otherwise wait for its own file's sync first).
+        if (files.size() > 1 && ::fsync(file->handle()) != 0)
+            return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(f.path, QString::fromLocal8Bit(std::strerror(errno))));
         written.push_back(std::move(file));
     }
     for (std::size_t i = 0; i < written.size(); ++i)

@@ -440,8 +440,19 @@ struct NamedFile
     QString path;   ///< a path Qt opens
     QByteArray raw; ///< or the bytes of one only POSIX calls open
     QString key;    ///< one per file however it is spelled (canonical path)
-    explicit operator bool() const { return !path.isEmpty() || !raw.isEmpty(); }
+    bool outside = false; ///< it is there, but outside the mesh's folder: not to be read
+    explicit operator bool() const { return !outside && (!path.isEmpty() || !raw.isEmpty()); }
 };
+
+/// Why a file an OBJ names is not read when it lies outside the mesh's folder, as glTF's are.
+const char *const OutsideWhy = "outside the mesh's folder (an OBJ file's materials and textures are read only beside it or below)";
+
+/// Whether @p resolved (a canonical path, as bytes) lies in @p dir or below.
+bool inside(const QDir &dir, const QByteArray &resolved)
+{
+    const QByteArray folder = QFile::encodeName(dir.canonicalPath());
+    return !folder.isEmpty() && resolved.startsWith(folder.endsWith('/') ? folder : folder + '/');
+}
 
 NamedFile findNamed(const QDir &dir, QByteArray name)
 {
@@ -452,6 +463,7 @@ NamedFile findNamed(const QDir &dir, QByteArray name)
     if (QFileInfo(asQt).isFile()) {
         f.path = asQt;
         f.key = QFileInfo(asQt).canonicalFilePath();
+        f.outside = !inside(dir, QFile::encodeName(f.key)); // (links followed: /etc/shadow was opened)
         return f;
     }
     if (utf8)
@@ -462,7 +474,9 @@ NamedFile findNamed(const QDir &dir, QByteArray name)
         return f;
     f.raw = raw;
     char resolved[PATH_MAX];
-    f.key = QStringLiteral("raw:") + QString::fromLatin1(QByteArray(::realpath(raw.constData(), resolved) ? resolved : raw.constData()).toHex());
+    const QByteArray real(::realpath(raw.constData(), resolved) ? resolved : raw.constData());
+    f.key = QStringLiteral("raw:") + QString::fromLatin1(real.toHex());
+    f.outside = !inside(dir, real);
     return f;
 }
 
@@ -627,8 +641,11 @@ public:
                 for (const QByteArray &part : whole.split(' '))
                     if (!part.isEmpty())
                         candidates << part;
+                bool outside = false, found = false;
                 for (const QByteArray &cand : candidates) {
                     const NamedFile f = findNamed(m_dir, cand);
+                    outside = outside || f.outside;
+                    found = found || bool(f);
                     if (!f || seenLibs.contains(f.key))
                         continue;
                     seenLibs << f.key;
@@ -636,8 +653,9 @@ public:
                     if (cand == whole)
                         break;
                 }
-                if (seenLibs.isEmpty())
-                    warn(QStringLiteral("material library '%1' not found; using white").arg(QString::fromUtf8(whole)));
+                if (!found) // (each library: a second one missing said nothing)
+                    warn(outside ? QStringLiteral("material library '%1' is %2; using white").arg(QString::fromUtf8(whole), QLatin1String(OutsideWhy))
+                                 : QStringLiteral("material library '%1' not found; using white").arg(QString::fromUtf8(whole)));
             }
         bool anyTexture = false;
         for (const Chunk &c : m_chunks)
@@ -809,13 +827,15 @@ private:
         QByteArray rel = named;
         rel.replace('\\', '/');
         NamedFile file = findNamed(m_dir, rel);
+        const bool outside = file.outside;
         if (!file)
-            file = findNamed(m_dir, rel.mid(rel.lastIndexOf('/') + 1));
+            file = findNamed(m_dir, rel.mid(rel.lastIndexOf('/') + 1)); // (beside the mesh: never outside)
         if (!file) {
             const QString said = QString::fromUtf8(named); // for messages
             if (!m_missingTextures.contains(said)) {
                 m_missingTextures.insert(said);
-                warn(QStringLiteral("texture '%1' not found; using the material colour").arg(said));
+                warn(outside ? QStringLiteral("texture '%1' is %2; using the material colour").arg(said, QLatin1String(OutsideWhy))
+                             : QStringLiteral("texture '%1' not found; using the material colour").arg(said));
             }
             return -1;
         }
