@@ -115,15 +115,6 @@ void printFirstPicture()
     std::printf("first picture of the voxels %.2f s after the process started\n", g_firstPicture);
 }
 
-/// The median of @p v (0 when empty).
-double median(std::vector<double> v)
-{
-    if (v.empty())
-        return 0.0;
-    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
-    return v[v.size() / 2];
-}
-
 /// The GPU's own time of full-detail frames while orbiting (GL timer queries; each frame waits
 /// for its result, so the frame rate is measured apart, before).
 QString gpuFrameTimes(VolumeView *v)

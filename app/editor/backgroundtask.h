@@ -16,8 +16,6 @@ class QThread;
 
 namespace voxsmith {
 
-/// @brief One piece of work on a thread of its own. The work gets an Interrupter that
-/// reports progress to percent() and answers cancel(); finished() comes on the GUI thread.
 /// @brief Frees @p object on a pool thread, so that work that was cancelled ends without
 /// waiting for a big grid's memory to be given back (a second at 4096).
 template<class T>
@@ -27,6 +25,8 @@ void freeElsewhere(T &&object)
     QThreadPool::globalInstance()->start([held]() mutable { held.reset(); });
 }
 
+/// @brief One piece of work on a thread of its own. The work gets an Interrupter that
+/// reports progress to percent() and answers cancel(); finished() comes on the GUI thread.
 class BackgroundTask : public QObject
 {
     Q_OBJECT

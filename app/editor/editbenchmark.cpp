@@ -18,15 +18,6 @@
 namespace voxsmith {
 
 namespace {
-double median(std::vector<double> v)
-{
-    if (v.empty())
-        return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
-
-double msSince(const QElapsedTimer &t) { return double(t.nsecsElapsed()) * 1e-6; }
 
 /// Brings every view's data up to date, as their next paint would, and sends it to the GPU.
 void syncViews(MainWindow *w)

@@ -1,6 +1,7 @@
 #include "taskbenchmark.h"
 
 #include "documentactions.h"
+#include "editbenchmark.h"
 #include "mainwindow.h"
 #include "views/volumeview.h"
 
@@ -17,8 +18,6 @@
 namespace voxsmith {
 
 namespace {
-
-double msSince(const QElapsedTimer &t) { return double(t.nsecsElapsed()) * 1e-6; }
 
 enum class Phase { Loading, Voxelizing, ViewData, None };
 
@@ -150,15 +149,14 @@ std::optional<double> cancelAt(MainWindow *w, const QString &meshPath, const QSt
     return ms;
 }
 
-void printPhase(const char *name, std::vector<double> v, int tries)
+void printPhase(const char *name, const std::vector<double> &v, int tries)
 {
     if (v.empty()) {
         std::printf("Cancel while %s: not caught in %d tries (the phase is too short)\n", name, tries);
         return;
     }
-    std::sort(v.begin(), v.end());
-    std::printf("Cancel while %s: median %.0f ms, longest %.0f ms (%zu of %d presses in the phase)\n", name, v[v.size() / 2], v.back(),
-                v.size(), tries);
+    std::printf("Cancel while %s: median %.0f ms, longest %.0f ms (%zu of %d presses in the phase)\n", name, median(v),
+                *std::max_element(v.begin(), v.end()), v.size(), tries);
 }
 
 } // namespace
