@@ -2425,8 +2425,12 @@ void TestMainWindow::cancelInTheLastStageKeepsTheOldGrid()
         QVERIFY(selectAll->isEnabled());
     }
     // Cancel pressed as the work ends (its result waits for the window): the old voxels stay
-    // too, and a mesh loaded then is not taken, nor voxelized.
+    // too, and a mesh loaded then is not taken, nor voxelized. (A Cancel leaves its button
+    // disabled, "cancelling", when the work outlasts the progress's 100 ms tick, as the loop's
+    // may: the next work enables it again, before any tick.)
+    cancel->setEnabled(false);
     w.files()->voxelize();
+    QVERIFY(cancel->isEnabled());
     QElapsedTimer t;
     t.start();
     while (!w.files()->taskEnded() && t.elapsed() < Timeout)

@@ -501,10 +501,12 @@ void MainWindow::createTaskProgress()
     statusBar()->addPermanentWidget(m_taskProgress);
     m_taskProgress->hide();
     // While it runs the voxels can be looked at, not edited.
-    connect(m_files, &DocumentActions::busyChanged, this, [this](bool busy) {
+    connect(m_files, &DocumentActions::busyChanged, this, [this, cancel](bool busy) {
         setEditActionsEnabled(!busy);
         if (!busy)
             m_taskProgress->hide();
+        else
+            cancel->setEnabled(true); // the last work's Cancel left it disabled ("cancelling")
     });
     connect(m_toolBox, &ToolBox::refused, this, [this](const QString &why) { statusBar()->showMessage(why, 4000); });
 }
