@@ -599,7 +599,7 @@ void TestCli::importerFailuresAreContained()
     QVERIFY(test::writeFile(dir + QStringLiteral("/bomb.ply"),
                             "ply\nformat binary_little_endian 1.0\nelement vertex 300000000\nproperty float x\nproperty float y\n"
                             "property float z\nelement face 300000000\nproperty list uchar int vertex_indices\nend_header\n"));
-    qputenv("VOXSMITH_IMPORT_TIME_LIMIT", "2");
+    qunsetenv("VOXSMITH_IMPORT_TIME_LIMIT"); // a file under 1 MiB has 2 s, from its start of reading
     const struct
     {
         const char *file, *says;
@@ -629,7 +629,36 @@ void TestCli::importerFailuresAreContained()
                           dir + QStringLiteral("/good.vdb")});
     QVERIFY2(good.code == 0, qPrintable(good.err));
     QVERIFY2(good.out.startsWith(QLatin1String("1 triangles -> ")), qPrintable(good.out));
-    qunsetenv("VOXSMITH_IMPORT_TIME_LIMIT");
+    // The helpers tell their watchdog of every file they read, each once, and of the voxels
+    // a .vdb makes (8 bytes' worth each): a small glTF's buffers and textures, and a small
+    // .vdb's many voxels, get time for them.
+    auto reportedBy = [](const QString &helper, const QStringList &args) {
+        QProcess p;
+        p.start(QFileInfo(QStringLiteral(VOXSMITH_CLI)).absolutePath() + QStringLiteral("/../lib/voxsmith/") + helper, args);
+        QList<qulonglong> reported;
+        if (!p.waitForFinished(30000) || p.exitCode() != 0)
+            return reported;
+        for (const QByteArray &line : p.readAllStandardOutput().split('\n'))
+            if (line.startsWith("input "))
+                reported << line.mid(6).toULongLong();
+        return reported;
+    };
+    {
+        const QString vdb = dir + QStringLiteral("/good.vdb");
+        const qulonglong voxels = good.out.section(QLatin1String(" -> "), 1).section(QLatin1Char(' '), 0, 0).toULongLong();
+        QVERIFY(voxels > 0);
+        QCOMPARE(reportedBy(QStringLiteral("voxsmith-vdb-helper"), {vdb, dir + QStringLiteral("/answer")}),
+                 (QList<qulonglong>{qulonglong(QFileInfo(vdb).size()), 8 * voxels}));
+    }
+    {
+        const QString gltf = test::assimpModel(QStringLiteral("glTF2/BoxTextured-glTF/BoxTextured.gltf"));
+        const QString folder = QFileInfo(gltf).absolutePath();
+        const QList<qulonglong> files{qulonglong(QFileInfo(gltf).size()), qulonglong(QFileInfo(folder + QStringLiteral("/BoxTextured0.bin")).size()),
+                                      qulonglong(QFileInfo(folder + QStringLiteral("/CesiumLogoFlat.png")).size())};
+        QCOMPARE(reportedBy(QStringLiteral("voxsmith-import-helper"), {gltf, dir + QStringLiteral("/answer")}), files);
+    }
+    // (Cancel and kill below, not the watchdog: time enough.)
+    qputenv("VOXSMITH_IMPORT_TIME_LIMIT", "30");
     // Ctrl+C reaches the whole process group, the helper too: the conversion is cancelled, in a
     // moment, and said to be (the helper does not die of it before the caller decides).
     {
@@ -677,6 +706,7 @@ void TestCli::importerFailuresAreContained()
         QTRY_COMPARE_WITH_TIMEOUT(helpersOn(hang), 0, 5000);
         QCOMPARE(answerFiles(), answersBefore);
     }
+    qunsetenv("VOXSMITH_IMPORT_TIME_LIMIT");
     // A .vdb on which OpenVDB overflows a heap buffer (tests/hostile/vdb): the .vdb helper ends.
     const QString crasher = QStringLiteral(VOXSMITH_SOURCE_DIR "/tests/hostile/vdb/leaf-byte-25810.vdb");
     const QString out = dir + QStringLiteral("/from-vdb.binvox");

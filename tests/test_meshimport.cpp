@@ -402,6 +402,17 @@ void TestMeshImport::objFilesOutsideItsFolderAreNotRead()
     QVERIFY2(warnings.count(QStringLiteral("is outside the mesh's folder")) == 4, qPrintable(warnings)); // ../up.mtl and three textures
     QVERIFY2(warnings.contains(QStringLiteral("material library '../up.mtl' is outside the mesh's folder")), qPrintable(warnings));
     QVERIFY2(warnings.contains(QStringLiteral("texture 'link.bmp' is outside the mesh's folder")), qPrintable(warnings));
+    // Through assimp (which reads any format's textures by the same code) the textures keep
+    // to the folder too.
+    MeshImporter::Options viaAssimp;
+    viaAssimp.forceAssimp = true;
+    NullInterrupter none;
+    const Result<TriangleMesh> other = MeshImporter::load(dir + QStringLiteral("/m.obj"), viaAssimp, none);
+    QVERIFY_OK(other);
+    const QString said = other->report().warnings.join(QLatin1Char('\n'));
+    QCOMPARE(int(other->textures().size()), 1);
+    QVERIFY2(said.count(QStringLiteral("is outside the mesh's folder")) == 3, qPrintable(said));
+    QVERIFY2(said.contains(QStringLiteral("texture '../secret.bmp' is outside the mesh's folder")), qPrintable(said));
 }
 
 // Names that are not UTF-8 (Windows tools write Latin-1 or Windows-1252) were "not found": Qt 6

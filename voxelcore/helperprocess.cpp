@@ -37,26 +37,49 @@ QString lastLine(const QByteArray &err)
     return lines.isEmpty() ? QString() : QString::fromUtf8(lines.last().trimmed()).left(300);
 }
 
-/// The newest percentage in what the helper printed since the last call (-1: none).
-int newestPercent(QProcess &p)
+/// What the helper printed on its standard output since the last call: its newest
+/// percentage (-1: none) and the input it reported ("input N" lines, added to @p input).
+/// A line past 4 KiB is not the helper's: dropped.
+int readProgress(QProcess &p, std::uint64_t &input, bool &reading)
 {
     int newest = -1;
     while (p.canReadLine()) {
+        const QByteArray line = p.readLine(4096).trimmed();
         bool ok = false;
-        const int v = p.readLine().trimmed().toInt(&ok);
+        if (line.startsWith("input ")) {
+            if (const qulonglong n = line.mid(6).toULongLong(&ok); ok) {
+                input += n;
+                reading = true;
+            }
+            continue;
+        }
+        const int v = line.toInt(&ok);
         if (ok && v >= 0 && v <= 100)
             newest = v;
     }
+    if (p.bytesAvailable() > 4096)
+        p.readAll();
     return newest;
+}
+
+/// Keeps the last 64 KiB of what the helper writes on its standard error (a library that
+/// prints on and on must not fill this process's memory).
+void keepTail(QProcess &p, QByteArray &err)
+{
+    err += p.readAllStandardError();
+    constexpr qsizetype Tail = 64 * 1024;
+    if (err.size() > 2 * Tail)
+        err = err.right(Tail);
 }
 
 } // namespace
 
-double timeLimit(std::uint64_t fileBytes, double baseSeconds, double secondsPerMiB)
+double timeLimit(const Limits &limits, std::uint64_t inputBytes)
 {
     bool ok = false;
     const double base = qEnvironmentVariable("VOXSMITH_IMPORT_TIME_LIMIT").toDouble(&ok);
-    return (ok && base > 0.0 ? base : baseSeconds) + secondsPerMiB * double(fileBytes) / double(1 << 20);
+    const double mib = double(inputBytes) / double(1 << 20);
+    return (ok && base > 0.0 ? base : limits.seconds) + limits.secondsPerMiB * std::max(0.0, mib - 1.0);
 }
 
 std::uint64_t physicalMemoryBytes()
@@ -144,20 +167,33 @@ Result<void> run(const Job &job, Interrupter &interrupter, const std::function<v
     if (!p.waitForStarted(30000))
         return makeError(Error::Kind::Internal, QStringLiteral("the helper %1 could not start: %2").arg(job.program, p.errorString()));
     int percent = -1;
+    std::uint64_t input = 0; // what it reported reading
+    bool reading = false;
+    qint64 readingSince = 0;
+    QByteArray err;
     while (!p.waitForFinished(50)) {
-        if (const int v = newestPercent(p); v >= 0)
+        const bool wasReading = reading;
+        if (const int v = readProgress(p, input, reading); v >= 0)
             percent = v;
+        if (reading && !wasReading)
+            readingSince = clock.elapsed();
+        keepTail(p, err);
         const bool cancelled = interrupter.wasInterrupted(percent);
-        if (!cancelled && double(clock.elapsed()) / 1000.0 <= job.limits.seconds)
+        const double limit = reading ? timeLimit(job.limits, input) : job.limits.startSeconds;
+        if (!cancelled && double(clock.elapsed() - readingSince) / 1000.0 <= limit)
             continue;
         p.kill();
         p.waitForFinished(5000);
         if (cancelled)
             return makeError(Error::Kind::Cancelled, QStringLiteral("reading %1 was cancelled").arg(job.input));
+        if (!reading)
+            return makeError(Error::Kind::Internal, QStringLiteral("cannot read %1: the helper %2 did not start within %3 s")
+                                                        .arg(job.input, job.program).arg(limit, 0, 'f', 0));
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2 was stopped after %3 s without finishing")
-                                                 .arg(job.input, job.library).arg(job.limits.seconds, 0, 'f', 0));
+                                                 .arg(job.input, job.library, QString::number(limit, 'g', 3)));
     }
-    const QString said = lastLine(p.readAllStandardError());
+    keepTail(p, err);
+    const QString said = lastLine(err);
     const QString detail = said.isEmpty() ? QString() : QStringLiteral(": ") + said;
     if (p.exitStatus() == QProcess::CrashExit) {
         // QProcess keeps the signal that ended the helper as its exit code.
@@ -216,6 +252,13 @@ bool ProgressToCaller::wasInterrupted(int percent)
     // One write of a few bytes to a pipe is atomic: threads do not interleave their lines.
     [[maybe_unused]] const ssize_t written = ::write(STDOUT_FILENO, line, std::size_t(n));
     return false;
+}
+
+void ProgressToCaller::reading(std::uint64_t bytes)
+{
+    char line[32];
+    const int n = std::snprintf(line, sizeof line, "input %llu\n", static_cast<unsigned long long>(bytes));
+    [[maybe_unused]] const ssize_t written = ::write(STDOUT_FILENO, line, std::size_t(n));
 }
 
 void Writer::raw(const void *data, std::size_t n)

@@ -25,16 +25,21 @@
 
 namespace voxsmith::helperprocess {
 
-/// @brief The limits a helper runs under: address space (bytes) and wall-clock time (seconds).
+/// @brief The limits a helper runs under: address space (bytes) and wall-clock time. Time is
+/// in proportion to the input: up to startSeconds for the helper to start (its libraries load),
+/// then, from the first input it reports (Interrupter::reading()), timeLimit() of all it has
+/// reported, which grows as it opens more files (a glTF's buffers, textures).
 struct Limits
 {
     std::uint64_t memoryBytes = 0;
-    double seconds = 0.0;
+    double startSeconds = 30.0;
+    double seconds = 2.0;       ///< for an input up to 1 MiB; $VOXSMITH_IMPORT_TIME_LIMIT overrides it
+    double secondsPerMiB = 2.0; ///< for each MiB past the first
 };
 
-/// @brief A time limit: @p baseSeconds, or what $VOXSMITH_IMPORT_TIME_LIMIT says, plus
-/// @p secondsPerMiB for each MiB of a file of @p fileBytes.
-double timeLimit(std::uint64_t fileBytes, double baseSeconds, double secondsPerMiB);
+/// @brief The time @p limits give an input of @p inputBytes: seconds (or what
+/// $VOXSMITH_IMPORT_TIME_LIMIT says) plus secondsPerMiB for each MiB past the first.
+double timeLimit(const Limits &limits, std::uint64_t inputBytes);
 
 /// @brief The machine's physical memory in bytes (0 where unknown).
 std::uint64_t physicalMemoryBytes();
@@ -80,6 +85,8 @@ class ProgressToCaller final : public Interrupter
 {
 public:
     bool wasInterrupted(int percent) override;
+    /// @brief Tells the caller ("input N"), whose watchdog gives the helper time for it.
+    void reading(std::uint64_t bytes) override;
 
 private:
     std::atomic<int> m_last{-1};

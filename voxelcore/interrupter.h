@@ -2,6 +2,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 
 namespace voxsmith {
 
@@ -22,6 +23,10 @@ public:
     /// @brief Returns true when the user asked to cancel.
     /// @param percent progress in [0, 100], or a negative number when unknown.
     virtual bool wasInterrupted(int percent = -1) { (void)percent; return false; }
+    /// @brief Called as the work takes on @p bytes more input: a file it opens (the first
+    /// call: the file it was given), or work worth that many bytes. A watchdog gives the work
+    /// time in proportion (helperprocess.h); others ignore it.
+    virtual void reading(std::uint64_t bytes) { (void)bytes; }
 };
 
 /// @brief Calls start() now and end() when it goes out of scope, however the work ends.
@@ -47,6 +52,7 @@ public:
     {
         return m_whole.wasInterrupted(percent < 0 ? -1 : m_from + (m_to - m_from) * percent / 100);
     }
+    void reading(std::uint64_t bytes) override { m_whole.reading(bytes); }
 
 private:
     Interrupter &m_whole;

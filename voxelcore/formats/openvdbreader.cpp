@@ -382,11 +382,19 @@ public:
     /// block where the blocks line up and no colour or normal grid gives their voxels values of
     /// their own; otherwise each of their voxels costs as a leaf voxel does (a 9 KB file of
     /// 1023 active 128^3 tiles beside a colour grid would take 26 GB).
-    bool fitsInMemory()
+    /// The voxels that will hold attributes of their own (leaf voxels, and tiles' voxels
+    /// where they are expanded).
+    std::uint64_t ownVoxels() const
     {
         const std::uint64_t tileVoxels = m_active - std::min(m_active, m_leafVoxels);
         const bool expandTiles = !isLevelSet() && (m_colour || m_normal || !aligned()); // a level set's tiles: inside, not read
-        const std::uint64_t ownVoxels = m_leafVoxels + (expandTiles ? tileVoxels : 0);
+        return m_leafVoxels + (expandTiles ? tileVoxels : 0);
+    }
+
+    bool fitsInMemory()
+    {
+        const std::uint64_t tileVoxels = m_active - std::min(m_active, m_leafVoxels);
+        const std::uint64_t ownVoxels = this->ownVoxels();
         const std::uint64_t blocks = m_base->baseTree().leafCount() + tileVoxels / 512;
         const double needed = 12.0 * double(ownVoxels) + 200.0 * double(blocks);
         if (ownVoxels > VdbFormat::MaxReadVoxels || needed > double(vdbhelper::memoryBudget()))
@@ -545,6 +553,7 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
         error = makeError(Error::Kind::Input, QStringLiteral("cannot read %1: no such file").arg(path));
         return nullptr;
     }
+    interrupter.reading(std::uint64_t(QFileInfo(path).size()));
     if (const QString bad = badStructure(path); !bad.isEmpty()) {
         error = makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, bad));
         return nullptr;
@@ -553,8 +562,10 @@ std::unique_ptr<VoxelGrid> readVdbFile(const QString &path, const QString &shape
     std::unique_ptr<VoxelGrid> grid;
     if (reader.readShape(shapeName) && reader.place()) {
         reader.readAttributes();
-        if (reader.fitsInMemory())
+        if (reader.fitsInMemory()) {
+            interrupter.reading(8 * reader.ownVoxels()); // their work, past the file's: time for it
             grid = reader.readVoxels();
+        }
     }
     if (!grid)
         error = reader.error();

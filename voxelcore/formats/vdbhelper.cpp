@@ -58,12 +58,16 @@ std::uint64_t memoryBudget()
     return ram ? ram / 2 : std::uint64_t(4) << 30;
 }
 
-helperprocess::Limits limitsFor(std::uint64_t fileBytes, bool inspect)
+helperprocess::Limits limits()
 {
     helperprocess::Limits l;
     l.memoryBytes = (std::uint64_t(5) << 29) + memoryBudget();
-    // Reading the descriptions takes milliseconds, and the GUI waits for it.
-    l.seconds = helperprocess::timeLimit(fileBytes, inspect ? 10.0 : 60.0, 4.0);
+    // 2 s, and 2 s per MiB past the first of the file and of the voxels it makes (8 bytes'
+    // worth each, readVdbInProcess()): OpenVDB and the copy into our grid read about 7 MiB/s
+    // of our own files (2 under AddressSanitizer). Reading the descriptions alone takes
+    // milliseconds.
+    l.seconds = 2.0;
+    l.secondsPerMiB = 2.0;
     return l;
 }
 
@@ -190,13 +194,13 @@ Result<VoxelGrid> decodeGrid(const char *data, std::size_t size)
 
 namespace {
 
-helperprocess::Job jobFor(const QString &helper, const QString &path, QStringList options, bool inspect)
+helperprocess::Job jobFor(const QString &helper, const QString &path, QStringList options)
 {
     helperprocess::Job job;
     job.program = helper;
     job.input = path;
     job.options = std::move(options);
-    job.limits = limitsFor(std::uint64_t(QFileInfo(path).size()), inspect);
+    job.limits = limits();
     job.library = QStringLiteral("OpenVDB");
     return job;
 }
@@ -206,7 +210,7 @@ helperprocess::Job jobFor(const QString &helper, const QString &path, QStringLis
 Result<VdbFileInfo> inspect(const QString &helper, const QString &path, Interrupter &interrupter)
 {
     Result<VdbFileInfo> info = malformed();
-    const Result<void> ran = helperprocess::run(jobFor(helper, path, {QStringLiteral("--inspect")}, true), interrupter,
+    const Result<void> ran = helperprocess::run(jobFor(helper, path, {QStringLiteral("--inspect")}), interrupter,
                                                 [&](const char *data, std::size_t size) { info = decodeInfo(data, size); });
     return ran ? info : Result<VdbFileInfo>(ran.error());
 }
@@ -215,7 +219,7 @@ Result<VoxelGrid> read(const QString &helper, const QString &path, const QString
 {
     const QStringList options = shapeGrid.isEmpty() ? QStringList() : QStringList{QStringLiteral("--grid"), shapeGrid};
     Result<VoxelGrid> grid = malformed();
-    const Result<void> ran = helperprocess::run(jobFor(helper, path, options, false), interrupter,
+    const Result<void> ran = helperprocess::run(jobFor(helper, path, options), interrupter,
                                                 [&](const char *data, std::size_t size) { grid = decodeGrid(data, size); });
     return ran ? std::move(grid) : Result<VoxelGrid>(ran.error());
 }

@@ -27,10 +27,9 @@ QString helper();
 /// machine's memory (the grid is held twice on its way, by the helper and by the caller).
 std::uint64_t memoryBudget();
 
-/// @brief The helper's limits for a file of @p fileBytes: memoryBudget() and 2.5 GiB for
-/// OpenVDB's own trees; 60 s to read a grid and 10 s to @p inspect, with 4 s per MiB
-/// (helperprocess::timeLimit()).
-helperprocess::Limits limitsFor(std::uint64_t fileBytes, bool inspect);
+/// @brief The helper's limits: memoryBudget() and 2.5 GiB for OpenVDB's own trees; 2 s, and
+/// 2 s per MiB past the first of the file and of the voxels it makes (helperprocess::timeLimit()).
+helperprocess::Limits limits();
 
 void encode(const Result<VdbFileInfo> &info, helperprocess::Writer &out);
 void encode(const Result<VoxelGrid> &grid, helperprocess::Writer &out);

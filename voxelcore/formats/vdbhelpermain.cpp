@@ -8,6 +8,7 @@
 #include "processmemory.h"
 
 #include <QFile>
+#include <QFileInfo>
 #include <QString>
 
 #include <csignal>
@@ -34,6 +35,8 @@ int main(int argc, char **argv)
     const QString input = QFile::decodeName(argv[1]);
     return helperprocess::serve(argv[2], [&](helperprocess::Writer &answer) {
         if (inspect) {
+            helperprocess::ProgressToCaller progress;
+            progress.reading(std::uint64_t(QFileInfo(input).size())); // the watchdog's time for it
             vdbhelper::encode(inspectVdbInProcess(input), answer);
         } else {
             helperprocess::ProgressToCaller progress; // the caller cancels by ending this process

@@ -115,11 +115,13 @@ helperprocess::Limits limitsFor(std::uint64_t fileBytes)
     // Address space: the helper's code, libraries and heap reservation take about 1.1 GiB;
     // assimp holds a scene several times the file's size, and compressed textures decode to
     // ten times theirs. 2.5 GiB and 32 bytes per byte of file leave room for real meshes and
-    // stop a 185-byte PLY header that claims 3e8 vertices (3.5 GB). Time: a minute, and 4 s
-    // per MiB (assimp reads about 20 MiB/s).
+    // stop a 185-byte PLY header that claims 3e8 vertices (3.5 GB). Time: 2 s for the first
+    // MiB of what it reads (the file, the files it names), 2 s for each MiB more. assimp
+    // reads 4 to 35 MiB/s (an IFC, an OBJ; 3 to 7 under AddressSanitizer).
     helperprocess::Limits l;
     l.memoryBytes = (std::uint64_t(5) << 29) + 32 * fileBytes;
-    l.seconds = helperprocess::timeLimit(fileBytes, 60.0, 4.0);
+    l.seconds = 2.0;
+    l.secondsPerMiB = 2.0;
     return l;
 }
 

@@ -26,7 +26,8 @@ void encode(const Result<TriangleMesh> &result, helperprocess::Writer &out);
 Result<TriangleMesh> decode(const char *data, std::size_t size);
 
 /// @brief The limits the helper runs under for a file of @p fileBytes: 2.5 GiB and 32 bytes
-/// per byte of file; 60 s and 4 s per MiB (helperprocess::timeLimit()).
+/// per byte of file; 2 s, and 2 s per MiB past the first of all it reads, the files the
+/// file names included (helperprocess::timeLimit()).
 helperprocess::Limits limitsFor(std::uint64_t fileBytes);
 
 /// @brief Reads @p path with assimp in the helper at @p helper, under limitsFor(): its mesh, its

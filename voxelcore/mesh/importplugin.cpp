@@ -6,6 +6,8 @@
 #include "mesh/meshimporter.h"
 #include "mesh/sceneconverter.h"
 
+#include <assimp/DefaultIOSystem.h>
+#include <assimp/IOStream.hpp>
 #include <assimp/Importer.hpp>
 #include <assimp/ProgressHandler.hpp>
 #include <assimp/postprocess.h>
@@ -14,6 +16,9 @@
 #include <QFile>
 #include <QFileInfo>
 #include <QImage>
+
+#include <set>
+#include <string>
 
 namespace voxsmith {
 
@@ -36,6 +41,32 @@ private:
     bool m_cancelled = false;
 };
 
+/// assimp's file access, telling the interrupter of each file read (once each, however often
+/// assimp opens it): the helper's watchdog gives a small file that reads big ones (a glTF's
+/// buffers, an archive's parts) time for them.
+class CountingIOSystem final : public Assimp::DefaultIOSystem
+{
+public:
+    explicit CountingIOSystem(Interrupter &i) : m_interrupter(i) {}
+    Assimp::IOStream *Open(const char *file, const char *mode) override
+    {
+        Assimp::IOStream *stream = Assimp::DefaultIOSystem::Open(file, mode);
+        if (stream && m_counted.insert(QFileInfo(QFile::decodeName(file)).absoluteFilePath().toStdString()).second)
+            m_interrupter.reading(stream->FileSize());
+        return stream;
+    }
+    /// Counts @p path now, so that its opening later adds nothing.
+    void count(const QString &path, std::uint64_t bytes)
+    {
+        m_counted.insert(QFileInfo(path).absoluteFilePath().toStdString());
+        m_interrupter.reading(bytes);
+    }
+
+private:
+    Interrupter &m_interrupter;
+    std::set<std::string> m_counted;
+};
+
 Result<TriangleMesh> loadWithAssimp(const QString &path, const MeshImporter::Options &options,
                                     Interrupter &interrupter)
 {
@@ -44,6 +75,10 @@ Result<TriangleMesh> loadWithAssimp(const QString &path, const MeshImporter::Opt
     importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, 0);
     auto *progress = new AssimpProgress(interrupter);
     importer.SetProgressHandler(progress); // the importer owns it from here on
+    auto *files = new CountingIOSystem(interrupter);
+    importer.SetIOHandler(files); // so does it this
+    // The file itself first: reading begins (the watchdog's start-up time ends).
+    files->count(path, std::uint64_t(std::max<qint64>(0, QFileInfo(path).size())));
     const QByteArray local = QFile::encodeName(path);
     // ValidateDataStructure runs before the other steps: a face index out of range, a bad
     // material reference and the like fail the import with assimp's reason instead of giving

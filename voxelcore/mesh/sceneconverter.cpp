@@ -242,6 +242,15 @@ private:
             const QFileInfo fi(candidate);
             if (!fi.isFile())
                 continue;
+            // As a glTF's and an OBJ's, a texture is read only from the mesh's folder and
+            // below, links followed (a .dae or .fbx could name any image on the disk).
+            const QString folder = m_dir.canonicalPath();
+            if (folder.isEmpty() || !fi.canonicalFilePath().startsWith(folder.endsWith(QLatin1Char('/')) ? folder : folder + QLatin1Char('/'))) {
+                report.warnings << QStringLiteral("texture '%1' is outside the mesh's folder (textures are read only beside it or below); "
+                                                  "using the material colour").arg(ref);
+                return {};
+            }
+            m_interrupter.reading(std::uint64_t(fi.size())); // (a watchdog gives decoding time for it)
             QImage image(fi.absoluteFilePath());
             if (image.isNull()) {
                 report.warnings << QStringLiteral("texture '%1' could not be decoded; using the material colour").arg(fi.filePath());
