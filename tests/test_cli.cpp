@@ -603,7 +603,7 @@ void TestCli::importerFailuresAreContained()
     const struct
     {
         const char *file, *says;
-    } cases[] = {{"abort.ply", "the importer (assimp) failed on it (signal 6, SIGABRT): ai_assert failure"},
+    } cases[] = {{"abort.ply", "the importer (assimp) crashed on it (it aborted: signal 6, SIGABRT): ai_assert failure"},
                  {"hang.ply", "the importer (assimp) was stopped after 2 s without finishing"},
 #ifndef VOXSMITH_ASAN // no address-space limit under AddressSanitizer
                  {"bomb.ply", "the importer (assimp) ran out of the 2.5 GiB it may use for this file"},
@@ -712,7 +712,7 @@ void TestCli::importerFailuresAreContained()
     const QString out = dir + QStringLiteral("/from-vdb.binvox");
     const Run vdb = cli({QStringLiteral("convert"), crasher, QStringLiteral("-o"), out});
     QCOMPARE(vdb.code, 1);
-    QVERIFY2(vdb.err.contains(QStringLiteral("error: cannot read ") + crasher + QStringLiteral(": OpenVDB failed on it (")), qPrintable(vdb.err));
+    QVERIFY2(vdb.err.contains(QStringLiteral("error: cannot read ") + crasher + QStringLiteral(": OpenVDB crashed on it (")), qPrintable(vdb.err));
     QVERIFY(!QFile::exists(out));
 }
 

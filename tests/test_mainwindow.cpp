@@ -272,7 +272,7 @@ void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
                                      "element face 6\nproperty list uchar int vertex_index\nend_header\n0 0 0\n0 0 1\n"));
     w.files()->openFile(crasher);
     waitIdle(w);
-    QVERIFY2(w.lastError().contains(QLatin1String("the importer (assimp) failed on it")), qPrintable(w.lastError()));
+    QVERIFY2(w.lastError().contains(QLatin1String("the importer (assimp) crashed on it")), qPrintable(w.lastError()));
     box = visibleError(w);
     QVERIFY(box);
     box->accept();
@@ -280,7 +280,7 @@ void TestMainWindow::corruptFileShowsAnErrorAndKeepsRunning()
     // A .vdb on which OpenVDB overflows a heap buffer ends the .vdb helper, not the app.
     w.files()->openFile(QStringLiteral(VOXSMITH_SOURCE_DIR "/tests/hostile/vdb/leaf-byte-9211.vdb"));
     waitIdle(w);
-    QVERIFY2(w.lastError().contains(QLatin1String("leaf-byte-9211.vdb: OpenVDB failed on it (")), qPrintable(w.lastError()));
+    QVERIFY2(w.lastError().contains(QLatin1String("leaf-byte-9211.vdb: OpenVDB crashed on it (")), qPrintable(w.lastError()));
     box = visibleError(w);
     QVERIFY(box);
     box->accept();

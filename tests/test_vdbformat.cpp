@@ -11,6 +11,7 @@
 
 #include <openvdb/io/Archive.h>
 #include <openvdb/io/File.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
@@ -585,6 +586,8 @@ void TestVdbFormat::otherProgramsFilesOpen()
     QVERIFY(g->isOn({4, 4, 4}) && !g->isOn({1, 2, 3}));
 }
 
+qint64 gridCountAt(const QByteArray &file); // (below)
+
 void TestVdbFormat::levelSetOpensAsItsSurface()
 {
     // A sphere of radius 10 voxels: the shell of voxels inside it that touch the outside.
@@ -621,6 +624,20 @@ void TestVdbFormat::levelSetOpensAsItsSurface()
     QCOMPARE(missing, std::uint64_t(0));
     QCOMPARE(g->voxelCount(), expected);
     QCOMPARE(g->spec().dims, glm::ivec3(21)); // -10 to 10
+    // Written as a stream, as our level-set exports are (no grid offsets): its one grid is
+    // walked, and reads the same; cut inside the grid's description, it is refused first.
+    std::ostringstream stream;
+    openvdb::io::Stream(stream).write({sphere});
+    const QByteArray bytes = QByteArray::fromStdString(stream.str());
+    const QString streamed = QFileInfo(path).absolutePath() + QStringLiteral("/streamed.vdb");
+    QVERIFY(test::writeFile(streamed, bytes));
+    const Result<VoxelGrid> fromStream = readVdb(streamed, QString(), none);
+    QVERIFY_OK(fromStream);
+    QCOMPARE(fromStream->voxelCount(), expected);
+    QVERIFY(test::writeFile(streamed, bytes.left(gridCountAt(bytes) + 30)));
+    const Result<VoxelGrid> cut = readVdb(streamed, QString(), none);
+    QVERIFY(!cut);
+    QVERIFY2(cut.error().message.contains(QLatin1String("the description of grid 1 runs past the end of the file")), qPrintable(cut.error().message));
 }
 
 void TestVdbFormat::unreadableGridsAreNamed()
@@ -703,10 +720,22 @@ void TestVdbFormat::hostileFiles_data()
     const qint64 count = gridCountAt(whole);
     QByteArray b = whole;
     putInt(b, count, 0x7fffffff, 4);
-    QTest::newRow("grid count 2^31 - 1") << b << QStringLiteral("runs past the end of the file");
+    QTest::newRow("grid count 2^31 - 1") << b << QStringLiteral("it holds 2147483647 grids (up to 4096 are read)");
+    b = whole;
+    putInt(b, count, 40, 4);
+    QTest::newRow("grid count 40") << b << QStringLiteral("runs past the end of the file"); // (a count under the cap: walked)
     b = whole;
     putInt(b, count + 4, 0x7ffffff0, 4);
-    QTest::newRow("grid name 2 GB long") << b << QStringLiteral("the description of grid 1 runs past the end of the file");
+    QTest::newRow("grid name 2 GB long") << b << QStringLiteral("it holds a name 2147483632 bytes long (names of up to 1024 bytes are read)");
+    b = whole;
+    putInt(b, count + 4, 1025, 4); // within the file, past the cap
+    QTest::newRow("grid name 1025 bytes long") << b << QStringLiteral("it holds a name 1025 bytes long");
+    b = whole;
+    putInt(b, 8 + 4 + 8 + 1 + 36, 5000, 4); // the file's metadata count
+    QTest::newRow("5000 metadata entries") << b << QStringLiteral("it holds 5000 metadata entries (up to 4096 are read)");
+    b = whole;
+    b[8 + 4 + 8] = 0; // the offsets flag: as io::Stream writes, but two grids
+    QTest::newRow("written as a stream") << b << QStringLiteral("it holds 2 grids written as a stream, without the places of its grids");
     b = whole;
     qint64 offsets = count + 4;
     for (int field = 0; field < 3; ++field) { // name, type, instance parent
@@ -754,7 +783,7 @@ void TestVdbFormat::openVdbFailuresAreContained()
         const QString path = dir.filePath(name);
         const Result<VoxelGrid> r = VdbFormat().read(path);
         QVERIFY2(!r, qPrintable(name));
-        QVERIFY2(r.error().message.startsWith(QStringLiteral("cannot read ") + path + QStringLiteral(": OpenVDB failed on it (")),
+        QVERIFY2(r.error().message.startsWith(QStringLiteral("cannot read ") + path + QStringLiteral(": OpenVDB crashed on it (")),
                  qPrintable(r.error().message));
         QCOMPARE(readVdbError(path, QString()), r.error().message);
     }
@@ -766,6 +795,24 @@ void TestVdbFormat::openVdbFailuresAreContained()
     const Result<VoxelGrid> r = VdbFormat().read(good, cancelled);
     QVERIFY(!r);
     QCOMPARE(r.error().kind, Error::Kind::Cancelled);
+    // An answer that does not decode (a helper that writes garbage) is said in words, with the file.
+    const QString liar = test::scratchDir(QStringLiteral("vdbliar")) + QStringLiteral("/liar.sh");
+    QVERIFY(test::writeFile(liar, "#!/bin/sh\necho input 1\nprintf 'VXSGRID1garbage' > \"$2\"\n"));
+    QVERIFY(QFile::setPermissions(liar, QFile::permissions(liar) | QFile::ExeOwner));
+    NullInterrupter none;
+    for (const Error &e : {vdbhelper::read(liar, good, QString(), none).error(), vdbhelper::inspect(liar, good, none).error()}) {
+        QCOMPARE(e.kind, Error::Kind::Internal);
+        QVERIFY2(e.message.startsWith(QStringLiteral("cannot read ") + good + QStringLiteral(": the answer OpenVDB sent back from its helper process does not check out")),
+                 qPrintable(e.message));
+    }
+    // What the answer's and an in-process read's grids are checked for: blocks on the grid.
+    VoxelGrid g(GridSpec{glm::dvec3(0.0), 1.0, glm::ivec3(16)});
+    for (const glm::ivec3 &origin : {glm::ivec3(8, 0, 8), glm::ivec3(16, 0, 0)}) {
+        auto b = std::make_unique<VoxelBlock>(origin);
+        b->fillTile(VoxelAttributes{});
+        g.insertBlock(std::move(b));
+        QCOMPARE(vdbhelper::isSound(g), origin.x < 16);
+    }
 }
 
 // 9 KB that declare 16^3 active tiles of 128^3 voxels beside a colour grid: every voxel would

@@ -20,10 +20,22 @@ namespace voxsmith::helperprocess {
 
 namespace {
 
+/// A signal that ended a helper, in words first ("it aborted: signal 6, SIGABRT").
 QString signalName(int sig)
 {
     const char *name = sigabbrev_np(sig);
-    return name ? QStringLiteral("signal %1, SIG%2").arg(sig).arg(QLatin1String(name)) : QStringLiteral("signal %1").arg(sig);
+    const QString number = name ? QStringLiteral("signal %1, SIG%2").arg(sig).arg(QLatin1String(name)) : QStringLiteral("signal %1").arg(sig);
+    QString words;
+    switch (sig) {
+    case SIGSEGV: words = QStringLiteral("a memory fault"); break;
+    case SIGBUS: words = QStringLiteral("a bus error"); break;
+    case SIGABRT: words = QStringLiteral("it aborted"); break;
+    case SIGFPE: words = QStringLiteral("an arithmetic fault"); break;
+    case SIGILL: words = QStringLiteral("an illegal instruction"); break;
+    case SIGKILL: words = QStringLiteral("it was killed"); break;
+    default: return number;
+    }
+    return words + QStringLiteral(": ") + number;
 }
 
 /// What the helper last said on its standard error; a sanitizer's report by its summary line
@@ -93,6 +105,13 @@ QString find(const char *fileName)
     if (qEnvironmentVariableIsSet("VOXSMITH_IMPORT_IN_PROCESS"))
         return QString();
     return findModuleFile(fileName);
+}
+
+Error badAnswer(const Job &job)
+{
+    return makeError(Error::Kind::Internal, QStringLiteral("cannot read %1: the answer %2 sent back from its helper process does not check out "
+                                                           "(a fault in Voxsmith, not necessarily in the file)")
+                                                .arg(job.input, job.library));
 }
 
 Error outOfMemory(const Job &job)
@@ -197,7 +216,7 @@ Result<void> run(const Job &job, Interrupter &interrupter, const std::function<v
     const QString detail = said.isEmpty() ? QString() : QStringLiteral(": ") + said;
     if (p.exitStatus() == QProcess::CrashExit) {
         // QProcess keeps the signal that ended the helper as its exit code.
-        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2 failed on it (%3)%4")
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2 crashed on it (%3)%4")
                                                  .arg(job.input, job.library, signalName(p.exitCode()), detail));
     }
     if (p.exitCode() == OutOfMemoryExit)

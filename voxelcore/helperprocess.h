@@ -58,6 +58,9 @@ struct Job
     QString library;     ///< who does the reading, for errors: "the importer (assimp)", "OpenVDB"
 };
 
+/// @brief What an answer that does not decode says: the file, and whose fault it is.
+Error badAnswer(const Job &job);
+
 /// @brief What a helper's failure says when its memory ran out.
 Error outOfMemory(const Job &job);
 

@@ -31,13 +31,19 @@ namespace {
 /// 64 bytes made it take 24 GB under AddressSanitizer, and a grid count or string length
 /// changed by one byte made it allocate and clear gigabytes for names, grid after grid. So
 /// before OpenVDB sees a file, what it reads with lengths is walked, each length checked
-/// against the file: the header, the file's metadata, the grid descriptors (each grid's name,
-/// type and offsets, as io::Archive::readHeader, MetaMap::readMeta and
-/// io::GridDescriptor::read read them) and each grid's metadata and transform type. The trees
-/// themselves are OpenVDB's to read, in the .vdb helper. Returns why the file cannot be an
-/// OpenVDB file, or nothing.
+/// against the file and each name and count against a cap (MaxName, MaxEntries): the header,
+/// the file's metadata, the grid descriptors (each grid's name, type and offsets, as
+/// io::Archive::readHeader, MetaMap::readMeta and io::GridDescriptor::read read them) and each
+/// grid's metadata and transform type. A file written as a stream has no offsets to walk by
+/// (its grids follow one another, the next descriptor after a tree): one grid is walked, more
+/// are refused. The trees themselves
+/// are OpenVDB's to read, in the .vdb helper. Returns why the file cannot be read, or nothing.
 QString badStructure(const QString &path)
 {
+    // Names of grids, types and metadata are words (OpenVDB's own are under 64 bytes); files
+    // from Houdini and Blender hold tens of grids and metadata entries.
+    constexpr std::uint32_t MaxName = 1024;
+    constexpr std::int32_t MaxEntries = 4096;
     QFile f(path);
     if (!f.open(QIODevice::ReadOnly))
         return QString();
@@ -49,6 +55,7 @@ QString badStructure(const QString &path)
         return QString(); // OpenVDB's to read, then
     const char *begin = reinterpret_cast<const char *>(mapped);
     qint64 at = 0;
+    QString capped; // why a name or count was refused
     auto take = [&](qint64 n) {
         if (n < 0 || n > size - at)
             return false;
@@ -67,21 +74,37 @@ QString badStructure(const QString &path)
         std::memcpy(&v, begin + at, 8);
         return take(8);
     };
-    auto string = [&] { // openvdb::readString: a 32-bit length, then the bytes
+    auto string = [&](std::uint32_t max) { // openvdb::readString: a 32-bit length, then the bytes
         std::int32_t n = 0;
-        return int32(n) && take(qint64(std::uint32_t(n)));
+        if (!int32(n))
+            return false;
+        if (std::uint32_t(n) > max) {
+            capped = QStringLiteral("it holds a name %1 bytes long (names of up to %2 bytes are read)").arg(std::uint32_t(n)).arg(max);
+            return false;
+        }
+        return take(qint64(std::uint32_t(n)));
+    };
+    auto count = [&](std::int32_t &n, const char *what) {
+        if (!int32(n) || n < 0)
+            return false;
+        if (n > MaxEntries) {
+            capped = QStringLiteral("it holds %1 %2 (up to %3 are read)").arg(n).arg(QLatin1String(what)).arg(MaxEntries);
+            return false;
+        }
+        return true;
     };
     auto metadata = [&] { // MetaMap::readMeta: a count, then name, type and sized value each
-        std::int32_t count = 0;
-        if (!int32(count) || count < 0)
+        std::int32_t entries = 0;
+        if (!count(entries, "metadata entries"))
             return false;
-        for (std::int32_t i = 0; i < count; ++i) {
+        for (std::int32_t i = 0; i < entries; ++i) {
             std::int32_t n = 0;
-            if (!string() || !string() || !int32(n) || !take(qint64(std::uint32_t(n))))
+            if (!string(MaxName) || !string(MaxName) || !int32(n) || !take(qint64(std::uint32_t(n))))
                 return false;
         }
         return true;
     };
+    auto failed = [&](const QString &why) { return capped.isEmpty() ? why : capped; };
     const QString cut = QStringLiteral("the file ends inside its header");
     if (std::memcmp(begin, " BDV\0\0\0\0", 8) != 0)
         return QStringLiteral("not an OpenVDB file");
@@ -95,23 +118,34 @@ QString badStructure(const QString &path)
         return cut;
     const bool offsets = begin[at] != 0; // false: written to a stream, grids one after another
     if (!take(1) || !take(36) || !metadata()) // UUID, the file's metadata
-        return cut;
+        return failed(cut);
     std::int32_t grids = 0;
-    if (!int32(grids) || grids < 0)
-        return cut;
-    if (!offsets)
-        return QString(); // no descriptors to walk: OpenVDB reads the grids in order
+    if (!count(grids, "grids"))
+        return failed(cut);
+    if (!offsets) {
+        // Written to a stream, as our level sets are: each descriptor (its offsets 0) right
+        // before its grid, the next after the grid's tree, which only OpenVDB can walk. One
+        // grid is walked as far as lengths go; more are refused.
+        if (grids > 1)
+            return QStringLiteral("it holds %1 grids written as a stream, without the places of its grids, which Voxsmith does not read "
+                                  "(the .vdb files Houdini, Blender and OpenVDB's tools save have them)").arg(grids);
+        std::int64_t unused = 0;
+        if (grids == 1 && !(string(MaxName) && string(MaxName) && string(MaxName) && int64(unused) && int64(unused) && int64(unused)
+                            && take(4) && metadata() && string(MaxName)))
+            return failed(QStringLiteral("the description of grid 1 runs past the end of the file"));
+        return QString();
+    }
     for (std::int32_t i = 0; i < grids; ++i) {
         const qint64 start = at;
         std::int64_t gridPos = 0, blockPos = 0, endPos = 0;
-        if (!string() || !string() || !string() || !int64(gridPos) || !int64(blockPos) || !int64(endPos))
-            return QStringLiteral("the description of grid %1 runs past the end of the file").arg(i + 1);
+        if (!string(MaxName) || !string(MaxName) || !string(MaxName) || !int64(gridPos) || !int64(blockPos) || !int64(endPos))
+            return failed(QStringLiteral("the description of grid %1 runs past the end of the file").arg(i + 1));
         // Each grid lies after its descriptor, and the next descriptor after the grid.
         if (gridPos < at || blockPos < gridPos || endPos < blockPos || endPos > size || endPos <= start)
             return QStringLiteral("grid %1 lies outside the file").arg(i + 1);
         at = gridPos;
-        if (!take(4) || !metadata() || !string()) // compression, the grid's metadata, transform type
-            return QStringLiteral("the description of grid %1 runs past its data").arg(i + 1);
+        if (!take(4) || !metadata() || !string(MaxName)) // compression, the grid's metadata, transform type
+            return failed(QStringLiteral("the description of grid %1 runs past its data").arg(i + 1));
         if (at > blockPos)
             return QStringLiteral("the description of grid %1 runs past its data").arg(i + 1);
         at = endPos;
@@ -329,8 +363,14 @@ public:
         glm::ivec3 dims(1);
         if (!bbox.empty()) {
             m_shift = glm::ivec3(bbox.min().x(), bbox.min().y(), bbox.min().z());
-            const openvdb::Coord ext = bbox.dim();
-            dims = glm::ivec3(ext.x(), ext.y(), ext.z());
+            // In 64 bits: a box from -2^31 to 2^31 - 1 overflows CoordBBox::dim().
+            std::int64_t extent[3];
+            for (int a = 0; a < 3; ++a)
+                extent[a] = std::int64_t(bbox.max()[a]) - std::int64_t(bbox.min()[a]) + 1;
+            if (*std::max_element(extent, extent + 3) > GridSpec::MaxResolution)
+                return fail(QStringLiteral("the grid spans %1x%2x%3 voxels, more than %4 along an axis")
+                                .arg(extent[0]).arg(extent[1]).arg(extent[2]).arg(GridSpec::MaxResolution));
+            dims = glm::ivec3(int(extent[0]), int(extent[1]), int(extent[2]));
         }
         // Our own files keep their grid as written: index 0 stays 0 and the dims are stored.
         if (openvdb::MetaMap::Ptr meta = m_file.getMetadata()) {
@@ -645,8 +685,14 @@ Result<VdbFileInfo> inspectVdb(const QString &path)
 
 Result<VoxelGrid> readVdb(const QString &path, const QString &shapeGrid, Interrupter &interrupter)
 {
-    const QString helper = vdbhelper::helper();
-    return helper.isEmpty() ? readVdbInProcess(path, shapeGrid, interrupter) : vdbhelper::read(helper, path, shapeGrid, interrupter);
+    if (const QString helper = vdbhelper::helper(); !helper.isEmpty())
+        return vdbhelper::read(helper, path, shapeGrid, interrupter);
+    // Read here, the grid gets the checks the helper's answer gets.
+    Result<VoxelGrid> grid = readVdbInProcess(path, shapeGrid, interrupter);
+    if (grid && !vdbhelper::isSound(grid.value()))
+        return makeError(Error::Kind::Internal, QStringLiteral("cannot read %1: OpenVDB's reading of it gave voxels outside its grid "
+                                                               "(a fault in Voxsmith, not necessarily in the file)").arg(path));
+    return grid;
 }
 
 } // namespace voxsmith

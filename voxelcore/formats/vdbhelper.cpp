@@ -149,9 +149,7 @@ Result<VoxelGrid> decodeGrid(const char *data, std::size_t size)
     spec.origin = r.pod<glm::dvec3>();
     spec.voxelSize = r.pod<double>();
     spec.dims = r.pod<glm::ivec3>();
-    const bool finite = std::isfinite(spec.origin.x) && std::isfinite(spec.origin.y) && std::isfinite(spec.origin.z)
-                        && std::isfinite(spec.voxelSize);
-    if (!r.ok() || !finite || !spec.isValid() || glm::any(glm::greaterThan(spec.dims, glm::ivec3(GridSpec::MaxResolution))))
+    if (!r.ok() || !isSoundSpec(spec))
         return malformed();
     VoxelGrid grid(spec);
     grid.setHasColour(r.pod<std::uint8_t>() != 0);
@@ -177,9 +175,7 @@ Result<VoxelGrid> decodeGrid(const char *data, std::size_t size)
             ownMask[w] = mask[w] & ~shared[w];
         }
         // Every block on the grid, at a multiple of 8, with one attribute per voxel it owns.
-        const bool placed = origin == VoxelBlock::originOf(origin) && glm::all(glm::greaterThanEqual(origin, glm::ivec3(0)))
-                            && glm::all(glm::lessThan(origin, spec.dims));
-        if (!r.ok() || !subset || !placed || own.size() != std::size_t(VoxelBlock::countOf(ownMask)) || grid.findBlock(origin))
+        if (!r.ok() || !subset || !isPlaced(origin, spec) || own.size() != std::size_t(VoxelBlock::countOf(ownMask)) || grid.findBlock(origin))
             return malformed();
         auto block = std::make_unique<VoxelBlock>(origin);
         block->assignPacked(ownMask, std::move(own));
@@ -205,23 +201,54 @@ helperprocess::Job jobFor(const QString &helper, const QString &path, QStringLis
     return job;
 }
 
+/// Runs @p job and decodes its answer with @p decode; an answer that does not decode is said
+/// in words, naming the file (helperprocess::badAnswer()).
+template<typename T, typename Decode>
+Result<T> runAndDecode(const helperprocess::Job &job, Interrupter &interrupter, const Decode &decode)
+{
+    Result<T> out = malformed();
+    const Result<void> ran = helperprocess::run(job, interrupter, [&](const char *data, std::size_t size) { out = decode(data, size); });
+    if (!ran)
+        return ran.error();
+    if (!out && out.error().kind == Error::Kind::Internal && out.error().message == malformed().message)
+        return helperprocess::badAnswer(job);
+    return out;
+}
+
 } // namespace
 
 Result<VdbFileInfo> inspect(const QString &helper, const QString &path, Interrupter &interrupter)
 {
-    Result<VdbFileInfo> info = malformed();
-    const Result<void> ran = helperprocess::run(jobFor(helper, path, {QStringLiteral("--inspect")}), interrupter,
-                                                [&](const char *data, std::size_t size) { info = decodeInfo(data, size); });
-    return ran ? info : Result<VdbFileInfo>(ran.error());
+    return runAndDecode<VdbFileInfo>(jobFor(helper, path, {QStringLiteral("--inspect")}), interrupter, decodeInfo);
 }
 
 Result<VoxelGrid> read(const QString &helper, const QString &path, const QString &shapeGrid, Interrupter &interrupter)
 {
     const QStringList options = shapeGrid.isEmpty() ? QStringList() : QStringList{QStringLiteral("--grid"), shapeGrid};
-    Result<VoxelGrid> grid = malformed();
-    const Result<void> ran = helperprocess::run(jobFor(helper, path, options), interrupter,
-                                                [&](const char *data, std::size_t size) { grid = decodeGrid(data, size); });
-    return ran ? std::move(grid) : Result<VoxelGrid>(ran.error());
+    return runAndDecode<VoxelGrid>(jobFor(helper, path, options), interrupter, decodeGrid);
+}
+
+bool isSoundSpec(const GridSpec &spec)
+{
+    const bool finite = std::isfinite(spec.origin.x) && std::isfinite(spec.origin.y) && std::isfinite(spec.origin.z)
+                        && std::isfinite(spec.voxelSize);
+    return finite && spec.isValid() && !glm::any(glm::greaterThan(spec.dims, glm::ivec3(GridSpec::MaxResolution)));
+}
+
+bool isPlaced(const glm::ivec3 &origin, const GridSpec &spec)
+{
+    return origin == VoxelBlock::originOf(origin) && glm::all(glm::greaterThanEqual(origin, glm::ivec3(0)))
+           && glm::all(glm::lessThan(origin, spec.dims));
+}
+
+bool isSound(const VoxelGrid &grid)
+{
+    if (!isSoundSpec(grid.spec()))
+        return false;
+    for (const auto &b : grid.blocks())
+        if (!isPlaced(b->origin(), grid.spec()))
+            return false;
+    return true;
 }
 
 } // namespace voxsmith::vdbhelper

@@ -38,6 +38,13 @@ void encode(const Result<VoxelGrid> &grid, helperprocess::Writer &out);
 Result<VdbFileInfo> decodeInfo(const char *data, std::size_t size);
 Result<VoxelGrid> decodeGrid(const char *data, std::size_t size);
 
+/// @brief What decodeGrid() checks of every grid the helper sends, and readVdb() of one read
+/// in this process: a finite, valid spec within GridSpec::MaxResolution (isSoundSpec()), each
+/// block at a multiple of 8 on the grid (isPlaced()).
+bool isSoundSpec(const GridSpec &spec);
+bool isPlaced(const glm::ivec3 &origin, const GridSpec &spec);
+bool isSound(const VoxelGrid &grid);
+
 /// @brief What inspectVdb() says of @p path, from the helper at @p helper.
 Result<VdbFileInfo> inspect(const QString &helper, const QString &path, Interrupter &interrupter);
 /// @brief What readVdb() reads from @p path (grid @p shapeGrid; empty: the default one).

@@ -7,6 +7,7 @@ namespace voxsmith::importhelper {
 namespace {
 
 constexpr char Magic[8] = {'V', 'X', 'S', 'M', 'E', 'S', 'H', '1'};
+const QString BadAnswer = QStringLiteral("the import helper's answer is malformed"); // decode()'s, said in words by load()
 
 using helperprocess::Reader;
 using helperprocess::Writer;
@@ -52,7 +53,7 @@ void encode(const Result<TriangleMesh> &result, Writer &w)
 
 Result<TriangleMesh> decode(const char *data, std::size_t size)
 {
-    const Error bad = makeError(Error::Kind::Internal, QStringLiteral("the import helper's answer is malformed"));
+    const Error bad = makeError(Error::Kind::Internal, BadAnswer);
     Reader r(data, size);
     if (Result<void> header = helperprocess::readHeader(r, Magic, bad); !header)
         return header.error();
@@ -137,9 +138,16 @@ Result<TriangleMesh> load(const QString &helper, const QString &path, const Mesh
         job.options << QStringLiteral("--assimp");
     job.limits = limitsFor(std::uint64_t(QFileInfo(path).size()));
     job.library = QStringLiteral("the importer (assimp)");
-    Result<TriangleMesh> mesh = makeError(Error::Kind::Internal, QStringLiteral("the import helper gave no answer"));
-    if (const Result<void> ran = helperprocess::run(job, interrupter, [&](const char *data, std::size_t size) { mesh = decode(data, size); }); !ran)
+    Result<TriangleMesh> mesh = helperprocess::badAnswer(job);
+    bool decoded = false;
+    if (const Result<void> ran = helperprocess::run(job, interrupter, [&](const char *data, std::size_t size) {
+            mesh = decode(data, size);
+            decoded = true;
+        });
+        !ran)
         return ran.error();
+    if (decoded && !mesh && mesh.error().message == BadAnswer)
+        return helperprocess::badAnswer(job); // in words, naming the file
     // Out of memory reaches us as our module's Limit error or as assimp's own message, which
     // is what std::bad_alloc says.
     if (!mesh && (mesh.error().kind == Error::Kind::Limit || mesh.error().message.contains(QLatin1String("bad_alloc"))))
