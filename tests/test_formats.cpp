@@ -131,6 +131,40 @@ QByteArray xyziChunk(const std::vector<std::array<std::uint8_t, 4>> &voxels)
         c.append(reinterpret_cast<const char *>(v.data()), 4);
     return chunk("XYZI", c);
 }
+/// Scene graph chunks: a transform node (translation @p t, rotation @p r), a group, a shape.
+QByteArray voxTrn(int id, int child, const QByteArray &t, const QByteArray &r)
+{
+    QByteArray c;
+    putI32(c, id);
+    c += voxDict({});
+    putI32(c, child), putI32(c, -1), putI32(c, 0), putI32(c, 1);
+    std::vector<std::pair<QByteArray, QByteArray>> frame;
+    if (!t.isEmpty())
+        frame.push_back({"_t", t});
+    if (!r.isEmpty())
+        frame.push_back({"_r", r});
+    c += voxDict(frame);
+    return chunk("nTRN", c);
+}
+QByteArray voxGrp(int id, const std::vector<int> &children)
+{
+    QByteArray c;
+    putI32(c, id);
+    c += voxDict({});
+    putI32(c, std::int32_t(children.size()));
+    for (int ch : children)
+        putI32(c, ch);
+    return chunk("nGRP", c);
+}
+QByteArray voxShp(int id, int model)
+{
+    QByteArray c;
+    putI32(c, id);
+    c += voxDict({});
+    putI32(c, 1), putI32(c, model);
+    c += voxDict({});
+    return chunk("nSHP", c);
+}
 
 } // namespace
 
@@ -149,6 +183,9 @@ private Q_SLOTS:
     void voxSceneGraphTransforms();
     void binvoxRoundTrip();
     void binvoxHandAssembled();
+    void readersKeepTheMemoryBudget_data();
+    void readersKeepTheMemoryBudget();
+    void craftedFilesAreRefusedBeforeAllocating();
     void upAxisTurnsLikeBlender();
     void voxelMeshIsClosedAndExact();
     void voxelMeshFilesReadInAssimp();
@@ -326,39 +363,9 @@ void TestFormats::voxSceneGraphTransforms()
     // Two models of 2 x 2 x 2 (pivot (1, 1, 1)); one placed at (10, 0, 0), the other at the
     // origin turned by _r = 0b0010001 (row 0 -> column 1 negated... see rotationOf): a
     // quarter turn about z, x -> y.
-    auto trn = [](int id, int child, const QByteArray &t, const QByteArray &r) {
-        QByteArray c;
-        putI32(c, id);
-        c += voxDict({});
-        putI32(c, child), putI32(c, -1), putI32(c, 0), putI32(c, 1);
-        std::vector<std::pair<QByteArray, QByteArray>> frame;
-        if (!t.isEmpty())
-            frame.push_back({"_t", t});
-        if (!r.isEmpty())
-            frame.push_back({"_r", r});
-        c += voxDict(frame);
-        return chunk("nTRN", c);
-    };
-    auto grp = [](int id, std::vector<int> children) {
-        QByteArray c;
-        putI32(c, id);
-        c += voxDict({});
-        putI32(c, std::int32_t(children.size()));
-        for (int ch : children)
-            putI32(c, ch);
-        return chunk("nGRP", c);
-    };
-    auto shp = [](int id, int model) {
-        QByteArray c;
-        putI32(c, id);
-        c += voxDict({});
-        putI32(c, 1), putI32(c, model);
-        c += voxDict({});
-        return chunk("nSHP", c);
-    };
     // Rotation byte: row 0 has its one in column 1 (bits 0-1 = 1), row 1 in column 0 (bits 2-3 = 0),
     // row 0's sign negative (bit 4): x' = -y, y' = x: a quarter turn about z.
-    const QByteArray scene = trn(0, 1, {}, {}) + grp(1, {2, 4}) + trn(2, 3, "10 0 0", {}) + shp(3, 0) + trn(4, 5, "0 0 0", "17") + shp(5, 1);
+    const QByteArray scene = voxTrn(0, 1, {}, {}) + voxGrp(1, {2, 4}) + voxTrn(2, 3, "10 0 0", {}) + voxShp(3, 0) + voxTrn(4, 5, "0 0 0", "17") + voxShp(5, 1);
     const QByteArray bytes = voxFile(150, sizeChunk(2, 2, 2) + xyziChunk({{0, 0, 0, 1}}) + sizeChunk(2, 2, 2) + xyziChunk({{1, 0, 0, 2}}) + scene);
     const QString path = scratch(QStringLiteral("voxscene"), QStringLiteral("s.vox"));
     QVERIFY(test::writeFile(path, bytes));
@@ -372,16 +379,16 @@ void TestFormats::voxSceneGraphTransforms()
     QVERIFY(g->isOn(glm::ivec3(9, -1, -1) + 1));
     QVERIFY(g->isOn(glm::ivec3(0, 0, -1) + 1));
     // Groups that share children: 2^40 paths in a few hundred bytes; an error, not a hang.
-    QByteArray diamond = sizeChunk(1, 1, 1) + xyziChunk({{0, 0, 0, 1}}) + trn(0, 1, {}, {});
+    QByteArray diamond = sizeChunk(1, 1, 1) + xyziChunk({{0, 0, 0, 1}}) + voxTrn(0, 1, {}, {});
     for (int level = 0; level < 40; ++level)
-        diamond += grp(1 + level, {2 + level, 2 + level});
-    diamond += grp(41, {});
+        diamond += voxGrp(1 + level, {2 + level, 2 + level});
+    diamond += voxGrp(41, {});
     QVERIFY(test::writeFile(path, voxFile(150, diamond)));
     const Result<VoxelGrid> d = VoxFormat().read(path);
     QVERIFY(!d);
     QVERIFY2(d.error().message.contains(QLatin1String("4 million paths")), qPrintable(d.error().message));
     // A loop in the scene graph is an error, not a hang.
-    const QByteArray loop = voxFile(150, sizeChunk(1, 1, 1) + xyziChunk({{0, 0, 0, 1}}) + trn(0, 1, {}, {}) + grp(1, {0}));
+    const QByteArray loop = voxFile(150, sizeChunk(1, 1, 1) + xyziChunk({{0, 0, 0, 1}}) + voxTrn(0, 1, {}, {}) + voxGrp(1, {0}));
     QVERIFY(test::writeFile(path, loop));
     const Result<VoxelGrid> l = VoxFormat().read(path);
     QVERIFY(!l);
@@ -424,6 +431,105 @@ void TestFormats::binvoxHandAssembled()
     const QString out = scratch(QStringLiteral("binvoxhand2"), QStringLiteral("w.binvox"));
     QVERIFY_OK(BinvoxFormat().write(g.value(), out));
     QCOMPARE(test::readFile(out), bytes);
+}
+
+void TestFormats::readersKeepTheMemoryBudget_data()
+{
+    QTest::addColumn<QString>("extension");
+    QTest::addColumn<int>("kind"); // 0: a voxelized surface, 1: a solid box, 2: random voxels
+    for (const char *ext : {"binvox", "vox"})
+        for (int kind : {0, 1, 2})
+            QTest::addRow("%s %s", ext, kind == 0 ? "surface" : kind == 1 ? "solid" : "random") << QString::fromLatin1(ext) << kind;
+}
+
+// The estimate a reader makes from the file before a voxel is read against what reading then
+// holds (operator new's peak): within a factor of 2 either way. Half what it holds is refused,
+// twice is read.
+void TestFormats::readersKeepTheMemoryBudget()
+{
+#if VOXSMITH_SANITIZER_BUILD
+    QSKIP("the sanitizer brings its own operator new: memory is measured in the normal build");
+#else
+    QFETCH(QString, extension);
+    QFETCH(int, kind);
+    VoxelGrid grid = kind == 0 ? sampleGrid(160) : randomGrid(glm::ivec3(kind == 1 ? 96 : 120), 7, kind == 1 ? 1.0 : 0.2, 3);
+    if (extension == QLatin1String("vox") && kind == 0)
+        grid.setHasColour(true);
+    const QString path = scratch(QStringLiteral("budget"), QStringLiteral("g.") + extension);
+    std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(path, VoxelFormat::Read);
+    QVERIFY(format);
+    QVERIFY_OK(format->write(grid, path));
+    const std::size_t before = test::heldBytes();
+    test::resetPeakHeld();
+    std::size_t measured = 0;
+    {
+        const Result<VoxelGrid> read = format->read(path);
+        QVERIFY_OK(read);
+        QCOMPARE(read->voxelCount(), grid.voxelCount());
+        measured = test::peakHeldBytes() - before;
+    }
+    qInfo("%s: %llu voxels, %.1f MB held while reading", qPrintable(QFileInfo(path).fileName()),
+          static_cast<unsigned long long>(grid.voxelCount()), double(measured) / 1e6);
+    VoxelFormat::setReadBudget(measured * 2);
+    const Result<VoxelGrid> twice = format->read(path);
+    VoxelFormat::setReadBudget(measured / 2);
+    const Result<VoxelGrid> half = format->read(path);
+    VoxelFormat::setReadBudget(0);
+    QVERIFY_OK(twice);
+    QVERIFY(!half);
+    QVERIFY2(half.error().message.contains(QStringLiteral("which would take about")), qPrintable(half.error().message));
+#endif
+}
+
+// Files that claim more than the budget are refused with both figures, having held little:
+// a 4 MB .binvox of 2^29 voxels on (6.7 GB once read), a .vox whose scene places one model 400 times.
+void TestFormats::craftedFilesAreRefusedBeforeAllocating()
+{
+    VoxelFormat::setReadBudget(std::uint64_t(1) << 30);
+    QByteArray binvox("#binvox 1\ndim 1024 1024 512\ntranslate 0 0 0\nscale 1\ndata\n");
+    const std::uint64_t on = std::uint64_t(1) << 29;
+    for (std::uint64_t left = on; left > 0;) {
+        const std::uint64_t n = std::min<std::uint64_t>(left, 255);
+        binvox += char(1);
+        binvox += char(n);
+        left -= n;
+    }
+    const QString bv = scratch(QStringLiteral("craftedbinvox"), QStringLiteral("all.binvox"));
+    QVERIFY(test::writeFile(bv, binvox));
+    // A 1 MB .vox: one 64^3 model (262,144 voxels) placed by 400 transforms under one group.
+    std::vector<std::array<std::uint8_t, 4>> full;
+    for (int x = 0; x < 64; ++x)
+        for (int y = 0; y < 64; ++y)
+            for (int z = 0; z < 64; ++z)
+                full.push_back({std::uint8_t(x), std::uint8_t(y), std::uint8_t(z), 1});
+    std::vector<int> children;
+    QByteArray placed;
+    for (int i = 0; i < 400; ++i) {
+        children.push_back(2 + 2 * i);
+        placed += voxTrn(2 + 2 * i, 3 + 2 * i, QByteArray::number(64 * (i % 20)) + ' ' + QByteArray::number(64 * (i / 20)) + " 0", {})
+                  + voxShp(3 + 2 * i, 0);
+    }
+    const QString vx = scratch(QStringLiteral("craftedvox"), QStringLiteral("many.vox"));
+    QVERIFY(test::writeFile(vx, voxFile(150, sizeChunk(64, 64, 64) + xyziChunk(full) + voxTrn(0, 1, {}, {}) + voxGrp(1, children) + placed)));
+    const struct
+    {
+        QString path;
+        const char *says;
+    } cases[] = {{bv, "it holds 536870912 voxels, which would take about 6.7 GB once read; a grid read from a file may take at most 1.1 GB here"},
+                 {vx, "it holds 104857600 voxels, which would take about 1.3 GB once read; a grid read from a file may take at most 1.1 GB here"}};
+    for (const auto &c : cases) {
+#if !VOXSMITH_SANITIZER_BUILD
+        const std::size_t before = test::heldBytes();
+        test::resetPeakHeld();
+#endif
+        const Result<VoxelGrid> r = FormatRegistry::forPath(c.path, VoxelFormat::Read)->read(c.path);
+        QVERIFY(!r);
+        QVERIFY2(r.error().message.contains(QLatin1String(c.says)), qPrintable(r.error().message));
+#if !VOXSMITH_SANITIZER_BUILD
+        QVERIFY2(test::peakHeldBytes() - before < (std::size_t(64) << 20), qPrintable(QString::number(test::peakHeldBytes() - before)));
+#endif
+    }
+    VoxelFormat::setReadBudget(0);
 }
 
 void TestFormats::upAxisTurnsLikeBlender()

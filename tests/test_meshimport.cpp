@@ -40,6 +40,7 @@ private Q_SLOTS:
     void objReaderHostileCases();
     void mapKdOptionsBeforeTheName();
     void objFilesOutsideItsFolderAreNotRead();
+    void texturesShareABudget();
     void namesThatAreNotUtf8();
     void gltfUrisStayInTheirFolder();
     void hugeTextureCoordinates();
@@ -277,27 +278,63 @@ void TestMeshImport::missingTextureWarns()
 }
 
 namespace {
-// A 1 x 1 24-bit BMP of one colour (Qt reads it through the import module).
-QByteArray bmp(std::uint8_t r, std::uint8_t g, std::uint8_t b)
+// A @p size x @p size 24-bit BMP of one colour (Qt reads it through the import module).
+QByteArray bmp(std::uint8_t r, std::uint8_t g, std::uint8_t b, int size = 1)
 {
-    QByteArray d(58, '\0');
+    const int row = (3 * size + 3) / 4 * 4;
+    QByteArray d(54 + row * size, '\0');
     auto put32 = [&](int at, std::uint32_t v) { std::memcpy(d.data() + at, &v, 4); };
     d[0] = 'B';
     d[1] = 'M';
-    put32(2, 58);
+    put32(2, std::uint32_t(d.size()));
     put32(10, 54);
     put32(14, 40);
-    put32(18, 1);
-    put32(22, 1);
+    put32(18, std::uint32_t(size));
+    put32(22, std::uint32_t(size));
     d[26] = 1;  // planes
     d[28] = 24; // bits per pixel
-    put32(34, 4);
-    d[54] = char(b);
-    d[55] = char(g);
-    d[56] = char(r);
+    put32(34, std::uint32_t(row * size));
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            d[54 + y * row + 3 * x] = char(b);
+            d[54 + y * row + 3 * x + 1] = char(g);
+            d[54 + y * row + 3 * x + 2] = char(r);
+        }
     return d;
 }
 } // namespace
+
+// A mesh's textures share one budget (Options::textureBytes; by default a quarter of the
+// memory): a texture past it is not decoded (its header says its size), and the mesh loads in
+// the material colour there, saying why. Our OBJ reader and assimp alike.
+void TestMeshImport::texturesShareABudget()
+{
+    const QString dir = test::scratchDir(QStringLiteral("texturebudget"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/a.bmp"), bmp(255, 0, 0, 256))); // 256 KiB decoded
+    QVERIFY(test::writeFile(dir + QStringLiteral("/b.bmp"), bmp(0, 255, 0, 256)));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/m.mtl"), "newmtl a\nKd 1 1 1\nmap_Kd a.bmp\nnewmtl b\nKd 1 1 1\nmap_Kd b.bmp\n"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/m.obj"), "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0.5 0.5\n"
+                                                            "usemtl a\nf 1/1 2/1 3/1\nusemtl b\nf 1/1 2/1 4/1\n"));
+    for (const bool assimp : {false, true}) {
+        MeshImporter::Options o;
+        o.forceAssimp = assimp;
+        NullInterrupter none;
+        for (const std::uint64_t budget : {std::uint64_t(600) << 10, std::uint64_t(300) << 10}) {
+            o.textureBytes = budget;
+            const Result<TriangleMesh> mesh = MeshImporter::load(dir + QStringLiteral("/m.obj"), o, none);
+            QVERIFY_OK(mesh);
+            const QString said = mesh->report().warnings.join(QLatin1Char('\n'));
+            if (budget > (std::uint64_t(512) << 10)) {
+                QCOMPARE(int(mesh->textures().size()), 2);
+                QVERIFY2(said.isEmpty(), qPrintable(said));
+            } else {
+                QCOMPARE(int(mesh->textures().size()), 1);
+                QVERIFY2(said.contains(QLatin1String("b.bmp' is not used")) && said.contains(QLatin1String("its 256 x 256 texels would take 0.3 MB, more than the 0.0 MB left")),
+                         qPrintable(said));
+            }
+        }
+    }
+}
 
 // Cases the hostile-input run found in our OBJ reader, each read wrong before.
 void TestMeshImport::objReaderHostileCases()

@@ -110,6 +110,50 @@ Result<WriteReport> BinvoxFormat::write(const VoxelGrid &source, const QString &
     return report;
 }
 
+namespace {
+
+struct BlockCount
+{
+    std::uint64_t voxels = 0, blocks = 0;
+};
+
+/// The voxels on in @p pairs run-length pairs over a grid of @p d (x slowest, y fastest), and
+/// the 8^3 blocks they touch: each row of y (one x and z) marks its runs' blocks in the bits
+/// of its column of blocks.
+BlockCount countBlocks(const uchar *p, std::size_t pairs, const glm::ivec3 &d)
+{
+    const std::uint64_t by = std::uint64_t(d.y + 7) / 8, bz = std::uint64_t(d.z + 7) / 8, bx = std::uint64_t(d.x + 7) / 8;
+    const std::uint64_t wordsPerColumn = (by + 63) / 64;
+    std::vector<std::uint64_t> bits(bx * bz * wordsPerColumn, 0);
+    const std::uint64_t total = std::uint64_t(d.x) * std::uint64_t(d.y) * std::uint64_t(d.z);
+    BlockCount c;
+    std::uint64_t at = 0;
+    for (std::size_t i = 0; i < pairs && at < total; ++i) {
+        const std::uint64_t count = std::min<std::uint64_t>(p[2 * i + 1], total - at);
+        if (p[2 * i] != 0 && count > 0) {
+            c.voxels += count;
+            if (c.voxels > VoxelFormat::MaxReadVoxels)
+                return c; // refused whatever the blocks
+            // The run, row by row.
+            for (std::uint64_t k = at, end = at + count; k < end;) {
+                const std::uint64_t row = k / std::uint64_t(d.y), y0 = k % std::uint64_t(d.y);
+                const std::uint64_t y1 = std::min<std::uint64_t>(std::uint64_t(d.y), y0 + (end - k)) - 1;
+                const std::uint64_t z = row % std::uint64_t(d.z), x = row / std::uint64_t(d.z);
+                std::uint64_t *column = bits.data() + ((x / 8) * bz + z / 8) * wordsPerColumn;
+                for (std::uint64_t b = y0 / 8; b <= y1 / 8; ++b)
+                    column[b / 64] |= std::uint64_t(1) << (b % 64);
+                k += y1 - y0 + 1;
+            }
+        }
+        at += count;
+    }
+    for (std::uint64_t w : bits)
+        c.blocks += std::uint64_t(std::popcount(w));
+    return c;
+}
+
+} // namespace
+
 Result<VoxelGrid> BinvoxFormat::read(const QString &path, Interrupter &interrupter)
 {
     const InterrupterScope scope(interrupter, "Reading binvox file");
@@ -169,6 +213,13 @@ Result<VoxelGrid> BinvoxFormat::read(const QString &path, Interrupter &interrupt
     const QByteArray rle = file.read(std::min<qint64>(file.size() - file.pos(), qint64(2 * total + 2)));
     const auto *p = reinterpret_cast<const uchar *>(rle.constData());
     const std::size_t pairs = std::size_t(rle.size()) / 2;
+    // What the grid will take, before a voxel is made: its voxels and blocks, counted exactly
+    // (a bit per block, 16 MiB at most).
+    const BlockCount counted = countBlocks(p, pairs, d);
+    if (counted.voxels > MaxReadVoxels)
+        return bad(QStringLiteral("it has over %1 voxels on; Voxsmith reads at most that many").arg(MaxReadVoxels));
+    if (const QString over = overBudget(counted.voxels, counted.blocks); !over.isEmpty())
+        return bad(over);
     std::uint64_t at = 0, on = 0;
     VoxelGrid::Accessor acc = grid.accessor();
     VoxelAttributes a;

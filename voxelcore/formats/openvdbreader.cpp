@@ -436,7 +436,7 @@ public:
         const std::uint64_t tileVoxels = m_active - std::min(m_active, m_leafVoxels);
         const std::uint64_t ownVoxels = this->ownVoxels();
         const std::uint64_t blocks = m_base->baseTree().leafCount() + tileVoxels / 512;
-        const double needed = 12.0 * double(ownVoxels) + 200.0 * double(blocks);
+        const double needed = VoxelFormat::gridBytes(ownVoxels, blocks);
         if (ownVoxels > VdbFormat::MaxReadVoxels || needed > double(vdbhelper::memoryBudget()))
             return fail(QStringLiteral("grid '%1' has %2 active voxels, which would take about %3 GB once read; a grid may take at most half of this machine's memory, %4 GB")
                             .arg(m_name).arg(m_active).arg(needed / 1e9, 0, 'f', 1).arg(double(vdbhelper::memoryBudget()) / 1e9, 0, 'f', 1));

@@ -259,7 +259,8 @@ Result<std::vector<Rgba8>> readPaletteFile(const QString &path, int maxColours)
         for (Rgba8 c : p.value())
             addUnique(c);
     } else if (ext == QLatin1String("png") || ext == QLatin1String("gif") || ext == QLatin1String("bmp")) {
-        const Result<Texture> image = importmodule::loadImage(path);
+        std::uint64_t budget = std::uint64_t(64) << 20; // (an image far past a palette's size is not decoded)
+        const Result<Texture> image = importmodule::loadImage(path, budget);
         if (!image)
             return makeError(image.error().kind, QStringLiteral("cannot read the palette %1: %2").arg(path, image.error().message));
         const Texture &t = image.value();

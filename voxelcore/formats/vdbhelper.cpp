@@ -1,5 +1,7 @@
 #include "formats/vdbhelper.h"
 
+#include "formats/voxelformat.h"
+
 #include <QFileInfo>
 
 #include <glm/common.hpp>
@@ -52,11 +54,7 @@ QString helper()
     return found;
 }
 
-std::uint64_t memoryBudget()
-{
-    const std::uint64_t ram = helperprocess::physicalMemoryBytes();
-    return ram ? ram / 2 : std::uint64_t(4) << 30;
-}
+std::uint64_t memoryBudget() { return VoxelFormat::readBudget(); }
 
 helperprocess::Limits limits()
 {

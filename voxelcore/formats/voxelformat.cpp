@@ -1,5 +1,7 @@
 #include "formats/voxelformat.h"
 
+#include "helperprocess.h"
+
 #include <QFileInfo>
 #include <QSaveFile>
 
@@ -9,6 +11,7 @@
 #include <cstring>
 
 #include <algorithm>
+#include <atomic>
 #include <mutex>
 #include <new>
 #include <stdexcept>
@@ -31,6 +34,32 @@ QString VoxelFormat::nameFilter() const
     for (const QString &e : extensions())
         patterns << QStringLiteral("*.") + e;
     return QStringLiteral("%1 (%2)").arg(name(), patterns.join(QLatin1Char(' ')));
+}
+
+namespace {
+std::atomic<std::uint64_t> g_readBudget{0}; // 0: half the machine's memory
+} // namespace
+
+std::uint64_t VoxelFormat::readBudget()
+{
+    if (const std::uint64_t set = g_readBudget.load())
+        return set;
+    const std::uint64_t ram = helperprocess::physicalMemoryBytes();
+    return ram ? ram / 2 : std::uint64_t(4) << 30;
+}
+
+void VoxelFormat::setReadBudget(std::uint64_t bytes) { g_readBudget = bytes; }
+
+QString VoxelFormat::overBudget(std::uint64_t voxels, std::uint64_t blocks)
+{
+    const double needed = gridBytes(voxels, blocks);
+    if (needed <= double(readBudget()))
+        return QString();
+    return QStringLiteral("it holds %1 voxels, which would take about %2 GB once read; a grid read from a file may take at most %3 GB here%4")
+        .arg(voxels)
+        .arg(needed / 1e9, 0, 'f', 1)
+        .arg(double(readBudget()) / 1e9, 0, 'f', 1)
+        .arg(g_readBudget.load() ? QString() : QStringLiteral(" (half of this machine's memory)"));
 }
 
 QList<FormatOption> VoxelFormat::commonWriteOptions()

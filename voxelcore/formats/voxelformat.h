@@ -106,6 +106,23 @@ public:
     /// @brief The most voxels a reader accepts from one file, so a hostile file cannot make
     /// it allocate without bound.
     static constexpr std::uint64_t MaxReadVoxels = 1ull << 31;
+
+    /// @name The memory budget every reader keeps (.vdb, .vox, .binvox): what the grid will
+    /// take is estimated from the file before any voxel is read (gridBytes()), and a file over
+    /// readBudget() is refused with both figures (overBudget()).
+    /// @{
+    /// @brief Half the machine's memory (4 GiB where it is unknown), or what setReadBudget() set.
+    static std::uint64_t readBudget();
+    /// @brief Sets readBudget() for this process (0: half the memory again), for tests.
+    static void setReadBudget(std::uint64_t bytes);
+    /// @brief What a grid of @p voxels, each with attributes of its own, in @p blocks 8^3
+    /// blocks takes, about: 12 bytes a voxel and 200 a block (the tests measure a factor of
+    /// 0.9 to 1.6 of it: vectors grow by doubling).
+    static double gridBytes(std::uint64_t voxels, std::uint64_t blocks) { return 12.0 * double(voxels) + 200.0 * double(blocks); }
+    /// @brief Empty when a grid of @p voxels in @p blocks fits readBudget(); else why not, for
+    /// the user: how much it would take and how much a grid may.
+    static QString overBudget(std::uint64_t voxels, std::uint64_t blocks);
+    /// @}
 };
 
 /// @brief The formats that registered themselves.

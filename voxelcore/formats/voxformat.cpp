@@ -652,6 +652,19 @@ Result<VoxelGrid> VoxFormat::read(const QString &path, Interrupter &interrupter)
         if (glm::any(glm::greaterThan(dims, glm::ivec3(GridSpec::MaxResolution))))
             throw BadFile{QStringLiteral("its scene is %1 x %2 x %3 voxels; Voxsmith reads at most %4 a side").arg(dims.x).arg(dims.y).arg(dims.z).arg(GridSpec::MaxResolution)};
 
+        // What the grid will take, before a voxel is made: every voxel placed, and for each
+        // placed model the blocks its box can touch (no more than its voxels), at most the grid's.
+        std::uint64_t blocks = 0;
+        for (const Instance &in : instances) {
+            const VoxModel &m = p.models[std::size_t(in.model)];
+            const glm::u64vec3 box = glm::u64vec3(glm::max(m.size, glm::ivec3(1)) + 7) / std::uint64_t(8) + std::uint64_t(1);
+            blocks += std::min<std::uint64_t>(m.count, box.x * box.y * box.z);
+        }
+        const glm::u64vec3 gridBlocks = glm::u64vec3(dims + 7) / std::uint64_t(8);
+        blocks = std::min(blocks, gridBlocks.x * gridBlocks.y * gridBlocks.z);
+        if (const QString over = overBudget(total, blocks); !over.isEmpty())
+            throw BadFile{over};
+
         GridSpec spec;
         spec.dims = dims;
         spec.voxelSize = 1.0;

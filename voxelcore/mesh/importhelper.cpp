@@ -134,6 +134,7 @@ Result<TriangleMesh> load(const QString &helper, const QString &path, const Mesh
     job.input = path;
     if (!options.loadTextures)
         job.options << QStringLiteral("--no-textures");
+    job.options << QStringLiteral("--texture-bytes") << QString::number(MeshImporter::textureBudget(options));
     if (options.forceAssimp)
         job.options << QStringLiteral("--assimp");
     job.limits = limitsFor(std::uint64_t(QFileInfo(path).size()));

@@ -22,8 +22,8 @@ struct Module
 {
     void (*importMesh)(const QString *, const MeshImporter::Options *, Interrupter *, Result<TriangleMesh> *) = nullptr;
     void (*extensions)(QStringList *) = nullptr;
-    bool (*imageFile)(const QString *, Texture *) = nullptr;
-    bool (*imageData)(const QByteArray *, const QString *, Texture *) = nullptr;
+    bool (*imageFile)(const QString *, std::uint64_t *, Texture *, QString *) = nullptr;
+    bool (*imageData)(const QByteArray *, const QString *, std::uint64_t *, Texture *, QString *) = nullptr;
     QString error;
 };
 
@@ -92,23 +92,24 @@ Result<Texture> decodeImage(bool available, const F &decode)
     if (!available)
         return makeError(Error::Kind::Unsupported, module().error);
     Texture t;
-    if (!decode(t) || t.isNull())
-        return makeError(Error::Kind::Input, QStringLiteral("it could not be decoded"));
+    QString why;
+    if (!decode(t, why) || t.isNull())
+        return makeError(Error::Kind::Input, why.isEmpty() ? QStringLiteral("it could not be decoded") : why);
     return t;
 }
 
 } // namespace
 
-Result<Texture> loadImage(const QString &path)
+Result<Texture> loadImage(const QString &path, std::uint64_t &budgetLeft)
 {
     const Module &m = module();
-    return decodeImage(m.imageFile != nullptr, [&](Texture &t) { return m.imageFile(&path, &t); });
+    return decodeImage(m.imageFile != nullptr, [&](Texture &t, QString &why) { return m.imageFile(&path, &budgetLeft, &t, &why); });
 }
 
-Result<Texture> loadImageData(const QByteArray &data, const QString &source)
+Result<Texture> loadImageData(const QByteArray &data, const QString &source, std::uint64_t &budgetLeft)
 {
     const Module &m = module();
-    return decodeImage(m.imageData != nullptr, [&](Texture &t) { return m.imageData(&data, &source, &t); });
+    return decodeImage(m.imageData != nullptr, [&](Texture &t, QString &why) { return m.imageData(&data, &source, &budgetLeft, &t, &why); });
 }
 
 } // namespace voxsmith::importmodule

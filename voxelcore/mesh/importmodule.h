@@ -26,13 +26,14 @@ Result<TriangleMesh> loadInProcess(const QString &path, const MeshImporter::Opti
 /// @brief assimp's file name patterns ("*.fbx", ...); empty if the module is missing.
 QStringList meshExtensions();
 
-/// @brief Decodes an image file (PNG, JPEG, BMP, TGA...) into a texture (never a null one); an
-/// Error of kind Input if it cannot be decoded, Unsupported if the module is missing. The
+/// @brief Decodes an image file (PNG, JPEG, BMP, TGA...) into a texture (never a null one),
+/// if its texels fit in @p budgetLeft (bytes, taken from it; decodeWithin()); an Error of kind
+/// Input if it cannot be decoded or does not fit, Unsupported if the module is missing. The
 /// message is a reason to put after the file's name ("it could not be decoded").
-Result<Texture> loadImage(const QString &path);
+Result<Texture> loadImage(const QString &path, std::uint64_t &budgetLeft);
 
 /// @brief The same for an image file's bytes, read already (a file Qt cannot name: see
 /// objreader.cpp); the texture's source is @p source.
-Result<Texture> loadImageData(const QByteArray &data, const QString &source);
+Result<Texture> loadImageData(const QByteArray &data, const QString &source, std::uint64_t &budgetLeft);
 
 } // namespace voxsmith::importmodule

@@ -15,7 +15,9 @@
 
 #include <QFile>
 #include <QFileInfo>
+#include <QBuffer>
 #include <QImage>
+#include <QImageReader>
 
 #include <set>
 #include <string>
@@ -129,15 +131,19 @@ VOXSMITH_MODULE_EXPORT void voxsmith_import_extensions(QStringList *out)
     *out = QString::fromUtf8(list.C_Str()).split(QLatin1Char(';'), Qt::SkipEmptyParts);
 }
 
-VOXSMITH_MODULE_EXPORT bool voxsmith_import_image_file(const QString *path, Texture *out)
+VOXSMITH_MODULE_EXPORT bool voxsmith_import_image_file(const QString *path, std::uint64_t *budgetLeft, Texture *out, QString *why)
 {
-    *out = textureOf(QImage(*path), QFileInfo(*path).absoluteFilePath());
+    QImageReader reader(*path);
+    *out = decodeWithin(reader, QFileInfo(*path).absoluteFilePath(), *budgetLeft, *why);
     return !out->isNull();
 }
 
-VOXSMITH_MODULE_EXPORT bool voxsmith_import_image_data(const QByteArray *data, const QString *source, Texture *out)
+VOXSMITH_MODULE_EXPORT bool voxsmith_import_image_data(const QByteArray *data, const QString *source, std::uint64_t *budgetLeft, Texture *out,
+                                                       QString *why)
 {
-    *out = textureOf(QImage::fromData(*data), *source);
+    QBuffer buffer(const_cast<QByteArray *>(data));
+    QImageReader reader(&buffer);
+    *out = decodeWithin(reader, *source, *budgetLeft, *why);
     return !out->isNull();
 }
 

@@ -1,5 +1,7 @@
 #include "mesh/meshimporter.h"
 
+#include "helperprocess.h"
+
 #include "mesh/importmodule.h"
 
 #include <QDir>
@@ -81,6 +83,14 @@ QString gltfReachesOutside(const QString &path)
 }
 
 } // namespace
+
+std::uint64_t MeshImporter::textureBudget(const Options &options)
+{
+    if (options.textureBytes)
+        return options.textureBytes;
+    const std::uint64_t ram = helperprocess::physicalMemoryBytes();
+    return ram ? ram / 4 : std::uint64_t(1) << 30;
+}
 
 Result<TriangleMesh> MeshImporter::load(const QString &path, const Options &options, Interrupter &interrupter)
 {

@@ -2,6 +2,8 @@
 // importmodule.h, loaded on first use) for every other format.
 #pragma once
 
+#include <cstdint>
+
 #include "error.h"
 #include "interrupter.h"
 #include "mesh/trianglemesh.h"
@@ -20,7 +22,13 @@ public:
     {
         bool loadTextures = true;  ///< false skips texture files and embedded images
         bool forceAssimp = false;  ///< true uses assimp even where a faster reader exists
+        /// The most a mesh's textures may take decoded, all together (4 bytes a texel); 0:
+        /// textureBudget()'s default. A texture past it is not used (a warning says so).
+        std::uint64_t textureBytes = 0;
     };
+    /// @brief @p options' texture budget: its textureBytes, else a quarter of the machine's
+    /// memory (1 GiB where it is unknown).
+    static std::uint64_t textureBudget(const Options &options);
 
     /// @brief Loads @p path. Errors (missing, empty, unreadable, no triangles) come back as
     /// values; warnings (dropped primitives, missing textures) land in the mesh's report().

@@ -844,10 +844,10 @@ private:
             return t.value();
         int index = -1;
         const QString shown = file.raw.isEmpty() ? file.key : QString::fromUtf8(file.raw);
-        Result<Texture> texture = file.raw.isEmpty() ? importmodule::loadImage(file.key)
-                                                     : importmodule::loadImageData(readRaw(file.raw, MaxRawImageBytes), shown);
+        Result<Texture> texture = file.raw.isEmpty() ? importmodule::loadImage(file.key, m_textureBudget)
+                                                     : importmodule::loadImageData(readRaw(file.raw, MaxRawImageBytes), shown, m_textureBudget);
         if (!texture) {
-            warn(QStringLiteral("texture '%1' could not be read (%2); using the material colour").arg(shown, texture.error().message));
+            warn(QStringLiteral("texture '%1' is not used (%2); using the material colour").arg(shown, texture.error().message));
         } else {
             index = int(m_mesh.textures().size());
             m_mesh.textures().push_back(std::move(texture).value());
@@ -864,6 +864,7 @@ private:
     QHash<QString, MtlMaterial> m_library;
     QHash<QString, int> m_materialIndex, m_textureIndex; // textures by canonical path
     QSet<QString> m_missingTextures;                      // names warned about once
+    std::uint64_t m_textureBudget = MeshImporter::textureBudget(m_options); // what the textures may still take
     bool m_useUvs = false;
     std::vector<std::pair<std::size_t, std::size_t>> m_base; // each chunk's first (v, vt) in the file
     std::vector<glm::vec4> m_colours;

@@ -6,7 +6,9 @@
 #include <QDir>
 #include <QFileInfo>
 #include <QHash>
+#include <QBuffer>
 #include <QImage>
+#include <QImageReader>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -34,6 +36,35 @@ Texture textureOf(QImage image, QString source)
     return Texture(w, h, std::move(texels), std::move(source));
 }
 
+Texture decodeWithin(QImageReader &reader, const QString &source, std::uint64_t &budgetLeft, QString &why)
+{
+    // Scans come with 8192 x 8192 textures (256 MB decoded), past Qt's default of 128 MB an
+    // image; the budget across a mesh's textures is what bounds them.
+    reader.setAllocationLimit(1024);
+    const QSize size = reader.size(); // from the header: nothing decoded yet
+    if (size.isValid()) {
+        const std::uint64_t bytes = 4 * std::uint64_t(size.width()) * std::uint64_t(size.height());
+        if (bytes > budgetLeft) {
+            auto mb = [](std::uint64_t b) { return QString::number(double(b) / 1e6, 'f', b < 10000000 ? 1 : 0); };
+            why = QStringLiteral("its %1 x %2 texels would take %3 MB, more than the %4 MB left for this file's images")
+                      .arg(size.width()).arg(size.height()).arg(mb(bytes), mb(budgetLeft));
+            return {};
+        }
+    }
+    Texture t = textureOf(reader.read(), source);
+    if (t.isNull()) {
+        why = QStringLiteral("it could not be decoded");
+        return t;
+    }
+    const std::uint64_t bytes = 4 * std::uint64_t(t.width()) * std::uint64_t(t.height());
+    if (bytes > budgetLeft) { // a header that said less
+        why = QStringLiteral("its %1 x %2 texels would take more than is left for this file's images").arg(t.width()).arg(t.height());
+        return {};
+    }
+    budgetLeft -= bytes;
+    return t;
+}
+
 namespace {
 
 glm::mat4 toGlm(const aiMatrix4x4 &m)
@@ -48,7 +79,8 @@ class SceneConverter
 public:
     SceneConverter(const aiScene &scene, const QString &path, const MeshImporter::Options &options,
                    Interrupter &interrupter)
-        : m_scene(scene), m_dir(QFileInfo(path).absoluteDir()), m_options(options), m_interrupter(interrupter)
+        : m_scene(scene), m_dir(QFileInfo(path).absoluteDir()), m_options(options), m_interrupter(interrupter),
+          m_textureBudget(MeshImporter::textureBudget(options))
     {}
 
     bool convert(TriangleMesh &mesh)
@@ -218,8 +250,17 @@ private:
             QImage image;
             if (embedded->mHeight == 0) {
                 // Compressed file bytes (PNG, JPEG...) kept as they were in the file.
-                image.loadFromData(reinterpret_cast<const uchar *>(embedded->pcData), int(embedded->mWidth));
-            } else if (embedded->mWidth > 0 && embedded->mWidth < 65536 && embedded->mHeight < 65536) {
+                QByteArray bytes = QByteArray::fromRawData(reinterpret_cast<const char *>(embedded->pcData), int(embedded->mWidth));
+                QBuffer buffer(&bytes);
+                QImageReader reader(&buffer);
+                QString why;
+                Texture t = decodeWithin(reader, QStringLiteral("embedded:%1").arg(ref), m_textureBudget, why);
+                if (t.isNull())
+                    report.warnings << QStringLiteral("embedded texture '%1' is not used: %2; using the material colour").arg(ref, why);
+                return t;
+            } else if (embedded->mWidth > 0 && embedded->mWidth < 65536 && embedded->mHeight < 65536
+                       && 4 * std::uint64_t(embedded->mWidth) * embedded->mHeight <= m_textureBudget) {
+                m_textureBudget -= 4 * std::uint64_t(embedded->mWidth) * embedded->mHeight;
                 image = QImage(int(embedded->mWidth), int(embedded->mHeight), QImage::Format_RGBA8888);
                 for (unsigned y = 0; y < embedded->mHeight; ++y) {
                     uchar *row = image.scanLine(int(y));
@@ -251,12 +292,12 @@ private:
                 return {};
             }
             m_interrupter.reading(std::uint64_t(fi.size())); // (a watchdog gives decoding time for it)
-            QImage image(fi.absoluteFilePath());
-            if (image.isNull()) {
-                report.warnings << QStringLiteral("texture '%1' could not be decoded; using the material colour").arg(fi.filePath());
-                return {};
-            }
-            return textureOf(std::move(image), fi.absoluteFilePath());
+            QImageReader reader(fi.absoluteFilePath());
+            QString why;
+            Texture t = decodeWithin(reader, fi.absoluteFilePath(), m_textureBudget, why);
+            if (t.isNull())
+                report.warnings << QStringLiteral("texture '%1' is not used: %2; using the material colour").arg(fi.filePath(), why);
+            return t;
         }
         report.warnings << QStringLiteral("texture '%1' not found; using the material colour").arg(ref);
         return {};
@@ -266,6 +307,7 @@ private:
     QDir m_dir;
     const MeshImporter::Options &m_options;
     Interrupter &m_interrupter;
+    std::uint64_t m_textureBudget; // what the textures may still take
     QString m_error;
     bool m_cancelled = false;
     bool m_hasColours = false, m_hasUvs = false, m_hasNormals = false;

@@ -10,6 +10,7 @@
 #include "mesh/trianglemesh.h"
 
 #include <QImage>
+#include <QImageReader>
 #include <QString>
 struct aiScene;
 
@@ -24,5 +25,9 @@ Result<TriangleMesh> convertScene(const aiScene &scene, const QString &path, con
 /// @brief A decoded image as a Texture (RGBA8), named @p source; a null one for a null image.
 /// Taken by value and converted in place: at most two copies of it are held at once.
 Texture textureOf(QImage image, QString source);
+/// @brief Decodes @p reader's image into a texture if its texels (4 bytes each, as its header
+/// gives them, before any is decoded) fit in @p budgetLeft, which they are then taken from;
+/// otherwise a null texture and @p why. Qt's own limit is raised to 1 GB an image.
+Texture decodeWithin(QImageReader &reader, const QString &source, std::uint64_t &budgetLeft, QString &why);
 
 } // namespace voxsmith
