@@ -12,6 +12,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <new>
@@ -209,7 +210,7 @@ Result<void> run(const Job &job, Interrupter &interrupter, const std::function<v
             return makeError(Error::Kind::Internal, QStringLiteral("cannot read %1: the helper %2 did not start within %3 s")
                                                         .arg(job.input, job.program).arg(limit, 0, 'f', 0));
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2 was stopped after %3 s without finishing")
-                                                 .arg(job.input, job.library, QString::number(limit, 'g', 3)));
+                                                 .arg(job.input, job.library, QString::number(limit, 'f', limit == std::floor(limit) ? 0 : 1)));
     }
     keepTail(p, err);
     const QString said = lastLine(err);

@@ -279,6 +279,7 @@ private:
         QString rel = ref;
         rel.replace(QLatin1Char('\\'), QLatin1Char('/'));
         const QStringList candidates{rel, m_dir.filePath(rel), m_dir.filePath(QFileInfo(rel).fileName())};
+        bool outside = false;
         for (const QString &candidate : candidates) {
             const QFileInfo fi(candidate);
             if (!fi.isFile())
@@ -287,9 +288,8 @@ private:
             // below, links followed (a .dae or .fbx could name any image on the disk).
             const QString folder = m_dir.canonicalPath();
             if (folder.isEmpty() || !fi.canonicalFilePath().startsWith(folder.endsWith(QLatin1Char('/')) ? folder : folder + QLatin1Char('/'))) {
-                report.warnings << QStringLiteral("texture '%1' is outside the mesh's folder (textures are read only beside it or below); "
-                                                  "using the material colour").arg(ref);
-                return {};
+                outside = true;
+                continue; // (the next candidate may lie beside the mesh)
             }
             m_interrupter.reading(std::uint64_t(fi.size())); // (a watchdog gives decoding time for it)
             QImageReader reader(fi.absoluteFilePath());
@@ -299,7 +299,11 @@ private:
                 report.warnings << QStringLiteral("texture '%1' is not used: %2; using the material colour").arg(fi.filePath(), why);
             return t;
         }
-        report.warnings << QStringLiteral("texture '%1' not found; using the material colour").arg(ref);
+        if (outside)
+            report.warnings << QStringLiteral("texture '%1' is outside the mesh's folder (textures are read only beside it or below); "
+                                              "using the material colour").arg(ref);
+        else
+            report.warnings << QStringLiteral("texture '%1' not found; using the material colour").arg(ref);
         return {};
     }
 
