@@ -462,14 +462,16 @@ void TestFormats::readersKeepTheMemoryBudget()
     const std::size_t before = test::heldBytes();
     test::resetPeakHeld();
     std::size_t measured = 0;
+    double grown = 0.0; // gridBytes() of the grid read: the estimate, where the blocks are counted exactly
     {
         const Result<VoxelGrid> read = format->read(path);
         QVERIFY_OK(read);
         QCOMPARE(read->voxelCount(), grid.voxelCount());
         measured = test::peakHeldBytes() - before;
+        grown = VoxelFormat::gridBytes(read->voxelCount(), read->blocks().size());
     }
-    qInfo("%s: %llu voxels, %.1f MB held while reading", qPrintable(QFileInfo(path).fileName()),
-          static_cast<unsigned long long>(grid.voxelCount()), double(measured) / 1e6);
+    qInfo("%s: %llu voxels, %.2f MB held while reading, %.2f MB by gridBytes() of what was read", qPrintable(QFileInfo(path).fileName()),
+          static_cast<unsigned long long>(grid.voxelCount()), double(measured) / 1e6, grown / 1e6);
     VoxelFormat::setReadBudget(measured * 2);
     const Result<VoxelGrid> twice = format->read(path);
     VoxelFormat::setReadBudget(measured / 2);

@@ -116,8 +116,8 @@ public:
     /// @brief Sets readBudget() for this process (0: half the memory again), for tests.
     static void setReadBudget(std::uint64_t bytes);
     /// @brief What a grid of @p voxels, each with attributes of its own, in @p blocks 8^3
-    /// blocks takes, about: 12 bytes a voxel and 200 a block (the tests measure a factor of
-    /// 0.9 to 1.6 of it: vectors grow by doubling).
+    /// blocks takes, about: 12 bytes a voxel and 200 a block (reading then holds 1.0 to 1.2
+    /// times it, readersKeepTheMemoryBudget: the blocks' vectors grow by doubling).
     static double gridBytes(std::uint64_t voxels, std::uint64_t blocks) { return 12.0 * double(voxels) + 200.0 * double(blocks); }
     /// @brief Empty when a grid of @p voxels in @p blocks fits readBudget(); else why not, for
     /// the user: how much it would take and how much a grid may.
