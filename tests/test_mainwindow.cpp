@@ -2424,6 +2424,22 @@ void TestMainWindow::cancelInTheLastStageKeepsTheOldGrid()
         QVERIFY(!w.document()->isLocked());
         QVERIFY(selectAll->isEnabled());
     }
+    // Escape cancels as the button does (the selection's Escape waits with the other edits).
+    w.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    w.slicePanel()->view()->setFocus();
+    w.files()->voxelize();
+    QTRY_VERIFY_WITH_TIMEOUT(progress->isVisible() && bar->value() > 0, Timeout);
+    QVERIFY(!w.findChild<QAction *>(QStringLiteral("ClearSelectionAction"))->isEnabled());
+    {
+        QElapsedTimer t;
+        t.start();
+        QTest::keyClick(w.slicePanel()->view(), Qt::Key_Escape);
+        waitIdle(w);
+        qInfo("cancelled by Escape in %lld ms", static_cast<long long>(t.elapsed()));
+    }
+    QCOMPARE(w.document()->grid().voxelCount(), before);
+    QVERIFY(!w.findChild<QAction *>(QStringLiteral("CancelWorkAction"))->isEnabled());
     // Cancel pressed as the work ends (its result waits for the window): the old voxels stay
     // too, and a mesh loaded then is not taken, nor voxelized. (A Cancel leaves its button
     // disabled, "cancelling", when the work outlasts the progress's 100 ms tick, as the loop's

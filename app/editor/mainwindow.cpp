@@ -492,6 +492,14 @@ void MainWindow::createTaskProgress()
     layout->addWidget(bar);
     layout->addWidget(cancel);
     connect(cancel, &QToolButton::clicked, m_files, &DocumentActions::cancelWork);
+    // Escape cancels too while work runs (the selection's Escape waits with the other edits).
+    auto *escape = new QAction(tr("Cancel"), this);
+    escape->setObjectName(QStringLiteral("CancelWorkAction"));
+    escape->setShortcut(QKeySequence(Qt::Key_Escape));
+    escape->setShortcutContext(Qt::WindowShortcut);
+    escape->setEnabled(false);
+    addAction(escape);
+    connect(escape, &QAction::triggered, cancel, &QToolButton::click);
     connect(m_files, &DocumentActions::taskProgress, this, [this, label, bar, cancel](const QString &what, int percent, bool cancelling) {
         label->setText(cancelling ? tr("%1: cancelling").arg(what) : what);
         bar->setValue(percent);
@@ -501,8 +509,9 @@ void MainWindow::createTaskProgress()
     statusBar()->addPermanentWidget(m_taskProgress);
     m_taskProgress->hide();
     // While it runs the voxels can be looked at, not edited.
-    connect(m_files, &DocumentActions::busyChanged, this, [this, cancel](bool busy) {
+    connect(m_files, &DocumentActions::busyChanged, this, [this, cancel, escape](bool busy) {
         setEditActionsEnabled(!busy);
+        escape->setEnabled(busy);
         if (!busy)
             m_taskProgress->hide();
         else
@@ -631,6 +640,7 @@ QList<QPair<QString, QString>> MainWindow::shortcutList() const
         {QT_TR_NOOP("3D view: orbit"), QT_TR_NOOP("Arrow keys, or drag (right button with an editing tool)")},
         {QT_TR_NOOP("3D view: zoom"), QT_TR_NOOP("+ / -, or the mouse wheel")},
         {QT_TR_NOOP("3D view: pan"), QT_TR_NOOP("Middle button, or Shift + drag")},
+        {QT_TR_NOOP("Cancel loading, voxelizing, saving or exporting"), QT_TR_NOOP("Esc, while it runs")},
     };
     for (const auto &[what, keys] : views)
         out << qMakePair(tr(what), tr(keys));
