@@ -1946,7 +1946,9 @@ void TestMainWindow::otherProgramsVdbFilesOpen()
     const std::uint64_t before = w.document()->grid().voxelCount();
     wanted = QStringLiteral("nothing");
     w.files()->openFile(several);
-    QVERIFY(!w.isBusy());
+    QVERIFY(w.isBusy()); // its description is read in the background too
+    waitIdle(w);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError())); // a choice cancelled says nothing
     QCOMPARE(w.document()->grid().voxelCount(), before);
     // A file with no grid that can give voxels: the message names the grids and types.
     const QString velocity = dir + QStringLiteral("/velocity.vdb");

@@ -271,19 +271,32 @@ QString DocumentActions::chooseShapeGrid(const QString &abs, const VdbFileInfo &
 
 void DocumentActions::openVdb(const QString &abs, bool recovered)
 {
-    Result<VdbFileInfo> info = inspectVdb(abs);
-    if (!info) {
-        showError(tr("Cannot open voxels"), info.error().message);
-        return;
-    }
-    const std::vector<VdbGridInfo> shapes = info->shapeGrids();
-    if (shapes.empty()) {
-        showError(tr("Cannot open voxels"), tr("Cannot open %1: %2").arg(QFileInfo(abs).fileName(), info->whyNoShape()));
-        return;
-    }
-    const QString shape = chooseShapeGrid(abs, info.value());
-    if (shape.isEmpty())
-        return;
+    // Its description first, off the GUI thread too (the helper may take its time limit on a
+    // hostile file), then the grid: two pieces of work, with a question between them where
+    // several grids could be the voxels.
+    const QString label = tr("Reading %1").arg(recovered ? tr("the recovered document") : QFileInfo(abs).fileName());
+    auto info = std::make_shared<std::optional<Result<VdbFileInfo>>>();
+    runTask(label, [=](Interrupter &i) { info->emplace(inspectVdb(abs, i)); },
+            [=, this] {
+                if (m_cancelPressed || !*info)
+                    return;
+                const Result<VdbFileInfo> &r = **info;
+                if (!r) {
+                    if (r.error().kind != Error::Kind::Cancelled)
+                        showError(tr("Cannot open voxels"), r.error().message);
+                    return;
+                }
+                if (r->shapeGrids().empty()) {
+                    showError(tr("Cannot open voxels"), tr("Cannot open %1: %2").arg(QFileInfo(abs).fileName(), r->whyNoShape()));
+                    return;
+                }
+                if (const QString shape = chooseShapeGrid(abs, r.value()); !shape.isEmpty())
+                    readVdbGrid(abs, recovered, r.value(), shape, label);
+            });
+}
+
+void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbFileInfo &info, const QString &shape, const QString &label)
+{
     struct Out
     {
         std::unique_ptr<VoxelGrid> grid;
@@ -292,9 +305,9 @@ void DocumentActions::openVdb(const QString &abs, bool recovered)
         std::shared_ptr<VolumeView::Prepared> view;
     };
     auto out = std::make_shared<Out>();
-    const bool document = info->isDocument();
+    const bool document = info.isDocument();
     const std::size_t budget = m_volume->movingBudget();
-    runTask(tr("Reading %1").arg(recovered ? tr("the recovered document") : QFileInfo(abs).fileName()),
+    runTask(label,
             [=](Interrupter &i) {
                 Result<VoxelGrid> read = readVdb(abs, shape, i);
                 if (read)

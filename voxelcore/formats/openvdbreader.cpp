@@ -676,10 +676,14 @@ Result<VoxelGrid> readVdbInProcess(const QString &path, const QString &shapeGrid
 
 Result<VdbFileInfo> inspectVdb(const QString &path)
 {
-    if (const QString helper = vdbhelper::helper(); !helper.isEmpty()) {
-        NullInterrupter none;
-        return vdbhelper::inspect(helper, path, none);
-    }
+    NullInterrupter none;
+    return inspectVdb(path, none);
+}
+
+Result<VdbFileInfo> inspectVdb(const QString &path, Interrupter &interrupter)
+{
+    if (const QString helper = vdbhelper::helper(); !helper.isEmpty())
+        return vdbhelper::inspect(helper, path, interrupter);
     return inspectVdbInProcess(path);
 }
 

@@ -33,6 +33,8 @@ Result<void> writeOpenVdbLevelSet(const VoxelGrid &grid, const std::vector<glm::
 /// @brief Reads the header, metadata and grid descriptors of @p path: in the .vdb helper
 /// (vdbhelper.h) where there is one, else in this process (inspectVdbInProcess()).
 Result<VdbFileInfo> inspectVdb(const QString &path);
+/// @brief The same, cancelled by @p interrupter (in the helper; in this process it takes milliseconds).
+Result<VdbFileInfo> inspectVdb(const QString &path, Interrupter &interrupter);
 
 /// @brief Reads @p path into a grid: in the .vdb helper where there is one, else in this
 /// process (readVdbInProcess()). A cancelled read is an Error of kind Cancelled.
