@@ -62,6 +62,7 @@ private Q_SLOTS:
     void helpAndVersion();
     void referenceMatchesHelp();
     void withoutTheImportModule();
+    void outsideFilesNeedTheOption();
     void info();
     void formatsCommand();
     void exportsEveryFormat();
@@ -317,6 +318,23 @@ void TestCli::info()
     }
 }
 
+
+// A mesh's files outside its folder are read only with --allow-outside-files.
+void TestCli::outsideFilesNeedTheOption()
+{
+    const QString root = test::scratchDir(QStringLiteral("clioutside"));
+    QVERIFY(QDir().mkpath(root + QStringLiteral("/model")));
+    QVERIFY(test::writeFile(root + QStringLiteral("/shared.mtl"), "newmtl red\nKd 1 0 0\n"));
+    QVERIFY(test::writeFile(root + QStringLiteral("/model/m.obj"), "mtllib ../shared.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n"));
+    const QString out = root + QStringLiteral("/out.vdb");
+    const QStringList args{QStringLiteral("voxelize"), root + QStringLiteral("/model/m.obj"), QStringLiteral("-r"), QStringLiteral("16"), QStringLiteral("-o"), out};
+    const Run kept = cli(args);
+    QVERIFY2(kept.code == 0, qPrintable(kept.err));
+    QVERIFY2(kept.err.contains(QLatin1String("material library '../shared.mtl' is outside the mesh's folder")), qPrintable(kept.err));
+    const Run allowed = cli(args + QStringList{QStringLiteral("--allow-outside-files")});
+    QVERIFY2(allowed.code == 0, qPrintable(allowed.err));
+    QVERIFY2(!allowed.err.contains(QLatin1String("outside")), qPrintable(allowed.err));
+}
 
 // A copy of voxsmith-cli with no import module beside it: an untextured OBJ still converts
 // (our own reader), a PLY fails with a message naming the missing module, and a textured OBJ

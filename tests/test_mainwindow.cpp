@@ -2021,6 +2021,7 @@ void TestMainWindow::newDocumentIsAnEmptyGrid()
 void TestMainWindow::autosaveIntervalIsAPreference()
 {
     QSettings().remove(QStringLiteral("autosaveMinutes"));
+    QSettings().remove(QStringLiteral("meshFilesAnyFolder"));
     {
         MainWindow w;
         QCOMPARE(w.files()->autosaver()->interval(), 120); // 2 minutes unless changed
@@ -2033,6 +2034,9 @@ void TestMainWindow::autosaveIntervalIsAPreference()
                 if (top->objectName() == QLatin1String("PreferencesDialog") && top->isVisible()) {
                     auto *minutes = top->findChild<QSpinBox *>(QStringLiteral("AutosaveMinutes"));
                     minutes->setValue(5);
+                    auto *anyFolder = top->findChild<QCheckBox *>(QStringLiteral("MeshFilesAnyFolder"));
+                    QVERIFY(anyFolder && !anyFolder->isChecked());
+                    anyFolder->setChecked(true);
                     QTest::keyClick(minutes, Qt::Key_Return);
                 }
         });
@@ -2044,10 +2048,13 @@ void TestMainWindow::autosaveIntervalIsAPreference()
         QVERIFY(prefs);
         prefs->trigger();
         QCOMPARE(w.files()->autosaver()->interval(), 300);
+        QVERIFY(w.files()->meshFilesFromAnyFolder());
     }
     MainWindow again; // the next start
     QCOMPARE(again.files()->autosaver()->interval(), 300);
+    QVERIFY(again.files()->meshFilesFromAnyFolder());
     QSettings().remove(QStringLiteral("autosaveMinutes"));
+    QSettings().remove(QStringLiteral("meshFilesAnyFolder"));
 }
 
 void TestMainWindow::helpAndVersionNeedNoDisplay()

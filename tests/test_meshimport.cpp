@@ -450,6 +450,16 @@ void TestMeshImport::objFilesOutsideItsFolderAreNotRead()
     QCOMPARE(int(other->textures().size()), 1);
     QVERIFY2(said.count(QStringLiteral("is outside the mesh's folder")) == 3, qPrintable(said));
     QVERIFY2(said.contains(QStringLiteral("texture '../secret.bmp' is outside the mesh's folder")), qPrintable(said));
+    // Allowed by the user (a preference, a command-line option): every file is read.
+    for (const bool assimp : {false, true}) {
+        MeshImporter::Options anywhere;
+        anywhere.anyFolder = true;
+        anywhere.forceAssimp = assimp;
+        const Result<TriangleMesh> all = MeshImporter::load(dir + QStringLiteral("/m.obj"), anywhere, none);
+        QVERIFY_OK(all);
+        QVERIFY2(!all->report().warnings.join(QLatin1Char(' ')).contains(QLatin1String("outside")), qPrintable(all->report().warnings.join(QLatin1Char(' '))));
+        QCOMPARE(int(all->textures().size()), assimp ? 4 : 2); // ours: by canonical path, three names of secret.bmp are one texture
+    }
 }
 
 // Names that are not UTF-8 (Windows tools write Latin-1 or Windows-1252) were "not found": Qt 6

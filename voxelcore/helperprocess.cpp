@@ -226,6 +226,10 @@ Result<void> run(const Job &job, Interrupter &interrupter, const std::function<v
     if (!file.open(fd, QIODevice::ReadOnly, QFileDevice::DontCloseHandle))
         return makeError(Error::Kind::Internal, QStringLiteral("cannot read the helper's answer for %1").arg(job.input));
     const qint64 size = file.size();
+    // A sanitizer's report (its SUMMARY line) ends the helper with a status, not a signal: a crash too.
+    if (p.exitCode() != 0 && said.startsWith(QLatin1String("SUMMARY: ")))
+        return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2 crashed on it (a memory fault the sanitizer found: exit status %3)%4")
+                                                 .arg(job.input, job.library).arg(p.exitCode()).arg(detail));
     if (p.exitCode() != 0 || size <= 0)
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2 failed on it (exit status %3)%4")
                                                  .arg(job.input, job.library).arg(p.exitCode()).arg(detail));

@@ -90,6 +90,8 @@ const char *usageText =
     "  --no-color              skip colours (written files then have no Cd grid)\n"
     "  --normals               also compute normals (a 'normal' grid in .vdb files)\n"
     "  --stats                 print time per stage and memory\n"
+    "  --allow-outside-files   read the files a mesh names (materials, textures, glTF buffers)\n"
+    "                          from any folder (default: the mesh's folder and below only)\n"
     "  --sample                voxelize the built-in sample mesh instead of INPUT\n"
     "\n"
     "format options (voxelize and convert; 'voxsmith-cli formats' lists which format takes which):\n"
@@ -219,11 +221,12 @@ struct Conversion
 };
 
 /// One mesh to one file: load, voxelize, write. Messages are collected, not printed.
-void convertMesh(Conversion &c, const VoxelizeOptions &options, const QMap<QString, QString> &formatValues, Interrupter &interrupter)
+void convertMesh(Conversion &c, const VoxelizeOptions &options, const MeshImporter::Options &import, const QMap<QString, QString> &formatValues,
+                 Interrupter &interrupter)
 {
     const auto t0 = std::chrono::steady_clock::now();
     std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(c.output, VoxelFormat::Write);
-    Result<TriangleMesh> loaded = MeshImporter::load(c.input, MeshImporter::Options{options.colour, false}, interrupter);
+    Result<TriangleMesh> loaded = MeshImporter::load(c.input, import, interrupter);
     if (!loaded) {
         c.error = loaded.error().message;
         return;
@@ -310,7 +313,8 @@ Result<std::vector<Conversion>> planBatch(const QStringList &meshes, const QStri
 }
 
 /// @brief Runs @p work on @p jobs threads, printing a line per conversion as it ends.
-void runConversions(std::vector<Conversion> &work, int jobs, const VoxelizeOptions &options, const QMap<QString, QString> &formatValues)
+void runConversions(std::vector<Conversion> &work, int jobs, const VoxelizeOptions &options, const MeshImporter::Options &import,
+                    const QMap<QString, QString> &formatValues)
 {
     std::atomic<std::size_t> next{0}, finished{0};
     std::mutex printMutex;
@@ -323,7 +327,7 @@ void runConversions(std::vector<Conversion> &work, int jobs, const VoxelizeOptio
                 continue;
             }
             try {
-                convertMesh(c, options, formatValues, quiet);
+                convertMesh(c, options, import, formatValues, quiet);
             } catch (const std::bad_alloc &) {
                 c.error = QStringLiteral("out of memory");
                 keepMemoryReserve(); // for the next mesh
@@ -351,7 +355,7 @@ void runConversions(std::vector<Conversion> &work, int jobs, const VoxelizeOptio
 }
 
 int runBatch(const QStringList &inputs, const QString &outDir, const QString &ext, int jobs, const VoxelizeOptions &options,
-             const QMap<QString, QString> &formatValues)
+             const MeshImporter::Options &import, const QMap<QString, QString> &formatValues)
 {
     QStringList skipped;
     const QStringList meshes = batchMeshes(inputs, &skipped);
@@ -366,7 +370,7 @@ int runBatch(const QStringList &inputs, const QString &outDir, const QString &ex
         return failure(planned.error().message);
     std::vector<Conversion> &work = planned.value();
     CliInterrupter sigint; // Ctrl+C stops every job cleanly
-    runConversions(work, jobs, options, formatValues);
+    runConversions(work, jobs, options, import, formatValues);
     std::size_t failed = 0;
     for (const Conversion &c : work)
         failed += !c.ok;
@@ -382,11 +386,21 @@ struct VoxelizeArgs
 {
     QStringList inputs;
     QString output, formatExt;
-    bool sample = false, stats = false, rasterGiven = false;
+    bool sample = false, stats = false, rasterGiven = false, anyFolder = false;
     int jobs = 1;
     VoxelizeOptions options;
     QMap<QString, QString> formatValues;
 };
+
+/// @brief How `voxelize` reads its meshes: textures when it keeps colour, the files a mesh
+/// names from any folder with --allow-outside-files.
+MeshImporter::Options importOptions(const VoxelizeArgs &a)
+{
+    MeshImporter::Options o;
+    o.loadTextures = a.options.colour;
+    o.anyFolder = a.anyFolder;
+    return o;
+}
 
 /// @brief Reads `voxelize`'s arguments into @p parsed. Returns the exit status of a usage error
 /// (said on stderr), or nothing when they are good.
@@ -447,7 +461,7 @@ std::optional<int> parseVoxelizeArgs(const QStringList &args, VoxelizeArgs &pars
 {
     QStringList &inputs = parsed.inputs;
     QString &output = parsed.output, &formatExt = parsed.formatExt;
-    bool &sample = parsed.sample, &stats = parsed.stats, &rasterGiven = parsed.rasterGiven;
+    bool &sample = parsed.sample, &stats = parsed.stats, &rasterGiven = parsed.rasterGiven, &anyFolder = parsed.anyFolder;
     VoxelizeOptions &options = parsed.options;
     QMap<QString, QString> &formatValues = parsed.formatValues;
     const QStringList formatKeys = formatOptionKeys();
@@ -485,6 +499,8 @@ std::optional<int> parseVoxelizeArgs(const QStringList &args, VoxelizeArgs &pars
             options.normals = true;
         } else if (a == QLatin1String("--stats")) {
             stats = true;
+        } else if (a == QLatin1String("--allow-outside-files")) {
+            anyFolder = true;
         } else if (a == QLatin1String("--sample")) {
             sample = true;
         } else if (a.startsWith(QLatin1String("--")) && formatKeys.contains(a.mid(2))) {
@@ -532,7 +548,7 @@ int voxelizeOne(const VoxelizeArgs &a, VoxelFormat &format)
     if (sample) {
         mesh = meshgen::sample();
     } else {
-        Result<TriangleMesh> loaded = MeshImporter::load(input, MeshImporter::Options{options.colour, false}, interrupter);
+        Result<TriangleMesh> loaded = MeshImporter::load(input, importOptions(a), interrupter);
         if (!loaded)
             return failure(loaded.error().message);
         mesh = std::move(loaded).value();
@@ -593,7 +609,7 @@ int runVoxelize(const QStringList &args)
         const QString why = checkFormatOptions(*FormatRegistry::forPath(QStringLiteral("x.") + ext, VoxelFormat::Write), a.formatValues);
         if (!why.isEmpty())
             return usageError(why);
-        return runBatch(inputs, output, ext, a.jobs, a.options, a.formatValues);
+        return runBatch(inputs, output, ext, a.jobs, a.options, importOptions(a), a.formatValues);
     }
     if (!formatExt.isEmpty())
         return usageError(QStringLiteral("--format is for a batch (several inputs or a folder); for one file, the output's extension picks the format"));

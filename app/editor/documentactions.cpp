@@ -307,6 +307,8 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
     auto out = std::make_shared<Out>();
     const bool document = info.isDocument();
     const std::size_t budget = m_volume->movingBudget();
+    MeshImporter::Options import;
+    import.anyFolder = m_anyFolder;
     runTask(label,
             [=](Interrupter &i) {
                 Result<VoxelGrid> read = readVdb(abs, shape, i);
@@ -319,7 +321,7 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
                 // A document's source mesh comes back too, for Voxelize Again and the wireframe.
                 const QString meshPath = out->grid && document ? out->grid->metadata().value(QStringLiteral("source_path")) : QString();
                 if (!meshPath.isEmpty() && QFileInfo(meshPath).isFile()) {
-                    Result<TriangleMesh> mesh = MeshImporter::load(meshPath, MeshImporter::Options{}, i);
+                    Result<TriangleMesh> mesh = MeshImporter::load(meshPath, import, i);
                     if (mesh)
                         out->mesh = std::make_shared<const TriangleMesh>(std::move(mesh).value());
                 }
@@ -505,8 +507,10 @@ void DocumentActions::openVoxelFile(const QString &abs)
 void DocumentActions::openMesh(const QString &abs)
 {
     auto mesh = std::make_shared<std::optional<Result<TriangleMesh>>>();
+    MeshImporter::Options import;
+    import.anyFolder = m_anyFolder;
     runTask(tr("Loading %1").arg(QFileInfo(abs).fileName()),
-            [=](Interrupter &i) { mesh->emplace(MeshImporter::load(abs, MeshImporter::Options{}, i)); },
+            [=](Interrupter &i) { mesh->emplace(MeshImporter::load(abs, import, i)); },
             [=, this] {
                 Result<TriangleMesh> &r = **mesh;
                 if (!r || m_cancelPressed) { // (Cancel pressed as the loading ended: nothing follows)

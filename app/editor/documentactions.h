@@ -83,6 +83,10 @@ public:
     /// then uses it too.
     void overrideResolution(int n);
     Autosaver *autosaver() const { return m_autosaver; }
+    /// @brief Whether meshes may read the files they name (materials, textures) from any
+    /// folder, not only their own and below (a preference).
+    bool meshFilesFromAnyFolder() const { return m_anyFolder; }
+    void setMeshFilesFromAnyFolder(bool on) { m_anyFolder = on; }
     /// @brief Whether background work (loading, voxelizing, saving, exporting) is running.
     bool isBusy() const { return m_task != nullptr; }
     /// @brief The name of the work in flight (as the status bar shows it) and how far it is
@@ -178,6 +182,7 @@ private:
     Autosaver *m_autosaver;
     bool m_autosaveNeeded = false;
     BackgroundTask *m_task = nullptr;
+    bool m_anyFolder = false;     ///< meshFilesFromAnyFolder()
     bool m_cancelPressed = false; ///< for the finished work's done(): Cancel was pressed
     ConfirmHook m_confirmHook;
     RecoveryHook m_recoveryHook;

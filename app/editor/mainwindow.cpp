@@ -427,6 +427,12 @@ void MainWindow::editPreferences()
     minutes->setValue(QSettings().value(settingsKey("autosaveMinutes"), DefaultAutosaveMinutes).toInt());
     minutes->setToolTip(tr("How often a recovery copy of unsaved changes is written, for the next start after a crash"));
     form->addRow(tr("Save a recovery copy every"), minutes);
+    auto *anyFolder = new QCheckBox(tr("Read a mesh's materials and textures from any folder"), &dialog);
+    anyFolder->setObjectName(QStringLiteral("MeshFilesAnyFolder"));
+    anyFolder->setChecked(m_files->meshFilesFromAnyFolder());
+    anyFolder->setToolTip(tr("Off: only files in the mesh's own folder and the folders below it are read, so that a downloaded "
+                             "model cannot read other files on your computer; one kept elsewhere is named in a note"));
+    form->addRow(anyFolder);
     auto *buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
     form->addRow(buttons);
     connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
@@ -435,6 +441,8 @@ void MainWindow::editPreferences()
         return;
     QSettings().setValue(settingsKey("autosaveMinutes"), minutes->value());
     m_files->autosaver()->setInterval(minutes->value() * 60);
+    QSettings().setValue(settingsKey("meshFilesAnyFolder"), anyFolder->isChecked());
+    m_files->setMeshFilesFromAnyFolder(anyFolder->isChecked());
 }
 
 void MainWindow::probeGpu()
@@ -710,6 +718,7 @@ void MainWindow::readSettings()
     m_voxelizeDock->setOptions(o);
     rebuildRecentMenu();
     m_files->autosaver()->setInterval(s.value(settingsKey("autosaveMinutes"), DefaultAutosaveMinutes).toInt() * 60);
+    m_files->setMeshFilesFromAnyFolder(s.value(settingsKey("meshFilesAnyFolder"), false).toBool());
 }
 
 void MainWindow::writeSettings()

@@ -135,6 +135,8 @@ Result<TriangleMesh> load(const QString &helper, const QString &path, const Mesh
     if (!options.loadTextures)
         job.options << QStringLiteral("--no-textures");
     job.options << QStringLiteral("--texture-bytes") << QString::number(MeshImporter::textureBudget(options));
+    if (options.anyFolder)
+        job.options << QStringLiteral("--any-folder");
     if (options.forceAssimp)
         job.options << QStringLiteral("--assimp");
     job.limits = limitsFor(std::uint64_t(QFileInfo(path).size()));

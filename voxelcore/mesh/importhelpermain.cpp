@@ -1,4 +1,4 @@
-// voxsmith-import-helper INPUT ANSWER [--no-textures] [--assimp] [--texture-bytes N]: reads INPUT with the import
+// voxsmith-import-helper INPUT ANSWER [--no-textures] [--assimp] [--any-folder] [--texture-bytes N]: reads INPUT with the import
 // module (assimp) and writes the mesh, or the error, to ANSWER (importhelper.h's encoding).
 // Run by importhelper::load() under memory and time limits, so that whatever assimp does with a
 // hostile file (crash, abort, endless loop, gigabytes) ends only this process.
@@ -18,7 +18,7 @@ int main(int argc, char **argv)
     std::signal(SIGXFSZ, SIG_IGN);
     useLargePagesForHeap(); // as voxsmith-cli does: assimp's many allocations fault in fewer pages
     if (argc < 3) {
-        std::fprintf(stderr, "usage: voxsmith-import-helper INPUT ANSWER [--no-textures] [--assimp] [--texture-bytes N]\n");
+        std::fprintf(stderr, "usage: voxsmith-import-helper INPUT ANSWER [--no-textures] [--assimp] [--any-folder] [--texture-bytes N]\n");
         return 2;
     }
     MeshImporter::Options options;
@@ -28,6 +28,8 @@ int main(int argc, char **argv)
             options.loadTextures = false;
         else if (a == "--assimp")
             options.forceAssimp = true;
+        else if (a == "--any-folder")
+            options.anyFolder = true;
         else if (a == "--texture-bytes" && i + 1 < argc)
             options.textureBytes = QByteArray(argv[++i]).toULongLong();
     }

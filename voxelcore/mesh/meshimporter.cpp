@@ -106,7 +106,8 @@ Result<TriangleMesh> MeshImporter::load(const QString &path, const Options &opti
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: the file is empty").arg(path));
 
     const bool obj = fi.suffix().compare(QLatin1String("obj"), Qt::CaseInsensitive) == 0;
-    if (fi.suffix().compare(QLatin1String("gltf"), Qt::CaseInsensitive) == 0 || fi.suffix().compare(QLatin1String("glb"), Qt::CaseInsensitive) == 0)
+    const bool gltf = fi.suffix().compare(QLatin1String("gltf"), Qt::CaseInsensitive) == 0 || fi.suffix().compare(QLatin1String("glb"), Qt::CaseInsensitive) == 0;
+    if (gltf && !options.anyFolder)
         if (const QString why = gltfReachesOutside(path); !why.isEmpty())
             return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, why));
     Result<TriangleMesh> result = (obj && !options.forceAssimp) ? loadObjFast(path, options, interrupter)

@@ -25,6 +25,9 @@ public:
         /// The most a mesh's textures may take decoded, all together (4 bytes a texel); 0:
         /// textureBudget()'s default. A texture past it is not used (a warning says so).
         std::uint64_t textureBytes = 0;
+        /// true: the files a mesh names (material libraries, textures, a glTF's buffers and
+        /// images) are read from any folder; by default only from the mesh's folder and below.
+        bool anyFolder = false;
     };
     /// @brief @p options' texture budget: its textureBytes, else a quarter of the machine's
     /// memory (1 GiB where it is unknown).

@@ -643,7 +643,7 @@ public:
                         candidates << part;
                 bool outside = false, found = false;
                 for (const QByteArray &cand : candidates) {
-                    const NamedFile f = findNamed(m_dir, cand);
+                    const NamedFile f = named(cand);
                     outside = outside || f.outside;
                     found = found || bool(f);
                     if (!f || seenLibs.contains(f.key))
@@ -822,16 +822,26 @@ private:
     /// The texture a material names, decoded once per file however the materials spell its
     /// name (t.png, ./t.png, sub/../t.png, a link to it): textures are keyed by their
     /// canonical path. -1 when it is missing or cannot be decoded (said once).
-    int textureFor(const QByteArray &named)
+    /// A file the OBJ or its library names, found as findNamed() finds it; outside the mesh's
+    /// folder is no matter when the options allow any folder.
+    NamedFile named(const QByteArray &name) const
     {
-        QByteArray rel = named;
+        NamedFile f = findNamed(m_dir, name);
+        if (m_options.anyFolder)
+            f.outside = false;
+        return f;
+    }
+
+    int textureFor(const QByteArray &reference)
+    {
+        QByteArray rel = reference;
         rel.replace('\\', '/');
-        NamedFile file = findNamed(m_dir, rel);
+        NamedFile file = named(rel);
         const bool outside = file.outside;
         if (!file)
-            file = findNamed(m_dir, rel.mid(rel.lastIndexOf('/') + 1)); // (beside the mesh: never outside)
+            file = named(rel.mid(rel.lastIndexOf('/') + 1)); // (beside the mesh: never outside)
         if (!file) {
-            const QString said = QString::fromUtf8(named); // for messages
+            const QString said = QString::fromUtf8(reference); // for messages
             if (!m_missingTextures.contains(said)) {
                 m_missingTextures.insert(said);
                 warn(outside ? QStringLiteral("texture '%1' is %2; using the material colour").arg(said, QLatin1String(OutsideWhy))

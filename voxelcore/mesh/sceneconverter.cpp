@@ -287,7 +287,8 @@ private:
             // As a glTF's and an OBJ's, a texture is read only from the mesh's folder and
             // below, links followed (a .dae or .fbx could name any image on the disk).
             const QString folder = m_dir.canonicalPath();
-            if (folder.isEmpty() || !fi.canonicalFilePath().startsWith(folder.endsWith(QLatin1Char('/')) ? folder : folder + QLatin1Char('/'))) {
+            if (!m_options.anyFolder
+                && (folder.isEmpty() || !fi.canonicalFilePath().startsWith(folder.endsWith(QLatin1Char('/')) ? folder : folder + QLatin1Char('/')))) {
                 outside = true;
                 continue; // (the next candidate may lie beside the mesh)
             }
