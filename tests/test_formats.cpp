@@ -437,14 +437,14 @@ void TestFormats::readersKeepTheMemoryBudget_data()
 {
     QTest::addColumn<QString>("extension");
     QTest::addColumn<int>("kind"); // 0: a voxelized surface, 1: a solid box, 2: random voxels
-    for (const char *ext : {"binvox", "vox"})
+    for (const char *ext : {"binvox", "vox", "vdb"})
         for (int kind : {0, 1, 2})
             QTest::addRow("%s %s", ext, kind == 0 ? "surface" : kind == 1 ? "solid" : "random") << QString::fromLatin1(ext) << kind;
 }
 
 // The estimate a reader makes from the file before a voxel is read against what reading then
-// holds (operator new's peak): within a factor of 2 either way. Half what it holds is refused,
-// twice is read.
+// holds (operator new's peak; for a .vdb, the grid it makes): within a factor of 2 either way.
+// Half what it holds is refused, twice is read.
 void TestFormats::readersKeepTheMemoryBudget()
 {
 #if VOXSMITH_SANITIZER_BUILD
@@ -459,23 +459,33 @@ void TestFormats::readersKeepTheMemoryBudget()
     std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(path, VoxelFormat::Read);
     QVERIFY(format);
     QVERIFY_OK(format->write(grid, path));
+    // A .vdb in this process (the helper is another), where its memory can be measured: the
+    // budget is for our grid; OpenVDB's trees, read first and freed after, have 2.5 GiB of
+    // their own in the helper.
+    NullInterrupter none;
+    auto read = [&] { return extension == QLatin1String("vdb") ? readVdbInProcess(path, QString(), none) : format->read(path); };
     const std::size_t before = test::heldBytes();
     test::resetPeakHeld();
     std::size_t measured = 0;
     double grown = 0.0; // gridBytes() of the grid read: the estimate, where the blocks are counted exactly
+    std::size_t peak = 0;
     {
-        const Result<VoxelGrid> read = format->read(path);
-        QVERIFY_OK(read);
-        QCOMPARE(read->voxelCount(), grid.voxelCount());
-        measured = test::peakHeldBytes() - before;
-        grown = VoxelFormat::gridBytes(read->voxelCount(), read->blocks().size());
+        const Result<VoxelGrid> got = read();
+        QVERIFY_OK(got);
+        QCOMPARE(got->voxelCount(), grid.voxelCount());
+        peak = test::peakHeldBytes() - before;
+        // The .vdb's budget is for the grid it makes (what stays held): OpenVDB's trees, read
+        // first and freed after, have the helper's 2.5 GiB of their own.
+        measured = extension == QLatin1String("vdb") ? test::heldBytes() - before : peak;
+        grown = VoxelFormat::gridBytes(got->voxelCount(), got->blocks().size());
     }
-    qInfo("%s: %llu voxels, %.2f MB held while reading, %.2f MB by gridBytes() of what was read", qPrintable(QFileInfo(path).fileName()),
-          static_cast<unsigned long long>(grid.voxelCount()), double(measured) / 1e6, grown / 1e6);
+    qInfo("%s: %llu voxels, %.2f MB held at most while reading, %.2f MB after, %.2f MB by gridBytes() of what was read",
+          qPrintable(QFileInfo(path).fileName()), static_cast<unsigned long long>(grid.voxelCount()), double(peak) / 1e6,
+          double(measured) / 1e6, grown / 1e6);
     VoxelFormat::setReadBudget(measured * 2);
-    const Result<VoxelGrid> twice = format->read(path);
+    const Result<VoxelGrid> twice = read();
     VoxelFormat::setReadBudget(measured / 2);
-    const Result<VoxelGrid> half = format->read(path);
+    const Result<VoxelGrid> half = read();
     VoxelFormat::setReadBudget(0);
     QVERIFY_OK(twice);
     QVERIFY(!half);
