@@ -220,7 +220,7 @@ Result<VoxelGrid> BinvoxFormat::read(const QString &path, Interrupter &interrupt
         return bad(QStringLiteral("it has over %1 voxels on; Voxsmith reads at most that many").arg(MaxReadVoxels));
     if (const QString over = overBudget(counted.voxels, counted.blocks); !over.isEmpty())
         return bad(over);
-    std::uint64_t at = 0, on = 0;
+    std::uint64_t at = 0;
     VoxelGrid::Accessor acc = grid.accessor();
     VoxelAttributes a;
     a.colour = Rgba8{200, 200, 200, 255};
@@ -229,9 +229,6 @@ Result<VoxelGrid> BinvoxFormat::read(const QString &path, Interrupter &interrupt
         const uchar value = p[2 * i];
         const std::uint64_t count = std::min<std::uint64_t>(p[2 * i + 1], total - at);
         if (value != 0) {
-            on += count;
-            if (on > MaxReadVoxels)
-                return bad(QStringLiteral("it has over %1 voxels on; Voxsmith reads at most that many").arg(MaxReadVoxels));
             for (std::uint64_t k = at; k < at + count; ++k) {
                 const int y = int(k % std::uint64_t(d.y));
                 const int z = int((k / std::uint64_t(d.y)) % std::uint64_t(d.z));

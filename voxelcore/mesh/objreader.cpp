@@ -819,9 +819,6 @@ private:
         return std::uint32_t(m_mesh.materials().size() - 1);
     }
 
-    /// The texture a material names, decoded once per file however the materials spell its
-    /// name (t.png, ./t.png, sub/../t.png, a link to it): textures are keyed by their
-    /// canonical path. -1 when it is missing or cannot be decoded (said once).
     /// A file the OBJ or its library names, found as findNamed() finds it; outside the mesh's
     /// folder is no matter when the options allow any folder.
     NamedFile named(const QByteArray &name) const
@@ -832,6 +829,9 @@ private:
         return f;
     }
 
+    /// The texture a material names, decoded once per file however the materials spell its
+    /// name (t.png, ./t.png, sub/../t.png, a link to it): textures are keyed by their
+    /// canonical path. -1 when it is missing or cannot be decoded (said once).
     int textureFor(const QByteArray &reference)
     {
         QByteArray rel = reference;
