@@ -307,8 +307,7 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
     auto out = std::make_shared<Out>();
     const bool document = info.isDocument();
     const std::size_t budget = m_volume->movingBudget();
-    MeshImporter::Options import;
-    import.anyFolder = m_anyFolder;
+    const MeshImporter::Options import = meshOptions();
     runTask(label,
             [=](Interrupter &i) {
                 Result<VoxelGrid> read = readVdb(abs, shape, i);
@@ -504,11 +503,17 @@ void DocumentActions::openVoxelFile(const QString &abs)
             });
 }
 
+MeshImporter::Options DocumentActions::meshOptions() const
+{
+    MeshImporter::Options o;
+    o.anyFolder = m_anyFolder;
+    return o;
+}
+
 void DocumentActions::openMesh(const QString &abs)
 {
     auto mesh = std::make_shared<std::optional<Result<TriangleMesh>>>();
-    MeshImporter::Options import;
-    import.anyFolder = m_anyFolder;
+    const MeshImporter::Options import = meshOptions();
     runTask(tr("Loading %1").arg(QFileInfo(abs).fileName()),
             [=](Interrupter &i) { mesh->emplace(MeshImporter::load(abs, import, i)); },
             [=, this] {

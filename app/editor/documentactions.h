@@ -3,6 +3,7 @@
 #pragma once
 
 #include "document/document.h"
+#include "mesh/meshimporter.h"
 
 #include <QMap>
 #include <QObject>
@@ -150,6 +151,8 @@ private:
     /// @brief Opens a .vdb: asks which grid where several could give the voxels, restores a
     /// document's state; @p recovered: a recovery file, opened as unsaved.
     void openVdb(const QString &path, bool recovered);
+    /// @brief How meshes are read: with meshFilesFromAnyFolder().
+    MeshImporter::Options meshOptions() const;
     /// @brief openVdb()'s second piece of work: grid @p shape of the file @p info describes.
     void readVdbGrid(const QString &path, bool recovered, const VdbFileInfo &info, const QString &shape, const QString &label);
     /// @brief Which grid of the .vdb @p path holds the voxels: the default one, or the one

@@ -74,7 +74,7 @@ QString gltfReachesOutside(const QString &path)
             const QString target = QDir::cleanPath(QDir(folder).filePath(decoded));
             const QString canonical = QFileInfo(target).canonicalFilePath();
             const QString resolved = canonical.isEmpty() ? target : canonical;
-            if (decoded.contains(QLatin1String("://")) || QDir::isAbsolutePath(decoded) || !resolved.startsWith(folder + QLatin1Char('/')))
+            if (decoded.contains(QLatin1String("://")) || QDir::isAbsolutePath(decoded) || !MeshImporter::liesWithin(QDir(folder), QFile::encodeName(resolved)))
                 return QStringLiteral("its %1 '%2' is outside the file's folder (glTF files may only use files beside them or below)")
                     .arg(QLatin1String(kind) == QLatin1String("buffers") ? QStringLiteral("buffer") : QStringLiteral("image"), uri);
         }
@@ -83,6 +83,12 @@ QString gltfReachesOutside(const QString &path)
 }
 
 } // namespace
+
+bool MeshImporter::liesWithin(const QDir &dir, const QByteArray &canonicalPath)
+{
+    const QByteArray folder = QFile::encodeName(dir.canonicalPath());
+    return !folder.isEmpty() && canonicalPath.startsWith(folder.endsWith('/') ? folder : folder + '/');
+}
 
 std::uint64_t MeshImporter::textureBudget(const Options &options)
 {

@@ -8,6 +8,8 @@
 #include "interrupter.h"
 #include "mesh/trianglemesh.h"
 
+#include <QByteArray>
+#include <QDir>
 #include <QString>
 #include <QStringList>
 
@@ -47,6 +49,10 @@ public:
     static QStringList nameFilters();
     /// @brief Whether a file name has an extension assimp knows.
     static bool isMeshFile(const QString &path);
+    /// @brief Whether @p canonicalPath (a file's canonical path, as bytes: names that are not
+    /// UTF-8 too) lies in @p dir or below: the rule for the files a mesh names, unless
+    /// Options::anyFolder lifts it.
+    static bool liesWithin(const QDir &dir, const QByteArray &canonicalPath);
     /// @brief The axis that is up in files like @p path: 2 (Z) for the 3D-printing formats
     /// (STL, 3MF, AMF), 1 (Y) for the rest (glTF and OBJ by definition, Collada as assimp
     /// converts it, FBX, PLY and OFF scans by custom).

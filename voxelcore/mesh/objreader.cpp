@@ -447,13 +447,6 @@ struct NamedFile
 /// Why a file an OBJ names is not read when it lies outside the mesh's folder, as glTF's are.
 const char *const OutsideWhy = "outside the mesh's folder (an OBJ file's materials and textures are read only beside it or below)";
 
-/// Whether @p resolved (a canonical path, as bytes) lies in @p dir or below.
-bool inside(const QDir &dir, const QByteArray &resolved)
-{
-    const QByteArray folder = QFile::encodeName(dir.canonicalPath());
-    return !folder.isEmpty() && resolved.startsWith(folder.endsWith('/') ? folder : folder + '/');
-}
-
 NamedFile findNamed(const QDir &dir, QByteArray name)
 {
     name.replace('\\', '/');
@@ -463,7 +456,7 @@ NamedFile findNamed(const QDir &dir, QByteArray name)
     if (QFileInfo(asQt).isFile()) {
         f.path = asQt;
         f.key = QFileInfo(asQt).canonicalFilePath();
-        f.outside = !inside(dir, QFile::encodeName(f.key)); // (links followed: /etc/shadow was opened)
+        f.outside = !MeshImporter::liesWithin(dir, QFile::encodeName(f.key)); // (links followed: /etc/shadow was opened)
         return f;
     }
     if (utf8)
@@ -476,7 +469,7 @@ NamedFile findNamed(const QDir &dir, QByteArray name)
     char resolved[PATH_MAX];
     const QByteArray real(::realpath(raw.constData(), resolved) ? resolved : raw.constData());
     f.key = QStringLiteral("raw:") + QString::fromLatin1(real.toHex());
-    f.outside = !inside(dir, real);
+    f.outside = !MeshImporter::liesWithin(dir, real);
     return f;
 }
 

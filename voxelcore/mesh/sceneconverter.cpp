@@ -4,6 +4,7 @@
 #include <assimp/scene.h>
 
 #include <QDir>
+#include <QFile>
 #include <QFileInfo>
 #include <QHash>
 #include <QBuffer>
@@ -286,9 +287,7 @@ private:
                 continue;
             // As a glTF's and an OBJ's, a texture is read only from the mesh's folder and
             // below, links followed (a .dae or .fbx could name any image on the disk).
-            const QString folder = m_dir.canonicalPath();
-            if (!m_options.anyFolder
-                && (folder.isEmpty() || !fi.canonicalFilePath().startsWith(folder.endsWith(QLatin1Char('/')) ? folder : folder + QLatin1Char('/')))) {
+            if (!m_options.anyFolder && !MeshImporter::liesWithin(m_dir, QFile::encodeName(fi.canonicalFilePath()))) {
                 outside = true;
                 continue; // (the next candidate may lie beside the mesh)
             }
