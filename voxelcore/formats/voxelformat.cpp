@@ -3,7 +3,11 @@
 #include "helperprocess.h"
 
 #include <QFileInfo>
+#include <QRandomGenerator>
 #include <QSaveFile>
+
+#include <fcntl.h>
+#include <sys/stat.h>
 
 #include <unistd.h>
 
@@ -197,58 +201,163 @@ Result<void> checkOutputPath(const QString &path, const QStringList &inputs)
 }
 
 namespace {
-/// Runs @p body into @p file; the error for @p path, with the file's temporary discarded, when
-/// it throws or the data cannot all be written.
-Result<void> writeBody(QSaveFile &file, const QString &path, const std::function<void(QIODevice &)> &body)
+/// Runs @p body into @p file; the error for @p path when it throws or the data cannot all be
+/// written (the caller discards the file).
+Result<void> writeBody(QFileDevice &file, const QString &path, const std::function<void(QIODevice &)> &body)
 {
     try {
         body(file);
         if (!file.flush())
             throw std::runtime_error(file.errorString().toStdString());
     } catch (const WriteCancelled &) {
-        file.cancelWriting();
         return makeError(Error::Kind::Cancelled, QStringLiteral("writing %1 was cancelled").arg(path));
     } catch (const std::bad_alloc &) {
-        file.cancelWriting();
         return makeError(Error::Kind::Limit, QStringLiteral("cannot write %1: out of memory").arg(path));
     } catch (const std::exception &e) {
         const QString why = file.errorString();
-        file.cancelWriting();
         return makeError(Error::Kind::Output,
                          QStringLiteral("cannot write %1: %2").arg(path, why.isEmpty() || why == QLatin1String("Unknown error") ? QString::fromUtf8(e.what()) : why));
     }
     return {};
 }
+
+Error systemError(const QString &path, int err)
+{
+    return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(path, QString::fromLocal8Bit(std::strerror(err))));
+}
+
+/// One file of a set, written beside its target: unnamed (O_TMPFILE) where the file system
+/// allows, so that a kill while writing leaves nothing behind; else under a hidden name of its
+/// own. Given the old file's mode, or 0666 less the umask for a new one. Dropped (unlinked)
+/// unless put in place.
+class SetMember
+{
+public:
+    explicit SetMember(QString target) : m_target(std::move(target)) {}
+    SetMember(const SetMember &) = delete;
+    SetMember &operator=(const SetMember &) = delete;
+    ~SetMember()
+    {
+        if (m_fd >= 0)
+            ::close(m_fd);
+        if (!m_temp.isEmpty())
+            ::unlink(QFile::encodeName(m_temp).constData());
+        if (!m_old.isEmpty())
+            ::unlink(QFile::encodeName(m_old).constData());
+    }
+
+    Result<void> write(const std::function<void(QIODevice &)> &body)
+    {
+        const QByteArray dir = QFile::encodeName(QFileInfo(m_target).absolutePath());
+        m_fd = ::open(dir.constData(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
+        for (int i = 0; m_fd < 0 && i < 100; ++i) {
+            m_temp = hiddenName();
+            m_fd = ::open(QFile::encodeName(m_temp).constData(), O_CREAT | O_EXCL | O_WRONLY | O_CLOEXEC, 0666);
+            if (m_fd < 0 && errno != EEXIST)
+                break;
+        }
+        if (m_fd < 0) {
+            const int err = errno;
+            m_temp.clear();
+            return systemError(m_target, err);
+        }
+        struct stat old;
+        if (::stat(QFile::encodeName(m_target).constData(), &old) == 0)
+            (void)::fchmod(m_fd, old.st_mode & 07777);
+        QFile file;
+        if (!file.open(m_fd, QIODevice::WriteOnly, QFileDevice::DontCloseHandle))
+            return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(m_target, file.errorString()));
+        if (Result<void> r = writeBody(file, m_target, body); !r)
+            return r;
+        file.close();
+        if (::fsync(m_fd) != 0)
+            return systemError(m_target, errno);
+        return {};
+    }
+
+    /// Gives the unnamed file its hidden name (the step before the rename), and the old file a
+    /// second name of its own, so that the rename does not free its blocks (20 to 30 ms for a
+    /// 2 MB file on ext4, in the middle of the renames); the destructor drops that name.
+    Result<void> name()
+    {
+        const QString old = hiddenName();
+        if (::link(QFile::encodeName(m_target).constData(), QFile::encodeName(old).constData()) == 0)
+            m_old = old;
+        if (!m_temp.isEmpty())
+            return {};
+        const QString temp = hiddenName();
+        const QByteArray fdPath = QByteArrayLiteral("/proc/self/fd/") + QByteArray::number(m_fd);
+        if (::linkat(AT_FDCWD, fdPath.constData(), AT_FDCWD, QFile::encodeName(temp).constData(), AT_SYMLINK_FOLLOW) != 0)
+            return systemError(m_target, errno);
+        m_temp = temp;
+        return {};
+    }
+
+    bool putInPlace()
+    {
+        if (::rename(QFile::encodeName(m_temp).constData(), QFile::encodeName(m_target).constData()) != 0)
+            return false;
+        m_temp.clear();
+        return true;
+    }
+
+private:
+    /// "dir/.name.1a2b3c4d.tmp" beside the target.
+    QString hiddenName() const
+    {
+        const QFileInfo t(m_target);
+        return t.absolutePath() + QStringLiteral("/.") + t.fileName() +
+               QStringLiteral(".%1.tmp").arg(QRandomGenerator::global()->generate(), 8, 16, QLatin1Char('0'));
+    }
+
+    QString m_target, m_temp, m_old;
+    int m_fd = -1;
+};
 } // namespace
 
-Result<void> writeFile(const QString &path, const std::function<void(QIODevice &)> &body) { return writeFiles({{path, body}}); }
+Result<void> writeFile(const QString &path, const std::function<void(QIODevice &)> &body)
+{
+    if (Result<void> ok = checkOutputPath(path); !ok)
+        return ok;
+    QSaveFile file(path);
+    if (!file.open(QIODevice::WriteOnly))
+        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(path, file.errorString()));
+    if (Result<void> r = writeBody(file, path, body); !r) {
+        file.cancelWriting();
+        return r;
+    }
+    if (!file.commit())
+        return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(path, file.errorString()));
+    return {};
+}
 
 Result<void> writeFiles(const std::vector<FileBody> &files)
 {
+    if (files.size() == 1)
+        return writeFile(files[0].path, files[0].body);
     for (const FileBody &f : files)
         if (Result<void> ok = checkOutputPath(f.path); !ok)
             return ok;
-    // Every file written to its temporary first; a QSaveFile not committed discards its own.
-    std::vector<std::unique_ptr<QSaveFile>> written;
+    // Every file written and on the disk first; then named and renamed one after another with
+    // nothing between (QSaveFile::commit() would sync again before each rename, and a kill
+    // could land in that wait, between two renames).
+    std::vector<std::unique_ptr<SetMember>> written;
     for (const FileBody &f : files) {
-        auto file = std::make_unique<QSaveFile>(f.path);
-        if (!file->open(QIODevice::WriteOnly))
-            return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(f.path, file->errorString()));
-        if (Result<void> r = writeBody(*file, f.path, f.body); !r)
+        written.push_back(std::make_unique<SetMember>(f.path));
+        if (Result<void> r = written.back()->write(f.body); !r)
             return r;
-        // On the disk before any of them is renamed, so that the renames follow one another
-        // at once (each commit would otherwise wait for its own file's sync first).
-        if (files.size() > 1 && ::fsync(file->handle()) != 0)
-            return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2").arg(f.path, QString::fromLocal8Bit(std::strerror(errno))));
-        written.push_back(std::move(file));
     }
+    for (const std::unique_ptr<SetMember> &m : written)
+        if (Result<void> r = m->name(); !r)
+            return r;
     for (std::size_t i = 0; i < written.size(); ++i)
-        if (!written[i]->commit()) {
+        if (!written[i]->putInPlace()) {
+            const int err = errno;
             QString replaced;
             for (std::size_t j = 0; j < i; ++j)
                 replaced += (j ? QStringLiteral(", ") : QString()) + files[j].path;
             return makeError(Error::Kind::Output, QStringLiteral("cannot write %1: %2%3")
-                                                      .arg(files[i].path, written[i]->errorString(),
+                                                      .arg(files[i].path, QString::fromLocal8Bit(std::strerror(err)),
                                                            replaced.isEmpty() ? QString() : QStringLiteral(" (%1 already replaced)").arg(replaced)));
         }
     return {};

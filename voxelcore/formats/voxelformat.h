@@ -163,7 +163,10 @@ struct FileBody
 /// nothing: each body writes to a temporary file beside its target, and only when every one
 /// is written in full are they put in place, in the order given (the file that names the
 /// others last). A failure, a cancel, a full disk or a file-size limit replaces none of them:
-/// the old set stays whole. Only a kill in the last step, the renames, can split a set.
+/// the old set stays whole. The temporaries are unnamed until then (O_TMPFILE), so a kill
+/// while writing leaves nothing behind; all are on the disk before the first rename, and the
+/// renames follow one another with nothing between: only a kill in that fraction of a
+/// millisecond can split a set.
 Result<void> writeFiles(const std::vector<FileBody> &files);
 /// @brief Whether @p path can take a new file: a regular file or a new name (never a device,
 /// pipe, socket or folder, symbolic links followed) in a folder that exists and is writable,
