@@ -9,7 +9,7 @@ add_library(voxsmitheditor STATIC
     editor/document/autosave.h editor/document/autosave.cpp
     editor/backgroundtask.h editor/backgroundtask.cpp
     editor/document/commands.h editor/document/commands.cpp
-    editor/document/document.h editor/document/document.cpp editor/document/documentstate.cpp editor/document/selection.cpp
+    editor/document/document.h editor/document/document.cpp editor/document/documentstate.cpp editor/document/selection.cpp editor/document/layers.cpp
     editor/editbenchmark.h editor/editbenchmark.cpp
     editor/taskbenchmark.h editor/taskbenchmark.cpp
     editor/document/editops.h editor/document/editops.cpp

@@ -34,6 +34,7 @@ public:
 
 private:
     Document *m_document;
+    int m_layer; // the layer it edits (the current one when made)
     std::vector<VoxelChange> m_changes;
     std::unordered_map<std::uint64_t, std::uint32_t> m_index; // voxel -> m_changes slot, while merging
     std::uint64_t m_stroke;
@@ -76,23 +77,43 @@ public:
 
 private:
     Document *m_document;
+    int m_layer;
     Blocks m_blocks;
     bool m_turnsColourOn;
 };
 
-/// @brief Swaps the whole grid for another (turning or flipping the whole model, whose box
-/// changes shape): holds the other grid, so it costs one grid's memory.
+/// @brief Swaps every layer's grid for another (turning, flipping or resizing the whole
+/// model, whose box changes shape): holds the other grids, so it costs the model's memory.
 class SwapGridCommand : public QUndoCommand
 {
 public:
-    SwapGridCommand(Document *document, VoxelGrid other, const QString &text);
+    /// @p others: each layer's id with its grid in the other state.
+    SwapGridCommand(Document *document, std::vector<std::pair<int, VoxelGrid>> others, const QString &text);
     void undo() override { swap(); }
     void redo() override { swap(); }
 
 private:
     void swap();
     Document *m_document;
-    VoxelGrid m_other;
+    std::vector<std::pair<int, VoxelGrid>> m_others;
+};
+
+/// @brief A change of the layers (added, deleted, duplicated, renamed, moved, merged, shown,
+/// hidden, locked): keeps the list before and after, whose grids are shared with the document
+/// (a deleted layer's grid lives on in this step; a merge holds the merged grid).
+class LayersCommand : public QUndoCommand
+{
+public:
+    LayersCommand(Document *document, std::vector<Layer> before, int currentBefore, std::vector<Layer> after, int currentAfter,
+                  const QString &text);
+    void undo() override;
+    void redo() override;
+
+private:
+    Document *m_document;
+    std::vector<Layer> m_before, m_after;
+    int m_currentBefore, m_currentAfter;
+    std::optional<std::pair<glm::ivec3, glm::ivec3>> m_region; // what the views show differently
 };
 
 } // namespace voxsmith

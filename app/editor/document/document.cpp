@@ -15,6 +15,8 @@ namespace voxsmith {
 
 Document::Document(QObject *parent) : QObject(parent)
 {
+    m_layers.push_back(Layer{m_nextLayerId++, tr("Layer 1"), true, false, std::make_shared<VoxelGrid>()});
+    m_shown = m_layers.front().grid;
     // Any step, undo or redo but the floating paste's own places it.
     connect(&m_undo, &QUndoStack::indexChanged, this, [this] {
         if (!m_floatingStep && m_floating) {
@@ -29,7 +31,7 @@ void Document::setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &
                        const QStringList &loadNotes)
 {
     m_mesh = std::move(mesh);
-    freeElsewhere(std::exchange(m_grid, VoxelGrid())); // (a big grid takes a while to free)
+    resetLayers(VoxelGrid());
     m_fromMesh = false;
     m_source = source;
     m_meshPath = meshPath;
@@ -38,8 +40,23 @@ void Document::setMesh(std::shared_ptr<const TriangleMesh> mesh, const QString &
     m_selection.reset();
     m_cells.clear();
     m_hovered.reset();
-    m_undo.clear();
+    Q_EMIT layersChanged();
     Q_EMIT changed(Change::Mesh, {}, {});
+}
+
+void Document::resetLayers(VoxelGrid grid)
+{
+    // The old grids are freed on another thread (a big grid takes a while to free); the undo
+    // steps that share them go first.
+    m_undo.clear();
+    std::vector<Layer> old = std::exchange(m_layers, {});
+    m_shown.reset();
+    freeElsewhere(std::move(old));
+    m_nextLayerId = 1;
+    m_layers.push_back(Layer{m_nextLayerId++, tr("Layer 1"), true, false, std::make_shared<VoxelGrid>(std::move(grid))});
+    m_current = 0;
+    m_shown = m_layers.front().grid;
+    m_composed = false;
 }
 
 void Document::setVoxelization(VoxelGrid grid, const VoxelizeOptions &options)
@@ -58,7 +75,7 @@ void Document::setGrid(VoxelGrid grid, const QString &source) { replaceGrid(std:
 
 void Document::replaceGrid(VoxelGrid grid, const QString &source, bool fromMesh)
 {
-    freeElsewhere(std::exchange(m_grid, std::move(grid)));
+    resetLayers(std::move(grid));
     m_fromMesh = fromMesh; // before changed(): listeners see what the new grid is
     if (!source.isEmpty()) {
         m_source = source;
@@ -68,9 +85,9 @@ void Document::replaceGrid(VoxelGrid grid, const QString &source, bool fromMesh)
     m_selection.reset();
     m_cells.clear();
     m_hovered.reset();
-    m_cursor = glm::max(m_grid.spec().dims / 2, glm::ivec3(0));
+    m_cursor = glm::max(m_shown->spec().dims / 2, glm::ivec3(0));
     m_stroke = 0;
-    m_undo.clear();
+    Q_EMIT layersChanged();
     Q_EMIT changed(Change::Grid, {}, {});
 }
 
@@ -116,7 +133,7 @@ void Document::select(const std::optional<glm::ivec3> &voxel)
 
 void Document::setCursor(const glm::ivec3 &voxel)
 {
-    const glm::ivec3 c = glm::clamp(voxel, glm::ivec3(0), glm::max(m_grid.spec().dims - 1, glm::ivec3(0)));
+    const glm::ivec3 c = glm::clamp(voxel, glm::ivec3(0), glm::max(grid().spec().dims - 1, glm::ivec3(0)));
     if (c == m_cursor)
         return;
     m_cursor = c;
@@ -125,7 +142,7 @@ void Document::setCursor(const glm::ivec3 &voxel)
 
 void Document::setHovered(const std::optional<glm::ivec3> &voxel)
 {
-    const std::optional<glm::ivec3> v = voxel && m_grid.spec().contains(*voxel) ? voxel : std::nullopt;
+    const std::optional<glm::ivec3> v = voxel && grid().spec().contains(*voxel) ? voxel : std::nullopt;
     if (v == m_hovered)
         return;
     m_hovered = v;
@@ -172,26 +189,26 @@ std::size_t Document::paintVoxels(const std::vector<glm::ivec3> &voxels, Rgba8 c
 std::size_t Document::editBox(Mode mode, const glm::ivec3 &a, const glm::ivec3 &b, Rgba8 colour)
 {
     const QString name = mode == Mode::Add ? tr("Box") : mode == Mode::Erase ? tr("Box Erase") : tr("Box Paint");
-    return edit(mode, edit::box(a, b, m_grid.spec().dims), colour, name, true);
+    return edit(mode, edit::box(a, b, work().spec().dims), colour, name, true);
 }
 
 std::size_t Document::floodFill(const glm::ivec3 &seed, const edit::FloodOptions &options, Mode mode, Rgba8 colour)
 {
     if (mode == Mode::Add)
         mode = Mode::Paint; // a fill covers voxels that exist
-    return edit(mode, edit::floodFill(m_grid, seed, options), colour, mode == Mode::Erase ? tr("Fill Erase") : tr("Fill"), true);
+    return edit(mode, edit::floodFill(work(), seed, options), colour, mode == Mode::Erase ? tr("Fill Erase") : tr("Fill"), true);
 }
 
 std::size_t Document::deleteVoxel(const glm::ivec3 &voxel) { return edit(Mode::Erase, {voxel}, {}, tr("Delete Voxel")); }
 
 std::size_t Document::putVoxels(const std::vector<std::pair<glm::ivec3, std::optional<VoxelAttributes>>> &voxels, const QString &name)
 {
-    if (!hasGrid())
+    if (!hasGrid() || isLocked())
         return 0;
     std::vector<VoxelChange> changes;
-    VoxelGrid::Accessor acc = m_grid.accessor();
+    VoxelGrid::Accessor acc = work().accessor();
     for (const auto &[p, to] : voxels) {
-        if (!m_grid.spec().contains(p))
+        if (!work().spec().contains(p))
             continue;
         const VoxelAttributes *now = acc.find(p);
         const std::optional<VoxelAttributes> before = now ? std::optional<VoxelAttributes>(*now) : std::nullopt;
@@ -207,15 +224,15 @@ std::size_t Document::putVoxels(const std::vector<std::pair<glm::ivec3, std::opt
 
 std::size_t Document::edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name, bool unique)
 {
-    if (!hasGrid() || voxels.empty())
+    if (!hasGrid() || voxels.empty() || isLocked())
         return 0;
     std::vector<VoxelChange> changes;
     changes.reserve(voxels.size());
     std::unordered_set<std::uint64_t> seen;
     const bool dedupe = !unique && voxels.size() > 1;
-    VoxelGrid::Accessor acc = m_grid.accessor();
+    VoxelGrid::Accessor acc = work().accessor();
     for (const glm::ivec3 &p : voxels) {
-        if (!m_grid.spec().contains(p) || (dedupe && !seen.insert(edit::key(p)).second))
+        if (!work().spec().contains(p) || (dedupe && !seen.insert(edit::key(p)).second))
             continue;
         const VoxelAttributes *a = acc.find(p);
         switch (mode) {
@@ -228,7 +245,7 @@ std::size_t Document::edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgb
                 changes.push_back({p, *a, std::nullopt});
             break;
         case Mode::Paint:
-            if (a && !(a->colour == colour && m_grid.hasColour())) {
+            if (a && !(a->colour == colour && work().hasColour())) {
                 VoxelAttributes b = *a;
                 b.colour = colour;
                 changes.push_back({p, *a, b});
@@ -239,17 +256,18 @@ std::size_t Document::edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgb
     if (changes.empty())
         return 0;
     const std::size_t n = changes.size();
-    const bool turnsColourOn = mode != Mode::Erase && !m_grid.hasColour();
+    const bool turnsColourOn = mode != Mode::Erase && !work().hasColour();
     m_undo.push(new SetVoxelsCommand(this, std::move(changes), name, m_stroke, turnsColourOn));
     return n;
 }
 
-void Document::applyVoxels(const std::vector<VoxelChange> &changes, bool after)
+void Document::applyVoxels(int layer, const std::vector<VoxelChange> &changes, bool after)
 {
     if (changes.empty())
         return;
     glm::ivec3 lo(0x7fffffff), hi(-0x7fffffff);
-    VoxelGrid::Accessor acc = m_grid.accessor();
+    Layer &l = layerById(layer);
+    VoxelGrid::Accessor acc = l.grid->accessor();
     for (const VoxelChange &c : changes) {
         const std::optional<VoxelAttributes> &a = after ? c.after : c.before;
         if (a)
@@ -259,7 +277,7 @@ void Document::applyVoxels(const std::vector<VoxelChange> &changes, bool after)
         lo = glm::min(lo, c.voxel);
         hi = glm::max(hi, c.voxel);
     }
-    Q_EMIT changed(Change::Voxels, lo, hi);
+    layerChanged(l, lo, hi);
 }
 
 } // namespace voxsmith

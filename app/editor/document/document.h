@@ -1,5 +1,6 @@
-// The document: one mesh, the voxel grid made from it, the cursor, hover, selection and the
-// undo stack. Every edit is an operation of the document that pushes its own undo command.
+// The document: one mesh, the voxel grid made from it in layers, the cursor, hover, selection
+// and the undo stack. Every edit is an operation of the document that pushes its own undo
+// command.
 #pragma once
 
 #include "document/editops.h"
@@ -14,6 +15,8 @@
 #include <QStringList>
 #include <QUndoStack>
 
+#include <functional>
+
 #include <memory>
 #include <optional>
 
@@ -24,6 +27,18 @@ struct VoxelChange
 {
     glm::ivec3 voxel;
     std::optional<VoxelAttributes> before, after;
+};
+
+/// @brief One layer of a document: a sparse grid on the document's one voxel grid (the same
+/// spec as every other layer), with a name, shown or hidden, locked or not. The grid is
+/// shared with the undo steps that keep this state of the layers; edits change it in place.
+struct Layer
+{
+    int id = 0; ///< stays with the layer through reorders: how undo steps find it
+    QString name;
+    bool visible = true;
+    bool locked = false;
+    std::shared_ptr<VoxelGrid> grid;
 };
 
 /// @brief A colour as "#aabbggrr" (packRgba8()): how documents keep their colours, and how
@@ -54,8 +69,11 @@ public:
     explicit Document(QObject *parent = nullptr);
 
     const TriangleMesh *mesh() const { return m_mesh.get(); }
-    const VoxelGrid &grid() const { return m_grid; }
-    bool hasGrid() const { return m_grid.spec().isValid(); }
+    /// @brief What the views show: the visible layers composited, the upper one winning where
+    /// two hold the same voxel. With one layer shown (the others hidden or empty) it is that
+    /// layer's own grid, so a document of one layer costs one grid.
+    const VoxelGrid &grid() const { return *m_shown; }
+    bool hasGrid() const { return m_shown->spec().isValid(); }
     /// @brief Where the document came from (a mesh or a .vdb), for titles and metadata.
     const QString &sourcePath() const { return m_source; }
     /// @brief The .vdb the document is saved in (File > Save writes there), or empty: a new
@@ -222,6 +240,35 @@ public:
     bool dropFloating();
     /// @}
 
+    /// @name Layers: index 0 is the bottom one. Edits, tools and the selection act on the
+    /// current layer. Each operation below is one undo step; choosing the current layer is not.
+    /// @{
+    int layerCount() const { return int(m_layers.size()); }
+    const Layer &layer(int index) const { return m_layers[std::size_t(index)]; }
+    int currentLayer() const { return m_current; }
+    void setCurrentLayer(int index);
+    /// @brief Adds an empty layer above the current one and makes it current (@p name: or
+    /// "Layer N").
+    void addLayer(const QString &name = QString());
+    /// @brief Refused (false) for the only layer.
+    bool deleteLayer(int index);
+    void duplicateLayer(int index);
+    void renameLayer(int index, const QString &name);
+    /// @brief Moves the layer at @p from to @p to (the others close up).
+    void moveLayer(int from, int to);
+    void setLayerVisible(int index, bool visible);
+    void setLayerLocked(int index, bool locked);
+    /// @brief Puts the layer's voxels over the one below it (they win where both hold one) and
+    /// removes it; refused for the bottom layer.
+    Result<void> mergeDown(int index);
+    /// @brief Merges every visible layer into the lowest of them.
+    Result<void> mergeVisible();
+    /// @brief The topmost visible layer that holds @p voxel (what the views show there).
+    std::optional<int> layerAt(const glm::ivec3 &voxel) const;
+    /// @brief The current layer's voxels (what the selection's operations read).
+    const VoxelGrid &currentGrid() const { return *m_layers[std::size_t(m_current)].grid; }
+    /// @}
+
     /// @brief From here to endStroke() edits merge into one undo step (mouse press to release).
     void beginStroke();
     void endStroke();
@@ -231,8 +278,10 @@ public:
     /// tools and the keys that edit refuse with @p why (said to the user); empty: editable.
     /// The voxels can still be looked at and inspected.
     void setLocked(const QString &why) { m_locked = why; }
-    const QString &lockReason() const { return m_locked; }
-    bool isLocked() const { return !m_locked.isEmpty(); }
+    /// @brief Why edits are refused now: that work, or a current layer that is locked or
+    /// hidden; empty: editable.
+    QString lockReason() const;
+    bool isLocked() const { return !lockReason().isEmpty(); }
 
 Q_SIGNALS:
     /// @brief The file the document is saved in changed (setFilePath()).
@@ -244,19 +293,45 @@ Q_SIGNALS:
     void changed(voxsmith::Document::Change what, glm::ivec3 lo, glm::ivec3 hi);
     /// @brief A stroke began (true) or ended (false): views that are slow to draw may wait for its end.
     void strokeChanged(bool active);
+    /// @brief The layers, their names or flags, or the current one changed.
+    void layersChanged();
 
 private:
     friend class SetVoxelsCommand;
     friend class SetSelectionCommand;
     friend class SwapGridCommand;
     friend class SwapBlocksCommand;
+    friend class LayersCommand;
     /// @brief For SetSelectionCommand only: makes @p cells the selection.
     void applySelection(const VoxelMask &cells);
-    /// @brief For SwapGridCommand only: swaps the grid with @p other (the selection goes).
-    void swapGrid(VoxelGrid &other);
-    /// @brief For SwapBlocksCommand only: swaps each of @p blocks with the grid's block at
+    /// @brief For SwapGridCommand only: swaps each layer's grid (by id) with the one given
+    /// (the selection goes).
+    void swapGrids(std::vector<std::pair<int, VoxelGrid>> &others);
+    /// @brief For SwapBlocksCommand only: swaps each of @p blocks with the layer's block at
     /// its origin, and says which region changed.
-    void swapBlocks(std::vector<std::pair<glm::ivec3, std::unique_ptr<VoxelBlock>>> &blocks);
+    void swapBlocks(int layer, std::vector<std::pair<glm::ivec3, std::unique_ptr<VoxelBlock>>> &blocks);
+    /// @brief For LayersCommand only: makes @p layers the layers, @p current the current one,
+    /// and says that the views change within @p region (nothing: no voxel shown changes).
+    void applyLayers(const std::vector<Layer> &layers, int current, const std::optional<std::pair<glm::ivec3, glm::ivec3>> &region);
+    /// @brief Pushes a step from the layers now to @p after (@p current after it).
+    void pushLayers(std::vector<Layer> after, int current, const QString &name);
+    /// @brief Pushes one step that gives every layer @p f of its grid (the whole model turned,
+    /// flipped or resized).
+    void pushWholeModel(const std::function<VoxelGrid(const VoxelGrid &)> &f, const QString &name);
+    /// @brief After the voxels of layer @p layer changed within @p lo .. @p hi: the composite
+    /// follows, and the views hear of it.
+    void layerChanged(const Layer &layer, const glm::ivec3 &lo, const glm::ivec3 &hi);
+    /// @brief Makes what the views show follow the layers: a layer's own grid where one is
+    /// shown alone, else the composite, made again within @p lo .. @p hi (or whole).
+    void refreshShown(const std::optional<std::pair<glm::ivec3, glm::ivec3>> &region);
+    void composeBlocks(const glm::ivec3 &lo, const glm::ivec3 &hi);
+    Layer &layerById(int id);
+    /// @brief Why an edit of the current layer (or, @p wholeModel, of every layer) is refused.
+    Result<void> editable(bool wholeModel) const;
+    int currentLayerId() const { return m_layers[std::size_t(m_current)].id; }
+    VoxelGrid &work() { return *m_layers[std::size_t(m_current)].grid; }
+    const VoxelGrid &work() const { return *m_layers[std::size_t(m_current)].grid; }
+    QString freeLayerName() const;
     /// @brief Pushes a step that puts @p blocks in the grid and sets the selection to @p after.
     void pushBlocksAndSelection(std::vector<std::pair<glm::ivec3, std::unique_ptr<VoxelBlock>>> blocks, VoxelMask after,
                                 const QString &name, bool turnsColourOn = false);
@@ -266,15 +341,20 @@ private:
     Result<void> remapSelection(const Map &map, const QString &name);
     /// setGrid() and setVoxelization(): @p fromMesh says which.
     void replaceGrid(VoxelGrid grid, const QString &source, bool fromMesh);
+    /// @brief One layer again, of @p grid; the undo steps go.
+    void resetLayers(VoxelGrid grid);
     /// @p unique: the list has no duplicates (a box, a fill), so none are looked for.
     std::size_t edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name, bool unique = false);
     /// @brief For SetVoxelsCommand only: applies the after (or before) states without an
     /// undo entry, and says which region changed.
-    void applyVoxels(const std::vector<VoxelChange> &changes, bool after);
-    void setHasColour(bool on) { m_grid.setHasColour(on); }
+    void applyVoxels(int layer, const std::vector<VoxelChange> &changes, bool after);
+    void setHasColour(int layer, bool on);
 
     std::shared_ptr<const TriangleMesh> m_mesh;
-    VoxelGrid m_grid;
+    std::vector<Layer> m_layers;
+    int m_current = 0, m_nextLayerId = 1;
+    std::shared_ptr<VoxelGrid> m_shown; // a layer's grid, or the composite (m_composed)
+    bool m_composed = false;
     QString m_source;
     QString m_filePath;
     QString m_meshPath;

@@ -26,7 +26,7 @@ std::optional<Rgba8> parsePackedColourName(const QString &s)
 
 std::shared_ptr<VoxelGrid> Document::snapshot(const EditorState &state) const
 {
-    auto grid = std::make_shared<VoxelGrid>(m_grid);
+    auto grid = std::make_shared<VoxelGrid>(work());
     auto &m = grid->metadata();
     m[DocumentKey] = QStringLiteral("1");
     m[NameKey] = displayName();

@@ -145,7 +145,7 @@ bool Document::changeSelection(VoxelMask cells, SelectOp op, const QString &name
 {
     if (!hasGrid())
         return false;
-    const glm::ivec3 dims = m_grid.spec().dims;
+    const glm::ivec3 dims = work().spec().dims;
     if (const auto b = cells.bounds(); b && (glm::any(glm::lessThan(b->first, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(b->second, dims)))) {
         VoxelMask inside;
         inside.insertBox(glm::max(b->first, glm::ivec3(0)), glm::min(b->second, dims - 1));
@@ -165,7 +165,7 @@ bool Document::changeSelection(VoxelMask cells, SelectOp op, const QString &name
 bool Document::selectAll()
 {
     VoxelMask all;
-    m_grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { all.insert(p); });
+    work().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) { all.insert(p); });
     return changeSelection(std::move(all), SelectOp::Replace, tr("Select All"));
 }
 
@@ -175,14 +175,14 @@ bool Document::invertSelection()
 {
     if (!hasGrid())
         return false;
-    return changeSelection(m_cells.inverted(m_grid.spec().dims), SelectOp::Replace, tr("Invert Selection"));
+    return changeSelection(m_cells.inverted(work().spec().dims), SelectOp::Replace, tr("Invert Selection"));
 }
 
 VoxelMask Document::occupiedInBox(const glm::ivec3 &a, const glm::ivec3 &b) const
 {
     VoxelMask out;
-    const glm::ivec3 lo = glm::max(glm::min(a, b), glm::ivec3(0)), hi = glm::min(glm::max(a, b), m_grid.spec().dims - 1);
-    for (const auto &block : m_grid.blocks()) {
+    const glm::ivec3 lo = glm::max(glm::min(a, b), glm::ivec3(0)), hi = glm::min(glm::max(a, b), work().spec().dims - 1);
+    for (const auto &block : work().blocks()) {
         const glm::ivec3 o = block->origin();
         if (glm::any(glm::lessThan(o + 7, lo)) || glm::any(glm::greaterThan(o, hi)))
             continue;
@@ -197,14 +197,14 @@ VoxelMask Document::occupiedInBox(const glm::ivec3 &a, const glm::ivec3 &b) cons
 
 VoxelMask Document::connectedTo(const glm::ivec3 &seed, const edit::FloodOptions &options) const
 {
-    return edit::floodMask(m_grid, seed, options);
+    return edit::floodMask(work(), seed, options);
 }
 
 VoxelMask Document::withColour(Rgba8 colour, int tolerance) const
 {
     VoxelMask out;
     const int t = tolerance < 0 ? 255 : tolerance;
-    m_grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
+    work().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
         const Rgba8 c = a.colour;
         if (std::abs(int(c.r) - int(colour.r)) <= t && std::abs(int(c.g) - int(colour.g)) <= t && std::abs(int(c.b) - int(colour.b)) <= t)
             out.insert(p);
@@ -221,13 +221,15 @@ Result<std::size_t> Document::fillSelection(Rgba8 colour)
 {
     // Empty cells become voxels of the colour, and the voxels there take it (keeping their
     // normals): one step, block by block in parallel.
+    if (const QString why = lockReason(); !why.isEmpty())
+        return makeError(Error::Kind::Input, why);
     if (m_cells.count() > MaxEditedVoxels)
         return makeError(Error::Kind::Limit, tr("The selection is too big to fill (more than %1 cells).").arg(MaxEditedVoxels));
     if (m_cells.empty() || !hasGrid())
         return std::size_t(0);
-    const bool hadColour = m_grid.hasColour();
+    const bool hadColour = work().hasColour();
     std::size_t changed = 0;
-    Blocks blocks = rebuildBlocks(m_grid, blocksOf(m_cells, VoxelMask()), [&](const glm::ivec3 &o, DenseBlock &d) -> std::size_t {
+    Blocks blocks = rebuildBlocks(work(), blocksOf(m_cells, VoxelMask()), [&](const glm::ivec3 &o, DenseBlock &d) -> std::size_t {
         std::size_t n = 0;
         if (const VoxelMask::Bits *cells = m_cells.findBlock(o))
             forEachBit(*cells, [&](int bit) {
@@ -257,8 +259,10 @@ std::size_t Document::paintSelection(Rgba8 colour) { return edit(Mode::Paint, m_
 
 std::size_t Document::hollowSelection()
 {
+    if (isLocked())
+        return 0;
     std::vector<glm::ivec3> inner;
-    VoxelGrid::Accessor acc = m_grid.accessor();
+    VoxelGrid::Accessor acc = work().accessor();
     m_cells.forEach([&](const glm::ivec3 &p) {
         if (!acc.find(p))
             return;
@@ -266,7 +270,7 @@ std::size_t Document::hollowSelection()
             for (int s : {-1, 1}) {
                 glm::ivec3 q = p;
                 q[axis] += s;
-                if (!m_grid.spec().contains(q) || !acc.find(q))
+                if (!work().spec().contains(q) || !acc.find(q))
                     return;
             }
         inner.push_back(p);
@@ -283,17 +287,18 @@ void Document::pushBlocksAndSelection(Blocks blocks, VoxelMask after, const QStr
     m_undo.push(step);
 }
 
-void Document::swapBlocks(Blocks &blocks)
+void Document::swapBlocks(int layer, Blocks &blocks)
 {
     if (blocks.empty())
         return;
     glm::ivec3 lo(0x7fffffff), hi(-0x7fffffff);
+    Layer &l = layerById(layer);
     for (auto &[origin, block] : blocks) {
-        block = m_grid.exchangeBlock(origin, std::move(block));
+        block = l.grid->exchangeBlock(origin, std::move(block));
         lo = glm::min(lo, origin);
         hi = glm::max(hi, origin + (VoxelBlock::Dim - 1));
     }
-    Q_EMIT changed(Change::Voxels, lo, glm::min(hi, m_grid.spec().dims - 1));
+    layerChanged(l, lo, glm::min(hi, l.grid->spec().dims - 1));
 }
 
 template<typename Map>
@@ -301,7 +306,7 @@ Result<void> Document::remapSelection(const Map &map, const QString &name)
 {
     // Each selected voxel's new place and attributes; the cells it leaves are cleared unless
     // another voxel lands there.
-    const glm::ivec3 dims = m_grid.spec().dims;
+    const glm::ivec3 dims = work().spec().dims;
     VoxelMask after;
     bool inside = true;
     m_cells.forEach([&](const glm::ivec3 &p) {
@@ -316,7 +321,7 @@ Result<void> Document::remapSelection(const Map &map, const QString &name)
     // Block by block, in parallel: the selected voxels leave their cells, then each lands on
     // its new cell (the map is one to one; its source() finds where a cell's voxel comes
     // from), over what is there. Empty selected cells move no voxel and clear nothing.
-    const VoxelGrid &grid = m_grid;
+    const VoxelGrid &grid = work();
     Blocks blocks = rebuildBlocks(grid, blocksOf(m_cells, after), [&](const glm::ivec3 &o, DenseBlock &d) -> std::size_t {
         if (const VoxelMask::Bits *left = m_cells.findBlock(o))
             forEachBit(*left, [&](int bit) { d.clear(VoxelBlock::offsetOf(VoxelMask::cellOf(o, bit))); });
@@ -341,11 +346,13 @@ Result<void> Document::moveSelection(const glm::ivec3 &offset)
 {
     if (m_cells.empty() || offset == glm::ivec3(0))
         return {};
+    if (const QString why = lockReason(); !why.isEmpty())
+        return makeError(Error::Kind::Input, why);
     if (m_floating) {
         // The paste is made again further on, in place of the one before: one step, and
         // what the voxels covered comes back.
         const auto b = m_cells.bounds();
-        if (glm::any(glm::lessThan(b->first + offset, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(b->second + offset, m_grid.spec().dims)))
+        if (glm::any(glm::lessThan(b->first + offset, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(b->second + offset, work().spec().dims)))
             return makeError(Error::Kind::Input, tr("The selection would leave the grid; nothing was changed."));
         const Floating f = *m_floating;
         m_floatingStep = true;
@@ -441,18 +448,22 @@ Result<void> Document::turn(int axis, int quarterTurns)
     const int q = ((quarterTurns % 4) + 4) % 4;
     if (q == 0)
         return {};
+    if (const Result<void> ok = editable(m_cells.empty()); !ok)
+        return ok;
     const QString name = tr("Turn");
     if (m_cells.empty()) {
-        VoxelGrid g = m_grid;
-        for (int i = 0; i < q; ++i) {
-            const glm::ivec3 dims = g.spec().dims;
-            glm::ivec3 turned = dims;
-            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-            turned[u] = dims[v];
-            turned[v] = dims[u];
-            g = remapGrid(g, turned, BoxTurn(axis, glm::ivec3(0), dims - 1, glm::ivec3(0)));
-        }
-        m_undo.push(new SwapGridCommand(this, std::move(g), name));
+        pushWholeModel([&](const VoxelGrid &layer) {
+            VoxelGrid g = layer;
+            for (int i = 0; i < q; ++i) {
+                const glm::ivec3 dims = g.spec().dims;
+                glm::ivec3 turned = dims;
+                const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+                turned[u] = dims[v];
+                turned[v] = dims[u];
+                g = remapGrid(g, turned, BoxTurn(axis, glm::ivec3(0), dims - 1, glm::ivec3(0)));
+            }
+            return g;
+        }, name);
         return {};
     }
     // The selection's box turns about its centre, a quarter turn at a time, as one step. The
@@ -472,7 +483,7 @@ Result<void> Document::turn(int axis, int quarterTurns)
     const BoxTurn first(axis, b->first, b->second);
     const glm::ivec3 lo = first.cell(glm::ivec3(b->first.x, b->second.y, b->second.z)), hi = first.cell(glm::ivec3(b->second.x, b->first.y, b->first.z));
     const glm::ivec3 turnedLo = glm::min(lo, hi), turnedHi = glm::max(lo, hi);
-    if (glm::any(glm::lessThan(turnedLo, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(turnedHi, m_grid.spec().dims)))
+    if (glm::any(glm::lessThan(turnedLo, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(turnedHi, work().spec().dims)))
         return makeError(Error::Kind::Input, tr("The selection would leave the grid; nothing was changed."));
     if (q == 1 || m_cells.count() > MaxEditedVoxels)
         return remapSelection(first, name); // (which refuses too big a selection)
@@ -488,8 +499,11 @@ Result<void> Document::flip(int axis)
 {
     if (!hasGrid() || axis < 0 || axis > 2)
         return {};
+    if (const Result<void> ok = editable(m_cells.empty()); !ok)
+        return ok;
     if (m_cells.empty()) {
-        m_undo.push(new SwapGridCommand(this, remapGrid(m_grid, m_grid.spec().dims, BoxFlip{axis, glm::ivec3(0), m_grid.spec().dims - 1}), tr("Flip")));
+        pushWholeModel([axis](const VoxelGrid &layer) { return remapGrid(layer, layer.spec().dims, BoxFlip{axis, glm::ivec3(0), layer.spec().dims - 1}); },
+                       tr("Flip"));
         return {};
     }
     const auto b = m_cells.bounds();
@@ -500,25 +514,29 @@ Result<void> Document::resizeCanvas(const glm::ivec3 &low, const glm::ivec3 &hig
 {
     if (!hasGrid())
         return makeError(Error::Kind::Input, tr("There is no grid to resize."));
-    const GridSpec &spec = m_grid.spec();
+    const GridSpec &spec = grid().spec();
     const glm::ivec3 dims = spec.dims + low + high;
     if (glm::any(glm::lessThan(dims, glm::ivec3(1))) || glm::any(glm::greaterThan(dims, glm::ivec3(GridSpec::MaxResolution))))
         return makeError(Error::Kind::Input, tr("A grid is 1 to %1 voxels along each side; this one would be %2 x %3 x %4.")
                                                  .arg(GridSpec::MaxResolution).arg(dims.x).arg(dims.y).arg(dims.z));
     if (low == glm::ivec3(0) && high == glm::ivec3(0))
         return {};
+    if (const Result<void> ok = editable(true); !ok)
+        return ok;
     GridSpec resized = spec;
     resized.dims = dims;
     resized.origin = spec.origin - glm::dvec3(low) * spec.voxelSize;
-    VoxelGrid g = m_grid.emptyLike(resized);
-    VoxelGrid::Accessor acc = g.accessor();
-    m_grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
-        const glm::ivec3 q = p + low;
-        if (resized.contains(q))
-            acc.setVoxel(q, a);
-    });
-    g.sortBlocks();
-    m_undo.push(new SwapGridCommand(this, std::move(g), name.isEmpty() ? tr("Resize Canvas") : name));
+    pushWholeModel([&](const VoxelGrid &layer) {
+        VoxelGrid g = layer.emptyLike(resized);
+        VoxelGrid::Accessor acc = g.accessor();
+        layer.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) {
+            const glm::ivec3 q = p + low;
+            if (resized.contains(q))
+                acc.setVoxel(q, a);
+        });
+        g.sortBlocks();
+        return g;
+    }, name.isEmpty() ? tr("Resize Canvas") : name);
     return {};
 }
 
@@ -527,7 +545,7 @@ Result<void> Document::cropToSelection()
     const auto b = m_cells.bounds();
     if (!b)
         return makeError(Error::Kind::Input, tr("Select what to keep first: Crop shrinks the grid to the selection's box."));
-    return resizeCanvas(-b->first, -(m_grid.spec().dims - 1 - b->second), tr("Crop"));
+    return resizeCanvas(-b->first, -(work().spec().dims - 1 - b->second), tr("Crop"));
 }
 
 namespace {
@@ -542,7 +560,7 @@ QByteArray Document::copySelection() const
     if (m_cells.empty())
         return {};
     std::vector<std::pair<glm::ivec3, VoxelAttributes>> voxels;
-    VoxelGrid::ConstAccessor reader = m_grid.constAccessor();
+    VoxelGrid::ConstAccessor reader = work().constAccessor();
     m_cells.forEach([&](const glm::ivec3 &p) {
         if (const VoxelAttributes *a = reader.find(p))
             voxels.emplace_back(p, *a);
@@ -550,7 +568,7 @@ QByteArray Document::copySelection() const
     QByteArray out(qsizetype(CopyHeader + CopyRecord * voxels.size()), Qt::Uninitialized);
     uchar *d = reinterpret_cast<uchar *>(out.data());
     std::memcpy(d, CopyMagic, sizeof CopyMagic);
-    d[sizeof CopyMagic] = m_grid.hasColour() ? 1 : 0;
+    d[sizeof CopyMagic] = work().hasColour() ? 1 : 0;
     qToLittleEndian<quint64>(voxels.size(), d + sizeof CopyMagic + 1);
     d += CopyHeader;
     for (const auto &[p, a] : voxels) {
@@ -574,6 +592,8 @@ bool Document::dropFloating()
 
 Result<std::size_t> Document::paste(const QByteArray &bytes, const glm::ivec3 &offset)
 {
+    if (const QString why = lockReason(); !why.isEmpty())
+        return makeError(Error::Kind::Input, why);
     const Error bad = makeError(Error::Kind::Input, tr("The clipboard holds no voxels copied from Voxsmith."));
     if (!hasGrid() || std::size_t(bytes.size()) < CopyHeader || std::memcmp(bytes.constData(), CopyMagic, sizeof CopyMagic) != 0)
         return bad;
@@ -596,7 +616,7 @@ Result<std::size_t> Document::paste(const QByteArray &bytes, const glm::ivec3 &o
     }
     if (voxels.empty())
         return std::size_t(0);
-    const glm::ivec3 dims = m_grid.spec().dims;
+    const glm::ivec3 dims = work().spec().dims;
     const glm::i64vec3 size = glm::i64vec3(hi) - glm::i64vec3(lo) + std::int64_t(1); // (crafted bytes may span every int)
     if (glm::any(glm::greaterThan(size, glm::i64vec3(dims))))
         return makeError(Error::Kind::Input, tr("The copied voxels (%1 x %2 x %3) do not fit in this grid (%4 x %5 x %6).")
@@ -625,7 +645,7 @@ Result<std::size_t> Document::paste(const QByteArray &bytes, const glm::ivec3 &o
         after.insert(q);
     }
     std::size_t changed = 0;
-    Blocks blocks = rebuildBlocks(m_grid, blocksOf(after, VoxelMask()), [&](const glm::ivec3 &o, DenseBlock &d) -> std::size_t {
+    Blocks blocks = rebuildBlocks(work(), blocksOf(after, VoxelMask()), [&](const glm::ivec3 &o, DenseBlock &d) -> std::size_t {
         std::size_t n = 0;
         const std::vector<std::uint32_t> &mine = byBlock[slot.at(edit::key(o))];
         for (auto it = mine.rbegin(); it != mine.rend(); ++it) { // backwards: the first copy wins
@@ -638,7 +658,7 @@ Result<std::size_t> Document::paste(const QByteArray &bytes, const glm::ivec3 &o
     }, &changed);
     const bool floatingStep = std::exchange(m_floatingStep, true);
     m_floating = Floating{bytes, offset + shift}; // before the step, which the views see
-    pushBlocksAndSelection(std::move(blocks), std::move(after), tr("Paste"), colour && !m_grid.hasColour());
+    pushBlocksAndSelection(std::move(blocks), std::move(after), tr("Paste"), colour && !work().hasColour());
     m_floatingStep = floatingStep;
     return changed;
 }
@@ -650,13 +670,15 @@ void Document::applySelection(const VoxelMask &cells)
     Q_EMIT changed(Change::Selection, b ? b->first : glm::ivec3(0), b ? b->second : glm::ivec3(0));
 }
 
-void Document::swapGrid(VoxelGrid &other)
+void Document::swapGrids(std::vector<std::pair<int, VoxelGrid>> &others)
 {
-    std::swap(m_grid, other);
+    for (auto &[id, g] : others)
+        std::swap(*layerById(id).grid, g);
     m_cells.clear();
     m_selection.reset();
     m_hovered.reset();
-    m_cursor = glm::clamp(m_cursor, glm::ivec3(0), glm::max(m_grid.spec().dims - 1, glm::ivec3(0)));
+    refreshShown(std::nullopt);
+    m_cursor = glm::clamp(m_cursor, glm::ivec3(0), glm::max(grid().spec().dims - 1, glm::ivec3(0)));
     Q_EMIT changed(Change::Grid, {}, {});
 }
 

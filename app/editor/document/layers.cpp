@@ -1,0 +1,339 @@
+// The document's layers: each a grid on the one voxel grid, the views shown their composite.
+// Layer operations are LayersCommand steps that swap one list of layers for another (the
+// grids shared between them); edits find their layer by id.
+#include "document/document.h"
+
+#include "document/commands.h"
+
+#include <glm/common.hpp>
+
+#include <algorithm>
+#include <unordered_set>
+
+namespace voxsmith {
+
+QString Document::lockReason() const
+{
+    if (!m_locked.isEmpty())
+        return m_locked;
+    const Layer &l = m_layers[std::size_t(m_current)];
+    if (l.locked)
+        return tr("The layer \u201c%1\u201d is locked: unlock it in the Layers panel to edit it.").arg(l.name);
+    if (!l.visible)
+        return tr("The layer \u201c%1\u201d is hidden: show it in the Layers panel to edit it.").arg(l.name);
+    return {};
+}
+
+Result<void> Document::editable(bool wholeModel) const
+{
+    if (!wholeModel) {
+        if (const QString why = lockReason(); !why.isEmpty())
+            return makeError(Error::Kind::Input, why);
+        return {};
+    }
+    if (!m_locked.isEmpty())
+        return makeError(Error::Kind::Input, m_locked);
+    for (const Layer &l : m_layers)
+        if (l.locked)
+            return makeError(Error::Kind::Input, tr("The layer \u201c%1\u201d is locked, and this changes every layer: unlock it in the Layers panel first.").arg(l.name));
+    return {};
+}
+
+Layer &Document::layerById(int id)
+{
+    const auto it = std::find_if(m_layers.begin(), m_layers.end(), [id](const Layer &l) { return l.id == id; });
+    Q_ASSERT(it != m_layers.end()); // undo steps run in order: their layer is there
+    return *it;
+}
+
+void Document::setHasColour(int layer, bool on)
+{
+    layerById(layer).grid->setHasColour(on);
+    if (m_composed)
+        m_shown->setHasColour(std::any_of(m_layers.begin(), m_layers.end(), [](const Layer &l) { return l.visible && l.grid->hasColour(); }));
+}
+
+void Document::layerChanged(const Layer &layer, const glm::ivec3 &lo, const glm::ivec3 &hi)
+{
+    if (layer.grid != m_shown || m_composed)
+        refreshShown(std::pair(lo, hi));
+    Q_EMIT changed(Change::Voxels, lo, hi);
+}
+
+void Document::refreshShown(const std::optional<std::pair<glm::ivec3, glm::ivec3>> &region)
+{
+    // A layer shown alone is shown as it is: the visible one that holds voxels, else the
+    // current one where it is visible.
+    std::shared_ptr<VoxelGrid> alone;
+    int full = 0;
+    for (const Layer &l : m_layers)
+        if (l.visible && !l.grid->isEmpty()) {
+            alone = l.grid;
+            ++full;
+        }
+    if (full == 0 && m_layers[std::size_t(m_current)].visible)
+        alone = m_layers[std::size_t(m_current)].grid;
+    if (full <= 1 && alone) {
+        m_shown = alone;
+        m_composed = false;
+        return;
+    }
+    const VoxelGrid &bottom = *m_layers.front().grid;
+    if (!m_composed || !region || m_shown->spec().dims != bottom.spec().dims || m_shown->spec().origin != bottom.spec().origin) {
+        m_shown = std::make_shared<VoxelGrid>(bottom.emptyLike(bottom.spec()));
+        m_shown->metadata() = bottom.metadata();
+        m_composed = true;
+        composeBlocks(glm::ivec3(0), bottom.spec().dims - 1);
+        m_shown->sortBlocks();
+        return;
+    }
+    composeBlocks(region->first, region->second);
+}
+
+void Document::composeBlocks(const glm::ivec3 &lo, const glm::ivec3 &hi)
+{
+    if (glm::any(glm::lessThan(hi, lo)))
+        return;
+    VoxelGrid &shown = *m_shown;
+    std::vector<const VoxelGrid *> visible;
+    for (const Layer &l : m_layers)
+        if (l.visible)
+            visible.push_back(l.grid.get());
+    // The blocks that meet the region: counted out where the region is small, else taken
+    // from the blocks there are.
+    const glm::ivec3 blo = VoxelBlock::originOf(glm::max(lo, glm::ivec3(0))), bhi = VoxelBlock::originOf(glm::max(hi, glm::ivec3(0)));
+    const glm::i64vec3 n = (glm::i64vec3(bhi) - glm::i64vec3(blo)) / std::int64_t(VoxelBlock::Dim) + std::int64_t(1);
+    std::size_t existing = shown.blockCount();
+    for (const VoxelGrid *g : visible)
+        existing += g->blockCount();
+    std::vector<glm::ivec3> origins;
+    if (std::uint64_t(n.x * n.y * n.z) <= existing) {
+        for (int x = blo.x; x <= bhi.x; x += VoxelBlock::Dim)
+            for (int y = blo.y; y <= bhi.y; y += VoxelBlock::Dim)
+                for (int z = blo.z; z <= bhi.z; z += VoxelBlock::Dim)
+                    origins.emplace_back(x, y, z);
+    } else {
+        std::unordered_set<std::uint64_t> seen;
+        auto take = [&](const VoxelGrid &g) {
+            for (const auto &b : g.blocks()) {
+                const glm::ivec3 o = b->origin();
+                if (glm::all(glm::greaterThanEqual(o, blo)) && glm::all(glm::lessThanEqual(o, bhi)) && seen.insert(edit::key(o)).second)
+                    origins.push_back(o);
+            }
+        };
+        take(shown);
+        for (const VoxelGrid *g : visible)
+            take(*g);
+    }
+    // Each block bottom to top: the upper layer's voxel wins.
+    bool colour = false, normals = false;
+    for (const VoxelGrid *g : visible) {
+        colour = colour || g->hasColour();
+        normals = normals || g->hasNormals();
+    }
+    for (const glm::ivec3 &o : origins) {
+        std::unique_ptr<VoxelBlock> block;
+        for (const VoxelGrid *g : visible)
+            if (const VoxelBlock *b = g->findBlock(o)) {
+                if (!block)
+                    block = std::make_unique<VoxelBlock>(*b);
+                else
+                    b->forEachOn([&](int offset, const VoxelAttributes &a) { block->set(offset, a); });
+            }
+        if (block || shown.findBlock(o))
+            shown.exchangeBlock(o, std::move(block));
+    }
+    shown.setHasColour(colour);
+    shown.setHasNormals(normals);
+}
+
+std::optional<int> Document::layerAt(const glm::ivec3 &voxel) const
+{
+    for (int i = layerCount() - 1; i >= 0; --i)
+        if (m_layers[std::size_t(i)].visible && m_layers[std::size_t(i)].grid->isOn(voxel))
+            return i;
+    return std::nullopt;
+}
+
+void Document::setCurrentLayer(int index)
+{
+    index = std::clamp(index, 0, layerCount() - 1);
+    if (index == m_current)
+        return;
+    m_current = index;
+    m_floating.reset(); // a floating paste belongs to the layer it was pasted in
+    Q_EMIT layersChanged();
+}
+
+void Document::applyLayers(const std::vector<Layer> &layers, int current, const std::optional<std::pair<glm::ivec3, glm::ivec3>> &region)
+{
+    m_layers = layers;
+    m_current = std::clamp(current, 0, layerCount() - 1);
+    // Nothing shown changes without a region (a rename, a lock, an empty layer): what is shown
+    // may become another layer's grid, with the same voxels.
+    refreshShown(region ? region : std::optional(std::pair(glm::ivec3(0), glm::ivec3(-1))));
+    Q_EMIT layersChanged();
+    if (region)
+        Q_EMIT changed(Change::Voxels, region->first, region->second);
+}
+
+void Document::pushLayers(std::vector<Layer> after, int current, const QString &name)
+{
+    m_undo.push(new LayersCommand(this, m_layers, m_current, std::move(after), current, name));
+}
+
+void Document::pushWholeModel(const std::function<VoxelGrid(const VoxelGrid &)> &f, const QString &name)
+{
+    std::vector<std::pair<int, VoxelGrid>> others;
+    others.reserve(m_layers.size());
+    for (const Layer &l : m_layers)
+        others.emplace_back(l.id, f(*l.grid));
+    m_undo.push(new SwapGridCommand(this, std::move(others), name));
+}
+
+QString Document::freeLayerName() const
+{
+    for (int n = layerCount() + 1;; ++n) {
+        const QString name = tr("Layer %1").arg(n);
+        if (std::none_of(m_layers.begin(), m_layers.end(), [&](const Layer &l) { return l.name == name; }))
+            return name;
+    }
+}
+
+void Document::addLayer(const QString &name)
+{
+    const VoxelGrid &like = work();
+    auto grid = std::make_shared<VoxelGrid>(like.emptyLike(like.spec()));
+    grid->setHasColour(true);
+    std::vector<Layer> after = m_layers;
+    after.insert(after.begin() + m_current + 1, Layer{m_nextLayerId++, name.isEmpty() ? freeLayerName() : name, true, false, std::move(grid)});
+    pushLayers(std::move(after), m_current + 1, tr("Add Layer"));
+}
+
+bool Document::deleteLayer(int index)
+{
+    if (layerCount() <= 1 || index < 0 || index >= layerCount())
+        return false;
+    std::vector<Layer> after = m_layers;
+    after.erase(after.begin() + index);
+    pushLayers(std::move(after), std::min(index, layerCount() - 2), tr("Delete Layer"));
+    return true;
+}
+
+void Document::duplicateLayer(int index)
+{
+    if (index < 0 || index >= layerCount())
+        return;
+    const Layer &l = m_layers[std::size_t(index)];
+    std::vector<Layer> after = m_layers;
+    after.insert(after.begin() + index + 1, Layer{m_nextLayerId++, tr("%1 copy").arg(l.name), l.visible, false, std::make_shared<VoxelGrid>(*l.grid)});
+    pushLayers(std::move(after), index + 1, tr("Duplicate Layer"));
+}
+
+void Document::renameLayer(int index, const QString &name)
+{
+    const QString n = name.trimmed();
+    if (index < 0 || index >= layerCount() || n.isEmpty() || n == m_layers[std::size_t(index)].name)
+        return;
+    std::vector<Layer> after = m_layers;
+    after[std::size_t(index)].name = n;
+    pushLayers(std::move(after), m_current, tr("Rename Layer"));
+}
+
+void Document::moveLayer(int from, int to)
+{
+    to = std::clamp(to, 0, layerCount() - 1);
+    if (from < 0 || from >= layerCount() || from == to)
+        return;
+    std::vector<Layer> after = m_layers;
+    const Layer moved = after[std::size_t(from)];
+    after.erase(after.begin() + from);
+    after.insert(after.begin() + to, moved);
+    int current = 0; // the current layer stays current where it goes
+    for (int i = 0; i < int(after.size()); ++i)
+        if (after[std::size_t(i)].id == currentLayerId())
+            current = i;
+    pushLayers(std::move(after), current, tr("Move Layer"));
+}
+
+void Document::setLayerVisible(int index, bool visible)
+{
+    if (index < 0 || index >= layerCount() || m_layers[std::size_t(index)].visible == visible)
+        return;
+    std::vector<Layer> after = m_layers;
+    after[std::size_t(index)].visible = visible;
+    pushLayers(std::move(after), m_current, visible ? tr("Show Layer") : tr("Hide Layer"));
+}
+
+void Document::setLayerLocked(int index, bool locked)
+{
+    if (index < 0 || index >= layerCount() || m_layers[std::size_t(index)].locked == locked)
+        return;
+    std::vector<Layer> after = m_layers;
+    after[std::size_t(index)].locked = locked;
+    pushLayers(std::move(after), m_current, locked ? tr("Lock Layer") : tr("Unlock Layer"));
+}
+
+namespace {
+/// @p below with @p above's voxels over it, the colour and normals of either.
+VoxelGrid merged(const VoxelGrid &below, const VoxelGrid &above)
+{
+    VoxelGrid out = below;
+    VoxelGrid::Accessor acc = out.accessor();
+    above.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { acc.setVoxel(p, a); });
+    out.setHasColour(below.hasColour() || above.hasColour());
+    out.setHasNormals(below.hasNormals() || above.hasNormals());
+    out.sortBlocks();
+    return out;
+}
+} // namespace
+
+Result<void> Document::mergeDown(int index)
+{
+    if (index <= 0 || index >= layerCount())
+        return makeError(Error::Kind::Input, tr("The bottom layer has no layer below it to merge into."));
+    const Layer &above = m_layers[std::size_t(index)], &below = m_layers[std::size_t(index - 1)];
+    if (above.locked || below.locked)
+        return makeError(Error::Kind::Input, tr("The layer \u201c%1\u201d is locked: unlock it to merge.").arg(above.locked ? above.name : below.name));
+    std::vector<Layer> after = m_layers;
+    Layer &into = after[std::size_t(index - 1)];
+    into.id = m_nextLayerId++;
+    into.grid = std::make_shared<VoxelGrid>(merged(*below.grid, *above.grid));
+    into.visible = below.visible || above.visible;
+    after.erase(after.begin() + index);
+    pushLayers(std::move(after), index - 1, tr("Merge Down"));
+    return {};
+}
+
+Result<void> Document::mergeVisible()
+{
+    std::vector<int> visible;
+    for (int i = 0; i < layerCount(); ++i)
+        if (m_layers[std::size_t(i)].visible)
+            visible.push_back(i);
+    if (visible.size() < 2)
+        return makeError(Error::Kind::Input, tr("Merge Visible needs two visible layers or more."));
+    for (int i : visible)
+        if (m_layers[std::size_t(i)].locked)
+            return makeError(Error::Kind::Input, tr("The layer \u201c%1\u201d is locked: unlock it to merge.").arg(m_layers[std::size_t(i)].name));
+    VoxelGrid g = *m_layers[std::size_t(visible.front())].grid;
+    for (std::size_t k = 1; k < visible.size(); ++k)
+        g = merged(g, *m_layers[std::size_t(visible[k])].grid);
+    std::vector<Layer> after;
+    int current = 0;
+    for (int i = 0; i < layerCount(); ++i) {
+        if (i == visible.front()) {
+            Layer into = m_layers[std::size_t(i)];
+            into.id = m_nextLayerId++;
+            into.grid = std::make_shared<VoxelGrid>(std::move(g));
+            current = int(after.size());
+            after.push_back(std::move(into));
+        } else if (!m_layers[std::size_t(i)].visible) {
+            after.push_back(m_layers[std::size_t(i)]);
+        }
+    }
+    pushLayers(std::move(after), current, tr("Merge Visible"));
+    return {};
+}
+
+} // namespace voxsmith
