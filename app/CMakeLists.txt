@@ -21,6 +21,7 @@ add_library(voxsmitheditor STATIC
     editor/documentactions.h editor/documentactions.cpp
     editor/selectionactions.h editor/selectionactions.cpp
     editor/docks/palettedock.h editor/docks/palettedock.cpp
+    editor/docks/layersdock.h editor/docks/layersdock.cpp
     editor/views/sliceview.h editor/views/sliceview.cpp
     editor/views/viewfocus.h
     editor/views/volumeview.h editor/views/volumeview.cpp

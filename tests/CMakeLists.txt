@@ -34,7 +34,7 @@ voxsmith_test(test_gpuvoxelizer TIMEOUT 900)
 voxsmith_test(test_editing TIMEOUT 600 LIBS voxsmith::editor)
 voxsmith_test(test_tools LIBS voxsmith::editor)
 voxsmith_test(test_selection LIBS voxsmith::editor)
-voxsmith_test(test_layers LIBS voxsmith::editor)
+voxsmith_test(test_layers LIBS voxsmith::editor voxsmith::openvdb OpenVDB::openvdb)
 voxsmith_test(test_mainwindow GUI TIMEOUT 600 LIBS voxsmith::editor voxsmith::openvdb OpenVDB::openvdb)
 add_dependencies(test_mainwindow voxsmith) # the recovery test runs the real program
 target_compile_definitions(test_mainwindow PRIVATE VOXSMITH_APP="$<TARGET_FILE:voxsmith>")

@@ -624,7 +624,7 @@ void TestEditing::documentStateRoundTripsThroughItsSnapshot()
     const Rgba8 a{10, 20, 30, 255}, b{200, 100, 50, 128};
     state.setColour(a);
     state.setColour(b);
-    const std::shared_ptr<VoxelGrid> saved = doc.snapshot(state);
+    const std::shared_ptr<VoxelGrid> saved = doc.snapshot(state).grids.front();
     QCOMPARE(saved->metadata().value(QStringLiteral("voxsmith_document")), QStringLiteral("1"));
     QCOMPARE(saved->metadata().value(QStringLiteral("source_path")), QStringLiteral("/models/knot.obj"));
     QVERIFY(!doc.grid().metadata().contains(QStringLiteral("voxsmith_document"))); // a copy: the document's own grid is as it was

@@ -4,12 +4,16 @@
 #include "testutil.h"
 
 #include "document/document.h"
+#include "documentactions.h"
+#include "formats/openvdbreader.h"
 #include "interrupter.h"
 #include "mesh/meshgen.h"
 #include "voxelize/voxelizer.h"
 
 #include <QSignalSpy>
 #include <QTest>
+
+#include <openvdb/openvdb.h>
 
 #include <random>
 
@@ -64,6 +68,7 @@ private Q_SLOTS:
     void wholeModelEditsTurnEveryLayer();
     void compositeFollowsRandomEdits();
     void newGridIsOneLayerAgain();
+    void savedDocumentReopensWithItsLayers();
 };
 
 void TestLayers::oneLayerAndEmptyLayersCostOneGrid()
@@ -382,6 +387,76 @@ void TestLayers::newGridIsOneLayerAgain()
     QCOMPARE(doc.currentLayer(), 0);
     QCOMPARE(doc.undoStack()->count(), 0);
     QVERIFY(&doc.grid() == doc.layer(0).grid.get());
+}
+
+// The document's .vdb keeps each layer as a grid set of its own, named by the layer, with the
+// layers' names, order, flags and the current one; reopening gives every layer back exactly.
+// OpenVDB itself reads each set.
+void TestLayers::savedDocumentReopensWithItsLayers()
+{
+    Document doc;
+    EditorState state;
+    doc.setGrid(sampleGrid(40));
+    doc.renameLayer(0, QStringLiteral("Body"));
+    doc.addLayer(QStringLiteral("Head/Hat")); // a "/" in a name
+    doc.editBox(Document::Mode::Add, glm::ivec3(2), glm::ivec3(9), Blue);
+    doc.addLayer(QStringLiteral("Head/Hat")); // a name twice
+    doc.editBox(Document::Mode::Add, glm::ivec3(5), glm::ivec3(6), Red);
+    doc.setLayerVisible(2, false);
+    doc.addLayer(QStringLiteral("Empty"));
+    doc.setLayerLocked(3, true);
+    doc.setCurrentLayer(1);
+    const QString path = test::scratchDir(QStringLiteral("layers")) + QStringLiteral("/doc.vdb");
+    NullInterrupter none;
+    const DocumentSnapshot file = doc.snapshot(state);
+    QVERIFY_OK(file.write(path, none));
+
+    // What OpenVDB sees: the bottom layer's set as any file's, then one per layer.
+    openvdb::initialize();
+    openvdb::io::File f(path.toStdString());
+    f.open();
+    std::map<std::string, openvdb::Index64> active;
+    for (auto it = f.beginName(); it != f.endName(); ++it)
+        active[*it] = f.readGrid(*it)->activeVoxelCount();
+    f.close();
+    QCOMPARE(active.at("density"), openvdb::Index64(doc.layer(0).grid->voxelCount()));
+    QCOMPARE(active.at("Head/Hat/density"), openvdb::Index64(512));
+    QCOMPARE(active.at("Head/Hat/Cd"), openvdb::Index64(512));
+    QCOMPARE(active.at("Head/Hat 2/density"), openvdb::Index64(8));
+    QCOMPARE(active.at("Empty/density"), openvdb::Index64(0));
+
+    Result<VoxelGrid> first = readVdb(path, QString(), none);
+    QVERIFY_OK(first);
+    std::vector<LayerFile> layers;
+    std::vector<VoxelGrid> more;
+    Error error;
+    DocumentActions::readLayers(path, first.value(), layers, more, error, none);
+    QVERIFY2(error.message.isEmpty(), qPrintable(error.message));
+    QCOMPARE(int(layers.size()), 4);
+    QCOMPARE(int(more.size()), 3);
+    const int current = LayerFile::currentOf(first->metadata());
+    Document back;
+    EditorState state2;
+    VoxelGrid grid = std::move(first).value();
+    back.restoreState(grid, state2, VoxelizeOptions());
+    more.insert(more.begin(), std::move(grid));
+    back.setLayers(std::move(more), layers, current, path);
+    QCOMPARE(back.layerCount(), 4);
+    QCOMPARE(back.currentLayer(), 1);
+    for (int i = 0; i < 4; ++i) {
+        QCOMPARE(back.layer(i).name, doc.layer(i).name);
+        QCOMPARE(back.layer(i).visible, doc.layer(i).visible);
+        QCOMPARE(back.layer(i).locked, doc.layer(i).locked);
+        QVERIFY2(voxelsOf(*back.layer(i).grid) == voxelsOf(*doc.layer(i).grid), qPrintable(back.layer(i).name));
+        QCOMPARE(back.layer(i).grid->spec().dims, doc.layer(i).grid->spec().dims);
+    }
+    QVERIFY(voxelsOf(back.grid()) == voxelsOf(doc.grid()));
+    QCOMPARE(back.undoStack()->count(), 0);
+
+    // One layer as it was: no layer list, the file as before layers came.
+    Document single;
+    single.setGrid(sampleGrid(24));
+    QVERIFY(!single.snapshot(state).metadata().contains(QStringLiteral("voxsmith_layers")));
 }
 
 QTEST_GUILESS_MAIN(TestLayers)

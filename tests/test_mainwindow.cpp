@@ -8,6 +8,7 @@
 #include "views/cellgrid.h"
 #include "views/facebuffer.h"
 #include "docks/inspectordock.h"
+#include "docks/layersdock.h"
 #include "docks/palettedock.h"
 #include "document/autosave.h"
 #include "documentactions.h"
@@ -147,6 +148,7 @@ private Q_SLOTS:
     void losingEditsAsksFirst();
     void savedDocumentReopensExactly();
     void failedSaveKeepsTheOldFile();
+    void layersInTheDockSaveAndReopen();
     void recoveryAfterAKill();
     void twoInstancesKeepTheirOwnRecoveryFiles();
     void otherProgramsVdbFilesOpen();
@@ -1770,6 +1772,85 @@ void TestMainWindow::failedSaveKeepsTheOldFile()
     QCOMPARE(doc->filePath(), path);
     for (QMessageBox *b : w.findChildren<QMessageBox *>())
         b->close();
+}
+
+// The Layers dock drives the document: add, rename by editing the item, pick a layer by
+// clicking it, hide it by its checkbox, lock it (the Pencil then refuses in the status bar),
+// undo; the document saves and reopens with its layers, and the inspector names the layer.
+void TestMainWindow::layersInTheDockSaveAndReopen()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    w.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    Document *doc = w.document();
+    LayersDock *dock = w.layersDock();
+    QListWidget *list = dock->list();
+    QCOMPARE(list->count(), 1);
+    QVERIFY(!dock->button(QStringLiteral("delete"))->isEnabled());
+    QTest::mouseClick(dock->button(QStringLiteral("add")), Qt::LeftButton);
+    QCOMPARE(doc->layerCount(), 2);
+    QCOMPARE(list->count(), 2);
+    QCOMPARE(list->currentRow(), 0); // the new layer on top, current
+    QCOMPARE(doc->currentLayer(), 1);
+    // Renamed as a double click does: the item's editor, typed into.
+    list->editItem(list->item(0));
+    auto *editor = qobject_cast<QLineEdit *>(QApplication::focusWidget());
+    QVERIFY(editor);
+    editor->selectAll();
+    QTest::keyClicks(editor, QStringLiteral("Hat"));
+    QTest::keyClick(editor, Qt::Key_Return);
+    QTRY_COMPARE(doc->layer(1).name, QStringLiteral("Hat"));
+    QCOMPARE(list->item(0)->text(), QStringLiteral("Hat"));
+    SliceView *z = w.slicePanel(2)->view();
+    z->setIndex(z->sliceCount() - 2); // above the knot: empty
+    const glm::ivec3 p = sliceCell(z, 30, 30);
+    QVERIFY(!doc->grid().isOn(p));
+    QCOMPARE(doc->addVoxels({p}, Rgba8{0, 255, 0, 255}), std::size_t(1));
+    w.inspector()->setHovered(p, true); // as the views say when the mouse is over it
+    const QLabel *state = w.inspector()->findChild<QLabel *>(QStringLiteral("state"));
+    QVERIFY2(state->text().contains(QStringLiteral("\u201cHat\u201d")), qPrintable(state->text()));
+    // The bottom layer, clicked, becomes current; its checkbox hides it.
+    QTest::mouseClick(list->viewport(), Qt::LeftButton, {}, list->visualItemRect(list->item(1)).center());
+    QCOMPARE(doc->currentLayer(), 0);
+    const std::uint64_t all = doc->grid().voxelCount();
+    list->item(1)->setCheckState(Qt::Unchecked);
+    QVERIFY(!doc->layer(0).visible);
+    QCOMPARE(doc->grid().voxelCount(), std::uint64_t(1));
+    doc->undoStack()->undo();
+    QVERIFY(doc->layer(0).visible);
+    QCOMPARE(list->item(1)->checkState(), Qt::Checked);
+    QCOMPARE(doc->grid().voxelCount(), all);
+    // Locked: the Pencil refuses, and the status bar says why.
+    QTest::mouseClick(dock->button(QStringLiteral("lock")), Qt::LeftButton);
+    QVERIFY(doc->layer(0).locked);
+    QCOMPARE(list->item(1)->text(), QStringLiteral("Layer 1 (locked)"));
+    w.toolAction(QStringLiteral("pencil"))->trigger();
+    QTest::mouseClick(z, Qt::LeftButton, {}, z->centreOf(sliceCell(z, 10, 20)).toPoint());
+    QTRY_VERIFY2(w.statusBar()->currentMessage().contains(QLatin1String("is locked")), qPrintable(w.statusBar()->currentMessage()));
+    QCOMPARE(doc->grid().voxelCount(), all);
+
+    const QString path = test::scratchDir(QStringLiteral("guilayers")) + QStringLiteral("/layers.vdb");
+    w.files()->saveTo(path);
+    waitIdle(w);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    MainWindow again;
+    again.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&again));
+    again.files()->openFile(path);
+    waitIdle(again);
+    QVERIFY2(again.lastError().isEmpty(), qPrintable(again.lastError()));
+    Document *back = again.document();
+    QCOMPARE(back->layerCount(), 2);
+    QCOMPARE(back->layer(1).name, QStringLiteral("Hat"));
+    QVERIFY(back->layer(0).locked && !back->layer(1).locked);
+    QCOMPARE(back->currentLayer(), 0);
+    QCOMPARE(back->layer(1).grid->voxelCount(), std::uint64_t(1));
+    QCOMPARE(back->layer(0).grid->voxelCount(), doc->layer(0).grid->voxelCount());
+    QCOMPARE(back->grid().voxelCount(), all);
+    QCOMPARE(again.layersDock()->list()->count(), 2);
+    QCOMPARE(again.layersDock()->list()->item(0)->text(), QStringLiteral("Hat"));
+    QVERIFY(!again.isWindowModified());
 }
 
 void TestMainWindow::recoveryAfterAKill()

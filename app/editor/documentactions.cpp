@@ -194,14 +194,12 @@ void DocumentActions::saveTo(const QString &path, std::function<void()> then)
     }
     const QString abs = QFileInfo(path).absoluteFilePath();
     m_document->endStroke();
-    std::shared_ptr<const VoxelGrid> grid = m_document->snapshot(*m_state);
+    auto file = std::make_shared<const DocumentSnapshot>(m_document->snapshot(*m_state));
     const int index = m_document->undoStack()->index(); // the state written
     auto error = std::make_shared<QString>();
     runTask(tr("Saving %1").arg(QFileInfo(abs).fileName()),
-            [grid, abs, error](Interrupter &i) {
-                VdbFormat format;
-                format.setExactAttributes(true);
-                if (Result<WriteReport> r = format.write(*grid, abs, {}, i); !r)
+            [file, abs, error](Interrupter &i) {
+                if (Result<void> r = file->write(abs, i); !r)
                     *error = r.error().message;
             },
             [=, this] {
@@ -300,6 +298,8 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
     struct Out
     {
         std::unique_ptr<VoxelGrid> grid;
+        std::vector<LayerFile> layers; // a document's layers past the first, whose grids follow
+        std::vector<VoxelGrid> more;
         Error error;
         std::shared_ptr<const TriangleMesh> mesh;
         std::shared_ptr<VolumeView::Prepared> view;
@@ -315,7 +315,12 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
                     out->grid = std::make_unique<VoxelGrid>(std::move(read).value());
                 else
                     out->error = read.error();
-                if (out->grid)
+                if (out->grid && document)
+                    readLayers(abs, *out->grid, out->layers, out->more, out->error, i);
+                if (!out->error.message.isEmpty())
+                    out->grid.reset();
+                // (With several layers the views make their data from what the layers show.)
+                if (out->grid && out->more.empty())
                     out->view = VolumeView::prepare(*out->grid, budget, VolumeView::RestBudget, nullptr, true);
                 // A document's source mesh comes back too, for Voxelize Again and the wireframe.
                 const QString meshPath = out->grid && document ? out->grid->metadata().value(QStringLiteral("source_path")) : QString();
@@ -336,12 +341,19 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
                 const QString source = recovered ? grid.metadata().value(QStringLiteral("voxsmith_source")) : QString();
                 // Ours say which way is up; Houdini's, like most tools', are Y up.
                 m_document->setUpAxis(modelUpAxis(grid));
+                const int current = LayerFile::currentOf(grid.metadata());
                 takeDocumentState(grid, document);
                 const QString meshPath = m_document->meshPath();
                 m_lastVoxelizeSeconds = -1.0; // the status line has no voxelize time for a file
                 m_dock->setNote(QString());
                 m_volume->adopt(out->view);
-                m_document->setGrid(std::move(grid), !source.isEmpty() ? source : !meshPath.isEmpty() ? meshPath : abs);
+                const QString shownSource = !source.isEmpty() ? source : !meshPath.isEmpty() ? meshPath : abs;
+                if (out->more.empty()) {
+                    m_document->setGrid(std::move(grid), shownSource);
+                } else {
+                    out->more.insert(out->more.begin(), std::move(grid));
+                    m_document->setLayers(std::move(out->more), out->layers, current, shownSource);
+                }
                 if (out->mesh)
                     m_document->attachMesh(out->mesh);
                 // Only Voxsmith's own documents are saved over; another program's .vdb is
@@ -356,6 +368,25 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
                     Q_EMIT fileUsed(abs);
                 }
             });
+}
+
+void DocumentActions::readLayers(const QString &path, const VoxelGrid &first, std::vector<LayerFile> &layers, std::vector<VoxelGrid> &more,
+                                 Error &error, Interrupter &interrupter)
+{
+    layers = LayerFile::of(first.metadata());
+    for (std::size_t k = 1; k < layers.size(); ++k) {
+        Result<VoxelGrid> g = readVdb(path, layers[k].prefix + QStringLiteral("density"), interrupter);
+        if (!g) {
+            error = g.error();
+            return;
+        }
+        if (g->spec().dims != first.spec().dims || g->spec().origin != first.spec().origin || g->spec().voxelSize != first.spec().voxelSize) {
+            error = makeError(Error::Kind::Input, tr("Cannot open %1: its layer \u201c%2\u201d does not lie on the same voxels as the first.")
+                                                      .arg(QFileInfo(path).fileName(), layers[k].name));
+            return;
+        }
+        more.push_back(std::move(g).value());
+    }
 }
 
 void DocumentActions::takeDocumentState(VoxelGrid &grid, bool document)
@@ -376,11 +407,11 @@ void DocumentActions::autosave()
 {
     if (!m_document->hasEdits() || !m_autosaveNeeded || !m_document->hasGrid() || m_autosaver->isSaving() || m_document->inStroke())
         return;
-    std::shared_ptr<VoxelGrid> grid = m_document->snapshot(*m_state);
-    grid->metadata()[QStringLiteral("voxsmith_file")] = m_document->filePath();
-    grid->metadata()[QStringLiteral("voxsmith_source")] = m_document->sourcePath();
-    grid->metadata()[QStringLiteral("voxsmith_autosaved")] = QDateTime::currentDateTime().toString(Qt::ISODate);
-    if (m_autosaver->save(grid))
+    auto file = std::make_shared<DocumentSnapshot>(m_document->snapshot(*m_state));
+    file->metadata()[QStringLiteral("voxsmith_file")] = m_document->filePath();
+    file->metadata()[QStringLiteral("voxsmith_source")] = m_document->sourcePath();
+    file->metadata()[QStringLiteral("voxsmith_autosaved")] = QDateTime::currentDateTime().toString(Qt::ISODate);
+    if (m_autosaver->save(file))
         m_autosaveNeeded = false;
 }
 

@@ -132,6 +132,11 @@ public:
     using FileDialogHook = std::function<QString(const QString &, const QString &, const QString &, bool)>;
     void setFileDialogHook(FileDialogHook hook) { m_fileDialogHook = std::move(hook); }
 
+    /// @brief In the background: the grids of a document's layers past @p first (which lists
+    /// them), into @p layers and @p more; @p error set where one cannot be read.
+    static void readLayers(const QString &path, const VoxelGrid &first, std::vector<LayerFile> &layers, std::vector<VoxelGrid> &more, Error &error,
+                           Interrupter &interrupter);
+
 Q_SIGNALS:
     /// @brief Background work started (true) or ended (false).
     void busyChanged(bool busy);

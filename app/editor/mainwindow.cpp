@@ -9,6 +9,7 @@
 #include "mesh/meshgen.h"
 #include "mesh/meshimporter.h"
 #include "formats/openvdbreader.h"
+#include "docks/layersdock.h"
 #include "docks/palettedock.h"
 #include "views/sliceview.h"
 #include "tools/edittool.h"
@@ -162,6 +163,9 @@ void MainWindow::createDocks()
     addDockWidget(Qt::RightDockWidgetArea, m_inspector);
     m_palette = new PaletteDock(m_document, m_state, this);
     addDockWidget(Qt::RightDockWidgetArea, m_palette);
+    m_layers = new LayersDock(m_document, this);
+    addDockWidget(Qt::RightDockWidgetArea, m_layers);
+    connect(m_layers, &LayersDock::message, statusBar(), &QStatusBar::showMessage);
     auto *history = new QDockWidget(tr("Undo History"), this);
     history->setObjectName(QStringLiteral("UndoHistoryDock"));
     auto *undoView = new QUndoView(m_document->undoStack(), history);

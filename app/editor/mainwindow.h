@@ -25,6 +25,7 @@ class DocumentActions;
 class SelectionActions;
 class EditorState;
 class InspectorDock;
+class LayersDock;
 class PaletteDock;
 class SlicePanel;
 class ToolBox;
@@ -52,6 +53,7 @@ public:
     SlicePanel *slicePanel(int axis = 2) const { return m_slices[axis]; }
     EditorState *editorState() const { return m_state; }
     PaletteDock *paletteDock() const { return m_palette; }
+    LayersDock *layersDock() const { return m_layers; }
     /// @brief The Tools menu's action of tool @p id (ToolInfo::id).
     QAction *toolAction(const QString &id) const;
     ToolBox *toolBox() const { return m_toolBox; }
@@ -128,6 +130,7 @@ private:
     std::vector<std::pair<QString, QAction *>> m_viewToggles; // settings key, View menu action
     ToolOptionsBar *m_optionsBar = nullptr;
     PaletteDock *m_palette = nullptr;
+    LayersDock *m_layers = nullptr;
     InspectorDock *m_inspector = nullptr;
     VoxelizeDock *m_voxelizeDock = nullptr;
     QAction *m_openMesh = nullptr, *m_openVoxels = nullptr, *m_exportVdb = nullptr, *m_exportAs = nullptr;

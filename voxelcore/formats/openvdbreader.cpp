@@ -164,7 +164,10 @@ VdbGridInfo::Role roleOf(const openvdb::GridBase &g)
 {
     using Role = VdbGridInfo::Role;
     const std::string type = g.valueType();
-    const QString name = QString::fromStdString(g.getName());
+    // A document's layers name their sets "layer/density", "layer/Cd", ...: the role is the
+    // last part's.
+    const QString full = QString::fromStdString(g.getName());
+    const QString name = full.mid(full.lastIndexOf(QLatin1Char('/')) + 1);
     if (type == "float" || type == "double" || type == "bool" || type == "mask" || type == "int32" || type == "int64")
         return Role::Shape;
     const bool vec = type == "vec3s" || type == "vec3d";
@@ -401,7 +404,8 @@ public:
         for (const VdbGridInfo &g : m_info.grids) {
             using Role = VdbGridInfo::Role;
             const bool wanted = (g.role == Role::Colour && !m_colour) || (g.role == Role::Normal && !m_normal) || (g.role == Role::Attributes && !m_exact);
-            if (!wanted)
+            // The shape grid's own set: the grids whose names begin as its name does.
+            if (!wanted || g.name.left(g.name.lastIndexOf(QLatin1Char('/')) + 1) != m_name.left(m_name.lastIndexOf(QLatin1Char('/')) + 1))
                 continue;
             openvdb::GridBase::Ptr attr = m_file.readGrid(g.name.toStdString());
             if (!(attr->transform() == m_base->transform()))

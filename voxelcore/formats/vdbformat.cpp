@@ -225,7 +225,7 @@ struct WriteProgress
 template<typename ValueT, typename F>
 struct Channel
 {
-    const char *name;
+    std::string name;
     const char *type;
     const char *gridClass;  // or nullptr
     const char *vectorType; // or nullptr
@@ -233,9 +233,9 @@ struct Channel
 };
 
 template<typename ValueT, typename F>
-Channel<ValueT, F> channel(const char *name, const char *type, const char *gridClass, const char *vectorType, F value)
+Channel<ValueT, F> channel(std::string name, const char *type, const char *gridClass, const char *vectorType, F value)
 {
-    return {name, type, gridClass, vectorType, std::move(value)};
+    return {std::move(name), type, gridClass, vectorType, std::move(value)};
 }
 
 /// @brief The value of a grid's "file_delayed_load" metadata: per leaf its kind byte and the
@@ -370,8 +370,10 @@ std::string randomUuid()
 class Writer
 {
 public:
-    Writer(QIODevice &device, const VoxelGrid &grid, const TreeLayout &layout, WriteProgress &progress)
-        : m_device(device), m_grid(grid), m_layout(layout), m_progress(progress), m_bounds(grid.activeBounds())
+    /// @p fileEnd: the furthest any grid of the file has written, shared by the writers of
+    /// one file's grid sets.
+    Writer(QIODevice &device, const VoxelGrid &grid, const TreeLayout &layout, WriteProgress &progress, qint64 &fileEnd)
+        : m_device(device), m_grid(grid), m_layout(layout), m_progress(progress), m_bounds(grid.activeBounds()), m_fileEnd(fileEnd)
     {
     }
 
@@ -529,7 +531,7 @@ private:
     const TreeLayout &m_layout;
     WriteProgress &m_progress;
     const std::optional<std::pair<glm::ivec3, glm::ivec3>> m_bounds;
-    qint64 m_fileEnd = 0; // the furthest any grid has written
+    qint64 &m_fileEnd;
 };
 
 struct Vec3s { float x, y, z; };
@@ -587,41 +589,57 @@ QList<FormatOption> VdbFormat::formatOptions() const
 
 namespace {
 
-Result<void> writeFog(const VoxelGrid &grid, const QString &path, bool exact, Interrupter &interrupter)
+int gridsOf(const VoxelGrid &grid, bool exact) { return 1 + int(grid.hasColour()) + int(grid.hasNormals()) + int(exact); }
+
+/// Writes @p sets, each a grid's density, Cd, normal and (@p exact) attribute grids named
+/// with its prefix; the file's metadata is the first grid's.
+Result<void> writeFogSets(const std::vector<VdbFormat::GridSet> &sets, const QString &path, bool exact, Interrupter &interrupter)
 {
     return writeFile(path, [&](QIODevice &file) {
         if (interrupter.wasInterrupted(0))
             throw WriteCancelled{};
-        const TreeLayout layout(grid);
-        const int gridCount = 1 + int(grid.hasColour()) + int(grid.hasNormals()) + int(exact);
+        const VoxelGrid &first = *sets.front().grid;
+        std::vector<std::unique_ptr<TreeLayout>> layouts;
         WriteProgress progress{interrupter};
-        progress.total = layout.leaves.size() * std::size_t(gridCount);
+        int gridCount = 0;
+        for (const VdbFormat::GridSet &set : sets) {
+            layouts.push_back(std::make_unique<TreeLayout>(*set.grid));
+            gridCount += gridsOf(*set.grid, exact);
+            progress.total += layouts.back()->leaves.size() * std::size_t(gridsOf(*set.grid, exact));
+        }
 
         MetaMap fileMeta;
-        for (auto it = grid.metadata().cbegin(); it != grid.metadata().cend(); ++it)
+        for (auto it = first.metadata().cbegin(); it != first.metadata().cend(); ++it)
             fileMeta.string(it.key().toStdString(), it.value().toStdString());
         fileMeta.string("voxsmith_version", VOXSMITH_VERSION);
-        fileMeta.vec3i("voxsmith_dims", grid.spec().dims);
+        fileMeta.vec3i("voxsmith_dims", first.spec().dims);
 
-        Writer writer(file, grid, layout, progress);
-        writer.writeHeader(fileMeta, gridCount);
-        writer.writeGrid(channel<float>("density", "Tree_float_5_4_3", "fog volume", nullptr, [](const VoxelAttributes &) { return 1.0f; }));
-        if (grid.hasColour()) {
-            const auto &lut = srgb8ToLinearTable();
-            writer.writeGrid(channel<Vec3s>("Cd", "Tree_vec3s_5_4_3", nullptr, "invariant", [&lut](const VoxelAttributes &a) {
-                return Vec3s{lut[a.colour.r], lut[a.colour.g], lut[a.colour.b]};
-            }));
+        qint64 fileEnd = 0;
+        for (std::size_t k = 0; k < sets.size(); ++k) {
+            const VoxelGrid &grid = *sets[k].grid;
+            const std::string &prefix = sets[k].prefix;
+            Writer writer(file, grid, *layouts[k], progress, fileEnd);
+            if (k == 0)
+                writer.writeHeader(fileMeta, gridCount);
+            writer.writeGrid(channel<float>(prefix + "density", "Tree_float_5_4_3", "fog volume", nullptr, [](const VoxelAttributes &) { return 1.0f; }));
+            if (grid.hasColour()) {
+                const auto &lut = srgb8ToLinearTable();
+                writer.writeGrid(channel<Vec3s>(prefix + "Cd", "Tree_vec3s_5_4_3", nullptr, "invariant", [&lut](const VoxelAttributes &a) {
+                    return Vec3s{lut[a.colour.r], lut[a.colour.g], lut[a.colour.b]};
+                }));
+            }
+            if (grid.hasNormals())
+                writer.writeGrid(channel<Vec3s>(prefix + "normal", "Tree_vec3s_5_4_3", nullptr, "covariant normalize", [](const VoxelAttributes &a) {
+                    const glm::vec3 n = decodeNormal(a.normal);
+                    return Vec3s{n.x, n.y, n.z};
+                }));
+            if (exact)
+                writer.writeGrid(channel<Vec3i>(prefix + VdbFormat::AttributesGrid, "Tree_vec3i_5_4_3", nullptr, nullptr, [](const VoxelAttributes &a) {
+                    return Vec3i{std::int32_t(packRgba8(a.colour)), std::int32_t(a.normal), std::int32_t(a.samples)};
+                }));
+            if (k + 1 == sets.size())
+                writer.finish();
         }
-        if (grid.hasNormals())
-            writer.writeGrid(channel<Vec3s>("normal", "Tree_vec3s_5_4_3", nullptr, "covariant normalize", [](const VoxelAttributes &a) {
-                const glm::vec3 n = decodeNormal(a.normal);
-                return Vec3s{n.x, n.y, n.z};
-            }));
-        if (exact)
-            writer.writeGrid(channel<Vec3i>(VdbFormat::AttributesGrid, "Tree_vec3i_5_4_3", nullptr, nullptr, [](const VoxelAttributes &a) {
-                return Vec3i{std::int32_t(packRgba8(a.colour)), std::int32_t(a.normal), std::int32_t(a.samples)};
-            }));
-        writer.finish();
     });
 }
 
@@ -640,7 +658,7 @@ Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path,
     const int fromUp = oriented->modelUpAxis();
 
     if (kind == QLatin1String("fog")) {
-        Result<void> r = writeFog(g, path, m_exact, interrupter);
+        Result<void> r = writeFogSets({{std::string(), &g}}, path, m_exact, interrupter);
         if (!r)
             return r.error();
         return WriteReport{{path}, {}, {}};
@@ -670,6 +688,14 @@ Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path,
     if (!options.mesh)
         report.warnings << QStringLiteral("the level set was measured from the voxels (no mesh at hand): its surface follows the voxels' faces");
     return report;
+}
+
+Result<void> VdbFormat::writeSets(const std::vector<GridSet> &sets, const QString &path, Interrupter &interrupter) const
+{
+    const InterrupterScope scope(interrupter, "Writing OpenVDB file");
+    if (sets.empty())
+        return makeError(Error::Kind::Input, QStringLiteral("cannot write %1: no grids").arg(path));
+    return writeFogSets(sets, path, m_exact, interrupter);
 }
 
 Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)

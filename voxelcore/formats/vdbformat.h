@@ -43,6 +43,18 @@ public:
     Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options,
                               Interrupter &interrupter) override;
 
+    /// @brief One set of grids in a file: @p grid's density, Cd, normal and (exactAttributes())
+    /// attribute grids, named after @p prefix ("" for a file's first set, what other programs
+    /// read; a document's other layers have "name/").
+    struct GridSet
+    {
+        std::string prefix;
+        const VoxelGrid *grid = nullptr;
+    };
+    /// @brief Writes several grid sets (of one spec) to one fog file, all or nothing: a
+    /// document's layers. The file's metadata is the first grid's; the model's up axis is kept.
+    Result<void> writeSets(const std::vector<GridSet> &sets, const QString &path, Interrupter &interrupter) const;
+
     /// @brief Whether write() adds the "voxsmith_attributes" grid (documents do).
     void setExactAttributes(bool on) { m_exact = on; }
     bool exactAttributes() const { return m_exact; }

@@ -70,7 +70,8 @@ void InspectorDock::refresh()
     m_index->setText(QStringLiteral("%1, %2, %3").arg(p.x).arg(p.y).arg(p.z));
     m_world->setText(QStringLiteral("%1, %2, %3").arg(w.x, 0, 'g', 6).arg(w.y, 0, 'g', 6).arg(w.z, 0, 'g', 6));
     const auto a = grid.voxel(p);
-    m_state->setText(a ? tr("occupied") : tr("empty"));
+    const std::optional<int> layer = a && m_document->layerCount() > 1 ? m_document->layerAt(p) : std::nullopt;
+    m_state->setText(layer ? tr("occupied, in the layer \u201c%1\u201d").arg(m_document->layer(*layer).name) : a ? tr("occupied") : tr("empty"));
     if (!a) {
         for (QLabel *l : {m_rgba, m_normal, m_samples})
             l->setText(none);

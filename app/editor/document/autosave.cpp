@@ -1,6 +1,7 @@
 #include "document/autosave.h"
 
 #include "backgroundtask.h"
+#include "document/document.h"
 #include "formats/openvdbreader.h"
 #include "formats/vdbformat.h"
 
@@ -58,7 +59,7 @@ QString Autosaver::recoveryPath() const
     return QDir(m_folder).filePath(m_id + QStringLiteral(".vdb"));
 }
 
-bool Autosaver::save(std::shared_ptr<const VoxelGrid> grid)
+bool Autosaver::save(std::shared_ptr<const DocumentSnapshot> file)
 {
     if (m_task)
         return false;
@@ -75,10 +76,8 @@ bool Autosaver::save(std::shared_ptr<const VoxelGrid> grid)
     }
     m_discardAfterWrite = false;
     auto error = std::make_shared<QString>();
-    m_task = new BackgroundTask(tr("Autosave"), [grid, path, error](Interrupter &i) {
-        VdbFormat format;
-        format.setExactAttributes(true);
-        if (Result<WriteReport> r = format.write(*grid, path, {}, i); !r)
+    m_task = new BackgroundTask(tr("Autosave"), [file, path, error](Interrupter &i) {
+        if (Result<void> r = file->write(path, i); !r)
             *error = r.error().message;
     }, this);
     connect(m_task, &BackgroundTask::finished, this, [this, error] {

@@ -15,7 +15,7 @@ class QLockFile;
 namespace voxsmith {
 
 class BackgroundTask;
-class VoxelGrid;
+struct DocumentSnapshot;
 
 /// @brief Writes the document to a recovery file every interval() seconds while it has
 /// unsaved changes, and finds the files that crashed or killed instances left behind.
@@ -44,9 +44,10 @@ public:
 
     /// @brief This instance's recovery file (it exists only between a write and discard()).
     QString recoveryPath() const;
-    /// @brief Writes @p grid (a copy the window made, with the document's metadata) in the
-    /// background. Returns false, writing nothing, while a previous write is in flight.
-    bool save(std::shared_ptr<const VoxelGrid> grid);
+    /// @brief Writes @p file (copies of the layers the window made, with the document's
+    /// metadata) in the background. Returns false, writing nothing, while a previous write is
+    /// in flight.
+    bool save(std::shared_ptr<const DocumentSnapshot> file);
     bool isSaving() const { return m_task != nullptr; }
     /// @brief Removes this instance's recovery file (the document was saved, discarded or
     /// closed), also after a write in flight ends.

@@ -7,6 +7,8 @@
 
 #include <glm/common.hpp>
 
+#include <algorithm>
+
 #include <cstdlib>
 #include <unordered_set>
 #include <utility>
@@ -76,6 +78,24 @@ void Document::setGrid(VoxelGrid grid, const QString &source) { replaceGrid(std:
 void Document::replaceGrid(VoxelGrid grid, const QString &source, bool fromMesh)
 {
     resetLayers(std::move(grid));
+    tookNewGrid(source, fromMesh);
+}
+
+void Document::setLayers(std::vector<VoxelGrid> grids, const std::vector<LayerFile> &layers, int current, const QString &source)
+{
+    resetLayers(std::move(grids.front()));
+    m_layers.front().name = layers.front().name;
+    m_layers.front().visible = layers.front().visible;
+    m_layers.front().locked = layers.front().locked;
+    for (std::size_t i = 1; i < grids.size() && i < layers.size(); ++i)
+        m_layers.push_back(Layer{m_nextLayerId++, layers[i].name, layers[i].visible, layers[i].locked, std::make_shared<VoxelGrid>(std::move(grids[i]))});
+    m_current = std::clamp(current, 0, layerCount() - 1);
+    refreshShown(std::nullopt);
+    tookNewGrid(source, false);
+}
+
+void Document::tookNewGrid(const QString &source, bool fromMesh)
+{
     m_fromMesh = fromMesh; // before changed(): listeners see what the new grid is
     if (!source.isEmpty()) {
         m_source = source;

@@ -9,6 +9,7 @@
 #include "error.h"
 #include "grid/voxelgrid.h"
 #include "grid/voxelmask.h"
+#include "interrupter.h"
 #include "voxelize/voxelizeoptions.h"
 
 #include <QObject>
@@ -39,6 +40,29 @@ struct Layer
     bool visible = true;
     bool locked = false;
     std::shared_ptr<VoxelGrid> grid;
+};
+
+/// @brief What File > Save and the recovery copies write: a copy of every layer's grid,
+/// bottom first, the first's metadata carrying the document's state (and, with several
+/// layers, `voxsmith_layers`: each layer's name, grid set, shown and locked).
+struct DocumentSnapshot
+{
+    std::vector<std::shared_ptr<VoxelGrid>> grids;
+    std::vector<std::string> prefixes; ///< each grid set's name prefix: "" for the first
+    QMap<QString, QString> &metadata() { return grids.front()->metadata(); }
+    /// @brief Writes the document's .vdb (all or nothing).
+    Result<void> write(const QString &path, Interrupter &interrupter) const;
+};
+
+/// @brief A layer as a document's file keeps it (LayerFile::of() reads `voxsmith_layers`).
+struct LayerFile
+{
+    QString name, prefix;
+    bool visible = true, locked = false;
+    /// @brief The layers a document's file metadata lists (empty: one layer, the file's grid).
+    static std::vector<LayerFile> of(const QMap<QString, QString> &metadata);
+    /// @brief The index of the layer that was current.
+    static int currentOf(const QMap<QString, QString> &metadata);
 };
 
 /// @brief A colour as "#aabbggrr" (packRgba8()): how documents keep their colours, and how
@@ -102,6 +126,9 @@ public:
     /// @brief Replaces the grid with voxels from elsewhere (a file, a new empty grid). With a
     /// @p source the mesh goes too. Not undoable.
     void setGrid(VoxelGrid grid, const QString &source = QString());
+    /// @brief Replaces the layers with those of a document's file: @p grids (one spec) in the
+    /// order of @p layers, the one named @p current current; not undoable.
+    void setLayers(std::vector<VoxelGrid> grids, const std::vector<LayerFile> &layers, int current, const QString &source);
     /// @brief Replaces the grid with a fresh voxelization of the mesh with @p options. Not undoable.
     void setVoxelization(VoxelGrid grid, const VoxelizeOptions &options);
 
@@ -123,10 +150,10 @@ public:
 
     /// @name Saving and restoring the document's state with its voxels.
     /// @{
-    /// @brief A copy of the grid whose metadata carries the document's state (`voxsmith_document`,
-    /// its name, `source_path`, the up axis) and @p state's current and recent colours: what
-    /// File > Save and the recovery copies write.
-    std::shared_ptr<VoxelGrid> snapshot(const EditorState &state) const;
+    /// @brief A copy of the layers whose first grid's metadata carries the document's state
+    /// (`voxsmith_document`, its name, `source_path`, the up axis, the layers) and @p state's
+    /// current and recent colours: what File > Save and the recovery copies write.
+    DocumentSnapshot snapshot(const EditorState &state) const;
     /// @brief Takes a saved document's state out of @p grid's metadata (every `voxsmith_` key),
     /// before setGrid(): the colours go to @p state, the mesh path and the voxelize options
     /// (over @p base, with the grid's colour and normals) stay with the document.
@@ -343,6 +370,9 @@ private:
     void replaceGrid(VoxelGrid grid, const QString &source, bool fromMesh);
     /// @brief One layer again, of @p grid; the undo steps go.
     void resetLayers(VoxelGrid grid);
+    /// @brief What a new grid or new layers leave: the source, no selection, the cursor in the
+    /// middle; then the views hear of it.
+    void tookNewGrid(const QString &source, bool fromMesh);
     /// @p unique: the list has no duplicates (a box, a fill), so none are looked for.
     std::size_t edit(Mode mode, const std::vector<glm::ivec3> &voxels, Rgba8 colour, const QString &name, bool unique = false);
     /// @brief For SetVoxelsCommand only: applies the after (or before) states without an

@@ -2,8 +2,14 @@
 // beside the voxels, and what opening such a file takes back out.
 #include "document/document.h"
 
+#include "formats/vdbformat.h"
 #include "formats/voxelformat.h"
 #include "voxelize/voxelizer.h"
+
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QSet>
 
 namespace voxsmith {
 
@@ -13,6 +19,8 @@ const QString NameKey = QStringLiteral("voxsmith_name");
 const QString ColourKey = QStringLiteral("voxsmith_colour");
 const QString RecentKey = QStringLiteral("voxsmith_recent_colours");
 const QString SourcePathKey = QStringLiteral("source_path");
+const QString LayersKey = QStringLiteral("voxsmith_layers");
+const QString CurrentLayerKey = QStringLiteral("voxsmith_current_layer");
 } // namespace
 
 QString packedColourName(Rgba8 c) { return QStringLiteral("#%1").arg(packRgba8(c), 8, 16, QLatin1Char('0')); }
@@ -24,22 +32,72 @@ std::optional<Rgba8> parsePackedColourName(const QString &s)
     return ok && s.size() == 9 ? std::optional<Rgba8>(unpackRgba8(w)) : std::nullopt;
 }
 
-std::shared_ptr<VoxelGrid> Document::snapshot(const EditorState &state) const
+DocumentSnapshot Document::snapshot(const EditorState &state) const
 {
-    auto grid = std::make_shared<VoxelGrid>(work());
-    auto &m = grid->metadata();
+    DocumentSnapshot out;
+    QJsonArray layers;
+    QSet<QString> prefixes;
+    for (int i = 0; i < layerCount(); ++i) {
+        const Layer &l = m_layers[std::size_t(i)];
+        out.grids.push_back(std::make_shared<VoxelGrid>(*l.grid));
+        // Each set named by its layer: "name/density", ... ("/" in a name kept, a name that
+        // comes twice numbered); the bottom one as other programs read a file, "density", ...
+        QString prefix;
+        if (i > 0) {
+            const QString base = l.name.isEmpty() ? QStringLiteral("layer") : l.name;
+            prefix = base + QLatin1Char('/');
+            for (int n = 2; prefixes.contains(prefix); ++n)
+                prefix = QStringLiteral("%1 %2/").arg(base).arg(n);
+        }
+        prefixes.insert(prefix);
+        out.prefixes.push_back(prefix.toStdString());
+        layers.append(QJsonObject{{QStringLiteral("name"), l.name}, {QStringLiteral("grid"), prefix}, {QStringLiteral("visible"), l.visible},
+                                  {QStringLiteral("locked"), l.locked}});
+    }
+    auto &m = out.metadata();
+    if (layerCount() > 1 || m_layers.front().name != tr("Layer 1") || !m_layers.front().visible || m_layers.front().locked) {
+        m[LayersKey] = QString::fromUtf8(QJsonDocument(layers).toJson(QJsonDocument::Compact));
+        m[CurrentLayerKey] = QString::number(m_current);
+    }
     m[DocumentKey] = QStringLiteral("1");
     m[NameKey] = displayName();
     if (!m_meshPath.isEmpty())
         m[SourcePathKey] = m_meshPath;
     m[ColourKey] = packedColourName(state.colour());
-    setModelUpAxis(*grid, m_upAxis);
+    setModelUpAxis(*out.grids.front(), m_upAxis);
     QStringList recent;
     for (Rgba8 c : state.recentColours())
         recent << packedColourName(c);
     m[RecentKey] = recent.join(QLatin1Char(','));
-    return grid;
+    return out;
 }
+
+Result<void> DocumentSnapshot::write(const QString &path, Interrupter &interrupter) const
+{
+    VdbFormat format;
+    format.setExactAttributes(true);
+    std::vector<VdbFormat::GridSet> sets;
+    for (std::size_t i = 0; i < grids.size(); ++i)
+        sets.push_back({prefixes[i], grids[i].get()});
+    return format.writeSets(sets, path, interrupter);
+}
+
+std::vector<LayerFile> LayerFile::of(const QMap<QString, QString> &metadata)
+{
+    std::vector<LayerFile> out;
+    const QJsonArray layers = QJsonDocument::fromJson(metadata.value(LayersKey).toUtf8()).array();
+    for (const QJsonValue &v : layers) {
+        const QJsonObject o = v.toObject();
+        out.push_back({o.value(QStringLiteral("name")).toString(), o.value(QStringLiteral("grid")).toString(),
+                       o.value(QStringLiteral("visible")).toBool(true), o.value(QStringLiteral("locked")).toBool(false)});
+    }
+    // The first is the file's own set; a list that says otherwise is not ours to follow.
+    if (!out.empty() && !out.front().prefix.isEmpty())
+        out.clear();
+    return out;
+}
+
+int LayerFile::currentOf(const QMap<QString, QString> &metadata) { return metadata.value(CurrentLayerKey).toInt(); }
 
 void Document::restoreState(VoxelGrid &grid, EditorState &state, const VoxelizeOptions &base)
 {
