@@ -48,9 +48,15 @@ void SelectionActions::addToEditMenu(QMenu *edit)
                 m_files->showError(tr("Cannot fill"), r.error().message);
         })
         ->setToolTip(tr("Every selected cell becomes a voxel of the current colour"));
-    add(tr("Pa&int Selection"), QKeySequence(), QStringLiteral("PaintSelectionAction"), [this] { m_document->paintSelection(m_state->colour()); })
+    add(tr("Pa&int Selection"), QKeySequence(), QStringLiteral("PaintSelectionAction"), [this] {
+        if (!refusedByLayer())
+            m_document->paintSelection(m_state->colour());
+    })
         ->setToolTip(tr("The selected voxels take the current colour"));
-    add(tr("&Hollow Selection"), QKeySequence(), QStringLiteral("HollowSelectionAction"), [this] { m_document->hollowSelection(); })
+    add(tr("&Hollow Selection"), QKeySequence(), QStringLiteral("HollowSelectionAction"), [this] {
+        if (!refusedByLayer())
+            m_document->hollowSelection();
+    })
         ->setToolTip(tr("Keep a shell one voxel thick of the selected voxels"));
 }
 
@@ -81,9 +87,17 @@ void SelectionActions::fillModelMenu(QMenu *model)
     }
 }
 
+bool SelectionActions::refusedByLayer()
+{
+    if (!m_document->isLocked())
+        return false;
+    Q_EMIT m_files->message(m_document->lockReason(), 6000);
+    return true;
+}
+
 void SelectionActions::cut()
 {
-    if (m_document->selectedCells().empty())
+    if (m_document->selectedCells().empty() || refusedByLayer())
         return;
     copy();
     m_document->deleteSelection(tr("Cut"));
@@ -113,6 +127,8 @@ void SelectionActions::paste()
 
 void SelectionActions::deleteSelected()
 {
+    if (refusedByLayer())
+        return;
     if (!m_document->selectedCells().empty())
         m_document->deleteSelection();
     else if (const auto &voxel = m_document->selection())

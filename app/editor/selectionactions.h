@@ -38,6 +38,8 @@ public:
     void escape();
 
 private:
+    /// @brief Whether the current layer refuses edits (locked, hidden), said in the status bar.
+    bool refusedByLayer();
     /// @brief Model > Resize Canvas: how many voxels to add or take on each side.
     void askResizeCanvas();
     void turn(int axis, int quarterTurns);
