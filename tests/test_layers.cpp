@@ -33,6 +33,16 @@ VoxelGrid sampleGrid(int n)
     return std::move(g).value();
 }
 
+/// An empty grid of @p dims with colour.
+VoxelGrid emptyGrid(const glm::ivec3 &dims)
+{
+    GridSpec spec;
+    spec.dims = dims;
+    VoxelGrid g(spec);
+    g.setHasColour(true);
+    return g;
+}
+
 /// The visible layers merged voxel by voxel, bottom to top.
 std::map<std::tuple<int, int, int>, VoxelAttributes> mergedByHand(const Document &doc)
 {
@@ -135,10 +145,7 @@ void TestLayers::editsActOnTheCurrentLayer()
 void TestLayers::undoFindsTheLayerItEdited()
 {
     Document doc;
-    GridSpec spec;
-    spec.dims = glm::ivec3(16);
-    VoxelGrid g(spec);
-    g.setHasColour(true);
+    VoxelGrid g = emptyGrid(glm::ivec3(16));
     g.setVoxel({5, 5, 5}, VoxelAttributes{Red, VoxelAttributes::NoNormal, 1});
     doc.setGrid(std::move(g));
     doc.addLayer();
@@ -158,11 +165,7 @@ void TestLayers::undoFindsTheLayerItEdited()
 void TestLayers::upperLayerWinsAndHiddenLayersDoNotShow()
 {
     Document doc;
-    GridSpec spec;
-    spec.dims = glm::ivec3(16);
-    VoxelGrid g(spec);
-    g.setHasColour(true);
-    doc.setGrid(std::move(g));
+    doc.setGrid(emptyGrid(glm::ivec3(16)));
     const glm::ivec3 p(3, 4, 5);
     doc.addVoxels({p}, Red);
     doc.addLayer();
@@ -232,11 +235,7 @@ void TestLayers::eachOperationIsOneUndoStep()
 void TestLayers::mergeDownAndMergeVisible()
 {
     Document doc;
-    GridSpec spec;
-    spec.dims = glm::ivec3(16);
-    VoxelGrid g(spec);
-    g.setHasColour(true);
-    doc.setGrid(std::move(g));
+    doc.setGrid(emptyGrid(glm::ivec3(16)));
     doc.addVoxels({{1, 1, 1}, {2, 2, 2}}, Red);
     doc.addLayer();
     doc.addVoxels({{2, 2, 2}, {3, 3, 3}}, Blue);
@@ -303,11 +302,7 @@ void TestLayers::lockedAndHiddenLayersRefuseEdits()
 void TestLayers::wholeModelEditsTurnEveryLayer()
 {
     Document doc;
-    GridSpec spec;
-    spec.dims = glm::ivec3(8, 12, 16);
-    VoxelGrid g(spec);
-    g.setHasColour(true);
-    doc.setGrid(std::move(g));
+    doc.setGrid(emptyGrid(glm::ivec3(8, 12, 16)));
     doc.addVoxels({{0, 0, 0}}, Red);
     doc.addLayer();
     doc.addVoxels({{7, 11, 15}}, Blue);
