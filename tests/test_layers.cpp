@@ -447,6 +447,13 @@ void TestLayers::savedDocumentReopensWithItsLayers()
     }
     QVERIFY(voxelsOf(back.grid()) == voxelsOf(doc.grid()));
     QCOMPARE(back.undoStack()->count(), 0);
+    // Down to one layer that came from the file: saved as one layer, no list of the old ones.
+    while (back.layerCount() > 1)
+        back.deleteLayer(0);
+    back.renameLayer(0, QStringLiteral("Layer 1"));
+    back.setLayerVisible(0, true);
+    back.setLayerLocked(0, false);
+    QVERIFY(!back.snapshot(state2).metadata().contains(QStringLiteral("voxsmith_layers")));
 
     // One layer as it was: no layer list, the file as before layers came.
     Document single;

@@ -1829,6 +1829,14 @@ void TestMainWindow::layersInTheDockSaveAndReopen()
     QTest::mouseClick(z, Qt::LeftButton, {}, z->centreOf(sliceCell(z, 10, 20)).toPoint());
     QTRY_VERIFY2(w.statusBar()->currentMessage().contains(QLatin1String("is locked")), qPrintable(w.statusBar()->currentMessage()));
     QCOMPARE(doc->grid().voxelCount(), all);
+    // A drag moves the row in the list's model: the layer moves (Hat to the bottom), and back.
+    QVERIFY(list->model()->moveRow(QModelIndex(), 0, QModelIndex(), 2));
+    QTRY_COMPARE(doc->layer(0).name, QStringLiteral("Hat"));
+    QCOMPARE(list->item(1)->text(), QStringLiteral("Hat"));
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Move Layer"));
+    doc->undoStack()->undo();
+    QCOMPARE(doc->layer(1).name, QStringLiteral("Hat"));
+    QCOMPARE(list->item(0)->text(), QStringLiteral("Hat"));
 
     const QString path = test::scratchDir(QStringLiteral("guilayers")) + QStringLiteral("/layers.vdb");
     w.files()->saveTo(path);

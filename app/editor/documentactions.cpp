@@ -385,6 +385,7 @@ void DocumentActions::readLayers(const QString &path, const VoxelGrid &first, st
                                                       .arg(QFileInfo(path).fileName(), layers[k].name));
             return;
         }
+        g->metadata().clear(); // the file's, which the first layer keeps
         more.push_back(std::move(g).value());
     }
 }

@@ -106,6 +106,8 @@ void LayersDock::refresh()
     }
     m_list->setCurrentRow(rowOfLayer(m_document->currentLayer()));
     const int current = m_document->currentLayer(), count = m_document->layerCount();
+    button(QStringLiteral("add"))->setEnabled(m_document->hasGrid());
+    button(QStringLiteral("duplicate"))->setEnabled(m_document->hasGrid());
     button(QStringLiteral("delete"))->setEnabled(count > 1);
     button(QStringLiteral("up"))->setEnabled(current + 1 < count);
     button(QStringLiteral("down"))->setEnabled(current > 0);

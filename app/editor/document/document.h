@@ -275,7 +275,7 @@ public:
     int currentLayer() const { return m_current; }
     void setCurrentLayer(int index);
     /// @brief Adds an empty layer above the current one and makes it current (@p name: or
-    /// "Layer N").
+    /// "Layer N"); nothing without a grid.
     void addLayer(const QString &name = QString());
     /// @brief Refused (false) for the only layer.
     bool deleteLayer(int index);

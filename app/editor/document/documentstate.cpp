@@ -55,6 +55,8 @@ DocumentSnapshot Document::snapshot(const EditorState &state) const
                                   {QStringLiteral("locked"), l.locked}});
     }
     auto &m = out.metadata();
+    m.remove(LayersKey); // (a layer read from a file may carry the file's)
+    m.remove(CurrentLayerKey);
     if (layerCount() > 1 || m_layers.front().name != tr("Layer 1") || !m_layers.front().visible || m_layers.front().locked) {
         m[LayersKey] = QString::fromUtf8(QJsonDocument(layers).toJson(QJsonDocument::Compact));
         m[CurrentLayerKey] = QString::number(m_current);

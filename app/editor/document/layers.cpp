@@ -202,6 +202,8 @@ QString Document::freeLayerName() const
 
 void Document::addLayer(const QString &name)
 {
+    if (!hasGrid())
+        return;
     const VoxelGrid &like = work();
     auto grid = std::make_shared<VoxelGrid>(like.emptyLike(like.spec()));
     grid->setHasColour(true);
