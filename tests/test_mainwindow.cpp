@@ -1829,6 +1829,13 @@ void TestMainWindow::layersInTheDockSaveAndReopen()
     QTest::mouseClick(z, Qt::LeftButton, {}, z->centreOf(sliceCell(z, 10, 20)).toPoint());
     QTRY_VERIFY2(w.statusBar()->currentMessage().contains(QLatin1String("is locked")), qPrintable(w.statusBar()->currentMessage()));
     QCOMPARE(doc->grid().voxelCount(), all);
+    // So does Edit > Delete of a selection (the selection itself is no edit).
+    w.statusBar()->clearMessage();
+    QVERIFY(doc->selectAll());
+    w.findChild<QAction *>(QStringLiteral("DeleteAction"))->trigger();
+    QVERIFY2(w.statusBar()->currentMessage().contains(QLatin1String("is locked")), qPrintable(w.statusBar()->currentMessage()));
+    QCOMPARE(doc->grid().voxelCount(), all);
+    doc->selectNone();
     // A drag moves the row in the list's model: the layer moves (Hat to the bottom), and back.
     QVERIFY(list->model()->moveRow(QModelIndex(), 0, QModelIndex(), 2));
     QTRY_COMPARE(doc->layer(0).name, QStringLiteral("Hat"));
