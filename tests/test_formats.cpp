@@ -132,12 +132,12 @@ QByteArray xyziChunk(const std::vector<std::array<std::uint8_t, 4>> &voxels)
     return chunk("XYZI", c);
 }
 /// Scene graph chunks: a transform node (translation @p t, rotation @p r), a group, a shape.
-QByteArray voxTrn(int id, int child, const QByteArray &t, const QByteArray &r)
+QByteArray voxTrn(int id, int child, const QByteArray &t, const QByteArray &r, int layer = 0)
 {
     QByteArray c;
     putI32(c, id);
     c += voxDict({});
-    putI32(c, child), putI32(c, -1), putI32(c, 0), putI32(c, 1);
+    putI32(c, child), putI32(c, -1), putI32(c, layer), putI32(c, 1);
     std::vector<std::pair<QByteArray, QByteArray>> frame;
     if (!t.isEmpty())
         frame.push_back({"_t", t});
@@ -155,6 +155,14 @@ QByteArray voxGrp(int id, const std::vector<int> &children)
     for (int ch : children)
         putI32(c, ch);
     return chunk("nGRP", c);
+}
+QByteArray voxLayr(int id, const std::vector<std::pair<QByteArray, QByteArray>> &d)
+{
+    QByteArray c;
+    putI32(c, id);
+    c += voxDict(d);
+    putI32(c, -1);
+    return chunk("LAYR", c);
 }
 QByteArray voxShp(int id, int model)
 {
@@ -196,6 +204,8 @@ private Q_SLOTS:
     void levelSetFromMeshAndVoxels();
     void openVdbsOwnTools();
     void goxelReadsOurVox();
+    void voxKeepsLayers();
+    void voxLayersFromAnotherProgram();
     void hostileFiles_data();
     void hostileFiles();
 };
@@ -877,6 +887,128 @@ void TestFormats::goxelReadsOurVox()
     QCOMPARE(lo.z, 0);
     QCOMPARE(lo.x, -150);
 
+}
+
+namespace {
+/// The layers of a Qubicle file as Goxel writes it (its export keeps layers): voxels per
+/// layer, in order. A header of six 32-bit words, then per layer with voxels its name (a
+/// length byte), its size (x, z, y) and place, and an RGBA word per cell of its box.
+std::vector<std::pair<QString, int>> qubicleLayers(const QByteArray &file)
+{
+    std::vector<std::pair<QString, int>> layers;
+    auto u32 = [&](qsizetype at) {
+        std::uint32_t v = 0;
+        std::memcpy(&v, file.constData() + at, 4);
+        return v;
+    };
+    for (qsizetype at = 24; at < file.size();) {
+        const int n = std::uint8_t(file[at]);
+        const QString name = QString::fromUtf8(file.mid(at + 1, n));
+        at += 1 + n;
+        const qsizetype cells = qsizetype(u32(at)) * u32(at + 4) * u32(at + 8);
+        at += 24;
+        if (at + 4 * cells > file.size())
+            return {};
+        int voxels = 0;
+        for (qsizetype i = 0; i < cells; ++i)
+            voxels += file[at + 4 * i + 3] != 0;
+        at += 4 * cells;
+        layers.push_back({name, voxels});
+    }
+    return layers;
+}
+} // namespace
+
+// A document's layers in a .vox: one model per layer, in a layer of the scene named as ours
+// (LAYR _name, hidden ones _hidden), placed where they are. Goxel opens it with three layers
+// holding each layer's voxels (checked in the Qubicle file it exports, which keeps layers),
+// and our reader, which reads the scene whole, finds every voxel.
+void TestFormats::voxKeepsLayers()
+{
+    const VoxelGrid a = randomGrid({60, 50, 40}, 20, 0.05, 1), b = randomGrid({60, 50, 40}, 20, 0.02, 2);
+    VoxelGrid c = a.emptyLike(a.spec());
+    c.setHasColour(true);
+    for (int x = 40; x < 50; ++x)
+        c.setVoxel({x, 45, 35}, VoxelAttributes{Rgba8{255, 0, 0, 255}, VoxelAttributes::NoNormal, 1});
+    std::uint64_t distinct = 0;
+    VoxelGrid merged = a;
+    for (const VoxelGrid *g : {&b, static_cast<const VoxelGrid *>(&c)})
+        g->forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &v) { merged.setVoxel(p, v); });
+    distinct = merged.voxelCount();
+    WriteOptions o;
+    o.layers = {{QStringLiteral("Body"), true, &a}, {QStringLiteral("Hat"), true, &b}, {QStringLiteral("Rod"), false, &c}};
+    const QString dir = test::scratchDir(QStringLiteral("voxlayers"));
+    const Result<WriteReport> r = VoxFormat().write(merged, dir + QStringLiteral("/l.vox"), o);
+    QVERIFY_OK(r);
+    QVERIFY2(r->notes.join(QLatin1Char(' ')).contains(QLatin1String("3 layers, 3 models")), qPrintable(r->notes.join(QLatin1Char(' '))));
+    const QByteArray bytes = test::readFile(dir + QStringLiteral("/l.vox"));
+    QCOMPARE(bytes.count("LAYR"), 3);
+    QVERIFY(bytes.contains("Hat") && bytes.contains("_hidden"));
+    // Our reader: the scene whole, every layer's voxels where they were.
+    const Result<VoxelGrid> back = VoxFormat().read(dir + QStringLiteral("/l.vox"));
+    QVERIFY_OK(back);
+    QCOMPARE(back->voxelCount(), distinct);
+    // Read as layers: the three, named, the hidden one hidden, each with its voxels.
+    NullInterrupter none;
+    const Result<std::vector<ReadLayer>> split = VoxFormat().readLayers(dir + QStringLiteral("/l.vox"), none);
+    QVERIFY_OK(split);
+    QCOMPARE(int(split->size()), 3);
+    const std::vector<std::pair<QString, const VoxelGrid *>> want{{QStringLiteral("Body"), &a}, {QStringLiteral("Hat"), &b}, {QStringLiteral("Rod"), &c}};
+    for (std::size_t l = 0; l < 3; ++l) {
+        QCOMPARE(split->at(l).name, want[l].first);
+        QCOMPARE(split->at(l).visible, l != 2);
+        QCOMPARE(split->at(l).grid.voxelCount(), want[l].second->voxelCount());
+        QCOMPARE(split->at(l).grid.spec().dims, back->spec().dims);
+    }
+    // Goxel: three layers, each with its voxels.
+    const bool display = !qEnvironmentVariableIsEmpty("DISPLAY");
+    const QStringList goxel{QStringLiteral("goxel"), dir + QStringLiteral("/l.vox"), QStringLiteral("-e"), dir + QStringLiteral("/l.qb")};
+    const Tool t = display ? runTool(goxel[0], goxel.mid(1)) : runTool(QStringLiteral("xvfb-run"), QStringList{QStringLiteral("-a")} + goxel);
+    QVERIFY2(t.code == 0, qPrintable(t.out));
+    const std::vector<std::pair<QString, int>> layers = qubicleLayers(test::readFile(dir + QStringLiteral("/l.qb")));
+    QCOMPARE(int(layers.size()), 3);
+    std::multiset<int> theirs, ours{int(a.voxelCount()), int(b.voxelCount()), int(c.voxelCount())};
+    for (const auto &[name, n] : layers)
+        theirs.insert(n);
+    QVERIFY2(theirs == ours, qPrintable(QStringLiteral("Goxel's layers hold %1, %2 and %3 voxels").arg(layers[0].second).arg(layers[1].second).arg(layers[2].second)));
+}
+
+// A .vox from another program: groups in groups, a model placed twice, transforms that name
+// no layer under ones that do, and a layer no model is in. Each layer that places models
+// becomes a layer, in the file's order, with its name and whether it is hidden; each voxel
+// lands where the merged read puts it.
+void TestFormats::voxLayersFromAnotherProgram()
+{
+    const QByteArray models = sizeChunk(2, 2, 2) + xyziChunk({{0, 0, 0, 1}, {1, 1, 1, 2}}) + sizeChunk(3, 1, 1) + xyziChunk({{0, 0, 0, 3}, {1, 0, 0, 3}, {2, 0, 0, 3}});
+    const QByteArray scene = voxTrn(0, 1, {}, {}, -1) + voxGrp(1, {2, 8}) + voxTrn(2, 3, "0 0 10", {}, -1) + voxGrp(3, {4, 6})
+        + voxTrn(4, 5, "10 0 0", {}, 1) + voxShp(5, 0) + voxTrn(6, 7, "-10 0 0", "17", 1) + voxShp(7, 1) + voxTrn(8, 9, {}, {}, 0) + voxShp(9, 0)
+        + voxLayr(0, {{"_name", "ground"}}) + voxLayr(1, {{"_name", "props"}, {"_hidden", "1"}}) + voxLayr(2, {{"_name", "unused"}});
+    const QString path = test::scratchDir(QStringLiteral("voxforeign")) + QStringLiteral("/f.vox");
+    QVERIFY(test::writeFile(path, voxFile(200, models + scene)));
+    NullInterrupter none;
+    const Result<std::vector<ReadLayer>> layers = VoxFormat().readLayers(path, none);
+    QVERIFY_OK(layers);
+    QCOMPARE(int(layers->size()), 2);
+    QCOMPARE(layers->at(0).name, QStringLiteral("ground"));
+    QVERIFY(layers->at(0).visible);
+    QCOMPARE(layers->at(0).grid.voxelCount(), std::uint64_t(2));
+    QCOMPARE(layers->at(1).name, QStringLiteral("props"));
+    QVERIFY(!layers->at(1).visible);
+    QCOMPARE(layers->at(1).grid.voxelCount(), std::uint64_t(5));
+    const Result<VoxelGrid> merged = VoxFormat().read(path, none);
+    QVERIFY_OK(merged);
+    QCOMPARE(merged->spec().dims, layers->at(0).grid.spec().dims);
+    std::uint64_t found = 0;
+    for (const ReadLayer &l : layers.value())
+        l.grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { found += merged->voxel(p) == std::optional<VoxelAttributes>(a); });
+    QCOMPARE(found, merged->voxelCount());
+    // A file without layers is one layer, named after the file.
+    const QString plain = test::scratchDir(QStringLiteral("voxplain")) + QStringLiteral("/plain.vox");
+    QVERIFY(test::writeFile(plain, voxFile(150, sizeChunk(2, 2, 2) + xyziChunk({{0, 0, 0, 1}}))));
+    const Result<std::vector<ReadLayer>> one = VoxFormat().readLayers(plain, none);
+    QVERIFY_OK(one);
+    QCOMPARE(int(one->size()), 1);
+    QCOMPARE(one->front().name, QStringLiteral("plain"));
 }
 
 void TestFormats::hostileFiles_data()

@@ -1866,6 +1866,27 @@ void TestMainWindow::layersInTheDockSaveAndReopen()
     QCOMPARE(again.layersDock()->list()->count(), 2);
     QCOMPARE(again.layersDock()->list()->item(0)->text(), QStringLiteral("Hat"));
     QVERIFY(!again.isWindowModified());
+
+    // Exported as a .vox (a layer of the scene per layer) and opened: the same layers.
+    const QString vox = test::scratchDir(QStringLiteral("guilayersvox")) + QStringLiteral("/layers.vox");
+    again.files()->setFileDialogHook([&](const QString &, const QString &, const QString &, bool) { return vox; });
+    again.exportAsAction()->trigger();
+    QDialog *dialog = nullptr;
+    QTRY_VERIFY((dialog = again.findChild<QDialog *>(QStringLiteral("ExportOptionsDialog"))) && dialog->isVisible());
+    QTest::mouseClick(dialog->findChild<QDialogButtonBox *>()->button(QDialogButtonBox::Ok), Qt::LeftButton);
+    waitIdle(again);
+    QVERIFY2(again.lastError().isEmpty(), qPrintable(again.lastError()));
+    MainWindow third;
+    third.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&third));
+    third.files()->openFile(vox);
+    waitIdle(third);
+    QVERIFY2(third.lastError().isEmpty(), qPrintable(third.lastError()));
+    QCOMPARE(third.document()->layerCount(), 2);
+    QCOMPARE(third.document()->layer(0).name, QStringLiteral("Layer 1"));
+    QCOMPARE(third.document()->layer(1).name, QStringLiteral("Hat"));
+    QCOMPARE(third.document()->layer(1).grid->voxelCount(), std::uint64_t(1));
+    QCOMPARE(third.document()->layer(0).grid->voxelCount(), back->layer(0).grid->voxelCount());
 }
 
 void TestMainWindow::recoveryAfterAKill()

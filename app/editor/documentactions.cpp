@@ -518,19 +518,29 @@ void DocumentActions::openFile(const QString &path)
 
 void DocumentActions::openVoxelFile(const QString &abs)
 {
-    auto result = std::make_shared<std::optional<Result<VoxelGrid>>>();
+    auto result = std::make_shared<std::optional<Result<std::vector<ReadLayer>>>>();
     auto format = std::shared_ptr<VoxelFormat>(FormatRegistry::forPath(abs, VoxelFormat::Read));
     runTask(tr("Reading %1").arg(QFileInfo(abs).fileName()),
-            [=](Interrupter &i) { result->emplace(format->read(abs, i)); },
+            [=](Interrupter &i) { result->emplace(format->readLayers(abs, i)); },
             [=, this] {
-                Result<VoxelGrid> &r = **result;
+                Result<std::vector<ReadLayer>> &r = **result;
                 if (!r || m_cancelPressed) {
                     if (!m_cancelPressed && r.error().kind != Error::Kind::Cancelled)
                         showError(tr("Cannot open voxels"), r.error().message);
                     return;
                 }
-                m_document->setUpAxis(modelUpAxis(r.value()));
-                m_document->setGrid(std::move(r).value(), abs);
+                m_document->setUpAxis(modelUpAxis(r->front().grid));
+                if (r->size() == 1) {
+                    m_document->setGrid(std::move(r->front().grid), abs);
+                } else { // a .vox scene's layers, as layers
+                    std::vector<VoxelGrid> grids;
+                    std::vector<LayerFile> layers;
+                    for (ReadLayer &l : r.value()) {
+                        layers.push_back({l.name, QString(), l.visible, false});
+                        grids.push_back(std::move(l.grid));
+                    }
+                    m_document->setLayers(std::move(grids), layers, 0, abs);
+                }
                 Q_EMIT fileUsed(abs);
             });
 }
@@ -679,6 +689,14 @@ void DocumentActions::exportTo(const QString &path, const QMap<QString, QString>
     // The grid is copied so that edits during a long export cannot race with the writer.
     auto grid = std::make_shared<VoxelGrid>(m_document->grid());
     setModelUpAxis(*grid, m_document->upAxis());
+    // With several layers, each too, for the formats that keep layers (.vox).
+    auto layers = std::make_shared<std::vector<std::pair<WriteLayer, VoxelGrid>>>();
+    if (m_document->layerCount() > 1)
+        for (int l = 0; l < m_document->layerCount(); ++l) {
+            const Layer &layer = m_document->layer(l);
+            layers->push_back({WriteLayer{layer.name, layer.visible, nullptr}, *layer.grid});
+            setModelUpAxis(layers->back().second, m_document->upAxis());
+        }
     // The mesh, while the voxels are as voxelizing it gave them (a level set is then measured from it).
     std::shared_ptr<const TriangleMesh> mesh = m_document->isUntouchedVoxelization() ? m_document->sharedMesh() : nullptr;
     auto result = std::make_shared<std::optional<Result<WriteReport>>>();
@@ -687,6 +705,10 @@ void DocumentActions::exportTo(const QString &path, const QMap<QString, QString>
                 WriteOptions wo;
                 wo.values = options;
                 wo.mesh = mesh.get();
+                for (auto &[layer, g] : *layers) {
+                    wo.layers.push_back(layer);
+                    wo.layers.back().grid = &g;
+                }
                 result->emplace(format->write(*grid, path, wo, i));
             },
             [=, this] {

@@ -27,6 +27,16 @@ Result<VoxelGrid> VoxelFormat::read(const QString &path, Interrupter &)
     return makeError(Error::Kind::Unsupported, QStringLiteral("cannot read %1: Voxsmith does not read %2 files").arg(path, name()));
 }
 
+Result<std::vector<ReadLayer>> VoxelFormat::readLayers(const QString &path, Interrupter &interrupter)
+{
+    Result<VoxelGrid> g = read(path, interrupter);
+    if (!g)
+        return g.error();
+    std::vector<ReadLayer> out;
+    out.push_back({QFileInfo(path).completeBaseName(), true, std::move(g).value()});
+    return out;
+}
+
 Result<WriteReport> VoxelFormat::write(const VoxelGrid &, const QString &path, const WriteOptions &, Interrupter &)
 {
     return makeError(Error::Kind::Unsupported, QStringLiteral("cannot write %1: Voxsmith does not write %2 files").arg(path, name()));

@@ -35,9 +35,29 @@ struct FormatOption
 };
 
 /// @brief What a write gets besides the grid.
+/// @brief One layer of a document, for a format that keeps layers (.vox).
+struct WriteLayer
+{
+    QString name;
+    bool visible = true;
+    const VoxelGrid *grid = nullptr; ///< on the spec of the grid written
+};
+
+/// @brief A layer as a reader found it (VoxelFormat::readLayers()).
+struct ReadLayer
+{
+    QString name;
+    bool visible = true;
+    VoxelGrid grid;
+};
+
 struct WriteOptions
 {
     QMap<QString, QString> values; ///< option key -> value; absent keys take their defaults
+    /// A document's layers, bottom first, when it has several: a format that keeps layers
+    /// writes them (hidden ones marked so); the others write the grid given, the visible
+    /// layers merged.
+    std::vector<WriteLayer> layers;
     /// The mesh the grid was voxelized from, when there is one: a level set is then measured
     /// from the mesh, not from the voxels.
     const TriangleMesh *mesh = nullptr;
@@ -87,6 +107,9 @@ public:
 
     /// @brief Reads a grid from @p path.
     virtual Result<VoxelGrid> read(const QString &path, Interrupter &interrupter);
+    /// @brief Reads @p path as layers, for formats that keep them (.vox); the others give
+    /// read()'s grid as one layer named after the file.
+    virtual Result<std::vector<ReadLayer>> readLayers(const QString &path, Interrupter &interrupter);
     /// @brief Writes @p grid to @p path, leaving any existing file at @p path untouched on failure.
     virtual Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options,
                                       Interrupter &interrupter);

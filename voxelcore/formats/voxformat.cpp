@@ -114,6 +114,23 @@ namespace {
 /// The models of a scene, by tile (z, y, x): MagicaVoxel's order.
 using Models = std::map<std::tuple<int, int, int>, Model>;
 
+/// A layer's models: a LAYR chunk of its name (none for a grid written alone, whose one
+/// layer is unnamed) and shown or hidden, and the models in it.
+struct LayerModels
+{
+    std::string name;
+    bool hidden = false;
+    Models models;
+};
+
+std::size_t modelCount(const std::vector<LayerModels> &layers)
+{
+    std::size_t n = 0;
+    for (const LayerModels &l : layers)
+        n += l.models.size();
+    return n;
+}
+
 /// The palette for @p grid: the colours of @p paletteFile (each voxel mapped to its nearest)
 /// when one is named, else the grid's colours quantized to 255, or one grey for no colours.
 Result<Palette> choosePalette(const VoxelGrid &grid, const QString &paletteFile)
@@ -156,12 +173,13 @@ Models tileModels(const VoxelGrid &grid, const glm::ivec3 &tile0)
 }
 
 /// The scene graph after the models: root transform 0 (with @p root's keys) -> group 1 ->
-/// (transform 2 + 2m, at the model's centre less @p shift -> shape 3 + 2m -> model m), one
-/// layer, then the palette.
-std::string sceneChunks(const Models &models, const glm::ivec3 &shift, const Dict &root, const Palette &palette)
+/// (transform 2 + 2m, at the model's centre less @p shift, in its layer -> shape 3 + 2m ->
+/// model m), a LAYR chunk per layer, then the palette.
+std::string sceneChunks(const std::vector<LayerModels> &layers, const glm::ivec3 &shift, const Dict &root, const Palette &palette)
 {
     std::string scene;
     std::string c;
+    const std::size_t count = modelCount(layers);
     put32(c, 0);
     putDict(c, root);
     put32(c, 1), put32(c, -1), put32(c, -1), put32(c, 1); // child, reserved, layer, frames
@@ -170,29 +188,34 @@ std::string sceneChunks(const Models &models, const glm::ivec3 &shift, const Dic
     c.clear();
     put32(c, 1);
     putDict(c, {});
-    put32(c, std::int32_t(std::max<std::size_t>(models.size(), 1)));
-    for (std::size_t m = 0; m < std::max<std::size_t>(models.size(), 1); ++m)
+    put32(c, std::int32_t(std::max<std::size_t>(count, 1)));
+    for (std::size_t m = 0; m < std::max<std::size_t>(count, 1); ++m)
         put32(c, std::int32_t(2 + 2 * m));
     scene += chunk("nGRP", c);
     std::int32_t index = 0;
-    for (const auto &[key, m] : models) {
-        const glm::ivec3 size = m.hi - m.lo + 1;
-        const glm::ivec3 t = m.lo - shift + size / 2;
-        c.clear();
-        put32(c, 2 + 2 * index);
-        putDict(c, {{"_name", QStringLiteral("part %1 %2 %3").arg(m.tile.x).arg(m.tile.y).arg(m.tile.z).toStdString()}});
-        put32(c, 3 + 2 * index), put32(c, -1), put32(c, 0), put32(c, 1);
-        putDict(c, {{"_t", QStringLiteral("%1 %2 %3").arg(t.x).arg(t.y).arg(t.z).toStdString()}});
-        scene += chunk("nTRN", c);
-        std::string s;
-        put32(s, 3 + 2 * index);
-        putDict(s, {});
-        put32(s, 1), put32(s, index);
-        putDict(s, {});
-        scene += chunk("nSHP", s);
-        ++index;
-    }
-    if (models.empty()) { // an empty grid: one empty 1^3 model, as MagicaVoxel needs one
+    for (std::size_t l = 0; l < layers.size(); ++l)
+        for (const auto &[key, m] : layers[l].models) {
+            const glm::ivec3 size = m.hi - m.lo + 1;
+            const glm::ivec3 t = m.lo - shift + size / 2;
+            const QString part = QStringLiteral("part %1 %2 %3").arg(m.tile.x).arg(m.tile.y).arg(m.tile.z);
+            const std::string name = layers[l].name.empty()      ? part.toStdString()
+                                     : layers[l].models.size() == 1 ? layers[l].name
+                                                                    : layers[l].name + " " + part.toStdString();
+            c.clear();
+            put32(c, 2 + 2 * index);
+            putDict(c, {{"_name", name}});
+            put32(c, 3 + 2 * index), put32(c, -1), put32(c, std::int32_t(l)), put32(c, 1);
+            putDict(c, {{"_t", QStringLiteral("%1 %2 %3").arg(t.x).arg(t.y).arg(t.z).toStdString()}});
+            scene += chunk("nTRN", c);
+            std::string s;
+            put32(s, 3 + 2 * index);
+            putDict(s, {});
+            put32(s, 1), put32(s, index);
+            putDict(s, {});
+            scene += chunk("nSHP", s);
+            ++index;
+        }
+    if (count == 0) { // an empty grid: one empty 1^3 model, as MagicaVoxel needs one
         c.clear();
         put32(c, 2);
         putDict(c, {});
@@ -206,11 +229,18 @@ std::string sceneChunks(const Models &models, const glm::ivec3 &shift, const Dic
         putDict(s, {});
         scene += chunk("nSHP", s);
     }
-    c.clear();
-    put32(c, 0);
-    putDict(c, {});
-    put32(c, -1);
-    scene += chunk("LAYR", c);
+    for (std::size_t l = 0; l < layers.size(); ++l) {
+        c.clear();
+        put32(c, std::int32_t(l));
+        Dict d;
+        if (!layers[l].name.empty())
+            d.push_back({"_name", layers[l].name});
+        if (layers[l].hidden)
+            d.push_back({"_hidden", "1"});
+        putDict(c, d);
+        put32(c, -1);
+        scene += chunk("LAYR", c);
+    }
     std::string rgba(256 * 4, '\0');
     for (std::size_t i = 0; i < palette.colours.size() && i < 255; ++i) {
         const Rgba8 p = palette.colours[i];
@@ -221,57 +251,60 @@ std::string sceneChunks(const Models &models, const glm::ivec3 &shift, const Dic
 }
 
 /// The size of MAIN's children: a SIZE and an XYZI chunk per model, then @p sceneBytes.
-std::uint64_t childrenBytes(const Models &models, std::size_t sceneBytes)
+std::uint64_t childrenBytes(const std::vector<LayerModels> &layers, std::size_t sceneBytes)
 {
     std::uint64_t children = sceneBytes;
-    for (const auto &[key, m] : models)
-        children += 12 + 12 + 12 + 4 + 4 * m.count;
-    if (models.empty())
+    for (const LayerModels &l : layers)
+        for (const auto &[key, m] : l.models)
+            children += 12 + 12 + 12 + 4 + 4 * m.count;
+    if (modelCount(layers) == 0)
         children += 12 + 12 + 12 + 4;
     return children;
 }
 
 /// The models' SIZE and XYZI chunks, their voxels' colours as entries of @p palette (all
 /// entry 1 when it is null). Throws WriteCancelled when @p interrupter says so.
-void writeModels(QIODevice &file, const Models &models, const Palette *palette, std::uint64_t voxels, Interrupter &interrupter)
+void writeModels(QIODevice &file, const std::vector<LayerModels> &layers, const Palette *palette, std::uint64_t voxels, Interrupter &interrupter)
 {
     std::uint64_t done = 0;
     std::string buffer;
-    for (const auto &[key, m] : models) {
-        const glm::ivec3 size = m.hi - m.lo + 1;
-        std::string c;
-        put32(c, size.x), put32(c, size.y), put32(c, size.z);
-        buffer = chunk("SIZE", c);
-        putId(buffer, "XYZI");
-        put32(buffer, std::int32_t(4 + 4 * m.count));
-        put32(buffer, 0);
-        put32(buffer, std::int32_t(m.count));
-        for (const VoxelBlock *b : m.blocks) {
-            const glm::ivec3 o = b->origin() - m.lo;
-            std::uint32_t lastColour = 0xffffffffu;
-            std::uint8_t lastIndex = 1;
-            b->forEachOn([&](int offset, const VoxelAttributes &a) {
-                const glm::ivec3 v = o + VoxelBlock::localOf(offset);
-                std::uint8_t ci = 1;
-                if (palette) {
-                    const std::uint32_t colour = packRgba8(Rgba8{a.colour.r, a.colour.g, a.colour.b, 0});
-                    if (colour != lastColour) {
-                        lastColour = colour;
-                        lastIndex = std::uint8_t(palette->entryOf(a.colour) + 1);
+    for (const LayerModels &layer : layers) {
+        for (const auto &[key, m] : layer.models) {
+            const glm::ivec3 size = m.hi - m.lo + 1;
+            std::string c;
+            put32(c, size.x), put32(c, size.y), put32(c, size.z);
+            buffer = chunk("SIZE", c);
+            putId(buffer, "XYZI");
+            put32(buffer, std::int32_t(4 + 4 * m.count));
+            put32(buffer, 0);
+            put32(buffer, std::int32_t(m.count));
+            for (const VoxelBlock *b : m.blocks) {
+                const glm::ivec3 o = b->origin() - m.lo;
+                std::uint32_t lastColour = 0xffffffffu;
+                std::uint8_t lastIndex = 1;
+                b->forEachOn([&](int offset, const VoxelAttributes &a) {
+                    const glm::ivec3 v = o + VoxelBlock::localOf(offset);
+                    std::uint8_t ci = 1;
+                    if (palette) {
+                        const std::uint32_t colour = packRgba8(Rgba8{a.colour.r, a.colour.g, a.colour.b, 0});
+                        if (colour != lastColour) {
+                            lastColour = colour;
+                            lastIndex = std::uint8_t(palette->entryOf(a.colour) + 1);
+                        }
+                        ci = lastIndex;
                     }
-                    ci = lastIndex;
-                }
-                const char bytes[4] = {char(v.x), char(v.y), char(v.z), char(ci)};
-                buffer.append(bytes, 4);
-            });
-            flushWhenFull(file, buffer);
-            done += std::uint64_t(b->count());
-            if (interrupter.wasInterrupted(10 + int(90 * done / std::max<std::uint64_t>(1, voxels))))
-                throw WriteCancelled{};
+                    const char bytes[4] = {char(v.x), char(v.y), char(v.z), char(ci)};
+                    buffer.append(bytes, 4);
+                });
+                flushWhenFull(file, buffer);
+                done += std::uint64_t(b->count());
+                if (interrupter.wasInterrupted(10 + int(90 * done / std::max<std::uint64_t>(1, voxels))))
+                    throw WriteCancelled{};
+            }
+            writeAll(file, buffer);
         }
-        writeAll(file, buffer);
     }
-    if (models.empty()) {
+    if (modelCount(layers) == 0) {
         std::string c;
         put32(c, 1), put32(c, 1), put32(c, 1);
         buffer = chunk("SIZE", c);
@@ -282,15 +315,45 @@ void writeModels(QIODevice &file, const Models &models, const Palette *palette, 
     }
 }
 
+std::vector<const VoxelGrid *> layerGrids(const WriteOptions &options)
+{
+    std::vector<const VoxelGrid *> out;
+    for (const WriteLayer &l : options.layers)
+        out.push_back(l.grid);
+    return out;
+}
+
+/// Every layer's voxels in one grid (the upper layer's where two hold one).
+VoxelGrid mergedLayers(const std::vector<OrientedGrid> &layers)
+{
+    VoxelGrid all = layers.front().grid();
+    VoxelGrid::Accessor acc = all.accessor();
+    for (std::size_t l = 1; l < layers.size(); ++l) {
+        layers[l].grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { acc.setVoxel(p, a); });
+        all.setHasColour(all.hasColour() || layers[l].grid().hasColour());
+    }
+    return all;
+}
+
 } // namespace
 
 Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {
     const InterrupterScope scope(interrupter, "Writing MagicaVoxel file");
-    const Result<OrientedGrid> oriented = OrientedGrid::of(*this, source, options);
-    if (!oriented)
-        return oriented.error();
-    const VoxelGrid &grid = oriented->grid();
+    // A document's layers, each as models of its own in a layer of the scene; else the grid.
+    std::vector<OrientedGrid> oriented;
+    const bool layered = options.layers.size() > 1;
+    for (const VoxelGrid *g : layered ? layerGrids(options) : std::vector<const VoxelGrid *>{&source}) {
+        Result<OrientedGrid> o = OrientedGrid::of(*this, *g, options);
+        if (!o)
+            return o.error();
+        oriented.push_back(std::move(o).value());
+    }
+    // The palette and the scene's box from every layer, the hidden ones too.
+    VoxelGrid all;
+    if (layered)
+        all = mergedLayers(oriented);
+    const VoxelGrid &grid = layered ? all : oriented.front().grid();
 
     WriteReport report;
     const QString paletteFile = options.value(QStringLiteral("palette"));
@@ -302,7 +365,16 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
 
     const auto bounds = grid.activeBounds();
     const glm::ivec3 bmin = bounds ? bounds->first : glm::ivec3(0), bmax = bounds ? bounds->second : glm::ivec3(0);
-    const Models models = tileModels(grid, (bmin >> 3) << 3);
+    std::vector<LayerModels> layers;
+    for (std::size_t l = 0; l < oriented.size(); ++l) {
+        LayerModels lm;
+        if (layered) {
+            lm.name = options.layers[l].name.toStdString();
+            lm.hidden = !options.layers[l].visible;
+        }
+        lm.models = tileModels(oriented[l].grid(), (bmin >> 3) << 3);
+        layers.push_back(std::move(lm));
+    }
     if (interrupter.wasInterrupted(10))
         return makeError(Error::Kind::Cancelled, QStringLiteral("writing %1 was cancelled").arg(path));
 
@@ -318,10 +390,10 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
     const glm::dvec3 worldCorner = spec.origin + glm::dvec3(shift) * spec.voxelSize; // mesh position of world voxel (0,0,0)'s corner
     const Dict root{{"_name", "voxsmith"},
                     {VoxelSizeKey.toStdString(), QString::number(spec.voxelSize, 'g', 17).toStdString()},
-                    {UpAxisKey, upAxisName(oriented->upAxis()).toStdString()},
+                    {UpAxisKey, upAxisName(oriented.front().upAxis()).toStdString()},
                     {OriginKey.toStdString(), QStringLiteral("%1 %2 %3").arg(worldCorner.x, 0, 'g', 17).arg(worldCorner.y, 0, 'g', 17).arg(worldCorner.z, 0, 'g', 17).toStdString()}};
-    const std::string scene = sceneChunks(models, shift, root, palette.value());
-    const std::uint64_t children = childrenBytes(models, scene.size());
+    const std::string scene = sceneChunks(layers, shift, root, palette.value());
+    const std::uint64_t children = childrenBytes(layers, scene.size());
     if (children > std::uint64_t(std::numeric_limits<std::int32_t>::max()))
         return makeError(Error::Kind::Limit, QStringLiteral("cannot write %1: %2 voxels are more than a .vox file can hold (2 GiB)").arg(path).arg(grid.voxelCount()));
 
@@ -334,14 +406,19 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
         put32(head, 0);
         put32(head, std::int32_t(children));
         writeAll(file, head);
-        writeModels(file, models, single ? nullptr : &palette.value(), grid.voxelCount(), interrupter);
+        std::uint64_t voxels = 0;
+        for (const OrientedGrid &o : oriented)
+            voxels += o.grid().voxelCount();
+        writeModels(file, layers, single ? nullptr : &palette.value(), voxels, interrupter);
         writeAll(file, scene);
     });
     if (!written)
         return written.error();
     report.files << path;
-    if (models.size() > 1)
-        report.notes << QStringLiteral("%1 models of at most %2 a side, placed as one scene").arg(models.size()).arg(ModelSize);
+    if (layered)
+        report.notes << QStringLiteral("%1 layers, %2 models of at most %3 a side").arg(layers.size()).arg(modelCount(layers)).arg(ModelSize);
+    else if (modelCount(layers) > 1)
+        report.notes << QStringLiteral("%1 models of at most %2 a side, placed as one scene").arg(modelCount(layers)).arg(ModelSize);
     return report;
 }
 
@@ -435,6 +512,7 @@ struct Node
     int model = -1;            // shape
     IMat3 rotation{1};
     glm::ivec3 translation{0};
+    int layer = -1; // transform: the scene layer it is in, -1 for none
 };
 
 /// MagicaVoxel's rotation byte: bits 0-1 the column of row 0's one, bits 2-3 row 1's, bits 4-6 the signs.
@@ -458,6 +536,12 @@ struct Parsed
     std::vector<VoxModel> models;
     std::map<int, Node> nodes;
     std::optional<std::array<Rgba8, 256>> palette; // by colour index
+    struct Layer
+    {
+        std::string name;
+        bool hidden = false;
+    };
+    std::map<int, Layer> layers; // LAYR chunks, by id
 };
 
 Parsed parse(const uchar *data, std::size_t size)
@@ -516,7 +600,7 @@ Parsed parse(const uchar *data, std::size_t size)
                 node.type = Node::Transform;
                 node.children.push_back(c.i32("a transform"));
                 c.i32("a transform"); // reserved
-                c.i32("a transform"); // layer
+                node.layer = c.i32("a transform");
                 const std::int32_t frames = c.i32("a transform");
                 if (frames < 0 || std::size_t(frames) > c.left() / 4)
                     throw BadFile{QStringLiteral("a transform at byte %1 claims %2 frames").arg(at).arg(frames)};
@@ -551,7 +635,17 @@ Parsed parse(const uchar *data, std::size_t size)
             if (!p.nodes.emplace(nodeId, std::move(node)).second)
                 throw BadFile{QStringLiteral("two scene nodes have the id %1").arg(nodeId)};
         }
-        // PACK, MATL, LAYR, rOBJ, rCAM, NOTE, IMAP and anything newer: nothing to take.
+        else if (id == "LAYR") {
+            const int layerId = c.i32("a layer id");
+            const auto d = c.dict();
+            Parsed::Layer l;
+            if (auto n = d.find("_name"); n != d.end())
+                l.name = n->second;
+            if (auto h = d.find("_hidden"); h != d.end())
+                l.hidden = h->second == "1";
+            p.layers[layerId] = l;
+        }
+        // PACK, MATL, rOBJ, rCAM, NOTE, IMAP and anything newer: nothing to take.
     }
     return p;
 }
@@ -561,9 +655,11 @@ struct Instance
     int model;
     IMat3 rotation;
     glm::ivec3 translation;
+    int layer = -1; // the scene layer of the nearest transform above that names one
 };
 
-void collect(const Parsed &p, int id, const IMat3 &rot, const glm::ivec3 &trans, int depth, std::vector<Instance> &out, std::size_t &visits)
+void collect(const Parsed &p, int id, const IMat3 &rot, const glm::ivec3 &trans, int depth, std::vector<Instance> &out, std::size_t &visits,
+             int layer = -1)
 {
     if (depth > 64)
         throw BadFile{QStringLiteral("the scene graph is deeper than 64 nodes (or loops)")};
@@ -580,21 +676,76 @@ void collect(const Parsed &p, int id, const IMat3 &rot, const glm::ivec3 &trans,
         const IMat3 r = rot * n.rotation;
         const glm::ivec3 t = trans + rot * n.translation;
         for (int c : n.children)
-            collect(p, c, r, t, depth + 1, out, visits);
+            collect(p, c, r, t, depth + 1, out, visits, n.layer >= 0 ? n.layer : layer);
         break;
     }
     case Node::Group:
         for (int c : n.children)
-            collect(p, c, rot, trans, depth + 1, out, visits);
+            collect(p, c, rot, trans, depth + 1, out, visits, layer);
         break;
     case Node::Shape:
         if (n.model < 0 || std::size_t(n.model) >= p.models.size())
             throw BadFile{QStringLiteral("a shape names model %1, but the file has %2").arg(n.model).arg(p.models.size())};
-        out.push_back({n.model, rot, trans});
+        out.push_back({n.model, rot, trans, layer});
         if (out.size() > 1000000)
             throw BadFile{QStringLiteral("the scene places over a million models")};
         break;
     }
+}
+
+/// The grid of a scene whose voxels span @p lo .. @p lo + @p dims - 1: a voxel of 1, its corner
+/// at the origin, unless the root transform says otherwise (files we wrote).
+GridSpec sceneSpec(const Parsed &p, const glm::ivec3 &lo, const glm::ivec3 &dims)
+{
+    GridSpec spec;
+    spec.dims = dims;
+    spec.voxelSize = 1.0;
+    glm::dvec3 corner(0.0);
+    if (auto root = p.nodes.find(0); root != p.nodes.end()) {
+        const auto &a = root->second.attributes;
+        if (auto s = a.find(VoxelSizeKey.toStdString()); s != a.end()) {
+            bool ok = false;
+            const double vs = QString::fromStdString(s->second).toDouble(&ok);
+            if (ok && vs > 0 && std::isfinite(vs))
+                spec.voxelSize = vs;
+        }
+        if (auto o = a.find(OriginKey.toStdString()); o != a.end()) {
+            const QStringList parts = QString::fromStdString(o->second).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+            bool ok = parts.size() == 3;
+            glm::dvec3 v(0.0);
+            for (int i = 0; ok && i < 3; ++i)
+                v[i] = parts[i].toDouble(&ok);
+            if (ok && std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))
+                corner = v;
+        }
+    }
+    spec.origin = corner + glm::dvec3(lo) * spec.voxelSize;
+    return spec;
+}
+
+/// One empty layer like @p grid, or one per scene layer that places models in the layers'
+/// order (the models of no layer in the first), named as the file says (else @p fileName for
+/// one, "Layer N" for more); @p slot gets each layer id's index.
+std::vector<ReadLayer> sceneLayers(const Parsed &p, const std::vector<Instance> &instances, bool byLayer, const VoxelGrid &grid, const QString &fileName,
+                                   std::map<int, std::size_t> &slot)
+{
+    std::vector<ReadLayer> out;
+    for (const Instance &in : instances)
+        slot.emplace(byLayer ? in.layer : -1, 0);
+    for (auto &[layer, index] : slot) {
+        index = out.size();
+        ReadLayer l;
+        if (const auto it = p.layers.find(layer); it != p.layers.end()) {
+            l.name = QString::fromStdString(it->second.name);
+            l.visible = !it->second.hidden;
+        }
+        if (l.name.isEmpty())
+            l.name = slot.size() == 1 ? fileName : QStringLiteral("Layer %1").arg(out.size() + 1);
+        l.grid = grid.emptyLike(grid.spec());
+        l.grid.metadata() = grid.metadata();
+        out.push_back(std::move(l));
+    }
+    return out;
 }
 
 /// World voxel of model voxel @p v: the voxel's centre, relative to the model's pivot, turned and moved.
@@ -609,6 +760,19 @@ glm::ivec3 place(const Instance &in, const glm::ivec3 &size, const glm::ivec3 &v
 } // namespace
 
 Result<VoxelGrid> VoxFormat::read(const QString &path, Interrupter &interrupter)
+{
+    Result<std::vector<ReadLayer>> r = readScene(path, interrupter, false);
+    if (!r)
+        return r.error();
+    return std::move(r->front().grid);
+}
+
+Result<std::vector<ReadLayer>> VoxFormat::readLayers(const QString &path, Interrupter &interrupter)
+{
+    return readScene(path, interrupter, true);
+}
+
+Result<std::vector<ReadLayer>> VoxFormat::readScene(const QString &path, Interrupter &interrupter, bool byLayer)
 {
     const InterrupterScope scope(interrupter, "Reading MagicaVoxel file");
     QFile file(path);
@@ -627,7 +791,7 @@ Result<VoxelGrid> VoxFormat::read(const QString &path, Interrupter &interrupter)
             collect(p, 0, IMat3(1), glm::ivec3(0), 0, instances, visits);
         else // no scene graph: every model at the origin, corner at (0, 0, 0)
             for (std::size_t i = 0; i < p.models.size(); ++i)
-                instances.push_back({int(i), IMat3(1), p.models[i].size / 2});
+                instances.push_back({int(i), IMat3(1), p.models[i].size / 2, -1});
         if (instances.empty())
             throw BadFile{QStringLiteral("it holds no models")};
         glm::ivec3 lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());
@@ -665,29 +829,7 @@ Result<VoxelGrid> VoxFormat::read(const QString &path, Interrupter &interrupter)
         if (const QString over = overBudget(total, blocks); !over.isEmpty())
             throw BadFile{over};
 
-        GridSpec spec;
-        spec.dims = dims;
-        spec.voxelSize = 1.0;
-        glm::dvec3 corner(0.0);
-        if (auto root = p.nodes.find(0); root != p.nodes.end()) {
-            const auto &a = root->second.attributes;
-            if (auto s = a.find(VoxelSizeKey.toStdString()); s != a.end()) {
-                bool ok = false;
-                const double vs = QString::fromStdString(s->second).toDouble(&ok);
-                if (ok && vs > 0 && std::isfinite(vs))
-                    spec.voxelSize = vs;
-            }
-            if (auto o = a.find(OriginKey.toStdString()); o != a.end()) {
-                const QStringList parts = QString::fromStdString(o->second).split(QLatin1Char(' '), Qt::SkipEmptyParts);
-                bool ok = parts.size() == 3;
-                glm::dvec3 v(0.0);
-                for (int i = 0; ok && i < 3; ++i)
-                    v[i] = parts[i].toDouble(&ok);
-                if (ok && std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))
-                    corner = v;
-            }
-        }
-        spec.origin = corner + glm::dvec3(lo) * spec.voxelSize;
+        const GridSpec spec = sceneSpec(p, lo, dims);
         VoxelGrid grid(spec);
         grid.setHasColour(true);
         setModelUpAxis(grid, 2); // MagicaVoxel's, unless we wrote otherwise
@@ -696,9 +838,13 @@ Result<VoxelGrid> VoxFormat::read(const QString &path, Interrupter &interrupter)
                 setModelUpAxis(grid, 1);
         grid.metadata()[QStringLiteral("source")] = QFileInfo(path).fileName();
         const std::array<Rgba8, 256> &palette = p.palette ? *p.palette : defaultPalette();
-        VoxelGrid::Accessor acc = grid.accessor();
+        // One grid, or one per scene layer that places models, in the layers' order (the
+        // models of no layer in the first).
+        std::map<int, std::size_t> slot;
+        std::vector<ReadLayer> out = sceneLayers(p, instances, byLayer, grid, QFileInfo(path).completeBaseName(), slot);
         std::uint64_t done = 0;
         for (const Instance &in : instances) {
+            VoxelGrid::Accessor acc = out[slot.at(byLayer ? in.layer : -1)].grid.accessor();
             const VoxModel &m = p.models[std::size_t(in.model)];
             for (std::size_t i = 0; i < m.count; ++i) {
                 const uchar *q = m.voxels + 4 * i;
@@ -713,8 +859,9 @@ Result<VoxelGrid> VoxFormat::read(const QString &path, Interrupter &interrupter)
                     return makeError(Error::Kind::Cancelled, QStringLiteral("reading %1 was cancelled").arg(path));
             }
         }
-        grid.sortBlocks();
-        return grid;
+        for (ReadLayer &l : out)
+            l.grid.sortBlocks();
+        return out;
     } catch (const BadFile &bad) {
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, bad.why));
     } catch (const std::bad_alloc &) {

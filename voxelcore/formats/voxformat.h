@@ -36,6 +36,9 @@ public:
     using VoxelFormat::read;
     using VoxelFormat::write;
     Result<VoxelGrid> read(const QString &path, Interrupter &interrupter) override;
+    /// @brief The scene's layers (LAYR), each with the models placed in it, on one grid
+    /// spec; a file without layers is one.
+    Result<std::vector<ReadLayer>> readLayers(const QString &path, Interrupter &interrupter) override;
     Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options,
                               Interrupter &interrupter) override;
 
@@ -47,6 +50,9 @@ public:
     static const std::array<Rgba8, 256> &defaultPalette();
     /// @brief The palette of a .vox file (for palette files), entries 1 to 255.
     static Result<std::vector<Rgba8>> readPalette(const QString &path);
+
+private:
+    Result<std::vector<ReadLayer>> readScene(const QString &path, Interrupter &interrupter, bool byLayer);
 };
 
 } // namespace voxsmith
