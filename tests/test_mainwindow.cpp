@@ -149,6 +149,7 @@ private Q_SLOTS:
     void savedDocumentReopensExactly();
     void failedSaveKeepsTheOldFile();
     void layersInTheDockSaveAndReopen();
+    void addMeshAsLayerPlacesItByItsCoordinates();
     void recoveryAfterAKill();
     void twoInstancesKeepTheirOwnRecoveryFiles();
     void otherProgramsVdbFilesOpen();
@@ -1887,6 +1888,71 @@ void TestMainWindow::layersInTheDockSaveAndReopen()
     QCOMPARE(third.document()->layer(1).name, QStringLiteral("Hat"));
     QCOMPARE(third.document()->layer(1).grid->voxelCount(), std::uint64_t(1));
     QCOMPARE(third.document()->layer(0).grid->voxelCount(), back->layer(0).grid->voxelCount());
+}
+
+namespace {
+/// A closed box from @p lo to @p hi as an OBJ file.
+QByteArray boxObj(const glm::dvec3 &lo, const glm::dvec3 &hi)
+{
+    QByteArray obj;
+    for (int c = 0; c < 8; ++c)
+        obj += QStringLiteral("v %1 %2 %3\n").arg((c & 1) ? hi.x : lo.x).arg((c & 2) ? hi.y : lo.y).arg((c & 4) ? hi.z : lo.z).toUtf8();
+    // Two triangles a side, facing out (vertex c has bit 0 x, bit 1 y, bit 2 z; 1-based).
+    obj += "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+    return obj;
+}
+} // namespace
+
+// File > Add Mesh as Layer: a second part of one scene, voxelized at the document's voxel size
+// into a layer of its own, lands where its coordinates put it; the grid grows to hold it; one
+// undo step takes it all back.
+void TestMainWindow::addMeshAsLayerPlacesItByItsCoordinates()
+{
+    const QString dir = test::scratchDir(QStringLiteral("addmesh"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/base.obj"), boxObj({0, 0, 0}, {4, 2, 2})));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/part.obj"), boxObj({6, 0.5, 0.5}, {7, 1.5, 1.5})));
+    MainWindow w;
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.voxelizeDock()->resolution()->setValue(40);
+    w.files()->openFile(dir + QStringLiteral("/base.obj"));
+    waitIdle(w);
+    Document *doc = w.document();
+    QVERIFY(doc->hasGrid());
+    const GridSpec before = doc->grid().spec();
+    const std::uint64_t baseVoxels = doc->grid().voxelCount();
+    const int steps = doc->undoStack()->count();
+    w.files()->setFileDialogHook([&](const QString &, const QString &, const QString &, bool) { return dir + QStringLiteral("/part.obj"); });
+    w.findChild<QAction *>(QStringLiteral("AddMeshAsLayerAction"))->trigger();
+    waitIdle(w);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    QCOMPARE(doc->layerCount(), 2);
+    QCOMPARE(doc->layer(1).name, QStringLiteral("part"));
+    QCOMPARE(doc->currentLayer(), 1);
+    QCOMPARE(doc->undoStack()->count(), steps + 1);
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Add Mesh as Layer"));
+    const GridSpec &spec = doc->grid().spec();
+    QCOMPARE(spec.voxelSize, before.voxelSize); // the document's voxel size
+    QVERIFY(spec.dims.x > before.dims.x);        // grown along x to reach the part
+    QCOMPARE(spec.dims.y, before.dims.y);
+    // Each layer's voxels span its mesh's box, within a voxel and a half, in mesh units.
+    auto worldBox = [&](const VoxelGrid &g) {
+        const auto b = g.activeBounds();
+        return std::pair(g.spec().indexToWorld(b->first) - 0.5 * g.spec().voxelSize, g.spec().indexToWorld(b->second) + 0.5 * g.spec().voxelSize);
+    };
+    const double v = 1.5 * spec.voxelSize; // (a face on a voxel boundary touches the voxels on both sides)
+    const auto [partLo, partHi] = worldBox(*doc->layer(1).grid);
+    QVERIFY2(std::abs(partLo.x - 6) <= v && std::abs(partHi.x - 7) <= v && std::abs(partLo.y - 0.5) <= v && std::abs(partHi.z - 1.5) <= v,
+             qPrintable(QStringLiteral("the part spans %1 .. %2 in x").arg(partLo.x).arg(partHi.x)));
+    const auto [baseLo, baseHi] = worldBox(*doc->layer(0).grid);
+    QVERIFY(std::abs(baseLo.x) <= v && std::abs(baseHi.x - 4) <= v);
+    QCOMPARE(doc->layer(0).grid->voxelCount(), baseVoxels); // the base kept its voxels
+    QCOMPARE(doc->grid().voxelCount(), baseVoxels + doc->layer(1).grid->voxelCount());
+    doc->undoStack()->undo();
+    QCOMPARE(doc->layerCount(), 1);
+    QCOMPARE(doc->grid().spec().dims, before.dims);
+    QCOMPARE(doc->grid().voxelCount(), baseVoxels);
 }
 
 void TestMainWindow::recoveryAfterAKill()

@@ -99,6 +99,56 @@ void DocumentActions::askOpenMesh()
         openFile(path);
 }
 
+void DocumentActions::askAddMeshAsLayer()
+{
+    if (!m_document->hasGrid()) {
+        showError(tr("Nothing to add to"), tr("Open or voxelize a model first: a mesh added as a layer takes its voxel size."));
+        return;
+    }
+    const QString filter = tr("Meshes (%1)").arg(MeshImporter::nameFilters().join(QLatin1Char(' '))) + QStringLiteral(";;") + tr("All files (*)");
+    if (const QString path = askFile(tr("Add Mesh as Layer"), filter, false); !path.isEmpty())
+        addMeshAsLayer(QFileInfo(path).absoluteFilePath());
+}
+
+void DocumentActions::addMeshAsLayer(const QString &abs)
+{
+    // The mesh's box in its own units decides how far the grid grows; then it is voxelized
+    // on that grid with the dock's settings.
+    struct Out
+    {
+        std::optional<Result<VoxelGrid>> grid;
+        glm::ivec3 low{0}, high{0};
+    };
+    auto out = std::make_shared<Out>();
+    const MeshImporter::Options import = meshOptions();
+    const GridSpec spec = m_document->grid().spec();
+    VoxelizeOptions options = m_dock->options();
+    runTask(tr("Adding %1 as a layer").arg(QFileInfo(abs).fileName()),
+            [=](Interrupter &i) {
+                PhaseInterrupter loading(i, 0, 30), voxelizing(i, 30, 100);
+                Result<TriangleMesh> mesh = MeshImporter::load(abs, import, loading);
+                if (!mesh) {
+                    out->grid.emplace(mesh.error());
+                    return;
+                }
+                const Bounds b = mesh->bounds();
+                VoxelizeOptions o = options;
+                o.grid = Document::grownToHold(spec, b.min, b.max, out->low, out->high);
+                out->grid.emplace(Voxelizer::run(mesh.value(), o, voxelizing));
+            },
+            [=, this] {
+                Result<VoxelGrid> &g = *out->grid;
+                if (m_cancelPressed || (!g && g.error().kind == Error::Kind::Cancelled))
+                    return;
+                if (!g) {
+                    showError(tr("Cannot add the mesh"), g.error().message);
+                    return;
+                }
+                if (const Result<void> r = m_document->addGridAsLayer(std::move(g).value(), QFileInfo(abs).completeBaseName(), out->low, out->high); !r)
+                    showError(tr("Cannot add the mesh"), r.error().message);
+            });
+}
+
 void DocumentActions::askOpenVoxels()
 {
     QStringList filters, patterns;

@@ -67,6 +67,10 @@ public:
     void askNewDocument();
     /// @brief File > Open Mesh... and Open Voxels...: a file dialog, then openFile().
     void askOpenMesh();
+    /// @brief File > Add Mesh as Layer: a mesh voxelized into a new layer at the document's
+    /// voxel size, placed by its own coordinates (the grid grows to hold it), one undo step.
+    void askAddMeshAsLayer();
+    void addMeshAsLayer(const QString &path);
     void askOpenVoxels();
     /// @brief File > Export VDB...: a .vdb name, then exportTo() with the default options.
     void askExportVdb();

@@ -198,6 +198,9 @@ void MainWindow::createFileMenu()
     m_openMesh = file->addAction(tr("&Open Mesh..."), m_files, &DocumentActions::askOpenMesh);
     m_openMesh->setShortcut(QKeySequence::Open);
     m_openVoxels = file->addAction(tr("Open &Voxels..."), m_files, &DocumentActions::askOpenVoxels);
+    m_addMeshLayer = file->addAction(tr("&Add Mesh as Layer..."), m_files, &DocumentActions::askAddMeshAsLayer);
+    m_addMeshLayer->setObjectName(QStringLiteral("AddMeshAsLayerAction"));
+    m_addMeshLayer->setToolTip(tr("Voxelize another mesh into a new layer at this document's voxel size, where its coordinates place it"));
     m_recentMenu = file->addMenu(tr("Recent &Files"));
     file->addSeparator();
     m_save = file->addAction(tr("&Save"), this, [this] { m_files->save(); });
@@ -463,7 +466,7 @@ void MainWindow::probeGpu()
 
 void MainWindow::setFileActionsEnabled(bool on)
 {
-    for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_save, m_saveAs, m_exportVdb, m_exportAs})
+    for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_addMeshLayer, m_save, m_saveAs, m_exportVdb, m_exportAs})
         a->setEnabled(on);
 }
 

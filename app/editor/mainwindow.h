@@ -134,7 +134,7 @@ private:
     InspectorDock *m_inspector = nullptr;
     VoxelizeDock *m_voxelizeDock = nullptr;
     QAction *m_openMesh = nullptr, *m_openVoxels = nullptr, *m_exportVdb = nullptr, *m_exportAs = nullptr;
-    QAction *m_new = nullptr, *m_save = nullptr, *m_saveAs = nullptr;
+    QAction *m_new = nullptr, *m_save = nullptr, *m_saveAs = nullptr, *m_addMeshLayer = nullptr;
     QMenu *m_recentMenu = nullptr;
     QLabel *m_statusLabel = nullptr, *m_rendererLabel = nullptr;
     QWidget *m_taskProgress = nullptr; // background work's name, progress and Cancel

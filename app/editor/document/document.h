@@ -290,6 +290,13 @@ public:
     Result<void> mergeDown(int index);
     /// @brief Merges every visible layer into the lowest of them.
     Result<void> mergeVisible();
+    /// @brief Adds @p grid as a new layer named @p name above the current one, after growing
+    /// the grid by @p low and @p high cells (resizeCanvas()) so that it fits: one undo step
+    /// ("Add Mesh as Layer"). @p grid must lie on the grown spec.
+    Result<void> addGridAsLayer(VoxelGrid grid, const QString &name, const glm::ivec3 &low, const glm::ivec3 &high);
+    /// @brief How many cells @p spec must grow by before index 0 (@p low) and after its end
+    /// (@p high) to hold the box from @p min to @p max (mesh units), and the grid it then is.
+    static GridSpec grownToHold(const GridSpec &spec, const glm::dvec3 &min, const glm::dvec3 &max, glm::ivec3 &low, glm::ivec3 &high);
     /// @brief The topmost visible layer that holds @p voxel (what the views show there).
     std::optional<int> layerAt(const glm::ivec3 &voxel) const;
     /// @brief The current layer's voxels (what the selection's operations read).

@@ -276,6 +276,44 @@ void Document::setLayerLocked(int index, bool locked)
     pushLayers(std::move(after), m_current, locked ? tr("Lock Layer") : tr("Unlock Layer"));
 }
 
+GridSpec Document::grownToHold(const GridSpec &spec, const glm::dvec3 &min, const glm::dvec3 &max, glm::ivec3 &low, glm::ivec3 &high)
+{
+    const glm::dvec3 end = spec.origin + glm::dvec3(spec.dims) * spec.voxelSize;
+    const glm::dvec3 before = glm::ceil((spec.origin - min) / spec.voxelSize), past = glm::ceil((max - end) / spec.voxelSize);
+    for (int a = 0; a < 3; ++a) { // a voxel more where it grows: conservative voxels reach past the surface
+        low[a] = before[a] > 0 ? int(std::min(before[a], double(GridSpec::MaxResolution))) + 1 : 0;
+        high[a] = past[a] > 0 ? int(std::min(past[a], double(GridSpec::MaxResolution))) + 1 : 0;
+    }
+    GridSpec grown = spec;
+    grown.dims = spec.dims + low + high;
+    grown.origin = spec.origin - glm::dvec3(low) * spec.voxelSize;
+    return grown;
+}
+
+Result<void> Document::addGridAsLayer(VoxelGrid grid, const QString &name, const glm::ivec3 &low, const glm::ivec3 &high)
+{
+    if (!hasGrid())
+        return makeError(Error::Kind::Input, tr("Open or voxelize a model first: a mesh added as a layer takes its voxel size."));
+    const bool grows = low != glm::ivec3(0) || high != glm::ivec3(0);
+    const glm::ivec3 dims = this->grid().spec().dims + low + high;
+    if (glm::any(glm::greaterThan(dims, glm::ivec3(GridSpec::MaxResolution))))
+        return makeError(Error::Kind::Input, tr("The mesh lies too far from the model: the grid would be %1 x %2 x %3 voxels, and a grid is at most %4 a side.")
+                                                 .arg(dims.x).arg(dims.y).arg(dims.z).arg(GridSpec::MaxResolution));
+    if (grid.spec().dims != dims)
+        return makeError(Error::Kind::Input, tr("The new layer does not lie on the document's voxels."));
+    if (const Result<void> ok = editable(grows); grows && !ok)
+        return ok;
+    m_undo.beginMacro(tr("Add Mesh as Layer"));
+    if (grows)
+        resizeCanvas(low, high); // (checked above: it cannot refuse)
+    std::vector<Layer> after = m_layers;
+    after.insert(after.begin() + m_current + 1, Layer{m_nextLayerId++, name.isEmpty() ? freeLayerName() : name, true, false,
+                                                      std::make_shared<VoxelGrid>(std::move(grid))});
+    pushLayers(std::move(after), m_current + 1, tr("Add Mesh as Layer"));
+    m_undo.endMacro();
+    return {};
+}
+
 namespace {
 /// @p below with @p above's voxels over it, the colour and normals of either.
 VoxelGrid merged(const VoxelGrid &below, const VoxelGrid &above)
