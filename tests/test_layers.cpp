@@ -6,6 +6,7 @@
 #include "document/document.h"
 #include "documentactions.h"
 #include "formats/openvdbreader.h"
+#include "formats/vdbformat.h"
 #include "interrupter.h"
 #include "mesh/meshgen.h"
 #include "voxelize/voxelizer.h"
@@ -419,6 +420,11 @@ void TestLayers::savedDocumentReopensWithItsLayers()
     QCOMPARE(active.at("Head/Hat/Cd"), openvdb::Index64(512));
     QCOMPARE(active.at("Head/Hat 2/density"), openvdb::Index64(8));
     QCOMPARE(active.at("Empty/density"), openvdb::Index64(0));
+
+    // Read as any .vdb (what the CLI converts): what the document shows, the visible layers merged.
+    const Result<VoxelGrid> shown = VdbFormat().read(path, none);
+    QVERIFY_OK(shown);
+    QVERIFY(voxelsOf(shown.value()) == voxelsOf(doc.grid()));
 
     Result<VoxelGrid> first = readVdb(path, QString(), none);
     QVERIFY_OK(first);

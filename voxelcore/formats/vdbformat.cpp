@@ -10,6 +10,9 @@
 
 #include <QFileDevice>
 #include <QFileInfo>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QSaveFile>
 
 #include <blosc.h>
@@ -701,12 +704,44 @@ Result<void> VdbFormat::writeSets(const std::vector<GridSet> &sets, const QStrin
 Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
 {
     // OpenVDB reads in the .vdb helper where there is one: this process need not load it.
-    if (const QString helper = vdbhelper::helper(); !helper.isEmpty())
-        return vdbhelper::read(helper, path, QString(), interrupter);
-    const Result<OpenVdb> vdb = openVdb();
-    if (!vdb)
-        return makeError(vdb.error().kind, QStringLiteral("cannot read %1: %2").arg(path, vdb.error().message));
-    return vdb->read(path, interrupter);
+    const QString helper = vdbhelper::helper();
+    Result<VoxelGrid> first = makeError(Error::Kind::Input, QString());
+    if (!helper.isEmpty()) {
+        first = vdbhelper::read(helper, path, QString(), interrupter);
+    } else {
+        const Result<OpenVdb> vdb = openVdb();
+        if (!vdb)
+            return makeError(vdb.error().kind, QStringLiteral("cannot read %1: %2").arg(path, vdb.error().message));
+        first = vdb->read(path, interrupter);
+    }
+    if (!first)
+        return first;
+    // A Voxsmith document of several layers: what it shows, the visible layers merged (the
+    // file's first grid set is its bottom layer only).
+    const QJsonArray layers = QJsonDocument::fromJson(first->metadata().value(QStringLiteral("voxsmith_layers")).toUtf8()).array();
+    if (layers.size() < 2)
+        return first;
+    if (helper.isEmpty())
+        return makeError(Error::Kind::Unsupported, QStringLiteral("cannot read %1: its layers are read by voxsmith-vdb-helper, which is not installed").arg(path));
+    VoxelGrid shown = std::move(first).value();
+    if (!layers.first().toObject().value(QStringLiteral("visible")).toBool(true))
+        shown.clear();
+    VoxelGrid::Accessor acc = shown.accessor();
+    for (qsizetype k = 1; k < layers.size(); ++k) {
+        const QJsonObject l = layers[k].toObject();
+        if (!l.value(QStringLiteral("visible")).toBool(true))
+            continue;
+        Result<VoxelGrid> g = vdbhelper::read(helper, path, l.value(QStringLiteral("grid")).toString() + QStringLiteral("density"), interrupter);
+        if (!g)
+            return g.error();
+        if (g->spec().dims != shown.spec().dims || g->spec().origin != shown.spec().origin)
+            return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: its layer '%2' does not lie on the same voxels as the first").arg(path, l.value(QStringLiteral("name")).toString()));
+        g->forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { acc.setVoxel(p, a); });
+        shown.setHasColour(shown.hasColour() || g->hasColour());
+        shown.setHasNormals(shown.hasNormals() || g->hasNormals());
+    }
+    shown.sortBlocks();
+    return shown;
 }
 
 VOXSMITH_REGISTER_FORMAT(VdbFormat, 10)
