@@ -76,6 +76,7 @@ private Q_SLOTS:
     void fullDisk();
     void killedDuringExport();
     void objExportIsOneSet();
+    void layersFromSeveralMeshes();
     void hostileInputTable_data();
     void hostileInputTable();
 };
@@ -852,6 +853,64 @@ void TestCli::objExportIsOneSet()
     }
     qInfo("killed with the old set in place %d times, with the new %d times", olds, news);
     QVERIFY(olds > 0); // some kills came before the end
+}
+
+namespace {
+/// A closed box from @p lo to @p hi as an OBJ file.
+QByteArray boxObj(const glm::dvec3 &lo, const glm::dvec3 &hi)
+{
+    QByteArray obj;
+    for (int c = 0; c < 8; ++c)
+        obj += QStringLiteral("v %1 %2 %3\n").arg((c & 1) ? hi.x : lo.x).arg((c & 2) ? hi.y : lo.y).arg((c & 4) ? hi.z : lo.z).toUtf8();
+    obj += "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+    return obj;
+}
+} // namespace
+
+// voxelize --layers: two parts of one scene on one grid that holds both, each where its
+// coordinates put it, in one file with a layer each: grid sets in a .vdb (which convert reads
+// merged, and whose sets OpenVDB names by layer), scene layers in a .vox.
+void TestCli::layersFromSeveralMeshes()
+{
+    const QString dir = test::scratchDir(QStringLiteral("clilayers"));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/base.obj"), boxObj({0, 0, 0}, {4, 2, 2})));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/part.obj"), boxObj({6, 0.5, 0.5}, {7, 1.5, 1.5})));
+    const QStringList meshes{dir + QStringLiteral("/base.obj"), dir + QStringLiteral("/part.obj")};
+    const Run r = cli(QStringList{QStringLiteral("voxelize")} + meshes + QStringList{QStringLiteral("--layers"), QStringLiteral("-r"), QStringLiteral("40"),
+                      QStringLiteral("--backend"), QStringLiteral("cpu"), QStringLiteral("-o"), dir + QStringLiteral("/scene.vdb")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY2(r.out.contains(QLatin1String("2 meshes -> 2 layers")), qPrintable(r.out));
+    NullInterrupter none;
+    const Result<VoxelGrid> base = readVdb(dir + QStringLiteral("/scene.vdb"), QStringLiteral("density"), none);
+    const Result<VoxelGrid> part = readVdb(dir + QStringLiteral("/scene.vdb"), QStringLiteral("part/density"), none);
+    QVERIFY_OK(base);
+    QVERIFY_OK(part);
+    QCOMPARE(base->spec().dims, part->spec().dims);
+    const double v = 1.5 * base->spec().voxelSize; // (a face on a voxel boundary touches the voxels on both sides)
+    const auto pb = part->activeBounds();
+    const glm::dvec3 lo = part->spec().indexToWorld(pb->first) - 0.5 * part->spec().voxelSize;
+    const glm::dvec3 hi = part->spec().indexToWorld(pb->second) + 0.5 * part->spec().voxelSize;
+    QVERIFY2(std::abs(lo.x - 6) <= v && std::abs(hi.x - 7) <= v && std::abs(lo.y - 0.5) <= v && std::abs(hi.z - 1.5) <= v,
+             qPrintable(QStringLiteral("the part spans %1 .. %2 in x").arg(lo.x).arg(hi.x)));
+    const Result<VoxelGrid> merged = VdbFormat().read(dir + QStringLiteral("/scene.vdb"));
+    QVERIFY_OK(merged);
+    QCOMPARE(merged->voxelCount(), base->voxelCount() + part->voxelCount());
+    // .vox: a scene layer each, named after the meshes.
+    const Run x = cli(QStringList{QStringLiteral("voxelize")} + meshes + QStringList{QStringLiteral("--layers"), QStringLiteral("-r"), QStringLiteral("40"),
+                      QStringLiteral("--backend"), QStringLiteral("cpu"), QStringLiteral("-o"), dir + QStringLiteral("/scene.vox")});
+    QVERIFY2(x.code == 0, qPrintable(x.err));
+    const Result<std::vector<ReadLayer>> layers = VoxFormat().readLayers(dir + QStringLiteral("/scene.vox"), none);
+    QVERIFY_OK(layers);
+    QCOMPARE(int(layers->size()), 2);
+    QCOMPARE(layers->at(0).name, QStringLiteral("base"));
+    QCOMPARE(layers->at(1).name, QStringLiteral("part"));
+    QCOMPARE(layers->at(1).grid.voxelCount(), part->voxelCount());
+    // What --layers refuses, before any work.
+    const Run folder = cli({QStringLiteral("voxelize"), dir, QStringLiteral("--layers"), QStringLiteral("-o"), dir + QStringLiteral("/x.vdb")});
+    QCOMPARE(folder.code, 2);
+    QVERIFY2(folder.err.contains(QLatin1String("not the folder")), qPrintable(folder.err));
+    const Run sample = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("--layers"), QStringLiteral("-o"), dir + QStringLiteral("/x.vdb")});
+    QCOMPARE(sample.code, 2);
 }
 
 // Qt 6 takes arguments as UTF-8: a Latin-1 file name became another name, then "no such file".

@@ -1949,6 +1949,29 @@ void TestMainWindow::addMeshAsLayerPlacesItByItsCoordinates()
     QVERIFY(std::abs(baseLo.x) <= v && std::abs(baseHi.x - 4) <= v);
     QCOMPARE(doc->layer(0).grid->voxelCount(), baseVoxels); // the base kept its voxels
     QCOMPARE(doc->grid().voxelCount(), baseVoxels + doc->layer(1).grid->voxelCount());
+    // Written as voxsmith-cli voxelize --layers writes (no document, a grid set per layer):
+    // opened as layers, without asking which grid holds the voxels.
+    {
+        std::vector<WriteLayer> layers{{QStringLiteral("base"), true, doc->layer(0).grid.get()}, {QStringLiteral("part"), true, doc->layer(1).grid.get()}};
+        QString list;
+        const std::vector<std::string> prefixes = VdbFormat::layerSets(layers, list);
+        VoxelGrid first = *doc->layer(0).grid;
+        first.metadata()[QLatin1String(VdbFormat::LayersKey)] = list;
+        NullInterrupter none;
+        QVERIFY_OK(VdbFormat().writeSets({{prefixes[0], &first}, {prefixes[1], doc->layer(1).grid.get()}}, dir + QStringLiteral("/cli.vdb"), none));
+        MainWindow other;
+        other.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&other));
+        bool asked = false;
+        other.files()->setGridChoiceHook([&](const QStringList &) { asked = true; return 0; });
+        other.files()->openFile(dir + QStringLiteral("/cli.vdb"));
+        waitIdle(other);
+        QVERIFY2(other.lastError().isEmpty(), qPrintable(other.lastError()));
+        QVERIFY(!asked);
+        QCOMPARE(other.document()->layerCount(), 2);
+        QCOMPARE(other.document()->layer(1).name, QStringLiteral("part"));
+        QCOMPARE(other.document()->grid().voxelCount(), doc->grid().voxelCount());
+    }
     doc->undoStack()->undo();
     QCOMPARE(doc->layerCount(), 1);
     QCOMPARE(doc->grid().spec().dims, before.dims);

@@ -6,6 +6,8 @@
 #include "mesh/meshgen.h"
 #include "mesh/meshimporter.h"
 #include "processmemory.h"
+#include "counttext.h"
+#include "formats/vdbformat.h"
 #include "formats/voxelformat.h"
 #include "voxelize/voxelizer.h"
 
@@ -72,6 +74,9 @@ const char *usageText =
     "  -o, --output PATH       output file; its extension picks the format (see 'formats'); with\n"
     "                          several inputs or a folder, the folder to write into\n"
     "  --format EXT            the output format when OUTPUT is a folder (default vdb)\n"
+    "  --layers                several inputs into one OUTPUT, a layer per input, on one grid\n"
+    "                          that holds them all where their coordinates put them (.vdb and\n"
+    "                          .vox keep the layers; other formats get them merged)\n"
     "  -j, --jobs N            meshes converted at once, in a batch (default 1: each conversion\n"
     "                          already uses every core)\n"
     "  -r, --resolution N      voxels along the longest side of the mesh, 16 to 4096 (default 256)\n"
@@ -386,7 +391,7 @@ struct VoxelizeArgs
 {
     QStringList inputs;
     QString output, formatExt;
-    bool sample = false, stats = false, rasterGiven = false, anyFolder = false;
+    bool sample = false, stats = false, rasterGiven = false, anyFolder = false, layers = false;
     int jobs = 1;
     VoxelizeOptions options;
     QMap<QString, QString> formatValues;
@@ -501,6 +506,8 @@ std::optional<int> parseVoxelizeArgs(const QStringList &args, VoxelizeArgs &pars
             stats = true;
         } else if (a == QLatin1String("--allow-outside-files")) {
             anyFolder = true;
+        } else if (a == QLatin1String("--layers")) {
+            parsed.layers = true;
         } else if (a == QLatin1String("--sample")) {
             sample = true;
         } else if (a.startsWith(QLatin1String("--")) && formatKeys.contains(a.mid(2))) {
@@ -588,6 +595,79 @@ int voxelizeOne(const VoxelizeArgs &a, VoxelFormat &format)
     return ExitOk;
 }
 
+/// @brief `voxelize --layers`: every input voxelized on one grid fitted to all their boxes
+/// (each where its coordinates put it), written as one file with a layer per input.
+int voxelizeLayers(const VoxelizeArgs &a, VoxelFormat &format)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    CliInterrupter interrupter;
+    std::vector<TriangleMesh> meshes;
+    Bounds all;
+    for (const QString &in : a.inputs) {
+        Result<TriangleMesh> loaded = MeshImporter::load(in, importOptions(a), interrupter);
+        if (!loaded)
+            return failure(loaded.error().message);
+        for (const QString &w : loaded->report().warnings)
+            printErr(QStringLiteral("warning: %1: %2").arg(QFileInfo(in).fileName(), w));
+        const Bounds b = loaded->bounds();
+        all.extend(b.min);
+        all.extend(b.max);
+        meshes.push_back(std::move(loaded).value());
+    }
+    VoxelizeOptions options = a.options;
+    options.grid = options.voxelSize > 0.0 ? GridSpec::fitVoxelSize(all, options.voxelSize) : GridSpec::fit(all, options.resolution);
+    if (glm::any(glm::greaterThan(options.grid->dims, glm::ivec3(VoxelizeOptions::MaxResolution))))
+        return failure(QStringLiteral("the meshes together make a grid of %1 x %2 x %3 voxels; at most %4 fit along a side")
+                           .arg(options.grid->dims.x).arg(options.grid->dims.y).arg(options.grid->dims.z).arg(VoxelizeOptions::MaxResolution));
+    std::vector<VoxelGrid> grids;
+    std::vector<WriteLayer> layers;
+    for (std::size_t i = 0; i < meshes.size(); ++i) {
+        QStringList notes;
+        Result<VoxelGrid> g = Voxelizer::run(meshes[i], options, interrupter, nullptr, &notes);
+        for (const QString &n : notes)
+            printErr(QStringLiteral("note: %1: %2").arg(QFileInfo(a.inputs[int(i)]).fileName(), n));
+        if (!g)
+            return failure(QStringLiteral("%1: %2").arg(a.inputs[int(i)], g.error().message));
+        describeSource(g.value(), a.inputs[int(i)]);
+        grids.push_back(std::move(g).value());
+    }
+    VoxelGrid merged = grids.front();
+    {
+        VoxelGrid::Accessor acc = merged.accessor();
+        for (std::size_t i = 1; i < grids.size(); ++i)
+            grids[i].forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &v) { acc.setVoxel(p, v); });
+        merged.sortBlocks();
+    }
+    for (std::size_t i = 0; i < grids.size(); ++i)
+        layers.push_back({QFileInfo(a.inputs[int(i)]).completeBaseName(), true, &grids[i]});
+    Result<WriteReport> written = makeError(Error::Kind::Input, QString());
+    if (auto *vdb = dynamic_cast<VdbFormat *>(&format); vdb && a.formatValues.value(QStringLiteral("vdb"), QStringLiteral("fog")) == QLatin1String("fog")) {
+        // A grid set per layer, listed so that Voxsmith opens them as layers.
+        QString list;
+        const std::vector<std::string> prefixes = VdbFormat::layerSets(layers, list);
+        grids.front().metadata()[QLatin1String(VdbFormat::LayersKey)] = list;
+        std::vector<VdbFormat::GridSet> sets;
+        for (std::size_t i = 0; i < grids.size(); ++i)
+            sets.push_back({prefixes[i], &grids[i]});
+        if (Result<void> r = vdb->writeSets(sets, a.output, interrupter); !r)
+            return failure(r.error().message);
+        written = WriteReport{{a.output}, {}, {}};
+    } else {
+        WriteOptions wo;
+        wo.values = a.formatValues;
+        wo.layers = layers;
+        written = format.write(merged, a.output, wo, interrupter);
+    }
+    if (!written)
+        return failure(written.error().message);
+    printReport(written.value());
+    const glm::ivec3 d = merged.spec().dims;
+    std::printf("%s -> %zu layers, %s, grid %dx%dx%d, %.3f s -> %s\n", qPrintable(countText(meshes.size(), QStringLiteral("mesh"), QStringLiteral("meshes"))),
+                grids.size(), qPrintable(countText(merged.voxelCount(), QStringLiteral("voxel"), QStringLiteral("voxels"))), d.x, d.y, d.z, secondsSince(t0),
+                qPrintable(written->files.join(QStringLiteral(", "))));
+    return ExitOk;
+}
+
 int runVoxelize(const QStringList &args)
 {
     VoxelizeArgs a;
@@ -595,6 +675,22 @@ int runVoxelize(const QStringList &args)
         return *refused;
     const QStringList &inputs = a.inputs;
     const QString &output = a.output, &formatExt = a.formatExt;
+    if (a.layers) {
+        if (a.sample || inputs.isEmpty())
+            return usageError(QStringLiteral("--layers takes the meshes to put in layers, one per input"));
+        for (const QString &in : inputs)
+            if (QFileInfo(in).isDir())
+                return usageError(QStringLiteral("--layers takes mesh files, not the folder '%1'").arg(in));
+        std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(output, VoxelFormat::Write);
+        if (!format || !formatExt.isEmpty())
+            return usageError(QStringLiteral("with --layers, -o is one file whose extension picks the format (%1)")
+                                  .arg(FormatRegistry::extensions(VoxelFormat::Write).join(QStringLiteral(", "))));
+        if (const QString why = checkFormatOptions(*format, a.formatValues); !why.isEmpty())
+            return usageError(why);
+        if (Result<void> ok = checkOutputPath(output, inputs); !ok)
+            return failure(ok.error().message);
+        return voxelizeLayers(a, *format);
+    }
     // A batch: several inputs, a folder of meshes, or a folder to write into (-o out/).
     const bool batch = inputs.size() > 1 || (inputs.size() == 1 && QFileInfo(inputs.first()).isDir()) || QFileInfo(output).isDir()
         || output.endsWith(QLatin1Char('/'));

@@ -294,7 +294,7 @@ QString DocumentActions::chooseShapeGrid(const QString &abs, const VdbFileInfo &
 {
     const std::vector<VdbGridInfo> shapes = info.shapeGrids();
     const QString shape = info.defaultShapeGrid();
-    if (shapes.size() <= 1 || info.isDocument())
+    if (shapes.size() <= 1 || info.isDocument() || info.hasLayers())
         return shape;
     QStringList choices;
     int current = 0;
@@ -355,7 +355,7 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
         std::shared_ptr<VolumeView::Prepared> view;
     };
     auto out = std::make_shared<Out>();
-    const bool document = info.isDocument();
+    const bool document = info.isDocument(), layered = info.hasLayers();
     const std::size_t budget = m_volume->movingBudget();
     const MeshImporter::Options import = meshOptions();
     runTask(label,
@@ -365,7 +365,7 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
                     out->grid = std::make_unique<VoxelGrid>(std::move(read).value());
                 else
                     out->error = read.error();
-                if (out->grid && document)
+                if (out->grid && (document || layered))
                     readLayers(abs, *out->grid, out->layers, out->more, out->error, i);
                 if (!out->error.message.isEmpty())
                     out->grid.reset();

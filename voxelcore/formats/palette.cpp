@@ -1,5 +1,7 @@
 #include "formats/palette.h"
 
+#include "counttext.h"
+
 #include "formats/voxformat.h"
 #include "mesh/importmodule.h"
 
@@ -32,7 +34,10 @@ glm::vec3 toOkLab(Rgba8 c)
 
 QString Palette::summary() const
 {
-    QString s = QStringLiteral("%1 colours from %2 distinct (%3)").arg(colours.size()).arg(sourceColours).arg(method);
+    QString s = QStringLiteral("%1 from %2 distinct (%3)")
+                    .arg(countText(colours.size(), QStringLiteral("colour"), QStringLiteral("colours")))
+                    .arg(sourceColours)
+                    .arg(method);
     if (!exact)
         s += QStringLiteral(": OKLab error per voxel mean %1, largest %2").arg(meanError, 0, 'f', 4).arg(maxError, 0, 'f', 4);
     return s;

@@ -36,6 +36,9 @@ struct VdbFileInfo
 
     /// @brief Whether Voxsmith saved it as a document (File > Save), not exported it.
     bool isDocument() const { return metadata.contains(QStringLiteral("voxsmith_document")); }
+    /// @brief Whether it lists layers (`voxsmith_layers`: a document's, or voxsmith-cli's
+    /// voxelize --layers), which open as layers.
+    bool hasLayers() const { return metadata.contains(QStringLiteral("voxsmith_layers")); }
     /// @brief The grids that can give the voxels, in file order.
     std::vector<VdbGridInfo> shapeGrids() const;
     /// @brief The grid read when none is named: "density" if it can be, else the first shape grid.

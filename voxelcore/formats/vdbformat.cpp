@@ -13,6 +13,7 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QSet>
 #include <QSaveFile>
 
 #include <blosc.h>
@@ -701,6 +702,29 @@ Result<void> VdbFormat::writeSets(const std::vector<GridSet> &sets, const QStrin
     return writeFogSets(sets, path, m_exact, interrupter);
 }
 
+std::vector<std::string> VdbFormat::layerSets(const std::vector<WriteLayer> &layers, QString &list)
+{
+    std::vector<std::string> out;
+    QJsonArray entries;
+    QSet<QString> taken;
+    for (std::size_t i = 0; i < layers.size(); ++i) {
+        const WriteLayer &l = layers[i];
+        QString prefix;
+        if (i > 0) {
+            const QString base = l.name.isEmpty() ? QStringLiteral("layer") : l.name;
+            prefix = base + QLatin1Char('/');
+            for (int n = 2; taken.contains(prefix); ++n)
+                prefix = QStringLiteral("%1 %2/").arg(base).arg(n);
+        }
+        taken.insert(prefix);
+        out.push_back(prefix.toStdString());
+        entries.append(QJsonObject{{QStringLiteral("name"), l.name}, {QStringLiteral("grid"), prefix}, {QStringLiteral("visible"), l.visible},
+                                   {QStringLiteral("locked"), l.locked}});
+    }
+    list = QString::fromUtf8(QJsonDocument(entries).toJson(QJsonDocument::Compact));
+    return out;
+}
+
 Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
 {
     // OpenVDB reads in the .vdb helper where there is one: this process need not load it.
@@ -718,7 +742,7 @@ Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
         return first;
     // A Voxsmith document of several layers: what it shows, the visible layers merged (the
     // file's first grid set is its bottom layer only).
-    const QJsonArray layers = QJsonDocument::fromJson(first->metadata().value(QStringLiteral("voxsmith_layers")).toUtf8()).array();
+    const QJsonArray layers = QJsonDocument::fromJson(first->metadata().value(QLatin1String(LayersKey)).toUtf8()).array();
     if (layers.size() < 2)
         return first;
     if (helper.isEmpty())

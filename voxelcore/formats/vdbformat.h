@@ -54,6 +54,13 @@ public:
     /// @brief Writes several grid sets (of one spec) to one fog file, all or nothing: a
     /// document's layers. The file's metadata is the first grid's; the model's up axis is kept.
     Result<void> writeSets(const std::vector<GridSet> &sets, const QString &path, Interrupter &interrupter) const;
+    /// @brief The grid set names of @p layers (bottom first): "" for the first, what other
+    /// programs read, then each layer's name and "/" ("/" in a name kept, a name that comes
+    /// twice numbered); and in @p list the value of the file's `voxsmith_layers` metadata
+    /// (JSON: each layer's name, set, shown and locked), which Voxsmith opens as layers.
+    static std::vector<std::string> layerSets(const std::vector<WriteLayer> &layers, QString &list);
+    /// @brief The file metadata key that lists a document's layers.
+    static constexpr const char *LayersKey = "voxsmith_layers";
 
     /// @brief Whether write() adds the "voxsmith_attributes" grid (documents do).
     void setExactAttributes(bool on) { m_exact = on; }

@@ -41,6 +41,7 @@ struct WriteLayer
     QString name;
     bool visible = true;
     const VoxelGrid *grid = nullptr; ///< on the spec of the grid written
+    bool locked = false;             ///< (kept in a Voxsmith document)
 };
 
 /// @brief A layer as a reader found it (VoxelFormat::readLayers()).

@@ -4,6 +4,8 @@
 // is voxel floor(size / 2) on each axis.
 #include "formats/voxformat.h"
 
+#include "counttext.h"
+
 #include "formats/palette.h"
 
 #include <QFile>
@@ -416,7 +418,10 @@ Result<WriteReport> VoxFormat::write(const VoxelGrid &source, const QString &pat
         return written.error();
     report.files << path;
     if (layered)
-        report.notes << QStringLiteral("%1 layers, %2 models of at most %3 a side").arg(layers.size()).arg(modelCount(layers)).arg(ModelSize);
+        report.notes << QStringLiteral("%1 layers, %2 of at most %3 a side")
+                            .arg(layers.size())
+                            .arg(countText(modelCount(layers), QStringLiteral("model"), QStringLiteral("models")))
+                            .arg(ModelSize);
     else if (modelCount(layers) > 1)
         report.notes << QStringLiteral("%1 models of at most %2 a side, placed as one scene").arg(modelCount(layers)).arg(ModelSize);
     return report;

@@ -9,7 +9,6 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
-#include <QSet>
 
 namespace voxsmith {
 
@@ -19,7 +18,7 @@ const QString NameKey = QStringLiteral("voxsmith_name");
 const QString ColourKey = QStringLiteral("voxsmith_colour");
 const QString RecentKey = QStringLiteral("voxsmith_recent_colours");
 const QString SourcePathKey = QStringLiteral("source_path");
-const QString LayersKey = QStringLiteral("voxsmith_layers");
+const QString LayersKey = QLatin1String(VdbFormat::LayersKey);
 const QString CurrentLayerKey = QStringLiteral("voxsmith_current_layer");
 } // namespace
 
@@ -35,30 +34,18 @@ std::optional<Rgba8> parsePackedColourName(const QString &s)
 DocumentSnapshot Document::snapshot(const EditorState &state) const
 {
     DocumentSnapshot out;
-    QJsonArray layers;
-    QSet<QString> prefixes;
-    for (int i = 0; i < layerCount(); ++i) {
-        const Layer &l = m_layers[std::size_t(i)];
+    std::vector<WriteLayer> layers;
+    for (const Layer &l : m_layers) {
         out.grids.push_back(std::make_shared<VoxelGrid>(*l.grid));
-        // Each set named by its layer: "name/density", ... ("/" in a name kept, a name that
-        // comes twice numbered); the bottom one as other programs read a file, "density", ...
-        QString prefix;
-        if (i > 0) {
-            const QString base = l.name.isEmpty() ? QStringLiteral("layer") : l.name;
-            prefix = base + QLatin1Char('/');
-            for (int n = 2; prefixes.contains(prefix); ++n)
-                prefix = QStringLiteral("%1 %2/").arg(base).arg(n);
-        }
-        prefixes.insert(prefix);
-        out.prefixes.push_back(prefix.toStdString());
-        layers.append(QJsonObject{{QStringLiteral("name"), l.name}, {QStringLiteral("grid"), prefix}, {QStringLiteral("visible"), l.visible},
-                                  {QStringLiteral("locked"), l.locked}});
+        layers.push_back({l.name, l.visible, out.grids.back().get(), l.locked});
     }
+    QString list;
+    out.prefixes = VdbFormat::layerSets(layers, list);
     auto &m = out.metadata();
     m.remove(LayersKey); // (a layer read from a file may carry the file's)
     m.remove(CurrentLayerKey);
     if (layerCount() > 1 || m_layers.front().name != tr("Layer 1") || !m_layers.front().visible || m_layers.front().locked) {
-        m[LayersKey] = QString::fromUtf8(QJsonDocument(layers).toJson(QJsonDocument::Compact));
+        m[LayersKey] = list;
         m[CurrentLayerKey] = QString::number(m_current);
     }
     m[DocumentKey] = QStringLiteral("1");
