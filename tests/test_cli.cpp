@@ -855,26 +855,14 @@ void TestCli::objExportIsOneSet()
     QVERIFY(olds > 0); // some kills came before the end
 }
 
-namespace {
-/// A closed box from @p lo to @p hi as an OBJ file.
-QByteArray boxObj(const glm::dvec3 &lo, const glm::dvec3 &hi)
-{
-    QByteArray obj;
-    for (int c = 0; c < 8; ++c)
-        obj += QStringLiteral("v %1 %2 %3\n").arg((c & 1) ? hi.x : lo.x).arg((c & 2) ? hi.y : lo.y).arg((c & 4) ? hi.z : lo.z).toUtf8();
-    obj += "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
-    return obj;
-}
-} // namespace
-
 // voxelize --layers: two parts of one scene on one grid that holds both, each where its
 // coordinates put it, in one file with a layer each: grid sets in a .vdb (which convert reads
 // merged, and whose sets OpenVDB names by layer), scene layers in a .vox.
 void TestCli::layersFromSeveralMeshes()
 {
     const QString dir = test::scratchDir(QStringLiteral("clilayers"));
-    QVERIFY(test::writeFile(dir + QStringLiteral("/base.obj"), boxObj({0, 0, 0}, {4, 2, 2})));
-    QVERIFY(test::writeFile(dir + QStringLiteral("/part.obj"), boxObj({6, 0.5, 0.5}, {7, 1.5, 1.5})));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/base.obj"), test::boxObj({0, 0, 0}, {4, 2, 2})));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/part.obj"), test::boxObj({6, 0.5, 0.5}, {7, 1.5, 1.5})));
     const QStringList meshes{dir + QStringLiteral("/base.obj"), dir + QStringLiteral("/part.obj")};
     const Run r = cli(QStringList{QStringLiteral("voxelize")} + meshes + QStringList{QStringLiteral("--layers"), QStringLiteral("-r"), QStringLiteral("40"),
                       QStringLiteral("--backend"), QStringLiteral("cpu"), QStringLiteral("-o"), dir + QStringLiteral("/scene.vdb")});

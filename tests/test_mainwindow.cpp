@@ -1890,27 +1890,14 @@ void TestMainWindow::layersInTheDockSaveAndReopen()
     QCOMPARE(third.document()->layer(0).grid->voxelCount(), back->layer(0).grid->voxelCount());
 }
 
-namespace {
-/// A closed box from @p lo to @p hi as an OBJ file.
-QByteArray boxObj(const glm::dvec3 &lo, const glm::dvec3 &hi)
-{
-    QByteArray obj;
-    for (int c = 0; c < 8; ++c)
-        obj += QStringLiteral("v %1 %2 %3\n").arg((c & 1) ? hi.x : lo.x).arg((c & 2) ? hi.y : lo.y).arg((c & 4) ? hi.z : lo.z).toUtf8();
-    // Two triangles a side, facing out (vertex c has bit 0 x, bit 1 y, bit 2 z; 1-based).
-    obj += "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
-    return obj;
-}
-} // namespace
-
 // File > Add Mesh as Layer: a second part of one scene, voxelized at the document's voxel size
 // into a layer of its own, lands where its coordinates put it; the grid grows to hold it; one
 // undo step takes it all back.
 void TestMainWindow::addMeshAsLayerPlacesItByItsCoordinates()
 {
     const QString dir = test::scratchDir(QStringLiteral("addmesh"));
-    QVERIFY(test::writeFile(dir + QStringLiteral("/base.obj"), boxObj({0, 0, 0}, {4, 2, 2})));
-    QVERIFY(test::writeFile(dir + QStringLiteral("/part.obj"), boxObj({6, 0.5, 0.5}, {7, 1.5, 1.5})));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/base.obj"), test::boxObj({0, 0, 0}, {4, 2, 2})));
+    QVERIFY(test::writeFile(dir + QStringLiteral("/part.obj"), test::boxObj({6, 0.5, 0.5}, {7, 1.5, 1.5})));
     MainWindow w;
     w.resize(1400, 900);
     w.show();

@@ -153,6 +153,15 @@ QByteArray readFile(const QString &path)
     return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
 }
 
+QByteArray boxObj(const glm::dvec3 &lo, const glm::dvec3 &hi)
+{
+    QByteArray obj;
+    for (int c = 0; c < 8; ++c) // vertex c: bit 0 x, bit 1 y, bit 2 z (1-based below)
+        obj += QStringLiteral("v %1 %2 %3\n").arg((c & 1) ? hi.x : lo.x).arg((c & 2) ? hi.y : lo.y).arg((c & 4) ? hi.z : lo.z).toUtf8();
+    obj += "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+    return obj;
+}
+
 FileSizeLimit::FileSizeLimit(std::uint64_t bytes)
 {
     struct rlimit limit;

@@ -70,6 +70,8 @@ QString scratchDir(const QString &name);
 bool writeFile(const QString &path, const QByteArray &bytes);
 /// The whole content of @p path, or an empty array if it cannot be read.
 QByteArray readFile(const QString &path);
+/// A closed box from @p lo to @p hi as an OBJ file (two triangles a side, facing out).
+QByteArray boxObj(const glm::dvec3 &lo, const glm::dvec3 &hi);
 
 /// While it lives, files this process writes may not grow beyond @p bytes (RLIMIT_FSIZE,
 /// with SIGXFSZ ignored so that writes fail as on a full disk instead of killing the test).
