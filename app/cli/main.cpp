@@ -632,12 +632,9 @@ int voxelizeLayers(const VoxelizeArgs &a, VoxelFormat &format)
         grids.push_back(std::move(g).value());
     }
     VoxelGrid merged = grids.front();
-    {
-        VoxelGrid::Accessor acc = merged.accessor();
-        for (std::size_t i = 1; i < grids.size(); ++i)
-            grids[i].forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &v) { acc.setVoxel(p, v); });
-        merged.sortBlocks();
-    }
+    for (std::size_t i = 1; i < grids.size(); ++i)
+        merged.overlay(grids[i]);
+    merged.sortBlocks();
     for (std::size_t i = 0; i < grids.size(); ++i)
         layers.push_back({QFileInfo(a.inputs[int(i)]).completeBaseName(), true, &grids[i]});
     Result<WriteReport> written = makeError(Error::Kind::Input, QString());

@@ -750,7 +750,6 @@ Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
     VoxelGrid shown = std::move(first).value();
     if (!layers.first().toObject().value(QStringLiteral("visible")).toBool(true))
         shown.clear();
-    VoxelGrid::Accessor acc = shown.accessor();
     for (qsizetype k = 1; k < layers.size(); ++k) {
         const QJsonObject l = layers[k].toObject();
         if (!l.value(QStringLiteral("visible")).toBool(true))
@@ -760,9 +759,7 @@ Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
             return g.error();
         if (g->spec().dims != shown.spec().dims || g->spec().origin != shown.spec().origin)
             return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: its layer '%2' does not lie on the same voxels as the first").arg(path, l.value(QStringLiteral("name")).toString()));
-        g->forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { acc.setVoxel(p, a); });
-        shown.setHasColour(shown.hasColour() || g->hasColour());
-        shown.setHasNormals(shown.hasNormals() || g->hasNormals());
+        shown.overlay(g.value());
     }
     shown.sortBlocks();
     return shown;

@@ -329,11 +329,8 @@ std::vector<const VoxelGrid *> layerGrids(const WriteOptions &options)
 VoxelGrid mergedLayers(const std::vector<OrientedGrid> &layers)
 {
     VoxelGrid all = layers.front().grid();
-    VoxelGrid::Accessor acc = all.accessor();
-    for (std::size_t l = 1; l < layers.size(); ++l) {
-        layers[l].grid().forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { acc.setVoxel(p, a); });
-        all.setHasColour(all.hasColour() || layers[l].grid().hasColour());
-    }
+    for (std::size_t l = 1; l < layers.size(); ++l)
+        all.overlay(layers[l].grid());
     return all;
 }
 

@@ -113,6 +113,14 @@ bool VoxelGrid::setVoxel(const glm::ivec3 &ijk, const VoxelAttributes &a)
     return added;
 }
 
+void VoxelGrid::overlay(const VoxelGrid &above)
+{
+    Accessor acc = accessor();
+    above.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { acc.setVoxel(p, a); });
+    m_hasColour = m_hasColour || above.hasColour();
+    m_hasNormals = m_hasNormals || above.hasNormals();
+}
+
 bool VoxelGrid::clearVoxel(const glm::ivec3 &ijk)
 {
     const glm::ivec3 o = VoxelBlock::originOf(ijk);

@@ -62,6 +62,10 @@ public:
     /// @brief Turns a voxel off. Returns true when it was on.
     bool clearVoxel(const glm::ivec3 &ijk);
     void clear();
+    /// @brief Puts every voxel of @p above (same spec) over this grid's, and takes its colour
+    /// and normals where it has them: two layers merged, the upper one winning. Blocks are
+    /// left unsorted (sortBlocks()).
+    void overlay(const VoxelGrid &above);
 
     const VoxelBlock *findBlock(const glm::ivec3 &blockOrigin) const;
     /// @brief Adds a finished block, replacing any block at the same origin. Empty blocks are

@@ -319,10 +319,7 @@ namespace {
 VoxelGrid merged(const VoxelGrid &below, const VoxelGrid &above)
 {
     VoxelGrid out = below;
-    VoxelGrid::Accessor acc = out.accessor();
-    above.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &a) { acc.setVoxel(p, a); });
-    out.setHasColour(below.hasColour() || above.hasColour());
-    out.setHasNormals(below.hasNormals() || above.hasNormals());
+    out.overlay(above);
     out.sortBlocks();
     return out;
 }
