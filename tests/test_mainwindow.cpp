@@ -150,6 +150,7 @@ private Q_SLOTS:
     void failedSaveKeepsTheOldFile();
     void layersInTheDockSaveAndReopen();
     void addMeshAsLayerPlacesItByItsCoordinates();
+    void exportLayersAsVolumes();
     void recoveryAfterAKill();
     void twoInstancesKeepTheirOwnRecoveryFiles();
     void otherProgramsVdbFilesOpen();
@@ -1893,6 +1894,62 @@ void TestMainWindow::layersInTheDockSaveAndReopen()
 // File > Add Mesh as Layer: a second part of one scene, voxelized at the document's voxel size
 // into a layer of its own, lands where its coordinates put it; the grid grows to hold it; one
 // undo step takes it all back.
+void TestMainWindow::exportLayersAsVolumes()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    Document *doc = w.document();
+    const std::uint64_t knot = doc->grid().voxelCount();
+    const QString dir = test::scratchDir(QStringLiteral("guilayersvdb"));
+    const QString path = dir + QStringLiteral("/knot.vdb");
+    w.files()->setFileDialogHook([&](const QString &, const QString &, const QString &, bool) { return path; });
+    auto openDialog = [&] {
+        w.exportAsAction()->trigger();
+        QDialog *dialog = nullptr;
+        if (!QTest::qWaitFor([&] { return (dialog = w.findChild<QDialog *>(QStringLiteral("ExportOptionsDialog"))) && dialog->isVisible(); }))
+            qFatal("no export dialog");
+        return dialog;
+    };
+    // One layer: nothing to choose about layers.
+    QDialog *dialog = openDialog();
+    QVERIFY(!dialog->findChild<QComboBox *>(QStringLiteral("ExportOption_vdb-layers")));
+    dialog->reject();
+    QTRY_VERIFY(!w.findChild<QDialog *>(QStringLiteral("ExportOptionsDialog")));
+    doc->addLayer(QStringLiteral("Hat"));
+    const glm::ivec3 top = doc->grid().spec().dims - 1;
+    QCOMPARE(doc->addVoxels({top}, Rgba8{0, 255, 0, 255}), std::size_t(1));
+    dialog = openDialog();
+    auto *layers = dialog->findChild<QComboBox *>(QStringLiteral("ExportOption_vdb-layers"));
+    auto *kind = dialog->findChild<QComboBox *>(QStringLiteral("ExportOption_vdb"));
+    QVERIFY(layers && kind);
+    QCOMPARE(layers->currentData().toString(), QStringLiteral("merged"));
+    // A level set merges them: the choice is greyed while it is chosen.
+    layers->setCurrentIndex(layers->findData(QStringLiteral("separate")));
+    kind->setCurrentIndex(kind->findData(QStringLiteral("levelset")));
+    QVERIFY(!layers->isEnabled());
+    QCOMPARE(layers->currentData().toString(), QStringLiteral("merged"));
+    kind->setCurrentIndex(kind->findData(QStringLiteral("fog")));
+    QVERIFY(layers->isEnabled());
+    layers->setCurrentIndex(layers->findData(QStringLiteral("separate")));
+    QTest::mouseClick(dialog->findChild<QDialogButtonBox *>()->button(QDialogButtonBox::Ok), Qt::LeftButton);
+    waitIdle(w);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    {
+        openvdb::io::File file(path.toStdString());
+        file.open();
+        QCOMPARE(std::uint64_t(file.readGrid("density")->activeVoxelCount()), knot);
+        QCOMPARE(file.readGrid("Hat/density")->activeVoxelCount(), openvdb::Index64(1));
+    }
+    // Voxsmith opens it with its layers (the edits, exported, need no saving).
+    w.files()->setConfirmHook([](const QString &) { return DocumentActions::Answer::Discard; });
+    w.openVoxelsAction()->trigger();
+    waitIdle(w);
+    QCOMPARE(doc->layerCount(), 2);
+    QCOMPARE(doc->layer(1).name, QStringLiteral("Hat"));
+    QCOMPARE(doc->layer(0).grid->voxelCount(), knot);
+    QVERIFY(doc->layer(1).grid->isOn(top));
+}
+
 void TestMainWindow::addMeshAsLayerPlacesItByItsCoordinates()
 {
     const QString dir = test::scratchDir(QStringLiteral("addmesh"));

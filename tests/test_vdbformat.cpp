@@ -169,6 +169,7 @@ private Q_SLOTS:
     void openVdbFailuresAreContained();
     void tileBombsAreRefused();
     void helperAnswersAreChecked();
+    void layersAsGridSets();
 };
 
 void TestVdbFormat::writtenFileReadsBackInOpenVdb()
@@ -909,6 +910,67 @@ void TestVdbFormat::cancelledReadIsACancellation()
     const Result<VoxelGrid> r = readVdbInProcess(bad, QString(), none);
     QVERIFY(!r);
     QVERIFY(r.error().kind == Error::Kind::Input);
+}
+
+void TestVdbFormat::layersAsGridSets()
+{
+    // Two layers of one spec: the sample's left half (shown) and its right half (hidden).
+    const VoxelGrid sample = sampleGrid(true);
+    VoxelGrid left = sample.emptyLike(sample.spec()), right = sample.emptyLike(sample.spec());
+    left.metadata() = sample.metadata();
+    VoxelGrid::Accessor l = left.accessor(), r = right.accessor();
+    sample.forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &a) { (v.x < 32 ? l : r).setVoxel(v, a); });
+    QVERIFY(left.voxelCount() > 0 && right.voxelCount() > 0);
+    WriteOptions options;
+    options.layers = {WriteLayer{QStringLiteral("Base"), true, &left}, WriteLayer{QStringLiteral("Top"), false, &right, true}};
+    const QString dir = test::scratchDir(QStringLiteral("vdblayers"));
+    auto gridNames = [](const QString &path) {
+        openvdb::io::File file(path.toStdString());
+        file.open();
+        QStringList names;
+        for (auto it = file.beginName(); it != file.endName(); ++it)
+            names << QString::fromStdString(it.gridName());
+        names.sort();
+        return names;
+    };
+
+    // Merged, the default: one set, of the grid given.
+    QVERIFY_OK(VdbFormat().write(left, dir + QStringLiteral("/merged.vdb"), options));
+    QCOMPARE(gridNames(dir + QStringLiteral("/merged.vdb")), (QStringList{QStringLiteral("Cd"), QStringLiteral("density"), QStringLiteral("normal")}));
+
+    // Separate, turned Z up: each layer's set, turned as that layer alone would be, listed.
+    options.values = {{QStringLiteral("vdb-layers"), QStringLiteral("separate")}, {QStringLiteral("up"), QStringLiteral("z")}};
+    const QString path = dir + QStringLiteral("/layers.vdb");
+    QVERIFY_OK(VdbFormat().write(left, path, options));
+    QCOMPARE(gridNames(path), (QStringList{QStringLiteral("Cd"), QStringLiteral("Top/Cd"), QStringLiteral("Top/density"), QStringLiteral("Top/normal"),
+                                           QStringLiteral("density"), QStringLiteral("normal")}));
+    WriteOptions alone;
+    alone.values = {{QStringLiteral("up"), QStringLiteral("z")}};
+    QVERIFY_OK(VdbFormat().write(right, dir + QStringLiteral("/right.vdb"), alone));
+    openvdb::io::File file(path.toStdString()), single((dir + QStringLiteral("/right.vdb")).toStdString());
+    file.open();
+    single.open();
+    auto base = file.readGrid("density"), top = file.readGrid("Top/density"), want = single.readGrid("density");
+    QCOMPARE(std::uint64_t(base->activeVoxelCount()), left.voxelCount());
+    QCOMPARE(std::uint64_t(top->activeVoxelCount()), right.voxelCount());
+    QCOMPARE(top->evalActiveVoxelBoundingBox(), want->evalActiveVoxelBoundingBox());
+    QCOMPARE(top->transform(), want->transform());
+    const openvdb::MetaMap::Ptr meta = file.getMetadata();
+    QCOMPARE(QString::fromStdString(meta->metaValue<std::string>("source")), QStringLiteral("built-in sample"));
+    const QString list = QString::fromStdString(meta->metaValue<std::string>(VdbFormat::LayersKey));
+    QVERIFY2(list.contains(QLatin1String("\"name\":\"Top\"")) && list.contains(QLatin1String("\"grid\":\"Top/\"")) &&
+                 list.contains(QLatin1String("\"visible\":false")) && list.contains(QLatin1String("\"locked\":true")),
+             qPrintable(list));
+
+    // A level set is one surface; a word that is not a choice is refused.
+    options.values = {{QStringLiteral("vdb-layers"), QStringLiteral("separate")}, {QStringLiteral("vdb"), QStringLiteral("levelset")}};
+    Result<WriteReport> refused = VdbFormat().write(left, dir + QStringLiteral("/ls.vdb"), options);
+    QVERIFY(!refused && refused.error().kind == Error::Kind::Input);
+    QVERIFY2(refused.error().message.contains(QLatin1String("merged")), qPrintable(refused.error().message));
+    options.values = {{QStringLiteral("vdb-layers"), QStringLiteral("apart")}};
+    refused = VdbFormat().write(left, dir + QStringLiteral("/ls.vdb"), options);
+    QVERIFY(!refused && refused.error().message.contains(QLatin1String("'apart'")));
+    QVERIFY(!QFileInfo::exists(dir + QStringLiteral("/ls.vdb")));
 }
 
 QTEST_GUILESS_MAIN(TestVdbFormat)

@@ -637,24 +637,13 @@ int voxelizeLayers(const VoxelizeArgs &a, VoxelFormat &format)
     merged.sortBlocks();
     for (std::size_t i = 0; i < grids.size(); ++i)
         layers.push_back({QFileInfo(a.inputs[int(i)]).completeBaseName(), true, &grids[i]});
-    Result<WriteReport> written = makeError(Error::Kind::Input, QString());
-    if (auto *vdb = dynamic_cast<VdbFormat *>(&format); vdb && a.formatValues.value(QStringLiteral("vdb"), QStringLiteral("fog")) == QLatin1String("fog")) {
-        // A grid set per layer, listed so that Voxsmith opens them as layers.
-        QString list;
-        const std::vector<std::string> prefixes = VdbFormat::layerSets(layers, list);
-        grids.front().metadata()[QLatin1String(VdbFormat::LayersKey)] = list;
-        std::vector<VdbFormat::GridSet> sets;
-        for (std::size_t i = 0; i < grids.size(); ++i)
-            sets.push_back({prefixes[i], &grids[i]});
-        if (Result<void> r = vdb->writeSets(sets, a.output, interrupter); !r)
-            return failure(r.error().message);
-        written = WriteReport{{a.output}, {}, {}};
-    } else {
-        WriteOptions wo;
-        wo.values = a.formatValues;
-        wo.layers = layers;
-        written = format.write(merged, a.output, wo, interrupter);
-    }
+    WriteOptions wo;
+    wo.values = a.formatValues;
+    wo.layers = layers;
+    // A fog .vdb keeps a grid set per layer unless asked to merge them.
+    if (dynamic_cast<VdbFormat *>(&format) && wo.value(QStringLiteral("vdb")) != QLatin1String("levelset") && !wo.values.contains(QStringLiteral("vdb-layers")))
+        wo.values[QStringLiteral("vdb-layers")] = QStringLiteral("separate");
+    Result<WriteReport> written = format.write(merged, a.output, wo, interrupter);
     if (!written)
         return failure(written.error().message);
     printReport(written.value());

@@ -744,7 +744,7 @@ void DocumentActions::exportTo(const QString &path, const QMap<QString, QString>
     if (m_document->layerCount() > 1)
         for (int l = 0; l < m_document->layerCount(); ++l) {
             const Layer &layer = m_document->layer(l);
-            layers->push_back({WriteLayer{layer.name, layer.visible, nullptr}, *layer.grid});
+            layers->push_back({WriteLayer{layer.name, layer.visible, nullptr, layer.locked}, *layer.grid});
             setModelUpAxis(layers->back().second, m_document->upAxis());
         }
     // The mesh, while the voxels are as voxelizing it gave them (a level set is then measured from it).
@@ -817,6 +817,25 @@ void DocumentActions::exportAs()
     askExportOptions(path);
 }
 
+namespace {
+
+/// A level set is one surface: with it chosen, the layers of the export dialog are merged.
+void mergeLayersOfLevelSets(QComboBox *kind, QComboBox *layers)
+{
+    if (!kind || !layers)
+        return;
+    auto follow = [kind, layers] {
+        const bool levelSet = kind->currentData().toString() == QLatin1String("levelset");
+        if (levelSet)
+            layers->setCurrentIndex(std::max(0, layers->findData(QStringLiteral("merged"))));
+        layers->setEnabled(!levelSet);
+    };
+    QObject::connect(kind, &QComboBox::currentIndexChanged, layers, follow);
+    follow();
+}
+
+} // namespace
+
 void DocumentActions::askExportOptions(const QString &path)
 {
     if (isDocumentFile(path)) {
@@ -842,6 +861,8 @@ void DocumentActions::askExportOptions(const QString &path)
     auto rows = std::make_shared<std::vector<Row>>();
     const int upDefault = format->defaultUpAxis(m_document->upAxis());
     for (const FormatOption &o : format->writeOptions()) {
+        if (o.layersOnly && m_document->layerCount() < 2)
+            continue;
         Row row{o.key};
         if (o.values.isEmpty()) {
             auto *line = new QWidget(dialog);
@@ -874,6 +895,14 @@ void DocumentActions::askExportOptions(const QString &path)
         }
         rows->push_back(row);
     }
+    QComboBox *kind = nullptr, *layers = nullptr;
+    for (const Row &r : *rows) {
+        if (r.key == QLatin1String("vdb"))
+            kind = r.combo;
+        else if (r.key == QLatin1String("vdb-layers"))
+            layers = r.combo;
+    }
+    mergeLayersOfLevelSets(kind, layers);
     auto *buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, dialog);
     buttons->button(QDialogButtonBox::Ok)->setText(tr("Export"));
     layout->addWidget(buttons);

@@ -588,7 +588,20 @@ QList<FormatOption> VdbFormat::formatOptions() const
     kind.values = {QStringLiteral("fog"), QStringLiteral("levelset")};
     kind.valueLabels = {QStringLiteral("Fog volume with colours"), QStringLiteral("Level set (signed distance)")};
     kind.defaultValue = QStringLiteral("fog");
-    return {kind};
+    FormatOption layers;
+    layers.key = QStringLiteral("vdb-layers");
+    layers.label = QStringLiteral("Layers");
+    layers.help = QStringLiteral("merged (default: the visible layers as one grid set) or separate (a fog volume's grid set per layer: "
+                                 "the bottom layer's grids named density, Cd, normal, each other's under its name, as NAME/density; "
+                                 "Voxsmith opens them as layers)");
+    layers.tip = QStringLiteral("Merged writes what is shown, the visible layers as one volume. One volume per layer writes each "
+                                "layer's grids under its name (the bottom layer's with the plain names), hidden ones too, and "
+                                "Voxsmith opens the file with its layers.");
+    layers.values = {QStringLiteral("merged"), QStringLiteral("separate")};
+    layers.valueLabels = {QStringLiteral("Visible layers merged"), QStringLiteral("One volume per layer")};
+    layers.defaultValue = QStringLiteral("merged");
+    layers.layersOnly = true;
+    return {kind, layers};
 }
 
 namespace {
@@ -596,8 +609,9 @@ namespace {
 int gridsOf(const VoxelGrid &grid, bool exact) { return 1 + int(grid.hasColour()) + int(grid.hasNormals()) + int(exact); }
 
 /// Writes @p sets, each a grid's density, Cd, normal and (@p exact) attribute grids named
-/// with its prefix; the file's metadata is the first grid's.
-Result<void> writeFogSets(const std::vector<VdbFormat::GridSet> &sets, const QString &path, bool exact, Interrupter &interrupter)
+/// with its prefix; the file's metadata is the first grid's, with @p extra over it.
+Result<void> writeFogSets(const std::vector<VdbFormat::GridSet> &sets, const QString &path, bool exact, Interrupter &interrupter,
+                          const QMap<QString, QString> &extra = {})
 {
     return writeFile(path, [&](QIODevice &file) {
         if (interrupter.wasInterrupted(0))
@@ -613,7 +627,9 @@ Result<void> writeFogSets(const std::vector<VdbFormat::GridSet> &sets, const QSt
         }
 
         MetaMap fileMeta;
-        for (auto it = first.metadata().cbegin(); it != first.metadata().cend(); ++it)
+        QMap<QString, QString> meta = first.metadata();
+        meta.insert(extra);
+        for (auto it = meta.cbegin(); it != meta.cend(); ++it)
             fileMeta.string(it.key().toStdString(), it.value().toStdString());
         fileMeta.string("voxsmith_version", VOXSMITH_VERSION);
         fileMeta.vec3i("voxsmith_dims", first.spec().dims);
@@ -661,6 +677,14 @@ Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path,
     const VoxelGrid &g = oriented->grid();
     const int fromUp = oriented->modelUpAxis();
 
+    const QString layers = options.value(QStringLiteral("vdb-layers"));
+    if (!layers.isEmpty() && layers != QLatin1String("merged") && layers != QLatin1String("separate"))
+        return makeError(Error::Kind::Input, QStringLiteral("the layers of a .vdb are merged or separate, not '%1'").arg(layers));
+    if (layers == QLatin1String("separate") && options.layers.size() > 1) {
+        if (kind != QLatin1String("fog"))
+            return makeError(Error::Kind::Input, QStringLiteral("a level set holds the visible layers merged; a grid set per layer is written for fog volumes"));
+        return writeLayerSets(options, path, interrupter);
+    }
     if (kind == QLatin1String("fog")) {
         Result<void> r = writeFogSets({{std::string(), &g}}, path, m_exact, interrupter);
         if (!r)
@@ -692,6 +716,26 @@ Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path,
     if (!options.mesh)
         report.warnings << QStringLiteral("the level set was measured from the voxels (no mesh at hand): its surface follows the voxels' faces");
     return report;
+}
+
+Result<WriteReport> VdbFormat::writeLayerSets(const WriteOptions &options, const QString &path, Interrupter &interrupter) const
+{
+    std::vector<OrientedGrid> oriented;
+    for (const WriteLayer &l : options.layers) {
+        Result<OrientedGrid> o = OrientedGrid::of(*this, *l.grid, options);
+        if (!o)
+            return o.error();
+        oriented.push_back(std::move(o).value());
+    }
+    QString list;
+    const std::vector<std::string> prefixes = layerSets(options.layers, list);
+    std::vector<GridSet> sets;
+    for (std::size_t i = 0; i < oriented.size(); ++i)
+        sets.push_back({prefixes[i], &oriented[i].grid()});
+    Result<void> r = writeFogSets(sets, path, m_exact, interrupter, {{QLatin1String(LayersKey), list}});
+    if (!r)
+        return r.error();
+    return WriteReport{{path}, {}, {}};
 }
 
 Result<void> VdbFormat::writeSets(const std::vector<GridSet> &sets, const QString &path, Interrupter &interrupter) const

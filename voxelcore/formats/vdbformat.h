@@ -35,6 +35,8 @@ public:
     QString description() const override;
     /// @brief "vdb": fog (density, colour and normal grids) or levelset (a narrow-band signed
     /// distance grid "surface" in mesh units, from the mesh when there is one, else from the voxels).
+    /// "vdb-layers": merged (the grid given: the visible layers) or separate (a fog grid set per
+    /// layer of WriteOptions::layers, as writeSets() and layerSets() lay out a document's).
     QList<FormatOption> formatOptions() const override;
 
     using VoxelFormat::read;
@@ -90,6 +92,9 @@ public:
     static Result<OpenVdb> openVdb();
 
 private:
+    /// @brief write() with `vdb-layers separate`: a grid set per layer of @p options, listed
+    /// in `voxsmith_layers`.
+    Result<WriteReport> writeLayerSets(const WriteOptions &options, const QString &path, Interrupter &interrupter) const;
     bool m_exact = false;
 };
 

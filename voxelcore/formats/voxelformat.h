@@ -30,6 +30,7 @@ struct FormatOption
     QStringList values;   ///< the values it takes; empty: a file name
     QStringList valueLabels; ///< GUI wording of each value (same order as values)
     QString defaultValue; ///< empty: the format decides (help says how)
+    bool layersOnly = false; ///< a choice about WriteOptions::layers: the GUI offers it for documents of several layers
     /// @brief Whether @p value is one this option takes.
     bool accepts(const QString &value) const { return values.isEmpty() ? !value.isEmpty() : values.contains(value); }
 };
