@@ -22,6 +22,9 @@
 #include <openvdb/openvdb.h>
 
 #include <QFile>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QLocale>
 #include <QProcess>
 #include <QTest>
@@ -206,6 +209,7 @@ private Q_SLOTS:
     void goxelReadsOurVox();
     void voxKeepsLayers();
     void voxLayersFromAnotherProgram();
+    void glbNodePerLayer();
     void hostileFiles_data();
     void hostileFiles();
 };
@@ -923,6 +927,57 @@ std::vector<std::pair<QString, int>> qubicleLayers(const QByteArray &file)
 // (LAYR _name, hidden ones _hidden), placed where they are. Goxel opens it with three layers
 // holding each layer's voxels (checked in the Qubicle file it exports, which keeps layers),
 // and our reader, which reads the scene whole, finds every voxel.
+void TestFormats::glbNodePerLayer()
+{
+    // Body, Hat over part of it, and a hidden Rod.
+    const VoxelGrid body = randomGrid({30, 30, 30}, 5, 0.3, 3);
+    VoxelGrid hat = body.emptyLike(body.spec()), rod = body.emptyLike(body.spec());
+    hat.setHasColour(true);
+    rod.setHasColour(true);
+    for (int x = 10; x < 20; ++x)
+        for (int y = 10; y < 20; ++y)
+            for (int z = 20; z < 30; ++z)
+                hat.setVoxel({x, y, z}, VoxelAttributes{Rgba8{0, 255, 0, 255}, VoxelAttributes::NoNormal, 1});
+    rod.setVoxel({0, 0, 0}, VoxelAttributes{Rgba8{0, 0, 255, 255}, VoxelAttributes::NoNormal, 1});
+    VoxelGrid merged = body;
+    merged.overlay(hat);
+    WriteOptions o;
+    o.values[QStringLiteral("up")] = QStringLiteral("z");
+    o.layers = {{QStringLiteral("Body"), true, &body}, {QStringLiteral("Hat"), true, &hat}, {QStringLiteral("Rod"), false, &rod}};
+    const QString path = scratch(QStringLiteral("glblayers"), QStringLiteral("l.glb"));
+    const Result<WriteReport> w = GlbVoxelFormat().write(merged, path, o);
+    QVERIFY_OK(w);
+    QVERIFY2(w->notes.join(QLatin1Char(' ')).contains(QLatin1String("2 nodes")), qPrintable(w->notes.join(QLatin1Char(' '))));
+    // The JSON chunk: a node per visible layer, named, each with its own surface; the body
+    // without what the hat covers, as the views show it; one palette texture for all.
+    const QByteArray bytes = test::readFile(path);
+    std::uint32_t jsonLength = 0;
+    std::memcpy(&jsonLength, bytes.constData() + 12, 4);
+    const QJsonObject gltf = QJsonDocument::fromJson(bytes.mid(20, jsonLength)).object();
+    const QJsonArray nodes = gltf.value(QStringLiteral("nodes")).toArray();
+    QCOMPARE(nodes.size(), 2);
+    QCOMPARE(nodes[0].toObject().value(QStringLiteral("name")).toString(), QStringLiteral("Body"));
+    QCOMPARE(nodes[1].toObject().value(QStringLiteral("name")).toString(), QStringLiteral("Hat"));
+    QCOMPARE(gltf.value(QStringLiteral("scenes")).toArray()[0].toObject().value(QStringLiteral("nodes")).toArray().size(), 2);
+    QCOMPARE(gltf.value(QStringLiteral("images")).toArray().size(), 1);
+    VoxelGrid uncovered = body;
+    hat.forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &) { uncovered.clearVoxel(v); });
+    NullInterrupter n;
+    const QJsonArray meshes = gltf.value(QStringLiteral("meshes")).toArray(), accessors = gltf.value(QStringLiteral("accessors")).toArray();
+    std::size_t total = 0;
+    for (int k = 0; k < 2; ++k) {
+        const VoxelGrid &g = k == 0 ? uncovered : hat;
+        const int indices = meshes[k].toObject().value(QStringLiteral("primitives")).toArray()[0].toObject().value(QStringLiteral("indices")).toInt();
+        const std::size_t triangles = triangulate(voxelQuads(g, true, n), n).indices.size() / 3;
+        QCOMPARE(std::size_t(accessors[indices].toObject().value(QStringLiteral("count")).toInteger()) / 3, triangles);
+        total += triangles;
+    }
+    // assimp reads both nodes.
+    const Result<TriangleMesh> mesh = MeshImporter::load(path, MeshImporter::Options{true, false}, n);
+    QVERIFY_OK(mesh);
+    QCOMPARE(mesh->triangleCount(), total);
+}
+
 void TestFormats::voxKeepsLayers()
 {
     const VoxelGrid a = randomGrid({60, 50, 40}, 20, 0.05, 1), b = randomGrid({60, 50, 40}, 20, 0.02, 2);

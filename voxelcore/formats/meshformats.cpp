@@ -1,6 +1,7 @@
 #include "formats/meshformats.h"
 
 #include "formats/voxelmesh.h"
+#include "counttext.h"
 
 #include <QDir>
 #include <QFileInfo>
@@ -99,6 +100,13 @@ Result<Surface> surfaceOf(const VoxelFormat &format, const VoxelGrid &source, co
     s.texWidth = int(std::max<std::size_t>(1, std::min<std::size_t>(256, s.palette.size())));
     s.texHeight = int(std::max<std::size_t>(1, (s.palette.size() + std::size_t(s.texWidth) - 1) / std::size_t(s.texWidth)));
     return s;
+}
+
+/// What a mesh export says it wrote ("1,024 triangles, 1 colour").
+QString meshNote(std::size_t triangles, std::size_t colours)
+{
+    return countText(triangles, QStringLiteral("triangle"), QStringLiteral("triangles")) + QStringLiteral(", ") +
+           countText(colours, QStringLiteral("colour"), QStringLiteral("colours"));
 }
 
 void appendNumber(std::string &out, double v)
@@ -217,7 +225,7 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
     if (Result<void> r = writeFiles({{pngPath, png}, {mtlPath, mtl}, {path, obj}}); !r)
         return r.error();
     WriteReport report{{path, mtlPath, pngPath}, {}, {}};
-    report.notes << QStringLiteral("%1 triangles, %2 colours").arg(s.mesh.indices.size() / 3).arg(s.palette.size());
+    report.notes << meshNote(s.mesh.indices.size() / 3, s.palette.size());
     return report;
 }
 
@@ -295,7 +303,7 @@ Result<WriteReport> PlyVoxelFormat::write(const VoxelGrid &source, const QString
         });
         if (!r)
             return r.error();
-        return WriteReport{{path}, {}, {QStringLiteral("%1 points").arg(grid.voxelCount())}};
+        return WriteReport{{path}, {}, {countText(grid.voxelCount(), QStringLiteral("point"), QStringLiteral("points"))}};
     }
     Result<Surface> surface = surfaceOf(*this, source, options, interrupter);
     if (!surface)
@@ -325,7 +333,7 @@ Result<WriteReport> PlyVoxelFormat::write(const VoxelGrid &source, const QString
     });
     if (!r)
         return r.error();
-    return WriteReport{{path}, {}, {QStringLiteral("%1 triangles, %2 colours").arg(s.mesh.indices.size() / 3).arg(s.palette.size())}};
+    return WriteReport{{path}, {}, {meshNote(s.mesh.indices.size() / 3, s.palette.size())}};
 }
 
 // ---- glTF binary -------------------------------------------------------------------------
@@ -336,54 +344,142 @@ GlbVoxelFormat::GlbVoxelFormat()
 {
 }
 
+namespace {
+
+/// One node of a .glb: a layer's surface (or the whole grid's), named.
+struct GlbPart
+{
+    QString name;
+    Surface surface;
+};
+
+/// Gives every part one palette, of all their colours: the file has one texture.
+void sharePalette(std::vector<GlbPart> &parts)
+{
+    std::vector<std::uint32_t> all;
+    for (const GlbPart &p : parts)
+        all.insert(all.end(), p.surface.palette.begin(), p.surface.palette.end());
+    std::sort(all.begin(), all.end());
+    all.erase(std::unique(all.begin(), all.end()), all.end());
+    for (GlbPart &p : parts) {
+        Surface &s = p.surface;
+        s.palette = all;
+        s.slot.clear();
+        for (std::size_t i = 0; i < all.size(); ++i)
+            s.slot[all[i]] = std::uint32_t(i);
+        s.texWidth = int(std::max<std::size_t>(1, std::min<std::size_t>(256, all.size())));
+        s.texHeight = int(std::max<std::size_t>(1, (all.size() + std::size_t(s.texWidth) - 1) / std::size_t(s.texWidth)));
+    }
+}
+
+/// The parts of a .glb: with several layers, a node per visible layer that shows voxels
+/// (each without the voxels a visible layer above it covers, as the views show them), else
+/// the grid's one node.
+Result<std::vector<GlbPart>> glbParts(const VoxelFormat &format, const VoxelGrid &grid, const WriteOptions &options, Interrupter &interrupter)
+{
+    std::vector<GlbPart> parts;
+    if (options.layers.size() < 2) {
+        Result<Surface> s = surfaceOf(format, grid, options, interrupter);
+        if (!s)
+            return s.error();
+        parts.push_back({QStringLiteral("voxels"), std::move(s).value()});
+        return parts;
+    }
+    for (std::size_t l = 0; l < options.layers.size(); ++l) {
+        const WriteLayer &layer = options.layers[l];
+        if (!layer.visible || layer.grid->isEmpty())
+            continue;
+        VoxelGrid shown = *layer.grid;
+        for (std::size_t u = l + 1; u < options.layers.size(); ++u)
+            if (options.layers[u].visible)
+                options.layers[u].grid->forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &) { shown.clearVoxel(v); });
+        if (shown.isEmpty())
+            continue;
+        Result<Surface> s = surfaceOf(format, shown, options, interrupter);
+        if (!s)
+            return s.error();
+        parts.push_back({layer.name, std::move(s).value()});
+    }
+    sharePalette(parts);
+    return parts;
+}
+
+} // namespace
+
 Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &path, const WriteOptions &options, Interrupter &interrupter)
 {
     const InterrupterScope scope(interrupter, "Writing glTF file");
-    Result<Surface> surface = surfaceOf(*this, grid, options, interrupter);
-    if (!surface)
-        return surface.error();
-    const Surface &s = surface.value();
-    const std::size_t nv = s.mesh.positions2.size(), ni = s.mesh.indices.size();
-    if (nv == 0)
+    Result<std::vector<GlbPart>> made = glbParts(*this, grid, options, interrupter);
+    if (!made)
+        return made.error();
+    const std::vector<GlbPart> &parts = made.value();
+    std::size_t triangles = 0;
+    for (const GlbPart &p : parts)
+        triangles += p.surface.mesh.indices.size() / 3;
+    if (triangles == 0)
         return makeError(Error::Kind::Input, QStringLiteral("cannot write %1: there are no voxels, and a glTF mesh needs triangles").arg(path));
     std::string bin;
     auto align4 = [&] { while (bin.size() % 4) bin += '\0'; };
-    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-    const std::size_t posOffset = bin.size();
-    for (std::size_t v = 0; v < nv; ++v) {
-        const glm::vec3 p(s.world(v));
-        lo = glm::min(lo, p), hi = glm::max(hi, p);
-        put(bin, p.x), put(bin, p.y), put(bin, p.z);
-    }
-    const std::size_t uvOffset = bin.size();
-    for (std::size_t v = 0; v < nv; ++v) {
-        const glm::vec2 t = s.uv(s.mesh.colours[v], false);
-        put(bin, t.x), put(bin, t.y);
-    }
-    const std::size_t indexOffset = bin.size();
-    bin.append(reinterpret_cast<const char *>(s.mesh.indices.data()), ni * 4);
-    const std::size_t imageOffset = bin.size();
-    const std::string png = s.png();
-    bin += png;
-    align4();
-
     auto view = [](std::size_t offset, std::size_t length, int target) {
         QJsonObject o{{QStringLiteral("buffer"), 0}, {QStringLiteral("byteOffset"), qint64(offset)}, {QStringLiteral("byteLength"), qint64(length)}};
         if (target)
             o[QStringLiteral("target")] = target;
         return o;
     };
+    QJsonArray nodes, sceneNodes, meshes, views, accessors;
+    for (const GlbPart &part : parts) {
+        const Surface &s = part.surface;
+        const std::size_t nv = s.mesh.positions2.size(), ni = s.mesh.indices.size();
+        if (ni == 0)
+            continue;
+        glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+        const std::size_t posOffset = bin.size();
+        for (std::size_t v = 0; v < nv; ++v) {
+            const glm::vec3 p(s.world(v));
+            lo = glm::min(lo, p), hi = glm::max(hi, p);
+            put(bin, p.x), put(bin, p.y), put(bin, p.z);
+        }
+        const std::size_t uvOffset = bin.size();
+        for (std::size_t v = 0; v < nv; ++v) {
+            const glm::vec2 t = s.uv(s.mesh.colours[v], false);
+            put(bin, t.x), put(bin, t.y);
+        }
+        const std::size_t indexOffset = bin.size();
+        bin.append(reinterpret_cast<const char *>(s.mesh.indices.data()), ni * 4);
+        const int firstView = int(views.size());
+        views.append(view(posOffset, nv * 12, 34962));
+        views.append(view(uvOffset, nv * 8, 34962));
+        views.append(view(indexOffset, ni * 4, 34963));
+        const int firstAccessor = int(accessors.size());
+        accessors.append(QJsonObject{{QStringLiteral("bufferView"), firstView}, {QStringLiteral("componentType"), 5126}, {QStringLiteral("count"), qint64(nv)},
+                                     {QStringLiteral("type"), QStringLiteral("VEC3")}, {QStringLiteral("min"), QJsonArray{lo.x, lo.y, lo.z}},
+                                     {QStringLiteral("max"), QJsonArray{hi.x, hi.y, hi.z}}});
+        accessors.append(QJsonObject{{QStringLiteral("bufferView"), firstView + 1}, {QStringLiteral("componentType"), 5126}, {QStringLiteral("count"), qint64(nv)},
+                                     {QStringLiteral("type"), QStringLiteral("VEC2")}});
+        accessors.append(QJsonObject{{QStringLiteral("bufferView"), firstView + 2}, {QStringLiteral("componentType"), 5125}, {QStringLiteral("count"), qint64(ni)},
+                                     {QStringLiteral("type"), QStringLiteral("SCALAR")}});
+        const QJsonObject attributes{{QStringLiteral("POSITION"), firstAccessor}, {QStringLiteral("TEXCOORD_0"), firstAccessor + 1}};
+        sceneNodes.append(int(nodes.size()));
+        nodes.append(QJsonObject{{QStringLiteral("mesh"), int(meshes.size())}, {QStringLiteral("name"), part.name}});
+        meshes.append(QJsonObject{{QStringLiteral("name"), part.name},
+                                  {QStringLiteral("primitives"), QJsonArray{QJsonObject{{QStringLiteral("attributes"), attributes},
+                                                                                        {QStringLiteral("indices"), firstAccessor + 2},
+                                                                                        {QStringLiteral("material"), 0}}}}});
+    }
+    const Surface &first = parts.front().surface;
+    const std::size_t imageOffset = bin.size();
+    const std::string png = first.png();
+    bin += png;
+    align4();
+    views.append(view(imageOffset, png.size(), 0));
+
     QJsonObject gltf;
     gltf[QStringLiteral("asset")] = QJsonObject{{QStringLiteral("version"), QStringLiteral("2.0")}, {QStringLiteral("generator"), QStringLiteral("Voxsmith " VOXSMITH_VERSION)},
-                                         {QStringLiteral("extras"), QJsonObject{{QLatin1String(UpAxisKey), upAxisName(s.oriented->upAxis())}}}};
+                                         {QStringLiteral("extras"), QJsonObject{{QLatin1String(UpAxisKey), upAxisName(first.oriented->upAxis())}}}};
     gltf[QStringLiteral("scene")] = 0;
-    gltf[QStringLiteral("scenes")] = QJsonArray{QJsonObject{{QStringLiteral("nodes"), QJsonArray{0}}}};
-    gltf[QStringLiteral("nodes")] = QJsonArray{QJsonObject{{QStringLiteral("mesh"), 0}, {QStringLiteral("name"), QStringLiteral("voxels")}}};
-    QJsonObject attributes{{QStringLiteral("POSITION"), 0}, {QStringLiteral("TEXCOORD_0"), 1}};
-    gltf[QStringLiteral("meshes")] = QJsonArray{QJsonObject{{QStringLiteral("name"), QStringLiteral("voxels")},
-                                                            {QStringLiteral("primitives"), QJsonArray{QJsonObject{{QStringLiteral("attributes"), attributes},
-                                                                                                                  {QStringLiteral("indices"), 2},
-                                                                                                                  {QStringLiteral("material"), 0}}}}}};
+    gltf[QStringLiteral("scenes")] = QJsonArray{QJsonObject{{QStringLiteral("nodes"), sceneNodes}}};
+    gltf[QStringLiteral("nodes")] = nodes;
+    gltf[QStringLiteral("meshes")] = meshes;
     gltf[QStringLiteral("materials")] = QJsonArray{QJsonObject{
         {QStringLiteral("name"), QStringLiteral("palette")},
         {QStringLiteral("pbrMetallicRoughness"), QJsonObject{{QStringLiteral("baseColorTexture"), QJsonObject{{QStringLiteral("index"), 0}}},
@@ -392,14 +488,9 @@ Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &
     gltf[QStringLiteral("textures")] = QJsonArray{QJsonObject{{QStringLiteral("sampler"), 0}, {QStringLiteral("source"), 0}}};
     gltf[QStringLiteral("samplers")] = QJsonArray{QJsonObject{{QStringLiteral("magFilter"), 9728}, {QStringLiteral("minFilter"), 9728},
                                                               {QStringLiteral("wrapS"), 33071}, {QStringLiteral("wrapT"), 33071}}};
-    gltf[QStringLiteral("images")] = QJsonArray{QJsonObject{{QStringLiteral("bufferView"), 3}, {QStringLiteral("mimeType"), QStringLiteral("image/png")}}};
-    gltf[QStringLiteral("bufferViews")] = QJsonArray{view(posOffset, nv * 12, 34962), view(uvOffset, nv * 8, 34962), view(indexOffset, ni * 4, 34963),
-                                                     view(imageOffset, png.size(), 0)};
-    gltf[QStringLiteral("accessors")] = QJsonArray{
-        QJsonObject{{QStringLiteral("bufferView"), 0}, {QStringLiteral("componentType"), 5126}, {QStringLiteral("count"), qint64(nv)}, {QStringLiteral("type"), QStringLiteral("VEC3")},
-                    {QStringLiteral("min"), QJsonArray{lo.x, lo.y, lo.z}}, {QStringLiteral("max"), QJsonArray{hi.x, hi.y, hi.z}}},
-        QJsonObject{{QStringLiteral("bufferView"), 1}, {QStringLiteral("componentType"), 5126}, {QStringLiteral("count"), qint64(nv)}, {QStringLiteral("type"), QStringLiteral("VEC2")}},
-        QJsonObject{{QStringLiteral("bufferView"), 2}, {QStringLiteral("componentType"), 5125}, {QStringLiteral("count"), qint64(ni)}, {QStringLiteral("type"), QStringLiteral("SCALAR")}}};
+    gltf[QStringLiteral("images")] = QJsonArray{QJsonObject{{QStringLiteral("bufferView"), int(views.size()) - 1}, {QStringLiteral("mimeType"), QStringLiteral("image/png")}}};
+    gltf[QStringLiteral("bufferViews")] = views;
+    gltf[QStringLiteral("accessors")] = accessors;
     gltf[QStringLiteral("buffers")] = QJsonArray{QJsonObject{{QStringLiteral("byteLength"), qint64(bin.size())}}};
     std::string json = QJsonDocument(gltf).toJson(QJsonDocument::Compact).toStdString();
     while (json.size() % 4)
@@ -420,7 +511,10 @@ Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &
     });
     if (!r)
         return r.error();
-    return WriteReport{{path}, {}, {QStringLiteral("%1 triangles, %2 colours").arg(ni / 3).arg(s.palette.size())}};
+    QString note = meshNote(triangles, first.palette.size());
+    if (options.layers.size() > 1)
+        note += QStringLiteral(", %1").arg(parts.size() == 1 ? QStringLiteral("1 node") : QStringLiteral("%1 nodes, a visible layer each").arg(parts.size()));
+    return WriteReport{{path}, {}, {note}};
 }
 
 VOXSMITH_REGISTER_FORMAT(ObjVoxelFormat, 40)
