@@ -80,6 +80,7 @@ private Q_SLOTS:
     void compositeFollowsRandomEdits();
     void newGridIsOneLayerAgain();
     void savedDocumentReopensWithItsLayers();
+    void layersKeepTheirMeshAndVoxelizeAgain();
 };
 
 void TestLayers::oneLayerAndEmptyLayersCostOneGrid()
@@ -465,6 +466,67 @@ void TestLayers::savedDocumentReopensWithItsLayers()
     Document single;
     single.setGrid(sampleGrid(24));
     QVERIFY(!single.snapshot(state).metadata().contains(QStringLiteral("voxsmith_layers")));
+}
+
+void TestLayers::layersKeepTheirMeshAndVoxelizeAgain()
+{
+    Document doc;
+    doc.setGrid(emptyGrid({16, 16, 16}));
+    doc.setOrigin(QStringLiteral("/meshes/base.obj"));
+    QCOMPARE(doc.layerMeshPath(0), QStringLiteral("/meshes/base.obj")); // the layer the document began with
+    VoxelGrid part = emptyGrid({16, 16, 16});
+    part.setVoxel({1, 1, 1}, VoxelAttributes{Red, VoxelAttributes::NoNormal, 1});
+    QVERIFY_OK(doc.addGridAsLayer(part, QStringLiteral("Part"), glm::ivec3(0), glm::ivec3(0), QStringLiteral("/meshes/part.obj")));
+    QCOMPARE(doc.layerMeshPath(1), QStringLiteral("/meshes/part.obj"));
+    doc.addLayer(QStringLiteral("Drawn"));
+    QVERIFY(doc.layerMeshPath(2).isEmpty());
+    const Result<void> none = doc.canRevoxelizeLayer(2);
+    QVERIFY(!none && none.error().message.contains(QLatin1String("not made from a mesh")));
+    doc.duplicateLayer(1);
+    QCOMPARE(doc.layerMeshPath(2), QStringLiteral("/meshes/part.obj"));
+    doc.deleteLayer(2);
+
+    // Again: the layer's voxels replaced, the grid grown where the mesh now reaches, one step.
+    const int steps = doc.undoStack()->count();
+    VoxelGrid again = emptyGrid({18, 16, 16});
+    again.setVoxel({17, 2, 2}, VoxelAttributes{Blue, VoxelAttributes::NoNormal, 1});
+    QVERIFY_OK(doc.revoxelizeLayer(1, again, glm::ivec3(0), glm::ivec3(2, 0, 0)));
+    QCOMPARE(doc.undoStack()->count(), steps + 1);
+    QCOMPARE(doc.undoStack()->undoText(), QStringLiteral("Voxelize Layer Again"));
+    QCOMPARE(doc.grid().spec().dims, glm::ivec3(18, 16, 16));
+    QCOMPARE(doc.layer(1).grid->voxelCount(), std::uint64_t(1));
+    QVERIFY(doc.layer(1).grid->isOn({17, 2, 2}));
+    QCOMPARE(doc.layer(1).grid->spec().dims, glm::ivec3(18, 16, 16));
+    QCOMPARE(doc.layerMeshPath(1), QStringLiteral("/meshes/part.obj"));
+    doc.undoStack()->undo();
+    QCOMPARE(doc.grid().spec().dims, glm::ivec3(16, 16, 16));
+    QVERIFY(doc.layer(1).grid->isOn({1, 1, 1}) && doc.layer(1).grid->voxelCount() == 1);
+    doc.undoStack()->redo();
+    QVERIFY(doc.layer(1).grid->isOn({17, 2, 2}));
+    // Locked: refused, nothing changed; a grid off the document's voxels too.
+    doc.setLayerLocked(1, true);
+    const Result<void> locked = doc.revoxelizeLayer(1, emptyGrid({18, 16, 16}), glm::ivec3(0), glm::ivec3(0));
+    QVERIFY(!locked && locked.error().message.contains(QLatin1String("locked")));
+    QVERIFY(doc.layer(1).grid->isOn({17, 2, 2}));
+    doc.setLayerLocked(1, false);
+    QVERIFY(!doc.revoxelizeLayer(1, emptyGrid({5, 5, 5}), glm::ivec3(0), glm::ivec3(0)));
+
+    // Saved with the document: each layer's mesh in the layer list.
+    EditorState state;
+    DocumentSnapshot file = doc.snapshot(state);
+    const std::vector<LayerFile> layers = LayerFile::of(file.metadata());
+    QCOMPARE(int(layers.size()), 3);
+    QCOMPARE(layers[0].source, QStringLiteral("/meshes/base.obj"));
+    QCOMPARE(layers[1].source, QStringLiteral("/meshes/part.obj"));
+    QVERIFY(layers[2].source.isEmpty());
+    Document back;
+    std::vector<VoxelGrid> grids;
+    for (const auto &g : file.grids)
+        grids.push_back(*g);
+    back.setLayers(std::move(grids), layers, 1, QStringLiteral("doc.vdb"));
+    QCOMPARE(back.layerMeshPath(0), QStringLiteral("/meshes/base.obj"));
+    QCOMPARE(back.layerMeshPath(1), QStringLiteral("/meshes/part.obj"));
+    QVERIFY(back.layerMeshPath(2).isEmpty());
 }
 
 QTEST_GUILESS_MAIN(TestLayers)

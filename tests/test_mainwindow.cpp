@@ -151,6 +151,7 @@ private Q_SLOTS:
     void layersInTheDockSaveAndReopen();
     void addMeshAsLayerPlacesItByItsCoordinates();
     void exportLayersAsVolumes();
+    void voxelizeLayerAgainFollowsItsMesh();
     void recoveryAfterAKill();
     void twoInstancesKeepTheirOwnRecoveryFiles();
     void otherProgramsVdbFilesOpen();
@@ -2020,6 +2021,77 @@ void TestMainWindow::addMeshAsLayerPlacesItByItsCoordinates()
     QCOMPARE(doc->layerCount(), 1);
     QCOMPARE(doc->grid().spec().dims, before.dims);
     QCOMPARE(doc->grid().voxelCount(), baseVoxels);
+}
+
+void TestMainWindow::voxelizeLayerAgainFollowsItsMesh()
+{
+    const QString dir = test::scratchDir(QStringLiteral("revoxelize"));
+    const QString base = dir + QStringLiteral("/base.obj"), part = dir + QStringLiteral("/part.obj");
+    QVERIFY(test::writeFile(base, test::boxObj({0, 0, 0}, {4, 2, 2})));
+    QVERIFY(test::writeFile(part, test::boxObj({6, 0.5, 0.5}, {7, 1.5, 1.5})));
+    MainWindow w;
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.voxelizeDock()->resolution()->setValue(40);
+    w.files()->openFile(base);
+    waitIdle(w);
+    Document *doc = w.document();
+    QAction *again = w.voxelizeLayerAgainAction();
+    QVERIFY(again->isEnabled()); // the base layer's mesh is the document's
+    w.files()->setFileDialogHook([&](const QString &, const QString &, const QString &, bool) { return part; });
+    w.findChild<QAction *>(QStringLiteral("AddMeshAsLayerAction"))->trigger();
+    waitIdle(w);
+    QCOMPARE(doc->layerCount(), 2);
+    QVERIFY(again->isEnabled());
+    doc->addLayer(QStringLiteral("Drawn"));
+    QVERIFY(!again->isEnabled()); // nothing to voxelize again
+    doc->setCurrentLayer(1);
+    QVERIFY(again->isEnabled());
+    const std::uint64_t baseVoxels = doc->layer(0).grid->voxelCount();
+    const double x0 = doc->grid().spec().origin.x, size = doc->grid().spec().voxelSize;
+    auto partSpan = [&] {
+        const VoxelGrid &g = *doc->layer(1).grid;
+        const auto b = g.activeBounds();
+        return std::pair(g.spec().indexToWorld(b->first).x - 0.5 * size, g.spec().indexToWorld(b->second).x + 0.5 * size);
+    };
+    // The part moved in its file: voxelized again, it lands where it now is, the grid grown.
+    QVERIFY(test::writeFile(part, test::boxObj({8, 0.5, 0.5}, {9, 1.5, 1.5})));
+    const int steps = doc->undoStack()->count();
+    again->trigger();
+    waitIdle(w);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    QCOMPARE(doc->undoStack()->count(), steps + 1);
+    QCOMPARE(doc->undoStack()->undoText(), QStringLiteral("Voxelize Layer Again"));
+    auto [lo, hi] = partSpan();
+    QVERIFY2(std::abs(lo - 8) <= 1.5 * size && std::abs(hi - 9) <= 1.5 * size, qPrintable(QStringLiteral("%1 .. %2").arg(lo).arg(hi)));
+    QCOMPARE(doc->grid().spec().voxelSize, size);
+    QCOMPARE(doc->grid().spec().origin.x, x0);
+    QCOMPARE(doc->layer(0).grid->voxelCount(), baseVoxels);
+    doc->undoStack()->undo();
+    std::tie(lo, hi) = partSpan();
+    QVERIFY(std::abs(lo - 6) <= 1.5 * size);
+    doc->undoStack()->redo();
+    // Saved and opened again, the layer still knows its mesh.
+    w.files()->setFileDialogHook([&](const QString &, const QString &, const QString &, bool) { return dir + QStringLiteral("/scene.vdb"); });
+    w.saveAsAction()->trigger();
+    waitIdle(w);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    MainWindow other;
+    other.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&other));
+    other.files()->openFile(dir + QStringLiteral("/scene.vdb"));
+    waitIdle(other);
+    QCOMPARE(other.document()->layerCount(), 3);
+    QCOMPARE(other.document()->layerMeshPath(1), part);
+    QCOMPARE(other.document()->layerMeshPath(0), base);
+    // The mesh gone: a box says so, and the layer keeps its voxels.
+    QVERIFY(QFile::remove(part));
+    other.document()->setCurrentLayer(1);
+    const std::uint64_t kept = other.document()->layer(1).grid->voxelCount();
+    other.voxelizeLayerAgainAction()->trigger();
+    QTRY_VERIFY(other.lastError().contains(QLatin1String("not there any more")));
+    QCOMPARE(other.document()->layer(1).grid->voxelCount(), kept);
 }
 
 void TestMainWindow::recoveryAfterAKill()

@@ -636,7 +636,7 @@ int voxelizeLayers(const VoxelizeArgs &a, VoxelFormat &format)
         merged.overlay(grids[i]);
     merged.sortBlocks();
     for (std::size_t i = 0; i < grids.size(); ++i)
-        layers.push_back({QFileInfo(a.inputs[int(i)]).completeBaseName(), true, &grids[i]});
+        layers.push_back({QFileInfo(a.inputs[int(i)]).completeBaseName(), true, &grids[i], false, QFileInfo(a.inputs[int(i)]).absoluteFilePath()});
     WriteOptions wo;
     wo.values = a.formatValues;
     wo.layers = layers;

@@ -112,6 +112,38 @@ void DocumentActions::askAddMeshAsLayer()
 
 void DocumentActions::addMeshAsLayer(const QString &abs)
 {
+    const QString name = QFileInfo(abs).completeBaseName();
+    voxelizeOnGrid(abs, tr("Adding %1 as a layer").arg(QFileInfo(abs).fileName()), tr("Cannot add the mesh"),
+                   [this, name, abs](VoxelGrid grid, const glm::ivec3 &low, const glm::ivec3 &high) {
+                       return m_document->addGridAsLayer(std::move(grid), name, low, high, abs);
+                   });
+}
+
+void DocumentActions::voxelizeLayerAgain()
+{
+    const int index = m_document->currentLayer();
+    const QString title = tr("Cannot voxelize the layer again");
+    if (const Result<void> ok = m_document->canRevoxelizeLayer(index); !ok) {
+        showError(title, ok.error().message);
+        return;
+    }
+    const QString abs = m_document->layerMeshPath(index), name = m_document->layer(index).name;
+    if (!QFileInfo(abs).isFile()) {
+        showError(title, tr("The layer \u201c%1\u201d was made from %2, which is not there any more.").arg(name, QDir::toNativeSeparators(abs)));
+        return;
+    }
+    const int id = m_document->layer(index).id;
+    voxelizeOnGrid(abs, tr("Voxelizing \u201c%1\u201d again").arg(name), title, [this, id](VoxelGrid grid, const glm::ivec3 &low, const glm::ivec3 &high) {
+        for (int l = 0; l < m_document->layerCount(); ++l)
+            if (m_document->layer(l).id == id)
+                return m_document->revoxelizeLayer(l, std::move(grid), low, high);
+        return Result<void>(makeError(Error::Kind::Input, tr("The layer was deleted meanwhile.")));
+    });
+}
+
+void DocumentActions::voxelizeOnGrid(const QString &abs, const QString &doing, const QString &errorTitle,
+                                     std::function<Result<void>(VoxelGrid, const glm::ivec3 &, const glm::ivec3 &)> place)
+{
     // The mesh's box in its own units decides how far the grid grows; then it is voxelized
     // on that grid with the dock's settings.
     struct Out
@@ -123,7 +155,7 @@ void DocumentActions::addMeshAsLayer(const QString &abs)
     const MeshImporter::Options import = meshOptions();
     const GridSpec spec = m_document->grid().spec();
     VoxelizeOptions options = m_dock->options();
-    runTask(tr("Adding %1 as a layer").arg(QFileInfo(abs).fileName()),
+    runTask(doing,
             [=](Interrupter &i) {
                 PhaseInterrupter loading(i, 0, 30), voxelizing(i, 30, 100);
                 Result<TriangleMesh> mesh = MeshImporter::load(abs, import, loading);
@@ -141,11 +173,11 @@ void DocumentActions::addMeshAsLayer(const QString &abs)
                 if (m_cancelPressed || (!g && g.error().kind == Error::Kind::Cancelled))
                     return;
                 if (!g) {
-                    showError(tr("Cannot add the mesh"), g.error().message);
+                    showError(errorTitle, g.error().message);
                     return;
                 }
-                if (const Result<void> r = m_document->addGridAsLayer(std::move(g).value(), QFileInfo(abs).completeBaseName(), out->low, out->high); !r)
-                    showError(tr("Cannot add the mesh"), r.error().message);
+                if (const Result<void> r = place(std::move(g).value(), out->low, out->high); !r)
+                    showError(errorTitle, r.error().message);
             });
 }
 
@@ -586,7 +618,7 @@ void DocumentActions::openVoxelFile(const QString &abs)
                     std::vector<VoxelGrid> grids;
                     std::vector<LayerFile> layers;
                     for (ReadLayer &l : r.value()) {
-                        layers.push_back({l.name, QString(), l.visible, false});
+                        layers.push_back({l.name, QString(), QString(), l.visible, false});
                         grids.push_back(std::move(l.grid));
                     }
                     m_document->setLayers(std::move(grids), layers, 0, abs);

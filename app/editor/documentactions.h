@@ -71,6 +71,10 @@ public:
     /// voxel size, placed by its own coordinates (the grid grows to hold it), one undo step.
     void askAddMeshAsLayer();
     void addMeshAsLayer(const QString &path);
+    /// @brief Voxelizes the current layer's mesh again, at the document's voxel size with the
+    /// Voxelize panel's settings, into that layer (one undo step); says why not in a box
+    /// (no mesh, the mesh gone, the layer locked).
+    void voxelizeLayerAgain();
     void askOpenVoxels();
     /// @brief File > Export VDB...: a .vdb name, then exportTo() with the default options.
     void askExportVdb();
@@ -157,6 +161,11 @@ Q_SIGNALS:
     void restoredFromRecovery();
 
 private:
+    /// @brief Loads the mesh @p abs and voxelizes it in the background on the document's grid,
+    /// grown to hold it, then hands the voxels and the growth to @p place (an error: a box
+    /// titled @p errorTitle).
+    void voxelizeOnGrid(const QString &abs, const QString &doing, const QString &errorTitle,
+                        std::function<Result<void>(VoxelGrid, const glm::ivec3 &, const glm::ivec3 &)> place);
     /// @brief Opens a .vdb: asks which grid where several could give the voxels, restores a
     /// document's state; @p recovered: a recovery file, opened as unsaved.
     void openVdb(const QString &path, bool recovered);

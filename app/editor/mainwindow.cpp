@@ -201,6 +201,13 @@ void MainWindow::createFileMenu()
     m_addMeshLayer = file->addAction(tr("&Add Mesh as Layer..."), m_files, &DocumentActions::askAddMeshAsLayer);
     m_addMeshLayer->setObjectName(QStringLiteral("AddMeshAsLayerAction"));
     m_addMeshLayer->setToolTip(tr("Voxelize another mesh into a new layer at this document's voxel size, where its coordinates place it"));
+    m_voxelizeLayer = file->addAction(tr("Voxelize &Layer Again"), m_files, &DocumentActions::voxelizeLayerAgain);
+    m_voxelizeLayer->setObjectName(QStringLiteral("VoxelizeLayerAgainAction"));
+    m_voxelizeLayer->setToolTip(tr("Voxelize the current layer's mesh again, as it is now on disk, with the Voxelize panel's settings at this document's voxel size"));
+    auto follow = [this] { m_voxelizeLayer->setEnabled(!isBusy() && !m_document->layerMeshPath(m_document->currentLayer()).isEmpty()); };
+    connect(m_document, &Document::layersChanged, m_voxelizeLayer, follow);
+    connect(m_document, &Document::changed, m_voxelizeLayer, follow);
+    follow();
     m_recentMenu = file->addMenu(tr("Recent &Files"));
     file->addSeparator();
     m_save = file->addAction(tr("&Save"), this, [this] { m_files->save(); });
@@ -468,6 +475,7 @@ void MainWindow::setFileActionsEnabled(bool on)
 {
     for (QAction *a : {m_new, m_openMesh, m_openVoxels, m_addMeshLayer, m_save, m_saveAs, m_exportVdb, m_exportAs})
         a->setEnabled(on);
+    m_voxelizeLayer->setEnabled(on && !m_document->layerMeshPath(m_document->currentLayer()).isEmpty());
 }
 
 void MainWindow::setEditActionsEnabled(bool on)

@@ -65,6 +65,7 @@ public:
     QAction *exportVdbAction() const { return m_exportVdb; }
     QAction *exportAsAction() const { return m_exportAs; }
     QAction *openVoxelsAction() const { return m_openVoxels; }
+    QAction *voxelizeLayerAgainAction() const { return m_voxelizeLayer; }
     QAction *saveAction() const { return m_save; }
     QAction *saveAsAction() const { return m_saveAs; }
     /// @brief Every action with a key, and the views' own keys: (what, keys) pairs, as the
@@ -134,7 +135,7 @@ private:
     InspectorDock *m_inspector = nullptr;
     VoxelizeDock *m_voxelizeDock = nullptr;
     QAction *m_openMesh = nullptr, *m_openVoxels = nullptr, *m_exportVdb = nullptr, *m_exportAs = nullptr;
-    QAction *m_new = nullptr, *m_save = nullptr, *m_saveAs = nullptr, *m_addMeshLayer = nullptr;
+    QAction *m_new = nullptr, *m_save = nullptr, *m_saveAs = nullptr, *m_addMeshLayer = nullptr, *m_voxelizeLayer = nullptr;
     QMenu *m_recentMenu = nullptr;
     QLabel *m_statusLabel = nullptr, *m_rendererLabel = nullptr;
     QWidget *m_taskProgress = nullptr; // background work's name, progress and Cancel

@@ -762,8 +762,11 @@ std::vector<std::string> VdbFormat::layerSets(const std::vector<WriteLayer> &lay
         }
         taken.insert(prefix);
         out.push_back(prefix.toStdString());
-        entries.append(QJsonObject{{QStringLiteral("name"), l.name}, {QStringLiteral("grid"), prefix}, {QStringLiteral("visible"), l.visible},
-                                   {QStringLiteral("locked"), l.locked}});
+        QJsonObject entry{{QStringLiteral("name"), l.name}, {QStringLiteral("grid"), prefix}, {QStringLiteral("visible"), l.visible},
+                          {QStringLiteral("locked"), l.locked}};
+        if (!l.source.isEmpty())
+            entry[QStringLiteral("source")] = l.source;
+        entries.append(entry);
     }
     list = QString::fromUtf8(QJsonDocument(entries).toJson(QJsonDocument::Compact));
     return out;

@@ -59,7 +59,7 @@ public:
     /// @brief The grid set names of @p layers (bottom first): "" for the first, what other
     /// programs read, then each layer's name and "/" ("/" in a name kept, a name that comes
     /// twice numbered); and in @p list the value of the file's `voxsmith_layers` metadata
-    /// (JSON: each layer's name, set, shown and locked), which Voxsmith opens as layers.
+    /// (JSON: each layer's name, set, shown, locked and source mesh), which Voxsmith opens as layers.
     static std::vector<std::string> layerSets(const std::vector<WriteLayer> &layers, QString &list);
     /// @brief The file metadata key that lists a document's layers.
     static constexpr const char *LayersKey = "voxsmith_layers";

@@ -43,6 +43,7 @@ struct WriteLayer
     bool visible = true;
     const VoxelGrid *grid = nullptr; ///< on the spec of the grid written
     bool locked = false;             ///< (kept in a Voxsmith document)
+    QString source{};                ///< the mesh file it was voxelized from, absolute, or empty (kept in a Voxsmith document)
 };
 
 /// @brief A layer as a reader found it (VoxelFormat::readLayers()).

@@ -17,7 +17,7 @@ namespace voxsmith {
 
 Document::Document(QObject *parent) : QObject(parent)
 {
-    m_layers.push_back(Layer{m_nextLayerId++, tr("Layer 1"), true, false, std::make_shared<VoxelGrid>()});
+    m_layers.push_back(Layer{m_nextLayerId++, tr("Layer 1"), true, false, std::make_shared<VoxelGrid>(), QString()});
     m_shown = m_layers.front().grid;
     // Any step, undo or redo but the floating paste's own places it.
     connect(&m_undo, &QUndoStack::indexChanged, this, [this] {
@@ -55,7 +55,7 @@ void Document::resetLayers(VoxelGrid grid)
     m_shown.reset();
     freeElsewhere(std::move(old));
     m_nextLayerId = 1;
-    m_layers.push_back(Layer{m_nextLayerId++, tr("Layer 1"), true, false, std::make_shared<VoxelGrid>(std::move(grid))});
+    m_layers.push_back(Layer{m_nextLayerId++, tr("Layer 1"), true, false, std::make_shared<VoxelGrid>(std::move(grid)), QString()});
     m_current = 0;
     m_shown = m_layers.front().grid;
     m_composed = false;
@@ -87,8 +87,10 @@ void Document::setLayers(std::vector<VoxelGrid> grids, const std::vector<LayerFi
     m_layers.front().name = layers.front().name;
     m_layers.front().visible = layers.front().visible;
     m_layers.front().locked = layers.front().locked;
+    m_layers.front().meshPath = layers.front().source;
     for (std::size_t i = 1; i < grids.size() && i < layers.size(); ++i)
-        m_layers.push_back(Layer{m_nextLayerId++, layers[i].name, layers[i].visible, layers[i].locked, std::make_shared<VoxelGrid>(std::move(grids[i]))});
+        m_layers.push_back(Layer{m_nextLayerId++, layers[i].name, layers[i].visible, layers[i].locked, std::make_shared<VoxelGrid>(std::move(grids[i])),
+                                 layers[i].source});
     m_current = std::clamp(current, 0, layerCount() - 1);
     refreshShown(std::nullopt);
     tookNewGrid(source, false);

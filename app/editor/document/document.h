@@ -40,6 +40,9 @@ struct Layer
     bool visible = true;
     bool locked = false;
     std::shared_ptr<VoxelGrid> grid;
+    /// The mesh file the layer was voxelized from (Add Mesh as Layer), absolute; empty for the
+    /// document's first layer, whose mesh is the document's (Document::layerMeshPath()).
+    QString meshPath{};
 };
 
 /// @brief What File > Save and the recovery copies write: a copy of every layer's grid,
@@ -57,7 +60,7 @@ struct DocumentSnapshot
 /// @brief A layer as a document's file keeps it (LayerFile::of() reads `voxsmith_layers`).
 struct LayerFile
 {
-    QString name, prefix;
+    QString name, prefix, source;
     bool visible = true, locked = false;
     /// @brief The layers a document's file metadata lists (empty: one layer, the file's grid).
     static std::vector<LayerFile> of(const QMap<QString, QString> &metadata);
@@ -293,7 +296,19 @@ public:
     /// @brief Adds @p grid as a new layer named @p name above the current one, after growing
     /// the grid by @p low and @p high cells (resizeCanvas()) so that it fits: one undo step
     /// ("Add Mesh as Layer"). @p grid must lie on the grown spec.
-    Result<void> addGridAsLayer(VoxelGrid grid, const QString &name, const glm::ivec3 &low, const glm::ivec3 &high);
+    Result<void> addGridAsLayer(VoxelGrid grid, const QString &name, const glm::ivec3 &low, const glm::ivec3 &high,
+                                const QString &meshPath = QString());
+    /// @brief The mesh file layer @p index was voxelized from: its own (Add Mesh as Layer, a
+    /// saved document's), or for the layer the document began with, the document's mesh;
+    /// empty when it has none (drawn, opened from voxels).
+    QString layerMeshPath(int index) const;
+    /// @brief Replaces layer @p index's voxels with @p grid, a fresh voxelization of its mesh,
+    /// after growing the grid by @p low and @p high (as addGridAsLayer()): one undo step
+    /// ("Voxelize Layer Again"). Refused for a locked layer.
+    Result<void> revoxelizeLayer(int index, VoxelGrid grid, const glm::ivec3 &low, const glm::ivec3 &high);
+    /// @brief Why revoxelizeLayer() would refuse layer @p index whatever the grid: no mesh,
+    /// locked, or work under way.
+    Result<void> canRevoxelizeLayer(int index) const;
     /// @brief How many cells @p spec must grow by before index 0 (@p low) and after its end
     /// (@p high) to hold the box from @p min to @p max (mesh units), and the grid it then is.
     static GridSpec grownToHold(const GridSpec &spec, const glm::dvec3 &min, const glm::dvec3 &max, glm::ivec3 &low, glm::ivec3 &high);
@@ -366,6 +381,9 @@ private:
     VoxelGrid &work() { return *m_layers[std::size_t(m_current)].grid; }
     const VoxelGrid &work() const { return *m_layers[std::size_t(m_current)].grid; }
     QString freeLayerName() const;
+    /// @brief Why @p grid, grown by @p low and @p high, cannot join the layers: no grid, too
+    /// big, not on the grown spec, or (growing) editable() refuses for the whole model.
+    Result<void> fitsGrown(const VoxelGrid &grid, const glm::ivec3 &low, const glm::ivec3 &high) const;
     /// @brief Pushes a step that puts @p blocks in the grid and sets the selection to @p after.
     void pushBlocksAndSelection(std::vector<std::pair<glm::ivec3, std::unique_ptr<VoxelBlock>>> blocks, VoxelMask after,
                                 const QString &name, bool turnsColourOn = false);

@@ -35,9 +35,10 @@ DocumentSnapshot Document::snapshot(const EditorState &state) const
 {
     DocumentSnapshot out;
     std::vector<WriteLayer> layers;
-    for (const Layer &l : m_layers) {
+    for (int i = 0; i < layerCount(); ++i) {
+        const Layer &l = m_layers[std::size_t(i)];
         out.grids.push_back(std::make_shared<VoxelGrid>(*l.grid));
-        layers.push_back({l.name, l.visible, out.grids.back().get(), l.locked});
+        layers.push_back({l.name, l.visible, out.grids.back().get(), l.locked, layerMeshPath(i)});
     }
     QString list;
     out.prefixes = VdbFormat::layerSets(layers, list);
@@ -77,7 +78,7 @@ std::vector<LayerFile> LayerFile::of(const QMap<QString, QString> &metadata)
     const QJsonArray layers = QJsonDocument::fromJson(metadata.value(LayersKey).toUtf8()).array();
     for (const QJsonValue &v : layers) {
         const QJsonObject o = v.toObject();
-        out.push_back({o.value(QStringLiteral("name")).toString(), o.value(QStringLiteral("grid")).toString(),
+        out.push_back({o.value(QStringLiteral("name")).toString(), o.value(QStringLiteral("grid")).toString(), o.value(QStringLiteral("source")).toString(),
                        o.value(QStringLiteral("visible")).toBool(true), o.value(QStringLiteral("locked")).toBool(false)});
     }
     // The first is the file's own set; a list that says otherwise is not ours to follow.

@@ -208,7 +208,7 @@ void Document::addLayer(const QString &name)
     auto grid = std::make_shared<VoxelGrid>(like.emptyLike(like.spec()));
     grid->setHasColour(true);
     std::vector<Layer> after = m_layers;
-    after.insert(after.begin() + m_current + 1, Layer{m_nextLayerId++, name.isEmpty() ? freeLayerName() : name, true, false, std::move(grid)});
+    after.insert(after.begin() + m_current + 1, Layer{m_nextLayerId++, name.isEmpty() ? freeLayerName() : name, true, false, std::move(grid), QString()});
     pushLayers(std::move(after), m_current + 1, tr("Add Layer"));
 }
 
@@ -228,7 +228,7 @@ void Document::duplicateLayer(int index)
         return;
     const Layer &l = m_layers[std::size_t(index)];
     std::vector<Layer> after = m_layers;
-    after.insert(after.begin() + index + 1, Layer{m_nextLayerId++, tr("%1 copy").arg(l.name), l.visible, false, std::make_shared<VoxelGrid>(*l.grid)});
+    after.insert(after.begin() + index + 1, Layer{m_nextLayerId++, tr("%1 copy").arg(l.name), l.visible, false, std::make_shared<VoxelGrid>(*l.grid), layerMeshPath(index)});
     pushLayers(std::move(after), index + 1, tr("Duplicate Layer"));
 }
 
@@ -290,7 +290,7 @@ GridSpec Document::grownToHold(const GridSpec &spec, const glm::dvec3 &min, cons
     return grown;
 }
 
-Result<void> Document::addGridAsLayer(VoxelGrid grid, const QString &name, const glm::ivec3 &low, const glm::ivec3 &high)
+Result<void> Document::fitsGrown(const VoxelGrid &grid, const glm::ivec3 &low, const glm::ivec3 &high) const
 {
     if (!hasGrid())
         return makeError(Error::Kind::Input, tr("Open or voxelize a model first: a mesh added as a layer takes its voxel size."));
@@ -301,15 +301,63 @@ Result<void> Document::addGridAsLayer(VoxelGrid grid, const QString &name, const
                                                  .arg(dims.x).arg(dims.y).arg(dims.z).arg(GridSpec::MaxResolution));
     if (grid.spec().dims != dims)
         return makeError(Error::Kind::Input, tr("The new layer does not lie on the document's voxels."));
-    if (const Result<void> ok = editable(grows); grows && !ok)
+    if (grows)
+        return editable(true);
+    return {};
+}
+
+Result<void> Document::addGridAsLayer(VoxelGrid grid, const QString &name, const glm::ivec3 &low, const glm::ivec3 &high, const QString &meshPath)
+{
+    if (const Result<void> ok = fitsGrown(grid, low, high); !ok)
         return ok;
     m_undo.beginMacro(tr("Add Mesh as Layer"));
-    if (grows)
+    if (low != glm::ivec3(0) || high != glm::ivec3(0))
         resizeCanvas(low, high); // (checked above: it cannot refuse)
     std::vector<Layer> after = m_layers;
     after.insert(after.begin() + m_current + 1, Layer{m_nextLayerId++, name.isEmpty() ? freeLayerName() : name, true, false,
-                                                      std::make_shared<VoxelGrid>(std::move(grid))});
+                                                      std::make_shared<VoxelGrid>(std::move(grid)), meshPath});
     pushLayers(std::move(after), m_current + 1, tr("Add Mesh as Layer"));
+    m_undo.endMacro();
+    return {};
+}
+
+QString Document::layerMeshPath(int index) const
+{
+    if (index < 0 || index >= layerCount())
+        return {};
+    const Layer &l = m_layers[std::size_t(index)];
+    return !l.meshPath.isEmpty() ? l.meshPath : l.id == 1 ? m_meshPath : QString();
+}
+
+Result<void> Document::canRevoxelizeLayer(int index) const
+{
+    if (index < 0 || index >= layerCount())
+        return makeError(Error::Kind::Input, tr("There is no such layer."));
+    const Layer &layer = m_layers[std::size_t(index)];
+    if (!m_locked.isEmpty())
+        return makeError(Error::Kind::Input, m_locked);
+    if (layer.locked)
+        return makeError(Error::Kind::Input, tr("The layer \u201c%1\u201d is locked: unlock it in the Layers panel first.").arg(layer.name));
+    if (layerMeshPath(index).isEmpty())
+        return makeError(Error::Kind::Input, tr("The layer \u201c%1\u201d was not made from a mesh: there is nothing to voxelize again.").arg(layer.name));
+    return {};
+}
+
+Result<void> Document::revoxelizeLayer(int index, VoxelGrid grid, const glm::ivec3 &low, const glm::ivec3 &high)
+{
+    if (const Result<void> ok = canRevoxelizeLayer(index); !ok)
+        return ok;
+    if (const Result<void> ok = fitsGrown(grid, low, high); !ok)
+        return ok;
+    const int id = m_layers[std::size_t(index)].id;
+    m_undo.beginMacro(tr("Voxelize Layer Again"));
+    if (low != glm::ivec3(0) || high != glm::ivec3(0))
+        resizeCanvas(low, high);
+    std::vector<Layer> after = m_layers;
+    for (Layer &l : after)
+        if (l.id == id)
+            l.grid = std::make_shared<VoxelGrid>(std::move(grid));
+    pushLayers(std::move(after), m_current, tr("Voxelize Layer Again"));
     m_undo.endMacro();
     return {};
 }
