@@ -893,6 +893,31 @@ void TestCli::layersFromSeveralMeshes()
     QCOMPARE(layers->at(0).name, QStringLiteral("base"));
     QCOMPARE(layers->at(1).name, QStringLiteral("part"));
     QCOMPARE(layers->at(1).grid.voxelCount(), part->voxelCount());
+    // Each layer's source mesh is in the .vdb's layer list.
+    const QString list = base->metadata().value(QLatin1String(VdbFormat::LayersKey));
+    QVERIFY2(list.contains(QFileInfo(meshes[1]).absoluteFilePath()), qPrintable(list));
+    // convert keeps the layers where the output can: .vox -> .vdb (a grid set each) and back.
+    const Run toVdb = cli({QStringLiteral("convert"), dir + QStringLiteral("/scene.vox"), QStringLiteral("-o"), dir + QStringLiteral("/back.vdb")});
+    QVERIFY2(toVdb.code == 0, qPrintable(toVdb.err));
+    const Result<std::vector<ReadLayer>> vdbLayers = VdbFormat().readLayers(dir + QStringLiteral("/back.vdb"), none);
+    QVERIFY_OK(vdbLayers);
+    QCOMPARE(int(vdbLayers->size()), 2);
+    QCOMPARE(vdbLayers->at(1).name, QStringLiteral("part"));
+    QCOMPARE(vdbLayers->at(1).grid.voxelCount(), part->voxelCount());
+    const Run toVox = cli({QStringLiteral("convert"), dir + QStringLiteral("/scene.vdb"), QStringLiteral("-o"), dir + QStringLiteral("/again.vox")});
+    QVERIFY2(toVox.code == 0, qPrintable(toVox.err));
+    const Result<std::vector<ReadLayer>> voxLayers = VoxFormat().readLayers(dir + QStringLiteral("/again.vox"), none);
+    QVERIFY_OK(voxLayers);
+    QCOMPARE(int(voxLayers->size()), 2);
+    QCOMPARE(voxLayers->at(0).grid.voxelCount(), base->voxelCount());
+    // --vdb-layers merged: one set, the layers together.
+    const Run flat = cli({QStringLiteral("convert"), dir + QStringLiteral("/scene.vox"), QStringLiteral("--vdb-layers"), QStringLiteral("merged"),
+                          QStringLiteral("-o"), dir + QStringLiteral("/flat.vdb")});
+    QVERIFY2(flat.code == 0, qPrintable(flat.err));
+    const Result<std::vector<ReadLayer>> one = VdbFormat().readLayers(dir + QStringLiteral("/flat.vdb"), none);
+    QVERIFY_OK(one);
+    QCOMPARE(int(one->size()), 1);
+    QCOMPARE(one->front().grid.voxelCount(), base->voxelCount() + part->voxelCount());
     // What --layers refuses, before any work.
     const Run folder = cli({QStringLiteral("voxelize"), dir, QStringLiteral("--layers"), QStringLiteral("-o"), dir + QStringLiteral("/x.vdb")});
     QCOMPARE(folder.code, 2);

@@ -436,7 +436,7 @@ void TestLayers::savedDocumentReopensWithItsLayers()
     QVERIFY2(error.message.isEmpty(), qPrintable(error.message));
     QCOMPARE(int(layers.size()), 4);
     QCOMPARE(int(more.size()), 3);
-    const int current = LayerFile::currentOf(first->metadata());
+    const int current = currentLayerOf(first->metadata());
     Document back;
     EditorState state2;
     VoxelGrid grid = std::move(first).value();
@@ -514,7 +514,7 @@ void TestLayers::layersKeepTheirMeshAndVoxelizeAgain()
     // Saved with the document: each layer's mesh in the layer list.
     EditorState state;
     DocumentSnapshot file = doc.snapshot(state);
-    const std::vector<LayerFile> layers = LayerFile::of(file.metadata());
+    const std::vector<LayerFile> layers = VdbFormat::layerList(file.metadata());
     QCOMPARE(int(layers.size()), 3);
     QCOMPARE(layers[0].source, QStringLiteral("/meshes/base.obj"));
     QCOMPARE(layers[1].source, QStringLiteral("/meshes/part.obj"));

@@ -103,6 +103,7 @@ const char *usageText =
     "  --up y|z                the file's up axis (default: the model's own; Z for .vox, Y for .glb).\n"
     "                          A Y-up model written Z up turns as Blender turns it: (x, y, z) -> (x, -z, y)\n"
     "  --vdb fog|levelset      .vdb: a fog volume with colours (default) or a narrow-band level set\n"
+    "  --vdb-layers merged|separate  .vdb of layers: a grid set per layer (default for layers) or merged\n"
     "  --palette FILE          .vox: map colours to this palette (.vox, palette image or #rrggbb lines)\n"
     "  --ply mesh|points       .ply: the voxels' surface (default) or a point cloud of voxel centres\n"
     "  --faces merged|each     .obj, .ply, .glb: merge coplanar faces of one colour (default) or not\n"
@@ -597,6 +598,15 @@ int voxelizeOne(const VoxelizeArgs &a, VoxelFormat &format)
 
 /// @brief `voxelize --layers`: every input voxelized on one grid fitted to all their boxes
 /// (each where its coordinates put it), written as one file with a layer per input.
+/// Layers written to a fog .vdb keep a grid set each unless asked to merge them (the GUI's
+/// default is merged: there the user chooses in the export dialog).
+void keepLayersInVdb(const VoxelFormat &format, WriteOptions &wo)
+{
+    if (dynamic_cast<const VdbFormat *>(&format) && wo.value(QStringLiteral("vdb")) != QLatin1String("levelset") &&
+        !wo.values.contains(QStringLiteral("vdb-layers")))
+        wo.values[QStringLiteral("vdb-layers")] = QStringLiteral("separate");
+}
+
 int voxelizeLayers(const VoxelizeArgs &a, VoxelFormat &format)
 {
     const auto t0 = std::chrono::steady_clock::now();
@@ -640,9 +650,7 @@ int voxelizeLayers(const VoxelizeArgs &a, VoxelFormat &format)
     WriteOptions wo;
     wo.values = a.formatValues;
     wo.layers = layers;
-    // A fog .vdb keeps a grid set per layer unless asked to merge them.
-    if (dynamic_cast<VdbFormat *>(&format) && wo.value(QStringLiteral("vdb")) != QLatin1String("levelset") && !wo.values.contains(QStringLiteral("vdb-layers")))
-        wo.values[QStringLiteral("vdb-layers")] = QStringLiteral("separate");
+    keepLayersInVdb(format, wo);
     Result<WriteReport> written = format.write(merged, a.output, wo, interrupter);
     if (!written)
         return failure(written.error().message);
@@ -746,11 +754,18 @@ int runConvert(const QStringList &args)
         return failure(ok.error().message);
     const auto t0 = std::chrono::steady_clock::now();
     CliInterrupter interrupter;
-    Result<VoxelGrid> grid = reader->read(input, interrupter);
-    if (!grid)
-        return failure(grid.error().message);
+    // Layers where the input has them (a .vox scene's, a document's), for the formats that keep them.
+    Result<std::vector<ReadLayer>> layers = reader->readLayers(input, interrupter);
+    if (!layers)
+        return failure(layers.error().message);
+    Result<VoxelGrid> grid = layers->size() == 1 ? Result<VoxelGrid>(std::move(layers->front().grid)) : Result<VoxelGrid>(visibleLayersMerged(layers.value()));
     WriteOptions wo;
     wo.values = formatValues;
+    if (layers->size() > 1) {
+        for (const ReadLayer &l : layers.value())
+            wo.layers.push_back({l.name, l.visible, &l.grid, l.locked, l.source});
+        keepLayersInVdb(*writer, wo);
+    }
     Result<WriteReport> written = writer->write(grid.value(), output, wo, interrupter);
     if (!written)
         return failure(written.error().message);

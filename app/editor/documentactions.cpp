@@ -423,7 +423,7 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
                 const QString source = recovered ? grid.metadata().value(QStringLiteral("voxsmith_source")) : QString();
                 // Ours say which way is up; Houdini's, like most tools', are Y up.
                 m_document->setUpAxis(modelUpAxis(grid));
-                const int current = LayerFile::currentOf(grid.metadata());
+                const int current = currentLayerOf(grid.metadata());
                 takeDocumentState(grid, document);
                 const QString meshPath = m_document->meshPath();
                 m_lastVoxelizeSeconds = -1.0; // the status line has no voxelize time for a file
@@ -455,21 +455,14 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
 void DocumentActions::readLayers(const QString &path, const VoxelGrid &first, std::vector<LayerFile> &layers, std::vector<VoxelGrid> &more,
                                  Error &error, Interrupter &interrupter)
 {
-    layers = LayerFile::of(first.metadata());
-    for (std::size_t k = 1; k < layers.size(); ++k) {
-        Result<VoxelGrid> g = readVdb(path, layers[k].prefix + QStringLiteral("density"), interrupter);
-        if (!g) {
-            error = g.error();
-            return;
-        }
-        if (g->spec().dims != first.spec().dims || g->spec().origin != first.spec().origin || g->spec().voxelSize != first.spec().voxelSize) {
-            error = makeError(Error::Kind::Input, tr("Cannot open %1: its layer \u201c%2\u201d does not lie on the same voxels as the first.")
-                                                      .arg(QFileInfo(path).fileName(), layers[k].name));
-            return;
-        }
-        g->metadata().clear(); // the file's, which the first layer keeps
-        more.push_back(std::move(g).value());
-    }
+    layers = VdbFormat::layerList(first.metadata());
+    Result<std::vector<VoxelGrid>> sets = VdbFormat::readLayerSets(path, first.spec(), layers, [&](const QString &grid) {
+        return readVdb(path, grid, interrupter);
+    });
+    if (!sets)
+        error = sets.error();
+    else
+        more = std::move(sets).value();
 }
 
 void DocumentActions::takeDocumentState(VoxelGrid &grid, bool document)
@@ -618,7 +611,7 @@ void DocumentActions::openVoxelFile(const QString &abs)
                     std::vector<VoxelGrid> grids;
                     std::vector<LayerFile> layers;
                     for (ReadLayer &l : r.value()) {
-                        layers.push_back({l.name, QString(), QString(), l.visible, false});
+                        layers.push_back({l.name, QString(), l.source, l.visible, l.locked});
                         grids.push_back(std::move(l.grid));
                     }
                     m_document->setLayers(std::move(grids), layers, 0, abs);
@@ -927,14 +920,8 @@ void DocumentActions::askExportOptions(const QString &path)
         }
         rows->push_back(row);
     }
-    QComboBox *kind = nullptr, *layers = nullptr;
-    for (const Row &r : *rows) {
-        if (r.key == QLatin1String("vdb"))
-            kind = r.combo;
-        else if (r.key == QLatin1String("vdb-layers"))
-            layers = r.combo;
-    }
-    mergeLayersOfLevelSets(kind, layers);
+    mergeLayersOfLevelSets(dialog->findChild<QComboBox *>(QStringLiteral("ExportOption_vdb")),
+                           dialog->findChild<QComboBox *>(QStringLiteral("ExportOption_vdb-layers")));
     auto *buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, dialog);
     buttons->button(QDialogButtonBox::Ok)->setText(tr("Export"));
     layout->addWidget(buttons);

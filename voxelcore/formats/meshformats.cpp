@@ -404,6 +404,61 @@ Result<std::vector<GlbPart>> glbParts(const VoxelFormat &format, const VoxelGrid
     return parts;
 }
 
+/// The glTF arrays that grow with each part.
+struct GlbJson
+{
+    QJsonArray nodes, sceneNodes, meshes, views, accessors;
+};
+
+QJsonObject glbView(std::size_t offset, std::size_t length, int target)
+{
+    QJsonObject o{{QStringLiteral("buffer"), 0}, {QStringLiteral("byteOffset"), qint64(offset)}, {QStringLiteral("byteLength"), qint64(length)}};
+    if (target)
+        o[QStringLiteral("target")] = target;
+    return o;
+}
+
+/// Appends @p part's positions, texture coordinates and indices to @p bin, and its views,
+/// accessors, mesh and node to @p j.
+void appendPart(const GlbPart &part, std::string &bin, GlbJson &j)
+{
+    const Surface &s = part.surface;
+    const std::size_t nv = s.mesh.positions2.size(), ni = s.mesh.indices.size();
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    const std::size_t posOffset = bin.size();
+    for (std::size_t v = 0; v < nv; ++v) {
+        const glm::vec3 p(s.world(v));
+        lo = glm::min(lo, p), hi = glm::max(hi, p);
+        put(bin, p.x), put(bin, p.y), put(bin, p.z);
+    }
+    const std::size_t uvOffset = bin.size();
+    for (std::size_t v = 0; v < nv; ++v) {
+        const glm::vec2 t = s.uv(s.mesh.colours[v], false);
+        put(bin, t.x), put(bin, t.y);
+    }
+    const std::size_t indexOffset = bin.size();
+    bin.append(reinterpret_cast<const char *>(s.mesh.indices.data()), ni * 4);
+    const int firstView = int(j.views.size());
+    j.views.append(glbView(posOffset, nv * 12, 34962));
+    j.views.append(glbView(uvOffset, nv * 8, 34962));
+    j.views.append(glbView(indexOffset, ni * 4, 34963));
+    const int firstAccessor = int(j.accessors.size());
+    j.accessors.append(QJsonObject{{QStringLiteral("bufferView"), firstView}, {QStringLiteral("componentType"), 5126}, {QStringLiteral("count"), qint64(nv)},
+                                   {QStringLiteral("type"), QStringLiteral("VEC3")}, {QStringLiteral("min"), QJsonArray{lo.x, lo.y, lo.z}},
+                                   {QStringLiteral("max"), QJsonArray{hi.x, hi.y, hi.z}}});
+    j.accessors.append(QJsonObject{{QStringLiteral("bufferView"), firstView + 1}, {QStringLiteral("componentType"), 5126}, {QStringLiteral("count"), qint64(nv)},
+                                   {QStringLiteral("type"), QStringLiteral("VEC2")}});
+    j.accessors.append(QJsonObject{{QStringLiteral("bufferView"), firstView + 2}, {QStringLiteral("componentType"), 5125}, {QStringLiteral("count"), qint64(ni)},
+                                   {QStringLiteral("type"), QStringLiteral("SCALAR")}});
+    const QJsonObject attributes{{QStringLiteral("POSITION"), firstAccessor}, {QStringLiteral("TEXCOORD_0"), firstAccessor + 1}};
+    j.sceneNodes.append(int(j.nodes.size()));
+    j.nodes.append(QJsonObject{{QStringLiteral("mesh"), int(j.meshes.size())}, {QStringLiteral("name"), part.name}});
+    j.meshes.append(QJsonObject{{QStringLiteral("name"), part.name},
+                                {QStringLiteral("primitives"), QJsonArray{QJsonObject{{QStringLiteral("attributes"), attributes},
+                                                                                      {QStringLiteral("indices"), firstAccessor + 2},
+                                                                                      {QStringLiteral("material"), 0}}}}});
+}
+
 } // namespace
 
 Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &path, const WriteOptions &options, Interrupter &interrupter)
@@ -419,67 +474,25 @@ Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &
     if (triangles == 0)
         return makeError(Error::Kind::Input, QStringLiteral("cannot write %1: there are no voxels, and a glTF mesh needs triangles").arg(path));
     std::string bin;
-    auto align4 = [&] { while (bin.size() % 4) bin += '\0'; };
-    auto view = [](std::size_t offset, std::size_t length, int target) {
-        QJsonObject o{{QStringLiteral("buffer"), 0}, {QStringLiteral("byteOffset"), qint64(offset)}, {QStringLiteral("byteLength"), qint64(length)}};
-        if (target)
-            o[QStringLiteral("target")] = target;
-        return o;
-    };
-    QJsonArray nodes, sceneNodes, meshes, views, accessors;
-    for (const GlbPart &part : parts) {
-        const Surface &s = part.surface;
-        const std::size_t nv = s.mesh.positions2.size(), ni = s.mesh.indices.size();
-        if (ni == 0)
-            continue;
-        glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-        const std::size_t posOffset = bin.size();
-        for (std::size_t v = 0; v < nv; ++v) {
-            const glm::vec3 p(s.world(v));
-            lo = glm::min(lo, p), hi = glm::max(hi, p);
-            put(bin, p.x), put(bin, p.y), put(bin, p.z);
-        }
-        const std::size_t uvOffset = bin.size();
-        for (std::size_t v = 0; v < nv; ++v) {
-            const glm::vec2 t = s.uv(s.mesh.colours[v], false);
-            put(bin, t.x), put(bin, t.y);
-        }
-        const std::size_t indexOffset = bin.size();
-        bin.append(reinterpret_cast<const char *>(s.mesh.indices.data()), ni * 4);
-        const int firstView = int(views.size());
-        views.append(view(posOffset, nv * 12, 34962));
-        views.append(view(uvOffset, nv * 8, 34962));
-        views.append(view(indexOffset, ni * 4, 34963));
-        const int firstAccessor = int(accessors.size());
-        accessors.append(QJsonObject{{QStringLiteral("bufferView"), firstView}, {QStringLiteral("componentType"), 5126}, {QStringLiteral("count"), qint64(nv)},
-                                     {QStringLiteral("type"), QStringLiteral("VEC3")}, {QStringLiteral("min"), QJsonArray{lo.x, lo.y, lo.z}},
-                                     {QStringLiteral("max"), QJsonArray{hi.x, hi.y, hi.z}}});
-        accessors.append(QJsonObject{{QStringLiteral("bufferView"), firstView + 1}, {QStringLiteral("componentType"), 5126}, {QStringLiteral("count"), qint64(nv)},
-                                     {QStringLiteral("type"), QStringLiteral("VEC2")}});
-        accessors.append(QJsonObject{{QStringLiteral("bufferView"), firstView + 2}, {QStringLiteral("componentType"), 5125}, {QStringLiteral("count"), qint64(ni)},
-                                     {QStringLiteral("type"), QStringLiteral("SCALAR")}});
-        const QJsonObject attributes{{QStringLiteral("POSITION"), firstAccessor}, {QStringLiteral("TEXCOORD_0"), firstAccessor + 1}};
-        sceneNodes.append(int(nodes.size()));
-        nodes.append(QJsonObject{{QStringLiteral("mesh"), int(meshes.size())}, {QStringLiteral("name"), part.name}});
-        meshes.append(QJsonObject{{QStringLiteral("name"), part.name},
-                                  {QStringLiteral("primitives"), QJsonArray{QJsonObject{{QStringLiteral("attributes"), attributes},
-                                                                                        {QStringLiteral("indices"), firstAccessor + 2},
-                                                                                        {QStringLiteral("material"), 0}}}}});
-    }
+    GlbJson j;
+    for (const GlbPart &part : parts)
+        if (!part.surface.mesh.indices.empty())
+            appendPart(part, bin, j);
     const Surface &first = parts.front().surface;
     const std::size_t imageOffset = bin.size();
     const std::string png = first.png();
     bin += png;
-    align4();
-    views.append(view(imageOffset, png.size(), 0));
+    while (bin.size() % 4)
+        bin += '\0';
+    j.views.append(glbView(imageOffset, png.size(), 0));
 
     QJsonObject gltf;
     gltf[QStringLiteral("asset")] = QJsonObject{{QStringLiteral("version"), QStringLiteral("2.0")}, {QStringLiteral("generator"), QStringLiteral("Voxsmith " VOXSMITH_VERSION)},
                                          {QStringLiteral("extras"), QJsonObject{{QLatin1String(UpAxisKey), upAxisName(first.oriented->upAxis())}}}};
     gltf[QStringLiteral("scene")] = 0;
-    gltf[QStringLiteral("scenes")] = QJsonArray{QJsonObject{{QStringLiteral("nodes"), sceneNodes}}};
-    gltf[QStringLiteral("nodes")] = nodes;
-    gltf[QStringLiteral("meshes")] = meshes;
+    gltf[QStringLiteral("scenes")] = QJsonArray{QJsonObject{{QStringLiteral("nodes"), j.sceneNodes}}};
+    gltf[QStringLiteral("nodes")] = j.nodes;
+    gltf[QStringLiteral("meshes")] = j.meshes;
     gltf[QStringLiteral("materials")] = QJsonArray{QJsonObject{
         {QStringLiteral("name"), QStringLiteral("palette")},
         {QStringLiteral("pbrMetallicRoughness"), QJsonObject{{QStringLiteral("baseColorTexture"), QJsonObject{{QStringLiteral("index"), 0}}},
@@ -488,9 +501,9 @@ Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &
     gltf[QStringLiteral("textures")] = QJsonArray{QJsonObject{{QStringLiteral("sampler"), 0}, {QStringLiteral("source"), 0}}};
     gltf[QStringLiteral("samplers")] = QJsonArray{QJsonObject{{QStringLiteral("magFilter"), 9728}, {QStringLiteral("minFilter"), 9728},
                                                               {QStringLiteral("wrapS"), 33071}, {QStringLiteral("wrapT"), 33071}}};
-    gltf[QStringLiteral("images")] = QJsonArray{QJsonObject{{QStringLiteral("bufferView"), int(views.size()) - 1}, {QStringLiteral("mimeType"), QStringLiteral("image/png")}}};
-    gltf[QStringLiteral("bufferViews")] = views;
-    gltf[QStringLiteral("accessors")] = accessors;
+    gltf[QStringLiteral("images")] = QJsonArray{QJsonObject{{QStringLiteral("bufferView"), int(j.views.size()) - 1}, {QStringLiteral("mimeType"), QStringLiteral("image/png")}}};
+    gltf[QStringLiteral("bufferViews")] = j.views;
+    gltf[QStringLiteral("accessors")] = j.accessors;
     gltf[QStringLiteral("buffers")] = QJsonArray{QJsonObject{{QStringLiteral("byteLength"), qint64(bin.size())}}};
     std::string json = QJsonDocument(gltf).toJson(QJsonDocument::Compact).toStdString();
     while (json.size() % 4)

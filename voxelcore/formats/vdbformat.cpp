@@ -772,44 +772,90 @@ std::vector<std::string> VdbFormat::layerSets(const std::vector<WriteLayer> &lay
     return out;
 }
 
-Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
+std::vector<VdbFormat::LayerEntry> VdbFormat::layerList(const QMap<QString, QString> &metadata)
 {
-    // OpenVDB reads in the .vdb helper where there is one: this process need not load it.
-    const QString helper = vdbhelper::helper();
-    Result<VoxelGrid> first = makeError(Error::Kind::Input, QString());
-    if (!helper.isEmpty()) {
-        first = vdbhelper::read(helper, path, QString(), interrupter);
-    } else {
-        const Result<OpenVdb> vdb = openVdb();
-        if (!vdb)
-            return makeError(vdb.error().kind, QStringLiteral("cannot read %1: %2").arg(path, vdb.error().message));
-        first = vdb->read(path, interrupter);
+    std::vector<LayerEntry> out;
+    const QJsonArray layers = QJsonDocument::fromJson(metadata.value(QLatin1String(LayersKey)).toUtf8()).array();
+    for (const QJsonValue &v : layers) {
+        const QJsonObject o = v.toObject();
+        out.push_back({o.value(QStringLiteral("name")).toString(), o.value(QStringLiteral("grid")).toString(), o.value(QStringLiteral("source")).toString(),
+                       o.value(QStringLiteral("visible")).toBool(true), o.value(QStringLiteral("locked")).toBool(false)});
     }
+    // The first is the file's own set; a list that says otherwise is not ours to follow.
+    if (!out.empty() && !out.front().prefix.isEmpty())
+        out.clear();
+    return out;
+}
+
+namespace {
+
+/// The file's first grid set: in the .vdb helper where there is one (this process need not
+/// load OpenVDB), else in OpenVDB here.
+Result<VoxelGrid> readFirstSet(const QString &path, const QString &helper, Interrupter &interrupter)
+{
+    if (!helper.isEmpty())
+        return vdbhelper::read(helper, path, QString(), interrupter);
+    const Result<VdbFormat::OpenVdb> vdb = VdbFormat::openVdb();
+    if (!vdb)
+        return makeError(vdb.error().kind, QStringLiteral("cannot read %1: %2").arg(path, vdb.error().message));
+    return vdb->read(path, interrupter);
+}
+
+} // namespace
+
+Result<std::vector<ReadLayer>> VdbFormat::readLayers(const QString &path, Interrupter &interrupter)
+{
+    const QString helper = vdbhelper::helper();
+    Result<VoxelGrid> first = readFirstSet(path, helper, interrupter);
     if (!first)
-        return first;
-    // A Voxsmith document of several layers: what it shows, the visible layers merged (the
-    // file's first grid set is its bottom layer only).
-    const QJsonArray layers = QJsonDocument::fromJson(first->metadata().value(QLatin1String(LayersKey)).toUtf8()).array();
-    if (layers.size() < 2)
-        return first;
+        return first.error();
+    const std::vector<LayerEntry> list = layerList(first->metadata());
+    std::vector<ReadLayer> out;
+    if (list.size() < 2) {
+        out.push_back({list.empty() ? QFileInfo(path).completeBaseName() : list.front().name, list.empty() || list.front().visible, std::move(first).value(),
+                       !list.empty() && list.front().locked, list.empty() ? QString() : list.front().source});
+        return out;
+    }
     if (helper.isEmpty())
         return makeError(Error::Kind::Unsupported, QStringLiteral("cannot read %1: its layers are read by voxsmith-vdb-helper, which is not installed").arg(path));
-    VoxelGrid shown = std::move(first).value();
-    if (!layers.first().toObject().value(QStringLiteral("visible")).toBool(true))
-        shown.clear();
-    for (qsizetype k = 1; k < layers.size(); ++k) {
-        const QJsonObject l = layers[k].toObject();
-        if (!l.value(QStringLiteral("visible")).toBool(true))
-            continue;
-        Result<VoxelGrid> g = vdbhelper::read(helper, path, l.value(QStringLiteral("grid")).toString() + QStringLiteral("density"), interrupter);
+    Result<std::vector<VoxelGrid>> more = readLayerSets(path, first->spec(), list, [&](const QString &grid) {
+        return vdbhelper::read(helper, path, grid, interrupter);
+    });
+    if (!more)
+        return more.error();
+    out.push_back({list.front().name, list.front().visible, std::move(first).value(), list.front().locked, list.front().source});
+    for (std::size_t k = 1; k < list.size(); ++k)
+        out.push_back({list[k].name, list[k].visible, std::move(more.value()[k - 1]), list[k].locked, list[k].source});
+    return out;
+}
+
+Result<std::vector<VoxelGrid>> VdbFormat::readLayerSets(const QString &path, const GridSpec &first, const std::vector<LayerEntry> &list,
+                                                        const std::function<Result<VoxelGrid>(const QString &)> &read)
+{
+    std::vector<VoxelGrid> out;
+    for (std::size_t k = 1; k < list.size(); ++k) {
+        Result<VoxelGrid> g = read(list[k].prefix + QStringLiteral("density"));
         if (!g)
             return g.error();
-        if (g->spec().dims != shown.spec().dims || g->spec().origin != shown.spec().origin)
-            return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: its layer '%2' does not lie on the same voxels as the first").arg(path, l.value(QStringLiteral("name")).toString()));
-        shown.overlay(g.value());
+        if (g->spec().dims != first.dims || g->spec().origin != first.origin || g->spec().voxelSize != first.voxelSize)
+            return makeError(Error::Kind::Input, QStringLiteral("cannot open %1: its layer \u201c%2\u201d does not lie on the same voxels as the first")
+                                                     .arg(QFileInfo(path).fileName(), list[k].name));
+        g->metadata().clear(); // the file's, which the first layer keeps
+        out.push_back(std::move(g).value());
     }
-    shown.sortBlocks();
-    return shown;
+    return out;
+}
+
+Result<VoxelGrid> VdbFormat::read(const QString &path, Interrupter &interrupter)
+{
+    Result<std::vector<ReadLayer>> layers = readLayers(path, interrupter);
+    if (!layers)
+        return layers.error();
+    if (layers->size() == 1)
+        return std::move(layers->front().grid);
+    // A Voxsmith document of several layers: what it shows (the file's first grid set is its
+    // bottom layer only).
+    return visibleLayersMerged(layers.value());
 }
 
 VOXSMITH_REGISTER_FORMAT(VdbFormat, 10)

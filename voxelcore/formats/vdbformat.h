@@ -4,6 +4,8 @@
 
 #include "formats/voxelformat.h"
 
+#include <functional>
+
 namespace voxsmith {
 
 /// @brief Reads and writes .vdb files.
@@ -63,6 +65,25 @@ public:
     static std::vector<std::string> layerSets(const std::vector<WriteLayer> &layers, QString &list);
     /// @brief The file metadata key that lists a document's layers.
     static constexpr const char *LayersKey = "voxsmith_layers";
+    /// @brief A layer as `voxsmith_layers` lists it: its name, its grid set's prefix, the mesh
+    /// it was voxelized from, shown, locked.
+    struct LayerEntry
+    {
+        QString name, prefix, source;
+        bool visible = true, locked = false;
+    };
+    /// @brief The layers the file @p metadata lists (empty: one layer, the file's grid; also
+    /// for a list whose first layer is not the file's own set).
+    static std::vector<LayerEntry> layerList(const QMap<QString, QString> &metadata);
+    /// @brief The file's layers, bottom first: a layered file's (layerList()) each read from
+    /// its set, on the first's voxels (the first keeps the file's metadata), else the grid
+    /// read() gives as one layer. Reading the sets needs voxsmith-vdb-helper.
+    Result<std::vector<ReadLayer>> readLayers(const QString &path, Interrupter &interrupter) override;
+    /// @brief The grids of @p list's layers past the first, each read by @p read from its
+    /// shape grid's name, checked to lie on @p first (the first layer's spec); their metadata
+    /// cleared (the first keeps the file's).
+    static Result<std::vector<VoxelGrid>> readLayerSets(const QString &path, const GridSpec &first, const std::vector<LayerEntry> &list,
+                                                        const std::function<Result<VoxelGrid>(const QString &)> &read);
 
     /// @brief Whether write() adds the "voxsmith_attributes" grid (documents do).
     void setExactAttributes(bool on) { m_exact = on; }

@@ -37,6 +37,18 @@ Result<std::vector<ReadLayer>> VoxelFormat::readLayers(const QString &path, Inte
     return out;
 }
 
+VoxelGrid visibleLayersMerged(const std::vector<ReadLayer> &layers)
+{
+    VoxelGrid shown = layers.front().grid;
+    if (!layers.front().visible)
+        shown.clear();
+    for (std::size_t k = 1; k < layers.size(); ++k)
+        if (layers[k].visible)
+            shown.overlay(layers[k].grid);
+    shown.sortBlocks();
+    return shown;
+}
+
 Result<WriteReport> VoxelFormat::write(const VoxelGrid &, const QString &path, const WriteOptions &, Interrupter &)
 {
     return makeError(Error::Kind::Unsupported, QStringLiteral("cannot write %1: Voxsmith does not write %2 files").arg(path, name()));

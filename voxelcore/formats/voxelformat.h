@@ -52,7 +52,13 @@ struct ReadLayer
     QString name;
     bool visible = true;
     VoxelGrid grid;
+    bool locked = false; ///< (a Voxsmith document's)
+    QString source{};    ///< the mesh it was voxelized from, where the file says (a Voxsmith document's)
 };
+
+/// @brief What @p layers show: the visible ones merged, bottom first, the upper one's voxels
+/// over (VoxelGrid::overlay()); the first layer's spec and metadata.
+VoxelGrid visibleLayersMerged(const std::vector<ReadLayer> &layers);
 
 struct WriteOptions
 {

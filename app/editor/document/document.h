@@ -9,6 +9,7 @@
 #include "error.h"
 #include "grid/voxelgrid.h"
 #include "grid/voxelmask.h"
+#include "formats/vdbformat.h"
 #include "interrupter.h"
 #include "voxelize/voxelizeoptions.h"
 
@@ -57,16 +58,10 @@ struct DocumentSnapshot
     Result<void> write(const QString &path, Interrupter &interrupter) const;
 };
 
-/// @brief A layer as a document's file keeps it (LayerFile::of() reads `voxsmith_layers`).
-struct LayerFile
-{
-    QString name, prefix, source;
-    bool visible = true, locked = false;
-    /// @brief The layers a document's file metadata lists (empty: one layer, the file's grid).
-    static std::vector<LayerFile> of(const QMap<QString, QString> &metadata);
-    /// @brief The index of the layer that was current.
-    static int currentOf(const QMap<QString, QString> &metadata);
-};
+/// @brief A layer as a document's file keeps it (VdbFormat::layerList() reads `voxsmith_layers`).
+using LayerFile = VdbFormat::LayerEntry;
+/// @brief The index of the layer that was current in a document's file of @p metadata.
+int currentLayerOf(const QMap<QString, QString> &metadata);
 
 /// @brief A colour as "#aabbggrr" (packRgba8()): how documents keep their colours, and how
 /// settings before the options' text form kept the interior colour. parsePackedColourName()

@@ -72,22 +72,7 @@ Result<void> DocumentSnapshot::write(const QString &path, Interrupter &interrupt
     return format.writeSets(sets, path, interrupter);
 }
 
-std::vector<LayerFile> LayerFile::of(const QMap<QString, QString> &metadata)
-{
-    std::vector<LayerFile> out;
-    const QJsonArray layers = QJsonDocument::fromJson(metadata.value(LayersKey).toUtf8()).array();
-    for (const QJsonValue &v : layers) {
-        const QJsonObject o = v.toObject();
-        out.push_back({o.value(QStringLiteral("name")).toString(), o.value(QStringLiteral("grid")).toString(), o.value(QStringLiteral("source")).toString(),
-                       o.value(QStringLiteral("visible")).toBool(true), o.value(QStringLiteral("locked")).toBool(false)});
-    }
-    // The first is the file's own set; a list that says otherwise is not ours to follow.
-    if (!out.empty() && !out.front().prefix.isEmpty())
-        out.clear();
-    return out;
-}
-
-int LayerFile::currentOf(const QMap<QString, QString> &metadata) { return metadata.value(CurrentLayerKey).toInt(); }
+int currentLayerOf(const QMap<QString, QString> &metadata) { return metadata.value(CurrentLayerKey).toInt(); }
 
 void Document::restoreState(VoxelGrid &grid, EditorState &state, const VoxelizeOptions &base)
 {
