@@ -591,9 +591,9 @@ QList<FormatOption> VdbFormat::formatOptions() const
     FormatOption layers;
     layers.key = QStringLiteral("vdb-layers");
     layers.label = QStringLiteral("Layers");
-    layers.help = QStringLiteral("merged (default: the visible layers as one grid set) or separate (a fog volume's grid set per layer: "
-                                 "the bottom layer's grids named density, Cd, normal, each other's under its name, as NAME/density; "
-                                 "Voxsmith opens them as layers)");
+    layers.help = QStringLiteral("for input of several layers: separate (default: a fog volume's grid set per layer, the bottom "
+                                 "layer's grids named density, Cd, normal, each other's under its name, as NAME/density; Voxsmith "
+                                 "opens them as layers) or merged (the visible layers as one grid set)");
     layers.tip = QStringLiteral("Merged writes what is shown, the visible layers as one volume. One volume per layer writes each "
                                 "layer's grids under its name (the bottom layer's with the plain names), hidden ones too, and "
                                 "Voxsmith opens the file with its layers.");
