@@ -81,6 +81,7 @@ private Q_SLOTS:
     void newGridIsOneLayerAgain();
     void savedDocumentReopensWithItsLayers();
     void layersKeepTheirMeshAndVoxelizeAgain();
+    void dimOtherLayersInTheViewsOnly();
 };
 
 void TestLayers::oneLayerAndEmptyLayersCostOneGrid()
@@ -527,6 +528,62 @@ void TestLayers::layersKeepTheirMeshAndVoxelizeAgain()
     QCOMPARE(back.layerMeshPath(0), QStringLiteral("/meshes/base.obj"));
     QCOMPARE(back.layerMeshPath(1), QStringLiteral("/meshes/part.obj"));
     QVERIFY(back.layerMeshPath(2).isEmpty());
+}
+
+void TestLayers::dimOtherLayersInTheViewsOnly()
+{
+    Document doc;
+    doc.setGrid(sampleGrid(40));
+    doc.addLayer(QStringLiteral("Box"));
+    doc.editBox(Document::Mode::Add, glm::ivec3(2), glm::ivec3(9), Blue);
+    QVERIFY(&doc.viewGrid() == &doc.grid()); // off: the views draw what there is
+    // What the views must show: the current layer's voxels as they are, the others' changed,
+    // and the grid itself (what exports read) as it was.
+    auto check = [&](const char *when) {
+        std::size_t own = 0, other = 0;
+        QCOMPARE(doc.viewGrid().voxelCount(), doc.grid().voxelCount());
+        VoxelGrid::ConstAccessor view(doc.viewGrid());
+        doc.grid().forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &a) {
+            const VoxelAttributes *shown = view.find(v);
+            QVERIFY2(shown, when);
+            const bool isOwn = doc.layerAt(v) == doc.currentLayer();
+            // (the others faded 70% toward grey 150, as Document::viewGrid() says)
+            auto fade = [](std::uint8_t c) { return std::uint8_t((int(c) * 3 + 150 * 7) / 10); };
+            const Rgba8 want = isOwn ? a.colour : Rgba8{fade(a.colour.r), fade(a.colour.g), fade(a.colour.b), a.colour.a};
+            QVERIFY2(shown->colour == want, when);
+            (isOwn ? own : other)++;
+        });
+        QVERIFY2(own > 0 && other > 0, qPrintable(QStringLiteral("%1: %2 own, %3 other, current %4, undo %5").arg(QLatin1String(when)).arg(own).arg(other).arg(doc.currentLayer()).arg(doc.undoStack()->undoText())));
+    };
+    const std::map<std::tuple<int, int, int>, VoxelAttributes> before = voxelsOf(doc.grid());
+    doc.setDimOtherLayers(true);
+    QVERIFY(&doc.viewGrid() != &doc.grid());
+    check("the box current");
+    QVERIFY(voxelsOf(doc.grid()) == before);
+    doc.setCurrentLayer(0);
+    check("the model current");
+    // Edits, undo and redo keep it true, in the current layer and (undo) another.
+    std::vector<glm::ivec3> some;
+    doc.layer(0).grid->forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &) {
+        if (some.size() < 50 && glm::any(glm::greaterThan(v, glm::ivec3(9))))
+            some.push_back(v);
+    });
+    QCOMPARE(doc.paintVoxels(some, Red), some.size());
+    check("after an edit");
+    doc.setCurrentLayer(1);
+    doc.undoStack()->undo(); // the model's box, undone while the box layer is current
+    check("after undoing the other layer's edit");
+    doc.undoStack()->redo();
+    check("after redo");
+    doc.eraseBox(glm::ivec3(2), glm::ivec3(5));
+    check("after erasing in the current layer");
+    // Only the current layer shown: nothing to dim, no copy.
+    doc.setLayerVisible(0, false);
+    QVERIFY(&doc.viewGrid() == &doc.grid());
+    doc.setLayerVisible(0, true);
+    check("shown again");
+    doc.setDimOtherLayers(false);
+    QVERIFY(&doc.viewGrid() == &doc.grid());
 }
 
 QTEST_GUILESS_MAIN(TestLayers)

@@ -152,6 +152,7 @@ private Q_SLOTS:
     void addMeshAsLayerPlacesItByItsCoordinates();
     void exportLayersAsVolumes();
     void voxelizeLayerAgainFollowsItsMesh();
+    void dimOtherLayersInTheViews();
     void recoveryAfterAKill();
     void twoInstancesKeepTheirOwnRecoveryFiles();
     void otherProgramsVdbFilesOpen();
@@ -2021,6 +2022,48 @@ void TestMainWindow::addMeshAsLayerPlacesItByItsCoordinates()
     QCOMPARE(doc->layerCount(), 1);
     QCOMPARE(doc->grid().spec().dims, before.dims);
     QCOMPARE(doc->grid().voxelCount(), baseVoxels);
+}
+
+void TestMainWindow::dimOtherLayersInTheViews()
+{
+    MainWindow w;
+    openSampleWindow(w);
+    Document *doc = w.document();
+    SliceView *z = w.slicePanel(2)->view();
+    // A voxel of the knot in the Z slice, and its pixel there.
+    std::optional<glm::ivec3> knot;
+    doc->grid().forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &) {
+        if (!knot && v.z == z->index())
+            knot = v;
+    });
+    QVERIFY(knot);
+    auto pixel = [&] {
+        z->update();
+        QCoreApplication::processEvents();
+        return z->grab().toImage().pixelColor(z->centreOf(*knot).toPoint());
+    };
+    const QColor plain = pixel();
+    doc->addLayer(QStringLiteral("Hat"));
+    QAction *dim = w.findChild<QAction *>(QStringLiteral("Show_dimOtherLayers"));
+    QVERIFY(dim && dim->isCheckable() && !dim->isChecked());
+    const QImage before3d = w.volumeView()->grabFramebuffer();
+    dim->trigger();
+    QVERIFY(doc->dimOtherLayers());
+    const QColor faded = pixel();
+    QVERIFY2(faded != plain, qPrintable(faded.name()));
+    // Faded toward grey: every channel nearer 150.
+    QVERIFY(std::abs(faded.red() - 150) <= std::abs(plain.red() - 150) && std::abs(faded.green() - 150) <= std::abs(plain.green() - 150) &&
+            std::abs(faded.blue() - 150) <= std::abs(plain.blue() - 150));
+    QTRY_VERIFY(w.volumeView()->grabFramebuffer() != before3d); // the 3D view too
+    // The model's voxels themselves are untouched (exports, the inspector read them).
+    QCOMPARE(VoxelGrid::ConstAccessor(doc->grid()).find(*knot)->colour, VoxelGrid::ConstAccessor(*doc->layer(0).grid).find(*knot)->colour);
+    // The knot's layer current again: it stands out, as it was.
+    doc->setCurrentLayer(0);
+    QCOMPARE(pixel(), plain);
+    doc->setCurrentLayer(1);
+    QVERIFY(pixel() != plain);
+    dim->trigger();
+    QCOMPARE(pixel(), plain);
 }
 
 void TestMainWindow::voxelizeLayerAgainFollowsItsMesh()

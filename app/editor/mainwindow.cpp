@@ -295,6 +295,14 @@ void MainWindow::createViewMenu()
     toggle(tr("Slice &Planes in 3D"), "slicePlanes", true, &VolumeView::setShowSlicePlanes);
     toggle(tr("Voxel &Edges"), "voxelEdges", true, &VolumeView::setShowEdges);
     toggle(tr("&Ground Grid"), "groundGrid", true, &VolumeView::setShowGround);
+    // In every view, the current layer's voxels stand out from the others'.
+    QAction *dim = view->addAction(tr("&Dim Other Layers"));
+    dim->setObjectName(QStringLiteral("Show_dimOtherLayers"));
+    dim->setToolTip(tr("Fade the voxels of the layers other than the current one in every view"));
+    dim->setCheckable(true);
+    dim->setData(false);
+    connect(dim, &QAction::toggled, m_document, &Document::setDimOtherLayers);
+    m_viewToggles.emplace_back(QStringLiteral("dimOtherLayers"), dim);
     view->addSeparator();
     createCameraMenu(view->addMenu(tr("&Camera")));
     createUpAxisMenu(view->addMenu(tr("&Up Axis")));

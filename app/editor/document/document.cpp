@@ -59,6 +59,7 @@ void Document::resetLayers(VoxelGrid grid)
     m_current = 0;
     m_shown = m_layers.front().grid;
     m_composed = false;
+    m_dimmed.reset();
 }
 
 void Document::setVoxelization(VoxelGrid grid, const VoxelizeOptions &options)

@@ -95,6 +95,13 @@ public:
     /// two hold the same voxel. With one layer shown (the others hidden or empty) it is that
     /// layer's own grid, so a document of one layer costs one grid.
     const VoxelGrid &grid() const { return *m_shown; }
+    /// @brief What the views draw: grid(), or, while dimOtherLayers() is on and voxels of
+    /// other layers are shown, a copy of it in which those voxels are dimmed, their colour
+    /// faded 70% toward grey 150 (the current layer's stand out). Everything else (exports, the inspector, the eyedropper) reads grid().
+    const VoxelGrid &viewGrid() const { return m_dimmed ? *m_dimmed : *m_shown; }
+    bool dimOtherLayers() const { return m_dimOthers; }
+    /// @brief The View menu's Dim Other Layers: the views redraw.
+    void setDimOtherLayers(bool on);
     bool hasGrid() const { return m_shown->spec().isValid(); }
     /// @brief Where the document came from (a mesh or a .vdb), for titles and metadata.
     const QString &sourcePath() const { return m_source; }
@@ -369,6 +376,9 @@ private:
     /// shown alone, else the composite, made again within @p lo .. @p hi (or whole).
     void refreshShown(const std::optional<std::pair<glm::ivec3, glm::ivec3>> &region);
     void composeBlocks(const glm::ivec3 &lo, const glm::ivec3 &hi);
+    /// @brief Makes viewGrid() follow grid() within @p lo .. @p hi (or whole, or drops the
+    /// dimmed copy where nothing is to be dimmed).
+    void refreshDimmed(const std::optional<std::pair<glm::ivec3, glm::ivec3>> &region);
     Layer &layerById(int id);
     /// @brief Why an edit of the current layer (or, @p wholeModel, of every layer) is refused.
     Result<void> editable(bool wholeModel) const;
@@ -405,6 +415,8 @@ private:
     int m_current = 0, m_nextLayerId = 1;
     std::shared_ptr<VoxelGrid> m_shown; // a layer's grid, or the composite (m_composed)
     bool m_composed = false;
+    bool m_dimOthers = false;
+    std::unique_ptr<VoxelGrid> m_dimmed; // viewGrid() while other layers' voxels are dimmed
     QString m_source;
     QString m_filePath;
     QString m_meshPath;

@@ -57,7 +57,94 @@ void Document::layerChanged(const Layer &layer, const glm::ivec3 &lo, const glm:
 {
     if (layer.grid != m_shown || m_composed)
         refreshShown(std::pair(lo, hi));
+    else
+        refreshDimmed(std::pair(lo, hi));
     Q_EMIT changed(Change::Voxels, lo, hi);
+}
+
+void Document::setDimOtherLayers(bool on)
+{
+    if (on == m_dimOthers)
+        return;
+    m_dimOthers = on;
+    refreshDimmed(std::nullopt);
+    if (hasGrid())
+        Q_EMIT changed(Change::Voxels, glm::ivec3(0), grid().spec().dims - 1);
+}
+
+namespace {
+/// A voxel of another layer as the views show it with the others dimmed: faded toward grey.
+Rgba8 dimmed(Rgba8 c)
+{
+    auto fade = [](std::uint8_t v) { return std::uint8_t((int(v) * 3 + 150 * 7) / 10); };
+    return Rgba8{fade(c.r), fade(c.g), fade(c.b), c.a};
+}
+} // namespace
+
+void Document::refreshDimmed(const std::optional<std::pair<glm::ivec3, glm::ivec3>> &region)
+{
+    // Nothing to dim: the option off, one layer, or only the current layer's voxels shown.
+    const Layer &current = m_layers[std::size_t(m_current)];
+    if (!m_dimOthers || layerCount() < 2 || (m_shown == current.grid && !m_composed)) {
+        m_dimmed.reset();
+        return;
+    }
+    const VoxelGrid &shown = *m_shown;
+    const bool whole = !region || !m_dimmed || m_dimmed->spec().dims != shown.spec().dims || m_dimmed->spec().origin != shown.spec().origin;
+    if (whole) {
+        m_dimmed = std::make_unique<VoxelGrid>(shown.emptyLike(shown.spec()));
+        m_dimmed->metadata() = shown.metadata();
+    }
+    m_dimmed->setHasColour(true);
+    m_dimmed->setHasNormals(shown.hasNormals());
+    // The layers above the current one: where one shows a voxel, the current one's is hidden.
+    std::vector<const VoxelGrid *> above;
+    for (int i = m_current + 1; i < layerCount(); ++i)
+        if (m_layers[std::size_t(i)].visible)
+            above.push_back(m_layers[std::size_t(i)].grid.get());
+    const VoxelGrid *own = current.visible ? current.grid.get() : nullptr;
+    const glm::ivec3 lo = whole ? glm::ivec3(0) : glm::max(region->first, glm::ivec3(0));
+    const glm::ivec3 hi = whole ? shown.spec().dims - 1 : region->second;
+    if (glm::any(glm::lessThan(hi, lo)))
+        return;
+    const glm::ivec3 blo = VoxelBlock::originOf(lo), bhi = VoxelBlock::originOf(hi);
+    auto redo = [&](const glm::ivec3 &o) {
+        const VoxelBlock *from = shown.findBlock(o);
+        std::unique_ptr<VoxelBlock> block;
+        if (from) {
+            block = std::make_unique<VoxelBlock>(*from);
+            const VoxelBlock *mine = own ? own->findBlock(o) : nullptr;
+            std::vector<const VoxelBlock *> over;
+            for (const VoxelGrid *g : above)
+                if (const VoxelBlock *b = g->findBlock(o))
+                    over.push_back(b);
+            from->forEachOn([&](int offset, const VoxelAttributes &a) {
+                const bool isOwn = mine && mine->isOn(offset) &&
+                                   std::none_of(over.begin(), over.end(), [offset](const VoxelBlock *b) { return b->isOn(offset); });
+                if (!isOwn) {
+                    VoxelAttributes d = a;
+                    d.colour = dimmed(shown.hasColour() ? a.colour : Rgba8{200, 200, 200, 255});
+                    block->set(offset, d);
+                } else if (!shown.hasColour()) {
+                    VoxelAttributes d = a;
+                    d.colour = Rgba8{200, 200, 200, 255};
+                    block->set(offset, d);
+                }
+            });
+        }
+        if (block || m_dimmed->findBlock(o))
+            m_dimmed->exchangeBlock(o, std::move(block));
+    };
+    if (whole) {
+        for (const auto &b : shown.blocks())
+            redo(b->origin());
+        m_dimmed->sortBlocks();
+        return;
+    }
+    for (int x = blo.x; x <= bhi.x; x += VoxelBlock::Dim)
+        for (int y = blo.y; y <= bhi.y; y += VoxelBlock::Dim)
+            for (int z = blo.z; z <= bhi.z; z += VoxelBlock::Dim)
+                redo(glm::ivec3(x, y, z));
 }
 
 void Document::refreshShown(const std::optional<std::pair<glm::ivec3, glm::ivec3>> &region)
@@ -76,6 +163,7 @@ void Document::refreshShown(const std::optional<std::pair<glm::ivec3, glm::ivec3
     if (full <= 1 && alone) {
         m_shown = alone;
         m_composed = false;
+        refreshDimmed(std::nullopt);
         return;
     }
     const VoxelGrid &bottom = *m_layers.front().grid;
@@ -85,9 +173,11 @@ void Document::refreshShown(const std::optional<std::pair<glm::ivec3, glm::ivec3
         m_composed = true;
         composeBlocks(glm::ivec3(0), bottom.spec().dims - 1);
         m_shown->sortBlocks();
+        refreshDimmed(std::nullopt);
         return;
     }
     composeBlocks(region->first, region->second);
+    refreshDimmed(region);
 }
 
 void Document::composeBlocks(const glm::ivec3 &lo, const glm::ivec3 &hi)
@@ -163,6 +253,10 @@ void Document::setCurrentLayer(int index)
     m_current = index;
     m_floating.reset(); // a floating paste belongs to the layer it was pasted in
     Q_EMIT layersChanged();
+    if (m_dimOthers && hasGrid()) { // another layer stands out now
+        refreshDimmed(std::nullopt);
+        Q_EMIT changed(Change::Voxels, glm::ivec3(0), grid().spec().dims - 1);
+    }
 }
 
 void Document::applyLayers(const std::vector<Layer> &layers, int current, const std::optional<std::pair<glm::ivec3, glm::ivec3>> &region)

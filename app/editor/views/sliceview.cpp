@@ -302,7 +302,7 @@ void SliceView::rebuildImage()
     m_dirtyLo = glm::ivec2(1 << 30), m_dirtyHi = glm::ivec2(-1);
     m_pooled = QImage();
     m_outlineDirty = true;
-    m_image = render(m_document->grid(), m_axis, m_index, m_document->upAxis());
+    m_image = render(m_document->viewGrid(), m_axis, m_index, m_document->upAxis());
 }
 
 const QImage &SliceView::image()
@@ -310,7 +310,7 @@ const QImage &SliceView::image()
     if (m_dirty) {
         rebuildImage();
     } else if (m_dirtyHi.x >= 0) {
-        drawRegion(m_image, m_document->grid(), m_axis, m_index, m_dirtyLo, m_dirtyHi, m_document->upAxis());
+        drawRegion(m_image, m_document->viewGrid(), m_axis, m_index, m_dirtyLo, m_dirtyHi, m_document->upAxis());
         if (!m_pooled.isNull()) {
             // The zoomed-out picture's cells over the region, in image rows (v grows upwards).
             const int k = m_pooledFactor, h = m_image.height();
@@ -428,7 +428,7 @@ void SliceView::paintSelection(QPainter &p)
         planeAxes(m_axis, m_document->upAxis(), u, v);
         o += QPointF((*preview.moveOffset)[u] * s, -(*preview.moveOffset)[v] * s);
         if (m_selectedVoxels.isNull()) { // their colours, made when a drag first needs them
-            const VoxelGrid &grid = m_document->grid();
+            const VoxelGrid &grid = m_document->viewGrid();
             m_selectedVoxels = QImage(pd.x, pd.y, QImage::Format_ARGB32_Premultiplied);
             m_selectedVoxels.fill(Qt::transparent);
             m_document->selectedCells().forEachInSlice(m_axis, m_index, [&](const glm::ivec3 &c) {

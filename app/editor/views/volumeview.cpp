@@ -625,8 +625,8 @@ void VolumeView::documentChanged(Document::Change what, glm::ivec3 lo, glm::ivec
         if (!m_levelsDirty && (m_faceScale == 1 || m_cells)) {
             // A big grid's cells first, then the faces of the cells that changed.
             if (!m_cells)
-                m_faces.update(m_document->grid(), lo, hi);
-            else if (const auto changed = m_cells->update(m_document->grid(), lo, hi))
+                m_faces.update(m_document->viewGrid(), lo, hi);
+            else if (const auto changed = m_cells->update(m_document->viewGrid(), lo, hi))
                 m_faces.update(m_cells->cells(), changed->first, changed->second);
             addDamage(lo, hi);
             if (m_blockBounds) {
@@ -868,7 +868,7 @@ void VolumeView::finishFaces()
         return; // a new grid came (rebuildLevels())
     m_faces = std::move(*built);
     for (const auto &[lo, hi] : std::exchange(m_pendingEdits, {}))
-        if (const auto changed = m_cells->update(m_document->grid(), lo, hi))
+        if (const auto changed = m_cells->update(m_document->viewGrid(), lo, hi))
             m_faces.update(m_cells->cells(), changed->first, changed->second);
     m_layer.valid = false;
     m_uploadedLevel = -1;
@@ -885,7 +885,7 @@ void VolumeView::rebuildLevels()
     m_levelsDirty = false;
     m_coarseStale = false;
     m_uploadedLevel = -1;
-    const VoxelGrid &grid = m_document->grid();
+    const VoxelGrid &grid = m_document->viewGrid();
     std::shared_ptr<Prepared> data = std::move(m_adopted);
     if (!data || data->voxels != grid.voxelCount() || data->blocks != grid.blockCount())
         data = prepare(grid, m_movingBudget); // nobody built it in the background
