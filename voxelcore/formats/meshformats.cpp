@@ -19,6 +19,7 @@
 #include <limits>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 
@@ -351,6 +352,7 @@ struct GlbPart
 {
     QString name;
     Surface surface;
+    std::shared_ptr<const VoxelGrid> grid; ///< the voxels the surface's grid() may point to (a layer's, less what is above it)
 };
 
 /// Gives every part one palette, of all their colours: the file has one texture.
@@ -382,23 +384,23 @@ Result<std::vector<GlbPart>> glbParts(const VoxelFormat &format, const VoxelGrid
         Result<Surface> s = surfaceOf(format, grid, options, interrupter);
         if (!s)
             return s.error();
-        parts.push_back({QStringLiteral("voxels"), std::move(s).value()});
+        parts.push_back({QStringLiteral("voxels"), std::move(s).value(), nullptr});
         return parts;
     }
     for (std::size_t l = 0; l < options.layers.size(); ++l) {
         const WriteLayer &layer = options.layers[l];
         if (!layer.visible || layer.grid->isEmpty())
             continue;
-        VoxelGrid shown = *layer.grid;
+        auto shown = std::make_shared<VoxelGrid>(*layer.grid);
         for (std::size_t u = l + 1; u < options.layers.size(); ++u)
             if (options.layers[u].visible)
-                options.layers[u].grid->forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &) { shown.clearVoxel(v); });
-        if (shown.isEmpty())
+                options.layers[u].grid->forEachVoxel([&](const glm::ivec3 &v, const VoxelAttributes &) { shown->clearVoxel(v); });
+        if (shown->isEmpty())
             continue;
-        Result<Surface> s = surfaceOf(format, shown, options, interrupter);
+        Result<Surface> s = surfaceOf(format, *shown, options, interrupter);
         if (!s)
             return s.error();
-        parts.push_back({layer.name, std::move(s).value()});
+        parts.push_back({layer.name, std::move(s).value(), std::move(shown)});
     }
     sharePalette(parts);
     return parts;
