@@ -68,6 +68,18 @@ struct Surface
         const float v = (float(e / std::uint32_t(texWidth)) + 0.5f) / float(texHeight);
         return {u, flipV ? 1.0f - v : v};
     }
+    /// Makes the palette the distinct ones of @p colours, sorted, and the texture that holds them.
+    void setPalette(std::vector<std::uint32_t> colours)
+    {
+        std::sort(colours.begin(), colours.end());
+        colours.erase(std::unique(colours.begin(), colours.end()), colours.end());
+        palette = std::move(colours);
+        slot.clear();
+        for (std::size_t i = 0; i < palette.size(); ++i)
+            slot[palette[i]] = std::uint32_t(i);
+        texWidth = int(std::max<std::size_t>(1, std::min<std::size_t>(256, palette.size())));
+        texHeight = int(std::max<std::size_t>(1, (palette.size() + std::size_t(texWidth) - 1) / std::size_t(texWidth)));
+    }
     std::string png() const
     {
         std::vector<std::uint32_t> texels(std::size_t(texWidth) * std::size_t(texHeight), 0xff000000u);
@@ -93,13 +105,7 @@ Result<Surface> surfaceOf(const VoxelFormat &format, const VoxelGrid &source, co
     if (!s.grid().hasColour())
         for (std::uint32_t &c : s.mesh.colours)
             c = packRgba8(Rgba8{200, 200, 200, 255});
-    s.palette = s.mesh.colours;
-    std::sort(s.palette.begin(), s.palette.end());
-    s.palette.erase(std::unique(s.palette.begin(), s.palette.end()), s.palette.end());
-    for (std::size_t i = 0; i < s.palette.size(); ++i)
-        s.slot[s.palette[i]] = std::uint32_t(i);
-    s.texWidth = int(std::max<std::size_t>(1, std::min<std::size_t>(256, s.palette.size())));
-    s.texHeight = int(std::max<std::size_t>(1, (s.palette.size() + std::size_t(s.texWidth) - 1) / std::size_t(s.texWidth)));
+    s.setPalette(s.mesh.colours);
     return s;
 }
 
@@ -361,17 +367,8 @@ void sharePalette(std::vector<GlbPart> &parts)
     std::vector<std::uint32_t> all;
     for (const GlbPart &p : parts)
         all.insert(all.end(), p.surface.palette.begin(), p.surface.palette.end());
-    std::sort(all.begin(), all.end());
-    all.erase(std::unique(all.begin(), all.end()), all.end());
-    for (GlbPart &p : parts) {
-        Surface &s = p.surface;
-        s.palette = all;
-        s.slot.clear();
-        for (std::size_t i = 0; i < all.size(); ++i)
-            s.slot[all[i]] = std::uint32_t(i);
-        s.texWidth = int(std::max<std::size_t>(1, std::min<std::size_t>(256, all.size())));
-        s.texHeight = int(std::max<std::size_t>(1, (all.size() + std::size_t(s.texWidth) - 1) / std::size_t(s.texWidth)));
-    }
+    for (GlbPart &p : parts)
+        p.surface.setPalette(all);
 }
 
 /// The parts of a .glb: with several layers, a node per visible layer that shows voxels
