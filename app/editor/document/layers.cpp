@@ -53,6 +53,35 @@ void Document::setHasColour(int layer, bool on)
         m_shown->setHasColour(std::any_of(m_layers.begin(), m_layers.end(), [](const Layer &l) { return l.visible && l.grid->hasColour(); }));
 }
 
+namespace {
+/// The origins of the blocks within @p lo .. @p hi that any of @p grids may hold: counted out
+/// where the region is small, else taken from the blocks the grids have.
+std::vector<glm::ivec3> blocksMeeting(const glm::ivec3 &lo, const glm::ivec3 &hi, const std::vector<const VoxelGrid *> &grids)
+{
+    const glm::ivec3 blo = VoxelBlock::originOf(glm::max(lo, glm::ivec3(0))), bhi = VoxelBlock::originOf(glm::max(hi, glm::ivec3(0)));
+    const glm::i64vec3 n = (glm::i64vec3(bhi) - glm::i64vec3(blo)) / std::int64_t(VoxelBlock::Dim) + std::int64_t(1);
+    std::size_t existing = 0;
+    for (const VoxelGrid *g : grids)
+        existing += g->blockCount();
+    std::vector<glm::ivec3> origins;
+    if (std::uint64_t(n.x * n.y * n.z) <= existing) {
+        for (int x = blo.x; x <= bhi.x; x += VoxelBlock::Dim)
+            for (int y = blo.y; y <= bhi.y; y += VoxelBlock::Dim)
+                for (int z = blo.z; z <= bhi.z; z += VoxelBlock::Dim)
+                    origins.emplace_back(x, y, z);
+        return origins;
+    }
+    std::unordered_set<std::uint64_t> seen;
+    for (const VoxelGrid *g : grids)
+        for (const auto &b : g->blocks()) {
+            const glm::ivec3 o = b->origin();
+            if (glm::all(glm::greaterThanEqual(o, blo)) && glm::all(glm::lessThanEqual(o, bhi)) && seen.insert(edit::key(o)).second)
+                origins.push_back(o);
+        }
+    return origins;
+}
+} // namespace
+
 void Document::layerChanged(const Layer &layer, const glm::ivec3 &lo, const glm::ivec3 &hi)
 {
     if (layer.grid != m_shown || m_composed)
@@ -107,7 +136,6 @@ void Document::refreshDimmed(const std::optional<std::pair<glm::ivec3, glm::ivec
     const glm::ivec3 hi = whole ? shown.spec().dims - 1 : region->second;
     if (glm::any(glm::lessThan(hi, lo)))
         return;
-    const glm::ivec3 blo = VoxelBlock::originOf(lo), bhi = VoxelBlock::originOf(hi);
     auto redo = [&](const glm::ivec3 &o) {
         const VoxelBlock *from = shown.findBlock(o);
         std::unique_ptr<VoxelBlock> block;
@@ -141,10 +169,8 @@ void Document::refreshDimmed(const std::optional<std::pair<glm::ivec3, glm::ivec
         m_dimmed->sortBlocks();
         return;
     }
-    for (int x = blo.x; x <= bhi.x; x += VoxelBlock::Dim)
-        for (int y = blo.y; y <= bhi.y; y += VoxelBlock::Dim)
-            for (int z = blo.z; z <= bhi.z; z += VoxelBlock::Dim)
-                redo(glm::ivec3(x, y, z));
+    for (const glm::ivec3 &o : blocksMeeting(lo, hi, {&shown, m_dimmed.get()}))
+        redo(o);
 }
 
 void Document::refreshShown(const std::optional<std::pair<glm::ivec3, glm::ivec3>> &region)
@@ -189,32 +215,9 @@ void Document::composeBlocks(const glm::ivec3 &lo, const glm::ivec3 &hi)
     for (const Layer &l : m_layers)
         if (l.visible)
             visible.push_back(l.grid.get());
-    // The blocks that meet the region: counted out where the region is small, else taken
-    // from the blocks there are.
-    const glm::ivec3 blo = VoxelBlock::originOf(glm::max(lo, glm::ivec3(0))), bhi = VoxelBlock::originOf(glm::max(hi, glm::ivec3(0)));
-    const glm::i64vec3 n = (glm::i64vec3(bhi) - glm::i64vec3(blo)) / std::int64_t(VoxelBlock::Dim) + std::int64_t(1);
-    std::size_t existing = shown.blockCount();
-    for (const VoxelGrid *g : visible)
-        existing += g->blockCount();
-    std::vector<glm::ivec3> origins;
-    if (std::uint64_t(n.x * n.y * n.z) <= existing) {
-        for (int x = blo.x; x <= bhi.x; x += VoxelBlock::Dim)
-            for (int y = blo.y; y <= bhi.y; y += VoxelBlock::Dim)
-                for (int z = blo.z; z <= bhi.z; z += VoxelBlock::Dim)
-                    origins.emplace_back(x, y, z);
-    } else {
-        std::unordered_set<std::uint64_t> seen;
-        auto take = [&](const VoxelGrid &g) {
-            for (const auto &b : g.blocks()) {
-                const glm::ivec3 o = b->origin();
-                if (glm::all(glm::greaterThanEqual(o, blo)) && glm::all(glm::lessThanEqual(o, bhi)) && seen.insert(edit::key(o)).second)
-                    origins.push_back(o);
-            }
-        };
-        take(shown);
-        for (const VoxelGrid *g : visible)
-            take(*g);
-    }
+    std::vector<const VoxelGrid *> all = visible;
+    all.push_back(&shown);
+    const std::vector<glm::ivec3> origins = blocksMeeting(lo, hi, all);
     // Each block bottom to top: the upper layer's voxel wins.
     bool colour = false, normals = false;
     for (const VoxelGrid *g : visible) {
