@@ -1917,9 +1917,12 @@ void TestMainWindow::exportLayersAsVolumes()
     QVERIFY(!dialog->findChild<QComboBox *>(QStringLiteral("ExportOption_vdb-layers")));
     dialog->reject();
     QTRY_VERIFY(!w.findChild<QDialog *>(QStringLiteral("ExportOptionsDialog")));
-    doc->addLayer(QStringLiteral("Hat"));
+    // A layer voxelized from a mesh (its file need not exist to be remembered).
     const glm::ivec3 top = doc->grid().spec().dims - 1;
-    QCOMPARE(doc->addVoxels({top}, Rgba8{0, 255, 0, 255}), std::size_t(1));
+    VoxelGrid hat = doc->grid().emptyLike(doc->grid().spec());
+    hat.setVoxel(top, VoxelAttributes{Rgba8{0, 255, 0, 255}});
+    const QString hatMesh = dir + QStringLiteral("/hat.obj");
+    QVERIFY(doc->addGridAsLayer(std::move(hat), QStringLiteral("Hat"), glm::ivec3(0), glm::ivec3(0), hatMesh));
     dialog = openDialog();
     auto *layers = dialog->findChild<QComboBox *>(QStringLiteral("ExportOption_vdb-layers"));
     auto *kind = dialog->findChild<QComboBox *>(QStringLiteral("ExportOption_vdb"));
@@ -1950,6 +1953,8 @@ void TestMainWindow::exportLayersAsVolumes()
     QCOMPARE(doc->layer(1).name, QStringLiteral("Hat"));
     QCOMPARE(doc->layer(0).grid->voxelCount(), knot);
     QVERIFY(doc->layer(1).grid->isOn(top));
+    // ... and each layer's mesh, for Voxelize Layer Again.
+    QCOMPARE(doc->layerMeshPath(1), hatMesh);
 }
 
 void TestMainWindow::addMeshAsLayerPlacesItByItsCoordinates()

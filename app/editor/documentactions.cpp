@@ -769,7 +769,7 @@ void DocumentActions::exportTo(const QString &path, const QMap<QString, QString>
     if (m_document->layerCount() > 1)
         for (int l = 0; l < m_document->layerCount(); ++l) {
             const Layer &layer = m_document->layer(l);
-            layers->push_back({WriteLayer{layer.name, layer.visible, nullptr, layer.locked}, *layer.grid});
+            layers->push_back({WriteLayer{layer.name, layer.visible, nullptr, layer.locked, m_document->layerMeshPath(l)}, *layer.grid});
             setModelUpAxis(layers->back().second, m_document->upAxis());
         }
     // The mesh, while the voxels are as voxelizing it gave them (a level set is then measured from it).
