@@ -18,7 +18,7 @@ packages=(
     qt6-base-dev libqt6opengl6-dev qt6-image-formats-plugins libqt6svg6
     libglm-dev libassimp-dev
     libopenvdb-dev libtbb-dev libboost-dev libboost-iostreams-dev libimath-dev libblosc-dev zlib1g-dev
-    libnanovdb-dev libopenvdb-tools libnanovdb-tools goxel
+    libnanovdb-dev libopenvdb-tools libnanovdb-tools goxel admesh
     libegl-dev libepoxy-dev libgl1-mesa-dri libegl-mesa0 libglx-mesa0 libgl-dev libgl1
     fonts-dejavu-core
     xvfb xauth assimp-testmodels

@@ -155,7 +155,7 @@ the inside can be filled solid.
 The desktop editor shows the voxels in a 3D view and three linked slice views,
 inspects any voxel, and repairs and paints them with undoable tools. Documents
 are saved as OpenVDB files. Exports go to OpenVDB (fog volume or level set),
-NanoVDB, MagicaVoxel .vox, binvox and voxel meshes (OBJ, PLY, glTF).
+NanoVDB, MagicaVoxel .vox, binvox and voxel meshes (OBJ, PLY, glTF, STL).
 
 voxsmith-cli does the same conversions without a display, one mesh or a batch.")
 set(CPACK_GENERATOR TGZ DEB)

@@ -408,6 +408,16 @@ void TestCli::exportsEveryFormat()
     QVERIFY_OK(z);
     QVERIFY_OK(y);
     QCOMPARE(y->spec().dims, glm::ivec3(z->spec().dims.x, z->spec().dims.z, z->spec().dims.y));
+    // .stl: the sample at 48 has voxels meeting only along edges; bridged, none is left.
+    const Run stl = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), dir + QStringLiteral("/c.stl"), QStringLiteral("-r"),
+                         QStringLiteral("48"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+    QVERIFY2(stl.code == 0 && stl.err.contains(QLatin1String("warning: voxels meet only along")), qPrintable(stl.err));
+    const Run bridged = cli({QStringLiteral("convert"), dir + QStringLiteral("/s.vdb"), QStringLiteral("-o"), dir + QStringLiteral("/b.stl"), QStringLiteral("--contacts"),
+                             QStringLiteral("bridge")});
+    QVERIFY2(bridged.code == 0 && !bridged.err.contains(QLatin1String("warning")), qPrintable(bridged.err));
+    const Run wrong = cli({QStringLiteral("convert"), dir + QStringLiteral("/s.vdb"), QStringLiteral("-o"), dir + QStringLiteral("/b.obj"), QStringLiteral("--contacts"),
+                           QStringLiteral("bridge")});
+    QCOMPARE(wrong.code, 2);
 }
 
 void TestCli::convertsBetweenFormats()

@@ -27,10 +27,12 @@
 #include <QJsonObject>
 #include <QLocale>
 #include <QProcess>
+#include <QRegularExpression>
 #include <QTest>
 
 #include <glm/geometric.hpp>
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -199,6 +201,8 @@ private Q_SLOTS:
     void craftedFilesAreRefusedBeforeAllocating();
     void upAxisTurnsLikeBlender();
     void voxelMeshIsClosedAndExact();
+    void voxelMeshIsAManifold();
+    void stlReadsInAdmesh();
     void voxelMeshFilesReadInAssimp();
     void pointCloud();
     void nanovdbReadsInNanoVdb();
@@ -220,7 +224,7 @@ void TestFormats::registryFindsEveryFormat()
     for (const auto &f : FormatRegistry::all())
         names << f->shortName();
     QCOMPARE(names, (QStringList{QStringLiteral("vdb"), QStringLiteral("vox"), QStringLiteral("binvox"), QStringLiteral("obj"),
-                                 QStringLiteral("ply"), QStringLiteral("glb"), QStringLiteral("nvdb")}));
+                                 QStringLiteral("ply"), QStringLiteral("glb"), QStringLiteral("stl"), QStringLiteral("nvdb")}));
     QCOMPARE(FormatRegistry::extensions(VoxelFormat::Read), (QStringList{QStringLiteral("vdb"), QStringLiteral("vox"), QStringLiteral("binvox")}));
     QCOMPARE(FormatRegistry::forPath(QStringLiteral("a/B.VOX"), VoxelFormat::Write)->shortName(), QStringLiteral("vox"));
     QVERIFY(!FormatRegistry::forPath(QStringLiteral("a.obj"), VoxelFormat::Read)); // a mesh, not voxels
@@ -627,7 +631,7 @@ void TestFormats::voxelMeshIsClosedAndExact()
             if (merge)
                 QVERIFY2(quads.size() < faces.size(), "merging merges");
             // Closed: every directed edge has its reverse, as many times.
-            const VoxelMesh mesh = triangulate(quads, n);
+            const VoxelMesh mesh = triangulate(quads, grid, n);
             std::map<std::pair<std::tuple<int, int, int>, std::tuple<int, int, int>>, int> edges;
             double volume6 = 0; // six times the enclosed volume, in half-voxel units cubed
             for (std::size_t t = 0; t < mesh.indices.size(); t += 3) {
@@ -649,6 +653,213 @@ void TestFormats::voxelMeshIsClosedAndExact()
     }
 }
 
+namespace {
+
+/// How many triangles each undirected edge of @p triangles (vertex ids) is in, and whether
+/// every vertex's triangles are one fan (its link, the edges opposite it, one cycle).
+struct Topology
+{
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> edgeUse; // undirected
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
+    int verticesWithSeveralFans = 0;
+
+    explicit Topology(const std::vector<std::uint32_t> &triangles)
+    {
+        std::map<std::uint32_t, std::vector<std::pair<std::uint32_t, std::uint32_t>>> link;
+        for (std::size_t t = 0; t + 2 < triangles.size(); t += 3)
+            for (int e = 0; e < 3; ++e) {
+                const std::uint32_t a = triangles[t + std::size_t(e)], b = triangles[t + std::size_t(e + 1) % 3],
+                                    c = triangles[t + std::size_t(e + 2) % 3];
+                ++edgeUse[{std::min(a, b), std::max(a, b)}];
+                ++directed[{a, b}];
+                link[a].push_back({b, c});
+            }
+        for (const auto &[v, edges] : link) {
+            std::map<std::uint32_t, std::uint32_t> parent;
+            std::function<std::uint32_t(std::uint32_t)> root = [&](std::uint32_t x) { return parent[x] == x ? x : parent[x] = root(parent[x]); };
+            for (const auto &[b, c] : edges)
+                parent.try_emplace(b, b), parent.try_emplace(c, c);
+            for (const auto &[b, c] : edges)
+                parent[root(b)] = root(c);
+            std::set<std::uint32_t> roots;
+            for (const auto &[x, p] : parent)
+                roots.insert(root(x));
+            verticesWithSeveralFans += roots.size() != 1;
+        }
+    }
+    /// Every edge in exactly two triangles, once each way, and each vertex's triangles one fan.
+    bool closedManifold() const { return problem().isEmpty(); }
+    /// What is not so, for a failure's message.
+    QString problem() const
+    {
+        for (const auto &[e, n] : edgeUse)
+            if (n != 2 || directed.count({e.first, e.second}) != 1 || directed.count({e.second, e.first}) != 1)
+                return QStringLiteral("the edge %1-%2 is in %3 triangles").arg(e.first).arg(e.second).arg(n);
+        return verticesWithSeveralFans == 0 ? QString() : QStringLiteral("%1 vertices have several fans").arg(verticesWithSeveralFans);
+    }
+    int edgesInMoreThanTwo() const
+    {
+        return int(std::count_if(edgeUse.begin(), edgeUse.end(), [](const auto &e) { return e.second > 2; }));
+    }
+};
+
+/// A grid of single voxels at @p cells, in one colour or a colour each.
+VoxelGrid voxelsAt(const std::vector<glm::ivec3> &cells, bool colourEach)
+{
+    GridSpec spec;
+    spec.dims = glm::ivec3(6);
+    spec.voxelSize = 0.5;
+    VoxelGrid g(spec);
+    g.setHasColour(true);
+    g.metadata()[QStringLiteral("voxsmith_up_axis")] = QStringLiteral("Z");
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+        VoxelAttributes a;
+        a.colour = colourEach ? Rgba8{std::uint8_t(40 * i), 100, 200, 255} : Rgba8{200, 100, 50, 255};
+        g.setVoxel(cells[i], a);
+    }
+    return g;
+}
+
+} // namespace
+
+void TestFormats::voxelMeshIsAManifold()
+{
+    struct Shape { const char *name; VoxelGrid grid; int contacts; bool oneColour = true; }; // contacts: -1 unknown
+    std::vector<Shape> shapes = {
+        {"two voxels along an edge", voxelsAt({{1, 1, 1}, {2, 2, 1}}, false), 1},
+        {"two voxels at a corner", voxelsAt({{1, 1, 1}, {2, 2, 2}}, false), 1},
+        {"an edge and a corner, a colour each", voxelsAt({{1, 1, 1}, {2, 2, 1}, {3, 3, 2}, {1, 1, 2}}, true), 2, false},
+        {"a staircase of edges", voxelsAt({{0, 0, 0}, {1, 1, 0}, {2, 2, 0}, {3, 3, 0}, {0, 0, 1}, {1, 1, 1}}, false), 3},
+        {"random voxels, one colour", randomGrid({14, 12, 10}, 1, 0.4, 11), -1},
+        {"sparse random voxels", randomGrid({14, 12, 10}, 1, 0.2, 13), -1},
+        {"dense random voxels", randomGrid({14, 12, 10}, 1, 0.65, 14), -1},
+        {"random voxels, colours", randomGrid({14, 12, 10}, 4, 0.4, 12), -1, false},
+        {"the sample", sampleGrid(48), -1, false},
+        // Two voxel columns meeting along a line of edges, joined by others at both ends.
+        {"a line of edges joined at both ends", voxelsAt({{1, 1, 1}, {1, 1, 2}, {1, 1, 3}, {2, 2, 1}, {2, 2, 2}, {2, 2, 3},
+                                                          {1, 1, 0}, {1, 2, 0}, {2, 2, 0}, {1, 1, 4}, {2, 1, 4}, {2, 2, 4}}, false), 1},
+    };
+    for (double fraction : {0.3, 0.5, 0.65, 0.8})
+        for (unsigned seed : {21u, 22u, 23u})
+            shapes.push_back({"random voxels", randomGrid({12, 10, 9}, 1, fraction, seed), -1});
+    NullInterrupter n;
+    for (const Shape &shape : shapes) {
+        const VoxelGrid &grid = shape.grid;
+        for (bool merge : {false, true}) {
+            const VoxelMesh mesh = triangulate(voxelQuads(grid, merge, n), grid, n);
+            QCOMPARE(mesh.points.size(), mesh.positions2.size());
+            // Welded by position (what a format without indices gives), the contacts are edges
+            // of four triangles or points of two fans ...
+            std::map<std::tuple<int, int, int>, std::uint32_t> byPosition;
+            std::vector<std::uint32_t> welded, points;
+            for (std::uint32_t v : mesh.indices) {
+                const glm::ivec3 p = mesh.positions2[v];
+                welded.push_back(byPosition.try_emplace({p.x, p.y, p.z}, std::uint32_t(byPosition.size())).first->second);
+                points.push_back(mesh.points[v]);
+                QVERIFY(mesh.points[v] <= v && mesh.points[mesh.points[v]] == mesh.points[v]);
+            }
+            // (A point is at one position.)
+            std::map<std::uint32_t, glm::ivec3> at;
+            for (std::size_t v = 0; v < mesh.points.size(); ++v)
+                QVERIFY(at.try_emplace(mesh.points[v], mesh.positions2[v]).first->second == mesh.positions2[v]);
+            const Topology weld(welded);
+            if (shape.contacts > 0)
+                QVERIFY2(!weld.closedManifold(), shape.name);
+            else if (shape.contacts == 0)
+                QVERIFY2(weld.closedManifold(), shape.name);
+            // ... while the mesh's points make a closed manifold,
+            const QString problem = Topology(points).problem();
+            QVERIFY2(problem.isEmpty(), qPrintable(QStringLiteral("%1: %2").arg(QLatin1String(shape.name), problem)));
+            // which its vertices are too where the colours do not split them.
+            if (shape.oneColour)
+                QVERIFY2(Topology(mesh.indices).closedManifold(), shape.name);
+        }
+    }
+    // The .obj's vertices are those points, whatever the colours.
+    const VoxelGrid grid = randomGrid({14, 12, 10}, 4, 0.4, 12);
+    const QString path = scratch(QStringLiteral("manifold"), QStringLiteral("m.obj"));
+    QVERIFY_OK(ObjVoxelFormat().write(grid, path));
+    std::vector<std::uint32_t> faces;
+    for (const QByteArray &line : test::readFile(path).split('\n'))
+        if (line.startsWith("f "))
+            for (const QByteArray &corner : line.mid(2).split(' '))
+                faces.push_back(corner.split('/').front().toUInt() - 1);
+    QVERIFY(!faces.empty());
+    QVERIFY(Topology(faces).closedManifold());
+}
+
+void TestFormats::stlReadsInAdmesh()
+{
+    // The contacts are counted where they are.
+    QCOMPARE(voxelContacts(voxelsAt({{1, 1, 1}, {2, 2, 1}}, false)).edges, std::size_t(1));
+    QCOMPARE(voxelContacts(voxelsAt({{1, 1, 1}, {2, 2, 1}}, false)).corners, std::size_t(0));
+    QCOMPARE(voxelContacts(voxelsAt({{1, 1, 1}, {2, 2, 2}}, false)).corners, std::size_t(1));
+    QCOMPARE(voxelContacts(voxelsAt({{1, 1, 1}, {2, 2, 2}}, false)).edges, std::size_t(0));
+    QCOMPARE(voxelContacts(voxelsAt({{1, 1, 1}, {1, 1, 2}, {2, 2, 1}, {2, 2, 2}}, false)).edges, std::size_t(2));
+    QCOMPARE(voxelContacts(voxelsAt({{1, 1, 1}, {2, 1, 1}}, false)).total(), std::size_t(0));
+
+    // The sample at 48 has voxels meeting along edges, inside its grid.
+    const VoxelGrid grid = sampleGrid(48);
+    const VoxelContacts contacts = voxelContacts(grid);
+    QVERIFY(contacts.total() > 0);
+    const QString dir = test::scratchDir(QStringLiteral("stl"));
+    auto admesh = [](const QString &path) {
+        QProcess p;
+        p.start(QStringLiteral("admesh"), {path});
+        if (!p.waitForFinished(120000) || p.exitCode() != 0)
+            qFatal("admesh failed on %s", qPrintable(path));
+        // "Number of parts       :     1        Volume   :  0.000368" and the like, by name.
+        std::map<QString, double> stats;
+        for (const QString &line : QString::fromLocal8Bit(p.readAllStandardOutput()).split(QLatin1Char('\n')))
+            for (const QString &part : line.split(QRegularExpression(QStringLiteral("\\s{3,}(?=[A-Z])")))) {
+                const qsizetype colon = part.indexOf(QLatin1Char(':'));
+                if (colon > 0)
+                    stats[part.left(colon).trimmed()] = part.mid(colon + 1).trimmed().split(QLatin1Char(' ')).front().toDouble();
+            }
+        return stats;
+    };
+    NullInterrupter n;
+    const double voxelVolume = std::pow(grid.spec().voxelSize, 3);
+    {
+        const QString path = dir + QStringLiteral("/keep.stl");
+        const Result<WriteReport> w = StlVoxelFormat().write(grid, path);
+        QVERIFY_OK(w);
+        QCOMPARE(w->warnings.size(), 1);
+        QVERIFY2(w->warnings.front().contains(QStringLiteral("along %1 edge").arg(contacts.edges)), qPrintable(w->warnings.front()));
+        // Binary: 80 bytes, a count, 50 bytes a triangle, as many as the voxels' surface has.
+        const std::size_t triangles = triangulate(voxelQuads(grid, true, n), grid, n).indices.size() / 3;
+        QCOMPARE(QFileInfo(path).size(), qint64(84 + 50 * triangles));
+        QVERIFY(!test::readFile(path).startsWith("solid"));
+        const auto stats = admesh(path);
+        QCOMPARE(stats.at(QStringLiteral("Number of facets")), double(triangles));
+        QCOMPARE(stats.at(QStringLiteral("Total disconnected facets")), 0.0);
+        QCOMPARE(stats.at(QStringLiteral("Degenerate facets")), 0.0);
+        // assimp reads the same triangles, in the mesh's units.
+        const Result<TriangleMesh> mesh = MeshImporter::load(path, MeshImporter::Options{false, false}, n);
+        QVERIFY_OK(mesh);
+        QCOMPARE(mesh->triangleCount(), triangles);
+    }
+    {
+        // Bridged, admesh finds a closed manifold it need not turn a facet of, enclosing the
+        // voxels and those added.
+        const QString path = dir + QStringLiteral("/bridged.stl");
+        WriteOptions o;
+        o.values[QStringLiteral("contacts")] = QStringLiteral("bridge");
+        const Result<WriteReport> w = StlVoxelFormat().write(grid, path, o);
+        QVERIFY_OK(w);
+        QVERIFY2(w->warnings.isEmpty(), qPrintable(w->warnings.join(QLatin1Char('\n'))));
+        VoxelGrid bridged = grid;
+        const std::size_t added = bridgeContacts(bridged, n);
+        QVERIFY(added >= contacts.total() / 2 && added > 0);
+        QCOMPARE(voxelContacts(bridged).total(), std::size_t(0));
+        QVERIFY2(w->notes.join(QLatin1Char(' ')).contains(QStringLiteral("%1 voxel").arg(added)), qPrintable(w->notes.join(QLatin1Char(' '))));
+        const auto stats = admesh(path);
+        for (const char *none : {"Total disconnected facets", "Degenerate facets", "Edges fixed", "Facets reversed", "Backwards edges", "Normals fixed"})
+            QVERIFY2(stats.at(QLatin1String(none)) == 0.0, none);
+        QVERIFY(std::abs(stats.at(QStringLiteral("Volume")) - double(bridged.voxelCount()) * voxelVolume) < 0.01 * double(bridged.voxelCount()) * voxelVolume);
+    }
+}
+
 void TestFormats::voxelMeshFilesReadInAssimp()
 {
     const VoxelGrid grid = sampleGrid(32);
@@ -656,7 +867,7 @@ void TestFormats::voxelMeshFilesReadInAssimp()
     const glm::dvec3 lo = grid.spec().origin + glm::dvec3(bounds->first) * grid.spec().voxelSize;
     const glm::dvec3 hi = grid.spec().origin + glm::dvec3(bounds->second + 1) * grid.spec().voxelSize;
     NullInterrupter n;
-    const std::size_t triangles = triangulate(voxelQuads(grid, true, n), n).indices.size() / 3;
+    const std::size_t triangles = triangulate(voxelQuads(grid, true, n), grid, n).indices.size() / 3;
     const QString dir = test::scratchDir(QStringLiteral("voxmesh"));
     for (const QString &ext : {QStringLiteral("obj"), QStringLiteral("ply"), QStringLiteral("glb")}) {
         const QString path = dir + QStringLiteral("/m.") + ext;
@@ -968,7 +1179,7 @@ void TestFormats::glbNodePerLayer()
     for (int k = 0; k < 2; ++k) {
         const VoxelGrid &g = k == 0 ? uncovered : hat;
         const int indices = meshes[k].toObject().value(QStringLiteral("primitives")).toArray()[0].toObject().value(QStringLiteral("indices")).toInt();
-        const std::size_t triangles = triangulate(voxelQuads(g, true, n), n).indices.size() / 3;
+        const std::size_t triangles = triangulate(voxelQuads(g, true, n), g, n).indices.size() / 3;
         QCOMPARE(std::size_t(accessors[indices].toObject().value(QStringLiteral("count")).toInteger()) / 3, triangles);
         total += triangles;
     }

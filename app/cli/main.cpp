@@ -100,13 +100,16 @@ const char *usageText =
     "  --sample                voxelize the built-in sample mesh instead of INPUT\n"
     "\n"
     "format options (voxelize and convert; 'voxsmith-cli formats' lists which format takes which):\n"
-    "  --up y|z                the file's up axis (default: the model's own; Z for .vox, Y for .glb).\n"
+    "  --up y|z                the file's up axis (default: the model's own; Z for .vox and .stl,\n"
+    "                          Y for .glb).\n"
     "                          A Y-up model written Z up turns as Blender turns it: (x, y, z) -> (x, -z, y)\n"
     "  --vdb fog|levelset      .vdb: a fog volume with colours (default) or a narrow-band level set\n"
     "  --vdb-layers merged|separate  .vdb of layers: a grid set per layer (default for layers) or merged\n"
     "  --palette FILE          .vox: map colours to this palette (.vox, palette image or #rrggbb lines)\n"
     "  --ply mesh|points       .ply: the voxels' surface (default) or a point cloud of voxel centres\n"
-    "  --faces merged|each     .obj, .ply, .glb: merge coplanar faces of one colour (default) or not\n"
+    "  --faces merged|each     .obj, .ply, .glb, .stl: merge coplanar faces of one colour (default) or not\n"
+    "  --contacts keep|bridge  .stl: where voxels meet only along an edge or at a corner, keep that\n"
+    "                          (default: counted in a warning) or add a voxel there (a manifold)\n"
     "\n"
     "Exit status: 0 success, 1 the input or processing failed (in a batch: any mesh), 2 usage error.\n";
 

@@ -9,6 +9,8 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 
+#include <glm/geometric.hpp>
+
 #include <zlib.h>
 
 #include <algorithm>
@@ -99,7 +101,7 @@ Result<Surface> surfaceOf(const VoxelFormat &format, const VoxelGrid &source, co
     Surface s;
     s.oriented.emplace(std::move(oriented).value());
     const std::vector<VoxelQuad> quads = voxelQuads(s.grid(), faces != QLatin1String("each"), interrupter);
-    s.mesh = triangulate(quads, interrupter);
+    s.mesh = triangulate(quads, s.grid(), interrupter);
     if (interrupter.wasInterrupted())
         return makeError(Error::Kind::Cancelled, QStringLiteral("the export was cancelled"));
     if (!s.grid().hasColour())
@@ -177,12 +179,6 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
     const QString base = info.completeBaseName();
     const QString mtlPath = info.dir().filePath(base + QStringLiteral(".mtl"));
     const QString pngPath = info.dir().filePath(base + QStringLiteral(".png"));
-    // " 0.xxxx" for each 8-bit channel value, once.
-    std::array<std::string, 256> channel;
-    for (int i = 0; i < 256; ++i) {
-        channel[std::size_t(i)] = " ";
-        appendNumber(channel[std::size_t(i)], i / 255.0);
-    }
     // The texture, the material and the mesh as one set: all of them replaced, or none.
     auto png = [&](QIODevice &f) { writeAll(f, s.png()); };
     auto mtl = [&](QIODevice &f) {
@@ -192,12 +188,19 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
         std::string out = QStringLiteral("# Voxsmith %1: %2 voxels as %3 triangles, in mesh units, %4 up\nmtllib %5.mtl\no voxels\n")
                               .arg(QStringLiteral(VOXSMITH_VERSION)).arg(grid.voxelCount()).arg(s.mesh.indices.size() / 3)
                               .arg(upAxisName(s.oriented->upAxis())).arg(base).toStdString();
+        // A point of the surface is one "v" whatever the colours that meet there (a colour is a
+        // texture coordinate), so that the mesh is a manifold by index (VoxelMesh::points).
+        std::vector<std::uint32_t> point(s.mesh.positions2.size()); // (numbered as written)
+        std::uint32_t written = 0;
         for (std::size_t v = 0; v < s.mesh.positions2.size(); ++v) {
+            if (s.mesh.points[v] != v) {
+                point[v] = point[s.mesh.points[v]];
+                continue;
+            }
+            point[v] = written++;
             const glm::dvec3 p = s.world(v);
-            const Rgba8 c = unpackRgba8(s.mesh.colours[v]);
             out += "v ";
             appendNumber(out, p.x), out += ' ', appendNumber(out, p.y), out += ' ', appendNumber(out, p.z);
-            out += channel[c.r], out += channel[c.g], out += channel[c.b];
             out += '\n';
             flushWhenFull(f, out);
         }
@@ -218,7 +221,7 @@ Result<WriteReport> ObjVoxelFormat::write(const VoxelGrid &grid, const QString &
             for (int k = 0; k < 3; ++k) {
                 const std::uint32_t v = s.mesh.indices[t + std::size_t(k)];
                 *w++ = ' ';
-                w = number(w, v + 1);
+                w = number(w, point[v] + 1);
                 *w++ = '/';
                 w = number(w, texcoord[v]);
             }
@@ -529,8 +532,92 @@ Result<WriteReport> GlbVoxelFormat::write(const VoxelGrid &grid, const QString &
     return WriteReport{{path}, {}, {note}};
 }
 
+// ---- STL ---------------------------------------------------------------------------------
+
+StlVoxelFormat::StlVoxelFormat()
+    : VoxelMeshFormat(QStringLiteral("STL mesh"), QStringLiteral("stl"),
+                      QStringLiteral("3D printing: the voxels' outer faces as one closed mesh (binary STL, no colours)"))
+{
+}
+
+QList<FormatOption> StlVoxelFormat::formatOptions() const
+{
+    FormatOption contacts;
+    contacts.key = QStringLiteral("contacts");
+    contacts.label = QStringLiteral("Voxels meeting at an edge or corner");
+    contacts.help = QStringLiteral("keep (default: as they are, counted in a warning) or bridge (a voxel added at each, so that a slicer sees a manifold)");
+    contacts.tip = QStringLiteral("STL has no shared vertices: where two voxels meet only along an edge or at a corner, a slicer sees "
+                                  "an edge of four triangles. Bridging adds a voxel at each such place.");
+    contacts.values = {QStringLiteral("keep"), QStringLiteral("bridge")};
+    contacts.valueLabels = {QStringLiteral("Keep them (and warn)"), QStringLiteral("Bridge each with a voxel")};
+    contacts.defaultValue = QStringLiteral("keep");
+    return {contacts, mergeOption()};
+}
+
+Result<WriteReport> StlVoxelFormat::write(const VoxelGrid &source, const QString &path, const WriteOptions &options, Interrupter &interrupter)
+{
+    const InterrupterScope scope(interrupter, "Writing STL mesh");
+    const QString contacts = options.value(QStringLiteral("contacts"));
+    if (!contacts.isEmpty() && contacts != QLatin1String("keep") && contacts != QLatin1String("bridge"))
+        return makeError(Error::Kind::Input, QStringLiteral("contacts is keep or bridge, not '%1'").arg(contacts));
+    std::optional<VoxelGrid> bridged;
+    std::size_t added = 0;
+    if (contacts == QLatin1String("bridge")) {
+        bridged.emplace(source);
+        added = bridgeContacts(*bridged, interrupter);
+    }
+    const VoxelGrid &grid = bridged ? *bridged : source;
+    const VoxelContacts left = voxelContacts(grid);
+    Result<Surface> surface = surfaceOf(*this, grid, options, interrupter);
+    if (!surface)
+        return surface.error();
+    const Surface &s = surface.value();
+    const std::size_t triangles = s.mesh.indices.size() / 3;
+    if (triangles > std::numeric_limits<std::uint32_t>::max())
+        return makeError(Error::Kind::Limit, QStringLiteral("the surface has %1 triangles; an STL file holds at most %2").arg(triangles).arg(std::numeric_limits<std::uint32_t>::max()));
+    Result<void> r = writeFile(path, [&](QIODevice &f) {
+        // 80 bytes that must not begin with "solid" (the text form's first word).
+        std::string out = QStringLiteral("Voxsmith %1: %2 voxels, in mesh units, %3 up").arg(QStringLiteral(VOXSMITH_VERSION)).arg(grid.voxelCount())
+                              .arg(upAxisName(s.oriented->upAxis())).toStdString();
+        out.resize(79, ' ');
+        out += '\0'; // (for readers that print it as a C string)
+        put(out, std::uint32_t(triangles));
+        for (std::size_t t = 0; t < triangles; ++t) {
+            const glm::dvec3 a = s.world(s.mesh.indices[3 * t]), b = s.world(s.mesh.indices[3 * t + 1]), c = s.world(s.mesh.indices[3 * t + 2]);
+            const glm::dvec3 n = glm::cross(b - a, c - a);
+            const double len = std::sqrt(glm::dot(n, n));
+            const glm::dvec3 unit = len > 0 ? n / len : glm::dvec3(0);
+            for (const glm::dvec3 &v : {unit, a, b, c})
+                put(out, float(v.x)), put(out, float(v.y)), put(out, float(v.z));
+            put(out, std::uint16_t(0));
+            if (flushWhenFull(f, out) && interrupter.wasInterrupted(int(100 * t / std::max<std::size_t>(1, triangles))))
+                throw WriteCancelled{};
+        }
+        writeAll(f, out);
+    });
+    if (!r)
+        return r.error();
+    WriteReport report{{path}, {}, {countText(triangles, QStringLiteral("triangle"), QStringLiteral("triangles"))}};
+    if (added > 0)
+        report.notes << QStringLiteral("%1 added where voxels met only along an edge or at a corner")
+                            .arg(countText(added, QStringLiteral("voxel"), QStringLiteral("voxels")));
+    if (left.total() > 0) {
+        QStringList where;
+        if (left.edges > 0)
+            where << QStringLiteral("along %1").arg(countText(left.edges, QStringLiteral("edge"), QStringLiteral("edges")));
+        if (left.corners > 0)
+            where << QStringLiteral("at %1").arg(countText(left.corners, QStringLiteral("corner"), QStringLiteral("corners")));
+        report.warnings << QStringLiteral("voxels meet only %1: a slicer sees %2 as not manifold%3")
+                               .arg(where.join(QStringLiteral(" and ")), left.total() == 1 ? QStringLiteral("that place") : QStringLiteral("those places"),
+                                    bridged ? QStringLiteral(" (they lie at the grid's side, where no voxel can be added)")
+                                            : QStringLiteral("; bridging them adds a voxel at each"));
+    }
+    return report;
+}
+
 VOXSMITH_REGISTER_FORMAT(ObjVoxelFormat, 40)
 VOXSMITH_REGISTER_FORMAT(PlyVoxelFormat, 41)
 VOXSMITH_REGISTER_FORMAT(GlbVoxelFormat, 42)
+VOXSMITH_REGISTER_FORMAT(StlVoxelFormat, 43)
 
 } // namespace voxsmith

@@ -61,6 +61,22 @@ public:
                               Interrupter &interrupter) override;
 };
 
+/// @brief Binary STL, for 3D printing: the same closed surface as triangles without indices
+/// or colours, Z up by default (what slicers assume). A slicer welds its corners by position,
+/// so where voxels meet only along an edge or at a corner it sees an edge of four triangles:
+/// the report counts those contacts, and the "contacts" option "bridge" fills each with a
+/// voxel first (bridgeContacts()).
+class StlVoxelFormat final : public VoxelMeshFormat
+{
+public:
+    StlVoxelFormat();
+    using VoxelFormat::write;
+    int defaultUpAxis(int) const override { return 2; }
+    QList<FormatOption> formatOptions() const override;
+    Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options,
+                              Interrupter &interrupter) override;
+};
+
 /// @brief A PNG file of @p width x @p height RGBA texels (packed Rgba8, rows top to bottom).
 std::string encodePng(int width, int height, const std::vector<std::uint32_t> &texels);
 
