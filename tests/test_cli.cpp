@@ -10,6 +10,10 @@
 #include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QLocale>
 #include <QRegularExpression>
 #include <QSet>
 #include <QProcess>
@@ -62,6 +66,7 @@ private Q_SLOTS:
     void helpAndVersion();
     void referenceMatchesHelp();
     void withoutTheImportModule();
+    void infoOnFiles();
     void outsideFilesNeedTheOption();
     void info();
     void formatsCommand();
@@ -321,6 +326,62 @@ void TestCli::info()
 
 
 // A mesh's files outside its folder are read only with --allow-outside-files.
+void TestCli::infoOnFiles()
+{
+    const QString dir = test::scratchDir(QStringLiteral("cliinfo"));
+    Run r = cli({QStringLiteral("voxelize"), QStringLiteral("--sample"), QStringLiteral("-o"), dir + QStringLiteral("/s.vdb"), QStringLiteral("-r"),
+                 QStringLiteral("40"), QStringLiteral("--backend"), QStringLiteral("cpu")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    for (const char *ext : {"vox", "binvox"}) {
+        r = cli({QStringLiteral("convert"), dir + QStringLiteral("/s.vdb"), QStringLiteral("-o"), dir + QStringLiteral("/s.") + QLatin1String(ext)});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+    }
+    const Result<VoxelGrid> sample = VdbFormat().read(dir + QStringLiteral("/s.vdb"));
+    QVERIFY_OK(sample);
+    // Every format it reads, as JSON: the grid as the file holds it.
+    r = cli({QStringLiteral("info"), dir + QStringLiteral("/s.vdb"), dir + QStringLiteral("/s.vox"), dir + QStringLiteral("/s.binvox"), QStringLiteral("--json")});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    const QJsonArray files = QJsonDocument::fromJson(r.out.toUtf8()).array();
+    QCOMPARE(files.size(), 3);
+    for (const QJsonValue &v : files) {
+        const QJsonObject f = v.toObject();
+        const QString format = f[QStringLiteral("format")].toString();
+        QCOMPARE(std::uint64_t(f[QStringLiteral("voxels")].toDouble()), sample->voxelCount());
+        QCOMPARE(f[QStringLiteral("layers")].toArray().size(), 1);
+        // (.binvox has no place for the axis: it reads as Y up, as any file that does not say.)
+        QCOMPARE(f[QStringLiteral("upAxis")].toString(), format == QLatin1String("binvox") ? QStringLiteral("Y") : QStringLiteral("Z"));
+        if (format == QLatin1String("binvox"))
+            QCOMPARE(f[QStringLiteral("colours")].toInt(), 0);
+        else
+            QVERIFY2(f[QStringLiteral("colours")].toInt() > 1, qPrintable(format));
+        if (format == QLatin1String("vdb")) {
+            const QJsonArray size = f[QStringLiteral("size")].toArray();
+            QCOMPARE(glm::ivec3(size[0].toInt(), size[1].toInt(), size[2].toInt()), sample->spec().dims);
+            QCOMPARE(f[QStringLiteral("voxelSize")].toDouble(), sample->spec().voxelSize);
+            QStringList grids;
+            for (const QJsonValue &g : f[QStringLiteral("grids")].toArray())
+                grids << g.toObject()[QStringLiteral("name")].toString() + QLatin1Char(':') + g.toObject()[QStringLiteral("type")].toString();
+            QVERIFY2(grids.contains(QStringLiteral("density:float")) && grids.contains(QStringLiteral("Cd:vec3s")), qPrintable(grids.join(QLatin1Char(' '))));
+            QVERIFY(f[QStringLiteral("metadata")].toObject().contains(QStringLiteral("voxsmith_up_axis")));
+        }
+        if (format == QLatin1String("vox"))
+            QCOMPARE(f[QStringLiteral("details")].toObject()[QStringLiteral("models")].toString(), QStringLiteral("1"));
+    }
+    // As text, counts read right; a file it cannot read is an error, the others still described.
+    QVERIFY(test::writeFile(dir + QStringLiteral("/bad.vox"), "VOX nonsense"));
+    r = cli({QStringLiteral("info"), dir + QStringLiteral("/s.vox"), dir + QStringLiteral("/bad.vox")});
+    QCOMPARE(r.code, 1);
+    QVERIFY2(r.out.contains(QLatin1String("s.vox: MagicaVoxel")) && r.out.contains(QLatin1String("  models:")), qPrintable(r.out));
+    QVERIFY2(r.out.contains(QLocale(QLocale::English).toString(qulonglong(sample->voxelCount()))), qPrintable(r.out));
+    QVERIFY2(r.err.contains(QLatin1String("error: cannot read")), qPrintable(r.err));
+    // A mesh is not a voxel file; info alone still reports the GPU.
+    r = cli({QStringLiteral("info"), test::assimpModel(QStringLiteral("OBJ/spider.obj"))});
+    QCOMPARE(r.code, 1);
+    QVERIFY2(r.err.contains(QLatin1String("is not a voxel file")), qPrintable(r.err));
+    r = cli({QStringLiteral("info"), QStringLiteral("--json")});
+    QCOMPARE(r.code, 2);
+}
+
 void TestCli::outsideFilesNeedTheOption()
 {
     const QString root = test::scratchDir(QStringLiteral("clioutside"));

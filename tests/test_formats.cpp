@@ -213,6 +213,7 @@ private Q_SLOTS:
     void goxelReadsOurVox();
     void voxKeepsLayers();
     void voxLayersFromAnotherProgram();
+    void brokenVoxFilesOpenWithAWarning();
     void glbNodePerLayer();
     void hostileFiles_data();
     void hostileFiles();
@@ -1138,6 +1139,32 @@ std::vector<std::pair<QString, int>> qubicleLayers(const QByteArray &file)
 // (LAYR _name, hidden ones _hidden), placed where they are. Goxel opens it with three layers
 // holding each layer's voxels (checked in the Qubicle file it exports, which keeps layers),
 // and our reader, which reads the scene whole, finds every voxel.
+void TestFormats::brokenVoxFilesOpenWithAWarning()
+{
+    // A model of 300 along x (what Goxel writes for a bigger model): the voxel at x = 299 is
+    // stored as 43, a byte. No palette: MagicaVoxel's default.
+    const QString path = scratch(QStringLiteral("voxwrap"), QStringLiteral("wide.vox"));
+    QVERIFY(test::writeFile(path, voxFile(150, sizeChunk(300, 2, 2) + xyziChunk({{0, 0, 0, 1}, {43, 1, 1, 2}}))));
+    VoxFormat format;
+    const Result<VoxelGrid> grid = format.read(path);
+    QVERIFY_OK(grid);
+    QCOMPARE(grid->voxelCount(), std::uint64_t(2));
+    const QStringList &warnings = format.lastRead().warnings;
+    QCOMPARE(warnings.size(), 2);
+    QVERIFY2(warnings.join(QLatin1Char(' ')).contains(QLatin1String("no palette")), qPrintable(warnings.join(QLatin1Char('\n'))));
+    QVERIFY2(warnings.join(QLatin1Char(' ')).contains(QLatin1String("model 1 is 300 x 2 x 2 voxels")), qPrintable(warnings.join(QLatin1Char('\n'))));
+    QCOMPARE(grid->voxel(grid->activeBounds()->first)->colour, VoxFormat::defaultPalette()[1]);
+    QCOMPARE(format.lastRead().details.at(1), std::make_pair(QStringLiteral("models"), QStringLiteral("1")));
+    // Our own files have neither.
+    const QString ours = scratch(QStringLiteral("voxwrap"), QStringLiteral("ours.vox"));
+    QVERIFY_OK(VoxFormat().write(randomGrid({300, 10, 10}, 5, 0.05, 4), ours));
+    VoxFormat again;
+    NullInterrupter n;
+    QVERIFY_OK(again.readLayers(ours, n));
+    QVERIFY2(again.lastRead().warnings.isEmpty(), qPrintable(again.lastRead().warnings.join(QLatin1Char('\n'))));
+    QCOMPARE(again.lastRead().details.at(2).second, QStringLiteral("the file's own"));
+}
+
 void TestFormats::glbNodePerLayer()
 {
     // Body, Hat over part of it, and a hidden Rod.

@@ -156,6 +156,7 @@ private Q_SLOTS:
     void recoveryAfterAKill();
     void twoInstancesKeepTheirOwnRecoveryFiles();
     void otherProgramsVdbFilesOpen();
+    void brokenVoxFileOpensWithAWarning();
     void newDocumentIsAnEmptyGrid();
     void autosaveIntervalIsAPreference();
     void helpAndVersionNeedNoDisplay();
@@ -2256,6 +2257,29 @@ void TestMainWindow::twoInstancesKeepTheirOwnRecoveryFiles()
     b.files()->setConfirmHook([](const QString &) { return DocumentActions::Answer::Discard; });
     QVERIFY(b.close());
     QVERIFY(!QFile::exists(b.files()->autosaver()->recoveryPath()));
+}
+
+void TestMainWindow::brokenVoxFileOpensWithAWarning()
+{
+    // A .vox of one model 300 voxels wide (positions wrap at 256), without a palette.
+    auto i32 = [](std::int32_t v) { return QByteArray(reinterpret_cast<const char *>(&v), 4); };
+    auto chunk = [&](const char *id, const QByteArray &content) { return QByteArray(id, 4) + i32(std::int32_t(content.size())) + i32(0) + content; };
+    const QByteArray models = chunk("SIZE", i32(300) + i32(2) + i32(2)) + chunk("XYZI", i32(2) + QByteArray("\0\0\0\1\53\1\1\2", 8));
+    const QString path = test::scratchDir(QStringLiteral("guivoxwarn")) + QStringLiteral("/wide.vox");
+    QVERIFY(test::writeFile(path, QByteArray("VOX ") + i32(150) + QByteArray("MAIN") + i32(0) + i32(std::int32_t(models.size())) + models));
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.files()->openFile(path);
+    waitIdle(w);
+    QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+    QCOMPARE(w.document()->grid().voxelCount(), std::uint64_t(2)); // it opened
+    QMessageBox *box = nullptr;
+    QTRY_VERIFY((box = w.findChild<QMessageBox *>(QStringLiteral("OpenWarningBox"))) && box->isVisible());
+    QVERIFY2(box->text().contains(QLatin1String("Model 1 is 300 x 2 x 2 voxels")) && box->text().contains(QLatin1String("no palette")), qPrintable(box->text()));
+    QVERIFY(box->text().startsWith(QLatin1String("wide.vox was opened.")));
+    box->accept();
 }
 
 void TestMainWindow::otherProgramsVdbFilesOpen()

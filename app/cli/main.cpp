@@ -16,6 +16,10 @@
 #include <QDir>
 #include <QFileInfo>
 #include <QHash>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QLocale>
 #include <QSet>
 
 #include <chrono>
@@ -27,6 +31,7 @@
 #include <atomic>
 #include <mutex>
 #include <thread>
+#include <unordered_set>
 
 using namespace voxsmith;
 
@@ -67,7 +72,7 @@ const char *usageText =
     "   or: voxsmith-cli voxelize --sample -o OUTPUT [options]\n"
     "   or: voxsmith-cli convert INPUT -o OUTPUT [format options]\n"
     "   or: voxsmith-cli formats\n"
-    "   or: voxsmith-cli info\n"
+    "   or: voxsmith-cli info [FILE... [--json]]\n"
     "   or: voxsmith-cli --help | --version\n"
     "\n"
     "voxelize options:\n"
@@ -98,6 +103,10 @@ const char *usageText =
     "  --allow-outside-files   read the files a mesh names (materials, textures, glTF buffers)\n"
     "                          from any folder (default: the mesh's folder and below only)\n"
     "  --sample                voxelize the built-in sample mesh instead of INPUT\n"
+    "\n"
+    "info without FILE reports the GPU; with FILE... what each voxel file holds (grid, voxel size,\n"
+    "origin, up axis, voxels, colours, layers, models or grids, metadata, warnings):\n"
+    "  --json                  as JSON: an array of one object per file\n"
     "\n"
     "format options (voxelize and convert; 'voxsmith-cli formats' lists which format takes which):\n"
     "  --up y|z                the file's up axis (default: the model's own; Z for .vox and .stl,\n"
@@ -159,6 +168,161 @@ int runInfo()
                     qPrintable(megabytes(caps.availableMemoryKiB * 1024.0)));
     std::printf("GPU backend: %s\n", caps.isAtLeast45() ? "available" : "unavailable (needs OpenGL 4.5)");
     return ExitOk;
+}
+
+/// What `info FILE` says of one voxel file, as JSON (printed as text or as it is).
+Result<QJsonObject> describeFile(const QString &path)
+{
+    const std::unique_ptr<VoxelFormat> format = FormatRegistry::forPath(path, VoxelFormat::Read);
+    if (!format)
+        return makeError(Error::Kind::Input, QStringLiteral("%1 is not a voxel file Voxsmith reads (it reads .%2)")
+                                                 .arg(path, FormatRegistry::extensions(VoxelFormat::Read).join(QStringLiteral(", ."))));
+    CliInterrupter interrupter;
+    Result<std::vector<ReadLayer>> layers = format->readLayers(path, interrupter);
+    if (!layers)
+        return layers.error();
+    const VoxelGrid merged = visibleLayersMerged(layers.value());
+    const GridSpec &spec = merged.spec();
+    QJsonObject out;
+    out[QStringLiteral("file")] = path;
+    out[QStringLiteral("format")] = format->shortName();
+    out[QStringLiteral("formatName")] = format->name();
+    out[QStringLiteral("size")] = QJsonArray{spec.dims.x, spec.dims.y, spec.dims.z};
+    out[QStringLiteral("voxelSize")] = spec.voxelSize;
+    out[QStringLiteral("origin")] = QJsonArray{spec.origin.x, spec.origin.y, spec.origin.z};
+    out[QStringLiteral("upAxis")] = upAxisName(modelUpAxis(merged));
+    out[QStringLiteral("voxels")] = double(merged.voxelCount());
+    if (merged.hasColour()) {
+        std::unordered_set<std::uint32_t> colours;
+        merged.forEachVoxel([&](const glm::ivec3 &, const VoxelAttributes &a) { colours.insert(packRgba8(a.colour)); });
+        out[QStringLiteral("colours")] = double(colours.size());
+    } else {
+        out[QStringLiteral("colours")] = 0;
+    }
+    QJsonArray layerList;
+    for (const ReadLayer &l : layers.value()) {
+        QJsonObject o;
+        o[QStringLiteral("name")] = l.name;
+        o[QStringLiteral("visible")] = l.visible;
+        o[QStringLiteral("locked")] = l.locked;
+        o[QStringLiteral("voxels")] = double(l.grid.voxelCount());
+        if (!l.source.isEmpty())
+            o[QStringLiteral("source")] = l.source;
+        layerList.append(o);
+    }
+    out[QStringLiteral("layers")] = layerList;
+    QJsonObject details;
+    for (const auto &[label, value] : format->lastRead().details)
+        details[label] = value;
+    if (format->shortName() == QLatin1String("vdb")) {
+        const Result<VdbFileInfo> info = VdbFormat::inspect(path);
+        if (!info)
+            return info.error();
+        QJsonArray grids;
+        for (const VdbGridInfo &g : info->grids) {
+            QJsonObject o;
+            o[QStringLiteral("name")] = g.name;
+            o[QStringLiteral("type")] = g.valueType;
+            if (!g.gridClass.isEmpty())
+                o[QStringLiteral("class")] = g.gridClass;
+            o[QStringLiteral("voxels")] = double(g.activeVoxels);
+            grids.append(o);
+        }
+        out[QStringLiteral("grids")] = grids;
+        details[QStringLiteral("saved by")] = info->isDocument() ? QStringLiteral("Voxsmith, as a document") : QStringLiteral("an export or another program");
+    }
+    out[QStringLiteral("details")] = details;
+    QJsonObject metadata;
+    for (auto it = merged.metadata().cbegin(); it != merged.metadata().cend(); ++it)
+        metadata[it.key()] = it.value();
+    out[QStringLiteral("metadata")] = metadata;
+    out[QStringLiteral("warnings")] = QJsonArray::fromStringList(format->lastRead().warnings);
+    return out;
+}
+
+/// @p info (describeFile()) as lines of text.
+QString fileInfoText(const QJsonObject &info)
+{
+    QLocale c(QLocale::English);
+    c.setNumberOptions(QLocale::DefaultNumberOptions);
+    auto number = [&](const QJsonValue &v) { return c.toString(qulonglong(v.toDouble())); };
+    auto count = [&](const QJsonValue &v, const char *one, const char *many) {
+        return countText(std::uint64_t(v.toDouble()), QLatin1String(one), QLatin1String(many));
+    };
+    const QJsonArray size = info[QStringLiteral("size")].toArray(), origin = info[QStringLiteral("origin")].toArray();
+    QStringList lines;
+    lines << QStringLiteral("%1: %2").arg(info[QStringLiteral("file")].toString(), info[QStringLiteral("formatName")].toString());
+    auto row = [&](const QString &label, const QString &value) { lines << QStringLiteral("  %1 %2").arg(label + QLatin1Char(':'), -12).arg(value); };
+    row(QStringLiteral("grid"), QStringLiteral("%1 x %2 x %3 voxels of %4, origin (%5, %6, %7)")
+                                    .arg(size[0].toInt()).arg(size[1].toInt()).arg(size[2].toInt())
+                                    .arg(info[QStringLiteral("voxelSize")].toDouble(), 0, 'g', 9)
+                                    .arg(origin[0].toDouble(), 0, 'g', 9).arg(origin[1].toDouble(), 0, 'g', 9).arg(origin[2].toDouble(), 0, 'g', 9));
+    row(QStringLiteral("up axis"), info[QStringLiteral("upAxis")].toString());
+    row(QStringLiteral("voxels"), number(info[QStringLiteral("voxels")]));
+    row(QStringLiteral("colours"), info[QStringLiteral("colours")].toDouble() > 0 ? number(info[QStringLiteral("colours")]) : QStringLiteral("none"));
+    const QJsonArray layers = info[QStringLiteral("layers")].toArray();
+    if (layers.size() > 1) {
+        QStringList each;
+        for (const QJsonValue &v : layers) {
+            const QJsonObject l = v.toObject();
+            QStringList flags;
+            if (!l[QStringLiteral("visible")].toBool())
+                flags << QStringLiteral("hidden");
+            if (l[QStringLiteral("locked")].toBool())
+                flags << QStringLiteral("locked");
+            each << QStringLiteral("%1%2 (%3)").arg(l[QStringLiteral("name")].toString(), flags.isEmpty() ? QString() : QStringLiteral(", ") + flags.join(QStringLiteral(", ")),
+                                                    count(l[QStringLiteral("voxels")], "voxel", "voxels"));
+        }
+        row(QStringLiteral("layers"), QStringLiteral("%1: %2").arg(layers.size()).arg(each.join(QStringLiteral("; "))));
+    }
+    const QJsonObject details = info[QStringLiteral("details")].toObject();
+    for (auto it = details.begin(); it != details.end(); ++it)
+        row(it.key(), it.value().toString());
+    if (info.contains(QStringLiteral("grids"))) {
+        QStringList each;
+        for (const QJsonValue &v : info[QStringLiteral("grids")].toArray()) {
+            const QJsonObject g = v.toObject();
+            each << QStringLiteral("%1 (%2%3, %4)").arg(g[QStringLiteral("name")].toString(), g[QStringLiteral("type")].toString(),
+                                                       g.contains(QStringLiteral("class")) ? QStringLiteral(", ") + g[QStringLiteral("class")].toString() : QString(),
+                                                       count(g[QStringLiteral("voxels")], "voxel", "voxels"));
+        }
+        row(QStringLiteral("grids"), each.join(QStringLiteral(", ")));
+    }
+    const QJsonObject metadata = info[QStringLiteral("metadata")].toObject();
+    for (const char *key : {"source", "source_path", "voxsmith_backend", "voxsmith_raster"})
+        if (metadata.contains(QLatin1String(key)))
+            row(QLatin1String(key), metadata[QLatin1String(key)].toString());
+    for (const QJsonValue &w : info[QStringLiteral("warnings")].toArray())
+        lines << QStringLiteral("  warning: ") + w.toString();
+    return lines.join(QLatin1Char('\n'));
+}
+
+/// `info FILE... [--json]`: what each file holds; exit 1 if any could not be read.
+int runFileInfo(QStringList args)
+{
+    const bool json = args.removeAll(QStringLiteral("--json")) > 0;
+    for (const QString &a : args)
+        if (a.startsWith(QLatin1Char('-')))
+            return usageError(QStringLiteral("info takes files and --json, not '%1'").arg(a));
+    if (args.isEmpty())
+        return usageError(QStringLiteral("info --json needs a file"));
+    QJsonArray all;
+    bool failed = false;
+    for (const QString &path : args) {
+        const Result<QJsonObject> info = describeFile(path);
+        if (!info) {
+            printErr(QStringLiteral("error: ") + info.error().message);
+            failed = true;
+            continue;
+        }
+        if (json)
+            all.append(info.value());
+        else
+            std::printf("%s\n", qPrintable(fileInfoText(info.value())));
+    }
+    if (json)
+        std::printf("%s", QJsonDocument(all).toJson(QJsonDocument::Indented).constData());
+    return failed ? ExitFailure : ExitOk;
 }
 
 /// Says in the grid's metadata which way is up in the mesh it came from (the voxelizer names
@@ -849,11 +1013,8 @@ int run(int argc, char **argv)
         std::fputs(usageText, stdout);
         return ExitOk;
     }
-    if (command == QLatin1String("info")) {
-        if (!args.isEmpty())
-            return usageError(QStringLiteral("info takes no arguments"));
-        return runInfo();
-    }
+    if (command == QLatin1String("info"))
+        return args.isEmpty() ? runInfo() : runFileInfo(args);
     if (command == QLatin1String("voxelize"))
         return runVoxelize(args);
     if (command == QLatin1String("convert"))

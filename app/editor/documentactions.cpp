@@ -617,6 +617,9 @@ void DocumentActions::openVoxelFile(const QString &abs)
                     m_document->setLayers(std::move(grids), layers, 0, abs);
                 }
                 Q_EMIT fileUsed(abs);
+                // A file that opened with something wrong in it says what was assumed.
+                if (!format->lastRead().warnings.isEmpty())
+                    showWarnings(tr("Opened, with a warning"), abs, tr("opened"), format->lastRead().warnings, QStringLiteral("OpenWarningBox"));
             });
 }
 
@@ -797,16 +800,8 @@ void DocumentActions::exportTo(const QString &path, const QMap<QString, QString>
                 for (const QString &f : r->files)
                     files << QDir::toNativeSeparators(f);
                 Q_EMIT message(tr("Exported %1").arg(files.join(QStringLiteral(", "))), 8000);
-                if (!r->warnings.isEmpty()) {
-                    QStringList w = r->warnings;
-                    for (QString &line : w)
-                        line[0] = line[0].toUpper();
-                    auto *box = new QMessageBox(QMessageBox::Information, tr("Exported, with a warning"),
-                                                tr("%1 was written.\n\n%2").arg(QFileInfo(path).fileName(), w.join(QStringLiteral("\n\n"))), QMessageBox::Ok, m_window);
-                    box->setAttribute(Qt::WA_DeleteOnClose);
-                    box->setObjectName(QStringLiteral("ExportWarningBox"));
-                    box->open();
-                }
+                if (!r->warnings.isEmpty())
+                    showWarnings(tr("Exported, with a warning"), path, tr("written"), r->warnings, QStringLiteral("ExportWarningBox"));
                 // An export is a file for other programs: the document stays unsaved.
             });
 }
@@ -937,6 +932,18 @@ void DocumentActions::askExportOptions(const QString &path)
         exportTo(path, values);
     });
     dialog->open();
+}
+
+void DocumentActions::showWarnings(const QString &title, const QString &file, const QString &done, QStringList warnings, const QString &objectName)
+{
+    for (QString &line : warnings)
+        line[0] = line[0].toUpper();
+    auto *box = new QMessageBox(QMessageBox::Information, title,
+                                tr("%1 was %2.\n\n%3").arg(QFileInfo(file).fileName(), done, warnings.join(QStringLiteral(".\n\n")) + QLatin1Char('.')),
+                                QMessageBox::Ok, m_window);
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    box->setObjectName(objectName);
+    box->open();
 }
 
 void DocumentActions::showError(const QString &title, const QString &text)

@@ -118,6 +118,9 @@ public:
     void setLastFolder(const QString &folder) { m_lastFolder = folder; }
     /// @brief Says @p text in a message box under @p title (window-modal, not blocking).
     void showError(const QString &title, const QString &text);
+    /// @brief Says that @p file was @p done ("written", "opened") with @p warnings, each a
+    /// sentence of the core's (capitalized here), in a box named @p objectName.
+    void showWarnings(const QString &title, const QString &file, const QString &done, QStringList warnings, const QString &objectName);
     /// @brief The last error shown to the user.
     const QString &lastError() const { return m_lastError; }
 

@@ -647,6 +647,7 @@ VdbFormat::OpenVdb openVdbFunctions()
     VdbFormat::OpenVdb f;
     f.read = &readDefault;
     f.writeLevelSet = &writeOpenVdbLevelSet;
+    f.inspect = [](const QString &path) { return inspectVdb(path); };
     return f;
 }
 

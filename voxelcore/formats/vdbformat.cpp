@@ -570,6 +570,16 @@ Result<VdbFormat::OpenVdb> VdbFormat::openVdb()
     return g_openVdb;
 }
 
+Result<VdbFileInfo> VdbFormat::inspect(const QString &path)
+{
+    const Result<OpenVdb> vdb = openVdb();
+    if (!vdb)
+        return vdb.error();
+    if (!vdb->inspect)
+        return makeError(Error::Kind::Unsupported, QStringLiteral("this build's OpenVDB side cannot describe files"));
+    return vdb->inspect(path);
+}
+
 QString VdbFormat::description() const
 {
     return QStringLiteral("OpenVDB volumes for Houdini, Blender and renderers: a fog volume with colours, or a level set");

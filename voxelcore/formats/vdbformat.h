@@ -2,6 +2,7 @@
 // OpenVDB's, from the voxsmith::openvdb library: see installOpenVdbReader() in openvdbreader.h.
 #pragma once
 
+#include "formats/vdbfileinfo.h"
 #include "formats/voxelformat.h"
 
 #include <functional>
@@ -105,7 +106,12 @@ public:
         Result<void> (*writeLevelSet)(const VoxelGrid &grid, const std::vector<glm::vec3> *positions,
                                       const std::vector<std::uint32_t> *indices, float halfWidth, QIODevice &device,
                                       Interrupter &interrupter) = nullptr;
+        /// What the file's header and grid descriptors say, no voxels read.
+        Result<VdbFileInfo> (*inspect)(const QString &path) = nullptr;
     };
+    /// @brief What @p path's header and grid descriptors say (its grids, their types, its
+    /// metadata), through OpenVDB's side (openVdb()).
+    static Result<VdbFileInfo> inspect(const QString &path);
     /// @brief Installs OpenVDB's side (thread-safe; installOpenVdbReader() calls it).
     static void setOpenVdb(const OpenVdb &functions);
     /// @brief OpenVDB's side, loading the OpenVDB module if nothing was installed; an Error

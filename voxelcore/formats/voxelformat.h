@@ -81,6 +81,15 @@ struct WriteReport
     QStringList notes;    ///< what was done that the user may want to know (the palette's error)
 };
 
+/// @brief What a read found to say about a file beyond its voxels (VoxelFormat::lastRead()):
+/// facts for `voxsmith-cli info` (the .vox models, the palette), and what was wrong with a
+/// file that still opened, with what was assumed.
+struct ReadReport
+{
+    QList<std::pair<QString, QString>> details; ///< label (lower case), value, in order
+    QStringList warnings;
+};
+
 /// @brief A voxel file format: reads and/or writes VoxelGrids.
 ///
 /// Every operation returns a Result (the core's one error convention). Readers face hostile
@@ -123,6 +132,9 @@ public:
     virtual Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options,
                                       Interrupter &interrupter);
 
+    /// @brief What the last read() or readLayers() of this instance found (empty before one).
+    const ReadReport &lastRead() const { return m_lastRead; }
+
     Result<VoxelGrid> read(const QString &path) { NullInterrupter n; return read(path, n); }
     Result<WriteReport> write(const VoxelGrid &grid, const QString &path, const WriteOptions &options = {})
     {
@@ -155,6 +167,9 @@ public:
     /// the user: how much it would take and how much a grid may.
     static QString overBudget(std::uint64_t voxels, std::uint64_t blocks);
     /// @}
+
+protected:
+    ReadReport m_lastRead; ///< what readers fill in as they read
 };
 
 /// @brief The formats that registered themselves.

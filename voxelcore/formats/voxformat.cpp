@@ -759,6 +759,25 @@ glm::ivec3 place(const Instance &in, const glm::ivec3 &size, const glm::ivec3 &v
     return in.translation + glm::ivec3((r.x - 1) >> 1, (r.y - 1) >> 1, (r.z - 1) >> 1); // r is odd: exact floor(r / 2)
 }
 
+/// What lastRead() says of a parsed file: its facts, and what is wrong with it.
+void describe(const Parsed &p, ReadReport &out)
+{
+    out.details.push_back({QStringLiteral("version"), QString::number(p.version)});
+    out.details.push_back({QStringLiteral("models"), QString::number(p.models.size())});
+    out.details.push_back({QStringLiteral("palette"), p.palette ? QStringLiteral("the file's own") : QStringLiteral("MagicaVoxel's default")});
+    if (!p.palette)
+        out.warnings << QStringLiteral("the file has no palette (RGBA chunk): its colours are MagicaVoxel's default palette, as MagicaVoxel shows them");
+    for (std::size_t i = 0; i < p.models.size(); ++i) {
+        const glm::ivec3 s = p.models[i].size;
+        if (glm::all(glm::lessThanEqual(s, glm::ivec3(VoxFormat::ModelSize))))
+            continue;
+        out.warnings << QStringLiteral("model %1 is %2 x %3 x %4 voxels, more than the %5 a side a .vox model holds: its voxel positions "
+                                              "(a byte each) wrap at %5, so its voxels past %6 (what Goxel writes for a bigger model) "
+                                              "were read where the bytes put them, overlapping those below %5")
+                                   .arg(i + 1).arg(s.x).arg(s.y).arg(s.z).arg(VoxFormat::ModelSize).arg(VoxFormat::ModelSize - 1);
+    }
+}
+
 } // namespace
 
 Result<VoxelGrid> VoxFormat::read(const QString &path, Interrupter &interrupter)
@@ -784,8 +803,10 @@ Result<std::vector<ReadLayer>> VoxFormat::readScene(const QString &path, Interru
     uchar *data = size > 0 ? file.map(0, size) : nullptr;
     if (!data)
         return makeError(Error::Kind::Input, QStringLiteral("cannot read %1: %2").arg(path, size == 0 ? QStringLiteral("the file is empty") : file.errorString()));
+    m_lastRead = {};
     try {
         const Parsed p = parse(data, std::size_t(size));
+        describe(p, m_lastRead);
         // Versions 150 and 200 are what MagicaVoxel writes; later ones keep these chunks, so they are read alike.
         std::vector<Instance> instances;
         std::size_t visits = 0;
