@@ -271,9 +271,24 @@ void TestFormats::voxSplitsLargeGrids()
         std::int32_t s[3];
         std::memcpy(s, bytes.constData() + at + 12, 12);
         QVERIFY(s[0] <= 256 && s[1] <= 256 && s[2] <= 256);
+        // Even: three.js's VOXLoader centres a model at size / 2, MagicaVoxel and Goxel at
+        // floor(size / 2); at an even size they put every voxel in the same place.
+        QVERIFY(s[0] % 2 == 0 && s[1] % 2 == 0 && s[2] % 2 == 0);
         ++sizes;
     }
     QCOMPARE(sizes, 6);
+    // A model whose voxels span odd sizes gets one empty layer more on each of those sides.
+    const VoxelGrid odd = randomGrid({237, 167, 29}, 7, 0.05, 5);
+    QCOMPARE(odd.activeBounds()->second - odd.activeBounds()->first + 1, glm::ivec3(237, 167, 29));
+    const QString oddPath = scratch(QStringLiteral("voxodd"), QStringLiteral("odd.vox"));
+    QVERIFY_OK(VoxFormat().write(odd, oddPath));
+    const QByteArray oddBytes = test::readFile(oddPath);
+    std::int32_t oddSize[3];
+    std::memcpy(oddSize, oddBytes.constData() + oddBytes.indexOf("SIZE") + 12, 12);
+    QCOMPARE(glm::ivec3(oddSize[0], oddSize[1], oddSize[2]), glm::ivec3(238, 168, 30));
+    const Result<VoxelGrid> oddBack = VoxFormat().read(oddPath);
+    QVERIFY_OK(oddBack);
+    QVERIFY(worldVoxels(oddBack.value()) == worldVoxels(odd));
     // Beyond MagicaVoxel's world: written whole, with a warning.
     const VoxelGrid huge = randomGrid({2100, 8, 8}, 3, 0.01, 3);
     const Result<WriteReport> hw = VoxFormat().write(huge, scratch(QStringLiteral("voxhuge"), QStringLiteral("huge.vox")));

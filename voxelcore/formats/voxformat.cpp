@@ -67,6 +67,15 @@ struct Model
     glm::ivec3 lo{std::numeric_limits<int>::max()}, hi{std::numeric_limits<int>::min()};
     std::uint64_t count = 0;
     std::vector<const VoxelBlock *> blocks;
+    /// The model's size in the file: its voxels' box, made even along each axis (one empty
+    /// layer more past the top). A reader centres a model at half its size: MagicaVoxel and
+    /// Goxel at floor(size / 2), three.js's VOXLoader at size / 2, which for an odd size lands
+    /// half a voxel off; at an even size every reader puts every voxel in the same place.
+    glm::ivec3 size() const
+    {
+        const glm::ivec3 box = hi - lo + 1;
+        return box + (box & 1);
+    }
 };
 
 } // namespace
@@ -197,7 +206,7 @@ std::string sceneChunks(const std::vector<LayerModels> &layers, const glm::ivec3
     std::int32_t index = 0;
     for (std::size_t l = 0; l < layers.size(); ++l)
         for (const auto &[key, m] : layers[l].models) {
-            const glm::ivec3 size = m.hi - m.lo + 1;
+            const glm::ivec3 size = m.size();
             const glm::ivec3 t = m.lo - shift + size / 2;
             const QString part = QStringLiteral("part %1 %2 %3").arg(m.tile.x).arg(m.tile.y).arg(m.tile.z);
             const std::string name = layers[l].name.empty()      ? part.toStdString()
@@ -272,7 +281,7 @@ void writeModels(QIODevice &file, const std::vector<LayerModels> &layers, const 
     std::string buffer;
     for (const LayerModels &layer : layers) {
         for (const auto &[key, m] : layer.models) {
-            const glm::ivec3 size = m.hi - m.lo + 1;
+            const glm::ivec3 size = m.size();
             std::string c;
             put32(c, size.x), put32(c, size.y), put32(c, size.z);
             buffer = chunk("SIZE", c);
