@@ -104,6 +104,11 @@ FullRun runToTheEnd(MainWindow *w, const QString &meshPath)
         spin();
     }
     r.faces = msSince(t);
+    // The views can settle in the spin in which the work ended: a phase not seen to end
+    // before then ended by then.
+    for (double *at : {&r.loaded, &r.voxelized, &r.done})
+        if (*at < 0)
+            *at = r.faces;
     // Then the view comes to rest (full detail drawn, coarse levels made again): still the
     // window's time.
     const double until = r.faces + 3000.0;
