@@ -35,17 +35,26 @@ void put32be(std::string &out, std::uint32_t v)
     out.append(b, 4);
 }
 
-FormatOption mergeOption()
+/// A choice of two values, the first the default, and how the GUI names each.
+FormatOption choiceOf(const char *key, const char *label, const char *help, const char *tip, std::array<const char *, 2> values,
+                      std::array<const char *, 2> valueLabels)
 {
     FormatOption o;
-    o.key = QStringLiteral("faces");
-    o.label = QStringLiteral("Faces");
-    o.help = QStringLiteral("merged (default: coplanar faces of one colour become one rectangle) or each (one square per voxel face)");
-    o.tip = QStringLiteral("Merged faces make far fewer triangles and the same closed surface.");
-    o.values = {QStringLiteral("merged"), QStringLiteral("each")};
-    o.valueLabels = {QStringLiteral("Merged (fewer triangles)"), QStringLiteral("One per voxel face")};
-    o.defaultValue = QStringLiteral("merged");
+    o.key = QLatin1String(key);
+    o.label = QLatin1String(label);
+    o.help = QLatin1String(help);
+    o.tip = QLatin1String(tip);
+    o.values = {QLatin1String(values[0]), QLatin1String(values[1])};
+    o.valueLabels = {QLatin1String(valueLabels[0]), QLatin1String(valueLabels[1])};
+    o.defaultValue = o.values.front();
     return o;
+}
+
+FormatOption mergeOption()
+{
+    return choiceOf("faces", "Faces", "merged (default: coplanar faces of one colour become one rectangle) or each (one square per voxel face)",
+                    "Merged faces make far fewer triangles and the same closed surface.", {"merged", "each"},
+                    {"Merged (fewer triangles)", "One per voxel face"});
 }
 
 /// The grid in the file's axes, its surface, and the palette of its colours.
@@ -249,15 +258,10 @@ PlyVoxelFormat::PlyVoxelFormat()
 
 QList<FormatOption> PlyVoxelFormat::formatOptions() const
 {
-    FormatOption kind;
-    kind.key = QStringLiteral("ply");
-    kind.label = QStringLiteral("Contents");
-    kind.help = QStringLiteral("mesh (default: the closed surface of the voxels) or points (every voxel centre, with colour and normal)");
-    kind.tip = QStringLiteral("A surface mesh of the voxels' outer faces, or one point at the centre of every voxel with its colour and normal.");
-    kind.values = {QStringLiteral("mesh"), QStringLiteral("points")};
-    kind.valueLabels = {QStringLiteral("Surface mesh"), QStringLiteral("Point cloud of voxel centres")};
-    kind.defaultValue = QStringLiteral("mesh");
-    return {kind, mergeOption()};
+    return {choiceOf("ply", "Contents", "mesh (default: the closed surface of the voxels) or points (every voxel centre, with colour and normal)",
+                     "A surface mesh of the voxels' outer faces, or one point at the centre of every voxel with its colour and normal.",
+                     {"mesh", "points"}, {"Surface mesh", "Point cloud of voxel centres"}),
+            mergeOption()};
 }
 
 Result<WriteReport> PlyVoxelFormat::write(const VoxelGrid &source, const QString &path, const WriteOptions &options, Interrupter &interrupter)
@@ -542,16 +546,12 @@ StlVoxelFormat::StlVoxelFormat()
 
 QList<FormatOption> StlVoxelFormat::formatOptions() const
 {
-    FormatOption contacts;
-    contacts.key = QStringLiteral("contacts");
-    contacts.label = QStringLiteral("Voxels meeting at an edge or corner");
-    contacts.help = QStringLiteral("keep (default: as they are, counted in a warning) or bridge (a voxel added at each, so that a slicer sees a manifold)");
-    contacts.tip = QStringLiteral("STL has no shared vertices: where two voxels meet only along an edge or at a corner, a slicer sees "
-                                  "an edge of four triangles. Bridging adds a voxel at each such place.");
-    contacts.values = {QStringLiteral("keep"), QStringLiteral("bridge")};
-    contacts.valueLabels = {QStringLiteral("Keep them (and warn)"), QStringLiteral("Bridge each with a voxel")};
-    contacts.defaultValue = QStringLiteral("keep");
-    return {contacts, mergeOption()};
+    return {choiceOf("contacts", "Voxels meeting at an edge or corner",
+                     "keep (default: as they are, counted in a warning) or bridge (a voxel added at each, so that a slicer sees a manifold)",
+                     "STL has no shared vertices: where two voxels meet only along an edge or at a corner, a slicer sees an edge of four "
+                     "triangles. Bridging adds a voxel at each such place.",
+                     {"keep", "bridge"}, {"Keep them (and warn)", "Bridge each with a voxel"}),
+            mergeOption()};
 }
 
 Result<WriteReport> StlVoxelFormat::write(const VoxelGrid &source, const QString &path, const WriteOptions &options, Interrupter &interrupter)
