@@ -181,6 +181,10 @@ Result<void> run(const Job &job, Interrupter &interrupter, const std::function<v
         std::signal(SIGINT, SIG_IGN);
         prctl(PR_SET_PDEATHSIG, SIGKILL);
     });
+    // (The loop below asks the interrupter only while the helper runs: a small file can be
+    // read before its first question, so a read cancelled already must not start.)
+    if (interrupter.wasInterrupted(0))
+        return makeError(Error::Kind::Cancelled, QStringLiteral("reading %1 was cancelled").arg(job.input));
     QElapsedTimer clock;
     clock.start();
     p.start();
