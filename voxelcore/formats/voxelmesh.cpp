@@ -280,15 +280,22 @@ bool joinedAtBothEnds(VoxelGrid::ConstAccessor &acc, const glm::ivec3 &p, int e,
     return joined(below) && joined(above);
 }
 
+/// The configuration of the 8 cells around lattice point @p p (FanTable).
+int configAt(VoxelGrid::ConstAccessor &acc, const glm::ivec3 &p)
+{
+    int config = 0;
+    for (int c = 0; c < 8; ++c)
+        if (acc.find(p + FanTable::cell(c) - 1))
+            config |= 1 << c;
+    return config;
+}
+
 /// The fan that the square of @p q at lattice point @p p (a corner of @p q, or a point on its
 /// edge) belongs to there.
 std::uint8_t fanAt(VoxelGrid::ConstAccessor &acc, const VoxelQuad &q, const glm::ivec3 &p)
 {
     const FanTable &table = FanTable::get();
-    int config = 0;
-    for (int c = 0; c < 8; ++c)
-        if (acc.find(p + FanTable::cell(c) - 1))
-            config |= 1 << c;
+    const int config = configAt(acc, p);
     int byEmpty = 0;
     if (const int diagonal = table.diagonal[std::size_t(config)]; diagonal != 0)
         for (int e = 0; e < 6; ++e)
@@ -477,20 +484,6 @@ private:
     std::vector<Slot> m_slots;
     std::size_t m_mask = 0;
 };
-
-} // namespace
-
-namespace {
-
-/// The configuration of the 8 cells around lattice point @p p (FanTable).
-int configAt(VoxelGrid::ConstAccessor &acc, const glm::ivec3 &p)
-{
-    int config = 0;
-    for (int c = 0; c < 8; ++c)
-        if (acc.find(p + FanTable::cell(c) - 1))
-            config |= 1 << c;
-    return config;
-}
 
 } // namespace
 
