@@ -20,6 +20,7 @@
 #include <nanovdb/util/IO.h>
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/VolumeToMesh.h>
 
 #include <QFile>
 #include <QJsonArray>
@@ -209,6 +210,7 @@ private Q_SLOTS:
     void nanovdbGoesStraightToTheFile();
     void nanovdbFailedWriteKeepsTheOldFile();
     void levelSetFromMeshAndVoxels();
+    void levelSetOfAnOpenMeshIsClosed();
     void openVdbsOwnTools();
     void goxelReadsOurVox();
     void voxKeepsLayers();
@@ -1036,6 +1038,95 @@ void TestFormats::levelSetFromMeshAndVoxels()
             QVERIFY2(std::abs(d - 1.5 * vs) < 0.6 * vs, qPrintable(QString::number(d / vs)));
         }
     }
+}
+
+void TestFormats::levelSetOfAnOpenMeshIsClosed()
+{
+    // A unit box without its top (4 open edges), as a scan with a hole is. OpenVDB's own sign
+    // floods in through the hole: the level set would have almost no inside.
+    TriangleMesh box = meshgen::box(glm::dvec3(0.0), glm::dvec3(1.0));
+    std::vector<std::uint32_t> kept;
+    for (std::size_t t = 0; t < box.indices().size(); t += 3) {
+        bool top = true;
+        for (std::size_t k = 0; k < 3; ++k)
+            top = top && box.positions()[box.indices()[t + k]].z > 0.5f;
+        if (!top)
+            kept.insert(kept.end(), box.indices().begin() + std::ptrdiff_t(t), box.indices().begin() + std::ptrdiff_t(t + 3));
+    }
+    QCOMPARE(kept.size(), box.indices().size() - 6);
+    box.indices() = kept;
+    VoxelizeOptions o;
+    o.resolution = 32;
+    Result<VoxelGrid> grid = CpuVoxelizer::voxelize(box, o);
+    QVERIFY_OK(grid);
+    const QString dir = test::scratchDir(QStringLiteral("openlevelset"));
+    WriteOptions w;
+    w.values[QStringLiteral("vdb")] = QStringLiteral("levelset");
+    w.values[QStringLiteral("up")] = QStringLiteral("y"); // the mesh's own axes
+    w.mesh = &box;
+    const Result<WriteReport> written = VdbFormat().write(grid.value(), dir + QStringLiteral("/box.vdb"), w);
+    QVERIFY_OK(written);
+    QVERIFY2(written->notes.join(QLatin1Char(' ')).contains(QLatin1String("has 4 open edges")), qPrintable(written->notes.join(QLatin1Char(' '))));
+    openvdb::io::File file((dir + QStringLiteral("/box.vdb")).toStdString());
+    file.open();
+    openvdb::FloatGrid::Ptr sdf = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("surface"));
+    QVERIFY(sdf);
+    const double vs = sdf->voxelSize()[0];
+    auto value = [&](const openvdb::Vec3d &world) { return sdf->tree().getValue(openvdb::Coord::round(sdf->worldToIndex(world))); };
+    // Signed as the solid fill sees it: inside below the hole, outside above it and around.
+    QVERIFY(value({0.5, 0.5, 0.5}) < 0.0f);
+    QVERIFY(value({0.5, 0.5, 1.0 - 2 * vs}) < 0.0f);
+    QVERIFY(value({0.5, 0.5, 1.0 + 2 * vs}) > 0.0f);
+    QVERIFY(value({2.0, 2.0, 2.0}) > 0.0f);
+    // Near a side, the distance to it: the surface lies on the triangles, not the voxels' faces.
+    const float nearSide = value({1.0 + 1.5 * vs, 0.5, 0.5});
+    QVERIFY2(std::abs(nearSide - 1.5 * vs) < 0.6 * vs, qPrintable(QString::number(nearSide / vs)));
+    // Its zero surface, as Blender's Volume to Mesh makes it (OpenVDB's volumeToMesh), is
+    // closed and within a voxel of the box, the hole capped in its plane (where the winding
+    // number is one half).
+    std::vector<openvdb::Vec3s> points;
+    std::vector<openvdb::Vec3I> triangles;
+    std::vector<openvdb::Vec4I> quads;
+    openvdb::tools::volumeToMesh(*sdf, points, triangles, quads, 0.0);
+    QVERIFY(quads.size() + triangles.size() > 1000);
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+    auto face = [&](const std::uint32_t *v, std::uint32_t n) {
+        for (std::uint32_t k = 0; k < n; ++k)
+            ++edges[{std::min(v[k], v[(k + 1) % n]), std::max(v[k], v[(k + 1) % n])}];
+    };
+    for (const openvdb::Vec4I &q : quads)
+        face(q.asPointer(), 4);
+    for (const openvdb::Vec3I &t : triangles)
+        face(t.asPointer(), 3);
+    int open = 0;
+    for (const auto &[e, n] : edges)
+        open += n != 2;
+    QCOMPARE(open, 0);
+    double worst = 0;
+    bool top = false;
+    for (const openvdb::Vec3s &p : points) {
+        const glm::dvec3 q(p.x(), p.y(), p.z());
+        const glm::dvec3 in = glm::clamp(q, glm::dvec3(0.0), glm::dvec3(1.0));
+        const double toFaces = std::min({q.x, 1 - q.x, q.y, 1 - q.y, q.z, 1 - q.z});
+        worst = std::max(worst, q == in ? toFaces : glm::length(q - in));
+        top = top || (std::abs(q.z - 1.0) < vs && std::abs(q.x - 0.5) < 0.1 && std::abs(q.y - 0.5) < 0.1);
+    }
+    QVERIFY2(worst <= vs, qPrintable(QStringLiteral("%1 voxels off").arg(worst / vs)));
+    QVERIFY(top); // the cap is there
+
+    // A mesh with holes that encloses no voxel (one square) has no level set: the error says
+    // why, and no file is left.
+    TriangleMesh square;
+    square.positions() = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    square.indices() = {0, 1, 2, 0, 2, 3};
+    Result<VoxelGrid> flat = CpuVoxelizer::voxelize(square, o);
+    QVERIFY_OK(flat);
+    w.mesh = &square;
+    const Result<WriteReport> none = VdbFormat().write(flat.value(), dir + QStringLiteral("/square.vdb"), w);
+    QVERIFY(!none);
+    QCOMPARE(none.error().kind, Error::Kind::Input);
+    QVERIFY2(none.error().message.contains(QLatin1String("encloses no voxel (it has 4 open edges)")), qPrintable(none.error().message));
+    QVERIFY(!QFile::exists(dir + QStringLiteral("/square.vdb")));
 }
 
 namespace {

@@ -332,6 +332,54 @@ private Q_SLOTS:
         QVERIFY(std::abs(double(inside) - expected) / expected < 0.02);
     }
 
+    void insideCellsAreTheCentresInside()
+    {
+        // What signs a level set: the cells whose own centres are inside, surface voxels
+        // included (some of their centres are in, some out), not the solid fill's voxels.
+        const TriangleMesh sphere = meshgen::sphere(1.0, 128, 64);
+        const TriangleMesh holed = without(sphere, [](const glm::dvec3 &c) { return c.z > 0.0 && std::hypot(c.x, c.y) < 0.175; });
+        const GridSpec spec = paddedGrid(sphere, 48, 3);
+        VoxelizeOptions o;
+        o.grid = spec;
+        o.colour = false;
+        Result<VoxelGrid> surface = CpuVoxelizer::voxelize(holed, o);
+        QVERIFY_OK(surface);
+        const VoxelSet shell = voxelSet(surface.value());
+        NullInterrupter none;
+        const Result<InsideCells> inside = SolidFill::insideCells(surface.value(), holed, InsideMethod::Auto, none);
+        QVERIFY_OK(inside);
+        QVERIFY2(inside->report.summary().contains(QLatin1String("open edges")), qPrintable(inside->report.summary()));
+        QVERIFY(inside->report.interiorVoxels > 0);
+        std::vector<glm::dvec3> p(holed.positions().size());
+        for (std::size_t i = 0; i < p.size(); ++i)
+            p[i] = spec.worldToIndex(glm::dvec3(holed.positions()[i]));
+        InsideTest test(p, holed.indices());
+        test.buildTree();
+        std::uint64_t wrong = 0, surfaceIn = 0, surfaceOut = 0;
+        for (int z = 0; z < spec.dims.z; ++z)
+            for (int y = 0; y < spec.dims.y; ++y)
+                for (int x = 0; x < spec.dims.x; ++x) {
+                    const glm::ivec3 v(x, y, z);
+                    const bool in = inside->cells.contains(v);
+                    const glm::dvec3 c = spec.indexToWorld(v);
+                    if (shell.count(pack(v))) {
+                        // The quick winding test gives the full sum's answer.
+                        const double w = test.windingNumber(glm::dvec3(v) + 0.5);
+                        wrong += in != (w > 0.5);
+                        wrong += test.windingInside(glm::dvec3(v) + 0.5) != (w > 0.5);
+                        (in ? surfaceIn : surfaceOut)++;
+                        continue;
+                    }
+                    if (c.z > 0.8 && std::hypot(c.x, c.y) < 0.175 + 3.0 * spec.voxelSize)
+                        continue; // next to the hole, a matter of degree
+                    wrong += in != (sphereSd(c, glm::dvec3(0.0), 1.0) < 0.0);
+                }
+        QCOMPARE(wrong, std::uint64_t(0));
+        QVERIFY(surfaceIn > 100 && surfaceOut > 100);
+        const double expected = double(centresInside(spec, [](const glm::dvec3 &c) { return sphereSd(c, glm::dvec3(0.0), 1.0); }));
+        QVERIFY2(std::abs(double(inside->cells.count()) - expected) / expected < 0.01, qPrintable(QString::number(double(inside->cells.count()) / expected)));
+    }
+
     void triangleSoup()
     {
         // The torus as a soup: no shared vertices, triangles shuffled, some twice, each shrunk

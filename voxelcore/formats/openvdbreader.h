@@ -24,11 +24,13 @@ namespace voxsmith {
 void installOpenVdbReader();
 /// @brief What installOpenVdbReader() installs (the OpenVDB module hands the same out).
 VdbFormat::OpenVdb openVdbFunctions();
-/// @brief VdbFormat::OpenVdb::writeLevelSet, with OpenVDB's mesh-to-volume tools. OpenVDB's
-/// exceptions stop here: a cancelled run is an Error of kind Cancelled, no memory is Limit,
-/// anything else (OpenVDB's refusals, @p device failing) is Output.
-Result<void> writeOpenVdbLevelSet(const VoxelGrid &grid, const std::vector<glm::vec3> *positions, const std::vector<std::uint32_t> *indices,
-                                  float halfWidth, QIODevice &device, Interrupter &interrupter);
+/// @brief VdbFormat::OpenVdb::writeLevelSet, with OpenVDB's mesh-to-volume tools, signed by
+/// the solid fill's inside test where the mesh has holes (SolidFill::insideCells()). OpenVDB's
+/// exceptions stop here: a cancelled run is an Error of kind Cancelled, no memory is Limit, a
+/// mesh with holes that encloses nothing is Input, anything else (OpenVDB's refusals,
+/// @p device failing) is Output.
+Result<QString> writeOpenVdbLevelSet(const VoxelGrid &grid, const std::vector<glm::vec3> *positions, const std::vector<std::uint32_t> *indices,
+                                     float halfWidth, QIODevice &device, Interrupter &interrupter);
 
 /// @brief Reads the header, metadata and grid descriptors of @p path: in the .vdb helper
 /// (vdbhelper.h) where there is one, else in this process (inspectVdbInProcess()).

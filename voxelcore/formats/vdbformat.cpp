@@ -594,7 +594,8 @@ QList<FormatOption> VdbFormat::formatOptions() const
                                "(a narrow-band signed distance grid 'surface' in mesh units, from the mesh when there is one)");
     kind.tip = QStringLiteral("A fog volume holds density 1 in every voxel, with colours and normals. A level set is the signed "
                               "distance to the surface in mesh units, for remeshing; it is measured from the mesh while the "
-                              "voxels are as the mesh gave them, else from the voxels.");
+                              "voxels are as the mesh gave them, else from the voxels. A mesh with holes gets the inside a solid "
+                              "fill finds, its holes closed.");
     kind.values = {QStringLiteral("fog"), QStringLiteral("levelset")};
     kind.valueLabels = {QStringLiteral("Fog volume with colours"), QStringLiteral("Level set (signed distance)")};
     kind.defaultValue = QStringLiteral("fog");
@@ -711,7 +712,7 @@ Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path,
             for (glm::vec3 &p : positions)
                 p = fromUp == 1 ? glm::vec3(p.x, -p.z, p.y) : glm::vec3(p.x, p.z, -p.y);
     }
-    Result<void> levelSet;
+    Result<QString> levelSet = QString();
     Result<void> r = writeFile(path, [&](QIODevice &file) {
         levelSet = vdb->writeLevelSet(g, options.mesh ? &positions : nullptr, options.mesh ? &options.mesh->indices() : nullptr,
                                       LevelSetHalfWidth, file, interrupter);
@@ -725,6 +726,8 @@ Result<WriteReport> VdbFormat::write(const VoxelGrid &grid, const QString &path,
     WriteReport report{{path}, {}, {}};
     if (!options.mesh)
         report.warnings << QStringLiteral("the level set was measured from the voxels (no mesh at hand): its surface follows the voxels' faces");
+    else if (!levelSet->isEmpty())
+        report.notes << levelSet.value();
     return report;
 }
 

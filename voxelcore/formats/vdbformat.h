@@ -102,10 +102,11 @@ public:
         Result<VoxelGrid> (*read)(const QString &path, Interrupter &interrupter) = nullptr;
         /// Writes a level set of @p grid's spec to @p device: from the triangles when
         /// @p positions is not null (already in the file's axes), else from the voxels
-        /// (a cancelled run: an Error of kind Cancelled).
-        Result<void> (*writeLevelSet)(const VoxelGrid &grid, const std::vector<glm::vec3> *positions,
-                                      const std::vector<std::uint32_t> *indices, float halfWidth, QIODevice &device,
-                                      Interrupter &interrupter) = nullptr;
+        /// (a cancelled run: an Error of kind Cancelled). Returns how the inside was told
+        /// where the user may want to know (a mesh with holes), else nothing.
+        Result<QString> (*writeLevelSet)(const VoxelGrid &grid, const std::vector<glm::vec3> *positions,
+                                         const std::vector<std::uint32_t> *indices, float halfWidth, QIODevice &device,
+                                         Interrupter &interrupter) = nullptr;
         /// What the file's header and grid descriptors say, no voxels read.
         Result<VdbFileInfo> (*inspect)(const QString &path) = nullptr;
     };

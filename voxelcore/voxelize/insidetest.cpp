@@ -173,18 +173,31 @@ T InsideTest::sum(const Far &far, const Term &term) const
     return acc;
 }
 
-double InsideTest::windingNumber(const glm::dvec3 &p) const
+double InsideTest::windingNumber(const glm::dvec3 &p, double beta) const
 {
     const auto dipole = [&](const Node &n, double &acc) {
         const glm::dvec3 d = n.centre - p;
         const double dist = glm::length(d);
-        if (dist <= Beta * n.radius)
+        if (dist <= beta * n.radius)
             return false;
         acc += glm::dot(d, n.areaNormal) / (dist * dist * dist);
         return true;
     };
     const auto exact = [&](std::size_t i) { return solidAngle(a(i) - p, b(i) - p, c(i) - p); };
     return sum<double>(dipole, exact) / (4.0 * std::numbers::pi);
+}
+
+double InsideTest::windingNumber(const glm::dvec3 &p) const
+{
+    return windingNumber(p, Beta);
+}
+
+bool InsideTest::windingInside(const glm::dvec3 &p) const
+{
+    const double coarse = windingNumber(p, CoarseBeta);
+    if (std::abs(coarse - 0.5) >= CoarseMargin)
+        return coarse > 0.5;
+    return windingNumber(p) > 0.5;
 }
 
 int InsideTest::crossings(const glm::dvec3 &p, const glm::dvec3 &dir) const

@@ -44,6 +44,11 @@ public:
     void buildTree();
 
     double windingNumber(const glm::dvec3 &p) const;
+    /// @brief Whether windingNumber(@p p) is above 1/2, about four times faster for points
+    /// near the surface, where the exact near field dominates: first summed with dipoles from
+    /// CoarseBeta node radii, and again in full only where that is within CoarseMargin of 1/2.
+    /// (On the voxel centres of scans at 256, no answer differed from the full sum's.)
+    bool windingInside(const glm::dvec3 &p) const;
     /// @brief How many triangles the ray from @p p along @p dir crosses.
     int crossings(const glm::dvec3 &p, const glm::dvec3 &dir) const;
     bool parityInside(const glm::dvec3 &p) const;
@@ -55,6 +60,8 @@ public:
     std::size_t memoryUsage() const;
 
     static constexpr double Beta = 2.0;
+    static constexpr double CoarseBeta = 1.0;
+    static constexpr double CoarseMargin = 0.3;
 
 private:
     using Tri = std::array<std::uint32_t, 3>; // vertex indices
@@ -70,6 +77,7 @@ private:
         std::uint32_t first = 0, count = 0; ///< leaf: triangles [first, first + count)
         std::uint32_t left = 0, right = 0;  ///< inner: children
     };
+    double windingNumber(const glm::dvec3 &p, double beta) const;
     std::uint32_t build(std::uint32_t first, std::uint32_t count, std::vector<glm::dvec3> &centroids);
     /// Adds term(triangle) over the triangles: all of them without the tree; with it, depth
     /// first, where far(node, sum) may take a node whole (approximate or skip it: true).

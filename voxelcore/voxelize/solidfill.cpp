@@ -150,6 +150,69 @@ public:
         return m_report;
     }
 
+    /// After run(): the cells whose centres are inside. The fill's interior is (its voxels
+    /// share the fill value, surface voxels have their own), and of the surface voxels those
+    /// whose own centre the inside test puts inside: the winding number (ray parity where the
+    /// fill used it; the winding number too after a flood, which has no test of a point).
+    Result<VoxelMask> insideCells()
+    {
+        const auto t0 = std::chrono::steady_clock::now();
+        if (!m_test) {
+            std::vector<glm::dvec3> p(m_mesh.positions().size());
+            for (std::size_t i = 0; i < p.size(); ++i)
+                p[i] = m_spec.worldToIndex(glm::dvec3(m_mesh.positions()[i]));
+            m_test = std::make_unique<InsideTest>(std::move(p), m_mesh.indices());
+        }
+        m_test->buildTree();
+        const bool parity = m_report.method == InsideMethod::Parity;
+        const auto &blocks = m_grid.blocks();
+        std::vector<VoxelMask::Bits> bits(blocks.size());
+        std::atomic<std::uint64_t> evaluations{0};
+        // In batches, asking the interrupter between them (on this thread).
+        constexpr std::size_t Batch = 512;
+        for (std::size_t first = 0; first < blocks.size(); first += Batch) {
+            if (cancelled(int(100 * first / blocks.size())))
+                return cancelledError();
+            tbb::parallel_for(first, std::min(first + Batch, blocks.size()), [&](std::size_t i) {
+                const VoxelBlock &b = *blocks[i];
+                const VoxelBlock::Mask &shared = b.sharedMask();
+                VoxelMask::Bits &out = bits[i];
+                if (b.isTile()) {
+                    out.fill(~std::uint64_t(0));
+                    return;
+                }
+                // A block's voxel offset is 64 x + 8 y + z; a VoxelMask's bit, x + 8 y + 64 z.
+                auto set = [&](const glm::ivec3 &l) {
+                    const int bit = l.x + 8 * l.y + 64 * l.z;
+                    out[std::size_t(bit >> 6)] |= std::uint64_t(1) << (bit & 63);
+                };
+                std::uint64_t n = 0;
+                for (std::size_t w = 0; w < shared.size(); ++w)
+                    for (std::uint64_t on = b.mask()[w]; on; on &= on - 1) {
+                        const int v = int(64 * w) + __builtin_ctzll(on);
+                        const glm::ivec3 l = VoxelBlock::localOf(v);
+                        if (shared[w] & (std::uint64_t(1) << (v & 63))) {
+                            set(l);
+                            continue;
+                        }
+                        ++n;
+                        const glm::dvec3 centre = glm::dvec3(b.origin() + l) + 0.5;
+                        if (parity ? m_test->parityInside(centre) : m_test->windingInside(centre))
+                            set(l);
+                    }
+                evaluations += n;
+            });
+        }
+        VoxelMask inside;
+        for (std::size_t i = 0; i < blocks.size(); ++i)
+            inside.uniteBlock(blocks[i]->origin(), bits[i]);
+        m_report.evaluations += evaluations.load();
+        m_report.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return inside;
+    }
+
+    const FillReport &report() const { return m_report; }
+
 private:
     static Error cancelledError() { return makeError(Error::Kind::Cancelled, QStringLiteral("voxelization was cancelled")); }
     bool cancelled(int percent = -1) { return m_interrupter.wasInterrupted(percent); }
@@ -626,6 +689,25 @@ private:
 };
 
 } // namespace
+
+Result<InsideCells> SolidFill::insideCells(VoxelGrid &surface, const TriangleMesh &mesh, InsideMethod method, Interrupter &interrupter)
+{
+    if (!surface.spec().isValid())
+        return makeError(Error::Kind::Input, QStringLiteral("the grid has no size"));
+    try {
+        Fill f(surface, mesh, method, interrupter);
+        const Result<FillReport> filled = f.run(std::nullopt);
+        if (!filled)
+            return filled.error();
+        Result<VoxelMask> cells = f.insideCells();
+        if (!cells)
+            return cells.error();
+        return InsideCells{std::move(cells).value(), f.report()};
+    } catch (const std::bad_alloc &) {
+        return makeError(Error::Kind::Limit, QStringLiteral("out of memory finding the inside at %1x%2x%3")
+                                                 .arg(surface.spec().dims.x).arg(surface.spec().dims.y).arg(surface.spec().dims.z));
+    }
+}
 
 Result<FillReport> SolidFill::fill(VoxelGrid &grid, const TriangleMesh &mesh, InsideMethod method,
                                    std::optional<Rgba8> colour, Interrupter &interrupter)

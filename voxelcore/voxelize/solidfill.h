@@ -3,6 +3,7 @@
 
 #include "error.h"
 #include "grid/voxelgrid.h"
+#include "grid/voxelmask.h"
 #include "interrupter.h"
 #include "mesh/trianglemesh.h"
 #include "voxelize/insidetest.h"
@@ -24,6 +25,13 @@ struct FillReport
     double seconds = 0;
     /// @brief One line: "winding number per region (closed, consistently oriented mesh)".
     QString summary() const;
+};
+
+/// @brief The cells whose centres are inside a mesh, and how that was told.
+struct InsideCells
+{
+    VoxelMask cells;
+    FillReport report;
 };
 
 /// @brief Turns a conservative surface grid into a solid one.
@@ -54,6 +62,12 @@ public:
     /// no samples. Errors: Cancelled (the grid is then unchanged), Limit (memory).
     static Result<FillReport> fill(VoxelGrid &grid, const TriangleMesh &mesh, InsideMethod method,
                                    std::optional<Rgba8> colour, Interrupter &interrupter);
+    /// @brief The cells of @p surface's grid whose centres are inside @p mesh by the test
+    /// fill() uses: fill()'s interior, and each surface voxel's own centre by the winding
+    /// number (ray parity where fill() takes parity). What signs a level set
+    /// (VdbFormat's `levelset`). @p surface is filled on the way (it becomes the solid).
+    static Result<InsideCells> insideCells(VoxelGrid &surface, const TriangleMesh &mesh, InsideMethod method,
+                                           Interrupter &interrupter);
 };
 
 } // namespace voxsmith
