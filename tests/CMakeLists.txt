@@ -34,7 +34,7 @@ voxsmith_test(test_solidfill TIMEOUT 600)
 voxsmith_test(test_meshimport TIMEOUT 600)
 voxsmith_test(test_vdbformat LIBS voxsmith::openvdb OpenVDB::openvdb)
 voxsmith_test(test_formats TIMEOUT 600 LIBS voxsmith::openvdb OpenVDB::openvdb)
-voxsmith_test(test_cli LIBS voxsmith::openvdb)
+voxsmith_test(test_cli LIBS voxsmith::openvdb OpenVDB::openvdb)
 add_dependencies(test_cli voxsmith-cli)
 add_dependencies(test_cli voxsmith) # the command-line reference covers the app's options too
 target_compile_definitions(test_cli PRIVATE VOXSMITH_CLI="$<TARGET_FILE:voxsmith-cli>" VOXSMITH_APP="$<TARGET_FILE:voxsmith>")

@@ -7,6 +7,9 @@
 #include "formats/voxformat.h"
 #include "formats/binvoxformat.h"
 
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+
 #include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
@@ -379,6 +382,35 @@ void TestCli::infoOnFiles()
     QCOMPARE(r.code, 1);
     QVERIFY2(r.err.contains(QLatin1String("is not a voxel file")), qPrintable(r.err));
     r = cli({QStringLiteral("info"), QStringLiteral("--json")});
+    QCOMPARE(r.code, 2);
+
+    // Another program's .vdb that does not say which way is up: read Y up with a warning,
+    // or as --from-up says. A column of 3 voxels along z: Y up, .vox (Z up) turns it along y.
+    openvdb::initialize();
+    auto fog = openvdb::FloatGrid::create(0.0f);
+    fog->setName("density");
+    for (int k = 0; k < 3; ++k)
+        fog->tree().setValue(openvdb::Coord(0, 0, k), 1.0f);
+    {
+        openvdb::io::File f((dir + QStringLiteral("/foreign.vdb")).toStdString());
+        f.write({fog});
+    }
+    r = cli({QStringLiteral("info"), dir + QStringLiteral("/foreign.vdb")});
+    QVERIFY2(r.code == 0 && r.out.contains(QLatin1String("Y (assumed: the file does not say)")), qPrintable(r.out));
+    r = cli({QStringLiteral("convert"), dir + QStringLiteral("/foreign.vdb"), QStringLiteral("-o"), dir + QStringLiteral("/foreign.vox")});
+    QVERIFY2(r.code == 0 && r.err.contains(QLatin1String("does not say which axis is up: read as Y up (--from-up z")), qPrintable(r.err));
+    auto extent = [](const VoxelGrid &g) { return g.activeBounds()->second - g.activeBounds()->first + 1; };
+    Result<VoxelGrid> vox = VoxFormat().read(dir + QStringLiteral("/foreign.vox"));
+    QVERIFY_OK(vox);
+    QCOMPARE(extent(vox.value()), glm::ivec3(1, 3, 1));
+    r = cli({QStringLiteral("convert"), dir + QStringLiteral("/foreign.vdb"), QStringLiteral("--from-up"), QStringLiteral("z"), QStringLiteral("-o"),
+             dir + QStringLiteral("/foreign.vox")});
+    QVERIFY2(r.code == 0 && !r.err.contains(QLatin1String("does not say")), qPrintable(r.err));
+    vox = VoxFormat().read(dir + QStringLiteral("/foreign.vox"));
+    QVERIFY_OK(vox);
+    QCOMPARE(extent(vox.value()), glm::ivec3(1, 1, 3));
+    r = cli({QStringLiteral("convert"), dir + QStringLiteral("/foreign.vdb"), QStringLiteral("--from-up"), QStringLiteral("x"), QStringLiteral("-o"),
+             dir + QStringLiteral("/foreign.vox")});
     QCOMPARE(r.code, 2);
 }
 

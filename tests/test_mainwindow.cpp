@@ -333,6 +333,26 @@ void TestMainWindow::exportAsOtherFormats()
     const glm::ivec3 own = w.document()->grid().activeBounds()->second - w.document()->grid().activeBounds()->first + 1;
     QCOMPARE(extent, glm::ivec3(own.x, own.z, own.y)); // turned Z up -> Y up
     (void)d;
+    // The up axis chosen is where the next export to .vox starts; other formats keep theirs.
+    w.exportAsAction()->trigger();
+    QTRY_VERIFY((dialog = w.findChild<QDialog *>(QStringLiteral("ExportOptionsDialog"))) && dialog->isVisible());
+    up = dialog->findChild<QComboBox *>(QStringLiteral("ExportOption_up"));
+    QCOMPARE(up->currentData().toString(), QStringLiteral("y"));
+    QVERIFY2(up->currentText().contains(QLatin1String("Houdini")), qPrintable(up->currentText()));
+    QVERIFY2(up->itemText(up->findData(QStringLiteral("z"))).contains(QLatin1String("Blender")), qPrintable(up->itemText(1)));
+    dialog->reject();
+    QTRY_VERIFY(!w.findChild<QDialog *>(QStringLiteral("ExportOptionsDialog")));
+    w.files()->setFileDialogHook([&](const QString &, const QString &, const QString &, bool) { return dir + QStringLiteral("/knot.stl"); });
+    w.exportAsAction()->trigger();
+    QTRY_VERIFY((dialog = w.findChild<QDialog *>(QStringLiteral("ExportOptionsDialog"))) && dialog->isVisible());
+    QCOMPARE(dialog->findChild<QComboBox *>(QStringLiteral("ExportOption_up"))->currentData().toString(), QStringLiteral("z"));
+    dialog->reject();
+    QTRY_VERIFY(!w.findChild<QDialog *>(QStringLiteral("ExportOptionsDialog")));
+    QSettings().remove(QStringLiteral("exportUpAxis")); // the other tests start from the defaults
+    w.files()->setFileDialogHook([&](const QString &, const QString &, const QString &filter, bool) {
+        filters = filter;
+        return dir + QStringLiteral("/knot.vox");
+    });
     // The document is not changed by an export.
     QVERIFY(!w.isWindowModified());
     // File > Open Voxels reads it back (and lists every format it reads).
@@ -2334,6 +2354,14 @@ void TestMainWindow::otherProgramsVdbFilesOpen()
     w.files()->openFile(several);
     waitIdle(w);
     QCOMPARE(w.document()->grid().voxelCount(), std::uint64_t(10));
+    // It does not say which way is up: shown Y up, and the user is asked.
+    QCOMPARE(w.document()->upAxis(), 1);
+    QMessageBox *question = nullptr;
+    QTRY_VERIFY((question = w.findChild<QMessageBox *>(QStringLiteral("UpAxisQuestion"))) && question->isVisible());
+    QVERIFY2(question->text().contains(QLatin1String("several.vdb does not say")), qPrintable(question->text()));
+    QTest::mouseClick(question->findChild<QPushButton *>(QStringLiteral("UpAxisZ")), Qt::LeftButton);
+    QTRY_COMPARE(w.document()->upAxis(), 2);
+    QTRY_VERIFY(!w.findChild<QMessageBox *>(QStringLiteral("UpAxisQuestion"))); // one question, answered
     QVERIFY(w.document()->grid().hasColour());
     QCOMPARE(w.document()->grid().voxel({0, 0, 0})->colour, (Rgba8{255, 0, 0, 255}));
     // Cancel opens nothing.

@@ -585,6 +585,22 @@ void TestVdbFormat::otherProgramsFilesOpen()
     QVERIFY_OK(g);
     QCOMPARE(g->voxelCount(), std::uint64_t(5));
     QVERIFY(g->isOn({4, 4, 4}) && !g->isOn({1, 2, 3}));
+    QVERIFY(!hasDeclaredUpAxis(g.value())); // nothing says which way is up
+    // Up is the writer's where the file's "creator" names it: Blender's Z, Houdini's Y.
+    for (const auto &[creator, up] : {std::pair{"Blender/Smoke", 2}, std::pair{"Houdini 19.5.303/GEO_VDBTranslator", 1},
+                                      std::pair{"Maya/DWriteOpenVDB", 1}, std::pair{"Unreal Engine", 2}}) {
+        openvdb::MetaMap meta;
+        meta.insertMeta("creator", openvdb::StringMetadata(creator));
+        const QString named = dir + QStringLiteral("/created.vdb");
+        {
+            openvdb::io::File f(named.toStdString());
+            f.write({flags}, meta);
+        }
+        g = readVdb(named, QString(), none);
+        QVERIFY_OK(g);
+        QVERIFY2(hasDeclaredUpAxis(g.value()) && modelUpAxis(g.value()) == up, creator);
+    }
+    QVERIFY(!upAxisOfCreator(QStringLiteral("vdb_tool")));
 }
 
 qint64 gridCountAt(const QByteArray &file); // (below)

@@ -70,7 +70,7 @@ constexpr int ExitOk = 0, ExitFailure = 1, ExitUsage = 2;
 const char *usageText =
     "Usage: voxsmith-cli voxelize INPUT... -o OUTPUT [options]\n"
     "   or: voxsmith-cli voxelize --sample -o OUTPUT [options]\n"
-    "   or: voxsmith-cli convert INPUT -o OUTPUT [format options]\n"
+    "   or: voxsmith-cli convert INPUT -o OUTPUT [--from-up y|z] [format options]\n"
     "   or: voxsmith-cli formats\n"
     "   or: voxsmith-cli info [FILE... [--json]]\n"
     "   or: voxsmith-cli --help | --version\n"
@@ -108,9 +108,14 @@ const char *usageText =
     "origin, up axis, voxels, colours, layers, models or grids, metadata, warnings):\n"
     "  --json                  as JSON: an array of one object per file\n"
     "\n"
+    "convert options:\n"
+    "  --from-up y|z           the up axis of an input that does not say: a .vdb from a program\n"
+    "                          other than Voxsmith, Blender, Houdini, Maya or Unreal (default y)\n"
+    "\n"
     "format options (voxelize and convert; 'voxsmith-cli formats' lists which format takes which):\n"
     "  --up y|z                the file's up axis (default: the model's own; Z for .vox and .stl,\n"
-    "                          Y for .glb).\n"
+    "                          Y for .glb). Z up: Blender (.vdb and .ply are not turned on import),\n"
+    "                          MagicaVoxel, 3D printing; Y up: Houdini, Maya, Unity, glTF.\n"
     "                          A Y-up model written Z up turns as Blender turns it: (x, y, z) -> (x, -z, y)\n"
     "  --vdb fog|levelset      .vdb: a fog volume with colours (default) or a narrow-band level set\n"
     "  --vdb-layers merged|separate  .vdb of layers: a grid set per layer (default for layers) or merged\n"
@@ -191,6 +196,7 @@ Result<QJsonObject> describeFile(const QString &path)
     out[QStringLiteral("voxelSize")] = spec.voxelSize;
     out[QStringLiteral("origin")] = QJsonArray{spec.origin.x, spec.origin.y, spec.origin.z};
     out[QStringLiteral("upAxis")] = upAxisName(modelUpAxis(merged));
+    out[QStringLiteral("upAxisDeclared")] = hasDeclaredUpAxis(merged); // false: the file does not say, Y assumed
     out[QStringLiteral("voxels")] = double(merged.voxelCount());
     if (merged.hasColour()) {
         std::unordered_set<std::uint32_t> colours;
@@ -257,7 +263,8 @@ QString fileInfoText(const QJsonObject &info)
                                     .arg(size[0].toInt()).arg(size[1].toInt()).arg(size[2].toInt())
                                     .arg(info[QStringLiteral("voxelSize")].toDouble(), 0, 'g', 9)
                                     .arg(origin[0].toDouble(), 0, 'g', 9).arg(origin[1].toDouble(), 0, 'g', 9).arg(origin[2].toDouble(), 0, 'g', 9));
-    row(QStringLiteral("up axis"), info[QStringLiteral("upAxis")].toString());
+    row(QStringLiteral("up axis"), info[QStringLiteral("upAxis")].toString()
+                                       + (info[QStringLiteral("upAxisDeclared")].toBool() ? QString() : QStringLiteral(" (assumed: the file does not say)")));
     row(QStringLiteral("voxels"), number(info[QStringLiteral("voxels")]));
     row(QStringLiteral("colours"), info[QStringLiteral("colours")].toDouble() > 0 ? number(info[QStringLiteral("colours")]) : QStringLiteral("none"));
     const QJsonArray layers = info[QStringLiteral("layers")].toArray();
@@ -884,7 +891,7 @@ int runVoxelize(const QStringList &args)
 
 int runConvert(const QStringList &args)
 {
-    QString input, output;
+    QString input, output, fromUp;
     QMap<QString, QString> formatValues;
     const QStringList formatKeys = formatOptionKeys();
     for (int i = 0; i < args.size(); ++i) {
@@ -893,6 +900,10 @@ int runConvert(const QStringList &args)
             if (i + 1 >= args.size())
                 return usageError(QStringLiteral("%1 needs a file name").arg(a));
             output = args[++i];
+        } else if (a == QLatin1String("--from-up")) {
+            if (i + 1 >= args.size() || (args[i + 1] != QLatin1String("y") && args[i + 1] != QLatin1String("z")))
+                return usageError(QStringLiteral("--from-up takes y or z"));
+            fromUp = args[++i];
         } else if (a.startsWith(QLatin1String("--")) && formatKeys.contains(a.mid(2))) {
             if (i + 1 >= args.size())
                 return usageError(QStringLiteral("%1 needs a value").arg(a));
@@ -925,6 +936,15 @@ int runConvert(const QStringList &args)
     Result<std::vector<ReadLayer>> layers = reader->readLayers(input, interrupter);
     if (!layers)
         return failure(layers.error().message);
+    // A file that does not say which way is up (another program's .vdb): the user's word, else Y.
+    if (!hasDeclaredUpAxis(layers->front().grid)) {
+        if (!fromUp.isEmpty())
+            for (ReadLayer &l : layers.value())
+                setModelUpAxis(l.grid, fromUp == QLatin1String("z") ? 2 : 1);
+        else if (dynamic_cast<const VdbFormat *>(reader.get()))
+            std::fprintf(stderr, "warning: %s does not say which axis is up: read as Y up (--from-up z reads it Z up, as Blender "
+                                 "writes)\n", qPrintable(input));
+    }
     Result<VoxelGrid> grid = layers->size() == 1 ? Result<VoxelGrid>(std::move(layers->front().grid)) : Result<VoxelGrid>(visibleLayersMerged(layers.value()));
     WriteOptions wo;
     wo.values = formatValues;

@@ -28,6 +28,7 @@
 #include <QLineEdit>
 #include <QMessageBox>
 #include <QPushButton>
+#include <QSettings>
 #include <QTimer>
 #include <QUndoStack>
 #include <QVBoxLayout>
@@ -421,7 +422,9 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
                 VoxelGrid &grid = *out->grid;
                 const QString filePath = recovered ? grid.metadata().value(QStringLiteral("voxsmith_file")) : abs;
                 const QString source = recovered ? grid.metadata().value(QStringLiteral("voxsmith_source")) : QString();
-                // Ours say which way is up; Houdini's, like most tools', are Y up.
+                // Ours say which way is up, and so does the writer of some others' (the reader
+                // takes Blender's as Z up, Houdini's as Y up); for the rest the user is asked.
+                const bool askUp = !document && !hasDeclaredUpAxis(grid);
                 m_document->setUpAxis(modelUpAxis(grid));
                 const int current = currentLayerOf(grid.metadata());
                 takeDocumentState(grid, document);
@@ -449,7 +452,36 @@ void DocumentActions::readVdbGrid(const QString &abs, bool recovered, const VdbF
                 } else {
                     Q_EMIT fileUsed(abs);
                 }
+                if (askUp)
+                    askUpAxis(abs);
             });
+}
+
+void DocumentActions::askUpAxis(const QString &path)
+{
+    // One question at a time, about the file open now.
+    for (QMessageBox *old : m_window->findChildren<QMessageBox *>(QStringLiteral("UpAxisQuestion")))
+        old->close();
+    auto *box = new QMessageBox(QMessageBox::Question, tr("Which Way Is Up?"),
+                                tr("%1 does not say which of its axes points up. It is shown Y up, as Houdini and Maya "
+                                   "write volumes; volumes from Blender are Z up.\n\nView > Up changes this later too.")
+                                    .arg(QFileInfo(path).fileName()),
+                                QMessageBox::NoButton, m_window);
+    box->setObjectName(QStringLiteral("UpAxisQuestion"));
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    QPushButton *y = box->addButton(tr("Y Up (Houdini, Maya)"), QMessageBox::AcceptRole);
+    y->setObjectName(QStringLiteral("UpAxisY"));
+    QPushButton *z = box->addButton(tr("Z Up (Blender)"), QMessageBox::AcceptRole);
+    z->setObjectName(QStringLiteral("UpAxisZ"));
+    box->setDefaultButton(y);
+    box->setEscapeButton(y); // closing it keeps Y up (and lets it close at all)
+    connect(z, &QPushButton::clicked, this, [this, path] {
+        if (m_document->sourcePath() != path)
+            return; // another file was opened meanwhile
+        m_document->setUpAxis(2);
+        m_volume->frameAll();
+    });
+    box->open();
 }
 
 void DocumentActions::readLayers(const QString &path, const VoxelGrid &first, std::vector<LayerFile> &layers, std::vector<VoxelGrid> &more,
@@ -854,6 +886,12 @@ void mergeLayersOfLevelSets(QComboBox *kind, QComboBox *layers)
     follow();
 }
 
+/// Where the export dialog keeps the up axis last chosen for @p format.
+QString upAxisSettingsKey(const VoxelFormat &format)
+{
+    return QStringLiteral("exportUpAxis/") + format.shortName();
+}
+
 } // namespace
 
 void DocumentActions::askExportOptions(const QString &path)
@@ -908,7 +946,7 @@ void DocumentActions::askExportOptions(const QString &path)
                 row.combo->addItem(o.valueLabels.value(i, o.values[i]), o.values[i]);
             QString initial = o.defaultValue;
             if (o.key == QLatin1String("up"))
-                initial = upDefault == 2 ? QStringLiteral("z") : QStringLiteral("y");
+                initial = QSettings().value(upAxisSettingsKey(*format), upDefault == 2 ? QStringLiteral("z") : QStringLiteral("y")).toString();
             row.combo->setCurrentIndex(std::max(0, int(o.values.indexOf(initial))));
             row.combo->setToolTip(o.tip);
             form->addRow(o.label + QLatin1Char(':'), row.combo);
@@ -921,13 +959,16 @@ void DocumentActions::askExportOptions(const QString &path)
     buttons->button(QDialogButtonBox::Ok)->setText(tr("Export"));
     layout->addWidget(buttons);
     connect(buttons, &QDialogButtonBox::rejected, dialog, &QDialog::reject);
-    connect(buttons, &QDialogButtonBox::accepted, dialog, [this, dialog, rows, path] {
+    connect(buttons, &QDialogButtonBox::accepted, dialog, [this, dialog, rows, path, upKey = upAxisSettingsKey(*format)] {
         QMap<QString, QString> values;
         for (const Row &r : *rows) {
             const QString v = r.combo ? r.combo->currentData().toString() : r.edit->text().trimmed();
             if (!v.isEmpty())
                 values[r.key] = v;
         }
+        // The up axis suits the program the file is for: the next export to this format starts there.
+        if (values.contains(QStringLiteral("up")))
+            QSettings().setValue(upKey, values.value(QStringLiteral("up")));
         dialog->accept();
         exportTo(path, values);
     });

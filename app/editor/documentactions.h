@@ -181,6 +181,8 @@ private:
     QString chooseShapeGrid(const QString &path, const VdbFileInfo &info);
     /// @brief A .vdb's state as a document (its origin, options and colours) into the
     /// document and the dock; for another program's file, only that it has no mesh.
+    /// Asks which way is up in @p path, a file that does not say (another program's .vdb).
+    void askUpAxis(const QString &path);
     void takeDocumentState(VoxelGrid &grid, bool document);
     /// @brief A voxel file of another format than .vdb, through its VoxelFormat.
     void openVoxelFile(const QString &path);

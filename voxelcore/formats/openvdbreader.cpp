@@ -456,6 +456,10 @@ public:
         for (auto it = m_info.metadata.cbegin(); it != m_info.metadata.cend(); ++it)
             if (it.key() != QLatin1String("voxsmith_dims") && it.key() != QLatin1String("voxsmith_version"))
                 grid->metadata()[it.key()] = it.value();
+        // Another program's file: up is its writer's, where the writer is known.
+        if (!hasDeclaredUpAxis(*grid))
+            if (const std::optional<int> up = upAxisOfCreator(grid->metadata().value(QStringLiteral("creator"))))
+                setModelUpAxis(*grid, *up);
         VoxelGrid::Accessor acc = grid->accessor();
         auto add = [&](const openvdb::Coord &c) { acc.setVoxel(glm::ivec3(c.x(), c.y(), c.z()) - m_shift, attributesAt(c)); };
         std::vector<std::unique_ptr<VoxelBlock>> tiles;

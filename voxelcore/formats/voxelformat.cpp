@@ -95,10 +95,12 @@ QList<FormatOption> VoxelFormat::commonWriteOptions()
     up.label = QStringLiteral("Up axis in the file");
     up.help = QStringLiteral("the file's up axis, y or z; a Y-up model written Z up turns as Blender turns it "
                              "(default: the model's own, Z for .vox, Y for .glb)");
-    up.tip = QStringLiteral("Which axis of the file points up. A model turned from Y up to Z up turns the way Blender imports "
-                            "it; Houdini keeps Y up. MagicaVoxel files are Z up.");
+    up.tip = QStringLiteral("Which axis of the file points up, for the program that opens it: Z up stands upright in Blender "
+                            "(its volumes and PLY files are not turned on import), MagicaVoxel and slicers for 3D printing; "
+                            "Y up in Houdini, Maya, Unity and glTF viewers. A model turned from Y up to Z up turns the way "
+                            "Blender turns it. Your choice is remembered for the format.");
     up.values = {QStringLiteral("y"), QStringLiteral("z")};
-    up.valueLabels = {QStringLiteral("Y up"), QStringLiteral("Z up")};
+    up.valueLabels = {QStringLiteral("Y up: Houdini, Maya, Unity, glTF"), QStringLiteral("Z up: Blender, MagicaVoxel, 3D printing")};
     return {up};
 }
 
@@ -393,6 +395,24 @@ int modelUpAxis(const VoxelGrid &grid)
 void setModelUpAxis(VoxelGrid &grid, int axis)
 {
     grid.metadata()[QLatin1String(UpAxisKey)] = upAxisName(axis);
+}
+
+bool hasDeclaredUpAxis(const VoxelGrid &grid)
+{
+    return grid.metadata().contains(QLatin1String(UpAxisKey));
+}
+
+std::optional<int> upAxisOfCreator(const QString &creator)
+{
+    // What each writes in "creator": "Blender/Smoke", "Unreal Engine", "Houdini 19.5.303/GEO_VDBTranslator",
+    // "Houdini/SOP_OpenVDB_Write", "Maya/DWriteOpenVDB"...
+    for (const char *z : {"Blender", "Unreal"})
+        if (creator.startsWith(QLatin1String(z), Qt::CaseInsensitive))
+            return 2;
+    for (const char *y : {"Houdini", "Maya"})
+        if (creator.startsWith(QLatin1String(y), Qt::CaseInsensitive))
+            return 1;
+    return std::nullopt;
 }
 
 Result<int> fileUpAxis(const VoxelFormat &format, const VoxelGrid &grid, const WriteOptions &options)

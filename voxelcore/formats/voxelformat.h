@@ -247,6 +247,11 @@ inline QString upAxisName(int axis) { return axis == 2 ? QStringLiteral("Z") : Q
 int modelUpAxis(const VoxelGrid &grid);
 /// @brief Records @p axis (1 or 2) as the up axis of @p grid's model.
 void setModelUpAxis(VoxelGrid &grid, int axis);
+/// @brief Whether @p grid's file said which axis is up (UpAxisKey is set).
+bool hasDeclaredUpAxis(const VoxelGrid &grid);
+/// @brief The up axis of the program named by a .vdb's `creator` metadata, where it is
+/// known: Blender's and Unreal's Z, Houdini's and Maya's Y; nothing otherwise.
+std::optional<int> upAxisOfCreator(const QString &creator);
 /// @brief Checks the common options and returns the file's up axis for @p format.
 Result<int> fileUpAxis(const VoxelFormat &format, const VoxelGrid &grid, const WriteOptions &options);
 
