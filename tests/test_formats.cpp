@@ -1114,6 +1114,28 @@ void TestFormats::levelSetOfAnOpenMeshIsClosed()
     QVERIFY2(worst <= vs, qPrintable(QStringLiteral("%1 voxels off").arg(worst / vs)));
     QVERIFY(top); // the cap is there
 
+    // Cancelled at any of its questions (voxelizing, filling, the centres, OpenVDB's distance,
+    // the sign), the export is Cancelled and the file there before stays as it was.
+    struct CancelAt : Interrupter
+    {
+        int at = 0, asked = 0;
+        bool wasInterrupted(int) override { return ++asked >= at; }
+    };
+    const QByteArray before = test::readFile(dir + QStringLiteral("/box.vdb"));
+    int cancelled = 0;
+    for (int at = 1;; at += 1 + at / 3) { // every phase, without asking each question in turn
+        CancelAt cancel;
+        cancel.at = at;
+        const Result<WriteReport> r = VdbFormat().write(grid.value(), dir + QStringLiteral("/box.vdb"), w, cancel);
+        if (r)
+            break;
+        QCOMPARE(r.error().kind, Error::Kind::Cancelled);
+        QCOMPARE(test::readFile(dir + QStringLiteral("/box.vdb")), before);
+        ++cancelled;
+        QVERIFY(at < 1000000);
+    }
+    QVERIFY2(cancelled > 5, qPrintable(QString::number(cancelled)));
+
     // A mesh with holes that encloses no voxel (one square) has no level set: the error says
     // why, and no file is left.
     TriangleMesh square;
