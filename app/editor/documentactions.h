@@ -179,10 +179,10 @@ private:
     /// @brief Which grid of the .vdb @p path holds the voxels: the default one, or the one
     /// the user picks where another program's file has several; empty for Cancel.
     QString chooseShapeGrid(const QString &path, const VdbFileInfo &info);
+    /// @brief Asks which way is up in @p path, a file that does not say (another program's .vdb).
+    void askUpAxis(const QString &path);
     /// @brief A .vdb's state as a document (its origin, options and colours) into the
     /// document and the dock; for another program's file, only that it has no mesh.
-    /// Asks which way is up in @p path, a file that does not say (another program's .vdb).
-    void askUpAxis(const QString &path);
     void takeDocumentState(VoxelGrid &grid, bool document);
     /// @brief A voxel file of another format than .vdb, through its VoxelFormat.
     void openVoxelFile(const QString &path);

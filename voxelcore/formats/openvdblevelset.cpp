@@ -54,8 +54,8 @@ openvdb::MaskGrid::Ptr maskOf(const VoxelMask &inside)
         auto *leaf = tree.touchLeaf(origin);
         for (int w = 0; w < 8; ++w)
             for (std::uint64_t word = bits[std::size_t(w)]; word; word &= word - 1) {
-                const int i = 64 * w + __builtin_ctzll(word); // x + 8 y + 64 z
-                leaf->setValueOn(openvdb::Coord(o.x + (i & 7), o.y + ((i >> 3) & 7), o.z + (i >> 6)));
+                const glm::ivec3 c = VoxelMask::cellOf(o, 64 * w + __builtin_ctzll(word));
+                leaf->setValueOn(openvdb::Coord(c.x, c.y, c.z));
             }
     });
     return mask;

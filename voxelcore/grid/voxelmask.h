@@ -51,6 +51,8 @@ public:
     }
     /// @brief The cell of bit @p bit of a block at @p origin.
     static glm::ivec3 cellOf(const glm::ivec3 &origin, int bit) { return origin + glm::ivec3(bit & 7, (bit >> 3) & 7, bit >> 6); }
+    /// @brief The bit of @p cell in its block's Bits (cellOf()'s inverse).
+    static int bitOf(const glm::ivec3 &cell);
     /// @brief Adds the cells of @p bits to the block at @p origin (multiples of 8): whole
     /// blocks at a time, for algorithms that work on blocks (the flood fill).
     void uniteBlock(const glm::ivec3 &origin, const Bits &bits);
@@ -107,7 +109,6 @@ private:
     using Key = std::tuple<int, int, int>; // block origin's z, y, x: index order
     static Key keyOf(const glm::ivec3 &cell);
     static glm::ivec3 originOf(const Key &key) { return {std::get<2>(key), std::get<1>(key), std::get<0>(key)}; }
-    static int bitOf(const glm::ivec3 &cell);
     static int popcount(const Bits &b);
 
     /// The block reached last (cells come in runs of one block): a copy starts without it.

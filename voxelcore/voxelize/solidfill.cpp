@@ -157,12 +157,8 @@ public:
     Result<VoxelMask> insideCells()
     {
         const auto t0 = std::chrono::steady_clock::now();
-        if (!m_test) {
-            std::vector<glm::dvec3> p(m_mesh.positions().size());
-            for (std::size_t i = 0; i < p.size(); ++i)
-                p[i] = m_spec.worldToIndex(glm::dvec3(m_mesh.positions()[i]));
-            m_test = std::make_unique<InsideTest>(std::move(p), m_mesh.indices());
-        }
+        if (!m_test)
+            makeTest();
         m_test->buildTree();
         const bool parity = m_report.method == InsideMethod::Parity;
         const auto &blocks = m_grid.blocks();
@@ -175,31 +171,23 @@ public:
                 return cancelledError();
             tbb::parallel_for(first, std::min(first + Batch, blocks.size()), [&](std::size_t i) {
                 const VoxelBlock &b = *blocks[i];
-                const VoxelBlock::Mask &shared = b.sharedMask();
                 VoxelMask::Bits &out = bits[i];
                 if (b.isTile()) {
                     out.fill(~std::uint64_t(0));
                     return;
                 }
-                // A block's voxel offset is 64 x + 8 y + z; a VoxelMask's bit, x + 8 y + 64 z.
-                auto set = [&](const glm::ivec3 &l) {
-                    const int bit = l.x + 8 * l.y + 64 * l.z;
-                    out[std::size_t(bit >> 6)] |= std::uint64_t(1) << (bit & 63);
-                };
                 std::uint64_t n = 0;
-                for (std::size_t w = 0; w < shared.size(); ++w)
-                    for (std::uint64_t on = b.mask()[w]; on; on &= on - 1) {
-                        const int v = int(64 * w) + __builtin_ctzll(on);
-                        const glm::ivec3 l = VoxelBlock::localOf(v);
-                        if (shared[w] & (std::uint64_t(1) << (v & 63))) {
-                            set(l);
-                            continue;
-                        }
+                b.forEachOn([&](int v, const VoxelAttributes &) {
+                    const glm::ivec3 cell = b.origin() + VoxelBlock::localOf(v);
+                    if (!b.isShared(v)) { // a surface voxel: its own centre decides
                         ++n;
-                        const glm::dvec3 centre = glm::dvec3(b.origin() + l) + 0.5;
-                        if (parity ? m_test->parityInside(centre) : m_test->windingInside(centre))
-                            set(l);
+                        const glm::dvec3 centre = glm::dvec3(cell) + 0.5;
+                        if (!(parity ? m_test->parityInside(centre) : m_test->windingInside(centre)))
+                            return;
                     }
+                    const int bit = VoxelMask::bitOf(cell);
+                    out[std::size_t(bit >> 6)] |= std::uint64_t(1) << (bit & 63);
+                });
                 evaluations += n;
             });
         }
@@ -247,12 +235,17 @@ private:
             m_report.reason = QStringLiteral("chosen");
         }
         m_report.method = m;
-        if (m != InsideMethod::Flood) {
-            std::vector<glm::dvec3> p(m_mesh.positions().size());
-            for (std::size_t i = 0; i < p.size(); ++i)
-                p[i] = m_spec.worldToIndex(glm::dvec3(m_mesh.positions()[i]));
-            m_test = std::make_unique<InsideTest>(std::move(p), m_mesh.indices());
-        }
+        if (m != InsideMethod::Flood)
+            makeTest();
+    }
+
+    /// The inside test on the mesh in the grid's index space.
+    void makeTest()
+    {
+        std::vector<glm::dvec3> p(m_mesh.positions().size());
+        for (std::size_t i = 0; i < p.size(); ++i)
+            p[i] = m_spec.worldToIndex(glm::dvec3(m_mesh.positions()[i]));
+        m_test = std::make_unique<InsideTest>(std::move(p), m_mesh.indices());
     }
 
     /// Blocks without surface voxels: 6-connected components by breadth-first search.
