@@ -1186,7 +1186,8 @@ void TestFormats::openVdbsOwnTools()
     QVERIFY2(t.code == 0, qPrintable(t.out));
     QVERIFY2(t.out.contains(QLatin1String("density")) && t.out.contains(QLatin1String("Cd")), qPrintable(t.out));
     const QString count = QLocale(QLocale::English).toString(qulonglong(grid.voxelCount())); // "9,544"
-    QVERIFY2(t.out.count(QLatin1String("Number of active voxels:       ") + count) == 2, qPrintable(t.out));
+    // (density has the voxels; Cd has them and the cells next to them, for trilinear filtering)
+    QVERIFY2(t.out.count(QLatin1String("Number of active voxels:       ") + count) == 1, qPrintable(t.out));
     t = runTool(QStringLiteral("vdb_print"), {dir + QStringLiteral("/ls.vdb")});
     QVERIFY2(t.code == 0 && t.out.contains(QLatin1String("surface")), qPrintable(t.out));
     t = runTool(QStringLiteral("nanovdb_validate"), {QStringLiteral("-v"), dir + QStringLiteral("/fog.nvdb")});

@@ -419,7 +419,7 @@ void TestLayers::savedDocumentReopensWithItsLayers()
     f.close();
     QCOMPARE(active.at("density"), openvdb::Index64(doc.layer(0).grid->voxelCount()));
     QCOMPARE(active.at("Head/Hat/density"), openvdb::Index64(512));
-    QCOMPARE(active.at("Head/Hat/Cd"), openvdb::Index64(512));
+    QCOMPARE(active.at("Head/Hat/Cd"), openvdb::Index64(10 * 10 * 10)); // the 8^3 hat and a voxel all round
     QCOMPARE(active.at("Head/Hat 2/density"), openvdb::Index64(8));
     QCOMPARE(active.at("Empty/density"), openvdb::Index64(0));
 

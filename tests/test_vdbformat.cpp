@@ -13,6 +13,7 @@
 #include <openvdb/io/File.h>
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
 #include <QDir>
@@ -27,6 +28,7 @@
 
 #include <random>
 #include <sstream>
+#include <unordered_set>
 
 using namespace voxsmith;
 
@@ -98,6 +100,21 @@ VoxelGrid scatteredGrid(int span = 0)
     return grid;
 }
 
+/// The cells of @p grid's voxels and every cell next to one (a face, edge or corner away):
+/// where a .vdb's Cd grid has colours.
+std::unordered_set<std::uint64_t> grownCells(const VoxelGrid &grid)
+{
+    std::unordered_set<std::uint64_t> cells;
+    auto key = [](const glm::ivec3 &c) { return (std::uint64_t(std::uint32_t(c.x + 4096)) << 42) | (std::uint64_t(std::uint32_t(c.y + 4096)) << 21) | std::uint64_t(std::uint32_t(c.z + 4096)); };
+    grid.forEachVoxel([&](const glm::ivec3 &p, const VoxelAttributes &) {
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz)
+                    cells.insert(key(p + glm::ivec3(dx, dy, dz)));
+    });
+    return cells;
+}
+
 /// A cube of @p side^3 voxels, every one with a colour and normal of its own: its grids
 /// hardly compress, so each is several MiB in the file.
 VoxelGrid denseGrid(int side)
@@ -149,6 +166,7 @@ private Q_SLOTS:
     }
     void writtenFileReadsBackInOpenVdb();
     void transformPutsCentresOnTheMesh();
+    void coloursRenderTrue();
     void roundTripThroughOurReader();
     void streamedTreeIsOpenVdbsOwn_data();
     void streamedTreeIsOpenVdbsOwn();
@@ -158,6 +176,7 @@ private Q_SLOTS:
     void fullDisk();
     void existingFileSurvivesAFailedWrite();
     void cancelledWriteLeavesNothing();
+    void cancelledAtAnyQuestionKeepsTheFileBefore();
     void cancelledReadIsACancellation();
     void documentsKeepEveryAttribute();
     void solidTilesStayTiles();
@@ -193,7 +212,8 @@ void TestVdbFormat::writtenFileReadsBackInOpenVdb()
     QCOMPARE(density->getGridClass(), openvdb::GRID_FOG_VOLUME);
     QCOMPARE(density->background(), 0.0f);
     QCOMPARE(std::uint64_t(density->activeVoxelCount()), grid.voxelCount());
-    QCOMPARE(std::uint64_t(cd->activeVoxelCount()), grid.voxelCount());
+    // Colours reach one voxel beyond the voxels (for trilinear filtering: see below).
+    QCOMPARE(std::uint64_t(cd->activeVoxelCount()), std::uint64_t(grownCells(grid).size()));
     auto dAcc = density->getConstAccessor();
     auto cAcc = cd->getConstAccessor();
     auto nAcc = normal->getConstAccessor();
@@ -209,6 +229,69 @@ void TestVdbFormat::writtenFileReadsBackInOpenVdb()
         const glm::vec3 n = decodeNormal(a.normal);
         QCOMPARE(nAcc.getValue(c).x(), n.x);
     });
+}
+
+// Blender and Houdini filter a volume's grids trilinearly. With colours only in the voxels,
+// the colour between a voxel and the empty space beside it is mixed with the black there:
+// the duck's yellow rendered 185, 155, 0. So Cd reaches one voxel beyond (density 0 there),
+// and the colour, sampled as they sample it wherever there is density, is the voxels'.
+void TestVdbFormat::coloursRenderTrue()
+{
+    GridSpec spec;
+    spec.dims = glm::ivec3(24);
+    spec.voxelSize = 1.0;
+    VoxelGrid grid(spec);
+    grid.setHasColour(true);
+    VoxelAttributes yellow;
+    yellow.colour = Rgba8{255, 216, 0, 255};
+    for (int x = 0; x < 24; ++x)
+        for (int y = 0; y < 24; ++y)
+            for (int z = 0; z < 24; ++z)
+                if (glm::length(glm::vec3(x, y, z) - 11.5f) < 7.0f)
+                    grid.setVoxel({x, y, z}, yellow);
+    const QString path = test::scratchDir(QStringLiteral("vdbcolours")) + QStringLiteral("/ball.vdb");
+    QVERIFY_OK(VdbFormat().write(grid, path));
+    openvdb::io::File file(path.toStdString());
+    file.open();
+    auto density = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("density"));
+    auto cd = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("Cd"));
+    QVERIFY(density && cd);
+    QCOMPARE(std::uint64_t(density->activeVoxelCount()), grid.voxelCount()); // the shape is as it was
+    QCOMPARE(std::uint64_t(cd->activeVoxelCount()), std::uint64_t(grownCells(grid).size()));
+    const auto &lut = srgb8ToLinearTable();
+    const openvdb::Vec3s want(lut[255], lut[216], lut[0]);
+    openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> d(*density);
+    openvdb::tools::GridSampler<openvdb::Vec3SGrid, openvdb::tools::BoxSampler> c(*cd);
+    int edge = 0, off = 0;
+    for (double x = 0.0; x < 24.0; x += 0.37)
+        for (double y = 0.0; y < 24.0; y += 0.41)
+            for (double z = 0.0; z < 24.0; z += 0.43) {
+                const openvdb::Vec3d p(x, y, z);
+                const float rho = d.isSample(p);
+                if (rho <= 0.01f)
+                    continue;
+                edge += rho < 0.95f; // where colours in the voxels alone would render darker
+                const openvdb::Vec3s got = c.isSample(p);
+                off += std::abs(got.x() - want.x()) > 0.05f * want.x() || std::abs(got.y() - want.y()) > 0.05f * want.y() || got.z() > 0.01f;
+            }
+    QVERIFY2(edge > 1000, qPrintable(QString::number(edge)));
+    QCOMPARE(off, 0);
+    // Where colours meet, a cell beside both takes the mean of its nearest voxels'.
+    VoxelGrid two(spec);
+    two.setHasColour(true);
+    VoxelAttributes red, blue;
+    red.colour = Rgba8{200, 0, 0, 255};
+    blue.colour = Rgba8{0, 0, 100, 255};
+    two.setVoxel({5, 5, 5}, red);
+    two.setVoxel({7, 5, 5}, blue);
+    QVERIFY_OK(VdbFormat().write(two, path));
+    openvdb::io::File again(path.toStdString());
+    again.open();
+    cd = openvdb::gridPtrCast<openvdb::Vec3SGrid>(again.readGrid("Cd"));
+    QVERIFY(cd);
+    const openvdb::Vec3s between = cd->tree().getValue(openvdb::Coord(6, 5, 5));
+    QCOMPARE(between, openvdb::Vec3s(lut[100], 0.0f, lut[50]));
+    QCOMPARE(cd->tree().getValue(openvdb::Coord(4, 5, 5)), openvdb::Vec3s(lut[200], 0.0f, 0.0f));
 }
 
 void TestVdbFormat::transformPutsCentresOnTheMesh()
@@ -355,7 +438,7 @@ void TestVdbFormat::bigGridsAreWrittenAsTheyAreEncoded()
     file.open(false);
     const auto cd = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("Cd"));
     QVERIFY(cd);
-    QCOMPARE(std::uint64_t(cd->activeVoxelCount()), grid.voxelCount());
+    QCOMPARE(std::uint64_t(cd->activeVoxelCount()), std::uint64_t(130) * 130 * 130); // the cube and a voxel all round
     const auto &lut = srgb8ToLinearTable();
     std::uint64_t same = 0;
     const auto acc = cd->getConstAccessor();
@@ -441,6 +524,34 @@ void TestVdbFormat::cancelledWriteLeavesNothing()
     QVERIFY(!r);
     QVERIFY(r.error().message.contains(QLatin1String("cancelled")));
     QCOMPARE(QDir(dir).entryList(QDir::Files | QDir::Hidden).size(), 0);
+}
+
+void TestVdbFormat::cancelledAtAnyQuestionKeepsTheFileBefore()
+{
+    // Cancelled at any question the writer asks (laying out the grids, growing the colours'
+    // layout, between batches of leaves), the write is Cancelled and the file before stays.
+    struct CancelAt : Interrupter
+    {
+        int at = 0, asked = 0;
+        bool wasInterrupted(int) override { return ++asked >= at; }
+    };
+    const QString path = test::scratchDir(QStringLiteral("vdbcancelat")) + QStringLiteral("/keep.vdb");
+    QVERIFY(test::writeFile(path, "precious"));
+    const VoxelGrid grid = scatteredGrid();
+    QVERIFY(grid.hasColour());
+    int cancelled = 0;
+    for (int at = 1;; ++at) {
+        CancelAt cancel;
+        cancel.at = at;
+        const Result<WriteReport> r = VdbFormat().write(grid, path, {}, cancel);
+        if (r)
+            break;
+        QCOMPARE(r.error().kind, Error::Kind::Cancelled);
+        QCOMPARE(test::readFile(path), QByteArray("precious"));
+        ++cancelled;
+        QVERIFY(at < 10000);
+    }
+    QVERIFY2(cancelled >= 5, qPrintable(QString::number(cancelled))); // 25 questions for this grid
 }
 
 void TestVdbFormat::documentsKeepEveryAttribute()

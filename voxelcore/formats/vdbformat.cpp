@@ -19,14 +19,20 @@
 #include <blosc.h>
 #include <unistd.h>
 
+#include <glm/common.hpp>
+#include <glm/vec4.hpp>
+
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -149,9 +155,127 @@ void putTransform(std::string &out, double s, const glm::dvec3 &t)
     vec(inverse / 2, inverse / 2, inverse / 2);
 }
 
+/// A block and its 26 neighbours (null where the grid has none), at
+/// (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1): the block itself at 13.
+using Neighbours = std::array<const VoxelBlock *, 27>;
+
+constexpr glm::ivec3 neighbourOffset(int k) { return {k / 9 - 1, (k / 3) % 3 - 1, k % 3 - 1}; }
+
+/// For each neighbour k of a block (neighbourOffset()), the voxels of the neighbour beside
+/// the block: its last voxels along an axis where it lies below the block, its first where
+/// above, all of them where level with it.
+const std::array<VoxelBlock::Mask, 27> &layersBeside()
+{
+    static const std::array<VoxelBlock::Mask, 27> layers = [] {
+        std::array<VoxelBlock::Mask, 27> l{};
+        for (int k = 0; k < 27; ++k) {
+            const glm::ivec3 d = neighbourOffset(k);
+            for (int v = 0; v < VoxelBlock::Size; ++v) {
+                const glm::ivec3 p = VoxelBlock::localOf(v);
+                auto in = [](int c, int e) { return e < 0 ? c == 7 : e > 0 ? c == 0 : true; };
+                if (k != 13 && in(p.x, d.x) && in(p.y, d.y) && in(p.z, d.z))
+                    l[std::size_t(k)][std::size_t(v >> 6)] |= std::uint64_t(1) << (v & 63);
+            }
+        }
+        return l;
+    }();
+    return layers;
+}
+
+/// Whether @p a and @p b share a voxel.
+bool overlaps(const VoxelBlock::Mask &a, const VoxelBlock::Mask &b)
+{
+    std::uint64_t any = 0;
+    for (std::size_t w = 0; w < a.size(); ++w)
+        any |= a[w] & b[w];
+    return any != 0;
+}
+
+/// The smallest and largest local coordinates of the voxels of @p mask (not empty).
+std::pair<glm::ivec3, glm::ivec3> boundsOf(const VoxelBlock::Mask &mask)
+{
+    std::uint64_t any = 0;
+    int x0 = 8, x1 = -1;
+    for (int x = 0; x < 8; ++x)
+        if (mask[std::size_t(x)]) {
+            any |= mask[std::size_t(x)];
+            x0 = std::min(x0, x), x1 = x;
+        }
+    unsigned ys = 0, zs = 0;
+    for (int y = 0; y < 8; ++y) {
+        const unsigned row = unsigned(any >> (8 * y)) & 0xffu;
+        ys |= unsigned(row != 0) << y;
+        zs |= row;
+    }
+    return {{x0, std::countr_zero(ys), std::countr_zero(zs)}, {x1, 7 - std::countl_zero(std::uint8_t(ys)), 7 - std::countl_zero(std::uint8_t(zs))}};
+}
+
+/// The blocks of a grid by origin, in an open-addressed table at most half full: the grown
+/// layout looks up 26 neighbours of every block, which VoxelGrid::findBlock()'s node-based
+/// map answers at a cache miss each.
+class BlockTable
+{
+public:
+    explicit BlockTable(const std::vector<std::unique_ptr<VoxelBlock>> &blocks)
+    {
+        std::size_t size = 16;
+        while (size < 2 * blocks.size())
+            size *= 2;
+        m_shift = 64 - std::countr_zero(size);
+        m_slots.resize(size);
+        for (const auto &b : blocks) {
+            std::size_t s = slotOf(keyOf(b->origin()));
+            while (m_slots[s].block)
+                s = (s + 1) & (size - 1);
+            m_slots[s] = {keyOf(b->origin()), b.get()};
+        }
+    }
+    /// The block at @p origin and its 26 neighbours.
+    Neighbours neighbours(const glm::ivec3 &origin) const
+    {
+        Neighbours n;
+        for (int k = 0; k < 27; ++k)
+            n[std::size_t(k)] = find(origin + VoxelBlock::Dim * neighbourOffset(k));
+        return n;
+    }
+    const VoxelBlock *find(const glm::ivec3 &origin) const
+    {
+        const std::uint64_t key = keyOf(origin);
+        for (std::size_t s = slotOf(key);; s = (s + 1) & (m_slots.size() - 1)) {
+            if (!m_slots[s].block || m_slots[s].key == key)
+                return m_slots[s].block;
+        }
+    }
+
+    /// 21 bits an axis of block coordinates, biased: origins within +-2^23, in z, y, x order.
+    static std::uint64_t keyOf(const glm::ivec3 &o)
+    {
+        auto part = [](int v) { return std::uint64_t(std::uint32_t((v >> VoxelBlock::Log2Dim) + (1 << 20)) & 0x1fffffu); };
+        return (part(o.x) << 42) | (part(o.y) << 21) | part(o.z);
+    }
+    static glm::ivec3 originOf(std::uint64_t key)
+    {
+        auto part = [](std::uint64_t k) { return (int(k & 0x1fffffu) - (1 << 20)) * VoxelBlock::Dim; };
+        return {part(key >> 42), part(key >> 21), part(key)};
+    }
+
+private:
+    std::size_t slotOf(std::uint64_t key) const { return std::size_t((key * 0x9e3779b97f4a7c15ull) >> m_shift); }
+    struct Slot { std::uint64_t key = 0; const VoxelBlock *block = nullptr; };
+    std::vector<Slot> m_slots;
+    int m_shift = 60;
+};
+
 /// @brief The blocks in the order a 5-4-3 tree stores its leaves: root children by origin
 /// (x, then y, then z), then each internal node's children by offset (x-major). A tile
 /// block (VoxelBlock::isTile()) is no leaf: it is an active tile of its internal node.
+///
+/// grown(): the same grid grown by one voxel all round, for the colour grid. Each voxel next
+/// to the grid's voxels (a face, an edge or a corner away) gets a colour too, its
+/// neighbours', so that a reader that filters colours trilinearly (Blender, Houdini) does not
+/// mix the surface's colour with the black beyond it. Only masks are kept (64 bytes a leaf)
+/// and a table of the grid's blocks (BlockTable); the colours are made as the leaves are
+/// encoded, from the grid.
 class TreeLayout
 {
 public:
@@ -165,16 +289,49 @@ public:
         return std::uint32_t((i.x << (2 * log2Dim)) | (i.y << log2Dim) | i.z);
     }
 
-    explicit TreeLayout(const VoxelGrid &grid)
+    explicit TreeLayout(const VoxelGrid &grid) : voxels(grid.voxelCount()), bounds(grid.activeBounds())
     {
-        struct Keyed { std::array<int, 5> key; const VoxelBlock *block; };
         std::vector<Keyed> keyed;
         keyed.reserve(grid.blocks().size());
-        for (const auto &b : grid.blocks()) {
-            const glm::ivec3 o = b->origin();
-            const glm::ivec3 root = o & ~((1 << Node5Total) - 1);
-            keyed.push_back({{root.x, root.y, root.z, int(childOffset(o, Log2Node5, Node4Total)), int(childOffset(o, Log2Node4, Log2Leaf))}, b.get()});
+        for (const auto &b : grid.blocks())
+            keyed.push_back(keyOf(b->origin(), b.get(), 0));
+        arrange(keyed);
+    }
+
+    /// @brief The layout of @p grid grown by one voxel (see above); between its passes it asks
+    /// @p interrupter whether to stop, and throws WriteCancelled.
+    static std::unique_ptr<TreeLayout> grown(const VoxelGrid &grid, Interrupter &interrupter);
+
+    std::size_t leafCount() const { return leaves.size(); }
+    glm::ivec3 origin(std::size_t i) const { return m_table ? m_origins[m_order[i]] : leaves[i]->origin(); }
+    const VoxelBlock::Mask &mask(std::size_t i) const { return m_table ? m_masks[m_order[i]] : leaves[i]->mask(); }
+    /// @brief Calls @p f(attributes) for each voxel of leaf @p i, in offset order.
+    template<typename F>
+    void forEachVoxel(std::size_t i, const F &f) const
+    {
+        if (!m_table) {
+            leaves[i]->forEachOn([&](int, const VoxelAttributes &a) { f(a); });
+            return;
         }
+        forEachGrownVoxel(i, f);
+    }
+
+    std::vector<const VoxelBlock *> leaves; ///< the grid's block at each leaf (grown: null where it has none)
+    std::vector<Node5> roots;
+    std::uint64_t voxels = 0;
+    std::optional<std::pair<glm::ivec3, glm::ivec3>> bounds;
+
+private:
+    TreeLayout() = default;
+    struct Keyed { std::array<int, 5> key; const VoxelBlock *block; std::size_t grownIndex; };
+    static Keyed keyOf(const glm::ivec3 &o, const VoxelBlock *block, std::size_t grownIndex)
+    {
+        const glm::ivec3 root = o & ~((1 << Node5Total) - 1);
+        return {{root.x, root.y, root.z, int(childOffset(o, Log2Node5, Node4Total)), int(childOffset(o, Log2Node4, Log2Leaf))}, block, grownIndex};
+    }
+    /// Sorts @p keyed into the tree's order and lays out roots, nodes, leaves and tiles.
+    void arrange(std::vector<Keyed> &keyed)
+    {
         tbb::parallel_sort(keyed.begin(), keyed.end(), [](const Keyed &a, const Keyed &b) { return a.key < b.key; });
         leaves.reserve(keyed.size());
         for (std::size_t i = 0; i < keyed.size(); ++i) {
@@ -185,18 +342,215 @@ public:
             auto &children = roots.back().children;
             if (children.empty() || children.back().offset != std::uint32_t(k[3]))
                 children.push_back({std::uint32_t(k[3]), leaves.size(), leaves.size(), {}});
-            if (keyed[i].block->isTile()) {
+            if (keyed[i].block && keyed[i].block->isTile()) {
                 children.back().tiles.push_back(keyed[i].block);
                 continue;
             }
             leaves.push_back(keyed[i].block);
+            if (m_table)
+                m_order.push_back(keyed[i].grownIndex);
             children.back().end = leaves.size();
         }
     }
+    template<typename F>
+    void forEachGrownVoxel(std::size_t i, const F &f) const;
 
-    std::vector<const VoxelBlock *> leaves;
-    std::vector<Node5> roots;
+    // grown(): the grid's blocks by origin, and for each leaf (through m_order) its origin and
+    // mask.
+    std::unique_ptr<BlockTable> m_table;
+    std::vector<std::size_t> m_order;
+    std::vector<glm::ivec3> m_origins;
+    std::vector<VoxelBlock::Mask> m_masks;
 };
+
+/// The voxels of block @p n[13] and of every cell next to one of the grid's voxels (26
+/// neighbours), as a block mask: the box dilation of the occupancy, done on whole
+/// mask words (word x, byte y, bit z) along z, then y, then x, with the neighbour blocks'
+/// words carried across each face.
+VoxelBlock::Mask grownMask(const Neighbours &n)
+{
+    constexpr std::uint64_t Z0 = 0x0101010101010101ull, Z7 = 0x8080808080808080ull;
+    auto word = [&](int bx, int by, int bz, int x) -> std::uint64_t {
+        const VoxelBlock *b = n[std::size_t((bx + 1) * 9 + (by + 1) * 3 + (bz + 1))];
+        return b ? b->mask()[std::size_t(x)] : 0u;
+    };
+    // Word x of the column of blocks at (bx, by), dilated along z.
+    auto alongZ = [&](int bx, int by, int x) {
+        const std::uint64_t w = word(bx, by, 0, x);
+        return w | ((w << 1) & ~Z0) | ((w >> 1) & ~Z7) | ((word(bx, by, -1, x) >> 7) & Z0) | ((word(bx, by, 1, x) << 7) & Z7);
+    };
+    // ... and along y (a byte is a y row).
+    auto alongZY = [&](int bx, int x) {
+        const std::uint64_t w = alongZ(bx, 0, x);
+        return w | (w << 8) | (w >> 8) | (alongZ(bx, -1, x) >> 56) | (alongZ(bx, 1, x) << 56);
+    };
+    std::array<std::uint64_t, 10> zy{}; // x from -1 to 8
+    zy[0] = alongZY(-1, 7);
+    for (int x = 0; x < 8; ++x)
+        zy[std::size_t(x + 1)] = alongZY(0, x);
+    zy[9] = alongZY(1, 0);
+    VoxelBlock::Mask out{};
+    for (std::size_t x = 0; x < 8; ++x)
+        out[x] = zy[x] | zy[x + 1] | zy[x + 2];
+    return out;
+}
+
+std::unique_ptr<TreeLayout> TreeLayout::grown(const VoxelGrid &grid, Interrupter &interrupter)
+{
+    auto check = [&] {
+        if (interrupter.wasInterrupted(0))
+            throw WriteCancelled{};
+    };
+    auto layout = std::unique_ptr<TreeLayout>(new TreeLayout);
+    const auto &all = grid.blocks();
+    layout->m_table = std::make_unique<BlockTable>(all);
+    const BlockTable &table = *layout->m_table;
+    // The candidate leaves: the grid's blocks that are no tile (a solid's tiles stay tiles),
+    // then the empty blocks beside them that get a voxel: those beside a block with voxels
+    // in its layer towards them (layersBeside()). Found in parallel: a solid's tiles are many.
+    std::vector<std::size_t> blocks, tiles;
+    for (std::size_t i = 0; i < all.size(); ++i)
+        (all[i]->isTile() ? tiles : blocks).push_back(i);
+    const auto &layers = layersBeside();
+    tbb::enumerable_thread_specific<std::vector<std::uint64_t>> found;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, all.size()), [&](const tbb::blocked_range<std::size_t> &r) {
+        std::vector<std::uint64_t> &mine = found.local();
+        for (std::size_t i = r.begin(); i != r.end(); ++i)
+            for (int k = 0; k < 27; ++k) {
+                const glm::ivec3 e = all[i]->origin() + VoxelBlock::Dim * neighbourOffset(k);
+                if (k != 13 && overlaps(all[i]->mask(), layers[std::size_t(26 - k)]) && !table.find(e))
+                    mine.push_back(BlockTable::keyOf(e));
+            }
+    });
+    check();
+    std::vector<std::uint64_t> empty;
+    for (const auto &v : found)
+        empty.insert(empty.end(), v.begin(), v.end());
+    tbb::parallel_sort(empty.begin(), empty.end());
+    empty.erase(std::unique(empty.begin(), empty.end()), empty.end());
+    check();
+    const std::size_t own = blocks.size(), total = own + empty.size();
+    layout->m_origins.resize(total);
+    layout->m_masks.resize(total);
+    tbb::parallel_for(std::size_t(0), total, [&](std::size_t i) {
+        const glm::ivec3 o = i < own ? all[blocks[i]]->origin() : BlockTable::originOf(empty[i - own]);
+        layout->m_origins[i] = o;
+        layout->m_masks[i] = grownMask(table.neighbours(o));
+    });
+    check();
+    std::vector<Keyed> keyed;
+    keyed.reserve(tiles.size() + total);
+    glm::ivec3 lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());
+    for (std::size_t t : tiles) {
+        layout->voxels += VoxelBlock::Size;
+        lo = glm::min(lo, all[t]->origin()), hi = glm::max(hi, all[t]->origin() + VoxelBlock::Dim - 1);
+        keyed.push_back(keyOf(all[t]->origin(), all[t].get(), 0));
+    }
+    for (std::size_t i = 0; i < total; ++i) {
+        layout->voxels += std::uint64_t(VoxelBlock::countOf(layout->m_masks[i])); // none is empty
+        const auto [first, last] = boundsOf(layout->m_masks[i]);
+        lo = glm::min(lo, layout->m_origins[i] + first), hi = glm::max(hi, layout->m_origins[i] + last);
+        keyed.push_back(keyOf(layout->m_origins[i], i < own ? all[blocks[i]].get() : nullptr, i));
+    }
+    if (layout->voxels)
+        layout->bounds = std::pair{lo, hi};
+    layout->arrange(keyed);
+    return layout;
+}
+
+template<typename F>
+void TreeLayout::forEachGrownVoxel(std::size_t i, const F &f) const
+{
+    // The leaf and a voxel all round, 10^3 cells at (x + 1) * 100 + (y + 1) * 10 + z + 1.
+    // slot[c] is 0 where the grid has no voxel, else the index of its colour in colours
+    // (colours[0] is none, so a sum over neighbours needs no branch). Filled from the leaf's
+    // block and the layers of its 26 neighbours beside it before any cell is asked for.
+    constexpr auto cellOf = [](int x, int y, int z) { return std::size_t((x + 1) * 100 + (y + 1) * 10 + (z + 1)); };
+    const std::array<VoxelBlock::Mask, 27> &layers = layersBeside();
+    std::array<std::uint16_t, 1000> slot{};
+    std::array<std::uint32_t, 1001> colours; // packRgba8()
+    colours[0] = 0;
+    std::uint16_t used = 0;
+    std::array<const VoxelAttributes *, VoxelBlock::Size> own;
+    const Neighbours n = m_table->neighbours(m_origins[m_order[i]]);
+    if (const VoxelBlock *block = n[13])
+        block->forEachOn([&](int v, const VoxelAttributes &a) {
+            const glm::ivec3 l = VoxelBlock::localOf(v);
+            slot[cellOf(l.x, l.y, l.z)] = ++used;
+            colours[used] = packRgba8(a.colour);
+            own[std::size_t(v)] = &a;
+        });
+    for (int k = 0; k < 27; ++k) {
+        const VoxelBlock *b = n[std::size_t(k)];
+        if (!b || k == 13)
+            continue;
+        const glm::ivec3 d = VoxelBlock::Dim * neighbourOffset(k);
+        const VoxelBlock::Mask &layer = layers[std::size_t(k)];
+        for (std::size_t w = 0; w < layer.size(); ++w)
+            for (std::uint64_t bits = b->mask()[w] & layer[w]; bits; bits &= bits - 1) {
+                const int v = int(64 * w) + std::countr_zero(bits);
+                const glm::ivec3 l = VoxelBlock::localOf(v) + d;
+                slot[cellOf(l.x, l.y, l.z)] = ++used;
+                colours[used] = packRgba8(b->find(v)->colour);
+            }
+    }
+    // Faces first, then edges, then corners: a cell takes the mean colour of its nearest
+    // voxels (divided by multiplying: (s * ceil(2^20 / n)) >> 20 is s / n for every sum here).
+    static constexpr auto rings = [] {
+        std::array<std::array<int, 12>, 3> r{};
+        std::array<std::size_t, 3> k{};
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz)
+                    if (const int ring = (dx != 0) + (dy != 0) + (dz != 0))
+                        r[std::size_t(ring - 1)][k[std::size_t(ring - 1)]++] = dx * 100 + dy * 10 + dz;
+        return r;
+    }();
+    static constexpr std::array<int, 3> ringSizes{6, 12, 8};
+    static constexpr auto inverse = [] {
+        std::array<std::uint64_t, 27> v{};
+        for (std::uint64_t c = 1; c < 27; ++c)
+            v[c] = ((std::uint64_t(1) << 20) + c - 1) / c;
+        return v;
+    }();
+    // Where all of them have one colour (a mesh without textures: all of it), so has every
+    // cell.
+    bool oneColour = true;
+    for (std::uint16_t k = 2; k <= used && oneColour; ++k)
+        oneColour = colours[k] == colours[1];
+    VoxelAttributes same;
+    same.colour = unpackRgba8(colours[1]);
+    const VoxelBlock::Mask &m = m_masks[m_order[i]];
+    for (std::size_t w = 0; w < m.size(); ++w)
+        for (std::uint64_t bits = m[w]; bits; bits &= bits - 1) {
+            const int v = int(64 * w) + std::countr_zero(bits);
+            const glm::ivec3 l = VoxelBlock::localOf(v);
+            const std::size_t c = cellOf(l.x, l.y, l.z);
+            if (slot[c]) {
+                f(*own[std::size_t(v)]);
+                continue;
+            }
+            if (oneColour) {
+                f(same);
+                continue;
+            }
+            // Red and blue, green and alpha summed in 16-bit lanes (26 * 255 fits).
+            std::uint32_t redBlue = 0, greenAlpha = 0, count = 0;
+            for (std::size_t ring = 0; ring < 3 && !count; ++ring)
+                for (int k = 0; k < ringSizes[ring]; ++k) {
+                    const std::uint16_t s = slot[std::size_t(std::ptrdiff_t(c) + rings[ring][std::size_t(k)])];
+                    const std::uint32_t rgba = colours[s];
+                    redBlue += rgba & 0x00ff00ffu;
+                    greenAlpha += (rgba >> 8) & 0x00ff00ffu;
+                    count += s != 0;
+                }
+            VoxelAttributes a;
+            auto mean = [&](std::uint32_t s) { return std::uint32_t(((s + count / 2) * inverse[count]) >> 20); };
+            if (count)
+                a.colour = unpackRgba8(mean(redBlue & 0xffffu) | mean(greenAlpha & 0xffffu) << 8 | mean(redBlue >> 16) << 16 | mean(greenAlpha >> 16) << 24);
+            f(a);
+        }
+}
 
 template<int Log2Dim>
 struct NodeMask
@@ -206,10 +560,10 @@ struct NodeMask
     void writeTo(std::string &out) const { out.append(reinterpret_cast<const char *>(words.data()), sizeof words); }
 };
 
-void putLeafMask(std::string &out, const VoxelBlock &block)
+void putLeafMask(std::string &out, const VoxelBlock::Mask &mask)
 {
     static_assert(sizeof(VoxelBlock::Mask) == 64);
-    out.append(reinterpret_cast<const char *>(block.mask().data()), sizeof(VoxelBlock::Mask));
+    out.append(reinterpret_cast<const char *>(mask.data()), sizeof(VoxelBlock::Mask));
 }
 
 /// Progress of the leaf pass over all grids of one file, checked between batches.
@@ -280,7 +634,6 @@ template<typename ValueT, typename F>
 std::vector<std::string> encodeLeaves(const TreeLayout &layout, std::size_t first, std::size_t last, const F &value,
                                       std::vector<std::int64_t> &sizes)
 {
-    const auto &leaves = layout.leaves;
     std::vector<std::string> parts((last - first + LeavesPerPart - 1) / LeavesPerPart);
     tbb::parallel_for(std::size_t(0), parts.size(), [&](std::size_t p) {
         // Encoded in a buffer each thread keeps, then copied at its size: appending to the
@@ -290,11 +643,10 @@ std::vector<std::string> encodeLeaves(const TreeLayout &layout, std::size_t firs
         std::vector<ValueT> values;
         values.reserve(VoxelBlock::Size);
         for (std::size_t i = first + p * LeavesPerPart, end = std::min(last, i + LeavesPerPart); i < end; ++i) {
-            const VoxelBlock &block = *leaves[i];
-            putLeafMask(bytes, block);
+            putLeafMask(bytes, layout.mask(i));
             put(bytes, NoMaskOrInactiveValues);
             values.clear();
-            block.forEachOn([&](int, const VoxelAttributes &a) { values.push_back(value(a)); });
+            layout.forEachVoxel(i, [&](const VoxelAttributes &a) { values.push_back(value(a)); });
             const std::size_t start = bytes.size();
             putBloscBlock(bytes, values.data(), values.size() * sizeof(ValueT));
             sizes[i] = std::int64_t(bytes.size() - start);
@@ -330,7 +682,7 @@ void putTopology(std::string &out, const TreeLayout &layout, const F &value, Spi
         for (const auto &n4 : root.children) {
             NodeMask<Log2Node4> child4, tiles4;
             for (std::size_t i = n4.begin; i != n4.end; ++i)
-                child4.setOn(TreeLayout::childOffset(layout.leaves[i]->origin(), Log2Node4, Log2Leaf));
+                child4.setOn(TreeLayout::childOffset(layout.origin(i), Log2Node4, Log2Leaf));
             tileValues.clear();
             for (const VoxelBlock *t : n4.tiles) {
                 tiles4.setOn(TreeLayout::childOffset(t->origin(), Log2Node4, Log2Leaf));
@@ -341,7 +693,7 @@ void putTopology(std::string &out, const TreeLayout &layout, const F &value, Spi
             put(out, NoMaskOrInactiveValues);
             putBloscBlock(out, tileValues.empty() ? &none : tileValues.data(), tileValues.size() * sizeof(ValueT));
             for (std::size_t i = n4.begin; i != n4.end; ++i)
-                putLeafMask(out, *layout.leaves[i]);
+                putLeafMask(out, layout.mask(i));
             spill(out);
         }
     }
@@ -377,7 +729,7 @@ public:
     /// @p fileEnd: the furthest any grid of the file has written, shared by the writers of
     /// one file's grid sets.
     Writer(QIODevice &device, const VoxelGrid &grid, const TreeLayout &layout, WriteProgress &progress, qint64 &fileEnd)
-        : m_device(device), m_grid(grid), m_layout(layout), m_progress(progress), m_bounds(grid.activeBounds()), m_fileEnd(fileEnd)
+        : m_device(device), m_grid(grid), m_layout(layout), m_progress(progress), m_fileEnd(fileEnd)
     {
     }
 
@@ -404,7 +756,7 @@ public:
     template<typename ValueT, typename F>
     void writeGrid(const Channel<ValueT, F> &ch)
     {
-        const std::size_t n = m_layout.leaves.size();
+        const std::size_t n = m_layout.leafCount();
         const std::vector<std::int8_t> kinds(n, NoMaskOrInactiveValues);
         std::vector<std::int64_t> sizes(n, 0);
         const qint64 start = m_device.pos();
@@ -424,10 +776,10 @@ public:
             if (ch.vectorType)
                 meta.string("vector_type", ch.vectorType);
             // What OpenVDB's statistics pass would add (it walks every voxel of every grid).
-            if (m_bounds) {
-                meta.vec3i("file_bbox_min", m_bounds->first);
-                meta.vec3i("file_bbox_max", m_bounds->second);
-                meta.int64("file_voxel_count", std::int64_t(m_grid.voxelCount()));
+            if (m_layout.bounds) {
+                meta.vec3i("file_bbox_min", m_layout.bounds->first);
+                meta.vec3i("file_bbox_max", m_layout.bounds->second);
+                meta.int64("file_voxel_count", std::int64_t(m_layout.voxels));
             }
             meta.raw("file_delayed_load", "__delayedload", delayedLoadValue(kinds, sizes, compressSizes));
             meta.writeTo(out);
@@ -534,7 +886,6 @@ private:
     const VoxelGrid &m_grid;
     const TreeLayout &m_layout;
     WriteProgress &m_progress;
-    const std::optional<std::pair<glm::ivec3, glm::ivec3>> m_bounds;
     qint64 &m_fileEnd;
 };
 
@@ -628,13 +979,19 @@ Result<void> writeFogSets(const std::vector<VdbFormat::GridSet> &sets, const QSt
         if (interrupter.wasInterrupted(0))
             throw WriteCancelled{};
         const VoxelGrid &first = *sets.front().grid;
-        std::vector<std::unique_ptr<TreeLayout>> layouts;
+        // The colours reach one voxel beyond the voxels (TreeLayout::grown()): their own layout.
+        std::vector<std::unique_ptr<TreeLayout>> layouts, colourLayouts;
         WriteProgress progress{interrupter};
         int gridCount = 0;
         for (const VdbFormat::GridSet &set : sets) {
             layouts.push_back(std::make_unique<TreeLayout>(*set.grid));
+            colourLayouts.push_back(set.grid->hasColour() ? TreeLayout::grown(*set.grid, interrupter) : nullptr);
             gridCount += gridsOf(*set.grid, exact);
-            progress.total += layouts.back()->leaves.size() * std::size_t(gridsOf(*set.grid, exact));
+            progress.total += layouts.back()->leafCount() * std::size_t(gridsOf(*set.grid, exact) - int(set.grid->hasColour()));
+            if (colourLayouts.back())
+                progress.total += colourLayouts.back()->leafCount();
+            if (interrupter.wasInterrupted(0))
+                throw WriteCancelled{};
         }
 
         MetaMap fileMeta;
@@ -655,9 +1012,11 @@ Result<void> writeFogSets(const std::vector<VdbFormat::GridSet> &sets, const QSt
             writer.writeGrid(channel<float>(prefix + "density", "Tree_float_5_4_3", "fog volume", nullptr, [](const VoxelAttributes &) { return 1.0f; }));
             if (grid.hasColour()) {
                 const auto &lut = srgb8ToLinearTable();
-                writer.writeGrid(channel<Vec3s>(prefix + "Cd", "Tree_vec3s_5_4_3", nullptr, "invariant", [&lut](const VoxelAttributes &a) {
+                Writer colours(file, grid, *colourLayouts[k], progress, fileEnd);
+                colours.writeGrid(channel<Vec3s>(prefix + "Cd", "Tree_vec3s_5_4_3", nullptr, "invariant", [&lut](const VoxelAttributes &a) {
                     return Vec3s{lut[a.colour.r], lut[a.colour.g], lut[a.colour.b]};
                 }));
+                colourLayouts[k].reset();
             }
             if (grid.hasNormals())
                 writer.writeGrid(channel<Vec3s>(prefix + "normal", "Tree_vec3s_5_4_3", nullptr, "covariant normalize", [](const VoxelAttributes &a) {
