@@ -284,6 +284,9 @@ void TestVdbFormat::coloursRenderTrue()
     blue.colour = Rgba8{0, 0, 100, 255};
     two.setVoxel({5, 5, 5}, red);
     two.setVoxel({7, 5, 5}, blue);
+    VoxelAttributes green;
+    green.colour = Rgba8{0, 150, 0, 255};
+    two.setVoxel({20, 20, 20}, green); // in a leaf of one colour, in a grid of several
     QVERIFY_OK(VdbFormat().write(two, path));
     openvdb::io::File again(path.toStdString());
     again.open();
@@ -292,6 +295,9 @@ void TestVdbFormat::coloursRenderTrue()
     const openvdb::Vec3s between = cd->tree().getValue(openvdb::Coord(6, 5, 5));
     QCOMPARE(between, openvdb::Vec3s(lut[100], 0.0f, lut[50]));
     QCOMPARE(cd->tree().getValue(openvdb::Coord(4, 5, 5)), openvdb::Vec3s(lut[200], 0.0f, 0.0f));
+    QCOMPARE(cd->tree().getValue(openvdb::Coord(19, 21, 20)), openvdb::Vec3s(0.0f, lut[150], 0.0f));
+    QCOMPARE(cd->tree().getValue(openvdb::Coord(21, 21, 21)), openvdb::Vec3s(0.0f, lut[150], 0.0f));
+    QCOMPARE(std::uint64_t(cd->activeVoxelCount()), std::uint64_t(27 + 27 + 27 - 9)); // red's and blue's overlap
 }
 
 void TestVdbFormat::transformPutsCentresOnTheMesh()

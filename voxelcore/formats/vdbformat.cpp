@@ -305,7 +305,8 @@ public:
     std::size_t leafCount() const { return leaves.size(); }
     glm::ivec3 origin(std::size_t i) const { return m_table ? m_origins[m_order[i]] : leaves[i]->origin(); }
     const VoxelBlock::Mask &mask(std::size_t i) const { return m_table ? m_masks[m_order[i]] : leaves[i]->mask(); }
-    /// @brief Calls @p f(attributes) for each voxel of leaf @p i, in offset order.
+    /// @brief Calls @p f(attributes) for each voxel of leaf @p i, in offset order (grown: only
+    /// the colour is meant; see above).
     template<typename F>
     void forEachVoxel(std::size_t i, const F &f) const
     {
@@ -358,6 +359,7 @@ private:
     // grown(): the grid's blocks by origin, and for each leaf (through m_order) its origin and
     // mask.
     std::unique_ptr<BlockTable> m_table;
+    std::optional<Rgba8> m_oneColour; // the colour of every voxel, where they have one
     std::vector<std::size_t> m_order;
     std::vector<glm::ivec3> m_origins;
     std::vector<VoxelBlock::Mask> m_masks;
@@ -395,6 +397,30 @@ VoxelBlock::Mask grownMask(const Neighbours &n)
     return out;
 }
 
+/// The colour all of @p grid's voxels have, if they have one (a mesh without textures).
+std::optional<Rgba8> oneColourOf(const VoxelGrid &grid)
+{
+    const auto &all = grid.blocks();
+    if (all.empty())
+        return std::nullopt;
+    const VoxelBlock &front = *all.front();
+    const VoxelBlock::Mask &m = front.mask();
+    const auto word = std::find_if(m.begin(), m.end(), [](std::uint64_t w) { return w != 0; });
+    const Rgba8 colour = front.find(int(64 * (word - m.begin())) + std::countr_zero(*word))->colour;
+    std::atomic<bool> differs{false};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, all.size()), [&](const tbb::blocked_range<std::size_t> &r) {
+        for (std::size_t i = r.begin(); i != r.end() && !differs.load(std::memory_order_relaxed); ++i) {
+            const VoxelBlock &b = *all[i];
+            bool other = b.sharedCount() > 0 && !(b.sharedValue().colour == colour);
+            for (const VoxelAttributes &a : b.attributes())
+                other = other || !(a.colour == colour);
+            if (other)
+                differs = true;
+        }
+    });
+    return differs ? std::nullopt : std::optional<Rgba8>(colour);
+}
+
 std::unique_ptr<TreeLayout> TreeLayout::grown(const VoxelGrid &grid, Interrupter &interrupter)
 {
     auto check = [&] {
@@ -404,6 +430,7 @@ std::unique_ptr<TreeLayout> TreeLayout::grown(const VoxelGrid &grid, Interrupter
     auto layout = std::unique_ptr<TreeLayout>(new TreeLayout);
     const auto &all = grid.blocks();
     layout->m_table = std::make_unique<BlockTable>(all);
+    layout->m_oneColour = oneColourOf(grid);
     const BlockTable &table = *layout->m_table;
     // The candidate leaves: the grid's blocks that are no tile (a solid's tiles stay tiles),
     // then the empty blocks beside them that get a voxel: those beside a block with voxels
@@ -465,6 +492,15 @@ void TreeLayout::forEachGrownVoxel(std::size_t i, const F &f) const
     // slot[c] is 0 where the grid has no voxel, else the index of its colour in colours
     // (colours[0] is none, so a sum over neighbours needs no branch). Filled from the leaf's
     // block and the layers of its 26 neighbours beside it before any cell is asked for.
+    const VoxelBlock::Mask &m = m_masks[m_order[i]];
+    if (m_oneColour) { // every cell takes it
+        VoxelAttributes same;
+        same.colour = *m_oneColour;
+        for (std::uint64_t w : m)
+            for (int k = std::popcount(w); k > 0; --k)
+                f(same);
+        return;
+    }
     constexpr auto cellOf = [](int x, int y, int z) { return std::size_t((x + 1) * 100 + (y + 1) * 10 + (z + 1)); };
     const std::array<VoxelBlock::Mask, 27> &layers = layersBeside();
     std::array<std::uint16_t, 1000> slot{};
@@ -520,7 +556,6 @@ void TreeLayout::forEachGrownVoxel(std::size_t i, const F &f) const
         oneColour = colours[k] == colours[1];
     VoxelAttributes same;
     same.colour = unpackRgba8(colours[1]);
-    const VoxelBlock::Mask &m = m_masks[m_order[i]];
     for (std::size_t w = 0; w < m.size(); ++w)
         for (std::uint64_t bits = m[w]; bits; bits &= bits - 1) {
             const int v = int(64 * w) + std::countr_zero(bits);
