@@ -485,105 +485,120 @@ std::unique_ptr<TreeLayout> TreeLayout::grown(const VoxelGrid &grid, Interrupter
     return layout;
 }
 
+/// A leaf and a voxel all round, 10^3 cells at (x + 1) * 100 + (y + 1) * 10 + z + 1, as the
+/// grown layout makes its colours: slot[c] is 0 where the grid has no voxel, else the index
+/// of its colour in colours (colours[0] is none, so a sum over neighbours needs no branch).
+/// Filled from the leaf's block and the layers of its 26 neighbours beside it.
+struct LeafCells
+{
+    std::array<std::uint16_t, 1000> slot{};
+    std::array<std::uint32_t, 1001> colours; // packRgba8()
+    std::uint16_t used = 0;
+    std::array<const VoxelAttributes *, VoxelBlock::Size> own; // the leaf's voxels, by offset
+
+    static std::size_t cellOf(const glm::ivec3 &l) { return std::size_t((l.x + 1) * 100 + (l.y + 1) * 10 + (l.z + 1)); }
+
+    explicit LeafCells(const Neighbours &n)
+    {
+        colours[0] = 0;
+        if (const VoxelBlock *block = n[13])
+            block->forEachOn([&](int v, const VoxelAttributes &a) {
+                slot[cellOf(VoxelBlock::localOf(v))] = ++used;
+                colours[used] = packRgba8(a.colour);
+                own[std::size_t(v)] = &a;
+            });
+        const std::array<VoxelBlock::Mask, 27> &layers = layersBeside();
+        for (int k = 0; k < 27; ++k) {
+            const VoxelBlock *b = n[std::size_t(k)];
+            if (!b || k == 13)
+                continue;
+            const glm::ivec3 d = VoxelBlock::Dim * neighbourOffset(k);
+            const VoxelBlock::Mask &layer = layers[std::size_t(k)];
+            for (std::size_t w = 0; w < layer.size(); ++w)
+                for (std::uint64_t bits = b->mask()[w] & layer[w]; bits; bits &= bits - 1) {
+                    const int v = int(64 * w) + std::countr_zero(bits);
+                    slot[cellOf(VoxelBlock::localOf(v) + d)] = ++used;
+                    colours[used] = packRgba8(b->find(v)->colour);
+                }
+        }
+    }
+
+    /// Whether every voxel here has one colour (colours[1]).
+    bool oneColour() const
+    {
+        for (std::uint16_t k = 2; k <= used; ++k)
+            if (colours[k] != colours[1])
+                return false;
+        return true;
+    }
+
+    /// The mean colour of the nearest voxels to cell @p c: its faces' first, then its edges',
+    /// then its corners' (divided by multiplying: (s * ceil(2^20 / n)) >> 20 is s / n for every
+    /// sum here).
+    Rgba8 meanAround(std::size_t c) const
+    {
+        static constexpr auto rings = [] {
+            std::array<std::array<int, 12>, 3> r{};
+            std::array<std::size_t, 3> k{};
+            for (int dx = -1; dx <= 1; ++dx)
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dz = -1; dz <= 1; ++dz)
+                        if (const int ring = (dx != 0) + (dy != 0) + (dz != 0))
+                            r[std::size_t(ring - 1)][k[std::size_t(ring - 1)]++] = dx * 100 + dy * 10 + dz;
+            return r;
+        }();
+        static constexpr std::array<int, 3> ringSizes{6, 12, 8};
+        static constexpr auto inverse = [] {
+            std::array<std::uint64_t, 27> v{};
+            for (std::uint64_t n = 1; n < 27; ++n)
+                v[n] = ((std::uint64_t(1) << 20) + n - 1) / n;
+            return v;
+        }();
+        // Red and blue, green and alpha summed in 16-bit lanes (26 * 255 fits).
+        std::uint32_t redBlue = 0, greenAlpha = 0, count = 0;
+        for (std::size_t ring = 0; ring < 3 && !count; ++ring)
+            for (int k = 0; k < ringSizes[ring]; ++k) {
+                const std::uint16_t s = slot[std::size_t(std::ptrdiff_t(c) + rings[ring][std::size_t(k)])];
+                const std::uint32_t rgba = colours[s];
+                redBlue += rgba & 0x00ff00ffu;
+                greenAlpha += (rgba >> 8) & 0x00ff00ffu;
+                count += s != 0;
+            }
+        if (!count)
+            return Rgba8{};
+        auto mean = [&](std::uint32_t s) { return std::uint32_t(((s + count / 2) * inverse[count]) >> 20); };
+        return unpackRgba8(mean(redBlue & 0xffffu) | mean(greenAlpha & 0xffffu) << 8 | mean(redBlue >> 16) << 16 | mean(greenAlpha >> 16) << 24);
+    }
+};
+
 template<typename F>
 void TreeLayout::forEachGrownVoxel(std::size_t i, const F &f) const
 {
-    // The leaf and a voxel all round, 10^3 cells at (x + 1) * 100 + (y + 1) * 10 + z + 1.
-    // slot[c] is 0 where the grid has no voxel, else the index of its colour in colours
-    // (colours[0] is none, so a sum over neighbours needs no branch). Filled from the leaf's
-    // block and the layers of its 26 neighbours beside it before any cell is asked for.
     const VoxelBlock::Mask &m = m_masks[m_order[i]];
+    VoxelAttributes same;
     if (m_oneColour) { // every cell takes it
-        VoxelAttributes same;
         same.colour = *m_oneColour;
         for (std::uint64_t w : m)
             for (int k = std::popcount(w); k > 0; --k)
                 f(same);
         return;
     }
-    constexpr auto cellOf = [](int x, int y, int z) { return std::size_t((x + 1) * 100 + (y + 1) * 10 + (z + 1)); };
-    const std::array<VoxelBlock::Mask, 27> &layers = layersBeside();
-    std::array<std::uint16_t, 1000> slot{};
-    std::array<std::uint32_t, 1001> colours; // packRgba8()
-    colours[0] = 0;
-    std::uint16_t used = 0;
-    std::array<const VoxelAttributes *, VoxelBlock::Size> own;
-    const Neighbours n = m_table->neighbours(m_origins[m_order[i]]);
-    if (const VoxelBlock *block = n[13])
-        block->forEachOn([&](int v, const VoxelAttributes &a) {
-            const glm::ivec3 l = VoxelBlock::localOf(v);
-            slot[cellOf(l.x, l.y, l.z)] = ++used;
-            colours[used] = packRgba8(a.colour);
-            own[std::size_t(v)] = &a;
-        });
-    for (int k = 0; k < 27; ++k) {
-        const VoxelBlock *b = n[std::size_t(k)];
-        if (!b || k == 13)
-            continue;
-        const glm::ivec3 d = VoxelBlock::Dim * neighbourOffset(k);
-        const VoxelBlock::Mask &layer = layers[std::size_t(k)];
-        for (std::size_t w = 0; w < layer.size(); ++w)
-            for (std::uint64_t bits = b->mask()[w] & layer[w]; bits; bits &= bits - 1) {
-                const int v = int(64 * w) + std::countr_zero(bits);
-                const glm::ivec3 l = VoxelBlock::localOf(v) + d;
-                slot[cellOf(l.x, l.y, l.z)] = ++used;
-                colours[used] = packRgba8(b->find(v)->colour);
-            }
-    }
-    // Faces first, then edges, then corners: a cell takes the mean colour of its nearest
-    // voxels (divided by multiplying: (s * ceil(2^20 / n)) >> 20 is s / n for every sum here).
-    static constexpr auto rings = [] {
-        std::array<std::array<int, 12>, 3> r{};
-        std::array<std::size_t, 3> k{};
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz)
-                    if (const int ring = (dx != 0) + (dy != 0) + (dz != 0))
-                        r[std::size_t(ring - 1)][k[std::size_t(ring - 1)]++] = dx * 100 + dy * 10 + dz;
-        return r;
-    }();
-    static constexpr std::array<int, 3> ringSizes{6, 12, 8};
-    static constexpr auto inverse = [] {
-        std::array<std::uint64_t, 27> v{};
-        for (std::uint64_t c = 1; c < 27; ++c)
-            v[c] = ((std::uint64_t(1) << 20) + c - 1) / c;
-        return v;
-    }();
-    // Where all of them have one colour (a mesh without textures: all of it), so has every
-    // cell.
-    bool oneColour = true;
-    for (std::uint16_t k = 2; k <= used && oneColour; ++k)
-        oneColour = colours[k] == colours[1];
-    VoxelAttributes same;
-    same.colour = unpackRgba8(colours[1]);
+    const LeafCells cells(m_table->neighbours(m_origins[m_order[i]]));
+    const bool oneColour = cells.oneColour(); // then so has every cell
+    same.colour = unpackRgba8(cells.colours[1]);
     for (std::size_t w = 0; w < m.size(); ++w)
         for (std::uint64_t bits = m[w]; bits; bits &= bits - 1) {
             const int v = int(64 * w) + std::countr_zero(bits);
-            const glm::ivec3 l = VoxelBlock::localOf(v);
-            const std::size_t c = cellOf(l.x, l.y, l.z);
-            if (slot[c]) {
-                f(*own[std::size_t(v)]);
-                continue;
-            }
-            if (oneColour) {
+            const std::size_t c = LeafCells::cellOf(VoxelBlock::localOf(v));
+            if (cells.slot[c]) {
+                f(*cells.own[std::size_t(v)]);
+            } else if (oneColour) {
                 f(same);
-                continue;
+            } else {
+                VoxelAttributes a;
+                a.colour = cells.meanAround(c);
+                f(a);
             }
-            // Red and blue, green and alpha summed in 16-bit lanes (26 * 255 fits).
-            std::uint32_t redBlue = 0, greenAlpha = 0, count = 0;
-            for (std::size_t ring = 0; ring < 3 && !count; ++ring)
-                for (int k = 0; k < ringSizes[ring]; ++k) {
-                    const std::uint16_t s = slot[std::size_t(std::ptrdiff_t(c) + rings[ring][std::size_t(k)])];
-                    const std::uint32_t rgba = colours[s];
-                    redBlue += rgba & 0x00ff00ffu;
-                    greenAlpha += (rgba >> 8) & 0x00ff00ffu;
-                    count += s != 0;
-                }
-            VoxelAttributes a;
-            auto mean = [&](std::uint32_t s) { return std::uint32_t(((s + count / 2) * inverse[count]) >> 20); };
-            if (count)
-                a.colour = unpackRgba8(mean(redBlue & 0xffffu) | mean(greenAlpha & 0xffffu) << 8 | mean(redBlue >> 16) << 16 | mean(greenAlpha >> 16) << 24);
-            f(a);
         }
 }
 
