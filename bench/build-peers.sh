@@ -5,9 +5,13 @@
 #     with g++ and OpenMP and the host-only stand-ins for the few CUDA types and calls it uses
 #     (bench/peer-stubs; no CUDA toolkit needed, its GPU path is left out);
 #   - OpenVDB's vdb_tool comes from Debian (libopenvdb-tools, which ./dev.sh installs);
-#   - obj2voxel: set OBJ2VOXEL to a built obj2voxel binary to add it (bench/peers.sh).
+#   - obj2voxel (Eisenwave/obj2voxel, with its three submodules Eisenwave/voxel-io,
+#     Taywee/args and tinyobjloader/tinyobjloader at the commits it pins), built with CMake;
+#     g++ 12 needs <limits>, <exception>, <cstdint> and <stdexcept> force-included, which its
+#     sources forget.
 #   bench/build-peers.sh                      clones from GitHub
-#   TRIMESH2_GIT=DIR CUDA_VOXELIZER_GIT=DIR bench/build-peers.sh    from other clones
+#   TRIMESH2_GIT=DIR CUDA_VOXELIZER_GIT=DIR OBJ2VOXEL_GIT=DIR VOXELIO_GIT=DIR ARGS_GIT=DIR
+#   TINYOBJLOADER_GIT=DIR bench/build-peers.sh                     from other clones
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 peers=${PEERS:-$here/../../peers}
@@ -41,4 +45,24 @@ done
 wait
 cxx "$out"/*.o "$peers/trimesh2/build/libtrimesh.a" -o "$out/cuda_voxelizer"
 echo "built $out/cuda_voxelizer"
+
+# obj2voxel, its submodules cloned at the commits its tree pins.
+fetch obj2voxel "${OBJ2VOXEL_GIT:-https://github.com/Eisenwave/obj2voxel}"
+o2v=$peers/obj2voxel
+submodule() { # PATH URL-OR-DIR
+    local commit
+    commit=$(git -C "$o2v" ls-tree HEAD "$1" | awk '{print $3}')
+    if [ ! -e "$o2v/$1/.git" ]; then
+        rm -rf "${o2v:?}/$1"
+        git clone -q "$2" "$o2v/$1"
+    fi
+    git -C "$o2v/$1" checkout -q "$commit"
+}
+submodule voxelio "${VOXELIO_GIT:-https://github.com/Eisenwave/voxel-io}"
+submodule tayweeargs "${ARGS_GIT:-https://github.com/Taywee/args}"
+submodule tinyobjloader "${TINYOBJLOADER_GIT:-https://github.com/tinyobjloader/tinyobjloader}"
+cmake -S "$o2v" -B "$o2v/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_CXX_FLAGS="-include limits -include exception -include cstdint -include stdexcept" >/dev/null
+cmake --build "$o2v/build" --target obj2voxel-cli >/dev/null
+echo "built $o2v/build/obj2voxel"
 command -v vdb_tool >/dev/null && echo "vdb_tool: $(command -v vdb_tool)" || echo "vdb_tool: not installed (apt-get install libopenvdb-tools)"

@@ -6,14 +6,20 @@
 # RUNS runs; every peer's ratio is Voxsmith's figure over its own.
 #   bench/peers.sh [RUNS]            (default 5) prints one Markdown table
 #   CASES="MESH:N ..."               the cases (default: the bunny at 256, 512, 1024, igea at
-#                                    512 and 1024, the 1M-triangle torus at 256, 512, 1024)
+#                                    512 and 1024, the 1M-triangle torus at 256, 512, 1024,
+#                                    and batch:256)
 #   PEERS=DIR                        where bench/build-peers.sh built them (default ../peers)
-#   OBJ2VOXEL=FILE                   an obj2voxel binary, if you have one
+#   OBJ2VOXEL=FILE                   another obj2voxel binary than PEERS' build
 #   GUI=0                            leaves out the app's first picture (below)
-# The runs: Voxsmith `voxsmith-cli voxelize MESH -o out.vdb -r N` (colour, default backend);
-# cuda_voxelizer `-f MESH -s N -cpu -o binvox` (its CPU path, no colour); vdb_tool `-read MESH
-# -mesh2ls dim=N -write out.vdb` (a narrow-band level set); obj2voxel `MESH out.vox -r N`.
+# The runs, each peer in its fastest mode: Voxsmith `voxsmith-cli voxelize MESH -o out.vdb -r
+# N` (colour, default backend); cuda_voxelizer `-f MESH -s N -cpu -o morton` (its CPU path, no
+# colour, its output a Morton-ordered bit blob), and as a second column `-o binvox`, the file
+# users read (its writer walks every cell); vdb_tool `-read MESH -mesh2ls dim=N -write
+# out.vdb` (a narrow-band level set); obj2voxel `MESH out.vl32 -r N` (its plainest format).
 # A peer that is not built is reported as such. Torus meshes are written by voxsmith-bench.
+# batch:N is BATCH (default 40) copies of the bunny at N: Voxsmith's own batch, `voxsmith-cli
+# voxelize DIR -o OUT -r N -j 2`, against each peer run on one file after another, two at a
+# time (`xargs -P 2`); its memory is the largest process's.
 # A second table gives Voxsmith's stages in the same runs (load, voxelize and write, from
 # `--stats`) and the app's time to its first picture of the voxels (`voxsmith
 # --measure-first-picture --resolution N MESH` under xvfb-run, taking its turn with the rest).
@@ -30,13 +36,15 @@ scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 bunny=../shared/meshes/stanford-bunny.obj
 igea=../shared/meshes/igea.obj
-cases=${CASES:-"$bunny:256 $bunny:512 $bunny:1024 $igea:512 $igea:1024 torus-1M:256 torus-1M:512 torus-1M:1024"}
+cases=${CASES:-"$bunny:256 $bunny:512 $bunny:1024 $igea:512 $igea:1024 torus-1M:256 torus-1M:512 torus-1M:1024 batch:256"}
+batch=${BATCH:-40}
 
 tools=(voxsmith)
 cuda=$peers/cuda_voxelizer/build/cuda_voxelizer
-[ -x "$cuda" ] && tools+=(cuda_voxelizer)
+[ -x "$cuda" ] && tools+=(cuda_voxelizer cuda_voxelizer_binvox)
 command -v vdb_tool >/dev/null && tools+=(vdb_tool)
-[ -n "${OBJ2VOXEL:-}" ] && [ -x "$OBJ2VOXEL" ] && tools+=(obj2voxel)
+obj2voxel=${OBJ2VOXEL:-$peers/obj2voxel/build/obj2voxel}
+[ -x "$obj2voxel" ] && tools+=(obj2voxel)
 gui=no
 [ "${GUI:-1}" != 0 ] && [ -x "$app" ] && command -v xvfb-run >/dev/null && gui=yes
 
@@ -47,19 +55,40 @@ first_picture() {
     sed -n 's/^first picture of the voxels \([0-9.]*\) s.*/\1/p' <<<"$out" | grep . || echo failed
 }
 
-# One run of TOOL on MESH at N: prints "seconds KiB" (Voxsmith: and its load, voxelize and
-# write seconds), or "failed".
+# Sets cmd to TOOL's command for the mesh DIR/NAME.obj at N (its output beside it).
+command_of() { # TOOL DIR NAME N
+    local dir=$2 name=$3 n=$4
+    case $1 in
+    voxsmith) cmd=("$(realpath "$cli")" voxelize "$dir/$name.obj" -o "$dir/$name.vdb" -r "$n" --stats) ;;
+    cuda_voxelizer) cmd=("$(realpath "$cuda")" -f "$dir/$name.obj" -s "$n" -cpu -o morton) ;;
+    cuda_voxelizer_binvox) cmd=("$(realpath "$cuda")" -f "$dir/$name.obj" -s "$n" -cpu -o binvox) ;;
+    vdb_tool) cmd=(vdb_tool -read "$dir/$name.obj" -mesh2ls dim="$n" -write "$dir/$name.vdb") ;;
+    obj2voxel) cmd=("$(realpath "$obj2voxel")" "$dir/$name.obj" "$dir/$name.vl32" -r "$n") ;;
+    esac
+}
+
+# One run of TOOL on MESH at N (MESH "batch": the batch's copies of the bunny): prints
+# "seconds KiB" (Voxsmith: and its load, voxelize and write seconds), or "failed".
 run() {
     local tool=$1 mesh=$2 n=$3 dir=$scratch/run
     rm -rf "$dir" && mkdir -p "$dir"
-    ln -s "$(realpath "$mesh")" "$dir/mesh.obj" # cuda_voxelizer writes beside its input
     local cmd
-    case $tool in
-    voxsmith) cmd=("$(realpath "$cli")" voxelize "$dir/mesh.obj" -o "$dir/out.vdb" -r "$n" --stats) ;;
-    cuda_voxelizer) cmd=("$(realpath "$cuda")" -f "$dir/mesh.obj" -s "$n" -cpu -o binvox) ;;
-    vdb_tool) cmd=(vdb_tool -read "$dir/mesh.obj" -mesh2ls dim="$n" -write "$dir/out.vdb") ;;
-    obj2voxel) cmd=("$OBJ2VOXEL" "$dir/mesh.obj" "$dir/out.vox" -r "$n") ;;
-    esac
+    if [ "$mesh" = batch ]; then
+        mkdir -p "$dir/in" "$dir/out"
+        for i in $(seq -w "$batch"); do
+            ln -s "$(realpath "$bunny")" "$dir/in/bunny$i.obj" # cuda_voxelizer writes beside its input
+        done
+        if [ "$tool" = voxsmith ]; then
+            cmd=("$(realpath "$cli")" voxelize "$dir/in" -o "$dir/out" -r "$n" -j 2)
+        else
+            command_of "$tool" "$dir/in" "{}" "$n" # xargs puts each name in for {}
+            # shellcheck disable=SC2016
+            cmd=(sh -c 'cd "$0/in" && ls | sed -n "s/\.obj\$//p" | xargs -P 2 -I{} "$@"' "$dir" "${cmd[@]}")
+        fi
+    else
+        ln -s "$(realpath "$mesh")" "$dir/mesh.obj" # cuda_voxelizer writes beside its input
+        command_of "$tool" "$dir" mesh "$n"
+    fi
     local t0=$EPOCHREALTIME
     if (cd "$dir" && /usr/bin/time -f "%M" -o "$dir/time" "${cmd[@]}" >"$dir/log" 2>&1); then
         local t1=$EPOCHREALTIME
@@ -94,7 +123,8 @@ for c in $cases; do
         [ -f "$scratch/$mesh.obj" ] || "$bench" --write-mesh "$mesh" "$scratch/$mesh.obj" || { echo "error: cannot write $mesh"; exit 1; }
         mesh=$scratch/$mesh.obj
     fi
-    [ -f "$mesh" ] || { echo "| $name | $n | (no such mesh) |"; continue; }
+    [ "$mesh" = batch ] && name="$batch bunnies"
+    [ "$mesh" = batch ] || [ -f "$mesh" ] || { echo "| $name | $n | (no such mesh) |"; continue; }
     declare -A secs=() kib=()
     loads= voxelizes= writes= firsts=
     for k in $(seq "$runs"); do
@@ -105,20 +135,22 @@ for c in $cases; do
             secs[$t]+="$sec " kib[$t]+="$ki "
             [ "$t" = voxsmith ] && loads+="$lo " voxelizes+="$vo " writes+="$wr "
         done
-        if [ $gui = yes ]; then
+        if [ $gui = yes ] && [ "$mesh" != batch ]; then
             f=$(first_picture "$mesh" "$n")
             [ "$f" = failed ] || firsts+="$f "
         fi
     done
-    stage_row="| $name | $n |"
-    for v in "$loads" "$voxelizes" "$writes"; do
-        stage_row+=" $(median_of "$v") |"
-    done
-    if [ $gui = yes ]; then
-        f=$(median_of "$firsts")
-        stage_row+=" ${f/\?/failed} |"
+    if [ "$mesh" != batch ]; then # a batch has no stages
+        stage_row="| $name | $n |"
+        for v in "$loads" "$voxelizes" "$writes"; do
+            stage_row+=" $(median_of "$v") |"
+        done
+        if [ $gui = yes ]; then
+            f=$(median_of "$firsts")
+            stage_row+=" ${f/\?/failed} |"
+        fi
+        stages+=("$stage_row")
     fi
-    stages+=("$stage_row")
     row="| $name | $n |"
     declare -A s=() m=()
     for t in "${tools[@]}"; do
