@@ -303,6 +303,8 @@ public:
     static std::unique_ptr<TreeLayout> grown(const VoxelGrid &grid, Interrupter &interrupter);
 
     std::size_t leafCount() const { return leaves.size(); }
+    /// grown(): the colour of every voxel, where the grid has one.
+    const std::optional<Rgba8> &oneColour() const { return m_oneColour; }
     glm::ivec3 origin(std::size_t i) const { return m_table ? m_origins[m_order[i]] : leaves[i]->origin(); }
     const VoxelBlock::Mask &mask(std::size_t i) const { return m_table ? m_masks[m_order[i]] : leaves[i]->mask(); }
     /// @brief Calls @p f(attributes) for each voxel of leaf @p i, in offset order (grown: only
@@ -629,6 +631,10 @@ struct WriteProgress
     }
 };
 
+/// What a channel's value depends on. Where every voxel of a grid gives one value (the
+/// density; the colour of a grid of one colour), the leaves are encoded once per voxel count.
+enum class Depends { Nothing, Colour, Attributes };
+
 /// One output grid: name, OpenVDB type name, class and vector type, and the value of a voxel.
 template<typename ValueT, typename F>
 struct Channel
@@ -637,13 +643,14 @@ struct Channel
     const char *type;
     const char *gridClass;  // or nullptr
     const char *vectorType; // or nullptr
+    Depends depends;
     F value;
 };
 
 template<typename ValueT, typename F>
-Channel<ValueT, F> channel(std::string name, const char *type, const char *gridClass, const char *vectorType, F value)
+Channel<ValueT, F> channel(std::string name, const char *type, const char *gridClass, const char *vectorType, Depends depends, F value)
 {
-    return {std::move(name), type, gridClass, vectorType, std::move(value)};
+    return {std::move(name), type, gridClass, vectorType, depends, std::move(value)};
 }
 
 /// @brief The value of a grid's "file_delayed_load" metadata: per leaf its kind byte and the
@@ -674,17 +681,54 @@ std::string delayedLoadValue(const std::vector<std::int8_t> &kinds, const std::v
 /// Leaves a task encodes (and a part of the output holds).
 constexpr std::size_t LeavesPerPart = 64;
 
+/// The compressed values of a leaf of n voxels that all hold one value, per n, each made
+/// once (by whichever thread asks first).
+class SameBlocks
+{
+public:
+    template<typename ValueT>
+    const std::string &of(int count, const ValueT &value)
+    {
+        Entry &e = m_entries[std::size_t(count)];
+        std::call_once(e.once, [&] {
+            const std::vector<ValueT> values(std::size_t(count), value);
+            putBloscBlock(e.bytes, values.data(), values.size() * sizeof(ValueT));
+        });
+        return e.bytes;
+    }
+
+private:
+    struct Entry { std::once_flag once; std::string bytes; };
+    std::array<Entry, VoxelBlock::Size + 1> m_entries;
+};
+
 /// @brief Leaves [first, last) of a grid's leaf buffers as Tree::writeBuffers() writes them,
 /// encoded in parallel, in parts of LeavesPerPart leaves.
 ///
 /// Per leaf: the value mask, the kind byte (all inactive values are the background), then
 /// the active values in mask order through putBloscBlock(). Each leaf's compressed size
 /// goes to @p sizes, for the grid's "file_delayed_load" metadata.
+///
+/// With @p same, every voxel's value is that: a leaf's compressed values depend on its voxel
+/// count alone, and each count is compressed once (@p sameBlocks, kept between batches).
 template<typename ValueT, typename F>
 std::vector<std::string> encodeLeaves(const TreeLayout &layout, std::size_t first, std::size_t last, const F &value,
-                                      std::vector<std::int64_t> &sizes)
+                                      const std::optional<ValueT> &same, SameBlocks &sameBlocks, std::vector<std::int64_t> &sizes)
 {
     std::vector<std::string> parts((last - first + LeavesPerPart - 1) / LeavesPerPart);
+    if (same) {
+        tbb::parallel_for(std::size_t(0), parts.size(), [&](std::size_t p) {
+            std::string &bytes = parts[p];
+            for (std::size_t i = first + p * LeavesPerPart, end = std::min(last, i + LeavesPerPart); i < end; ++i) {
+                putLeafMask(bytes, layout.mask(i));
+                put(bytes, NoMaskOrInactiveValues);
+                const std::string &block = sameBlocks.of(VoxelBlock::countOf(layout.mask(i)), *same);
+                bytes += block;
+                sizes[i] = std::int64_t(block.size());
+            }
+        });
+        return parts;
+    }
     tbb::parallel_for(std::size_t(0), parts.size(), [&](std::size_t p) {
         // Encoded in a buffer each thread keeps, then copied at its size: appending to the
         // part itself grows it by doubling, to up to twice its bytes.
@@ -848,9 +892,18 @@ public:
         // they are in memory, so at most that compressed.
         constexpr std::size_t LeafBytes = sizeof(VoxelBlock::Mask) + 1 + sizeof(std::int64_t) + VoxelBlock::Size * sizeof(ValueT) + BLOSC_MAX_OVERHEAD;
         constexpr std::size_t Batch = std::max(LeavesPerPart, (std::size_t(4) << 20) / LeafBytes / LeavesPerPart * LeavesPerPart);
+        std::optional<ValueT> same;
+        if (ch.depends == Depends::Nothing)
+            same = ch.value(VoxelAttributes{});
+        else if (ch.depends == Depends::Colour && m_layout.oneColour()) {
+            VoxelAttributes a;
+            a.colour = *m_layout.oneColour();
+            same = ch.value(a);
+        }
+        const auto sameBlocks = std::make_unique<SameBlocks>();
         for (std::size_t first = 0; first < n; first += Batch) {
             const std::size_t last = std::min(n, first + Batch);
-            for (const std::string &part : encodeLeaves<ValueT>(m_layout, first, last, ch.value, sizes))
+            for (const std::string &part : encodeLeaves<ValueT>(m_layout, first, last, ch.value, same, *sameBlocks, sizes))
                 writeBytes(part);
             m_progress.advance(last - first);
         }
@@ -1059,22 +1112,22 @@ Result<void> writeFogSets(const std::vector<VdbFormat::GridSet> &sets, const QSt
             Writer writer(file, grid, *layouts[k], progress, fileEnd);
             if (k == 0)
                 writer.writeHeader(fileMeta, gridCount);
-            writer.writeGrid(channel<float>(prefix + "density", "Tree_float_5_4_3", "fog volume", nullptr, [](const VoxelAttributes &) { return 1.0f; }));
+            writer.writeGrid(channel<float>(prefix + "density", "Tree_float_5_4_3", "fog volume", nullptr, Depends::Nothing, [](const VoxelAttributes &) { return 1.0f; }));
             if (grid.hasColour()) {
                 const auto &lut = srgb8ToLinearTable();
                 Writer colours(file, grid, *colourLayouts[k], progress, fileEnd);
-                colours.writeGrid(channel<Vec3s>(prefix + "Cd", "Tree_vec3s_5_4_3", nullptr, "invariant", [&lut](const VoxelAttributes &a) {
+                colours.writeGrid(channel<Vec3s>(prefix + "Cd", "Tree_vec3s_5_4_3", nullptr, "invariant", Depends::Colour, [&lut](const VoxelAttributes &a) {
                     return Vec3s{lut[a.colour.r], lut[a.colour.g], lut[a.colour.b]};
                 }));
                 colourLayouts[k].reset();
             }
             if (grid.hasNormals())
-                writer.writeGrid(channel<Vec3s>(prefix + "normal", "Tree_vec3s_5_4_3", nullptr, "covariant normalize", [](const VoxelAttributes &a) {
+                writer.writeGrid(channel<Vec3s>(prefix + "normal", "Tree_vec3s_5_4_3", nullptr, "covariant normalize", Depends::Attributes, [](const VoxelAttributes &a) {
                     const glm::vec3 n = decodeNormal(a.normal);
                     return Vec3s{n.x, n.y, n.z};
                 }));
             if (exact)
-                writer.writeGrid(channel<Vec3i>(prefix + VdbFormat::AttributesGrid, "Tree_vec3i_5_4_3", nullptr, nullptr, [](const VoxelAttributes &a) {
+                writer.writeGrid(channel<Vec3i>(prefix + VdbFormat::AttributesGrid, "Tree_vec3i_5_4_3", nullptr, nullptr, Depends::Attributes, [](const VoxelAttributes &a) {
                     return Vec3i{std::int32_t(packRgba8(a.colour)), std::int32_t(a.normal), std::int32_t(a.samples)};
                 }));
             if (k + 1 == sets.size())
