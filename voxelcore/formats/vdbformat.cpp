@@ -20,7 +20,6 @@
 #include <unistd.h>
 
 #include <glm/common.hpp>
-#include <glm/vec4.hpp>
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -28,8 +27,8 @@
 
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <atomic>
+#include <bit>
 #include <cerrno>
 #include <cstring>
 #include <limits>
@@ -403,12 +402,12 @@ VoxelBlock::Mask grownMask(const Neighbours &n)
 std::optional<Rgba8> oneColourOf(const VoxelGrid &grid)
 {
     const auto &all = grid.blocks();
-    if (all.empty())
+    const auto front = std::find_if(all.begin(), all.end(), [](const auto &b) { return !b->isEmpty(); });
+    if (front == all.end())
         return std::nullopt;
-    const VoxelBlock &front = *all.front();
-    const VoxelBlock::Mask &m = front.mask();
+    const VoxelBlock::Mask &m = (*front)->mask();
     const auto word = std::find_if(m.begin(), m.end(), [](std::uint64_t w) { return w != 0; });
-    const Rgba8 colour = front.find(int(64 * (word - m.begin())) + std::countr_zero(*word))->colour;
+    const Rgba8 colour = (*front)->find(int(64 * (word - m.begin())) + std::countr_zero(*word))->colour;
     std::atomic<bool> differs{false};
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, all.size()), [&](const tbb::blocked_range<std::size_t> &r) {
         for (std::size_t i = r.begin(); i != r.end() && !differs.load(std::memory_order_relaxed); ++i) {
