@@ -8,6 +8,8 @@
 #   CASES="MESH:N ..."               the cases (default: the bunny at 256, 512, 1024, igea at
 #                                    512 and 1024, the 1M-triangle torus at 256, 512, 1024,
 #                                    and batch:256)
+#   BATCH=K, BATCH_MESH=MESH         the batch: K copies (default 40) of MESH (default the
+#                                    bunny; torus-* as in CASES)
 #   PEERS=DIR                        where bench/build-peers.sh built them (default ../peers)
 #   OBJ2VOXEL=FILE                   another obj2voxel binary than PEERS' build
 #   GUI=0                            leaves out the app's first picture (below)
@@ -17,7 +19,7 @@
 # users read (its writer walks every cell); vdb_tool `-read MESH -mesh2ls dim=N -write
 # out.vdb` (a narrow-band level set); obj2voxel `MESH out.vl32 -r N` (its plainest format).
 # A peer that is not built is reported as such. Torus meshes are written by voxsmith-bench.
-# batch:N is BATCH (default 40) copies of the bunny at N: Voxsmith's own batch, `voxsmith-cli
+# batch:N is BATCH copies of BATCH_MESH at N: Voxsmith's own batch, `voxsmith-cli
 # voxelize DIR -o OUT -r N -j 2`, against each peer run on one file after another, two at a
 # time (`xargs -P 2`); its memory is the largest process's.
 # A second table gives Voxsmith's stages in the same runs (load, voxelize and write, from
@@ -38,6 +40,7 @@ bunny=../shared/meshes/stanford-bunny.obj
 igea=../shared/meshes/igea.obj
 cases=${CASES:-"$bunny:256 $bunny:512 $bunny:1024 $igea:512 $igea:1024 torus-1M:256 torus-1M:512 torus-1M:1024 batch:256"}
 batch=${BATCH:-40}
+batch_mesh=${BATCH_MESH:-$bunny}
 
 tools=(voxsmith)
 cuda=$peers/cuda_voxelizer/build/cuda_voxelizer
@@ -67,16 +70,16 @@ command_of() { # TOOL DIR NAME N
     esac
 }
 
-# One run of TOOL on MESH at N (MESH "batch": the batch's copies of the bunny): prints
+# One run of TOOL on MESH at N (with COPIES, a batch of that many copies of MESH): prints
 # "seconds KiB" (Voxsmith: and its load, voxelize and write seconds), or "failed".
-run() {
-    local tool=$1 mesh=$2 n=$3 dir=$scratch/run
+run() { # TOOL MESH N [COPIES]
+    local tool=$1 mesh=$2 n=$3 copies=${4:-0} dir=$scratch/run
     rm -rf "$dir" && mkdir -p "$dir"
     local cmd
-    if [ "$mesh" = batch ]; then
+    if [ "$copies" -gt 0 ]; then
         mkdir -p "$dir/in" "$dir/out"
-        for i in $(seq -w "$batch"); do
-            ln -s "$(realpath "$bunny")" "$dir/in/bunny$i.obj" # cuda_voxelizer writes beside its input
+        for i in $(seq -w "$copies"); do
+            ln -s "$(realpath "$mesh")" "$dir/in/mesh$i.obj" # cuda_voxelizer writes beside its input
         done
         if [ "$tool" = voxsmith ]; then
             cmd=("$(realpath "$cli")" voxelize "$dir/in" -o "$dir/out" -r "$n" -j 2)
@@ -117,30 +120,31 @@ echo "$header"
 echo "$rule"
 stages=()
 for c in $cases; do
-    mesh=${c%:*} n=${c##*:}
+    mesh=${c%:*} n=${c##*:} copies=0
+    [ "$mesh" = batch ] && mesh=$batch_mesh copies=$batch
     name=$(basename "$mesh" .obj)
+    [ "$copies" -gt 0 ] && name="$copies x $name"
     if [[ $mesh == torus-* ]]; then
         [ -f "$scratch/$mesh.obj" ] || "$bench" --write-mesh "$mesh" "$scratch/$mesh.obj" || { echo "error: cannot write $mesh"; exit 1; }
         mesh=$scratch/$mesh.obj
     fi
-    [ "$mesh" = batch ] && name="$batch bunnies"
-    [ "$mesh" = batch ] || [ -f "$mesh" ] || { echo "| $name | $n | (no such mesh) |"; continue; }
+    [ -f "$mesh" ] || { echo "| $name | $n | (no such mesh) |"; continue; }
     declare -A secs=() kib=()
     loads= voxelizes= writes= firsts=
     for k in $(seq "$runs"); do
         for t in "${tools[@]}"; do
-            r=$(run "$t" "$mesh" "$n")
+            r=$(run "$t" "$mesh" "$n" "$copies")
             [ "$r" = failed ] && continue
             read -r sec ki lo vo wr <<<"$r"
             secs[$t]+="$sec " kib[$t]+="$ki "
             [ "$t" = voxsmith ] && loads+="$lo " voxelizes+="$vo " writes+="$wr "
         done
-        if [ $gui = yes ] && [ "$mesh" != batch ]; then
+        if [ $gui = yes ] && [ "$copies" = 0 ]; then
             f=$(first_picture "$mesh" "$n")
             [ "$f" = failed ] || firsts+="$f "
         fi
     done
-    if [ "$mesh" != batch ]; then # a batch has no stages
+    if [ "$copies" = 0 ]; then # a batch has no stages
         stage_row="| $name | $n |"
         for v in "$loads" "$voxelizes" "$writes"; do
             stage_row+=" $(median_of "$v") |"

@@ -8,7 +8,7 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 fail() { echo "FAIL: $*"; exit 1; }
 empty=$(mktemp -d)
 trap 'rm -rf "$empty"' EXIT
-out=$(BUILD_DIR=$1 PEERS=$empty CASES="torus-10k:64 torus-10k:128 batch:32" BATCH=2 bash "$here/bench/peers.sh" 1 2>&1)
+out=$(BUILD_DIR=$1 PEERS=$empty CASES="torus-10k:64 torus-10k:128 batch:32" BATCH=2 BATCH_MESH=torus-10k bash "$here/bench/peers.sh" 1 2>&1)
 rc=$?
 echo "$out"
 [ $rc = 0 ] || fail "peers.sh exited with $rc"
@@ -20,9 +20,9 @@ for n in 64 128; do
         grep -q '| [0-9.]\+x | [0-9.]\+x |$' <<<"$row" || fail "no ratios to vdb_tool at $n: $row"
     fi
 done
-# The batch: two bunnies, Voxsmith's own batch against each peer file by file.
-row=$(grep "^| 2 bunnies | 32 | " <<<"$out") || fail "no batch row"
-grep -q "^| 2 bunnies | 32 | [0-9.]\+ | [1-9][0-9]* |" <<<"$row" || fail "no Voxsmith figures for the batch: $row"
+# The batch: two copies of the torus, Voxsmith's own batch against each peer file by file.
+row=$(grep "^| 2 x torus-10k | 32 | " <<<"$out") || fail "no batch row"
+grep -q "^| 2 x torus-10k | 32 | [0-9.]\+ | [1-9][0-9]* |" <<<"$row" || fail "no Voxsmith figures for the batch: $row"
 if command -v vdb_tool >/dev/null; then
     grep -q '| [0-9.]\+x | [0-9.]\+x |$' <<<"$row" || fail "no ratios to vdb_tool for the batch: $row"
 fi
@@ -33,7 +33,7 @@ grep -q '^(obj2voxel: not built; see bench/build-peers.sh)$' <<<"$out" || fail "
 stages=$(sed -n "/^Voxsmith's stages in the same runs/,\$p" <<<"$out")
 for n in 64 128; do
     row=$(grep "^| torus-10k | $n | " <<<"$stages") || fail "no stages row at $n"
-    grep -q "bunnies" <<<"$stages" && fail "a stages row for the batch"
+    grep -q "2 x torus-10k" <<<"$stages" && fail "a stages row for the batch"
     if command -v xvfb-run >/dev/null; then
         grep -q "^| torus-10k | $n | [0-9.]\+ | [0-9.]\+ | [0-9.]\+ | [0-9.]\+ |$" <<<"$row" || fail "no stage or first-picture times at $n: $row"
     else
