@@ -575,17 +575,11 @@ struct LeafCells
 template<typename F>
 void TreeLayout::forEachGrownVoxel(std::size_t i, const F &f) const
 {
+    // (A grid of one colour never gets here: its leaves are SameBlocks' copies.)
     const VoxelBlock::Mask &m = m_masks[m_order[i]];
-    VoxelAttributes same;
-    if (m_oneColour) { // every cell takes it
-        same.colour = *m_oneColour;
-        for (std::uint64_t w : m)
-            for (int k = std::popcount(w); k > 0; --k)
-                f(same);
-        return;
-    }
     const LeafCells cells(m_table->neighbours(m_origins[m_order[i]]));
     const bool oneColour = cells.oneColour(); // then so has every cell
+    VoxelAttributes same;
     same.colour = unpackRgba8(cells.colours[1]);
     for (std::size_t w = 0; w < m.size(); ++w)
         for (std::uint64_t bits = m[w]; bits; bits &= bits - 1) {
